@@ -1,0 +1,88 @@
+//! The command line: argument parsing, dispatch, and the error contract (status 2 on bad input,
+//! JSON errors with `--json`).
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// SREM Workbench: language instructions to goal layouts by summing learned energies.
+#[derive(Debug, Parser)]
+#[command(name = "srem", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Parse an instruction into a program, and ground it in a scene.
+    Parse(crate::parse_cmd::ParseArgs),
+    /// Generate benchmark episodes, or run a planner on them.
+    #[command(subcommand)]
+    Bench(crate::bench_cmd::BenchCommand),
+    /// Plan a goal layout for an instruction in a scene.
+    Plan(crate::plan_cmd::PlanArgs),
+    /// Train a concept from an example set into the library.
+    Train(crate::train_cmd::TrainArgs),
+}
+
+
+/// Runs the command line and returns the process status.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(err) => {
+            let code = if err.use_stderr() { 2 } else { 0 };
+            err.print().ok();
+            return ExitCode::from(code);
+        }
+    };
+    let json = cli.wants_json();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => report(&err, json),
+    }
+}
+
+impl Cli {
+    fn wants_json(&self) -> bool {
+        match &self.command {
+            Command::Parse(a) => a.json,
+            Command::Plan(a) => a.json,
+            Command::Bench(_) | Command::Train(_) => false,
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Parse(args) => crate::parse_cmd::run(args),
+        Command::Bench(cmd) => crate::bench_cmd::run(cmd),
+        Command::Plan(args) => crate::plan_cmd::run(args),
+        Command::Train(args) => crate::train_cmd::run(args),
+    }
+}
+
+/// The error as DESIGN.md gives it: `{"error": {"kind", "message", "span"}}`.
+pub fn error_json(err: &anyhow::Error) -> serde_json::Value {
+    let core = err.chain().find_map(|e| e.downcast_ref::<srem_core::Error>());
+    let kind = match core {
+        Some(e) => e.kind(),
+        None if err.chain().any(|e| e.is::<std::io::Error>()) => "io",
+        None => "input",
+    };
+    let mut body = serde_json::json!({ "kind": kind, "message": format!("{err:#}") });
+    if let Some(span) = core.and_then(srem_core::Error::span) {
+        body["span"] = serde_json::json!([span.start, span.end]);
+    }
+    serde_json::json!({ "error": body })
+}
+
+fn report(err: &anyhow::Error, json: bool) -> ExitCode {
+    if json {
+        println!("{}", error_json(err));
+    } else {
+        eprintln!("error: {err:#}");
+    }
+    ExitCode::from(2)
+}

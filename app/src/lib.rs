@@ -1,0 +1,13 @@
+//! `srem`: the command line, the web server and the file handling of SREM Workbench.
+//!
+//! Everything that touches files, sockets, threads or the terminal lives here; the planning itself
+//! is `srem-core`.
+
+pub mod cli;
+pub mod files;
+pub mod library_files;
+
+mod bench_cmd;
+mod parse_cmd;
+mod plan_cmd;
+mod train_cmd;

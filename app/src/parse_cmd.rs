@@ -1,0 +1,73 @@
+//! `srem parse`: an instruction's program and, given a scene, its grounding.
+
+use std::path::PathBuf;
+
+/// Arguments of `srem parse`.
+#[derive(Debug, clap::Args)]
+pub(crate) struct ParseArgs {
+    /// The instruction.
+    text: String,
+    /// A scene to ground the program in.
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// The concept library folder (default: the shipped library).
+    #[arg(long)]
+    library: Option<PathBuf>,
+    /// Print JSON.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+pub(crate) fn run(args: ParseArgs) -> anyhow::Result<()> {
+    let library = crate::library_files::load_library(args.library.as_deref())?;
+    let program = srem_core::parse(&args.text, library.lexicon())?;
+    let grounding = match &args.scene {
+        Some(path) => {
+            let scene = crate::files::read_scene(path)?;
+            let goal = srem_core::ground(&program, &scene)?;
+            Some(grounding_json(&goal, &scene))
+        }
+        None => None,
+    };
+    if args.json {
+        let mut out = serde_json::json!({ "program": program });
+        if let Some(g) = grounding {
+            out["grounding"] = g;
+        }
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        for predicate in &program.predicates {
+            println!("{}", describe(predicate));
+        }
+        if let Some(g) = grounding {
+            println!("grounding: {g}");
+        }
+    }
+    Ok(())
+}
+
+/// The goal's terms with object ids instead of indices.
+pub(crate) fn grounding_json(goal: &srem_core::Goal, scene: &srem_core::Scene) -> serde_json::Value {
+    let ids = |idx: &[usize]| idx.iter().map(|&i| scene.objects[i].id.clone()).collect::<Vec<_>>();
+    let terms: Vec<_> = goal
+        .terms
+        .iter()
+        .map(|t| match t {
+            srem_core::Term::Relation { concept, subjects, references } => serde_json::json!({
+                "concept": concept, "subjects": ids(subjects), "references": ids(references) }),
+            srem_core::Term::Shape { concept, members } => {
+                serde_json::json!({ "concept": concept, "members": ids(members) })
+            }
+        })
+        .collect();
+    serde_json::json!({ "terms": terms, "movable": ids(&goal.movable) })
+}
+
+fn describe(predicate: &srem_core::Predicate) -> String {
+    match predicate {
+        srem_core::Predicate::Relation { concept, subject, reference, .. } => {
+            format!("{concept}({:?}, {:?})", subject.text, reference.text)
+        }
+        srem_core::Predicate::Shape { concept, members, .. } => format!("{concept}({:?})", members.text),
+    }
+}

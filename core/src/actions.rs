@@ -1,0 +1,1 @@
+//! From a goal layout to ordered pick-and-place actions.

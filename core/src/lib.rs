@@ -1,0 +1,43 @@
+//! `srem-core`: the planning library of SREM Workbench.
+//!
+//! The one-way pipeline: instruction ─`parse`▶ `Program` ─`ground`(Scene)▶ `Goal` ─sample▶ `Layout`
+//! ─plan▶ pick-and-place actions. Every noun is plain serde data.
+//!
+//! `core` never touches sockets, files or the terminal; every random draw comes from a seeded RNG
+//! passed in, so the same inputs and seed give the same result.
+#![warn(missing_docs)]
+
+mod actions;
+mod baseline;
+mod bench;
+mod concept;
+mod energy;
+mod error;
+mod examples;
+mod geometry;
+mod goal;
+mod ground;
+mod lexicon;
+mod library;
+mod metrics;
+mod parse;
+mod planner;
+mod program;
+mod sample;
+mod scene;
+mod train;
+mod truth;
+
+pub use concept::ConceptCard;
+pub use error::{Error, Result};
+pub use examples::{Example, ExampleSet, is_concept_name};
+pub use geometry::Aabb;
+pub use goal::{Goal, Layout, Term};
+pub use ground::{ground, ground_phrase, singular};
+pub use lexicon::{ConceptKind, Lexicon, LexiconEntry, normalize_words};
+pub use parse::parse;
+pub use program::{NounPhrase, Predicate, Program, Quantifier, Span};
+pub use scene::{Object, Scene, Workspace};
+pub use energy::{BoxPair, ConceptEnergy, RelationEnergy, ShapeEnergy};
+pub use library::{Concept, Library};
+pub use planner::Planner;

@@ -1,0 +1,1 @@
+//! Task Progress and Task Completion, as the paper defines them.

@@ -1,0 +1,1 @@
+//! Training a concept's energy network from its example set (contrastive divergence).
