@@ -55,7 +55,8 @@ pub struct NounPhrase {
     pub span: Span,
     /// The colour word(s), lowercased ("red", "light blue"), if any.
     pub color: Option<String>,
-    /// The noun as written, lowercased ("cube", "cubes", "star"); `None` for "objects" / "things".
+    /// The noun as written, lowercased ("cube", "cubes", "star", "objects"); grounding treats
+    /// "object", "thing" and "item" as any object. The parser always sets it.
     pub category: Option<String>,
     /// Whether the noun was plural (or the phrase said "all" / "every").
     pub plural: bool,
