@@ -13,7 +13,7 @@
 //! instruction = clause { separator+ clause } [ "." | "!" | "?" | "," ]* ;
 //! clause      = { filler } [ verb ] { filler }
 //!               ( shape-head linker np | np [ "," ] predicate ) { [ separator+ ] predicate } ;
-//! predicate   = shape | relation np ;
+//! predicate   = shape | relation { ( "," | "and" )+ relation } np ;   (* relations share np *)
 //! relation    = [ "to the" | "on the" | "at the" | "to" | "on" ] RELATION
 //!               [ "of" | "side of" | "hand side of" | "-hand side of" | "side" ] ;
 //! shape       = shape-intro shape-head ;
@@ -240,14 +240,14 @@ impl Words {
         for entry in lexicon.entries() {
             for word in &entry.words {
                 // A word the tokenizer cannot read could never match; it is left out.
-                if let Ok(tokens) = tokenize(word) {
-                    if !tokens.is_empty() {
-                        phrases.push(Phrase {
-                            tokens: tokens.into_iter().map(|t| t.lower).collect(),
-                            concept: entry.concept.clone(),
-                            kind: entry.kind,
-                        });
-                    }
+                if let Ok(tokens) = tokenize(word)
+                    && !tokens.is_empty()
+                {
+                    phrases.push(Phrase {
+                        tokens: tokens.into_iter().map(|t| t.lower).collect(),
+                        concept: entry.concept.clone(),
+                        kind: entry.kind,
+                    });
                 }
             }
         }
@@ -361,7 +361,8 @@ impl<'t> Parser<'t> {
             let mut only_punct = true;
             while let Some(t) = self.tokens.get(self.pos) {
                 let punct = t.kind == TokenKind::Punct && SEPARATOR_PUNCT.contains(&t.lower.as_str());
-                if !punct && !(t.kind == TokenKind::Word && SEPARATOR_WORDS.contains(&t.lower.as_str())) {
+                let word = t.kind == TokenKind::Word && SEPARATOR_WORDS.contains(&t.lower.as_str());
+                if !punct && !word {
                     break;
                 }
                 only_punct &= punct;
@@ -397,18 +398,43 @@ impl<'t> Parser<'t> {
             });
             return Ok(true);
         }
-        if let Some(m) = self.relation_at(self.pos) {
-            self.pos = m.end;
-            let reference = self.noun_phrase_after(m.span)?;
-            self.predicates.push(Predicate::Relation {
-                concept: m.concept,
-                span: m.span,
-                subject: subject.phrase.clone(),
-                reference: reference.phrase,
-            });
+        if let Some(first) = self.relation_at(self.pos) {
+            self.pos = first.end;
+            let mut relations = vec![first];
+            // "behind and left of the ring": relations joined by "and" or "," share one reference.
+            while let Some(m) = self.joined_relation() {
+                self.pos = m.end;
+                relations.push(m);
+            }
+            let last_span = relations.last().map_or(Span::new(0, 0), |m| m.span);
+            let reference = self.noun_phrase_after(last_span)?;
+            for m in relations {
+                self.predicates.push(Predicate::Relation {
+                    concept: m.concept,
+                    span: m.span,
+                    subject: subject.phrase.clone(),
+                    reference: reference.phrase.clone(),
+                });
+            }
             return Ok(true);
         }
         Ok(false)
+    }
+
+    /// A relation right after ", " / "and" that follows a relation with no reference yet.
+    fn joined_relation(&self) -> Option<Match> {
+        let mut pos = self.pos;
+        while self
+            .tokens
+            .get(pos)
+            .is_some_and(|t| t.lower == "," || (t.kind == TokenKind::Word && t.lower == "and"))
+        {
+            pos += 1;
+        }
+        if pos == self.pos {
+            return None;
+        }
+        self.relation_at(pos)
     }
 
     fn noun_phrase_after(&mut self, before: Span) -> Result<Phrased> {

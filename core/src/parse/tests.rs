@@ -225,6 +225,8 @@ fn several_relations_and_clauses() {
             "put the red cube left of the blue ring behind the green bowl",
             "put the red cube, left of the blue ring",
             "put the red cube left of the blue bowl and behind the green ring",
+            "put the red cube behind and left of the blue ring",
+            "put the red cube behind, left of and in front of the blue ring and right of the green bowl",
         ],
         expect![[r#"
             put the red cube left of the blue ring, behind the green bowl and right of the gray cylinder
@@ -258,6 +260,14 @@ fn several_relations_and_clauses() {
             put the red cube left of the blue bowl and behind the green ring
               left 'left of': "the red cube" red/cube/one -> "the blue bowl" blue/bowl/one
               behind 'behind': "the red cube" red/cube/one -> "the green ring" green/ring/one
+            put the red cube behind and left of the blue ring
+              behind 'behind': "the red cube" red/cube/one -> "the blue ring" blue/ring/one
+              left 'left of': "the red cube" red/cube/one -> "the blue ring" blue/ring/one
+            put the red cube behind, left of and in front of the blue ring and right of the green bowl
+              behind 'behind': "the red cube" red/cube/one -> "the blue ring" blue/ring/one
+              left 'left of': "the red cube" red/cube/one -> "the blue ring" blue/ring/one
+              front 'in front of': "the red cube" red/cube/one -> "the blue ring" blue/ring/one
+              right 'right of': "the red cube" red/cube/one -> "the green bowl" green/bowl/one
         "#]],
     );
 }
