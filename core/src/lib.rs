@@ -29,15 +29,15 @@ mod train;
 mod truth;
 
 pub use concept::ConceptCard;
+pub use energy::{BoxPair, ConceptEnergy, RelationEnergy, ShapeEnergy};
 pub use error::{Error, Result};
 pub use examples::{Example, ExampleSet, is_concept_name};
 pub use geometry::Aabb;
 pub use goal::{Goal, Layout, Term};
 pub use ground::{ground, ground_phrase, singular};
 pub use lexicon::{ConceptKind, Lexicon, LexiconEntry, normalize_words};
+pub use library::{Concept, Library};
 pub use parse::parse;
+pub use planner::Planner;
 pub use program::{NounPhrase, Predicate, Program, Quantifier, Span};
 pub use scene::{Object, Scene, Workspace};
-pub use energy::{BoxPair, ConceptEnergy, RelationEnergy, ShapeEnergy};
-pub use library::{Concept, Library};
-pub use planner::Planner;

@@ -1,1 +1,7 @@
-//! Integration tests.
+//! The one integration test binary: a module per feature.
+// Test helpers outside #[test] functions unwrap too; a panic is a test failure.
+#![allow(clippy::unwrap_used)]
+
+mod examples_files;
+mod grounding;
+mod scene_files;
