@@ -669,3 +669,102 @@ fn benchmark_shape_and_cliport_templates() {
         }
     }
 }
+
+/// Whatever the text, the parser returns a non-empty program whose spans and texts agree with the
+/// input, or a parse error whose span lies inside the text on character boundaries.
+fn check_total(text: &str, lexicon: &Lexicon) {
+    let in_text = |span: Span| {
+        span.start <= span.end
+            && span.end <= text.len()
+            && text.is_char_boundary(span.start)
+            && text.is_char_boundary(span.end)
+    };
+    match parse(text, lexicon) {
+        Ok(program) => {
+            assert!(!program.predicates.is_empty(), "{text:?}");
+            for predicate in &program.predicates {
+                let (span, phrases) = match predicate {
+                    Predicate::Relation {
+                        span,
+                        subject,
+                        reference,
+                        ..
+                    } => (*span, vec![subject, reference]),
+                    Predicate::Shape { span, members, .. } => (*span, vec![members]),
+                };
+                assert!(in_text(span), "{text:?}: {predicate:?}");
+                for phrase in phrases {
+                    assert!(in_text(phrase.span), "{text:?}: {phrase:?}");
+                    assert_eq!(slice(text, phrase.span), phrase.text);
+                }
+            }
+        }
+        Err(Error::Parse { span, message }) => {
+            assert!(in_text(span), "{text:?}: {span:?}");
+            assert!(!message.is_empty());
+        }
+        Err(other) => panic!("{text:?}: not a parse error: {other}"),
+    }
+}
+
+const SOUP: &[&str] = &[
+    "put",
+    "make",
+    "arrange",
+    "please",
+    "the",
+    "a",
+    "all",
+    "every",
+    "red",
+    "light",
+    "blue",
+    "cube",
+    "cubes",
+    "bowl",
+    "left",
+    "right",
+    "of",
+    "to",
+    "on",
+    "side",
+    "-",
+    "hand",
+    "in",
+    "into",
+    "front",
+    "behind",
+    "above",
+    "and",
+    ",",
+    ".",
+    ";",
+    "then",
+    "circle",
+    "line",
+    "shape",
+    "out",
+    "with",
+    "near",
+    "close",
+    "diagonally",
+    "far",
+    "from",
+    "triangle",
+];
+
+proptest::proptest! {
+    #[test]
+    fn any_text_parses_or_fails_with_a_span_inside_it(text in "\\PC{0,60}") {
+        check_total(&text, &shipped());
+    }
+
+    #[test]
+    fn any_word_soup_parses_or_fails_with_a_span_inside_it(
+        words in proptest::collection::vec(proptest::sample::select(SOUP), 0..16),
+        taught_words in proptest::bool::ANY,
+    ) {
+        let lexicon = if taught_words { taught() } else { shipped() };
+        check_total(&words.join(" "), &lexicon);
+    }
+}
