@@ -14,14 +14,16 @@
 //! clause      = { filler } [ verb ] { filler }
 //!               ( shape-head linker np | np [ "," ] predicate ) { [ separator+ ] predicate } ;
 //! predicate   = shape | relation { ( "," | "and" )+ relation } np ;   (* relations share np *)
-//! relation    = [ "to the" | "on the" | "at the" | "to" | "on" ] RELATION
+//! relation    = [ "so that it is" | "so they are" | "is" | "are" | … ]
+//!               [ "to the" | "on the" | "at the" | "to" | "on" ] RELATION
 //!               [ "of" | "side of" | "hand side of" | "-hand side of" | "side" ] ;
 //! shape       = shape-intro shape-head ;
 //! shape-head  = [ "a" | "an" | "the" | "one" ] SHAPE [ "shape" | "formation" | "pattern" ] ;
-//! shape-intro = "in the shape of" | "in the form of" | "into the shape of" | "to form" | "to make"
+//! shape-intro = "so that they form" | "so they make" | … | "in the shape of" | "in the form of" | "into the shape of" | "to form" | "to make"
 //!             | "forming" | "form" | "into" | "in" | "as" ;
 //! linker      = "out of" | "with" | "using" | "from" | "of" ;
-//! np          = [ determiner ] { modifier } noun ;       (* modifiers are the colour *)
+//! np          = [ determiner ] [ number ] { modifier } noun ;   (* modifiers are the colour *)
+//! number      = "two" | "three" | … | "twelve" ;         (* plural; the count is not checked *)
 //! determiner  = "all of the" | "all the" | "all" | "every" | "each" | "both of the" | "both the"
 //!             | "both" | "the" | "a" | "an" | "any" ;
 //! separator   = "," | ";" | "." | "!" | "?" | "and" | "then" | "also" | "finally" | "afterwards" ;
@@ -126,11 +128,29 @@ const DETERMINERS: &[(&[&str], bool)] = &[
     (&["an"], false),
     (&["any"], false),
 ];
+/// Number words: "the three cubes" means every matching cube (the count is not checked).
+const NUMBERS: &[&str] = &[
+    "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "eleven", "twelve",
+];
 /// Function words: never part of a noun phrase.
 const FUNCTION_WORDS: &[&str] = &[
     "the", "a", "an", "all", "every", "each", "both", "any", "of", "to", "at", "with", "from", "by", "for", "than",
     "as", "using", "out", "in", "into", "on", "onto", "and", "then", "is", "are", "that", "which", "it", "them", "so",
     "please",
+];
+/// What may come before a relation's frame: "put the cube so that it is left of the bowl", "the cube
+/// is left of the bowl". Not "that is" / "which is": "the bowl that is left of the ring" describes
+/// the bowl, which a program cannot say, so it is refused rather than misread.
+const RELATION_LEADS: &[&[&str]] = &[
+    &[],
+    &["so", "that", "it", "is"],
+    &["so", "it", "is"],
+    &["such", "that", "it", "is"],
+    &["so", "that", "they", "are"],
+    &["so", "they", "are"],
+    &["such", "that", "they", "are"],
+    &["is"],
+    &["are"],
 ];
 const RELATION_PREFIXES: &[&[&str]] = &[&[], &["to", "the"], &["on", "the"], &["at", "the"], &["to"], &["on"]];
 const RELATION_SUFFIXES: &[&[&str]] = &[
@@ -142,6 +162,10 @@ const RELATION_SUFFIXES: &[&[&str]] = &[
     &["side"],
 ];
 const SHAPE_INTROS: &[&[&str]] = &[
+    &["so", "that", "they", "form"],
+    &["so", "they", "form"],
+    &["so", "that", "they", "make"],
+    &["so", "they", "make"],
     &["in", "the", "shape", "of"],
     &["in", "the", "form", "of"],
     &["into", "the", "shape", "of"],
@@ -456,6 +480,10 @@ impl<'t> Parser<'t> {
                 break;
             }
         }
+        if let Some(number) = self.eat_one_of(NUMBERS) {
+            determiner = Some(determiner.map_or(number, |d| d.cover(number)));
+            every = true;
+        }
         let mut word_spans: Vec<Span> = Vec::new();
         while let Some(span) = self.np_word(self.pos) {
             // `np_word` has moved nothing; step over the word's tokens.
@@ -600,11 +628,16 @@ impl<'t> Parser<'t> {
     /// The longest relation (prefix, lexicon word, suffix) starting at token `pos`.
     fn relation_at(&self, pos: usize) -> Option<Match> {
         let mut best: Option<(usize, usize, &Phrase)> = None;
+        let after_leads = RELATION_LEADS.iter().filter_map(|lead| self.match_words(pos, lead));
+        let after_prefixes: Vec<usize> = after_leads
+            .flat_map(|after_lead| {
+                RELATION_PREFIXES
+                    .iter()
+                    .filter_map(move |prefix| self.match_words(after_lead, prefix))
+            })
+            .collect();
         for phrase in self.words.phrases.iter().filter(|p| p.kind == ConceptKind::Relation) {
-            for prefix in RELATION_PREFIXES {
-                let Some(after_prefix) = self.match_words(pos, prefix) else {
-                    continue;
-                };
+            for &after_prefix in &after_prefixes {
                 let Some(after_word) = self.match_words(after_prefix, &phrase.tokens) else {
                     continue;
                 };

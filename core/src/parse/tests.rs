@@ -159,6 +159,10 @@ fn single_relations() {
             "put the red cube on the green bowl",
             "please put the cube into the bowl",
             "the red cube left of the blue ring",
+            "the red cube is left of the blue ring",
+            "put the red cube so that it is to the left of the blue ring",
+            "move the cubes so they are behind the bowl",
+            "arrange the cubes so that they form a circle",
             "PUT THE RED CUBE TO THE LEFT OF THE BLUE RING.",
         ],
         expect![[r#"
@@ -204,6 +208,14 @@ fn single_relations() {
               inside 'into': "the cube" -/cube/one -> "the bowl" -/bowl/one
             the red cube left of the blue ring
               left 'left of': "the red cube" red/cube/one -> "the blue ring" blue/ring/one
+            the red cube is left of the blue ring
+              left 'is left of': "the red cube" red/cube/one -> "the blue ring" blue/ring/one
+            put the red cube so that it is to the left of the blue ring
+              left 'so that it is to the left of': "the red cube" red/cube/one -> "the blue ring" blue/ring/one
+            move the cubes so they are behind the bowl
+              behind 'so they are behind': "the cubes" -/cubes/all -> "the bowl" -/bowl/one
+            arrange the cubes so that they form a circle
+              circle 'so that they form a circle': "the cubes" -/cubes/all
             PUT THE RED CUBE TO THE LEFT OF THE BLUE RING.
               left 'TO THE LEFT OF': "THE RED CUBE" red/cube/one -> "THE BLUE RING" blue/ring/one
         "#]],
@@ -343,6 +355,8 @@ fn inside_and_noun_phrases() {
             "put o1 left of o2",
             "put the boxes behind the glass",
             "put the café cube left of the bowl",
+            "arrange the three red cubes in a line",
+            "put two cubes in the bowl",
         ],
         expect![[r#"
             put the red blocks in a green bowl
@@ -369,6 +383,10 @@ fn inside_and_noun_phrases() {
               behind 'behind': "the boxes" -/boxes/all -> "the glass" -/glass/one
             put the café cube left of the bowl
               left 'left of': "the café cube" café/cube/one -> "the bowl" -/bowl/one
+            arrange the three red cubes in a line
+              line 'in a line': "the three red cubes" red/cubes/all
+            put two cubes in the bowl
+              inside 'in': "two cubes" -/cubes/all -> "the bowl" -/bowl/one
         "#]],
     );
 }
@@ -399,6 +417,7 @@ fn malformed_instructions() {
             "put the red cube (left of) the bowl",
             "put the red cube left of the bowl # now",
             "put the cube in the front of the bowl",
+            "put the cube in the bowl that is left of the ring",
         ],
         expect![[r##"
 
@@ -443,6 +462,8 @@ fn malformed_instructions() {
               error 34..35 "#": unexpected character '#': an instruction is words, commas, semicolons and periods
             put the cube in the front of the bowl
               error 20..25 "front": expected a noun after "the", found "front"
+            put the cube in the bowl that is left of the ring
+              error 25..29 "that": expected 'and', ',', 'then', a relation (such as 'behind', 'front' or 'in'), a shape (such as 'in a circle' or 'in a line') or the end of the instruction after "the bowl", found "that"
         "##]],
     );
 }
