@@ -19,11 +19,11 @@
 //!               [ "of" | "side of" | "hand side of" | "-hand side of" | "side" ] ;
 //! shape       = shape-intro shape-head ;
 //! shape-head  = [ "a" | "an" | "the" | "one" ] SHAPE [ "shape" | "formation" | "pattern" ] ;
-//! shape-intro = "so that they form" | "so they make" | … | "in the shape of" | "in the form of" | "into the shape of" | "to form" | "to make"
-//!             | "forming" | "form" | "into" | "in" | "as" ;
+//! shape-intro = "so that they form" | "so they make" | … | "in the shape of" | "in the form of"
+//!             | "into the shape of" | "to form" | "to make" | "forming" | "form" | "into" | "in" | "as" ;
 //! linker      = "out of" | "with" | "using" | "from" | "of" ;
 //! np          = [ determiner ] [ number ] { modifier } noun ;   (* modifiers are the colour *)
-//! number      = "two" | "three" | … | "twelve" ;         (* plural; the count is not checked *)
+//! number      = "two" | "three" | … | "twelve" ;   (* plural; the count is not checked *)
 //! determiner  = "all of the" | "all the" | "all" | "every" | "each" | "both of the" | "both the"
 //!             | "both" | "the" | "a" | "an" | "any" ;
 //! separator   = "," | ";" | "." | "!" | "?" | "and" | "then" | "also" | "finally" | "afterwards" ;
