@@ -26,7 +26,6 @@ enum Command {
     Train(crate::train_cmd::TrainArgs),
 }
 
-
 /// Runs the command line and returns the process status.
 pub fn main() -> ExitCode {
     let cli = match Cli::try_parse() {

@@ -39,7 +39,11 @@ fn load_dir(dir: &Path) -> anyhow::Result<Library> {
     let mut paths: Vec<_> = std::fs::read_dir(dir)
         .with_context(|| format!("cannot read the library folder {}", dir.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.ends_with(".card.json")))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.ends_with(".card.json"))
+        })
         .collect();
     paths.sort();
     let mut concepts = Vec::new();

@@ -53,7 +53,11 @@ pub(crate) fn grounding_json(goal: &srem_core::Goal, scene: &srem_core::Scene) -
         .terms
         .iter()
         .map(|t| match t {
-            srem_core::Term::Relation { concept, subjects, references } => serde_json::json!({
+            srem_core::Term::Relation {
+                concept,
+                subjects,
+                references,
+            } => serde_json::json!({
                 "concept": concept, "subjects": ids(subjects), "references": ids(references) }),
             srem_core::Term::Shape { concept, members } => {
                 serde_json::json!({ "concept": concept, "members": ids(members) })
@@ -65,7 +69,12 @@ pub(crate) fn grounding_json(goal: &srem_core::Goal, scene: &srem_core::Scene) -
 
 fn describe(predicate: &srem_core::Predicate) -> String {
     match predicate {
-        srem_core::Predicate::Relation { concept, subject, reference, .. } => {
+        srem_core::Predicate::Relation {
+            concept,
+            subject,
+            reference,
+            ..
+        } => {
             format!("{concept}({:?}, {:?})", subject.text, reference.text)
         }
         srem_core::Predicate::Shape { concept, members, .. } => format!("{concept}({:?})", members.text),

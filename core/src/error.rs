@@ -88,7 +88,11 @@ impl Error {
     }
 
     pub(crate) fn field(what: &str, field: impl Into<String>, message: impl Into<String>) -> Self {
-        Error::Field { what: what.to_string(), field: field.into(), message: message.into() }
+        Error::Field {
+            what: what.to_string(),
+            field: field.into(),
+            message: message.into(),
+        }
     }
 
     pub(crate) fn json(what: &str, err: &serde_json::Error) -> Self {
@@ -101,7 +105,9 @@ impl Error {
     }
 
     pub(crate) fn invalid(message: impl Into<String>) -> Self {
-        Error::Invalid { message: message.into() }
+        Error::Invalid {
+            message: message.into(),
+        }
     }
 }
 

@@ -16,7 +16,12 @@ pub fn ground(program: &Program, scene: &Scene) -> Result<Goal> {
     let mut terms = Vec::with_capacity(program.predicates.len());
     for predicate in &program.predicates {
         terms.push(match predicate {
-            Predicate::Relation { concept, subject, reference, .. } => {
+            Predicate::Relation {
+                concept,
+                subject,
+                reference,
+                ..
+            } => {
                 let subjects = ground_phrase(subject, scene)?;
                 let references = ground_phrase(reference, scene)?;
                 if let Some(&shared) = subjects.iter().find(|s| references.contains(s)) {
@@ -29,11 +34,16 @@ pub fn ground(program: &Program, scene: &Scene) -> Result<Goal> {
                         candidates: vec![scene.objects[shared].id.clone()],
                     });
                 }
-                Term::Relation { concept: concept.clone(), subjects, references }
+                Term::Relation {
+                    concept: concept.clone(),
+                    subjects,
+                    references,
+                }
             }
-            Predicate::Shape { concept, members, .. } => {
-                Term::Shape { concept: concept.clone(), members: ground_phrase(members, scene)? }
-            }
+            Predicate::Shape { concept, members, .. } => Term::Shape {
+                concept: concept.clone(),
+                members: ground_phrase(members, scene)?,
+            },
         });
     }
     Ok(Goal::new(terms))
@@ -41,9 +51,19 @@ pub fn ground(program: &Program, scene: &Scene) -> Result<Goal> {
 
 /// The indices of the objects a phrase picks out, ascending.
 pub fn ground_phrase(phrase: &NounPhrase, scene: &Scene) -> Result<Vec<usize>> {
-    let matches: Vec<usize> =
-        scene.objects.iter().enumerate().filter(|(_, o)| phrase_matches(phrase, o)).map(|(i, _)| i).collect();
-    let describe = |ids: &[usize]| ids.iter().map(|&i| describe_object(&scene.objects[i])).collect::<Vec<_>>().join(", ");
+    let matches: Vec<usize> = scene
+        .objects
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| phrase_matches(phrase, o))
+        .map(|(i, _)| i)
+        .collect();
+    let describe = |ids: &[usize]| {
+        ids.iter()
+            .map(|&i| describe_object(&scene.objects[i]))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     match (phrase.quantifier, matches.len()) {
         (_, 0) => {
             let near = near_misses(phrase, scene);
@@ -60,7 +80,11 @@ pub fn ground_phrase(phrase: &NounPhrase, scene: &Scene) -> Result<Vec<usize>> {
         }
         (Quantifier::One, n) if n > 1 => Err(Error::Grounding {
             span: phrase.span,
-            message: format!("{:?} matches {n} objects ({}); say which, or use a plural", phrase.text, describe(&matches)),
+            message: format!(
+                "{:?} matches {n} objects ({}); say which, or use a plural",
+                phrase.text,
+                describe(&matches)
+            ),
             candidates: matches.iter().map(|&i| scene.objects[i].id.clone()).collect(),
         }),
         _ => Ok(matches),
@@ -103,14 +127,26 @@ pub fn singular(noun: &str) -> String {
 /// Objects that match the phrase's category or its colour, but not both.
 fn near_misses(phrase: &NounPhrase, scene: &Scene) -> Vec<usize> {
     let relaxed = |p: NounPhrase| -> Vec<usize> {
-        scene.objects.iter().enumerate().filter(|(_, o)| phrase_matches(&p, o)).map(|(i, _)| i).collect()
+        scene
+            .objects
+            .iter()
+            .enumerate()
+            .filter(|(_, o)| phrase_matches(&p, o))
+            .map(|(i, _)| i)
+            .collect()
     };
     let mut near = Vec::new();
     if phrase.category.is_some() {
-        near.extend(relaxed(NounPhrase { color: None, ..phrase.clone() }));
+        near.extend(relaxed(NounPhrase {
+            color: None,
+            ..phrase.clone()
+        }));
     }
     if phrase.color.is_some() {
-        near.extend(relaxed(NounPhrase { category: None, ..phrase.clone() }));
+        near.extend(relaxed(NounPhrase {
+            category: None,
+            ..phrase.clone()
+        }));
     }
     near.sort_unstable();
     near.dedup();

@@ -47,7 +47,11 @@ pub struct Lexicon {
 
 /// Lowercases a phrase and folds runs of white space to one space.
 pub fn normalize_words(phrase: &str) -> String {
-    phrase.split_whitespace().map(str::to_lowercase).collect::<Vec<_>>().join(" ")
+    phrase
+        .split_whitespace()
+        .map(str::to_lowercase)
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 impl Lexicon {
@@ -64,13 +68,19 @@ impl Lexicon {
     pub fn add(&mut self, entry: LexiconEntry) -> Result<()> {
         let words: Vec<String> = entry.words.iter().map(|w| normalize_words(w)).collect();
         if entry.concept.trim().is_empty() {
-            return Err(Error::Clash { message: "a concept needs a non-empty name".into() });
+            return Err(Error::Clash {
+                message: "a concept needs a non-empty name".into(),
+            });
         }
         if words.is_empty() || words.iter().any(String::is_empty) {
-            return Err(Error::Clash { message: format!("concept {:?} needs at least one non-empty word", entry.concept) });
+            return Err(Error::Clash {
+                message: format!("concept {:?} needs at least one non-empty word", entry.concept),
+            });
         }
         if self.entries.iter().any(|e| e.concept == entry.concept) {
-            return Err(Error::Clash { message: format!("a concept named {:?} is already in the library", entry.concept) });
+            return Err(Error::Clash {
+                message: format!("a concept named {:?} is already in the library", entry.concept),
+            });
         }
         for word in &words {
             if let Some(other) = self.concept_of(word) {

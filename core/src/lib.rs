@@ -28,16 +28,22 @@ mod scene;
 mod train;
 mod truth;
 
+pub use baseline::{InitialPlanner, SequentialPlanner};
+pub use bench::{Episode, Scoring, Split, Suite, Truth, TruthRelation, episode_seed, example_set, generate};
 pub use concept::ConceptCard;
+pub use energy::{BoxPair, ConceptEnergy, RelationEnergy, ShapeEnergy};
 pub use error::{Error, Result};
 pub use examples::{Example, ExampleSet, is_concept_name};
 pub use geometry::Aabb;
 pub use goal::{Goal, Layout, Term};
 pub use ground::{ground, ground_phrase, singular};
 pub use lexicon::{ConceptKind, Lexicon, LexiconEntry, normalize_words};
+pub use library::{Concept, Library};
+pub use metrics::{Score, is_physical, relation_fraction, reward};
 pub use parse::parse;
+pub use planner::Planner;
 pub use program::{NounPhrase, Predicate, Program, Quantifier, Span};
 pub use scene::{Object, Scene, Workspace};
-pub use energy::{BoxPair, ConceptEnergy, RelationEnergy, ShapeEnergy};
-pub use library::{Concept, Library};
-pub use planner::Planner;
+pub use truth::{
+    INSIDE_AREA_RATIO, SPREAD_FULL_M, SPREAD_ZERO_M, has_oracle, relation_holds, shape_reward, shape_spread_m,
+};

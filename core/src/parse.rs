@@ -6,5 +6,8 @@ use crate::program::{Program, Span};
 
 /// Parses an instruction. Text it cannot read is refused with its byte span and what was expected.
 pub fn parse(text: &str, _lexicon: &Lexicon) -> Result<Program> {
-    Err(Error::Parse { span: Span::new(0, text.len()), message: "the parser is not written yet".into() })
+    Err(Error::Parse {
+        span: Span::new(0, text.len()),
+        message: "the parser is not written yet".into(),
+    })
 }

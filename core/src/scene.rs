@@ -22,7 +22,10 @@ pub struct Workspace {
 impl Default for Workspace {
     /// The Ravens/CLIPort table: x ∈ [0.25, 0.75], y ∈ [−0.5, 0.5].
     fn default() -> Self {
-        Workspace { x: [0.25, 0.75], y: [-0.5, 0.5] }
+        Workspace {
+            x: [0.25, 0.75],
+            y: [-0.5, 0.5],
+        }
     }
 }
 
@@ -34,10 +37,7 @@ impl Workspace {
 
     /// Whether a footprint lies wholly inside.
     pub fn contains_aabb(&self, aabb: &Aabb) -> bool {
-        aabb.mins[0] >= self.x[0]
-            && aabb.maxs[0] <= self.x[1]
-            && aabb.mins[1] >= self.y[0]
-            && aabb.maxs[1] <= self.y[1]
+        aabb.mins[0] >= self.x[0] && aabb.maxs[0] <= self.x[1] && aabb.mins[1] >= self.y[0] && aabb.maxs[1] <= self.y[1]
     }
 
     /// Centre of the workspace.
@@ -101,7 +101,11 @@ pub struct Scene {
 impl Scene {
     /// An empty scene on the default workspace.
     pub fn empty() -> Self {
-        Scene { version: 1, workspace: Workspace::default(), objects: Vec::new() }
+        Scene {
+            version: 1,
+            workspace: Workspace::default(),
+            objects: Vec::new(),
+        }
     }
 
     /// Reads and validates a version-1 scene file.
@@ -113,20 +117,42 @@ impl Scene {
     /// Validates a scene given as a JSON value; `prefix` is prepended to field paths in errors
     /// (for scenes embedded in other files, such as `examples[3].scene`).
     pub fn from_value(value: &Value, prefix: &str) -> Result<Scene> {
-        let at = |field: &str| if prefix.is_empty() { field.to_string() } else { format!("{prefix}.{field}") };
+        let at = |field: &str| {
+            if prefix.is_empty() {
+                field.to_string()
+            } else {
+                format!("{prefix}.{field}")
+            }
+        };
         let root = value.as_object().ok_or_else(|| {
-            Error::field(WHAT, if prefix.is_empty() { "(root)".into() } else { prefix.to_string() }, "expected a JSON object")
+            Error::field(
+                WHAT,
+                if prefix.is_empty() {
+                    "(root)".into()
+                } else {
+                    prefix.to_string()
+                },
+                "expected a JSON object",
+            )
         })?;
         reject_unknown(root, &["version", "workspace", "objects"], prefix)?;
-        let version = root.get("version").ok_or_else(|| Error::field(WHAT, at("version"), "missing"))?;
+        let version = root
+            .get("version")
+            .ok_or_else(|| Error::field(WHAT, at("version"), "missing"))?;
         if version.as_u64() != Some(1) {
-            return Err(Error::field(WHAT, at("version"), format!("unknown version {version}, expected 1")));
+            return Err(Error::field(
+                WHAT,
+                at("version"),
+                format!("unknown version {version}, expected 1"),
+            ));
         }
         let workspace = match root.get("workspace") {
             None => return Err(Error::field(WHAT, at("workspace"), "missing")),
             Some(w) => read_workspace(w, &at("workspace"))?,
         };
-        let objects_value = root.get("objects").ok_or_else(|| Error::field(WHAT, at("objects"), "missing"))?;
+        let objects_value = root
+            .get("objects")
+            .ok_or_else(|| Error::field(WHAT, at("objects"), "missing"))?;
         let items = objects_value
             .as_array()
             .ok_or_else(|| Error::field(WHAT, at("objects"), "expected an array of objects"))?;
@@ -142,7 +168,11 @@ impl Scene {
             }
             objects.push(object);
         }
-        Ok(Scene { version: 1, workspace, objects })
+        Ok(Scene {
+            version: 1,
+            workspace,
+            objects,
+        })
     }
 
     /// The scene as pretty JSON in the version-1 format.
@@ -181,8 +211,16 @@ impl Scene {
 fn reject_unknown(map: &Map<String, Value>, known: &[&str], prefix: &str) -> Result<()> {
     for key in map.keys() {
         if !known.contains(&key.as_str()) {
-            let field = if prefix.is_empty() { key.clone() } else { format!("{prefix}.{key}") };
-            return Err(Error::field(WHAT, field, format!("unknown field, expected one of {}", known.join(", "))));
+            let field = if prefix.is_empty() {
+                key.clone()
+            } else {
+                format!("{prefix}.{key}")
+            };
+            return Err(Error::field(
+                WHAT,
+                field,
+                format!("unknown field, expected one of {}", known.join(", ")),
+            ));
         }
     }
     Ok(())
@@ -209,13 +247,19 @@ fn read_array<const N: usize>(value: Option<&Value>, field: &str) -> Result<[f64
 }
 
 fn read_workspace(value: &Value, field: &str) -> Result<Workspace> {
-    let map = value.as_object().ok_or_else(|| Error::field(WHAT, field, "expected an object with x and y"))?;
+    let map = value
+        .as_object()
+        .ok_or_else(|| Error::field(WHAT, field, "expected an object with x and y"))?;
     reject_unknown(map, &["x", "y"], field)?;
     let x = read_array::<2>(map.get("x"), &format!("{field}.x"))?;
     let y = read_array::<2>(map.get("y"), &format!("{field}.y"))?;
     for (name, r) in [("x", x), ("y", y)] {
         if r[0] >= r[1] {
-            return Err(Error::field(WHAT, format!("{field}.{name}"), format!("expected [min, max] with min < max, got {r:?}")));
+            return Err(Error::field(
+                WHAT,
+                format!("{field}.{name}"),
+                format!("expected [min, max] with min < max, got {r:?}"),
+            ));
         }
     }
     Ok(Workspace { x, y })
@@ -225,16 +269,26 @@ fn read_string(map: &Map<String, Value>, key: &str, field: &str) -> Result<Strin
     match map.get(key) {
         None => Err(Error::field(WHAT, format!("{field}.{key}"), "missing")),
         Some(Value::String(s)) if !s.trim().is_empty() => Ok(s.clone()),
-        Some(other) => Err(Error::field(WHAT, format!("{field}.{key}"), format!("expected a non-empty string, got {other}"))),
+        Some(other) => Err(Error::field(
+            WHAT,
+            format!("{field}.{key}"),
+            format!("expected a non-empty string, got {other}"),
+        )),
     }
 }
 
 fn read_object(value: &Value, field: &str, workspace: &Workspace) -> Result<Object> {
-    let map = value.as_object().ok_or_else(|| Error::field(WHAT, field, "expected an object"))?;
+    let map = value
+        .as_object()
+        .ok_or_else(|| Error::field(WHAT, field, "expected an object"))?;
     let id = read_string(map, "id", field)?;
     // From here on the id names the object in every message.
     let field = format!("{field} (id {id:?})");
-    reject_unknown(map, &["id", "category", "color", "rgb", "size", "position", "yaw"], &field)?;
+    reject_unknown(
+        map,
+        &["id", "category", "color", "rgb", "size", "position", "yaw"],
+        &field,
+    )?;
     let category = read_string(map, "category", &field)?;
     let color = read_string(map, "color", &field)?;
     let rgb = match map.get("rgb") {
@@ -244,7 +298,11 @@ fn read_object(value: &Value, field: &str, workspace: &Workspace) -> Result<Obje
             let mut rgb = [0u8; 3];
             for (k, c) in channels.iter().enumerate() {
                 if !(0.0..=255.0).contains(c) || c.fract() != 0.0 {
-                    return Err(Error::field(WHAT, format!("{field}.rgb[{k}]"), format!("expected a whole number 0–255, got {c}")));
+                    return Err(Error::field(
+                        WHAT,
+                        format!("{field}.rgb[{k}]"),
+                        format!("expected a whole number 0–255, got {c}"),
+                    ));
                 }
                 rgb[k] = *c as u8;
             }
@@ -254,7 +312,11 @@ fn read_object(value: &Value, field: &str, workspace: &Workspace) -> Result<Obje
     let size = read_array::<3>(map.get("size"), &format!("{field}.size"))?;
     for (k, s) in size.iter().enumerate() {
         if *s <= 0.0 {
-            return Err(Error::field(WHAT, format!("{field}.size[{k}]"), format!("must be positive, got {s}")));
+            return Err(Error::field(
+                WHAT,
+                format!("{field}.size[{k}]"),
+                format!("must be positive, got {s}"),
+            ));
         }
     }
     let position = read_array::<3>(map.get("position"), &format!("{field}.position"))?;
@@ -272,5 +334,13 @@ fn read_object(value: &Value, field: &str, workspace: &Workspace) -> Result<Obje
         None => 0.0,
         Some(v) => read_number(v, &format!("{field}.yaw"))?,
     };
-    Ok(Object { id, category, color, rgb, size, position, yaw })
+    Ok(Object {
+        id,
+        category,
+        color,
+        rgb,
+        size,
+        position,
+        yaw,
+    })
 }
