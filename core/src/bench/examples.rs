@@ -132,10 +132,17 @@ fn grown(aabb: &Aabb, gap: f64) -> Aabb {
     }
 }
 
-/// 0–`max` distractors of any kind, placed clear of everything.
-fn add_distractors(pieces: &mut Vec<Piece>, placer: &mut Placer, max: usize, rng: &mut ChaCha8Rng) -> Option<()> {
+/// 0–`max` distractors of any kind but `other_than` (a shape's members' noun), placed clear of
+/// everything.
+fn add_distractors(
+    pieces: &mut Vec<Piece>,
+    placer: &mut Placer,
+    max: usize,
+    other_than: Option<&str>,
+    rng: &mut ChaCha8Rng,
+) -> Option<()> {
     for _ in 0..rng.random_range(0..=max) {
-        let kind = random_kind(rng, |_| true);
+        let kind = random_kind(rng, |k| Some(k.noun) != other_than);
         let yaw = random_yaw(&kind, rng);
         let center = placer.place([kind.size[0], kind.size[1]], yaw, rng, |_, _| true)?;
         pieces.push(Piece::fixed(kind, pick(TRAIN_COLORS, rng), yaw, center));
@@ -164,7 +171,7 @@ fn relation_draft(concept: &'static str, rng: &mut ChaCha8Rng) -> Option<Draft> 
         Piece::fixed(subject_kind, subject_color, subject_yaw, subject_center),
         Piece::fixed(reference_kind, pick(&others, rng), reference_yaw, reference_center),
     ];
-    add_distractors(&mut pieces, &mut placer, 2, rng)?;
+    add_distractors(&mut pieces, &mut placer, 2, None, rng)?;
     Some(Draft {
         pieces,
         instruction: String::new(),
@@ -203,7 +210,7 @@ fn inside_draft(rng: &mut ChaCha8Rng) -> Option<Draft> {
         Piece::fixed(item_kind, item_color, item_yaw, item_center),
         Piece::fixed(container_kind, pick(&others, rng), container_yaw, container_center),
     ];
-    add_distractors(&mut pieces, &mut placer, 2, rng)?;
+    add_distractors(&mut pieces, &mut placer, 2, None, rng)?;
     Some(Draft {
         pieces,
         instruction: String::new(),
@@ -239,7 +246,7 @@ fn shape_draft(
         .collect();
     let mut placer = Placer::new(workspace);
     placer.occupied = fps;
-    add_distractors(&mut pieces, &mut placer, 1, rng)?;
+    add_distractors(&mut pieces, &mut placer, 1, Some(kind.noun), rng)?;
     let n = goals.len();
     Some(Draft {
         pieces,
