@@ -2,6 +2,8 @@
 // Test helpers outside #[test] functions unwrap too; a panic is a test failure.
 #![allow(clippy::unwrap_used)]
 
+mod bench;
 mod examples_files;
 mod grounding;
 mod scene_files;
+mod truth;

@@ -1,0 +1,259 @@
+//! Benchmark generators, example sets and baseline planners.
+//!
+//! Every generated episode is feasible: its scene is valid, its witness layout is physically
+//! possible and scores 1, the start does not already satisfy single relations, comp-one-step or
+//! put-block-in-bowl, and the instruction parses and grounds to exactly the truth's objects.
+
+use rand::SeedableRng as _;
+use rand_chacha::ChaCha8Rng;
+use srem_core::{
+    ConceptKind, Episode, ExampleSet, Goal, InitialPlanner, Library, Planner, Score, SequentialPlanner, Split, Suite,
+    Term, Truth, example_set, generate, ground, is_physical, parse, relation_holds, reward, shape_reward,
+};
+
+fn library() -> Library {
+    srem::library_files::shipped_library().unwrap()
+}
+
+fn index_of(episode: &Episode, id: &str) -> usize {
+    episode.scene.index_of(id).unwrap()
+}
+
+/// The grounded goal names exactly the truth's relations or members, and moves what the episode lets move.
+fn check_grounding(episode: &Episode, goal: &Goal) {
+    let context = &episode.instruction;
+    match &episode.truth {
+        Truth::Relations { relations, .. } => {
+            assert_eq!(goal.terms.len(), relations.len(), "{context}");
+            for relation in relations {
+                let (s, r) = (
+                    index_of(episode, &relation.subject),
+                    index_of(episode, &relation.reference),
+                );
+                let found = goal.terms.iter().any(|t| match t {
+                    Term::Relation {
+                        concept,
+                        subjects,
+                        references,
+                    } => concept == &relation.concept && subjects == &[s] && references.contains(&r),
+                    Term::Shape { .. } => false,
+                });
+                assert!(found, "{context}: {relation:?} not in {:?}", goal.terms);
+            }
+        }
+        Truth::Shape { concept, members } => {
+            let mut expected: Vec<usize> = members.iter().map(|m| index_of(episode, m)).collect();
+            expected.sort_unstable();
+            assert_eq!(
+                goal.terms,
+                vec![Term::Shape {
+                    concept: concept.clone(),
+                    members: expected
+                }],
+                "{context}"
+            );
+        }
+    }
+    let mut movable: Vec<usize> = episode.movable.iter().map(|m| index_of(episode, m)).collect();
+    movable.sort_unstable();
+    assert_eq!(goal.movable, movable, "{context}");
+}
+
+#[test]
+fn every_generated_episode_is_feasible_and_grounds_to_its_truth() {
+    let library = library();
+    for suite in Suite::ALL {
+        for split in Split::ALL {
+            for index in 0..60 {
+                let seed = 1 + index as u64 % 5;
+                let episode = generate(suite, split, index, seed).unwrap();
+                let context = format!("{} {} {index}: {}", suite.name(), split.name(), episode.instruction);
+                episode.scene.validate().unwrap();
+                assert!(is_physical(&episode.scene), "{context}: start overlaps");
+                let goal_scene = episode.witness_scene();
+                goal_scene.validate().unwrap();
+                assert!(
+                    is_physical(&goal_scene),
+                    "{context}: witness overlaps or leaves the table"
+                );
+                assert_eq!(
+                    reward(&episode.truth, &goal_scene).unwrap(),
+                    1.0,
+                    "{context}: witness does not score 1"
+                );
+                // Objects that may not move stand where they started in the witness.
+                for (i, object) in episode.scene.objects.iter().enumerate() {
+                    if !episode.movable.contains(&object.id) {
+                        assert_eq!(episode.witness.centers[i], object.center_xy(), "{context}");
+                    }
+                }
+                if !matches!(suite, Suite::CompGroup | Suite::Circle | Suite::Line) {
+                    assert!(
+                        reward(&episode.truth, &episode.scene).unwrap() < 1.0,
+                        "{context}: start already done"
+                    );
+                }
+                let program =
+                    parse(&episode.instruction, library.lexicon()).unwrap_or_else(|e| panic!("{context}: {e}"));
+                let goal = ground(&program, &episode.scene).unwrap_or_else(|e| panic!("{context}: {e}"));
+                check_grounding(&episode, &goal);
+            }
+        }
+    }
+}
+
+#[test]
+fn generation_is_deterministic_and_files_round_trip() {
+    for suite in Suite::ALL {
+        let a = generate(suite, Split::UnseenColors, 3, 42).unwrap();
+        assert_eq!(a, generate(suite, Split::UnseenColors, 3, 42).unwrap());
+        assert_ne!(a.scene, generate(suite, Split::UnseenColors, 4, 42).unwrap().scene);
+        assert_eq!(Episode::from_json(&a.to_json()).unwrap(), a);
+    }
+}
+
+#[test]
+fn splits_use_their_colours_and_nouns() {
+    let seen_nouns = ["ring", "cube", "cylinder", "bowl", "block"];
+    for suite in Suite::ALL {
+        for index in 0..20 {
+            let unseen_colors = generate(suite, Split::UnseenColors, index, 9).unwrap();
+            for o in &unseen_colors.scene.objects {
+                assert!(["blue", "red", "green", "orange", "purple", "pink", "white"].contains(&o.color.as_str()));
+            }
+            let unseen_objects = generate(suite, Split::UnseenObjects, index, 9).unwrap();
+            for o in &unseen_objects.scene.objects {
+                assert!(!seen_nouns.contains(&o.category.as_str()), "{}", o.category);
+            }
+        }
+    }
+}
+
+fn score(planner: &dyn Planner, suite: Suite, n: usize) -> Score {
+    let library = library();
+    let rewards: Vec<f64> = (0..n)
+        .map(|index| {
+            let episode = generate(suite, Split::SeenColors, index, 0).unwrap();
+            let goal = ground(&parse(&episode.instruction, library.lexicon()).unwrap(), &episode.scene).unwrap();
+            let mut rng = ChaCha8Rng::seed_from_u64(index as u64);
+            let layout = planner.plan(&episode.scene, &goal, &mut rng).unwrap();
+            reward(&episode.truth, &episode.scene.with_centers(&layout.centers)).unwrap()
+        })
+        .collect();
+    Score::from_rewards(&rewards)
+}
+
+#[test]
+fn initial_planner_reproduces_the_no_movement_row() {
+    assert_eq!(score(&InitialPlanner, Suite::CompOneStep, 60).task_progress, 0.0);
+    for suite in [Suite::Left, Suite::Front, Suite::PutBlockInBowl] {
+        assert_eq!(score(&InitialPlanner, suite, 30).task_progress, 0.0);
+    }
+    let group = score(&InitialPlanner, Suite::CompGroup, 100).task_progress;
+    assert!(
+        (20.0..=50.0).contains(&group),
+        "comp-group with nothing moving: TP {group}"
+    );
+}
+
+#[test]
+fn sequential_planner_solves_single_predicates_and_not_every_composition() {
+    for suite in [
+        Suite::Left,
+        Suite::Right,
+        Suite::Behind,
+        Suite::Front,
+        Suite::Circle,
+        Suite::Line,
+    ] {
+        assert_eq!(
+            score(&SequentialPlanner, suite, 20).task_completion,
+            100.0,
+            "{}",
+            suite.name()
+        );
+    }
+    let one_step = score(&SequentialPlanner, Suite::CompOneStep, 60);
+    assert!(
+        one_step.task_completion > 30.0 && one_step.task_completion < 100.0,
+        "{one_step:?}"
+    );
+    let group = score(&SequentialPlanner, Suite::CompGroup, 60);
+    let initial = score(&InitialPlanner, Suite::CompGroup, 60);
+    assert!(group.task_progress > initial.task_progress, "{group:?} vs {initial:?}");
+}
+
+fn check_set(set: &ExampleSet) {
+    let set = ExampleSet::from_json(&set.to_json()).unwrap();
+    for (k, example) in set.examples.iter().enumerate() {
+        let scene = &example.scene;
+        assert!(is_physical(scene), "{} example {k}", set.concept);
+        let fp = |id: &String| scene.objects[scene.index_of(id).unwrap()].footprint();
+        match set.kind {
+            ConceptKind::Relation => {
+                let holds = relation_holds(&set.concept, &fp(&example.subjects[0]), &fp(&example.references[0]));
+                assert_eq!(holds, Some(true), "{} example {k}", set.concept);
+            }
+            ConceptKind::Shape => {
+                let centers: Vec<[f64; 2]> = example
+                    .members
+                    .iter()
+                    .map(|m| scene.objects[scene.index_of(m).unwrap()].center_xy())
+                    .collect();
+                assert_eq!(
+                    shape_reward(&set.concept, &centers),
+                    Some(1.0),
+                    "{} example {k}",
+                    set.concept
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn example_sets_are_positive_and_varied() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    for concept in ["left", "right", "behind", "front", "inside", "circle", "line"] {
+        check_set(&example_set(concept, 20, &mut rng).unwrap());
+    }
+    // Lines come at many angles, circles and lines with varied member counts.
+    let lines = example_set("line", 30, &mut rng).unwrap();
+    let angles: Vec<f64> = lines
+        .examples
+        .iter()
+        .map(|e| {
+            let c: Vec<[f64; 2]> = e
+                .members
+                .iter()
+                .map(|m| e.scene.objects[e.scene.index_of(m).unwrap()].center_xy())
+                .collect();
+            let (dx, dy) = (c[c.len() - 1][0] - c[0][0], c[c.len() - 1][1] - c[0][1]);
+            dy.atan2(dx).rem_euclid(std::f64::consts::PI)
+        })
+        .collect();
+    let spread = angles.iter().cloned().fold(f64::MIN, f64::max) - angles.iter().cloned().fold(f64::MAX, f64::min);
+    assert!(spread > 1.5, "line angles span only {spread} rad");
+    let counts: std::collections::BTreeSet<usize> = lines.examples.iter().map(|e| e.members.len()).collect();
+    assert!(counts.len() >= 3, "{counts:?}");
+    assert!(example_set("near", 3, &mut rng).is_err());
+}
+
+#[test]
+fn shipped_example_files_are_valid_positives() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/examples");
+    for (concept, n) in [
+        ("left", 10),
+        ("right", 10),
+        ("behind", 10),
+        ("front", 10),
+        ("inside", 40),
+        ("circle", 10),
+        ("line", 10),
+    ] {
+        let text = std::fs::read_to_string(dir.join(format!("{concept}.examples.json"))).unwrap();
+        let set = ExampleSet::from_json(&text).unwrap();
+        assert_eq!((set.concept.as_str(), set.examples.len()), (concept, n));
+        check_set(&set);
+    }
+}
