@@ -24,8 +24,9 @@ enum Command {
     Plan(crate::plan_cmd::PlanArgs),
     /// Train a concept from an example set into the library.
     Train(crate::train_cmd::TrainArgs),
+    /// Serve the browser workbench.
+    Serve(crate::serve::ServeArgs),
 }
-
 
 /// Runs the command line and returns the process status.
 pub fn main() -> ExitCode {
@@ -49,7 +50,7 @@ impl Cli {
         match &self.command {
             Command::Parse(a) => a.json,
             Command::Plan(a) => a.json,
-            Command::Bench(_) | Command::Train(_) => false,
+            Command::Bench(_) | Command::Train(_) | Command::Serve(_) => false,
         }
     }
 }
@@ -60,6 +61,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Bench(cmd) => crate::bench_cmd::run(cmd),
         Command::Plan(args) => crate::plan_cmd::run(args),
         Command::Train(args) => crate::train_cmd::run(args),
+        Command::Serve(args) => crate::serve::run(args),
     }
 }
 

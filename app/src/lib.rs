@@ -6,6 +6,7 @@
 pub mod cli;
 pub mod files;
 pub mod library_files;
+pub mod serve;
 
 mod bench_cmd;
 mod parse_cmd;

@@ -1,0 +1,75 @@
+//! The page's files: embedded in the binary through one explicit table, or served from a folder
+//! on disk (`--web-dir`) while editing them.
+
+/// Every file of `web/` the page needs (tests excluded): URL path, content type, content.
+pub const ASSETS: &[(&str, &str, &str)] = &[
+    (
+        "/index.html",
+        "text/html; charset=utf-8",
+        include_str!("../../../web/index.html"),
+    ),
+    (
+        "/style.css",
+        "text/css; charset=utf-8",
+        include_str!("../../../web/style.css"),
+    ),
+    (
+        "/main.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/main.js"),
+    ),
+    (
+        "/client.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/client.js"),
+    ),
+    (
+        "/view.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/view.js"),
+    ),
+    (
+        "/edit.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/edit.js"),
+    ),
+    (
+        "/history.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/history.js"),
+    ),
+    (
+        "/replay.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/replay.js"),
+    ),
+    (
+        "/colors.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/colors.js"),
+    ),
+    (
+        "/tree.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/tree.js"),
+    ),
+    (
+        "/plot.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/plot.js"),
+    ),
+    (
+        "/landscape.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/landscape.js"),
+    ),
+];
+
+/// The embedded file at URL `path` (`/` is `/index.html`): content type and content.
+pub fn embedded(path: &str) -> Option<(&'static str, &'static str)> {
+    let path = if path == "/" { "/index.html" } else { path };
+    ASSETS
+        .iter()
+        .find(|(p, _, _)| *p == path)
+        .map(|&(_, mime, body)| (mime, body))
+}

@@ -1,0 +1,165 @@
+//! `srem bench serve`: how fast the workbench's server streams a plan's frames to a WebSocket
+//! client on loopback, and how long a landscape takes; and the benchmark scenes the page's
+//! "random scene" offers.
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use anyhow::Context as _;
+use futures_util::{SinkExt as _, StreamExt as _};
+use serde_json::{Value, json};
+use srem_core::Scene;
+use tokio_tungstenite::tungstenite::Message;
+
+use super::ServeConfig;
+
+/// The benchmark suites a random scene can come from.
+pub fn random_scene_suites() -> Vec<String> {
+    Vec::new()
+}
+
+/// A random scene and its instruction from the generator of `suite`.
+pub fn random_scene(suite: &str, _seed: u64) -> anyhow::Result<(Scene, String)> {
+    anyhow::bail!(
+        "unknown benchmark suite {suite:?}; this build offers {:?}",
+        random_scene_suites()
+    )
+}
+
+/// Arguments of `srem bench serve`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct BenchServeArgs {
+    /// The scene to plan in (default: the embedded default scene).
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// The instruction to plan.
+    #[arg(long)]
+    pub instruction: String,
+    /// The concept library folder (default: the shipped library).
+    #[arg(long)]
+    pub library: Option<PathBuf>,
+    /// Plans (and landscapes) to time.
+    #[arg(long, default_value_t = 10)]
+    pub repeats: usize,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs the benchmark and prints its figures.
+pub fn run(args: BenchServeArgs) -> anyhow::Result<()> {
+    let library = crate::library_files::load_library(args.library.as_deref())?;
+    let mut config = ServeConfig::new(library.clone(), std::env::temp_dir().join("srem-bench-scenes"))?;
+    if let Some(path) = &args.scene {
+        config.default_scene = crate::files::read_scene(path)?;
+    }
+    let scene = config.default_scene.clone();
+    let program = srem_core::parse(&args.instruction, library.lexicon()).context("in --instruction")?;
+    let goal = srem_core::ground(&program, &scene).context("in --instruction")?;
+    let repeats = args.repeats.max(1);
+
+    // Landscapes in-process: the server's own computation, without the socket.
+    let binary_term = goal
+        .terms
+        .iter()
+        .position(|t| matches!(t, srem_core::Term::Relation { .. }));
+    let mut landscape_ms = Vec::new();
+    if let Some(term_idx) = binary_term {
+        let object_idx = goal.terms[term_idx].movers()[0];
+        let query = srem_core::LandscapeQuery {
+            object_idx,
+            term_idx: Some(term_idx),
+            n_cells: 64,
+        };
+        for _ in 0..repeats {
+            let t0 = Instant::now();
+            srem_core::landscape(&scene, &scene.centers(), &goal, &library, query, &|| false)?;
+            landscape_ms.push(t0.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+
+    // Plans over a real loopback WebSocket.
+    let runtime = tokio::runtime::Runtime::new().context("cannot start the async runtime")?;
+    let plans = runtime.block_on(time_plans(config, &args.instruction, repeats))?;
+
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+    };
+    let mut rates: Vec<f64> = plans.iter().map(|p| p.n_frames as f64 / p.wall.as_secs_f64()).collect();
+    let mut walls: Vec<f64> = plans.iter().map(|p| p.wall.as_secs_f64() * 1e3).collect();
+    let n_frames = plans.first().map_or(0, |p| p.n_frames);
+    let report = json!({
+        "instruction": args.instruction,
+        "repeats": repeats,
+        "frames_per_plan": n_frames,
+        "plan_wall_ms_median": median(&mut walls),
+        "frames_per_second_median": median(&mut rates),
+        "landscape_64x64_binary_ms_median": if landscape_ms.is_empty() { Value::Null } else { json!(median(&mut landscape_ms)) },
+    });
+    if args.json {
+        println!("{report}");
+    } else {
+        println!("instruction: {}", args.instruction);
+        println!("frames per plan: {n_frames}");
+        println!(
+            "plan wall time (request to plan_done), median: {:.1} ms",
+            report["plan_wall_ms_median"]
+        );
+        println!(
+            "frames reaching the client, median: {:.0} per second",
+            report["frames_per_second_median"]
+        );
+        match report["landscape_64x64_binary_ms_median"].as_f64() {
+            Some(ms) => println!("64 x 64 landscape of a binary term, median: {ms:.1} ms"),
+            None => println!("64 x 64 landscape: the instruction has no binary term"),
+        }
+    }
+    Ok(())
+}
+
+struct PlanTiming {
+    n_frames: usize,
+    wall: Duration,
+}
+
+async fn time_plans(config: ServeConfig, instruction: &str, repeats: usize) -> anyhow::Result<Vec<PlanTiming>> {
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0")
+        .await
+        .context("cannot bind loopback")?;
+    let addr = listener.local_addr()?;
+    let server = tokio::spawn(async move { axum::serve(listener, super::router(config)).await });
+    let (mut socket, _) = tokio_tungstenite::connect_async(format!("ws://{addr}/ws"))
+        .await
+        .context("cannot connect to the server")?;
+    let mut timings = Vec::new();
+    for id in 1..=repeats as u64 {
+        let request = json!({ "type": "plan", "id": id, "text": instruction });
+        let t0 = Instant::now();
+        socket.send(Message::Text(request.to_string().into())).await?;
+        let mut n_frames = 0;
+        loop {
+            let msg = tokio::time::timeout(Duration::from_secs(120), socket.next())
+                .await
+                .context("no reply from the server in 120 s")?
+                .context("the server closed the connection")??;
+            let Message::Text(text) = msg else { continue };
+            let value: Value = serde_json::from_str(text.as_str())?;
+            if value["id"].as_u64() != Some(id) {
+                continue;
+            }
+            match value["type"].as_str() {
+                Some("frames") => n_frames += value["frames"].as_array().map_or(0, Vec::len),
+                Some("plan_done") => break,
+                Some("error") => anyhow::bail!("the plan failed: {}", value["error"]["message"]),
+                _ => {}
+            }
+        }
+        timings.push(PlanTiming {
+            n_frames,
+            wall: t0.elapsed(),
+        });
+    }
+    server.abort();
+    Ok(timings)
+}

@@ -1,0 +1,159 @@
+//! `srem serve`: the browser workbench. One page (embedded `web/` files, or a folder on disk while
+//! editing) and a WebSocket JSON API, with one session per browser tab.
+//!
+//! The server binds 127.0.0.1 unless told otherwise. Nothing a browser sends is used as a path,
+//! except a scene name, which `scenes::path_of` keeps inside the scenes folder.
+
+pub mod assets;
+pub mod bench;
+pub mod planning;
+pub mod protocol;
+pub mod scenes;
+mod session;
+
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use anyhow::Context as _;
+use axum::Router;
+use axum::extract::{State, WebSocketUpgrade};
+use axum::http::{StatusCode, Uri, header};
+use axum::response::{IntoResponse, Response};
+use axum::routing::get;
+use srem_core::{Library, Scene};
+
+/// The scene a tab starts on when nothing else is chosen.
+pub const DEFAULT_SCENE_JSON: &str = include_str!("../../../scenes/default.scene.json");
+
+/// The tungstenite frame limit: far above `protocol::MAX_MESSAGE_BYTES`, so an oversized message
+/// is read and answered with an error instead of closing the connection.
+const SOCKET_MESSAGE_LIMIT: usize = 64 << 20;
+
+/// Arguments of `srem serve`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ServeArgs {
+    /// Address to bind (loopback unless told otherwise).
+    #[arg(long, default_value = "127.0.0.1")]
+    pub bind: std::net::IpAddr,
+    /// Port to listen on (0 picks a free one).
+    #[arg(long, default_value_t = 8080)]
+    pub port: u16,
+    /// The concept library folder (default: the shipped library).
+    #[arg(long)]
+    pub library: Option<PathBuf>,
+    /// The folder of `*.scene.json` files the page lists, opens and saves into.
+    #[arg(long, default_value = "scenes")]
+    pub scenes: PathBuf,
+    /// Serve the page from this folder on disk instead of the embedded copy (while editing `web/`).
+    #[arg(long)]
+    pub web_dir: Option<PathBuf>,
+}
+
+/// What the server needs, shared by every session.
+#[derive(Debug, Clone)]
+pub struct ServeConfig {
+    /// The concept library.
+    pub library: Library,
+    /// The scenes folder.
+    pub scenes_dir: PathBuf,
+    /// Serve `web/` from here instead of the embedded copy.
+    pub web_dir: Option<PathBuf>,
+    /// The scene a new tab starts on.
+    pub default_scene: Scene,
+}
+
+impl ServeConfig {
+    /// A configuration with the embedded default scene.
+    pub fn new(library: Library, scenes_dir: PathBuf) -> anyhow::Result<Self> {
+        let default_scene = Scene::from_json(DEFAULT_SCENE_JSON).context("in the embedded default scene")?;
+        Ok(ServeConfig {
+            library,
+            scenes_dir,
+            web_dir: None,
+            default_scene,
+        })
+    }
+}
+
+type AppState = Arc<ServeConfig>;
+
+/// The whole HTTP surface: `/` and the page's files, `/api/health`, and `/ws`.
+pub fn router(config: ServeConfig) -> Router {
+    let web_dir = config.web_dir.clone();
+    let router = Router::new()
+        .route("/ws", get(websocket))
+        .route("/api/health", get(health));
+    let router = match web_dir {
+        Some(dir) => router.fallback_service(tower_http::services::ServeDir::new(dir)),
+        None => router.fallback(get(embedded_file)),
+    };
+    router.with_state(Arc::new(config))
+}
+
+async fn embedded_file(uri: Uri) -> Response {
+    match assets::embedded(uri.path()) {
+        Some((mime, body)) => (
+            [(header::CONTENT_TYPE, mime), (header::CACHE_CONTROL, "no-cache")],
+            body,
+        )
+            .into_response(),
+        None => (StatusCode::NOT_FOUND, format!("no file {}", uri.path())).into_response(),
+    }
+}
+
+async fn health(State(state): State<AppState>) -> Response {
+    let concepts: Vec<_> = state.library.concepts().iter().map(|c| c.card.name.clone()).collect();
+    axum::Json(serde_json::json!({ "ok": true, "concepts": concepts })).into_response()
+}
+
+async fn websocket(ws: WebSocketUpgrade, State(state): State<AppState>) -> Response {
+    ws.max_message_size(SOCKET_MESSAGE_LIMIT)
+        .max_frame_size(SOCKET_MESSAGE_LIMIT)
+        .on_upgrade(move |socket| session::run(socket, state))
+}
+
+/// Runs `srem serve` until interrupted.
+pub fn run(args: ServeArgs) -> anyhow::Result<()> {
+    let library = crate::library_files::load_library(args.library.as_deref())?;
+    let mut config = ServeConfig::new(library, args.scenes.clone())?;
+    config.web_dir = args.web_dir.clone();
+    if let Some(dir) = &config.web_dir {
+        anyhow::ensure!(
+            dir.join("index.html").is_file(),
+            "--web-dir {}: no index.html there",
+            dir.display()
+        );
+    }
+    let runtime = tokio::runtime::Runtime::new().context("cannot start the async runtime")?;
+    runtime.block_on(async move {
+        let addr = SocketAddr::new(args.bind, args.port);
+        let listener = tokio::net::TcpListener::bind(addr)
+            .await
+            .with_context(|| format!("cannot listen on {addr}"))?;
+        let local = listener.local_addr().context("cannot read the bound address")?;
+        let untrained: Vec<_> = config
+            .library
+            .concepts()
+            .iter()
+            .filter(|c| c.energy.is_none())
+            .map(|c| c.card.name.clone())
+            .collect();
+        eprintln!(
+            "SREM Workbench: open http://{local}/ (scenes folder {})",
+            config.scenes_dir.display()
+        );
+        if !untrained.is_empty() {
+            eprintln!(
+                "note: concepts without a trained network cannot be planned: {}",
+                untrained.join(", ")
+            );
+        }
+        axum::serve(listener, router(config))
+            .with_graceful_shutdown(async {
+                tokio::signal::ctrl_c().await.ok();
+            })
+            .await
+            .context("the server stopped")
+    })
+}

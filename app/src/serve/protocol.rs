@@ -1,0 +1,282 @@
+//! The WebSocket JSON protocol between the page and the server: one JSON object per text
+//! message, tagged by `"type"`. Requests that get a reply carry an `id` the reply repeats.
+//!
+//! Nothing in a message is used as a file path; a scene `name` is checked by `scenes::path_of`.
+
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+use super::planning::{ChainEnd, Frame, Settings};
+
+/// Largest text message the server reads; a longer one gets an `error` reply.
+pub const MAX_MESSAGE_BYTES: usize = 1 << 20;
+
+/// What the page sends.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum ClientMsg {
+    /// Replace this tab's scene (after an edit, an open, an upload, an accepted plan).
+    SetScene {
+        /// Request id.
+        #[serde(default)]
+        id: u64,
+        /// A version-1 scene.
+        scene: Value,
+    },
+    /// Parse and ground an instruction in this tab's scene.
+    Parse {
+        /// Request id.
+        id: u64,
+        /// The instruction.
+        text: String,
+    },
+    /// Plan the instruction; cancels any plan still running for this tab.
+    Plan {
+        /// Request id.
+        id: u64,
+        /// The instruction.
+        text: String,
+        /// Sampler settings; the defaults when absent.
+        #[serde(default)]
+        settings: Option<Settings>,
+    },
+    /// Stop this tab's running plan and landscape.
+    Cancel,
+    /// The energy landscape of one object; cancels an older landscape still running.
+    Landscape {
+        /// Request id.
+        id: u64,
+        /// The instruction whose goal is evaluated.
+        text: String,
+        /// Id of the object moved over the grid.
+        object: String,
+        /// Index of the goal term, or absent / null for the total.
+        #[serde(default)]
+        term: Option<usize>,
+        /// Centres of every object (a replay frame); this tab's scene when absent.
+        #[serde(default)]
+        centers: Option<Vec<[f64; 2]>>,
+        /// Cells per axis (default 64).
+        #[serde(default)]
+        cells: Option<usize>,
+        /// The replay iteration these centres are from, echoed back.
+        #[serde(default)]
+        step: Option<usize>,
+    },
+    /// The names of the scenes in the scenes folder.
+    ListScenes {
+        /// Request id.
+        #[serde(default)]
+        id: u64,
+    },
+    /// Open a scene of the scenes folder; it becomes this tab's scene.
+    OpenScene {
+        /// Request id.
+        #[serde(default)]
+        id: u64,
+        /// Its name (the file is `NAME.scene.json`).
+        name: String,
+    },
+    /// Save a scene into the scenes folder.
+    SaveScene {
+        /// Request id.
+        #[serde(default)]
+        id: u64,
+        /// The name to save under.
+        name: String,
+        /// A version-1 scene.
+        scene: Value,
+    },
+    /// A random scene with its instruction from a benchmark generator.
+    RandomScene {
+        /// Request id.
+        #[serde(default)]
+        id: u64,
+        /// The benchmark suite.
+        suite: String,
+        /// The generator's seed.
+        #[serde(default)]
+        seed: u64,
+    },
+}
+
+/// One goal term, described for the page.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TermInfo {
+    /// The concept.
+    pub concept: String,
+    /// `"relation"` or `"shape"`.
+    pub kind: &'static str,
+    /// Subject ids (relations).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub subjects: Vec<String>,
+    /// Reference ids (relations).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub references: Vec<String>,
+    /// Member ids (shapes).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub members: Vec<String>,
+    /// The concept's calibrated threshold, when it has one.
+    pub threshold: Option<f32>,
+}
+
+/// A noun phrase of the program and what it grounds to.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PhraseGrounding {
+    /// Byte span in the instruction.
+    pub span: [usize; 2],
+    /// The phrase.
+    pub text: String,
+    /// Ids of the objects it picks out (empty on an error).
+    pub ids: Vec<String>,
+    /// Why it grounds to nothing usable.
+    pub error: Option<ErrorBody>,
+}
+
+/// An error as DESIGN.md gives it, plus where relevant the span in the instruction.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ErrorBody {
+    /// Machine-readable kind (`parse`, `grounding`, `protocol`, ...).
+    pub kind: String,
+    /// What went wrong.
+    pub message: String,
+    /// Byte span in the instruction, for text errors.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub span: Option<[usize; 2]>,
+}
+
+/// A term's final verdict.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TermVerdict {
+    /// Final energy.
+    pub energy: f32,
+    /// Below the concept's threshold; `None` when the concept has none.
+    pub satisfied: Option<bool>,
+}
+
+/// What the server sends.
+#[derive(Debug, Clone, Serialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum ServerMsg {
+    /// First message on a connection.
+    Welcome {
+        /// The tab's starting scene.
+        scene: Value,
+        /// Scenes in the scenes folder.
+        scenes: Vec<String>,
+        /// The library's concepts: name, kind, words, trained or not.
+        concepts: Vec<Value>,
+        /// The planner's default sampler settings.
+        settings: Settings,
+        /// Benchmark suites `random_scene` takes.
+        suites: Vec<String>,
+    },
+    /// A request failed; the connection stays up.
+    Error {
+        /// The request's id, when it had one.
+        id: Option<u64>,
+        /// What went wrong.
+        error: ErrorBody,
+    },
+    /// The tab's scene was replaced.
+    Scene {
+        /// Request id.
+        id: u64,
+        /// The scene, as the server holds it.
+        scene: Value,
+        /// The scene's name, when opened from or saved to the folder.
+        name: Option<String>,
+        /// The instruction that came with a random scene.
+        instruction: Option<String>,
+    },
+    /// The scene list.
+    Scenes {
+        /// Request id.
+        id: u64,
+        /// Names, sorted.
+        names: Vec<String>,
+    },
+    /// A scene was saved.
+    Saved {
+        /// Request id.
+        id: u64,
+        /// The name it was saved under.
+        name: String,
+    },
+    /// The parsed program and its grounding.
+    Parsed {
+        /// Request id.
+        id: u64,
+        /// The instruction parsed.
+        text: String,
+        /// The program, if the text parsed.
+        program: Option<Value>,
+        /// Every noun phrase, with what it grounds to.
+        phrases: Vec<PhraseGrounding>,
+        /// The goal's terms, if it grounded.
+        terms: Vec<TermInfo>,
+        /// The first parse or grounding error.
+        error: Option<ErrorBody>,
+    },
+    /// A plan has started.
+    PlanStarted {
+        /// Request id.
+        id: u64,
+        /// The goal's terms.
+        terms: Vec<TermInfo>,
+        /// Ids of the objects that may move.
+        movable: Vec<String>,
+        /// The settings used.
+        settings: Settings,
+    },
+    /// Some frames of the winning chain, in order.
+    Frames {
+        /// Request id.
+        id: u64,
+        /// The frames.
+        frames: Vec<Frame>,
+    },
+    /// The plan is done.
+    PlanDone {
+        /// Request id.
+        id: u64,
+        /// Every chain's end.
+        chains: Vec<ChainEnd>,
+        /// The winning chain.
+        best_chain: usize,
+        /// Each term's verdict at the winning chain's end.
+        verdicts: Vec<TermVerdict>,
+        /// Ids of the objects that moved.
+        moved: Vec<String>,
+        /// Frames sent in all.
+        n_frames: usize,
+    },
+    /// A plan or a landscape was cancelled by a newer request.
+    Cancelled {
+        /// Request id.
+        id: u64,
+    },
+    /// An energy landscape.
+    Landscape {
+        /// Request id.
+        id: u64,
+        /// The object moved over the grid.
+        object: String,
+        /// The term, or null for the total.
+        term: Option<usize>,
+        /// The replay iteration, when the request named one.
+        step: Option<usize>,
+        /// Cells per axis.
+        cells: usize,
+        /// Extent along world x.
+        x_range: [f64; 2],
+        /// Extent along world y.
+        y_range: [f64; 2],
+        /// Row-major energies (row along x).
+        energy: Vec<f32>,
+        /// Gradient at each cell.
+        grad: Vec<[f32; 2]>,
+        /// Smallest and largest energy.
+        range: [f32; 2],
+    },
+}

@@ -1,0 +1,527 @@
+//! One browser tab's session: its scene, and its plan and landscape jobs.
+//!
+//! Requests are read in order. Plans and landscapes run on blocking threads (off the async
+//! runtime); each kind has a generation counter, and a newer request of the kind (or `cancel`,
+//! or the tab closing) bumps it, which the running job sees between steps and stops.
+//! A message that is malformed, unknown or too long gets an `error` reply; the connection stays up.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use axum::extract::ws::{Message, WebSocket};
+use futures_util::{SinkExt as _, StreamExt as _};
+use serde_json::Value;
+use srem_core::{Goal, Program, Scene, Term};
+use tokio::sync::mpsc;
+
+use super::AppState;
+use super::planning::{self, Settings};
+use super::protocol::{ClientMsg, ErrorBody, MAX_MESSAGE_BYTES, PhraseGrounding, ServerMsg, TermInfo, TermVerdict};
+use super::scenes;
+
+/// Frames per `frames` message.
+const FRAMES_PER_MESSAGE: usize = 10;
+/// Default landscape resolution.
+const DEFAULT_CELLS: usize = 64;
+
+/// Serves one WebSocket connection until it closes.
+pub(super) async fn run(socket: WebSocket, state: AppState) {
+    let (mut sink, mut stream) = socket.split();
+    let (tx, mut rx) = mpsc::channel::<ServerMsg>(64);
+    let writer = tokio::spawn(async move {
+        while let Some(msg) = rx.recv().await {
+            let text = match serde_json::to_string(&msg) {
+                Ok(text) => text,
+                Err(err) => format!(r#"{{"type":"error","id":null,"error":{{"kind":"internal","message":"{err}"}}}}"#),
+            };
+            if sink.send(Message::Text(text.into())).await.is_err() {
+                break;
+            }
+        }
+    });
+    let mut session = Session::new(state, tx);
+    session.welcome().await;
+    while let Some(Ok(message)) = stream.next().await {
+        match message {
+            Message::Text(text) => session.handle(text.as_str()).await,
+            Message::Binary(_) => {
+                session
+                    .reply_error(None, "protocol", "binary messages are not understood; send JSON text")
+                    .await
+            }
+            Message::Close(_) => break,
+            Message::Ping(_) | Message::Pong(_) => {}
+        }
+    }
+    session.cancel_jobs();
+    drop(session);
+    writer.await.ok();
+}
+
+struct Session {
+    state: AppState,
+    scene: Arc<Scene>,
+    tx: mpsc::Sender<ServerMsg>,
+    plan_generation: Arc<AtomicU64>,
+    landscape_generation: Arc<AtomicU64>,
+}
+
+fn error_body(err: &anyhow::Error) -> ErrorBody {
+    let json = crate::cli::error_json(err);
+    let body = &json["error"];
+    ErrorBody {
+        kind: body["kind"].as_str().unwrap_or("input").to_string(),
+        message: body["message"].as_str().unwrap_or_default().to_string(),
+        span: body["span"]
+            .as_array()
+            .and_then(|a| Some([a.first()?.as_u64()? as usize, a.get(1)?.as_u64()? as usize])),
+    }
+}
+
+fn core_error_body(err: &srem_core::Error) -> ErrorBody {
+    ErrorBody {
+        kind: err.kind().to_string(),
+        message: err.to_string(),
+        span: err.span().map(|s| [s.start, s.end]),
+    }
+}
+
+fn ids(scene: &Scene, indices: &[usize]) -> Vec<String> {
+    indices.iter().map(|&i| scene.objects[i].id.clone()).collect()
+}
+
+impl Session {
+    fn new(state: AppState, tx: mpsc::Sender<ServerMsg>) -> Self {
+        let scene = Arc::new(state.default_scene.clone());
+        Session {
+            state,
+            scene,
+            tx,
+            plan_generation: Arc::new(AtomicU64::new(0)),
+            landscape_generation: Arc::new(AtomicU64::new(0)),
+        }
+    }
+
+    async fn send(&self, msg: ServerMsg) {
+        // The writer only stops when the socket is gone; then there is no one to tell.
+        self.tx.send(msg).await.ok();
+    }
+
+    async fn reply_error(&self, id: Option<u64>, kind: &str, message: impl Into<String>) {
+        let error = ErrorBody {
+            kind: kind.to_string(),
+            message: message.into(),
+            span: None,
+        };
+        self.send(ServerMsg::Error { id, error }).await;
+    }
+
+    fn cancel_jobs(&self) {
+        self.plan_generation.fetch_add(1, Ordering::SeqCst);
+        self.landscape_generation.fetch_add(1, Ordering::SeqCst);
+    }
+
+    async fn welcome(&self) {
+        let scenes = scenes::list(&self.state.scenes_dir).unwrap_or_default();
+        let concepts = self
+            .state
+            .library
+            .concepts()
+            .iter()
+            .map(|c| {
+                serde_json::json!({ "name": c.card.name, "kind": c.card.kind, "words": c.card.words,
+                    "trained": c.energy.is_some(), "threshold": c.card.threshold })
+            })
+            .collect();
+        let scene = serde_json::to_value(&*self.scene).unwrap_or(Value::Null);
+        let suites = super::bench::random_scene_suites();
+        self.send(ServerMsg::Welcome {
+            scene,
+            scenes,
+            concepts,
+            settings: Settings::default(),
+            suites,
+        })
+        .await;
+    }
+
+    async fn handle(&mut self, text: &str) {
+        if text.len() > MAX_MESSAGE_BYTES {
+            let message = format!(
+                "message of {} bytes is over the limit of {MAX_MESSAGE_BYTES} bytes",
+                text.len()
+            );
+            return self.reply_error(None, "protocol", message).await;
+        }
+        let value: Value = match serde_json::from_str(text) {
+            Ok(v) => v,
+            Err(err) => {
+                return self
+                    .reply_error(None, "protocol", format!("not a JSON message: {err}"))
+                    .await;
+            }
+        };
+        let id = value.get("id").and_then(Value::as_u64);
+        let msg: ClientMsg = match serde_json::from_value(value) {
+            Ok(msg) => msg,
+            Err(err) => {
+                return self
+                    .reply_error(id, "protocol", format!("not a message this server knows: {err}"))
+                    .await;
+            }
+        };
+        match msg {
+            ClientMsg::SetScene { id, scene } => self.set_scene(id, &scene, None, None).await,
+            ClientMsg::Parse { id, text } => self.parse(id, text).await,
+            ClientMsg::Plan { id, text, settings } => self.plan(id, &text, settings.unwrap_or_default()).await,
+            ClientMsg::Cancel => self.cancel_jobs(),
+            ClientMsg::Landscape {
+                id,
+                text,
+                object,
+                term,
+                centers,
+                cells,
+                step,
+            } => {
+                self.landscape(id, &text, &object, term, centers, cells.unwrap_or(DEFAULT_CELLS), step)
+                    .await
+            }
+            ClientMsg::ListScenes { id } => match scenes::list(&self.state.scenes_dir) {
+                Ok(names) => self.send(ServerMsg::Scenes { id, names }).await,
+                Err(err) => {
+                    self.send(ServerMsg::Error {
+                        id: Some(id),
+                        error: error_body(&err),
+                    })
+                    .await
+                }
+            },
+            ClientMsg::OpenScene { id, name } => match scenes::open(&self.state.scenes_dir, &name) {
+                Ok(scene) => self.replace_scene(id, scene, Some(name), None).await,
+                Err(err) => {
+                    self.send(ServerMsg::Error {
+                        id: Some(id),
+                        error: error_body(&err),
+                    })
+                    .await
+                }
+            },
+            ClientMsg::SaveScene { id, name, scene } => {
+                let result = Scene::from_value(&scene, "")
+                    .map_err(anyhow::Error::from)
+                    .and_then(|scene| scenes::save(&self.state.scenes_dir, &name, &scene));
+                match result {
+                    Ok(()) => self.send(ServerMsg::Saved { id, name }).await,
+                    Err(err) => {
+                        self.send(ServerMsg::Error {
+                            id: Some(id),
+                            error: error_body(&err),
+                        })
+                        .await
+                    }
+                }
+            }
+            ClientMsg::RandomScene { id, suite, seed } => match super::bench::random_scene(&suite, seed) {
+                Ok((scene, instruction)) => self.replace_scene(id, scene, None, Some(instruction)).await,
+                Err(err) => {
+                    self.send(ServerMsg::Error {
+                        id: Some(id),
+                        error: error_body(&err),
+                    })
+                    .await
+                }
+            },
+        }
+    }
+
+    async fn set_scene(&mut self, id: u64, scene: &Value, name: Option<String>, instruction: Option<String>) {
+        match Scene::from_value(scene, "") {
+            Ok(scene) => self.replace_scene(id, scene, name, instruction).await,
+            Err(err) => {
+                self.send(ServerMsg::Error {
+                    id: Some(id),
+                    error: core_error_body(&err),
+                })
+                .await
+            }
+        }
+    }
+
+    async fn replace_scene(&mut self, id: u64, scene: Scene, name: Option<String>, instruction: Option<String>) {
+        self.cancel_jobs();
+        let value = serde_json::to_value(&scene).unwrap_or(Value::Null);
+        self.scene = Arc::new(scene);
+        self.send(ServerMsg::Scene {
+            id,
+            scene: value,
+            name,
+            instruction,
+        })
+        .await;
+    }
+
+    fn term_infos(&self, goal: &Goal) -> Vec<TermInfo> {
+        term_infos(&self.scene, goal, &self.state.library)
+    }
+
+    fn program_and_goal(&self, text: &str) -> Result<(Program, Goal), ErrorBody> {
+        let program = srem_core::parse(text, self.state.library.lexicon()).map_err(|e| core_error_body(&e))?;
+        let goal = srem_core::ground(&program, &self.scene).map_err(|e| core_error_body(&e))?;
+        if goal.terms.is_empty() {
+            return Err(ErrorBody {
+                kind: "parse".into(),
+                message: "the instruction asks for nothing".into(),
+                span: None,
+            });
+        }
+        Ok((program, goal))
+    }
+
+    async fn parse(&self, id: u64, text: String) {
+        let scene = &self.scene;
+        let (program, mut error) = match srem_core::parse(&text, self.state.library.lexicon()) {
+            Ok(program) => (Some(program), None),
+            Err(err) => (None, Some(core_error_body(&err))),
+        };
+        let mut phrases = Vec::new();
+        let mut terms = Vec::new();
+        if let Some(program) = &program {
+            for predicate in &program.predicates {
+                let nouns = match predicate {
+                    srem_core::Predicate::Relation { subject, reference, .. } => vec![subject, reference],
+                    srem_core::Predicate::Shape { members, .. } => vec![members],
+                };
+                for phrase in nouns {
+                    let (ids, phrase_error) = match srem_core::ground_phrase(phrase, scene) {
+                        Ok(found) => (ids(scene, &found), None),
+                        Err(err) => (Vec::new(), Some(core_error_body(&err))),
+                    };
+                    if error.is_none() {
+                        error = phrase_error.clone();
+                    }
+                    let span = [phrase.span.start, phrase.span.end];
+                    phrases.push(PhraseGrounding {
+                        span,
+                        text: phrase.text.clone(),
+                        ids,
+                        error: phrase_error,
+                    });
+                }
+            }
+            match srem_core::ground(program, scene) {
+                Ok(goal) => terms = self.term_infos(&goal),
+                Err(err) => {
+                    if error.is_none() {
+                        error = Some(core_error_body(&err));
+                    }
+                }
+            }
+        }
+        let program = program.and_then(|p| serde_json::to_value(p).ok());
+        self.send(ServerMsg::Parsed {
+            id,
+            text,
+            program,
+            phrases,
+            terms,
+            error,
+        })
+        .await;
+    }
+
+    async fn plan(&self, id: u64, text: &str, settings: Settings) {
+        let generation = self.plan_generation.fetch_add(1, Ordering::SeqCst) + 1;
+        if let Err(err) = settings.validate() {
+            return self
+                .send(ServerMsg::Error {
+                    id: Some(id),
+                    error: error_body(&err),
+                })
+                .await;
+        }
+        let goal = match self.program_and_goal(text) {
+            Ok((_, goal)) => goal,
+            Err(error) => return self.send(ServerMsg::Error { id: Some(id), error }).await,
+        };
+        let terms = self.term_infos(&goal);
+        let movable = ids(&self.scene, &goal.movable);
+        self.send(ServerMsg::PlanStarted {
+            id,
+            terms,
+            movable,
+            settings,
+        })
+        .await;
+        let (scene, state, tx, counter) = (
+            self.scene.clone(),
+            self.state.clone(),
+            self.tx.clone(),
+            self.plan_generation.clone(),
+        );
+        tokio::task::spawn_blocking(move || {
+            let stale = || counter.load(Ordering::SeqCst) != generation;
+            let msg = match planning::plan(&scene, &goal, &state.library, &settings, &stale) {
+                Ok(Some(outcome)) => {
+                    for chunk in outcome.frames.chunks(FRAMES_PER_MESSAGE) {
+                        if stale() {
+                            tx.blocking_send(ServerMsg::Cancelled { id }).ok();
+                            return;
+                        }
+                        if tx
+                            .blocking_send(ServerMsg::Frames {
+                                id,
+                                frames: chunk.to_vec(),
+                            })
+                            .is_err()
+                        {
+                            return;
+                        }
+                    }
+                    plan_done(id, &scene, &goal, &state.library, &outcome)
+                }
+                Ok(None) => ServerMsg::Cancelled { id },
+                Err(err) => ServerMsg::Error {
+                    id: Some(id),
+                    error: error_body(&err),
+                },
+            };
+            tx.blocking_send(msg).ok();
+        });
+    }
+
+    #[allow(clippy::too_many_arguments)] // One per field of the request.
+    async fn landscape(
+        &self,
+        id: u64,
+        text: &str,
+        object: &str,
+        term: Option<usize>,
+        centers: Option<Vec<[f64; 2]>>,
+        cells: usize,
+        step: Option<usize>,
+    ) {
+        let generation = self.landscape_generation.fetch_add(1, Ordering::SeqCst) + 1;
+        let goal = match self.program_and_goal(text) {
+            Ok((_, goal)) => goal,
+            Err(error) => return self.send(ServerMsg::Error { id: Some(id), error }).await,
+        };
+        let Some(object_idx) = self.scene.index_of(object) else {
+            return self
+                .reply_error(Some(id), "input", format!("no object {object:?} in the scene"))
+                .await;
+        };
+        let centers = centers.unwrap_or_else(|| self.scene.centers());
+        if centers.len() != self.scene.objects.len() || centers.iter().flatten().any(|v| !v.is_finite()) {
+            let message = format!("centers: expected {} finite [x, y] pairs", self.scene.objects.len());
+            return self.reply_error(Some(id), "input", message).await;
+        }
+        let query = srem_core::LandscapeQuery {
+            object_idx,
+            term_idx: term,
+            n_cells: cells,
+        };
+        let (scene, state, tx, counter) = (
+            self.scene.clone(),
+            self.state.clone(),
+            self.tx.clone(),
+            self.landscape_generation.clone(),
+        );
+        let object = object.to_string();
+        tokio::task::spawn_blocking(move || {
+            let stale = || counter.load(Ordering::SeqCst) != generation;
+            let msg = match srem_core::landscape(&scene, &centers, &goal, &state.library, query, &stale) {
+                Ok(Some(l)) => {
+                    let range = l.energy_range();
+                    ServerMsg::Landscape {
+                        id,
+                        object,
+                        term,
+                        step,
+                        cells,
+                        x_range: l.x_range,
+                        y_range: l.y_range,
+                        energy: l.energy,
+                        grad: l.grad,
+                        range,
+                    }
+                }
+                Ok(None) => ServerMsg::Cancelled { id },
+                Err(err) => ServerMsg::Error {
+                    id: Some(id),
+                    error: core_error_body(&err),
+                },
+            };
+            tx.blocking_send(msg).ok();
+        });
+    }
+}
+
+fn term_infos(scene: &Scene, goal: &Goal, library: &srem_core::Library) -> Vec<TermInfo> {
+    goal.terms
+        .iter()
+        .map(|term| {
+            let threshold = library.get(term.concept()).and_then(|c| c.card.threshold);
+            match term {
+                Term::Relation {
+                    concept,
+                    subjects,
+                    references,
+                } => TermInfo {
+                    concept: concept.clone(),
+                    kind: "relation",
+                    subjects: ids(scene, subjects),
+                    references: ids(scene, references),
+                    members: Vec::new(),
+                    threshold,
+                },
+                Term::Shape { concept, members } => TermInfo {
+                    concept: concept.clone(),
+                    kind: "shape",
+                    subjects: Vec::new(),
+                    references: Vec::new(),
+                    members: ids(scene, members),
+                    threshold,
+                },
+            }
+        })
+        .collect()
+}
+
+fn plan_done(
+    id: u64,
+    scene: &Scene,
+    goal: &Goal,
+    library: &srem_core::Library,
+    outcome: &planning::PlanOutcome,
+) -> ServerMsg {
+    let best = &outcome.chains[outcome.best_chain.min(outcome.chains.len().saturating_sub(1))];
+    let verdicts = goal
+        .terms
+        .iter()
+        .zip(&best.term_energies)
+        .map(|(term, &energy)| {
+            let threshold = library.get(term.concept()).and_then(|c| c.card.threshold);
+            TermVerdict {
+                energy,
+                satisfied: threshold.map(|t| energy < t),
+            }
+        })
+        .collect();
+    let start = scene.centers();
+    let moved = scene
+        .objects
+        .iter()
+        .zip(start.iter().zip(&best.centers))
+        .filter(|(_, (a, b))| (a[0] - b[0]).abs() > 1e-9 || (a[1] - b[1]).abs() > 1e-9)
+        .map(|(o, _)| o.id.clone())
+        .collect();
+    ServerMsg::PlanDone {
+        id,
+        chains: outcome.chains.clone(),
+        best_chain: outcome.best_chain,
+        verdicts,
+        moved,
+        n_frames: outcome.frames.len(),
+    }
+}

@@ -1,0 +1,162 @@
+// End-to-end test of the workbench in headless Chromium (Debian's /usr/bin/chromium, driven by
+// playwright-core): load the page, type an instruction, see its parse tree, plan, scrub the
+// replay, accept, drag a reference box and see the landscape change. Saves screenshots.
+//
+// SREM_URL names the running `srem serve` (scripts/browser-test starts one); SCREENSHOT_DIR
+// (default docs/screenshots) receives the PNGs. Without Chromium, outside CI, it says it was
+// skipped and why, and exits 0.
+
+import { existsSync, mkdirSync, mkdtempSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join, dirname, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const CHROMIUM = '/usr/bin/chromium';
+const here = dirname(fileURLToPath(import.meta.url));
+const root = resolve(here, '..', '..');
+const url = process.env.SREM_URL;
+const shots = resolve(process.env.SCREENSHOT_DIR ?? join(root, 'docs', 'screenshots'));
+const instruction = process.env.SREM_INSTRUCTION ?? 'put the red cube left of the blue bowl and behind the green ring';
+
+function skip(reason) {
+  if (process.env.CI) {
+    console.error(`browser test: FAILED: ${reason} (in CI this must run)`);
+    process.exit(1);
+  }
+  console.log(`browser test: skipped: ${reason}`);
+  process.exit(0);
+}
+
+if (!url) skip('SREM_URL is not set; run scripts/browser-test, which starts srem serve');
+if (!existsSync(CHROMIUM)) skip(`${CHROMIUM} is not installed (apt-get install chromium)`);
+let chromium;
+try {
+  ({ chromium } = await import('playwright-core'));
+} catch {
+  skip('playwright-core is not installed (npm ci in tests/browser)');
+}
+
+function check(condition, message) {
+  if (!condition) throw new Error(`check failed: ${message}`);
+  console.log(`ok - ${message}`);
+}
+
+mkdirSync(shots, { recursive: true });
+const profile = mkdtempSync(join(tmpdir(), 'srem-chromium-'));
+const context = await chromium.launchPersistentContext(profile, {
+  executablePath: CHROMIUM,
+  headless: true,
+  viewport: { width: 1500, height: 900 },
+  args: [
+    '--headless',
+    '--no-sandbox',
+    '--disable-gpu',
+    '--disable-quic',
+    '--no-first-run',
+    '--disable-background-networking',
+    '--disable-component-update',
+    '--disable-sync',
+  ],
+});
+let failed = false;
+try {
+  const page = context.pages()[0] ?? (await context.newPage());
+  const pageErrors = [];
+  page.on('pageerror', (err) => pageErrors.push(err.message));
+  await page.goto(url);
+  await page.waitForSelector('body[data-ready="1"]', { timeout: 20000 });
+  const nObjects = await page.locator('#table g.obj').count();
+  check(nObjects > 0, `the table shows the default scene's ${nObjects} objects`);
+  await page.locator('#table-panel').screenshot({ path: join(shots, 'table.png') });
+
+  // An instruction the parser cannot read is underlined where it fails.
+  await page.fill('#instruction', 'put the red cube zorgle the blue bowl');
+  await page.waitForSelector('#instruction-echo .err', { timeout: 10000 });
+  check((await page.textContent('#parse-error')).length > 0, 'an unreadable instruction is underlined and explained');
+
+  await page.fill('#instruction', instruction);
+  await page.waitForSelector('#parse-tree li .concept', { timeout: 10000 });
+  const concepts = await page.locator('#parse-tree > li .concept').allTextContents();
+  check(concepts.length >= 2, `the parse tree shows the predicates: ${concepts.join(', ')}`);
+  check((await page.locator('#table [class^="role-"]').count()) > 0, 'grounded objects are highlighted on the table');
+  await page.hover('#parse-tree > li:first-child ul li:first-child .node');
+  await page.locator('#instruction-panel').screenshot({ path: join(shots, 'instruction.png') });
+
+  // Plan with Enter; frames stream and the replay plays.
+  await page.focus('#instruction');
+  await page.keyboard.press('Enter');
+  await page.waitForSelector('body[data-plan="done"]', { timeout: 120000 });
+  await page.waitForFunction(() => document.getElementById('play').textContent === 'Play', null, { timeout: 20000 });
+  const nFrames = Number(await page.getAttribute('#scrub', 'max')) + 1;
+  check(nFrames > 2, `the plan streamed ${nFrames} frames`);
+  const subject = 'g.obj[data-id]';
+  const positionAt = async (k) => {
+    await page.$eval('#scrub', (el, v) => {
+      el.value = String(v);
+      el.dispatchEvent(new Event('input', { bubbles: true }));
+    }, k);
+    return page.$$eval(subject, (gs) => gs.map((g) => g.querySelector('rect').getAttribute('x') + ',' + g.querySelector('rect').getAttribute('y')).join(' '));
+  };
+  const start = await positionAt(0);
+  const end = await positionAt(nFrames - 1);
+  check(start !== end, 'scrubbing from the first to the last iteration moves the objects');
+  const mid = Math.floor(nFrames / 3);
+  await positionAt(mid);
+  check((await page.textContent('#step-label')).includes(`${mid} /`), `the scrub slider shows iteration ${mid}`);
+  check((await page.locator('#table .ghost').count()) > 0, 'ghosts mark the start positions');
+  check((await page.locator('#legend .badge').count()) > 0, 'each term has a satisfied/violated badge');
+  check((await page.locator('#chains .chain').count()) > 0, 'the chains end layouts are shown as thumbnails');
+  await page.waitForFunction(() => Number(document.body.dataset.landscapes ?? 0) > 0, null, { timeout: 30000 });
+  await page.locator('#plan-panel').screenshot({ path: join(shots, 'plan.png') });
+
+  // Accept the goal (undoable), then drag a reference box: the landscape follows.
+  await positionAt(nFrames - 1);
+  await page.click('#accept');
+  check((await page.locator('#table .ghost').count()) === 0, 'accepting ends the replay');
+  const reference = await page.$eval('#ls-object', () => {
+    const s = window.srem.state;
+    const terms = s.parsed?.terms ?? [];
+    return terms.find((t) => t.references?.length)?.references[0] ?? null;
+  });
+  check(reference !== null, `the goal has a reference object (${reference})`);
+  await page.waitForFunction(() => Number(document.body.dataset.landscapes ?? 0) > 0, null, { timeout: 30000 });
+  await page.waitForTimeout(500);
+  const sumBefore = await page.getAttribute('body', 'data-landscape-sum');
+  const countBefore = Number(await page.getAttribute('body', 'data-landscapes'));
+  const box = await page.locator(`#table g.obj[data-id="${reference}"] rect`).first().boundingBox();
+  const from = [box.x + box.width / 2, box.y + box.height / 2];
+  await page.mouse.move(from[0], from[1]);
+  await page.mouse.down();
+  for (let k = 1; k <= 10; k++) await page.mouse.move(from[0] + 12 * k, from[1] + 6 * k);
+  await page.mouse.up();
+  await page.waitForFunction((n) => Number(document.body.dataset.landscapes) > n, countBefore, { timeout: 30000 });
+  await page.waitForTimeout(800);
+  const sumAfter = await page.getAttribute('body', 'data-landscape-sum');
+  check(sumAfter !== sumBefore, 'dragging the reference changes the landscape');
+  const boxAfter = await page.locator(`#table g.obj[data-id="${reference}"] rect`).first().boundingBox();
+  check(Math.abs(boxAfter.x - box.x) > 20, 'the dragged box moved');
+  await page.locator('#table-panel').screenshot({ path: join(shots, 'landscape.png') });
+  await page.screenshot({ path: join(shots, 'workbench.png') });
+
+  // Undo puts the reference back.
+  await page.click('#table', { position: { x: 5, y: 5 } });
+  await page.keyboard.press('Control+z');
+  const boxUndone = await page.locator(`#table g.obj[data-id="${reference}"] rect`).first().boundingBox();
+  check(Math.abs(boxUndone.x - box.x) < 1.5, 'Ctrl+Z undoes the drag');
+  check(pageErrors.length === 0, `no errors in the page${pageErrors.length ? `: ${pageErrors.join('; ')}` : ''}`);
+  console.log(`browser test: passed; screenshots in ${shots}`);
+} catch (err) {
+  failed = true;
+  console.error(`browser test: FAILED: ${err.message}`);
+  try {
+    const page = context.pages()[0];
+    await page.screenshot({ path: join(tmpdir(), 'srem-browser-failure.png') });
+    console.error(`state at failure: ${join(tmpdir(), 'srem-browser-failure.png')}; status: ${await page.textContent('#status')}`);
+  } catch {
+    // The page is gone; nothing more to show.
+  }
+} finally {
+  await context.close();
+  rmSync(profile, { recursive: true, force: true });
+}
+process.exit(failed ? 1 : 0);

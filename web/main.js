@@ -1,0 +1,887 @@
+// The workbench page: wires the pure modules to the DOM and to the server's WebSocket API.
+// State lives here; every edit makes a new scene version (history.js), drawn by `render`.
+
+import { Client } from './client.js';
+import { fitView, toScreen, toWorld, zoomAt, panBy, footprint, screenRect, workspaceRect, hitTest, onHandle, handlePixel } from './view.js';
+import * as edit from './edit.js';
+import { History } from './history.js';
+import { Replay, framesPerTick, verdicts, termLabel } from './replay.js';
+import { colorOf, css, textColorOn, heatColor } from './colors.js';
+import { buildTree, underline, byteSpanToChars, rolesOf } from './tree.js';
+import { seriesOf, drawCurves, SERIES_COLORS } from './plot.js';
+import { heatmapPixels, descentArrows } from './landscape.js';
+
+const $ = (id) => document.getElementById(id);
+const SVG_NS = 'http://www.w3.org/2000/svg';
+const ROLE_COLORS = { subject: '#ff9f1c', reference: '#2ec4b6', members: '#e056fd' };
+const SETTINGS_FIELDS = ['steps', 'chains', 'noise', 'step_size', 'seed'];
+
+const state = {
+  history: null,
+  selected: null,
+  view: null,
+  parsed: null,
+  tree: [],
+  hoverIds: null,
+  parseId: 0,
+  plan: null,
+  replay: new Replay(),
+  landscape: null,
+  landscapeImage: null,
+  lsInFlight: null,
+  lsPending: false,
+  nLandscapes: 0,
+  drag: null,
+  defaults: null,
+  dirty: true,
+};
+
+const client = new Client(`${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws`);
+
+// ---------------------------------------------------------------- helpers
+
+function scene() {
+  return state.drag?.scene ?? state.history.present;
+}
+
+function setStatus(text, isError = false) {
+  const el = $('status');
+  el.textContent = text;
+  el.title = text;
+  el.classList.toggle('error', isError);
+}
+
+function svgEl(tag, attrs = {}, parent = null) {
+  const el = document.createElementNS(SVG_NS, tag);
+  for (const [k, v] of Object.entries(attrs)) el.setAttribute(k, v);
+  if (parent) parent.appendChild(el);
+  return el;
+}
+
+function planTerms() {
+  return state.plan?.terms?.length ? state.plan.terms : (state.parsed?.terms ?? []);
+}
+
+/** Centres drawn on the table: the replay's frame while a plan is shown, else the scene's. */
+function displayCenters() {
+  const plan = state.plan;
+  const frame = state.replay.current;
+  if (plan && frame) {
+    if (plan.chains && plan.chosen !== plan.best && state.replay.atEnd && !state.replay.live) {
+      return plan.chains[plan.chosen].centers;
+    }
+    return frame.centers;
+  }
+  return edit.centersOf(scene());
+}
+
+function markDirty() {
+  state.dirty = true;
+}
+
+// ---------------------------------------------------------------- drawing the table
+
+function render() {
+  const svg = $('table');
+  const width = svg.clientWidth || 800;
+  const height = svg.clientHeight || 500;
+  const current = scene();
+  if (!state.view) state.view = fitView(current.workspace, width, height);
+  const view = state.view;
+  svg.replaceChildren();
+  const ws = workspaceRect(view, current.workspace);
+  svgEl('rect', { x: ws.left, y: ws.top, width: ws.width, height: ws.height, fill: '#20252e', stroke: '#5b6474', 'stroke-width': 1.5 }, svg);
+
+  if ($('ls-show').checked && state.landscapeImage && state.landscape) {
+    const l = state.landscape;
+    const r = screenRect(view, { mins: [l.x_range[0], l.y_range[0]], maxs: [l.x_range[1], l.y_range[1]] });
+    svgEl('image', { href: state.landscapeImage, x: r.left, y: r.top, width: r.width, height: r.height, preserveAspectRatio: 'none', opacity: 0.85, id: 'landscape-image' }, svg);
+  }
+
+  // The robot sits at the top edge (x min), facing +x (screen down).
+  const base = toScreen(view, [current.workspace.x[0], 0]);
+  svgEl('path', { d: `M ${base[0] - 14} ${base[1] - 4} L ${base[0] + 14} ${base[1] - 4} L ${base[0]} ${base[1] - 18} Z`, fill: '#5b6474' }, svg);
+  const robotLabel = svgEl('text', { x: base[0] + 18, y: base[1] - 8, class: 'axis-label' }, svg);
+  robotLabel.textContent = 'robot  (↓ +x, → +y)';
+
+  const roles = rolesOf(state.tree);
+  const centers = displayCenters();
+  const plan = state.plan;
+
+  if (plan && state.replay.length > 0) {
+    for (const id of plan.movable ?? []) {
+      const i = current.objects.findIndex((o) => o.id === id);
+      if (i < 0 || !plan.startCenters[i]) continue;
+      const r = screenRect(view, footprint(current.objects[i], plan.startCenters[i]));
+      svgEl('rect', { x: r.left, y: r.top, width: r.width, height: r.height, fill: 'none', stroke: css(colorOf(current.objects[i])), 'stroke-dasharray': '4 3', opacity: 0.7, class: 'ghost' }, svg);
+      const from = toScreen(view, plan.startCenters[i]);
+      const to = toScreen(view, centers[i]);
+      svgEl('line', { x1: from[0], y1: from[1], x2: to[0], y2: to[1], stroke: '#8a94a3', 'stroke-dasharray': '2 3' }, svg);
+    }
+  }
+
+  current.objects.forEach((object, i) => {
+    const rgb = colorOf(object);
+    const r = screenRect(view, footprint(object, centers[i]));
+    const g = svgEl('g', { 'data-id': object.id, class: 'obj' }, svg);
+    const round = ['cylinder', 'bowl', 'ring', 'plate', 'cup', 'ball', 'sphere'].includes(String(object.category).toLowerCase().replace(/s$/, ''));
+    const rx = round ? Math.min(r.width, r.height) / 2 : 3;
+    const isRing = String(object.category).toLowerCase().startsWith('ring');
+    svgEl('rect', {
+      x: r.left, y: r.top, width: r.width, height: r.height, rx,
+      fill: isRing ? 'none' : css(rgb, 0.92),
+      stroke: isRing ? css(rgb) : 'rgba(0,0,0,0.5)',
+      'stroke-width': isRing ? Math.max(3, Math.min(r.width, r.height) * 0.18) : 1,
+    }, g);
+    const role = roles.get(object.id);
+    const hovered = state.hoverIds?.includes(object.id);
+    if (role || hovered) {
+      svgEl('rect', { x: r.left - 4, y: r.top - 4, width: r.width + 8, height: r.height + 8, rx: rx + 3, fill: 'none', stroke: hovered ? '#ffffff' : ROLE_COLORS[role], 'stroke-width': hovered ? 3 : 2, 'stroke-dasharray': hovered ? '' : '5 3', class: `role-${role ?? 'hover'}` }, g);
+    }
+    if (state.selected === object.id) {
+      svgEl('rect', { x: r.left - 2, y: r.top - 2, width: r.width + 4, height: r.height + 4, rx: rx + 1, fill: 'none', stroke: '#fff', 'stroke-width': 1.5 }, g);
+    }
+    const label = svgEl('text', { x: r.left + r.width / 2, y: r.top + r.height + 12, 'text-anchor': 'middle', class: 'obj-label' }, g);
+    label.textContent = `${object.id} ${object.color} ${object.category}`;
+    if (!isRing && r.width > 18) {
+      const mark = svgEl('text', { x: r.left + r.width / 2, y: r.top + r.height / 2 + 4, 'text-anchor': 'middle', 'font-size': 10, fill: textColorOn(rgb), 'pointer-events': 'none' }, g);
+      mark.textContent = object.id;
+    }
+  });
+
+  if ($('ls-show').checked && $('ls-arrows').checked && state.landscape) {
+    const arrows = svgEl('g', { id: 'landscape-arrows', stroke: 'rgba(255,255,255,0.75)', 'stroke-width': 1.2 }, svg);
+    for (const a of descentArrows(state.landscape, 4, 0.035)) {
+      const p = toScreen(view, a.from);
+      const q = toScreen(view, a.to);
+      const angle = Math.atan2(q[1] - p[1], q[0] - p[0]);
+      const head = 4;
+      svgEl('path', {
+        d: `M ${p[0]} ${p[1]} L ${q[0]} ${q[1]} M ${q[0]} ${q[1]} L ${q[0] - head * Math.cos(angle - 0.5)} ${q[1] - head * Math.sin(angle - 0.5)} M ${q[0]} ${q[1]} L ${q[0] - head * Math.cos(angle + 0.5)} ${q[1] - head * Math.sin(angle + 0.5)}`,
+        fill: 'none',
+      }, arrows);
+    }
+  }
+
+  const selected = current.objects.find((o) => o.id === state.selected);
+  if (selected && !plan) {
+    const [hx, hy] = handlePixel(view, selected);
+    svgEl('rect', { x: hx - 5, y: hy - 5, width: 10, height: 10, fill: '#fff', stroke: '#000', class: 'resize-handle', 'data-handle': selected.id }, svg);
+  }
+  state.dirty = false;
+}
+
+// ---------------------------------------------------------------- scene changes
+
+function sceneChanged({ send = true } = {}) {
+  if (send) client.send('set_scene', { scene: state.history.present });
+  if (state.selected && !scene().objects.some((o) => o.id === state.selected)) state.selected = null;
+  updateButtons();
+  updateObjectSelect();
+  scheduleParse(0);
+  markDirty();
+}
+
+function commit(next) {
+  state.history.push(next);
+  discardPlan();
+  sceneChanged();
+}
+
+function updateButtons() {
+  $('undo').disabled = !state.history.canUndo;
+  $('redo').disabled = !state.history.canRedo;
+  const has = Boolean(state.selected);
+  $('obj-duplicate').disabled = !has;
+  $('obj-delete').disabled = !has;
+  const sel = scene().objects.find((o) => o.id === state.selected);
+  $('selection-info').textContent = sel
+    ? `${sel.id}: ${sel.color} ${sel.category}, x ${sel.position[0].toFixed(3)} y ${sel.position[1].toFixed(3)}, size ${sel.size[0].toFixed(3)} × ${sel.size[1].toFixed(3)}`
+    : '';
+  const done = Boolean(state.plan?.chains);
+  $('accept').disabled = !done;
+  $('discard').disabled = !state.plan;
+}
+
+function select(id) {
+  state.selected = id;
+  if (id && [...$('ls-object').options].some((o) => o.value === id)) {
+    $('ls-object').value = id;
+    requestLandscape();
+  }
+  updateButtons();
+  markDirty();
+}
+
+// ---------------------------------------------------------------- pointer: drag, resize, pan, zoom
+
+function pixelOf(event) {
+  const r = $('table').getBoundingClientRect();
+  return [event.clientX - r.left, event.clientY - r.top];
+}
+
+function onPointerDown(event) {
+  const pixel = pixelOf(event);
+  const current = scene();
+  const selected = current.objects.find((o) => o.id === state.selected);
+  $('table').setPointerCapture(event.pointerId);
+  if (selected && !state.plan && onHandle(state.view, selected, pixel)) {
+    state.drag = { kind: 'resize', id: selected.id, base: current, scene: current, moved: false };
+    return;
+  }
+  const centers = displayCenters();
+  const hit = hitTest(state.view, current.objects, pixel, centers);
+  if (hit) {
+    if (state.plan) discardPlan();
+    const object = current.objects.find((o) => o.id === hit);
+    const world = toWorld(state.view, pixel);
+    const grab = [world[0] - object.position[0], world[1] - object.position[1]];
+    state.drag = { kind: 'move', id: hit, base: current, scene: current, grab, moved: false };
+    select(hit);
+  } else {
+    state.drag = { kind: 'pan', last: pixel, moved: false };
+    select(null);
+  }
+}
+
+function onPointerMove(event) {
+  const drag = state.drag;
+  if (!drag) return;
+  const pixel = pixelOf(event);
+  if (drag.kind === 'pan') {
+    state.view = panBy(state.view, pixel[0] - drag.last[0], pixel[1] - drag.last[1]);
+    drag.last = pixel;
+  } else if (drag.kind === 'move') {
+    const world = toWorld(state.view, pixel);
+    drag.scene = edit.moveObject(drag.base, drag.id, [world[0] - drag.grab[0], world[1] - drag.grab[1]]);
+    drag.moved = true;
+    requestLandscape();
+  } else if (drag.kind === 'resize') {
+    const object = drag.base.objects.find((o) => o.id === drag.id);
+    const world = toWorld(state.view, pixel);
+    const size = [2 * Math.abs(world[0] - object.position[0]), 2 * Math.abs(world[1] - object.position[1])];
+    drag.scene = edit.resizeObject(drag.base, drag.id, size);
+    drag.moved = true;
+  }
+  updateButtons();
+  markDirty();
+}
+
+function onPointerUp() {
+  const drag = state.drag;
+  state.drag = null;
+  if (drag && drag.kind !== 'pan' && drag.moved) commit(drag.scene);
+  markDirty();
+}
+
+function onWheel(event) {
+  event.preventDefault();
+  state.view = zoomAt(state.view, pixelOf(event), Math.exp(-event.deltaY * 0.0015));
+  markDirty();
+}
+
+// ---------------------------------------------------------------- instruction box
+
+let parseTimer = null;
+
+function scheduleParse(delayMs = 150) {
+  clearTimeout(parseTimer);
+  parseTimer = setTimeout(() => {
+    const text = $('instruction').value;
+    if (!text.trim()) {
+      state.parsed = null;
+      state.tree = [];
+      renderInstruction();
+      return;
+    }
+    state.parseId = client.send('parse', { text });
+  }, delayMs);
+}
+
+function renderInstruction() {
+  const text = $('instruction').value;
+  const parsed = state.parsed && state.parsed.text === text ? state.parsed : null;
+  const echo = $('instruction-echo');
+  echo.replaceChildren();
+  const error = parsed?.error ?? null;
+  for (const seg of underline(text, error ? byteSpanToChars(text, error.span) : null)) {
+    const span = document.createElement('span');
+    span.textContent = seg.text;
+    if (seg.error) span.className = 'err';
+    echo.appendChild(span);
+  }
+  $('parse-error').textContent = error ? `${error.kind} error: ${error.message}` : '';
+  const list = $('parse-tree');
+  list.replaceChildren();
+  for (const pred of state.tree) {
+    const li = document.createElement('li');
+    const node = document.createElement('span');
+    node.className = 'node';
+    node.innerHTML = `<span class="role">${pred.detail}</span><span class="concept"></span>`;
+    node.querySelector('.concept').textContent = pred.label;
+    hoverable(node, pred.ids);
+    li.appendChild(node);
+    const ul = document.createElement('ul');
+    for (const child of pred.children) {
+      const cli = document.createElement('li');
+      const cnode = document.createElement('span');
+      cnode.className = 'node';
+      const role = document.createElement('span');
+      role.className = 'role';
+      role.textContent = `${child.role}:`;
+      role.style.color = ROLE_COLORS[child.role];
+      const label = document.createElement('span');
+      label.textContent = `“${child.label}”`;
+      const detail = document.createElement('span');
+      detail.className = 'role';
+      detail.textContent = ` (${child.detail})`;
+      const ids = document.createElement('span');
+      ids.className = child.error ? 'bad' : 'ids';
+      ids.textContent = child.error ? `✗ ${child.error.message}` : `→ ${child.ids.join(', ')}`;
+      cnode.append(role, label, detail, ids);
+      hoverable(cnode, child.ids);
+      cli.appendChild(cnode);
+      ul.appendChild(cli);
+    }
+    li.appendChild(ul);
+    list.appendChild(li);
+  }
+  updateTermSelect();
+  markDirty();
+}
+
+function hoverable(el, ids) {
+  el.addEventListener('mouseenter', () => {
+    state.hoverIds = ids;
+    markDirty();
+  });
+  el.addEventListener('mouseleave', () => {
+    state.hoverIds = null;
+    markDirty();
+  });
+}
+
+function onParsed(msg) {
+  if (msg.id !== state.parseId) return;
+  state.parsed = msg;
+  state.tree = buildTree(msg);
+  renderInstruction();
+  updateObjectSelect();
+  requestLandscape();
+}
+
+// ---------------------------------------------------------------- planning and replay
+
+function readSettings() {
+  const settings = {};
+  for (const f of SETTINGS_FIELDS) {
+    const v = Number($(`set-${f}`).value);
+    settings[f] = ['steps', 'chains', 'seed'].includes(f) ? Math.round(v) : v;
+  }
+  return settings;
+}
+
+function fillSettings(settings) {
+  for (const f of SETTINGS_FIELDS) $(`set-${f}`).value = settings[f];
+}
+
+function startPlan() {
+  const text = $('instruction').value.trim();
+  if (!text) {
+    setStatus('type an instruction first', true);
+    return;
+  }
+  state.replay.reset();
+  const id = client.send('plan', { text, settings: readSettings() });
+  state.plan = { id, text, terms: [], movable: [], startCenters: edit.centersOf(scene()), chains: null, best: 0, chosen: 0, verdicts: [] };
+  document.body.dataset.plan = 'running';
+  setStatus('planning…');
+  renderPlanPanel();
+  updateButtons();
+}
+
+function discardPlan() {
+  if (state.plan && !state.plan.chains) client.send('cancel');
+  state.plan = null;
+  state.replay = new Replay();
+  delete document.body.dataset.plan;
+  renderPlanPanel();
+  updateButtons();
+  markDirty();
+  requestLandscape();
+}
+
+function acceptPlan() {
+  if (!state.plan?.chains) return;
+  const plan = state.plan;
+  const centers = plan.chains[plan.chosen].centers;
+  state.plan = null;
+  state.replay = new Replay();
+  delete document.body.dataset.plan;
+  state.history.push(edit.applyCenters(state.history.present, centers));
+  renderPlanPanel();
+  sceneChanged();
+  setStatus('goal accepted into the scene (Ctrl+Z undoes it)');
+}
+
+function renderPlanPanel() {
+  const plan = state.plan;
+  const replay = state.replay;
+  $('scrub').max = Math.max(0, replay.length - 1);
+  $('scrub').value = replay.index;
+  $('step-label').textContent = replay.length ? `step ${replay.current?.step ?? replay.index} / ${replay.length - 1}` : '–';
+  $('play').textContent = replay.playing ? 'Pause' : 'Play';
+  const terms = plan?.terms ?? [];
+  const labels = terms.map(termLabel);
+  const nSteps = plan ? Math.max(replay.length, (readSettings().steps || 0) + 1) : 1;
+  drawCurves($('curves'), plan ? seriesOf(replay.frames, labels) : [], replay.index, nSteps);
+  const legend = $('legend');
+  legend.replaceChildren();
+  const frame = replay.current;
+  const now = verdicts(terms, frame?.term_energies);
+  labels.forEach((label, i) => legend.appendChild(legendItem(SERIES_COLORS[i % SERIES_COLORS.length], label, frame?.term_energies?.[i], now[i])));
+  if (plan && frame) legend.appendChild(legendItem('#ffffff', 'total (terms + priors)', frame.total, undefined));
+  renderChains();
+}
+
+function legendItem(color, label, energy, verdict) {
+  const li = document.createElement('li');
+  const swatch = document.createElement('span');
+  swatch.className = 'swatch';
+  swatch.style.background = color;
+  const text = document.createElement('span');
+  text.textContent = `${label}  ${typeof energy === 'number' ? energy.toFixed(3) : ''}`;
+  li.append(swatch, text);
+  if (verdict !== undefined) {
+    const badge = document.createElement('span');
+    badge.className = `badge ${verdict === true ? 'ok' : verdict === false ? 'bad' : 'unknown'}`;
+    badge.textContent = verdict === true ? 'satisfied' : verdict === false ? 'violated' : 'no threshold';
+    li.appendChild(badge);
+  }
+  return li;
+}
+
+function renderChains() {
+  const box = $('chains');
+  box.replaceChildren();
+  const plan = state.plan;
+  if (!plan?.chains) return;
+  const current = scene();
+  const ws = current.workspace;
+  const w = 96;
+  const h = 48;
+  const view = fitView(ws, w, h, 2);
+  plan.chains.forEach((chain, k) => {
+    const div = document.createElement('div');
+    div.className = `chain${k === plan.chosen ? ' chosen' : ''}`;
+    div.dataset.chain = k;
+    const svg = svgEl('svg', { viewBox: `0 0 ${w} ${h}` }, div);
+    const r = workspaceRect(view, ws);
+    svgEl('rect', { x: r.left, y: r.top, width: r.width, height: r.height, fill: '#20252e' }, svg);
+    current.objects.forEach((o, i) => {
+      const b = screenRect(view, footprint(o, chain.centers[i]));
+      svgEl('rect', { x: b.left, y: b.top, width: Math.max(1, b.width), height: Math.max(1, b.height), fill: css(colorOf(o)) }, svg);
+    });
+    const caption = document.createElement('div');
+    caption.textContent = `${k === plan.best ? '★ ' : ''}chain ${k} · E ${chain.total.toFixed(2)}`;
+    div.appendChild(caption);
+    div.addEventListener('click', () => {
+      plan.chosen = k;
+      state.replay.seek(state.replay.length - 1);
+      renderPlanPanel();
+      markDirty();
+      requestLandscape();
+    });
+    box.appendChild(div);
+  });
+}
+
+function onPlanMessage(msg) {
+  const plan = state.plan;
+  if (!plan || msg.id !== plan.id) return;
+  if (msg.type === 'plan_started') {
+    plan.terms = msg.terms;
+    plan.movable = msg.movable;
+    updateTermSelect();
+    updateObjectSelect();
+  } else if (msg.type === 'frames') {
+    state.replay.append(msg.frames);
+    requestLandscape();
+  } else if (msg.type === 'plan_done') {
+    plan.chains = msg.chains;
+    plan.best = msg.best_chain;
+    plan.chosen = msg.best_chain;
+    plan.verdicts = msg.verdicts;
+    state.replay.finish(true);
+    document.body.dataset.plan = 'done';
+    const ok = msg.verdicts.filter((v) => v.satisfied === true).length;
+    setStatus(`plan done: ${msg.n_frames} frames, ${ok}/${msg.verdicts.length} terms satisfied, moved ${msg.moved.join(', ') || 'nothing'}`);
+    updateButtons();
+  } else if (msg.type === 'cancelled') {
+    setStatus('plan cancelled');
+    state.plan = null;
+    delete document.body.dataset.plan;
+    updateButtons();
+  }
+  renderPlanPanel();
+  markDirty();
+}
+
+// ---------------------------------------------------------------- landscape
+
+function updateObjectSelect() {
+  const select = $('ls-object');
+  const previous = select.value;
+  select.replaceChildren();
+  const movers = new Set(state.plan?.movable ?? []);
+  for (const t of planTerms()) for (const id of [...(t.subjects ?? []), ...(t.members ?? [])]) movers.add(id);
+  for (const o of scene().objects) {
+    const opt = document.createElement('option');
+    opt.value = o.id;
+    opt.textContent = `${o.id} ${o.color} ${o.category}${movers.has(o.id) ? ' •' : ''}`;
+    select.appendChild(opt);
+  }
+  const ids = scene().objects.map((o) => o.id);
+  select.value = ids.includes(previous) && previous ? previous : ([...movers][0] ?? ids[0] ?? '');
+}
+
+function updateTermSelect() {
+  const select = $('ls-term');
+  const previous = select.value;
+  select.replaceChildren();
+  const total = document.createElement('option');
+  total.value = '';
+  total.textContent = 'total';
+  select.appendChild(total);
+  planTerms().forEach((t, i) => {
+    const opt = document.createElement('option');
+    opt.value = String(i);
+    opt.textContent = termLabel(t);
+    select.appendChild(opt);
+  });
+  select.value = [...select.options].some((o) => o.value === previous) ? previous : '';
+}
+
+function requestLandscape() {
+  if (!$('ls-show').checked || !state.history) return;
+  const text = (state.plan?.text ?? $('instruction').value).trim();
+  const object = $('ls-object').value;
+  if (!text || !object || (state.parsed && state.parsed.error && !state.plan)) return;
+  if (state.lsInFlight) {
+    state.lsPending = true;
+    return;
+  }
+  const term = $('ls-term').value === '' ? null : Number($('ls-term').value);
+  const step = state.plan && state.replay.current ? state.replay.index : null;
+  state.lsInFlight = client.send('landscape', { text, object, term, centers: displayCenters(), step });
+}
+
+function landscapeSettled(id) {
+  if (id !== state.lsInFlight) return false;
+  state.lsInFlight = null;
+  if (state.lsPending) {
+    state.lsPending = false;
+    requestLandscape();
+  }
+  return true;
+}
+
+function onLandscape(msg) {
+  if (!landscapeSettled(msg.id)) return;
+  state.landscape = msg;
+  const n = msg.cells;
+  const canvas = document.createElement('canvas');
+  canvas.width = n;
+  canvas.height = n;
+  canvas.getContext('2d').putImageData(new ImageData(heatmapPixels(msg), n, n), 0, 0);
+  state.landscapeImage = canvas.toDataURL();
+  $('ls-min').textContent = msg.range[0].toPrecision(3);
+  $('ls-max').textContent = msg.range[1].toPrecision(3);
+  $('ls-info').textContent = `${msg.object}, ${msg.term === null ? 'total' : `term ${msg.term}`}${msg.step !== null ? `, iteration ${msg.step}` : ''} (log scale)`;
+  state.nLandscapes += 1;
+  document.body.dataset.landscapes = String(state.nLandscapes);
+  document.body.dataset.landscapeSum = String(msg.energy.reduce((a, b) => a + b, 0));
+  markDirty();
+}
+
+function drawScaleBar() {
+  const c = $('ls-scale');
+  const ctx = c.getContext('2d');
+  for (let x = 0; x < c.width; x++) {
+    ctx.fillStyle = css(heatColor(x / (c.width - 1)));
+    ctx.fillRect(x, 0, 1, c.height);
+  }
+}
+
+// ---------------------------------------------------------------- scenes
+
+async function refreshSceneList(names = null) {
+  const list = names ?? (await client.request('list_scenes', {}, ['scenes'])).names;
+  const select = $('scene-list');
+  select.replaceChildren();
+  for (const name of list) {
+    const opt = document.createElement('option');
+    opt.value = name;
+    opt.textContent = name;
+    select.appendChild(opt);
+  }
+}
+
+async function withStatus(action, done) {
+  try {
+    const result = await action();
+    if (done) setStatus(done(result));
+  } catch (err) {
+    setStatus(err.message, true);
+  }
+}
+
+function bindSceneControls() {
+  $('scene-open').onclick = () =>
+    withStatus(async () => {
+      const name = $('scene-list').value;
+      const msg = await client.request('open_scene', { name }, ['scene']);
+      discardPlan();
+      state.history.push(msg.scene);
+      state.view = null;
+      $('scene-name').value = name;
+      sceneChanged({ send: false });
+      return name;
+    }, (name) => `opened ${name}`);
+  $('scene-save').onclick = () =>
+    withStatus(async () => {
+      const name = $('scene-name').value.trim();
+      const msg = await client.request('save_scene', { name, scene: state.history.present }, ['saved']);
+      await refreshSceneList();
+      return msg.name;
+    }, (name) => `saved ${name}`);
+  $('scene-download').onclick = () => {
+    const blob = new Blob([JSON.stringify(state.history.present, null, 2)], { type: 'application/json' });
+    const a = document.createElement('a');
+    a.href = URL.createObjectURL(blob);
+    a.download = `${$('scene-name').value.trim() || 'scene'}.scene.json`;
+    a.click();
+    URL.revokeObjectURL(a.href);
+  };
+  $('scene-upload').onchange = (event) => {
+    const file = event.target.files[0];
+    event.target.value = '';
+    if (!file) return;
+    withStatus(async () => {
+      let value;
+      try {
+        value = JSON.parse(await file.text());
+      } catch (err) {
+        throw new Error(`${file.name} is not JSON: ${err.message}`);
+      }
+      const msg = await client.request('set_scene', { scene: value }, ['scene']);
+      discardPlan();
+      state.history.push(msg.scene);
+      state.view = null;
+      sceneChanged({ send: false });
+      return file.name;
+    }, (name) => `uploaded ${name}`);
+  };
+  $('scene-random').onclick = () =>
+    withStatus(async () => {
+      const msg = await client.request('random_scene', { suite: $('suite-list').value, seed: Number($('random-seed').value) || 0 }, ['scene']);
+      discardPlan();
+      state.history.push(msg.scene);
+      state.view = null;
+      if (msg.instruction) $('instruction').value = msg.instruction;
+      sceneChanged({ send: false });
+      return $('suite-list').value;
+    }, (suite) => `random ${suite} scene`);
+}
+
+// ---------------------------------------------------------------- keyboard and buttons
+
+function undo() {
+  discardPlan();
+  state.history.undo();
+  sceneChanged();
+}
+
+function redo() {
+  discardPlan();
+  state.history.redo();
+  sceneChanged();
+}
+
+function deleteSelected() {
+  if (state.selected) commit(edit.deleteObject(state.history.present, state.selected));
+}
+
+function onKeyDown(event) {
+  const target = event.target;
+  const inInstruction = target === $('instruction');
+  const typing = !inInstruction && (target.tagName === 'INPUT' || target.tagName === 'SELECT' || target.tagName === 'TEXTAREA');
+  const mod = event.ctrlKey || event.metaKey;
+  if (event.key === 'Enter' && !typing && target.tagName !== 'BUTTON') {
+    event.preventDefault();
+    startPlan();
+    return;
+  }
+  if (typing || inInstruction) return;
+  if (mod && (event.key === 'z' || event.key === 'Z')) {
+    event.preventDefault();
+    if (event.shiftKey) redo();
+    else undo();
+  } else if (mod && event.key === 'y') {
+    event.preventDefault();
+    redo();
+  } else if (event.key === ' ') {
+    event.preventDefault();
+    state.replay.toggle();
+    renderPlanPanel();
+  } else if (event.key === 'ArrowRight' || event.key === 'ArrowLeft') {
+    event.preventDefault();
+    state.replay.step(event.key === 'ArrowRight' ? 1 : -1);
+    afterReplayMove();
+  } else if (event.key === 'Delete' || event.key === 'Backspace') {
+    event.preventDefault();
+    deleteSelected();
+  }
+}
+
+function afterReplayMove() {
+  renderPlanPanel();
+  markDirty();
+  requestLandscape();
+}
+
+function bindControls() {
+  const svg = $('table');
+  svg.addEventListener('pointerdown', onPointerDown);
+  svg.addEventListener('pointermove', onPointerMove);
+  svg.addEventListener('pointerup', onPointerUp);
+  svg.addEventListener('pointercancel', onPointerUp);
+  svg.addEventListener('wheel', onWheel, { passive: false });
+  window.addEventListener('resize', () => {
+    state.view = null;
+    markDirty();
+  });
+  document.addEventListener('keydown', onKeyDown);
+  $('instruction').addEventListener('input', () => {
+    renderInstruction();
+    scheduleParse();
+  });
+  $('undo').onclick = undo;
+  $('redo').onclick = redo;
+  $('obj-add').onclick = () => {
+    const size = ['new-sx', 'new-sy', 'new-sz'].map((id) => Math.max(0.01, Number($(id).value) || 0.05));
+    const category = $('new-category').value.trim() || 'cube';
+    const color = $('new-color').value.trim() || 'gray';
+    const { scene: next, id } = edit.addObject(state.history.present, { category, color, size });
+    commit(next);
+    select(id);
+  };
+  $('obj-duplicate').onclick = () => {
+    if (!state.selected) return;
+    const { scene: next, id } = edit.duplicateObject(state.history.present, state.selected);
+    commit(next);
+    select(id);
+  };
+  $('obj-delete').onclick = deleteSelected;
+  $('view-reset').onclick = () => {
+    state.view = null;
+    markDirty();
+  };
+  $('plan').onclick = startPlan;
+  $('cancel').onclick = () => {
+    client.send('cancel');
+  };
+  $('play').onclick = () => {
+    state.replay.toggle();
+    renderPlanPanel();
+  };
+  $('step-back').onclick = () => {
+    state.replay.step(-1);
+    afterReplayMove();
+  };
+  $('step-fwd').onclick = () => {
+    state.replay.step(1);
+    afterReplayMove();
+  };
+  $('scrub').addEventListener('input', () => {
+    state.replay.seek(Number($('scrub').value));
+    afterReplayMove();
+  });
+  $('accept').onclick = acceptPlan;
+  $('discard').onclick = discardPlan;
+  $('settings-reset').onclick = () => state.defaults && fillSettings(state.defaults);
+  for (const id of ['ls-show', 'ls-object', 'ls-term', 'ls-arrows']) {
+    $(id).addEventListener('change', () => {
+      markDirty();
+      requestLandscape();
+    });
+  }
+  bindSceneControls();
+}
+
+// ---------------------------------------------------------------- animation loop
+
+function frame() {
+  if (state.replay.playing) {
+    state.replay.tick(framesPerTick(state.replay.length));
+    renderPlanPanel();
+    requestLandscape();
+    markDirty();
+  }
+  if (state.dirty && state.history) render();
+  requestAnimationFrame(frame);
+}
+
+// ---------------------------------------------------------------- start
+
+async function start() {
+  bindControls();
+  drawScaleBar();
+  client.on('welcome', (msg) => {
+    state.history = new History(msg.scene);
+    state.defaults = msg.settings;
+    fillSettings(msg.settings);
+    refreshSceneList(msg.scenes);
+    const suites = $('suite-list');
+    suites.replaceChildren();
+    for (const s of msg.suites) {
+      const opt = document.createElement('option');
+      opt.value = s;
+      opt.textContent = s;
+      suites.appendChild(opt);
+    }
+    $('scene-random').disabled = msg.suites.length === 0;
+    const untrained = msg.concepts.filter((c) => !c.trained).map((c) => c.name);
+    setStatus(`${msg.concepts.length} concepts${untrained.length ? `; not trained yet: ${untrained.join(', ')}` : ''}`, false);
+    sceneChanged({ send: false });
+    renderPlanPanel();
+    document.body.dataset.ready = '1';
+  });
+  client.on('parsed', onParsed);
+  for (const t of ['plan_started', 'frames', 'plan_done', 'cancelled']) client.on(t, onPlanMessage);
+  client.on('cancelled', (msg) => landscapeSettled(msg.id));
+  client.on('landscape', onLandscape);
+  client.on('error', (msg) => {
+    if (landscapeSettled(msg.id)) {
+      $('ls-info').textContent = msg.error.message;
+      return;
+    }
+    if (state.plan && msg.id === state.plan.id) {
+      state.plan = null;
+      delete document.body.dataset.plan;
+      renderPlanPanel();
+      updateButtons();
+    }
+    setStatus(msg.error.message, true);
+  });
+  client.on('closed', () => setStatus('disconnected from the server; reload the page', true));
+  try {
+    await client.connect();
+  } catch (err) {
+    setStatus(err.message, true);
+  }
+  requestAnimationFrame(frame);
+}
+
+window.srem = { state };
+start();
