@@ -11,3 +11,5 @@ mod bench_cmd;
 mod parse_cmd;
 mod plan_cmd;
 mod train_cmd;
+
+pub use plan_cmd::{PlanOutput, plan};

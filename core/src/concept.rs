@@ -20,6 +20,11 @@ pub struct ConceptCard {
     /// Energy below which the concept counts as satisfied, calibrated on its examples.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub threshold: Option<f32>,
+    /// Whether a relation's subjects may overlap its references (true when its examples overlap, as
+    /// `ExampleSet::subjects_overlap_references` tells); the sampler's no-overlap prior skips those
+    /// pairs. `None`: the sampler asks the concept's energy.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub allows_overlap: Option<bool>,
     /// Name of the weights file beside the card.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub weights: Option<String>,
@@ -41,6 +46,10 @@ impl ConceptCard {
 
     /// The card's words as a lexicon entry.
     pub fn lexicon_entry(&self) -> LexiconEntry {
-        LexiconEntry { concept: self.name.clone(), kind: self.kind, words: self.words.clone() }
+        LexiconEntry {
+            concept: self.name.clone(),
+            kind: self.kind,
+            words: self.words.clone(),
+        }
     }
 }

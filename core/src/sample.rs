@@ -1,1 +1,792 @@
 //! The Langevin sampler: goal layouts by minimising the sum of a goal's energies and the physical priors.
+//!
+//! The variables are the table-plane centres of the goal's movable objects; sizes and yaws stay fixed,
+//! and every other object stays where it is. The energy of a layout is the sum over the goal's terms
+//! (a relation averaged over its subject × reference pairs, a shape over its member set) plus two
+//! physical priors: footprints inside the workspace, and footprints apart (except for the pairs of a
+//! relation whose concept allows overlap). Several chains run in one batch, one from the current layout
+//! and the rest from random restarts; each step is an RMSprop-preconditioned gradient step in metres
+//! plus Gaussian noise annealed to zero. The chain with the fewest unsatisfied terms (then the lowest
+//! energy) wins, and moved objects that need not move are put back.
+//!
+//! # Invariant
+//! The result depends only on the inputs and the RNG passed in: the same scene, goal, models, settings
+//! and seed give the same layout, bit for bit.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::energy::{BoxPair, ConceptEnergy, RelationEnergy, ShapeEnergy};
+use crate::error::{Error, Result};
+use crate::goal::{Goal, Layout, Term};
+use crate::scene::Scene;
+
+/// The sampler's knobs, with the planner's defaults. The UI exposes them.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SamplerSettings {
+    /// Energy evaluations per chain; the last one has no update after it.
+    pub n_steps: usize,
+    /// Chains in the batch: the first starts from the current layout, the others from random layouts.
+    pub n_chains: usize,
+    /// Largest move of one coordinate in one step at the start, metres (the preconditioned step size).
+    pub step_m: f64,
+    /// Step size at the last step, metres; the step shrinks geometrically from `step_m` to this.
+    pub final_step_m: f64,
+    /// Standard deviation of the noise added to each coordinate at the first step, metres.
+    pub noise_m: f64,
+    /// Share of the steps after which the noise has been annealed to zero (0 to 1).
+    pub noise_until: f64,
+    /// Seed of the RNG, for callers that build it from the settings (`SamplerSettings::rng`).
+    pub seed: u64,
+    /// Weight of the physical priors, per square metre of violation.
+    pub prior_weight: f64,
+    /// Gap kept between footprints by the no-overlap prior, metres.
+    pub clearance_m: f64,
+    /// Whether to record every step of the winning chain (for replay); off saves time in benchmarks.
+    pub record_frames: bool,
+}
+
+impl Default for SamplerSettings {
+    fn default() -> Self {
+        SamplerSettings {
+            n_steps: 100,
+            n_chains: 8,
+            step_m: 0.03,
+            final_step_m: 0.001,
+            noise_m: 0.01,
+            noise_until: 0.6,
+            seed: 0,
+            prior_weight: 1.0e4,
+            clearance_m: 0.005,
+            record_frames: true,
+        }
+    }
+}
+
+impl SamplerSettings {
+    /// The RNG these settings name.
+    pub fn rng(&self) -> ChaCha8Rng {
+        ChaCha8Rng::seed_from_u64(self.seed)
+    }
+
+    fn check(&self) -> Result<()> {
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        if self.n_steps == 0 || self.n_chains == 0 {
+            return Err(Error::invalid(
+                "sampler settings: n_steps and n_chains must be at least 1",
+            ));
+        }
+        if !positive(self.step_m) || !positive(self.final_step_m) {
+            return Err(Error::invalid(
+                "sampler settings: step_m and final_step_m must be positive metres",
+            ));
+        }
+        if !(self.noise_m.is_finite() && self.noise_m >= 0.0) || !(0.0..=1.0).contains(&self.noise_until) {
+            return Err(Error::invalid(
+                "sampler settings: noise_m must be ≥ 0 and noise_until within [0, 1]",
+            ));
+        }
+        if !(self.prior_weight.is_finite() && self.prior_weight >= 0.0)
+            || !(self.clearance_m.is_finite() && self.clearance_m >= 0.0)
+        {
+            return Err(Error::invalid(
+                "sampler settings: prior_weight and clearance_m must be ≥ 0",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// What the sampler needs to know of a term's concept: its energy, its verdict and its overlap rule.
+#[derive(Debug, Clone)]
+pub struct TermModel {
+    /// The learned energy, of the term's kind.
+    pub energy: ConceptEnergy,
+    /// Energy below which the concept holds (its card's calibrated threshold).
+    pub threshold: f32,
+    /// Whether a relation's subjects may overlap its references (no-overlap prior off for those pairs).
+    pub allows_overlap: bool,
+}
+
+/// One step of the winning chain, for replay.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Frame {
+    /// Index of the step; frame 0 is the chain's start, the last frame its end.
+    pub step: usize,
+    /// Centre of every object of the scene, in object order.
+    pub centers: Vec<[f64; 2]>,
+    /// Each term's energy, in goal order.
+    pub term_energies: Vec<f64>,
+    /// Energy of the physical priors.
+    pub prior_energy: f64,
+    /// Sum of the terms and the priors.
+    pub total: f64,
+}
+
+/// Where a chain started.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ChainStart {
+    /// The scene as it is.
+    Current,
+    /// A random layout of the movable objects.
+    Random,
+}
+
+/// How one chain ended.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ChainEnd {
+    /// Where it started.
+    pub start: ChainStart,
+    /// Its last layout (every object).
+    pub layout: Layout,
+    /// Sum of the terms and the priors at the end.
+    pub total: f64,
+    /// Terms the concepts do not call satisfied at the end.
+    pub n_unsatisfied: usize,
+}
+
+/// A term of the goal, judged on the chosen layout.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TermReport {
+    /// Index into `Goal::terms`.
+    pub term: usize,
+    /// The concept's name.
+    pub concept: String,
+    /// The term's energy: a relation's mean over its pairs, a shape's set energy.
+    pub energy: f64,
+    /// The largest energy of one pair (equal to `energy` for a shape); compared with the threshold.
+    pub worst_energy: f64,
+    /// The concept's calibrated threshold.
+    pub threshold: f64,
+    /// The concept's own verdict: every pair (or the set) below the threshold.
+    pub satisfied: bool,
+}
+
+/// What the sampler found.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SampleResult {
+    /// The goal layout of every object.
+    pub layout: Layout,
+    /// Index into `chains` of the winning chain.
+    pub best_chain: usize,
+    /// Every step of the winning chain (empty when frames were not recorded).
+    pub frames: Vec<Frame>,
+    /// Every chain's end.
+    pub chains: Vec<ChainEnd>,
+    /// Each term's energy and verdict on `layout`.
+    pub terms: Vec<TermReport>,
+    /// Energy of the physical priors on `layout`.
+    pub prior_energy: f64,
+    /// Footprints of `layout` that overlap (where not allowed) or leave the workspace.
+    pub n_physical_violations: usize,
+}
+
+impl SampleResult {
+    /// Whether every term holds by its concept's verdict.
+    pub fn all_satisfied(&self) -> bool {
+        self.terms.iter().all(|t| t.satisfied)
+    }
+}
+
+/// Samples a goal layout: Langevin dynamics over the centres of `goal.movable`.
+///
+/// `models` holds one model per term of `goal`, in the same order, of the term's kind.
+pub fn sample(
+    scene: &Scene,
+    goal: &Goal,
+    models: &[TermModel],
+    settings: &SamplerSettings,
+    rng: &mut ChaCha8Rng,
+) -> Result<SampleResult> {
+    settings.check()?;
+    let problem = Problem::new(scene, goal, models, settings)?;
+    Ok(problem.run(rng))
+}
+
+/// One term, resolved to its energy and its index lists.
+enum ResolvedTerm<'a> {
+    Relation {
+        energy: &'a dyn RelationEnergy,
+        /// (subject, reference) object indices.
+        pairs: Vec<(usize, usize)>,
+        threshold: f32,
+    },
+    Shape {
+        energy: &'a dyn ShapeEnergy,
+        members: Vec<usize>,
+        threshold: f32,
+    },
+}
+
+impl ResolvedTerm<'_> {
+    fn threshold(&self) -> f32 {
+        match self {
+            ResolvedTerm::Relation { threshold, .. } | ResolvedTerm::Shape { threshold, .. } => *threshold,
+        }
+    }
+
+    /// Rows this term needs in the batch buffers per layout.
+    fn rows(&self) -> usize {
+        match self {
+            ResolvedTerm::Relation { pairs, .. } => pairs.len(),
+            ResolvedTerm::Shape { members, .. } => members.len(),
+        }
+    }
+}
+
+/// The goal made concrete: what moves, the terms, the priors' geometry.
+struct Problem<'a> {
+    scene: &'a Scene,
+    settings: &'a SamplerSettings,
+    terms: Vec<ResolvedTerm<'a>>,
+    concepts: Vec<String>,
+    movable: Vec<usize>,
+    /// Half extents of each object's footprint (yaw fixed).
+    half_m: Vec<[f64; 2]>,
+    /// Footprint sizes as the energies take them.
+    size_f32: Vec<[f32; 2]>,
+    /// Range of centres that keeps each object's footprint inside the workspace.
+    center_lo: Vec<[f64; 2]>,
+    center_hi: Vec<[f64; 2]>,
+    /// Object pairs the no-overlap prior keeps apart (at least one movable).
+    apart_pairs: Vec<(usize, usize)>,
+}
+
+/// Energies and gradients of a batch of layouts.
+struct Evaluation {
+    /// n_batch × n_terms.
+    term_energy: Vec<f64>,
+    /// n_batch × n_terms: largest pair energy.
+    term_worst: Vec<f64>,
+    /// n_batch.
+    prior: Vec<f64>,
+    /// n_batch: overlaps and workspace exits.
+    n_physical: Vec<usize>,
+    /// n_batch × n_objects: gradient of the total with respect to each centre.
+    grad: Vec<[f64; 2]>,
+}
+
+/// Reused buffers for the energies' batched calls.
+struct Buffers {
+    pairs: Vec<BoxPair>,
+    energy: Vec<f32>,
+    grad_a: Vec<[f32; 2]>,
+    grad_b: Vec<[f32; 2]>,
+    set_centers: Vec<[f32; 2]>,
+}
+
+impl<'a> Problem<'a> {
+    fn new(scene: &'a Scene, goal: &Goal, models: &'a [TermModel], settings: &'a SamplerSettings) -> Result<Self> {
+        if models.len() != goal.terms.len() {
+            return Err(Error::invalid(format!(
+                "the sampler got {} concept models for {} terms",
+                models.len(),
+                goal.terms.len()
+            )));
+        }
+        let n_objects = scene.objects.len();
+        let in_scene = |i: &usize| *i < n_objects;
+        if !goal.movable.iter().all(in_scene) {
+            return Err(Error::invalid("the goal names an object the scene does not have"));
+        }
+        let mut terms = Vec::with_capacity(goal.terms.len());
+        let mut overlap_ok: Vec<(usize, usize)> = Vec::new();
+        for (term, model) in goal.terms.iter().zip(models) {
+            if !model.threshold.is_finite() {
+                return Err(Error::invalid(format!(
+                    "concept {:?} has no finite threshold",
+                    term.concept()
+                )));
+            }
+            let resolved = match (term, &model.energy) {
+                (
+                    Term::Relation {
+                        subjects, references, ..
+                    },
+                    ConceptEnergy::Relation(energy),
+                ) => {
+                    if subjects.is_empty() || references.is_empty() {
+                        return Err(Error::invalid(format!(
+                            "term {:?} has no subjects or no references",
+                            term.concept()
+                        )));
+                    }
+                    let mut pairs = Vec::with_capacity(subjects.len() * references.len());
+                    for &s in subjects {
+                        for &r in references {
+                            if !in_scene(&s) || !in_scene(&r) {
+                                return Err(Error::invalid("the goal names an object the scene does not have"));
+                            }
+                            pairs.push((s, r));
+                            if model.allows_overlap {
+                                overlap_ok.push((s.min(r), s.max(r)));
+                            }
+                        }
+                    }
+                    ResolvedTerm::Relation {
+                        energy: energy.as_ref(),
+                        pairs,
+                        threshold: model.threshold,
+                    }
+                }
+                (Term::Shape { members, .. }, ConceptEnergy::Shape(energy)) => {
+                    if members.is_empty() || !members.iter().all(in_scene) {
+                        return Err(Error::invalid(format!(
+                            "term {:?} has no members in the scene",
+                            term.concept()
+                        )));
+                    }
+                    ResolvedTerm::Shape {
+                        energy: energy.as_ref(),
+                        members: members.clone(),
+                        threshold: model.threshold,
+                    }
+                }
+                (term, _) => {
+                    return Err(Error::invalid(format!(
+                        "concept {:?} is used as a {} but its energy is of the other kind",
+                        term.concept(),
+                        match term {
+                            Term::Relation { .. } => "relation",
+                            Term::Shape { .. } => "shape",
+                        }
+                    )));
+                }
+            };
+            terms.push(resolved);
+        }
+        let footprints: Vec<_> = scene.objects.iter().map(|o| o.footprint()).collect();
+        let half_m: Vec<[f64; 2]> = footprints
+            .iter()
+            .map(|f| [0.5 * f.size()[0], 0.5 * f.size()[1]])
+            .collect();
+        let size_f32 = footprints
+            .iter()
+            .map(|f| [f.size()[0] as f32, f.size()[1] as f32])
+            .collect();
+        let ws = scene.workspace;
+        let range = |lo: f64, hi: f64, half: f64| {
+            if lo + half <= hi - half {
+                (lo + half, hi - half)
+            } else {
+                let mid = 0.5 * (lo + hi);
+                (mid, mid)
+            }
+        };
+        let mut center_lo = Vec::with_capacity(n_objects);
+        let mut center_hi = Vec::with_capacity(n_objects);
+        for h in &half_m {
+            let (x0, x1) = range(ws.x[0], ws.x[1], h[0]);
+            let (y0, y1) = range(ws.y[0], ws.y[1], h[1]);
+            center_lo.push([x0, y0]);
+            center_hi.push([x1, y1]);
+        }
+        let mut is_movable = vec![false; n_objects];
+        for &i in &goal.movable {
+            is_movable[i] = true;
+        }
+        let mut apart_pairs = Vec::new();
+        for i in 0..n_objects {
+            for j in (i + 1)..n_objects {
+                if (is_movable[i] || is_movable[j]) && !overlap_ok.contains(&(i, j)) {
+                    apart_pairs.push((i, j));
+                }
+            }
+        }
+        Ok(Problem {
+            scene,
+            settings,
+            terms,
+            concepts: goal.terms.iter().map(|t| t.concept().to_string()).collect(),
+            movable: goal.movable.clone(),
+            half_m,
+            size_f32,
+            center_lo,
+            center_hi,
+            apart_pairs,
+        })
+    }
+
+    fn n_objects(&self) -> usize {
+        self.scene.objects.len()
+    }
+
+    fn buffers(&self, n_batch: usize) -> Buffers {
+        let rows = self.terms.iter().map(ResolvedTerm::rows).max().unwrap_or(0) * n_batch;
+        Buffers {
+            pairs: Vec::with_capacity(rows),
+            energy: vec![0.0; rows],
+            grad_a: vec![[0.0; 2]; rows],
+            grad_b: vec![[0.0; 2]; rows],
+            set_centers: Vec::with_capacity(rows),
+        }
+    }
+
+    fn evaluation(&self, n_batch: usize) -> Evaluation {
+        let n_terms = self.terms.len();
+        Evaluation {
+            term_energy: vec![0.0; n_batch * n_terms],
+            term_worst: vec![0.0; n_batch * n_terms],
+            prior: vec![0.0; n_batch],
+            n_physical: vec![0; n_batch],
+            grad: vec![[0.0; 2]; n_batch * self.n_objects()],
+        }
+    }
+
+    /// Energies and gradients of `n_batch` layouts (`centers` holds n_batch × n_objects centres).
+    fn evaluate(&self, centers: &[[f64; 2]], n_batch: usize, buf: &mut Buffers, out: &mut Evaluation) {
+        let n_obj = self.n_objects();
+        let n_terms = self.terms.len();
+        out.grad[..n_batch * n_obj].iter_mut().for_each(|g| *g = [0.0; 2]);
+        let f32c = |c: [f64; 2]| [c[0] as f32, c[1] as f32];
+        for (k, term) in self.terms.iter().enumerate() {
+            match term {
+                ResolvedTerm::Relation { energy, pairs, .. } => {
+                    let rows = pairs.len() * n_batch;
+                    buf.pairs.clear();
+                    for b in 0..n_batch {
+                        let layout = &centers[b * n_obj..(b + 1) * n_obj];
+                        buf.pairs.extend(pairs.iter().map(|&(s, r)| BoxPair {
+                            subject_center: f32c(layout[s]),
+                            subject_size: self.size_f32[s],
+                            reference_center: f32c(layout[r]),
+                            reference_size: self.size_f32[r],
+                        }));
+                    }
+                    energy.energy_and_grad(
+                        &buf.pairs,
+                        &mut buf.energy[..rows],
+                        &mut buf.grad_a[..rows],
+                        &mut buf.grad_b[..rows],
+                    );
+                    let inv = 1.0 / pairs.len() as f64;
+                    for b in 0..n_batch {
+                        let (mut sum, mut worst) = (0.0, f64::NEG_INFINITY);
+                        let grad = &mut out.grad[b * n_obj..(b + 1) * n_obj];
+                        for (p, &(s, r)) in pairs.iter().enumerate() {
+                            let row = b * pairs.len() + p;
+                            let e = f64::from(buf.energy[row]);
+                            sum += e;
+                            worst = worst.max(e);
+                            for a in 0..2 {
+                                grad[s][a] += inv * f64::from(buf.grad_a[row][a]);
+                                grad[r][a] += inv * f64::from(buf.grad_b[row][a]);
+                            }
+                        }
+                        out.term_energy[b * n_terms + k] = sum * inv;
+                        out.term_worst[b * n_terms + k] = worst;
+                    }
+                }
+                ResolvedTerm::Shape { energy, members, .. } => {
+                    let rows = members.len() * n_batch;
+                    buf.set_centers.clear();
+                    for b in 0..n_batch {
+                        let layout = &centers[b * n_obj..(b + 1) * n_obj];
+                        buf.set_centers.extend(members.iter().map(|&m| f32c(layout[m])));
+                    }
+                    energy.energy_and_grad(
+                        &buf.set_centers,
+                        members.len(),
+                        &mut buf.energy[..n_batch],
+                        &mut buf.grad_a[..rows],
+                    );
+                    for b in 0..n_batch {
+                        let grad = &mut out.grad[b * n_obj..(b + 1) * n_obj];
+                        for (p, &m) in members.iter().enumerate() {
+                            let row = b * members.len() + p;
+                            for a in 0..2 {
+                                grad[m][a] += f64::from(buf.grad_a[row][a]);
+                            }
+                        }
+                        let e = f64::from(buf.energy[b]);
+                        out.term_energy[b * n_terms + k] = e;
+                        out.term_worst[b * n_terms + k] = e;
+                    }
+                }
+            }
+        }
+        for b in 0..n_batch {
+            let layout = &centers[b * n_obj..(b + 1) * n_obj];
+            let grad = &mut out.grad[b * n_obj..(b + 1) * n_obj];
+            let (prior, n_physical) = self.priors(layout, grad);
+            out.prior[b] = prior;
+            out.n_physical[b] = n_physical;
+        }
+    }
+
+    /// The physical priors of one layout: adds their gradient into `grad`, returns their energy and the
+    /// number of footprints that overlap (where not allowed) or leave the workspace.
+    fn priors(&self, layout: &[[f64; 2]], grad: &mut [[f64; 2]]) -> (f64, usize) {
+        let w = self.settings.prior_weight;
+        let gap = self.settings.clearance_m;
+        let mut energy = 0.0;
+        let mut n_physical = 0;
+        for &i in &self.movable {
+            for a in 0..2 {
+                let below = self.center_lo[i][a] - layout[i][a];
+                let above = layout[i][a] - self.center_hi[i][a];
+                if below > 0.0 {
+                    energy += w * below * below;
+                    grad[i][a] -= 2.0 * w * below;
+                }
+                if above > 0.0 {
+                    energy += w * above * above;
+                    grad[i][a] += 2.0 * w * above;
+                }
+                if below > 1e-9 || above > 1e-9 {
+                    n_physical += 1;
+                }
+            }
+        }
+        for &(i, j) in &self.apart_pairs {
+            let d = [layout[i][0] - layout[j][0], layout[i][1] - layout[j][1]];
+            let touch = [
+                self.half_m[i][0] + self.half_m[j][0],
+                self.half_m[i][1] + self.half_m[j][1],
+            ];
+            let pen = [touch[0] + gap - d[0].abs(), touch[1] + gap - d[1].abs()];
+            if pen[0] <= 0.0 || pen[1] <= 0.0 {
+                continue;
+            }
+            if touch[0] - d[0].abs() > 1e-9 && touch[1] - d[1].abs() > 1e-9 {
+                n_physical += 1;
+            }
+            // Push apart along the axis of least penetration; a tie in position pushes i towards +.
+            let a = if pen[0] <= pen[1] { 0 } else { 1 };
+            let p = pen[a];
+            let dir = if d[a] >= 0.0 { 1.0 } else { -1.0 };
+            energy += w * p * p;
+            grad[i][a] -= 2.0 * w * p * dir;
+            grad[j][a] += 2.0 * w * p * dir;
+        }
+        (energy, n_physical)
+    }
+
+    fn clamp(&self, i: usize, c: [f64; 2]) -> [f64; 2] {
+        [
+            c[0].clamp(self.center_lo[i][0], self.center_hi[i][0]),
+            c[1].clamp(self.center_lo[i][1], self.center_hi[i][1]),
+        ]
+    }
+
+    fn n_unsatisfied(&self, eval: &Evaluation, b: usize) -> usize {
+        let n_terms = self.terms.len();
+        self.terms
+            .iter()
+            .enumerate()
+            .filter(|(k, t)| eval.term_worst[b * n_terms + k] >= f64::from(t.threshold()))
+            .count()
+    }
+
+    fn total(&self, eval: &Evaluation, b: usize) -> f64 {
+        let n_terms = self.terms.len();
+        eval.term_energy[b * n_terms..(b + 1) * n_terms].iter().sum::<f64>() + eval.prior[b]
+    }
+
+    fn run(&self, rng: &mut ChaCha8Rng) -> SampleResult {
+        let s = self.settings;
+        let n_obj = self.n_objects();
+        let n_chains = s.n_chains;
+        let n_terms = self.terms.len();
+        let start = self.scene.centers();
+
+        // Initial layouts: chain 0 as the scene is, the others with the movable objects anywhere.
+        let mut centers: Vec<[f64; 2]> = Vec::with_capacity(n_chains * n_obj);
+        for chain in 0..n_chains {
+            centers.extend_from_slice(&start);
+            if chain > 0 {
+                for &i in &self.movable {
+                    let lo = self.center_lo[i];
+                    let hi = self.center_hi[i];
+                    centers[chain * n_obj + i] = [
+                        lo[0] + (hi[0] - lo[0]) * rng.random::<f64>(),
+                        lo[1] + (hi[1] - lo[1]) * rng.random::<f64>(),
+                    ];
+                }
+            }
+        }
+
+        let mut buf = self.buffers(n_chains);
+        let mut eval = self.evaluation(n_chains);
+        let mut mean_square = vec![[0.0f64; 2]; n_chains * n_obj];
+        let n_slots = self.movable.len();
+        let (mut traj, mut traj_energy, mut traj_prior) = if s.record_frames {
+            (
+                Vec::with_capacity(s.n_steps * n_chains * n_slots),
+                Vec::with_capacity(s.n_steps * n_chains * n_terms),
+                Vec::with_capacity(s.n_steps * n_chains),
+            )
+        } else {
+            (Vec::new(), Vec::new(), Vec::new())
+        };
+
+        const BETA: f64 = 0.9;
+        const MAX_NORMALISED: f64 = 3.0;
+        let decay = (s.final_step_m / s.step_m).ln();
+        for step in 0..s.n_steps {
+            self.evaluate(&centers, n_chains, &mut buf, &mut eval);
+            if s.record_frames {
+                for chain in 0..n_chains {
+                    traj.extend(self.movable.iter().map(|&i| centers[chain * n_obj + i]));
+                }
+                traj_energy.extend_from_slice(&eval.term_energy);
+                traj_prior.extend_from_slice(&eval.prior);
+            }
+            if step + 1 == s.n_steps {
+                break;
+            }
+            let frac = if s.n_steps > 2 {
+                step as f64 / (s.n_steps - 2) as f64
+            } else {
+                1.0
+            };
+            let step_m = s.step_m * (decay * frac).exp();
+            let noise_m = if frac < s.noise_until {
+                s.noise_m * (1.0 - frac / s.noise_until).powi(2)
+            } else {
+                0.0
+            };
+            for chain in 0..n_chains {
+                for &i in &self.movable {
+                    let idx = chain * n_obj + i;
+                    let mut c = centers[idx];
+                    for a in 0..2 {
+                        let g = eval.grad[idx][a];
+                        let ms = &mut mean_square[idx][a];
+                        *ms = if step == 0 {
+                            g * g
+                        } else {
+                            BETA * *ms + (1.0 - BETA) * g * g
+                        };
+                        let rms = ms.sqrt();
+                        let normalised = if rms > 0.0 {
+                            (g / rms).clamp(-MAX_NORMALISED, MAX_NORMALISED)
+                        } else {
+                            0.0
+                        };
+                        c[a] -= step_m * normalised;
+                        if noise_m > 0.0 {
+                            c[a] += noise_m * standard_normal(rng);
+                        }
+                    }
+                    centers[idx] = self.clamp(i, c);
+                }
+            }
+        }
+
+        // Every chain's end, judged by the concepts' verdicts, then the energy.
+        let chains: Vec<ChainEnd> = (0..n_chains)
+            .map(|chain| ChainEnd {
+                start: if chain == 0 {
+                    ChainStart::Current
+                } else {
+                    ChainStart::Random
+                },
+                layout: Layout {
+                    centers: centers[chain * n_obj..(chain + 1) * n_obj].to_vec(),
+                },
+                total: self.total(&eval, chain),
+                n_unsatisfied: self.n_unsatisfied(&eval, chain),
+            })
+            .collect();
+        let key = |chain: usize| {
+            (
+                self.n_unsatisfied(&eval, chain) + eval.n_physical[chain],
+                self.total(&eval, chain),
+            )
+        };
+        let best_chain = (0..n_chains)
+            .min_by(|&a, &b| {
+                let (ka, kb) = (key(a), key(b));
+                ka.0.cmp(&kb.0).then(ka.1.total_cmp(&kb.1)).then(a.cmp(&b))
+            })
+            .unwrap_or(0);
+
+        let frames = if s.record_frames {
+            (0..s.n_steps)
+                .map(|step| {
+                    let mut frame_centers = start.clone();
+                    let base = (step * n_chains + best_chain) * n_slots;
+                    for (slot, &i) in self.movable.iter().enumerate() {
+                        frame_centers[i] = traj[base + slot];
+                    }
+                    let e0 = (step * n_chains + best_chain) * n_terms;
+                    let term_energies = traj_energy[e0..e0 + n_terms].to_vec();
+                    let prior_energy = traj_prior[step * n_chains + best_chain];
+                    let total = term_energies.iter().sum::<f64>() + prior_energy;
+                    Frame {
+                        step,
+                        centers: frame_centers,
+                        term_energies,
+                        prior_energy,
+                        total,
+                    }
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+
+        let chosen = self.settle(chains[best_chain].layout.centers.clone(), &start, &mut buf);
+        let mut final_eval = self.evaluation(1);
+        self.evaluate(&chosen, 1, &mut buf, &mut final_eval);
+        let terms = self
+            .terms
+            .iter()
+            .enumerate()
+            .map(|(k, t)| {
+                let worst = final_eval.term_worst[k];
+                TermReport {
+                    term: k,
+                    concept: self.concepts[k].clone(),
+                    energy: final_eval.term_energy[k],
+                    worst_energy: worst,
+                    threshold: f64::from(t.threshold()),
+                    satisfied: worst < f64::from(t.threshold()),
+                }
+            })
+            .collect();
+        SampleResult {
+            layout: Layout { centers: chosen },
+            best_chain,
+            frames,
+            chains,
+            terms,
+            prior_energy: final_eval.prior[0],
+            n_physical_violations: final_eval.n_physical[0],
+        }
+    }
+
+    /// Puts back every moved object whose return changes no concept's verdict and adds no physical
+    /// violation: move only what must move.
+    fn settle(&self, mut layout: Vec<[f64; 2]>, start: &[[f64; 2]], buf: &mut Buffers) -> Vec<[f64; 2]> {
+        let mut eval = self.evaluation(1);
+        self.evaluate(&layout, 1, buf, &mut eval);
+        let mut key = (self.n_unsatisfied(&eval, 0), eval.n_physical[0]);
+        for &i in &self.movable {
+            if layout[i] == start[i] {
+                continue;
+            }
+            let moved_to = layout[i];
+            layout[i] = start[i];
+            self.evaluate(&layout, 1, buf, &mut eval);
+            let candidate = (self.n_unsatisfied(&eval, 0), eval.n_physical[0]);
+            if candidate.0 <= key.0 && candidate.1 <= key.1 {
+                key = candidate;
+            } else {
+                layout[i] = moved_to;
+            }
+        }
+        layout
+    }
+}
+
+/// One draw of N(0, 1) by the Box–Muller transform (two uniforms from the RNG).
+fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
+    let u1: f64 = 1.0 - rng.random::<f64>(); // in (0, 1]
+    let u2: f64 = rng.random::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
