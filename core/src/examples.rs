@@ -47,27 +47,15 @@ impl ExampleSet {
     /// Reads and validates a version-1 example set.
     pub fn from_json(text: &str) -> Result<ExampleSet> {
         let value: Value = serde_json::from_str(text).map_err(|e| Error::json(WHAT, &e))?;
-        let root = value
-            .as_object()
-            .ok_or_else(|| Error::field(WHAT, "(root)", "expected a JSON object"))?;
+        let root = value.as_object().ok_or_else(|| Error::field(WHAT, "(root)", "expected a JSON object"))?;
         for key in root.keys() {
             if !["version", "concept", "kind", "words", "examples"].contains(&key.as_str()) {
-                return Err(Error::field(
-                    WHAT,
-                    key.clone(),
-                    "unknown field, expected version, concept, kind, words, examples",
-                ));
+                return Err(Error::field(WHAT, key.clone(), "unknown field, expected version, concept, kind, words, examples"));
             }
         }
         match root.get("version") {
             Some(v) if v.as_u64() == Some(1) => {}
-            Some(v) => {
-                return Err(Error::field(
-                    WHAT,
-                    "version",
-                    format!("unknown version {v}, expected 1"),
-                ));
-            }
+            Some(v) => return Err(Error::field(WHAT, "version", format!("unknown version {v}, expected 1"))),
             None => return Err(Error::field(WHAT, "version", "missing")),
         }
         let concept = match root.get("concept") {
@@ -84,20 +72,8 @@ impl ExampleSet {
         let kind = match root.get("kind").and_then(Value::as_str) {
             Some("relation") => ConceptKind::Relation,
             Some("shape") => ConceptKind::Shape,
-            Some(other) => {
-                return Err(Error::field(
-                    WHAT,
-                    "kind",
-                    format!("expected \"relation\" or \"shape\", got {other:?}"),
-                ));
-            }
-            None => {
-                return Err(Error::field(
-                    WHAT,
-                    "kind",
-                    "missing, expected \"relation\" or \"shape\"",
-                ));
-            }
+            Some(other) => return Err(Error::field(WHAT, "kind", format!("expected \"relation\" or \"shape\", got {other:?}"))),
+            None => return Err(Error::field(WHAT, "kind", "missing, expected \"relation\" or \"shape\"")),
         };
         let words: Vec<String> = match root.get("words").and_then(Value::as_array) {
             Some(items) if !items.is_empty() => items
@@ -105,11 +81,7 @@ impl ExampleSet {
                 .enumerate()
                 .map(|(i, w)| match w.as_str().map(crate::lexicon::normalize_words) {
                     Some(s) if !s.is_empty() => Ok(s),
-                    _ => Err(Error::field(
-                        WHAT,
-                        format!("words[{i}]"),
-                        format!("expected a non-empty string, got {w}"),
-                    )),
+                    _ => Err(Error::field(WHAT, format!("words[{i}]"), format!("expected a non-empty string, got {w}"))),
                 })
                 .collect::<Result<_>>()?,
             _ => return Err(Error::field(WHAT, "words", "expected a non-empty array of phrases")),
@@ -125,13 +97,7 @@ impl ExampleSet {
         for (i, item) in items.iter().enumerate() {
             examples.push(read_example(item, &format!("examples[{i}]"), kind)?);
         }
-        Ok(ExampleSet {
-            version: 1,
-            concept,
-            kind,
-            words,
-            examples,
-        })
+        Ok(ExampleSet { version: 1, concept, kind, words, examples })
     }
 
     /// The set as pretty JSON.
@@ -164,10 +130,7 @@ impl ExampleSet {
             .filter(|ex| {
                 let footprint = |id: &String| ex.scene.index_of(id).map(|i| ex.scene.objects[i].footprint());
                 ex.subjects.iter().filter_map(footprint).any(|s| {
-                    ex.references
-                        .iter()
-                        .filter_map(footprint)
-                        .any(|r| s.intersection_area(&r) > 0.5 * s.area())
+                    ex.references.iter().filter_map(footprint).any(|r| s.intersection_area(&r) > 0.5 * s.area())
                 })
             })
             .count();
@@ -179,51 +142,31 @@ impl ExampleSet {
 pub fn is_concept_name(name: &str) -> bool {
     !name.is_empty()
         && name.len() <= 64
-        && name
-            .chars()
-            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-' || c == '_')
+        && name.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-' || c == '_')
 }
 
 fn read_example(value: &Value, field: &str, kind: ConceptKind) -> Result<Example> {
-    let map = value
-        .as_object()
-        .ok_or_else(|| Error::field(WHAT, field, "expected an object"))?;
+    let map = value.as_object().ok_or_else(|| Error::field(WHAT, field, "expected an object"))?;
     for key in map.keys() {
         if !["scene", "subjects", "references", "members"].contains(&key.as_str()) {
             return Err(Error::field(WHAT, format!("{field}.{key}"), "unknown field"));
         }
     }
-    let scene_value = map
-        .get("scene")
-        .ok_or_else(|| Error::field(WHAT, format!("{field}.scene"), "missing"))?;
+    let scene_value = map.get("scene").ok_or_else(|| Error::field(WHAT, format!("{field}.scene"), "missing"))?;
     let scene = Scene::from_value(scene_value, &format!("{field}.scene"))?;
     let ids = |key: &str| -> Result<Vec<String>> {
         let Some(v) = map.get(key) else { return Ok(Vec::new()) };
-        let items = v
-            .as_array()
-            .ok_or_else(|| Error::field(WHAT, format!("{field}.{key}"), "expected an array of ids"))?;
+        let items = v.as_array().ok_or_else(|| Error::field(WHAT, format!("{field}.{key}"), "expected an array of ids"))?;
         let mut out = Vec::new();
         for (k, item) in items.iter().enumerate() {
-            let id = item.as_str().ok_or_else(|| {
-                Error::field(
-                    WHAT,
-                    format!("{field}.{key}[{k}]"),
-                    format!("expected an id, got {item}"),
-                )
-            })?;
+            let id = item
+                .as_str()
+                .ok_or_else(|| Error::field(WHAT, format!("{field}.{key}[{k}]"), format!("expected an id, got {item}")))?;
             if scene.index_of(id).is_none() {
-                return Err(Error::field(
-                    WHAT,
-                    format!("{field}.{key}[{k}]"),
-                    format!("no object with id {id:?} in this example's scene"),
-                ));
+                return Err(Error::field(WHAT, format!("{field}.{key}[{k}]"), format!("no object with id {id:?} in this example's scene")));
             }
             if out.iter().any(|o| o == id) {
-                return Err(Error::field(
-                    WHAT,
-                    format!("{field}.{key}[{k}]"),
-                    format!("id {id:?} is listed twice"),
-                ));
+                return Err(Error::field(WHAT, format!("{field}.{key}[{k}]"), format!("id {id:?} is listed twice")));
             }
             out.push(id.to_string());
         }
@@ -233,55 +176,26 @@ fn read_example(value: &Value, field: &str, kind: ConceptKind) -> Result<Example
     match kind {
         ConceptKind::Relation => {
             if subjects.is_empty() {
-                return Err(Error::field(
-                    WHAT,
-                    format!("{field}.subjects"),
-                    "a relation example needs at least one subject",
-                ));
+                return Err(Error::field(WHAT, format!("{field}.subjects"), "a relation example needs at least one subject"));
             }
             if references.is_empty() {
-                return Err(Error::field(
-                    WHAT,
-                    format!("{field}.references"),
-                    "a relation example needs at least one reference",
-                ));
+                return Err(Error::field(WHAT, format!("{field}.references"), "a relation example needs at least one reference"));
             }
             if let Some(both) = subjects.iter().find(|s| references.contains(s)) {
-                return Err(Error::field(
-                    WHAT,
-                    format!("{field}.references"),
-                    format!("{both:?} is both a subject and a reference"),
-                ));
+                return Err(Error::field(WHAT, format!("{field}.references"), format!("{both:?} is both a subject and a reference")));
             }
             if !members.is_empty() {
-                return Err(Error::field(
-                    WHAT,
-                    format!("{field}.members"),
-                    "a relation example names subjects and references, not members",
-                ));
+                return Err(Error::field(WHAT, format!("{field}.members"), "a relation example names subjects and references, not members"));
             }
         }
         ConceptKind::Shape => {
             if members.len() < 2 {
-                return Err(Error::field(
-                    WHAT,
-                    format!("{field}.members"),
-                    "a shape example needs at least two members",
-                ));
+                return Err(Error::field(WHAT, format!("{field}.members"), "a shape example needs at least two members"));
             }
             if !subjects.is_empty() || !references.is_empty() {
-                return Err(Error::field(
-                    WHAT,
-                    format!("{field}.subjects"),
-                    "a shape example names members, not subjects or references",
-                ));
+                return Err(Error::field(WHAT, format!("{field}.subjects"), "a shape example names members, not subjects or references"));
             }
         }
     }
-    Ok(Example {
-        scene,
-        subjects,
-        references,
-        members,
-    })
+    Ok(Example { scene, subjects, references, members })
 }
