@@ -149,6 +149,27 @@ impl ExampleSet {
         }
         format!("{hash:016x}")
     }
+
+    /// Whether the examples show subjects overlapping their references: true when, in at least half
+    /// of the examples, some subject has more than half of its footprint over a reference. A relation
+    /// concept trained from such examples lets the sampler's no-overlap prior skip its pairs (its card's
+    /// `allows_overlap`). Always false for shapes.
+    pub fn subjects_overlap_references(&self) -> bool {
+        if self.kind != ConceptKind::Relation || self.examples.is_empty() {
+            return false;
+        }
+        let overlapping = self
+            .examples
+            .iter()
+            .filter(|ex| {
+                let footprint = |id: &String| ex.scene.index_of(id).map(|i| ex.scene.objects[i].footprint());
+                ex.subjects.iter().filter_map(footprint).any(|s| {
+                    ex.references.iter().filter_map(footprint).any(|r| s.intersection_area(&r) > 0.5 * s.area())
+                })
+            })
+            .count();
+        2 * overlapping >= self.examples.len()
+    }
 }
 
 /// Whether a string can name a concept (and a file in the library).

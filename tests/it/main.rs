@@ -4,5 +4,6 @@
 
 mod examples_files;
 mod grounding;
+mod plan;
 mod scene_files;
 mod server;
