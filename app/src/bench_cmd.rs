@@ -2,8 +2,13 @@
 
 /// Subcommands of `srem bench`.
 #[derive(Debug, clap::Subcommand)]
-pub(crate) enum BenchCommand {}
+pub(crate) enum BenchCommand {
+    /// Time training runs: wall time per concept and optimiser steps per second.
+    Train(crate::train_cmd::BenchTrainArgs),
+}
 
 pub(crate) fn run(cmd: BenchCommand) -> anyhow::Result<()> {
-    match cmd {}
+    match cmd {
+        BenchCommand::Train(args) => crate::train_cmd::bench_train(args),
+    }
 }

@@ -1,9 +1,185 @@
-//! `srem train`: a concept trained from an example set into the library.
+//! `srem train`: a concept trained from an example set into the library, with a progress bar.
+//!
+//! Nothing is written until training has finished; then the weights and the card are written
+//! atomically, so a failed or interrupted run leaves the library exactly as it was.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Context as _;
+use srem_core::{ExampleSet, Lexicon, TrainSettings, TrainedConcept, train_concept};
+
+use crate::files::{read_text, write_atomic};
+use crate::library_files::read_cards;
 
 /// Arguments of `srem train`.
 #[derive(Debug, clap::Args)]
-pub(crate) struct TrainArgs {}
+pub(crate) struct TrainArgs {
+    /// The example set (`*.examples.json`, version 1).
+    #[arg(long)]
+    examples: PathBuf,
+    /// The library folder to train into.
+    #[arg(long, default_value = "scenes/concepts")]
+    library: PathBuf,
+    /// Seed of every random draw of the run.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Optimiser steps (default: the kind's own).
+    #[arg(long)]
+    steps: Option<usize>,
+}
 
-pub(crate) fn run(_args: TrainArgs) -> anyhow::Result<()> {
-    anyhow::bail!("`srem train` is not written yet")
+/// Reads and validates an example set file.
+pub(crate) fn read_examples(path: &Path) -> anyhow::Result<ExampleSet> {
+    let text = read_text(path)?;
+    ExampleSet::from_json(&text).with_context(|| format!("in {}", path.display()))
+}
+
+/// Trains with a progress bar on the terminal; returns the concept and the wall time in seconds.
+pub(crate) fn train_with_bar(set: &ExampleSet, settings: &TrainSettings) -> anyhow::Result<(TrainedConcept, f64)> {
+    let bar = indicatif::ProgressBar::new(1);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} {elapsed} {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.set_prefix(format!("training {}", set.concept));
+    let start = Instant::now();
+    let result = train_concept(set, settings, &mut |p| {
+        bar.set_length(p.n_steps as u64);
+        bar.set_position(p.step as u64);
+        if p.step % 10 == 0 || p.step == p.n_steps {
+            bar.set_message(format!(
+                "loss {:+.3}  E+ {:+.3}  E- {:+.3}  samples like the examples {:.0}%",
+                p.loss,
+                p.energy_positive,
+                p.energy_negative,
+                100.0 * p.sample_quality
+            ));
+        }
+        true
+    });
+    bar.finish();
+    let trained = result.with_context(|| format!("training {:?} failed", set.concept))?;
+    Ok((trained, start.elapsed().as_secs_f64()))
+}
+
+pub(crate) fn run(args: TrainArgs) -> anyhow::Result<()> {
+    let set = read_examples(&args.examples)?;
+    let cards = if args.library.exists() {
+        read_cards(&args.library)?
+    } else {
+        Vec::new()
+    };
+    // Refuse a word that another concept has; retraining the same concept replaces it.
+    let others = cards
+        .iter()
+        .filter(|c| c.name != set.concept)
+        .map(|c| c.lexicon_entry());
+    let mut lexicon = Lexicon::new(others).with_context(|| format!("in the library {}", args.library.display()))?;
+    lexicon
+        .add(srem_core::LexiconEntry {
+            concept: set.concept.clone(),
+            kind: set.kind,
+            words: set.words.clone(),
+        })
+        .with_context(|| format!("cannot add {:?} to the library {}", set.concept, args.library.display()))?;
+    if let Some(old) = cards.iter().find(|c| c.name == set.concept)
+        && old.kind != set.kind
+    {
+        anyhow::bail!(
+            "the library {} has {:?} as a {}, and the examples make it a {}",
+            args.library.display(),
+            set.concept,
+            old.kind.as_str(),
+            set.kind.as_str()
+        );
+    }
+    let settings = TrainSettings {
+        seed: args.seed,
+        n_steps: args.steps,
+        ..TrainSettings::default()
+    };
+    let (mut trained, wall_s) = train_with_bar(&set, &settings)?;
+    if let Some(training) = trained.card.training.as_mut() {
+        training["wall_time_s"] = serde_json::json!((wall_s * 10.0).round() / 10.0);
+        let steps = training["steps"].as_f64().unwrap_or(0.0);
+        training["steps_per_s"] = serde_json::json!((steps / wall_s.max(1e-9) * 10.0).round() / 10.0);
+    }
+    write_concept(&args.library, &trained)?;
+    eprintln!(
+        "trained {:?} in {:.1} s: threshold {:.3}, written to {}",
+        set.concept,
+        wall_s,
+        trained.card.threshold.unwrap_or(f32::NAN),
+        args.library.display()
+    );
+    Ok(())
+}
+
+/// Writes the weights, then the card; if the card cannot be written, the old weights come back.
+pub(crate) fn write_concept(dir: &Path, trained: &TrainedConcept) -> anyhow::Result<()> {
+    let weights_name = trained
+        .card
+        .weights
+        .clone()
+        .unwrap_or_else(|| srem_core::weights_file_name(&trained.card.name));
+    let weights_path = dir.join(&weights_name);
+    let card_path = dir.join(format!("{}.card.json", trained.card.name));
+    let old_weights = std::fs::read(&weights_path).ok();
+    write_atomic(&weights_path, &trained.weights)?;
+    let mut card_json = trained.card.to_json();
+    card_json.push('\n');
+    if let Err(err) = write_atomic(&card_path, card_json.as_bytes()) {
+        match old_weights {
+            Some(bytes) => write_atomic(&weights_path, &bytes).ok(),
+            None => std::fs::remove_file(&weights_path).ok(),
+        };
+        return Err(err);
+    }
+    Ok(())
+}
+
+/// Arguments of `srem bench train`.
+#[derive(Debug, clap::Args)]
+pub(crate) struct BenchTrainArgs {
+    /// Example sets to time, one training run each (nothing is written).
+    #[arg(long, required = true, num_args = 1..)]
+    examples: Vec<PathBuf>,
+    /// Seed of the runs.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Optimiser steps (default: the kind's own).
+    #[arg(long)]
+    steps: Option<usize>,
+}
+
+/// `srem bench train`: wall time per concept and optimiser steps per second.
+pub(crate) fn bench_train(args: BenchTrainArgs) -> anyhow::Result<()> {
+    let mut rows = Vec::new();
+    for path in &args.examples {
+        let set = read_examples(path)?;
+        let settings = TrainSettings {
+            seed: args.seed,
+            n_steps: args.steps,
+            ..TrainSettings::default()
+        };
+        let (trained, wall_s) = train_with_bar(&set, &settings)?;
+        let training = trained.card.training.unwrap_or_default();
+        let steps = training["steps"].as_u64().unwrap_or(0);
+        let quality = training["sample_quality"].as_f64().unwrap_or(f64::NAN);
+        rows.push((set.concept.clone(), set.kind.as_str(), steps, wall_s, quality));
+    }
+    println!(
+        "{:<12} {:<9} {:>6} {:>9} {:>8} {:>8}",
+        "concept", "kind", "steps", "wall s", "steps/s", "quality"
+    );
+    for (name, kind, steps, wall_s, quality) in rows {
+        println!(
+            "{name:<12} {kind:<9} {steps:>6} {wall_s:>9.1} {:>8.1} {:>7.0}%",
+            steps as f64 / wall_s.max(1e-9),
+            100.0 * quality
+        );
+    }
+    Ok(())
 }

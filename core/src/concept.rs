@@ -41,6 +41,10 @@ impl ConceptCard {
 
     /// The card's words as a lexicon entry.
     pub fn lexicon_entry(&self) -> LexiconEntry {
-        LexiconEntry { concept: self.name.clone(), kind: self.kind, words: self.words.clone() }
+        LexiconEntry {
+            concept: self.name.clone(),
+            kind: self.kind,
+            words: self.words.clone(),
+        }
     }
 }

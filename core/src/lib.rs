@@ -41,3 +41,4 @@ pub use scene::{Object, Scene, Workspace};
 pub use energy::{BoxPair, ConceptEnergy, RelationEnergy, ShapeEnergy};
 pub use library::{Concept, Library};
 pub use planner::Planner;
+pub use train::{TrainProgress, TrainSettings, TrainedConcept, train_concept, weights_file_name};

@@ -48,10 +48,13 @@ impl Library {
 
     /// A concept's trained energy, or an error naming what is missing.
     pub fn energy(&self, name: &str) -> Result<&ConceptEnergy> {
-        let concept = self.get(name).ok_or_else(|| Error::UnknownConcept { concept: name.to_string() })?;
-        concept
-            .energy
-            .as_ref()
-            .ok_or_else(|| Error::invalid(format!("concept {name:?} has no trained network; run `srem train` for it")))
+        let concept = self.get(name).ok_or_else(|| Error::UnknownConcept {
+            concept: name.to_string(),
+        })?;
+        concept.energy.as_ref().ok_or_else(|| {
+            Error::invalid(format!(
+                "concept {name:?} has no trained network; run `srem train` for it"
+            ))
+        })
     }
 }

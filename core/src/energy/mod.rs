@@ -6,6 +6,15 @@
 
 use std::sync::Arc;
 
+pub(crate) mod dense;
+pub(crate) mod frame;
+pub(crate) mod relation_net;
+pub(crate) mod shape_net;
+pub(crate) mod weights;
+
+use crate::error::{Error, Result};
+use crate::lexicon::ConceptKind;
+
 /// One (subject, reference) pair of footprints: centres and full sizes in world metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BoxPair {
@@ -60,6 +69,34 @@ impl std::fmt::Debug for ConceptEnergy {
         match self {
             ConceptEnergy::Relation(_) => f.write_str("ConceptEnergy::Relation"),
             ConceptEnergy::Shape(_) => f.write_str("ConceptEnergy::Shape"),
+        }
+    }
+}
+
+impl ConceptEnergy {
+    /// A trained network from the bytes of its weights file (as `srem train` writes it),
+    /// checked against the kind its card gives.
+    pub fn from_bytes(kind: ConceptKind, bytes: &[u8]) -> Result<ConceptEnergy> {
+        let file = weights::NetFile::from_bytes(bytes)?;
+        match (kind, file.arch.as_str()) {
+            (ConceptKind::Relation, relation_net::RELATION_ARCH) => Ok(ConceptEnergy::Relation(Arc::new(
+                relation_net::RelationNet::from_file(&file)?,
+            ))),
+            (ConceptKind::Shape, shape_net::SHAPE_ARCH) => {
+                Ok(ConceptEnergy::Shape(Arc::new(shape_net::ShapeNet::from_file(&file)?)))
+            }
+            (kind, arch) => Err(Error::invalid(format!(
+                "network weights: a {} concept cannot use a network of architecture {arch:?}",
+                kind.as_str()
+            ))),
+        }
+    }
+
+    /// The concept's kind.
+    pub fn kind(&self) -> ConceptKind {
+        match self {
+            ConceptEnergy::Relation(_) => ConceptKind::Relation,
+            ConceptEnergy::Shape(_) => ConceptKind::Shape,
         }
     }
 }

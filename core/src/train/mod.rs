@@ -1,1 +1,208 @@
-//! Training a concept's energy network from its example set (contrastive divergence).
+//! Training a concept's energy network from its example set: contrastive divergence with a
+//! replay buffer, the L2 energy regulariser and the KL term of improved contrastive divergence
+//! (Du et al. 2021), optimised with Adam and gradient-norm clipping in burn.
+//!
+//! Burn has first-order gradients only. The KL term `E_θ̄(x − η∇ₓE_θ(x))` has the parameter
+//! gradient `−η·∂/∂θ [vᵀ∇ₓE_θ(x)]` with `v = ∇ₓE_θ̄(x_kl)` held constant, and `vᵀ∇ₓE_θ(x)` is
+//! the central difference `[E_θ(x + εv) − E_θ(x − εv)] / 2ε`; so the loss carries
+//! `−η/(2ε)·[E(x + εv) − E(x − εv)]`, whose gradient burn computes.
+//!
+//! The training-time Langevin chains run on the hand-written inference pass (`energy/`) with the
+//! current weights, which is many times faster than burn's autodiff on these small batches.
+//! Deterministic for a seed: every draw comes from one `ChaCha8Rng`, weights are initialised from
+//! it, and the flex backend runs on the calling thread.
+
+mod buffer;
+mod data;
+mod nets;
+mod relation;
+mod shape;
+#[cfg(test)]
+mod tests;
+
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::SeedableRng as _;
+use serde::Serialize;
+
+use crate::concept::ConceptCard;
+use crate::energy::frame::UNITS_PER_METRE;
+use crate::error::Result;
+use crate::examples::ExampleSet;
+use crate::lexicon::ConceptKind;
+
+/// What may be changed about a training run; `None` takes the kind's default.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TrainSettings {
+    /// Seed of every random draw (initial weights, batches, augmentation, Langevin noise).
+    pub seed: u64,
+    /// Optimiser steps.
+    pub n_steps: Option<usize>,
+    /// Positives (and negatives) per step.
+    pub batch_size: Option<usize>,
+    /// Langevin steps per negative.
+    pub langevin_steps: Option<usize>,
+}
+
+/// A progress report, sent after every optimiser step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TrainProgress {
+    /// Steps done.
+    pub step: usize,
+    /// Steps in the run.
+    pub n_steps: usize,
+    /// Contrastive-divergence loss plus the L2 regulariser, this step.
+    pub loss: f32,
+    /// Mean energy of the (augmented) positives, this step.
+    pub energy_positive: f32,
+    /// Mean energy of the Langevin negatives, this step.
+    pub energy_negative: f32,
+    /// Share of recent Langevin samples that the examples' own statistics call satisfied
+    /// (a moving average).
+    pub sample_quality: f32,
+}
+
+/// A trained concept: its card (with threshold and training figures) and its weights file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrainedConcept {
+    /// The card to write as `NAME.card.json`.
+    pub card: ConceptCard,
+    /// The bytes to write as the card's `weights` file.
+    pub weights: Vec<u8>,
+}
+
+/// Hyper-parameters of a run, in normalised units where a length is meant.
+#[derive(Debug, Clone, Serialize)]
+pub(crate) struct Hyper {
+    pub(crate) n_steps: usize,
+    pub(crate) batch_size: usize,
+    pub(crate) langevin_steps: usize,
+    /// Langevin step on normalised coordinates (the reference's `step_lr`).
+    pub(crate) langevin_step: f32,
+    /// Langevin noise per step, normalised units.
+    pub(crate) langevin_noise: f32,
+    pub(crate) learning_rate: f64,
+    pub(crate) l2_weight: f32,
+    pub(crate) kl_weight: f32,
+    /// Length of the central difference of the KL term, normalised units.
+    pub(crate) kl_delta: f32,
+    pub(crate) buffer_capacity: usize,
+    pub(crate) buffer_share: f32,
+    pub(crate) grad_clip_norm: f32,
+}
+
+impl Hyper {
+    fn new(kind: ConceptKind, n_examples: usize, s: &TrainSettings) -> Hyper {
+        let (n_steps, batch_size, langevin_steps) = match kind {
+            ConceptKind::Relation => (if n_examples > 20 { 2000 } else { 1400 }, 128, 30),
+            ConceptKind::Shape => (1200, 64, 20),
+        };
+        Hyper {
+            n_steps: s.n_steps.unwrap_or(n_steps),
+            batch_size: s.batch_size.unwrap_or(batch_size).max(2),
+            langevin_steps: s.langevin_steps.unwrap_or(langevin_steps).max(1),
+            langevin_step: 1.0,
+            langevin_noise: 0.005,
+            learning_rate: 3e-4,
+            l2_weight: 1.0,
+            kl_weight: 1.0,
+            kl_delta: 0.005,
+            buffer_capacity: 100_000,
+            buffer_share: 0.3,
+            grad_clip_norm: 0.5,
+        }
+    }
+
+    /// The Langevin step on world-metre coordinates with world-metre gradients.
+    pub(crate) fn step_metres(&self) -> f32 {
+        self.langevin_step / (UNITS_PER_METRE * UNITS_PER_METRE)
+    }
+
+    pub(crate) fn noise_metres(&self) -> f32 {
+        self.langevin_noise / UNITS_PER_METRE
+    }
+
+    pub(crate) fn kl_delta_metres(&self) -> f32 {
+        self.kl_delta / UNITS_PER_METRE
+    }
+
+    pub(crate) fn optimizer(&self) -> burn::optim::ModuleOptimizer {
+        burn::optim::AdamConfig::new()
+            .with_beta_1(0.0)
+            .with_beta_2(0.9)
+            .with_epsilon(1e-8)
+            .with_grad_clipping(Some(burn::grad_clipping::GradientClippingConfig::Norm(
+                self.grad_clip_norm,
+            )))
+            .init()
+    }
+}
+
+/// What a kind's training loop returns.
+pub(crate) struct Outcome {
+    pub(crate) weights: Vec<u8>,
+    pub(crate) threshold: f32,
+    pub(crate) figures: serde_json::Value,
+}
+
+/// Trains a concept from its examples. `progress` is called after every step and may return
+/// `false` to cancel, which ends the run with an error and no result.
+pub fn train_concept(
+    set: &ExampleSet,
+    settings: &TrainSettings,
+    progress: &mut dyn FnMut(&TrainProgress) -> bool,
+) -> Result<TrainedConcept> {
+    let hyper = Hyper::new(set.kind, set.examples.len(), settings);
+    let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
+    let outcome = match set.kind {
+        ConceptKind::Relation => relation::train(set, &hyper, &mut rng, progress)?,
+        ConceptKind::Shape => shape::train(set, &hyper, &mut rng, progress)?,
+    };
+    let mut figures = outcome.figures;
+    figures["seed"] = serde_json::json!(settings.seed);
+    figures["hyper"] = serde_json::to_value(&hyper).unwrap_or_default();
+    let card = ConceptCard {
+        name: set.concept.clone(),
+        kind: set.kind,
+        words: set.words.clone(),
+        examples_digest: Some(set.digest()),
+        threshold: Some(outcome.threshold),
+        weights: Some(weights_file_name(&set.concept)),
+        training: Some(figures),
+    };
+    Ok(TrainedConcept {
+        card,
+        weights: outcome.weights,
+    })
+}
+
+/// The weights file name of a concept, beside its card.
+pub fn weights_file_name(concept: &str) -> String {
+    format!("{concept}.net")
+}
+
+/// The threshold from energies of augmented positives and of random layouts: the 99th
+/// percentile of the positives, raised by a tenth of the way to the random layouts' median.
+pub(crate) fn calibrate(mut positive: Vec<f32>, mut random: Vec<f32>) -> (f32, serde_json::Value) {
+    let q = |v: &mut Vec<f32>, p: f32| {
+        v.sort_by(f32::total_cmp);
+        v[((v.len() - 1) as f32 * p).round() as usize]
+    };
+    let (p50, p99) = (q(&mut positive, 0.5), q(&mut positive, 0.99));
+    let (r10, r50) = (q(&mut random, 0.1), q(&mut random, 0.5));
+    let threshold = p99 + 0.1 * (r50 - p99).max(0.0);
+    let figures = serde_json::json!({
+        "rule": "p99(augmented positives) + 0.1 * max(0, p50(random layouts) - p99(augmented positives))",
+        "positive_p50": p50, "positive_p99": p99, "random_p10": r10, "random_p50": r50,
+    });
+    (threshold, figures)
+}
+
+/// Cancelling error.
+pub(crate) fn cancelled() -> crate::error::Error {
+    crate::error::Error::invalid("training cancelled")
+}
+
+/// Exponential moving average used for the sample-quality figure.
+pub(crate) fn ema(old: f32, new: f32, step: usize) -> f32 {
+    if step == 0 { new } else { 0.95 * old + 0.05 * new }
+}

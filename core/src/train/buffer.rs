@@ -1,0 +1,41 @@
+//! The replay buffer of past Langevin negatives (improved contrastive divergence).
+
+use rand::Rng as _;
+use rand_chacha::ChaCha8Rng;
+
+/// Holds up to `capacity` past negatives; when full, a new one replaces a random old one.
+#[derive(Debug, Clone)]
+pub(crate) struct ReplayBuffer<T> {
+    items: Vec<T>,
+    capacity: usize,
+}
+
+impl<T: Clone> ReplayBuffer<T> {
+    pub(crate) fn new(capacity: usize) -> Self {
+        ReplayBuffer {
+            items: Vec::new(),
+            capacity,
+        }
+    }
+
+    pub(crate) fn len(&self) -> usize {
+        self.items.len()
+    }
+
+    pub(crate) fn push(&mut self, item: T, rng: &mut ChaCha8Rng) {
+        if self.items.len() < self.capacity {
+            self.items.push(item);
+        } else {
+            let i = rng.random_range(0..self.items.len());
+            self.items[i] = item;
+        }
+    }
+
+    /// A uniformly drawn stored negative.
+    pub(crate) fn sample(&self, rng: &mut ChaCha8Rng) -> Option<&T> {
+        if self.items.is_empty() {
+            return None;
+        }
+        Some(&self.items[rng.random_range(0..self.items.len())])
+    }
+}

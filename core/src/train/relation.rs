@@ -1,0 +1,229 @@
+//! The training loop of a relation network.
+
+use burn::optim::GradientsParams;
+use burn::prelude::*;
+use rand::Rng as _;
+use rand_chacha::ChaCha8Rng;
+
+use super::buffer::ReplayBuffer;
+use super::data::{self, PairSample, RelationStats};
+use super::nets::RelationModel;
+use super::{Hyper, Outcome, TrainProgress, calibrate, cancelled, ema};
+use crate::energy::frame::{N_RELATION_FEATURES, UNITS_PER_METRE, relation_features};
+use crate::energy::relation_net::{RelationConfig, RelationNet};
+use crate::energy::{BoxPair, RelationEnergy};
+use crate::error::Result;
+use crate::examples::ExampleSet;
+
+/// Hidden widths of the relation MLP. The reference uses 128-128-128; 64-64-64 reaches the same
+/// accuracy here at a quarter of the cost in the sampler's inner loop.
+pub(crate) const RELATION_HIDDEN: [usize; 3] = [64, 64, 64];
+
+fn box_pair(p: &PairSample) -> BoxPair {
+    BoxPair {
+        subject_center: p.subject_center,
+        subject_size: p.subject_size,
+        reference_center: p.reference_center,
+        reference_size: p.reference_size,
+    }
+}
+
+fn push_features(p: &PairSample, subject_center: [f32; 2], out: &mut Vec<f32>) {
+    out.extend_from_slice(&relation_features(
+        subject_center,
+        p.subject_size,
+        p.reference_center,
+        p.reference_size,
+        UNITS_PER_METRE,
+    ));
+}
+
+/// Runs Langevin dynamics on the subjects of `neg` in place; returns each chain's state just
+/// before its last gradient step (after that step's noise).
+pub(crate) fn langevin(
+    net: &RelationNet,
+    neg: &mut [PairSample],
+    hyper: &Hyper,
+    rng: &mut ChaCha8Rng,
+) -> Vec<[f32; 2]> {
+    let n = neg.len();
+    let (eta, sigma) = (hyper.step_metres(), hyper.noise_metres());
+    let mut pairs: Vec<BoxPair> = neg.iter().map(box_pair).collect();
+    let mut energy = vec![0.0; n];
+    let mut gs = vec![[0.0; 2]; n];
+    let mut gr = vec![[0.0; 2]; n];
+    let mut pre = vec![[0.0; 2]; n];
+    for t in 0..hyper.langevin_steps {
+        for (q, p) in neg.iter_mut().zip(pairs.iter_mut()) {
+            q.subject_center[0] += sigma * data::normal(rng);
+            q.subject_center[1] += sigma * data::normal(rng);
+            p.subject_center = q.subject_center;
+        }
+        if t + 1 == hyper.langevin_steps {
+            for (x, q) in pre.iter_mut().zip(neg.iter()) {
+                *x = q.subject_center;
+            }
+        }
+        net.energy_and_grad(&pairs, &mut energy, &mut gs, &mut gr);
+        for ((q, p), g) in neg.iter_mut().zip(pairs.iter_mut()).zip(&gs) {
+            q.subject_center[0] -= eta * g[0];
+            q.subject_center[1] -= eta * g[1];
+            data::clamp_center(&mut q.subject_center, q.subject_size, q.table_half);
+            p.subject_center = q.subject_center;
+        }
+    }
+    pre
+}
+
+pub(crate) fn train(
+    set: &ExampleSet,
+    hyper: &Hyper,
+    rng: &mut ChaCha8Rng,
+    progress: &mut dyn FnMut(&TrainProgress) -> bool,
+) -> Result<Outcome> {
+    let device = Device::flex().autodiff();
+    let positives = data::relation_positives(set)?;
+    let stats = RelationStats::new(&positives);
+    let config = RelationConfig {
+        hidden: RELATION_HIDDEN.to_vec(),
+    };
+    let mut model = RelationModel::new(&config, rng, &device);
+    let mut optim = hyper.optimizer();
+    let mut buffer: ReplayBuffer<PairSample> = ReplayBuffer::new(hyper.buffer_capacity);
+    let b = hyper.batch_size;
+    let mut report = TrainProgress {
+        step: 0,
+        n_steps: hyper.n_steps,
+        loss: 0.0,
+        energy_positive: 0.0,
+        energy_negative: 0.0,
+        sample_quality: 0.0,
+    };
+    for step in 0..hyper.n_steps {
+        let net = model.to_inference();
+        let pos: Vec<PairSample> = (0..b)
+            .map(|_| data::augment_pair(&positives[rng.random_range(0..positives.len())], rng))
+            .collect();
+        let mut neg: Vec<PairSample> = pos
+            .iter()
+            .map(|p| PairSample {
+                subject_center: data::relation_start(p, rng),
+                ..*p
+            })
+            .collect();
+        if buffer.len() > b {
+            for q in neg.iter_mut() {
+                if rng.random::<f32>() < hyper.buffer_share
+                    && let Some(old) = buffer.sample(rng)
+                {
+                    *q = *old;
+                }
+            }
+        }
+        let pre = langevin(&net, &mut neg, hyper, rng);
+        // v = ∇ₓE at the final samples, for the KL term.
+        let pairs: Vec<BoxPair> = neg.iter().map(box_pair).collect();
+        let mut energy = vec![0.0; b];
+        let mut v = vec![[0.0; 2]; b];
+        let mut gr = vec![[0.0; 2]; b];
+        net.energy_and_grad(&pairs, &mut energy, &mut v, &mut gr);
+
+        let mut feats = Vec::with_capacity(4 * b * N_RELATION_FEATURES);
+        for p in &pos {
+            push_features(p, p.subject_center, &mut feats);
+        }
+        for q in &neg {
+            push_features(q, q.subject_center, &mut feats);
+        }
+        let mut coef = Vec::with_capacity(b);
+        let delta = hyper.kl_delta_metres();
+        let mut minus = Vec::with_capacity(b * N_RELATION_FEATURES);
+        for ((q, x), g) in neg.iter().zip(&pre).zip(&v) {
+            let norm = (g[0] * g[0] + g[1] * g[1]).sqrt();
+            if norm < 1e-9 {
+                coef.push(0.0);
+                push_features(q, *x, &mut feats);
+                push_features(q, *x, &mut minus);
+                continue;
+            }
+            let eps = delta / norm;
+            coef.push(-hyper.kl_weight * hyper.step_metres() / (2.0 * eps) / b as f32);
+            push_features(q, [x[0] + eps * g[0], x[1] + eps * g[1]], &mut feats);
+            push_features(q, [x[0] - eps * g[0], x[1] - eps * g[1]], &mut minus);
+        }
+        feats.extend_from_slice(&minus);
+        let x = Tensor::<2>::from_data(TensorData::new(feats, [4 * b, N_RELATION_FEATURES]), &device);
+        let e = model.forward(x).reshape([4 * b]);
+        let ep = e.clone().narrow(0, 0, b);
+        let en = e.clone().narrow(0, b, b);
+        let ekp = e.clone().narrow(0, 2 * b, b);
+        let ekm = e.narrow(0, 3 * b, b);
+        let coef = Tensor::<1>::from_data(TensorData::new(coef, [b]), &device);
+        let cd = ep.clone().mean() - en.clone().mean()
+            + (ep.clone().square().mean() + en.clone().square().mean()).mul_scalar(hyper.l2_weight);
+        let loss = cd.clone() + ((ekp - ekm) * coef).sum();
+        let grads = GradientsParams::from_grads(loss.backward(), &model);
+        model = optim.step(hyper.learning_rate, model, grads);
+
+        let satisfied = neg.iter().filter(|q| stats.looks_satisfied(q)).count() as f32 / b as f32;
+        report = TrainProgress {
+            step: step + 1,
+            n_steps: hyper.n_steps,
+            loss: cd.into_scalar::<f32>(),
+            energy_positive: ep.mean().into_scalar::<f32>(),
+            energy_negative: en.mean().into_scalar::<f32>(),
+            sample_quality: ema(report.sample_quality, satisfied, step),
+        };
+        for q in neg {
+            buffer.push(q, rng);
+        }
+        if !progress(&report) {
+            return Err(cancelled());
+        }
+    }
+
+    let net = model.to_inference();
+    let n_cal = 2048;
+    let pos: Vec<PairSample> = (0..n_cal)
+        .map(|i| data::augment_pair(&positives[i % positives.len()], rng))
+        .collect();
+    let random: Vec<PairSample> = pos
+        .iter()
+        .map(|p| PairSample {
+            subject_center: uniform_start(p, rng),
+            ..*p
+        })
+        .collect();
+    let energies = |ps: &[PairSample]| {
+        let pairs: Vec<BoxPair> = ps.iter().map(box_pair).collect();
+        let mut e = vec![0.0; pairs.len()];
+        net.energy(&pairs, &mut e);
+        e
+    };
+    let (threshold, calibration) = calibrate(energies(&pos), energies(&random));
+    let figures = serde_json::json!({
+        "steps": hyper.n_steps,
+        "final_loss": report.loss,
+        "final_energy_positive": report.energy_positive,
+        "final_energy_negative": report.energy_negative,
+        "sample_quality": report.sample_quality,
+        "sample_quality_rule": "share of Langevin samples with every corner-difference sign that all examples share",
+        "shared_signs": stats.signs(),
+        "calibration": calibration,
+        "architecture": { "features": "8 corner differences, normalised units (2 per metre)", "hidden": config.hidden },
+    });
+    Ok(Outcome {
+        weights: model.export(&config).to_bytes(),
+        threshold,
+        figures,
+    })
+}
+
+fn uniform_start(p: &PairSample, rng: &mut ChaCha8Rng) -> [f32; 2] {
+    let mut c = [0.0; 2];
+    for (a, ca) in c.iter_mut().enumerate() {
+        let m = (p.table_half[a] - 0.5 * p.subject_size[a]).max(1e-4);
+        *ca = rng.random_range(-m..m);
+    }
+    c
+}

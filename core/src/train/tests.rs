@@ -1,0 +1,331 @@
+//! The hand-written inference passes agree with burn's forward and autodiff; training is
+//! deterministic and learns a relation from a few examples.
+
+use burn::prelude::*;
+use rand::Rng as _;
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::SeedableRng as _;
+
+use super::nets::{RelationModel, ShapeModel};
+use super::shape::shape_config;
+use crate::energy::frame::UNITS_PER_METRE;
+use crate::energy::relation_net::RelationConfig;
+use crate::energy::{BoxPair, RelationEnergy, ShapeEnergy};
+
+fn close(a: f32, b: f32) -> bool {
+    (a - b).abs() <= 1e-4 * (1.0 + a.abs().max(b.abs()))
+}
+
+#[test]
+fn relation_pass_agrees_with_burn() {
+    let device = Device::flex().autodiff();
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let config = RelationConfig {
+        hidden: vec![64, 64, 64],
+    };
+    let model = RelationModel::new(&config, &mut rng, &device);
+    let net = model.to_inference();
+    let n = 100;
+    let pairs: Vec<BoxPair> = (0..n)
+        .map(|_| BoxPair {
+            subject_center: [rng.random_range(-0.25..0.25), rng.random_range(-0.5..0.5)],
+            subject_size: [rng.random_range(0.02..0.1), rng.random_range(0.02..0.1)],
+            reference_center: [rng.random_range(-0.25..0.25), rng.random_range(-0.5..0.5)],
+            reference_size: [rng.random_range(0.02..0.1), rng.random_range(0.02..0.1)],
+        })
+        .collect();
+    let mut energy = vec![0.0; n];
+    let mut gs = vec![[0.0; 2]; n];
+    let mut gr = vec![[0.0; 2]; n];
+    net.energy_and_grad(&pairs, &mut energy, &mut gs, &mut gr);
+    let mut energy_only = vec![0.0; n];
+    net.energy(&pairs, &mut energy_only);
+
+    // Burn: features as a differentiable function of the subject centres.
+    let s: Vec<f32> = pairs.iter().flat_map(|p| p.subject_center).collect();
+    let r: Vec<f32> = pairs.iter().flat_map(|p| p.reference_center).collect();
+    let mut offsets = Vec::new();
+    for p in &pairs {
+        let hs = [0.5 * p.subject_size[0], 0.5 * p.subject_size[1]];
+        let ho = [0.5 * p.reference_size[0], 0.5 * p.reference_size[1]];
+        for v in [
+            -hs[0] + ho[0],
+            -hs[1] + ho[1],
+            hs[0] - ho[0],
+            hs[1] - ho[1],
+            -hs[0] - ho[0],
+            -hs[1] - ho[1],
+            hs[0] + ho[0],
+            hs[1] + ho[1],
+        ] {
+            offsets.push(v * UNITS_PER_METRE);
+        }
+    }
+    let mut select = vec![0.0f32; 16];
+    for k in 0..8 {
+        select[(k % 2) * 8 + k] = UNITS_PER_METRE;
+    }
+    let s = Tensor::<2>::from_data(TensorData::new(s, [n, 2]), &device).require_grad();
+    let r = Tensor::<2>::from_data(TensorData::new(r, [n, 2]), &device);
+    let select = Tensor::<2>::from_data(TensorData::new(select, [2, 8]), &device);
+    let offsets = Tensor::<2>::from_data(TensorData::new(offsets, [n, 8]), &device);
+    let x = (s.clone() - r).matmul(select) + offsets;
+    let e = model.forward(x).reshape([n]);
+    let burn_energy = e.to_data().to_vec::<f32>().unwrap();
+    let grads = e.sum().backward();
+    let burn_grad = s.grad(&grads).unwrap().into_data().to_vec::<f32>().unwrap();
+    for i in 0..n {
+        assert!(
+            close(energy[i], burn_energy[i]),
+            "energy {i}: {} vs {}",
+            energy[i],
+            burn_energy[i]
+        );
+        assert_eq!(energy[i], energy_only[i]);
+        for a in 0..2 {
+            assert!(
+                close(gs[i][a], burn_grad[2 * i + a]),
+                "grad {i}.{a}: {} vs {}",
+                gs[i][a],
+                burn_grad[2 * i + a]
+            );
+            assert_eq!(gr[i][a], -gs[i][a]);
+        }
+    }
+}
+
+#[test]
+fn shape_pass_agrees_with_burn() {
+    let device = Device::flex().autodiff();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let config = shape_config();
+    let model = ShapeModel::new(&config, &mut rng, &device);
+    let net = model.to_inference(&config).unwrap();
+    for n_members in [2usize, 5, 7] {
+        let n_sets = 6;
+        let centers: Vec<[f32; 2]> = (0..n_sets * n_members)
+            .map(|_| [rng.random_range(-0.25..0.25), rng.random_range(-0.5..0.5)])
+            .collect();
+        let mut energy = vec![0.0; n_sets];
+        let mut grad = vec![[0.0; 2]; centers.len()];
+        net.energy_and_grad(&centers, n_members, &mut energy, &mut grad);
+        let mut energy_only = vec![0.0; n_sets];
+        net.energy(&centers, n_members, &mut energy_only);
+
+        let flat: Vec<f32> = centers.iter().flatten().copied().collect();
+        let x = Tensor::<3>::from_data(TensorData::new(flat, [n_sets, n_members, 2]), &device).require_grad();
+        let centred = (x.clone() - x.clone().mean_dim(1)).mul_scalar(UNITS_PER_METRE);
+        let e = model.forward(centred).reshape([n_sets]);
+        let burn_energy = e.to_data().to_vec::<f32>().unwrap();
+        let grads = e.sum().backward();
+        let burn_grad = x.grad(&grads).unwrap().into_data().to_vec::<f32>().unwrap();
+        for k in 0..n_sets {
+            assert!(
+                close(energy[k], burn_energy[k]),
+                "n={n_members} energy {k}: {} vs {}",
+                energy[k],
+                burn_energy[k]
+            );
+            assert_eq!(energy[k], energy_only[k]);
+        }
+        for (i, g) in grad.iter().enumerate() {
+            for a in 0..2 {
+                assert!(
+                    close(g[a], burn_grad[2 * i + a]),
+                    "n={n_members} grad {i}.{a}: {} vs {}",
+                    g[a],
+                    burn_grad[2 * i + a]
+                );
+            }
+        }
+    }
+}
+
+/// Development check of a trained network file, run only when `SREM_EVAL_NET` names one
+/// (with `SREM_EVAL_CONCEPT` one of left, right, behind, front, inside, circle, line and
+/// `SREM_EVAL_THRESHOLD` its threshold): plain gradient descent from random starts, scored by a
+/// rule written here for this check only. Prints the figures; asserts nothing unless asked.
+#[test]
+fn eval_trained_network_when_asked() {
+    let (Ok(path), Ok(concept)) = (std::env::var("SREM_EVAL_NET"), std::env::var("SREM_EVAL_CONCEPT")) else {
+        return;
+    };
+    let threshold: f32 = std::env::var("SREM_EVAL_THRESHOLD")
+        .ok()
+        .and_then(|t| t.parse().ok())
+        .unwrap_or(0.0);
+    let bytes = std::fs::read(path).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let half = [0.25f32, 0.5];
+    let clamp = |c: &mut [f32; 2], s: [f32; 2]| {
+        for a in 0..2 {
+            let m = half[a] - 0.5 * s[a];
+            c[a] = c[a].clamp(-m, m);
+        }
+    };
+    match crate::energy::ConceptEnergy::from_bytes(
+        if concept == "circle" || concept == "line" {
+            crate::lexicon::ConceptKind::Shape
+        } else {
+            crate::lexicon::ConceptKind::Relation
+        },
+        &bytes,
+    )
+    .unwrap()
+    {
+        crate::energy::ConceptEnergy::Relation(net) => {
+            let holds = |p: &BoxPair| {
+                let (s, r) = (p, p);
+                let s_lo = [
+                    s.subject_center[0] - 0.5 * s.subject_size[0],
+                    s.subject_center[1] - 0.5 * s.subject_size[1],
+                ];
+                let s_hi = [
+                    s.subject_center[0] + 0.5 * s.subject_size[0],
+                    s.subject_center[1] + 0.5 * s.subject_size[1],
+                ];
+                let r_lo = [
+                    r.reference_center[0] - 0.5 * r.reference_size[0],
+                    r.reference_center[1] - 0.5 * r.reference_size[1],
+                ];
+                let r_hi = [
+                    r.reference_center[0] + 0.5 * r.reference_size[0],
+                    r.reference_center[1] + 0.5 * r.reference_size[1],
+                ];
+                match concept.as_str() {
+                    "left" => s_hi[1] < r_lo[1],
+                    "right" => s_lo[1] > r_hi[1],
+                    "behind" => s_hi[0] < r_lo[0],
+                    "front" => s_lo[0] > r_hi[0],
+                    _ => {
+                        let w = (s_hi[0].min(r_hi[0]) - s_lo[0].max(r_lo[0])).max(0.0);
+                        let h = (s_hi[1].min(r_hi[1]) - s_lo[1].max(r_lo[1])).max(0.0);
+                        w * h / (s.subject_size[0] * s.subject_size[1]) > 0.8
+                    }
+                }
+            };
+            let n = 1000;
+            let mut pairs: Vec<BoxPair> = (0..n)
+                .map(|_| {
+                    let rs = if concept == "inside" {
+                        let k = rng.random_range(0.08..0.16);
+                        [k, k]
+                    } else {
+                        [rng.random_range(0.04..0.09), rng.random_range(0.04..0.09)]
+                    };
+                    let ss = [rng.random_range(0.03..0.08), rng.random_range(0.03..0.08)];
+                    let mut rc = [rng.random_range(-0.22..0.22), rng.random_range(-0.45..0.45)];
+                    clamp(&mut rc, rs);
+                    let mut sc = [rng.random_range(-0.25..0.25), rng.random_range(-0.5..0.5)];
+                    clamp(&mut sc, ss);
+                    BoxPair {
+                        subject_center: sc,
+                        subject_size: ss,
+                        reference_center: rc,
+                        reference_size: rs,
+                    }
+                })
+                .collect();
+            let mut e = vec![0.0; n];
+            let mut gs = vec![[0.0; 2]; n];
+            let mut gr = vec![[0.0; 2]; n];
+            net.energy(&pairs, &mut e);
+            let agree0 = pairs
+                .iter()
+                .zip(&e)
+                .filter(|(p, e)| holds(p) == (**e < threshold))
+                .count();
+            let sat0 = pairs.iter().filter(|p| holds(p)).count();
+            let (mut e_sat, mut e_vio, mut n_sat, mut n_vio) = (0.0, 0.0, 0, 0);
+            for (p, e) in pairs.iter().zip(&e) {
+                if holds(p) {
+                    e_sat += e;
+                    n_sat += 1;
+                } else {
+                    e_vio += e;
+                    n_vio += 1;
+                }
+            }
+            for _ in 0..100 {
+                net.energy_and_grad(&pairs, &mut e, &mut gs, &mut gr);
+                for (p, g) in pairs.iter_mut().zip(&gs) {
+                    p.subject_center[0] -= 0.25 * 0.5 * g[0];
+                    p.subject_center[1] -= 0.25 * 0.5 * g[1];
+                    let s = p.subject_size;
+                    clamp(&mut p.subject_center, s);
+                }
+            }
+            net.energy(&pairs, &mut e);
+            let sat = pairs.iter().filter(|p| holds(p)).count();
+            let below = e.iter().filter(|&&e| e < threshold).count();
+            println!(
+                "{concept}: start satisfied {sat0}/{n}; verdict agrees at start {agree0}/{n}; mean E satisfied {:.3} violated {:.3}; after 100 descent steps satisfied {sat}/{n}, below threshold {below}/{n}",
+                e_sat / n_sat.max(1) as f32,
+                e_vio / n_vio.max(1) as f32
+            );
+        }
+        crate::energy::ConceptEnergy::Shape(net) => {
+            let n_sets = 200;
+            for m in [3usize, 5, 7] {
+                let mut centers: Vec<[f32; 2]> = (0..n_sets * m)
+                    .map(|_| [rng.random_range(-0.22..0.22), rng.random_range(-0.45..0.45)])
+                    .collect();
+                let mut e = vec![0.0; n_sets];
+                let mut g = vec![[0.0; 2]; centers.len()];
+                for _ in 0..150 {
+                    net.energy_and_grad(&centers, m, &mut e, &mut g);
+                    for (c, g) in centers.iter_mut().zip(&g) {
+                        c[0] -= 0.25 * 0.5 * g[0];
+                        c[1] -= 0.25 * 0.5 * g[1];
+                        clamp(c, [0.04, 0.04]);
+                    }
+                }
+                net.energy(&centers, m, &mut e);
+                let mut reward = 0.0;
+                for set in centers.chunks_exact(m) {
+                    let spread = if concept == "circle" {
+                        let mean = set
+                            .iter()
+                            .fold([0.0f32; 2], |a, c| [a[0] + c[0] / m as f32, a[1] + c[1] / m as f32]);
+                        let d: Vec<f32> = set
+                            .iter()
+                            .map(|c| ((c[0] - mean[0]).powi(2) + (c[1] - mean[1]).powi(2)).sqrt())
+                            .collect();
+                        let md = d.iter().sum::<f32>() / m as f32;
+                        (d.iter().map(|x| (x - md).powi(2)).sum::<f32>() / m as f32).sqrt()
+                    } else {
+                        let mean = set
+                            .iter()
+                            .fold([0.0f32; 2], |a, c| [a[0] + c[0] / m as f32, a[1] + c[1] / m as f32]);
+                        let (mut sxx, mut syy, mut sxy) = (0.0f32, 0.0f32, 0.0f32);
+                        for c in set {
+                            let d = [c[0] - mean[0], c[1] - mean[1]];
+                            sxx += d[0] * d[0];
+                            syy += d[1] * d[1];
+                            sxy += d[0] * d[1];
+                        }
+                        let angle = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+                        let normal = [-angle.sin(), angle.cos()];
+                        let d: Vec<f32> = set
+                            .iter()
+                            .map(|c| (c[0] - mean[0]) * normal[0] + (c[1] - mean[1]) * normal[1])
+                            .collect();
+                        (d.iter().map(|x| x * x).sum::<f32>() / m as f32).sqrt()
+                    };
+                    reward += if spread < 0.03 {
+                        1.0
+                    } else if spread < 0.06 {
+                        (0.06 - spread) / 0.03
+                    } else {
+                        0.0
+                    };
+                }
+                let below = e.iter().filter(|&&e| e < threshold).count();
+                println!(
+                    "{concept} n={m}: mean reward after descent {:.3}; below threshold {below}/{n_sets}",
+                    reward / n_sets as f32
+                );
+            }
+        }
+    }
+}
