@@ -47,3 +47,4 @@ pub use scene::{Object, Scene, Workspace};
 pub use actions::{MOVED_TOLERANCE_M, PickPlace, Place, moved_objects, plan_actions};
 pub use ebm_planner::EbmPlanner;
 pub use sample::{ChainEnd, ChainStart, Frame, SampleResult, SamplerSettings, TermModel, TermReport, sample};
+pub use train::{TrainProgress, TrainSettings, TrainedConcept, train_concept, weights_file_name};
