@@ -30,6 +30,8 @@ mod scene;
 mod train;
 mod truth;
 
+pub use baseline::{InitialPlanner, SequentialPlanner};
+pub use bench::{Episode, Scoring, Split, Suite, Truth, TruthRelation, episode_seed, example_set, generate};
 pub use concept::ConceptCard;
 pub use energy::{BoxPair, ConceptEnergy, RelationEnergy, ShapeEnergy};
 pub use error::{Error, Result};
@@ -40,6 +42,7 @@ pub use ground::{ground, ground_phrase, singular};
 pub use landscape::{Landscape, LandscapeQuery, landscape};
 pub use lexicon::{ConceptKind, Lexicon, LexiconEntry, normalize_words};
 pub use library::{Concept, Library};
+pub use metrics::{Score, is_physical, relation_fraction, reward};
 pub use parse::parse;
 pub use planner::Planner;
 pub use program::{NounPhrase, Predicate, Program, Quantifier, Span};
@@ -48,3 +51,6 @@ pub use actions::{MOVED_TOLERANCE_M, PickPlace, Place, moved_objects, plan_actio
 pub use ebm_planner::EbmPlanner;
 pub use sample::{ChainEnd, ChainStart, Frame, SampleResult, SamplerSettings, TermModel, TermReport, sample};
 pub use train::{TrainProgress, TrainSettings, TrainedConcept, train_concept, weights_file_name};
+pub use truth::{
+    INSIDE_AREA_RATIO, SPREAD_FULL_M, SPREAD_ZERO_M, has_oracle, relation_holds, shape_reward, shape_spread_m,
+};
