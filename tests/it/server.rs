@@ -81,6 +81,7 @@ fn test_library() -> Library {
         words: words.iter().map(|w| w.to_string()).collect(),
         examples_digest: None,
         threshold: Some(0.5),
+        allows_overlap: None,
         weights: None,
         training: None,
     };

@@ -13,17 +13,27 @@ use tokio_tungstenite::tungstenite::Message;
 
 use super::ServeConfig;
 
-/// The benchmark suites a random scene can come from.
+/// The benchmark generators a random scene can come from, as `SUITE/SPLIT`.
 pub fn random_scene_suites() -> Vec<String> {
-    Vec::new()
+    srem_core::Suite::ALL
+        .iter()
+        .flat_map(|suite| {
+            srem_core::Split::ALL
+                .iter()
+                .map(move |split| format!("{}/{}", suite.name(), split.name()))
+        })
+        .collect()
 }
 
-/// A random scene and its instruction from the generator of `suite`.
-pub fn random_scene(suite: &str, _seed: u64) -> anyhow::Result<(Scene, String)> {
-    anyhow::bail!(
-        "unknown benchmark suite {suite:?}; this build offers {:?}",
-        random_scene_suites()
-    )
+/// A random scene and its instruction from the generator `SUITE/SPLIT` (or `SUITE`, seen colours).
+pub fn random_scene(name: &str, seed: u64) -> anyhow::Result<(Scene, String)> {
+    let (suite, split) = name
+        .split_once('/')
+        .unwrap_or((name, srem_core::Split::SeenColors.name()));
+    let suite = srem_core::Suite::from_name(suite).context("in the random scene's suite")?;
+    let split = srem_core::Split::from_name(split).context("in the random scene's split")?;
+    let episode = srem_core::generate(suite, split, 0, seed)?;
+    Ok((episode.scene, episode.instruction))
 }
 
 /// Arguments of `srem bench serve`.

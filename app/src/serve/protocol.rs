@@ -244,6 +244,8 @@ pub enum ServerMsg {
         chains: Vec<ChainEnd>,
         /// The winning chain.
         best_chain: usize,
+        /// The goal layout: every object's centre (the winning chain's end, needless moves put back).
+        layout: Vec<[f64; 2]>,
         /// Each term's verdict at the winning chain's end.
         verdicts: Vec<TermVerdict>,
         /// Ids of the objects that moved.

@@ -378,7 +378,7 @@ impl Session {
                             return;
                         }
                     }
-                    plan_done(id, &scene, &goal, &state.library, &outcome)
+                    plan_done(id, &scene, outcome)
                 }
                 Ok(None) => ServerMsg::Cancelled { id },
                 Err(err) => ServerMsg::Error {
@@ -488,40 +488,30 @@ fn term_infos(scene: &Scene, goal: &Goal, library: &srem_core::Library) -> Vec<T
         .collect()
 }
 
-fn plan_done(
-    id: u64,
-    scene: &Scene,
-    goal: &Goal,
-    library: &srem_core::Library,
-    outcome: &planning::PlanOutcome,
-) -> ServerMsg {
-    let best = &outcome.chains[outcome.best_chain.min(outcome.chains.len().saturating_sub(1))];
-    let verdicts = goal
-        .terms
+fn plan_done(id: u64, scene: &Scene, outcome: planning::PlanOutcome) -> ServerMsg {
+    let verdicts = outcome
+        .verdicts
         .iter()
-        .zip(&best.term_energies)
-        .map(|(term, &energy)| {
-            let threshold = library.get(term.concept()).and_then(|c| c.card.threshold);
-            TermVerdict {
-                energy,
-                satisfied: threshold.map(|t| energy < t),
-            }
+        .map(|v| TermVerdict {
+            energy: v.energy,
+            satisfied: Some(v.satisfied),
         })
         .collect();
-    let start = scene.centers();
     let moved = scene
         .objects
         .iter()
-        .zip(start.iter().zip(&best.centers))
+        .zip(scene.centers().iter().zip(&outcome.layout))
         .filter(|(_, (a, b))| (a[0] - b[0]).abs() > 1e-9 || (a[1] - b[1]).abs() > 1e-9)
         .map(|(o, _)| o.id.clone())
         .collect();
+    let n_frames = outcome.frames.len();
     ServerMsg::PlanDone {
         id,
-        chains: outcome.chains.clone(),
+        chains: outcome.chains,
         best_chain: outcome.best_chain,
+        layout: outcome.layout,
         verdicts,
         moved,
-        n_frames: outcome.frames.len(),
+        n_frames,
     }
 }

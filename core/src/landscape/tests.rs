@@ -64,6 +64,7 @@ fn card(name: &str, kind: ConceptKind) -> ConceptCard {
         words: vec![name.into()],
         examples_digest: None,
         threshold: None,
+        allows_overlap: None,
         weights: None,
         training: None,
     }
