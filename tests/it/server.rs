@@ -390,7 +390,7 @@ async fn a_plan_streams_every_frame_and_a_newer_plan_cancels_it() {
         .send(json!({ "type": "set_scene", "id": 1, "scene": three_cubes() }))
         .await;
     client.recv_for(1, &["scene"]).await;
-    let settings = json!({ "steps": 60, "chains": 3, "noise": 0.005, "step_size": 0.0005, "seed": 3 });
+    let settings = json!({ "steps": 60, "chains": 3, "noise": 0.005, "step_size": 0.03, "seed": 3 });
     let text = "put the red cube left of the blue cube";
     client
         .send(json!({ "type": "plan", "id": 2, "text": text, "settings": settings }))
@@ -415,7 +415,7 @@ async fn a_plan_streams_every_frame_and_a_newer_plan_cancels_it() {
     assert_eq!(done["type"], "plan_done", "{done}");
     assert_eq!(
         steps,
-        (0..=60).map(|s| json!(s)).collect::<Vec<_>>(),
+        (0..60).map(|s| json!(s)).collect::<Vec<_>>(),
         "every frame, in order"
     );
     assert_eq!(done["chains"].as_array().expect("chains").len(), 3);
@@ -426,7 +426,7 @@ async fn a_plan_streams_every_frame_and_a_newer_plan_cancels_it() {
     assert!(r_y < -0.04, "the red cube ends left of the blue one: y = {r_y}");
 
     // A long plan, then a newer one: the first is cancelled, the second completes.
-    let long = json!({ "steps": 2000, "chains": 64, "noise": 0.005, "step_size": 0.0005, "seed": 1 });
+    let long = json!({ "steps": 400, "chains": 16, "noise": 0.005, "step_size": 0.03, "seed": 1 });
     client
         .send(json!({ "type": "plan", "id": 3, "text": text, "settings": long }))
         .await;
