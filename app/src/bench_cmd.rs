@@ -14,6 +14,10 @@ use srem_core::{Library, Planner, Split, Suite};
 /// Subcommands of `srem bench`.
 #[derive(Debug, clap::Subcommand)]
 pub(crate) enum BenchCommand {
+    /// Time the workbench server: frames streamed per second during a plan, landscape latency.
+    Serve(crate::serve::bench::BenchServeArgs),
+    /// Time training runs: wall time per concept and optimiser steps per second.
+    Train(crate::train_cmd::BenchTrainArgs),
     /// Write benchmark episodes as JSON files, one per episode.
     Generate(GenerateArgs),
     /// Write the training example sets of the built-in concepts.
@@ -84,6 +88,8 @@ pub(crate) struct ExamplesArgs {
 
 pub(crate) fn run(cmd: BenchCommand) -> anyhow::Result<()> {
     match cmd {
+        BenchCommand::Serve(args) => crate::serve::bench::run(args),
+        BenchCommand::Train(args) => crate::train_cmd::bench_train(args),
         BenchCommand::Generate(args) => generate(&args),
         BenchCommand::Examples(args) => examples(&args),
         BenchCommand::Run(args) => run_bench(&args),

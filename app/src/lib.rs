@@ -6,8 +6,11 @@
 pub mod cli;
 pub mod files;
 pub mod library_files;
+pub mod serve;
 
 mod bench_cmd;
 mod parse_cmd;
 mod plan_cmd;
 mod train_cmd;
+
+pub use plan_cmd::{PlanOutput, plan};

@@ -5,5 +5,7 @@
 mod bench;
 mod examples_files;
 mod grounding;
+mod plan;
 mod scene_files;
 mod truth;
+mod server;
