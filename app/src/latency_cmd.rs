@@ -1,0 +1,96 @@
+//! `srem bench latency`: goal-generation latency of the energy planner per instruction (parse, ground,
+//! sample), p50 and p95 per suite, on generated episodes. A benchmark, not a test: run it in a release
+//! build on a quiet machine.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Context as _;
+use srem_core::{EbmPlanner, SamplerSettings, Split};
+
+/// Arguments of `srem bench latency`.
+#[derive(Debug, clap::Args)]
+pub(crate) struct LatencyArgs {
+    /// Suites, comma-separated, or `all`.
+    #[arg(long, default_value = "comp-one-step,comp-group,circle")]
+    suite: String,
+    /// Split of the episodes.
+    #[arg(long, default_value = "seen-colors")]
+    split: String,
+    /// Episodes per suite.
+    #[arg(long, default_value_t = 50)]
+    episodes: usize,
+    /// Run seed of the episodes.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// The concept library folder (default: the shipped library).
+    #[arg(long)]
+    library: Option<PathBuf>,
+    /// Langevin steps per chain (default: the planner's).
+    #[arg(long)]
+    steps: Option<usize>,
+    /// Chains in the batch (default: the planner's).
+    #[arg(long)]
+    chains: Option<usize>,
+    /// Also record every frame, as the workbench does.
+    #[arg(long)]
+    frames: bool,
+}
+
+pub(crate) fn run(args: &LatencyArgs) -> anyhow::Result<()> {
+    let suites = crate::bench_cmd::parse_suites(&args.suite)?;
+    let split = Split::from_name(&args.split).context("in --split")?;
+    let library = crate::library_files::load_library(args.library.as_deref())?;
+    let defaults = SamplerSettings::default();
+    let settings = SamplerSettings {
+        n_steps: args.steps.unwrap_or(defaults.n_steps),
+        n_chains: args.chains.unwrap_or(defaults.n_chains),
+        record_frames: args.frames,
+        ..defaults
+    };
+    let planner = EbmPlanner::new(library, settings);
+    println!(
+        "goal generation (parse + ground + sample), {} steps × {} chains, frames {}",
+        settings.n_steps,
+        settings.n_chains,
+        if settings.record_frames { "on" } else { "off" }
+    );
+    println!(
+        "{:<16} {:>8} {:>9} {:>9} {:>9} {:>10}",
+        "suite", "episodes", "p50 ms", "p95 ms", "mean ms", "satisfied"
+    );
+    for suite in suites {
+        let mut times_ms = Vec::with_capacity(args.episodes);
+        let mut n_satisfied = 0usize;
+        for index in 0..args.episodes {
+            let episode = srem_core::generate(suite, split, index, args.seed)
+                .with_context(|| format!("generating {} episode {index}", suite.name()))?;
+            let started = Instant::now();
+            let program = srem_core::parse(&episode.instruction, planner.library().lexicon())
+                .with_context(|| format!("parsing {:?}", episode.instruction))?;
+            let goal = srem_core::ground(&program, &episode.scene)?;
+            let mut rng = settings.rng();
+            let result = planner.sample(&episode.scene, &goal, &mut rng)?;
+            times_ms.push(started.elapsed().as_secs_f64() * 1e3);
+            n_satisfied += usize::from(result.all_satisfied());
+        }
+        times_ms.sort_by(f64::total_cmp);
+        let pick = |q: f64| {
+            times_ms
+                .get(((times_ms.len() as f64 - 1.0) * q).round() as usize)
+                .copied()
+                .unwrap_or(f64::NAN)
+        };
+        let mean = times_ms.iter().sum::<f64>() / times_ms.len().max(1) as f64;
+        println!(
+            "{:<16} {:>8} {:>9.2} {:>9.2} {:>9.2} {:>9.1}%",
+            suite.name(),
+            times_ms.len(),
+            pick(0.5),
+            pick(0.95),
+            mean,
+            100.0 * n_satisfied as f64 / times_ms.len().max(1) as f64
+        );
+    }
+    Ok(())
+}
