@@ -1,2 +1,11 @@
-//! Integration tests.
+//! The one integration test binary: a module per feature.
+// Test helpers outside #[test] functions unwrap too; a panic is a test failure.
+#![allow(clippy::unwrap_used)]
+
+mod bench;
+mod examples_files;
+mod grounding;
 mod plan;
+mod scene_files;
+mod truth;
+mod server;
