@@ -24,6 +24,8 @@ pub(crate) enum BenchCommand {
     Examples(ExamplesArgs),
     /// Run a planner on generated episodes and print Task Progress and Task Completion.
     Run(RunArgs),
+    /// Time goal generation of the energy planner per instruction: p50 and p95 per suite.
+    Latency(crate::latency_cmd::LatencyArgs),
 }
 
 /// Arguments of `srem bench run`.
@@ -93,6 +95,7 @@ pub(crate) fn run(cmd: BenchCommand) -> anyhow::Result<()> {
         BenchCommand::Generate(args) => generate(&args),
         BenchCommand::Examples(args) => examples(&args),
         BenchCommand::Run(args) => run_bench(&args),
+        BenchCommand::Latency(args) => crate::latency_cmd::run(&args),
     }
 }
 
@@ -184,13 +187,14 @@ fn name_hash(name: &str) -> u64 {
 
 /// The planner named `name`. The one place planners are looked up by name.
 pub(crate) fn planner_by_name(name: &str, library: &Library) -> anyhow::Result<Box<dyn Planner>> {
-    let _ = library;
     match name {
         "initial" => Ok(Box::new(srem_core::InitialPlanner)),
         "sequential" => Ok(Box::new(srem_core::SequentialPlanner)),
-        // EBM ARM (filled by the energy-planner engineer): construct the Langevin planner from the
-        // trained concepts of `library` (app/src/library_files.rs::load_library) and return it here.
-        "ebm" => anyhow::bail!("the ebm planner is not wired into `srem bench run` yet"),
+        // The Langevin planner over the trained concepts of `library`; frames are not needed here.
+        "ebm" => {
+            let settings = srem_core::SamplerSettings { record_frames: false, ..Default::default() };
+            Ok(Box::new(srem_core::EbmPlanner::new(library.clone(), settings)))
+        }
         other => anyhow::bail!("unknown planner {other:?}; expected initial, sequential or ebm"),
     }
 }

@@ -9,6 +9,7 @@ pub mod library_files;
 pub mod serve;
 
 mod bench_cmd;
+mod latency_cmd;
 mod parse_cmd;
 mod plan_cmd;
 mod train_cmd;
