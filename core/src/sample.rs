@@ -265,8 +265,10 @@ struct Evaluation {
     prior: Vec<f64>,
     /// n_batch: overlaps and workspace exits.
     n_physical: Vec<usize>,
-    /// n_batch × n_objects: gradient of the total with respect to each centre.
+    /// n_batch × n_objects: gradient of the terms' sum with respect to each centre.
     grad: Vec<[f64; 2]>,
+    /// n_batch × n_objects: gradient of the priors with respect to each centre.
+    prior_grad: Vec<[f64; 2]>,
 }
 
 /// Reused buffers for the energies' batched calls.
@@ -433,6 +435,7 @@ impl<'a> Problem<'a> {
             prior: vec![0.0; n_batch],
             n_physical: vec![0; n_batch],
             grad: vec![[0.0; 2]; n_batch * self.n_objects()],
+            prior_grad: vec![[0.0; 2]; n_batch * self.n_objects()],
         }
     }
 
@@ -441,6 +444,7 @@ impl<'a> Problem<'a> {
         let n_obj = self.n_objects();
         let n_terms = self.terms.len();
         out.grad[..n_batch * n_obj].iter_mut().for_each(|g| *g = [0.0; 2]);
+        out.prior_grad[..n_batch * n_obj].iter_mut().for_each(|g| *g = [0.0; 2]);
         let f32c = |c: [f64; 2]| [c[0] as f32, c[1] as f32];
         for (k, term) in self.terms.iter().enumerate() {
             match term {
@@ -510,7 +514,7 @@ impl<'a> Problem<'a> {
         }
         for b in 0..n_batch {
             let layout = &centers[b * n_obj..(b + 1) * n_obj];
-            let grad = &mut out.grad[b * n_obj..(b + 1) * n_obj];
+            let grad = &mut out.prior_grad[b * n_obj..(b + 1) * n_obj];
             let (prior, n_physical) = self.priors(layout, grad);
             out.prior[b] = prior;
             out.n_physical[b] = n_physical;
@@ -625,6 +629,15 @@ impl<'a> Problem<'a> {
 
         const BETA: f64 = 0.9;
         const MAX_NORMALISED: f64 = 3.0;
+        // The priors are quadratic hinges w·p², so −g/(2w) is the move that undoes a violation p; half
+        // of it per object, as both objects of a pair move. Kept out of the preconditioner, whose
+        // memory a stiff prior spike would otherwise fill for many steps.
+        const MAX_PRIOR_MOVE_M: f64 = 0.05;
+        let prior_gain = if s.prior_weight > 0.0 {
+            0.25 / s.prior_weight
+        } else {
+            0.0
+        };
         let decay = (s.final_step_m / s.step_m).ln();
         for step in 0..s.n_steps {
             self.evaluate(&centers, n_chains, &mut buf, &mut eval);
@@ -668,6 +681,8 @@ impl<'a> Problem<'a> {
                             0.0
                         };
                         c[a] -= step_m * normalised;
+                        let prior_move = prior_gain * eval.prior_grad[idx][a];
+                        c[a] -= prior_move.clamp(-MAX_PRIOR_MOVE_M, MAX_PRIOR_MOVE_M);
                         if noise_m > 0.0 {
                             c[a] += noise_m * standard_normal(rng);
                         }
@@ -760,12 +775,12 @@ impl<'a> Problem<'a> {
         }
     }
 
-    /// Puts back every moved object whose return changes no concept's verdict and adds no physical
-    /// violation: move only what must move.
+    /// Puts back every moved object whose return makes no concept's verdict worse and adds no physical
+    /// violation (and, while some term fails, raises no energy): move only what must move.
     fn settle(&self, mut layout: Vec<[f64; 2]>, start: &[[f64; 2]], buf: &mut Buffers) -> Vec<[f64; 2]> {
         let mut eval = self.evaluation(1);
         self.evaluate(&layout, 1, buf, &mut eval);
-        let mut key = (self.n_unsatisfied(&eval, 0), eval.n_physical[0]);
+        let mut key = (self.n_unsatisfied(&eval, 0), eval.n_physical[0], self.total(&eval, 0));
         for &i in &self.movable {
             if layout[i] == start[i] {
                 continue;
@@ -773,8 +788,10 @@ impl<'a> Problem<'a> {
             let moved_to = layout[i];
             layout[i] = start[i];
             self.evaluate(&layout, 1, buf, &mut eval);
-            let candidate = (self.n_unsatisfied(&eval, 0), eval.n_physical[0]);
-            if candidate.0 <= key.0 && candidate.1 <= key.1 {
+            let candidate = (self.n_unsatisfied(&eval, 0), eval.n_physical[0], self.total(&eval, 0));
+            // With every term satisfied any return that keeps them so is taken; otherwise only one
+            // that also lowers no term's hold (the energy must not rise).
+            if candidate.0 <= key.0 && candidate.1 <= key.1 && (candidate.0 == 0 || candidate.2 <= key.2) {
                 key = candidate;
             } else {
                 layout[i] = moved_to;
