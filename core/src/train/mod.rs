@@ -166,7 +166,7 @@ pub fn train_concept(
         words: set.words.clone(),
         examples_digest: Some(set.digest()),
         threshold: Some(outcome.threshold),
-        allows_overlap: None,
+        allows_overlap: Some(set.subjects_overlap_references()),
         weights: Some(weights_file_name(&set.concept)),
         training: Some(figures),
     };
