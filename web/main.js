@@ -205,7 +205,8 @@ function updateButtons() {
 
 function select(id) {
   state.selected = id;
-  if (id && [...$('ls-object').options].some((o) => o.value === id)) {
+  const movers = new Set(planTerms().flatMap((t) => [...(t.subjects ?? []), ...(t.members ?? [])]));
+  if (id && movers.has(id)) {
     $('ls-object').value = id;
     requestLandscape();
   }

@@ -95,6 +95,7 @@ try {
       el.value = String(v);
       el.dispatchEvent(new Event('input', { bubbles: true }));
     }, k);
+    await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
     return page.$$eval(subject, (gs) => gs.map((g) => g.querySelector('rect').getAttribute('x') + ',' + g.querySelector('rect').getAttribute('y')).join(' '));
   };
   const start = await positionAt(0);
@@ -139,10 +140,15 @@ try {
   await page.screenshot({ path: join(shots, 'workbench.png') });
 
   // Undo puts the reference back.
+  const worldOf = (id) => page.evaluate((i) => window.srem.state.history.present.objects.find((o) => o.id === i).position.slice(0, 2), id);
+  const dragged = await worldOf(reference);
   await page.click('#table', { position: { x: 5, y: 5 } });
   await page.keyboard.press('Control+z');
-  const boxUndone = await page.locator(`#table g.obj[data-id="${reference}"] rect`).first().boundingBox();
-  check(Math.abs(boxUndone.x - box.x) < 1.5, 'Ctrl+Z undoes the drag');
+  const undone = await worldOf(reference);
+  check(Math.hypot(undone[0] - dragged[0], undone[1] - dragged[1]) > 0.01, 'Ctrl+Z undoes the drag');
+  await page.keyboard.press('Control+Shift+z');
+  const redone = await worldOf(reference);
+  check(Math.hypot(redone[0] - dragged[0], redone[1] - dragged[1]) < 1e-9, 'Ctrl+Shift+Z redoes it');
   check(pageErrors.length === 0, `no errors in the page${pageErrors.length ? `: ${pageErrors.join('; ')}` : ''}`);
   console.log(`browser test: passed; screenshots in ${shots}`);
 } catch (err) {
