@@ -114,11 +114,11 @@ pub fn run(args: BenchServeArgs) -> anyhow::Result<()> {
         println!("frames per plan: {n_frames}");
         println!(
             "plan wall time (request to plan_done), median: {:.1} ms",
-            report["plan_wall_ms_median"]
+            report["plan_wall_ms_median"].as_f64().unwrap_or(f64::NAN)
         );
         println!(
             "frames reaching the client, median: {:.0} per second",
-            report["frames_per_second_median"]
+            report["frames_per_second_median"].as_f64().unwrap_or(f64::NAN)
         );
         match report["landscape_64x64_binary_ms_median"].as_f64() {
             Some(ms) => println!("64 x 64 landscape of a binary term, median: {ms:.1} ms"),
