@@ -24,7 +24,28 @@ fn check_grounding(episode: &Episode, goal: &Goal) {
     let context = &episode.instruction;
     match &episode.truth {
         Truth::Relations { relations, .. } => {
-            assert_eq!(goal.terms.len(), relations.len(), "{context}");
+            // Every grounded pair is a truth relation (several blocks may share one term) ...
+            for term in &goal.terms {
+                let Term::Relation {
+                    concept,
+                    subjects,
+                    references,
+                } = term
+                else {
+                    panic!("{context}: {term:?}")
+                };
+                for &s in subjects {
+                    for &r in references {
+                        let named = relations.iter().any(|t| {
+                            &t.concept == concept
+                                && index_of(episode, &t.subject) == s
+                                && index_of(episode, &t.reference) == r
+                        });
+                        assert!(named, "{context}: {term:?} is not in the truth");
+                    }
+                }
+            }
+            // ... and every truth relation is grounded.
             for relation in relations {
                 let (s, r) = (
                     index_of(episode, &relation.subject),
@@ -35,7 +56,7 @@ fn check_grounding(episode: &Episode, goal: &Goal) {
                         concept,
                         subjects,
                         references,
-                    } => concept == &relation.concept && subjects == &[s] && references.contains(&r),
+                    } => concept == &relation.concept && subjects.contains(&s) && references.contains(&r),
                     Term::Shape { .. } => false,
                 });
                 assert!(found, "{context}: {relation:?} not in {:?}", goal.terms);
@@ -108,7 +129,21 @@ fn generation_is_deterministic_and_files_round_trip() {
         let a = generate(suite, Split::UnseenColors, 3, 42).unwrap();
         assert_eq!(a, generate(suite, Split::UnseenColors, 3, 42).unwrap());
         assert_ne!(a.scene, generate(suite, Split::UnseenColors, 4, 42).unwrap().scene);
-        assert_eq!(Episode::from_json(&a.to_json()).unwrap(), a);
+        // JSON keeps every field; floats come back within an ulp or so.
+        let b = Episode::from_json(&a.to_json()).unwrap();
+        assert_eq!(
+            (&b.instruction, &b.truth, &b.movable, b.seed),
+            (&a.instruction, &a.truth, &a.movable, a.seed)
+        );
+        for (p, q) in b
+            .scene
+            .centers()
+            .iter()
+            .zip(a.scene.centers())
+            .chain(b.witness.centers.iter().zip(a.witness.centers.clone()))
+        {
+            assert!((p[0] - q[0]).abs() < 1e-12 && (p[1] - q[1]).abs() < 1e-12);
+        }
     }
 }
 
