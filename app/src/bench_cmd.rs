@@ -245,7 +245,7 @@ pub(crate) fn evaluate(
                 continue;
             }
         };
-        let mut rng = ChaCha8Rng::seed_from_u64(episode.seed ^ 0x5eed_0f_91a2);
+        let mut rng = ChaCha8Rng::seed_from_u64(episode.seed ^ 0x005e_ed0f_91a2);
         let layout = match planner.plan(&episode.scene, &goal, &mut rng) {
             Ok(l) if l.centers.len() == episode.scene.objects.len() => l,
             _ => {
