@@ -71,9 +71,9 @@ fn relation_pass_agrees_with_burn() {
     let offsets = Tensor::<2>::from_data(TensorData::new(offsets, [n, 8]), &device);
     let x = (s.clone() - r).matmul(select) + offsets;
     let e = model.forward(x).reshape([n]);
-    let burn_energy = e.to_data().to_vec::<f32>().unwrap();
+    let burn_energy = e.to_data().try_to_vec::<f32>().unwrap();
     let grads = e.sum().backward();
-    let burn_grad = s.grad(&grads).unwrap().into_data().to_vec::<f32>().unwrap();
+    let burn_grad = s.grad(&grads).unwrap().into_data().try_to_vec::<f32>().unwrap();
     for i in 0..n {
         assert!(
             close(energy[i], burn_energy[i]),
@@ -116,9 +116,9 @@ fn shape_pass_agrees_with_burn() {
         let x = Tensor::<3>::from_data(TensorData::new(flat, [n_sets, n_members, 2]), &device).require_grad();
         let centred = (x.clone() - x.clone().mean_dim(1)).mul_scalar(UNITS_PER_METRE);
         let e = model.forward(centred).reshape([n_sets]);
-        let burn_energy = e.to_data().to_vec::<f32>().unwrap();
+        let burn_energy = e.to_data().try_to_vec::<f32>().unwrap();
         let grads = e.sum().backward();
-        let burn_grad = x.grad(&grads).unwrap().into_data().to_vec::<f32>().unwrap();
+        let burn_grad = x.grad(&grads).unwrap().into_data().try_to_vec::<f32>().unwrap();
         for k in 0..n_sets {
             assert!(
                 close(energy[k], burn_energy[k]),
