@@ -102,9 +102,12 @@ fn phrase_matches(phrase: &NounPhrase, object: &Object) -> bool {
     color_ok && category_ok
 }
 
+/// Whether the phrase's modifiers name the object's colour: all of them ("light blue"), or their
+/// last words, so that other modifiers before the colour ("big red", "small dark-green") still match.
 fn same_color(phrase_color: &str, object_color: &str) -> bool {
     let fold = |c: &str| c.to_lowercase().replace("grey", "gray");
-    fold(phrase_color) == fold(object_color)
+    let (phrase, object) = (fold(phrase_color), fold(object_color));
+    phrase == object || phrase.ends_with(&format!(" {object}"))
 }
 
 /// English singular of a lowercase noun, by the regular rules ("boxes" → "box", "berries" → "berry").

@@ -51,6 +51,9 @@ fn unseen_nouns_and_colours_match_the_scene() {
     assert_eq!(ids(&scene, &got), ["e"], "grey/gray and -es plurals");
     let got = ground_phrase(&phrase(Some("blue"), Some("object"), Quantifier::One), &scene).unwrap();
     assert_eq!(ids(&scene, &got), ["c"]);
+    let got = ground_phrase(&phrase(Some("big orange"), Some("star"), Quantifier::One), &scene).unwrap();
+    assert_eq!(ids(&scene, &got), ["d"], "modifiers before the colour");
+    assert!(ground_phrase(&phrase(Some("orange big"), Some("star"), Quantifier::One), &scene).is_err());
 }
 
 #[test]
