@@ -192,7 +192,10 @@ pub(crate) fn planner_by_name(name: &str, library: &Library) -> anyhow::Result<B
         "sequential" => Ok(Box::new(srem_core::SequentialPlanner)),
         // The Langevin planner over the trained concepts of `library`; frames are not needed here.
         "ebm" => {
-            let settings = srem_core::SamplerSettings { record_frames: false, ..Default::default() };
+            let settings = srem_core::SamplerSettings {
+                record_frames: false,
+                ..Default::default()
+            };
             Ok(Box::new(srem_core::EbmPlanner::new(library.clone(), settings)))
         }
         other => anyhow::bail!("unknown planner {other:?}; expected initial, sequential or ebm"),

@@ -164,7 +164,10 @@ impl ExampleSet {
             .filter(|ex| {
                 let footprint = |id: &String| ex.scene.index_of(id).map(|i| ex.scene.objects[i].footprint());
                 ex.subjects.iter().filter_map(footprint).any(|s| {
-                    ex.references.iter().filter_map(footprint).any(|r| s.intersection_area(&r) > 0.5 * s.area())
+                    ex.references
+                        .iter()
+                        .filter_map(footprint)
+                        .any(|r| s.intersection_area(&r) > 0.5 * s.area())
                 })
             })
             .count();

@@ -30,9 +30,11 @@ mod scene;
 mod train;
 mod truth;
 
+pub use actions::{MOVED_TOLERANCE_M, PickPlace, Place, moved_objects, plan_actions};
 pub use baseline::{InitialPlanner, SequentialPlanner};
 pub use bench::{Episode, Scoring, Split, Suite, Truth, TruthRelation, episode_seed, example_set, generate};
 pub use concept::ConceptCard;
+pub use ebm_planner::EbmPlanner;
 pub use energy::{BoxPair, ConceptEnergy, RelationEnergy, ShapeEnergy};
 pub use error::{Error, Result};
 pub use examples::{Example, ExampleSet, is_concept_name};
@@ -46,10 +48,8 @@ pub use metrics::{Score, is_physical, relation_fraction, reward};
 pub use parse::parse;
 pub use planner::Planner;
 pub use program::{NounPhrase, Predicate, Program, Quantifier, Span};
-pub use scene::{Object, Scene, Workspace};
-pub use actions::{MOVED_TOLERANCE_M, PickPlace, Place, moved_objects, plan_actions};
-pub use ebm_planner::EbmPlanner;
 pub use sample::{ChainEnd, ChainStart, Frame, SampleResult, SamplerSettings, TermModel, TermReport, sample};
+pub use scene::{Object, Scene, Workspace};
 pub use train::{TrainProgress, TrainSettings, TrainedConcept, train_concept, weights_file_name};
 pub use truth::{
     INSIDE_AREA_RATIO, SPREAD_FULL_M, SPREAD_ZERO_M, has_oracle, relation_holds, shape_reward, shape_spread_m,

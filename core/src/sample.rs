@@ -83,13 +83,15 @@ impl SamplerSettings {
                 "sampler settings: step_m and final_step_m must be positive metres",
             ));
         }
-        if !(self.noise_m.is_finite() && self.noise_m >= 0.0) || !(0.0..=1.0).contains(&self.noise_until) {
+        if !(self.noise_m.is_finite() && self.noise_m >= 0.0 && (0.0..=1.0).contains(&self.noise_until)) {
             return Err(Error::invalid(
                 "sampler settings: noise_m must be ≥ 0 and noise_until within [0, 1]",
             ));
         }
-        if !(self.prior_weight.is_finite() && self.prior_weight >= 0.0)
-            || !(self.clearance_m.is_finite() && self.clearance_m >= 0.0)
+        if !(self.prior_weight.is_finite()
+            && self.prior_weight >= 0.0
+            && self.clearance_m.is_finite()
+            && self.clearance_m >= 0.0)
         {
             return Err(Error::invalid(
                 "sampler settings: prior_weight and clearance_m must be ≥ 0",

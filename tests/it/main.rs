@@ -7,5 +7,5 @@ mod examples_files;
 mod grounding;
 mod plan;
 mod scene_files;
-mod truth;
 mod server;
+mod truth;

@@ -108,7 +108,7 @@ struct Scratch {
 impl ShapeNet {
     pub(crate) fn from_tensors(config: ShapeConfig, mut values: Vec<Vec<f32>>) -> Result<ShapeNet> {
         let shapes = config.tensor_shapes();
-        if values.len() != shapes.len() || config.heads == 0 || config.width % config.heads != 0 {
+        if values.len() != shapes.len() || config.heads == 0 || !config.width.is_multiple_of(config.heads) {
             return Err(Error::invalid(
                 "network weights: shape network tensors do not match its config",
             ));
