@@ -52,6 +52,12 @@ pub(crate) struct RunArgs {
     /// The concept library folder (default: the shipped library).
     #[arg(long)]
     library: Option<PathBuf>,
+    /// The ebm planner's Langevin steps per chain (default: the sampler's).
+    #[arg(long)]
+    steps: Option<usize>,
+    /// The ebm planner's chains (default: the sampler's).
+    #[arg(long)]
+    chains: Option<usize>,
 }
 
 /// Arguments of `srem bench generate`.
@@ -186,7 +192,11 @@ fn name_hash(name: &str) -> u64 {
 }
 
 /// The planner named `name`. The one place planners are looked up by name.
-pub(crate) fn planner_by_name(name: &str, library: &Library) -> anyhow::Result<Box<dyn Planner>> {
+pub(crate) fn planner_by_name(
+    name: &str,
+    library: &Library,
+    settings: srem_core::SamplerSettings,
+) -> anyhow::Result<Box<dyn Planner>> {
     match name {
         "initial" => Ok(Box::new(srem_core::InitialPlanner)),
         "sequential" => Ok(Box::new(srem_core::SequentialPlanner)),
@@ -304,7 +314,13 @@ fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
     let suites = parse_suites(&args.suite)?;
     let splits = parse_splits(&args.split)?;
     let library = crate::library_files::load_library(args.library.as_deref())?;
-    let planner = planner_by_name(&args.planner, &library)?;
+    let defaults = srem_core::SamplerSettings::default();
+    let settings = srem_core::SamplerSettings {
+        n_steps: args.steps.unwrap_or(defaults.n_steps),
+        n_chains: args.chains.unwrap_or(defaults.n_chains),
+        ..defaults
+    };
+    let planner = planner_by_name(&args.planner, &library, settings)?;
     let mut rows = Vec::new();
     for &suite in &suites {
         for &split in &splits {
