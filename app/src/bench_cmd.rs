@@ -204,7 +204,7 @@ pub(crate) fn planner_by_name(
         "ebm" => {
             let settings = srem_core::SamplerSettings {
                 record_frames: false,
-                ..Default::default()
+                ..settings
             };
             Ok(Box::new(srem_core::EbmPlanner::new(library.clone(), settings)))
         }
