@@ -52,12 +52,8 @@ pub(crate) struct RunArgs {
     /// The concept library folder (default: the shipped library).
     #[arg(long)]
     library: Option<PathBuf>,
-    /// The ebm planner's Langevin steps per chain (default: the sampler's).
-    #[arg(long)]
-    steps: Option<usize>,
-    /// The ebm planner's chains (default: the sampler's).
-    #[arg(long)]
-    chains: Option<usize>,
+    #[command(flatten)]
+    sampler: crate::sampler_args::SamplerArgs,
 }
 
 /// Arguments of `srem bench generate`.
@@ -314,13 +310,7 @@ fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
     let suites = parse_suites(&args.suite)?;
     let splits = parse_splits(&args.split)?;
     let library = crate::library_files::load_library(args.library.as_deref())?;
-    let defaults = srem_core::SamplerSettings::default();
-    let settings = srem_core::SamplerSettings {
-        n_steps: args.steps.unwrap_or(defaults.n_steps),
-        n_chains: args.chains.unwrap_or(defaults.n_chains),
-        ..defaults
-    };
-    let planner = planner_by_name(&args.planner, &library, settings)?;
+    let planner = planner_by_name(&args.planner, &library, args.sampler.settings())?;
     let mut rows = Vec::new();
     for &suite in &suites {
         for &split in &splits {

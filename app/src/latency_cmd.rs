@@ -26,12 +26,8 @@ pub(crate) struct LatencyArgs {
     /// The concept library folder (default: the shipped library).
     #[arg(long)]
     library: Option<PathBuf>,
-    /// Langevin steps per chain (default: the planner's).
-    #[arg(long)]
-    steps: Option<usize>,
-    /// Chains in the batch (default: the planner's).
-    #[arg(long)]
-    chains: Option<usize>,
+    #[command(flatten)]
+    sampler: crate::sampler_args::SamplerArgs,
     /// Also record every frame, as the workbench does.
     #[arg(long)]
     frames: bool,
@@ -41,12 +37,9 @@ pub(crate) fn run(args: &LatencyArgs) -> anyhow::Result<()> {
     let suites = crate::bench_cmd::parse_suites(&args.suite)?;
     let split = Split::from_name(&args.split).context("in --split")?;
     let library = crate::library_files::load_library(args.library.as_deref())?;
-    let defaults = SamplerSettings::default();
     let settings = SamplerSettings {
-        n_steps: args.steps.unwrap_or(defaults.n_steps),
-        n_chains: args.chains.unwrap_or(defaults.n_chains),
         record_frames: args.frames,
-        ..defaults
+        ..args.sampler.settings()
     };
     let planner = EbmPlanner::new(library, settings);
     println!(

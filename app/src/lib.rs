@@ -12,6 +12,7 @@ mod bench_cmd;
 mod latency_cmd;
 mod parse_cmd;
 mod plan_cmd;
+mod sampler_args;
 mod train_cmd;
 
 pub use plan_cmd::{PlanOutput, plan};

@@ -13,43 +13,26 @@ struct Shipped {
     weights: &'static [u8],
 }
 
+/// One entry of `SHIPPED`: the card and weights of `scenes/concepts/NAME.*`, embedded.
+macro_rules! shipped {
+    ($name:literal) => {
+        Shipped {
+            name: $name,
+            card: include_str!(concat!("../../scenes/concepts/", $name, ".card.json")),
+            weights: include_bytes!(concat!("../../scenes/concepts/", $name, ".net")),
+        }
+    };
+}
+
 /// The shipped library, embedded so the binary works from any directory.
 const SHIPPED: &[Shipped] = &[
-    Shipped {
-        name: "left",
-        card: include_str!("../../scenes/concepts/left.card.json"),
-        weights: include_bytes!("../../scenes/concepts/left.net"),
-    },
-    Shipped {
-        name: "right",
-        card: include_str!("../../scenes/concepts/right.card.json"),
-        weights: include_bytes!("../../scenes/concepts/right.net"),
-    },
-    Shipped {
-        name: "behind",
-        card: include_str!("../../scenes/concepts/behind.card.json"),
-        weights: include_bytes!("../../scenes/concepts/behind.net"),
-    },
-    Shipped {
-        name: "front",
-        card: include_str!("../../scenes/concepts/front.card.json"),
-        weights: include_bytes!("../../scenes/concepts/front.net"),
-    },
-    Shipped {
-        name: "inside",
-        card: include_str!("../../scenes/concepts/inside.card.json"),
-        weights: include_bytes!("../../scenes/concepts/inside.net"),
-    },
-    Shipped {
-        name: "circle",
-        card: include_str!("../../scenes/concepts/circle.card.json"),
-        weights: include_bytes!("../../scenes/concepts/circle.net"),
-    },
-    Shipped {
-        name: "line",
-        card: include_str!("../../scenes/concepts/line.card.json"),
-        weights: include_bytes!("../../scenes/concepts/line.net"),
-    },
+    shipped!("left"),
+    shipped!("right"),
+    shipped!("behind"),
+    shipped!("front"),
+    shipped!("inside"),
+    shipped!("circle"),
+    shipped!("line"),
 ];
 
 /// The library in `dir`, or the shipped one when `dir` is `None`.

@@ -21,12 +21,8 @@ pub(crate) struct PlanArgs {
     /// The concept library folder (default: the shipped library).
     #[arg(long)]
     library: Option<PathBuf>,
-    /// Langevin steps per chain (default: the planner's).
-    #[arg(long)]
-    steps: Option<usize>,
-    /// Chains in the batch (default: the planner's).
-    #[arg(long)]
-    chains: Option<usize>,
+    #[command(flatten)]
+    sampler: crate::sampler_args::SamplerArgs,
     /// Print JSON.
     #[arg(long)]
     pub(crate) json: bool,
@@ -35,13 +31,10 @@ pub(crate) struct PlanArgs {
 pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
     let library = crate::library_files::load_library(args.library.as_deref())?;
     let scene = crate::files::read_scene(&args.scene)?;
-    let defaults = SamplerSettings::default();
     let settings = SamplerSettings {
         seed: args.seed,
-        n_steps: args.steps.unwrap_or(defaults.n_steps),
-        n_chains: args.chains.unwrap_or(defaults.n_chains),
         record_frames: false,
-        ..defaults
+        ..args.sampler.settings()
     };
     let plan = plan(&scene, &args.instruction, library, settings)?;
     if args.json {
