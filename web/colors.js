@@ -1,4 +1,7 @@
-// Colours: an object's display colour from its colour word (or its rgb), and the heatmap's scale.
+// Colours: an object's display colour from its colour word (or its rgb), role outlines, and the heatmap's scale.
+
+/** Outline colour of each role an object can play (tree roles, and the teach mode's `member`). */
+export const ROLE_COLORS = { subject: '#ff9f1c', reference: '#2ec4b6', members: '#e056fd', member: '#e056fd' };
 
 const NAMED = {
   red: [220, 50, 47],

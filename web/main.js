@@ -6,14 +6,14 @@ import { fitView, toScreen, toWorld, zoomAt, panBy, footprint, screenRect, works
 import * as edit from './edit.js';
 import { History } from './history.js';
 import { Replay, framesPerTick, verdicts, termLabel } from './replay.js';
-import { colorOf, css, textColorOn, heatColor } from './colors.js';
+import { colorOf, css, textColorOn, heatColor, ROLE_COLORS } from './colors.js';
 import { buildTree, underline, byteSpanToChars, rolesOf } from './tree.js';
 import { seriesOf, drawCurves, SERIES_COLORS } from './plot.js';
 import { heatmapPixels, descentArrows } from './landscape.js';
+import { createTeachPanel } from './teach-panel.js';
 
 const $ = (id) => document.getElementById(id);
 const SVG_NS = 'http://www.w3.org/2000/svg';
-const ROLE_COLORS = { subject: '#ff9f1c', reference: '#2ec4b6', members: '#e056fd' };
 const SETTINGS_FIELDS = ['steps', 'chains', 'noise', 'step_size', 'seed'];
 
 const state = {
@@ -37,6 +37,17 @@ const state = {
 };
 
 const client = new Client(`${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws`);
+// While it edits an example, the table shows that example's History and the tab's waits aside.
+const teach = createTeachPanel(client, {
+  scene,
+  getHistory: () => state.history,
+  setHistory,
+  markDirty,
+  reparse: () => scheduleParse(0),
+  showLandscape,
+  clearLandscape,
+  setStatus,
+});
 
 // ---------------------------------------------------------------- helpers
 
@@ -104,7 +115,7 @@ function render() {
   const robotLabel = svgEl('text', { x: base[0] + 18, y: base[1] - 8, class: 'axis-label' }, svg);
   robotLabel.textContent = 'robot  (↓ +x, → +y)';
 
-  const roles = rolesOf(state.tree);
+  const roles = teach.editing() ? teach.roles() : rolesOf(state.tree);
   const centers = displayCenters();
   const plan = state.plan;
 
@@ -174,7 +185,9 @@ function render() {
 // ---------------------------------------------------------------- scene changes
 
 function sceneChanged({ send = true } = {}) {
-  if (send) client.send('set_scene', { scene: state.history.present });
+  // An example's scene stays in the page: the server keeps the tab's own scene.
+  if (send && !teach.editing()) client.send('set_scene', { scene: state.history.present });
+  teach.sceneEdited();
   if (state.selected && !scene().objects.some((o) => o.id === state.selected)) state.selected = null;
   updateButtons();
   updateObjectSelect();
@@ -186,6 +199,14 @@ function commit(next) {
   state.history.push(next);
   discardPlan();
   sceneChanged();
+}
+
+/** Shows another scene history on the table (a teach example's, or the tab's own again). */
+function setHistory(history) {
+  state.history = history;
+  state.selected = null;
+  discardPlan();
+  sceneChanged({ send: false });
 }
 
 function updateButtons() {
@@ -233,6 +254,7 @@ function onPointerDown(event) {
   const centers = displayCenters();
   const hit = hitTest(state.view, current.objects, pixel, centers);
   if (hit) {
+    teach.pick(hit);
     if (state.plan) discardPlan();
     const object = current.objects.find((o) => o.id === hit);
     const world = toWorld(state.view, pixel);
@@ -390,6 +412,10 @@ function startPlan() {
   const text = $('instruction').value.trim();
   if (!text) {
     setStatus('type an instruction first', true);
+    return;
+  }
+  if (teach.editing()) {
+    setStatus('plans work on the tab\'s scene: press "Back to scene" first', true);
     return;
   }
   state.replay.reset();
@@ -565,6 +591,10 @@ function updateTermSelect() {
 
 function requestLandscape() {
   if (!$('ls-show').checked || !state.history) return;
+  if (teach.editing()) {
+    teach.requestLandscape();
+    return;
+  }
   const text = (state.plan?.text ?? $('instruction').value).trim();
   const object = $('ls-object').value;
   if (!text || !object || (state.parsed && state.parsed.error && !state.plan)) return;
@@ -588,7 +618,12 @@ function landscapeSettled(id) {
 }
 
 function onLandscape(msg) {
-  if (!landscapeSettled(msg.id)) return;
+  if (!landscapeSettled(msg.id) || teach.editing()) return;
+  showLandscape(msg);
+}
+
+/** Draws a `landscape` reply under the objects; `info` overrides the line under the scale. */
+function showLandscape(msg, info = null) {
   state.landscape = msg;
   const n = msg.cells;
   const canvas = document.createElement('canvas');
@@ -598,10 +633,17 @@ function onLandscape(msg) {
   state.landscapeImage = canvas.toDataURL();
   $('ls-min').textContent = msg.range[0].toPrecision(3);
   $('ls-max').textContent = msg.range[1].toPrecision(3);
-  $('ls-info').textContent = `${msg.object}, ${msg.term === null ? 'total' : `term ${msg.term}`}${msg.step !== null ? `, iteration ${msg.step}` : ''} (log scale)`;
+  $('ls-info').textContent = info ?? `${msg.object}, ${msg.term === null ? 'total' : `term ${msg.term}`}${msg.step !== null ? `, iteration ${msg.step}` : ''} (log scale)`;
   state.nLandscapes += 1;
   document.body.dataset.landscapes = String(state.nLandscapes);
   document.body.dataset.landscapeSum = String(msg.energy.reduce((a, b) => a + b, 0));
+  markDirty();
+}
+
+function clearLandscape() {
+  state.landscape = null;
+  state.landscapeImage = null;
+  $('ls-info').textContent = '';
   markDirty();
 }
 
@@ -642,6 +684,7 @@ function bindSceneControls() {
     withStatus(async () => {
       const name = $('scene-list').value;
       const msg = await client.request('open_scene', { name }, ['scene']);
+      teach.closeExample();
       discardPlan();
       state.history.push(msg.scene);
       state.view = null;
@@ -676,6 +719,7 @@ function bindSceneControls() {
         throw new Error(`${file.name} is not JSON: ${err.message}`);
       }
       const msg = await client.request('set_scene', { scene: value }, ['scene']);
+      teach.closeExample();
       discardPlan();
       state.history.push(msg.scene);
       state.view = null;
@@ -686,6 +730,7 @@ function bindSceneControls() {
   $('scene-random').onclick = () =>
     withStatus(async () => {
       const msg = await client.request('random_scene', { suite: $('suite-list').value, seed: Number($('random-seed').value) || 0 }, ['scene']);
+      teach.closeExample();
       discardPlan();
       state.history.push(msg.scene);
       state.view = null;
@@ -884,5 +929,5 @@ async function start() {
   requestAnimationFrame(frame);
 }
 
-window.srem = { state };
+window.srem = { state, teach };
 start();

@@ -26,6 +26,9 @@ pub(crate) enum BenchCommand {
     Run(RunArgs),
     /// Time goal generation of the energy planner per instruction: p50 and p95 per suite.
     Latency(crate::latency_cmd::LatencyArgs),
+    /// Teach concepts the library lacks from generated examples and score them composed with
+    /// built-in relations.
+    Teach(crate::teach_bench::TeachArgs),
 }
 
 /// Arguments of `srem bench run`.
@@ -98,6 +101,7 @@ pub(crate) fn run(cmd: BenchCommand) -> anyhow::Result<()> {
         BenchCommand::Examples(args) => examples(&args),
         BenchCommand::Run(args) => run_bench(&args),
         BenchCommand::Latency(args) => crate::latency_cmd::run(&args),
+        BenchCommand::Teach(args) => crate::teach_bench::run(&args),
     }
 }
 
@@ -150,7 +154,7 @@ fn generate(args: &GenerateArgs) -> anyhow::Result<()> {
             }
         }
     }
-    println!("wrote {n_written} episodes to {}", args.out.display());
+    crate::outln!("wrote {n_written} episodes to {}", args.out.display());
     Ok(())
 }
 
@@ -171,7 +175,7 @@ fn examples(args: &ExamplesArgs) -> anyhow::Result<()> {
         }
         let path: PathBuf = Path::new(&args.out).join(format!("{concept}.examples.json"));
         crate::files::write_atomic(&path, set.to_json().as_bytes())?;
-        println!(
+        crate::outln!(
             "wrote {} examples of {concept} to {}",
             set.examples.len(),
             path.display()
@@ -324,19 +328,28 @@ fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
             )?);
         }
     }
-    println!(
+    crate::outln!(
         "planner {}, seed {}, {} episodes per suite and split",
         planner.name(),
         args.seed,
         args.episodes
     );
-    println!(
+    crate::outln!(
         "{:<18} {:<15} {:>5} {:>6} {:>6} {:>6} {:>7} {:>7} {:>9} {:>9}",
-        "suite", "split", "n", "parse", "ground", "plan", "TP", "TC", "rel held", "physical"
+        "suite",
+        "split",
+        "n",
+        "parse",
+        "ground",
+        "plan",
+        "TP",
+        "TC",
+        "rel held",
+        "physical"
     );
     for r in &rows {
         let held = r.relations_held.map_or_else(|| "-".to_string(), |h| format!("{h:.1}"));
-        println!(
+        crate::outln!(
             "{:<18} {:<15} {:>5} {:>6} {:>6} {:>6} {:>7.1} {:>7.1} {:>9} {:>9.1}",
             r.suite,
             r.split,
@@ -350,7 +363,9 @@ fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
             r.physical
         );
     }
-    println!("parse/ground/plan: episodes that failed there (scored 0); rel held: share of single relations that hold");
+    crate::outln!(
+        "parse/ground/plan: episodes that failed there (scored 0); rel held: share of single relations that hold"
+    );
     if let Some(path) = &args.json {
         let body = serde_json::json!({ "planner": planner.name(), "seed": args.seed, "rows": rows });
         crate::files::write_atomic(path, serde_json::to_string_pretty(&body)?.as_bytes())?;

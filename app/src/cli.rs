@@ -5,6 +5,16 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+/// `println!` that hands a failed write back as an error instead of panicking, so a closed pipe
+/// (`srem plan --json | head`) ends the command quietly; use it in functions returning `Result`.
+#[macro_export]
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout().lock(), $($arg)*)?
+    }};
+}
+
 /// SREM Workbench: language instructions to goal layouts by summing learned energies.
 #[derive(Debug, Parser)]
 #[command(name = "srem", version, about)]
@@ -24,13 +34,25 @@ enum Command {
     Plan(crate::plan_cmd::PlanArgs),
     /// Train a concept from an example set into the library.
     Train(crate::train_cmd::TrainArgs),
+    /// List, show, remove or rename the concepts of a library.
+    #[command(subcommand)]
+    Concepts(crate::concepts_cmd::ConceptsCommand),
     /// Serve the browser workbench.
     Serve(crate::serve::ServeArgs),
 }
 
 /// Runs the command line and returns the process status.
 pub fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
+    main_from(std::env::args_os())
+}
+
+/// Runs the command line on these arguments (the first is the program name), as `main` does.
+pub fn main_from<I, T>(args: I) -> ExitCode
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
         Ok(cli) => cli,
         Err(err) => {
             let code = if err.use_stderr() { 2 } else { 0 };
@@ -41,6 +63,8 @@ pub fn main() -> ExitCode {
     let json = cli.wants_json();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        // The reader went away (`| head`): what it wanted, it got.
+        Err(err) if is_broken_pipe(&err) => ExitCode::SUCCESS,
         Err(err) => report(&err, json),
     }
 }
@@ -50,7 +74,7 @@ impl Cli {
         match &self.command {
             Command::Parse(a) => a.json,
             Command::Plan(a) => a.json,
-            Command::Bench(_) | Command::Train(_) | Command::Serve(_) => false,
+            Command::Bench(_) | Command::Train(_) | Command::Concepts(_) | Command::Serve(_) => false,
         }
     }
 }
@@ -61,6 +85,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Bench(cmd) => crate::bench_cmd::run(cmd),
         Command::Plan(args) => crate::plan_cmd::run(args),
         Command::Train(args) => crate::train_cmd::run(args),
+        Command::Concepts(cmd) => crate::concepts_cmd::run(cmd),
         Command::Serve(args) => crate::serve::run(args),
     }
 }
@@ -80,9 +105,17 @@ pub fn error_json(err: &anyhow::Error) -> serde_json::Value {
     serde_json::json!({ "error": body })
 }
 
+fn is_broken_pipe(err: &anyhow::Error) -> bool {
+    err.chain()
+        .filter_map(|e| e.downcast_ref::<std::io::Error>())
+        .any(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+}
+
 fn report(err: &anyhow::Error, json: bool) -> ExitCode {
     if json {
-        println!("{}", error_json(err));
+        use std::io::Write as _;
+        // Nothing more can be said if stdout is gone.
+        writeln!(std::io::stdout().lock(), "{}", error_json(err)).ok();
     } else {
         eprintln!("error: {err:#}");
     }

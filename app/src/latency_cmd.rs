@@ -42,15 +42,20 @@ pub(crate) fn run(args: &LatencyArgs) -> anyhow::Result<()> {
         ..args.sampler.settings()
     };
     let planner = EbmPlanner::new(library, settings);
-    println!(
+    crate::outln!(
         "goal generation (parse + ground + sample), {} steps × {} chains, frames {}",
         settings.n_steps,
         settings.n_chains,
         if settings.record_frames { "on" } else { "off" }
     );
-    println!(
+    crate::outln!(
         "{:<16} {:>8} {:>9} {:>9} {:>9} {:>10}",
-        "suite", "episodes", "p50 ms", "p95 ms", "mean ms", "satisfied"
+        "suite",
+        "episodes",
+        "p50 ms",
+        "p95 ms",
+        "mean ms",
+        "satisfied"
     );
     for suite in suites {
         let mut times_ms = Vec::with_capacity(args.episodes);
@@ -75,7 +80,7 @@ pub(crate) fn run(args: &LatencyArgs) -> anyhow::Result<()> {
                 .unwrap_or(f64::NAN)
         };
         let mean = times_ms.iter().sum::<f64>() / times_ms.len().max(1) as f64;
-        println!(
+        crate::outln!(
             "{:<16} {:>8} {:>9.2} {:>9.2} {:>9.2} {:>9.1}%",
             suite.name(),
             times_ms.len(),

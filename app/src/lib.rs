@@ -7,8 +7,10 @@ pub mod cli;
 pub mod files;
 pub mod library_files;
 pub mod serve;
+pub mod teach_bench;
 
 mod bench_cmd;
+mod concepts_cmd;
 mod latency_cmd;
 mod parse_cmd;
 mod plan_cmd;

@@ -1,10 +1,23 @@
 //! The concept library on disk (a folder of `NAME.card.json` + `NAME.net` weights files) and the
 //! shipped library embedded in the binary.
+//!
+//! Every command's default library is the folder `scenes/concepts` of the working directory: read
+//! from disk when it exists, the embedded shipped library when it does not. A command that changes a
+//! library (train, remove, rename) and finds no folder first writes the shipped library into it, so
+//! what `srem train` adds, `srem plan` and `srem serve` then see.
+//!
+//! Changes are atomic per file and ordered so that a failure leaves the library as it was: new
+//! weights before the card that names them, a card removed before its weights.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
-use srem_core::{Concept, ConceptCard, ConceptEnergy, Library};
+use srem_core::{Concept, ConceptCard, ConceptEnergy, ConceptKind, Lexicon, LexiconEntry, Library, TrainedConcept};
+
+use crate::files::write_atomic;
+
+/// The library folder every command uses unless told otherwise.
+pub const DEFAULT_LIBRARY_DIR: &str = "scenes/concepts";
 
 /// One shipped concept: its card and, once trained, its weights.
 struct Shipped {
@@ -35,12 +48,171 @@ const SHIPPED: &[Shipped] = &[
     shipped!("line"),
 ];
 
-/// The library in `dir`, or the shipped one when `dir` is `None`.
+/// The library in `dir`; when `dir` is `None`, the default folder if it exists, else the shipped
+/// library.
 pub fn load_library(dir: Option<&Path>) -> anyhow::Result<Library> {
     match dir {
         Some(dir) => load_dir(dir),
+        None if Path::new(DEFAULT_LIBRARY_DIR).is_dir() => load_dir(Path::new(DEFAULT_LIBRARY_DIR)),
         None => shipped_library(),
     }
+}
+
+/// The folder a change to the library goes into: `dir`, or the default folder.
+pub fn library_dir(dir: Option<&Path>) -> PathBuf {
+    dir.map_or_else(|| PathBuf::from(DEFAULT_LIBRARY_DIR), Path::to_path_buf)
+}
+
+/// Whether `name` is one of the shipped concepts.
+pub fn is_shipped(name: &str) -> bool {
+    SHIPPED.iter().any(|s| s.name == name)
+}
+
+/// Makes sure `dir` is a library folder: when it does not exist, it is created holding the
+/// shipped library.
+pub fn ensure_library_dir(dir: &Path) -> anyhow::Result<()> {
+    if dir.is_dir() {
+        return Ok(());
+    }
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create the library folder {}", dir.display()))?;
+    for shipped in SHIPPED {
+        write_atomic(&dir.join(format!("{}.net", shipped.name)), shipped.weights)?;
+        write_atomic(
+            &dir.join(format!("{}.card.json", shipped.name)),
+            shipped.card.as_bytes(),
+        )?;
+    }
+    Ok(())
+}
+
+/// Refuses a concept that cannot join the library of `cards`: a word another concept has, a bad
+/// name, or a name the library has for the other kind. Retraining a concept of the same name and
+/// kind replaces it.
+pub fn check_addable(cards: &[ConceptCard], name: &str, kind: ConceptKind, words: &[String]) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        srem_core::is_concept_name(name),
+        "{name:?} is not a concept name: use 1 to 64 lowercase letters, digits, - or _"
+    );
+    if let Some(old) = cards.iter().find(|c| c.name == name)
+        && old.kind != kind
+    {
+        anyhow::bail!(
+            "the library has {name:?} as a {}, and this would make it a {}",
+            old.kind.as_str(),
+            kind.as_str()
+        );
+    }
+    let others = cards.iter().filter(|c| c.name != name).map(ConceptCard::lexicon_entry);
+    let mut lexicon = Lexicon::new(others).context("in the library")?;
+    lexicon
+        .add(LexiconEntry {
+            concept: name.to_string(),
+            kind,
+            words: words.to_vec(),
+        })
+        .with_context(|| format!("cannot add {name:?} to the library"))?;
+    Ok(())
+}
+
+/// Writes a trained concept into `dir` (created with the shipped library if missing): the weights,
+/// then the card; if the card cannot be written, the old weights come back.
+pub fn write_concept(dir: &Path, trained: &TrainedConcept) -> anyhow::Result<()> {
+    ensure_library_dir(dir)?;
+    write_concept_only(dir, trained)
+}
+
+/// As [`write_concept`], into a folder that need not hold the shipped library.
+pub fn write_concept_only(dir: &Path, trained: &TrainedConcept) -> anyhow::Result<()> {
+    let weights_name = trained
+        .card
+        .weights
+        .clone()
+        .unwrap_or_else(|| srem_core::weights_file_name(&trained.card.name));
+    let weights_path = dir.join(&weights_name);
+    let card_path = card_path(dir, &trained.card.name);
+    let old_weights = std::fs::read(&weights_path).ok();
+    write_atomic(&weights_path, &trained.weights)?;
+    if let Err(err) = write_card(dir, &trained.card) {
+        match old_weights {
+            Some(bytes) => write_atomic(&weights_path, &bytes).ok(),
+            None => std::fs::remove_file(&weights_path).ok(),
+        };
+        return Err(err).with_context(|| format!("cannot write {}", card_path.display()));
+    }
+    Ok(())
+}
+
+fn card_path(dir: &Path, name: &str) -> PathBuf {
+    dir.join(format!("{name}.card.json"))
+}
+
+fn write_card(dir: &Path, card: &ConceptCard) -> anyhow::Result<()> {
+    let mut json = card.to_json();
+    json.push('\n');
+    write_atomic(&card_path(dir, &card.name), json.as_bytes())
+}
+
+fn find_card(dir: &Path, name: &str) -> anyhow::Result<ConceptCard> {
+    let cards = read_cards(dir)?;
+    let names: Vec<_> = cards.iter().map(|c| c.name.as_str()).collect();
+    cards.iter().find(|c| c.name == name).cloned().with_context(|| {
+        format!(
+            "the library {} has no concept {name:?} (it has {})",
+            dir.display(),
+            names.join(", ")
+        )
+    })
+}
+
+/// Removes a concept from `dir`: its card first (then it is gone), then its weights. Its example
+/// set, if one is kept beside it, stays.
+pub fn remove_concept(dir: &Path, name: &str) -> anyhow::Result<ConceptCard> {
+    let card = find_card(dir, name)?;
+    let path = card_path(dir, name);
+    std::fs::remove_file(&path).with_context(|| format!("cannot remove {}", path.display()))?;
+    if let Some(weights) = &card.weights {
+        std::fs::remove_file(dir.join(weights)).ok();
+    }
+    Ok(card)
+}
+
+/// Renames a concept in `dir`, and replaces its words when `words` is given: the weights are copied
+/// to the new name, the new card written, then the old card and weights removed.
+pub fn rename_concept(
+    dir: &Path,
+    name: &str,
+    new_name: &str,
+    words: Option<Vec<String>>,
+) -> anyhow::Result<ConceptCard> {
+    let old = find_card(dir, name)?;
+    let others: Vec<ConceptCard> = read_cards(dir)?.into_iter().filter(|c| c.name != name).collect();
+    anyhow::ensure!(
+        !others.iter().any(|c| c.name == new_name),
+        "the library {} already has a concept {new_name:?}",
+        dir.display()
+    );
+    let words = words.unwrap_or_else(|| old.words.clone());
+    check_addable(&others, new_name, old.kind, &words)?;
+    let mut card = old.clone();
+    card.name = new_name.to_string();
+    card.words = words;
+    if let Some(old_weights) = &old.weights {
+        let new_weights = srem_core::weights_file_name(new_name);
+        let bytes = std::fs::read(dir.join(old_weights))
+            .with_context(|| format!("cannot read {}", dir.join(old_weights).display()))?;
+        write_atomic(&dir.join(&new_weights), &bytes)?;
+        card.weights = Some(new_weights);
+    }
+    write_card(dir, &card)?;
+    if name != new_name {
+        std::fs::remove_file(card_path(dir, name)).ok();
+        if let Some(old_weights) = &old.weights
+            && card.weights.as_deref() != Some(old_weights.as_str())
+        {
+            std::fs::remove_file(dir.join(old_weights)).ok();
+        }
+    }
+    Ok(card)
 }
 
 /// A concept from its card and the bytes of its weights file (if the card names one).
@@ -65,6 +237,18 @@ pub fn shipped_library() -> anyhow::Result<Library> {
         concepts.push(concept(card, weights)?);
     }
     Ok(Library::new(concepts)?)
+}
+
+/// The cards a change to `dir` starts from: the folder's, or the shipped library's when the folder
+/// does not exist yet (it will be created holding them).
+pub fn cards_for_change(dir: &Path) -> anyhow::Result<Vec<ConceptCard>> {
+    if dir.exists() {
+        return read_cards(dir);
+    }
+    SHIPPED
+        .iter()
+        .map(|s| ConceptCard::from_json(s.card).with_context(|| format!("in the shipped card of {:?}", s.name)))
+        .collect()
 }
 
 /// Every card in a library folder, sorted by file name.

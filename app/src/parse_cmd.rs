@@ -34,13 +34,13 @@ pub(crate) fn run(args: ParseArgs) -> anyhow::Result<()> {
         if let Some(g) = grounding {
             out["grounding"] = g;
         }
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        crate::outln!("{}", serde_json::to_string_pretty(&out)?);
     } else {
         for predicate in &program.predicates {
-            println!("{}", describe(predicate));
+            crate::outln!("{}", describe(predicate));
         }
         if let Some(g) = grounding {
-            println!("grounding: {g}");
+            crate::outln!("grounding: {g}");
         }
     }
     Ok(())

@@ -38,7 +38,7 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
     };
     let plan = plan(&scene, &args.instruction, library, settings)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&plan.json)?);
+        crate::outln!("{}", serde_json::to_string_pretty(&plan.json)?);
     } else {
         print!("{}", summary(&plan));
     }

@@ -7,10 +7,10 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context as _;
-use srem_core::{ExampleSet, Lexicon, TrainSettings, TrainedConcept, train_concept};
+use srem_core::{ExampleSet, TrainSettings, TrainedConcept, train_concept};
 
-use crate::files::{read_text, write_atomic};
-use crate::library_files::read_cards;
+use crate::files::read_text;
+use crate::library_files::{cards_for_change, check_addable, library_dir, write_concept};
 
 /// Arguments of `srem train`.
 #[derive(Debug, clap::Args)]
@@ -18,9 +18,10 @@ pub(crate) struct TrainArgs {
     /// The example set (`*.examples.json`, version 1).
     #[arg(long)]
     examples: PathBuf,
-    /// The library folder to train into.
-    #[arg(long, default_value = "scenes/concepts")]
-    library: PathBuf,
+    /// The library folder to train into (default `scenes/concepts`, created holding the shipped
+    /// library when missing).
+    #[arg(long)]
+    library: Option<PathBuf>,
     /// Seed of every random draw of the run.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -66,78 +67,34 @@ pub(crate) fn train_with_bar(set: &ExampleSet, settings: &TrainSettings) -> anyh
 
 pub(crate) fn run(args: TrainArgs) -> anyhow::Result<()> {
     let set = read_examples(&args.examples)?;
-    let cards = if args.library.exists() {
-        read_cards(&args.library)?
-    } else {
-        Vec::new()
-    };
-    // Refuse a word that another concept has; retraining the same concept replaces it.
-    let others = cards
-        .iter()
-        .filter(|c| c.name != set.concept)
-        .map(|c| c.lexicon_entry());
-    let mut lexicon = Lexicon::new(others).with_context(|| format!("in the library {}", args.library.display()))?;
-    lexicon
-        .add(srem_core::LexiconEntry {
-            concept: set.concept.clone(),
-            kind: set.kind,
-            words: set.words.clone(),
-        })
-        .with_context(|| format!("cannot add {:?} to the library {}", set.concept, args.library.display()))?;
-    if let Some(old) = cards.iter().find(|c| c.name == set.concept)
-        && old.kind != set.kind
-    {
-        anyhow::bail!(
-            "the library {} has {:?} as a {}, and the examples make it a {}",
-            args.library.display(),
-            set.concept,
-            old.kind.as_str(),
-            set.kind.as_str()
-        );
-    }
+    let dir = library_dir(args.library.as_deref());
+    let cards = cards_for_change(&dir)?;
+    check_addable(&cards, &set.concept, set.kind, &set.words).with_context(|| format!("in {}", dir.display()))?;
     let settings = TrainSettings {
         seed: args.seed,
         n_steps: args.steps,
         ..TrainSettings::default()
     };
     let (mut trained, wall_s) = train_with_bar(&set, &settings)?;
-    if let Some(training) = trained.card.training.as_mut() {
-        training["wall_time_s"] = serde_json::json!((wall_s * 10.0).round() / 10.0);
-        let steps = training["steps"].as_f64().unwrap_or(0.0);
-        training["steps_per_s"] = serde_json::json!((steps / wall_s.max(1e-9) * 10.0).round() / 10.0);
-    }
-    write_concept(&args.library, &trained)?;
+    stamp_wall_time(&mut trained, wall_s);
+    write_concept(&dir, &trained)?;
     eprintln!(
         "trained {:?} in {:.1} s: threshold {:.3}, written to {}",
         set.concept,
         wall_s,
         trained.card.threshold.unwrap_or(f32::NAN),
-        args.library.display()
+        dir.display()
     );
     Ok(())
 }
 
-/// Writes the weights, then the card; if the card cannot be written, the old weights come back.
-pub(crate) fn write_concept(dir: &Path, trained: &TrainedConcept) -> anyhow::Result<()> {
-    let weights_name = trained
-        .card
-        .weights
-        .clone()
-        .unwrap_or_else(|| srem_core::weights_file_name(&trained.card.name));
-    let weights_path = dir.join(&weights_name);
-    let card_path = dir.join(format!("{}.card.json", trained.card.name));
-    let old_weights = std::fs::read(&weights_path).ok();
-    write_atomic(&weights_path, &trained.weights)?;
-    let mut card_json = trained.card.to_json();
-    card_json.push('\n');
-    if let Err(err) = write_atomic(&card_path, card_json.as_bytes()) {
-        match old_weights {
-            Some(bytes) => write_atomic(&weights_path, &bytes).ok(),
-            None => std::fs::remove_file(&weights_path).ok(),
-        };
-        return Err(err);
+/// Adds the run's wall time and speed to the card's training figures.
+pub(crate) fn stamp_wall_time(trained: &mut TrainedConcept, wall_s: f64) {
+    if let Some(training) = trained.card.training.as_mut() {
+        training["wall_time_s"] = serde_json::json!((wall_s * 10.0).round() / 10.0);
+        let steps = training["steps"].as_f64().unwrap_or(0.0);
+        training["steps_per_s"] = serde_json::json!((steps / wall_s.max(1e-9) * 10.0).round() / 10.0);
     }
-    Ok(())
 }
 
 /// Arguments of `srem bench train`.
@@ -170,12 +127,17 @@ pub(crate) fn bench_train(args: BenchTrainArgs) -> anyhow::Result<()> {
         let quality = training["sample_quality"].as_f64().unwrap_or(f64::NAN);
         rows.push((set.concept.clone(), set.kind.as_str(), steps, wall_s, quality));
     }
-    println!(
+    crate::outln!(
         "{:<12} {:<9} {:>6} {:>9} {:>8} {:>8}",
-        "concept", "kind", "steps", "wall s", "steps/s", "quality"
+        "concept",
+        "kind",
+        "steps",
+        "wall s",
+        "steps/s",
+        "quality"
     );
     for (name, kind, steps, wall_s, quality) in rows {
-        println!(
+        crate::outln!(
             "{name:<12} {kind:<9} {steps:>6} {wall_s:>9.1} {:>8.1} {:>7.0}%",
             steps as f64 / wall_s.max(1e-9),
             100.0 * quality

@@ -81,6 +81,18 @@ impl EbmPlanner {
         let models = self.models(scene, goal)?;
         sample(scene, goal, &models, &self.settings, rng)
     }
+
+    /// As [`EbmPlanner::sample`], ending early with `Ok(None)` once `should_stop` answers true.
+    pub fn sample_until(
+        &self,
+        scene: &Scene,
+        goal: &Goal,
+        rng: &mut ChaCha8Rng,
+        should_stop: &dyn Fn() -> bool,
+    ) -> Result<Option<SampleResult>> {
+        let models = self.models(scene, goal)?;
+        crate::sample::sample_until(scene, goal, &models, &self.settings, rng, should_stop)
+    }
 }
 
 impl Planner for EbmPlanner {

@@ -32,7 +32,11 @@ mod truth;
 
 pub use actions::{MOVED_TOLERANCE_M, PickPlace, Place, moved_objects, plan_actions};
 pub use baseline::{InitialPlanner, SequentialPlanner};
-pub use bench::{Episode, Scoring, Split, Suite, Truth, TruthRelation, episode_seed, example_set, generate};
+pub use bench::{
+    Episode, NovelConcept, NovelEpisode, NovelVerdict, Scoring, Split, Suite, Truth, TruthRelation, episode_seed,
+    example_set, generate, near_holds, novel_episode, novel_episode_holds, novel_example_set, novel_verdict,
+    triangle_holds,
+};
 pub use concept::ConceptCard;
 pub use ebm_planner::EbmPlanner;
 pub use energy::{BoxPair, ConceptEnergy, RelationEnergy, ShapeEnergy};
@@ -48,9 +52,14 @@ pub use metrics::{Score, is_physical, relation_fraction, reward};
 pub use parse::parse;
 pub use planner::Planner;
 pub use program::{NounPhrase, Predicate, Program, Quantifier, Span};
-pub use sample::{ChainEnd, ChainStart, Frame, SampleResult, SamplerSettings, TermModel, TermReport, sample};
+pub use sample::{
+    ChainEnd, ChainStart, Frame, SampleResult, SamplerSettings, TermModel, TermReport, sample, sample_until,
+};
 pub use scene::{Object, Scene, Workspace};
-pub use train::{TrainProgress, TrainSettings, TrainedConcept, train_concept, weights_file_name};
+pub use train::{
+    SAMPLES_EVERY_STEPS, SampleBox, SampleRole, TrainProgress, TrainSettings, TrainedConcept, train_concept,
+    weights_file_name,
+};
 pub use truth::{
     INSIDE_AREA_RATIO, SPREAD_FULL_M, SPREAD_ZERO_M, has_oracle, relation_holds, shape_reward, shape_spread_m,
 };

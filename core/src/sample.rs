@@ -203,9 +203,23 @@ pub fn sample(
     settings: &SamplerSettings,
     rng: &mut ChaCha8Rng,
 ) -> Result<SampleResult> {
+    sample_until(scene, goal, models, settings, rng, &|| false)?
+        .ok_or_else(|| crate::error::Error::invalid("the sampler was stopped"))
+}
+
+/// As [`sample`], but `should_stop` is asked before every Langevin step; when it answers true the
+/// run ends at once with `Ok(None)` (a newer request has made it moot).
+pub fn sample_until(
+    scene: &Scene,
+    goal: &Goal,
+    models: &[TermModel],
+    settings: &SamplerSettings,
+    rng: &mut ChaCha8Rng,
+    should_stop: &dyn Fn() -> bool,
+) -> Result<Option<SampleResult>> {
     settings.check()?;
     let problem = Problem::new(scene, goal, models, settings)?;
-    Ok(problem.run(rng))
+    Ok(problem.run(rng, should_stop))
 }
 
 /// One term, resolved to its energy and its index lists.
@@ -592,7 +606,7 @@ impl<'a> Problem<'a> {
         eval.term_energy[b * n_terms..(b + 1) * n_terms].iter().sum::<f64>() + eval.prior[b]
     }
 
-    fn run(&self, rng: &mut ChaCha8Rng) -> SampleResult {
+    fn run(&self, rng: &mut ChaCha8Rng, should_stop: &dyn Fn() -> bool) -> Option<SampleResult> {
         let s = self.settings;
         let n_obj = self.n_objects();
         let n_chains = s.n_chains;
@@ -642,6 +656,9 @@ impl<'a> Problem<'a> {
         };
         let decay = (s.final_step_m / s.step_m).ln();
         for step in 0..s.n_steps {
+            if should_stop() {
+                return None;
+            }
             self.evaluate(&centers, n_chains, &mut buf, &mut eval);
             if s.record_frames {
                 for chain in 0..n_chains {
@@ -766,7 +783,7 @@ impl<'a> Problem<'a> {
                 }
             })
             .collect();
-        SampleResult {
+        Some(SampleResult {
             layout: Layout { centers: chosen },
             best_chain,
             frames,
@@ -774,7 +791,7 @@ impl<'a> Problem<'a> {
             terms,
             prior_energy: final_eval.prior[0],
             n_physical_violations: final_eval.n_physical[0],
-        }
+        })
     }
 
     /// Puts back every moved object whose return makes no concept's verdict worse and adds no physical

@@ -1,6 +1,7 @@
 // End-to-end test of the workbench in headless Chromium (Debian's /usr/bin/chromium, driven by
 // playwright-core): load the page, type an instruction, see its parse tree, plan, scrub the
-// replay, accept, drag a reference box and see the landscape change. Saves screenshots.
+// replay, accept, drag a reference box and see the landscape change, and teach a concept. Saves
+// screenshots.
 //
 // SREM_URL names the running `srem serve` (scripts/browser-test starts one); SCREENSHOT_DIR
 // (default docs/screenshots) receives the PNGs. Without Chromium, outside CI, it says it was
@@ -39,6 +40,69 @@ try {
 function check(condition, message) {
   if (!condition) throw new Error(`check failed: ${message}`);
   console.log(`ok - ${message}`);
+}
+
+// Teach mode: three examples of a new relation from random layouts, roles marked by clicking the
+// boxes, a short training with live progress, the concept's samples and landscape, its words in
+// the instruction box, and its removal. It trains into the server's library folder, so it runs
+// only when that is not the repository's own scenes/concepts.
+async function teachStep(page, nObjects) {
+  const library = await page.evaluate(() => window.srem.teach.model.info?.library ?? null);
+  if (!library || resolve(library) === resolve(root, 'scenes', 'concepts')) {
+    console.log(`ok - teach step skipped: the server's library is ${library ?? 'not writable'}; start it with --library TMPDIR`);
+    return;
+  }
+  await page.click('#teach-toggle');
+  check(await page.isVisible('#teach-panel'), 'the Teach button opens the Teach panel');
+  await page.fill('#teach-name', 'near_test');
+  await page.selectOption('#teach-kind', 'relation');
+  await page.fill('#teach-words', 'near test, close beside');
+  const clickObject = async (id) => {
+    const box = await page.locator(`#table g.obj[data-id="${id}"] rect`).first().boundingBox();
+    await page.mouse.click(box.x + box.width / 2, box.y + box.height / 2);
+  };
+  for (let k = 1; k <= 3; k++) {
+    // A new example opens on the table with the Subject tool active.
+    await page.click('#teach-new-random');
+    await page.waitForFunction((n) => Number(document.body.dataset.teachExamples) === n, k);
+    await page.waitForSelector('#teach-role-subject[aria-pressed="true"]');
+    await clickObject('o1');
+    await page.click('#teach-role-reference');
+    await clickObject('o2');
+    await page.waitForSelector('#table .role-reference');
+  }
+  check((await page.locator('#teach-examples .example').count()) === 3, 'three examples in the strip');
+  check((await page.locator('#table .role-subject').count()) === 1, 'the open example shows its roles on the table');
+  check((await page.locator('#teach-errors li').count()) === 0, 'the example set passes the checks');
+  await page.fill('#teach-steps', '60');
+  await page.click('#teach-train');
+  await page.waitForFunction(() => Number(document.getElementById('teach-progress').value) > 0, null, { timeout: 120000 });
+  const running = (await page.getAttribute('body', 'data-train')) === 'running';
+  check(!running || !(await page.isDisabled('#teach-cancel')), 'training shows a progress bar and can be cancelled while it runs');
+  await page.waitForSelector('body[data-train="done"]', { timeout: 600000 });
+  check((await page.locator('#teach-samples canvas').count()) > 0, 'samples drawn during training are shown as small tables');
+  const row = '#teach-concepts li[data-concept="near_test"]';
+  check((await page.textContent(row)).includes('trained'), 'the trained concept is in the library list');
+  await page.waitForFunction(() => Number(document.body.dataset.teachGallery ?? 0) > 0, null, { timeout: 60000 });
+  check((await page.locator('#teach-gallery .badge').count()) > 0, 'a gallery of samples with verdicts');
+  await page.click('#teach-examples .example[data-example="0"]');
+  const before = Number(await page.getAttribute('body', 'data-landscapes'));
+  await page.click(`${row} [data-action="landscape"]`);
+  await page.waitForFunction((n) => Number(document.body.dataset.landscapes) > n, before, { timeout: 60000 });
+  await page.waitForSelector('#table #landscape-image');
+  check(true, "the concept's landscape lies under the example's boxes");
+  await page.screenshot({ path: join(shots, 'teach.png') });
+  await page.click('#teach-back');
+  check((await page.locator('#table g.obj').count()) === nObjects, 'Back to scene restores the tab scene');
+  await page.fill('#instruction', 'put the red cube close beside the blue bowl');
+  await page.waitForFunction(() => [...document.querySelectorAll('#parse-tree .concept')].some((e) => e.textContent === 'near_test'), null, { timeout: 10000 });
+  check(true, 'the new words parse in the instruction box at once');
+  page.once('dialog', (dialog) => dialog.accept());
+  await page.click(`${row} [data-action="remove"]`);
+  await page.waitForSelector(row, { state: 'detached', timeout: 30000 });
+  check(true, 'the concept can be removed again');
+  await page.click('#teach-toggle');
+  check(!(await page.isVisible('#teach-panel')), 'the Teach button closes the panel');
 }
 
 mkdirSync(shots, { recursive: true });
@@ -149,6 +213,7 @@ try {
   await page.keyboard.press('Control+Shift+z');
   const redone = await worldOf(reference);
   check(Math.hypot(redone[0] - dragged[0], redone[1] - dragged[1]) < 1e-9, 'Ctrl+Shift+Z redoes it');
+  await teachStep(page, nObjects);
   check(pageErrors.length === 0, `no errors in the page${pageErrors.length ? `: ${pageErrors.join('; ')}` : ''}`);
   console.log(`browser test: passed; screenshots in ${shots}`);
 } catch (err) {

@@ -8,4 +8,5 @@ mod grounding;
 mod plan;
 mod scene_files;
 mod server;
+mod teach;
 mod truth;

@@ -426,7 +426,7 @@ async fn a_plan_streams_every_frame_and_a_newer_plan_cancels_it() {
     assert!(r_y < -0.04, "the red cube ends left of the blue one: y = {r_y}");
 
     // A long plan, then a newer one: the first is cancelled, the second completes.
-    let long = json!({ "steps": 400, "chains": 16, "noise": 0.005, "step_size": 0.03, "seed": 1 });
+    let long = json!({ "steps": 2000, "chains": 64, "noise": 0.005, "step_size": 0.03, "seed": 1 });
     client
         .send(json!({ "type": "plan", "id": 3, "text": text, "settings": long }))
         .await;
@@ -434,8 +434,8 @@ async fn a_plan_streams_every_frame_and_a_newer_plan_cancels_it() {
         .send(json!({ "type": "plan", "id": 4, "text": text, "settings": settings }))
         .await;
     // The two plans run side by side, so their replies interleave: read until both have ended.
-    // The sampler has no stop hook yet, so the older plan is dropped when its sampling ends; one
-    // that ended before the newer request arrived is reported done. The newer one completes.
+    // The sampler asks before every step whether it is still wanted, so the older plan ends
+    // cancelled; the newer one completes.
     let (mut first, mut second) = (None, None);
     while first.is_none() || second.is_none() {
         let msg = client.recv().await;
@@ -447,10 +447,7 @@ async fn a_plan_streams_every_frame_and_a_newer_plan_cancels_it() {
         }
     }
     let (first, second) = (first.unwrap(), second.unwrap());
-    assert!(
-        ["cancelled", "plan_done"].contains(&first["type"].as_str().unwrap_or("")),
-        "{first}"
-    );
+    assert_eq!(first["type"], "cancelled", "{first}");
     assert_eq!(second["type"], "plan_done", "{second}");
 }
 
@@ -502,4 +499,143 @@ async fn landscapes_follow_given_centres_and_tabs_keep_their_own_scenes() {
         .map(|o| o["id"].clone())
         .expect("the default scene has a red cube");
     assert_eq!(parsed["phrases"][0]["ids"], json!([default_red]));
+}
+
+fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .expect("read dir")
+        .map(|e| {
+            let path = e.expect("entry").path();
+            let name = path.file_name().expect("name").to_string_lossy().into_owned();
+            (name, std::fs::read(&path).expect("read"))
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+#[tokio::test]
+async fn a_concept_is_taught_used_at_once_renamed_and_removed_and_a_cancelled_run_changes_nothing() {
+    let dir = temp_dir("teach");
+    let library = dir.join("library");
+    let mut cfg = config(dir.clone());
+    cfg.library_dir = Some(library.clone());
+    let addr = start(cfg).await;
+    let (mut client, welcome) = Client::connect(addr).await;
+    assert_eq!(welcome["teach"]["writable"], true, "{}", welcome["teach"]);
+    client
+        .send(json!({ "type": "set_scene", "id": 1, "scene": three_cubes() }))
+        .await;
+    client.recv_for(1, &["scene"]).await;
+
+    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(1);
+    let set = srem_core::novel_example_set(srem_core::NovelConcept::Near, 5, &mut rng).expect("examples");
+    let examples: Value = serde_json::from_str(&set.to_json()).expect("json");
+    client
+        .send(json!({ "type": "train", "id": 2, "examples": examples, "steps": 30 }))
+        .await;
+    let started = client.recv_for(2, &["train_started", "error"]).await;
+    assert_eq!(started["type"], "train_started", "{started}");
+    assert_eq!(started["n_steps"], 30);
+    let (mut last_step, mut saw_samples) = (0, false);
+    let trained = loop {
+        let msg = client.recv_for(2, &["train_progress", "trained", "error"]).await;
+        if msg["type"] != "train_progress" {
+            break msg;
+        }
+        let step = msg["step"].as_u64().expect("step");
+        assert!(step > last_step, "progress moves forward");
+        last_step = step;
+        if let Some(sample) = msg["samples"].as_array().and_then(|s| s.first()) {
+            saw_samples = true;
+            assert_eq!(sample[0]["role"], "subject", "{sample}");
+            assert_eq!(sample[1]["role"], "reference", "{sample}");
+        }
+    };
+    assert_eq!(trained["type"], "trained", "{trained}");
+    assert_eq!(last_step, 30);
+    assert!(saw_samples, "the last report carries samples");
+    assert_eq!(trained["concept"]["name"], "near");
+    for file in ["near.card.json", "near.net", "near.examples.json", "left.card.json"] {
+        assert!(library.join(file).is_file(), "{file}");
+    }
+    // Its words parse at once.
+    client
+        .send(json!({ "type": "parse", "id": 3, "text": "put the red cube close to the blue cube" }))
+        .await;
+    let parsed = client.recv_for(3, &["parsed"]).await;
+    assert_eq!(parsed["terms"][0]["concept"], "near", "{parsed}");
+    // Samples and a landscape of the new concept.
+    client
+        .send(json!({ "type": "concept_samples", "id": 4, "name": "near", "count": 3 }))
+        .await;
+    let samples = client.recv_for(4, &["concept_samples", "error"]).await;
+    assert_eq!(samples["samples"].as_array().map(Vec::len), Some(3), "{samples}");
+    client
+        .send(
+            json!({ "type": "concept_landscape", "id": 5, "name": "near", "scene": three_cubes(),
+            "subjects": ["r"], "references": ["b"], "object": "r", "cells": 16 }),
+        )
+        .await;
+    let landscape = client.recv_for(5, &["landscape", "error"]).await;
+    assert_eq!(landscape["energy"].as_array().map(Vec::len), Some(256), "{landscape}");
+
+    // A long run cancelled, and a run whose words clash: the library does not change.
+    let before = snapshot(&library);
+    let mut longer = examples.clone();
+    longer["concept"] = json!("near2");
+    longer["words"] = json!(["nearish"]);
+    client
+        .send(json!({ "type": "train", "id": 6, "examples": longer, "steps": 20000 }))
+        .await;
+    client.recv_for(6, &["train_progress"]).await;
+    client.send(json!({ "type": "cancel_training" })).await;
+    let ended = client.recv_for(6, &["cancelled", "trained", "error"]).await;
+    assert_eq!(ended["type"], "cancelled", "{ended}");
+    let mut clash = examples.clone();
+    clash["concept"] = json!("near3");
+    clash["words"] = json!(["left of"]);
+    client
+        .send(json!({ "type": "train", "id": 7, "examples": clash }))
+        .await;
+    let refused = client.recv_for(7, &["error", "train_started"]).await;
+    assert_eq!(refused["type"], "error", "{refused}");
+    assert!(
+        refused["error"]["message"].as_str().unwrap_or("").contains("left of"),
+        "{refused}"
+    );
+    assert_eq!(snapshot(&library), before, "the library is exactly as it was");
+
+    // Rename, then remove.
+    client
+        .send(json!({ "type": "rename_concept", "id": 8, "name": "near", "new_name": "close", "words": ["close by"] }))
+        .await;
+    let renamed = client.recv_for(8, &["concepts", "error"]).await;
+    let names: Vec<_> = renamed["concepts"]
+        .as_array()
+        .expect("concepts")
+        .iter()
+        .map(|c| c["name"].clone())
+        .collect();
+    assert!(
+        names.contains(&json!("close")) && !names.contains(&json!("near")),
+        "{renamed}"
+    );
+    client
+        .send(json!({ "type": "remove_concept", "id": 9, "name": "close" }))
+        .await;
+    let removed = client.recv_for(9, &["concepts", "error"]).await;
+    assert!(
+        !removed["concepts"]
+            .as_array()
+            .expect("concepts")
+            .iter()
+            .any(|c| c["name"] == "close"),
+        "{removed}"
+    );
+    client
+        .send(json!({ "type": "remove_concept", "id": 10, "name": "close" }))
+        .await;
+    assert_eq!(client.recv_for(10, &["concepts", "error"]).await["type"], "error");
+    std::fs::remove_dir_all(&dir).ok();
 }

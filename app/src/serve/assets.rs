@@ -54,6 +54,21 @@ pub const ASSETS: &[(&str, &str, &str)] = &[
         include_str!("../../../web/tree.js"),
     ),
     (
+        "/teach.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/teach.js"),
+    ),
+    (
+        "/teach-panel.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/teach-panel.js"),
+    ),
+    (
+        "/random-layout.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/random-layout.js"),
+    ),
+    (
         "/plot.js",
         "text/javascript; charset=utf-8",
         include_str!("../../../web/plot.js"),

@@ -108,21 +108,21 @@ pub fn run(args: BenchServeArgs) -> anyhow::Result<()> {
         "landscape_64x64_binary_ms_median": if landscape_ms.is_empty() { Value::Null } else { json!(median(&mut landscape_ms)) },
     });
     if args.json {
-        println!("{report}");
+        crate::outln!("{report}");
     } else {
-        println!("instruction: {}", args.instruction);
-        println!("frames per plan: {n_frames}");
-        println!(
+        crate::outln!("instruction: {}", args.instruction);
+        crate::outln!("frames per plan: {n_frames}");
+        crate::outln!(
             "plan wall time (request to plan_done), median: {:.1} ms",
             report["plan_wall_ms_median"].as_f64().unwrap_or(f64::NAN)
         );
-        println!(
+        crate::outln!(
             "frames reaching the client, median: {:.0} per second",
             report["frames_per_second_median"].as_f64().unwrap_or(f64::NAN)
         );
         match report["landscape_64x64_binary_ms_median"].as_f64() {
-            Some(ms) => println!("64 x 64 landscape of a binary term, median: {ms:.1} ms"),
-            None => println!("64 x 64 landscape: the instruction has no binary term"),
+            Some(ms) => crate::outln!("64 x 64 landscape of a binary term, median: {ms:.1} ms"),
+            None => crate::outln!("64 x 64 landscape: the instruction has no binary term"),
         }
     }
     Ok(())

@@ -10,10 +10,11 @@ pub mod planning;
 pub mod protocol;
 pub mod scenes;
 mod session;
+pub mod teaching;
 
 use std::net::SocketAddr;
-use std::path::PathBuf;
-use std::sync::Arc;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex, RwLock};
 
 use anyhow::Context as _;
 use axum::Router;
@@ -39,7 +40,8 @@ pub struct ServeArgs {
     /// Port to listen on (0 picks a free one).
     #[arg(long, default_value_t = 8080)]
     pub port: u16,
-    /// The concept library folder (default: the shipped library).
+    /// The concept library folder, which the Teach mode trains into (default `scenes/concepts`:
+    /// read when it exists, else the shipped library; created holding it on the first change).
     #[arg(long)]
     pub library: Option<PathBuf>,
     /// The folder of `*.scene.json` files the page lists, opens and saves into.
@@ -55,6 +57,8 @@ pub struct ServeArgs {
 pub struct ServeConfig {
     /// The concept library.
     pub library: Library,
+    /// The library folder that teaching writes into; `None` turns teaching off.
+    pub library_dir: Option<PathBuf>,
     /// The scenes folder.
     pub scenes_dir: PathBuf,
     /// Serve `web/` from here instead of the embedded copy.
@@ -69,6 +73,7 @@ impl ServeConfig {
         let default_scene = Scene::from_json(DEFAULT_SCENE_JSON).context("in the embedded default scene")?;
         Ok(ServeConfig {
             library,
+            library_dir: None,
             scenes_dir,
             web_dir: None,
             default_scene,
@@ -76,7 +81,43 @@ impl ServeConfig {
     }
 }
 
-type AppState = Arc<ServeConfig>;
+/// What every session shares: the configuration and the library, which teaching replaces.
+#[derive(Debug)]
+pub struct Shared {
+    /// The configuration the server started with.
+    pub config: ServeConfig,
+    library: RwLock<Arc<Library>>,
+    /// Held while the library folder is being changed, so changes never interleave.
+    library_write: Mutex<()>,
+}
+
+impl Shared {
+    fn new(config: ServeConfig) -> Self {
+        let library = RwLock::new(Arc::new(config.library.clone()));
+        Shared {
+            config,
+            library,
+            library_write: Mutex::new(()),
+        }
+    }
+
+    /// The library as it is now.
+    pub fn library(&self) -> Arc<Library> {
+        self.library
+            .read()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .clone()
+    }
+
+    /// Reads the library folder again and makes it the library every session plans with.
+    fn reload_library(&self, dir: &Path) -> anyhow::Result<()> {
+        let library = crate::library_files::load_library(Some(dir))?;
+        *self.library.write().unwrap_or_else(std::sync::PoisonError::into_inner) = Arc::new(library);
+        Ok(())
+    }
+}
+
+type AppState = Arc<Shared>;
 
 /// The whole HTTP surface: `/` and the page's files, `/api/health`, and `/ws`.
 pub fn router(config: ServeConfig) -> Router {
@@ -88,7 +129,7 @@ pub fn router(config: ServeConfig) -> Router {
         Some(dir) => router.fallback_service(tower_http::services::ServeDir::new(dir)),
         None => router.fallback(get(embedded_file)),
     };
-    router.with_state(Arc::new(config))
+    router.with_state(Arc::new(Shared::new(config)))
 }
 
 async fn embedded_file(uri: Uri) -> Response {
@@ -103,7 +144,7 @@ async fn embedded_file(uri: Uri) -> Response {
 }
 
 async fn health(State(state): State<AppState>) -> Response {
-    let concepts: Vec<_> = state.library.concepts().iter().map(|c| c.card.name.clone()).collect();
+    let concepts: Vec<_> = state.library().concepts().iter().map(|c| c.card.name.clone()).collect();
     axum::Json(serde_json::json!({ "ok": true, "concepts": concepts })).into_response()
 }
 
@@ -118,6 +159,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     let library = crate::library_files::load_library(args.library.as_deref())?;
     let mut config = ServeConfig::new(library, args.scenes.clone())?;
     config.web_dir = args.web_dir.clone();
+    config.library_dir = Some(crate::library_files::library_dir(args.library.as_deref()));
     if let Some(dir) = &config.web_dir {
         anyhow::ensure!(
             dir.join("index.html").is_file(),
@@ -140,8 +182,9 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
             .map(|c| c.card.name.clone())
             .collect();
         eprintln!(
-            "SREM Workbench: open http://{local}/ (scenes folder {})",
-            config.scenes_dir.display()
+            "SREM Workbench: open http://{local}/ (scenes folder {}, concepts taught into {})",
+            config.scenes_dir.display(),
+            config.library_dir.as_deref().unwrap_or(Path::new("-")).display()
         );
         if !untrained.is_empty() {
             eprintln!(

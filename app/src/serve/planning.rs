@@ -128,8 +128,8 @@ pub struct PlanOutcome {
     pub verdicts: Vec<Verdict>,
 }
 
-/// Runs the planner. `Ok(None)` when `should_stop` answered true: the sampler runs to its end,
-/// and the outcome is dropped when a newer request has made it moot.
+/// Runs the planner. `Ok(None)` when `should_stop` answered true: the sampler asks it before
+/// every step and stops at once when a newer request has made the plan moot.
 pub fn plan(
     scene: &Scene,
     goal: &Goal,
@@ -141,10 +141,9 @@ pub fn plan(
     let sampler = settings.to_sampler();
     let planner = EbmPlanner::new(library.clone(), sampler);
     let mut rng = sampler.rng();
-    let result = planner.sample(scene, goal, &mut rng)?;
-    if should_stop() {
+    let Some(result) = planner.sample_until(scene, goal, &mut rng, should_stop)? else {
         return Ok(None);
-    }
+    };
     let frames = result
         .frames
         .iter()

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use super::planning::{ChainEnd, Frame, Settings};
+use super::teaching::ConceptSample;
 
 /// Largest text message the server reads; a longer one gets an `error` reply.
 pub const MAX_MESSAGE_BYTES: usize = 1 << 20;
@@ -98,6 +99,95 @@ pub enum ClientMsg {
         #[serde(default)]
         seed: u64,
     },
+    /// Train a concept from an example set into the library; cancels this tab's older training.
+    Train {
+        /// Request id.
+        id: u64,
+        /// A version-1 example set.
+        examples: Value,
+        /// Seed of the run.
+        #[serde(default)]
+        seed: u64,
+        /// Optimiser steps (default: the kind's own).
+        #[serde(default)]
+        steps: Option<usize>,
+    },
+    /// Stop this tab's training; the library stays as it was.
+    CancelTraining,
+    /// The library's concepts.
+    ListConcepts {
+        /// Request id.
+        #[serde(default)]
+        id: u64,
+    },
+    /// Remove a concept from the library.
+    RemoveConcept {
+        /// Request id.
+        #[serde(default)]
+        id: u64,
+        /// The concept.
+        name: String,
+    },
+    /// Rename a concept, and replace its words when given.
+    RenameConcept {
+        /// Request id.
+        #[serde(default)]
+        id: u64,
+        /// The concept.
+        name: String,
+        /// Its new name.
+        new_name: String,
+        /// Its new words; absent keeps them.
+        #[serde(default)]
+        words: Option<Vec<String>>,
+    },
+    /// Layouts drawn from one concept alone, for a gallery.
+    ConceptSamples {
+        /// Request id.
+        id: u64,
+        /// The concept.
+        name: String,
+        /// How many (default 8).
+        #[serde(default)]
+        count: Option<usize>,
+        /// Members per layout, for a shape (default 4).
+        #[serde(default)]
+        n_members: Option<usize>,
+        /// Seed of the draws.
+        #[serde(default)]
+        seed: u64,
+    },
+    /// The energy landscape of one concept over marked objects of a scene (an example).
+    ConceptLandscape {
+        /// Request id.
+        id: u64,
+        /// The concept.
+        name: String,
+        /// A version-1 scene.
+        scene: Value,
+        /// Subject ids (relations).
+        #[serde(default)]
+        subjects: Vec<String>,
+        /// Reference ids (relations).
+        #[serde(default)]
+        references: Vec<String>,
+        /// Member ids (shapes).
+        #[serde(default)]
+        members: Vec<String>,
+        /// The object moved over the grid.
+        object: String,
+        /// Cells per axis (default 64).
+        #[serde(default)]
+        cells: Option<usize>,
+    },
+    /// Save an example set into the library folder as `NAME.examples.json`.
+    SaveExamples {
+        /// Request id.
+        #[serde(default)]
+        id: u64,
+        /// A version-1 example set.
+        examples: Value,
+    },
 }
 
 /// One goal term, described for the page.
@@ -154,6 +244,15 @@ pub struct TermVerdict {
     pub satisfied: Option<bool>,
 }
 
+/// Where the Teach mode trains into.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TeachInfo {
+    /// The library folder, as text; `None` when teaching is off.
+    pub library: Option<String>,
+    /// Whether concepts can be trained, renamed and removed.
+    pub writable: bool,
+}
+
 /// What the server sends.
 #[derive(Debug, Clone, Serialize)]
 #[serde(tag = "type", rename_all = "snake_case")]
@@ -170,6 +269,8 @@ pub enum ServerMsg {
         settings: Settings,
         /// Benchmark suites `random_scene` takes.
         suites: Vec<String>,
+        /// Where teaching writes.
+        teach: TeachInfo,
     },
     /// A request failed; the connection stays up.
     Error {
@@ -280,5 +381,56 @@ pub enum ServerMsg {
         grad: Vec<[f32; 2]>,
         /// Smallest and largest energy.
         range: [f32; 2],
+    },
+    /// A training run has started.
+    TrainStarted {
+        /// Request id.
+        id: u64,
+        /// The concept being trained.
+        concept: String,
+        /// Optimiser steps in the run.
+        n_steps: usize,
+    },
+    /// Training progress (at most about ten a second).
+    TrainProgress {
+        /// Request id.
+        id: u64,
+        /// The report: step, n_steps, loss, energies, sample quality, and some samples.
+        #[serde(flatten)]
+        progress: srem_core::TrainProgress,
+    },
+    /// A training run has finished; the concept is in the library.
+    Trained {
+        /// Request id.
+        id: u64,
+        /// The new concept.
+        concept: Value,
+        /// Every concept of the library.
+        concepts: Vec<Value>,
+        /// Wall time of the run, seconds.
+        wall_time_s: f64,
+    },
+    /// The library's concepts (after a list, a rename or a removal).
+    Concepts {
+        /// Request id.
+        id: u64,
+        /// Every concept.
+        concepts: Vec<Value>,
+    },
+    /// Layouts drawn from one concept.
+    ConceptSamples {
+        /// Request id.
+        id: u64,
+        /// The concept.
+        name: String,
+        /// The layouts.
+        samples: Vec<ConceptSample>,
+    },
+    /// An example set was saved.
+    ExamplesSaved {
+        /// Request id.
+        id: u64,
+        /// The concept it teaches.
+        name: String,
     },
 }

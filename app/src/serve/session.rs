@@ -1,8 +1,8 @@
-//! One browser tab's session: its scene, and its plan and landscape jobs.
+//! One browser tab's session: its scene, and its plan, landscape, sampling and training jobs.
 //!
-//! Requests are read in order. Plans and landscapes run on blocking threads (off the async
-//! runtime); each kind has a generation counter, and a newer request of the kind (or `cancel`,
-//! or the tab closing) bumps it, which the running job sees between steps and stops.
+//! Requests are read in order. Jobs run on blocking threads (off the async runtime); each kind has
+//! a generation counter, and a newer request of the kind (or `cancel` / `cancel_training`, or the
+//! tab closing) bumps it, which the running job sees between steps and stops.
 //! A message that is malformed, unknown or too long gets an `error` reply; the connection stays up.
 
 use std::sync::Arc;
@@ -16,8 +16,10 @@ use tokio::sync::mpsc;
 
 use super::AppState;
 use super::planning::{self, Settings};
-use super::protocol::{ClientMsg, ErrorBody, MAX_MESSAGE_BYTES, PhraseGrounding, ServerMsg, TermInfo, TermVerdict};
-use super::scenes;
+use super::protocol::{
+    ClientMsg, ErrorBody, MAX_MESSAGE_BYTES, PhraseGrounding, ServerMsg, TeachInfo, TermInfo, TermVerdict,
+};
+use super::{scenes, teaching};
 
 /// Frames per `frames` message.
 const FRAMES_PER_MESSAGE: usize = 10;
@@ -53,7 +55,7 @@ pub(super) async fn run(socket: WebSocket, state: AppState) {
             Message::Ping(_) | Message::Pong(_) => {}
         }
     }
-    session.cancel_jobs();
+    session.cancel_all();
     drop(session);
     writer.await.ok();
 }
@@ -64,6 +66,8 @@ struct Session {
     tx: mpsc::Sender<ServerMsg>,
     plan_generation: Arc<AtomicU64>,
     landscape_generation: Arc<AtomicU64>,
+    samples_generation: Arc<AtomicU64>,
+    train_generation: Arc<AtomicU64>,
 }
 
 fn error_body(err: &anyhow::Error) -> ErrorBody {
@@ -92,13 +96,15 @@ fn ids(scene: &Scene, indices: &[usize]) -> Vec<String> {
 
 impl Session {
     fn new(state: AppState, tx: mpsc::Sender<ServerMsg>) -> Self {
-        let scene = Arc::new(state.default_scene.clone());
+        let scene = Arc::new(state.config.default_scene.clone());
         Session {
             state,
             scene,
             tx,
             plan_generation: Arc::new(AtomicU64::new(0)),
             landscape_generation: Arc::new(AtomicU64::new(0)),
+            samples_generation: Arc::new(AtomicU64::new(0)),
+            train_generation: Arc::new(AtomicU64::new(0)),
         }
     }
 
@@ -116,23 +122,27 @@ impl Session {
         self.send(ServerMsg::Error { id, error }).await;
     }
 
+    /// Stops the plan and the landscape (a newer scene or `cancel` makes them moot).
     fn cancel_jobs(&self) {
         self.plan_generation.fetch_add(1, Ordering::SeqCst);
         self.landscape_generation.fetch_add(1, Ordering::SeqCst);
     }
 
+    /// Stops every job, training too (the tab is closing).
+    fn cancel_all(&self) {
+        self.cancel_jobs();
+        self.samples_generation.fetch_add(1, Ordering::SeqCst);
+        self.train_generation.fetch_add(1, Ordering::SeqCst);
+    }
+
     async fn welcome(&self) {
-        let scenes = scenes::list(&self.state.scenes_dir).unwrap_or_default();
-        let concepts = self
-            .state
-            .library
-            .concepts()
-            .iter()
-            .map(|c| {
-                serde_json::json!({ "name": c.card.name, "kind": c.card.kind, "words": c.card.words,
-                    "trained": c.energy.is_some(), "threshold": c.card.threshold })
-            })
-            .collect();
+        let scenes = scenes::list(&self.state.config.scenes_dir).unwrap_or_default();
+        let concepts = teaching::concept_summaries(&self.state.library());
+        let dir = self.state.config.library_dir.as_ref();
+        let teach = TeachInfo {
+            library: dir.map(|d| d.display().to_string()),
+            writable: dir.is_some(),
+        };
         let scene = serde_json::to_value(&*self.scene).unwrap_or(Value::Null);
         let suites = super::bench::random_scene_suites();
         self.send(ServerMsg::Welcome {
@@ -141,6 +151,7 @@ impl Session {
             concepts,
             settings: Settings::default(),
             suites,
+            teach,
         })
         .await;
     }
@@ -187,7 +198,7 @@ impl Session {
                 self.landscape(id, &text, &object, term, centers, cells.unwrap_or(DEFAULT_CELLS), step)
                     .await
             }
-            ClientMsg::ListScenes { id } => match scenes::list(&self.state.scenes_dir) {
+            ClientMsg::ListScenes { id } => match scenes::list(&self.state.config.scenes_dir) {
                 Ok(names) => self.send(ServerMsg::Scenes { id, names }).await,
                 Err(err) => {
                     self.send(ServerMsg::Error {
@@ -197,7 +208,7 @@ impl Session {
                     .await
                 }
             },
-            ClientMsg::OpenScene { id, name } => match scenes::open(&self.state.scenes_dir, &name) {
+            ClientMsg::OpenScene { id, name } => match scenes::open(&self.state.config.scenes_dir, &name) {
                 Ok(scene) => self.replace_scene(id, scene, Some(name), None).await,
                 Err(err) => {
                     self.send(ServerMsg::Error {
@@ -210,7 +221,7 @@ impl Session {
             ClientMsg::SaveScene { id, name, scene } => {
                 let result = Scene::from_value(&scene, "")
                     .map_err(anyhow::Error::from)
-                    .and_then(|scene| scenes::save(&self.state.scenes_dir, &name, &scene));
+                    .and_then(|scene| scenes::save(&self.state.config.scenes_dir, &name, &scene));
                 match result {
                     Ok(()) => self.send(ServerMsg::Saved { id, name }).await,
                     Err(err) => {
@@ -232,7 +243,216 @@ impl Session {
                     .await
                 }
             },
+            ClientMsg::Train {
+                id,
+                examples,
+                seed,
+                steps,
+            } => self.train(id, &examples, seed, steps).await,
+            ClientMsg::CancelTraining => {
+                self.train_generation.fetch_add(1, Ordering::SeqCst);
+            }
+            ClientMsg::ListConcepts { id } => self.send_concepts(id).await,
+            ClientMsg::RemoveConcept { id, name } => {
+                let result = self
+                    .library_dir()
+                    .and_then(|dir| teaching::remove(&self.state, &dir, &name));
+                self.after_library_change(id, result).await
+            }
+            ClientMsg::RenameConcept {
+                id,
+                name,
+                new_name,
+                words,
+            } => {
+                let result = self
+                    .library_dir()
+                    .and_then(|dir| teaching::rename(&self.state, &dir, &name, &new_name, words));
+                self.after_library_change(id, result).await
+            }
+            ClientMsg::ConceptSamples {
+                id,
+                name,
+                count,
+                n_members,
+                seed,
+            } => {
+                self.concept_samples(id, name, count.unwrap_or(8), n_members.unwrap_or(4), seed)
+                    .await
+            }
+            ClientMsg::ConceptLandscape {
+                id,
+                name,
+                scene,
+                subjects,
+                references,
+                members,
+                object,
+                cells,
+            } => {
+                let request = ConceptLandscapeRequest {
+                    name,
+                    scene,
+                    subjects,
+                    references,
+                    members,
+                    object,
+                    cells: cells.unwrap_or(DEFAULT_CELLS),
+                };
+                self.concept_landscape(id, request).await
+            }
+            ClientMsg::SaveExamples { id, examples } => {
+                let result = self.library_dir().and_then(|dir| {
+                    let set = teaching::checked_example_set(&examples, &dir)?;
+                    teaching::save_example_set(&dir, &set)?;
+                    Ok(set.concept)
+                });
+                match result {
+                    Ok(name) => self.send(ServerMsg::ExamplesSaved { id, name }).await,
+                    Err(err) => self.send_error(id, &err).await,
+                }
+            }
         }
+    }
+
+    async fn send_error(&self, id: u64, err: &anyhow::Error) {
+        self.send(ServerMsg::Error {
+            id: Some(id),
+            error: error_body(err),
+        })
+        .await
+    }
+
+    /// The folder teaching writes into, or why there is none.
+    fn library_dir(&self) -> anyhow::Result<std::path::PathBuf> {
+        self.state
+            .config
+            .library_dir
+            .clone()
+            .ok_or_else(|| anyhow::anyhow!("this server has no library folder to change; start it with --library DIR"))
+    }
+
+    async fn send_concepts(&self, id: u64) {
+        let concepts = teaching::concept_summaries(&self.state.library());
+        self.send(ServerMsg::Concepts { id, concepts }).await
+    }
+
+    async fn after_library_change(&self, id: u64, result: anyhow::Result<()>) {
+        match result {
+            Ok(()) => self.send_concepts(id).await,
+            Err(err) => self.send_error(id, &err).await,
+        }
+    }
+
+    async fn train(&self, id: u64, examples: &Value, seed: u64, steps: Option<usize>) {
+        let generation = self.train_generation.fetch_add(1, Ordering::SeqCst) + 1;
+        let checked = self
+            .library_dir()
+            .and_then(|dir| Ok((teaching::checked_example_set(examples, &dir)?, dir)));
+        let (set, dir) = match checked {
+            Ok(found) => found,
+            Err(err) => return self.send_error(id, &err).await,
+        };
+        if let Some(steps) = steps
+            && !(1..=20_000).contains(&steps)
+        {
+            let err = anyhow::anyhow!("steps: {steps} is not in 1..=20000");
+            return self.send_error(id, &err).await;
+        }
+        let settings = srem_core::TrainSettings {
+            seed,
+            n_steps: steps,
+            ..srem_core::TrainSettings::default()
+        };
+        let (state, tx, counter) = (self.state.clone(), self.tx.clone(), self.train_generation.clone());
+        tokio::task::spawn_blocking(move || {
+            let stale = || counter.load(Ordering::SeqCst) != generation;
+            let mut started = false;
+            let mut on_progress = |p: &srem_core::TrainProgress| {
+                if !started {
+                    started = true;
+                    tx.blocking_send(ServerMsg::TrainStarted {
+                        id,
+                        concept: set.concept.clone(),
+                        n_steps: p.n_steps,
+                    })
+                    .ok();
+                }
+                tx.blocking_send(ServerMsg::TrainProgress {
+                    id,
+                    progress: p.clone(),
+                })
+                .ok();
+            };
+            let msg = match teaching::train_into_library(&state, &dir, &set, &settings, &mut on_progress, &stale) {
+                Ok(Some((trained, wall_time_s))) => {
+                    let library = state.library();
+                    let concept = library
+                        .get(&trained.card.name)
+                        .map_or(Value::Null, teaching::concept_summary);
+                    ServerMsg::Trained {
+                        id,
+                        concept,
+                        concepts: teaching::concept_summaries(&library),
+                        wall_time_s,
+                    }
+                }
+                Ok(None) => ServerMsg::Cancelled { id },
+                Err(err) => ServerMsg::Error {
+                    id: Some(id),
+                    error: error_body(&err),
+                },
+            };
+            tx.blocking_send(msg).ok();
+        });
+    }
+
+    async fn concept_samples(&self, id: u64, name: String, count: usize, n_members: usize, seed: u64) {
+        let generation = self.samples_generation.fetch_add(1, Ordering::SeqCst) + 1;
+        let (library, tx, counter) = (self.state.library(), self.tx.clone(), self.samples_generation.clone());
+        tokio::task::spawn_blocking(move || {
+            let stale = || counter.load(Ordering::SeqCst) != generation;
+            let msg = match teaching::concept_samples(&library, &name, count, n_members, seed, &stale) {
+                Ok(Some(samples)) => ServerMsg::ConceptSamples { id, name, samples },
+                Ok(None) => ServerMsg::Cancelled { id },
+                Err(err) => ServerMsg::Error {
+                    id: Some(id),
+                    error: error_body(&err),
+                },
+            };
+            tx.blocking_send(msg).ok();
+        });
+    }
+
+    async fn concept_landscape(&self, id: u64, request: ConceptLandscapeRequest) {
+        let library = self.state.library();
+        let prepared = Scene::from_value(&request.scene, "scene.")
+            .map_err(anyhow::Error::from)
+            .and_then(|scene| {
+                let goal = teaching::concept_goal(
+                    &library,
+                    &scene,
+                    &request.name,
+                    &request.subjects,
+                    &request.references,
+                    &request.members,
+                )?;
+                let object_idx = scene
+                    .index_of(&request.object)
+                    .ok_or_else(|| anyhow::anyhow!("object: no object {:?} in the scene", request.object))?;
+                Ok((scene, goal, object_idx))
+            });
+        let (scene, goal, object_idx) = match prepared {
+            Ok(p) => p,
+            Err(err) => return self.send_error(id, &err).await,
+        };
+        let query = srem_core::LandscapeQuery {
+            object_idx,
+            term_idx: Some(0),
+            n_cells: request.cells,
+        };
+        let centers = scene.centers();
+        self.spawn_landscape(id, Arc::new(scene), centers, goal, library, query, request.object, None);
     }
 
     async fn set_scene(&mut self, id: u64, scene: &Value, name: Option<String>, instruction: Option<String>) {
@@ -262,11 +482,12 @@ impl Session {
     }
 
     fn term_infos(&self, goal: &Goal) -> Vec<TermInfo> {
-        term_infos(&self.scene, goal, &self.state.library)
+        term_infos(&self.scene, goal, &self.state.library())
     }
 
     fn program_and_goal(&self, text: &str) -> Result<(Program, Goal), ErrorBody> {
-        let program = srem_core::parse(text, self.state.library.lexicon()).map_err(|e| core_error_body(&e))?;
+        let library = self.state.library();
+        let program = srem_core::parse(text, library.lexicon()).map_err(|e| core_error_body(&e))?;
         let goal = srem_core::ground(&program, &self.scene).map_err(|e| core_error_body(&e))?;
         if goal.terms.is_empty() {
             return Err(ErrorBody {
@@ -280,7 +501,8 @@ impl Session {
 
     async fn parse(&self, id: u64, text: String) {
         let scene = &self.scene;
-        let (program, mut error) = match srem_core::parse(&text, self.state.library.lexicon()) {
+        let library = self.state.library();
+        let (program, mut error) = match srem_core::parse(&text, library.lexicon()) {
             Ok(program) => (Some(program), None),
             Err(err) => (None, Some(core_error_body(&err))),
         };
@@ -353,15 +575,15 @@ impl Session {
             settings,
         })
         .await;
-        let (scene, state, tx, counter) = (
+        let (scene, library, tx, counter) = (
             self.scene.clone(),
-            self.state.clone(),
+            self.state.library(),
             self.tx.clone(),
             self.plan_generation.clone(),
         );
         tokio::task::spawn_blocking(move || {
             let stale = || counter.load(Ordering::SeqCst) != generation;
-            let msg = match planning::plan(&scene, &goal, &state.library, &settings, &stale) {
+            let msg = match planning::plan(&scene, &goal, &library, &settings, &stale) {
                 Ok(Some(outcome)) => {
                     for chunk in outcome.frames.chunks(FRAMES_PER_MESSAGE) {
                         if stale() {
@@ -401,7 +623,6 @@ impl Session {
         cells: usize,
         step: Option<usize>,
     ) {
-        let generation = self.landscape_generation.fetch_add(1, Ordering::SeqCst) + 1;
         let goal = match self.program_and_goal(text) {
             Ok((_, goal)) => goal,
             Err(error) => return self.send(ServerMsg::Error { id: Some(id), error }).await,
@@ -421,16 +642,38 @@ impl Session {
             term_idx: term,
             n_cells: cells,
         };
-        let (scene, state, tx, counter) = (
+        let library = self.state.library();
+        self.spawn_landscape(
+            id,
             self.scene.clone(),
-            self.state.clone(),
-            self.tx.clone(),
-            self.landscape_generation.clone(),
+            centers,
+            goal,
+            library,
+            query,
+            object.to_string(),
+            step,
         );
-        let object = object.to_string();
+    }
+
+    /// Evaluates a landscape on a blocking thread and sends it; a newer landscape cancels it.
+    #[allow(clippy::too_many_arguments)] // The landscape's inputs, and what the reply echoes.
+    fn spawn_landscape(
+        &self,
+        id: u64,
+        scene: Arc<Scene>,
+        centers: Vec<[f64; 2]>,
+        goal: Goal,
+        library: Arc<srem_core::Library>,
+        query: srem_core::LandscapeQuery,
+        object: String,
+        step: Option<usize>,
+    ) {
+        let generation = self.landscape_generation.fetch_add(1, Ordering::SeqCst) + 1;
+        let (tx, counter) = (self.tx.clone(), self.landscape_generation.clone());
+        let (term, cells) = (query.term_idx, query.n_cells);
         tokio::task::spawn_blocking(move || {
             let stale = || counter.load(Ordering::SeqCst) != generation;
-            let msg = match srem_core::landscape(&scene, &centers, &goal, &state.library, query, &stale) {
+            let msg = match srem_core::landscape(&scene, &centers, &goal, &library, query, &stale) {
                 Ok(Some(l)) => {
                     let range = l.energy_range();
                     ServerMsg::Landscape {
@@ -455,6 +698,17 @@ impl Session {
             tx.blocking_send(msg).ok();
         });
     }
+}
+
+/// A `concept_landscape` request's fields.
+struct ConceptLandscapeRequest {
+    name: String,
+    scene: Value,
+    subjects: Vec<String>,
+    references: Vec<String>,
+    members: Vec<String>,
+    object: String,
+    cells: usize,
 }
 
 fn term_infos(scene: &Scene, goal: &Goal, library: &srem_core::Library) -> Vec<TermInfo> {

@@ -11,6 +11,7 @@ mod examples;
 mod place;
 mod relations;
 mod shapes;
+mod taught;
 
 use rand::SeedableRng as _;
 use rand_chacha::ChaCha8Rng;
@@ -21,6 +22,10 @@ use crate::goal::Layout;
 use crate::scene::Scene;
 
 pub use examples::example_set;
+pub use taught::{
+    NovelConcept, NovelEpisode, NovelVerdict, near_holds, novel_episode, novel_episode_holds, novel_example_set,
+    novel_verdict, triangle_holds,
+};
 
 /// A benchmark task family.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]

@@ -43,8 +43,37 @@ pub struct TrainSettings {
     pub langevin_steps: Option<usize>,
 }
 
-/// A progress report, sent after every optimiser step.
+/// What a box of a training sample stands for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SampleRole {
+    /// The object a relation places.
+    Subject,
+    /// The object a relation places it with respect to.
+    Reference,
+    /// A member of a shape.
+    Member,
+}
+
+/// One box of a layout the concept's Langevin chains drew during training, placed on the default
+/// workspace (world metres).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SampleBox {
+    /// Centre on the table plane, world metres.
+    pub center: [f32; 2],
+    /// Footprint extents along x and y, metres.
+    pub size: [f32; 2],
+    /// Its role in the concept.
+    pub role: SampleRole,
+}
+
+/// Optimiser steps between the reports that carry samples.
+pub const SAMPLES_EVERY_STEPS: usize = 25;
+/// Samples such a report carries.
+pub(crate) const SAMPLES_PER_REPORT: usize = 6;
+
+/// A progress report, sent after every optimiser step.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TrainProgress {
     /// Steps done.
     pub step: usize,
@@ -59,6 +88,21 @@ pub struct TrainProgress {
     /// Share of recent Langevin samples that the examples' own statistics call satisfied
     /// (a moving average).
     pub sample_quality: f32,
+    /// A few of this step's Langevin samples, every `SAMPLES_EVERY_STEPS` steps and at the last;
+    /// empty otherwise.
+    pub samples: Vec<Vec<SampleBox>>,
+}
+
+/// Whether the report after `step` steps (of `n_steps`) carries samples.
+pub(crate) fn reports_samples(step: usize, n_steps: usize) -> bool {
+    step.is_multiple_of(SAMPLES_EVERY_STEPS) || step == n_steps
+}
+
+/// The table frame's origin in world metres: training works relative to the table centre, and
+/// samples are shown on the default workspace.
+pub(crate) fn sample_origin() -> [f32; 2] {
+    let c = crate::scene::Workspace::default().center();
+    [c[0] as f32, c[1] as f32]
 }
 
 /// A trained concept: its card (with threshold and training figures) and its weights file.
@@ -87,6 +131,10 @@ pub(crate) struct Hyper {
     pub(crate) kl_delta: f32,
     pub(crate) buffer_capacity: usize,
     pub(crate) buffer_share: f32,
+    /// Share of each step's negatives left where they start (uniform over the table, or a
+    /// positive perturbed), without Langevin refinement: they keep the energy high far from the
+    /// examples and just off them, where the chains of a sharp model seldom go.
+    pub(crate) raw_negative_share: f32,
     pub(crate) grad_clip_norm: f32,
 }
 
@@ -108,8 +156,14 @@ impl Hyper {
             kl_delta: 0.005,
             buffer_capacity: 100_000,
             buffer_share: 0.3,
+            raw_negative_share: 0.25,
             grad_clip_norm: 0.5,
         }
+    }
+
+    /// How many of `b` negatives stay unrefined.
+    pub(crate) fn n_raw_negatives(&self, b: usize) -> usize {
+        ((b as f32 * self.raw_negative_share).round() as usize).min(b)
     }
 
     /// The Langevin step on world-metre coordinates with world-metre gradients.

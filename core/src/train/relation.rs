@@ -8,7 +8,10 @@ use rand_chacha::ChaCha8Rng;
 use super::buffer::ReplayBuffer;
 use super::data::{self, PairSample, RelationStats};
 use super::nets::RelationModel;
-use super::{Hyper, Outcome, TrainProgress, calibrate, cancelled, ema};
+use super::{
+    Hyper, Outcome, SAMPLES_PER_REPORT, SampleBox, SampleRole, TrainProgress, calibrate, cancelled, ema,
+    reports_samples, sample_origin,
+};
 use crate::energy::frame::{N_RELATION_FEATURES, UNITS_PER_METRE, relation_features};
 use crate::energy::relation_net::{RelationConfig, RelationNet};
 use crate::energy::{BoxPair, RelationEnergy};
@@ -98,6 +101,7 @@ pub(crate) fn train(
         energy_positive: 0.0,
         energy_negative: 0.0,
         sample_quality: 0.0,
+        samples: Vec::new(),
     };
     for step in 0..hyper.n_steps {
         let net = model.to_inference();
@@ -120,7 +124,13 @@ pub(crate) fn train(
                 }
             }
         }
-        let pre = langevin(&net, &mut neg, hyper, rng);
+        // The first negatives stay where they start (fresh, not from the buffer); the rest are refined.
+        let n_raw = hyper.n_raw_negatives(b);
+        for (q, p) in neg.iter_mut().zip(&pos).take(n_raw) {
+            q.subject_center = data::relation_start(p, rng);
+        }
+        let mut pre: Vec<[f32; 2]> = neg[..n_raw].iter().map(|q| q.subject_center).collect();
+        pre.extend(langevin(&net, &mut neg[n_raw..], hyper, rng));
         // v = ∇ₓE at the final samples, for the KL term.
         let pairs: Vec<BoxPair> = neg.iter().map(box_pair).collect();
         let mut energy = vec![0.0; b];
@@ -138,9 +148,10 @@ pub(crate) fn train(
         let mut coef = Vec::with_capacity(b);
         let delta = hyper.kl_delta_metres();
         let mut minus = Vec::with_capacity(b * N_RELATION_FEATURES);
-        for ((q, x), g) in neg.iter().zip(&pre).zip(&v) {
+        for (k, ((q, x), g)) in neg.iter().zip(&pre).zip(&v).enumerate() {
             let norm = (g[0] * g[0] + g[1] * g[1]).sqrt();
-            if norm < 1e-9 {
+            // No KL term for a negative that took no Langevin step.
+            if norm < 1e-9 || k < n_raw {
                 coef.push(0.0);
                 push_features(q, *x, &mut feats);
                 push_features(q, *x, &mut minus);
@@ -165,7 +176,9 @@ pub(crate) fn train(
         let grads = GradientsParams::from_grads(loss.backward(), &model);
         model = optim.step(hyper.learning_rate, model, grads);
 
-        let satisfied = neg.iter().filter(|q| stats.looks_satisfied(q)).count() as f32 / b as f32;
+        let refined = &neg[n_raw..];
+        let satisfied =
+            refined.iter().filter(|q| stats.looks_satisfied(q)).count() as f32 / refined.len().max(1) as f32;
         report = TrainProgress {
             step: step + 1,
             n_steps: hyper.n_steps,
@@ -173,6 +186,11 @@ pub(crate) fn train(
             energy_positive: ep.mean().into_scalar::<f32>(),
             energy_negative: en.mean().into_scalar::<f32>(),
             sample_quality: ema(report.sample_quality, satisfied, step),
+            samples: if reports_samples(step + 1, hyper.n_steps) {
+                neg[n_raw..].iter().take(SAMPLES_PER_REPORT).map(sample_boxes).collect()
+            } else {
+                Vec::new()
+            },
         };
         for q in neg {
             buffer.push(q, rng);
@@ -217,6 +235,24 @@ pub(crate) fn train(
         threshold,
         figures,
     })
+}
+
+/// A negative as boxes on the default workspace.
+fn sample_boxes(p: &PairSample) -> Vec<SampleBox> {
+    let o = sample_origin();
+    let at = |c: [f32; 2]| [o[0] + c[0], o[1] + c[1]];
+    vec![
+        SampleBox {
+            center: at(p.subject_center),
+            size: p.subject_size,
+            role: SampleRole::Subject,
+        },
+        SampleBox {
+            center: at(p.reference_center),
+            size: p.reference_size,
+            role: SampleRole::Reference,
+        },
+    ]
 }
 
 fn uniform_start(p: &PairSample, rng: &mut ChaCha8Rng) -> [f32; 2] {

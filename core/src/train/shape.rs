@@ -11,7 +11,10 @@ use rand_chacha::ChaCha8Rng;
 use super::buffer::ReplayBuffer;
 use super::data::{self, SetSample, SetStats};
 use super::nets::ShapeModel;
-use super::{Hyper, Outcome, TrainProgress, calibrate, cancelled, ema};
+use super::{
+    Hyper, Outcome, SAMPLES_PER_REPORT, SampleBox, SampleRole, TrainProgress, calibrate, cancelled, ema,
+    reports_samples, sample_origin,
+};
 use crate::energy::ShapeEnergy;
 use crate::energy::frame::UNITS_PER_METRE;
 use crate::energy::shape_net::{ShapeConfig, ShapeNet};
@@ -114,6 +117,7 @@ pub(crate) fn train(
         energy_positive: 0.0,
         energy_negative: 0.0,
         sample_quality: 0.0,
+        samples: Vec::new(),
     };
     for step in 0..hyper.n_steps {
         let net = model.to_inference(&config)?;
@@ -141,7 +145,13 @@ pub(crate) fn train(
                 }
             }
         }
-        let pre = langevin(&net, &mut neg, n, hyper, rng);
+        // The first negatives stay where they start (fresh, not from the buffer); the rest are refined.
+        let n_raw = hyper.n_raw_negatives(b);
+        for (q, p) in neg.iter_mut().zip(&pos).take(n_raw) {
+            q.centers = data::set_start(p, rng);
+        }
+        let mut pre: Vec<[f32; 2]> = neg[..n_raw].iter().flat_map(|q| q.centers.iter().copied()).collect();
+        pre.extend(langevin(&net, &mut neg[n_raw..], n, hyper, rng));
         let flat: Vec<[f32; 2]> = neg.iter().flat_map(|s| s.centers.iter().copied()).collect();
         let mut energy = vec![0.0; b];
         let mut v = vec![[0.0; 2]; flat.len()];
@@ -161,8 +171,9 @@ pub(crate) fn train(
             let x = &pre[k * n..(k + 1) * n];
             let g = &v[k * n..(k + 1) * n];
             let norm = g.iter().map(|g| g[0] * g[0] + g[1] * g[1]).sum::<f32>().sqrt();
+            // No KL term for a negative that took no Langevin step.
             let eps = if norm < 1e-9 { 0.0 } else { delta / norm };
-            coef.push(if norm < 1e-9 {
+            coef.push(if norm < 1e-9 || k < n_raw {
                 0.0
             } else {
                 -hyper.kl_weight * hyper.step_metres() / (2.0 * eps) / b as f32
@@ -194,7 +205,9 @@ pub(crate) fn train(
         let grads = GradientsParams::from_grads(loss.backward(), &model);
         model = optim.step(hyper.learning_rate, model, grads);
 
-        let satisfied = neg.iter().filter(|q| stats.looks_satisfied(&q.centers)).count() as f32 / b as f32;
+        let refined = &neg[n_raw..];
+        let satisfied =
+            refined.iter().filter(|q| stats.looks_satisfied(&q.centers)).count() as f32 / refined.len().max(1) as f32;
         report = TrainProgress {
             step: step + 1,
             n_steps: hyper.n_steps,
@@ -202,6 +215,11 @@ pub(crate) fn train(
             energy_positive: ep.mean().into_scalar::<f32>(),
             energy_negative: en.mean().into_scalar::<f32>(),
             sample_quality: ema(report.sample_quality, satisfied, step),
+            samples: if reports_samples(step + 1, hyper.n_steps) {
+                neg[n_raw..].iter().take(SAMPLES_PER_REPORT).map(sample_boxes).collect()
+            } else {
+                Vec::new()
+            },
         };
         let buffer = buffers
             .entry(n)
@@ -251,4 +269,18 @@ pub(crate) fn train(
         threshold,
         figures,
     })
+}
+
+/// A negative as member boxes on the default workspace.
+fn sample_boxes(s: &SetSample) -> Vec<SampleBox> {
+    let o = sample_origin();
+    let side = 2.0 * s.half_size;
+    s.centers
+        .iter()
+        .map(|c| SampleBox {
+            center: [o[0] + c[0], o[1] + c[1]],
+            size: [side, side],
+            role: SampleRole::Member,
+        })
+        .collect()
 }

@@ -1,0 +1,305 @@
+//! Teaching from the page: training a concept from an example set in the background, and the
+//! views that let a person check it (samples drawn from the concept alone, its landscape).
+//!
+//! A run trains in memory; only once it has finished are the weights, the card and the example set
+//! written into the library folder and the shared library reloaded, under one lock, so a failed or
+//! cancelled run leaves the library exactly as it was.
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use anyhow::Context as _;
+use rand::Rng as _;
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::SeedableRng as _;
+use serde::Serialize;
+use serde_json::Value;
+use srem_core::{
+    Concept, ConceptKind, EbmPlanner, ExampleSet, Goal, Library, Object, SampleBox, SampleRole, SamplerSettings, Scene,
+    Term, TrainProgress, TrainSettings, TrainedConcept, Workspace,
+};
+
+use super::Shared;
+use crate::library_files::{cards_for_change, check_addable, is_shipped, write_concept};
+
+/// Shortest time between two progress messages without samples.
+const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
+/// Most samples one `concept_samples` request may ask for.
+pub const MAX_SAMPLES: usize = 24;
+
+/// A concept as the page lists it.
+pub fn concept_summary(concept: &Concept) -> Value {
+    let card = &concept.card;
+    serde_json::json!({ "name": card.name, "kind": card.kind, "words": card.words,
+        "trained": concept.energy.is_some(), "threshold": card.threshold, "builtin": is_shipped(&card.name) })
+}
+
+/// Every concept of a library, as the page lists them.
+pub fn concept_summaries(library: &Library) -> Vec<Value> {
+    library.concepts().iter().map(concept_summary).collect()
+}
+
+/// Reads an example set the page sent, and refuses one that cannot join the library in `dir`.
+pub fn checked_example_set(examples: &Value, dir: &Path) -> anyhow::Result<ExampleSet> {
+    let text = serde_json::to_string(examples).context("examples: not JSON")?;
+    let set = ExampleSet::from_json(&text).context("examples")?;
+    let cards = cards_for_change(dir)?;
+    check_addable(&cards, &set.concept, set.kind, &set.words)?;
+    Ok(set)
+}
+
+/// Trains `set`, calling `on_progress` at most every 100 ms (and on every report with samples);
+/// `should_stop` cancels. On success the
+/// concept, its card and its example set are in the library folder and the shared library holds it.
+pub fn train_into_library(
+    shared: &Shared,
+    dir: &Path,
+    set: &ExampleSet,
+    settings: &TrainSettings,
+    on_progress: &mut dyn FnMut(&TrainProgress),
+    should_stop: &dyn Fn() -> bool,
+) -> anyhow::Result<Option<(TrainedConcept, f64)>> {
+    let start = Instant::now();
+    let mut last_sent: Option<Instant> = None;
+    let result = srem_core::train_concept(set, settings, &mut |p| {
+        if should_stop() {
+            return false;
+        }
+        let due = last_sent.is_none_or(|t| t.elapsed() >= PROGRESS_INTERVAL);
+        if due || !p.samples.is_empty() || p.step == p.n_steps {
+            last_sent = Some(Instant::now());
+            on_progress(p);
+        }
+        true
+    });
+    if should_stop() {
+        return Ok(None);
+    }
+    let mut trained = result.with_context(|| format!("training {:?} failed", set.concept))?;
+    let wall_s = start.elapsed().as_secs_f64();
+    crate::train_cmd::stamp_wall_time(&mut trained, wall_s);
+
+    // One writer at a time; the clash check is repeated, as the library may have changed meanwhile.
+    let _guard = shared
+        .library_write
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    if should_stop() {
+        return Ok(None);
+    }
+    let cards = cards_for_change(dir)?;
+    check_addable(&cards, &set.concept, set.kind, &set.words)?;
+    save_example_set(dir, set)?;
+    write_concept(dir, &trained)?;
+    shared.reload_library(dir)?;
+    Ok(Some((trained, wall_s)))
+}
+
+/// Writes an example set as `NAME.examples.json` in the library folder.
+pub fn save_example_set(dir: &Path, set: &ExampleSet) -> anyhow::Result<()> {
+    crate::library_files::ensure_library_dir(dir)?;
+    let mut json = set.to_json();
+    json.push('\n');
+    crate::files::write_atomic(&dir.join(format!("{}.examples.json", set.concept)), json.as_bytes())
+}
+
+/// Removes a concept from the library folder and reloads the shared library.
+pub fn remove(shared: &Shared, dir: &Path, name: &str) -> anyhow::Result<()> {
+    let _guard = shared
+        .library_write
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    crate::library_files::ensure_library_dir(dir)?;
+    crate::library_files::remove_concept(dir, name)?;
+    shared.reload_library(dir)
+}
+
+/// Renames a concept (and replaces its words, when given) and reloads the shared library.
+pub fn rename(
+    shared: &Shared,
+    dir: &Path,
+    name: &str,
+    new_name: &str,
+    words: Option<Vec<String>>,
+) -> anyhow::Result<()> {
+    let _guard = shared
+        .library_write
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    crate::library_files::ensure_library_dir(dir)?;
+    crate::library_files::rename_concept(dir, name, new_name, words)?;
+    shared.reload_library(dir)
+}
+
+/// One layout drawn from a concept alone.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ConceptSample {
+    /// The boxes, world frame.
+    pub objects: Vec<SampleBox>,
+    /// The concept's energy on the layout.
+    pub energy: f32,
+    /// The concept's own verdict.
+    pub satisfied: bool,
+}
+
+/// `count` layouts drawn by the Langevin sampler from the concept `name` alone: for a relation a
+/// random reference and a subject, for a shape `n_members` members, boxes of random sizes.
+pub fn concept_samples(
+    library: &Library,
+    name: &str,
+    count: usize,
+    n_members: usize,
+    seed: u64,
+    should_stop: &dyn Fn() -> bool,
+) -> anyhow::Result<Option<Vec<ConceptSample>>> {
+    let concept = library
+        .get(name)
+        .with_context(|| format!("the library has no concept {name:?}"))?;
+    anyhow::ensure!(
+        concept.energy.is_some(),
+        "the concept {name:?} has no trained network yet"
+    );
+    anyhow::ensure!(
+        (1..=MAX_SAMPLES).contains(&count),
+        "count: {count} is not in 1..={MAX_SAMPLES}"
+    );
+    anyhow::ensure!((2..=12).contains(&n_members), "n_members: {n_members} is not in 2..=12");
+    let kind = concept.card.kind;
+    let settings = SamplerSettings {
+        n_chains: 4,
+        record_frames: false,
+        seed,
+        ..SamplerSettings::default()
+    };
+    let planner = EbmPlanner::new(library.clone(), settings);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut samples = Vec::with_capacity(count);
+    for _ in 0..count {
+        let (scene, goal, roles) = sample_problem(kind, name, n_members, &mut rng);
+        let Some(result) = planner.sample_until(&scene, &goal, &mut rng, should_stop)? else {
+            return Ok(None);
+        };
+        let objects = scene
+            .objects
+            .iter()
+            .zip(&result.layout.centers)
+            .zip(roles)
+            .map(|((o, c), role)| SampleBox {
+                center: [c[0] as f32, c[1] as f32],
+                size: [o.size[0] as f32, o.size[1] as f32],
+                role,
+            })
+            .collect();
+        let report = result.terms.first().context("the sampler reported no term")?;
+        samples.push(ConceptSample {
+            objects,
+            energy: report.energy as f32,
+            satisfied: report.satisfied,
+        });
+    }
+    Ok(Some(samples))
+}
+
+fn sample_problem(
+    kind: ConceptKind,
+    name: &str,
+    n_members: usize,
+    rng: &mut ChaCha8Rng,
+) -> (Scene, Goal, Vec<SampleRole>) {
+    let ws = Workspace::default();
+    let mut object = |id: String, color: &str, side_m: [f64; 2]| {
+        let position = [
+            rng.random_range(ws.x[0] + 0.1..ws.x[1] - 0.1),
+            rng.random_range(ws.y[0] + 0.1..ws.y[1] - 0.1),
+            0.02,
+        ];
+        Object {
+            id,
+            category: "box".into(),
+            color: color.into(),
+            rgb: None,
+            size: [side_m[0], side_m[1], 0.04],
+            position,
+            yaw: 0.0,
+        }
+    };
+    let concept = name.to_string();
+    let (objects, term, roles) = match kind {
+        ConceptKind::Relation => {
+            let reference = object("r".into(), "teal", [0.08, 0.08]);
+            let subject = object("s".into(), "orange", [0.05, 0.05]);
+            let term = Term::Relation {
+                concept,
+                subjects: vec![0],
+                references: vec![1],
+            };
+            (
+                vec![subject, reference],
+                term,
+                vec![SampleRole::Subject, SampleRole::Reference],
+            )
+        }
+        ConceptKind::Shape => {
+            let members = (0..n_members)
+                .map(|k| object(format!("m{}", k + 1), "purple", [0.045, 0.045]))
+                .collect();
+            let term = Term::Shape {
+                concept,
+                members: (0..n_members).collect(),
+            };
+            (members, term, vec![SampleRole::Member; n_members])
+        }
+    };
+    let scene = Scene {
+        version: 1,
+        workspace: ws,
+        objects,
+    };
+    (scene, Goal::new(vec![term]), roles)
+}
+
+/// The goal of one concept over marked objects of a scene, for its landscape.
+pub fn concept_goal(
+    library: &Library,
+    scene: &Scene,
+    name: &str,
+    subjects: &[String],
+    references: &[String],
+    members: &[String],
+) -> anyhow::Result<Goal> {
+    let concept = library
+        .get(name)
+        .with_context(|| format!("the library has no concept {name:?}"))?;
+    let indices = |field: &str, ids: &[String]| -> anyhow::Result<Vec<usize>> {
+        ids.iter()
+            .map(|id| {
+                scene
+                    .index_of(id)
+                    .with_context(|| format!("{field}: no object {id:?} in the scene"))
+            })
+            .collect()
+    };
+    let term = match concept.card.kind {
+        ConceptKind::Relation => {
+            let (s, r) = (indices("subjects", subjects)?, indices("references", references)?);
+            anyhow::ensure!(
+                !s.is_empty() && !r.is_empty(),
+                "a relation needs subjects and references"
+            );
+            Term::Relation {
+                concept: name.to_string(),
+                subjects: s,
+                references: r,
+            }
+        }
+        ConceptKind::Shape => {
+            let m = indices("members", members)?;
+            anyhow::ensure!(m.len() >= 2, "a shape needs at least two members");
+            Term::Shape {
+                concept: name.to_string(),
+                members: m,
+            }
+        }
+    };
+    Ok(Goal::new(vec![term]))
+}
