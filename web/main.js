@@ -427,6 +427,27 @@ function startPlan() {
   updateButtons();
 }
 
+// Plans the instruction again on the server (same settings and seed, so the same frames) and
+// downloads the plan as a Rerun recording.
+function recordPlan() {
+  const text = state.plan?.text ?? $('instruction').value.trim();
+  if (!text) {
+    setStatus('type an instruction first', true);
+    return;
+  }
+  withStatus(async () => {
+    setStatus('recording…');
+    const msg = await client.request('record_plan', { text, settings: readSettings() }, ['recording']);
+    const bytes = Uint8Array.from(atob(msg.rrd_base64), (c) => c.charCodeAt(0));
+    const a = document.createElement('a');
+    a.href = URL.createObjectURL(new Blob([bytes], { type: 'application/octet-stream' }));
+    a.download = msg.file_name;
+    a.click();
+    URL.revokeObjectURL(a.href);
+    return bytes.length;
+  }, (n) => `saved a Rerun recording (${(n / 1024).toFixed(0)} KiB); open it with \`rerun FILE.rrd\``);
+}
+
 function discardPlan() {
   if (state.plan && !state.plan.chains) client.send('cancel');
   state.plan = null;
@@ -834,6 +855,7 @@ function bindControls() {
     markDirty();
   };
   $('plan').onclick = startPlan;
+  $('record').onclick = recordPlan;
   $('cancel').onclick = () => {
     client.send('cancel');
   };

@@ -303,7 +303,10 @@ export function createTeachPanel(client, hooks) {
 
   function showSamples(name) {
     act(async () => {
-      const msg = await client.request('concept_samples', { name, count: GALLERY_COUNT, seed: 0 }, ['concept_samples']);
+      // A shape is drawn with as many members as the examples at hand have (4 without any).
+      const counts = model.examples.map((e) => Object.values(e.roles).filter((r) => r === 'member').length).filter((n) => n >= 2);
+      const nMembers = counts.length ? counts[0] : 4;
+      const msg = await client.request('concept_samples', { name, count: GALLERY_COUNT, seed: 0, n_members: nMembers }, ['concept_samples']);
       model.gallery = { name: msg.name ?? name, samples: msg.samples ?? [] };
       renderGallery();
       return model.gallery;

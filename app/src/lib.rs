@@ -6,6 +6,8 @@
 pub mod cli;
 pub mod files;
 pub mod library_files;
+#[cfg(feature = "rerun")]
+pub mod record;
 pub mod serve;
 pub mod teach_bench;
 

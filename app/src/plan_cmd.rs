@@ -23,6 +23,10 @@ pub(crate) struct PlanArgs {
     library: Option<PathBuf>,
     #[command(flatten)]
     sampler: crate::sampler_args::SamplerArgs,
+    /// Also write the plan as a Rerun recording (`.rrd`): boxes on a `langevin_step` timeline,
+    /// term energies as scalars, the landscape as an image.
+    #[arg(long, value_name = "FILE.rrd")]
+    record: Option<PathBuf>,
     /// Print JSON.
     #[arg(long)]
     pub(crate) json: bool,
@@ -33,10 +37,13 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
     let scene = crate::files::read_scene(&args.scene)?;
     let settings = SamplerSettings {
         seed: args.seed,
-        record_frames: false,
+        record_frames: args.record.is_some(),
         ..args.sampler.settings()
     };
-    let plan = plan(&scene, &args.instruction, library, settings)?;
+    let plan = plan(&scene, &args.instruction, library.clone(), settings)?;
+    if let Some(path) = &args.record {
+        record(path, &scene, &plan, &library, &args.instruction)?;
+    }
     if args.json {
         crate::outln!("{}", serde_json::to_string_pretty(&plan.json)?);
     } else {
@@ -45,10 +52,40 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+#[cfg(feature = "rerun")]
+fn record(
+    path: &std::path::Path,
+    scene: &Scene,
+    plan: &PlanOutput,
+    library: &Library,
+    instruction: &str,
+) -> anyhow::Result<()> {
+    let bytes = crate::record::recording_bytes(&crate::record::PlanRecord {
+        scene,
+        goal: &plan.goal,
+        library,
+        frames: &plan.sample.frames,
+        instruction,
+    })?;
+    crate::files::write_atomic(path, &bytes)?;
+    eprintln!("recorded {} steps to {}", plan.sample.frames.len(), path.display());
+    Ok(())
+}
+
+#[cfg(not(feature = "rerun"))]
+fn record(path: &std::path::Path, _: &Scene, _: &PlanOutput, _: &Library, _: &str) -> anyhow::Result<()> {
+    anyhow::bail!(
+        "--record {}: this srem was built without the `rerun` feature (rebuild with default features)",
+        path.display()
+    )
+}
+
 /// A planned instruction: the contract's JSON and the sampler's full result.
 pub struct PlanOutput {
     /// DESIGN.md's `srem plan --json` object.
     pub json: Value,
+    /// The grounded goal.
+    pub goal: srem_core::Goal,
     /// Frames, chains and term reports.
     pub sample: SampleResult,
 }
@@ -102,7 +139,7 @@ pub fn plan(
         "actions": actions,
         "terms": terms,
     });
-    Ok(PlanOutput { json, sample })
+    Ok(PlanOutput { json, sample, goal })
 }
 
 fn summary(plan: &PlanOutput) -> String {

@@ -42,6 +42,9 @@ pub(crate) struct TeachArgs {
     /// Seed of the examples, the training and the episodes.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// The library the taught concepts join (default: the shipped library).
+    #[arg(long)]
+    library: Option<PathBuf>,
     /// Train again even when the folder has the concept.
     #[arg(long)]
     retrain: bool,
@@ -55,9 +58,13 @@ pub fn novel_examples(concept: NovelConcept, seed: u64) -> anyhow::Result<Exampl
     Ok(novel_example_set(concept, N_EXAMPLES, &mut rng)?)
 }
 
-/// The shipped library plus the concepts of `taught`.
-pub fn library_with_taught(taught: &Path) -> anyhow::Result<Library> {
-    let mut concepts = shipped_library()?.concepts().to_vec();
+/// The library in `base` (the shipped library when `None`) plus the concepts of `taught`.
+pub fn library_with_taught(base: Option<&Path>, taught: &Path) -> anyhow::Result<Library> {
+    let base = match base {
+        Some(dir) => crate::library_files::load_library(Some(dir))?,
+        None => shipped_library()?,
+    };
+    let mut concepts = base.concepts().to_vec();
     let extra = crate::library_files::load_library(Some(taught))?;
     for concept in extra.concepts() {
         concepts.retain(|c| c.card.name != concept.card.name);
@@ -162,7 +169,7 @@ pub(crate) fn run(args: &TeachArgs) -> anyhow::Result<()> {
             training.push((concept, wall_s));
         }
     }
-    let library = library_with_taught(&dir)?;
+    let library = library_with_taught(args.library.as_deref(), &dir)?;
     let settings = args.sampler.settings();
     let mut rows = Vec::new();
     for &concept in &concepts {

@@ -69,10 +69,17 @@ impl EbmPlanner {
             ) => concentric_pairs_hold(scene, subjects, references, relation.as_ref(), threshold),
             _ => false,
         };
+        // The median energy of the concept's augmented examples: a layout that typical holds.
+        let floor = card
+            .training
+            .as_ref()
+            .and_then(|t| t["calibration"]["positive_p50"].as_f64())
+            .map(|f| f as f32);
         Ok(TermModel {
             energy,
             threshold,
             allows_overlap,
+            floor,
         })
     }
 

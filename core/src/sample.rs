@@ -110,6 +110,11 @@ pub struct TermModel {
     pub threshold: f32,
     /// Whether a relation's subjects may overlap its references (no-overlap prior off for those pairs).
     pub allows_overlap: bool,
+    /// Energy below which the term stops pulling: a pair (or set) this well satisfied adds this
+    /// energy and no gradient, so a term that holds does not push its objects ever deeper into its
+    /// region at the expense of the terms that do not yet hold. `None`: no floor. The planner uses
+    /// the median energy of the concept's augmented examples; it must lie below `threshold`.
+    pub floor: Option<f32>,
 }
 
 /// One step of the winning chain, for replay.
@@ -229,11 +234,13 @@ enum ResolvedTerm<'a> {
         /// (subject, reference) object indices.
         pairs: Vec<(usize, usize)>,
         threshold: f32,
+        floor: f64,
     },
     Shape {
         energy: &'a dyn ShapeEnergy,
         members: Vec<usize>,
         threshold: f32,
+        floor: f64,
     },
 }
 
@@ -244,12 +251,28 @@ impl ResolvedTerm<'_> {
         }
     }
 
+    /// The term's energy as the sampler minimises it, and whether its gradient counts.
+    fn floored(&self, e: f64) -> (f64, bool) {
+        let floor = match self {
+            ResolvedTerm::Relation { floor, .. } | ResolvedTerm::Shape { floor, .. } => *floor,
+        };
+        if e < floor { (floor, false) } else { (e, true) }
+    }
+
     /// Rows this term needs in the batch buffers per layout.
     fn rows(&self) -> usize {
         match self {
             ResolvedTerm::Relation { pairs, .. } => pairs.len(),
             ResolvedTerm::Shape { members, .. } => members.len(),
         }
+    }
+}
+
+/// A model's floor, kept below its threshold so the floor never changes a verdict.
+fn floor_of(model: &TermModel) -> f64 {
+    match model.floor {
+        Some(f) if f.is_finite() && f < model.threshold => f64::from(f),
+        _ => f64::NEG_INFINITY,
     }
 }
 
@@ -275,6 +298,8 @@ struct Problem<'a> {
 struct Evaluation {
     /// n_batch × n_terms.
     term_energy: Vec<f64>,
+    /// n_batch × n_terms: as minimised (each pair's or set's energy raised to the term's floor).
+    term_effective: Vec<f64>,
     /// n_batch × n_terms: largest pair energy.
     term_worst: Vec<f64>,
     /// n_batch.
@@ -348,6 +373,7 @@ impl<'a> Problem<'a> {
                         energy: energy.as_ref(),
                         pairs,
                         threshold: model.threshold,
+                        floor: floor_of(model),
                     }
                 }
                 (Term::Shape { members, .. }, ConceptEnergy::Shape(energy)) => {
@@ -361,6 +387,7 @@ impl<'a> Problem<'a> {
                         energy: energy.as_ref(),
                         members: members.clone(),
                         threshold: model.threshold,
+                        floor: floor_of(model),
                     }
                 }
                 (term, _) => {
@@ -447,6 +474,7 @@ impl<'a> Problem<'a> {
         let n_terms = self.terms.len();
         Evaluation {
             term_energy: vec![0.0; n_batch * n_terms],
+            term_effective: vec![0.0; n_batch * n_terms],
             term_worst: vec![0.0; n_batch * n_terms],
             prior: vec![0.0; n_batch],
             n_physical: vec![0; n_batch],
@@ -484,19 +512,24 @@ impl<'a> Problem<'a> {
                     );
                     let inv = 1.0 / pairs.len() as f64;
                     for b in 0..n_batch {
-                        let (mut sum, mut worst) = (0.0, f64::NEG_INFINITY);
+                        let (mut sum, mut effective, mut worst) = (0.0, 0.0, f64::NEG_INFINITY);
                         let grad = &mut out.grad[b * n_obj..(b + 1) * n_obj];
                         for (p, &(s, r)) in pairs.iter().enumerate() {
                             let row = b * pairs.len() + p;
                             let e = f64::from(buf.energy[row]);
+                            let (e_min, pulls) = term.floored(e);
                             sum += e;
+                            effective += e_min;
                             worst = worst.max(e);
-                            for a in 0..2 {
-                                grad[s][a] += inv * f64::from(buf.grad_a[row][a]);
-                                grad[r][a] += inv * f64::from(buf.grad_b[row][a]);
+                            if pulls {
+                                for a in 0..2 {
+                                    grad[s][a] += inv * f64::from(buf.grad_a[row][a]);
+                                    grad[r][a] += inv * f64::from(buf.grad_b[row][a]);
+                                }
                             }
                         }
                         out.term_energy[b * n_terms + k] = sum * inv;
+                        out.term_effective[b * n_terms + k] = effective * inv;
                         out.term_worst[b * n_terms + k] = worst;
                     }
                 }
@@ -514,15 +547,19 @@ impl<'a> Problem<'a> {
                         &mut buf.grad_a[..rows],
                     );
                     for b in 0..n_batch {
+                        let e = f64::from(buf.energy[b]);
+                        let (e_min, pulls) = term.floored(e);
                         let grad = &mut out.grad[b * n_obj..(b + 1) * n_obj];
-                        for (p, &m) in members.iter().enumerate() {
-                            let row = b * members.len() + p;
-                            for a in 0..2 {
-                                grad[m][a] += f64::from(buf.grad_a[row][a]);
+                        if pulls {
+                            for (p, &m) in members.iter().enumerate() {
+                                let row = b * members.len() + p;
+                                for a in 0..2 {
+                                    grad[m][a] += f64::from(buf.grad_a[row][a]);
+                                }
                             }
                         }
-                        let e = f64::from(buf.energy[b]);
                         out.term_energy[b * n_terms + k] = e;
+                        out.term_effective[b * n_terms + k] = e_min;
                         out.term_worst[b * n_terms + k] = e;
                     }
                 }
@@ -603,7 +640,7 @@ impl<'a> Problem<'a> {
 
     fn total(&self, eval: &Evaluation, b: usize) -> f64 {
         let n_terms = self.terms.len();
-        eval.term_energy[b * n_terms..(b + 1) * n_terms].iter().sum::<f64>() + eval.prior[b]
+        eval.term_effective[b * n_terms..(b + 1) * n_terms].iter().sum::<f64>() + eval.prior[b]
     }
 
     fn run(&self, rng: &mut ChaCha8Rng, should_stop: &dyn Fn() -> bool) -> Option<SampleResult> {

@@ -7,7 +7,7 @@
 // (default docs/screenshots) receives the PNGs. Without Chromium, outside CI, it says it was
 // skipped and why, and exits 0.
 
-import { existsSync, mkdirSync, mkdtempSync, rmSync } from 'node:fs';
+import { existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, dirname, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -110,6 +110,7 @@ const profile = mkdtempSync(join(tmpdir(), 'srem-chromium-'));
 const context = await chromium.launchPersistentContext(profile, {
   executablePath: CHROMIUM,
   headless: true,
+  acceptDownloads: true,
   viewport: { width: 1500, height: 900 },
   args: [
     '--headless',
@@ -173,6 +174,11 @@ try {
   check((await page.locator('#chains .chain').count()) > 0, 'the chains end layouts are shown as thumbnails');
   await page.waitForFunction(() => Number(document.body.dataset.landscapes ?? 0) > 0, null, { timeout: 30000 });
   await page.locator('#plan-panel').screenshot({ path: join(shots, 'plan.png') });
+
+  // The plan as a Rerun recording, downloaded.
+  const [download] = await Promise.all([page.waitForEvent('download', { timeout: 120000 }), page.click('#record')]);
+  const rrd = await download.path();
+  check(download.suggestedFilename().endsWith('.rrd') && readFileSync(rrd).subarray(0, 4).toString() === 'RRF2', `Record .rrd downloads a Rerun recording (${download.suggestedFilename()})`);
 
   // Accept the goal (undoable), then drag a reference box: the landscape follows.
   await positionAt(nFrames - 1);

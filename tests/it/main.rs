@@ -6,6 +6,8 @@ mod bench;
 mod examples_files;
 mod grounding;
 mod plan;
+#[cfg(feature = "rerun")]
+mod record;
 mod scene_files;
 mod server;
 mod teach;

@@ -111,6 +111,7 @@ fn hinge_model(axis: usize, sign: f32) -> TermModel {
         energy: ConceptEnergy::Relation(Arc::new(HingeRelation { axis, sign })),
         threshold,
         allows_overlap: false,
+        floor: None,
     }
 }
 
@@ -130,6 +131,7 @@ fn inside() -> TermModel {
         energy: ConceptEnergy::Relation(Arc::new(Concentric)),
         threshold: (STIFFNESS * 0.005f64.powi(2)) as f32,
         allows_overlap: true,
+        floor: None,
     }
 }
 
@@ -138,6 +140,7 @@ fn row() -> TermModel {
         energy: ConceptEnergy::Shape(Arc::new(Row)),
         threshold: 1.0e-3,
         allows_overlap: false,
+        floor: None,
     }
 }
 

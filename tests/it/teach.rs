@@ -107,7 +107,7 @@ fn a_relation_taught_from_ten_generated_examples_composes_with_built_in_relation
 
 #[test]
 fn a_shape_taught_from_ten_generated_examples_composes_with_built_in_relations() {
-    let library = library_with_taught(&repo_root().join("scenes/taught")).expect("library");
+    let library = library_with_taught(None, &repo_root().join("scenes/taught")).expect("library");
     let score = score_novel(
         &library,
         NovelConcept::Triangle,

@@ -180,3 +180,44 @@ pub fn plan(
         verdicts,
     }))
 }
+
+/// Plans again with the same settings (so the same frames, bit for bit) and returns the plan as
+/// the bytes of a Rerun recording.
+#[cfg(feature = "rerun")]
+pub fn recording(
+    scene: &Scene,
+    goal: &Goal,
+    library: &Library,
+    settings: &Settings,
+    instruction: &str,
+    should_stop: &dyn Fn() -> bool,
+) -> anyhow::Result<Option<Vec<u8>>> {
+    settings.validate()?;
+    let sampler = settings.to_sampler();
+    let planner = EbmPlanner::new(library.clone(), sampler);
+    let mut rng = sampler.rng();
+    let Some(result) = planner.sample_until(scene, goal, &mut rng, should_stop)? else {
+        return Ok(None);
+    };
+    let record = crate::record::PlanRecord {
+        scene,
+        goal,
+        library,
+        frames: &result.frames,
+        instruction,
+    };
+    crate::record::recording_bytes(&record).map(Some)
+}
+
+/// Without the `rerun` feature there is nothing to record with.
+#[cfg(not(feature = "rerun"))]
+pub fn recording(
+    _: &Scene,
+    _: &Goal,
+    _: &Library,
+    _: &Settings,
+    _: &str,
+    _: &dyn Fn() -> bool,
+) -> anyhow::Result<Option<Vec<u8>>> {
+    anyhow::bail!("this server was built without the `rerun` feature, so it cannot write recordings")
+}

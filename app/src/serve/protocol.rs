@@ -180,6 +180,16 @@ pub enum ClientMsg {
         #[serde(default)]
         cells: Option<usize>,
     },
+    /// The plan of an instruction as a Rerun recording (planned again with the same settings).
+    RecordPlan {
+        /// Request id.
+        id: u64,
+        /// The instruction.
+        text: String,
+        /// Sampler settings; the defaults when absent.
+        #[serde(default)]
+        settings: Option<Settings>,
+    },
     /// Save an example set into the library folder as `NAME.examples.json`.
     SaveExamples {
         /// Request id.
@@ -425,6 +435,15 @@ pub enum ServerMsg {
         name: String,
         /// The layouts.
         samples: Vec<ConceptSample>,
+    },
+    /// A Rerun recording of a plan.
+    Recording {
+        /// Request id.
+        id: u64,
+        /// A file name to save it under.
+        file_name: String,
+        /// The `.rrd` bytes, base64.
+        rrd_base64: String,
     },
     /// An example set was saved.
     ExamplesSaved {

@@ -301,6 +301,9 @@ impl Session {
                 };
                 self.concept_landscape(id, request).await
             }
+            ClientMsg::RecordPlan { id, text, settings } => {
+                self.record_plan(id, text, settings.unwrap_or_default()).await
+            }
             ClientMsg::SaveExamples { id, examples } => {
                 let result = self.library_dir().and_then(|dir| {
                     let set = teaching::checked_example_set(&examples, &dir)?;
@@ -397,6 +400,34 @@ impl Session {
                         wall_time_s,
                     }
                 }
+                Ok(None) => ServerMsg::Cancelled { id },
+                Err(err) => ServerMsg::Error {
+                    id: Some(id),
+                    error: error_body(&err),
+                },
+            };
+            tx.blocking_send(msg).ok();
+        });
+    }
+
+    async fn record_plan(&self, id: u64, text: String, settings: Settings) {
+        let goal = match self.program_and_goal(&text) {
+            Ok((_, goal)) => goal,
+            Err(error) => return self.send(ServerMsg::Error { id: Some(id), error }).await,
+        };
+        let (scene, library, tx) = (self.scene.clone(), self.state.library(), self.tx.clone());
+        let (counter, generation) = (
+            self.plan_generation.clone(),
+            self.plan_generation.load(Ordering::SeqCst),
+        );
+        tokio::task::spawn_blocking(move || {
+            let stale = || counter.load(Ordering::SeqCst) != generation;
+            let msg = match planning::recording(&scene, &goal, &library, &settings, &text, &stale) {
+                Ok(Some(bytes)) => ServerMsg::Recording {
+                    id,
+                    file_name: format!("plan-seed{}.rrd", settings.seed),
+                    rrd_base64: crate::files::base64(&bytes),
+                },
                 Ok(None) => ServerMsg::Cancelled { id },
                 Err(err) => ServerMsg::Error {
                     id: Some(id),

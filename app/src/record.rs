@@ -1,0 +1,183 @@
+//! Rerun recordings (`.rrd`) of a plan: the table from above as 2D boxes on a `langevin_step`
+//! timeline, each goal term's energy (and the priors' and the total) as scalars, and the energy
+//! landscape of the first object that moves as an image under the boxes, every few steps.
+//!
+//! The 2D space is the overhead view of DESIGN.md: Rerun's x is world y (screen right) and Rerun's
+//! y is world x (screen down), so the recording looks like the workbench's table.
+
+use anyhow::Context as _;
+use srem_core::{Frame, Goal, Landscape, LandscapeQuery, Library, Object, Scene, Term};
+
+/// Steps between two landscape images (the last step always has one).
+const LANDSCAPE_EVERY_STEPS: usize = 10;
+/// Landscape cells per axis.
+const LANDSCAPE_CELLS: usize = 48;
+/// The timeline the frames are on.
+pub const TIMELINE: &str = "langevin_step";
+
+/// A plan to record: the scene it started from, its goal and the winning chain's frames.
+pub struct PlanRecord<'a> {
+    /// The start scene.
+    pub scene: &'a Scene,
+    /// The grounded goal.
+    pub goal: &'a Goal,
+    /// The library the goal's concepts come from (for the landscapes).
+    pub library: &'a Library,
+    /// Every frame of the winning chain.
+    pub frames: &'a [Frame],
+    /// The instruction, shown as the recording's text.
+    pub instruction: &'a str,
+}
+
+/// The plan as the bytes of an `.rrd` file.
+pub fn recording_bytes(plan: &PlanRecord<'_>) -> anyhow::Result<Vec<u8>> {
+    let (rec, storage) = rerun::RecordingStreamBuilder::new("srem_workbench")
+        .memory()
+        .context("cannot start a Rerun recording")?;
+    log_plan(&rec, plan).context("cannot record the plan")?;
+    storage.drain_as_bytes().context("cannot encode the Rerun recording")
+}
+
+/// `[world y, world x]`: a table-plane point in the recording's 2D space.
+fn view(p: [f64; 2]) -> [f32; 2] {
+    [p[1] as f32, p[0] as f32]
+}
+
+fn color_of(object: &Object) -> rerun::Color {
+    let [r, g, b] = object.rgb.unwrap_or_else(|| named_rgb(&object.color));
+    rerun::Color::from_rgb(r, g, b)
+}
+
+/// A display colour for a colour word without an `rgb` (grey for words it does not know).
+fn named_rgb(name: &str) -> [u8; 3] {
+    match name.to_ascii_lowercase().as_str() {
+        "red" => [255, 87, 89],
+        "green" => [89, 169, 79],
+        "blue" => [78, 121, 167],
+        "yellow" => [237, 201, 72],
+        "orange" => [242, 142, 43],
+        "purple" => [176, 122, 161],
+        "pink" => [255, 157, 167],
+        "brown" => [156, 117, 95],
+        "cyan" => [118, 183, 178],
+        "white" => [240, 240, 240],
+        "black" => [40, 40, 40],
+        _ => [170, 170, 170],
+    }
+}
+
+fn term_label(k: usize, term: &Term) -> String {
+    format!("energy/{k}_{}", term.concept())
+}
+
+fn log_plan(rec: &rerun::RecordingStream, plan: &PlanRecord<'_>) -> anyhow::Result<()> {
+    let scene = plan.scene;
+    let ws = scene.workspace;
+    rec.log_static(
+        "instruction",
+        &rerun::TextDocument::new(format!("{}\n\ngoal: {:?}", plan.instruction, plan.goal.terms)),
+    )?;
+    rec.log_static(
+        "table/workspace",
+        &rerun::Boxes2D::from_mins_and_sizes(
+            [view([ws.x[0], ws.y[0]])],
+            [[(ws.y[1] - ws.y[0]) as f32, (ws.x[1] - ws.x[0]) as f32]],
+        )
+        .with_colors([rerun::Color::from_rgb(120, 120, 120)])
+        .with_labels(["workspace"]),
+    )?;
+    let start: Vec<[f32; 2]> = scene.centers().into_iter().map(view).collect();
+    let sizes: Vec<[f32; 2]> = scene
+        .objects
+        .iter()
+        .map(|o| {
+            let fp = o.footprint().size();
+            [fp[1] as f32, fp[0] as f32]
+        })
+        .collect();
+    let colors: Vec<rerun::Color> = scene.objects.iter().map(color_of).collect();
+    let labels: Vec<String> = scene
+        .objects
+        .iter()
+        .map(|o| format!("{} ({} {})", o.id, o.color, o.category))
+        .collect();
+    rec.log_static(
+        "table/start",
+        &rerun::Boxes2D::from_centers_and_sizes(start, sizes.clone()).with_colors(
+            scene
+                .objects
+                .iter()
+                .map(|_| rerun::Color::from_unmultiplied_rgba(200, 200, 200, 90)),
+        ),
+    )?;
+    let landscape_object = plan.goal.movable.first().copied();
+    for (i, frame) in plan.frames.iter().enumerate() {
+        rec.set_time_sequence(TIMELINE, frame.step as i64);
+        let centers: Vec<[f32; 2]> = frame.centers.iter().copied().map(view).collect();
+        rec.log(
+            "table/objects",
+            &rerun::Boxes2D::from_centers_and_sizes(centers, sizes.clone())
+                .with_colors(colors.clone())
+                .with_labels(labels.clone()),
+        )?;
+        for (k, (term, energy)) in plan.goal.terms.iter().zip(&frame.term_energies).enumerate() {
+            rec.log(term_label(k, term), &rerun::Scalars::single(*energy))?;
+        }
+        rec.log("energy/priors", &rerun::Scalars::single(frame.prior_energy))?;
+        rec.log("energy/total", &rerun::Scalars::single(frame.total))?;
+        let last = i + 1 == plan.frames.len();
+        if let Some(object_idx) = landscape_object
+            && (frame.step % LANDSCAPE_EVERY_STEPS == 0 || last)
+        {
+            let query = LandscapeQuery {
+                object_idx,
+                term_idx: None,
+                n_cells: LANDSCAPE_CELLS,
+            };
+            let landscape = srem_core::landscape(scene, &frame.centers, plan.goal, plan.library, query, &|| false)?
+                .context("the landscape was stopped")?;
+            log_landscape(rec, &landscape)?;
+        }
+    }
+    Ok(())
+}
+
+/// The landscape as an RGB image placed under the table: pixel (column, row) covers the cell at
+/// world (x of the row, y of the column).
+fn log_landscape(rec: &rerun::RecordingStream, landscape: &Landscape) -> anyhow::Result<()> {
+    let n = landscape.query.n_cells;
+    let [lo, hi] = landscape.energy_range();
+    let span = (hi - lo).max(1e-9);
+    let mut rgb = Vec::with_capacity(n * n * 3);
+    for &e in &landscape.energy {
+        rgb.extend_from_slice(&heat((e - lo) / span));
+    }
+    let cell_x = (landscape.x_range[1] - landscape.x_range[0]) / n as f64;
+    let cell_y = (landscape.y_range[1] - landscape.y_range[0]) / n as f64;
+    rec.log(
+        "table/landscape",
+        &rerun::Transform3D::from_translation_scale(
+            [landscape.y_range[0] as f32, landscape.x_range[0] as f32, 0.0],
+            [cell_y as f32, cell_x as f32, 1.0],
+        ),
+    )?;
+    rec.log(
+        "table/landscape",
+        &rerun::Image::from_rgb24(rgb, [n as u32, n as u32]).with_draw_order(-10.0),
+    )?;
+    Ok(())
+}
+
+/// A dark-blue → teal → yellow scale for a value in [0, 1] (low energy dark).
+fn heat(t: f32) -> [u8; 3] {
+    const STOPS: [[f32; 3]; 4] = [
+        [20.0, 24.0, 82.0],
+        [33.0, 120.0, 141.0],
+        [94.0, 201.0, 98.0],
+        [253.0, 231.0, 37.0],
+    ];
+    let t = t.clamp(0.0, 1.0) * (STOPS.len() - 1) as f32;
+    let i = (t as usize).min(STOPS.len() - 2);
+    let f = t - i as f32;
+    std::array::from_fn(|c| (STOPS[i][c] + f * (STOPS[i + 1][c] - STOPS[i][c])).round() as u8)
+}
