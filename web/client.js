@@ -31,6 +31,9 @@ export class Client {
         } else if (waiter && msg.type === 'error') {
           this.waiting.delete(msg.id);
           waiter.reject(new Error(msg.error?.message ?? 'request failed'));
+        } else if (waiter && msg.type === 'cancelled') {
+          this.waiting.delete(msg.id);
+          waiter.reject(new Error('cancelled by a newer request'));
         }
         this.emit(msg.type, msg);
       });

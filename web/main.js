@@ -419,8 +419,9 @@ function startPlan() {
     return;
   }
   state.replay.reset();
-  const id = client.send('plan', { text, settings: readSettings() });
-  state.plan = { id, text, terms: [], movable: [], startCenters: edit.centersOf(scene()), chains: null, best: 0, chosen: 0, verdicts: [] };
+  const settings = readSettings();
+  const id = client.send('plan', { text, settings });
+  state.plan = { id, text, settings, terms: [], movable: [], startCenters: edit.centersOf(scene()), chains: null, best: 0, chosen: 0, verdicts: [] };
   document.body.dataset.plan = 'running';
   setStatus('planning…');
   renderPlanPanel();
@@ -430,14 +431,20 @@ function startPlan() {
 // Plans the instruction again on the server (same settings and seed, so the same frames) and
 // downloads the plan as a Rerun recording.
 function recordPlan() {
+  // The plan shown, with its own settings; else the instruction with the current settings.
   const text = state.plan?.text ?? $('instruction').value.trim();
+  const settings = state.plan?.settings ?? readSettings();
   if (!text) {
     setStatus('type an instruction first', true);
     return;
   }
+  if (teach.editing()) {
+    setStatus('recordings are of the tab\'s scene: press "Back to scene" first', true);
+    return;
+  }
   withStatus(async () => {
     setStatus('recording…');
-    const msg = await client.request('record_plan', { text, settings: readSettings() }, ['recording']);
+    const msg = await client.request('record_plan', { text, settings }, ['recording']);
     const bytes = Uint8Array.from(atob(msg.rrd_base64), (c) => c.charCodeAt(0));
     const a = document.createElement('a');
     a.href = URL.createObjectURL(new Blob([bytes], { type: 'application/octet-stream' }));
@@ -715,6 +722,7 @@ function bindSceneControls() {
     }, (name) => `opened ${name}`);
   $('scene-save').onclick = () =>
     withStatus(async () => {
+      if (teach.editing()) throw new Error('an example is open: press "Back to scene" to save the scene');
       const name = $('scene-name').value.trim();
       const msg = await client.request('save_scene', { name, scene: state.history.present }, ['saved']);
       await refreshSceneList();

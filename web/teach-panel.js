@@ -285,7 +285,10 @@ export function createTeachPanel(client, hooks) {
 
   function setConcepts(concepts) {
     model.concepts = concepts ?? [];
-    if (!model.concepts.some((c) => c.name === model.landscapeConcept)) model.landscapeConcept = null;
+    if (model.landscapeConcept && !model.concepts.some((c) => c.name === model.landscapeConcept)) {
+      model.landscapeConcept = null;
+      hooks.clearLandscape();
+    }
     document.body.dataset.concepts = String(model.concepts.length);
     renderConcepts();
     renderProblems();
@@ -305,7 +308,7 @@ export function createTeachPanel(client, hooks) {
     act(async () => {
       // A shape is drawn with as many members as the examples at hand have (4 without any).
       const counts = model.examples.map((e) => Object.values(e.roles).filter((r) => r === 'member').length).filter((n) => n >= 2);
-      const nMembers = counts.length ? counts[0] : 4;
+      const nMembers = Math.min(counts.length ? counts[0] : 4, 12);
       const msg = await client.request('concept_samples', { name, count: GALLERY_COUNT, seed: 0, n_members: nMembers }, ['concept_samples']);
       model.gallery = { name: msg.name ?? name, samples: msg.samples ?? [] };
       renderGallery();

@@ -74,15 +74,27 @@ pub fn ensure_library_dir(dir: &Path) -> anyhow::Result<()> {
     if dir.is_dir() {
         return Ok(());
     }
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create the library folder {}", dir.display()))?;
-    for shipped in SHIPPED {
-        write_atomic(&dir.join(format!("{}.net", shipped.name)), shipped.weights)?;
-        write_atomic(
-            &dir.join(format!("{}.card.json", shipped.name)),
-            shipped.card.as_bytes(),
-        )?;
+    // Filled beside it, then renamed into place: the folder appears whole or not at all.
+    let name = dir
+        .file_name()
+        .map_or_else(|| "library".into(), |n| n.to_string_lossy().into_owned());
+    let tmp = dir.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
+    std::fs::remove_dir_all(&tmp).ok();
+    let filled = (|| -> anyhow::Result<()> {
+        std::fs::create_dir_all(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        for shipped in SHIPPED {
+            write_atomic(&tmp.join(format!("{}.net", shipped.name)), shipped.weights)?;
+            write_atomic(
+                &tmp.join(format!("{}.card.json", shipped.name)),
+                shipped.card.as_bytes(),
+            )?;
+        }
+        std::fs::rename(&tmp, dir).with_context(|| format!("cannot create the library folder {}", dir.display()))
+    })();
+    if filled.is_err() {
+        std::fs::remove_dir_all(&tmp).ok();
     }
-    Ok(())
+    filled
 }
 
 /// Refuses a concept that cannot join the library of `cards`: a word another concept has, a bad
@@ -196,21 +208,40 @@ pub fn rename_concept(
     let mut card = old.clone();
     card.name = new_name.to_string();
     card.words = words;
-    if let Some(old_weights) = &old.weights {
-        let new_weights = srem_core::weights_file_name(new_name);
-        let bytes = std::fs::read(dir.join(old_weights))
-            .with_context(|| format!("cannot read {}", dir.join(old_weights).display()))?;
-        write_atomic(&dir.join(&new_weights), &bytes)?;
-        card.weights = Some(new_weights);
+    if name == new_name {
+        write_card(dir, &card)?;
+        return Ok(card);
     }
-    write_card(dir, &card)?;
-    if name != new_name {
-        std::fs::remove_file(card_path(dir, name)).ok();
-        if let Some(old_weights) = &old.weights
-            && card.weights.as_deref() != Some(old_weights.as_str())
-        {
-            std::fs::remove_file(dir.join(old_weights)).ok();
+    // New weights first (nothing names them yet); then the old card goes and the new one comes, so
+    // the folder never holds two cards with the same words; on a failure the old card comes back.
+    let new_weights = match &old.weights {
+        Some(old_weights) => {
+            let path = dir.join(old_weights);
+            let bytes = std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
+            let new_weights = srem_core::weights_file_name(new_name);
+            write_atomic(&dir.join(&new_weights), &bytes)?;
+            Some(new_weights)
         }
+        None => None,
+    };
+    card.weights = new_weights.clone();
+    let undo_weights = || {
+        if let Some(w) = &new_weights {
+            std::fs::remove_file(dir.join(w)).ok();
+        }
+    };
+    let old_path = card_path(dir, name);
+    if let Err(err) = std::fs::remove_file(&old_path) {
+        undo_weights();
+        return Err(err).with_context(|| format!("cannot remove {}", old_path.display()));
+    }
+    if let Err(err) = write_card(dir, &card) {
+        write_card(dir, &old).ok();
+        undo_weights();
+        return Err(err);
+    }
+    if let Some(old_weights) = &old.weights {
+        std::fs::remove_file(dir.join(old_weights)).ok();
     }
     Ok(card)
 }
@@ -266,9 +297,32 @@ pub fn read_cards(dir: &Path) -> anyhow::Result<Vec<ConceptCard>> {
     let mut cards = Vec::new();
     for path in paths {
         let text = crate::files::read_text(&path)?;
-        cards.push(ConceptCard::from_json(&text).with_context(|| format!("in {}", path.display()))?);
+        let card = ConceptCard::from_json(&text).with_context(|| format!("in {}", path.display()))?;
+        let file = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        anyhow::ensure!(
+            srem_core::is_concept_name(&card.name) && file == format!("{}.card.json", card.name),
+            "{}: the card names the concept {:?}, which does not match its file name",
+            path.display(),
+            card.name
+        );
+        if let Some(weights) = &card.weights {
+            anyhow::ensure!(
+                is_plain_file_name(weights),
+                "{}: the weights file {weights:?} is not a plain file name",
+                path.display()
+            );
+        }
+        cards.push(card);
     }
     Ok(cards)
+}
+
+/// A file name with no folder in it, and not hidden.
+fn is_plain_file_name(name: &str) -> bool {
+    !name.is_empty() && !name.contains('/') && !name.contains('\\') && !name.starts_with('.')
 }
 
 fn load_dir(dir: &Path) -> anyhow::Result<Library> {
@@ -276,7 +330,7 @@ fn load_dir(dir: &Path) -> anyhow::Result<Library> {
     for card in read_cards(dir)? {
         let weights = match &card.weights {
             Some(name) => {
-                if name.contains('/') || name.contains('\\') || name.starts_with('.') {
+                if !is_plain_file_name(name) {
                     anyhow::bail!(
                         "the card of {:?} in {} names the weights file {name:?}, which is not a plain file name",
                         card.name,

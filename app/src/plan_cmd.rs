@@ -60,13 +60,14 @@ fn record(
     library: &Library,
     instruction: &str,
 ) -> anyhow::Result<()> {
-    let bytes = crate::record::recording_bytes(&crate::record::PlanRecord {
+    let record = crate::record::PlanRecord {
         scene,
         goal: &plan.goal,
         library,
         frames: &plan.sample.frames,
         instruction,
-    })?;
+    };
+    let bytes = crate::record::recording_bytes(&record, &|| false)?.context("the recording was stopped")?;
     crate::files::write_atomic(path, &bytes)?;
     eprintln!("recorded {} steps to {}", plan.sample.frames.len(), path.display());
     Ok(())

@@ -29,13 +29,19 @@ pub struct PlanRecord<'a> {
     pub instruction: &'a str,
 }
 
-/// The plan as the bytes of an `.rrd` file.
-pub fn recording_bytes(plan: &PlanRecord<'_>) -> anyhow::Result<Vec<u8>> {
+/// The plan as the bytes of an `.rrd` file; `Ok(None)` when `should_stop` answered true (it is
+/// asked by every step's landscape).
+pub fn recording_bytes(plan: &PlanRecord<'_>, should_stop: &dyn Fn() -> bool) -> anyhow::Result<Option<Vec<u8>>> {
     let (rec, storage) = rerun::RecordingStreamBuilder::new("srem_workbench")
         .memory()
         .context("cannot start a Rerun recording")?;
-    log_plan(&rec, plan).context("cannot record the plan")?;
-    storage.drain_as_bytes().context("cannot encode the Rerun recording")
+    if !log_plan(&rec, plan, should_stop).context("cannot record the plan")? {
+        return Ok(None);
+    }
+    storage
+        .drain_as_bytes()
+        .map(Some)
+        .context("cannot encode the Rerun recording")
 }
 
 /// `[world y, world x]`: a table-plane point in the recording's 2D space.
@@ -70,7 +76,12 @@ fn term_label(k: usize, term: &Term) -> String {
     format!("energy/{k}_{}", term.concept())
 }
 
-fn log_plan(rec: &rerun::RecordingStream, plan: &PlanRecord<'_>) -> anyhow::Result<()> {
+/// Logs the plan; `false` when stopped.
+fn log_plan(
+    rec: &rerun::RecordingStream,
+    plan: &PlanRecord<'_>,
+    should_stop: &dyn Fn() -> bool,
+) -> anyhow::Result<bool> {
     let scene = plan.scene;
     let ws = scene.workspace;
     rec.log_static(
@@ -134,12 +145,15 @@ fn log_plan(rec: &rerun::RecordingStream, plan: &PlanRecord<'_>) -> anyhow::Resu
                 term_idx: None,
                 n_cells: LANDSCAPE_CELLS,
             };
-            let landscape = srem_core::landscape(scene, &frame.centers, plan.goal, plan.library, query, &|| false)?
-                .context("the landscape was stopped")?;
+            let Some(landscape) =
+                srem_core::landscape(scene, &frame.centers, plan.goal, plan.library, query, should_stop)?
+            else {
+                return Ok(false);
+            };
             log_landscape(rec, &landscape)?;
         }
     }
-    Ok(())
+    Ok(true)
 }
 
 /// The landscape as an RGB image placed under the table: pixel (column, row) covers the cell at

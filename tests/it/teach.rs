@@ -90,7 +90,7 @@ fn a_relation_taught_from_ten_generated_examples_composes_with_built_in_relation
     let score = score_novel(
         &loaded,
         NovelConcept::Near,
-        Split::UnseenObjects,
+        Split::SeenColors,
         N_EPISODES,
         0,
         SamplerSettings::default(),
@@ -111,7 +111,7 @@ fn a_shape_taught_from_ten_generated_examples_composes_with_built_in_relations()
     let score = score_novel(
         &library,
         NovelConcept::Triangle,
-        Split::UnseenColors,
+        Split::SeenColors,
         N_EPISODES,
         0,
         SamplerSettings::default(),

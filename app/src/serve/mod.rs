@@ -2,7 +2,8 @@
 //! editing) and a WebSocket JSON API, with one session per browser tab.
 //!
 //! The server binds 127.0.0.1 unless told otherwise. Nothing a browser sends is used as a path,
-//! except a scene name, which `scenes::path_of` keeps inside the scenes folder.
+//! except a scene name, which `scenes::path_of` keeps inside the scenes folder, and a concept name
+//! (checked by `srem_core::is_concept_name`), which names its files in the library folder.
 
 pub mod assets;
 pub mod bench;

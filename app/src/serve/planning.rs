@@ -206,7 +206,7 @@ pub fn recording(
         frames: &result.frames,
         instruction,
     };
-    crate::record::recording_bytes(&record).map(Some)
+    crate::record::recording_bytes(&record, should_stop)
 }
 
 /// Without the `rerun` feature there is nothing to record with.

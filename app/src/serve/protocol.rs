@@ -1,7 +1,8 @@
 //! The WebSocket JSON protocol between the page and the server: one JSON object per text
 //! message, tagged by `"type"`. Requests that get a reply carry an `id` the reply repeats.
 //!
-//! Nothing in a message is used as a file path; a scene `name` is checked by `scenes::path_of`.
+//! Nothing in a message is used as a file path; a scene `name` is checked by `scenes::path_of`, a
+//! concept name by `srem_core::is_concept_name` before it names files in the library folder.
 
 use serde::{Deserialize, Serialize};
 use serde_json::Value;

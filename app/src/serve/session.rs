@@ -67,6 +67,7 @@ struct Session {
     plan_generation: Arc<AtomicU64>,
     landscape_generation: Arc<AtomicU64>,
     samples_generation: Arc<AtomicU64>,
+    record_generation: Arc<AtomicU64>,
     train_generation: Arc<AtomicU64>,
 }
 
@@ -104,6 +105,7 @@ impl Session {
             plan_generation: Arc::new(AtomicU64::new(0)),
             landscape_generation: Arc::new(AtomicU64::new(0)),
             samples_generation: Arc::new(AtomicU64::new(0)),
+            record_generation: Arc::new(AtomicU64::new(0)),
             train_generation: Arc::new(AtomicU64::new(0)),
         }
     }
@@ -122,16 +124,18 @@ impl Session {
         self.send(ServerMsg::Error { id, error }).await;
     }
 
-    /// Stops the plan and the landscape (a newer scene or `cancel` makes them moot).
+    /// Stops the plan, the landscape, the samples and the recording (a newer scene or `cancel`
+    /// makes them moot).
     fn cancel_jobs(&self) {
         self.plan_generation.fetch_add(1, Ordering::SeqCst);
         self.landscape_generation.fetch_add(1, Ordering::SeqCst);
+        self.samples_generation.fetch_add(1, Ordering::SeqCst);
+        self.record_generation.fetch_add(1, Ordering::SeqCst);
     }
 
     /// Stops every job, training too (the tab is closing).
     fn cancel_all(&self) {
         self.cancel_jobs();
-        self.samples_generation.fetch_add(1, Ordering::SeqCst);
         self.train_generation.fetch_add(1, Ordering::SeqCst);
     }
 
@@ -307,7 +311,7 @@ impl Session {
             ClientMsg::SaveExamples { id, examples } => {
                 let result = self.library_dir().and_then(|dir| {
                     let set = teaching::checked_example_set(&examples, &dir)?;
-                    teaching::save_example_set(&dir, &set)?;
+                    teaching::save_examples(&self.state, &dir, &set)?;
                     Ok(set.concept)
                 });
                 match result {
@@ -348,7 +352,6 @@ impl Session {
     }
 
     async fn train(&self, id: u64, examples: &Value, seed: u64, steps: Option<usize>) {
-        let generation = self.train_generation.fetch_add(1, Ordering::SeqCst) + 1;
         let checked = self
             .library_dir()
             .and_then(|dir| Ok((teaching::checked_example_set(examples, &dir)?, dir)));
@@ -367,6 +370,8 @@ impl Session {
             n_steps: steps,
             ..srem_core::TrainSettings::default()
         };
+        // Only a request that will run replaces (cancels) this tab's older training.
+        let generation = self.train_generation.fetch_add(1, Ordering::SeqCst) + 1;
         let (state, tx, counter) = (self.state.clone(), self.tx.clone(), self.train_generation.clone());
         tokio::task::spawn_blocking(move || {
             let stale = || counter.load(Ordering::SeqCst) != generation;
@@ -416,10 +421,8 @@ impl Session {
             Err(error) => return self.send(ServerMsg::Error { id: Some(id), error }).await,
         };
         let (scene, library, tx) = (self.scene.clone(), self.state.library(), self.tx.clone());
-        let (counter, generation) = (
-            self.plan_generation.clone(),
-            self.plan_generation.load(Ordering::SeqCst),
-        );
+        let generation = self.record_generation.fetch_add(1, Ordering::SeqCst) + 1;
+        let counter = self.record_generation.clone();
         tokio::task::spawn_blocking(move || {
             let stale = || counter.load(Ordering::SeqCst) != generation;
             let msg = match planning::recording(&scene, &goal, &library, &settings, &text, &stale) {

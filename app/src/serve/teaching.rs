@@ -26,6 +26,8 @@ use crate::library_files::{cards_for_change, check_addable, is_shipped, write_co
 const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
 /// Most samples one `concept_samples` request may ask for.
 pub const MAX_SAMPLES: usize = 24;
+/// Most objects one role of a `concept_landscape` request may name.
+pub const MAX_ROLE_OBJECTS: usize = 16;
 
 /// A concept as the page lists it.
 pub fn concept_summary(concept: &Concept) -> Value {
@@ -89,14 +91,24 @@ pub fn train_into_library(
     }
     let cards = cards_for_change(dir)?;
     check_addable(&cards, &set.concept, set.kind, &set.words)?;
-    save_example_set(dir, set)?;
     write_concept(dir, &trained)?;
+    // The concept is in; its example set goes beside it (a failure here loses no concept).
+    save_example_set(dir, set)?;
     shared.reload_library(dir)?;
     Ok(Some((trained, wall_s)))
 }
 
-/// Writes an example set as `NAME.examples.json` in the library folder.
-pub fn save_example_set(dir: &Path, set: &ExampleSet) -> anyhow::Result<()> {
+/// Writes an example set as `NAME.examples.json` in the library folder, under the library lock.
+pub fn save_examples(shared: &Shared, dir: &Path, set: &ExampleSet) -> anyhow::Result<()> {
+    let _guard = shared
+        .library_write
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    save_example_set(dir, set)
+}
+
+/// Writes an example set as `NAME.examples.json` in the library folder (the caller holds the lock).
+fn save_example_set(dir: &Path, set: &ExampleSet) -> anyhow::Result<()> {
     crate::library_files::ensure_library_dir(dir)?;
     let mut json = set.to_json();
     json.push('\n');
@@ -271,13 +283,20 @@ pub fn concept_goal(
         .get(name)
         .with_context(|| format!("the library has no concept {name:?}"))?;
     let indices = |field: &str, ids: &[String]| -> anyhow::Result<Vec<usize>> {
-        ids.iter()
-            .map(|id| {
-                scene
-                    .index_of(id)
-                    .with_context(|| format!("{field}: no object {id:?} in the scene"))
-            })
-            .collect()
+        anyhow::ensure!(
+            ids.len() <= MAX_ROLE_OBJECTS,
+            "{field}: {} objects, at most {MAX_ROLE_OBJECTS}",
+            ids.len()
+        );
+        let mut found = Vec::with_capacity(ids.len());
+        for id in ids {
+            let i = scene
+                .index_of(id)
+                .with_context(|| format!("{field}: no object {id:?} in the scene"))?;
+            anyhow::ensure!(!found.contains(&i), "{field}: {id:?} is named twice");
+            found.push(i);
+        }
+        Ok(found)
     };
     let term = match concept.card.kind {
         ConceptKind::Relation => {
@@ -285,6 +304,10 @@ pub fn concept_goal(
             anyhow::ensure!(
                 !s.is_empty() && !r.is_empty(),
                 "a relation needs subjects and references"
+            );
+            anyhow::ensure!(
+                !s.iter().any(|i| r.contains(i)),
+                "an object cannot be both a subject and a reference"
             );
             Term::Relation {
                 concept: name.to_string(),

@@ -139,15 +139,26 @@ pub(crate) struct Hyper {
 }
 
 impl Hyper {
-    fn new(kind: ConceptKind, n_examples: usize, s: &TrainSettings) -> Hyper {
+    /// The defaults for an example set of `kind` with `n_examples` examples; `contains` when its
+    /// subjects overlap their references (inside, on).
+    fn new(kind: ConceptKind, n_examples: usize, contains: bool, s: &TrainSettings) -> Hyper {
         // Relations: the reference's KL weight (1.0) let the energies of front and left run away
         // in some seeds, and without unrefined negatives a compact relation (near) kept spurious
         // low-energy regions far from its examples; 0.1 and a quarter unrefined fixed both
-        // (behind 79 → 99 % TP, front 95 → 100 %). Shapes trained that way lost their circle
-        // (80 → 31 % TP), so they keep the reference's settings.
-        let (n_steps, batch_size, langevin_steps, kl_weight, raw_negative_share) = match kind {
-            ConceptKind::Relation => (if n_examples > 20 { 2000 } else { 1400 }, 128, 30, 0.1, 0.25),
-            ConceptKind::Shape => (1200, 64, 20, 1.0, 0.0),
+        // (behind 79 → 99 % TP, front 95 → 100 %). From ten examples a relation overfits: 700 steps
+        // beat the reference's 1400 (comp-one-step 86 → 92 %, near composed 73 → 82 %). Shapes
+        // trained with the relations' settings lost their circle (80 → 31 % TP), so they keep the
+        // reference's.
+        // A containment relation keeps the reference's settings too: a contained subject nudged a
+        // little is mostly still contained, so unrefined negatives would teach it the wrong thing
+        // (put-block-in-bowl 86 → 42 % TP).
+        let n_steps = if n_examples > 20 { 2000 } else { 700 };
+        // Shapes learn ten times too slowly at the reference's 3e-4 (their energies stayed within
+        // 1e-3 of each other): 3e-3 took circle 80 → 94 % TP and line 21 → 73 %.
+        let (n_steps, batch_size, langevin_steps, kl_weight, raw_negative_share, learning_rate) = match kind {
+            ConceptKind::Relation if contains => (n_steps, 128, 30, 1.0, 0.0, 3e-4),
+            ConceptKind::Relation => (n_steps, 128, 30, 0.1, 0.25, 3e-4),
+            ConceptKind::Shape => (1200, 64, 20, 1.0, 0.0, 3e-3),
         };
         Hyper {
             n_steps: s.n_steps.unwrap_or(n_steps),
@@ -155,7 +166,7 @@ impl Hyper {
             langevin_steps: s.langevin_steps.unwrap_or(langevin_steps).max(1),
             langevin_step: 1.0,
             langevin_noise: 0.005,
-            learning_rate: 3e-4,
+            learning_rate,
             l2_weight: 1.0,
             kl_weight,
             kl_delta: 0.005,
@@ -210,7 +221,8 @@ pub fn train_concept(
     settings: &TrainSettings,
     progress: &mut dyn FnMut(&TrainProgress) -> bool,
 ) -> Result<TrainedConcept> {
-    let hyper = Hyper::new(set.kind, set.examples.len(), settings);
+    let contains = set.subjects_overlap_references();
+    let hyper = Hyper::new(set.kind, set.examples.len(), contains, settings);
     let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
     let outcome = match set.kind {
         ConceptKind::Relation => relation::train(set, &hyper, &mut rng, progress)?,
