@@ -28,6 +28,9 @@ pub(crate) struct TrainArgs {
     /// Optimiser steps (default: the kind's own).
     #[arg(long)]
     steps: Option<usize>,
+    /// Adam's learning rate (default: the kind's own, 3e-4 for relations, 3e-3 for shapes).
+    #[arg(long)]
+    learning_rate: Option<f64>,
 }
 
 /// Reads and validates an example set file.
@@ -70,9 +73,16 @@ pub(crate) fn run(args: TrainArgs) -> anyhow::Result<()> {
     let dir = library_dir(args.library.as_deref());
     let cards = cards_for_change(&dir)?;
     check_addable(&cards, &set.concept, set.kind, &set.words).with_context(|| format!("in {}", dir.display()))?;
+    if let Some(lr) = args.learning_rate {
+        anyhow::ensure!(
+            lr.is_finite() && lr > 0.0 && lr < 1.0,
+            "--learning-rate {lr}: expected a value in (0, 1)"
+        );
+    }
     let settings = TrainSettings {
         seed: args.seed,
         n_steps: args.steps,
+        learning_rate: args.learning_rate,
         ..TrainSettings::default()
     };
     let (mut trained, wall_s) = train_with_bar(&set, &settings)?;

@@ -522,6 +522,7 @@ async fn a_concept_is_taught_used_at_once_renamed_and_removed_and_a_cancelled_ru
     cfg.library_dir = Some(library.clone());
     let addr = start(cfg).await;
     let (mut client, welcome) = Client::connect(addr).await;
+    let (mut other_tab, _) = Client::connect(addr).await;
     assert_eq!(welcome["teach"]["writable"], true, "{}", welcome["teach"]);
     client
         .send(json!({ "type": "set_scene", "id": 1, "scene": three_cubes() }))
@@ -556,6 +557,16 @@ async fn a_concept_is_taught_used_at_once_renamed_and_removed_and_a_cancelled_ru
     assert_eq!(last_step, 30);
     assert!(saw_samples, "the last report carries samples");
     assert_eq!(trained["concept"]["name"], "near");
+    // Another tab's concept list follows.
+    let told = other_tab.recv_for(0, &["concepts"]).await;
+    assert!(
+        told["concepts"]
+            .as_array()
+            .expect("concepts")
+            .iter()
+            .any(|c| c["name"] == "near"),
+        "{told}"
+    );
     for file in ["near.card.json", "near.net", "near.examples.json", "left.card.json"] {
         assert!(library.join(file).is_file(), "{file}");
     }

@@ -90,6 +90,8 @@ pub struct Shared {
     library: RwLock<Arc<Library>>,
     /// Held while the library folder is being changed, so changes never interleave.
     library_write: Mutex<()>,
+    /// Told whenever the library changes, so every tab can refresh its concept list.
+    library_changed: tokio::sync::broadcast::Sender<()>,
 }
 
 impl Shared {
@@ -99,6 +101,7 @@ impl Shared {
             config,
             library,
             library_write: Mutex::new(()),
+            library_changed: tokio::sync::broadcast::channel(16).0,
         }
     }
 
@@ -114,6 +117,8 @@ impl Shared {
     fn reload_library(&self, dir: &Path) -> anyhow::Result<()> {
         let library = crate::library_files::load_library(Some(dir))?;
         *self.library.write().unwrap_or_else(std::sync::PoisonError::into_inner) = Arc::new(library);
+        // No tab listening is fine.
+        self.library_changed.send(()).ok();
         Ok(())
     }
 }

@@ -41,9 +41,23 @@ pub(super) async fn run(socket: WebSocket, state: AppState) {
             }
         }
     });
+    let mut library_changed = state.library_changed.subscribe();
     let mut session = Session::new(state, tx);
     session.welcome().await;
-    while let Some(Ok(message)) = stream.next().await {
+    let mut listening = true;
+    loop {
+        let message = tokio::select! {
+            message = stream.next() => message,
+            // The library changed (this tab or another): the concept list follows (`id` 0: unasked).
+            changed = library_changed.recv(), if listening => {
+                match changed {
+                    Err(tokio::sync::broadcast::error::RecvError::Closed) => listening = false,
+                    _ => session.send_concepts(0).await,
+                }
+                continue;
+            }
+        };
+        let Some(Ok(message)) = message else { break };
         match message {
             Message::Text(text) => session.handle(text.as_str()).await,
             Message::Binary(_) => {

@@ -41,6 +41,8 @@ pub struct TrainSettings {
     pub batch_size: Option<usize>,
     /// Langevin steps per negative.
     pub langevin_steps: Option<usize>,
+    /// Adam's learning rate.
+    pub learning_rate: Option<f64>,
 }
 
 /// What a box of a training sample stands for.
@@ -166,7 +168,7 @@ impl Hyper {
             langevin_steps: s.langevin_steps.unwrap_or(langevin_steps).max(1),
             langevin_step: 1.0,
             langevin_noise: 0.005,
-            learning_rate,
+            learning_rate: s.learning_rate.unwrap_or(learning_rate),
             l2_weight: 1.0,
             kl_weight,
             kl_delta: 0.005,
