@@ -93,7 +93,10 @@ async function teachStep(page, nObjects) {
   check(true, "the concept's landscape lies under the example's boxes");
   await page.screenshot({ path: join(shots, 'teach.png') });
   await page.click('#teach-back');
-  check((await page.locator('#table g.obj').count()) === nObjects, 'Back to scene restores the tab scene');
+  const restored = await page
+    .waitForFunction((n) => document.querySelectorAll('#table g.obj').length === n, nObjects, { timeout: 10000 })
+    .then(() => true, () => false);
+  check(restored, 'Back to scene restores the tab scene');
   await page.fill('#instruction', 'put the red cube close beside the blue bowl');
   await page.waitForFunction(() => [...document.querySelectorAll('#parse-tree .concept')].some((e) => e.textContent === 'near_test'), null, { timeout: 10000 });
   check(true, 'the new words parse in the instruction box at once');
@@ -183,7 +186,11 @@ try {
   // Accept the goal (undoable), then drag a reference box: the landscape follows.
   await positionAt(nFrames - 1);
   await page.click('#accept');
-  check((await page.locator('#table .ghost').count()) === 0, 'accepting ends the replay');
+  // The table redraws on the next animation frame; wait for it rather than race it.
+  const noGhosts = await page
+    .waitForFunction(() => document.querySelectorAll('#table .ghost').length === 0, null, { timeout: 10000 })
+    .then(() => true, () => false);
+  check(noGhosts, 'accepting ends the replay');
   const reference = await page.$eval('#ls-object', () => {
     const s = window.srem.state;
     const terms = s.parsed?.terms ?? [];
