@@ -154,6 +154,13 @@ pub fn write_concept_only(dir: &Path, trained: &TrainedConcept) -> anyhow::Resul
     Ok(())
 }
 
+/// Writes an example set as `NAME.examples.json` in `dir`, atomically.
+pub fn write_example_set(dir: &Path, set: &srem_core::ExampleSet) -> anyhow::Result<()> {
+    let mut json = set.to_json();
+    json.push('\n');
+    write_atomic(&dir.join(format!("{}.examples.json", set.concept)), json.as_bytes())
+}
+
 fn card_path(dir: &Path, name: &str) -> PathBuf {
     dir.join(format!("{name}.card.json"))
 }

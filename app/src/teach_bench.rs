@@ -133,9 +133,7 @@ pub fn teach_novel(dir: &Path, concept: NovelConcept, seed: u64) -> anyhow::Resu
     let (mut trained, wall_s) = crate::train_cmd::train_with_bar(&set, &settings)?;
     crate::train_cmd::stamp_wall_time(&mut trained, wall_s);
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let mut json = set.to_json();
-    json.push('\n');
-    crate::files::write_atomic(&dir.join(format!("{}.examples.json", set.concept)), json.as_bytes())?;
+    crate::library_files::write_example_set(dir, &set)?;
     crate::library_files::write_concept_only(dir, &trained)?;
     Ok(wall_s)
 }

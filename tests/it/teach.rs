@@ -51,6 +51,27 @@ fn card(dir: &Path, name: &str) -> ConceptCard {
     ConceptCard::from_json(&text).expect("card parses")
 }
 
+/// Plans `N_EPISODES` seen-colour episodes of `concept` composed with a built-in relation; at least
+/// nine in ten must hold.
+fn assert_composes(library: &srem_core::Library, concept: NovelConcept) {
+    let score = score_novel(
+        library,
+        concept,
+        Split::SeenColors,
+        N_EPISODES,
+        0,
+        SamplerSettings::default(),
+    )
+    .expect("episodes run");
+    assert!(
+        score.held * 10 >= score.episodes * 9,
+        "{} + a built-in relation held in {} of {} episodes",
+        concept.name(),
+        score.held,
+        score.episodes
+    );
+}
+
 #[test]
 fn the_taught_fixtures_are_the_generators_examples() {
     let taught = repo_root().join("scenes/taught");
@@ -87,42 +108,14 @@ fn a_relation_taught_from_ten_generated_examples_composes_with_built_in_relation
         assert!(library.join(format!("{name}.card.json")).is_file(), "{name}");
     }
     let loaded = srem::library_files::load_library(Some(&library)).expect("library loads");
-    let score = score_novel(
-        &loaded,
-        NovelConcept::Near,
-        Split::SeenColors,
-        N_EPISODES,
-        0,
-        SamplerSettings::default(),
-    )
-    .expect("episodes run");
-    assert!(
-        score.held * 10 >= score.episodes * 9,
-        "near + a built-in relation held in {} of {} episodes",
-        score.held,
-        score.episodes
-    );
+    assert_composes(&loaded, NovelConcept::Near);
     std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn a_shape_taught_from_ten_generated_examples_composes_with_built_in_relations() {
     let library = library_with_taught(None, &repo_root().join("scenes/taught")).expect("library");
-    let score = score_novel(
-        &library,
-        NovelConcept::Triangle,
-        Split::SeenColors,
-        N_EPISODES,
-        0,
-        SamplerSettings::default(),
-    )
-    .expect("episodes run");
-    assert!(
-        score.held * 10 >= score.episodes * 9,
-        "triangle + a built-in relation held in {} of {} episodes",
-        score.held,
-        score.episodes
-    );
+    assert_composes(&library, NovelConcept::Triangle);
 }
 
 #[test]

@@ -406,25 +406,19 @@ impl Session {
                 })
                 .ok();
             };
-            let msg = match teaching::train_into_library(&state, &dir, &set, &settings, &mut on_progress, &stale) {
-                Ok(Some((trained, wall_time_s))) => {
-                    let library = state.library();
-                    let concept = library
-                        .get(&trained.card.name)
-                        .map_or(Value::Null, teaching::concept_summary);
-                    ServerMsg::Trained {
-                        id,
-                        concept,
-                        concepts: teaching::concept_summaries(&library),
-                        wall_time_s,
-                    }
+            let result = teaching::train_into_library(&state, &dir, &set, &settings, &mut on_progress, &stale);
+            let msg = job_reply(id, result, |(trained, wall_time_s)| {
+                let library = state.library();
+                let concept = library
+                    .get(&trained.card.name)
+                    .map_or(Value::Null, teaching::concept_summary);
+                ServerMsg::Trained {
+                    id,
+                    concept,
+                    concepts: teaching::concept_summaries(&library),
+                    wall_time_s,
                 }
-                Ok(None) => ServerMsg::Cancelled { id },
-                Err(err) => ServerMsg::Error {
-                    id: Some(id),
-                    error: error_body(&err),
-                },
-            };
+            });
             tx.blocking_send(msg).ok();
         });
     }
@@ -439,18 +433,12 @@ impl Session {
         let counter = self.record_generation.clone();
         tokio::task::spawn_blocking(move || {
             let stale = || counter.load(Ordering::SeqCst) != generation;
-            let msg = match planning::recording(&scene, &goal, &library, &settings, &text, &stale) {
-                Ok(Some(bytes)) => ServerMsg::Recording {
-                    id,
-                    file_name: format!("plan-seed{}.rrd", settings.seed),
-                    rrd_base64: crate::files::base64(&bytes),
-                },
-                Ok(None) => ServerMsg::Cancelled { id },
-                Err(err) => ServerMsg::Error {
-                    id: Some(id),
-                    error: error_body(&err),
-                },
-            };
+            let result = planning::recording(&scene, &goal, &library, &settings, &text, &stale);
+            let msg = job_reply(id, result, |bytes| ServerMsg::Recording {
+                id,
+                file_name: format!("plan-seed{}.rrd", settings.seed),
+                rrd_base64: crate::files::base64(&bytes),
+            });
             tx.blocking_send(msg).ok();
         });
     }
@@ -460,14 +448,8 @@ impl Session {
         let (library, tx, counter) = (self.state.library(), self.tx.clone(), self.samples_generation.clone());
         tokio::task::spawn_blocking(move || {
             let stale = || counter.load(Ordering::SeqCst) != generation;
-            let msg = match teaching::concept_samples(&library, &name, count, n_members, seed, &stale) {
-                Ok(Some(samples)) => ServerMsg::ConceptSamples { id, name, samples },
-                Ok(None) => ServerMsg::Cancelled { id },
-                Err(err) => ServerMsg::Error {
-                    id: Some(id),
-                    error: error_body(&err),
-                },
-            };
+            let result = teaching::concept_samples(&library, &name, count, n_members, seed, &stale);
+            let msg = job_reply(id, result, |samples| ServerMsg::ConceptSamples { id, name, samples });
             tx.blocking_send(msg).ok();
         });
     }
@@ -757,6 +739,19 @@ struct ConceptLandscapeRequest {
     members: Vec<String>,
     object: String,
     cells: usize,
+}
+
+/// A background job's reply: its message when it finished, `cancelled` when a newer request
+/// stopped it, its error otherwise.
+fn job_reply<T>(id: u64, result: anyhow::Result<Option<T>>, done: impl FnOnce(T) -> ServerMsg) -> ServerMsg {
+    match result {
+        Ok(Some(value)) => done(value),
+        Ok(None) => ServerMsg::Cancelled { id },
+        Err(err) => ServerMsg::Error {
+            id: Some(id),
+            error: error_body(&err),
+        },
+    }
 }
 
 fn term_infos(scene: &Scene, goal: &Goal, library: &srem_core::Library) -> Vec<TermInfo> {

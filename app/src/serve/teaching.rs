@@ -110,9 +110,7 @@ pub fn save_examples(shared: &Shared, dir: &Path, set: &ExampleSet) -> anyhow::R
 /// Writes an example set as `NAME.examples.json` in the library folder (the caller holds the lock).
 fn save_example_set(dir: &Path, set: &ExampleSet) -> anyhow::Result<()> {
     crate::library_files::ensure_library_dir(dir)?;
-    let mut json = set.to_json();
-    json.push('\n');
-    crate::files::write_atomic(&dir.join(format!("{}.examples.json", set.concept)), json.as_bytes())
+    crate::library_files::write_example_set(dir, set)
 }
 
 /// Removes a concept from the library folder and reloads the shared library.

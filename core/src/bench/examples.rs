@@ -120,7 +120,8 @@ fn scaled(kind: Kind, factor: f64) -> Kind {
     }
 }
 
-fn random_kind(rng: &mut ChaCha8Rng, filter: impl Fn(&Kind) -> bool) -> Kind {
+/// A kind of either split that passes `filter`, its footprint scaled by 0.8–1.3.
+pub(crate) fn random_kind(rng: &mut ChaCha8Rng, filter: impl Fn(&Kind) -> bool) -> Kind {
     let kinds: Vec<Kind> = all_kinds().copied().filter(|k| filter(k)).collect();
     scaled(pick(&kinds, rng), rng.random_range(0.8..1.3))
 }

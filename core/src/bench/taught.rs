@@ -18,6 +18,7 @@ use serde::{Deserialize, Serialize};
 
 use super::catalog::{Color, Kind, TRAIN_COLORS, all_kinds, pick, plural, random_yaw};
 use super::draft::Piece;
+use super::examples::random_kind;
 use super::place::{Placer, footprint, in_conjugate_region, overlaps};
 use super::relations::{RELATIONS, clause, split_colors, split_kinds};
 use super::{Split, TruthRelation};
@@ -106,16 +107,6 @@ pub fn triangle_holds(centers: &[[f64; 2]]) -> bool {
     let mean = sides.iter().sum::<f64>() / 3.0;
     (TRIANGLE_MEAN_SIDE_M.0..=TRIANGLE_MEAN_SIDE_M.1).contains(&mean)
         && sides.iter().all(|s| (s - mean).abs() <= TRIANGLE_SIDE_TOLERANCE * mean)
-}
-
-fn random_kind(rng: &mut ChaCha8Rng, filter: impl Fn(&Kind) -> bool) -> Kind {
-    let kinds: Vec<Kind> = all_kinds().copied().filter(|k| filter(k)).collect();
-    let kind = pick(&kinds, rng);
-    let factor = rng.random_range(0.8..1.3);
-    Kind {
-        size: [kind.size[0] * factor, kind.size[1] * factor, kind.size[2]],
-        ..kind
-    }
 }
 
 fn size_xy(kind: &Kind) -> [f64; 2] {
