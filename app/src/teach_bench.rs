@@ -128,6 +128,7 @@ pub fn teach_novel(dir: &Path, concept: NovelConcept, seed: u64) -> anyhow::Resu
     let set = novel_examples(concept, seed)?;
     let settings = TrainSettings {
         seed,
+        threads: crate::train_cmd::train_threads(),
         ..TrainSettings::default()
     };
     let (mut trained, wall_s) = crate::train_cmd::train_with_bar(&set, &settings)?;

@@ -83,6 +83,7 @@ pub(crate) fn run(args: TrainArgs) -> anyhow::Result<()> {
         seed: args.seed,
         n_steps: args.steps,
         learning_rate: args.learning_rate,
+        threads: crate::train_cmd::train_threads(),
         ..TrainSettings::default()
     };
     let (mut trained, wall_s) = train_with_bar(&set, &settings)?;
@@ -122,6 +123,11 @@ pub(crate) struct BenchTrainArgs {
 }
 
 /// `srem bench train`: wall time per concept and optimiser steps per second.
+/// Threads a training run may use: every core (the result does not depend on it).
+pub(crate) fn train_threads() -> Option<usize> {
+    std::thread::available_parallelism().ok().map(|n| n.get())
+}
+
 pub(crate) fn bench_train(args: BenchTrainArgs) -> anyhow::Result<()> {
     let mut rows = Vec::new();
     for path in &args.examples {
@@ -129,6 +135,7 @@ pub(crate) fn bench_train(args: BenchTrainArgs) -> anyhow::Result<()> {
         let settings = TrainSettings {
             seed: args.seed,
             n_steps: args.steps,
+            threads: crate::train_cmd::train_threads(),
             ..TrainSettings::default()
         };
         let (trained, wall_s) = train_with_bar(&set, &settings)?;

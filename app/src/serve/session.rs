@@ -382,6 +382,7 @@ impl Session {
         let settings = srem_core::TrainSettings {
             seed,
             n_steps: steps,
+            threads: crate::train_cmd::train_threads(),
             ..srem_core::TrainSettings::default()
         };
         // Only a request that will run replaces (cancels) this tab's older training.

@@ -2,6 +2,12 @@
 //! self-attention layers → mean pool → MLP → energy, with a hand-written forward and
 //! input-gradient pass. Sets are evaluated at their actual size: no padding, no mask.
 //!
+//! A member's token (`ShapeInputs::FormScale`) is computed from its centred position divided by
+//! the set's RMS distance to its mean, the second moments of that, and the log of that distance:
+//! the form of the set and its size as separate inputs, so a line longer than every example is
+//! still the examples' form, and the mean pool reads the form's covariance (which a line's and a
+//! circle's spread are functions of) directly. Files from before keep plain positions (`Position`).
+//!
 //! Each attention layer is `h ← h + Wo·MHA(h)`, then `h ← h + W2·ReLU(W1·h)` (residuals, no
 //! LayerNorm: with two small layers it trains as well and keeps the hand-written pass short).
 
@@ -16,9 +22,93 @@ use crate::error::{Error, Result};
 /// Architecture name in the weights file.
 pub(crate) const SHAPE_ARCH: &str = "shape-attention";
 
+/// What a member's token is computed from, in normalised units about the set's mean.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub(crate) enum ShapeInputs {
+    /// `(x, y)`: the networks trained before the form inputs (their files have no field).
+    #[default]
+    Position,
+    /// `(x, y, x², xy, y²)` of the positions divided by their RMS distance `s` to the mean, and
+    /// `ln s`: the set's form and its size apart.
+    FormScale,
+}
+
+/// Added to the mean square distance (normalised units²) before the root, so a set whose members
+/// coincide has a finite form.
+const FORM_EPS: f32 = 1e-6;
+
+impl ShapeInputs {
+    /// Features per member.
+    pub(crate) fn width(self) -> usize {
+        match self {
+            ShapeInputs::Position => 2,
+            ShapeInputs::FormScale => 6,
+        }
+    }
+
+    /// The set's RMS distance to its mean (normalised units), plus a little.
+    fn scale(u: &[[f32; 2]]) -> f32 {
+        let n = u.len().max(1) as f32;
+        (u.iter().map(|p| p[0] * p[0] + p[1] * p[1]).sum::<f32>() / n + FORM_EPS).sqrt()
+    }
+
+    /// Appends the features of a set whose members sit at centred positions `u` (normalised units).
+    pub(crate) fn push_set(self, u: &[[f32; 2]], out: &mut Vec<f32>) {
+        match self {
+            ShapeInputs::Position => out.extend(u.iter().flatten()),
+            ShapeInputs::FormScale => {
+                let scale = Self::scale(u);
+                for p in u {
+                    let w = [p[0] / scale, p[1] / scale];
+                    out.extend_from_slice(&[w[0], w[1], w[0] * w[0], w[0] * w[1], w[1] * w[1], scale.ln()]);
+                }
+            }
+        }
+    }
+
+    /// The gradient with respect to each centred position `u`, given the gradient `d` with respect
+    /// to the set's features (`u.len() × width`).
+    fn backward_set(self, u: &[[f32; 2]], d: &[f32], grad_u: &mut [[f32; 2]]) {
+        let width = self.width();
+        if self == ShapeInputs::Position {
+            for (g, d) in grad_u.iter_mut().zip(d.chunks_exact(width)) {
+                *g = [d[0], d[1]];
+            }
+            return;
+        }
+        let scale = Self::scale(u);
+        let n = u.len() as f32;
+        // With respect to the scaled positions w = u / s first; then through w_i = u_i / s, whose
+        // derivative is I/s for the member itself and −w_i·w_jᵀ/(n·s) through s, and ln s, whose
+        // derivative is w_j/(n·s).
+        let (mut dot, mut d_log_scale) = (0.0, 0.0);
+        for ((g, p), d) in grad_u.iter_mut().zip(u).zip(d.chunks_exact(width)) {
+            let w = [p[0] / scale, p[1] / scale];
+            *g = [
+                d[0] + 2.0 * w[0] * d[2] + w[1] * d[3],
+                d[1] + w[0] * d[3] + 2.0 * w[1] * d[4],
+            ];
+            dot += g[0] * w[0] + g[1] * w[1];
+            d_log_scale += d[5];
+        }
+        let through_scale = d_log_scale - dot;
+        for (g, p) in grad_u.iter_mut().zip(u) {
+            let w = [p[0] / scale, p[1] / scale];
+            *g = [
+                (g[0] + through_scale * w[0] / n) / scale,
+                (g[1] + through_scale * w[1] / n) / scale,
+            ];
+        }
+    }
+}
+
 /// Sizes of a shape network.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub(crate) struct ShapeConfig {
+    /// Per-member input features.
+    #[serde(default)]
+    pub(crate) inputs: ShapeInputs,
     /// Token width.
     pub(crate) width: usize,
     /// Attention heads (divides `width`).
@@ -35,7 +125,10 @@ impl ShapeConfig {
     /// Every tensor's name and shape, in file order.
     pub(crate) fn tensor_shapes(&self) -> Vec<(String, Vec<usize>)> {
         let (d, f) = (self.width, self.ffn);
-        let mut out = vec![("f.weight".to_string(), vec![2, d]), ("f.bias".to_string(), vec![d])];
+        let mut out = vec![
+            ("f.weight".to_string(), vec![self.inputs.width(), d]),
+            ("f.bias".to_string(), vec![d]),
+        ];
         for l in 0..self.layers {
             for p in ["q", "k", "v", "o"] {
                 out.push((format!("a{l}.{p}.weight"), vec![d, d]));
@@ -78,6 +171,9 @@ pub(crate) struct ShapeNet {
 /// Buffers of one set's pass.
 #[derive(Debug, Default)]
 struct Scratch {
+    /// Centred member positions, normalised units.
+    u: Vec<[f32; 2]>,
+    /// Member features: `n × inputs.width()`.
     c: Vec<f32>,
     f_pre: Vec<f32>,
     /// Token states: `layers + 1` blocks of `n × width`.
@@ -120,7 +216,7 @@ impl ShapeNet {
             Dense::new(n_in, n_out, w, b)
         };
         let (d, f) = (config.width, config.ffn);
-        let f_layer = next(2, d);
+        let f_layer = next(config.inputs.width(), d);
         let mut layers = Vec::new();
         for _ in 0..config.layers {
             layers.push(AttentionLayer {
@@ -186,11 +282,14 @@ impl ShapeNet {
         let inv_sqrt = 1.0 / (dh as f32).sqrt();
         let mean = centers.iter().fold([0.0f32; 2], |m, c| [m[0] + c[0], m[1] + c[1]]);
         let mean = [mean[0] / n as f32, mean[1] / n as f32];
+        s.u.clear();
+        s.u.extend(
+            centers
+                .iter()
+                .map(|c| [(c[0] - mean[0]) * UNITS_PER_METRE, (c[1] - mean[1]) * UNITS_PER_METRE]),
+        );
         s.c.clear();
-        for c in centers {
-            s.c.push((c[0] - mean[0]) * UNITS_PER_METRE);
-            s.c.push((c[1] - mean[1]) * UNITS_PER_METRE);
-        }
+        self.config.inputs.push_set(&s.u, &mut s.c);
         s.f_pre.resize(n * d, 0.0);
         self.f.forward(&s.c, &mut s.f_pre, n);
         s.h.resize((n_layers + 1) * n * d, 0.0);
@@ -364,17 +463,18 @@ impl ShapeNet {
             layer.v.backward_input(&s.dv, &mut s.dh, n);
         }
         leaky_relu_backward(&s.f_pre, &mut s.dh);
+        let width = self.config.inputs.width();
         s.dc.clear();
-        s.dc.resize(n * 2, 0.0);
+        s.dc.resize(n * width, 0.0);
         self.f.backward_input(&s.dh, &mut s.dc, n);
+        self.config.inputs.backward_set(&s.u, &s.dc, &mut grad[..n]);
         let mut mean = [0.0f32; 2];
-        for c in s.dc.chunks_exact(2) {
-            mean[0] += c[0];
-            mean[1] += c[1];
+        for g in grad.iter().take(n) {
+            mean[0] += g[0] / n as f32;
+            mean[1] += g[1] / n as f32;
         }
-        mean = [mean[0] / n as f32, mean[1] / n as f32];
-        for (g, c) in grad.iter_mut().zip(s.dc.chunks_exact(2)) {
-            *g = [(c[0] - mean[0]) * UNITS_PER_METRE, (c[1] - mean[1]) * UNITS_PER_METRE];
+        for g in grad.iter_mut().take(n) {
+            *g = [(g[0] - mean[0]) * UNITS_PER_METRE, (g[1] - mean[1]) * UNITS_PER_METRE];
         }
         s.tmp = dpool;
     }

@@ -43,6 +43,9 @@ pub struct TrainSettings {
     pub langevin_steps: Option<usize>,
     /// Adam's learning rate.
     pub learning_rate: Option<f64>,
+    /// Threads the training-time Langevin chains of a shape may use (`None`: the calling thread
+    /// only). The result is the same for any number.
+    pub threads: Option<usize>,
 }
 
 /// What a box of a training sample stands for.
@@ -138,6 +141,9 @@ pub(crate) struct Hyper {
     /// examples and just off them, where the chains of a sharp model seldom go.
     pub(crate) raw_negative_share: f32,
     pub(crate) grad_clip_norm: f32,
+    /// Threads for the shapes' Langevin chains (not a figure of the run: results do not depend on it).
+    #[serde(skip)]
+    pub(crate) threads: usize,
 }
 
 impl Hyper {
@@ -156,11 +162,13 @@ impl Hyper {
         // (put-block-in-bowl 86 → 42 % TP).
         let n_steps = if n_examples > 20 { 2000 } else { 700 };
         // Shapes learn ten times too slowly at the reference's 3e-4 (their energies stayed within
-        // 1e-3 of each other): 3e-3 took circle 80 → 94 % TP and line 21 → 73 %.
+        // 1e-3 of each other): 3e-3 took circle 80 → 94 % TP and line 21 → 73 %. With the form
+        // inputs 1000 steps do as well as 1200 (circle 100 %, line 98.7 % TP) in 5/6 of the time.
+        // Unrefined negatives, which relations need, cost a shape its form (line 77 → 31 % TP).
         let (n_steps, batch_size, langevin_steps, kl_weight, raw_negative_share, learning_rate) = match kind {
             ConceptKind::Relation if contains => (n_steps, 128, 30, 1.0, 0.0, 3e-4),
             ConceptKind::Relation => (n_steps, 128, 30, 0.1, 0.25, 3e-4),
-            ConceptKind::Shape => (1200, 64, 20, 1.0, 0.0, 3e-3),
+            ConceptKind::Shape => (1000, 64, 20, 1.0, 0.0, 3e-3),
         };
         Hyper {
             n_steps: s.n_steps.unwrap_or(n_steps),
@@ -176,6 +184,7 @@ impl Hyper {
             buffer_share: 0.3,
             raw_negative_share,
             grad_clip_norm: 0.5,
+            threads: s.threads.unwrap_or(1).max(1),
         }
     }
 

@@ -91,7 +91,8 @@ struct AttentionBlock {
     ff2: Linear,
 }
 
-/// Shape network: `[B, N, 2]` centred member positions (normalised units) → `[B, 1]` energies.
+/// Shape network: `[B, N, F]` member features (`ShapeInputs`: centred positions, normalised units,
+/// and their second moments) → `[B, 1]` energies.
 #[derive(Module, Debug)]
 pub(crate) struct ShapeModel {
     f: Linear,
@@ -103,7 +104,7 @@ pub(crate) struct ShapeModel {
 impl ShapeModel {
     pub(crate) fn new(config: &ShapeConfig, rng: &mut ChaCha8Rng, device: &Device) -> ShapeModel {
         let (d, f) = (config.width, config.ffn);
-        let f_layer = linear(2, d, rng, device);
+        let f_layer = linear(config.inputs.width(), d, rng, device);
         let blocks = (0..config.layers)
             .map(|_| AttentionBlock {
                 q: linear(d, d, rng, device),

@@ -17,14 +17,15 @@ use super::{
 };
 use crate::energy::ShapeEnergy;
 use crate::energy::frame::UNITS_PER_METRE;
-use crate::energy::shape_net::{ShapeConfig, ShapeNet};
+use crate::energy::shape_net::{ShapeConfig, ShapeInputs, ShapeNet};
 use crate::error::Result;
 use crate::examples::ExampleSet;
 
 /// The shape network's sizes. The reference uses 4 layers of width 128; 2 layers of width 64 keep
-/// training within minutes on two cores.
+/// training within minutes on two cores. Form and size inputs: see `ShapeInputs`.
 pub(crate) fn shape_config() -> ShapeConfig {
     ShapeConfig {
+        inputs: ShapeInputs::FormScale,
         width: 64,
         heads: 4,
         layers: 2,
@@ -33,16 +34,17 @@ pub(crate) fn shape_config() -> ShapeConfig {
     }
 }
 
-/// Appends a set's centres minus their mean, in normalised units.
-fn push_centered(centers: &[[f32; 2]], out: &mut Vec<f32>) {
+/// Appends the features of a set's members (centres minus their mean, in normalised units).
+fn push_features(inputs: ShapeInputs, centers: &[[f32; 2]], out: &mut Vec<f32>) {
     let n = centers.len() as f32;
     let mean = centers
         .iter()
         .fold([0.0f32; 2], |m, c| [m[0] + c[0] / n, m[1] + c[1] / n]);
-    for c in centers {
-        out.push((c[0] - mean[0]) * UNITS_PER_METRE);
-        out.push((c[1] - mean[1]) * UNITS_PER_METRE);
-    }
+    let u: Vec<[f32; 2]> = centers
+        .iter()
+        .map(|c| [(c[0] - mean[0]) * UNITS_PER_METRE, (c[1] - mean[1]) * UNITS_PER_METRE])
+        .collect();
+    inputs.push_set(&u, out);
 }
 
 fn clamp_set(s: &mut SetSample) {
@@ -57,7 +59,9 @@ fn clamp_set(s: &mut SetSample) {
 }
 
 /// Runs Langevin dynamics on every set of `neg` (all of `n` members) in place; returns the
-/// centres just before the last gradient step, set after set.
+/// centres just before the last gradient step, set after set. The sets are independent, so they
+/// are split over `hyper.threads` threads; the noise is drawn first, in the order a single thread
+/// would draw it, so the result does not depend on the number of threads.
 pub(crate) fn langevin(
     net: &ShapeNet,
     neg: &mut [SetSample],
@@ -65,18 +69,57 @@ pub(crate) fn langevin(
     hyper: &Hyper,
     rng: &mut ChaCha8Rng,
 ) -> Vec<[f32; 2]> {
-    let (eta, sigma) = (hyper.step_metres(), hyper.noise_metres());
+    let sigma = hyper.noise_metres();
+    let per_step = neg.len() * n;
+    let noise: Vec<[f32; 2]> = (0..hyper.langevin_steps * per_step)
+        .map(|_| {
+            let x = sigma * data::normal(rng);
+            [x, sigma * data::normal(rng)]
+        })
+        .collect();
+    let mut pre = vec![[0.0f32; 2]; per_step];
+    let sets_per_thread = neg.len().div_ceil(hyper.threads.max(1)).max(1);
+    if sets_per_thread >= neg.len() {
+        langevin_sets(net, neg, n, hyper, &noise, 0, per_step, &mut pre);
+        return pre;
+    }
+    std::thread::scope(|scope| {
+        for (k, (sets, pre)) in neg
+            .chunks_mut(sets_per_thread)
+            .zip(pre.chunks_mut(sets_per_thread * n))
+            .enumerate()
+        {
+            let noise = &noise;
+            scope.spawn(move || langevin_sets(net, sets, n, hyper, noise, k * sets_per_thread * n, per_step, pre));
+        }
+    });
+    pre
+}
+
+/// `langevin` on a run of sets whose first member is member `first` of each step's `per_step` noise draws.
+#[allow(clippy::too_many_arguments)]
+fn langevin_sets(
+    net: &ShapeNet,
+    neg: &mut [SetSample],
+    n: usize,
+    hyper: &Hyper,
+    noise: &[[f32; 2]],
+    first: usize,
+    per_step: usize,
+    pre: &mut [[f32; 2]],
+) {
+    let eta = hyper.step_metres();
     let mut flat: Vec<[f32; 2]> = neg.iter().flat_map(|s| s.centers.iter().copied()).collect();
     let mut energy = vec![0.0; neg.len()];
     let mut grad = vec![[0.0; 2]; flat.len()];
-    let mut pre = Vec::new();
     for t in 0..hyper.langevin_steps {
-        for c in &mut flat {
-            c[0] += sigma * data::normal(rng);
-            c[1] += sigma * data::normal(rng);
+        let step_noise = &noise[t * per_step + first..t * per_step + first + flat.len()];
+        for (c, z) in flat.iter_mut().zip(step_noise) {
+            c[0] += z[0];
+            c[1] += z[1];
         }
         if t + 1 == hyper.langevin_steps {
-            pre = flat.clone();
+            pre.copy_from_slice(&flat);
         }
         net.energy_and_grad(&flat, n, &mut energy, &mut grad);
         for (k, s) in neg.iter_mut().enumerate() {
@@ -89,7 +132,6 @@ pub(crate) fn langevin(
             flat[k * n..(k + 1) * n].copy_from_slice(&s.centers);
         }
     }
-    pre
 }
 
 pub(crate) fn train(
@@ -157,16 +199,17 @@ pub(crate) fn train(
         let mut v = vec![[0.0; 2]; flat.len()];
         net.energy_and_grad(&flat, n, &mut energy, &mut v);
 
-        let mut xs = Vec::with_capacity(4 * b * n * 2);
+        let width = config.inputs.width();
+        let mut xs = Vec::with_capacity(4 * b * n * width);
         for p in &pos {
-            push_centered(&p.centers, &mut xs);
+            push_features(config.inputs, &p.centers, &mut xs);
         }
         for q in &neg {
-            push_centered(&q.centers, &mut xs);
+            push_features(config.inputs, &q.centers, &mut xs);
         }
         let delta = hyper.kl_delta_metres();
         let mut coef = Vec::with_capacity(b);
-        let mut minus = Vec::with_capacity(b * n * 2);
+        let mut minus = Vec::with_capacity(b * n * width);
         for k in 0..b {
             let x = &pre[k * n..(k + 1) * n];
             let g = &v[k * n..(k + 1) * n];
@@ -188,11 +231,11 @@ pub(crate) fn train(
                 .zip(g)
                 .map(|(x, g)| [x[0] - eps * g[0], x[1] - eps * g[1]])
                 .collect();
-            push_centered(&plus, &mut xs);
-            push_centered(&minus_set, &mut minus);
+            push_features(config.inputs, &plus, &mut xs);
+            push_features(config.inputs, &minus_set, &mut minus);
         }
         xs.extend_from_slice(&minus);
-        let x = Tensor::<3>::from_data(TensorData::new(xs, [4 * b, n, 2]), &device);
+        let x = Tensor::<3>::from_data(TensorData::new(xs, [4 * b, n, width]), &device);
         let e = model.forward(x).reshape([4 * b]);
         let ep = e.clone().narrow(0, 0, b);
         let en = e.clone().narrow(0, b, b);

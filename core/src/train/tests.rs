@@ -10,6 +10,7 @@ use super::nets::{RelationModel, ShapeModel};
 use super::shape::shape_config;
 use crate::energy::frame::UNITS_PER_METRE;
 use crate::energy::relation_net::RelationConfig;
+use crate::energy::shape_net::{ShapeConfig, ShapeInputs};
 use crate::energy::{BoxPair, RelationEnergy, ShapeEnergy};
 
 fn close(a: f32, b: f32) -> bool {
@@ -96,9 +97,17 @@ fn relation_pass_agrees_with_burn() {
 
 #[test]
 fn shape_pass_agrees_with_burn() {
+    for inputs in [ShapeInputs::Position, ShapeInputs::FormScale] {
+        shape_pass_agrees_with_burn_for(ShapeConfig {
+            inputs,
+            ..shape_config()
+        });
+    }
+}
+
+fn shape_pass_agrees_with_burn_for(config: ShapeConfig) {
     let device = Device::flex().autodiff();
     let mut rng = ChaCha8Rng::seed_from_u64(11);
-    let config = shape_config();
     let model = ShapeModel::new(&config, &mut rng, &device);
     let net = model.to_inference(&config).unwrap();
     for n_members in [2usize, 5, 7] {
@@ -114,8 +123,22 @@ fn shape_pass_agrees_with_burn() {
 
         let flat: Vec<f32> = centers.iter().flatten().copied().collect();
         let x = Tensor::<3>::from_data(TensorData::new(flat, [n_sets, n_members, 2]), &device).require_grad();
-        let centred = (x.clone() - x.clone().mean_dim(1)).mul_scalar(UNITS_PER_METRE);
-        let e = model.forward(centred).reshape([n_sets]);
+        let u = (x.clone() - x.clone().mean_dim(1)).mul_scalar(UNITS_PER_METRE);
+        let features = match config.inputs {
+            ShapeInputs::Position => u,
+            ShapeInputs::FormScale => {
+                let scale = u.clone().square().sum_dim(2).mean_dim(1).add_scalar(1e-6).sqrt();
+                let w = u / scale.clone();
+                let wx = w.clone().narrow(2, 0, 1);
+                let wy = w.clone().narrow(2, 1, 1);
+                let log_scale = scale.log().repeat_dim(1, n_members);
+                Tensor::cat(
+                    vec![w, wx.clone() * wx.clone(), wx * wy.clone(), wy.clone() * wy, log_scale],
+                    2,
+                )
+            }
+        };
+        let e = model.forward(features).reshape([n_sets]);
         let burn_energy = e.to_data().try_to_vec::<f32>().unwrap();
         let grads = e.sum().backward();
         let burn_grad = x.grad(&grads).unwrap().into_data().try_to_vec::<f32>().unwrap();
@@ -326,6 +349,48 @@ fn eval_trained_network_when_asked() {
                     reward / n_sets as f32
                 );
             }
+        }
+    }
+}
+
+#[test]
+fn shape_training_does_not_depend_on_the_number_of_threads() {
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let set = crate::bench::example_set("line", 10, &mut rng).unwrap();
+    let run = |threads| {
+        let settings = super::TrainSettings {
+            seed: 5,
+            n_steps: Some(8),
+            threads,
+            ..super::TrainSettings::default()
+        };
+        super::train_concept(&set, &settings, &mut |_| true).unwrap()
+    };
+    let one = run(None);
+    assert_eq!(one, run(Some(2)));
+    assert_eq!(one, run(Some(3)));
+}
+
+#[test]
+fn form_inputs_keep_the_form_apart_from_where_the_set_is_and_its_size() {
+    let set: Vec<[f32; 2]> = vec![[0.1, -0.3], [0.05, 0.2], [-0.2, 0.1], [0.3, 0.25]];
+    let moved: Vec<[f32; 2]> = set.iter().map(|c| [1.7 * c[0] + 0.05, 1.7 * c[1] - 0.1]).collect();
+    let features = |centers: &[[f32; 2]]| {
+        let n = centers.len() as f32;
+        let mean = centers
+            .iter()
+            .fold([0.0f32; 2], |m, c| [m[0] + c[0] / n, m[1] + c[1] / n]);
+        let u: Vec<[f32; 2]> = centers.iter().map(|c| [c[0] - mean[0], c[1] - mean[1]]).collect();
+        let mut out = Vec::new();
+        ShapeInputs::FormScale.push_set(&u, &mut out);
+        out
+    };
+    let (a, b) = (features(&set), features(&moved));
+    for (k, (x, y)) in a.iter().zip(&b).enumerate() {
+        if k % 6 == 5 {
+            assert!(close(y - x, 1.7f32.ln()), "log scale {x} → {y}");
+        } else {
+            assert!(close(*x, *y), "feature {k}: {x} vs {y}");
         }
     }
 }
