@@ -394,3 +394,11 @@ fn form_inputs_keep_the_form_apart_from_where_the_set_is_and_its_size() {
         }
     }
 }
+
+#[test]
+fn shape_files_from_before_the_form_inputs_read_as_positions() {
+    let config: ShapeConfig =
+        serde_json::from_str(r#"{"width": 64, "heads": 4, "layers": 2, "ffn": 64, "g_hidden": [64, 64]}"#).unwrap();
+    assert_eq!(config.inputs, ShapeInputs::Position);
+    assert_eq!(config.tensor_shapes()[0].1, vec![2, 64]);
+}
