@@ -83,7 +83,7 @@ pub(crate) fn run(args: TrainArgs) -> anyhow::Result<()> {
         seed: args.seed,
         n_steps: args.steps,
         learning_rate: args.learning_rate,
-        threads: crate::train_cmd::train_threads(),
+        threads: train_threads(),
         ..TrainSettings::default()
     };
     let (mut trained, wall_s) = train_with_bar(&set, &settings)?;
@@ -122,12 +122,12 @@ pub(crate) struct BenchTrainArgs {
     steps: Option<usize>,
 }
 
-/// `srem bench train`: wall time per concept and optimiser steps per second.
 /// Threads a training run may use: every core (the result does not depend on it).
 pub(crate) fn train_threads() -> Option<usize> {
     std::thread::available_parallelism().ok().map(|n| n.get())
 }
 
+/// `srem bench train`: wall time per concept and optimiser steps per second.
 pub(crate) fn bench_train(args: BenchTrainArgs) -> anyhow::Result<()> {
     let mut rows = Vec::new();
     for path in &args.examples {
@@ -135,7 +135,7 @@ pub(crate) fn bench_train(args: BenchTrainArgs) -> anyhow::Result<()> {
         let settings = TrainSettings {
             seed: args.seed,
             n_steps: args.steps,
-            threads: crate::train_cmd::train_threads(),
+            threads: train_threads(),
             ..TrainSettings::default()
         };
         let (trained, wall_s) = train_with_bar(&set, &settings)?;

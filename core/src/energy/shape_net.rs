@@ -59,9 +59,10 @@ impl ShapeInputs {
             ShapeInputs::Position => out.extend(u.iter().flatten()),
             ShapeInputs::FormScale => {
                 let scale = Self::scale(u);
+                let log_scale = scale.ln();
                 for p in u {
                     let w = [p[0] / scale, p[1] / scale];
-                    out.extend_from_slice(&[w[0], w[1], w[0] * w[0], w[0] * w[1], w[1] * w[1], scale.ln()]);
+                    out.extend_from_slice(&[w[0], w[1], w[0] * w[0], w[0] * w[1], w[1] * w[1], log_scale]);
                 }
             }
         }

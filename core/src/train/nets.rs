@@ -91,8 +91,8 @@ struct AttentionBlock {
     ff2: Linear,
 }
 
-/// Shape network: `[B, N, F]` member features (`ShapeInputs`: centred positions, normalised units,
-/// and their second moments) → `[B, 1]` energies.
+/// Shape network: `[B, N, F]` member features (`ShapeInputs`: the set's form and size, or plain
+/// centred positions) → `[B, 1]` energies.
 #[derive(Module, Debug)]
 pub(crate) struct ShapeModel {
     f: Linear,
