@@ -292,3 +292,67 @@ fn shipped_example_files_are_valid_positives() {
         check_set(&set);
     }
 }
+
+/// The shipped relations hold all along their side of a reference, not only near the offsets
+/// their ten examples had: a 4 cm cube straight beside a 4 cm cube at the table's centre, or
+/// moved across by up to 8 cm, at gaps of 6 cm up to the table's edge, is satisfied by its
+/// concept's own verdict; the same cube on the far side, or overlapping, is not.
+#[test]
+fn shipped_relations_hold_along_their_whole_side() {
+    use srem_core::{BoxPair, ConceptEnergy};
+    let library = library();
+    let reference = [0.5f32, 0.0];
+    let size = [0.04f32, 0.04];
+    let mut failures = Vec::new();
+    // (concept, the axis it orders, the sign of the subject's side, the gaps that fit the table)
+    let cases: [(&str, usize, f32, &[f32]); 4] = [
+        ("left", 1, -1.0, &[0.06, 0.1, 0.2, 0.3, 0.4]),
+        ("right", 1, 1.0, &[0.06, 0.1, 0.2, 0.3, 0.4]),
+        ("behind", 0, -1.0, &[0.06, 0.09, 0.12]),
+        ("front", 0, 1.0, &[0.06, 0.09, 0.12]),
+    ];
+    for (concept, axis, sign, gaps) in cases {
+        let ConceptEnergy::Relation(energy) = library.energy(concept).unwrap() else {
+            panic!("{concept} is not a relation")
+        };
+        let threshold = library.get(concept).unwrap().card.threshold.unwrap();
+        let verdict = |along: f32, across: f32| {
+            let mut center = reference;
+            center[axis] += along;
+            center[1 - axis] += across;
+            let pair = BoxPair {
+                subject_center: center,
+                subject_size: size,
+                reference_center: reference,
+                reference_size: size,
+            };
+            let mut e = [0.0f32];
+            energy.energy(&[pair], &mut e);
+            (e[0], e[0] < threshold)
+        };
+        for &gap in gaps {
+            for across in [-0.08, 0.0, 0.08] {
+                let along = gap + size[axis];
+                let (e, holds) = verdict(sign * along, across);
+                if !holds {
+                    failures.push(format!(
+                        "{concept}: gap {gap} m, {across} m across: energy {e} ≥ threshold {threshold}"
+                    ));
+                }
+                let (e, holds) = verdict(-sign * along, across);
+                if holds {
+                    failures.push(format!(
+                        "{concept} on the far side: gap {gap} m, {across} m across: energy {e}"
+                    ));
+                }
+            }
+        }
+        for across in [-0.08, 0.0, 0.08] {
+            let (e, holds) = verdict(sign * 0.5 * size[axis], across);
+            if holds {
+                failures.push(format!("{concept} overlapping by half: {across} m across: energy {e}"));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

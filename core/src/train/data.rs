@@ -22,6 +22,19 @@ pub(crate) struct PairSample {
     pub(crate) table_half: [f32; 2],
 }
 
+impl PairSample {
+    /// The pair's corner differences, in normalised units.
+    pub(crate) fn features(&self) -> [f32; 8] {
+        relation_features(
+            self.subject_center,
+            self.subject_size,
+            self.reference_center,
+            self.reference_size,
+            UNITS_PER_METRE,
+        )
+    }
+}
+
 /// One set of members in metres relative to the table centre.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct SetSample {
@@ -144,6 +157,19 @@ pub(crate) fn augment_pair(p: &PairSample, rng: &mut ChaCha8Rng) -> PairSample {
     q
 }
 
+/// A pair whose x extents (centres and sizes along x) are `a`'s and whose y extents are `b`'s.
+/// A relation's even corner differences depend on x extents only and its odd ones on y extents
+/// only, so the mixed pair has `a`'s x features and `b`'s y features.
+pub(crate) fn mix_axes(a: &PairSample, b: &PairSample) -> PairSample {
+    PairSample {
+        subject_center: [a.subject_center[0], b.subject_center[1]],
+        subject_size: [a.subject_size[0], b.subject_size[1]],
+        reference_center: [a.reference_center[0], b.reference_center[1]],
+        reference_size: [a.reference_size[0], b.reference_size[1]],
+        table_half: [a.table_half[0], b.table_half[1]],
+    }
+}
+
 /// Clamps a centre so a box of `size` stays on the table.
 pub(crate) fn clamp_center(c: &mut [f32; 2], size: [f32; 2], table_half: [f32; 2]) {
     for a in 0..2 {
@@ -260,7 +286,7 @@ impl RelationStats {
     pub(crate) fn new(positives: &[PairSample]) -> RelationStats {
         let mut signs = [0i8; 8];
         for (k, s) in signs.iter_mut().enumerate() {
-            let f = |p: &PairSample| Self::features(p)[k];
+            let f = |p: &PairSample| p.features()[k];
             if positives.iter().all(|p| f(p) > 0.0) {
                 *s = 1;
             } else if positives.iter().all(|p| f(p) < 0.0) {
@@ -270,18 +296,8 @@ impl RelationStats {
         RelationStats { signs }
     }
 
-    fn features(p: &PairSample) -> [f32; 8] {
-        relation_features(
-            p.subject_center,
-            p.subject_size,
-            p.reference_center,
-            p.reference_size,
-            UNITS_PER_METRE,
-        )
-    }
-
     pub(crate) fn looks_satisfied(&self, p: &PairSample) -> bool {
-        let f = Self::features(p);
+        let f = p.features();
         self.signs
             .iter()
             .zip(f)

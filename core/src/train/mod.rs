@@ -141,6 +141,10 @@ pub(crate) struct Hyper {
     /// examples and just off them, where the chains of a sharp model seldom go.
     pub(crate) raw_negative_share: f32,
     pub(crate) grad_clip_norm: f32,
+    /// Whether a relation's positives take their x extents from one example pair and their y
+    /// extents from another (`data::mix_axes`), so they cover every combination of the examples'
+    /// offsets along the two table axes.
+    pub(crate) mix_axes: bool,
     /// Threads for the shapes' Langevin chains (not a figure of the run: results do not depend on it).
     #[serde(skip)]
     pub(crate) threads: usize,
@@ -160,6 +164,14 @@ impl Hyper {
         // A containment relation keeps the reference's settings too: a contained subject nudged a
         // little is mostly still contained, so unrefined negatives would teach it the wrong thing
         // (put-block-in-bowl 86 → 42 % TP).
+        // A relation's energy learned from ten pairs held only near the offsets its examples
+        // happened to have: `left` refused a subject straight left of its reference, and the
+        // regions of two relations often did not meet (comp-one-step 89 / 88 / 89 % TP, the mean
+        // of four seeds). Positives drawn from every combination of the examples' offsets along x
+        // and along y (`mix_axes`), with chains of 100 Langevin steps to find the wider region's
+        // edge, took it to 98 / 97 / 99 % (30 steps: 98 / 96 / 97 %) and near composed from
+        // 92 / 86 / 94 to 96 / 92 / 96 %. Containment keeps its own pairs: mixed, put-block-in-bowl
+        // fell from 87 to 40–77 %.
         let n_steps = if n_examples > 20 { 2000 } else { 700 };
         // Shapes learn ten times too slowly at the reference's 3e-4 (their energies stayed within
         // 1e-3 of each other): 3e-3 took circle 80 → 94 % TP and line 21 → 73 %. With the form
@@ -167,7 +179,7 @@ impl Hyper {
         // Unrefined negatives, which relations need, cost a shape its form (line 77 → 31 % TP).
         let (n_steps, batch_size, langevin_steps, kl_weight, raw_negative_share, learning_rate) = match kind {
             ConceptKind::Relation if contains => (n_steps, 128, 30, 1.0, 0.0, 3e-4),
-            ConceptKind::Relation => (n_steps, 128, 30, 0.1, 0.25, 3e-4),
+            ConceptKind::Relation => (n_steps, 128, 100, 0.1, 0.25, 3e-4),
             ConceptKind::Shape => (1000, 64, 20, 1.0, 0.0, 3e-3),
         };
         Hyper {
@@ -184,6 +196,7 @@ impl Hyper {
             buffer_share: 0.3,
             raw_negative_share,
             grad_clip_norm: 0.5,
+            mix_axes: kind == ConceptKind::Relation && !contains,
             threads: s.threads.unwrap_or(1).max(1),
         }
     }

@@ -106,7 +106,15 @@ pub(crate) fn train(
     for step in 0..hyper.n_steps {
         let net = model.to_inference();
         let pos: Vec<PairSample> = (0..b)
-            .map(|_| data::augment_pair(&positives[rng.random_range(0..positives.len())], rng))
+            .map(|_| {
+                let p = positives[rng.random_range(0..positives.len())];
+                let p = if hyper.mix_axes {
+                    data::mix_axes(&p, &positives[rng.random_range(0..positives.len())])
+                } else {
+                    p
+                };
+                data::augment_pair(&p, rng)
+            })
             .collect();
         let mut neg: Vec<PairSample> = pos
             .iter()

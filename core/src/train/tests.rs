@@ -402,3 +402,29 @@ fn shape_files_from_before_the_form_inputs_read_as_positions() {
     assert_eq!(config.inputs, ShapeInputs::Position);
     assert_eq!(config.tensor_shapes()[0].1, vec![2, 64]);
 }
+
+#[test]
+fn a_pair_mixed_across_axes_has_the_x_features_of_one_and_the_y_features_of_the_other() {
+    use super::data::{PairSample, mix_axes};
+    let a = PairSample {
+        subject_center: [0.1, -0.2],
+        subject_size: [0.04, 0.06],
+        reference_center: [-0.05, 0.1],
+        reference_size: [0.15, 0.15],
+        table_half: [0.25, 0.5],
+    };
+    let b = PairSample {
+        subject_center: [-0.2, 0.3],
+        subject_size: [0.08, 0.02],
+        reference_center: [0.02, -0.1],
+        reference_size: [0.04, 0.1],
+        table_half: [0.3, 0.4],
+    };
+    let (fa, fb, fm) = (a.features(), b.features(), mix_axes(&a, &b).features());
+    for k in 0..fm.len() {
+        // Even features move with x, odd ones with y.
+        let expected = if k % 2 == 0 { fa[k] } else { fb[k] };
+        assert_eq!(fm[k], expected, "feature {k}");
+    }
+    assert_eq!(mix_axes(&a, &b).table_half, [0.25, 0.4]);
+}
