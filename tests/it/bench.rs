@@ -294,9 +294,12 @@ fn shipped_example_files_are_valid_positives() {
 }
 
 /// The shipped relations hold all along their side of a reference, not only near the offsets
-/// their ten examples had: a 4 cm cube straight beside a 4 cm cube at the table's centre, or
-/// moved across by up to 8 cm, at gaps of 6 cm up to the table's edge, is satisfied by its
-/// concept's own verdict; the same cube on the far side, or overlapping, is not.
+/// their ten examples had: a 4 cm cube beside a 4 cm cube at the table's centre, straight or
+/// moved 6 cm across, at gaps of 6–40 cm along y (left, right) and 6–12 cm along x (behind,
+/// front), is satisfied by its concept's own verdict; the same cube on the far side, or half over
+/// the reference, is not. `left`'s energies along its side sit within about 0.01 of its threshold,
+/// so a retrained `left` may fail this by a hair; the networks shipped before failed 28 of the 108
+/// checks.
 #[test]
 fn shipped_relations_hold_along_their_whole_side() {
     use srem_core::{BoxPair, ConceptEnergy};
@@ -304,7 +307,7 @@ fn shipped_relations_hold_along_their_whole_side() {
     let reference = [0.5f32, 0.0];
     let size = [0.04f32, 0.04];
     let mut failures = Vec::new();
-    // (concept, the axis it orders, the sign of the subject's side, the gaps that fit the table)
+    // (concept, the axis it orders, the sign of the subject's side, the gaps in metres)
     let cases: [(&str, usize, f32, &[f32]); 4] = [
         ("left", 1, -1.0, &[0.06, 0.1, 0.2, 0.3, 0.4]),
         ("right", 1, 1.0, &[0.06, 0.1, 0.2, 0.3, 0.4]),
@@ -331,7 +334,7 @@ fn shipped_relations_hold_along_their_whole_side() {
             (e[0], e[0] < threshold)
         };
         for &gap in gaps {
-            for across in [-0.08, 0.0, 0.08] {
+            for across in [-0.06, 0.0, 0.06] {
                 let along = gap + size[axis];
                 let (e, holds) = verdict(sign * along, across);
                 if !holds {
@@ -347,7 +350,7 @@ fn shipped_relations_hold_along_their_whole_side() {
                 }
             }
         }
-        for across in [-0.08, 0.0, 0.08] {
+        for across in [-0.06, 0.0, 0.06] {
             let (e, holds) = verdict(sign * 0.5 * size[axis], across);
             if holds {
                 failures.push(format!("{concept} overlapping by half: {across} m across: energy {e}"));

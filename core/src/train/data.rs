@@ -7,7 +7,7 @@
 use rand::Rng as _;
 use rand_chacha::ChaCha8Rng;
 
-use crate::energy::frame::{UNITS_PER_METRE, relation_features};
+use crate::energy::frame::{N_RELATION_FEATURES, UNITS_PER_METRE, relation_features};
 use crate::error::{Error, Result};
 use crate::examples::ExampleSet;
 
@@ -23,8 +23,16 @@ pub(crate) struct PairSample {
 }
 
 impl PairSample {
+    /// Whether the subject's and the reference's footprints overlap (touching is not overlapping).
+    pub(crate) fn boxes_overlap(&self) -> bool {
+        (0..2).all(|a| {
+            (self.subject_center[a] - self.reference_center[a]).abs()
+                < 0.5 * (self.subject_size[a] + self.reference_size[a])
+        })
+    }
+
     /// The pair's corner differences, in normalised units.
-    pub(crate) fn features(&self) -> [f32; 8] {
+    pub(crate) fn features(&self) -> [f32; N_RELATION_FEATURES] {
         relation_features(
             self.subject_center,
             self.subject_size,

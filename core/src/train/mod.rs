@@ -166,12 +166,12 @@ impl Hyper {
         // (put-block-in-bowl 86 → 42 % TP).
         // A relation's energy learned from ten pairs held only near the offsets its examples
         // happened to have: `left` refused a subject straight left of its reference, and the
-        // regions of two relations often did not meet (comp-one-step 89 / 88 / 89 % TP, the mean
-        // of four seeds). Positives drawn from every combination of the examples' offsets along x
-        // and along y (`mix_axes`), with chains of 100 Langevin steps to find the wider region's
-        // edge, took it to 98 / 97 / 99 % (30 steps: 98 / 96 / 97 %) and near composed from
-        // 92 / 86 / 94 to 96 / 92 / 96 %. Containment keeps its own pairs: mixed, put-block-in-bowl
-        // fell from 87 to 40–77 %.
+        // regions of two relations often did not meet. Positives drawn from every combination of
+        // the examples' offsets along x and along y (`mix_axes`), with chains of 100 Langevin steps
+        // to find the wider region's edge, took comp-one-step from 89 / 88 / 89 to 98 / 97 / 99 %
+        // TP (seen colours / unseen colours / unseen objects, the mean of four seeds; 30 steps:
+        // 98 / 96 / 97 %). Containment keeps its own pairs: mixed, put-block-in-bowl fell from 87
+        // to 40–77 %.
         let n_steps = if n_examples > 20 { 2000 } else { 700 };
         // Shapes learn ten times too slowly at the reference's 3e-4 (their energies stayed within
         // 1e-3 of each other): 3e-3 took circle 80 → 94 % TP and line 21 → 73 %. With the form

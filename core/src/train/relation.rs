@@ -103,18 +103,14 @@ pub(crate) fn train(
         sample_quality: 0.0,
         samples: Vec::new(),
     };
+    let mixing = Mixing {
+        on: hyper.mix_axes,
+        may_overlap: positives.iter().any(PairSample::boxes_overlap),
+    };
     for step in 0..hyper.n_steps {
         let net = model.to_inference();
         let pos: Vec<PairSample> = (0..b)
-            .map(|_| {
-                let p = positives[rng.random_range(0..positives.len())];
-                let p = if hyper.mix_axes {
-                    data::mix_axes(&p, &positives[rng.random_range(0..positives.len())])
-                } else {
-                    p
-                };
-                data::augment_pair(&p, rng)
-            })
+            .map(|_| data::augment_pair(&draw_positive(&positives, mixing, rng), rng))
             .collect();
         let mut neg: Vec<PairSample> = pos
             .iter()
@@ -243,6 +239,36 @@ pub(crate) fn train(
         threshold,
         figures,
     })
+}
+
+/// How training positives are drawn.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Mixing {
+    /// Whether two example pairs are mixed across the axes (`Hyper::mix_axes`).
+    pub(crate) on: bool,
+    /// Whether some example pair overlaps; if none does, neither may a mixed one.
+    pub(crate) may_overlap: bool,
+}
+
+/// Mixed pairs drawn for one positive before it falls back to a plain example pair.
+const MIX_TRIES: usize = 8;
+
+/// One training positive before augmentation: an example pair, or two mixed across the axes
+/// (`data::mix_axes`). Mixing assumes a relation is a condition along x and one along y; for a
+/// relation that holds along either axis (near) it can put a subject on its reference, so a mixed
+/// pair that overlaps is drawn again unless some example overlaps too.
+pub(crate) fn draw_positive(positives: &[PairSample], mixing: Mixing, rng: &mut ChaCha8Rng) -> PairSample {
+    let p = positives[rng.random_range(0..positives.len())];
+    if !mixing.on {
+        return p;
+    }
+    for _ in 0..MIX_TRIES {
+        let mixed = data::mix_axes(&p, &positives[rng.random_range(0..positives.len())]);
+        if mixing.may_overlap || !mixed.boxes_overlap() {
+            return mixed;
+        }
+    }
+    p
 }
 
 /// A negative as boxes on the default workspace.

@@ -428,3 +428,38 @@ fn a_pair_mixed_across_axes_has_the_x_features_of_one_and_the_y_features_of_the_
     }
     assert_eq!(mix_axes(&a, &b).table_half, [0.25, 0.4]);
 }
+
+#[test]
+fn relations_mix_their_pairs_across_axes_but_containment_and_shapes_do_not() {
+    use super::{Hyper, TrainSettings};
+    use crate::lexicon::ConceptKind;
+    let s = TrainSettings::default();
+    assert!(Hyper::new(ConceptKind::Relation, 10, false, &s).mix_axes);
+    assert!(!Hyper::new(ConceptKind::Relation, 40, true, &s).mix_axes);
+    assert!(!Hyper::new(ConceptKind::Shape, 10, false, &s).mix_axes);
+}
+
+#[test]
+fn mixed_positives_overlap_only_when_an_example_does() {
+    use super::data::PairSample;
+    use super::relation::{Mixing, draw_positive};
+    let pair = |subject_center: [f32; 2], reference_center: [f32; 2]| PairSample {
+        subject_center,
+        subject_size: [0.04, 0.04],
+        reference_center,
+        reference_size: [0.04, 0.04],
+        table_half: [0.25, 0.5],
+    };
+    // Beside the reference along y (overlapping along x), and along x (overlapping along y): the
+    // x extents of the first with the y extents of the second put the subject on its reference.
+    let near = [pair([0.0, 0.06], [0.0, 0.0]), pair([0.06, 0.0], [0.0, 0.0])];
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let draw = |positives: &[PairSample], may_overlap: bool, rng: &mut ChaCha8Rng| {
+        let mixing = Mixing { on: true, may_overlap };
+        (0..200)
+            .filter(|_| draw_positive(positives, mixing, rng).boxes_overlap())
+            .count()
+    };
+    assert_eq!(draw(&near, false, &mut rng), 0);
+    assert!(draw(&near, true, &mut rng) > 0);
+}
