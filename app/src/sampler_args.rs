@@ -2,7 +2,7 @@
 
 use srem_core::SamplerSettings;
 
-/// `--steps` and `--chains`, each defaulting to the planner's own setting.
+/// `--steps`, `--chains` and `--rounds`, each defaulting to the planner's own setting.
 #[derive(Debug, clap::Args)]
 pub(crate) struct SamplerArgs {
     /// Langevin steps per chain (default: the planner's).
@@ -11,6 +11,10 @@ pub(crate) struct SamplerArgs {
     /// Chains in the batch (default: the planner's).
     #[arg(long)]
     chains: Option<usize>,
+    /// Batches of chains at most, another run while no chain ends with every term holding
+    /// (default: the planner's).
+    #[arg(long)]
+    rounds: Option<usize>,
 }
 
 impl SamplerArgs {
@@ -20,6 +24,7 @@ impl SamplerArgs {
         SamplerSettings {
             n_steps: self.steps.unwrap_or(defaults.n_steps),
             n_chains: self.chains.unwrap_or(defaults.n_chains),
+            max_rounds: self.rounds.unwrap_or(defaults.max_rounds),
             ..defaults
         }
     }

@@ -30,6 +30,11 @@ pub struct SamplerSettings {
     pub n_steps: usize,
     /// Chains in the batch: the first starts from the current layout, the others from random layouts.
     pub n_chains: usize,
+    /// Batches of chains at most. When no chain of a batch ends with every term holding and the
+    /// layout physical, another batch is run from new random layouts; the best batch's best chain
+    /// wins. A chain that starts on a flat stretch of energy, far from where a term holds, can end
+    /// where it started; more starts find the way.
+    pub max_rounds: usize,
     /// Largest move of one coordinate in one step at the start, metres (the preconditioned step size).
     pub step_m: f64,
     /// Step size at the last step, metres; the step shrinks geometrically from `step_m` to this.
@@ -53,6 +58,7 @@ impl Default for SamplerSettings {
         SamplerSettings {
             n_steps: 100,
             n_chains: 8,
+            max_rounds: 5,
             step_m: 0.03,
             final_step_m: 0.001,
             noise_m: 0.01,
@@ -73,9 +79,9 @@ impl SamplerSettings {
 
     fn check(&self) -> Result<()> {
         let positive = |v: f64| v.is_finite() && v > 0.0;
-        if self.n_steps == 0 || self.n_chains == 0 {
+        if self.n_steps == 0 || self.n_chains == 0 || self.max_rounds == 0 {
             return Err(Error::invalid(
-                "sampler settings: n_steps and n_chains must be at least 1",
+                "sampler settings: n_steps, n_chains and max_rounds must be at least 1",
             ));
         }
         if !positive(self.step_m) || !positive(self.final_step_m) {
@@ -224,7 +230,31 @@ pub fn sample_until(
 ) -> Result<Option<SampleResult>> {
     settings.check()?;
     let problem = Problem::new(scene, goal, models, settings)?;
-    Ok(problem.run(rng, should_stop))
+    // A batch is judged as its chains are: by what fails (terms that do not hold, physical
+    // violations), then by the energy of its best chain.
+    let key = |r: &SampleResult| {
+        (
+            r.terms.iter().filter(|t| !t.satisfied).count() + r.n_physical_violations,
+            r.chains[r.best_chain].total,
+        )
+    };
+    let mut best: Option<(SampleResult, (usize, f64))> = None;
+    for _ in 0..settings.max_rounds {
+        let Some(result) = problem.run(rng, should_stop) else {
+            return Ok(None);
+        };
+        let k = key(&result);
+        let better = best
+            .as_ref()
+            .is_none_or(|(_, kb)| k.0 < kb.0 || (k.0 == kb.0 && k.1 < kb.1));
+        if better {
+            best = Some((result, k));
+        }
+        if k.0 == 0 {
+            break;
+        }
+    }
+    Ok(best.map(|(result, _)| result))
 }
 
 /// One term, resolved to its energy and its index lists.
@@ -413,9 +443,12 @@ impl<'a> Problem<'a> {
             .map(|f| [f.size()[0] as f32, f.size()[1] as f32])
             .collect();
         let ws = scene.workspace;
+        // A micrometre inside the edges: a centre clamped to `lo + half` can put its footprint's
+        // edge a rounding error outside the workspace, and the plan would not be physical.
+        const EDGE_MARGIN_M: f64 = 1e-6;
         let range = |lo: f64, hi: f64, half: f64| {
-            if lo + half <= hi - half {
-                (lo + half, hi - half)
+            if lo + half + EDGE_MARGIN_M <= hi - half - EDGE_MARGIN_M {
+                (lo + half + EDGE_MARGIN_M, hi - half - EDGE_MARGIN_M)
             } else {
                 let mid = 0.5 * (lo + hi);
                 (mid, mid)

@@ -286,6 +286,71 @@ fn a_contradiction_reports_unsatisfied_terms() {
     assert!(result.terms.iter().any(|t| !t.satisfied && t.energy > t.threshold));
 }
 
+/// A hinge that goes flat a few centimetres short of where it holds: a chain that starts further
+/// away sees no slope at all.
+struct CappedHinge {
+    hinge: HingeRelation,
+    cap: f32,
+}
+
+impl RelationEnergy for CappedHinge {
+    fn energy(&self, pairs: &[BoxPair], energy: &mut [f32]) {
+        self.hinge.energy(pairs, energy);
+        for e in energy.iter_mut() {
+            *e = e.min(self.cap);
+        }
+    }
+
+    fn energy_and_grad(&self, pairs: &[BoxPair], energy: &mut [f32], gs: &mut [[f32; 2]], gr: &mut [[f32; 2]]) {
+        self.hinge.energy_and_grad(pairs, energy, gs, gr);
+        for (k, e) in energy.iter_mut().enumerate() {
+            if *e >= self.cap {
+                *e = self.cap;
+                gs[k] = [0.0; 2];
+                gr[k] = [0.0; 2];
+            }
+        }
+    }
+}
+
+#[test]
+fn another_round_of_chains_runs_only_while_a_term_fails() {
+    // "a right of b", with a slope only within 5 cm of where it holds; a starts 50 cm short.
+    let scene = scene(vec![cube("a", 0.5, -0.3), cube("b", 0.5, 0.2)]);
+    let goal = Goal::new(vec![relation("right", &[0], &[1])]);
+    let capped = TermModel {
+        energy: ConceptEnergy::Relation(Arc::new(CappedHinge {
+            hinge: HingeRelation { axis: 1, sign: 1.0 },
+            cap: (STIFFNESS * 0.05f64.powi(2)) as f32,
+        })),
+        ..right()
+    };
+    let models = [capped];
+    let with_rounds = |max_rounds: usize, seed: u64| {
+        let settings = SamplerSettings {
+            n_chains: 2,
+            max_rounds,
+            seed,
+            record_frames: false,
+            ..SamplerSettings::default()
+        };
+        sample(&scene, &goal, &models, &settings, &mut settings.rng()).expect("sample")
+    };
+    let (mut held_one, mut held_six) = (0, 0);
+    for seed in 0..20 {
+        let (one, six) = (with_rounds(1, seed), with_rounds(6, seed));
+        held_one += usize::from(one.all_satisfied());
+        held_six += usize::from(six.all_satisfied());
+        if one.all_satisfied() {
+            assert_eq!(one, six, "seed {seed}: the first round held, so it is the only one");
+        }
+    }
+    assert!(
+        held_six >= held_one + 5,
+        "{held_one} of 20 held in one round, {held_six} in up to six"
+    );
+}
+
 #[test]
 fn no_room_beyond_the_edge_is_reported_and_objects_stay_in_bounds() {
     // The reference touches the workspace's left edge (y = −0.5): nothing fits to its left.
@@ -389,6 +454,11 @@ fn mismatched_models_are_refused() {
     assert!(sample(&scene, &goal, &[row()], &settings, &mut settings.rng()).is_err());
     let bad = SamplerSettings { n_steps: 0, ..settings };
     assert!(sample(&scene, &goal, &[left()], &bad, &mut bad.rng()).is_err());
+    let no_rounds = SamplerSettings {
+        max_rounds: 0,
+        ..settings
+    };
+    assert!(sample(&scene, &goal, &[left()], &no_rounds, &mut no_rounds.rng()).is_err());
 }
 
 /// Replays actions and checks that every place target is free of objects that have yet to move.

@@ -45,6 +45,26 @@ fn round_trips_through_json() {
 }
 
 #[test]
+fn positions_are_read_to_the_last_bit() {
+    // A position a generator wrote with 17 significant digits, which a parser that is not
+    // correctly rounded reads one bit off; an object that does not move must stay where it was.
+    let text = GOOD.replace(
+        "[0.40, -0.10, 0.01]",
+        "[0.3339146980901114, -0.42762896459542643, 0.01]",
+    );
+    let scene = Scene::from_json(&text).unwrap();
+    assert_eq!(
+        scene.objects[0].position[1].to_bits(),
+        (-0.42762896459542643f64).to_bits()
+    );
+    let again = Scene::from_json(&scene.to_json()).unwrap();
+    assert_eq!(
+        again.objects[0].position[1].to_bits(),
+        scene.objects[0].position[1].to_bits()
+    );
+}
+
+#[test]
 fn unknown_version_is_refused() {
     let err = refused(&GOOD.replace("\"version\": 1", "\"version\": 2"));
     assert_eq!(field_of(&err), "version");

@@ -178,6 +178,84 @@ pub(crate) fn mix_axes(a: &PairSample, b: &PairSample) -> PairSample {
     }
 }
 
+/// The smallest and largest extent of any box of the pairs, along either axis.
+pub(crate) fn size_range(pairs: &[PairSample]) -> [f32; 2] {
+    pairs
+        .iter()
+        .flat_map(|p| p.subject_size.into_iter().chain(p.reference_size))
+        .fold([f32::INFINITY, 0.0f32], |r, s| [r[0].min(s), r[1].max(s)])
+}
+
+/// A pair whose boxes take new extents, each box and axis apart, drawn log-uniformly from
+/// `range`, with the pair's arrangement along each axis kept. Where the two extents are apart,
+/// their facing edges stay put, so the gap between them is kept; where they overlap, each box is
+/// resized about its centre, and the axis keeps its old extents if that would change the order of
+/// any subject edge and reference edge (the signs of its corner differences). An axis whose new
+/// extents would not fit on the table keeps its old ones too.
+pub(crate) fn resize_boxes(p: &PairSample, range: [f32; 2], rng: &mut ChaCha8Rng) -> PairSample {
+    let (ln_lo, ln_hi) = (range[0].max(1e-3).ln(), range[1].max(1e-3).ln());
+    let mut draw = || {
+        if ln_hi > ln_lo {
+            rng.random_range(ln_lo..ln_hi).exp()
+        } else {
+            range[1]
+        }
+    };
+    let mut q = *p;
+    for a in 0..2 {
+        let (s_size, r_size) = (draw(), draw());
+        let (sc, ss, rc, rs) = (
+            p.subject_center[a],
+            p.subject_size[a],
+            p.reference_center[a],
+            p.reference_size[a],
+        );
+        let (s_lo, s_hi, r_lo, r_hi) = (sc - 0.5 * ss, sc + 0.5 * ss, rc - 0.5 * rs, rc + 0.5 * rs);
+        let (new_sc, new_rc) = if s_hi <= r_lo {
+            (s_hi - 0.5 * s_size, r_lo + 0.5 * r_size)
+        } else if r_hi <= s_lo {
+            (s_lo + 0.5 * s_size, r_hi - 0.5 * r_size)
+        } else {
+            (sc, rc)
+        };
+        let order = |sc: f32, ss: f32, rc: f32, rs: f32| {
+            let (s, r) = ([sc - 0.5 * ss, sc + 0.5 * ss], [rc - 0.5 * rs, rc + 0.5 * rs]);
+            [s[0] < r[0], s[1] < r[1], s[0] < r[1], s[1] < r[0]]
+        };
+        let lo = (new_sc - 0.5 * s_size).min(new_rc - 0.5 * r_size);
+        let hi = (new_sc + 0.5 * s_size).max(new_rc + 0.5 * r_size);
+        let fits = hi - lo <= 2.0 * p.table_half[a];
+        if fits && order(new_sc, s_size, new_rc, r_size) == order(sc, ss, rc, rs) {
+            q.subject_center[a] = new_sc;
+            q.subject_size[a] = s_size;
+            q.reference_center[a] = new_rc;
+            q.reference_size[a] = r_size;
+        }
+    }
+    q
+}
+
+/// A start point for a negative just past the nearest edge that every example keeps to: of the
+/// corner differences with the same sign in every example (`signs`, from `RelationStats`), the one
+/// nearest zero for `p`, the subject moved along its axis until it has the other sign, by `past_m`
+/// metres. None when the examples share no sign or the table has no room past the edge.
+pub(crate) fn edge_start(p: &PairSample, signs: &[i8; 8], past_m: f32) -> Option<[f32; 2]> {
+    let f = p.features();
+    let k = (0..8)
+        .filter(|&k| signs[k] != 0)
+        .min_by(|&i, &j| f[i].abs().total_cmp(&f[j].abs()))?;
+    let (a, sign) = (k % 2, f32::from(signs[k]));
+    let f_m = f[k] / UNITS_PER_METRE;
+    let mut c = p.subject_center;
+    c[a] -= f_m + sign * past_m;
+    clamp_center(&mut c, p.subject_size, p.table_half);
+    let moved = PairSample {
+        subject_center: c,
+        ..*p
+    };
+    (moved.features()[k] * sign < 0.0).then_some(c)
+}
+
 /// Clamps a centre so a box of `size` stays on the table.
 pub(crate) fn clamp_center(c: &mut [f32; 2], size: [f32; 2], table_half: [f32; 2]) {
     for a in 0..2 {

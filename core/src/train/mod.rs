@@ -145,6 +145,12 @@ pub(crate) struct Hyper {
     /// extents from another (`data::mix_axes`), so they cover every combination of the examples'
     /// offsets along the two table axes.
     pub(crate) mix_axes: bool,
+    /// Whether a relation's positives take new box extents from the range of its examples'
+    /// (`data::resize_boxes`), the gaps and the order of the edges kept.
+    pub(crate) resize_boxes: bool,
+    /// Share of each step's negatives put just past the nearest edge that no example crosses
+    /// (`data::edge_start`), without Langevin refinement.
+    pub(crate) edge_negative_share: f32,
     /// Threads for the shapes' Langevin chains (not a figure of the run: results do not depend on it).
     #[serde(skip)]
     pub(crate) threads: usize,
@@ -172,6 +178,15 @@ impl Hyper {
         // TP (seen colours / unseen colours / unseen objects, the mean of four seeds; 30 steps:
         // 98 / 96 / 97 %). Containment keeps its own pairs: mixed, put-block-in-bowl fell from 87
         // to 40–77 %.
+        // Ten examples have few large objects, and the energies' edges followed the centres more
+        // than the facing edges: a 15 cm bowl was called left of a 4 cm ring with 2 cm of overlap.
+        // Positives with their boxes resized over the examples' range of sizes (gaps kept), and
+        // an eighth of the negatives just past the nearest edge that every example keeps to,
+        // took comp-one-step from 97.2 / 96.2 / 96.7 to 99.5 / 99.7 / 99.7 % TP and behind and
+        // front to 100 % (the mean of four seeds, 1000 episodes, one batch of chains). The energy
+        // off a relation's side is flatter with them, so a chain that starts far on the wrong side
+        // can stay there: the sampler's further batches (`SamplerSettings::max_rounds`) find the
+        // way, and left and right reach 99.7–100 %.
         let n_steps = if n_examples > 20 { 2000 } else { 700 };
         // Shapes learn ten times too slowly at the reference's 3e-4 (their energies stayed within
         // 1e-3 of each other): 3e-3 took circle 80 → 94 % TP and line 21 → 73 %. With the form
@@ -197,6 +212,12 @@ impl Hyper {
             raw_negative_share,
             grad_clip_norm: 0.5,
             mix_axes: kind == ConceptKind::Relation && !contains,
+            resize_boxes: kind == ConceptKind::Relation && !contains,
+            edge_negative_share: if kind == ConceptKind::Relation && !contains {
+                0.125
+            } else {
+                0.0
+            },
             threads: s.threads.unwrap_or(1).max(1),
         }
     }
@@ -204,6 +225,11 @@ impl Hyper {
     /// How many of `b` negatives stay unrefined.
     pub(crate) fn n_raw_negatives(&self, b: usize) -> usize {
         ((b as f32 * self.raw_negative_share).round() as usize).min(b)
+    }
+
+    /// How many of `b` negatives start just past an edge (after the unrefined ones).
+    pub(crate) fn n_edge_negatives(&self, b: usize) -> usize {
+        ((b as f32 * self.edge_negative_share) as usize).min(b - self.n_raw_negatives(b))
     }
 
     /// The Langevin step on world-metre coordinates with world-metre gradients.

@@ -106,6 +106,7 @@ pub(crate) fn train(
     let mixing = Mixing {
         on: hyper.mix_axes,
         may_overlap: positives.iter().any(PairSample::boxes_overlap),
+        sizes: hyper.resize_boxes.then(|| data::size_range(&positives)),
     };
     for step in 0..hyper.n_steps {
         let net = model.to_inference();
@@ -133,6 +134,14 @@ pub(crate) fn train(
         for (q, p) in neg.iter_mut().zip(&pos).take(n_raw) {
             q.subject_center = data::relation_start(p, rng);
         }
+        // The next ones start just past the nearest edge that every example keeps to, also unrefined.
+        let n_edge = hyper.n_edge_negatives(b);
+        for (q, p) in neg.iter_mut().zip(&pos).skip(n_raw).take(n_edge) {
+            let past_m = rng.random_range(EDGE_PAST_M.0..EDGE_PAST_M.1);
+            q.subject_center =
+                data::edge_start(p, &stats.signs(), past_m).unwrap_or_else(|| data::relation_start(p, rng));
+        }
+        let n_raw = n_raw + n_edge;
         let mut pre: Vec<[f32; 2]> = neg[..n_raw].iter().map(|q| q.subject_center).collect();
         pre.extend(langevin(&net, &mut neg[n_raw..], hyper, rng));
         // v = ∇ₓE at the final samples, for the KL term.
@@ -248,7 +257,13 @@ pub(crate) struct Mixing {
     pub(crate) on: bool,
     /// Whether some example pair overlaps; if none does, neither may a mixed one.
     pub(crate) may_overlap: bool,
+    /// The examples' box extents, smallest and largest, when positives are resized
+    /// (`Hyper::resize_boxes`).
+    pub(crate) sizes: Option<[f32; 2]>,
 }
+
+/// How far past an edge a negative of `data::edge_start` is put, metres.
+const EDGE_PAST_M: (f32, f32) = (0.002, 0.04);
 
 /// Mixed pairs drawn for one positive before it falls back to a plain example pair.
 const MIX_TRIES: usize = 8;
@@ -258,6 +273,14 @@ const MIX_TRIES: usize = 8;
 /// relation that holds along either axis (near) it can put a subject on its reference, so a mixed
 /// pair that overlaps is drawn again unless some example overlaps too.
 pub(crate) fn draw_positive(positives: &[PairSample], mixing: Mixing, rng: &mut ChaCha8Rng) -> PairSample {
+    let p = draw_mixed(positives, mixing, rng);
+    match mixing.sizes {
+        Some(sizes) => data::resize_boxes(&p, sizes, rng),
+        None => p,
+    }
+}
+
+fn draw_mixed(positives: &[PairSample], mixing: Mixing, rng: &mut ChaCha8Rng) -> PairSample {
     let p = positives[rng.random_range(0..positives.len())];
     if !mixing.on {
         return p;

@@ -455,11 +455,75 @@ fn mixed_positives_overlap_only_when_an_example_does() {
     let near = [pair([0.0, 0.06], [0.0, 0.0]), pair([0.06, 0.0], [0.0, 0.0])];
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let draw = |positives: &[PairSample], may_overlap: bool, rng: &mut ChaCha8Rng| {
-        let mixing = Mixing { on: true, may_overlap };
+        let mixing = Mixing {
+            on: true,
+            may_overlap,
+            sizes: None,
+        };
         (0..200)
             .filter(|_| draw_positive(positives, mixing, rng).boxes_overlap())
             .count()
     };
     assert_eq!(draw(&near, false, &mut rng), 0);
     assert!(draw(&near, true, &mut rng) > 0);
+}
+
+#[test]
+fn resized_boxes_keep_their_gaps_and_the_order_of_their_edges() {
+    use super::data::{PairSample, resize_boxes};
+    // Apart along y (a 1 cm gap, the subject on the low side), overlapping along x.
+    let p = PairSample {
+        subject_center: [0.005, -0.035],
+        subject_size: [0.04, 0.05],
+        reference_center: [0.0, 0.02],
+        reference_size: [0.06, 0.04],
+        table_half: [0.25, 0.5],
+    };
+    let signs = |q: &PairSample| q.features().map(|f| f > 0.0);
+    let edges = |c: f32, s: f32| (c - 0.5 * s, c + 0.5 * s);
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut resized_x = 0;
+    for _ in 0..500 {
+        let q = resize_boxes(&p, [0.03, 0.18], &mut rng);
+        for s in q.subject_size.into_iter().chain(q.reference_size) {
+            assert!((0.03..=0.18).contains(&s), "size {s}");
+        }
+        assert_eq!(signs(&q), signs(&p));
+        // The facing edges along y stay where they were.
+        let (_, subject_hi) = edges(q.subject_center[1], q.subject_size[1]);
+        let (reference_lo, _) = edges(q.reference_center[1], q.reference_size[1]);
+        assert!((subject_hi + 0.01).abs() < 1e-6 && reference_lo.abs() < 1e-6);
+        // Along x each box keeps its centre.
+        assert_eq!([q.subject_center[0], q.reference_center[0]], [0.005, 0.0]);
+        resized_x += usize::from(q.subject_size[0] != p.subject_size[0]);
+    }
+    // The subject lies within the reference along x: a draw that would take it past either of
+    // the reference's edges is refused.
+    assert!((100..500).contains(&resized_x), "{resized_x} of 500 resized along x");
+}
+
+#[test]
+fn an_edge_negative_is_just_past_the_nearest_edge_every_example_keeps_to() {
+    use super::data::{PairSample, RelationStats, edge_start};
+    // Subjects left of their references (every odd corner difference negative), at different gaps.
+    let pair = |subject_x: f32, subject_y: f32| PairSample {
+        subject_center: [subject_x, subject_y],
+        subject_size: [0.04, 0.04],
+        reference_center: [0.0, 0.0],
+        reference_size: [0.06, 0.06],
+        table_half: [0.25, 0.5],
+    };
+    let stats = RelationStats::new(&[pair(0.02, -0.06), pair(-0.15, -0.1), pair(0.2, -0.2)]);
+    assert_eq!(stats.signs(), [0, -1, 0, -1, 0, -1, 0, -1]);
+    let p = pair(0.02, -0.08);
+    let c = edge_start(&p, &stats.signs(), 0.01).expect("room past the edge");
+    // The nearest edge is the subject's right side against the reference's left side: the subject
+    // moves along y only, until it overlaps the reference by 1 cm.
+    assert_eq!(c[0], p.subject_center[0]);
+    let subject_hi = c[1] + 0.02;
+    assert!((subject_hi - (-0.03 + 0.01)).abs() < 1e-6, "{subject_hi}");
+    let moved = PairSample { subject_center: c, ..p };
+    assert!(!stats.looks_satisfied(&moved));
+    // No shared sign, no edge.
+    assert_eq!(edge_start(&p, &[0; 8], 0.01), None);
 }
