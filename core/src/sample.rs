@@ -7,7 +7,9 @@
 //! relation whose concept allows overlap). Several chains run in one batch, one from the current layout
 //! and the rest from random restarts; each step is an RMSprop-preconditioned gradient step in metres
 //! plus Gaussian noise annealed to zero. The chain with the fewest unsatisfied terms (then the lowest
-//! energy) wins, and moved objects that need not move are put back.
+//! energy) wins, and moved objects that need not move are put back. While no chain of a batch ends
+//! with every term holding, another batch runs from new random starts, up to `max_rounds`; the best
+//! batch wins.
 //!
 //! # Invariant
 //! The result depends only on the inputs and the RNG passed in: the same scene, goal, models, settings
@@ -187,7 +189,7 @@ pub struct SampleResult {
     pub best_chain: usize,
     /// Every step of the winning chain (empty when frames were not recorded).
     pub frames: Vec<Frame>,
-    /// Every chain's end.
+    /// Every chain's end, of the winning batch.
     pub chains: Vec<ChainEnd>,
     /// Each term's energy and verdict on `layout`.
     pub terms: Vec<TermReport>,
@@ -246,7 +248,7 @@ pub fn sample_until(
         let k = key(&result);
         let better = best
             .as_ref()
-            .is_none_or(|(_, kb)| k.0 < kb.0 || (k.0 == kb.0 && k.1 < kb.1));
+            .is_none_or(|(_, kb)| k.0.cmp(&kb.0).then(k.1.total_cmp(&kb.1)).is_lt());
         if better {
             best = Some((result, k));
         }

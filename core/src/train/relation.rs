@@ -269,9 +269,12 @@ const EDGE_PAST_M: (f32, f32) = (0.002, 0.04);
 const MIX_TRIES: usize = 8;
 
 /// One training positive before augmentation: an example pair, or two mixed across the axes
-/// (`data::mix_axes`). Mixing assumes a relation is a condition along x and one along y; for a
-/// relation that holds along either axis (near) it can put a subject on its reference, so a mixed
-/// pair that overlaps is drawn again unless some example overlaps too.
+/// (`data::mix_axes`), with its boxes resized when `mixing.sizes` is set (`data::resize_boxes`).
+/// Mixing assumes a relation is a condition along x and one along y; for a relation that holds
+/// along either axis (near) it can put a subject on its reference, so a mixed pair that overlaps
+/// is drawn again unless some example overlaps too. Resizing keeps every gap and the order of the
+/// edges, so it assumes only that a relation is about where the boxes' edges are, not their sizes
+/// (which the planner cannot change).
 pub(crate) fn draw_positive(positives: &[PairSample], mixing: Mixing, rng: &mut ChaCha8Rng) -> PairSample {
     let p = draw_mixed(positives, mixing, rng);
     match mixing.sizes {
