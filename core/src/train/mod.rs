@@ -186,7 +186,9 @@ impl Hyper {
         // front to 100 % (the mean of four seeds, 1000 episodes, one batch of chains). The energy
         // off a relation's side is flatter with them, so a chain that starts far on the wrong side
         // can stay there: the sampler's further batches (`SamplerSettings::max_rounds`) find the
-        // way, and left and right reach 99.7–100 %.
+        // way, and left and right reach 99.7–100 %. Containment takes the edge negatives too (a
+        // subject just over its reference's rim: put-block-in-bowl 87 / 88 / 89 → 100 / 100 / 94)
+        // but not the resizing (62 / 61 / 53).
         let n_steps = if n_examples > 20 { 2000 } else { 700 };
         // Shapes learn ten times too slowly at the reference's 3e-4 (their energies stayed within
         // 1e-3 of each other): 3e-3 took circle 80 → 94 % TP and line 21 → 73 %. With the form
@@ -213,11 +215,7 @@ impl Hyper {
             grad_clip_norm: 0.5,
             mix_axes: kind == ConceptKind::Relation && !contains,
             resize_boxes: kind == ConceptKind::Relation && !contains,
-            edge_negative_share: if kind == ConceptKind::Relation && !contains {
-                0.125
-            } else {
-                0.0
-            },
+            edge_negative_share: if kind == ConceptKind::Relation { 0.125 } else { 0.0 },
             threads: s.threads.unwrap_or(1).max(1),
         }
     }

@@ -437,6 +437,11 @@ fn relations_mix_their_pairs_across_axes_but_containment_and_shapes_do_not() {
     assert!(Hyper::new(ConceptKind::Relation, 10, false, &s).mix_axes);
     assert!(!Hyper::new(ConceptKind::Relation, 40, true, &s).mix_axes);
     assert!(!Hyper::new(ConceptKind::Shape, 10, false, &s).mix_axes);
+    // Resizing follows mixing; edge negatives are for every relation, containment too.
+    assert!(Hyper::new(ConceptKind::Relation, 10, false, &s).resize_boxes);
+    assert!(!Hyper::new(ConceptKind::Relation, 40, true, &s).resize_boxes);
+    assert!(Hyper::new(ConceptKind::Relation, 40, true, &s).n_edge_negatives(128) > 0);
+    assert_eq!(Hyper::new(ConceptKind::Shape, 10, false, &s).n_edge_negatives(64), 0);
 }
 
 #[test]
