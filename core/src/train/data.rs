@@ -210,22 +210,19 @@ pub(crate) fn resize_boxes(p: &PairSample, range: [f32; 2], rng: &mut ChaCha8Rng
             p.reference_center[a],
             p.reference_size[a],
         );
-        let (s_lo, s_hi, r_lo, r_hi) = (sc - 0.5 * ss, sc + 0.5 * ss, rc - 0.5 * rs, rc + 0.5 * rs);
-        let (new_sc, new_rc) = if s_hi <= r_lo {
-            (s_hi - 0.5 * s_size, r_lo + 0.5 * r_size)
-        } else if r_hi <= s_lo {
-            (s_lo + 0.5 * s_size, r_hi - 0.5 * r_size)
+        let edges = |c: f32, size: f32| [c - 0.5 * size, c + 0.5 * size];
+        let (s, r) = (edges(sc, ss), edges(rc, rs));
+        let (new_sc, new_rc) = if s[1] <= r[0] {
+            (s[1] - 0.5 * s_size, r[0] + 0.5 * r_size)
+        } else if r[1] <= s[0] {
+            (s[0] + 0.5 * s_size, r[1] - 0.5 * r_size)
         } else {
             (sc, rc)
         };
-        let order = |sc: f32, ss: f32, rc: f32, rs: f32| {
-            let (s, r) = ([sc - 0.5 * ss, sc + 0.5 * ss], [rc - 0.5 * rs, rc + 0.5 * rs]);
-            [s[0] < r[0], s[1] < r[1], s[0] < r[1], s[1] < r[0]]
-        };
-        let lo = (new_sc - 0.5 * s_size).min(new_rc - 0.5 * r_size);
-        let hi = (new_sc + 0.5 * s_size).max(new_rc + 0.5 * r_size);
-        let fits = hi - lo <= 2.0 * p.table_half[a];
-        if fits && order(new_sc, s_size, new_rc, r_size) == order(sc, ss, rc, rs) {
+        let (new_s, new_r) = (edges(new_sc, s_size), edges(new_rc, r_size));
+        let order = |s: [f32; 2], r: [f32; 2]| [s[0] < r[0], s[1] < r[1], s[0] < r[1], s[1] < r[0]];
+        let fits = new_s[1].max(new_r[1]) - new_s[0].min(new_r[0]) <= 2.0 * p.table_half[a];
+        if fits && order(new_s, new_r) == order(s, r) {
             q.subject_center[a] = new_sc;
             q.subject_size[a] = s_size;
             q.reference_center[a] = new_rc;

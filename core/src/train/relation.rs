@@ -108,6 +108,7 @@ pub(crate) fn train(
         may_overlap: positives.iter().any(PairSample::boxes_overlap),
         sizes: hyper.resize_boxes.then(|| data::size_range(&positives)),
     };
+    let shared_signs = stats.signs();
     for step in 0..hyper.n_steps {
         let net = model.to_inference();
         let pos: Vec<PairSample> = (0..b)
@@ -139,7 +140,7 @@ pub(crate) fn train(
         for (q, p) in neg.iter_mut().zip(&pos).skip(n_raw).take(n_edge) {
             let past_m = rng.random_range(EDGE_PAST_M.0..EDGE_PAST_M.1);
             q.subject_center =
-                data::edge_start(p, &stats.signs(), past_m).unwrap_or_else(|| data::relation_start(p, rng));
+                data::edge_start(p, &shared_signs, past_m).unwrap_or_else(|| data::relation_start(p, rng));
         }
         let n_raw = n_raw + n_edge;
         let mut pre: Vec<[f32; 2]> = neg[..n_raw].iter().map(|q| q.subject_center).collect();
