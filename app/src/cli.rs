@@ -39,6 +39,9 @@ enum Command {
     Concepts(crate::concepts_cmd::ConceptsCommand),
     /// Serve the browser workbench.
     Serve(crate::serve::ServeArgs),
+    /// Drive a Universal Robots arm (or the fake controller), safely.
+    #[command(subcommand)]
+    Arm(crate::arm::cmd::ArmCommand),
 }
 
 /// Runs the command line and returns the process status.
@@ -74,7 +77,7 @@ impl Cli {
         match &self.command {
             Command::Parse(a) => a.json,
             Command::Plan(a) => a.json,
-            Command::Bench(_) | Command::Train(_) | Command::Concepts(_) | Command::Serve(_) => false,
+            Command::Bench(_) | Command::Train(_) | Command::Concepts(_) | Command::Serve(_) | Command::Arm(_) => false,
         }
     }
 }
@@ -87,6 +90,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Train(args) => crate::train_cmd::run(args),
         Command::Concepts(cmd) => crate::concepts_cmd::run(cmd),
         Command::Serve(args) => crate::serve::run(args),
+        Command::Arm(cmd) => crate::arm::cmd::run(cmd),
     }
 }
 

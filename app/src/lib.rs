@@ -3,6 +3,7 @@
 //! Everything that touches files, sockets, threads or the terminal lives here; the planning itself
 //! is `srem-core`.
 
+pub mod arm;
 pub mod cli;
 pub mod files;
 pub mod library_files;

@@ -1,0 +1,172 @@
+//! `srem arm check | run | fake-ur`: the arm from the terminal, under the same rules as the page.
+
+use std::io::BufRead as _;
+use std::net::IpAddr;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use anyhow::{Context as _, bail};
+use srem_robot::{HOME_JOINTS, MotionSettings, plan_pick_places, validate};
+
+use super::config::ArmConfig;
+use super::driver::{RunScope, SystemClock, UrDriver};
+use super::fake::{FakeUr, FakeUrConfig, Knobs};
+
+/// `srem arm …`.
+#[derive(Debug, clap::Subcommand)]
+pub enum ArmCommand {
+    /// Print the arm's state and every arming check.
+    Check {
+        /// The arm config (`arm.toml`).
+        #[arg(long)]
+        config: PathBuf,
+    },
+    /// Plan an instruction and preview it; with --step N or --all, run it after confirmation.
+    Run {
+        /// The arm config (`arm.toml`).
+        #[arg(long)]
+        config: PathBuf,
+        /// The scene file.
+        #[arg(long)]
+        scene: PathBuf,
+        /// The instruction.
+        #[arg(long)]
+        instruction: String,
+        /// Run this many steps, one per confirmation (the default is a preview only).
+        #[arg(long, conflicts_with = "all")]
+        step: Option<usize>,
+        /// Run every step (asks twice).
+        #[arg(long)]
+        all: bool,
+    },
+    /// A fake UR controller on loopback (Dashboard, RTDE, secondary port).
+    FakeUr {
+        /// Loopback address to bind.
+        #[arg(long, default_value = "127.0.0.1")]
+        host: IpAddr,
+        /// Dashboard, RTDE and secondary ports.
+        #[arg(long, num_args = 3, default_values_t = [29999u16, 30004, 30002])]
+        ports: Vec<u16>,
+        /// The scene on the table.
+        #[arg(long)]
+        scene: Option<PathBuf>,
+    },
+}
+
+/// Runs `srem arm …`.
+pub fn run(cmd: ArmCommand) -> anyhow::Result<()> {
+    let rt = tokio::runtime::Runtime::new()?;
+    rt.block_on(run_async(cmd))
+}
+
+fn confirm(question: &str) -> anyhow::Result<bool> {
+    eprint!("{question} [type yes] ");
+    let mut line = String::new();
+    std::io::stdin().lock().read_line(&mut line)?;
+    Ok(line.trim() == "yes")
+}
+
+async fn run_async(cmd: ArmCommand) -> anyhow::Result<()> {
+    match cmd {
+        ArmCommand::Check { config } => {
+            let config = ArmConfig::load(&config)?;
+            let mut driver =
+                UrDriver::connect(config, Arc::new(SystemClock), MotionSettings::default().approach_gap_m).await?;
+            let status = driver.status().borrow().clone();
+            crate::outln!("{}", serde_json::to_string_pretty(&status)?);
+            for c in driver.checks(None).await {
+                crate::outln!("{} {:<32} {}", if c.ok { "ok  " } else { "FAIL" }, c.name, c.detail);
+            }
+            Ok(())
+        }
+        ArmCommand::Run {
+            config,
+            scene,
+            instruction,
+            step,
+            all,
+        } => {
+            let config = ArmConfig::load(&config)?;
+            let scene = crate::files::read_scene(&scene)?;
+            let library = crate::library_files::load_library(None)?;
+            let plan = crate::plan(&scene, &instruction, library, srem_core::SamplerSettings::default())?;
+            let actions: Vec<srem_core::PickPlace> =
+                serde_json::from_value(plan.json["actions"].clone()).context("reading the plan's actions")?;
+            let requests = super::pick_place_requests(&scene, &actions)?;
+            let settings = MotionSettings::default();
+            let motion = plan_pick_places(&HOME_JOINTS, &requests, &settings)?;
+            let validated = validate(&motion)?;
+            let mut driver = UrDriver::connect(config, Arc::new(SystemClock), settings.approach_gap_m).await?;
+            let preview = driver.preview(&validated, "terminal")?;
+            for p in &preview.programs {
+                crate::outln!(
+                    "# program {} ({:?}), predicted {:.1} s",
+                    p.index,
+                    p.object_id,
+                    p.predicted_s
+                );
+                crate::outln!("{}", p.script);
+            }
+            crate::outln!("digest {}  total {:.1} s", preview.digest, preview.total_s);
+            let steps = match (step, all) {
+                (None, false) => return Ok(()),
+                (Some(n), _) => n,
+                (None, true) => preview.programs.len(),
+            };
+            if !confirm("Is the cell clear, the speed slider low, and a hand on the e-stop?")? {
+                bail!("not confirmed; nothing was sent");
+            }
+            if all && !confirm("Run ALL steps without stopping between them?")? {
+                bail!("run all not confirmed; nothing was sent");
+            }
+            let mut token = driver.arm("terminal", &preview.digest, true, all).await?;
+            let scope = if all { RunScope::All } else { RunScope::Step };
+            for k in 0..steps {
+                if k > 0 && !all {
+                    if !confirm(&format!("Run step {k}?"))? {
+                        break;
+                    }
+                    driver.poll();
+                    if driver.status().borrow().armed_by.is_none() {
+                        token = driver.arm("terminal", &preview.digest, true, false).await?;
+                    }
+                }
+                let report = driver.run("terminal", &token.token, scope).await?;
+                crate::outln!("ran {:?}, {} left", report.completed, report.remaining);
+                if report.remaining == 0 || all {
+                    break;
+                }
+            }
+            Ok(())
+        }
+        ArmCommand::FakeUr { host, ports, scene } => {
+            let scene = match scene {
+                Some(p) => crate::files::read_scene(&p)?,
+                None => srem_core::Scene::empty(),
+            };
+            let [d, r, s] = ports[..] else {
+                bail!("--ports takes three ports: dashboard, RTDE, secondary");
+            };
+            let fake = FakeUr::start(FakeUrConfig {
+                host,
+                ports: [d, r, s],
+                base_from_table: nalgebra::Isometry3::identity(),
+                start_joints: HOME_JOINTS,
+                scene,
+                tcp_length_m: srem_robot::TIP_OFFSET_M,
+                vacuum_pin: 0,
+                sensor_pin: 1,
+                vacuum_on_tool: false,
+                progress_register: 24,
+                knobs: Knobs::default(),
+            })
+            .await?;
+            eprintln!(
+                "fake UR on {host}: dashboard {}, RTDE {}, secondary {} (Ctrl-C ends)",
+                fake.ports[0], fake.ports[1], fake.ports[2]
+            );
+            tokio::signal::ctrl_c().await?;
+            Ok(())
+        }
+    }
+}

@@ -1,0 +1,368 @@
+//! `arm.toml`: where the robot is, its tool, the speeds, the vacuum I/O, the recorded home and the
+//! calibration points — the only source of hosts, ports, limits and poses (nothing a browser sends
+//! names one). Limits above the hard caps in code are refused, never clipped.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context as _, bail};
+use serde::Deserialize;
+use srem_robot::Joints;
+
+/// Hard caps no config can exceed (URScript's own movel/movej defaults).
+pub const HARD_MAX_TOOL_SPEED_M_S: f64 = 0.25;
+/// Hard cap on tool acceleration, m/s².
+pub const HARD_MAX_TOOL_ACCEL_M_S2: f64 = 1.2;
+/// Hard cap on joint speed, rad/s (only a `movej` would use it; the generator emits none).
+pub const HARD_MAX_JOINT_SPEED_RAD_S: f64 = 1.05;
+/// Hard cap on joint acceleration, rad/s².
+pub const HARD_MAX_JOINT_ACCEL_RAD_S2: f64 = 1.4;
+
+/// The whole config file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArmConfig {
+    /// Controller address and ports.
+    pub robot: RobotSection,
+    /// The suction tool.
+    pub tool: ToolSection,
+    /// Speeds (each ≤ its hard cap).
+    #[serde(default)]
+    pub limits: LimitsSection,
+    /// The vacuum valve and (optional) sensor.
+    pub vacuum: VacuumSection,
+    /// RTDE output registers our programs write.
+    #[serde(default)]
+    pub registers: RegistersSection,
+    /// The recorded home.
+    pub home: HomeSection,
+    /// Touched points, table frame ↔ controller base.
+    pub calibration: CalibrationSection,
+    /// The audit log (JSON lines); relative paths are beside the config file.
+    #[serde(default = "default_audit_log")]
+    pub audit_log: PathBuf,
+}
+
+/// `[robot]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSection {
+    /// Host name or address of the controller.
+    pub host: String,
+    /// Dashboard server port.
+    #[serde(default = "default_dashboard_port")]
+    pub dashboard_port: u16,
+    /// RTDE port.
+    #[serde(default = "default_rtde_port")]
+    pub rtde_port: u16,
+    /// Secondary client interface port (URScript).
+    #[serde(default = "default_script_port")]
+    pub script_port: u16,
+    /// Arm model; only `ur5e` has a kinematic model here.
+    pub model: String,
+    /// RTDE output frequency, Hz (125–500; CB3 controllers at most 125).
+    #[serde(default = "default_frequency")]
+    pub rtde_frequency_hz: f64,
+}
+
+/// `[tool]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ToolSection {
+    /// Distance from the flange to the cup's tip along the flange z axis, metres.
+    pub tcp_length_m: f64,
+    /// Tool mass, kg.
+    pub mass_kg: f64,
+    /// Centre of gravity in the flange frame, metres.
+    pub cog_m: [f64; 3],
+}
+
+/// `[limits]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsSection {
+    /// Travel between above-pick and above-place, m/s.
+    pub travel_speed_m_s: f64,
+    /// Vertical approaches, descents, lifts and retreats, m/s.
+    pub approach_speed_m_s: f64,
+    /// Tool acceleration, m/s².
+    pub accel_m_s2: f64,
+    /// How far below the expected contact the cup presses, metres (≤ 0.01).
+    pub press_m: f64,
+}
+
+impl Default for LimitsSection {
+    fn default() -> Self {
+        Self {
+            travel_speed_m_s: 0.10,
+            approach_speed_m_s: 0.03,
+            accel_m_s2: 0.3,
+            press_m: 0.003,
+        }
+    }
+}
+
+/// Which digital output bank drives the valve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IoBank {
+    /// `set_standard_digital_out` / `get_standard_digital_in` (pins 0–7).
+    Standard,
+    /// `set_tool_digital_out` / `get_tool_digital_in` (pins 0–1).
+    Tool,
+}
+
+/// `[vacuum]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VacuumSection {
+    /// Output bank of the valve.
+    pub bank: IoBank,
+    /// Output pin of the valve.
+    pub output_pin: u8,
+    /// Input pin of a vacuum sensor on the same bank (checked after each grip), if any.
+    #[serde(default)]
+    pub sensor_pin: Option<u8>,
+    /// Wait after switching, seconds.
+    #[serde(default = "default_settle")]
+    pub settle_s: f64,
+}
+
+/// `[registers]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegistersSection {
+    /// Output int register for progress (24–47, the external-client range).
+    pub progress: u8,
+    /// Output int register for the run token.
+    pub run_token: u8,
+}
+
+impl Default for RegistersSection {
+    fn default() -> Self {
+        Self {
+            progress: 24,
+            run_token: 25,
+        }
+    }
+}
+
+/// `[home]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HomeSection {
+    /// The recorded home joints, radians (read from `actual_q` at commissioning).
+    pub joints_rad: Joints,
+}
+
+/// `[calibration]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CalibrationSection {
+    /// At least 3 touched points.
+    pub points: Vec<CalibrationPoint>,
+}
+
+/// One touched point: where it is on the table and where the controller read the TCP.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CalibrationPoint {
+    /// Table frame, metres.
+    pub table_m: [f64; 3],
+    /// Controller `base` frame (`actual_TCP_pose` x, y, z), metres.
+    pub base_m: [f64; 3],
+}
+
+fn default_audit_log() -> PathBuf {
+    PathBuf::from("arm-audit.jsonl")
+}
+fn default_dashboard_port() -> u16 {
+    29999
+}
+fn default_rtde_port() -> u16 {
+    30004
+}
+fn default_script_port() -> u16 {
+    30002
+}
+fn default_frequency() -> f64 {
+    125.0
+}
+fn default_settle() -> f64 {
+    0.3
+}
+
+impl ArmConfig {
+    /// Reads and checks a config file; the audit log path is resolved beside it.
+    pub fn load(path: &Path) -> anyhow::Result<ArmConfig> {
+        let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let mut config = ArmConfig::parse(&text).with_context(|| format!("in {}", path.display()))?;
+        if config.audit_log.is_relative() {
+            let dir = path.parent().unwrap_or(Path::new("."));
+            config.audit_log = dir.join(&config.audit_log);
+        }
+        Ok(config)
+    }
+
+    /// Parses and checks config text.
+    pub fn parse(text: &str) -> anyhow::Result<ArmConfig> {
+        let config: ArmConfig = toml::from_str(text).context("arm config")?;
+        config.check()?;
+        Ok(config)
+    }
+
+    fn check(&self) -> anyhow::Result<()> {
+        if self.robot.host.trim().is_empty() {
+            bail!("robot.host is empty");
+        }
+        if self.robot.model != "ur5e" {
+            bail!(
+                "robot.model = {:?}: only \"ur5e\" has a kinematic model for the reach check",
+                self.robot.model
+            );
+        }
+        if !(125.0..=500.0).contains(&self.robot.rtde_frequency_hz) {
+            bail!(
+                "robot.rtde_frequency_hz = {} is outside [125, 500]",
+                self.robot.rtde_frequency_hz
+            );
+        }
+        let t = &self.tool;
+        in_range("tool.tcp_length_m", t.tcp_length_m, 0.0, 0.4)?;
+        in_range("tool.mass_kg", t.mass_kg, 0.0, 5.0)?;
+        for (i, c) in t.cog_m.iter().enumerate() {
+            in_range(&format!("tool.cog_m[{i}]"), *c, -0.3, 0.3)?;
+        }
+        let l = &self.limits;
+        positive_capped("limits.travel_speed_m_s", l.travel_speed_m_s, HARD_MAX_TOOL_SPEED_M_S)?;
+        positive_capped(
+            "limits.approach_speed_m_s",
+            l.approach_speed_m_s,
+            HARD_MAX_TOOL_SPEED_M_S,
+        )?;
+        positive_capped("limits.accel_m_s2", l.accel_m_s2, HARD_MAX_TOOL_ACCEL_M_S2)?;
+        in_range("limits.press_m", l.press_m, 0.0, 0.01)?;
+        let v = &self.vacuum;
+        let max_pin = match v.bank {
+            IoBank::Standard => 7,
+            IoBank::Tool => 1,
+        };
+        if v.output_pin > max_pin {
+            bail!("vacuum.output_pin = {} is above {max_pin} for this bank", v.output_pin);
+        }
+        if let Some(p) = v.sensor_pin
+            && p > max_pin
+        {
+            bail!("vacuum.sensor_pin = {p} is above {max_pin} for this bank");
+        }
+        in_range("vacuum.settle_s", v.settle_s, 0.0, 5.0)?;
+        let r = &self.registers;
+        for (name, reg) in [("registers.progress", r.progress), ("registers.run_token", r.run_token)] {
+            if !(24..=47).contains(&reg) {
+                bail!("{name} = {reg} is outside the external-client range 24–47");
+            }
+        }
+        if r.progress == r.run_token {
+            bail!("registers.progress and registers.run_token are both {}", r.progress);
+        }
+        for (i, q) in self.home.joints_rad.iter().enumerate() {
+            in_range(&format!("home.joints_rad[{i}]"), *q, -7.0, 7.0)?;
+        }
+        if self.calibration.points.len() < 3 {
+            bail!(
+                "calibration.points has {} points; at least 3 touched points are needed",
+                self.calibration.points.len()
+            );
+        }
+        for (i, p) in self.calibration.points.iter().enumerate() {
+            if !p
+                .table_m
+                .iter()
+                .chain(&p.base_m)
+                .all(|v| v.is_finite() && v.abs() < 5.0)
+            {
+                bail!("calibration.points[{i}] has a coordinate that is not a finite number of metres");
+            }
+        }
+        Ok(())
+    }
+}
+
+fn in_range(field: &str, value: f64, lo: f64, hi: f64) -> anyhow::Result<()> {
+    if !(value.is_finite() && (lo..=hi).contains(&value)) {
+        bail!("{field} = {value} is outside [{lo}, {hi}]");
+    }
+    Ok(())
+}
+
+fn positive_capped(field: &str, value: f64, cap: f64) -> anyhow::Result<()> {
+    if !(value.is_finite() && value > 0.0 && value <= cap) {
+        bail!("{field} = {value} is outside (0, {cap}] (the hard cap in code)");
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    /// A config for tests: loopback ports, the model's home, calibration points of `base_from_table`.
+    pub(crate) fn test_config_text(ports: [u16; 3], points: &[([f64; 3], [f64; 3])], home: Joints) -> String {
+        let pts: String = points
+            .iter()
+            .map(|(t, b)| format!("  {{ table_m = {t:?}, base_m = {b:?} }},\n"))
+            .collect();
+        format!(
+            "audit_log = \"/dev/null\"\n\
+             [robot]\nhost = \"127.0.0.1\"\ndashboard_port = {}\nrtde_port = {}\nscript_port = {}\nmodel = \"ur5e\"\nrtde_frequency_hz = 250.0\n\
+             [tool]\ntcp_length_m = 0.12\nmass_kg = 0.4\ncog_m = [0.0, 0.0, 0.05]\n\
+             [limits]\ntravel_speed_m_s = 0.25\napproach_speed_m_s = 0.1\naccel_m_s2 = 1.2\npress_m = 0.003\n\
+             [vacuum]\nbank = \"standard\"\noutput_pin = 0\nsensor_pin = 1\nsettle_s = 0.1\n\
+             [home]\njoints_rad = {:?}\n\
+             [calibration]\npoints = [\n{pts}]\n",
+            ports[0], ports[1], ports[2], home
+        )
+    }
+
+    fn sample() -> String {
+        let pts = [
+            ([0.3, -0.4, 0.0], [0.3, -0.4, 0.0]),
+            ([0.7, -0.4, 0.0], [0.7, -0.4, 0.0]),
+            ([0.7, 0.4, 0.0], [0.7, 0.4, 0.0]),
+        ];
+        test_config_text([29999, 30004, 30002], &pts, srem_robot::HOME_JOINTS)
+    }
+
+    #[test]
+    fn a_sample_config_parses() {
+        let c = ArmConfig::parse(&sample()).expect("parses");
+        assert_eq!(c.robot.rtde_port, 30004);
+        assert_eq!(c.vacuum.sensor_pin, Some(1));
+    }
+
+    #[test]
+    fn limits_above_the_hard_caps_are_refused_naming_the_field() {
+        let text = sample().replace("travel_speed_m_s = 0.25", "travel_speed_m_s = 0.3");
+        let err = format!("{:#}", ArmConfig::parse(&text).expect_err("refused"));
+        assert!(err.contains("limits.travel_speed_m_s"), "{err}");
+        let text = sample().replace("accel_m_s2 = 1.2", "accel_m_s2 = 1.5");
+        assert!(format!("{:#}", ArmConfig::parse(&text).expect_err("refused")).contains("limits.accel_m_s2"));
+    }
+
+    #[test]
+    fn unknown_fields_and_other_models_are_refused() {
+        let text = sample().replace("[tool]\n", "[tool]\nspeed_override = 2.0\n");
+        assert!(ArmConfig::parse(&text).is_err());
+        let text = sample().replace("\"ur5e\"", "\"ur10e\"");
+        assert!(format!("{:#}", ArmConfig::parse(&text).expect_err("refused")).contains("robot.model"));
+    }
+
+    #[test]
+    fn fewer_than_three_calibration_points_are_refused() {
+        let pts = [
+            ([0.3, -0.4, 0.0], [0.3, -0.4, 0.0]),
+            ([0.7, -0.4, 0.0], [0.7, -0.4, 0.0]),
+        ];
+        let text = test_config_text([1, 2, 3], &pts, srem_robot::HOME_JOINTS);
+        assert!(format!("{:#}", ArmConfig::parse(&text).expect_err("refused")).contains("at least 3"));
+    }
+}

@@ -1,0 +1,777 @@
+//! A fake UR controller on loopback: the Dashboard subset with a robot state machine, RTDE with
+//! UR's field names and types, and the secondary port running [`interp`]'s URScript subset. The
+//! tool moves along each `movel` on a trapezoid (time-scaled), the suction cup carries objects of a
+//! scene, and every program and commanded pose is recorded and checked against the safety box in
+//! the robot frame. Fault switches in [`Knobs`] and [`FakeUr`]'s methods.
+
+pub mod interp;
+
+use std::net::{IpAddr, SocketAddr};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use anyhow::{Context as _, bail};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use srem_core::Scene;
+use srem_robot::{Joints, SAFETY_BOX, TIP_OFFSET_M, ToolPose, inverse_kinematics};
+use tokio::io::{AsyncBufReadExt as _, AsyncReadExt as _, AsyncWriteExt as _, BufReader};
+use tokio::net::{TcpListener, TcpStream};
+use tokio::time::Instant;
+
+use self::interp::{ScriptProgram, Statement, parse_program};
+use super::config::{HARD_MAX_TOOL_ACCEL_M_S2, HARD_MAX_TOOL_SPEED_M_S};
+use super::frames::{pose_from_ur, ur_pose};
+use super::rtde::{self, FieldType, FrameReader, Telemetry};
+use super::urscript::tcp_of_joints;
+
+/// Fault switches and speed of the fake.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Knobs {
+    /// Protective stop when a program writes this value to the progress register.
+    pub protective_stop_at_progress: Option<i32>,
+    /// The pendant is in Local mode: `is in remote control` is false and scripts are ignored.
+    pub local_mode: bool,
+    /// Scripts are ignored silently although the pendant says Remote (a read-only port, C210).
+    pub ignore_scripts: bool,
+    /// RTDE keeps the connection but sends nothing.
+    pub rtde_stall: bool,
+    /// A program the driver did not send is playing.
+    pub foreign_program: bool,
+    /// Motion runs this many times faster than real time (< 1: slow motion).
+    pub time_scale: f64,
+    /// The valve switches but no vacuum builds: nothing is picked, the sensor stays low.
+    pub no_vacuum: bool,
+}
+
+impl Default for Knobs {
+    fn default() -> Self {
+        Self {
+            protective_stop_at_progress: None,
+            local_mode: false,
+            ignore_scripts: false,
+            rtde_stall: false,
+            foreign_program: false,
+            time_scale: 1.0,
+            no_vacuum: false,
+        }
+    }
+}
+
+/// How the fake is set up.
+#[derive(Debug, Clone)]
+pub struct FakeUrConfig {
+    /// A loopback address to bind.
+    pub host: IpAddr,
+    /// Dashboard, RTDE and secondary ports (0: the OS picks).
+    pub ports: [u16; 3],
+    /// Where the table really is relative to the base (the truth the calibration estimates).
+    pub base_from_table: Isometry3<f64>,
+    /// Joints at start.
+    pub start_joints: Joints,
+    /// Objects on the table (table frame).
+    pub scene: Scene,
+    /// Flange to cup tip, metres.
+    pub tcp_length_m: f64,
+    /// Valve output (standard bank bit, or tool bank when `vacuum_on_tool`).
+    pub vacuum_pin: u8,
+    /// Vacuum sensor input pin, same bank.
+    pub sensor_pin: u8,
+    /// Valve and sensor on the tool bank.
+    pub vacuum_on_tool: bool,
+    /// Progress and run-token registers (for the protective-stop-at-phase switch).
+    pub progress_register: u8,
+    /// Starting knobs.
+    pub knobs: Knobs,
+}
+
+/// What happened to a program sent to the secondary port.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ProgramOutcome {
+    /// Parsed and started.
+    Ran,
+    /// Not in the subset: never ran.
+    SyntaxError(String),
+    /// Dropped silently (Local mode, read-only port).
+    Ignored,
+}
+
+/// One program received.
+#[derive(Debug, Clone)]
+pub struct ReceivedProgram {
+    /// The text as received.
+    pub text: String,
+    /// What became of it.
+    pub outcome: ProgramOutcome,
+}
+
+struct State {
+    robot_mode: i32,
+    safety_mode: i32,
+    runtime_state: u32,
+    program_name: String,
+    q: Joints,
+    tcp_base: Isometry3<f64>,
+    digital_out: u64,
+    registers: [i32; 48],
+    scene: Scene,
+    held: Option<Held>,
+    programs: Vec<ReceivedProgram>,
+    commanded_base: Vec<[f64; 6]>,
+    violations: Vec<String>,
+    running: Option<tokio::task::AbortHandle>,
+    knobs: Knobs,
+    rtde_generation: u64,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Held {
+    object: usize,
+    offset_table_m: Vector3<f64>,
+    tool_yaw_at_pick_rad: f64,
+    object_yaw_at_pick_rad: f64,
+}
+
+/// A running fake controller. Dropping it stops its servers.
+pub struct FakeUr {
+    /// Dashboard, RTDE and secondary ports actually bound.
+    pub ports: [u16; 3],
+    state: Arc<Mutex<State>>,
+    config: Arc<FakeUrConfig>,
+    tasks: Vec<tokio::task::JoinHandle<()>>,
+}
+
+impl Drop for FakeUr {
+    fn drop(&mut self) {
+        for t in &self.tasks {
+            t.abort();
+        }
+        if let Ok(s) = self.state.lock()
+            && let Some(r) = &s.running
+        {
+            r.abort();
+        }
+    }
+}
+
+fn lock(state: &Mutex<State>) -> std::sync::MutexGuard<'_, State> {
+    // A panic elsewhere must not silence the fake; its data stay usable.
+    state.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+impl FakeUr {
+    /// Binds the three listeners (loopback only) and serves them.
+    pub async fn start(config: FakeUrConfig) -> anyhow::Result<FakeUr> {
+        if !config.host.is_loopback() {
+            bail!(
+                "the fake controller binds loopback only; {} is not a loopback address",
+                config.host
+            );
+        }
+        let tcp_base = tcp_of_joints(&config.start_joints, config.tcp_length_m);
+        let state = Arc::new(Mutex::new(State {
+            robot_mode: rtde::ROBOT_MODE_RUNNING,
+            safety_mode: rtde::SAFETY_MODE_NORMAL,
+            runtime_state: rtde::RUNTIME_STOPPED,
+            program_name: "<unnamed>".into(),
+            q: config.start_joints,
+            tcp_base,
+            digital_out: 0,
+            registers: [0; 48],
+            scene: config.scene.clone(),
+            held: None,
+            programs: Vec::new(),
+            commanded_base: Vec::new(),
+            violations: Vec::new(),
+            running: None,
+            knobs: config.knobs.clone(),
+            rtde_generation: 0,
+        }));
+        let mut listeners = Vec::new();
+        for port in config.ports {
+            let l = TcpListener::bind(SocketAddr::new(config.host, port))
+                .await
+                .with_context(|| format!("binding {}:{port}", config.host))?;
+            listeners.push(l);
+        }
+        let ports = [
+            listeners[0].local_addr()?.port(),
+            listeners[1].local_addr()?.port(),
+            listeners[2].local_addr()?.port(),
+        ];
+        let config = Arc::new(config);
+        let mut it = listeners.into_iter();
+        let (Some(dash), Some(rtde_l), Some(script)) = (it.next(), it.next(), it.next()) else {
+            bail!("three listeners expected");
+        };
+        let started = Instant::now();
+        let tasks = vec![
+            tokio::spawn(accept_loop(
+                dash,
+                state.clone(),
+                config.clone(),
+                Service::Dashboard,
+                started,
+            )),
+            tokio::spawn(accept_loop(
+                rtde_l,
+                state.clone(),
+                config.clone(),
+                Service::Rtde,
+                started,
+            )),
+            tokio::spawn(accept_loop(
+                script,
+                state.clone(),
+                config.clone(),
+                Service::Script,
+                started,
+            )),
+        ];
+        Ok(FakeUr {
+            ports,
+            state,
+            config,
+            tasks,
+        })
+    }
+
+    /// Changes the knobs.
+    pub fn set_knobs(&self, f: impl FnOnce(&mut Knobs)) {
+        f(&mut lock(&self.state).knobs);
+    }
+
+    /// Presses the emergency stop: motion halts, the program pauses.
+    pub fn emergency_stop(&self) {
+        let mut s = lock(&self.state);
+        s.safety_mode = rtde::SAFETY_MODE_ROBOT_EMERGENCY_STOP;
+        halt_program(&mut s, rtde::RUNTIME_PAUSED);
+    }
+
+    /// Closes every RTDE connection.
+    pub fn rtde_disconnect(&self) {
+        lock(&self.state).rtde_generation += 1;
+    }
+
+    /// Every program received, in order.
+    pub fn programs(&self) -> Vec<ReceivedProgram> {
+        lock(&self.state).programs.clone()
+    }
+
+    /// Every commanded `movel` pose, base frame.
+    pub fn commanded_poses(&self) -> Vec<[f64; 6]> {
+        lock(&self.state).commanded_base.clone()
+    }
+
+    /// Commanded poses outside the safety box (in the true table frame) or rates over the caps.
+    pub fn violations(&self) -> Vec<String> {
+        lock(&self.state).violations.clone()
+    }
+
+    /// The scene as the fake's suction left it.
+    pub fn scene(&self) -> Scene {
+        lock(&self.state).scene.clone()
+    }
+
+    /// The current TCP in the base frame.
+    pub fn tcp_base(&self) -> Isometry3<f64> {
+        lock(&self.state).tcp_base
+    }
+
+    /// The table frame of the fake (its truth).
+    pub fn base_from_table(&self) -> Isometry3<f64> {
+        self.config.base_from_table
+    }
+}
+
+fn halt_program(s: &mut State, runtime: u32) {
+    if let Some(r) = s.running.take() {
+        r.abort();
+    }
+    s.runtime_state = runtime;
+}
+
+#[derive(Clone, Copy)]
+enum Service {
+    Dashboard,
+    Rtde,
+    Script,
+}
+
+async fn accept_loop(
+    listener: TcpListener,
+    state: Arc<Mutex<State>>,
+    config: Arc<FakeUrConfig>,
+    service: Service,
+    started: Instant,
+) {
+    while let Ok((stream, _)) = listener.accept().await {
+        let (state, config) = (state.clone(), config.clone());
+        tokio::spawn(async move {
+            // A client going away mid-conversation is normal for a server.
+            let _ = match service {
+                Service::Dashboard => serve_dashboard(stream, state).await,
+                Service::Rtde => serve_rtde(stream, state, started).await,
+                Service::Script => serve_script(stream, state, config).await,
+            };
+        });
+    }
+}
+
+fn robot_mode_word(m: i32) -> &'static str {
+    match m {
+        -1 => "NO_CONTROLLER",
+        0 => "DISCONNECTED",
+        1 => "CONFIRM_SAFETY",
+        2 => "BOOTING",
+        3 => "POWER_OFF",
+        4 => "POWER_ON",
+        5 => "IDLE",
+        6 => "BACKDRIVE",
+        7 => "RUNNING",
+        _ => "UPDATING_FIRMWARE",
+    }
+}
+
+fn safety_word(m: i32) -> &'static str {
+    match m {
+        1 => "NORMAL",
+        2 => "REDUCED",
+        3 => "PROTECTIVE_STOP",
+        4 => "RECOVERY",
+        5 => "SAFEGUARD_STOP",
+        6 => "SYSTEM_EMERGENCY_STOP",
+        7 => "ROBOT_EMERGENCY_STOP",
+        8 => "VIOLATION",
+        _ => "FAULT",
+    }
+}
+
+async fn serve_dashboard(stream: TcpStream, state: Arc<Mutex<State>>) -> anyhow::Result<()> {
+    let (r, mut w) = stream.into_split();
+    w.write_all(b"Connected: Universal Robots Dashboard Server\n").await?;
+    let mut lines = BufReader::new(r).lines();
+    while let Some(line) = lines.next_line().await? {
+        let reply = {
+            let mut s = lock(&state);
+            match line.trim() {
+                "PolyscopeVersion" => "URSoftware 5.11.0.108249 (fake)".to_string(),
+                "is in remote control" => (!s.knobs.local_mode).to_string(),
+                "robotmode" => format!("Robotmode: {}", robot_mode_word(s.robot_mode)),
+                "safetystatus" => format!("Safetystatus: {}", safety_word(s.safety_mode)),
+                "programState" => {
+                    if s.knobs.foreign_program {
+                        "PLAYING foreign.urp".to_string()
+                    } else {
+                        let word = match s.runtime_state {
+                            rtde::RUNTIME_PLAYING => "PLAYING",
+                            rtde::RUNTIME_PAUSED => "PAUSED",
+                            _ => "STOPPED",
+                        };
+                        format!("{word} {}", s.program_name)
+                    }
+                }
+                "stop" => {
+                    halt_program(&mut s, rtde::RUNTIME_STOPPED);
+                    "Stopped".to_string()
+                }
+                "power on" if s.robot_mode == 3 => {
+                    s.robot_mode = 5;
+                    "Powering on".to_string()
+                }
+                "brake release" if s.robot_mode == 5 => {
+                    s.robot_mode = 7;
+                    "Brake releasing".to_string()
+                }
+                "quit" => {
+                    drop(s);
+                    w.write_all(b"Disconnected\n").await?;
+                    return Ok(());
+                }
+                other => format!("could not understand: '{other}'"),
+            }
+        };
+        w.write_all(format!("{reply}\n").as_bytes()).await?;
+    }
+    Ok(())
+}
+
+fn telemetry_of(s: &State, started: Instant, recipe_regs: (u8, u8)) -> Telemetry {
+    let playing = s.knobs.foreign_program || s.runtime_state == rtde::RUNTIME_PLAYING;
+    let holding = s.held.is_some() as u64;
+    Telemetry {
+        timestamp_s: started.elapsed().as_secs_f64(),
+        tcp_pose_base: ur_pose(&s.tcp_base),
+        q_rad: s.q,
+        robot_mode: s.robot_mode,
+        safety_mode: s.safety_mode,
+        runtime_state: if s.knobs.foreign_program {
+            rtde::RUNTIME_PLAYING
+        } else {
+            s.runtime_state
+        },
+        robot_status_bits: 1 | if playing { 2 } else { 0 },
+        digital_out_bits: s.digital_out,
+        digital_in_bits: holding << 1,
+        progress: s.registers[recipe_regs.0 as usize],
+        run_token: s.registers[recipe_regs.1 as usize],
+        speed_scaling: 1.0,
+    }
+}
+
+async fn serve_rtde(mut stream: TcpStream, state: Arc<Mutex<State>>, started: Instant) -> anyhow::Result<()> {
+    stream.set_nodelay(true)?;
+    let generation = lock(&state).rtde_generation;
+    let mut reader = FrameReader::default();
+    let mut buf = [0u8; 4096];
+    let mut frequency_hz = 0.0;
+    let mut recipe: Option<(Vec<FieldType>, (u8, u8))> = None;
+    let mut streaming = false;
+    let mut next_tick = Instant::now();
+    loop {
+        if lock(&state).rtde_generation != generation {
+            return Ok(()); // disconnect switch: drop the socket
+        }
+        let wait = if streaming {
+            next_tick
+        } else {
+            Instant::now() + Duration::from_millis(20)
+        };
+        tokio::select! {
+            read = stream.read(&mut buf) => {
+                let n = read?;
+                if n == 0 {
+                    return Ok(());
+                }
+                reader.push(&buf[..n]);
+                while let Some((kind, payload)) = reader.next_frame()? {
+                    match kind {
+                        rtde::REQUEST_PROTOCOL_VERSION => {
+                            let ok = payload == 2u16.to_be_bytes();
+                            stream.write_all(&rtde::encode(kind, &[ok as u8])).await?;
+                        }
+                        rtde::GET_URCONTROL_VERSION => {
+                            let mut v = Vec::new();
+                            for w in [5u32, 11, 0, 108249] {
+                                v.extend_from_slice(&w.to_be_bytes());
+                            }
+                            stream.write_all(&rtde::encode(kind, &v)).await?;
+                        }
+                        rtde::CONTROL_PACKAGE_SETUP_OUTPUTS => {
+                            if payload.len() < 8 {
+                                bail!("short output setup");
+                            }
+                            frequency_hz = f64::from_be_bytes(payload[..8].try_into()?);
+                            let names = String::from_utf8_lossy(&payload[8..]).to_string();
+                            // ur_rtde sends a trailing comma: empty names are skipped.
+                            let names: Vec<&str> = names.split(',').filter(|n| !n.is_empty()).collect();
+                            let types: Vec<Option<FieldType>> = names.iter().map(|n| rtde::output_field_type(n)).collect();
+                            let words: Vec<&str> = types.iter().map(|t| t.map_or("NOT_FOUND", FieldType::name)).collect();
+                            let mut reply = vec![1u8];
+                            reply.extend_from_slice(words.join(",").as_bytes());
+                            stream.write_all(&rtde::encode(kind, &reply)).await?;
+                            // Serve only recipes shaped like the driver's (the fake's one encoder).
+                            let ours = rtde::recipe(reg_of(names.get(9)), reg_of(names.get(10)));
+                            let same = names.len() == ours.len() && names.iter().zip(&ours).all(|(a, (b, _))| *a == b);
+                            recipe = same.then(|| (types.iter().flatten().copied().collect(), (reg_of(names.get(9)), reg_of(names.get(10)))));
+                        }
+                        rtde::CONTROL_PACKAGE_SETUP_INPUTS => {
+                            let names = String::from_utf8_lossy(&payload).to_string();
+                            let words: Vec<&str> = names.split(',').filter(|n| !n.is_empty()).map(|_| "NOT_FOUND").collect();
+                            let mut reply = vec![0u8];
+                            reply.extend_from_slice(words.join(",").as_bytes());
+                            stream.write_all(&rtde::encode(kind, &reply)).await?;
+                        }
+                        rtde::CONTROL_PACKAGE_START => {
+                            let ok = recipe.is_some() && frequency_hz > 0.0;
+                            streaming = ok;
+                            next_tick = Instant::now();
+                            stream.write_all(&rtde::encode(kind, &[ok as u8])).await?;
+                        }
+                        rtde::CONTROL_PACKAGE_PAUSE => {
+                            streaming = false;
+                            stream.write_all(&rtde::encode(kind, &[1])).await?;
+                        }
+                        _ => {}
+                    }
+                }
+            }
+            _ = tokio::time::sleep_until(wait) => {
+                if streaming && let Some((_, regs)) = &recipe {
+                    next_tick += Duration::from_secs_f64(1.0 / frequency_hz);
+                    let package = {
+                        let s = lock(&state);
+                        (!s.knobs.rtde_stall).then(|| telemetry_of(&s, started, *regs))
+                    };
+                    if let Some(t) = package {
+                        stream.write_all(&rtde::encode(rtde::DATA_PACKAGE, &rtde::encode_telemetry(&t, 1))).await?;
+                    }
+                }
+            }
+        }
+    }
+}
+
+fn reg_of(name: Option<&&str>) -> u8 {
+    name.and_then(|n| n.strip_prefix("output_int_register_"))
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(0)
+}
+
+async fn serve_script(
+    mut stream: TcpStream,
+    state: Arc<Mutex<State>>,
+    config: Arc<FakeUrConfig>,
+) -> anyhow::Result<()> {
+    let mut text = String::new();
+    tokio::time::timeout(Duration::from_secs(2), stream.read_to_string(&mut text))
+        .await
+        .context("script read timed out")??;
+    let mut s = lock(&state);
+    if s.knobs.local_mode || s.knobs.ignore_scripts {
+        s.programs.push(ReceivedProgram {
+            text,
+            outcome: ProgramOutcome::Ignored,
+        });
+        return Ok(());
+    }
+    match parse_program(&text) {
+        Err(e) => s.programs.push(ReceivedProgram {
+            text,
+            outcome: ProgramOutcome::SyntaxError(format!("{e:#}")),
+        }),
+        Ok(program) => {
+            s.programs.push(ReceivedProgram {
+                text,
+                outcome: ProgramOutcome::Ran,
+            });
+            // A new `def` program stops the running one, as on a real controller.
+            halt_program(&mut s, rtde::RUNTIME_STOPPED);
+            if s.safety_mode != rtde::SAFETY_MODE_NORMAL || s.robot_mode != rtde::ROBOT_MODE_RUNNING {
+                return Ok(());
+            }
+            s.runtime_state = rtde::RUNTIME_PLAYING;
+            s.program_name = program.name.clone();
+            let task = tokio::spawn(run_program(program, state.clone(), config));
+            s.running = Some(task.abort_handle());
+        }
+    }
+    Ok(())
+}
+
+/// Runs a program; returns when it ends, halts, or is stopped.
+async fn run_program(program: ScriptProgram, state: Arc<Mutex<State>>, config: Arc<FakeUrConfig>) {
+    let finished = run_block(&program.body, &state, &config).await;
+    let mut s = lock(&state);
+    if finished.is_some() && s.runtime_state == rtde::RUNTIME_PLAYING {
+        s.runtime_state = rtde::RUNTIME_STOPPED;
+        s.running = None;
+    }
+}
+
+/// `Some(())` when the block ran to its end or halted normally; `None` when the program stopped.
+async fn run_block(body: &[Statement], state: &Arc<Mutex<State>>, config: &FakeUrConfig) -> Option<()> {
+    for st in body {
+        match st {
+            Statement::WriteRegister(r, v) => {
+                let mut s = lock(state);
+                if let Some(slot) = s.registers.get_mut(*r as usize) {
+                    *slot = *v;
+                }
+                if *r == config.progress_register && s.knobs.protective_stop_at_progress == Some(*v) {
+                    s.safety_mode = rtde::SAFETY_MODE_PROTECTIVE_STOP;
+                    s.runtime_state = rtde::RUNTIME_PAUSED;
+                    s.running = None;
+                    return None;
+                }
+            }
+            Statement::SetTcp(_) | Statement::SetPayload(..) => {}
+            Statement::MoveL {
+                pose,
+                accel_m_s2,
+                speed_m_s,
+            } => {
+                record_command(state, config, pose, *speed_m_s, *accel_m_s2);
+                move_linear(state, config, &pose_from_ur(pose), *speed_m_s, *accel_m_s2).await?;
+            }
+            Statement::SetOutput { tool, pin, on } => {
+                let mut s = lock(state);
+                let bit = if *tool { 16 + *pin } else { *pin };
+                if *on {
+                    s.digital_out |= 1 << bit;
+                } else {
+                    s.digital_out &= !(1 << bit);
+                }
+                if *tool == config.vacuum_on_tool && *pin == config.vacuum_pin {
+                    if *on {
+                        grip(&mut s, config);
+                    } else {
+                        release(&mut s, config);
+                    }
+                }
+            }
+            Statement::Sleep(seconds) => {
+                let scale = lock(state).knobs.time_scale.max(1e-3);
+                tokio::time::sleep(Duration::from_secs_f64((seconds / scale).min(60.0))).await;
+                if lock(state).runtime_state != rtde::RUNTIME_PLAYING {
+                    return None;
+                }
+            }
+            Statement::Halt => {
+                let mut s = lock(state);
+                s.runtime_state = rtde::RUNTIME_STOPPED;
+                s.running = None;
+                return None;
+            }
+            Statement::IfNotInput { tool, pin, body } => {
+                let high = {
+                    let s = lock(state);
+                    *tool == config.vacuum_on_tool && *pin == config.sensor_pin && s.held.is_some()
+                };
+                if !high {
+                    run_guard_body(body, state)?;
+                }
+            }
+        }
+    }
+    Some(())
+}
+
+/// The body of an `if`: register writes and `halt` only (the parser allows nothing else there).
+fn run_guard_body(body: &[Statement], state: &Mutex<State>) -> Option<()> {
+    let mut s = lock(state);
+    for st in body {
+        match st {
+            Statement::WriteRegister(r, v) => {
+                if let Some(slot) = s.registers.get_mut(*r as usize) {
+                    *slot = *v;
+                }
+            }
+            _ => {
+                s.runtime_state = rtde::RUNTIME_STOPPED;
+                s.running = None;
+                return None;
+            }
+        }
+    }
+    Some(())
+}
+
+fn record_command(state: &Mutex<State>, config: &FakeUrConfig, pose: &[f64; 6], v: f64, a: f64) {
+    let mut s = lock(state);
+    s.commanded_base.push(*pose);
+    let table = config
+        .base_from_table
+        .inverse_transform_point(&Point3::new(pose[0], pose[1], pose[2]));
+    if !SAFETY_BOX.contains(&table) {
+        s.violations.push(format!(
+            "movel to ({:.4}, {:.4}, {:.4}) m on the table is outside the safety box",
+            table.x, table.y, table.z
+        ));
+    }
+    if v > HARD_MAX_TOOL_SPEED_M_S || a > HARD_MAX_TOOL_ACCEL_M_S2 {
+        s.violations
+            .push(format!("movel at v={v}, a={a} exceeds the hard caps"));
+    }
+}
+
+async fn move_linear(
+    state: &Arc<Mutex<State>>,
+    config: &FakeUrConfig,
+    target: &Isometry3<f64>,
+    v: f64,
+    a: f64,
+) -> Option<()> {
+    let from = lock(state).tcp_base;
+    let length = (target.translation.vector - from.translation.vector).norm();
+    let duration = super::urscript::trapezoid_duration_s(length, v, a);
+    let peak = v.min((length * a).sqrt());
+    let ta = if a > 0.0 { peak / a } else { 0.0 };
+    let tick = Duration::from_millis(4);
+    let mut t_s = 0.0;
+    loop {
+        tokio::time::sleep(tick).await;
+        let mut s = lock(state);
+        if s.runtime_state != rtde::RUNTIME_PLAYING || s.safety_mode != rtde::SAFETY_MODE_NORMAL {
+            return None;
+        }
+        t_s += tick.as_secs_f64() * s.knobs.time_scale;
+        let t = t_s.min(duration);
+        let distance = if duration <= 0.0 {
+            length
+        } else if t < ta {
+            0.5 * a * t * t
+        } else if t <= duration - ta {
+            0.5 * a * ta * ta + peak * (t - ta)
+        } else {
+            length - 0.5 * a * (duration - t) * (duration - t)
+        };
+        let f = if length > 0.0 {
+            (distance / length).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        let p = from.translation.vector.lerp(&target.translation.vector, f);
+        let r: UnitQuaternion<f64> = from.rotation.slerp(&target.rotation, f);
+        set_tcp(&mut s, config, Isometry3::from_parts(Translation3::from(p), r));
+        if t_s >= duration {
+            set_tcp(&mut s, config, *target);
+            return Some(());
+        }
+    }
+}
+
+fn set_tcp(s: &mut State, config: &FakeUrConfig, tcp_base: Isometry3<f64>) {
+    s.tcp_base = tcp_base;
+    let model_tip = tcp_base * Translation3::new(0.0, 0.0, TIP_OFFSET_M - config.tcp_length_m);
+    if let Ok(q) = inverse_kinematics(&model_tip, &s.q) {
+        s.q = q;
+    }
+    if let Some(h) = s.held {
+        let tool_table = config.base_from_table.inverse() * tcp_base;
+        let p = tool_table.translation.vector + h.offset_table_m;
+        let yaw = h.object_yaw_at_pick_rad + ToolPose::yaw_of(&tool_table) - h.tool_yaw_at_pick_rad;
+        if let Some(o) = s.scene.objects.get_mut(h.object) {
+            o.position = [p.x, p.y, p.z];
+            o.yaw = yaw;
+        }
+    }
+}
+
+fn grip(s: &mut State, config: &FakeUrConfig) {
+    if s.knobs.no_vacuum || s.held.is_some() {
+        return;
+    }
+    let tool_table = config.base_from_table.inverse() * s.tcp_base;
+    let tip = tool_table.translation.vector;
+    let best = s
+        .scene
+        .objects
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| {
+            let top = o.position[2] + o.size[2] / 2.0;
+            (tip.x - o.position[0]).abs() <= o.size[0] / 2.0
+                && (tip.y - o.position[1]).abs() <= o.size[1] / 2.0
+                && (tip.z - top).abs() <= 0.01
+        })
+        .max_by(|a, b| a.1.position[2].total_cmp(&b.1.position[2]))
+        .map(|(i, _)| i);
+    if let Some(i) = best {
+        let o = &s.scene.objects[i];
+        s.held = Some(Held {
+            object: i,
+            offset_table_m: Vector3::from(o.position) - tip,
+            tool_yaw_at_pick_rad: ToolPose::yaw_of(&tool_table),
+            object_yaw_at_pick_rad: o.yaw,
+        });
+    }
+}
+
+fn release(s: &mut State, _config: &FakeUrConfig) {
+    if let Some(h) = s.held.take()
+        && let Some(o) = s.scene.objects.get_mut(h.object)
+    {
+        // Put down where it is held; never below the table.
+        o.position[2] = o.position[2].max(o.size[2] / 2.0);
+    }
+}

@@ -1,0 +1,651 @@
+//! Loopback tests of the driver against the fake controller: the happy path, one test per fault
+//! switch (no program after the fault, re-arming needed), token expiry, a second client, the page
+//! request type, and a property test of commanded poses in the robot frame. Every wait is bounded.
+
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
+use proptest::prelude::*;
+use srem_core::{Object, Scene, Term, Workspace};
+use srem_robot::{
+    HOME_JOINTS, MotionSettings, PickPlaceRequest, SAFETY_BOX, ValidatedPlan, plan_pick_places, validate,
+};
+use tokio::time::{Instant, timeout};
+
+use super::ArmRequest;
+use super::config::ArmConfig;
+use super::config::tests::test_config_text;
+use super::driver::{Clock, RunScope, UrDriver};
+use super::fake::interp::{Statement, parse_program};
+use super::fake::{FakeUr, FakeUrConfig, Knobs, ProgramOutcome};
+use super::frames::fit_rigid;
+use super::urscript::generate;
+
+/// Every test ends within this.
+const TEST_LIMIT: Duration = Duration::from_secs(60);
+
+struct TestClock {
+    offset: Mutex<Duration>,
+}
+
+impl Clock for TestClock {
+    fn now(&self) -> Instant {
+        Instant::now() + *self.offset.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+}
+
+fn truth() -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(0.01, -0.02, 0.005),
+        UnitQuaternion::from_euler_angles(0.0, 0.0, 0.03),
+    )
+}
+
+fn calibration_points(base_from_table: &Isometry3<f64>, error_m: f64) -> Vec<([f64; 3], [f64; 3])> {
+    [[0.25, -0.5, 0.0], [0.75, -0.5, 0.0], [0.75, 0.5, 0.0], [0.25, 0.5, 0.0]]
+        .into_iter()
+        .enumerate()
+        .map(|(i, t)| {
+            let mut b: [f64; 3] = (base_from_table * Point3::from(t)).coords.into();
+            if i == 2 {
+                b[0] += error_m;
+            }
+            (t, b)
+        })
+        .collect()
+}
+
+fn cube(id: &str, xy: [f64; 2]) -> Object {
+    Object {
+        id: id.into(),
+        category: "cube".into(),
+        color: "red".into(),
+        rgb: None,
+        size: [0.05, 0.05, 0.05],
+        position: [xy[0], xy[1], 0.025],
+        yaw: 0.0,
+    }
+}
+
+fn one_cube_scene() -> Scene {
+    Scene {
+        version: 1,
+        workspace: Workspace::default(),
+        objects: vec![cube("o1", [0.45, -0.1])],
+    }
+}
+
+fn one_move_plan() -> ValidatedPlan {
+    let request = PickPlaceRequest {
+        object_id: "o1".into(),
+        pick_xyz_m: [0.45, -0.1, 0.025],
+        pick_top_z_m: 0.05,
+        pick_yaw_rad: 0.0,
+        place_xyz_m: [0.55, 0.1, 0.025],
+        place_yaw_rad: 0.0,
+        held_height_m: 0.05,
+        obstacle_top_z_m: 0.05,
+    };
+    let plan = plan_pick_places(&HOME_JOINTS, &[request], &MotionSettings::default()).expect("plans");
+    validate(&plan).expect("valid")
+}
+
+struct Rig {
+    fake: Arc<FakeUr>,
+    driver: UrDriver,
+    clock: Arc<TestClock>,
+    audit: std::path::PathBuf,
+}
+
+async fn rig_with(knobs: Knobs, scene: Scene, calibration_error_m: f64) -> Rig {
+    let fake = FakeUr::start(FakeUrConfig {
+        host: "127.0.0.1".parse().expect("address"),
+        ports: [0, 0, 0],
+        base_from_table: truth(),
+        start_joints: HOME_JOINTS,
+        scene,
+        tcp_length_m: 0.12,
+        vacuum_pin: 0,
+        sensor_pin: 1,
+        vacuum_on_tool: false,
+        progress_register: 24,
+        knobs,
+    })
+    .await
+    .expect("fake starts");
+    let audit = std::env::temp_dir().join(format!(
+        "srem-arm-audit-{}-{}.jsonl",
+        std::process::id(),
+        rand::random::<u64>()
+    ));
+    let text = test_config_text(
+        fake.ports,
+        &calibration_points(&truth(), calibration_error_m),
+        HOME_JOINTS,
+    )
+    .replace(
+        "audit_log = \"/dev/null\"",
+        &format!("audit_log = {:?}", audit.display().to_string()),
+    );
+    let config = ArmConfig::parse(&text).expect("config");
+    let clock = Arc::new(TestClock {
+        offset: Mutex::new(Duration::ZERO),
+    });
+    let driver = UrDriver::connect(config, clock.clone(), MotionSettings::default().approach_gap_m)
+        .await
+        .expect("driver connects");
+    // Let the first telemetry arrive.
+    let mut status = driver.status();
+    let _ = timeout(Duration::from_millis(200), status.changed()).await;
+    tokio::time::sleep(Duration::from_millis(50)).await;
+    Rig {
+        fake: Arc::new(fake),
+        driver,
+        clock,
+        audit,
+    }
+}
+
+async fn rig(knobs: Knobs) -> Rig {
+    rig_with(knobs, one_cube_scene(), 0.0).await
+}
+
+fn fast() -> Knobs {
+    Knobs {
+        time_scale: 10.0,
+        ..Knobs::default()
+    }
+}
+
+/// Waits (bounded) until the fake's progress register reaches `at_least` in a running program.
+async fn wait_for_progress(fake: &FakeUr, programs: usize) {
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while Instant::now() < deadline && fake.programs().len() < programs {
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
+    tokio::time::sleep(Duration::from_millis(60)).await;
+}
+
+fn ran(fake: &FakeUr) -> usize {
+    fake.programs()
+        .iter()
+        .filter(|p| p.outcome == ProgramOutcome::Ran)
+        .count()
+}
+
+/// After a fault: the token is gone, the scene unknown, and the old preview cannot be armed again.
+async fn assert_rearm_needed(rig: &mut Rig, digest: &str, token: &str) {
+    let again = rig.driver.run("tab-a", token, RunScope::Step).await;
+    assert!(again.is_err(), "the old token still runs");
+    let status = rig.driver.status().borrow().clone();
+    assert!(!status.scene_known, "the scene is still marked known");
+    assert!(
+        rig.driver.arm("tab-a", digest, true, true).await.is_err(),
+        "re-armed without a fresh preview"
+    );
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn happy_path_preview_arm_run_all_leaves_the_scene_the_plan_asked_for() {
+    timeout(TEST_LIMIT, async {
+        let scene = crate::files::read_scene(std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../scenes/default.scene.json"
+        )))
+        .expect("scene");
+        let library = crate::library_files::shipped_library().expect("library");
+        let planned = crate::plan(
+            &scene,
+            "put the red cube left of the green bowl",
+            library,
+            Default::default(),
+        )
+        .expect("plans");
+        let actions: Vec<srem_core::PickPlace> =
+            serde_json::from_value(planned.json["actions"].clone()).expect("actions");
+        assert!(!actions.is_empty());
+        let requests = super::pick_place_requests(&scene, &actions).expect("requests");
+        let motion = plan_pick_places(&HOME_JOINTS, &requests, &MotionSettings::default()).expect("motion");
+        let validated = validate(&motion).expect("validated");
+        let mut rig = rig_with(fast(), scene.clone(), 0.0).await;
+        let preview = rig.driver.preview(&validated, "tab-a").expect("preview");
+        assert_eq!(
+            preview.programs.len(),
+            actions.len() + 1,
+            "one program per action and the way home"
+        );
+        tokio::time::sleep(Duration::from_millis(100)).await;
+        assert!(rig.fake.programs().is_empty(), "a preview sent something");
+        let token = rig
+            .driver
+            .arm("tab-a", &preview.digest, true, true)
+            .await
+            .expect("arms");
+        let report = rig
+            .driver
+            .run("tab-a", &token.token, RunScope::All)
+            .await
+            .expect("runs");
+        assert_eq!(report.remaining, 0);
+        assert_eq!(ran(&rig.fake), preview.programs.len());
+        assert!(rig.fake.violations().is_empty(), "{:?}", rig.fake.violations());
+        // The fake's scene satisfies the plan's terms, by the oracle.
+        let after = rig.fake.scene();
+        for (term, report) in planned.goal.terms.iter().zip(&planned.sample.terms) {
+            if !report.satisfied {
+                continue;
+            }
+            if let Term::Relation {
+                concept,
+                subjects,
+                references,
+            } = term
+            {
+                for &s in subjects {
+                    for &r in references {
+                        let holds = srem_core::relation_holds(
+                            concept,
+                            &after.objects[s].footprint(),
+                            &after.objects[r].footprint(),
+                        );
+                        assert_ne!(holds, Some(false), "{concept}({}, {}) fails after the run", s, r);
+                    }
+                }
+            }
+        }
+        for (a, goal) in actions.iter().zip(&requests) {
+            let o = after.objects.iter().find(|o| o.id == a.pick).expect("object");
+            let off = (o.position[0] - goal.place_xyz_m[0]).hypot(o.position[1] - goal.place_xyz_m[1]);
+            assert!(off < 0.005, "{} ended {off} m from its goal", a.pick);
+        }
+        let log = std::fs::read_to_string(&rig.audit).expect("audit log");
+        assert_eq!(
+            log.lines().filter(|l| l.contains("\"program_sent\"")).count(),
+            preview.programs.len()
+        );
+        assert!(
+            log.lines()
+                .all(|l| serde_json::from_str::<serde_json::Value>(l).is_ok())
+        );
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn one_step_per_call_and_run_all_needs_its_own_confirmation() {
+    timeout(TEST_LIMIT, async {
+        let mut rig = rig(fast()).await;
+        let preview = rig.driver.preview(&one_move_plan(), "tab-a").expect("preview");
+        let token = rig
+            .driver
+            .arm("tab-a", &preview.digest, true, false)
+            .await
+            .expect("arms");
+        assert!(rig.driver.run("tab-a", &token.token, RunScope::All).await.is_err());
+        assert!(rig.fake.programs().is_empty());
+        let report = rig
+            .driver
+            .run("tab-a", &token.token, RunScope::Step)
+            .await
+            .expect("one step");
+        assert_eq!((report.completed, report.remaining), (vec![0], 1));
+        assert_eq!(ran(&rig.fake), 1);
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn arming_needs_confirmation_a_matching_digest_and_a_good_calibration() {
+    timeout(TEST_LIMIT, async {
+        let mut rig = rig(fast()).await;
+        let preview = rig.driver.preview(&one_move_plan(), "tab-a").expect("preview");
+        assert!(rig.driver.arm("tab-a", &preview.digest, false, false).await.is_err());
+        let err = rig
+            .driver
+            .arm("tab-a", "0000", true, false)
+            .await
+            .expect_err("wrong digest");
+        assert!(format!("{err:#}").contains("preview digest"), "{err:#}");
+        let mut bad = rig_with(fast(), one_cube_scene(), 0.03).await;
+        let preview = bad.driver.preview(&one_move_plan(), "tab-a").expect("preview");
+        let err = bad
+            .driver
+            .arm("tab-a", &preview.digest, true, false)
+            .await
+            .expect_err("bad calibration");
+        assert!(format!("{err:#}").contains("calibration valid"), "{err:#}");
+        assert!(bad.fake.programs().is_empty());
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_token_expires_after_60_seconds() {
+    timeout(TEST_LIMIT, async {
+        let mut rig = rig(fast()).await;
+        let preview = rig.driver.preview(&one_move_plan(), "tab-a").expect("preview");
+        let token = rig
+            .driver
+            .arm("tab-a", &preview.digest, true, true)
+            .await
+            .expect("arms");
+        *rig.clock.offset.lock().expect("clock") = Duration::from_secs(61);
+        let err = rig
+            .driver
+            .run("tab-a", &token.token, RunScope::All)
+            .await
+            .expect_err("expired");
+        assert!(format!("{err:#}").contains("expired"), "{err:#}");
+        assert!(rig.fake.programs().is_empty());
+        assert!(rig.driver.status().borrow().armed_by.is_none());
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_second_client_cannot_arm_and_disarms_the_first() {
+    timeout(TEST_LIMIT, async {
+        let mut rig = rig(fast()).await;
+        let preview = rig.driver.preview(&one_move_plan(), "tab-a").expect("preview");
+        let token = rig
+            .driver
+            .arm("tab-a", &preview.digest, true, true)
+            .await
+            .expect("arms");
+        assert!(rig.driver.arm("tab-b", &preview.digest, true, true).await.is_err());
+        assert!(rig.driver.run("tab-a", &token.token, RunScope::All).await.is_err());
+        assert!(rig.driver.run("tab-b", &token.token, RunScope::All).await.is_err());
+        assert!(rig.fake.programs().is_empty());
+    })
+    .await
+    .expect("bounded");
+}
+
+/// Arms for the one-move plan and runs all; returns the error and the token and digest.
+async fn run_into_fault(rig: &mut Rig, during: impl FnOnce(Arc<FakeUr>) + Send + 'static) -> (String, String, String) {
+    let preview = rig.driver.preview(&one_move_plan(), "tab-a").expect("preview");
+    let token = rig
+        .driver
+        .arm("tab-a", &preview.digest, true, true)
+        .await
+        .expect("arms");
+    let fake = rig.fake.clone();
+    let trigger = tokio::spawn(async move {
+        wait_for_progress(&fake, 1).await;
+        during(fake);
+    });
+    let err = rig
+        .driver
+        .run("tab-a", &token.token, RunScope::All)
+        .await
+        .expect_err("the fault ends the run");
+    trigger.abort();
+    (format!("{err:#}"), token.token, preview.digest.clone())
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_protective_stop_ends_the_run() {
+    timeout(TEST_LIMIT, async {
+        let mut rig = rig(Knobs {
+            protective_stop_at_progress: Some(3),
+            ..fast()
+        })
+        .await;
+        let (err, token, digest) = run_into_fault(&mut rig, |_| {}).await;
+        assert!(err.contains("protective stop"), "{err}");
+        assert_eq!(rig.fake.programs().len(), 1, "a program was sent after the stop");
+        assert_rearm_needed(&mut rig, &digest, &token).await;
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_emergency_stop_ends_the_run() {
+    timeout(TEST_LIMIT, async {
+        let mut rig = rig(Knobs {
+            time_scale: 2.0,
+            ..Knobs::default()
+        })
+        .await;
+        let (err, token, digest) = run_into_fault(&mut rig, |f| f.emergency_stop()).await;
+        assert!(err.contains("safety mode 7"), "{err}");
+        assert_eq!(rig.fake.programs().len(), 1);
+        assert_rearm_needed(&mut rig, &digest, &token).await;
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_rtde_stall_ends_the_run() {
+    timeout(TEST_LIMIT, async {
+        let mut rig = rig(Knobs {
+            time_scale: 2.0,
+            ..Knobs::default()
+        })
+        .await;
+        let (err, token, digest) = run_into_fault(&mut rig, |f| f.set_knobs(|k| k.rtde_stall = true)).await;
+        assert!(err.contains("ms old"), "{err}");
+        assert_eq!(rig.fake.programs().len(), 1);
+        assert_rearm_needed(&mut rig, &digest, &token).await;
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_rtde_disconnect_ends_the_run() {
+    timeout(TEST_LIMIT, async {
+        let mut rig = rig(Knobs {
+            time_scale: 2.0,
+            ..Knobs::default()
+        })
+        .await;
+        let (err, token, digest) = run_into_fault(&mut rig, |f| f.rtde_disconnect()).await;
+        assert!(err.contains("RTDE lost") || err.contains("ms old"), "{err}");
+        assert_eq!(rig.fake.programs().len(), 1);
+        assert_rearm_needed(&mut rig, &digest, &token).await;
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn no_vacuum_ends_the_run() {
+    timeout(TEST_LIMIT, async {
+        let mut rig = rig(Knobs {
+            no_vacuum: true,
+            ..fast()
+        })
+        .await;
+        let (err, token, digest) = run_into_fault(&mut rig, |_| {}).await;
+        assert!(err.contains("vacuum"), "{err}");
+        assert_eq!(rig.fake.programs().len(), 1);
+        assert_rearm_needed(&mut rig, &digest, &token).await;
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn slow_motion_times_the_step_out() {
+    timeout(TEST_LIMIT, async {
+        let mut rig = rig(Knobs {
+            time_scale: 0.05,
+            ..Knobs::default()
+        })
+        .await;
+        let started = Instant::now();
+        let (err, token, digest) = run_into_fault(&mut rig, |_| {}).await;
+        assert!(err.contains("timeout"), "{err}");
+        assert!(started.elapsed() < Duration::from_secs(40));
+        assert_eq!(rig.fake.programs().len(), 1);
+        assert_rearm_needed(&mut rig, &digest, &token).await;
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_silently_ignored_script_is_detected_within_two_seconds() {
+    timeout(TEST_LIMIT, async {
+        let mut rig = rig(Knobs {
+            ignore_scripts: true,
+            ..fast()
+        })
+        .await;
+        let started = Instant::now();
+        let (err, token, digest) = run_into_fault(&mut rig, |_| {}).await;
+        assert!(err.contains("not accepted"), "{err}");
+        assert!(started.elapsed() < Duration::from_secs(4));
+        assert_eq!(rig.fake.programs().len(), 1);
+        assert_rearm_needed(&mut rig, &digest, &token).await;
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn local_mode_or_a_foreign_program_stop_the_next_step() {
+    timeout(TEST_LIMIT, async {
+        for knob in [
+            (|k: &mut Knobs| k.local_mode = true) as fn(&mut Knobs),
+            |k: &mut Knobs| k.foreign_program = true,
+        ] {
+            let mut rig = rig(fast()).await;
+            let preview = rig.driver.preview(&one_move_plan(), "tab-a").expect("preview");
+            let token = rig
+                .driver
+                .arm("tab-a", &preview.digest, true, false)
+                .await
+                .expect("arms");
+            rig.driver
+                .run("tab-a", &token.token, RunScope::Step)
+                .await
+                .expect("step 0");
+            rig.fake.set_knobs(knob);
+            assert!(rig.driver.run("tab-a", &token.token, RunScope::Step).await.is_err());
+            assert_eq!(rig.fake.programs().len(), 1, "a program was sent after the switch");
+            assert!(rig.driver.arm("tab-a", &preview.digest, true, false).await.is_err());
+            // And arming from scratch is refused too.
+            let mut fresh = rig_with(fast(), one_cube_scene(), 0.0).await;
+            fresh.fake.set_knobs(knob);
+            let p = fresh.driver.preview(&one_move_plan(), "tab-a").expect("preview");
+            assert!(fresh.driver.arm("tab-a", &p.digest, true, false).await.is_err());
+        }
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_mode_change_disarms() {
+    timeout(TEST_LIMIT, async {
+        let mut rig = rig(fast()).await;
+        let preview = rig.driver.preview(&one_move_plan(), "tab-a").expect("preview");
+        let token = rig
+            .driver
+            .arm("tab-a", &preview.digest, true, true)
+            .await
+            .expect("arms");
+        rig.fake.emergency_stop();
+        tokio::time::sleep(Duration::from_millis(50)).await;
+        rig.driver.poll();
+        assert!(rig.driver.status().borrow().armed_by.is_none());
+        assert!(rig.driver.run("tab-a", &token.token, RunScope::All).await.is_err());
+        assert!(rig.fake.programs().is_empty());
+    })
+    .await
+    .expect("bounded");
+}
+
+#[test]
+fn a_page_request_naming_a_host_port_limit_or_pose_is_refused() {
+    let ok: ArmRequest =
+        serde_json::from_str(r#"{"type":"arm_enable","digest":"ab","cell_clear":true}"#).expect("plain request");
+    assert!(matches!(ok, ArmRequest::ArmEnable(_)));
+    for bad in [
+        r#"{"type":"arm_enable","digest":"ab","cell_clear":true,"host":"10.0.0.2"}"#,
+        r#"{"type":"arm_run","token":"t","port":30002}"#,
+        r#"{"type":"arm_run","token":"t","speed_m_s":1.0}"#,
+        r#"{"type":"arm_preview","pose":[0.5,0,0.2,3.14,0,0]}"#,
+        r#"{"type":"arm_movel","pose":[0.5,0,0.2,3.14,0,0]}"#,
+    ] {
+        assert!(serde_json::from_str::<ArmRequest>(bad).is_err(), "accepted {bad}");
+    }
+}
+
+#[tokio::test]
+async fn the_fake_refuses_a_non_loopback_address() {
+    let err = FakeUr::start(FakeUrConfig {
+        host: "0.0.0.0".parse().expect("address"),
+        ports: [0, 0, 0],
+        base_from_table: Isometry3::identity(),
+        start_joints: HOME_JOINTS,
+        scene: Scene::empty(),
+        tcp_length_m: 0.12,
+        vacuum_pin: 0,
+        sensor_pin: 1,
+        vacuum_on_tool: false,
+        progress_register: 24,
+        knobs: Knobs::default(),
+    })
+    .await;
+    assert!(err.is_err());
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, .. ProptestConfig::default() })]
+
+    /// For generated pick-and-places and table placements, every pose a generated program commands
+    /// lies in the safety box once mapped back to the table by the true transform (or generation
+    /// refuses the plan).
+    #[test]
+    fn no_commanded_pose_leaves_the_safety_box_in_the_robot_frame(
+        pick in (0.3f64..0.7, -0.4f64..0.4),
+        place in (0.3f64..0.7, -0.4f64..0.4),
+        height in 0.02f64..0.1,
+        yaw in -0.2f64..0.2,
+        shift in (-0.04f64..0.04, -0.04f64..0.04, -0.01f64..0.01),
+    ) {
+        let truth = Isometry3::from_parts(
+            Translation3::new(shift.0, shift.1, shift.2),
+            UnitQuaternion::from_euler_angles(0.0, 0.0, yaw),
+        );
+        let points = calibration_points(&truth, 0.0);
+        let config = ArmConfig::parse(&test_config_text([1, 2, 3], &points, HOME_JOINTS)).expect("config");
+        let calibration = fit_rigid(&points).expect("fit");
+        let request = PickPlaceRequest {
+            object_id: "o".into(),
+            pick_xyz_m: [pick.0, pick.1, height / 2.0],
+            pick_top_z_m: height,
+            pick_yaw_rad: 0.0,
+            place_xyz_m: [place.0, place.1, height / 2.0],
+            place_yaw_rad: 0.0,
+            held_height_m: height,
+            obstacle_top_z_m: height,
+        };
+        let settings = MotionSettings::default();
+        let motion = plan_pick_places(&HOME_JOINTS, &[request], &settings).expect("plans");
+        let Ok(plan) = validate(&motion) else { return Ok(()) };
+        let Ok(programs) = generate(&plan, &config, &calibration, settings.approach_gap_m, &mut || 1) else {
+            return Ok(());
+        };
+        for p in programs {
+            let parsed = parse_program(&p.script).expect("the fake reads every generated program");
+            for st in parsed.body {
+                if let Statement::MoveL { pose, speed_m_s, accel_m_s2 } = st {
+                    let table = truth.inverse_transform_point(&Point3::new(pose[0], pose[1], pose[2]));
+                    prop_assert!(SAFETY_BOX.contains(&table), "{table:?} outside the box");
+                    prop_assert!(speed_m_s <= 0.25 && accel_m_s2 <= 1.2);
+                }
+            }
+        }
+    }
+}

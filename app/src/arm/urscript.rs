@@ -1,0 +1,427 @@
+//! URScript generation: one `def … end` program per pick-and-place of a [`ValidatedPlan`] (and one
+//! for the way home), `movel` with `r=0` between the plan's validated waypoints, speeds from the
+//! config capped again by the hard caps, the vacuum output, and a run token written to an output
+//! register first so that the driver knows the program running is its own.
+//!
+//! Waypoints: the end of every step, as a tool pose, mapped from the table frame to the controller
+//! base by the calibration. A joint move becomes a straight `movel` between its two validated ends
+//! (the safety box is convex, so the segment stays inside); a guarded descent ends at the expected
+//! contact minus `limits.press_m` (a point of the validated segment), as the real arm has no contact
+//! stop; the way home goes to the recorded home. Every segment is then checked again in the base
+//! frame: inside the safety box (mapped back to the table), and reachable by the arm model.
+
+use anyhow::{Context as _, bail};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
+use serde::Serialize;
+use srem_robot::{Phase, SAFETY_BOX, StepKind, TIP_OFFSET_M, ValidatedPlan, forward_kinematics, ik_solutions};
+
+use super::config::{ArmConfig, HARD_MAX_TOOL_ACCEL_M_S2, HARD_MAX_TOOL_SPEED_M_S, IoBank};
+use super::frames::{Calibration, ur_pose};
+
+/// What the progress register holds once a program has run to its end.
+pub const PROGRESS_DONE: i32 = 999;
+/// What it holds when the vacuum sensor did not confirm a grip (the program halted).
+pub const PROGRESS_NO_VACUUM: i32 = -2;
+
+/// Reach is checked along every segment at least this often, metres.
+const REACH_SAMPLE_M: f64 = 0.005;
+
+/// One command of a program, in the base frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum Command {
+    /// `movel` to a TCP pose.
+    MoveL {
+        /// Target `[x, y, z, rx, ry, rz]` in the base frame.
+        pose_base: [f64; 6],
+        /// Tool speed, m/s.
+        speed_m_s: f64,
+        /// Tool acceleration, m/s².
+        accel_m_s2: f64,
+        /// What the move is for.
+        phase: Phase,
+    },
+    /// The vacuum valve on or off, then the settle wait (and, on, the sensor check).
+    Vacuum {
+        /// On or off.
+        on: bool,
+    },
+}
+
+/// One generated program.
+#[derive(Debug, Clone, Serialize)]
+pub struct Program {
+    /// 0-based index in the preview.
+    pub index: usize,
+    /// The action it carries out (`None`: the way home).
+    pub action_idx: Option<usize>,
+    /// The object it moves, if any.
+    pub object_id: Option<String>,
+    /// The run token the program writes first.
+    pub run_token: i32,
+    /// The commands, in order.
+    pub commands: Vec<Command>,
+    /// The tool path in the table frame (start, then each waypoint), metres.
+    pub path_table_m: Vec<[f64; 3]>,
+    /// Predicted duration, seconds.
+    pub predicted_s: f64,
+    /// The exact URScript text sent.
+    pub script: String,
+}
+
+impl Program {
+    /// The last commanded pose (where the tool must be when the program ends).
+    pub fn last_pose_base(&self) -> Option<[f64; 6]> {
+        self.commands.iter().rev().find_map(|c| match c {
+            Command::MoveL { pose_base, .. } => Some(*pose_base),
+            Command::Vacuum { .. } => None,
+        })
+    }
+}
+
+/// The TCP pose of joints for a tool `tcp_length_m` past the flange, in the base frame.
+pub fn tcp_of_joints(joints: &srem_robot::Joints, tcp_length_m: f64) -> Isometry3<f64> {
+    forward_kinematics(joints).flange_in_world() * Translation3::new(0.0, 0.0, tcp_length_m)
+}
+
+/// Whether the arm model reaches a TCP pose (base frame) within its joint limits.
+fn reachable(tcp_base: &Isometry3<f64>, tcp_length_m: f64, seed: &srem_robot::Joints) -> bool {
+    let model_tip = tcp_base * Translation3::new(0.0, 0.0, TIP_OFFSET_M - tcp_length_m);
+    !ik_solutions(&model_tip, seed).is_empty()
+}
+
+/// Generates the programs of a plan. `approach_gap_m` is the planner's gap between the end of a
+/// straight approach and the expected contact; `tokens` gives each program's run token.
+pub fn generate(
+    plan: &ValidatedPlan,
+    config: &ArmConfig,
+    calibration: &Calibration,
+    approach_gap_m: f64,
+    tokens: &mut dyn FnMut() -> i32,
+) -> anyhow::Result<Vec<Program>> {
+    let l = &config.limits;
+    let travel_v = l.travel_speed_m_s.min(HARD_MAX_TOOL_SPEED_M_S);
+    let approach_v = l.approach_speed_m_s.min(HARD_MAX_TOOL_SPEED_M_S);
+    let accel = l.accel_m_s2.min(HARD_MAX_TOOL_ACCEL_M_S2);
+    let tcp_l = config.tool.tcp_length_m;
+    let home_tcp_base = tcp_of_joints(&config.home.joints_rad, tcp_l);
+    let to_table = |base: &Isometry3<f64>| calibration.base_from_table.inverse() * base;
+    let mut groups: Vec<(Option<usize>, Vec<Command>)> = Vec::new();
+    let mut previous_end_z_table = f64::NAN;
+    for step in plan.steps() {
+        if groups.last().is_none_or(|g| g.0 != step.action_idx()) {
+            groups.push((step.action_idx(), Vec::new()));
+        }
+        let Some((_, commands)) = groups.last_mut() else {
+            continue;
+        };
+        let end_table = forward_kinematics(&step.end_joints()).tip_in_world;
+        let mut target_table = end_table;
+        let (speed, phase) = match step.kind() {
+            StepKind::Suction { on } => {
+                commands.push(Command::Vacuum { on: *on });
+                continue;
+            }
+            StepKind::Joint { .. } => (travel_v, step.phase()),
+            StepKind::Straight { stops_on_contact, .. } => {
+                if *stops_on_contact {
+                    let contact_z = previous_end_z_table - approach_gap_m;
+                    let z = end_table.translation.z.max(contact_z - l.press_m);
+                    target_table.translation.z = z;
+                }
+                (approach_v, step.phase())
+            }
+        };
+        previous_end_z_table = end_table.translation.z;
+        let pose_base = if phase == Phase::Home {
+            // The way home ends at the recorded home, not the model's (vias of the joint move are
+            // dropped: one straight segment between two checked poses).
+            if let Some(Command::MoveL { phase: Phase::Home, .. }) = commands.last() {
+                commands.pop();
+            }
+            home_tcp_base
+        } else {
+            calibration.base_from_table * target_table
+        };
+        commands.push(Command::MoveL {
+            pose_base: ur_pose(&pose_base),
+            speed_m_s: speed,
+            accel_m_s2: accel,
+            phase,
+        });
+    }
+    // Check every segment in the base frame: inside the box (in the table frame) and reachable.
+    let mut at = home_tcp_base;
+    let mut seed = config.home.joints_rad;
+    let mut programs = Vec::with_capacity(groups.len());
+    for (index, (action_idx, commands)) in groups.into_iter().enumerate() {
+        let mut path_table_m = vec![to_table(&at).translation.vector.into()];
+        let mut predicted_s = 0.0;
+        for c in &commands {
+            match c {
+                Command::MoveL {
+                    pose_base,
+                    speed_m_s,
+                    accel_m_s2,
+                    phase,
+                } => {
+                    let target = super::frames::pose_from_ur(pose_base);
+                    let length_m = (target.translation.vector - at.translation.vector).norm();
+                    let n = ((length_m / REACH_SAMPLE_M).ceil() as usize).max(1);
+                    for k in 0..=n {
+                        let f = k as f64 / n as f64;
+                        let p = at.translation.vector.lerp(&target.translation.vector, f);
+                        let r: UnitQuaternion<f64> = at.rotation.slerp(&target.rotation, f);
+                        let sample = Isometry3::from_parts(Translation3::from(p), r);
+                        let table_point = Point3::from(to_table(&sample).translation.vector);
+                        if !SAFETY_BOX.contains(&table_point) {
+                            bail!(
+                                "program {index} ({phase:?}): the tool would pass ({:.3}, {:.3}, {:.3}) m on the table, outside the safety box",
+                                table_point.x,
+                                table_point.y,
+                                table_point.z
+                            );
+                        }
+                        if !reachable(&sample, tcp_l, &seed) {
+                            bail!(
+                                "program {index} ({phase:?}): ({:.3}, {:.3}, {:.3}) m on the table is out of the arm's reach",
+                                table_point.x,
+                                table_point.y,
+                                table_point.z
+                            );
+                        }
+                    }
+                    let model_tip = target * Translation3::new(0.0, 0.0, TIP_OFFSET_M - tcp_l);
+                    if let Some(q) = ik_solutions(&model_tip, &seed).first() {
+                        seed = *q;
+                    }
+                    predicted_s += trapezoid_duration_s(length_m, *speed_m_s, *accel_m_s2);
+                    path_table_m.push(to_table(&target).translation.vector.into());
+                    at = target;
+                }
+                Command::Vacuum { .. } => predicted_s += config.vacuum.settle_s,
+            }
+        }
+        let object_id = action_idx
+            .and_then(|a| plan.actions().get(a))
+            .map(|a| a.object_id.clone());
+        let run_token = tokens();
+        let name = match action_idx {
+            Some(a) => format!("srem_action_{a}"),
+            None => "srem_home".to_string(),
+        };
+        let script = render(&name, run_token, &commands, config).context("rendering URScript")?;
+        programs.push(Program {
+            index,
+            action_idx,
+            object_id,
+            run_token,
+            commands,
+            path_table_m,
+            predicted_s,
+            script,
+        });
+    }
+    Ok(programs)
+}
+
+/// Rest-to-rest trapezoid duration over `distance` at speed `v`, acceleration `a`.
+pub fn trapezoid_duration_s(distance: f64, v: f64, a: f64) -> f64 {
+    if distance <= 0.0 {
+        return 0.0;
+    }
+    let peak = v.min((distance * a).sqrt());
+    let t_acc = peak / a;
+    2.0 * t_acc + (distance - peak * t_acc).max(0.0) / peak
+}
+
+fn f6(x: f64) -> String {
+    // `-0.000000` reads oddly and differs from `0.000000` in goldens.
+    let s = format!("{x:.6}");
+    if s == "-0.000000" { "0.000000".to_string() } else { s }
+}
+
+fn pose_text(p: &[f64; 6]) -> String {
+    format!("p[{}]", p.iter().map(|v| f6(*v)).collect::<Vec<_>>().join(", "))
+}
+
+fn render(name: &str, run_token: i32, commands: &[Command], config: &ArmConfig) -> anyhow::Result<String> {
+    use std::fmt::Write as _;
+    let r = &config.registers;
+    let t = &config.tool;
+    let v = &config.vacuum;
+    let (set_out, get_in) = match v.bank {
+        IoBank::Standard => ("set_standard_digital_out", "get_standard_digital_in"),
+        IoBank::Tool => ("set_tool_digital_out", "get_tool_digital_in"),
+    };
+    let mut s = String::new();
+    writeln!(s, "def {name}():")?;
+    writeln!(s, "  write_output_integer_register({}, 0)", r.progress)?;
+    writeln!(s, "  write_output_integer_register({}, {run_token})", r.run_token)?;
+    writeln!(
+        s,
+        "  set_tcp({})",
+        pose_text(&[0.0, 0.0, t.tcp_length_m, 0.0, 0.0, 0.0])
+    )?;
+    writeln!(
+        s,
+        "  set_payload({}, [{}, {}, {}])",
+        f6(t.mass_kg),
+        f6(t.cog_m[0]),
+        f6(t.cog_m[1]),
+        f6(t.cog_m[2])
+    )?;
+    for (k, c) in commands.iter().enumerate() {
+        match c {
+            Command::MoveL {
+                pose_base,
+                speed_m_s,
+                accel_m_s2,
+                phase,
+            } => {
+                let v = speed_m_s.min(HARD_MAX_TOOL_SPEED_M_S);
+                let a = accel_m_s2.min(HARD_MAX_TOOL_ACCEL_M_S2);
+                writeln!(
+                    s,
+                    "  movel({}, a={}, v={}, r=0)  # {}",
+                    pose_text(pose_base),
+                    f6(a),
+                    f6(v),
+                    phase_word(*phase)
+                )?;
+            }
+            Command::Vacuum { on } => {
+                let word = if *on { "True" } else { "False" };
+                writeln!(s, "  {set_out}({}, {word})", v.output_pin)?;
+                writeln!(s, "  sleep({})", f6(v.settle_s))?;
+                if let (true, Some(pin)) = (*on, v.sensor_pin) {
+                    writeln!(s, "  if not {get_in}({pin}):")?;
+                    writeln!(
+                        s,
+                        "    write_output_integer_register({}, {PROGRESS_NO_VACUUM})",
+                        r.progress
+                    )?;
+                    writeln!(s, "    halt")?;
+                    writeln!(s, "  end")?;
+                }
+            }
+        }
+        writeln!(s, "  write_output_integer_register({}, {})", r.progress, k + 1)?;
+    }
+    writeln!(s, "  write_output_integer_register({}, {PROGRESS_DONE})", r.progress)?;
+    writeln!(s, "end")?;
+    Ok(s)
+}
+
+fn phase_word(phase: Phase) -> &'static str {
+    match phase {
+        Phase::AbovePick => "above pick",
+        Phase::ApproachPick => "approach pick",
+        Phase::DescendPick => "contact pick",
+        Phase::Grip => "grip",
+        Phase::Lift => "lift",
+        Phase::AbovePlace => "above place",
+        Phase::ApproachPlace => "approach place",
+        Phase::DescendPlace => "contact place",
+        Phase::Release => "release",
+        Phase::Retreat => "retreat",
+        Phase::Home => "home",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use expect_test::expect;
+    use srem_robot::{HOME_JOINTS, MotionSettings, PickPlaceRequest, plan_pick_places, validate};
+
+    use super::*;
+    use crate::arm::config::tests::test_config_text;
+    use crate::arm::frames::fit_rigid;
+
+    fn identity_points() -> Vec<([f64; 3], [f64; 3])> {
+        [[0.3, -0.4, 0.0], [0.7, -0.4, 0.0], [0.7, 0.4, 0.0]]
+            .into_iter()
+            .map(|p| (p, p))
+            .collect()
+    }
+
+    #[test]
+    fn a_pick_and_place_renders_to_the_golden_script() {
+        let config = ArmConfig::parse(&test_config_text([1, 2, 3], &identity_points(), HOME_JOINTS)).expect("config");
+        let calibration = fit_rigid(&identity_points()).expect("fit");
+        let request = PickPlaceRequest {
+            object_id: "o1".into(),
+            pick_xyz_m: [0.45, -0.1, 0.025],
+            pick_top_z_m: 0.05,
+            pick_yaw_rad: 0.0,
+            place_xyz_m: [0.55, 0.1, 0.025],
+            place_yaw_rad: 0.0,
+            held_height_m: 0.05,
+            obstacle_top_z_m: 0.05,
+        };
+        let settings = MotionSettings::default();
+        let plan = validate(&plan_pick_places(&HOME_JOINTS, &[request], &settings).expect("plans")).expect("valid");
+        let mut next = 1000;
+        let programs = generate(&plan, &config, &calibration, settings.approach_gap_m, &mut || {
+            next += 1;
+            next
+        })
+        .expect("generates");
+        assert_eq!(programs.len(), 2, "one action and the way home");
+        expect![[r#"
+            def srem_action_0():
+              write_output_integer_register(24, 0)
+              write_output_integer_register(25, 1001)
+              set_tcp(p[0.000000, 0.000000, 0.120000, 0.000000, 0.000000, 0.000000])
+              set_payload(0.400000, [0.000000, 0.000000, 0.050000])
+              movel(p[0.450000, -0.100000, 0.300000, 2.221441, 2.221441, 0.000000], a=1.200000, v=0.250000, r=0)  # above pick
+              write_output_integer_register(24, 1)
+              movel(p[0.450000, -0.100000, 0.080000, 2.221441, 2.221441, 0.000000], a=1.200000, v=0.100000, r=0)  # approach pick
+              write_output_integer_register(24, 2)
+              movel(p[0.450000, -0.100000, 0.047000, 2.221441, 2.221441, 0.000000], a=1.200000, v=0.100000, r=0)  # contact pick
+              write_output_integer_register(24, 3)
+              set_standard_digital_out(0, True)
+              sleep(0.100000)
+              if not get_standard_digital_in(1):
+                write_output_integer_register(24, -2)
+                halt
+              end
+              write_output_integer_register(24, 4)
+              movel(p[0.450000, -0.100000, 0.300000, 2.221441, 2.221441, 0.000000], a=1.200000, v=0.100000, r=0)  # lift
+              write_output_integer_register(24, 5)
+              movel(p[0.550000, 0.100000, 0.300000, 2.221441, 2.221441, 0.000000], a=1.200000, v=0.250000, r=0)  # above place
+              write_output_integer_register(24, 6)
+              movel(p[0.550000, 0.100000, 0.080000, 2.221441, 2.221441, 0.000000], a=1.200000, v=0.100000, r=0)  # approach place
+              write_output_integer_register(24, 7)
+              movel(p[0.550000, 0.100000, 0.047000, 2.221441, 2.221441, 0.000000], a=1.200000, v=0.100000, r=0)  # contact place
+              write_output_integer_register(24, 8)
+              set_standard_digital_out(0, False)
+              sleep(0.100000)
+              write_output_integer_register(24, 9)
+              movel(p[0.550000, 0.100000, 0.300000, 2.221441, 2.221441, 0.000000], a=1.200000, v=0.100000, r=0)  # retreat
+              write_output_integer_register(24, 10)
+              write_output_integer_register(24, 999)
+            end
+        "#]]
+        .assert_eq(&programs[0].script);
+        assert!(programs[0].predicted_s > 1.0);
+        assert!(programs[1].script.contains("# home"));
+    }
+
+    #[test]
+    fn config_speeds_are_capped_again_in_the_text() {
+        let mut config =
+            ArmConfig::parse(&test_config_text([1, 2, 3], &identity_points(), HOME_JOINTS)).expect("config");
+        // A config that slipped past its check still cannot exceed the caps in the script.
+        config.limits.travel_speed_m_s = 3.0;
+        config.limits.accel_m_s2 = 9.0;
+        let commands = [Command::MoveL {
+            pose_base: [0.5, 0.0, 0.2, 3.14, 0.0, 0.0],
+            speed_m_s: 3.0,
+            accel_m_s2: 9.0,
+            phase: Phase::AbovePick,
+        }];
+        let text = render("t", 7, &commands, &config).expect("renders");
+        assert!(text.contains("a=1.200000, v=0.250000, r=0"), "{text}");
+    }
+}
