@@ -197,7 +197,7 @@ async fn happy_path_preview_arm_run_all_leaves_the_scene_the_plan_asked_for() {
         let library = crate::library_files::shipped_library().expect("library");
         let planned = crate::plan(
             &scene,
-            "put the red cube left of the green bowl",
+            "put the red cube right of the green bowl",
             library,
             Default::default(),
         )

@@ -374,11 +374,11 @@ mod tests {
               write_output_integer_register(25, 1001)
               set_tcp(p[0.000000, 0.000000, 0.120000, 0.000000, 0.000000, 0.000000])
               set_payload(0.400000, [0.000000, 0.000000, 0.050000])
-              movel(p[0.450000, -0.100000, 0.300000, 2.221441, 2.221441, 0.000000], a=1.200000, v=0.250000, r=0)  # above pick
+              movel(p[0.450000, -0.100000, 0.300000, 1.881587, -2.515797, 0.000000], a=1.200000, v=0.250000, r=0)  # above pick
               write_output_integer_register(24, 1)
-              movel(p[0.450000, -0.100000, 0.080000, 2.221441, 2.221441, 0.000000], a=1.200000, v=0.100000, r=0)  # approach pick
+              movel(p[0.450000, -0.100000, 0.080000, 1.881587, -2.515797, 0.000000], a=1.200000, v=0.100000, r=0)  # approach pick
               write_output_integer_register(24, 2)
-              movel(p[0.450000, -0.100000, 0.047000, 2.221441, 2.221441, 0.000000], a=1.200000, v=0.100000, r=0)  # contact pick
+              movel(p[0.450000, -0.100000, 0.047000, 1.881587, -2.515797, 0.000000], a=1.200000, v=0.100000, r=0)  # contact pick
               write_output_integer_register(24, 3)
               set_standard_digital_out(0, True)
               sleep(0.100000)
@@ -387,18 +387,18 @@ mod tests {
                 halt
               end
               write_output_integer_register(24, 4)
-              movel(p[0.450000, -0.100000, 0.300000, 2.221441, 2.221441, 0.000000], a=1.200000, v=0.100000, r=0)  # lift
+              movel(p[0.450000, -0.100000, 0.300000, 1.881587, -2.515797, 0.000000], a=1.200000, v=0.100000, r=0)  # lift
               write_output_integer_register(24, 5)
-              movel(p[0.550000, 0.100000, 0.300000, 2.221441, 2.221441, 0.000000], a=1.200000, v=0.250000, r=0)  # above place
+              movel(p[0.550000, 0.100000, 0.300000, 1.881587, -2.515797, 0.000000], a=1.200000, v=0.250000, r=0)  # above place
               write_output_integer_register(24, 6)
-              movel(p[0.550000, 0.100000, 0.080000, 2.221441, 2.221441, 0.000000], a=1.200000, v=0.100000, r=0)  # approach place
+              movel(p[0.550000, 0.100000, 0.080000, 1.881587, -2.515797, 0.000000], a=1.200000, v=0.100000, r=0)  # approach place
               write_output_integer_register(24, 7)
-              movel(p[0.550000, 0.100000, 0.047000, 2.221441, 2.221441, 0.000000], a=1.200000, v=0.100000, r=0)  # contact place
+              movel(p[0.550000, 0.100000, 0.047000, 1.881587, -2.515797, 0.000000], a=1.200000, v=0.100000, r=0)  # contact place
               write_output_integer_register(24, 8)
               set_standard_digital_out(0, False)
               sleep(0.100000)
               write_output_integer_register(24, 9)
-              movel(p[0.550000, 0.100000, 0.300000, 2.221441, 2.221441, 0.000000], a=1.200000, v=0.100000, r=0)  # retreat
+              movel(p[0.550000, 0.100000, 0.300000, 1.881587, -2.515797, 0.000000], a=1.200000, v=0.100000, r=0)  # retreat
               write_output_integer_register(24, 10)
               write_output_integer_register(24, 999)
             end

@@ -382,15 +382,14 @@ async fn serve_dashboard(stream: TcpStream, state: Arc<Mutex<State>>) -> anyhow:
                     s.robot_mode = 7;
                     "Brake releasing".to_string()
                 }
-                "quit" => {
-                    drop(s);
-                    w.write_all(b"Disconnected\n").await?;
-                    return Ok(());
-                }
+                "quit" => "Disconnected".to_string(),
                 other => format!("could not understand: '{other}'"),
             }
         };
         w.write_all(format!("{reply}\n").as_bytes()).await?;
+        if reply == "Disconnected" {
+            return Ok(());
+        }
     }
     Ok(())
 }
