@@ -1,7 +1,7 @@
 // Random table layouts for teaching: a few non-overlapping boxes of random colours and categories
 // inside the workspace, drawn from a seeded generator. Pure functions.
 
-/** The Ravens/CLIPort table (DESIGN.md's world frame), metres. */
+/** The Ravens/CLIPort table (docs/formats.md's world frame), metres. */
 export const WORKSPACE = { x: [0.25, 0.75], y: [-0.5, 0.5] };
 
 const COLORS = ['red', 'green', 'blue', 'yellow', 'orange', 'purple', 'pink', 'brown', 'gray', 'cyan', 'white'];

@@ -1,4 +1,4 @@
-// Teaching a concept, as pure functions: roles marked on example scenes to DESIGN.md's example-set
+// Teaching a concept, as pure functions: roles marked on example scenes to docs/formats.md's example-set
 // file and back, the checks a set must pass before it is saved or trained, and small-table drawing.
 
 import { fitView, footprint, screenRect, workspaceRect } from './view.js';
@@ -49,7 +49,7 @@ export function exampleOf(kind, { scene, roles }) {
   return { scene: copy, subjects: having('subject'), references: having('reference') };
 }
 
-/** The version-1 example set of a concept (DESIGN.md), from examples {scene, roles}. */
+/** The version-1 example set of a concept (docs/formats.md), from examples {scene, roles}. */
 export function buildExampleSet({ name, kind, words, examples }) {
   return { version: 1, concept: name, kind, words: [...words], examples: examples.map((e) => exampleOf(kind, e)) };
 }

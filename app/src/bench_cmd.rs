@@ -9,7 +9,10 @@ use anyhow::Context as _;
 use rand::SeedableRng as _;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use srem_core::{Library, Planner, Split, Suite};
+use srem_core::{Library, Planner};
+use srem_eval::{Split, Suite};
+
+use crate::suite_args::EpisodeArgs;
 
 /// Subcommands of `srem bench`.
 #[derive(Debug, clap::Subcommand)]
@@ -34,18 +37,8 @@ pub(crate) enum BenchCommand {
 /// Arguments of `srem bench run`.
 #[derive(Debug, clap::Args)]
 pub(crate) struct RunArgs {
-    /// Suites, comma-separated, or `all`.
-    #[arg(long)]
-    suite: String,
-    /// Splits, comma-separated, or `all`.
-    #[arg(long, default_value = "all")]
-    split: String,
-    /// Episodes per suite and split.
-    #[arg(long, default_value_t = 100)]
-    episodes: usize,
-    /// Run seed (the same as `generate`'s: the same episodes).
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
+    #[command(flatten)]
+    episodes: EpisodeArgs,
     /// The planner: initial, sequential or ebm.
     #[arg(long)]
     planner: String,
@@ -62,18 +55,8 @@ pub(crate) struct RunArgs {
 /// Arguments of `srem bench generate`.
 #[derive(Debug, clap::Args)]
 pub(crate) struct GenerateArgs {
-    /// Suites, comma-separated, or `all`.
-    #[arg(long)]
-    suite: String,
-    /// Splits, comma-separated, or `all` (seen-colors, unseen-colors, unseen-objects).
-    #[arg(long, default_value = "all")]
-    split: String,
-    /// Episodes per suite and split.
-    #[arg(long, default_value_t = 100)]
-    episodes: usize,
-    /// Run seed.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
+    #[command(flatten)]
+    episodes: EpisodeArgs,
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
@@ -105,46 +88,13 @@ pub(crate) fn run(cmd: BenchCommand) -> anyhow::Result<()> {
     }
 }
 
-/// The suites of a `--suite` value: names (or "above"/"below"), comma-separated, or `all`.
-pub(crate) fn parse_suites(text: &str) -> anyhow::Result<Vec<Suite>> {
-    if text.trim() == "all" {
-        return Ok(Suite::ALL.to_vec());
-    }
-    let mut suites = Vec::new();
-    for name in text.split(',').filter(|s| !s.trim().is_empty()) {
-        let suite = Suite::from_name(name).context("in --suite")?;
-        if !suites.contains(&suite) {
-            suites.push(suite);
-        }
-    }
-    anyhow::ensure!(!suites.is_empty(), "--suite names no suite");
-    Ok(suites)
-}
-
-/// The splits of a `--split` value.
-pub(crate) fn parse_splits(text: &str) -> anyhow::Result<Vec<Split>> {
-    if text.trim() == "all" {
-        return Ok(Split::ALL.to_vec());
-    }
-    let mut splits = Vec::new();
-    for name in text.split(',').filter(|s| !s.trim().is_empty()) {
-        let split = Split::from_name(name).context("in --split")?;
-        if !splits.contains(&split) {
-            splits.push(split);
-        }
-    }
-    anyhow::ensure!(!splits.is_empty(), "--split names no split");
-    Ok(splits)
-}
-
 fn generate(args: &GenerateArgs) -> anyhow::Result<()> {
-    let suites = parse_suites(&args.suite)?;
-    let splits = parse_splits(&args.split)?;
+    let (suites, splits) = args.episodes.suites_and_splits()?;
     let mut n_written = 0usize;
     for &suite in &suites {
         for &split in &splits {
-            for index in 0..args.episodes {
-                let episode = srem_core::generate(suite, split, index, args.seed)
+            for index in 0..args.episodes.episodes {
+                let episode = srem_eval::generate(suite, split, index, args.episodes.seed)
                     .with_context(|| format!("generating {} {} episode {index}", suite.name(), split.name()))?;
                 let path = args
                     .out
@@ -168,7 +118,7 @@ fn examples(args: &ExamplesArgs) -> anyhow::Result<()> {
     for concept in args.concepts.split(',').map(str::trim).filter(|c| !c.is_empty()) {
         // One stream per concept name, so adding a concept never changes the others' files.
         let mut rng = ChaCha8Rng::seed_from_u64(args.seed ^ name_hash(concept));
-        let mut set = srem_core::example_set(concept, n_examples(concept), &mut rng)
+        let mut set = srem_eval::example_set(concept, n_examples(concept), &mut rng)
             .with_context(|| format!("drawing the examples of {concept:?}"))?;
         if let Some(card) = library.get(concept) {
             set.words = card.card.words.clone();
@@ -198,8 +148,8 @@ pub(crate) fn planner_by_name(
     settings: srem_core::SamplerSettings,
 ) -> anyhow::Result<Box<dyn Planner>> {
     match name {
-        "initial" => Ok(Box::new(srem_core::InitialPlanner)),
-        "sequential" => Ok(Box::new(srem_core::SequentialPlanner)),
+        "initial" => Ok(Box::new(srem_eval::InitialPlanner)),
+        "sequential" => Ok(Box::new(srem_eval::SequentialPlanner)),
         // The Langevin planner over the trained concepts of `library`; frames are not needed here.
         "ebm" => {
             let settings = srem_core::SamplerSettings {
@@ -212,117 +162,18 @@ pub(crate) fn planner_by_name(
     }
 }
 
-/// One line of the table: a suite and split.
-#[derive(Debug, Clone, Serialize)]
-pub(crate) struct Row {
-    suite: String,
-    split: String,
-    episodes: usize,
-    /// Instructions the parser refused (scored 0).
-    parse_failures: usize,
-    /// Programs that did not ground (scored 0).
-    ground_failures: usize,
-    /// Planner errors (scored 0).
-    plan_failures: usize,
-    /// Task Progress, mean reward × 100.
-    tp: f64,
-    /// Task Completion, share of full rewards × 100.
-    tc: f64,
-    /// For relation suites: share of single relations that hold (the reference's partial credit) × 100.
-    relations_held: Option<f64>,
-    /// Share of layouts that are physically possible (in bounds, no overlaps but inside) × 100.
-    physical: f64,
-}
-
-/// Parses, grounds, plans and scores every episode of a suite and split.
-pub(crate) fn evaluate(
-    suite: Suite,
-    split: Split,
-    n_episodes: usize,
-    seed: u64,
-    planner: &dyn Planner,
-    library: &Library,
-) -> anyhow::Result<Row> {
-    let (mut parse_failures, mut ground_failures, mut plan_failures) = (0, 0, 0);
-    let mut rewards = Vec::with_capacity(n_episodes);
-    let mut held = Vec::new();
-    let mut n_physical = 0usize;
-    for index in 0..n_episodes {
-        let episode = srem_core::generate(suite, split, index, seed)
-            .with_context(|| format!("generating {} {} episode {index}", suite.name(), split.name()))?;
-        let program = match srem_core::parse(&episode.instruction, library.lexicon()) {
-            Ok(p) => p,
-            Err(_) => {
-                parse_failures += 1;
-                rewards.push(0.0);
-                held.push(0.0);
-                continue;
-            }
-        };
-        let goal = match srem_core::ground(&program, &episode.scene) {
-            Ok(g) => g,
-            Err(_) => {
-                ground_failures += 1;
-                rewards.push(0.0);
-                held.push(0.0);
-                continue;
-            }
-        };
-        let mut rng = ChaCha8Rng::seed_from_u64(episode.seed ^ 0x005e_ed0f_91a2);
-        let layout = match planner.plan(&episode.scene, &goal, &mut rng) {
-            Ok(l) if l.centers.len() == episode.scene.objects.len() => l,
-            _ => {
-                plan_failures += 1;
-                rewards.push(0.0);
-                held.push(0.0);
-                continue;
-            }
-        };
-        // Only movable objects may move, whatever the planner returned.
-        let mut centers = episode.scene.centers();
-        for &i in &goal.movable {
-            centers[i] = layout.centers[i];
-        }
-        let after = episode.scene.with_centers(&centers);
-        rewards.push(srem_core::reward(&episode.truth, &after)?);
-        if let Some(f) = srem_core::relation_fraction(&episode.truth, &after)? {
-            held.push(f);
-        }
-        n_physical += usize::from(srem_core::is_physical(&after));
-    }
-    let score = srem_core::Score::from_rewards(&rewards);
-    let relations_held = (!held.is_empty()).then(|| 100.0 * held.iter().sum::<f64>() / held.len() as f64);
-    Ok(Row {
-        suite: suite.name().to_string(),
-        split: split.name().to_string(),
-        episodes: n_episodes,
-        parse_failures,
-        ground_failures,
-        plan_failures,
-        tp: score.task_progress,
-        tc: score.task_completion,
-        relations_held,
-        physical: if n_episodes == 0 {
-            0.0
-        } else {
-            100.0 * n_physical as f64 / n_episodes as f64
-        },
-    })
-}
-
 fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
-    let suites = parse_suites(&args.suite)?;
-    let splits = parse_splits(&args.split)?;
+    let (suites, splits) = args.episodes.suites_and_splits()?;
     let library = crate::library_files::load_library(args.library.as_deref())?;
     let planner = planner_by_name(&args.planner, &library, args.sampler.settings())?;
     let mut rows = Vec::new();
     for &suite in &suites {
         for &split in &splits {
-            rows.push(evaluate(
+            rows.push(srem_eval::evaluate(
                 suite,
                 split,
-                args.episodes,
-                args.seed,
+                args.episodes.episodes,
+                args.episodes.seed,
                 planner.as_ref(),
                 &library,
             )?);
@@ -331,8 +182,8 @@ fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
     crate::outln!(
         "planner {}, seed {}, {} episodes per suite and split",
         planner.name(),
-        args.seed,
-        args.episodes
+        args.episodes.seed,
+        args.episodes.episodes
     );
     crate::outln!(
         "{:<18} {:<15} {:>5} {:>6} {:>6} {:>6} {:>7} {:>7} {:>9} {:>9}",
@@ -367,7 +218,7 @@ fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
         "parse/ground/plan: episodes that failed there (scored 0); rel held: share of single relations that hold"
     );
     if let Some(path) = &args.json {
-        let body = serde_json::json!({ "planner": planner.name(), "seed": args.seed, "rows": rows });
+        let body = serde_json::json!({ "planner": planner.name(), "seed": args.episodes.seed, "rows": rows });
         crate::files::write_atomic(path, serde_json::to_string_pretty(&body)?.as_bytes())?;
     }
     Ok(())

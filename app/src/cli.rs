@@ -90,20 +90,6 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
-/// The error as DESIGN.md gives it: `{"error": {"kind", "message", "span"}}`.
-pub fn error_json(err: &anyhow::Error) -> serde_json::Value {
-    let core = err.chain().find_map(|e| e.downcast_ref::<srem_core::Error>());
-    let kind = match core {
-        Some(e) => e.kind(),
-        None if err.chain().any(|e| e.is::<std::io::Error>()) => "io",
-        None => "input",
-    };
-    let mut body = serde_json::json!({ "kind": kind, "message": format!("{err:#}") });
-    if let Some(span) = core.and_then(srem_core::Error::span) {
-        body["span"] = serde_json::json!([span.start, span.end]);
-    }
-    serde_json::json!({ "error": body })
-}
 
 fn is_broken_pipe(err: &anyhow::Error) -> bool {
     err.chain()
@@ -115,7 +101,7 @@ fn report(err: &anyhow::Error, json: bool) -> ExitCode {
     if json {
         use std::io::Write as _;
         // Nothing more can be said if stdout is gone.
-        writeln!(std::io::stdout().lock(), "{}", error_json(err)).ok();
+        writeln!(std::io::stdout().lock(), "{}", crate::errors::error_json(err)).ok();
     } else {
         eprintln!("error: {err:#}");
     }

@@ -6,7 +6,8 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context as _;
-use srem_core::{EbmPlanner, SamplerSettings, Split};
+use srem_core::{EbmPlanner, SamplerSettings};
+use srem_eval::Split;
 
 /// Arguments of `srem bench latency`.
 #[derive(Debug, clap::Args)]
@@ -34,7 +35,7 @@ pub(crate) struct LatencyArgs {
 }
 
 pub(crate) fn run(args: &LatencyArgs) -> anyhow::Result<()> {
-    let suites = crate::bench_cmd::parse_suites(&args.suite)?;
+    let suites = crate::suite_args::parse_suites(&args.suite)?;
     let split = Split::from_name(&args.split).context("in --split")?;
     let library = crate::library_files::load_library(args.library.as_deref())?;
     let settings = SamplerSettings {
@@ -61,7 +62,7 @@ pub(crate) fn run(args: &LatencyArgs) -> anyhow::Result<()> {
         let mut times_ms = Vec::with_capacity(args.episodes);
         let mut n_satisfied = 0usize;
         for index in 0..args.episodes {
-            let episode = srem_core::generate(suite, split, index, args.seed)
+            let episode = srem_eval::generate(suite, split, index, args.seed)
                 .with_context(|| format!("generating {} episode {index}", suite.name()))?;
             let started = Instant::now();
             let program = srem_core::parse(&episode.instruction, planner.library().lexicon())

@@ -4,6 +4,7 @@
 //! is `srem-core`.
 
 pub mod cli;
+pub mod errors;
 pub mod files;
 pub mod library_files;
 #[cfg(feature = "rerun")]
@@ -17,6 +18,7 @@ mod latency_cmd;
 mod parse_cmd;
 mod plan_cmd;
 mod sampler_args;
+mod suite_args;
 mod train_cmd;
 
 pub use plan_cmd::{PlanOutput, plan};

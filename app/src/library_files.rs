@@ -12,7 +12,8 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
-use srem_core::{Concept, ConceptCard, ConceptEnergy, ConceptKind, Lexicon, LexiconEntry, Library, TrainedConcept};
+use srem_core::{Concept, ConceptCard, ConceptEnergy, ConceptKind, Lexicon, LexiconEntry, Library};
+use srem_train::TrainedConcept;
 
 use crate::files::write_atomic;
 

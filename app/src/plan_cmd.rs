@@ -1,4 +1,4 @@
-//! `srem plan`: a goal layout and pick-and-place actions, as DESIGN.md's contract gives them.
+//! `srem plan`: a goal layout and pick-and-place actions, as docs/formats.md's contract gives them.
 
 use std::path::PathBuf;
 
@@ -83,7 +83,7 @@ fn record(path: &std::path::Path, _: &Scene, _: &PlanOutput, _: &Library, _: &st
 
 /// A planned instruction: the contract's JSON and the sampler's full result.
 pub struct PlanOutput {
-    /// DESIGN.md's `srem plan --json` object.
+    /// docs/formats.md's `srem plan --json` object.
     pub json: Value,
     /// The grounded goal.
     pub goal: srem_core::Goal,
@@ -91,7 +91,7 @@ pub struct PlanOutput {
     pub sample: SampleResult,
 }
 
-/// Parses, grounds and plans `instruction` in `scene`: DESIGN.md's `plan` contract.
+/// Parses, grounds and plans `instruction` in `scene`: docs/formats.md's `plan` contract.
 pub fn plan(
     scene: &Scene,
     instruction: &str,

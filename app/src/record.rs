@@ -2,7 +2,7 @@
 //! timeline, each goal term's energy (and the priors' and the total) as scalars, and the energy
 //! landscape of the first object that moves as an image under the boxes, every few steps.
 //!
-//! The 2D space is the overhead view of DESIGN.md: Rerun's x is world y (screen right) and Rerun's
+//! The 2D space is the overhead view of docs/formats.md: Rerun's x is world y (screen right) and Rerun's
 //! y is world x (screen down), so the recording looks like the workbench's table.
 
 use anyhow::Context as _;

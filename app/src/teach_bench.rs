@@ -13,10 +13,9 @@ use anyhow::Context as _;
 use rand::SeedableRng as _;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use srem_core::{
-    EbmPlanner, ExampleSet, Library, NovelConcept, Planner as _, SamplerSettings, Split, TrainSettings, novel_episode,
-    novel_example_set, novel_verdict,
-};
+use srem_core::{EbmPlanner, ExampleSet, Library, Planner as _, SamplerSettings};
+use srem_eval::{NovelConcept, Split, novel_episode, novel_example_set, novel_verdict};
+use srem_train::TrainSettings;
 
 use crate::library_files::{read_cards, shipped_library};
 
@@ -147,7 +146,7 @@ pub(crate) fn run(args: &TeachArgs) -> anyhow::Result<()> {
         .map(|s| NovelConcept::from_name(s.trim()))
         .collect::<srem_core::Result<Vec<_>>>()
         .context("in --concepts")?;
-    let splits = crate::bench_cmd::parse_splits(&args.split)?;
+    let splits = crate::suite_args::parse_splits(&args.split)?;
     let temp;
     let dir = match &args.taught {
         Some(dir) => dir.clone(),

@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context as _;
-use srem_core::{ExampleSet, TrainSettings, TrainedConcept, train_concept};
+use srem_core::ExampleSet;
+use srem_train::{TrainSettings, TrainedConcept, train_concept};
 
 use crate::files::read_text;
 use crate::library_files::{cards_for_change, check_addable, library_dir, write_concept};

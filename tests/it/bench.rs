@@ -6,10 +6,8 @@
 
 use rand::SeedableRng as _;
 use rand_chacha::ChaCha8Rng;
-use srem_core::{
-    ConceptKind, Episode, ExampleSet, Goal, InitialPlanner, Library, Planner, Score, SequentialPlanner, Split, Suite,
-    Term, Truth, example_set, generate, ground, is_physical, parse, relation_holds, reward, shape_reward,
-};
+use srem_core::{ConceptKind, ExampleSet, Goal, Library, Planner, Term, ground, parse};
+use srem_eval::{Episode, InitialPlanner, Score, SequentialPlanner, Split, Suite, Truth, example_set, generate, is_physical, relation_holds, reward, shape_reward};
 
 fn library() -> Library {
     srem::library_files::shipped_library().unwrap()

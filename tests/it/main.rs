@@ -2,10 +2,12 @@
 // Test helpers outside #[test] functions unwrap too; a panic is a test failure.
 #![allow(clippy::unwrap_used)]
 
+mod architecture;
 mod bench;
 mod examples_files;
 mod grounding;
 mod plan;
+mod quality;
 #[cfg(feature = "rerun")]
 mod record;
 mod scene_files;

@@ -13,7 +13,8 @@ use axum::http::{Request, StatusCode};
 use futures_util::{SinkExt as _, StreamExt as _};
 use http_body_util::BodyExt as _;
 use serde_json::{Value, json};
-use srem::serve::{ServeConfig, assets, router};
+use srem::serve::state::ServeConfig;
+use srem::serve::{assets, router};
 use srem_core::{BoxPair, Concept, ConceptCard, ConceptEnergy, ConceptKind, Library, RelationEnergy, ShapeEnergy};
 use tokio_tungstenite::tungstenite::Message;
 use tower::ServiceExt as _;
@@ -530,7 +531,7 @@ async fn a_concept_is_taught_used_at_once_renamed_and_removed_and_a_cancelled_ru
     client.recv_for(1, &["scene"]).await;
 
     let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(1);
-    let set = srem_core::novel_example_set(srem_core::NovelConcept::Near, 5, &mut rng).expect("examples");
+    let set = srem_eval::novel_example_set(srem_eval::NovelConcept::Near, 5, &mut rng).expect("examples");
     let examples: Value = serde_json::from_str(&set.to_json()).expect("json");
     client
         .send(json!({ "type": "train", "id": 2, "examples": examples, "steps": 30 }))

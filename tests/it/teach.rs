@@ -1,6 +1,6 @@
 //! Teaching concepts the shipped library lacks: `near` (a relation) and `triangle` (a shape), each
 //! from ten examples a generator draws, composed with built-in relations in generated episodes and
-//! scored by rules written for that check only (`srem_core::novel_episode_holds`). The full figure
+//! scored by rules written for that check only (`srem_eval::novel_episode_holds`). The full figure
 //! over 50 episodes a split is `srem bench teach`; here a few episodes a concept.
 //!
 //! Also the library commands (`srem concepts`, `srem train`) and that bad input leaves a library
@@ -11,7 +11,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use srem::teach_bench::{library_with_taught, novel_examples, score_novel};
-use srem_core::{ConceptCard, NovelConcept, SamplerSettings, Split};
+use srem_core::{ConceptCard, SamplerSettings};
+use srem_eval::{NovelConcept, Split};
 
 /// Episodes per concept here; `srem bench teach` runs 50 per split.
 const N_EPISODES: usize = 10;

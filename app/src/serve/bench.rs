@@ -1,6 +1,5 @@
 //! `srem bench serve`: how fast the workbench's server streams a plan's frames to a WebSocket
-//! client on loopback, and how long a landscape takes; and the benchmark scenes the page's
-//! "random scene" offers.
+//! client on loopback, and how long a landscape takes.
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -8,33 +7,9 @@ use std::time::{Duration, Instant};
 use anyhow::Context as _;
 use futures_util::{SinkExt as _, StreamExt as _};
 use serde_json::{Value, json};
-use srem_core::Scene;
 use tokio_tungstenite::tungstenite::Message;
 
-use super::ServeConfig;
-
-/// The benchmark generators a random scene can come from, as `SUITE/SPLIT`.
-pub fn random_scene_suites() -> Vec<String> {
-    srem_core::Suite::ALL
-        .iter()
-        .flat_map(|suite| {
-            srem_core::Split::ALL
-                .iter()
-                .map(move |split| format!("{}/{}", suite.name(), split.name()))
-        })
-        .collect()
-}
-
-/// A random scene and its instruction from the generator `SUITE/SPLIT` (or `SUITE`, seen colours).
-pub fn random_scene(name: &str, seed: u64) -> anyhow::Result<(Scene, String)> {
-    let (suite, split) = name
-        .split_once('/')
-        .unwrap_or((name, srem_core::Split::SeenColors.name()));
-    let suite = srem_core::Suite::from_name(suite).context("in the random scene's suite")?;
-    let split = srem_core::Split::from_name(split).context("in the random scene's split")?;
-    let episode = srem_core::generate(suite, split, 0, seed)?;
-    Ok((episode.scene, episode.instruction))
-}
+use super::state::ServeConfig;
 
 /// Arguments of `srem bench serve`.
 #[derive(Debug, Clone, clap::Args)]

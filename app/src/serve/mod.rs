@@ -9,8 +9,10 @@ pub mod assets;
 pub mod bench;
 pub mod planning;
 pub mod protocol;
+pub mod random_scene;
 pub mod scenes;
 mod session;
+pub mod state;
 pub mod teaching;
 
 use std::net::SocketAddr;
@@ -23,10 +25,8 @@ use axum::extract::{State, WebSocketUpgrade};
 use axum::http::{StatusCode, Uri, header};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
-use srem_core::{Library, Scene};
 
-/// The scene a tab starts on when nothing else is chosen.
-pub const DEFAULT_SCENE_JSON: &str = include_str!("../../../scenes/default.scene.json");
+use self::state::{AppState, ServeConfig, Shared};
 
 /// The tungstenite frame limit: far above `protocol::MAX_MESSAGE_BYTES`, so an oversized message
 /// is read and answered with an error instead of closing the connection.
@@ -52,78 +52,6 @@ pub struct ServeArgs {
     #[arg(long)]
     pub web_dir: Option<PathBuf>,
 }
-
-/// What the server needs, shared by every session.
-#[derive(Debug, Clone)]
-pub struct ServeConfig {
-    /// The concept library.
-    pub library: Library,
-    /// The library folder that teaching writes into; `None` turns teaching off.
-    pub library_dir: Option<PathBuf>,
-    /// The scenes folder.
-    pub scenes_dir: PathBuf,
-    /// Serve `web/` from here instead of the embedded copy.
-    pub web_dir: Option<PathBuf>,
-    /// The scene a new tab starts on.
-    pub default_scene: Scene,
-}
-
-impl ServeConfig {
-    /// A configuration with the embedded default scene.
-    pub fn new(library: Library, scenes_dir: PathBuf) -> anyhow::Result<Self> {
-        let default_scene = Scene::from_json(DEFAULT_SCENE_JSON).context("in the embedded default scene")?;
-        Ok(ServeConfig {
-            library,
-            library_dir: None,
-            scenes_dir,
-            web_dir: None,
-            default_scene,
-        })
-    }
-}
-
-/// What every session shares: the configuration and the library, which teaching replaces.
-#[derive(Debug)]
-pub struct Shared {
-    /// The configuration the server started with.
-    pub config: ServeConfig,
-    library: RwLock<Arc<Library>>,
-    /// Held while the library folder is being changed, so changes never interleave.
-    library_write: Mutex<()>,
-    /// Told whenever the library changes, so every tab can refresh its concept list.
-    library_changed: tokio::sync::broadcast::Sender<()>,
-}
-
-impl Shared {
-    fn new(config: ServeConfig) -> Self {
-        let library = RwLock::new(Arc::new(config.library.clone()));
-        Shared {
-            config,
-            library,
-            library_write: Mutex::new(()),
-            library_changed: tokio::sync::broadcast::channel(16).0,
-        }
-    }
-
-    /// The library as it is now.
-    pub fn library(&self) -> Arc<Library> {
-        self.library
-            .read()
-            .unwrap_or_else(std::sync::PoisonError::into_inner)
-            .clone()
-    }
-
-    /// Reads the library folder again and makes it the library every session plans with.
-    fn reload_library(&self, dir: &Path) -> anyhow::Result<()> {
-        let library = crate::library_files::load_library(Some(dir))?;
-        *self.library.write().unwrap_or_else(std::sync::PoisonError::into_inner) = Arc::new(library);
-        // No tab listening is fine.
-        self.library_changed.send(()).ok();
-        Ok(())
-    }
-}
-
-type AppState = Arc<Shared>;
 
 /// The whole HTTP surface: `/` and the page's files, `/api/health`, and `/ws`.
 pub fn router(config: ServeConfig) -> Router {

@@ -234,7 +234,7 @@ pub struct PhraseGrounding {
     pub error: Option<ErrorBody>,
 }
 
-/// An error as DESIGN.md gives it, plus where relevant the span in the instruction.
+/// An error as docs/formats.md gives it, plus where relevant the span in the instruction.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ErrorBody {
     /// Machine-readable kind (`parse`, `grounding`, `protocol`, ...).
@@ -408,7 +408,7 @@ pub enum ServerMsg {
         id: u64,
         /// The report: step, n_steps, loss, energies, sample quality, and some samples.
         #[serde(flatten)]
-        progress: srem_core::TrainProgress,
+        progress: srem_train::TrainProgress,
     },
     /// A training run has finished; the concept is in the library.
     Trained {

@@ -14,7 +14,7 @@ use serde_json::Value;
 use srem_core::{Goal, Program, Scene, Term};
 use tokio::sync::mpsc;
 
-use super::AppState;
+use super::state::AppState;
 use super::planning::{self, Settings};
 use super::protocol::{
     ClientMsg, ErrorBody, MAX_MESSAGE_BYTES, PhraseGrounding, ServerMsg, TeachInfo, TermInfo, TermVerdict,
@@ -86,7 +86,7 @@ struct Session {
 }
 
 fn error_body(err: &anyhow::Error) -> ErrorBody {
-    let json = crate::cli::error_json(err);
+    let json = crate::errors::error_json(err);
     let body = &json["error"];
     ErrorBody {
         kind: body["kind"].as_str().unwrap_or("input").to_string(),
@@ -162,7 +162,7 @@ impl Session {
             writable: dir.is_some(),
         };
         let scene = serde_json::to_value(&*self.scene).unwrap_or(Value::Null);
-        let suites = super::bench::random_scene_suites();
+        let suites = super::random_scene::random_scene_suites();
         self.send(ServerMsg::Welcome {
             scene,
             scenes,
@@ -251,7 +251,7 @@ impl Session {
                     }
                 }
             }
-            ClientMsg::RandomScene { id, suite, seed } => match super::bench::random_scene(&suite, seed) {
+            ClientMsg::RandomScene { id, suite, seed } => match super::random_scene::random_scene(&suite, seed) {
                 Ok((scene, instruction)) => self.replace_scene(id, scene, None, Some(instruction)).await,
                 Err(err) => {
                     self.send(ServerMsg::Error {
@@ -379,11 +379,11 @@ impl Session {
             let err = anyhow::anyhow!("steps: {steps} is not in 1..=20000");
             return self.send_error(id, &err).await;
         }
-        let settings = srem_core::TrainSettings {
+        let settings = srem_train::TrainSettings {
             seed,
             n_steps: steps,
             threads: crate::train_cmd::train_threads(),
-            ..srem_core::TrainSettings::default()
+            ..srem_train::TrainSettings::default()
         };
         // Only a request that will run replaces (cancels) this tab's older training.
         let generation = self.train_generation.fetch_add(1, Ordering::SeqCst) + 1;
@@ -391,7 +391,7 @@ impl Session {
         tokio::task::spawn_blocking(move || {
             let stale = || counter.load(Ordering::SeqCst) != generation;
             let mut started = false;
-            let mut on_progress = |p: &srem_core::TrainProgress| {
+            let mut on_progress = |p: &srem_train::TrainProgress| {
                 if !started {
                     started = true;
                     tx.blocking_send(ServerMsg::TrainStarted {

@@ -14,12 +14,10 @@ use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng as _;
 use serde::Serialize;
 use serde_json::Value;
-use srem_core::{
-    Concept, ConceptKind, EbmPlanner, ExampleSet, Goal, Library, Object, SampleBox, SampleRole, SamplerSettings, Scene,
-    Term, TrainProgress, TrainSettings, TrainedConcept, Workspace,
-};
+use srem_core::{Concept, ConceptKind, EbmPlanner, ExampleSet, Goal, Library, Object, SamplerSettings, Scene, Term, Workspace};
+use srem_train::{SampleBox, SampleRole, TrainProgress, TrainSettings, TrainedConcept};
 
-use super::Shared;
+use super::state::Shared;
 use crate::library_files::{cards_for_change, check_addable, is_shipped, write_concept};
 
 /// Shortest time between two progress messages without samples.
@@ -63,7 +61,7 @@ pub fn train_into_library(
 ) -> anyhow::Result<Option<(TrainedConcept, f64)>> {
     let start = Instant::now();
     let mut last_sent: Option<Instant> = None;
-    let result = srem_core::train_concept(set, settings, &mut |p| {
+    let result = srem_train::train_concept(set, settings, &mut |p| {
         if should_stop() {
             return false;
         }

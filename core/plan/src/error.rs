@@ -1,0 +1,118 @@
+//! The one error type of `srem-core`: every failure says what was wrong and where.
+
+use crate::program::Span;
+
+/// Everything in `srem-core` that can fail on user input fails with this.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Error {
+    /// A scene, example-set, episode or card file is not valid JSON.
+    #[error("{what}: invalid JSON at line {line}, column {column}: {message}")]
+    Json {
+        /// Which kind of file this was ("scene", "example set", ...).
+        what: String,
+        /// 1-based line of the fault.
+        line: usize,
+        /// 1-based column of the fault.
+        column: usize,
+        /// What the JSON reader said.
+        message: String,
+    },
+    /// A file parsed as JSON but a field is wrong.
+    #[error("{what}: field `{field}`: {message}")]
+    Field {
+        /// Which kind of file this was.
+        what: String,
+        /// Where the fault is, as a path such as `objects[2] (id "o3").size[0]`.
+        field: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// The instruction has text the parser cannot read.
+    #[error("cannot read the instruction at bytes {}..{}: {message}", span.start, span.end)]
+    Parse {
+        /// Byte span of the text that could not be read.
+        span: Span,
+        /// What was found and what was expected there.
+        message: String,
+    },
+    /// A noun phrase grounds to no object, or a singular phrase to several.
+    #[error("{message}")]
+    Grounding {
+        /// Byte span of the phrase in the instruction.
+        span: Span,
+        /// What went wrong, with the candidates.
+        message: String,
+        /// Ids of the objects that could have been meant.
+        candidates: Vec<String>,
+    },
+    /// The instruction names a concept that the library does not have.
+    #[error("unknown concept {concept:?}")]
+    UnknownConcept {
+        /// The concept's name.
+        concept: String,
+    },
+    /// A lexicon or library change clashes with what is there.
+    #[error("{message}")]
+    Clash {
+        /// What clashes with what.
+        message: String,
+    },
+    /// Something else about the input is invalid (an argument, a setting).
+    #[error("{message}")]
+    Invalid {
+        /// What is wrong.
+        message: String,
+    },
+}
+
+impl Error {
+    /// A short machine-readable kind, used as `error.kind` in JSON output.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Error::Json { .. } => "json",
+            Error::Field { .. } => "field",
+            Error::Parse { .. } => "parse",
+            Error::Grounding { .. } => "grounding",
+            Error::UnknownConcept { .. } => "unknown_concept",
+            Error::Clash { .. } => "clash",
+            Error::Invalid { .. } => "invalid",
+        }
+    }
+
+    /// The byte span in the instruction, for errors about the instruction text.
+    pub fn span(&self) -> Option<Span> {
+        match self {
+            Error::Parse { span, .. } | Error::Grounding { span, .. } => Some(*span),
+            _ => None,
+        }
+    }
+
+    /// A bad field `field` of `what` (a file or message kind).
+    pub fn field(what: &str, field: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::Field {
+            what: what.to_string(),
+            field: field.into(),
+            message: message.into(),
+        }
+    }
+
+    /// `what` is not valid JSON; the position comes from serde.
+    pub fn json(what: &str, err: &serde_json::Error) -> Self {
+        Error::Json {
+            what: what.to_string(),
+            line: err.line(),
+            column: err.column(),
+            message: err.to_string(),
+        }
+    }
+
+    /// Any other bad input, said in `message`.
+    pub fn invalid(message: impl Into<String>) -> Self {
+        Error::Invalid {
+            message: message.into(),
+        }
+    }
+}
+
+/// Result with the core's error.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

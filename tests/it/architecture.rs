@@ -1,0 +1,238 @@
+//! What ARCHITECTURE.md promises about the code's shape, checked on the sources: the planner
+//! package depends on neither burn nor the oracle, and no module imports one that imports it,
+//! directly or around a loop, in any package.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+/// The repository root (this package lives in `tests/`).
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("tests/ has a parent")
+        .to_path_buf()
+}
+
+#[test]
+fn the_planner_depends_on_neither_burn_nor_the_oracle() {
+    let manifest = std::fs::read_to_string(root().join("core/plan/Cargo.toml")).expect("core/plan/Cargo.toml");
+    let mut section = String::new();
+    for line in manifest.lines().map(str::trim) {
+        if line.starts_with('[') {
+            section = line.to_string();
+            continue;
+        }
+        if section.contains("dependencies") {
+            let name = line.split(['.', '=', ' ']).next().unwrap_or("");
+            assert!(
+                !["burn", "srem-train", "srem-eval"].contains(&name),
+                "srem-core must not depend on {name} (in {section})"
+            );
+        }
+    }
+}
+
+/// A module's path inside its crate, from its file: `src/a/b.rs` and `src/a/b/mod.rs` are `a::b`.
+fn module_of(src: &Path, file: &Path) -> Vec<String> {
+    let rel = file.strip_prefix(src).expect("file under src");
+    let mut parts: Vec<String> = rel
+        .iter()
+        .map(|p| p.to_string_lossy().trim_end_matches(".rs").to_string())
+        .collect();
+    if matches!(parts.last().map(String::as_str), Some("lib" | "main" | "mod")) {
+        parts.pop();
+    }
+    parts
+}
+
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    for entry in entries.flatten() {
+        let path = entry.path();
+        if path.is_dir() {
+            rust_files(&path, out);
+        } else if path.extension().is_some_and(|e| e == "rs") {
+            out.push(path);
+        }
+    }
+}
+
+/// The source without comments, string literals and `#[cfg(test)] mod tests { … }` blocks.
+fn code_of(text: &str) -> String {
+    let text = match text.find("#[cfg(test)]\nmod tests {") {
+        Some(i) => &text[..i],
+        None => text,
+    };
+    let mut out = String::with_capacity(text.len());
+    for line in text.lines() {
+        let line = line.split("//").next().unwrap_or("");
+        let mut in_string = false;
+        for c in line.chars() {
+            if c == '"' {
+                in_string = !in_string;
+            } else if !in_string {
+                out.push(c);
+            }
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// Every path a source names: `crate::a::b`, `super::a`, `self::a`, `a::b` and the items of
+/// `use x::{a, b::c}` groups, each as its words.
+fn paths_in(code: &str) -> Vec<Vec<String>> {
+    let mut paths = Vec::new();
+    let chars: Vec<char> = code.chars().collect();
+    let word = |c: char| c.is_alphanumeric() || c == '_';
+    let mut i = 0;
+    while i < chars.len() {
+        if word(chars[i]) && (i == 0 || !(word(chars[i - 1]) || chars[i - 1] == ':')) {
+            let mut path = Vec::new();
+            let mut j = i;
+            loop {
+                let start = j;
+                while j < chars.len() && word(chars[j]) {
+                    j += 1;
+                }
+                path.push(chars[start..j].iter().collect::<String>());
+                if j + 2 < chars.len() && chars[j] == ':' && chars[j + 1] == ':' {
+                    j += 2;
+                    if chars[j] == '{' {
+                        let close = chars[j..].iter().position(|&c| c == '}').map_or(chars.len(), |k| j + k);
+                        let group: String = chars[j + 1..close].iter().collect();
+                        for item in group.split(',') {
+                            let mut full = path.clone();
+                            full.extend(
+                                item.split("::")
+                                    .map(|w| w.trim().split(' ').next().unwrap_or("").to_string())
+                                    .filter(|w| !w.is_empty() && w.chars().all(word)),
+                            );
+                            paths.push(full);
+                        }
+                        path.clear();
+                        j = close;
+                        break;
+                    }
+                    if j < chars.len() && word(chars[j]) {
+                        continue;
+                    }
+                }
+                break;
+            }
+            if path.len() > 1 {
+                paths.push(path);
+            }
+            i = j.max(i + 1);
+        } else {
+            i += 1;
+        }
+    }
+    paths
+}
+
+/// The import graph of one crate: an edge from a module to each module of the crate it names.
+fn import_graph(src: &Path) -> BTreeMap<Vec<String>, BTreeSet<Vec<String>>> {
+    let mut files = Vec::new();
+    rust_files(src, &mut files);
+    let modules: BTreeMap<Vec<String>, PathBuf> = files.iter().map(|f| (module_of(src, f), f.clone())).collect();
+    let mut graph = BTreeMap::new();
+    for (module, file) in &modules {
+        if module.last().is_some_and(|m| m == "tests") {
+            continue;
+        }
+        let code = code_of(&std::fs::read_to_string(file).expect("source file"));
+        let parent: Vec<String> = module[..module.len().saturating_sub(1)].to_vec();
+        let mut edges = BTreeSet::new();
+        for path in paths_in(&code) {
+            let full: Vec<String> = match path[0].as_str() {
+                "crate" => path[1..].to_vec(),
+                "super" => parent.iter().cloned().chain(path[1..].iter().cloned()).collect(),
+                "self" => module.iter().cloned().chain(path[1..].iter().cloned()).collect(),
+                _ => module.iter().cloned().chain(path.iter().cloned()).collect(),
+            };
+            // The longest prefix that is a module of this crate is what the path imports.
+            let target = (1..=full.len())
+                .rev()
+                .map(|n| full[..n].to_vec())
+                .find(|prefix| modules.contains_key(prefix));
+            let target = match (target, path[0].as_str()) {
+                (Some(t), _) => t,
+                (None, "crate") => Vec::new(),
+                (None, "super") => parent.clone(),
+                _ => continue,
+            };
+            if &target != module && modules.contains_key(&target) {
+                edges.insert(target);
+            }
+        }
+        graph.insert(module.clone(), edges);
+    }
+    graph
+}
+
+/// A cycle through `start`, if the graph has one.
+fn cycle_through(
+    graph: &BTreeMap<Vec<String>, BTreeSet<Vec<String>>>,
+    start: &Vec<String>,
+) -> Option<Vec<Vec<String>>> {
+    let mut stack = vec![(start.clone(), vec![start.clone()])];
+    let mut seen = BTreeSet::new();
+    while let Some((node, path)) = stack.pop() {
+        for next in graph.get(&node).into_iter().flatten() {
+            if next == start {
+                return Some(path);
+            }
+            if seen.insert(next.clone()) {
+                let mut longer = path.clone();
+                longer.push(next.clone());
+                stack.push((next.clone(), longer));
+            }
+        }
+    }
+    None
+}
+
+#[test]
+fn no_module_imports_one_that_imports_it() {
+    let root = root();
+    let mut crates = vec![root.join("app/src"), root.join("tests/it")];
+    let mut packages: Vec<PathBuf> = std::fs::read_dir(root.join("core"))
+        .expect("core/")
+        .flatten()
+        .map(|e| e.path().join("src"))
+        .filter(|p| p.is_dir())
+        .collect();
+    packages.sort();
+    crates.extend(packages);
+    let mut cycles = Vec::new();
+    for src in &crates {
+        let graph = import_graph(src);
+        for module in graph.keys() {
+            if let Some(cycle) = cycle_through(&graph, module) {
+                let names: Vec<String> = cycle
+                    .iter()
+                    .map(|m| if m.is_empty() { "crate".to_string() } else { m.join("::") })
+                    .collect();
+                cycles.push(format!("{}: {}", src.display(), names.join(" → ")));
+                break;
+            }
+        }
+    }
+    assert!(cycles.is_empty(), "import circles:\n{}", cycles.join("\n"));
+}
+
+#[test]
+fn the_import_check_sees_a_circle() {
+    let dir = std::env::temp_dir().join(format!("srem-cycle-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("a")).expect("temp dir");
+    std::fs::write(dir.join("lib.rs"), "mod a;\nmod b;\n").expect("write");
+    std::fs::write(dir.join("a/mod.rs"), "mod c;\npub use c::X;\npub struct Y;\n").expect("write");
+    std::fs::write(dir.join("a/c.rs"), "use super::Y;\npub struct X;\n").expect("write");
+    std::fs::write(dir.join("b.rs"), "use crate::a::X;\n").expect("write");
+    let graph = import_graph(&dir);
+    let a = vec!["a".to_string()];
+    assert!(cycle_through(&graph, &a).is_some(), "a ⇄ a::c is a circle: {graph:?}");
+    assert!(cycle_through(&graph, &vec!["b".to_string()]).is_none());
+    std::fs::remove_dir_all(&dir).ok();
+}
