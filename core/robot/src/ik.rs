@@ -28,7 +28,17 @@ fn flange_solutions(flange: &IsometryMatrix3<f64>, q6_reference: f64) -> Vec<(Br
         .collect()
 }
 
+/// The solution on `branch`, checked by forward kinematics to reproduce the pose to 1e-9.
 fn solve_branch_flange(flange: &IsometryMatrix3<f64>, branch: Branch, q6_reference: f64) -> Option<Joints> {
+    let joints = solve_branch_flange_unchecked(flange, branch, q6_reference)?;
+    let reached = flange_matrix(&joints);
+    let position_error = (reached.translation.vector - flange.translation.vector).norm();
+    let rotation_error = (reached.rotation.matrix() - flange.rotation.matrix()).norm();
+    (position_error < 1e-9 && rotation_error < 1e-9).then_some(joints)
+}
+
+/// The closed form on `branch`, each joint in (−π, π]; the caller checks that it reproduces the pose.
+fn solve_branch_flange_unchecked(flange: &IsometryMatrix3<f64>, branch: Branch, q6_reference: f64) -> Option<Joints> {
     let r = flange.rotation.matrix();
     let p06 = flange.translation.vector;
     let z6: Vector3<f64> = r.column(2).into_owned();
@@ -78,11 +88,7 @@ fn solve_branch_flange(flange: &IsometryMatrix3<f64>, branch: Branch, q6_referen
     let m = t14.rotation.matrix();
     let q4 = m[(1, 0)].atan2(m[(0, 0)]) - q2 - q3;
 
-    let joints = [q1, q2, q3, q4, q5, q6].map(wrap_to_pi);
-    let reached = flange_matrix(&joints);
-    let position_error = (reached.translation.vector - p06).norm();
-    let rotation_error = (reached.rotation.matrix() - r).norm();
-    (position_error < 1e-9 && rotation_error < 1e-9).then_some(joints)
+    Some([q1, q2, q3, q4, q5, q6].map(wrap_to_pi))
 }
 
 /// An angle wrapped to (−π, π].
@@ -193,14 +199,14 @@ pub(crate) fn solve_on_branch(tip: &IsometryMatrix3<f64>, branch: Branch, refere
     unwrap_near(&q, reference)
 }
 
-/// The solution on `branch` for a tip pose, each joint the 2π-equivalent nearest `reference`, limits
-/// not applied (the validator reports a joint past its limit by name).
-pub(crate) fn solve_on_branch_unlimited(
+/// The closed form on `branch` for a tip pose, each joint the 2π-equivalent nearest `reference`;
+/// neither limits nor the pose are checked (the validator checks both on its own forward kinematics).
+pub(crate) fn solve_on_branch_unchecked(
     tip: &IsometryMatrix3<f64>,
     branch: Branch,
     reference: &Joints,
 ) -> Option<Joints> {
-    let q = solve_branch_flange(&tip_to_flange(tip), branch, reference[5])?;
+    let q = solve_branch_flange_unchecked(&tip_to_flange(tip), branch, reference[5])?;
     Some(std::array::from_fn(|i| {
         q[i] + TAU * ((reference[i] - q[i]) / TAU).round()
     }))

@@ -143,7 +143,11 @@ pub fn forward_kinematics(joints: &Joints) -> LinkFrames {
 /// The geometric Jacobian of the suction tip: rows 0..3 map joint speeds (rad/s) to the tip's linear
 /// velocity (m/s), rows 3..6 to its angular velocity (rad/s), all in the world frame.
 pub fn tip_jacobian(joints: &Joints) -> Matrix6<f64> {
-    let frames = dh_frames(joints);
+    jacobian_of_frames(&dh_frames(joints))
+}
+
+/// The tip Jacobian from already computed DH frames.
+pub(crate) fn jacobian_of_frames(frames: &[IsometryMatrix3<f64>; 7]) -> Matrix6<f64> {
     let tip = (frames[6] * Translation3::new(0.0, 0.0, TIP_OFFSET_M))
         .translation
         .vector;

@@ -15,8 +15,8 @@ use nalgebra::{IsometryMatrix3, Translation3, Vector3, Vector6};
 use serde::Serialize;
 
 use crate::error::ValidationError;
-use crate::ik::{Branch, branch_of, solve_on_branch_unlimited};
-use crate::kinematics::{Joints, tip_jacobian, tip_matrix, tip_position};
+use crate::ik::{Branch, branch_of, solve_on_branch_unchecked};
+use crate::kinematics::{Joints, TIP_OFFSET_M, dh_frames, jacobian_of_frames, tip_matrix, tip_position};
 use crate::limits::{
     JOINT_POSITION_LIMITS_RAD, JOINT_SPEED_LIMITS_RAD_S, MAX_GUARDED_SPEED_M_S, MAX_JOINT_ACCEL_RAD_S2,
     MAX_TOOL_ACCEL_M_S2, MAX_TOOL_SPEED_M_S, SAFETY_BOX,
@@ -116,21 +116,51 @@ impl ValidatedPlan {
         self.steps.iter().position(|s| s.action_idx == Some(action_idx))
     }
 
+    /// The index of the first step after `step_idx` that serves another action (or the final move
+    /// home), `steps().len()` if none: where to resume after giving up on an action (a failed grasp).
+    pub fn next_action_step(&self, step_idx: usize) -> usize {
+        let action = self.steps.get(step_idx).map(|s| s.action_idx);
+        (step_idx + 1..self.steps.len())
+            .find(|&k| Some(self.steps[k].action_idx) != action)
+            .unwrap_or(self.steps.len())
+    }
+
     /// The rest of the plan from step `step_idx` on, started from the joints the arm actually has
     /// (after a guarded move stopped at contact, or to skip to a later action), and validated again.
     /// A straight move keeps its target point and takes its orientation from `actual_joints`; a joint
-    /// move keeps its target joints.
+    /// move keeps its target joints. Step indices of the result count from its own start.
     pub fn resume_from(&self, step_idx: usize, actual_joints: &Joints) -> Result<ValidatedPlan, ValidationError> {
-        if step_idx > self.source.steps.len() {
+        let Some(rest) = self.source.steps.get(step_idx..) else {
             return Err(ValidationError::NoSuchStep {
                 step: step_idx,
                 n_steps: self.source.steps.len(),
             });
+        };
+        // Steps up to and including the first joint move depend on where the arm starts. A joint move
+        // ends at its target whatever its start, so every step after it is exactly as checked before.
+        let n_dependent = rest
+            .iter()
+            .position(|s| matches!(s.kind, StepKind::Joint { .. }))
+            .map_or(rest.len(), |k| k + 1);
+        let mut steps = check_steps(actual_joints, &rest[..n_dependent], 0)?;
+        let mut clock_s = steps.last().map_or(0.0, |s| s.start_s + s.duration_s);
+        for checked in &self.steps[step_idx + n_dependent..] {
+            let mut step = checked.clone();
+            step.start_s = clock_s;
+            clock_s += step.duration_s;
+            steps.push(step);
         }
-        validate(&MotionPlan {
+        let source = MotionPlan {
             start_joints: *actual_joints,
-            steps: self.source.steps[step_idx..].to_vec(),
+            steps: rest.to_vec(),
             actions: self.source.actions.clone(),
+        };
+        Ok(ValidatedPlan {
+            start_joints: *actual_joints,
+            steps,
+            actions: source.actions.clone(),
+            duration_s: clock_s,
+            source,
         })
     }
 }
@@ -323,6 +353,11 @@ fn check_duration(idx: usize, duration_s: f64) -> Result<(), ValidationError> {
 
 /// Joint limits and the tool point inside the box, at one sample.
 fn check_pose(step: Option<usize>, t_s: f64, joints: &Joints) -> Result<(), ValidationError> {
+    check_limits(step, t_s, joints)?;
+    check_tip(step, t_s, &tip_position(joints).coords)
+}
+
+fn check_limits(step: Option<usize>, t_s: f64, joints: &Joints) -> Result<(), ValidationError> {
     for (joint, (&angle_rad, [lo, hi])) in joints.iter().zip(JOINT_POSITION_LIMITS_RAD).enumerate() {
         if !(lo..=hi).contains(&angle_rad) {
             return Err(ValidationError::OutsideJointLimits {
@@ -333,12 +368,15 @@ fn check_pose(step: Option<usize>, t_s: f64, joints: &Joints) -> Result<(), Vali
             });
         }
     }
-    let tip = tip_position(joints);
-    if !SAFETY_BOX.contains(&tip) {
+    Ok(())
+}
+
+fn check_tip(step: Option<usize>, t_s: f64, tip_m: &Vector3<f64>) -> Result<(), ValidationError> {
+    if !SAFETY_BOX.contains(&(*tip_m).into()) {
         return Err(ValidationError::OutsideSafetyBox {
             step,
             t_s,
-            tip_m: tip.coords.into(),
+            tip_m: (*tip_m).into(),
         });
     }
     Ok(())
@@ -467,15 +505,24 @@ fn check_straight_move(
             t_s,
             tip_m: point.into(),
         };
-        let joints = solve_on_branch_unlimited(&pose, branch, &previous).ok_or_else(broken)?;
-        check_pose(Some(idx), t_s, &joints)?;
+        let joints = solve_on_branch_unchecked(&pose, branch, &previous).ok_or_else(broken)?;
+        check_limits(Some(idx), t_s, &joints)?;
+        // The joints must put the tip on the line, tool orientation unchanged.
+        let frames = dh_frames(&joints);
+        let reached = frames[6] * Translation3::new(0.0, 0.0, TIP_OFFSET_M);
+        let off_line_m = (reached.translation.vector - point).norm();
+        let turned = (reached.rotation.matrix() - start.rotation.matrix()).norm();
+        if !(off_line_m < 1e-9 && turned < 1e-9) {
+            return Err(broken());
+        }
+        check_tip(Some(idx), t_s, &reached.translation.vector)?;
         // The executor interpolates linearly between samples: these are the speeds it commands.
         let between: Joints = std::array::from_fn(|i| (joints[i] - previous[i]) / sample_dt_s);
         check_speeds(idx, t_s, &between)?;
         // And the instantaneous joint speeds the tip's speed needs, through the Jacobian.
         let tip_velocity = direction * profile.speed_at(t_s);
         let twist = Vector6::new(tip_velocity.x, tip_velocity.y, tip_velocity.z, 0.0, 0.0, 0.0);
-        let joint_speeds = tip_jacobian(&joints).lu().solve(&twist).ok_or_else(broken)?;
+        let joint_speeds = jacobian_of_frames(&frames).lu().solve(&twist).ok_or_else(broken)?;
         check_speeds(idx, t_s, &std::array::from_fn(|i| joint_speeds[i]))?;
         samples.push(joints);
     }

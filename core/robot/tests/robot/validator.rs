@@ -314,6 +314,26 @@ fn resuming_after_a_guarded_stop_lifts_from_where_the_arm_stopped() {
         assert!((a - b).abs() < 1e-9);
     }
     assert_eq!(resumed.steps().len(), validated.steps().len() - descend - 1);
+    // Reusing the checked steps after the next joint move gives exactly what validating afresh gives.
+    let afresh = validate(&MotionPlan {
+        start_joints: stopped,
+        steps: plan.steps[descend + 1..].to_vec(),
+        actions: plan.actions.clone(),
+    })
+    .expect("valid");
+    assert_eq!(
+        serde_json::to_value(&resumed).expect("json"),
+        serde_json::to_value(&afresh).expect("json")
+    );
+    for step_idx in 0..resumed.steps().len() {
+        for t_s in [0.0, 0.1, 0.5, 1.0, 10.0] {
+            assert_eq!(resumed.joints_at(step_idx, t_s), afresh.joints_at(step_idx, t_s));
+        }
+    }
+    // After a failed grasp the executor skips to the next action's first step.
+    let next = validated.next_action_step(descend);
+    assert_eq!(validated.steps()[next].phase(), Phase::Home);
+    assert!(validated.resume_from(next, &stopped).is_ok());
     // A stop outside the box cannot be resumed from.
     let mut outside = stopped;
     outside[0] += PI; // the tip swung behind the base
