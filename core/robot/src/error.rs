@@ -64,6 +64,15 @@ pub enum ValidationError {
         /// The cap.
         cap_s: f64,
     },
+    /// The whole plan would take longer than [`crate::MAX_PLAN_DURATION_S`] (this bounds the memory
+    /// and time that validating and executing it take).
+    #[error("plan takes more than {cap_s} s (by step {step})")]
+    PlanTooLong {
+        /// The step that crosses the cap.
+        step: usize,
+        /// The cap.
+        cap_s: f64,
+    },
     /// The tool point leaves the safety box.
     #[error("step {step:?}: tool point {tip_m:?} m at t = {t_s} s is outside the safety box")]
     OutsideSafetyBox {

@@ -29,9 +29,11 @@
 //!   [`ValidatedStep::suction`] `Some(on)` switches the cup (no motion, duration 0). A step with
 //!   [`ValidatedStep::stops_on_contact`] is a guarded descent: stop it at contact, then continue with
 //!   [`ValidatedPlan::resume_from`]`(next_step_idx, &actual_joints)`, which re-plans the following
-//!   straight lift from where the arm stopped and validates again (use it also to skip to
-//!   [`ValidatedPlan::first_step_of_action`] after a failed grasp). `ValidatedPlan` serialises
-//!   (serde) as a view for the UI and recordings.
+//!   straight lift from where the arm stopped and validates again (only the steps up to the next
+//!   joint move are checked again; the rest is reused). After a failed grasp, resume from
+//!   [`ValidatedPlan::next_action_step`] (the next action's first step, or the move home).
+//!   `ValidatedPlan` serialises (serde) as a view for the UI and recordings: per step its action,
+//!   phase, kind, start time, duration, start and end joints and tip points.
 
 #![warn(missing_docs)]
 
@@ -55,4 +57,4 @@ pub use limits::{
 };
 pub use motion::{ActionOutcome, ActionPlan, MotionPlan, Phase, Step, StepKind};
 pub use planner::{HOME_TOOL_YAW_RAD, MotionSettings, PickPlaceRequest, PlanError, plan_pick_places};
-pub use validate::{MAX_PLAN_STEPS, MAX_STEP_DURATION_S, ValidatedPlan, ValidatedStep, validate};
+pub use validate::{MAX_PLAN_DURATION_S, MAX_PLAN_STEPS, MAX_STEP_DURATION_S, ValidatedPlan, ValidatedStep, validate};

@@ -4,7 +4,7 @@
 //! sampled tool point lies inside [`SAFETY_BOX`], every joint stays inside its position limits and
 //! under its speed limit (along straight moves both through the Jacobian and between the samples that
 //! the executor interpolates), and the plan has at most [`MAX_PLAN_STEPS`] steps of at most
-//! [`MAX_STEP_DURATION_S`] each.
+//! [`MAX_STEP_DURATION_S`] each and [`MAX_PLAN_DURATION_S`] in all.
 //!
 //! # Invariant
 //! A `ValidatedPlan` is built only here, from a plan that passed every check; `joints_at` returns
@@ -25,10 +25,13 @@ use crate::motion::{ActionPlan, MotionPlan, Phase, Step, StepKind};
 use crate::profile::Trapezoid;
 
 /// The most steps a plan may have.
-pub const MAX_PLAN_STEPS: usize = 4096;
+pub const MAX_PLAN_STEPS: usize = 1024;
 
 /// The longest a single step may take, seconds.
 pub const MAX_STEP_DURATION_S: f64 = 60.0;
+
+/// The longest a whole plan may take, seconds (a 20-action plan takes about 250 s).
+pub const MAX_PLAN_DURATION_S: f64 = 1800.0;
 
 /// Joint moves are checked every this much of the leading joint's travel, radians.
 const JOINT_SAMPLE_RAD: f64 = 0.001;
@@ -291,6 +294,12 @@ pub(crate) fn check_steps(
         let checked = check_step(first_idx + offset, step, &joints, clock_s)?;
         joints = checked.end_joints;
         clock_s += checked.duration_s;
+        if clock_s > MAX_PLAN_DURATION_S {
+            return Err(ValidationError::PlanTooLong {
+                step: first_idx + offset,
+                cap_s: MAX_PLAN_DURATION_S,
+            });
+        }
         out.push(checked);
     }
     Ok(out)

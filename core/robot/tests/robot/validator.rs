@@ -361,3 +361,37 @@ fn the_plan_serialises_as_a_view() {
     assert_eq!(json["actions"][0]["outcome"]["outcome"], "planned");
     assert!(json["duration_s"].as_f64().expect("a number") > 0.0);
 }
+
+#[test]
+fn steps_and_plans_that_take_too_long_are_refused() {
+    // Wrist 3 turning slowly back and forth: the tip stays put; each turn takes 50.07 s.
+    let mut turned = HOME_JOINTS;
+    turned[5] = 5.0;
+    let slow = |to| Step {
+        action_idx: Some(0),
+        phase: Phase::AbovePick,
+        kind: StepKind::Joint {
+            to,
+            speed_rad_s: 0.1,
+            accel_rad_s2: 1.4,
+        },
+    };
+    let turns = |n: usize| {
+        (0..n)
+            .map(|k| slow(if k % 2 == 0 { turned } else { HOME_JOINTS }))
+            .collect::<Vec<_>>()
+    };
+    assert!(validate(&plan_of(HOME_JOINTS, turns(35))).is_ok());
+    let err = validate(&plan_of(HOME_JOINTS, turns(36))).unwrap_err();
+    assert_eq!(
+        err,
+        ValidationError::PlanTooLong {
+            step: 35,
+            cap_s: srem_robot::MAX_PLAN_DURATION_S
+        }
+    );
+    let mut far = HOME_JOINTS;
+    far[5] = 6.2; // 62 s at 0.1 rad/s
+    let err = validate(&plan_of(HOME_JOINTS, vec![slow(far)])).unwrap_err();
+    assert!(matches!(err, ValidationError::TooLong { step: 0, .. }), "{err}");
+}
