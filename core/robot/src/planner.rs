@@ -16,7 +16,10 @@ use thiserror::Error;
 
 use crate::ik::{Branch, branch_of, nearest_solution, solve_on_branch};
 use crate::kinematics::{HOME_JOINTS, Joints, ToolPose, tip_matrix};
-use crate::limits::SAFETY_BOX;
+use crate::limits::{
+    JOINT_SPEED_LIMITS_RAD_S, MAX_GUARDED_SPEED_M_S, MAX_JOINT_ACCEL_RAD_S2, MAX_TOOL_ACCEL_M_S2, MAX_TOOL_SPEED_M_S,
+    SAFETY_BOX,
+};
 use crate::motion::{ActionOutcome, ActionPlan, MotionPlan, Phase, Step, StepKind};
 use crate::validate::check_steps;
 
@@ -95,6 +98,17 @@ pub enum PlanError {
         /// The field.
         field: &'static str,
     },
+    /// A speed, acceleration or distance of the settings is not positive and finite, or a rate is
+    /// above the cap the validator applies.
+    #[error("settings: {field} = {value} is outside (0, {cap}]")]
+    BadSetting {
+        /// The field.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// The largest value allowed.
+        cap: f64,
+    },
     /// A held height is negative.
     #[error("request {action_idx}: held_height_m = {value} is negative")]
     NegativeHeight {
@@ -130,6 +144,7 @@ pub fn plan_pick_places(
             field: "start_joints",
         });
     }
+    check_settings(settings)?;
     for (i, r) in requests.iter().enumerate() {
         check_request(i, r)?;
     }
@@ -160,6 +175,31 @@ pub fn plan_pick_places(
         steps,
         actions,
     })
+}
+
+fn check_settings(s: &MotionSettings) -> Result<(), PlanError> {
+    let fields = [
+        (
+            "joint_speed_rad_s",
+            s.joint_speed_rad_s,
+            JOINT_SPEED_LIMITS_RAD_S.iter().copied().fold(f64::INFINITY, f64::min),
+        ),
+        ("joint_accel_rad_s2", s.joint_accel_rad_s2, MAX_JOINT_ACCEL_RAD_S2),
+        ("straight_speed_m_s", s.straight_speed_m_s, MAX_TOOL_SPEED_M_S),
+        ("straight_accel_m_s2", s.straight_accel_m_s2, MAX_TOOL_ACCEL_M_S2),
+        ("guarded_speed_m_s", s.guarded_speed_m_s, MAX_GUARDED_SPEED_M_S),
+        ("guarded_accel_m_s2", s.guarded_accel_m_s2, MAX_TOOL_ACCEL_M_S2),
+        ("approach_gap_m", s.approach_gap_m, 1.0),
+        ("overtravel_m", s.overtravel_m, 1.0),
+        ("transit_above_tallest_m", s.transit_above_tallest_m, 1.0),
+        ("transit_search_step_m", s.transit_search_step_m, 1.0),
+    ];
+    for (field, value, cap) in fields {
+        if !(value > 0.0 && value <= cap) {
+            return Err(PlanError::BadSetting { field, value, cap });
+        }
+    }
+    Ok(())
 }
 
 fn check_request(i: usize, r: &PickPlaceRequest) -> Result<(), PlanError> {

@@ -122,3 +122,32 @@ fn non_finite_requests_are_errors_naming_the_field() {
     );
     assert_eq!(err.to_string(), "request Some(0): place_yaw_rad is not finite");
 }
+
+#[test]
+fn settings_the_validator_would_refuse_are_errors() {
+    let request = cube("o1", [0.4, 0.0], [0.5, 0.2]);
+    let fast = MotionSettings {
+        guarded_speed_m_s: 0.08,
+        ..MotionSettings::default()
+    };
+    let err = plan_pick_places(&HOME_JOINTS, std::slice::from_ref(&request), &fast).unwrap_err();
+    assert_eq!(
+        err,
+        PlanError::BadSetting {
+            field: "guarded_speed_m_s",
+            value: 0.08,
+            cap: 0.05
+        }
+    );
+    let zero_gap = MotionSettings {
+        approach_gap_m: 0.0,
+        ..MotionSettings::default()
+    };
+    assert!(matches!(
+        plan_pick_places(&HOME_JOINTS, &[request], &zero_gap),
+        Err(PlanError::BadSetting {
+            field: "approach_gap_m",
+            ..
+        })
+    ));
+}
