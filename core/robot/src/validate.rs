@@ -225,6 +225,12 @@ impl ValidatedStep {
 
     /// The joints `t_s` seconds into the step (clamped to its span).
     pub fn joints_at(&self, t_s: f64) -> Joints {
+        // A NaN time is an executor's bug; it gets the step's start rather than NaN joints.
+        let t_s = if t_s.is_nan() {
+            0.0
+        } else {
+            t_s.clamp(0.0, self.duration_s)
+        };
         match &self.motion {
             Motion::Still => self.start_joints,
             Motion::Joint { to, profile, lead_rad } => {
@@ -236,9 +242,8 @@ impl ValidatedStep {
                 lerp(&self.start_joints, to, fraction)
             }
             Motion::Straight { samples, sample_dt_s } => {
-                let t = t_s.clamp(0.0, self.duration_s);
                 let last = samples.len() - 1;
-                let k_float = t / sample_dt_s;
+                let k_float = t_s / sample_dt_s;
                 let k = (k_float.floor() as usize).min(last);
                 if k == last {
                     samples[last]
@@ -424,6 +429,8 @@ fn check_joint_move(
     let deltas: Joints = std::array::from_fn(|i| to[i] - from[i]);
     let lead_rad = deltas.iter().fold(0.0_f64, |m, d| m.max(d.abs()));
     let profile = Trapezoid::new(lead_rad, speed_rad_s, accel_rad_s2);
+    // The target inside the limits bounds the travel, hence the number of samples below.
+    check_limits(Some(idx), profile.duration_s(), to)?;
     check_duration(idx, profile.duration_s())?;
     // Every joint moves in proportion to the leading one, so its peak speed is its share of the peak.
     let peak_t_s = profile.duration_s() / 2.0;
