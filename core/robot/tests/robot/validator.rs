@@ -62,6 +62,37 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 16, ..ProptestConfig::default() })]
+    #[test]
+    fn a_nan_anywhere_in_a_generated_plan_is_refused(
+        requests in crate::scenes::requests(),
+        pick in any::<prop::sample::Index>(),
+        field in 0..3_usize,
+    ) {
+        let mut plan = plan_pick_places(&HOME_JOINTS, &requests, &MotionSettings::default()).expect("finite");
+        let moves: Vec<usize> = (0..plan.steps.len()).filter(|&k| !matches!(plan.steps[k].kind, StepKind::Suction { .. })).collect();
+        let step = moves[pick.index(moves.len())];
+        let expected = match &mut plan.steps[step].kind {
+            StepKind::Joint { to, speed_rad_s, accel_rad_s2 } => {
+                [(&mut to[field * 2], "to"), (speed_rad_s, "speed_rad_s"), (accel_rad_s2, "accel_rad_s2")]
+                    .into_iter()
+                    .nth(field)
+                    .map(|(value, name)| { *value = f64::NAN; name })
+            }
+            StepKind::Straight { to_tip_m, speed_m_s, accel_m_s2, .. } => {
+                [(&mut to_tip_m[field], "to_tip_m"), (speed_m_s, "speed_m_s"), (accel_m_s2, "accel_m_s2")]
+                    .into_iter()
+                    .nth(field)
+                    .map(|(value, name)| { *value = f64::NAN; name })
+            }
+            StepKind::Suction { .. } => None,
+        };
+        let name = expected.expect("a move step");
+        prop_assert_eq!(validate(&plan).unwrap_err(), ValidationError::NotFinite { step: Some(step), field: name });
+    }
+}
+
 fn joint_step(to: Joints, speed_rad_s: f64) -> Step {
     Step {
         action_idx: Some(0),
