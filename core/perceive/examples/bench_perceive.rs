@@ -1,0 +1,86 @@
+//! Times `perceive_image` on one 640 × 480 test card (the tests' table A, D415 noise) until
+//! `srem bench perceive` can render one with the simulator: `cargo run --release -p srem-perceive
+//! --example bench_perceive`.
+
+#[path = "../tests/draw/mod.rs"]
+mod draw;
+
+use std::time::Instant;
+
+use draw::{Noise, Solid, Table, Thing, draw_camera, top_down_camera};
+
+fn main() {
+    let thing = |solid, rgb| Thing { solid, rgb };
+    let things = vec![
+        thing(
+            Solid::Cuboid {
+                center: [0.40, -0.15],
+                size: [0.04, 0.04, 0.02],
+                yaw: 0.3,
+            },
+            [255, 87, 89],
+        ),
+        thing(
+            Solid::Cylinder {
+                center: [0.60, 0.10],
+                diameter: 0.08,
+                height: 0.04,
+            },
+            [78, 121, 167],
+        ),
+        thing(
+            Solid::Ring {
+                center: [0.45, 0.15],
+                diameter: 0.04,
+                inner_diameter: 0.016,
+                height: 0.02,
+            },
+            [89, 169, 79],
+        ),
+        thing(
+            Solid::Bowl {
+                center: [0.62, -0.22],
+                diameter: 0.15,
+                height: 0.05,
+                floor_diameter: 0.08,
+                floor_height: 0.008,
+                rim_width: 0.005,
+            },
+            [237, 201, 72],
+        ),
+        thing(
+            Solid::Cuboid {
+                center: [0.36, 0.30],
+                size: [0.07, 0.05, 0.05],
+                yaw: -0.5,
+            },
+            [242, 142, 43],
+        ),
+        thing(
+            Solid::Cuboid {
+                center: [0.55, -0.02],
+                size: [0.05, 0.05, 0.05],
+                yaw: 0.0,
+            },
+            [176, 122, 161],
+        ),
+    ];
+    let camera = top_down_camera([0.5, 0.0, 0.68], 0.0, 0.0);
+    let image = draw_camera(&things, &Table::flat(), &camera, Noise::d415(1));
+    let n_runs = 30;
+    let mut ms = Vec::with_capacity(n_runs);
+    let mut n_objects = 0;
+    for _ in 0..n_runs {
+        let start = Instant::now();
+        let scene = srem_perceive::perceive_image(&image, &camera).expect("a scene");
+        ms.push(start.elapsed().as_secs_f64() * 1e3);
+        n_objects = scene.objects.len();
+    }
+    ms.sort_by(f64::total_cmp);
+    println!(
+        "perceive 640 × 480: {n_objects} objects, median {:.2} ms, min {:.2} ms, max {:.2} ms over {n_runs} runs",
+        ms[n_runs / 2],
+        ms[0],
+        ms[n_runs - 1]
+    );
+}

@@ -1,0 +1,415 @@
+//! Perception on test cards no renderer of the project made (see `draw`): flat and tilted tables,
+//! a straight and a turned camera, an orthographic heightmap on both grids, with and without
+//! seeded D415-like noise. Each truth object must be found with a box IoU ≥ 0.7, its colour word
+//! and its category right, and nothing else may be found.
+
+mod draw;
+
+use draw::{Noise, Solid, Table, Thing, draw_camera, draw_heightmap, top_down_camera};
+use srem_core::{Object, Scene, Workspace};
+use srem_perceive::{Camera, GeometricDetector, HeightmapGrid, View, perceive};
+
+const RED: [u8; 3] = [255, 87, 89];
+const BLUE: [u8; 3] = [78, 121, 167];
+const GREEN: [u8; 3] = [89, 169, 79];
+const YELLOW: [u8; 3] = [237, 201, 72];
+const ORANGE: [u8; 3] = [242, 142, 43];
+const PURPLE: [u8; 3] = [176, 122, 161];
+const PINK: [u8; 3] = [255, 157, 167];
+const CYAN: [u8; 3] = [118, 183, 178];
+const BROWN: [u8; 3] = [156, 117, 95];
+const GRAY: [u8; 3] = [186, 176, 172];
+const WHITE: [u8; 3] = [255, 255, 255];
+
+/// A thing with what perception should say about it.
+struct Truth {
+    thing: Thing,
+    color: &'static str,
+    category: &'static str,
+}
+
+fn truth(solid: Solid, rgb: [u8; 3], color: &'static str, category: &'static str) -> Truth {
+    Truth {
+        thing: Thing { solid, rgb },
+        color,
+        category,
+    }
+}
+
+fn cube(center: [f64; 2], side: f64, height: f64, yaw: f64) -> Solid {
+    Solid::Cuboid {
+        center,
+        size: [side, side, height],
+        yaw,
+    }
+}
+
+fn bowl(center: [f64; 2]) -> Solid {
+    Solid::Bowl {
+        center,
+        diameter: 0.15,
+        height: 0.05,
+        floor_diameter: 0.08,
+        floor_height: 0.008,
+        rim_width: 0.005,
+    }
+}
+
+fn ring(center: [f64; 2]) -> Solid {
+    Solid::Ring {
+        center,
+        diameter: 0.04,
+        inner_diameter: 0.016,
+        height: 0.02,
+    }
+}
+
+fn cylinder(center: [f64; 2], diameter: f64, height: f64) -> Solid {
+    Solid::Cylinder {
+        center,
+        diameter,
+        height,
+    }
+}
+
+/// Benchmark-sized objects of every seen kind, a block, a tall cube, a cone and two touching cubes of
+/// different colours.
+fn table_a() -> Vec<Truth> {
+    vec![
+        truth(cube([0.40, -0.15], 0.04, 0.02, 0.3), RED, "red", "cube"),
+        truth(cylinder([0.60, 0.10], 0.08, 0.04), BLUE, "blue", "cylinder"),
+        truth(ring([0.45, 0.15]), GREEN, "green", "ring"),
+        truth(bowl([0.62, -0.22]), YELLOW, "yellow", "bowl"),
+        truth(
+            Solid::Cuboid {
+                center: [0.36, 0.30],
+                size: [0.07, 0.05, 0.05],
+                yaw: -0.5,
+            },
+            ORANGE,
+            "orange",
+            "block",
+        ),
+        truth(cube([0.55, -0.02], 0.05, 0.05, 0.0), PURPLE, "purple", "cube"),
+        truth(cube([0.30, 0.05], 0.04, 0.02, 0.0), PINK, "pink", "cube"),
+        truth(cube([0.34, 0.05], 0.04, 0.02, 0.0), CYAN, "cyan", "cube"),
+        truth(
+            Solid::Cone {
+                center: [0.50, 0.22],
+                diameter: 0.05,
+                height: 0.06,
+            },
+            BROWN,
+            "brown",
+            "object",
+        ),
+    ]
+}
+
+/// Another layout: touching objects of different heights and colours, a plate, rings and a bowl
+/// near the edges of the view.
+fn table_b() -> Vec<Truth> {
+    vec![
+        truth(cylinder([0.50, 0.20], 0.08, 0.04), GRAY, "gray", "cylinder"),
+        truth(cube([0.50 + 0.06, 0.20], 0.04, 0.02, 0.0), YELLOW, "yellow", "cube"),
+        truth(cube([0.32, -0.25], 0.04, 0.02, 0.7), WHITE, "white", "cube"),
+        truth(ring([0.68, -0.05]), BROWN, "brown", "ring"),
+        truth(ring([0.30, 0.12]), BLUE, "blue", "ring"),
+        truth(bowl([0.45, -0.05]), RED, "red", "bowl"),
+        truth(cylinder([0.66, -0.27], 0.16, 0.01), GREEN, "green", "plate"),
+        truth(
+            Solid::Cuboid {
+                center: [0.68, 0.32],
+                size: [0.05, 0.07, 0.05],
+                yaw: 0.2,
+            },
+            PINK,
+            "pink",
+            "block",
+        ),
+    ]
+}
+
+/// The truth object in the world, and its box as the scene convention writes it.
+fn truth_object(t: &Truth, table: &Table) -> Object {
+    let c = t.thing.solid.center();
+    let world = table.world_from_table([c[0], c[1], 0.0]);
+    let (size_xy, yaw) = t.thing.solid.footprint_box();
+    let h = t.thing.solid.height();
+    Object {
+        id: String::new(),
+        category: t.category.into(),
+        color: t.color.into(),
+        rgb: Some(t.thing.rgb),
+        size: [size_xy[0], size_xy[1], h],
+        position: [world[0], world[1], 0.5 * h],
+        yaw,
+    }
+}
+
+fn corners(o: &Object) -> Vec<[f64; 2]> {
+    let (s, c) = o.yaw.sin_cos();
+    [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]
+        .iter()
+        .map(|k| {
+            let (a, b) = (0.5 * k[0] * o.size[0], 0.5 * k[1] * o.size[1]);
+            [o.position[0] + c * a - s * b, o.position[1] + s * a + c * b]
+        })
+        .collect()
+}
+
+fn area(p: &[[f64; 2]]) -> f64 {
+    let n = p.len();
+    0.5 * (0..n)
+        .map(|i| p[i][0] * p[(i + 1) % n][1] - p[i][1] * p[(i + 1) % n][0])
+        .sum::<f64>()
+        .abs()
+}
+
+/// Intersection of two convex counter-clockwise polygons (Sutherland–Hodgman).
+fn clip(subject: &[[f64; 2]], clipper: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let mut out = subject.to_vec();
+    for i in 0..clipper.len() {
+        let (a, b) = (clipper[i], clipper[(i + 1) % clipper.len()]);
+        let inside = |p: [f64; 2]| (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) >= 0.0;
+        let cut = |p: [f64; 2], q: [f64; 2]| {
+            let (d1, d2) = (
+                (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]),
+                (b[0] - a[0]) * (q[1] - a[1]) - (b[1] - a[1]) * (q[0] - a[0]),
+            );
+            let t = d1 / (d1 - d2);
+            [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]
+        };
+        let input = std::mem::take(&mut out);
+        for j in 0..input.len() {
+            let (p, q) = (input[j], input[(j + 1) % input.len()]);
+            match (inside(p), inside(q)) {
+                (true, true) => out.push(q),
+                (true, false) => out.push(cut(p, q)),
+                (false, true) => {
+                    out.push(cut(p, q));
+                    out.push(q);
+                }
+                (false, false) => {}
+            }
+        }
+        if out.is_empty() {
+            break;
+        }
+    }
+    out
+}
+
+/// IoU of two oriented boxes standing on the table.
+fn box_iou(a: &Object, b: &Object) -> f64 {
+    let (pa, pb) = (corners(a), corners(b));
+    let overlap = clip(&pa, &pb);
+    let inter = if overlap.len() >= 3 { area(&overlap) } else { 0.0 } * a.size[2].min(b.size[2]);
+    let (va, vb) = (area(&pa) * a.size[2], area(&pb) * b.size[2]);
+    inter / (va + vb - inter)
+}
+
+/// What was found of the truth, to be printed and checked.
+#[derive(Debug, Default)]
+struct Tally {
+    n_truth: usize,
+    n_found: usize,
+    n_color: usize,
+    n_category: usize,
+    n_extra: usize,
+    iou_sum: f64,
+    iou_min: f64,
+    failures: Vec<String>,
+}
+
+impl Tally {
+    fn add(&mut self, name: &str, scene: &Scene, truths: &[Truth], table: &Table) {
+        let mut used = vec![false; scene.objects.len()];
+        for t in truths {
+            self.n_truth += 1;
+            let want = truth_object(t, table);
+            let best = scene
+                .objects
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| !used[*k])
+                .map(|(k, o)| (k, box_iou(&want, o)))
+                .max_by(|a, b| a.1.total_cmp(&b.1));
+            let Some((k, iou)) = best.filter(|(_, iou)| *iou >= 0.7) else {
+                self.failures.push(format!(
+                    "{name}: {} {} not found (best IoU {:?})",
+                    t.color,
+                    t.category,
+                    best.map(|b| b.1)
+                ));
+                continue;
+            };
+            used[k] = true;
+            let got = &scene.objects[k];
+            self.n_found += 1;
+            self.iou_sum += iou;
+            self.iou_min = if self.n_found == 1 { iou } else { self.iou_min.min(iou) };
+            if got.color == t.color {
+                self.n_color += 1;
+            } else {
+                self.failures.push(format!(
+                    "{name}: {} {} seen as colour {} (rgb {:?})",
+                    t.color, t.category, got.color, got.rgb
+                ));
+            }
+            if got.category == t.category {
+                self.n_category += 1;
+            } else {
+                self.failures
+                    .push(format!("{name}: {} {} seen as a {}", t.color, t.category, got.category));
+            }
+        }
+        for (k, o) in scene.objects.iter().enumerate() {
+            if !used[k] {
+                self.n_extra += 1;
+                self.failures.push(format!(
+                    "{name}: found an extra {} {} at {:?} size {:?}",
+                    o.color, o.category, o.position, o.size
+                ));
+            }
+        }
+    }
+
+    fn check(&self, what: &str) {
+        let pct = |n: usize| 100.0 * n as f64 / self.n_truth.max(1) as f64;
+        eprintln!(
+            "{what}: found {:.1} % (IoU ≥ 0.7, mean IoU {:.3}, least {:.3}), colour {:.1} %, category {:.1} %, extra {}",
+            pct(self.n_found),
+            self.iou_sum / self.n_found.max(1) as f64,
+            self.iou_min,
+            pct(self.n_color),
+            pct(self.n_category),
+            self.n_extra
+        );
+        assert!(self.failures.is_empty(), "{what}:\n{}", self.failures.join("\n"));
+    }
+}
+
+fn things(truths: &[Truth]) -> Vec<Thing> {
+    truths.iter().map(|t| t.thing).collect()
+}
+
+fn perceive_camera(truths: &[Truth], table: &Table, camera: &Camera, noise: Noise) -> Scene {
+    let image = draw_camera(&things(truths), table, camera, noise);
+    perceive(
+        &GeometricDetector::default(),
+        &View::Camera { image: &image, camera },
+        &Workspace::default(),
+    )
+    .expect("a valid scene")
+}
+
+#[test]
+fn a_straight_camera_over_a_flat_table_finds_every_object() {
+    let camera = top_down_camera([0.5, 0.0, 0.68], 0.0, 0.0);
+    let table = Table::flat();
+    let mut tally = Tally::default();
+    for (name, truths) in [("table A", table_a()), ("table B", table_b())] {
+        tally.add(
+            name,
+            &perceive_camera(&truths, &table, &camera, Noise::NONE),
+            &truths,
+            &table,
+        );
+    }
+    tally.check("straight camera, flat table, no noise");
+}
+
+#[test]
+fn a_tilted_table_and_a_turned_camera_are_perceived_alike() {
+    // The table leans 3° and sits 1 cm up; the camera looks 4° off vertical.
+    let table = Table::tilted(0.7, 3f64.to_radians(), 0.01);
+    let camera = top_down_camera([0.5, 0.0, 0.68], 2.0, 4f64.to_radians());
+    let mut tally = Tally::default();
+    for (name, truths) in [("table A", table_a()), ("table B", table_b())] {
+        tally.add(
+            name,
+            &perceive_camera(&truths, &table, &camera, Noise::NONE),
+            &truths,
+            &table,
+        );
+    }
+    tally.check("turned camera, tilted table, no noise");
+}
+
+#[test]
+fn seeded_d415_noise_changes_little() {
+    let mut tally = Tally::default();
+    let cases = [
+        (Table::flat(), top_down_camera([0.5, 0.0, 0.68], 0.0, 0.0)),
+        (
+            Table::tilted(-1.0, 2f64.to_radians(), -0.005),
+            top_down_camera([0.5, 0.0, 0.68], 0.5, 3f64.to_radians()),
+        ),
+    ];
+    for (k, (table, camera)) in cases.iter().enumerate() {
+        for (name, truths) in [("table A", table_a()), ("table B", table_b())] {
+            let scene = perceive_camera(&truths, table, camera, Noise::d415(k as u64 + 1));
+            tally.add(&format!("{name}, case {k}"), &scene, &truths, table);
+        }
+    }
+    tally.check("D415 noise (depth 2 mm, colour 3)");
+}
+
+#[test]
+fn heightmaps_on_both_grids_give_the_same_objects() {
+    let table = Table::flat();
+    let mut tally = Tally::default();
+    for (grid, noise) in [
+        (HeightmapGrid::srem(), Noise::NONE),
+        (HeightmapGrid::ravens(), Noise::NONE),
+        (HeightmapGrid::srem(), Noise::d415(7)),
+    ] {
+        for (name, truths) in [("table A", table_a()), ("table B", table_b())] {
+            let map = draw_heightmap(&things(&truths), grid, table.rgb, noise);
+            let scene = perceive(
+                &GeometricDetector::default(),
+                &View::Heightmap(&map),
+                &Workspace::default(),
+            )
+            .expect("a valid scene");
+            tally.add(&format!("{name}, {} mm", grid.pixel_m * 1e3), &scene, &truths, &table);
+        }
+    }
+    tally.check("heightmaps");
+}
+
+#[test]
+fn the_perceived_scene_is_a_valid_version_1_scene_with_p_ids() {
+    let camera = top_down_camera([0.5, 0.0, 0.68], 0.0, 0.0);
+    let scene = perceive_camera(&table_a(), &Table::flat(), &camera, Noise::NONE);
+    let ids: Vec<&str> = scene.objects.iter().map(|o| o.id.as_str()).collect();
+    let want: Vec<String> = (1..=scene.objects.len()).map(|k| format!("p{k}")).collect();
+    assert_eq!(ids, want.iter().map(String::as_str).collect::<Vec<_>>());
+    let again = Scene::from_json(&scene.to_json()).expect("reads back");
+    assert_eq!(again, scene);
+    for o in &scene.objects {
+        assert!(
+            (o.position[2] - 0.5 * o.size[2]).abs() < 1e-12,
+            "stands on the table: {o:?}"
+        );
+    }
+}
+
+#[test]
+fn an_empty_table_has_no_objects_and_a_blank_image_no_table() {
+    let camera = top_down_camera([0.5, 0.0, 0.68], 0.0, 0.0);
+    let scene = perceive_camera(&[], &Table::flat(), &camera, Noise::d415(3));
+    assert!(scene.objects.is_empty(), "{:?}", scene.objects);
+    let blank = srem_perceive::RgbdImage::new(640, 480, vec![[0; 3]; 640 * 480], vec![0; 640 * 480]).expect("sizes");
+    let err = perceive(
+        &GeometricDetector::default(),
+        &View::Camera {
+            image: &blank,
+            camera: &camera,
+        },
+        &Workspace::default(),
+    )
+    .expect_err("nothing to see");
+    assert!(err.to_string().contains("no table plane"), "{err}");
+}
