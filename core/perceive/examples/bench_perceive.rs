@@ -67,7 +67,8 @@ fn main() {
     ];
     let camera = top_down_camera([0.5, 0.0, 0.68], 0.0, 0.0);
     let image = draw_camera(&things, &Table::flat(), &camera, Noise::d415(1));
-    let n_runs = 30;
+    let n_runs = 50;
+    let cpu_before = cpu_ticks();
     let mut ms = Vec::with_capacity(n_runs);
     let mut n_objects = 0;
     for _ in 0..n_runs {
@@ -76,11 +77,28 @@ fn main() {
         ms.push(start.elapsed().as_secs_f64() * 1e3);
         n_objects = scene.objects.len();
     }
+    let cpu_ms = cpu_ticks()
+        .zip(cpu_before)
+        .map(|(after, before)| (after - before) as f64 * 10.0 / n_runs as f64);
     ms.sort_by(f64::total_cmp);
     println!(
-        "perceive 640 × 480: {n_objects} objects, median {:.2} ms, min {:.2} ms, max {:.2} ms over {n_runs} runs",
+        "perceive 640 × 480: {n_objects} objects, wall median {:.2} ms, min {:.2} ms, max {:.2} ms over {n_runs} runs; \
+         CPU {} ms per image",
         ms[n_runs / 2],
         ms[0],
-        ms[n_runs - 1]
+        ms[n_runs - 1],
+        cpu_ms.map_or("unknown".to_string(), |c| format!("{c:.1}"))
     );
+}
+
+/// User + system CPU time of this process in clock ticks (1/100 s on Linux), from `/proc/self/stat`:
+/// on a shared machine, wall time says more about the neighbours than about perception.
+fn cpu_ticks() -> Option<u64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the command name (which is in parentheses and may hold spaces).
+    let rest = stat.rsplit_once(')')?.1;
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let utime: u64 = fields.get(11)?.parse().ok()?;
+    let stime: u64 = fields.get(12)?.parse().ok()?;
+    Some(utime + stime)
 }

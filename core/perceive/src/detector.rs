@@ -141,7 +141,7 @@ impl GeometricDetector {
 
     fn detect_on(&self, surface: &Surface) -> Result<Vec<Detection>> {
         let s = &self.settings;
-        let plane = fit_table(
+        let table = fit_table(
             surface,
             &PlaneSearch {
                 seed: s.plane_seed,
@@ -150,17 +150,21 @@ impl GeometricDetector {
                 max_tilt_rad: s.max_table_tilt_rad,
             },
         )?;
-        let heights_m: Vec<f32> = surface
-            .points
-            .iter()
-            .map(|p| {
-                if p[0].is_nan() {
-                    f32::NAN
-                } else {
-                    plane.height_m([f64::from(p[0]), f64::from(p[1]), f64::from(p[2])]) as f32
-                }
-            })
-            .collect();
+        let n = table.plane.normal;
+        let mut heights_m = Vec::with_capacity(surface.points.len());
+        let mut foot_m = Vec::with_capacity(surface.points.len());
+        for p in &surface.points {
+            if p[0].is_nan() {
+                heights_m.push(f32::NAN);
+                foot_m.push([f32::NAN; 2]);
+            } else {
+                let h = table
+                    .plane
+                    .height_m([f64::from(p[0]), f64::from(p[1]), f64::from(p[2])]);
+                heights_m.push(h as f32);
+                foot_m.push([(f64::from(p[0]) - h * n[0]) as f32, (f64::from(p[1]) - h * n[1]) as f32]);
+            }
+        }
         let min_height_m = s.min_height_m as f32;
         let regions = segment(
             surface,
@@ -174,7 +178,7 @@ impl GeometricDetector {
         );
         let mut found: Vec<Detection> = regions
             .iter()
-            .filter_map(|members| measure(surface, &heights_m, members, min_height_m))
+            .filter_map(|members| measure(surface, &heights_m, &foot_m, members, min_height_m, table.noise_m))
             .filter(|m| m.footprint_area_m2 >= s.min_footprint_m2)
             .map(|m| Detection {
                 category: m.category.to_string(),

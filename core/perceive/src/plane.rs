@@ -13,6 +13,8 @@ use crate::surface::Surface;
 
 /// How many samples RANSAC scores each hypothesis on.
 const N_SCORED: usize = 4096;
+/// How many samples the least-squares refit uses at most (a regular subsample).
+const N_REFIT: usize = 32768;
 
 /// A plane `normal · p = offset_m` with a unit upward normal.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -75,8 +77,15 @@ pub(crate) struct PlaneSearch {
     pub(crate) max_tilt_rad: f64,
 }
 
+/// The table found: its plane and the RMS distance of its inliers from it (the depth noise).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct TableFit {
+    pub(crate) plane: Plane,
+    pub(crate) noise_m: f64,
+}
+
 /// The dominant near-horizontal plane of the surface.
-pub(crate) fn fit_table(surface: &Surface, search: &PlaneSearch) -> Result<Plane> {
+pub(crate) fn fit_table(surface: &Surface, search: &PlaneSearch) -> Result<TableFit> {
     let valid: Vec<usize> = (0..surface.points.len()).filter(|&i| surface.is_valid(i)).collect();
     if valid.len() < 3 {
         return Err(Error::NoTable {
@@ -111,16 +120,29 @@ pub(crate) fn fit_table(surface: &Surface, search: &PlaneSearch) -> Result<Plane
         });
     };
     // Two refits: the second uses the inliers of the better plane.
+    let refit_stride = valid.len().div_ceil(N_REFIT);
     for _ in 0..2 {
         let inliers = valid
             .iter()
+            .step_by(refit_stride)
             .map(|&i| point(surface, i))
             .filter(|p| plane.height_m(*p).abs() <= search.inlier_m);
         if let Some(refit) = least_squares(inliers) {
             plane = refit;
         }
     }
-    Ok(plane)
+    let (mut sum_sq, mut n) = (0.0, 0usize);
+    for p in valid.iter().step_by(refit_stride).map(|&i| point(surface, i)) {
+        let d = plane.height_m(p);
+        if d.abs() <= search.inlier_m {
+            sum_sq += d * d;
+            n += 1;
+        }
+    }
+    Ok(TableFit {
+        plane,
+        noise_m: (sum_sq / n.max(1) as f64).sqrt(),
+    })
 }
 
 /// The total least-squares plane (normal = the covariance's least eigenvector); `None` for < 3 points.

@@ -31,6 +31,8 @@ const MIN_FLAT: f64 = 0.6;
 const CONCAVE_CORE: f64 = 0.6;
 /// A hole covering less than this fraction of the footprint makes a ring; more, a container's floor.
 const RING_HOLE: f64 = 0.4;
+/// The outermost of some tens of samples with Gaussian noise lies about this many σ out.
+const EXTREME_SIGMAS: f64 = 2.0;
 /// A plate is at least this many times wider than tall.
 const PLATE_WIDTH_PER_HEIGHT: f64 = 4.0;
 
@@ -46,10 +48,19 @@ pub(crate) struct Measured {
 }
 
 /// Measures the object made of `members` (sample indices); `None` when it is degenerate.
-pub(crate) fn measure(surface: &Surface, heights_m: &[f32], members: &[usize], min_height_m: f32) -> Option<Measured> {
+/// `heights_m` are the samples' heights above the table and `foot_m` their world (x, y) moved down
+/// the table's normal onto it (a tall object on a leaning table has its top off its footprint).
+pub(crate) fn measure(
+    surface: &Surface,
+    heights_m: &[f32],
+    foot_m: &[[f32; 2]],
+    members: &[usize],
+    min_height_m: f32,
+    noise_m: f64,
+) -> Option<Measured> {
     let xy: Vec<[f64; 2]> = members
         .iter()
-        .map(|&i| [f64::from(surface.points[i][0]), f64::from(surface.points[i][1])])
+        .map(|&i| [f64::from(foot_m[i][0]), f64::from(foot_m[i][1])])
         .collect();
     let mut spacings: Vec<f64> = members
         .iter()
@@ -72,18 +83,36 @@ pub(crate) fn measure(surface: &Surface, heights_m: &[f32], members: &[usize], m
     let mut heights: Vec<f32> = members.iter().map(|&i| heights_m[i]).collect();
     heights.sort_by(f32::total_cmp);
     let quantile = |q: usize| f64::from(heights[(heights.len() - 1) * q / 1000]);
-    // The height of a flat top, robust to noise; a peaked object is as high as its peak.
-    let mut top_m = quantile(950);
-    let raster = Raster::new(surface, heights_m, members, &rect, spacing_m, min_height_m);
+    // A flat top is the median of the samples near the highest ones (within the table's noise), so
+    // noise neither lifts nor lowers it; a peaked object is as high as its peak.
+    let near_top_m = quantile(950) - 2.5 * noise_m - 0.001;
+    let first_near_top = heights.partition_point(|h| f64::from(*h) < near_top_m);
+    let mut top_m = f64::from(heights[(first_near_top + heights.len() - 1) / 2]);
+    let raster = Raster::new(surface, heights_m, foot_m, members, &rect, spacing_m, min_height_m);
     let mut cues = raster.cues(top_m);
     if cues.flat_fraction < MIN_FLAT && !cues.concave {
         top_m = quantile(995);
         cues = raster.cues(top_m);
     }
 
-    let [a, b] = rect.extents_m;
+    // Depth noise scatters camera samples along their rays, so the hull's extremes lie out by
+    // about EXTREME_SIGMAS of that scatter on each side; take it off (nothing for a heightmap).
+    let mid = members[members.len() / 2];
+    let p = surface.points[mid];
+    let lateral = surface
+        .sampling
+        .lateral_per_depth([f64::from(p[0]), f64::from(p[1]), f64::from(p[2])]);
+    let (s, c) = rect.angle_rad.sin_cos();
+    let along = [
+        (c * lateral[0] + s * lateral[1]).abs(),
+        (-s * lateral[0] + c * lateral[1]).abs(),
+    ];
+    let [a, b] = [0, 1].map(|k| {
+        let e = rect.extents_m[k];
+        (e - 2.0 * EXTREME_SIGMAS * noise_m * along[k]).max(0.5 * e)
+    });
     let aspect = a.min(b) / a.max(b);
-    let box_fill = hull_area / (a * b);
+    let box_fill = hull_area / (rect.extents_m[0] * rect.extents_m[1]);
     let round = aspect >= EQUAL_SIDES && (ROUND_FILL[0]..=ROUND_FILL[1]).contains(&box_fill);
     let solid = cues.footprint_area_m2 / hull_area.max(f64::MIN_POSITIVE) >= MIN_SOLIDITY
         || cues.footprint_area_m2 >= hull_area;
@@ -261,6 +290,7 @@ impl Raster {
     fn new(
         surface: &Surface,
         heights_m: &[f32],
+        foot_m: &[[f32; 2]],
         members: &[usize],
         rect: &Rect,
         spacing_m: f64,
@@ -272,7 +302,7 @@ impl Raster {
         let n_j = (rect.extents_m[1] / cell_m).ceil() as usize + 2 * PAD + 1;
         let (s, c) = rect.angle_rad.sin_cos();
         let half = [0.5 * n_i as f64 * cell_m, 0.5 * n_j as f64 * cell_m];
-        let cell_of = |p: [f32; 3]| -> Option<usize> {
+        let cell_of = |p: [f32; 2]| -> Option<usize> {
             let d = [f64::from(p[0]) - rect.center_m[0], f64::from(p[1]) - rect.center_m[1]];
             let q = [c * d[0] + s * d[1] + half[0], -s * d[0] + c * d[1] + half[1]];
             let (i, j) = ((q[0] / cell_m).floor(), (q[1] / cell_m).floor());
@@ -280,7 +310,7 @@ impl Raster {
         };
         let mut top_m = vec![f32::NEG_INFINITY; n_i * n_j];
         for &k in members {
-            if let Some(cell) = cell_of(surface.points[k]) {
+            if let Some(cell) = cell_of(foot_m[k]) {
                 top_m[cell] = top_m[cell].max(heights_m[k]);
             }
         }
@@ -299,7 +329,7 @@ impl Raster {
             for c in c0..=c1 {
                 let k = r * cols + c;
                 if heights_m[k] <= min_height_m
-                    && let Some(cell) = cell_of(surface.points[k])
+                    && let Some(cell) = cell_of(foot_m[k])
                 {
                     table[cell] = true;
                 }

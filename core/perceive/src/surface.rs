@@ -21,6 +21,23 @@ pub(crate) enum Sampling {
 }
 
 impl Sampling {
+    /// How far world point `p` moves in (x, y) per metre of depth error: along its ray for a
+    /// camera, not at all for a heightmap.
+    pub(crate) fn lateral_per_depth(&self, p: [f64; 3]) -> [f64; 2] {
+        match *self {
+            Sampling::Uniform { .. } => [0.0, 0.0],
+            Sampling::Pinhole { center_m, axis, .. } => {
+                let r = [p[0] - center_m[0], p[1] - center_m[1], p[2] - center_m[2]];
+                let depth = r[0] * axis[0] + r[1] * axis[1] + r[2] * axis[2];
+                if depth.abs() < 1e-9 {
+                    [0.0, 0.0]
+                } else {
+                    [r[0] / depth, r[1] / depth]
+                }
+            }
+        }
+    }
+
     /// The spacing of samples around world point `p`.
     pub(crate) fn spacing_m(&self, p: [f64; 3]) -> f64 {
         match *self {
