@@ -10,7 +10,7 @@
 //! (`web/colors.js`), so objects drawn either way get their word back.
 
 /// ΔE charged per unit of |ln scale| when a palette colour is darkened (or brightened) to match.
-const SHADE_COST: f64 = 8.0;
+const SHADE_COST: f64 = 5.0;
 /// The scales tried: 0.3 to 1.1, evenly in ln.
 const N_SCALES: usize = 24;
 const SCALE_RANGE: [f64; 2] = [0.3, 1.1];

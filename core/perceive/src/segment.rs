@@ -61,7 +61,31 @@ pub(crate) fn foreground(surface: &Surface, heights_m: &[f32], min_height_m: f32
     opened
 }
 
-/// The objects: each a list of sample indices, in order of their first sample (row-major).
+/// Seeds are taken highest first, in bands this high, so that an object grows from its top and a
+/// low fragment (noise on a container's floor) cannot claim a wall by climbing it.
+const SEED_BAND_M: f32 = 0.002;
+
+/// Foreground samples ordered by height band, highest first, then row-major (a counting sort).
+fn seeds_highest_first(fg: &[bool], heights_m: &[f32]) -> Vec<usize> {
+    let band = |i: usize| (heights_m[i].max(0.0) / SEED_BAND_M) as usize;
+    let n_bands = (0..fg.len()).filter(|&i| fg[i]).map(band).max().map_or(0, |b| b + 1);
+    let mut start = vec![0usize; n_bands + 1];
+    for i in (0..fg.len()).filter(|&i| fg[i]) {
+        start[n_bands - 1 - band(i) + 1] += 1;
+    }
+    for b in 0..n_bands {
+        start[b + 1] += start[b];
+    }
+    let mut order = vec![0usize; start[n_bands]];
+    for i in (0..fg.len()).filter(|&i| fg[i]) {
+        let slot = &mut start[n_bands - 1 - band(i)];
+        order[*slot] = i;
+        *slot += 1;
+    }
+    order
+}
+
+/// The objects: each a list of sample indices, grown from the highest unclaimed sample first.
 pub(crate) fn segment(surface: &Surface, heights_m: &[f32], settings: &Segmenting) -> Vec<Vec<usize>> {
     let (rows, cols) = (surface.n_rows, surface.n_cols);
     let fg = foreground(surface, heights_m, settings.min_height_m);
@@ -69,8 +93,8 @@ pub(crate) fn segment(surface: &Surface, heights_m: &[f32], settings: &Segmentin
     let mut regions = Vec::new();
     let mut queue = VecDeque::new();
     let max_chroma_sq = settings.max_chroma_step * settings.max_chroma_step;
-    for seed in 0..fg.len() {
-        if !fg[seed] || label[seed] {
+    for seed in seeds_highest_first(&fg, heights_m) {
+        if label[seed] {
             continue;
         }
         label[seed] = true;

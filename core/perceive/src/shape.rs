@@ -3,14 +3,15 @@
 //! The box is the minimum-area rectangle around the convex hull of the object's points in the table
 //! plane, widened by one sample spacing (the outermost samples lie on average half a spacing inside
 //! each edge). A top-down raster of the object, aligned with that box, gives the cues:
-//! - a **hole**: cells enclosed by the footprint where the table itself is seen;
+//! - a **hole**: cells enclosed by the footprint where something low is seen (the table, or a floor
+//!   at most half the object's height that the segmentation left out);
 //! - **concavity**: the footprint's core (the cells farthest from its edge) well below the top;
 //! - a **flat top**: most cells near the top height;
 //! - a **round** footprint: hull area ≈ π/4 of the box, sides about equal;
 //! - **solidity**: the footprint fills its hull (a star does not).
 //!
-//! A ring has a hole; a bowl (round) or a tray (not round) is concave, or has an enclosed floor
-//! at table level that covers much of it; a flat round solid is a cylinder, or a plate when much
+//! A bowl (round) or a tray (not round) is concave, or has a hole covering much of it; a ring has
+//! a small hole; a flat round solid is a cylinder, or a plate when much
 //! wider than tall; a flat box is a cube when its sides are about equal and a block otherwise;
 //! anything else is an `object`.
 
@@ -88,7 +89,9 @@ pub(crate) fn measure(
     let near_top_m = quantile(950) - 2.5 * noise_m - 0.001;
     let first_near_top = heights.partition_point(|h| f64::from(*h) < near_top_m);
     let mut top_m = f64::from(heights[(first_near_top + heights.len() - 1) / 2]);
-    let raster = Raster::new(surface, heights_m, foot_m, members, &rect, spacing_m, min_height_m);
+    // The floor of a hole or a container: the table, or anything else at most half as high.
+    let low_m = min_height_m.max(0.5 * top_m as f32);
+    let raster = Raster::new(surface, heights_m, foot_m, members, &rect, spacing_m, low_m);
     let mut cues = raster.cues(top_m);
     if cues.flat_fraction < MIN_FLAT && !cues.concave {
         top_m = quantile(995);
@@ -117,10 +120,10 @@ pub(crate) fn measure(
     let solid = cues.footprint_area_m2 / hull_area.max(f64::MIN_POSITIVE) >= MIN_SOLIDITY
         || cues.footprint_area_m2 >= hull_area;
     let diameter_m = 0.5 * (a + b) + spacing_m;
-    let category = if cues.table_hole && cues.enclosed_fraction < RING_HOLE {
-        "ring"
-    } else if cues.table_hole || cues.concave {
+    let category = if cues.concave || (cues.table_hole && cues.enclosed_fraction >= RING_HOLE) {
         if round { "bowl" } else { "tray" }
+    } else if cues.table_hole {
+        "ring"
     } else if !solid || cues.flat_fraction < MIN_FLAT {
         "object"
     } else if round {
@@ -294,7 +297,7 @@ impl Raster {
         members: &[usize],
         rect: &Rect,
         spacing_m: f64,
-        min_height_m: f32,
+        low_m: f32,
     ) -> Raster {
         // A little coarser than the samples, so a continuous surface leaves no empty cell.
         let cell_m = 1.25 * spacing_m;
@@ -314,7 +317,7 @@ impl Raster {
                 top_m[cell] = top_m[cell].max(heights_m[k]);
             }
         }
-        // The table seen around and inside the object: samples of its image box at table level.
+        // The table seen around and inside the object: other samples of its image box that are low.
         let cols = surface.n_cols;
         let (mut r0, mut r1, mut c0, mut c1) = (usize::MAX, 0, usize::MAX, 0);
         for &k in members {
@@ -328,7 +331,7 @@ impl Raster {
         for r in r0..=r1 {
             for c in c0..=c1 {
                 let k = r * cols + c;
-                if heights_m[k] <= min_height_m
+                if heights_m[k] <= low_m
                     && let Some(cell) = cell_of(foot_m[k])
                 {
                     table[cell] = true;

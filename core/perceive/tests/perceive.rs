@@ -6,6 +6,8 @@
 mod draw;
 
 use draw::{Noise, Solid, Table, Thing, draw_camera, draw_heightmap, top_down_camera};
+use rand::{Rng as _, SeedableRng as _};
+use rand_chacha::ChaCha8Rng;
 use srem_core::{Object, Scene, Workspace};
 use srem_perceive::{Camera, GeometricDetector, HeightmapGrid, View, perceive};
 
@@ -275,8 +277,17 @@ impl Tally {
         }
     }
 
+    fn percent(&self, n: usize) -> f64 {
+        100.0 * n as f64 / self.n_truth.max(1) as f64
+    }
+
     fn check(&self, what: &str) {
-        let pct = |n: usize| 100.0 * n as f64 / self.n_truth.max(1) as f64;
+        self.report(what);
+        assert!(self.failures.is_empty(), "{what}:\n{}", self.failures.join("\n"));
+    }
+
+    fn report(&self, what: &str) {
+        let pct = |n: usize| self.percent(n);
         eprintln!(
             "{what}: found {:.1} % (IoU ≥ 0.7, mean IoU {:.3}, least {:.3}), colour {:.1} %, category {:.1} %, extra {}",
             pct(self.n_found),
@@ -286,7 +297,9 @@ impl Tally {
             pct(self.n_category),
             self.n_extra
         );
-        assert!(self.failures.is_empty(), "{what}:\n{}", self.failures.join("\n"));
+        for f in &self.failures {
+            eprintln!("  {f}");
+        }
     }
 }
 
@@ -412,4 +425,228 @@ fn an_empty_table_has_no_objects_and_a_blank_image_no_table() {
     )
     .expect_err("nothing to see");
     assert!(err.to_string().contains("no table plane"), "{err}");
+}
+
+/// The catalogue's objects (srem-core's `bench/catalog.rs`, sizes in metres) as solids, with the
+/// noun their shape gives: the catalogue's 4 cm `block` is a cube, its 7 × 5 cm `box` a block, a
+/// mug a cylinder, a cone and a pyramid plain objects.
+fn catalogue_solid(kind: usize, center: [f64; 2], yaw: f64) -> (Solid, &'static str) {
+    match kind {
+        0 => (ring(center), "ring"),
+        1 => (cube(center, 0.04, 0.02, yaw), "cube"),
+        2 => (cylinder(center, 0.08, 0.04), "cylinder"),
+        3 => (bowl(center), "bowl"),
+        4 => (cube(center, 0.04, 0.04, yaw), "cube"),
+        5 => (
+            Solid::Cuboid {
+                center,
+                size: [0.07, 0.05, 0.05],
+                yaw,
+            },
+            "block",
+        ),
+        6 => (cylinder(center, 0.16, 0.01), "plate"),
+        7 => (cylinder(center, 0.06, 0.08), "cylinder"),
+        8 => (
+            Solid::Cone {
+                center,
+                diameter: 0.05,
+                height: 0.06,
+            },
+            "object",
+        ),
+        9 => (
+            Solid::Pyramid {
+                center,
+                side: 0.05,
+                height: 0.04,
+                yaw,
+            },
+            "object",
+        ),
+        _ => (
+            Solid::Tray {
+                center,
+                size: [0.18, 0.12, 0.02],
+                yaw,
+                wall: 0.006,
+                floor_height: 0.004,
+            },
+            "tray",
+        ),
+    }
+}
+
+const N_KINDS: usize = 11;
+
+const PALETTE: &[([u8; 3], &str)] = &[
+    (BLUE, "blue"),
+    (RED, "red"),
+    (GREEN, "green"),
+    (YELLOW, "yellow"),
+    (BROWN, "brown"),
+    (GRAY, "gray"),
+    (CYAN, "cyan"),
+    (ORANGE, "orange"),
+    (PURPLE, "purple"),
+    (PINK, "pink"),
+    (WHITE, "white"),
+];
+
+/// `n` catalogue objects at seeded random places (at least 1 cm apart) and colours, wholly within
+/// the part of the table the camera sees well: x ∈ [0.27, 0.73], y ∈ [−0.37, 0.37].
+fn random_layout(seed: u64, n: usize) -> Vec<Truth> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut placed: Vec<Truth> = Vec::new();
+    let mut reaches: Vec<f64> = Vec::new();
+    for _attempt in 0..1000 {
+        if placed.len() == n {
+            break;
+        }
+        let kind = rng.random_range(0..N_KINDS);
+        let yaw = rng.random_range(0.0..std::f64::consts::TAU);
+        let (probe, _) = catalogue_solid(kind, [0.0, 0.0], yaw);
+        let (size, _) = probe.footprint_box();
+        let reach = 0.5 * (size[0] * size[0] + size[1] * size[1]).sqrt();
+        // The whole footprint on the heightmap's grid and well inside the camera's view.
+        let (x, y) = (0.25 + 0.02 + reach, 0.37 - reach);
+        let center = [rng.random_range(x..1.0 - x), rng.random_range(-y..y)];
+        let clear = placed.iter().zip(&reaches).all(|(t, r)| {
+            let c = t.thing.solid.center();
+            ((c[0] - center[0]).powi(2) + (c[1] - center[1]).powi(2)).sqrt() > r + reach + 0.01
+        });
+        if !clear {
+            continue;
+        }
+        let (solid, category) = catalogue_solid(kind, center, yaw);
+        let (rgb, color) = PALETTE[rng.random_range(0..PALETTE.len())];
+        placed.push(truth(solid, rgb, color, category));
+        reaches.push(reach);
+    }
+    placed
+}
+
+/// Seeded random layouts of catalogue objects, seen by a straight and a turned camera over flat
+/// and leaning tables, with and without noise, and as heightmaps: the figures the issue asks for.
+#[test]
+fn random_catalogue_layouts_are_perceived() {
+    let layouts: Vec<Vec<Truth>> = (0..12).map(|k| random_layout(100 + k, 6)).collect();
+    let (mut clean, mut noisy, mut maps) = (Tally::default(), Tally::default(), Tally::default());
+    for (k, truths) in layouts.iter().enumerate() {
+        let (table, camera) = if k % 2 == 0 {
+            (Table::flat(), top_down_camera([0.5, 0.0, 0.68], 0.0, 0.0))
+        } else {
+            (
+                Table::tilted(k as f64, 2.5f64.to_radians(), 0.004),
+                top_down_camera([0.5, 0.0, 0.68], 0.3 * k as f64, 3f64.to_radians()),
+            )
+        };
+        let name = format!("layout {k}");
+        clean.add(
+            &name,
+            &perceive_camera(truths, &table, &camera, Noise::NONE),
+            truths,
+            &table,
+        );
+        noisy.add(
+            &name,
+            &perceive_camera(truths, &table, &camera, Noise::d415(k as u64)),
+            truths,
+            &table,
+        );
+        let map = draw_heightmap(
+            &things(truths),
+            HeightmapGrid::srem(),
+            [105, 100, 95],
+            Noise::d415(50 + k as u64),
+        );
+        let scene = perceive(
+            &GeometricDetector::default(),
+            &View::Heightmap(&map),
+            &Workspace::default(),
+        )
+        .expect("a valid scene");
+        maps.add(&name, &scene, truths, &Table::flat());
+    }
+    for (what, tally) in [
+        ("random layouts, camera", &clean),
+        ("random layouts, camera + D415 noise", &noisy),
+        ("random layouts, heightmap + noise", &maps),
+    ] {
+        tally.report(what);
+        assert!(
+            tally.percent(tally.n_found) >= 97.0,
+            "{what}: {}",
+            tally.failures.join("\n")
+        );
+        assert!(
+            tally.percent(tally.n_color) >= 97.0,
+            "{what}: {}",
+            tally.failures.join("\n")
+        );
+        assert!(
+            tally.percent(tally.n_category) >= 95.0,
+            "{what}: {}",
+            tally.failures.join("\n")
+        );
+        assert!(tally.n_extra == 0, "{what}: {}", tally.failures.join("\n"));
+    }
+}
+
+/// A detector that reports what it was given: `perceive` must work with any `Detector`.
+struct Fixed(Vec<srem_perceive::Detection>);
+
+impl srem_perceive::Detector for Fixed {
+    fn detect(&self, _view: &View<'_>) -> srem_perceive::Result<Vec<srem_perceive::Detection>> {
+        Ok(self.0.clone())
+    }
+}
+
+#[test]
+fn any_detector_makes_a_scene_and_detections_off_the_workspace_are_left_out() {
+    let detection = |x: f64, category: &str| srem_perceive::Detection {
+        category: category.into(),
+        color: "red".into(),
+        rgb: [250, 90, 90],
+        center_in_world_m: [x, 0.1],
+        yaw_rad: 0.2,
+        size_m: [0.04, 0.03, 0.02],
+    };
+    let detector = Fixed(vec![
+        detection(0.4, "mug"),
+        detection(0.9, "cube"),
+        detection(0.6, "cube"),
+    ]);
+    let map = draw_heightmap(&[], HeightmapGrid::ravens(), [105, 100, 95], Noise::NONE);
+    let scene = perceive(&detector, &View::Heightmap(&map), &Workspace::default()).expect("valid");
+    let summary: Vec<(&str, &str, f64, f64)> = scene
+        .objects
+        .iter()
+        .map(|o| (o.id.as_str(), o.category.as_str(), o.position[0], o.position[2]))
+        .collect();
+    assert_eq!(summary, vec![("p1", "mug", 0.4, 0.01), ("p2", "cube", 0.6, 0.01)]);
+    let broken = Fixed(vec![srem_perceive::Detection {
+        size_m: [0.0, 0.03, 0.02],
+        ..detection(0.5, "cube")
+    }]);
+    let err = perceive(&broken, &View::Heightmap(&map), &Workspace::default()).expect_err("a zero size");
+    assert!(err.to_string().contains("size[0]"), "{err}");
+}
+
+#[test]
+fn mismatched_buffers_are_refused_with_the_image_named() {
+    let err = srem_perceive::RgbdImage::new(4, 3, vec![[0; 3]; 12], vec![0; 11]).expect_err("short depth");
+    assert!(err.to_string().starts_with("depth:"), "{err}");
+    let camera = top_down_camera([0.5, 0.0, 0.68], 0.0, 0.0);
+    let small = srem_perceive::RgbdImage::new(4, 3, vec![[0; 3]; 12], vec![680; 12]).expect("sizes");
+    let err = perceive(
+        &GeometricDetector::default(),
+        &View::Camera {
+            image: &small,
+            camera: &camera,
+        },
+        &Workspace::default(),
+    )
+    .expect_err("not the camera's size");
+    assert!(err.to_string().contains("640 × 480"), "{err}");
 }

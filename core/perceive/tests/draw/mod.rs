@@ -42,6 +42,21 @@ pub enum Solid {
         diameter: f64,
         height: f64,
     },
+    /// A square pyramid with its base's sides along the yaw.
+    Pyramid {
+        center: [f64; 2],
+        side: f64,
+        height: f64,
+        yaw: f64,
+    },
+    /// A rectangular container: a floor of `floor_height` inside walls `wall` thick.
+    Tray {
+        center: [f64; 2],
+        size: [f64; 3],
+        yaw: f64,
+        wall: f64,
+        floor_height: f64,
+    },
 }
 
 /// A solid and its colour.
@@ -58,14 +73,19 @@ impl Solid {
             | Solid::Cylinder { center, .. }
             | Solid::Ring { center, .. }
             | Solid::Bowl { center, .. }
-            | Solid::Cone { center, .. } => center,
+            | Solid::Cone { center, .. }
+            | Solid::Pyramid { center, .. }
+            | Solid::Tray { center, .. } => center,
         }
     }
 
     /// Half the side of a square around the centre that holds the footprint.
     fn reach(&self) -> f64 {
         match *self {
-            Solid::Cuboid { size, .. } => 0.5 * (size[0] * size[0] + size[1] * size[1]).sqrt(),
+            Solid::Cuboid { size, .. } | Solid::Tray { size, .. } => {
+                0.5 * (size[0] * size[0] + size[1] * size[1]).sqrt()
+            }
+            Solid::Pyramid { side, .. } => side * std::f64::consts::FRAC_1_SQRT_2,
             Solid::Cylinder { diameter, .. }
             | Solid::Ring { diameter, .. }
             | Solid::Bowl { diameter, .. }
@@ -75,7 +95,8 @@ impl Solid {
 
     pub fn height(&self) -> f64 {
         match *self {
-            Solid::Cuboid { size, .. } => size[2],
+            Solid::Cuboid { size, .. } | Solid::Tray { size, .. } => size[2],
+            Solid::Pyramid { height, .. } => height,
             Solid::Cylinder { height, .. }
             | Solid::Ring { height, .. }
             | Solid::Bowl { height, .. }
@@ -86,7 +107,8 @@ impl Solid {
     /// The scene convention's box: (size x, size y), yaw; round solids keep yaw 0.
     pub fn footprint_box(&self) -> ([f64; 2], f64) {
         match *self {
-            Solid::Cuboid { size, yaw, .. } => ([size[0], size[1]], yaw),
+            Solid::Cuboid { size, yaw, .. } | Solid::Tray { size, yaw, .. } => ([size[0], size[1]], yaw),
+            Solid::Pyramid { side, yaw, .. } => ([side, side], yaw),
             _ => {
                 let d = 2.0 * self.reach();
                 ([d, d], 0.0)
@@ -134,6 +156,28 @@ impl Solid {
             }
             Solid::Cone { diameter, height, .. } => {
                 (r <= 0.5 * diameter).then(|| height * (1.0 - r / (0.5 * diameter)))
+            }
+            Solid::Pyramid { side, height, yaw, .. } => {
+                let (s, co) = yaw.sin_cos();
+                let m = (co * d[0] + s * d[1]).abs().max((-s * d[0] + co * d[1]).abs());
+                (m <= 0.5 * side).then(|| height * (1.0 - m / (0.5 * side)))
+            }
+            Solid::Tray {
+                size,
+                yaw,
+                wall,
+                floor_height,
+                ..
+            } => {
+                let (s, co) = yaw.sin_cos();
+                let local = [(co * d[0] + s * d[1]).abs(), (-s * d[0] + co * d[1]).abs()];
+                if local[0] > 0.5 * size[0] || local[1] > 0.5 * size[1] {
+                    None
+                } else if local[0] > 0.5 * size[0] - wall || local[1] > 0.5 * size[1] - wall {
+                    Some(size[2])
+                } else {
+                    Some(floor_height)
+                }
             }
         }
     }
