@@ -34,7 +34,7 @@ pub struct Detection {
     pub category: String,
     /// A colour word.
     pub color: String,
-    /// The measured mean colour.
+    /// The measured colour: the mean of the object's best-lit quarter of samples.
     pub rgb: [u8; 3],
     /// Centre of the footprint in world (x, y).
     pub center_in_world_m: [f64; 2],

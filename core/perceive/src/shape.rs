@@ -2,17 +2,19 @@
 //!
 //! The box is the minimum-area rectangle around the convex hull of the object's points in the table
 //! plane, widened by one sample spacing (the outermost samples lie on average half a spacing inside
-//! each edge). A top-down raster of the object, aligned with that box, gives the cues:
+//! each edge) and narrowed by the spread that depth noise gives camera samples along their rays.
+//! Its height is the median of the samples near the top (within the table's noise), or the peak
+//! of an object without a flat top. A top-down raster of the object, aligned with that box, gives the cues:
 //! - a **hole**: cells enclosed by the footprint where something low is seen (the table, or a floor
 //!   at most half the object's height that the segmentation left out);
-//! - **concavity**: the footprint's core (the cells farthest from its edge) well below the top;
+//! - **concavity**: the footprint's core (the cells farthest from its edge) well below its rim (the
+//!   cells near the edge);
 //! - a **flat top**: most cells near the top height;
 //! - a **round** footprint: hull area ≈ π/4 of the box, sides about equal;
 //! - **solidity**: the footprint fills its hull (a star does not).
 //!
 //! A bowl (round) or a tray (not round) is concave, or has a hole covering much of it; a ring has
-//! a small hole; a flat round solid is a cylinder, or a plate when much
-//! wider than tall; a flat box is a cube when its sides are about equal and a block otherwise;
+//! a small hole; a flat round solid is a cylinder, or a plate when much wider than tall; a flat box is a cube when its sides are about equal and a block otherwise;
 //! anything else is an `object`.
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
