@@ -1,4 +1,5 @@
-//! Times `perceive_image` on one 640 × 480 test card (the tests' table A, D415 noise) until
+//! Times `perceive_image` on one 640 × 480 test card (the tests' table A, D415 noise), and a 640 × 320
+//! heightmap of the same objects, until
 //! `srem bench perceive` can render one with the simulator: `cargo run --release -p srem-perceive
 //! --example bench_perceive`.
 
@@ -7,7 +8,9 @@ mod draw;
 
 use std::time::Instant;
 
-use draw::{Noise, Solid, Table, Thing, draw_camera, top_down_camera};
+use draw::{Noise, Solid, Table, Thing, draw_camera, draw_heightmap, top_down_camera};
+use srem_core::Workspace;
+use srem_perceive::{GeometricDetector, HeightmapGrid, View, perceive};
 
 fn main() {
     let thing = |solid, rgb| Thing { solid, rgb };
@@ -87,6 +90,21 @@ fn main() {
         ms[n_runs / 2],
         ms[0],
         ms[n_runs - 1],
+        cpu_ms.map_or("unknown".to_string(), |c| format!("{c:.1}"))
+    );
+
+    let map = draw_heightmap(&things, HeightmapGrid::srem(), [105, 100, 95], Noise::d415(2));
+    let detector = GeometricDetector::default();
+    let cpu_before = cpu_ticks();
+    for _ in 0..n_runs {
+        let scene = perceive(&detector, &View::Heightmap(&map), &Workspace::default()).expect("a scene");
+        n_objects = scene.objects.len();
+    }
+    let cpu_ms = cpu_ticks()
+        .zip(cpu_before)
+        .map(|(after, before)| (after - before) as f64 * 10.0 / n_runs as f64);
+    println!(
+        "perceive 640 × 320 heightmap: {n_objects} objects, CPU {} ms per map",
         cpu_ms.map_or("unknown".to_string(), |c| format!("{c:.1}"))
     );
 }
