@@ -90,7 +90,6 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
-
 fn is_broken_pipe(err: &anyhow::Error) -> bool {
     err.chain()
         .filter_map(|e| e.downcast_ref::<std::io::Error>())

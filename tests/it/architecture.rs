@@ -212,7 +212,13 @@ fn no_module_imports_one_that_imports_it() {
             if let Some(cycle) = cycle_through(&graph, module) {
                 let names: Vec<String> = cycle
                     .iter()
-                    .map(|m| if m.is_empty() { "crate".to_string() } else { m.join("::") })
+                    .map(|m| {
+                        if m.is_empty() {
+                            "crate".to_string()
+                        } else {
+                            m.join("::")
+                        }
+                    })
                     .collect();
                 cycles.push(format!("{}: {}", src.display(), names.join(" → ")));
                 break;

@@ -7,7 +7,10 @@
 use rand::SeedableRng as _;
 use rand_chacha::ChaCha8Rng;
 use srem_core::{ConceptKind, ExampleSet, Goal, Library, Planner, Term, ground, parse};
-use srem_eval::{Episode, InitialPlanner, Score, SequentialPlanner, Split, Suite, Truth, example_set, generate, is_physical, relation_holds, reward, shape_reward};
+use srem_eval::{
+    Episode, InitialPlanner, Score, SequentialPlanner, Split, Suite, Truth, example_set, generate, is_physical,
+    relation_holds, reward, shape_reward,
+};
 
 fn library() -> Library {
     srem::library_files::shipped_library().unwrap()

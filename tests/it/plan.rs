@@ -6,7 +6,10 @@ use std::sync::Arc;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use srem_core::{BoxPair, ConceptEnergy, Goal, Layout, Object, RelationEnergy, SampleResult, SamplerSettings, Scene, ShapeEnergy, Term, TermModel, Workspace, plan_actions, sample};
+use srem_core::{
+    BoxPair, ConceptEnergy, Goal, Layout, Object, RelationEnergy, SampleResult, SamplerSettings, Scene, ShapeEnergy,
+    Term, TermModel, Workspace, plan_actions, sample,
+};
 
 const MARGIN_M: f64 = 0.01;
 const STIFFNESS: f64 = 100.0;

@@ -44,5 +44,9 @@ fn the_shipped_library_plans_every_suite_above_its_floor() {
         }
     }
     println!("{table}");
-    assert!(failures.is_empty(), "below the floor:\n{}\n\n{table}", failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "below the floor:\n{}\n\n{table}",
+        failures.join("\n")
+    );
 }

@@ -17,7 +17,7 @@ pub mod teaching;
 
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex, RwLock};
+use std::sync::Arc;
 
 use anyhow::Context as _;
 use axum::Router;

@@ -14,11 +14,11 @@ use serde_json::Value;
 use srem_core::{Goal, Program, Scene, Term};
 use tokio::sync::mpsc;
 
-use super::state::AppState;
 use super::planning::{self, Settings};
 use super::protocol::{
     ClientMsg, ErrorBody, MAX_MESSAGE_BYTES, PhraseGrounding, ServerMsg, TeachInfo, TermInfo, TermVerdict,
 };
+use super::state::AppState;
 use super::{scenes, teaching};
 
 /// Frames per `frames` message.

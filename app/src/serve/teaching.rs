@@ -14,7 +14,9 @@ use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng as _;
 use serde::Serialize;
 use serde_json::Value;
-use srem_core::{Concept, ConceptKind, EbmPlanner, ExampleSet, Goal, Library, Object, SamplerSettings, Scene, Term, Workspace};
+use srem_core::{
+    Concept, ConceptKind, EbmPlanner, ExampleSet, Goal, Library, Object, SamplerSettings, Scene, Term, Workspace,
+};
 use srem_train::{SampleBox, SampleRole, TrainProgress, TrainSettings, TrainedConcept};
 
 use super::state::Shared;

@@ -8,12 +8,12 @@
 use rand::Rng as _;
 use rand_chacha::ChaCha8Rng;
 
-use srem_core::Result;
-use srem_core::Aabb;
-use srem_core::{Goal, Layout, Term};
-use srem_core::Planner;
-use srem_core::Scene;
 use crate::truth::relation_holds;
+use srem_core::Aabb;
+use srem_core::Planner;
+use srem_core::Result;
+use srem_core::Scene;
+use srem_core::{Goal, Layout, Term};
 
 /// Draws per placement before the baseline gives up and leaves the object where it is.
 const N_DRAWS: usize = 4000;

@@ -5,11 +5,9 @@ use rand::seq::SliceRandom as _;
 use rand_chacha::ChaCha8Rng;
 
 use crate::catalog::{Color, Kind};
-use crate::episode::{Scoring, Split, Suite, Truth, TruthRelation};
-use srem_core::{Error, Result};
+use crate::episode::{Scoring, Truth, TruthRelation};
 use srem_core::Layout;
 use srem_core::{Object, Scene, Workspace};
-
 
 /// One object of a draft.
 #[derive(Debug, Clone)]

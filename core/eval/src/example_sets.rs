@@ -11,17 +11,17 @@
 use rand::Rng as _;
 use rand_chacha::ChaCha8Rng;
 
-use crate::episode::Scoring;
 use crate::catalog::{Kind, TRAIN_COLORS, UNSEEN_CONTAINERS, all_kinds, pick, random_yaw};
 use crate::draft::{Draft, DraftTruth, Piece, finish};
-use crate::place::{CLEARANCE_M, Placer, footprint, overlaps};
+use crate::episode::Scoring;
 use crate::episode::{Truth, TruthRelation};
-use srem_core::{Error, Result};
-use srem_core::{Example, ExampleSet};
+use crate::place::{CLEARANCE_M, Placer, footprint, overlaps};
+use crate::truth::relation_holds;
 use srem_core::Aabb;
 use srem_core::ConceptKind;
 use srem_core::Workspace;
-use crate::truth::relation_holds;
+use srem_core::{Error, Result};
+use srem_core::{Example, ExampleSet};
 
 /// Smallest footprint gap, metres, between a relation example's subject and its reference.
 const RELATION_GAP_M: f64 = 0.01;

@@ -6,13 +6,13 @@ use rand::Rng as _;
 use rand::seq::SliceRandom as _;
 use rand_chacha::ChaCha8Rng;
 
-use crate::episode::Scoring;
-use crate::episode::Split;
 use crate::catalog::{Color, EVAL_COLORS, Kind, SEEN_KINDS, TRAIN_COLORS, UNSEEN_KINDS, pick, random_yaw};
 use crate::draft::{Draft, DraftTruth, Piece};
+use crate::episode::Scoring;
+use crate::episode::Split;
 use crate::place::{Placer, footprint, in_conjugate_region, in_goal_region};
-use srem_core::Workspace;
 use crate::truth::relation_holds;
+use srem_core::Workspace;
 
 /// The four benchmark relations.
 pub(crate) const RELATIONS: [&str; 4] = ["left", "right", "behind", "front"];

@@ -10,9 +10,9 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::catalog::{BLOCK, BOWL, Color, Kind, UNSEEN_CONTAINERS, UNSEEN_ITEMS, pick, plural, random_yaw};
 use crate::draft::{Draft, DraftTruth, Piece};
+use crate::episode::{Scoring, Split};
 use crate::place::{CLEARANCE_M, Placer, footprint, overlaps};
 use crate::relations::{split_colors, split_kinds};
-use crate::episode::{Scoring, Split};
 use srem_core::Workspace;
 
 const CIRCLE_RADII_M: [f64; 3] = [0.22, 0.17, 0.13];

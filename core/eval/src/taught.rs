@@ -18,17 +18,17 @@ use serde::{Deserialize, Serialize};
 
 use crate::catalog::{Color, Kind, TRAIN_COLORS, all_kinds, pick, plural, random_yaw};
 use crate::draft::Piece;
+use crate::episode::{Split, TruthRelation};
 use crate::example_sets::random_kind;
 use crate::place::{Placer, footprint, in_conjugate_region, overlaps};
 use crate::relations::{RELATIONS, clause, split_colors, split_kinds};
-use crate::episode::{Split, TruthRelation};
+use crate::truth::relation_holds;
+use srem_core::Aabb;
+use srem_core::ConceptKind;
+use srem_core::Layout;
 use srem_core::{Error, Result};
 use srem_core::{Example, ExampleSet};
-use srem_core::Aabb;
-use srem_core::Layout;
-use srem_core::ConceptKind;
 use srem_core::{Object, Scene, Workspace};
-use crate::truth::relation_holds;
 
 /// The largest footprint gap, metres, at which `near` holds.
 pub(crate) const NEAR_MAX_GAP_M: f64 = 0.06;

@@ -7,9 +7,9 @@
 use rand::Rng as _;
 use rand_chacha::ChaCha8Rng;
 
+use srem_core::ExampleSet;
 use srem_core::energy::frame::{N_RELATION_FEATURES, UNITS_PER_METRE, relation_features};
 use srem_core::{Error, Result};
-use srem_core::ExampleSet;
 
 /// One (subject, reference) pair in metres relative to the table centre, with the table's
 /// half extents.

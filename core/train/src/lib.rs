@@ -61,5 +61,3 @@ pub fn train_concept(
         weights: outcome.weights,
     })
 }
-
-

@@ -6,18 +6,18 @@ use rand::Rng as _;
 use rand_chacha::ChaCha8Rng;
 
 use crate::buffer::ReplayBuffer;
-use crate::loss::step_loss;
 use crate::data::{self, PairSample, RelationStats};
+use crate::loss::step_loss;
 use crate::nets::RelationModel;
 use crate::run::{
     Hyper, Outcome, SAMPLES_PER_REPORT, SampleBox, SampleRole, TrainProgress, calibrate, cancelled, ema,
     reports_samples, sample_origin,
 };
+use srem_core::ExampleSet;
+use srem_core::Result;
 use srem_core::energy::frame::{N_RELATION_FEATURES, UNITS_PER_METRE, relation_features};
 use srem_core::energy::relation_net::{RelationConfig, RelationNet};
 use srem_core::energy::{BoxPair, RelationEnergy};
-use srem_core::Result;
-use srem_core::ExampleSet;
 
 /// Hidden widths of the relation MLP. The reference uses 128-128-128; 64-64-64 reaches the same
 /// accuracy here at a quarter of the cost in the sampler's inner loop.

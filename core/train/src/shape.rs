@@ -9,18 +9,18 @@ use rand::Rng as _;
 use rand_chacha::ChaCha8Rng;
 
 use crate::buffer::ReplayBuffer;
-use crate::loss::step_loss;
 use crate::data::{self, SetSample, SetStats};
+use crate::loss::step_loss;
 use crate::nets::ShapeModel;
 use crate::run::{
     Hyper, Outcome, SAMPLES_PER_REPORT, SampleBox, SampleRole, TrainProgress, calibrate, cancelled, ema,
     reports_samples, sample_origin,
 };
+use srem_core::ExampleSet;
+use srem_core::Result;
 use srem_core::energy::ShapeEnergy;
 use srem_core::energy::frame::UNITS_PER_METRE;
 use srem_core::energy::shape_net::{ShapeConfig, ShapeInputs, ShapeNet};
-use srem_core::Result;
-use srem_core::ExampleSet;
 
 /// The shape network's sizes. The reference uses 4 layers of width 128; 2 layers of width 64 keep
 /// training within minutes on two cores. Form and size inputs: see `ShapeInputs`.

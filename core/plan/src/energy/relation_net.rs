@@ -5,8 +5,8 @@ use serde::{Deserialize, Serialize};
 
 use super::dense::{Dense, Mlp, MlpScratch};
 use super::frame::{N_RELATION_FEATURES, UNITS_PER_METRE, relation_features};
-use super::weights::{NamedTensor, NetFile};
 use super::interface::{BoxPair, RelationEnergy};
+use super::weights::{NamedTensor, NetFile};
 use crate::error::{Error, Result};
 
 /// Architecture name in the weights file.

@@ -13,9 +13,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::interface::ShapeEnergy;
 use super::dense::{Dense, Mlp, MlpScratch, leaky_relu, leaky_relu_backward};
 use super::frame::UNITS_PER_METRE;
+use super::interface::ShapeEnergy;
 use super::weights::{NamedTensor, NetFile};
 use crate::error::{Error, Result};
 
