@@ -1,0 +1,208 @@
+//! The collider of each catalogue category, in the object's own frame (origin at the centre of its
+//! `size` box, z up).
+//!
+//! Cubes, blocks, boxes and any unknown noun are boxes; cylinders and mugs are 24-sided prisms;
+//! cones and pyramids convex hulls; a ring is 16 convex segments around a real hole (inner radius
+//! 0.4 of the outer); a bowl, a plate and a tray are concave compounds (a floor plus wall pieces)
+//! that hold what is put in them. Prisms and hulls rather than parry's round primitives give flat
+//! faces with full contact manifolds, so resting objects stay put.
+
+use rapier3d::prelude::{Pose, SharedShape, Vector};
+
+/// Sides of the prisms that stand for round solids.
+const ROUND_SIDES: usize = 24;
+/// Segments of a ring and wall slabs of a bowl or plate.
+const SEGMENTS: usize = 16;
+/// A ring's inner radius over its outer radius (the facts' Hanoi-disk proportion).
+const RING_INNER_FRACTION: f64 = 0.4;
+/// A bowl's floor radius over its rim radius.
+const BOWL_FLOOR_FRACTION: f64 = 0.5;
+/// A plate's floor radius over its rim radius: a flat plate with a low rim.
+const PLATE_FLOOR_FRACTION: f64 = 0.85;
+/// Thickness of a container's floor and walls, metres (capped at a third of the height).
+const WALL_M: f64 = 0.004;
+
+/// The shape family a category noun is simulated as.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum ShapeKind {
+    /// Cube, block, box, and every noun without a shape of its own.
+    Box,
+    /// Cylinder, mug: a solid prism.
+    Cylinder,
+    /// Cone: a hull of a base polygon and an apex.
+    Cone,
+    /// Pyramid: a hull of four base corners and an apex.
+    Pyramid,
+    /// Ring: an annulus with a hole through it.
+    Ring,
+    /// Bowl: a floor and walls tilted outward.
+    Bowl,
+    /// Plate: a wide floor and a low rim.
+    Plate,
+    /// Tray: a rectangular floor and four straight walls.
+    Tray,
+}
+
+impl ShapeKind {
+    /// The shape family of a category noun (case-insensitive, singular or regular plural).
+    pub(crate) fn of(category: &str) -> ShapeKind {
+        let noun = category.trim().to_ascii_lowercase();
+        let noun = noun.strip_suffix('s').filter(|n| !n.is_empty()).unwrap_or(&noun);
+        match noun {
+            "cylinder" | "mug" | "can" | "disk" | "disc" => ShapeKind::Cylinder,
+            "cone" => ShapeKind::Cone,
+            "pyramid" => ShapeKind::Pyramid,
+            "ring" => ShapeKind::Ring,
+            "bowl" => ShapeKind::Bowl,
+            "plate" => ShapeKind::Plate,
+            "tray" => ShapeKind::Tray,
+            _ => ShapeKind::Box,
+        }
+    }
+
+    /// Whether other objects are put into it.
+    pub(crate) fn is_container(self) -> bool {
+        matches!(self, ShapeKind::Bowl | ShapeKind::Plate | ShapeKind::Tray)
+    }
+
+    /// The yaw period of its footprint, radians: `None` for round things (yaw does not matter),
+    /// π/2 for square boxes and pyramids, π for other boxes and trays.
+    pub(crate) fn yaw_period_rad(self, size: [f64; 3]) -> Option<f64> {
+        let square = (size[0] - size[1]).abs() < 1e-3;
+        match self {
+            ShapeKind::Cylinder | ShapeKind::Cone | ShapeKind::Ring | ShapeKind::Bowl | ShapeKind::Plate if square => {
+                None
+            }
+            ShapeKind::Box | ShapeKind::Pyramid if square => Some(std::f64::consts::FRAC_PI_2),
+            _ => Some(std::f64::consts::PI),
+        }
+    }
+
+    /// Height of a container's floor top above its bottom, metres (0 for solids).
+    pub(crate) fn floor_m(self, size: [f64; 3]) -> f64 {
+        if self.is_container() { wall_m(size) } else { 0.0 }
+    }
+}
+
+fn wall_m(size: [f64; 3]) -> f64 {
+    WALL_M.min(size[2] / 3.0)
+}
+
+fn v(x: f64, y: f64, z: f64) -> Vector {
+    Vector::new(x as f32, y as f32, z as f32)
+}
+
+/// The points of an elliptic ring of `n` vertices with radii `rx`, `ry` at height `z`, starting at
+/// angle `phase`.
+fn ellipse(rx: f64, ry: f64, z: f64, n: usize, phase: f64) -> impl Iterator<Item = Vector> {
+    (0..n).map(move |k| {
+        let a = phase + std::f64::consts::TAU * k as f64 / n as f64;
+        v(rx * a.cos(), ry * a.sin(), z)
+    })
+}
+
+fn hull(points: &[Vector]) -> SharedShape {
+    // Hulls here are of well-spread prisms and wedges; a degenerate one (a size near zero, which
+    // the scene reader rejects) falls back to a small box rather than failing.
+    SharedShape::convex_hull(points).unwrap_or_else(|| SharedShape::cuboid(1e-3, 1e-3, 1e-3))
+}
+
+/// A prism or frustum between two elliptic rings (`r_bottom` at `-hz`, `r_top` at `+hz`).
+fn prism(rx: f64, ry: f64, hz: f64, top_fraction: f64) -> SharedShape {
+    let points: Vec<Vector> = ellipse(rx, ry, -hz, ROUND_SIDES, 0.0)
+        .chain(ellipse(rx * top_fraction, ry * top_fraction, hz, ROUND_SIDES, 0.0))
+        .collect();
+    hull(&points)
+}
+
+/// One wedge of an annulus between angles `a0` and `a1`: inner and outer radii at the bottom
+/// (`z0`) and at the top (`z1`), scaled by `sx`, `sy` along x and y.
+#[allow(clippy::too_many_arguments)]
+fn wedge(a0: f64, a1: f64, inner: [f64; 2], outer: [f64; 2], z: [f64; 2], scale: [f64; 2]) -> SharedShape {
+    let mut points = Vec::with_capacity(8);
+    for a in [a0, a1] {
+        for (level, &zl) in z.iter().enumerate() {
+            for r in [inner[level], outer[level]] {
+                points.push(v(scale[0] * r * a.cos(), scale[1] * r * a.sin(), zl));
+            }
+        }
+    }
+    hull(&points)
+}
+
+/// An annulus (or a frustum's wall) as `SEGMENTS` wedges.
+fn annulus(inner: [f64; 2], outer: [f64; 2], z: [f64; 2], scale: [f64; 2]) -> Vec<(Pose, SharedShape)> {
+    (0..SEGMENTS)
+        .map(|k| {
+            let a0 = std::f64::consts::TAU * k as f64 / SEGMENTS as f64;
+            let a1 = std::f64::consts::TAU * (k + 1) as f64 / SEGMENTS as f64;
+            (Pose::IDENTITY, wedge(a0, a1, inner, outer, z, scale))
+        })
+        .collect()
+}
+
+/// A round container: a floor disc of `floor_fraction` of the rim radius and walls from the
+/// floor's edge out to the rim.
+fn round_container(size: [f64; 3], floor_fraction: f64) -> SharedShape {
+    let hz = size[2] / 2.0;
+    let t = wall_m(size);
+    // Unit radii, scaled to the ellipse of the footprint.
+    let scale = [size[0] / 2.0, size[1] / 2.0];
+    let t_rel = t / scale[0].min(scale[1]);
+    let floor = prism(scale[0] * floor_fraction, scale[1] * floor_fraction, t / 2.0, 1.0);
+    let mut parts = vec![(Pose::from_translation(v(0.0, 0.0, -hz + t / 2.0)), floor)];
+    parts.extend(annulus(
+        [floor_fraction - t_rel, 1.0 - t_rel],
+        [floor_fraction, 1.0],
+        [-hz, hz],
+        scale,
+    ));
+    SharedShape::compound(parts)
+}
+
+/// A tray: a floor box and four walls along its edges.
+fn tray(size: [f64; 3]) -> SharedShape {
+    let [hx, hy, hz] = [size[0] / 2.0, size[1] / 2.0, size[2] / 2.0];
+    let t = wall_m(size);
+    let box_at = |c: [f64; 3], h: [f64; 3]| {
+        (
+            Pose::from_translation(v(c[0], c[1], c[2])),
+            SharedShape::cuboid(h[0] as f32, h[1] as f32, h[2] as f32),
+        )
+    };
+    SharedShape::compound(vec![
+        box_at([0.0, 0.0, -hz + t / 2.0], [hx, hy, t / 2.0]),
+        box_at([hx - t / 2.0, 0.0, 0.0], [t / 2.0, hy, hz]),
+        box_at([-hx + t / 2.0, 0.0, 0.0], [t / 2.0, hy, hz]),
+        box_at([0.0, hy - t / 2.0, 0.0], [hx - t, t / 2.0, hz]),
+        box_at([0.0, -hy + t / 2.0, 0.0], [hx - t, t / 2.0, hz]),
+    ])
+}
+
+/// The collider shape of an object of this family and full extents `size` (metres).
+pub(crate) fn shape(kind: ShapeKind, size: [f64; 3]) -> SharedShape {
+    let [hx, hy, hz] = [size[0] / 2.0, size[1] / 2.0, size[2] / 2.0];
+    match kind {
+        ShapeKind::Box => SharedShape::cuboid(hx as f32, hy as f32, hz as f32),
+        ShapeKind::Cylinder => prism(hx, hy, hz, 1.0),
+        ShapeKind::Cone => {
+            let mut points: Vec<Vector> = ellipse(hx, hy, -hz, ROUND_SIDES, 0.0).collect();
+            points.push(v(0.0, 0.0, hz));
+            hull(&points)
+        }
+        ShapeKind::Pyramid => hull(&[
+            v(-hx, -hy, -hz),
+            v(hx, -hy, -hz),
+            v(hx, hy, -hz),
+            v(-hx, hy, -hz),
+            v(0.0, 0.0, hz),
+        ]),
+        ShapeKind::Ring => SharedShape::compound(annulus([RING_INNER_FRACTION; 2], [1.0; 2], [-hz, hz], [hx, hy])),
+        ShapeKind::Bowl => round_container(size, BOWL_FLOOR_FRACTION),
+        ShapeKind::Plate => round_container(size, PLATE_FLOOR_FRACTION),
+        ShapeKind::Tray => tray(size),
+    }
+}
+
+#[cfg(test)]
+mod tests;
