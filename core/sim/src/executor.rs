@@ -133,13 +133,11 @@ impl Simulator {
         loop {
             let step_action = plan.steps().get(k).map(|s| s.action_idx());
             // Leaving an action: settle and report it.
-            if let Some((a, _)) = &current
-                && step_action.map(|s| s != Some(*a)).unwrap_or(true)
+            if current.as_ref().is_some_and(|(a, _)| step_action != Some(Some(*a)))
+                && let Some((a, state)) = current.take()
             {
-                if let Some((a, state)) = current.take() {
-                    self.world.settle();
-                    reports[a] = Some(self.report(a, &targets[a], state));
-                }
+                self.world.settle();
+                reports[a] = Some(self.report(a, &targets[a], state));
             }
             let Some(step) = plan.steps().get(k) else { break };
             if let Some(a) = step.action_idx()
@@ -357,7 +355,7 @@ impl Simulator {
             match state.seal {
                 None => (Outcome::PickFailed, Some("no_suction".into())),
                 Some(Seal::NoContact) => (Outcome::PickFailed, Some("no_contact".into())),
-                Some(Seal::NoSeal) => (Outcome::PickFailed, Some("no_seal".into())),
+                Some(Seal::Refused) => (Outcome::PickFailed, Some("no_seal".into())),
                 Some(Seal::Held(i)) if i != picked => (Outcome::PickFailed, Some("wrong_object".into())),
                 Some(Seal::Held(_)) if state.lost => (Outcome::Dropped, Some("lost_in_transit".into())),
                 Some(Seal::Held(_)) if !state.released => (Outcome::Dropped, Some("not_released".into())),

@@ -118,7 +118,7 @@ pub(crate) enum Seal {
     /// The cup touches no object.
     NoContact,
     /// The cup touches an object but cannot seal on it (slanted face, rim, hole, suction off).
-    NoSeal,
+    Refused,
 }
 
 /// A rapier world built from a scene.
@@ -167,6 +167,9 @@ impl World {
         // Objects are 2–15 cm: tolerances scaled to a 10 cm unit (2 mm speculative margin, 0.5 mm slop).
         params.length_unit = 0.1;
         params.num_solver_iterations = config.solver_iterations;
+        // A recycled contact pair skips the joint's contact filter until the pair moves, and a cup
+        // and what it holds never move apart: recycling would keep the cup pushing its load away.
+        params.contact_recycling = false;
         let friction = config.friction as f32;
 
         let ws = scene.workspace;
@@ -398,6 +401,7 @@ impl World {
     }
 
     /// The current suction joint force, newtons (0 when nothing is held).
+    #[cfg(test)]
     pub(crate) fn suction_force_n(&self) -> f64 {
         self.grip
             .and_then(|g| self.physics.impulse_joints.get(g.joint))
@@ -494,24 +498,22 @@ impl World {
             return Seal::NoContact;
         }
         if !self.config.suction.enabled {
-            return Seal::NoSeal;
+            return Seal::Refused;
         }
         let cos_max = self.config.suction.seal_max_angle_deg.to_radians().cos() as f32;
         let ray = Ray::new(cup.translation - axis * TOUCH_M, axis);
-        for (tag, normal) in touches {
+        for (tag, _) in touches {
             let Tag::Object(i) = tag else { continue };
-            if normal.dot(axis) < cos_max {
-                continue;
-            }
             let o = &self.objects[i];
             let Some(collider) = self.physics.colliders.get(o.collider) else {
                 continue;
             };
-            let under = collider
+            // The surface under the cup's centre must belong to this object and face the cup.
+            let hit = collider
                 .shape()
-                .cast_ray(collider.position(), &ray, 3.0 * TOUCH_M, true)
-                .is_some();
-            if !under {
+                .cast_ray_and_get_normal(collider.position(), &ray, 3.0 * TOUCH_M, true);
+            let faces_cup = hit.is_some_and(|h| h.normal.length() < 0.5 || (-h.normal).dot(axis) >= cos_max);
+            if !faces_cup {
                 continue;
             }
             let obj_pose = *self.body(o.body).position();
@@ -519,7 +521,9 @@ impl World {
                 .local_frame1(cup.inverse() * obj_pose)
                 .local_frame2(Pose::IDENTITY)
                 .contacts_enabled(false);
-            let handle = self.physics.impulse_joints.insert(self.cup.body, o.body, joint, true);
+            let body = o.body;
+            let handle = self.physics.insert_impulse_joint(self.cup.body, body, joint);
+            self.physics.wake_up(body, true);
             self.grip = Some(Grip {
                 joint: handle,
                 object_idx: i,
@@ -527,7 +531,7 @@ impl World {
             });
             return Seal::Held(i);
         }
-        Seal::NoSeal
+        Seal::Refused
     }
 
     /// Switches suction off, letting go of whatever the cup holds.

@@ -158,7 +158,7 @@ fn the_same_episode_in_two_processes_gives_the_same_state_hash() {
             .expect("run the test binary");
         let text = String::from_utf8_lossy(&out.stdout).into_owned();
         text.lines()
-            .find_map(|l| l.strip_prefix("state_hash=").map(str::to_string))
+            .find_map(|l| l.split("state_hash=").nth(1).map(|h| h.trim().to_string()))
             .unwrap_or_else(|| panic!("no hash printed: {text}"))
     };
     let first = hash_of_a_process();
