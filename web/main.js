@@ -5,7 +5,7 @@ import { Client } from './client.js';
 import { fitView, toScreen, toWorld, zoomAt, panBy, footprint, screenRect, workspaceRect, hitTest, onHandle, handlePixel } from './view.js';
 import * as edit from './edit.js';
 import { History } from './history.js';
-import { Replay, framesPerTick, verdicts, termLabel } from './replay.js';
+import { Replay, framesPerTick, verdictsOf, goalCenters, actionLines, termLabel } from './replay.js';
 import { colorOf, css, textColorOn, heatColor, ROLE_COLORS } from './colors.js';
 import { buildTree, underline, byteSpanToChars, rolesOf } from './tree.js';
 import { seriesOf, drawCurves, SERIES_COLORS } from './plot.js';
@@ -73,16 +73,26 @@ function planTerms() {
   return state.plan?.terms?.length ? state.plan.terms : (state.parsed?.terms ?? []);
 }
 
-/** Centres drawn on the table: the replay's frame while a plan is shown, else the scene's. */
+/** Whether the table shows where the plan ends: the replay at its end (or no frames) once the
+ *  plan is done. Then the ★ chain shows the plan's settled goal, another chain its raw end. */
+function showingEnd() {
+  const plan = state.plan;
+  return Boolean(plan?.result) && (state.replay.length === 0 || (state.replay.atEnd && !state.replay.live));
+}
+
+/** Whether the table shows the plan's goal (`plan.goal`, what Accept applies). */
+function showingGoal() {
+  return showingEnd() && state.plan.chosen === state.plan.result.best_chain;
+}
+
+/** Centres drawn on the table: the plan's goal or a chain's end at the end of a done plan, the
+ *  replay's frame (or the latest live frame) while a plan is shown, else the scene's. */
 function displayCenters() {
   const plan = state.plan;
   const frame = state.replay.current;
-  if (plan && frame) {
-    if (plan.chains && plan.chosen !== plan.best && state.replay.atEnd && !state.replay.live) {
-      return plan.chains[plan.chosen].centers;
-    }
-    return frame.centers;
-  }
+  if (showingGoal()) return goalCenters(plan.result, scene());
+  if (showingEnd()) return plan.result.chains[plan.chosen].centers;
+  if (plan && frame) return frame.centers;
   return edit.centersOf(scene());
 }
 
@@ -219,8 +229,10 @@ function updateButtons() {
   $('selection-info').textContent = sel
     ? `${sel.id}: ${sel.color} ${sel.category}, x ${sel.position[0].toFixed(3)} y ${sel.position[1].toFixed(3)}, size ${sel.size[0].toFixed(3)} × ${sel.size[1].toFixed(3)}`
     : '';
-  const done = Boolean(state.plan?.chains);
-  $('accept').disabled = !done;
+  const done = Boolean(state.plan?.result);
+  const onGoal = done && state.plan.chosen === state.plan.result.best_chain;
+  $('accept').disabled = !onGoal;
+  $('accept').title = done && !onGoal ? 'Accept applies the plan\'s goal: pick the ★ chain to see it' : 'Move every object to the plan\'s goal (Ctrl+Z undoes it)';
   $('discard').disabled = !state.plan;
 }
 
@@ -418,10 +430,16 @@ function startPlan() {
     setStatus('plans work on the tab\'s scene: press "Back to scene" first', true);
     return;
   }
-  state.replay.reset();
   const settings = readSettings();
   const id = client.send('plan', { text, settings });
-  state.plan = { id, text, settings, terms: [], movable: [], startCenters: edit.centersOf(scene()), chains: null, best: 0, chosen: 0, verdicts: [] };
+  if (id === null) {
+    setStatus('cannot plan: the server is gone (reconnecting)', true);
+    return;
+  }
+  state.replay.reset();
+  // `result` is the server's Plan once done; live frames show the leading chain until the winning
+  // chain's full trajectory arrives.
+  state.plan = { id, text, settings, terms: [], movable: [], startCenters: edit.centersOf(scene()), result: null, chosen: 0, nLive: 0, liveRound: null, live: null, gotFrames: false };
   document.body.dataset.plan = 'running';
   setStatus('planning…');
   renderPlanPanel();
@@ -456,7 +474,7 @@ function recordPlan() {
 }
 
 function discardPlan() {
-  if (state.plan && !state.plan.chains) client.send('cancel');
+  if (state.plan && !state.plan.result) client.send('cancel');
   state.plan = null;
   state.replay = new Replay();
   delete document.body.dataset.plan;
@@ -466,10 +484,11 @@ function discardPlan() {
   requestLandscape();
 }
 
+/** Applies exactly the plan's goal (`plan.goal`, the settled layout) to the scene. */
 function acceptPlan() {
-  if (!state.plan?.chains) return;
   const plan = state.plan;
-  const centers = plan.chains[plan.chosen].centers;
+  if (!plan?.result || plan.chosen !== plan.result.best_chain) return;
+  const centers = goalCenters(plan.result, state.history.present);
   state.plan = null;
   state.replay = new Replay();
   delete document.body.dataset.plan;
@@ -484,19 +503,47 @@ function renderPlanPanel() {
   const replay = state.replay;
   $('scrub').max = Math.max(0, replay.length - 1);
   $('scrub').value = replay.index;
-  $('step-label').textContent = replay.length ? `step ${replay.current?.step ?? replay.index} / ${replay.length - 1}` : '–';
+  const frame = replay.current;
+  const live = plan && !plan.gotFrames && plan.live;
+  let label = '–';
+  if (live) label = `live: round ${live.round + 1}, step ${live.frame.step} / ${live.n_steps - 1}, chain ${live.chain}`;
+  else if (replay.length) label = `step ${frame?.step ?? replay.index} / ${replay.length - 1}`;
+  if (showingGoal()) label += ' · goal (settled)';
+  else if (showingEnd()) label += ` · chain ${plan.chosen}'s end`;
+  $('step-label').textContent = label;
   $('play').textContent = replay.playing ? 'Pause' : 'Play';
   const terms = plan?.terms ?? [];
   const labels = terms.map(termLabel);
-  const nSteps = plan ? Math.max(replay.length, (readSettings().steps || 0) + 1) : 1;
+  const nSteps = plan ? Math.max(replay.length, live ? live.n_steps : (plan.settings?.steps ?? 0)) : 1;
   drawCurves($('curves'), plan ? seriesOf(replay.frames, labels) : [], replay.index, nSteps);
   const legend = $('legend');
   legend.replaceChildren();
-  const frame = replay.current;
-  const now = verdicts(terms, frame?.term_energies);
-  labels.forEach((label, i) => legend.appendChild(legendItem(SERIES_COLORS[i % SERIES_COLORS.length], label, frame?.term_energies?.[i], now[i])));
-  if (plan && frame) legend.appendChild(legendItem('#ffffff', 'total (terms + priors)', frame.total, undefined));
+  // The badges are the core's verdicts: the plan's on its goal, else the shown frame's.
+  const goal = showingGoal() ? plan.result : null;
+  const energies = goal ? goal.terms.map((t) => t.energy) : frame?.term_energies;
+  const now = verdictsOf(terms.length, goal ? goal.terms.map((t) => t.satisfied) : frame?.satisfied);
+  labels.forEach((label, i) => legend.appendChild(legendItem(SERIES_COLORS[i % SERIES_COLORS.length], label, energies?.[i], now[i])));
+  if (plan && (goal || frame)) legend.appendChild(legendItem('#ffffff', 'total (terms floored + priors)', goal ? goal.total : frame.total, undefined));
   renderChains();
+  renderActions();
+}
+
+/** The plan's outcome: what moved, and its pick-and-place actions in order. */
+function renderActions() {
+  const list = $('actions');
+  list.replaceChildren();
+  const result = state.plan?.result;
+  $('plan-moved').textContent = result
+    ? `moved: ${result.moved.join(', ') || 'nothing'}${result.actions.length ? `; ${result.actions.length} pick-and-place action${result.actions.length === 1 ? '' : 's'}:` : ''}`
+    : '';
+  if (!result) return;
+  actionLines(result).forEach((line, k) => {
+    const li = document.createElement('li');
+    li.textContent = line;
+    li.dataset.pick = result.actions[k].pick;
+    if (result.actions[k].temporary) li.className = 'temporary';
+    list.appendChild(li);
+  });
 }
 
 function legendItem(color, label, energy, verdict) {
@@ -520,13 +567,13 @@ function renderChains() {
   const box = $('chains');
   box.replaceChildren();
   const plan = state.plan;
-  if (!plan?.chains) return;
+  if (!plan?.result) return;
   const current = scene();
   const ws = current.workspace;
   const w = 96;
   const h = 48;
   const view = fitView(ws, w, h, 2);
-  plan.chains.forEach((chain, k) => {
+  plan.result.chains.forEach((chain, k) => {
     const div = document.createElement('div');
     div.className = `chain${k === plan.chosen ? ' chosen' : ''}`;
     div.dataset.chain = k;
@@ -538,11 +585,12 @@ function renderChains() {
       svgEl('rect', { x: b.left, y: b.top, width: Math.max(1, b.width), height: Math.max(1, b.height), fill: css(colorOf(o)) }, svg);
     });
     const caption = document.createElement('div');
-    caption.textContent = `${k === plan.best ? '★ ' : ''}chain ${k} · E ${chain.total.toFixed(2)}`;
+    caption.textContent = `${k === plan.result.best_chain ? '★ ' : ''}chain ${k} · E ${chain.total.toFixed(2)}`;
     div.appendChild(caption);
     div.addEventListener('click', () => {
       plan.chosen = k;
       state.replay.seek(state.replay.length - 1);
+      updateButtons();
       renderPlanPanel();
       markDirty();
       requestLandscape();
@@ -559,18 +607,33 @@ function onPlanMessage(msg) {
     plan.movable = msg.movable;
     updateTermSelect();
     updateObjectSelect();
+  } else if (msg.type === 'live_frame') {
+    // While the sampler runs: the leading chain of the current batch, a few dozen times a second.
+    if (plan.gotFrames) return;
+    if (msg.round !== plan.liveRound) {
+      state.replay.reset();
+      plan.liveRound = msg.round;
+    }
+    plan.live = msg;
+    plan.nLive += 1;
+    document.body.dataset.liveFrames = String(plan.nLive);
+    state.replay.append([msg.frame]);
+    requestLandscape();
   } else if (msg.type === 'frames') {
+    // The sampler is done: the winning chain's every step replaces the live view.
+    if (!plan.gotFrames) {
+      plan.gotFrames = true;
+      state.replay.reset();
+    }
     state.replay.append(msg.frames);
     requestLandscape();
   } else if (msg.type === 'plan_done') {
-    plan.chains = msg.chains;
-    plan.best = msg.best_chain;
-    plan.chosen = msg.best_chain;
-    plan.verdicts = msg.verdicts;
+    plan.result = msg.plan;
+    plan.chosen = msg.plan.best_chain;
     state.replay.finish(true);
     document.body.dataset.plan = 'done';
-    const ok = msg.verdicts.filter((v) => v.satisfied === true).length;
-    setStatus(`plan done: ${msg.n_frames} frames, ${ok}/${msg.verdicts.length} terms satisfied, moved ${msg.moved.join(', ') || 'nothing'}`);
+    const ok = msg.plan.terms.filter((t) => t.satisfied).length;
+    setStatus(`plan done: ${msg.n_frames} frames, ${ok}/${msg.plan.terms.length} terms satisfied, moved ${msg.plan.moved.join(', ') || 'nothing'}`);
     updateButtons();
   } else if (msg.type === 'cancelled') {
     setStatus('plan cancelled');
@@ -914,10 +977,22 @@ async function start() {
   bindControls();
   drawScaleBar();
   client.on('welcome', (msg) => {
+    const folder = `the scenes folder is ${msg.scenes_folder} (srem serve --scenes DIR; without it, scenes/ of the directory the server was started in)`;
+    $('scene-list').title = folder;
+    $('scenes-folder').textContent = `in ${msg.scenes_folder}`;
+    $('scenes-folder').title = folder;
+    refreshSceneList(msg.scenes);
+    if (state.history) {
+      // A reconnect: the new connection starts from the default scene; the page's own goes back.
+      client.send('set_scene', { scene: state.history.present });
+      setStatus('reconnected to the server');
+      document.body.dataset.reconnects = String(Number(document.body.dataset.reconnects ?? 0) + 1);
+      scheduleParse(0);
+      return;
+    }
     state.history = new History(msg.scene);
     state.defaults = msg.settings;
     fillSettings(msg.settings);
-    refreshSceneList(msg.scenes);
     const suites = $('suite-list');
     suites.replaceChildren();
     for (const s of msg.suites) {
@@ -934,7 +1009,7 @@ async function start() {
     document.body.dataset.ready = '1';
   });
   client.on('parsed', onParsed);
-  for (const t of ['plan_started', 'frames', 'plan_done', 'cancelled']) client.on(t, onPlanMessage);
+  for (const t of ['plan_started', 'live_frame', 'frames', 'plan_done', 'cancelled']) client.on(t, onPlanMessage);
   client.on('cancelled', (msg) => landscapeSettled(msg.id));
   client.on('landscape', onLandscape);
   client.on('error', (msg) => {
@@ -950,11 +1025,27 @@ async function start() {
     }
     setStatus(msg.error.message, true);
   });
-  client.on('closed', () => setStatus('disconnected from the server; reload the page', true));
+  client.on('closed', () => {
+    document.body.dataset.connection = 'closed';
+    // A plan still running died with the connection.
+    if (state.plan && !state.plan.result) {
+      state.plan = null;
+      state.replay = new Replay();
+      delete document.body.dataset.plan;
+      renderPlanPanel();
+      updateButtons();
+    }
+    state.lsInFlight = null;
+    state.lsPending = false;
+    setStatus('the server is gone; reconnecting…', true);
+  });
+  client.on('open', () => {
+    document.body.dataset.connection = 'open';
+  });
   try {
     await client.connect();
   } catch (err) {
-    setStatus(err.message, true);
+    setStatus(`${err.message}; retrying…`, true);
   }
   requestAnimationFrame(frame);
 }

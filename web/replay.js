@@ -1,4 +1,5 @@
-// The plan replay: which iteration is shown, play / pause / step / scrub, and the per-term verdicts.
+// The plan replay: which iteration is shown, play / pause / step / scrub; the core's verdicts as
+// badges, the plan's goal and its actions as the page shows them.
 
 export class Replay {
   constructor() {
@@ -84,12 +85,29 @@ export function framesPerTick(nFrames, seconds = 2, fps = 60) {
   return Math.max(1, Math.ceil(nFrames / (seconds * fps)));
 }
 
-/** Each term's verdict at `energies`: true (satisfied), false (violated) or null (no threshold). */
-export function verdicts(terms, energies) {
-  return terms.map((term, i) => {
-    const e = energies?.[i];
-    if (typeof term.threshold !== 'number' || typeof e !== 'number') return null;
-    return e < term.threshold;
+/** The `nTerms` badges of a list of the core's verdicts (a frame's `satisfied`, or the plan's
+ *  terms' `satisfied`): true, false, or null where there is none. The page never judges a term
+ *  itself; the core's rule is the worst pair below the threshold. */
+export function verdictsOf(nTerms, satisfied) {
+  return Array.from({ length: nTerms }, (_, i) => (typeof satisfied?.[i] === 'boolean' ? satisfied[i] : null));
+}
+
+/** The centres of `scene`'s objects at the plan's goal (`plan.goal.objects`, matched by id); an
+ *  object the goal does not list keeps its own. */
+export function goalCenters(plan, scene) {
+  const goal = new Map((plan?.goal?.objects ?? []).map((o) => [o.id, o.position]));
+  return scene.objects.map((o) => {
+    const p = goal.get(o.id) ?? o.position;
+    return [p[0], p[1]];
+  });
+}
+
+/** One line per action: "pick o1 → (x, y)", a temporary put-down marked as such. */
+export function actionLines(plan) {
+  return (plan?.actions ?? []).map((a, k) => {
+    const [x, y] = a.place.position;
+    const note = a.temporary ? ' (temporary put-down; it moves again later)' : '';
+    return `${k + 1}. pick ${a.pick} → place at (${x.toFixed(3)}, ${y.toFixed(3)})${note}`;
   });
 }
 

@@ -85,6 +85,11 @@ export function createTeachPanel(client, hooks) {
   const editing = () => model.open >= 0;
   const current = () => model.examples[model.open] ?? null;
 
+  /** [fewest, most] examples a set may have: the server's rule, from `welcome`. */
+  function exampleLimits() {
+    return model.info?.examples ?? [teach.MIN_EXAMPLES, teach.MAX_EXAMPLES];
+  }
+
   function form() {
     return { name: $('teach-name').value.trim(), kind: $('teach-kind').value, words: teach.parseWords($('teach-words').value) };
   }
@@ -117,8 +122,8 @@ export function createTeachPanel(client, hooks) {
   }
 
   function addExample(scene) {
-    if (model.examples.length >= teach.MAX_EXAMPLES) {
-      hooks.setStatus(`a concept takes at most ${teach.MAX_EXAMPLES} examples`, true);
+    if (model.examples.length >= exampleLimits()[1]) {
+      hooks.setStatus(`a concept takes at most ${exampleLimits()[1]} examples`, true);
       return;
     }
     model.examples.push({ history: new History(scene), roles: {} });
@@ -226,7 +231,7 @@ export function createTeachPanel(client, hooks) {
   // ---------------------------------------------------------------- training
 
   function problemsNow() {
-    return teach.validate(currentSet(), model.concepts);
+    return teach.validate(currentSet(), model.concepts, exampleLimits());
   }
 
   function refuse(action, problems) {
@@ -237,12 +242,16 @@ export function createTeachPanel(client, hooks) {
 
   function startTrain() {
     const set = currentSet();
-    const problems = teach.validate(set, model.concepts);
+    const problems = teach.validate(set, model.concepts, exampleLimits());
     if (problems.length) return refuse('train', problems);
     const fields = { examples: set, seed: 0 };
     const steps = Math.round(Number($('teach-steps').value));
     if ($('teach-steps').value !== '' && steps > 0) fields.steps = steps;
     const id = client.send('train', fields);
+    if (id === null) {
+      hooks.setStatus('cannot train: the server is gone (reconnecting)', true);
+      return;
+    }
     model.train = { id, name: set.concept, status: 'running', step: 0, nSteps: 0, losses: [], samples: [], text: `starting to train ${set.concept}…` };
     document.body.dataset.train = 'running';
     hooks.setStatus(`training ${set.concept} on the server…`);
@@ -380,7 +389,7 @@ export function createTeachPanel(client, hooks) {
 
   function save() {
     const set = currentSet();
-    const problems = teach.validate(set, model.concepts);
+    const problems = teach.validate(set, model.concepts, exampleLimits());
     if (problems.length) return refuse('save', problems);
     act(async () => (await client.request('save_examples', { examples: set }, ['examples_saved'])).name, (name) => `saved ${teach.fileNameOf(name)} in the library folder`);
   }
@@ -432,8 +441,8 @@ export function createTeachPanel(client, hooks) {
       div.addEventListener('click', () => openExample(i));
       strip.appendChild(div);
     });
-    $('teach-count').textContent = `${model.examples.length} / ${teach.MAX_EXAMPLES} examples`;
-    const full = model.examples.length >= teach.MAX_EXAMPLES;
+    $('teach-count').textContent = `${model.examples.length} / ${exampleLimits()[1]} examples`;
+    const full = model.examples.length >= exampleLimits()[1];
     $('teach-new-random').disabled = full;
     $('teach-new-scene').disabled = full;
     document.body.dataset.teachExamples = String(model.examples.length);
@@ -588,6 +597,14 @@ export function createTeachPanel(client, hooks) {
     setConcepts(msg.concepts);
   });
   client.on('concepts', (msg) => setConcepts(msg.concepts));
+  // The server is gone: a run it was training ended with the connection (its library is unchanged).
+  client.on('closed', () => {
+    if (model.train?.status !== 'running') return;
+    model.train.status = 'error';
+    model.train.text = 'the server is gone: the training stopped; the library is unchanged';
+    document.body.dataset.train = 'error';
+    renderTrain();
+  });
   for (const type of ['train_started', 'train_progress', 'trained', 'cancelled', 'error']) client.on(type, onTrainMessage);
   client.on('landscape', (msg) => {
     const name = model.landscapeConcept;

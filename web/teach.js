@@ -4,6 +4,8 @@
 import { fitView, footprint, screenRect, workspaceRect } from './view.js';
 import { WORKSPACE } from './random-layout.js';
 
+// The server's rule (`teaching::EXAMPLES`), which `welcome.teach.examples` sends; these values
+// stand in until it has.
 export const MIN_EXAMPLES = 3;
 export const MAX_EXAMPLES = 20;
 export const MIN_MEMBERS = 3;
@@ -74,8 +76,10 @@ export function exampleProblems(kind, example) {
 /** Every problem of an example set before it is saved or trained: [{field, index?, message}], with
  *  field one of 'name', 'kind', 'words', 'examples' or 'example' (then `index` is the example's).
  *  `concepts` (the library's summaries) adds clashes: a word of another concept, or the name of a
- *  concept of the other kind. A concept of the same name and kind is retrained, not a clash. */
-export function validate(set, concepts = []) {
+ *  concept of the other kind. A concept of the same name and kind is retrained, not a clash.
+ *  `limits` is [fewest, most] examples, the server's rule. */
+export function validate(set, concepts = [], limits = [MIN_EXAMPLES, MAX_EXAMPLES]) {
+  const [minExamples, maxExamples] = limits;
   const problems = [];
   const { concept: name, kind, words = [], examples = [] } = set;
   if (!isConceptName(name)) {
@@ -92,8 +96,8 @@ export function validate(set, concepts = []) {
       if ((c.words ?? []).includes(w)) problems.push({ field: 'words', message: `the word "${w}" already names the concept ${c.name}` });
     }
   }
-  if (examples.length < MIN_EXAMPLES || examples.length > MAX_EXAMPLES) {
-    problems.push({ field: 'examples', message: `give ${MIN_EXAMPLES} to ${MAX_EXAMPLES} examples (${examples.length} so far)` });
+  if (examples.length < minExamples || examples.length > maxExamples) {
+    problems.push({ field: 'examples', message: `give ${minExamples} to ${maxExamples} examples (${examples.length} so far)` });
   }
   if (KIND_ROLES[kind]) {
     examples.forEach((example, index) => {

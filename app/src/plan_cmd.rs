@@ -1,10 +1,9 @@
-//! `srem plan`: a goal layout and pick-and-place actions, as DESIGN.md's contract gives them.
+//! `srem plan`: the core's `Plan` of an instruction, printed as DESIGN.md's contract gives it.
 
 use std::path::PathBuf;
 
 use anyhow::Context as _;
-use serde_json::{Value, json};
-use srem_core::{EbmPlanner, Library, SampleResult, SamplerSettings, Scene, Term};
+use srem_core::{ConceptKind, EbmPlanner, Library, NoFrames, Plan, SamplerSettings, Scene};
 
 /// Arguments of `srem plan`.
 #[derive(Debug, clap::Args)]
@@ -45,9 +44,9 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
         record(path, &scene, &plan, &library, &args.instruction)?;
     }
     if args.json {
-        crate::outln!("{}", serde_json::to_string_pretty(&plan.json)?);
+        crate::outln!("{}", serde_json::to_string_pretty(&plan.plan)?);
     } else {
-        print!("{}", summary(&plan));
+        print!("{}", summary(&plan.plan));
     }
     Ok(())
 }
@@ -64,12 +63,12 @@ fn record(
         scene,
         goal: &plan.goal,
         library,
-        frames: &plan.sample.frames,
+        plan: &plan.plan,
         instruction,
     };
     let bytes = crate::record::recording_bytes(&record, &|| false)?.context("the recording was stopped")?;
     crate::files::write_atomic(path, &bytes)?;
-    eprintln!("recorded {} steps to {}", plan.sample.frames.len(), path.display());
+    eprintln!("recorded {} steps to {}", plan.plan.frames.len(), path.display());
     Ok(())
 }
 
@@ -81,14 +80,12 @@ fn record(path: &std::path::Path, _: &Scene, _: &PlanOutput, _: &Library, _: &st
     )
 }
 
-/// A planned instruction: the contract's JSON and the sampler's full result.
+/// A planned instruction: the plan, and the grounded goal it came from.
 pub struct PlanOutput {
-    /// DESIGN.md's `srem plan --json` object.
-    pub json: Value,
-    /// The grounded goal.
+    /// The plan; its JSON is DESIGN.md's `srem plan --json` contract.
+    pub plan: Plan,
+    /// The grounded goal (object indices), for the recording's landscapes.
     pub goal: srem_core::Goal,
-    /// Frames, chains and term reports.
-    pub sample: SampleResult,
 }
 
 /// Parses, grounds and plans `instruction` in `scene`: DESIGN.md's `plan` contract.
@@ -101,73 +98,32 @@ pub fn plan(
     let program = srem_core::parse(instruction, library.lexicon())?;
     let goal = srem_core::ground(&program, scene)?;
     let planner = EbmPlanner::new(library, settings);
-    let sample = planner
-        .sample(scene, &goal, &mut settings.rng())
-        .context("while sampling the goal layout")?;
-    let actions = srem_core::plan_actions(scene, &sample.layout).context("while ordering the actions")?;
-    let ids = |idx: &[usize]| idx.iter().map(|&i| scene.objects[i].id.clone()).collect::<Vec<_>>();
-    let objects: Vec<Value> = scene
-        .objects
-        .iter()
-        .zip(&sample.layout.centers)
-        .map(|(o, c)| json!({ "id": o.id, "position": [c[0], c[1], o.position[2]], "yaw": o.yaw }))
-        .collect();
-    let moved = ids(&srem_core::moved_objects(scene, &sample.layout));
-    let terms: Vec<Value> = goal
-        .terms
-        .iter()
-        .zip(&sample.terms)
-        .map(|(term, report)| {
-            let mut t = match term {
-                Term::Relation {
-                    concept,
-                    subjects,
-                    references,
-                } => {
-                    json!({ "concept": concept, "subjects": ids(subjects), "references": ids(references) })
-                }
-                Term::Shape { concept, members } => json!({ "concept": concept, "members": ids(members) }),
-            };
-            t["energy"] = json!(report.energy);
-            t["satisfied"] = json!(report.satisfied);
-            t
-        })
-        .collect();
-    let json = json!({
-        "program": program,
-        "goal": { "objects": objects },
-        "moved": moved,
-        "actions": actions,
-        "terms": terms,
-    });
-    Ok(PlanOutput { json, sample, goal })
+    let plan = planner
+        .plan_goal(scene, &program, &goal, &mut settings.rng(), &|| false, &mut NoFrames)
+        .context("while planning the goal layout")?
+        .context("the planner was stopped")?;
+    Ok(PlanOutput { plan, goal })
 }
 
-fn summary(plan: &PlanOutput) -> String {
+fn summary(plan: &Plan) -> String {
     let mut out = String::new();
-    let empty = Vec::new();
-    let terms = plan.json["terms"].as_array().unwrap_or(&empty);
-    for t in terms {
-        let roles = match t.get("members") {
-            Some(m) => format!("members {m}"),
-            None => format!("{} → {}", t["subjects"], t["references"]),
+    for t in &plan.terms {
+        let roles = match t.kind {
+            ConceptKind::Shape => format!("members {:?}", t.members),
+            ConceptKind::Relation => format!("{:?} → {:?}", t.subjects, t.references),
         };
-        let verdict = if t["satisfied"].as_bool() == Some(true) {
-            "satisfied"
-        } else {
-            "NOT satisfied"
-        };
-        let concept = t["concept"].as_str().unwrap_or("?");
-        let energy = t["energy"].as_f64().unwrap_or(f64::NAN);
-        out.push_str(&format!("{concept:<8} {roles}: energy {energy:.4}, {verdict}\n"));
+        let verdict = if t.satisfied { "satisfied" } else { "NOT satisfied" };
+        out.push_str(&format!(
+            "{:<8} {roles}: energy {:.4}, {verdict}\n",
+            t.concept, t.energy
+        ));
     }
-    let actions = plan.json["actions"].as_array().unwrap_or(&empty);
-    if actions.is_empty() {
+    if plan.actions.is_empty() {
         out.push_str("nothing needs to move\n");
     }
-    for (k, a) in actions.iter().enumerate() {
-        let p = &a["place"]["position"];
-        let note = if a.get("temporary").is_some() {
+    for (k, a) in plan.actions.iter().enumerate() {
+        let p = a.place.position;
+        let note = if a.temporary {
             " (temporary, to break a cycle)"
         } else {
             ""
@@ -175,15 +131,15 @@ fn summary(plan: &PlanOutput) -> String {
         out.push_str(&format!(
             "{}. pick {} → place at ({:.3}, {:.3}){note}\n",
             k + 1,
-            a["pick"].as_str().unwrap_or("?"),
-            p[0].as_f64().unwrap_or(f64::NAN),
-            p[1].as_f64().unwrap_or(f64::NAN)
+            a.pick,
+            p[0],
+            p[1]
         ));
     }
-    if plan.sample.n_physical_violations > 0 {
+    if plan.n_physical_violations > 0 {
         out.push_str(&format!(
             "{} footprints overlap or leave the table\n",
-            plan.sample.n_physical_violations
+            plan.n_physical_violations
         ));
     }
     out

@@ -1,12 +1,13 @@
 //! Rerun recordings (`.rrd`) of a plan: the table from above as 2D boxes on a `langevin_step`
 //! timeline, each goal term's energy (and the priors' and the total) as scalars, and the energy
-//! landscape of the first object that moves as an image under the boxes, every few steps.
+//! landscape of the first object that moves as an image under the boxes, every few steps; the
+//! plan's verdicts and actions as text.
 //!
 //! The 2D space is the overhead view of DESIGN.md: Rerun's x is world y (screen right) and Rerun's
 //! y is world x (screen down), so the recording looks like the workbench's table.
 
 use anyhow::Context as _;
-use srem_core::{Frame, Goal, Landscape, LandscapeQuery, Library, Object, Scene, Term};
+use srem_core::{Goal, Landscape, LandscapeQuery, Library, Object, Plan, Scene, Term};
 
 /// Steps between two landscape images (the last step always has one).
 const LANDSCAPE_EVERY_STEPS: usize = 10;
@@ -15,16 +16,17 @@ const LANDSCAPE_CELLS: usize = 48;
 /// The timeline the frames are on.
 pub const TIMELINE: &str = "langevin_step";
 
-/// A plan to record: the scene it started from, its goal and the winning chain's frames.
+/// A plan to record: the scene it started from, its grounded goal and the plan (its frames,
+/// verdicts and actions).
 pub struct PlanRecord<'a> {
     /// The start scene.
     pub scene: &'a Scene,
-    /// The grounded goal.
+    /// The grounded goal the plan came from.
     pub goal: &'a Goal,
     /// The library the goal's concepts come from (for the landscapes).
     pub library: &'a Library,
-    /// Every frame of the winning chain.
-    pub frames: &'a [Frame],
+    /// The plan, with every frame of the winning chain.
+    pub plan: &'a Plan,
     /// The instruction, shown as the recording's text.
     pub instruction: &'a str,
 }
@@ -88,6 +90,7 @@ fn log_plan(
         "instruction",
         &rerun::TextDocument::new(format!("{}\n\ngoal: {:?}", plan.instruction, plan.goal.terms)),
     )?;
+    rec.log_static("plan", &rerun::TextDocument::new(plan_text(plan.plan)))?;
     rec.log_static(
         "table/workspace",
         &rerun::Boxes2D::from_mins_and_sizes(
@@ -121,8 +124,17 @@ fn log_plan(
                 .map(|_| rerun::Color::from_unmultiplied_rgba(200, 200, 200, 90)),
         ),
     )?;
+    // The settled goal (what Accept applies), beside the winning chain's raw end.
+    let goal: Vec<[f32; 2]> = plan.plan.layout().centers.into_iter().map(view).collect();
+    rec.log_static(
+        "table/goal",
+        &rerun::Boxes2D::from_centers_and_sizes(goal, sizes.clone())
+            .with_colors(colors.clone())
+            .with_labels(labels.clone()),
+    )?;
     let landscape_object = plan.goal.movable.first().copied();
-    for (i, frame) in plan.frames.iter().enumerate() {
+    let frames = &plan.plan.frames;
+    for (i, frame) in frames.iter().enumerate() {
         rec.set_time_sequence(TIMELINE, frame.step as i64);
         let centers: Vec<[f32; 2]> = frame.centers.iter().copied().map(view).collect();
         rec.log(
@@ -136,7 +148,7 @@ fn log_plan(
         }
         rec.log("energy/priors", &rerun::Scalars::single(frame.prior_energy))?;
         rec.log("energy/total", &rerun::Scalars::single(frame.total))?;
-        let last = i + 1 == plan.frames.len();
+        let last = i + 1 == frames.len();
         if let Some(object_idx) = landscape_object
             && (frame.step % LANDSCAPE_EVERY_STEPS == 0 || last)
         {
@@ -154,6 +166,37 @@ fn log_plan(
         }
     }
     Ok(true)
+}
+
+/// The plan's verdicts and actions, one per line.
+fn plan_text(plan: &Plan) -> String {
+    let mut text = String::new();
+    for t in &plan.terms {
+        let verdict = if t.satisfied { "satisfied" } else { "NOT satisfied" };
+        text.push_str(&format!(
+            "{}: energy {:.4} (worst pair {:.4}, threshold {:.4}), {verdict}\n",
+            t.concept, t.energy, t.worst_energy, t.threshold
+        ));
+    }
+    text.push_str(&format!(
+        "moved: {}\n",
+        if plan.moved.is_empty() {
+            "nothing".to_string()
+        } else {
+            plan.moved.join(", ")
+        }
+    ));
+    for (k, a) in plan.actions.iter().enumerate() {
+        let note = if a.temporary { " (temporary put-down)" } else { "" };
+        text.push_str(&format!(
+            "{}. pick {} → place at ({:.3}, {:.3}){note}\n",
+            k + 1,
+            a.pick,
+            a.place.position[0],
+            a.place.position[1]
+        ));
+    }
+    text
 }
 
 /// The landscape as an RGB image placed under the table: pixel (column, row) covers the cell at

@@ -102,9 +102,9 @@ pub(crate) fn run(args: TrainArgs) -> anyhow::Result<()> {
 /// Adds the run's wall time and speed to the card's training figures.
 pub(crate) fn stamp_wall_time(trained: &mut TrainedConcept, wall_s: f64) {
     if let Some(training) = trained.card.training.as_mut() {
-        training["wall_time_s"] = serde_json::json!((wall_s * 10.0).round() / 10.0);
-        let steps = training["steps"].as_f64().unwrap_or(0.0);
-        training["steps_per_s"] = serde_json::json!((steps / wall_s.max(1e-9) * 10.0).round() / 10.0);
+        training.wall_time_s = Some((wall_s * 10.0).round() / 10.0);
+        let steps = training.steps.unwrap_or(0) as f64;
+        training.steps_per_s = Some((steps / wall_s.max(1e-9) * 10.0).round() / 10.0);
     }
 }
 
@@ -140,8 +140,8 @@ pub(crate) fn bench_train(args: BenchTrainArgs) -> anyhow::Result<()> {
         };
         let (trained, wall_s) = train_with_bar(&set, &settings)?;
         let training = trained.card.training.unwrap_or_default();
-        let steps = training["steps"].as_u64().unwrap_or(0);
-        let quality = training["sample_quality"].as_f64().unwrap_or(f64::NAN);
+        let steps = training.steps.unwrap_or(0);
+        let quality = training.sample_quality.unwrap_or(f64::NAN);
         rows.push((set.concept.clone(), set.kind.as_str(), steps, wall_s, quality));
     }
     crate::outln!(

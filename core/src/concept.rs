@@ -28,9 +28,62 @@ pub struct ConceptCard {
     /// Name of the weights file beside the card.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub weights: Option<String>,
-    /// Training figures (steps, wall time, losses, sample quality), as the trainer wrote them.
+    /// Training figures (steps, wall time, losses, sample quality, the threshold's calibration).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub training: Option<serde_json::Value>,
+    pub training: Option<TrainingFigures>,
+}
+
+/// A card's training figures: the ones the planner and the tools read are typed; every other
+/// figure the trainer wrote is kept as it was, so a card reads and writes back without loss.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct TrainingFigures {
+    /// How the threshold was calibrated, with the energies it came from.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibration: Option<Calibration>,
+    /// Optimiser steps of the run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steps: Option<u64>,
+    /// Share of the run's Langevin samples that look like its examples (0 to 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sample_quality: Option<f64>,
+    /// Wall time of the run, seconds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_time_s: Option<f64>,
+    /// Optimiser steps per second.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steps_per_s: Option<f64>,
+    /// Every other figure (losses, hyper-parameters, architecture), as written.
+    #[serde(flatten)]
+    pub other: serde_json::Map<String, serde_json::Value>,
+}
+
+/// The calibration of a concept's threshold on the energies of its augmented examples
+/// ("positives") and of random layouts.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Calibration {
+    /// The rule the threshold was computed by, in words.
+    pub rule: String,
+    /// Median energy of the augmented positives: a layout that typically holds. The sampler uses
+    /// it as the term's floor (`TermModel::floor`).
+    pub positive_p50: f64,
+    /// 99th percentile of the positives' energies.
+    pub positive_p99: f64,
+    /// 10th percentile of the random layouts' energies.
+    pub random_p10: f64,
+    /// Median energy of the random layouts.
+    pub random_p50: f64,
+}
+
+impl TrainingFigures {
+    /// Figures from the trainer's JSON object (the typed fields are checked).
+    pub fn from_value(value: serde_json::Value) -> Result<TrainingFigures> {
+        serde_json::from_value(value).map_err(|e| Error::json("training figures", &e))
+    }
+
+    /// The median energy of the concept's augmented examples, when the card was calibrated.
+    pub fn positive_p50(&self) -> Option<f32> {
+        self.calibration.as_ref().map(|c| c.positive_p50 as f32)
+    }
 }
 
 impl ConceptCard {

@@ -7,12 +7,15 @@
 
 use rand_chacha::ChaCha8Rng;
 
+use crate::concept::TrainingFigures;
 use crate::energy::{BoxPair, ConceptEnergy};
 use crate::error::{Error, Result};
 use crate::goal::{Goal, Layout, Term};
 use crate::library::Library;
+use crate::plan::Plan;
 use crate::planner::Planner;
-use crate::sample::{SampleResult, SamplerSettings, TermModel, sample};
+use crate::program::Program;
+use crate::sample::{FrameSink, SampleResult, SamplerSettings, TermModel, sample, sample_watched};
 use crate::scene::Scene;
 
 /// Plans with the library's learned energies.
@@ -38,49 +41,28 @@ impl EbmPlanner {
         &self.library
     }
 
-    /// One model per term of `goal`: the concept's energy, threshold and overlap rule.
+    /// One model per term of `goal`: the concept's energy, threshold, floor and overlap rule.
     pub fn models(&self, scene: &Scene, goal: &Goal) -> Result<Vec<TermModel>> {
-        goal.terms.iter().map(|term| self.model(scene, term)).collect()
+        term_models(&self.library, scene, goal)
     }
 
-    fn model(&self, scene: &Scene, term: &Term) -> Result<TermModel> {
-        let name = term.concept();
-        let energy = self.library.energy(name)?.clone();
-        let card = &self
-            .library
-            .get(name)
-            .ok_or_else(|| Error::UnknownConcept {
-                concept: name.to_string(),
-            })?
-            .card;
-        let threshold = card.threshold.ok_or_else(|| {
-            Error::invalid(format!(
-                "concept {name:?} has no calibrated threshold in its card; retrain it with `srem train`"
-            ))
-        })?;
-        let allows_overlap = match (term, &energy, card.allows_overlap) {
-            (_, _, Some(flag)) => flag,
-            (
-                Term::Relation {
-                    subjects, references, ..
-                },
-                ConceptEnergy::Relation(relation),
-                None,
-            ) => concentric_pairs_hold(scene, subjects, references, relation.as_ref(), threshold),
-            _ => false,
+    /// Samples a goal layout for `goal` and makes it a [`Plan`]: the settled layout, what moved,
+    /// the actions in order and every term's verdict. `Ok(None)` once `should_stop` answers true;
+    /// `sink` gets the frames it wants while the sampler runs.
+    pub fn plan_goal(
+        &self,
+        scene: &Scene,
+        program: &Program,
+        goal: &Goal,
+        rng: &mut ChaCha8Rng,
+        should_stop: &dyn Fn() -> bool,
+        sink: &mut dyn FrameSink,
+    ) -> Result<Option<Plan>> {
+        let models = self.models(scene, goal)?;
+        let Some(result) = sample_watched(scene, goal, &models, &self.settings, rng, should_stop, sink)? else {
+            return Ok(None);
         };
-        // The median energy of the concept's augmented examples: a layout that typical holds.
-        let floor = card
-            .training
-            .as_ref()
-            .and_then(|t| t["calibration"]["positive_p50"].as_f64())
-            .map(|f| f as f32);
-        Ok(TermModel {
-            energy,
-            threshold,
-            allows_overlap,
-            floor,
-        })
+        Plan::new(scene, program, goal, result).map(Some)
     }
 
     /// Samples a goal layout for `goal`, with every frame and chain.
@@ -110,6 +92,48 @@ impl Planner for EbmPlanner {
     fn plan(&self, scene: &Scene, goal: &Goal, rng: &mut ChaCha8Rng) -> Result<Layout> {
         Ok(self.sample(scene, goal, rng)?.layout)
     }
+}
+
+/// One model per term of `goal`, from the library: the concept's energy, its calibrated threshold,
+/// its floor (the median energy of its augmented examples) and whether its pairs may overlap.
+/// The sampler and the landscape both resolve terms this way.
+pub fn term_models(library: &Library, scene: &Scene, goal: &Goal) -> Result<Vec<TermModel>> {
+    goal.terms.iter().map(|term| model(library, scene, term)).collect()
+}
+
+fn model(library: &Library, scene: &Scene, term: &Term) -> Result<TermModel> {
+    let name = term.concept();
+    let energy = library.energy(name)?.clone();
+    let card = &library
+        .get(name)
+        .ok_or_else(|| Error::UnknownConcept {
+            concept: name.to_string(),
+        })?
+        .card;
+    let threshold = card.threshold.ok_or_else(|| {
+        Error::invalid(format!(
+            "concept {name:?} has no calibrated threshold in its card; retrain it with `srem train`"
+        ))
+    })?;
+    let allows_overlap = match (term, &energy, card.allows_overlap) {
+        (_, _, Some(flag)) => flag,
+        (
+            Term::Relation {
+                subjects, references, ..
+            },
+            ConceptEnergy::Relation(relation),
+            None,
+        ) => concentric_pairs_hold(scene, subjects, references, relation.as_ref(), threshold),
+        _ => false,
+    };
+    // The median energy of the concept's augmented examples: a layout that typical holds.
+    let floor = card.training.as_ref().and_then(TrainingFigures::positive_p50);
+    Ok(TermModel {
+        energy,
+        threshold,
+        allows_overlap,
+        floor,
+    })
 }
 
 /// Whether the concept holds for every pair with the subject's centre on the reference's centre.

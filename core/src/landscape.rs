@@ -1,16 +1,18 @@
 //! Energy landscapes: a goal's energy as one object moves over a grid of the table, everything
 //! else fixed, with the gradient at every cell (what the workbench draws as a heatmap and arrows).
 //!
-//! The landscape is computed through the concepts' `RelationEnergy` / `ShapeEnergy` traits, the
-//! same energies the sampler minimises; a relation term is averaged over its subject × reference
-//! pairs. Physical priors are not part of it: it shows what the learned concepts say.
+//! The landscape's terms are resolved and evaluated by the sampler's own code (`term_models`, then
+//! the sampler's term evaluation): a relation term averaged over its subject × reference pairs,
+//! each pair's (or a shape's set) energy raised to the term's floor, so it shows the energy the
+//! sampler descends. Physical priors are not part of it: it shows what the learned concepts say.
 
 use serde::{Deserialize, Serialize};
 
-use crate::energy::{BoxPair, ConceptEnergy};
+use crate::ebm_planner::term_models;
 use crate::error::{Error, Result};
-use crate::goal::{Goal, Term};
+use crate::goal::Goal;
 use crate::library::Library;
+use crate::sample::{SamplerSettings, TermField};
 use crate::scene::Scene;
 
 /// Cells evaluated in one batched call (several grid rows at once).
@@ -110,15 +112,18 @@ pub fn landscape(
             query.n_cells
         )));
     }
-    let terms: Vec<&Term> = match query.term_idx {
-        Some(t) => vec![goal.terms.get(t).ok_or_else(|| {
+    let terms = match query.term_idx {
+        Some(t) => Goal::new(vec![goal.terms.get(t).cloned().ok_or_else(|| {
             Error::invalid(format!(
                 "landscape: no term {t}; the goal has {} terms",
                 goal.terms.len()
             ))
-        })?],
-        None => goal.terms.iter().collect(),
+        })?]),
+        None => goal.clone(),
     };
+    let models = term_models(library, scene, &terms)?;
+    let settings = SamplerSettings::default();
+    let field = TermField::new(scene, &terms, &models, &settings)?;
     let (x_range, y_range) = (scene.workspace.x, scene.workspace.y);
     let n_total = query.n_cells * query.n_cells;
     let mut energy = vec![0.0f32; n_total];
@@ -131,15 +136,13 @@ pub fn landscape(
         let cells: Vec<[f64; 2]> = (start..(start + CELLS_PER_BATCH).min(n_total))
             .map(|c| cell_center(x_range, y_range, query.n_cells, c))
             .collect();
-        for term in &terms {
-            let evaluation = TermAtCells {
-                scene,
-                centers,
-                object_idx: query.object_idx,
-                cells: &cells,
-            };
-            evaluation.add_to(term, library, &mut energy[start..], &mut grad[start..])?;
-        }
+        field.add_at_cells(
+            centers,
+            query.object_idx,
+            &cells,
+            &mut energy[start..],
+            &mut grad[start..],
+        );
         start += cells.len();
     }
     Ok(Some(Landscape {
@@ -149,119 +152,6 @@ pub fn landscape(
         energy,
         grad,
     }))
-}
-
-/// One term evaluated with one object placed at each of several cells.
-struct TermAtCells<'a> {
-    scene: &'a Scene,
-    centers: &'a [[f64; 2]],
-    object_idx: usize,
-    cells: &'a [[f64; 2]],
-}
-
-impl TermAtCells<'_> {
-    /// Centre of object `idx` when the moving object is at cell `cell`.
-    fn center(&self, idx: usize, cell: usize) -> [f32; 2] {
-        let c = if idx == self.object_idx {
-            self.cells[cell]
-        } else {
-            self.centers[idx]
-        };
-        [c[0] as f32, c[1] as f32]
-    }
-
-    fn size(&self, idx: usize) -> [f32; 2] {
-        let s = self.scene.objects[idx].footprint().size();
-        [s[0] as f32, s[1] as f32]
-    }
-
-    /// Adds the term's energy and gradient at each cell to `energy` and `grad`.
-    fn add_to(&self, term: &Term, library: &Library, energy: &mut [f32], grad: &mut [[f32; 2]]) -> Result<()> {
-        let n_cells = self.cells.len();
-        match (term, library.energy(term.concept())?) {
-            (
-                Term::Relation {
-                    subjects, references, ..
-                },
-                ConceptEnergy::Relation(net),
-            ) => {
-                let pairs_per_cell: Vec<(usize, usize)> = subjects
-                    .iter()
-                    .flat_map(|&s| references.iter().map(move |&r| (s, r)))
-                    .collect();
-                let n_pairs = pairs_per_cell.len();
-                if n_pairs == 0 {
-                    return Ok(());
-                }
-                let mut pairs = Vec::with_capacity(n_cells * n_pairs);
-                for cell in 0..n_cells {
-                    for &(s, r) in &pairs_per_cell {
-                        pairs.push(BoxPair {
-                            subject_center: self.center(s, cell),
-                            subject_size: self.size(s),
-                            reference_center: self.center(r, cell),
-                            reference_size: self.size(r),
-                        });
-                    }
-                }
-                let mut pair_energy = vec![0.0f32; pairs.len()];
-                let mut grad_subject = vec![[0.0f32; 2]; pairs.len()];
-                let mut grad_reference = vec![[0.0f32; 2]; pairs.len()];
-                net.energy_and_grad(&pairs, &mut pair_energy, &mut grad_subject, &mut grad_reference);
-                let scale = 1.0 / n_pairs as f32;
-                for cell in 0..n_cells {
-                    for (k, &(s, r)) in pairs_per_cell.iter().enumerate() {
-                        let p = cell * n_pairs + k;
-                        debug_assert!(pair_energy[p].is_finite(), "non-finite relation energy");
-                        energy[cell] += scale * pair_energy[p];
-                        for axis in 0..2 {
-                            if s == self.object_idx {
-                                grad[cell][axis] += scale * grad_subject[p][axis];
-                            }
-                            if r == self.object_idx {
-                                grad[cell][axis] += scale * grad_reference[p][axis];
-                            }
-                        }
-                    }
-                }
-            }
-            (Term::Shape { members, .. }, ConceptEnergy::Shape(net)) => {
-                let n_members = members.len();
-                if n_members == 0 {
-                    return Ok(());
-                }
-                let mut sets = Vec::with_capacity(n_cells * n_members);
-                for cell in 0..n_cells {
-                    sets.extend(members.iter().map(|&m| self.center(m, cell)));
-                }
-                let mut set_energy = vec![0.0f32; n_cells];
-                let mut set_grad = vec![[0.0f32; 2]; sets.len()];
-                net.energy_and_grad(&sets, n_members, &mut set_energy, &mut set_grad);
-                let moving = members.iter().position(|&m| m == self.object_idx);
-                for cell in 0..n_cells {
-                    debug_assert!(set_energy[cell].is_finite(), "non-finite shape energy");
-                    energy[cell] += set_energy[cell];
-                    if let Some(k) = moving {
-                        let g = set_grad[cell * n_members + k];
-                        grad[cell][0] += g[0];
-                        grad[cell][1] += g[1];
-                    }
-                }
-            }
-            (term, _) => {
-                return Err(Error::invalid(format!(
-                    "concept {:?} is used as a {} but its energy is of the other kind",
-                    term.concept(),
-                    if matches!(term, Term::Relation { .. }) {
-                        "relation"
-                    } else {
-                        "shape"
-                    }
-                )));
-            }
-        }
-        Ok(())
-    }
 }
 
 #[cfg(test)]

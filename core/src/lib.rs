@@ -1,7 +1,7 @@
 //! `srem-core`: the planning library of SREM Workbench.
 //!
 //! The one-way pipeline: instruction ─`parse`▶ `Program` ─`ground`(Scene)▶ `Goal` ─sample▶ `Layout`
-//! ─plan▶ pick-and-place actions. Every noun is plain serde data.
+//! ─plan▶ pick-and-place actions, gathered in one `Plan`. Every noun is plain serde data.
 //!
 //! `core` never touches sockets, files or the terminal; every random draw comes from a seeded RNG
 //! passed in, so the same inputs and seed give the same result.
@@ -23,6 +23,7 @@ mod lexicon;
 mod library;
 mod metrics;
 mod parse;
+mod plan;
 mod planner;
 mod program;
 mod sample;
@@ -37,8 +38,8 @@ pub use bench::{
     example_set, generate, near_holds, novel_episode, novel_episode_holds, novel_example_set, novel_verdict,
     triangle_holds,
 };
-pub use concept::ConceptCard;
-pub use ebm_planner::EbmPlanner;
+pub use concept::{Calibration, ConceptCard, TrainingFigures};
+pub use ebm_planner::{EbmPlanner, term_models};
 pub use energy::{BoxPair, ConceptEnergy, RelationEnergy, ShapeEnergy};
 pub use error::{Error, Result};
 pub use examples::{Example, ExampleSet, is_concept_name};
@@ -50,10 +51,12 @@ pub use lexicon::{ConceptKind, Lexicon, LexiconEntry, normalize_words};
 pub use library::{Concept, Library};
 pub use metrics::{Score, is_physical, relation_fraction, reward};
 pub use parse::parse;
+pub use plan::{ChainSummary, GoalLayout, ObjectPose, Plan, TermVerdict};
 pub use planner::Planner;
 pub use program::{NounPhrase, Predicate, Program, Quantifier, Span};
 pub use sample::{
-    ChainEnd, ChainStart, Frame, SampleResult, SamplerSettings, TermModel, TermReport, sample, sample_until,
+    ChainEnd, ChainStart, Frame, FrameSink, LiveFrame, NoFrames, SampleResult, SamplerSettings, TermModel, TermReport,
+    sample, sample_until, sample_watched,
 };
 pub use scene::{Object, Scene, Workspace};
 pub use train::{

@@ -125,7 +125,12 @@ pub struct TermModel {
     pub floor: Option<f32>,
 }
 
-/// One step of the winning chain, for replay.
+/// One step of a chain, for replay and for watching a run live.
+///
+/// Energies are named as everywhere in the planner: a term's `energy` is the concept's (a
+/// relation's mean over its pairs), its floored energy is that with each pair's (or the set's)
+/// energy raised to the term's floor, and `total` is the sum of the floored terms and the priors:
+/// what the sampler minimises and ranks chains by.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Frame {
     /// Index of the step; frame 0 is the chain's start, the last frame its end.
@@ -134,10 +139,52 @@ pub struct Frame {
     pub centers: Vec<[f64; 2]>,
     /// Each term's energy, in goal order.
     pub term_energies: Vec<f64>,
+    /// Each term's floored energy, in goal order.
+    #[serde(default)]
+    pub floored_energies: Vec<f64>,
+    /// Each term's verdict at this step, by the concept's rule: its worst pair (or the set) below
+    /// the threshold.
+    #[serde(default)]
+    pub satisfied: Vec<bool>,
     /// Energy of the physical priors.
     pub prior_energy: f64,
-    /// Sum of the terms and the priors.
+    /// Sum of the floored terms and the priors.
     pub total: f64,
+}
+
+/// A step of a running sampler as a [`FrameSink`] gets it: the chain that leads its batch at
+/// that step (fewest terms failing, then the lowest total).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LiveFrame {
+    /// The batch of chains, from 0 (a batch runs again while no chain ends with every term holding).
+    pub round: usize,
+    /// The leading chain of the batch at this step.
+    pub chain: usize,
+    /// Steps per chain.
+    pub n_steps: usize,
+    /// The leading chain's state.
+    pub frame: Frame,
+}
+
+/// Where a running sampler reports its steps, for watching it live. The sampler asks
+/// `wants_frame` after every step's evaluation and builds a frame only when it answers true, so a
+/// sink that throttles costs nothing on the steps it skips.
+pub trait FrameSink {
+    /// Whether to build and hand over a frame of this step.
+    fn wants_frame(&mut self) -> bool;
+    /// One step's frame.
+    fn frame(&mut self, frame: LiveFrame);
+}
+
+/// A sink that wants no frames.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoFrames;
+
+impl FrameSink for NoFrames {
+    fn wants_frame(&mut self) -> bool {
+        false
+    }
+    fn frame(&mut self, _: LiveFrame) {}
 }
 
 /// Where a chain started.
@@ -157,7 +204,7 @@ pub struct ChainEnd {
     pub start: ChainStart,
     /// Its last layout (every object).
     pub layout: Layout,
-    /// Sum of the terms and the priors at the end.
+    /// Sum of the floored terms and the priors at the end (as `Frame::total`).
     pub total: f64,
     /// Terms the concepts do not call satisfied at the end.
     pub n_unsatisfied: usize,
@@ -172,6 +219,8 @@ pub struct TermReport {
     pub concept: String,
     /// The term's energy: a relation's mean over its pairs, a shape's set energy.
     pub energy: f64,
+    /// The term's floored energy (as `Frame::floored_energies`).
+    pub floored_energy: f64,
     /// The largest energy of one pair (equal to `energy` for a shape); compared with the threshold.
     pub worst_energy: f64,
     /// The concept's calibrated threshold.
@@ -195,6 +244,8 @@ pub struct SampleResult {
     pub terms: Vec<TermReport>,
     /// Energy of the physical priors on `layout`.
     pub prior_energy: f64,
+    /// Sum of the floored terms and the priors on `layout` (as `Frame::total`).
+    pub total: f64,
     /// Footprints of `layout` that overlap (where not allowed) or leave the workspace.
     pub n_physical_violations: usize,
 }
@@ -230,6 +281,20 @@ pub fn sample_until(
     rng: &mut ChaCha8Rng,
     should_stop: &dyn Fn() -> bool,
 ) -> Result<Option<SampleResult>> {
+    sample_watched(scene, goal, models, settings, rng, should_stop, &mut NoFrames)
+}
+
+/// As [`sample_until`], handing `sink` the leading chain's frame of every step it wants, while
+/// the run goes on. What the sink takes does not change the result.
+pub fn sample_watched(
+    scene: &Scene,
+    goal: &Goal,
+    models: &[TermModel],
+    settings: &SamplerSettings,
+    rng: &mut ChaCha8Rng,
+    should_stop: &dyn Fn() -> bool,
+    sink: &mut dyn FrameSink,
+) -> Result<Option<SampleResult>> {
     settings.check()?;
     let problem = Problem::new(scene, goal, models, settings)?;
     // A batch is judged as its chains are: by what fails (terms that do not hold, physical
@@ -241,8 +306,15 @@ pub fn sample_until(
         )
     };
     let mut best: Option<(SampleResult, (usize, f64))> = None;
-    for _ in 0..settings.max_rounds {
-        let Some(result) = problem.run(rng, should_stop) else {
+    for round in 0..settings.max_rounds {
+        let Some(result) = problem.run(
+            rng,
+            should_stop,
+            &mut Watch {
+                round,
+                sink: &mut *sink,
+            },
+        ) else {
             return Ok(None);
         };
         let k = key(&result);
@@ -342,6 +414,87 @@ struct Evaluation {
     grad: Vec<[f64; 2]>,
     /// n_batch × n_objects: gradient of the priors with respect to each centre.
     prior_grad: Vec<[f64; 2]>,
+}
+
+/// A goal's terms resolved as the sampler resolves them (the same models, pairs and floors), for
+/// evaluating many layouts that differ in one object: the energy landscape.
+pub(crate) struct TermField<'a> {
+    problem: Problem<'a>,
+}
+
+impl<'a> TermField<'a> {
+    /// The terms of `goal` with their `models`; `settings` only fixes the priors' geometry, which
+    /// the field leaves out.
+    pub(crate) fn new(
+        scene: &'a Scene,
+        goal: &Goal,
+        models: &'a [TermModel],
+        settings: &'a SamplerSettings,
+    ) -> Result<Self> {
+        Ok(TermField {
+            problem: Problem::new(scene, goal, models, settings)?,
+        })
+    }
+
+    /// Adds, for each of `cells`, the sum of the floored terms with object `object_idx` centred
+    /// on the cell and every other object at `centers`, into `energy`, and its gradient with
+    /// respect to that object's centre into `grad`.
+    pub(crate) fn add_at_cells(
+        &self,
+        centers: &[[f64; 2]],
+        object_idx: usize,
+        cells: &[[f64; 2]],
+        energy: &mut [f32],
+        grad: &mut [[f32; 2]],
+    ) {
+        let problem = &self.problem;
+        let (n_obj, n_terms, n_batch) = (problem.n_objects(), problem.terms.len(), cells.len());
+        let mut layouts = Vec::with_capacity(n_batch * n_obj);
+        for cell in cells {
+            let at = layouts.len() + object_idx;
+            layouts.extend_from_slice(centers);
+            layouts[at] = *cell;
+        }
+        let mut buf = problem.buffers(n_batch);
+        let mut eval = problem.evaluation(n_batch);
+        problem.evaluate(&layouts, n_batch, &mut buf, &mut eval);
+        for b in 0..n_batch {
+            let e: f64 = eval.term_effective[b * n_terms..(b + 1) * n_terms].iter().sum();
+            energy[b] += e as f32;
+            let g = eval.grad[b * n_obj + object_idx];
+            grad[b][0] += g[0] as f32;
+            grad[b][1] += g[1] as f32;
+        }
+    }
+}
+
+/// A run's sink, with the batch it is in.
+struct Watch<'a> {
+    round: usize,
+    sink: &'a mut dyn FrameSink,
+}
+
+impl Evaluation {
+    /// Room for `n_rows` more layouts' scores.
+    fn reserve(&mut self, n_rows: usize, n_terms: usize) {
+        self.term_energy.reserve(n_rows * n_terms);
+        self.term_effective.reserve(n_rows * n_terms);
+        self.term_worst.reserve(n_rows * n_terms);
+        self.prior.reserve(n_rows);
+        self.n_physical.reserve(n_rows);
+    }
+
+    /// Appends the scores (not the gradients) of the first `n_batch` layouts of `other`.
+    fn extend_scores(&mut self, other: &Evaluation, n_batch: usize, n_terms: usize) {
+        self.term_energy
+            .extend_from_slice(&other.term_energy[..n_batch * n_terms]);
+        self.term_effective
+            .extend_from_slice(&other.term_effective[..n_batch * n_terms]);
+        self.term_worst
+            .extend_from_slice(&other.term_worst[..n_batch * n_terms]);
+        self.prior.extend_from_slice(&other.prior[..n_batch]);
+        self.n_physical.extend_from_slice(&other.n_physical[..n_batch]);
+    }
 }
 
 /// Reused buffers for the energies' batched calls.
@@ -678,7 +831,44 @@ impl<'a> Problem<'a> {
         eval.term_effective[b * n_terms..(b + 1) * n_terms].iter().sum::<f64>() + eval.prior[b]
     }
 
-    fn run(&self, rng: &mut ChaCha8Rng, should_stop: &dyn Fn() -> bool) -> Option<SampleResult> {
+    /// Chain `b`'s frame at `step` from a batch evaluation (`centers`: that chain's layout).
+    fn frame(&self, step: usize, centers: Vec<[f64; 2]>, eval: &Evaluation, b: usize) -> Frame {
+        let n_terms = self.terms.len();
+        let row = b * n_terms..(b + 1) * n_terms;
+        Frame {
+            step,
+            centers,
+            term_energies: eval.term_energy[row.clone()].to_vec(),
+            floored_energies: eval.term_effective[row.clone()].to_vec(),
+            satisfied: self
+                .terms
+                .iter()
+                .zip(&eval.term_worst[row])
+                .map(|(t, &worst)| worst < f64::from(t.threshold()))
+                .collect(),
+            prior_energy: eval.prior[b],
+            total: self.total(eval, b),
+        }
+    }
+
+    /// The chain that leads the batch: fewest failures (terms, physical violations), then the
+    /// lowest total, then the lowest index.
+    fn leading_chain(&self, eval: &Evaluation, n_chains: usize) -> usize {
+        let key = |chain: usize| {
+            (
+                self.n_unsatisfied(eval, chain) + eval.n_physical[chain],
+                self.total(eval, chain),
+            )
+        };
+        (0..n_chains)
+            .min_by(|&a, &b| {
+                let (ka, kb) = (key(a), key(b));
+                ka.0.cmp(&kb.0).then(ka.1.total_cmp(&kb.1)).then(a.cmp(&b))
+            })
+            .unwrap_or(0)
+    }
+
+    fn run(&self, rng: &mut ChaCha8Rng, should_stop: &dyn Fn() -> bool, watch: &mut Watch<'_>) -> Option<SampleResult> {
         let s = self.settings;
         let n_obj = self.n_objects();
         let n_chains = s.n_chains;
@@ -705,15 +895,13 @@ impl<'a> Problem<'a> {
         let mut eval = self.evaluation(n_chains);
         let mut mean_square = vec![[0.0f64; 2]; n_chains * n_obj];
         let n_slots = self.movable.len();
-        let (mut traj, mut traj_energy, mut traj_prior) = if s.record_frames {
-            (
-                Vec::with_capacity(s.n_steps * n_chains * n_slots),
-                Vec::with_capacity(s.n_steps * n_chains * n_terms),
-                Vec::with_capacity(s.n_steps * n_chains),
-            )
-        } else {
-            (Vec::new(), Vec::new(), Vec::new())
-        };
+        // Per step and chain: the movable centres, then the term rows and the priors of the evaluation.
+        let mut traj: Vec<[f64; 2]> = Vec::new();
+        let mut traj_eval = self.evaluation(0);
+        if s.record_frames {
+            traj.reserve(s.n_steps * n_chains * n_slots);
+            traj_eval.reserve(s.n_steps * n_chains, n_terms);
+        }
 
         const BETA: f64 = 0.9;
         const MAX_NORMALISED: f64 = 3.0;
@@ -736,8 +924,17 @@ impl<'a> Problem<'a> {
                 for chain in 0..n_chains {
                     traj.extend(self.movable.iter().map(|&i| centers[chain * n_obj + i]));
                 }
-                traj_energy.extend_from_slice(&eval.term_energy);
-                traj_prior.extend_from_slice(&eval.prior);
+                traj_eval.extend_scores(&eval, n_chains, n_terms);
+            }
+            if watch.sink.wants_frame() {
+                let chain = self.leading_chain(&eval, n_chains);
+                let frame = self.frame(step, centers[chain * n_obj..(chain + 1) * n_obj].to_vec(), &eval, chain);
+                watch.sink.frame(LiveFrame {
+                    round: watch.round,
+                    chain,
+                    n_steps: s.n_steps,
+                    frame,
+                });
             }
             if step + 1 == s.n_steps {
                 break;
@@ -798,18 +995,7 @@ impl<'a> Problem<'a> {
                 n_unsatisfied: self.n_unsatisfied(&eval, chain),
             })
             .collect();
-        let key = |chain: usize| {
-            (
-                self.n_unsatisfied(&eval, chain) + eval.n_physical[chain],
-                self.total(&eval, chain),
-            )
-        };
-        let best_chain = (0..n_chains)
-            .min_by(|&a, &b| {
-                let (ka, kb) = (key(a), key(b));
-                ka.0.cmp(&kb.0).then(ka.1.total_cmp(&kb.1)).then(a.cmp(&b))
-            })
-            .unwrap_or(0);
+        let best_chain = self.leading_chain(&eval, n_chains);
 
         let frames = if s.record_frames {
             (0..s.n_steps)
@@ -819,17 +1005,7 @@ impl<'a> Problem<'a> {
                     for (slot, &i) in self.movable.iter().enumerate() {
                         frame_centers[i] = traj[base + slot];
                     }
-                    let e0 = (step * n_chains + best_chain) * n_terms;
-                    let term_energies = traj_energy[e0..e0 + n_terms].to_vec();
-                    let prior_energy = traj_prior[step * n_chains + best_chain];
-                    let total = term_energies.iter().sum::<f64>() + prior_energy;
-                    Frame {
-                        step,
-                        centers: frame_centers,
-                        term_energies,
-                        prior_energy,
-                        total,
-                    }
+                    self.frame(step, frame_centers, &traj_eval, step * n_chains + best_chain)
                 })
                 .collect()
         } else {
@@ -849,6 +1025,7 @@ impl<'a> Problem<'a> {
                     term: k,
                     concept: self.concepts[k].clone(),
                     energy: final_eval.term_energy[k],
+                    floored_energy: final_eval.term_effective[k],
                     worst_energy: worst,
                     threshold: f64::from(t.threshold()),
                     satisfied: worst < f64::from(t.threshold()),
@@ -862,6 +1039,7 @@ impl<'a> Problem<'a> {
             chains,
             terms,
             prior_energy: final_eval.prior[0],
+            total: self.total(&final_eval, 0),
             n_physical_violations: final_eval.n_physical[0],
         })
     }

@@ -1,7 +1,7 @@
 // End-to-end test of the workbench in headless Chromium (Debian's /usr/bin/chromium, driven by
 // playwright-core): load the page, type an instruction, see its parse tree, plan, scrub the
-// replay, accept, drag a reference box and see the landscape change, and teach a concept. Saves
-// screenshots.
+// replay, see the actions and verdicts, accept exactly the plan's goal, drag a reference box and see
+// the landscape change, teach a concept, and watch a long plan's iterations live. Saves screenshots.
 //
 // SREM_URL names the running `srem serve` (scripts/browser-test starts one); SCREENSHOT_DIR
 // (default docs/screenshots) receives the PNGs. Without Chromium, outside CI, it says it was
@@ -108,6 +108,78 @@ async function teachStep(page, nObjects) {
   check(!(await page.isVisible('#teach-panel')), 'the Teach button closes the panel');
 }
 
+// The plan's outcome as the page shows it: the action list and the badges at the goal are the plan's.
+async function checkActionsAndVerdicts(page) {
+  const result = await page.evaluate(() => window.srem.state.plan.result);
+  const picks = await page.$$eval('#actions li', (lis) => lis.map((li) => li.dataset.pick));
+  check(picks.length === result.actions.length && picks.every((p, k) => p === result.actions[k].pick), `the action list shows the plan's ${picks.length} pick-and-place actions in order`);
+  check((await page.textContent('#plan-moved')).includes(result.moved.join(', ') || 'nothing'), `the page says what moved (${result.moved.join(', ') || 'nothing'})`);
+  check((await page.textContent('#step-label')).includes('goal'), 'at the end the table shows the settled goal');
+  const badges = await page.$$eval('#legend .badge', (bs) => bs.map((b) => b.textContent));
+  const expected = result.terms.map((t) => (t.satisfied ? 'satisfied' : 'violated'));
+  check(JSON.stringify(badges) === JSON.stringify(expected), `the badges are the plan's verdicts (${badges.join(', ')})`);
+}
+
+// Accepts the shown plan and checks the scene against `plan.goal`, object by object.
+async function acceptAndCheck(page) {
+  const { result, before } = await page.evaluate(() => ({
+    result: window.srem.state.plan.result,
+    before: window.srem.state.history.present.objects.map((o) => ({ id: o.id, position: o.position })),
+  }));
+  const nChains = result.chains.length;
+  if (nChains > 1) {
+    const other = (result.best_chain + 1) % nChains;
+    await page.click(`#chains .chain[data-chain="${other}"]`);
+    check(await page.isDisabled('#accept'), 'Accept is off while another chain than the plan\'s is shown');
+    await page.click(`#chains .chain[data-chain="${result.best_chain}"]`);
+  }
+  check(!(await page.isDisabled('#accept')), 'Accept is on for the plan\'s goal');
+  await page.click('#accept');
+  const after = await page.evaluate(() => window.srem.state.history.present.objects.map((o) => ({ id: o.id, position: o.position })));
+  const goal = new Map(result.goal.objects.map((o) => [o.id, o.position]));
+  const wrong = after.filter((o) => !goal.has(o.id) || o.position[0] !== goal.get(o.id)[0] || o.position[1] !== goal.get(o.id)[1]);
+  check(after.length === goal.size && wrong.length === 0, `every object ends at plan.goal's position${wrong.length ? ` (not ${wrong.map((o) => o.id).join(', ')})` : ''}`);
+  const stayed = before.filter((o) => !result.moved.includes(o.id));
+  const drifted = stayed.filter((o) => {
+    const now = after.find((a) => a.id === o.id).position;
+    return now.some((v, k) => v !== o.position[k]);
+  });
+  check(stayed.length > 0 && drifted.length === 0, `the ${stayed.length} objects the plan did not move stay where they were`);
+  return result;
+}
+
+// A long plan (a circle of 7 at 400 steps × 16 chains): its iterations arrive while the sampler
+// runs and the table follows them; then Accept puts every cube where the plan says.
+async function livePlanStep(page) {
+  const cube = (i, x, y) => ({ id: `c${i}`, category: 'cube', color: 'red', size: [0.04, 0.04, 0.04], position: [x, y, 0.02], yaw: 0 });
+  const objects = [[0.3, -0.4], [0.35, -0.3], [0.7, -0.35], [0.3, 0.1], [0.65, 0.05], [0.4, 0.4], [0.7, 0.42]].map(([x, y], i) => cube(i + 1, x, y));
+  objects.push({ id: 'bowl', category: 'bowl', color: 'blue', size: [0.12, 0.12, 0.06], position: [0.5, -0.2, 0.03], yaw: 0 });
+  const scene = { version: 1, workspace: { x: [0.25, 0.75], y: [-0.5, 0.5] }, objects };
+  await page.setInputFiles('#scene-upload', { name: 'circle7.scene.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(scene)) });
+  await page.waitForFunction(() => document.querySelectorAll('#table g.obj').length === 8, null, { timeout: 10000 });
+  await page.fill('#set-steps', '400');
+  await page.fill('#set-chains', '16');
+  await page.fill('#instruction', 'rearrange red cubes into a circle');
+  await page.waitForFunction(() => [...document.querySelectorAll('#parse-tree .concept')].some((e) => e.textContent === 'circle'), null, { timeout: 10000 });
+  const drawn = () => page.$$eval('#table g.obj[data-id^="c"] rect', (rs) => rs.map((r) => `${r.getAttribute('x')},${r.getAttribute('y')}`).join(' '));
+  const startDrawn = await drawn();
+  await page.click('#plan');
+  await page.waitForFunction(() => Number(document.body.dataset.liveFrames ?? 0) >= 2 && document.body.dataset.plan === 'running', null, { timeout: 60000 });
+  await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+  const firstLive = { n: Number(await page.getAttribute('body', 'data-live-frames')), label: await page.textContent('#step-label'), drawn: await drawn(), running: (await page.getAttribute('body', 'data-plan')) === 'running' };
+  check(firstLive.running && firstLive.label.startsWith('live:'), `frames arrive before the plan ends (${firstLive.n} so far; "${firstLive.label}")`);
+  check(firstLive.drawn !== startDrawn, 'the table shows the live iterations while the sampler runs');
+  await page.waitForSelector('body[data-plan="done"]', { timeout: 300000 });
+  const nLive = Number(await page.getAttribute('body', 'data-live-frames'));
+  const nFrames = Number(await page.getAttribute('#scrub', 'max')) + 1;
+  check(nLive >= 2 && nFrames >= 400, `then the full trajectory: ${nFrames} frames to scrub after ${nLive} live ones`);
+  await page.waitForFunction(() => document.getElementById('play').textContent === 'Play', null, { timeout: 30000 });
+  await page.screenshot({ path: join(shots, 'live.png') });
+  await checkActionsAndVerdicts(page);
+  const result = await acceptAndCheck(page);
+  check(!result.moved.includes('bowl'), 'the bowl, not a member, is not moved');
+}
+
 mkdirSync(shots, { recursive: true });
 const profile = mkdtempSync(join(tmpdir(), 'srem-chromium-'));
 const context = await chromium.launchPersistentContext(profile, {
@@ -183,9 +255,11 @@ try {
   const rrd = await download.path();
   check(download.suggestedFilename().endsWith('.rrd') && readFileSync(rrd).subarray(0, 4).toString() === 'RRF2', `Record .rrd downloads a Rerun recording (${download.suggestedFilename()})`);
 
-  // Accept the goal (undoable), then drag a reference box: the landscape follows.
+  // Accept the goal (undoable): every object ends exactly at plan.goal, an object the plan did not
+  // move stays where it was. Then drag a reference box: the landscape follows.
   await positionAt(nFrames - 1);
-  await page.click('#accept');
+  await checkActionsAndVerdicts(page);
+  await acceptAndCheck(page);
   // The table redraws on the next animation frame; wait for it rather than race it.
   const noGhosts = await page
     .waitForFunction(() => document.querySelectorAll('#table .ghost').length === 0, null, { timeout: 10000 })
@@ -227,6 +301,7 @@ try {
   const redone = await worldOf(reference);
   check(Math.hypot(redone[0] - dragged[0], redone[1] - dragged[1]) < 1e-9, 'Ctrl+Shift+Z redoes it');
   await teachStep(page, nObjects);
+  await livePlanStep(page);
   check(pageErrors.length === 0, `no errors in the page${pageErrors.length ? `: ${pageErrors.join('; ')}` : ''}`);
   console.log(`browser test: passed; screenshots in ${shots}`);
 } catch (err) {

@@ -7,8 +7,9 @@ use std::sync::Arc;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use srem_core::{
-    BoxPair, ConceptEnergy, Goal, Layout, Object, RelationEnergy, SampleResult, SamplerSettings, Scene, ShapeEnergy,
-    Term, TermModel, Workspace, plan_actions, sample,
+    BoxPair, Calibration, Concept, ConceptCard, ConceptEnergy, ConceptKind, EbmPlanner, FrameSink, Goal, Layout,
+    Library, LiveFrame, NoFrames, Object, RelationEnergy, SampleResult, SamplerSettings, Scene, ShapeEnergy, Term,
+    TermModel, TrainingFigures, Workspace, moved_objects, plan_actions, sample, sample_watched,
 };
 
 const MARGIN_M: f64 = 0.01;
@@ -253,10 +254,19 @@ fn frames_count_equals_steps_and_replay_the_winning_chain() {
         assert_eq!(frame.step, k);
         assert_eq!(frame.centers.len(), scene.objects.len());
         assert_eq!(frame.term_energies.len(), 1);
-        assert!((frame.total - frame.term_energies[0] - frame.prior_energy).abs() < 1e-9);
+        assert_eq!(frame.satisfied.len(), 1);
+        // One total everywhere: the floored terms and the priors.
+        assert!((frame.total - frame.floored_energies[0] - frame.prior_energy).abs() < 1e-9);
     }
     let last = result.frames.last().expect("frames");
-    assert_eq!(last.centers, result.chains[result.best_chain].layout.centers);
+    let best = &result.chains[result.best_chain];
+    assert_eq!(last.centers, best.layout.centers);
+    assert_eq!(last.total, best.total, "the frame's total is the chain's");
+    assert_eq!(
+        last.satisfied.iter().filter(|s| !**s).count(),
+        best.n_unsatisfied,
+        "the frame's verdicts are the chain's, by the same rule"
+    );
     if result.best_chain == 0 {
         assert_eq!(
             result.frames[0].centers,
@@ -546,4 +556,229 @@ fn sampled_layouts_give_valid_actions() {
     let json = serde_json::to_value(&actions[0]).expect("json");
     assert!(json.get("pick").is_some() && json["place"]["position"].as_array().is_some_and(|p| p.len() == 3));
     assert!(json.get("temporary").is_none(), "temporary appears only when true");
+}
+
+/// Takes every `every`-th frame the sampler offers.
+struct EveryNth {
+    every: usize,
+    offered: usize,
+    frames: Vec<LiveFrame>,
+}
+
+impl FrameSink for EveryNth {
+    fn wants_frame(&mut self) -> bool {
+        self.offered += 1;
+        (self.offered - 1) % self.every == 0
+    }
+
+    fn frame(&mut self, frame: LiveFrame) {
+        self.frames.push(frame);
+    }
+}
+
+#[test]
+fn a_frame_sink_sees_the_leading_chain_while_it_runs_and_changes_nothing() {
+    let scene = comp_scene();
+    let goal = Goal::new(vec![relation("left", &[0], &[1]), relation("behind", &[0], &[2])]);
+    let models = [left(), behind()];
+    let settings = SamplerSettings {
+        n_steps: 40,
+        n_chains: 4,
+        ..SamplerSettings::default()
+    };
+    let plain = sample(&scene, &goal, &models, &settings, &mut settings.rng()).expect("sample");
+    let mut sink = EveryNth {
+        every: 1,
+        offered: 0,
+        frames: Vec::new(),
+    };
+    let watched = sample_watched(
+        &scene,
+        &goal,
+        &models,
+        &settings,
+        &mut settings.rng(),
+        &|| false,
+        &mut sink,
+    )
+    .expect("sample")
+    .expect("not stopped");
+    assert_eq!(watched, plain, "watching does not change the result");
+    assert_eq!(
+        sink.offered % settings.n_steps,
+        0,
+        "every step of every round is offered"
+    );
+    assert_eq!(sink.frames.len(), sink.offered);
+    let start = scene.centers();
+    for (k, live) in sink.frames.iter().enumerate() {
+        assert_eq!(live.round, k / settings.n_steps);
+        assert_eq!(live.frame.step, k % settings.n_steps);
+        assert_eq!(live.n_steps, settings.n_steps);
+        assert!(live.chain < settings.n_chains);
+        assert_eq!(live.frame.centers[1..], start[1..], "what may not move stays");
+        let floored: f64 = live.frame.floored_energies.iter().sum();
+        assert!((live.frame.total - floored - live.frame.prior_energy).abs() < 1e-9);
+    }
+    // At the last step the leading chain is the winning chain.
+    let best = &plain.chains[plain.best_chain];
+    assert!(
+        sink.frames.iter().any(|l| l.frame.step + 1 == settings.n_steps
+            && l.chain == plain.best_chain
+            && l.frame.centers == best.layout.centers),
+        "the winner leads at the end of its round"
+    );
+
+    // A sink that takes a frame now and then gets only those.
+    let mut sparse = EveryNth {
+        every: 7,
+        offered: 0,
+        frames: Vec::new(),
+    };
+    sample_watched(
+        &scene,
+        &goal,
+        &models,
+        &settings,
+        &mut settings.rng(),
+        &|| false,
+        &mut sparse,
+    )
+    .expect("sample");
+    assert_eq!(sparse.frames.len(), sparse.offered.div_ceil(7));
+}
+
+/// A one-concept library of the test "left of", calibrated so its floor is in play.
+fn left_library() -> Library {
+    let model = left();
+    let card = ConceptCard {
+        name: "left".into(),
+        kind: ConceptKind::Relation,
+        words: vec!["left of".into()],
+        examples_digest: None,
+        threshold: Some(model.threshold),
+        allows_overlap: Some(false),
+        weights: None,
+        training: Some(TrainingFigures {
+            calibration: Some(Calibration {
+                rule: "test".into(),
+                positive_p50: 0.1 * f64::from(model.threshold),
+                positive_p99: f64::from(model.threshold),
+                random_p10: 1.0,
+                random_p50: 2.0,
+            }),
+            ..TrainingFigures::default()
+        }),
+    };
+    Library::new(vec![Concept {
+        card,
+        energy: Some(model.energy),
+    }])
+    .expect("library")
+}
+
+#[test]
+fn the_plan_is_the_settled_goal_by_id_with_its_actions_verdicts_and_the_contract() {
+    let mut objects = vec![cube("a", 0.5, 0.2), cube("b", 0.5, 0.0), cube("c", 0.4, -0.2)];
+    objects[1].color = "blue".into();
+    objects[2].color = "green".into();
+    let scene = scene(objects);
+    let library = left_library();
+    let program = srem_core::parse("put the red cube left of the blue cube", library.lexicon()).expect("parses");
+    let goal = srem_core::ground(&program, &scene).expect("grounds");
+    let settings = SamplerSettings {
+        seed: 4,
+        n_steps: 60,
+        ..SamplerSettings::default()
+    };
+    let planner = EbmPlanner::new(library, settings);
+    let direct = planner.sample(&scene, &goal, &mut settings.rng()).expect("sample");
+    let plan = planner
+        .plan_goal(&scene, &program, &goal, &mut settings.rng(), &|| false, &mut NoFrames)
+        .expect("plan")
+        .expect("not stopped");
+    assert_eq!(plan.layout(), direct.layout, "the goal is the sampler's settled layout");
+    let ids: Vec<_> = plan.goal.objects.iter().map(|o| o.id.as_str()).collect();
+    assert_eq!(ids, ["a", "b", "c"]);
+    let moved: Vec<String> = moved_objects(&scene, &direct.layout)
+        .iter()
+        .map(|&i| scene.objects[i].id.clone())
+        .collect();
+    assert_eq!(plan.moved, moved);
+    assert_eq!(plan.moved, ["a"]);
+    assert_eq!(plan.actions, plan_actions(&scene, &direct.layout).expect("actions"));
+    assert_eq!(
+        plan.goal.objects[2].position, scene.objects[2].position,
+        "c stays where it was"
+    );
+    let term = &plan.terms[0];
+    assert!(plan.all_satisfied(), "{:?}", plan.terms);
+    assert_eq!(
+        (term.subjects.as_slice(), term.references.as_slice()),
+        (&["a".to_string()][..], &["b".to_string()][..])
+    );
+    assert_eq!(
+        term.satisfied,
+        term.worst_energy < term.threshold,
+        "the worst-pair rule"
+    );
+    assert!(term.floored_energy >= term.energy, "floored at {}", term.floored_energy);
+    assert!((plan.total - term.floored_energy - plan.prior_energy).abs() < 1e-12);
+    assert_eq!(plan.frames, direct.frames);
+    assert_eq!(
+        plan.chains[plan.best_chain].centers,
+        direct.chains[direct.best_chain].layout.centers
+    );
+
+    // The JSON keeps DESIGN.md's `srem plan --json` contract.
+    let json = serde_json::to_value(&plan).expect("json");
+    for key in ["program", "goal", "moved", "actions", "terms"] {
+        assert!(json.get(key).is_some(), "{key}");
+    }
+    let object = &json["goal"]["objects"][0];
+    assert_eq!(object["id"], "a");
+    assert_eq!(object["position"].as_array().map(Vec::len), Some(3));
+    assert!(object["yaw"].is_number());
+    assert_eq!(json["moved"], serde_json::json!(["a"]));
+    assert_eq!(json["actions"][0]["pick"], "a");
+    assert_eq!(
+        json["actions"][0]["place"]["position"].as_array().map(Vec::len),
+        Some(3)
+    );
+    let t = &json["terms"][0];
+    assert_eq!(t["concept"], "left");
+    assert_eq!(t["subjects"], serde_json::json!(["a"]));
+    assert_eq!(t["references"], serde_json::json!(["b"]));
+    assert!(t["energy"].is_number() && t["satisfied"] == true);
+    assert!(t.get("members").is_none(), "a relation has no members");
+    let back: srem_core::Plan = serde_json::from_value(json).expect("the plan reads back");
+    assert_eq!(back, plan);
+}
+
+#[test]
+fn shipped_cards_read_their_calibration_typed_and_write_back_unchanged() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/concepts");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).expect("the shipped library") {
+        let path = entry.expect("entry").path();
+        if !path.to_string_lossy().ends_with(".card.json") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).expect("card");
+        let card = ConceptCard::from_json(&text).expect("a card reads");
+        let training = card.training.as_ref().expect("trained");
+        let calibration = training.calibration.as_ref().expect("calibrated");
+        assert!(
+            calibration.positive_p50 < calibration.positive_p99,
+            "{}",
+            path.display()
+        );
+        assert!(f64::from(card.threshold.expect("threshold")) >= calibration.positive_p99);
+        assert!(training.steps.is_some_and(|s| s > 0));
+        let before: serde_json::Value = serde_json::from_str(&text).expect("json");
+        let after: serde_json::Value = serde_json::from_str(&card.to_json()).expect("json");
+        assert_eq!(after, before, "{}: every figure kept", path.display());
+        n += 1;
+    }
+    assert!(n >= 7, "{n} cards");
 }

@@ -398,10 +398,19 @@ async fn a_plan_streams_every_frame_and_a_newer_plan_cancels_it() {
     let started = client.recv_for(2, &["plan_started", "error"]).await;
     assert_eq!(started["type"], "plan_started", "{started}");
     assert_eq!(started["movable"], json!(["r"]));
-    let mut steps = Vec::new();
+    let (mut steps, mut live) = (Vec::new(), Vec::new());
     let done = loop {
-        let msg = client.recv_for(2, &["frames", "plan_done", "error"]).await;
+        let msg = client
+            .recv_for(2, &["live_frame", "frames", "plan_done", "error"])
+            .await;
         match msg["type"].as_str() {
+            Some("live_frame") => {
+                assert!(
+                    steps.is_empty(),
+                    "live frames come while sampling, before the trajectory"
+                );
+                live.push(msg);
+            }
             Some("frames") => steps.extend(
                 msg["frames"]
                     .as_array()
@@ -418,12 +427,39 @@ async fn a_plan_streams_every_frame_and_a_newer_plan_cancels_it() {
         (0..60).map(|s| json!(s)).collect::<Vec<_>>(),
         "every frame, in order"
     );
-    assert_eq!(done["chains"].as_array().expect("chains").len(), 3);
-    assert_eq!(done["verdicts"][0]["satisfied"], true, "{done}");
-    assert_eq!(done["moved"], json!(["r"]));
-    let best = done["best_chain"].as_u64().expect("best") as usize;
-    let r_y = done["chains"][best]["centers"][0][1].as_f64().expect("y");
+    // The first step of a run always comes live; every live frame is a step of a chain.
+    assert!(!live.is_empty(), "frames arrive while the sampler runs");
+    assert_eq!(live[0]["round"], 0);
+    assert_eq!(live[0]["frame"]["step"], 0);
+    for msg in &live {
+        assert_eq!(msg["n_steps"], 60);
+        assert!(msg["chain"].as_u64().is_some_and(|c| c < 3), "{msg}");
+        assert_eq!(msg["frame"]["centers"].as_array().map(Vec::len), Some(3), "{msg}");
+    }
+    let plan = &done["plan"];
+    assert_eq!(done["n_frames"], 60);
+    assert!(plan.get("frames").is_none(), "the frames came before plan_done");
+    assert_eq!(plan["chains"].as_array().expect("chains").len(), 3);
+    assert_eq!(plan["terms"][0]["satisfied"], true, "{done}");
+    assert_eq!(plan["terms"][0]["subjects"], json!(["r"]));
+    assert_eq!(plan["moved"], json!(["r"]));
+    assert_eq!(plan["actions"][0]["pick"], "r", "{plan}");
+    let goal = plan["goal"]["objects"].as_array().expect("goal objects");
+    let ids: Vec<_> = goal.iter().map(|o| o["id"].clone()).collect();
+    assert_eq!(
+        ids,
+        vec![json!("r"), json!("b"), json!("g")],
+        "every object, in scene order"
+    );
+    let r_y = goal[0]["position"][1].as_f64().expect("y");
     assert!(r_y < -0.04, "the red cube ends left of the blue one: y = {r_y}");
+    let start = three_cubes();
+    for k in 1..3 {
+        assert_eq!(
+            goal[k]["position"], start["objects"][k]["position"],
+            "an object not moved stays"
+        );
+    }
 
     // A long plan, then a newer one: the first is cancelled, the second completes.
     let long = json!({ "steps": 2000, "chains": 64, "noise": 0.005, "step_size": 0.03, "seed": 1 });
@@ -524,6 +560,16 @@ async fn a_concept_is_taught_used_at_once_renamed_and_removed_and_a_cancelled_ru
     let (mut client, welcome) = Client::connect(addr).await;
     let (mut other_tab, _) = Client::connect(addr).await;
     assert_eq!(welcome["teach"]["writable"], true, "{}", welcome["teach"]);
+    assert_eq!(
+        welcome["teach"]["examples"],
+        json!([3, 20]),
+        "the page learns the server's rule"
+    );
+    assert_eq!(
+        welcome["scenes_folder"],
+        dir.display().to_string(),
+        "the page shows the scenes folder"
+    );
     client
         .send(json!({ "type": "set_scene", "id": 1, "scene": three_cubes() }))
         .await;
@@ -615,7 +661,47 @@ async fn a_concept_is_taught_used_at_once_renamed_and_removed_and_a_cancelled_ru
         refused["error"]["message"].as_str().unwrap_or("").contains("left of"),
         "{refused}"
     );
+    // One rule for the number of examples: 3 to 20, for training and for saving alike.
+    let mut two = examples.clone();
+    two["concept"] = json!("near5");
+    two["words"] = json!(["nearly5"]);
+    two["examples"] = json!(examples["examples"].as_array().expect("examples")[..2]);
+    for (id, kind) in [(11, "train"), (12, "save_examples")] {
+        client.send(json!({ "type": kind, "id": id, "examples": two })).await;
+        let refused = client.recv_for(id, &["error", "train_started", "examples_saved"]).await;
+        assert_eq!(refused["type"], "error", "{kind}: {refused}");
+        assert!(
+            refused["error"]["message"]
+                .as_str()
+                .unwrap_or("")
+                .contains("give 3 to 20"),
+            "{refused}"
+        );
+    }
+    // A run whose example set cannot be saved (a folder is in the way): all or nothing, so
+    // neither its weights nor its card stay, and the loaded library does not have it.
+    let mut blocked = examples.clone();
+    blocked["concept"] = json!("near4");
+    blocked["words"] = json!(["nearby4"]);
+    let in_the_way = library.join("near4.examples.json");
+    std::fs::create_dir_all(&in_the_way).expect("a folder in the way");
+    client
+        .send(json!({ "type": "train", "id": 13, "examples": blocked, "steps": 10 }))
+        .await;
+    let failed = client.recv_for(13, &["trained", "error"]).await;
+    assert_eq!(failed["type"], "error", "{failed}");
+    std::fs::remove_dir(&in_the_way).expect("the folder is still there");
     assert_eq!(snapshot(&library), before, "the library is exactly as it was");
+    client.send(json!({ "type": "list_concepts", "id": 14 })).await;
+    let listed = client.recv_for(14, &["concepts"]).await;
+    assert!(
+        !listed["concepts"]
+            .as_array()
+            .expect("concepts")
+            .iter()
+            .any(|c| c["name"] == "near4"),
+        "{listed}"
+    );
 
     // Rename, then remove.
     client

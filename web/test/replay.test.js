@@ -1,6 +1,6 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { Replay, framesPerTick, verdicts, termLabel } from '../replay.js';
+import { Replay, framesPerTick, verdictsOf, goalCenters, actionLines, termLabel } from '../replay.js';
 
 const frames = (n) => Array.from({ length: n }, (_, step) => ({ step, centers: [[0.5, step / 100]], term_energies: [1 / (step + 1)], prior_energy: 0, total: 1 / (step + 1) }));
 
@@ -47,10 +47,27 @@ test('frames per tick keep a replay near its length in seconds', () => {
   assert.equal(framesPerTick(1001, 2, 60), 9);
 });
 
-test('verdicts compare energies with thresholds', () => {
-  const terms = [{ threshold: 0.5 }, { threshold: null }, { threshold: 1 }];
-  assert.deepEqual(verdicts(terms, [0.2, 0.1, 3]), [true, null, false]);
-  assert.deepEqual(verdicts(terms, undefined), [null, null, null]);
+test('badges are the core\'s verdicts, never recomputed from energies', () => {
+  assert.deepEqual(verdictsOf(3, [true, false, true]), [true, false, true]);
+  assert.deepEqual(verdictsOf(3, [true]), [true, null, null]);
+  assert.deepEqual(verdictsOf(2, undefined), [null, null]);
+});
+
+test('the goal centres come from plan.goal by id, and actions read in order', () => {
+  const scene = { objects: [{ id: 'a', position: [0.4, 0.1, 0.02] }, { id: 'b', position: [0.5, -0.2, 0.02] }] };
+  const plan = {
+    goal: { objects: [{ id: 'b', position: [0.6, 0.3, 0.02], yaw: 0 }, { id: 'a', position: [0.4, 0.1, 0.02], yaw: 0 }] },
+    actions: [
+      { pick: 'b', place: { position: [0.7, 0.0, 0.02], yaw: 0 }, temporary: true },
+      { pick: 'b', place: { position: [0.6, 0.3, 0.02], yaw: 0 } },
+    ],
+  };
+  assert.deepEqual(goalCenters(plan, scene), [[0.4, 0.1], [0.6, 0.3]]);
+  assert.deepEqual(goalCenters({ goal: { objects: [] } }, scene), [[0.4, 0.1], [0.5, -0.2]]);
+  const lines = actionLines(plan);
+  assert.equal(lines.length, 2);
+  assert.match(lines[0], /^1\. pick b → place at \(0\.700, 0\.000\) \(temporary put-down/);
+  assert.equal(lines[1], '2. pick b → place at (0.600, 0.300)');
 });
 
 test('term labels', () => {

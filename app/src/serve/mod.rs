@@ -45,7 +45,8 @@ pub struct ServeArgs {
     /// read when it exists, else the shipped library; created holding it on the first change).
     #[arg(long)]
     pub library: Option<PathBuf>,
-    /// The folder of `*.scene.json` files the page lists, opens and saves into.
+    /// The folder of `*.scene.json` files the page lists, opens and saves into. Without this
+    /// flag it is `scenes/` of the working directory (where `srem serve` was started).
     #[arg(long, default_value = "scenes")]
     pub scenes: PathBuf,
     /// Serve the page from this folder on disk instead of the embedded copy (while editing `web/`).

@@ -1,11 +1,16 @@
-//! The server's one door to the planner: sampler settings as the page edits them, and the frames,
-//! chain ends and verdicts of a plan as the page shows them.
+//! The server's one door to the planner: sampler settings as the page edits them, and the core's
+//! `Plan` of an instruction, as the page shows it.
 //!
 //! Planning is the core's energy planner (`EbmPlanner`, the Langevin sampler over the library's
-//! learned energies and the physical priors); this module only translates its types.
+//! learned energies and the physical priors); this module adds nothing to what it returns.
+
+use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
-use srem_core::{EbmPlanner, Goal, Library, SamplerSettings, Scene};
+use srem_core::{EbmPlanner, FrameSink, Goal, Library, LiveFrame, Plan, Program, SamplerSettings, Scene};
+use tokio::sync::mpsc;
+
+use super::protocol::ServerMsg;
 
 /// The sampler settings the page can change; `Default` is the planner's own.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -78,107 +83,58 @@ impl Settings {
     }
 }
 
-/// One iteration of the winning chain.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Frame {
-    /// Iteration index, 0 = the start.
-    pub step: usize,
-    /// Table-plane centre of every object of the scene, in scene order.
-    pub centers: Vec<[f64; 2]>,
-    /// Each goal term's energy, in goal order.
-    pub term_energies: Vec<f32>,
-    /// Energy of the physical priors (bounds, overlap).
-    pub prior_energy: f32,
-    /// Sum of the terms and the priors.
-    pub total: f32,
+/// Most `live_frame` messages a second: about what the page can draw.
+pub const LIVE_FRAMES_PER_SECOND: u32 = 30;
+
+/// Streams a running plan's frames to the page, throttled to `LIVE_FRAMES_PER_SECOND`. A frame
+/// that finds the connection's queue full is dropped rather than waited for, so a slow page never
+/// slows the sampler; the full trajectory follows once the sampler is done.
+pub struct LiveSink {
+    id: u64,
+    tx: mpsc::Sender<ServerMsg>,
+    last_sent: Option<Instant>,
 }
 
-/// Where one chain ended.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ChainEnd {
-    /// Table-plane centre of every object.
-    pub centers: Vec<[f64; 2]>,
-    /// Final total energy.
-    pub total: f32,
-    /// Terms its concepts do not call satisfied.
-    pub n_unsatisfied: usize,
+impl LiveSink {
+    /// A sink for the plan of request `id`.
+    pub fn new(id: u64, tx: mpsc::Sender<ServerMsg>) -> Self {
+        LiveSink {
+            id,
+            tx,
+            last_sent: None,
+        }
+    }
 }
 
-/// A term's verdict on the chosen layout.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Verdict {
-    /// The term's energy.
-    pub energy: f32,
-    /// The concept's own verdict (below its calibrated threshold).
-    pub satisfied: bool,
-}
+impl FrameSink for LiveSink {
+    fn wants_frame(&mut self) -> bool {
+        let interval = Duration::from_secs(1) / LIVE_FRAMES_PER_SECOND;
+        self.last_sent.is_none_or(|t| t.elapsed() >= interval)
+    }
 
-/// A finished plan.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct PlanOutcome {
-    /// Every iteration of the winning chain.
-    pub frames: Vec<Frame>,
-    /// Every chain's end.
-    pub chains: Vec<ChainEnd>,
-    /// Index of the winning chain.
-    pub best_chain: usize,
-    /// The goal layout (the winning chain's end, with needless moves put back).
-    pub layout: Vec<[f64; 2]>,
-    /// Each term's verdict on `layout`.
-    pub verdicts: Vec<Verdict>,
+    fn frame(&mut self, live: LiveFrame) {
+        self.last_sent = Some(Instant::now());
+        self.tx.try_send(ServerMsg::LiveFrame { id: self.id, live }).ok();
+    }
 }
 
 /// Runs the planner. `Ok(None)` when `should_stop` answered true: the sampler asks it before
-/// every step and stops at once when a newer request has made the plan moot.
+/// every step and stops at once when a newer request has made the plan moot. `sink` gets the
+/// leading chain's frames while the sampler runs.
 pub fn plan(
     scene: &Scene,
+    program: &Program,
     goal: &Goal,
     library: &Library,
     settings: &Settings,
     should_stop: &dyn Fn() -> bool,
-) -> anyhow::Result<Option<PlanOutcome>> {
+    sink: &mut dyn FrameSink,
+) -> anyhow::Result<Option<Plan>> {
     settings.validate()?;
     let sampler = settings.to_sampler();
     let planner = EbmPlanner::new(library.clone(), sampler);
     let mut rng = sampler.rng();
-    let Some(result) = planner.sample_until(scene, goal, &mut rng, should_stop)? else {
-        return Ok(None);
-    };
-    let frames = result
-        .frames
-        .iter()
-        .map(|f| Frame {
-            step: f.step,
-            centers: f.centers.clone(),
-            term_energies: f.term_energies.iter().map(|&e| e as f32).collect(),
-            prior_energy: f.prior_energy as f32,
-            total: f.total as f32,
-        })
-        .collect();
-    let chains = result
-        .chains
-        .iter()
-        .map(|c| ChainEnd {
-            centers: c.layout.centers.clone(),
-            total: c.total as f32,
-            n_unsatisfied: c.n_unsatisfied,
-        })
-        .collect();
-    let verdicts = result
-        .terms
-        .iter()
-        .map(|t| Verdict {
-            energy: t.energy as f32,
-            satisfied: t.satisfied,
-        })
-        .collect();
-    Ok(Some(PlanOutcome {
-        frames,
-        chains,
-        best_chain: result.best_chain,
-        layout: result.layout.centers,
-        verdicts,
-    }))
+    Ok(planner.plan_goal(scene, program, goal, &mut rng, should_stop, sink)?)
 }
 
 /// Plans again with the same settings (so the same frames, bit for bit) and returns the plan as
@@ -186,24 +142,30 @@ pub fn plan(
 #[cfg(feature = "rerun")]
 pub fn recording(
     scene: &Scene,
+    program: &Program,
     goal: &Goal,
     library: &Library,
     settings: &Settings,
     instruction: &str,
     should_stop: &dyn Fn() -> bool,
 ) -> anyhow::Result<Option<Vec<u8>>> {
-    settings.validate()?;
-    let sampler = settings.to_sampler();
-    let planner = EbmPlanner::new(library.clone(), sampler);
-    let mut rng = sampler.rng();
-    let Some(result) = planner.sample_until(scene, goal, &mut rng, should_stop)? else {
+    let Some(plan) = plan(
+        scene,
+        program,
+        goal,
+        library,
+        settings,
+        should_stop,
+        &mut srem_core::NoFrames,
+    )?
+    else {
         return Ok(None);
     };
     let record = crate::record::PlanRecord {
         scene,
         goal,
         library,
-        frames: &result.frames,
+        plan: &plan,
         instruction,
     };
     crate::record::recording_bytes(&record, should_stop)
@@ -213,6 +175,7 @@ pub fn recording(
 #[cfg(not(feature = "rerun"))]
 pub fn recording(
     _: &Scene,
+    _: &Program,
     _: &Goal,
     _: &Library,
     _: &Settings,

@@ -7,7 +7,9 @@
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use super::planning::{ChainEnd, Frame, Settings};
+use srem_core::{Frame, LiveFrame, Plan};
+
+use super::planning::Settings;
 use super::teaching::ConceptSample;
 
 /// Largest text message the server reads; a longer one gets an `error` reply.
@@ -246,15 +248,6 @@ pub struct ErrorBody {
     pub span: Option<[usize; 2]>,
 }
 
-/// A term's final verdict.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct TermVerdict {
-    /// Final energy.
-    pub energy: f32,
-    /// Below the concept's threshold; `None` when the concept has none.
-    pub satisfied: Option<bool>,
-}
-
 /// Where the Teach mode trains into.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TeachInfo {
@@ -262,6 +255,8 @@ pub struct TeachInfo {
     pub library: Option<String>,
     /// Whether concepts can be trained, renamed and removed.
     pub writable: bool,
+    /// Fewest and most examples an example set may have to be trained or saved.
+    pub examples: [usize; 2],
 }
 
 /// What the server sends.
@@ -274,6 +269,9 @@ pub enum ServerMsg {
         scene: Value,
         /// Scenes in the scenes folder.
         scenes: Vec<String>,
+        /// The scenes folder, as an absolute path (`--scenes`; default `scenes/` of the working
+        /// directory the server was started in).
+        scenes_folder: String,
         /// The library's concepts: name, kind, words, trained or not.
         concepts: Vec<Value>,
         /// The planner's default sampler settings.
@@ -341,7 +339,17 @@ pub enum ServerMsg {
         /// The settings used.
         settings: Settings,
     },
-    /// Some frames of the winning chain, in order.
+    /// While the sampler runs: the chain that leads its batch at one step, at most
+    /// `LIVE_FRAMES_PER_SECOND` a second.
+    LiveFrame {
+        /// Request id.
+        id: u64,
+        /// The batch, the leading chain, the steps per chain and the frame.
+        #[serde(flatten)]
+        live: LiveFrame,
+    },
+    /// Once the sampler is done: some frames of the winning chain, in order (the full trajectory,
+    /// for replay and scrubbing).
     Frames {
         /// Request id.
         id: u64,
@@ -352,16 +360,8 @@ pub enum ServerMsg {
     PlanDone {
         /// Request id.
         id: u64,
-        /// Every chain's end.
-        chains: Vec<ChainEnd>,
-        /// The winning chain.
-        best_chain: usize,
-        /// The goal layout: every object's centre (the winning chain's end, needless moves put back).
-        layout: Vec<[f64; 2]>,
-        /// Each term's verdict at the winning chain's end.
-        verdicts: Vec<TermVerdict>,
-        /// Ids of the objects that moved.
-        moved: Vec<String>,
+        /// The core's plan (its frames came in the `frames` messages and are left out here).
+        plan: Plan,
         /// Frames sent in all.
         n_frames: usize,
     },

@@ -16,13 +16,11 @@ use tokio::sync::mpsc;
 
 use super::AppState;
 use super::planning::{self, Settings};
-use super::protocol::{
-    ClientMsg, ErrorBody, MAX_MESSAGE_BYTES, PhraseGrounding, ServerMsg, TeachInfo, TermInfo, TermVerdict,
-};
+use super::protocol::{ClientMsg, ErrorBody, MAX_MESSAGE_BYTES, PhraseGrounding, ServerMsg, TeachInfo, TermInfo};
 use super::{scenes, teaching};
 
-/// Frames per `frames` message.
-const FRAMES_PER_MESSAGE: usize = 10;
+/// Frames per `frames` message (the winning chain's trajectory, sent once the sampler is done).
+const FRAMES_PER_MESSAGE: usize = 50;
 /// Default landscape resolution.
 const DEFAULT_CELLS: usize = 64;
 
@@ -155,17 +153,24 @@ impl Session {
 
     async fn welcome(&self) {
         let scenes = scenes::list(&self.state.config.scenes_dir).unwrap_or_default();
+        let folder = &self.state.config.scenes_dir;
+        let scenes_folder = std::path::absolute(folder)
+            .unwrap_or_else(|_| folder.clone())
+            .display()
+            .to_string();
         let concepts = teaching::concept_summaries(&self.state.library());
         let dir = self.state.config.library_dir.as_ref();
         let teach = TeachInfo {
             library: dir.map(|d| d.display().to_string()),
             writable: dir.is_some(),
+            examples: [*teaching::EXAMPLES.start(), *teaching::EXAMPLES.end()],
         };
         let scene = serde_json::to_value(&*self.scene).unwrap_or(Value::Null);
         let suites = super::bench::random_scene_suites();
         self.send(ServerMsg::Welcome {
             scene,
             scenes,
+            scenes_folder,
             concepts,
             settings: Settings::default(),
             suites,
@@ -425,8 +430,8 @@ impl Session {
     }
 
     async fn record_plan(&self, id: u64, text: String, settings: Settings) {
-        let goal = match self.program_and_goal(&text) {
-            Ok((_, goal)) => goal,
+        let (program, goal) = match self.program_and_goal(&text) {
+            Ok(found) => found,
             Err(error) => return self.send(ServerMsg::Error { id: Some(id), error }).await,
         };
         let (scene, library, tx) = (self.scene.clone(), self.state.library(), self.tx.clone());
@@ -434,7 +439,7 @@ impl Session {
         let counter = self.record_generation.clone();
         tokio::task::spawn_blocking(move || {
             let stale = || counter.load(Ordering::SeqCst) != generation;
-            let result = planning::recording(&scene, &goal, &library, &settings, &text, &stale);
+            let result = planning::recording(&scene, &program, &goal, &library, &settings, &text, &stale);
             let msg = job_reply(id, result, |bytes| ServerMsg::Recording {
                 id,
                 file_name: format!("plan-seed{}.rrd", settings.seed),
@@ -593,8 +598,8 @@ impl Session {
                 })
                 .await;
         }
-        let goal = match self.program_and_goal(text) {
-            Ok((_, goal)) => goal,
+        let (program, goal) = match self.program_and_goal(text) {
+            Ok(found) => found,
             Err(error) => return self.send(ServerMsg::Error { id: Some(id), error }).await,
         };
         let terms = self.term_infos(&goal);
@@ -614,9 +619,11 @@ impl Session {
         );
         tokio::task::spawn_blocking(move || {
             let stale = || counter.load(Ordering::SeqCst) != generation;
-            let msg = match planning::plan(&scene, &goal, &library, &settings, &stale) {
-                Ok(Some(outcome)) => {
-                    for chunk in outcome.frames.chunks(FRAMES_PER_MESSAGE) {
+            let mut live = planning::LiveSink::new(id, tx.clone());
+            let msg = match planning::plan(&scene, &program, &goal, &library, &settings, &stale, &mut live) {
+                Ok(Some(mut plan)) => {
+                    let frames = std::mem::take(&mut plan.frames);
+                    for chunk in frames.chunks(FRAMES_PER_MESSAGE) {
                         if stale() {
                             tx.blocking_send(ServerMsg::Cancelled { id }).ok();
                             return;
@@ -631,7 +638,11 @@ impl Session {
                             return;
                         }
                     }
-                    plan_done(id, &scene, outcome)
+                    ServerMsg::PlanDone {
+                        id,
+                        plan,
+                        n_frames: frames.len(),
+                    }
                 }
                 Ok(None) => ServerMsg::Cancelled { id },
                 Err(err) => ServerMsg::Error {
@@ -784,32 +795,4 @@ fn term_infos(scene: &Scene, goal: &Goal, library: &srem_core::Library) -> Vec<T
             }
         })
         .collect()
-}
-
-fn plan_done(id: u64, scene: &Scene, outcome: planning::PlanOutcome) -> ServerMsg {
-    let verdicts = outcome
-        .verdicts
-        .iter()
-        .map(|v| TermVerdict {
-            energy: v.energy,
-            satisfied: Some(v.satisfied),
-        })
-        .collect();
-    let moved = scene
-        .objects
-        .iter()
-        .zip(scene.centers().iter().zip(&outcome.layout))
-        .filter(|(_, (a, b))| (a[0] - b[0]).abs() > 1e-9 || (a[1] - b[1]).abs() > 1e-9)
-        .map(|(o, _)| o.id.clone())
-        .collect();
-    let n_frames = outcome.frames.len();
-    ServerMsg::PlanDone {
-        id,
-        chains: outcome.chains,
-        best_chain: outcome.best_chain,
-        layout: outcome.layout,
-        verdicts,
-        moved,
-        n_frames,
-    }
 }

@@ -28,6 +28,9 @@ const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
 pub const MAX_SAMPLES: usize = 24;
 /// Most objects one role of a `concept_landscape` request may name.
 pub const MAX_ROLE_OBJECTS: usize = 16;
+/// How many examples an example set taught from the page may have, to be trained or saved; the
+/// page learns the rule from `welcome` and checks it before sending.
+pub const EXAMPLES: std::ops::RangeInclusive<usize> = 3..=20;
 
 /// A concept as the page lists it.
 pub fn concept_summary(concept: &Concept) -> Value {
@@ -45,6 +48,13 @@ pub fn concept_summaries(library: &Library) -> Vec<Value> {
 pub fn checked_example_set(examples: &Value, dir: &Path) -> anyhow::Result<ExampleSet> {
     let text = serde_json::to_string(examples).context("examples: not JSON")?;
     let set = ExampleSet::from_json(&text).context("examples")?;
+    anyhow::ensure!(
+        EXAMPLES.contains(&set.examples.len()),
+        "examples: {} examples; give {} to {}",
+        set.examples.len(),
+        EXAMPLES.start(),
+        EXAMPLES.end()
+    );
     let cards = cards_for_change(dir)?;
     check_addable(&cards, &set.concept, set.kind, &set.words)?;
     Ok(set)
@@ -91,11 +101,56 @@ pub fn train_into_library(
     }
     let cards = cards_for_change(dir)?;
     check_addable(&cards, &set.concept, set.kind, &set.words)?;
-    write_concept(dir, &trained)?;
-    // The concept is in; its example set goes beside it (a failure here loses no concept).
-    save_example_set(dir, set)?;
-    shared.reload_library(dir)?;
+    // All or nothing: the weights, the card and the example set, then the reload; when a step
+    // fails, the files are put back as they were and the loaded library stays the old one.
+    let before = ConceptFiles::read(dir, &trained.card.name);
+    let written = write_concept(dir, &trained)
+        .and_then(|()| save_example_set(dir, set))
+        .and_then(|()| shared.reload_library(dir));
+    if let Err(err) = written {
+        before.put_back();
+        return Err(err.context(format!(
+            "{:?} was not added to the library; its files are as they were",
+            set.concept
+        )));
+    }
     Ok(Some((trained, wall_s)))
+}
+
+/// A concept's files in the library folder (weights, card, example set) as they were before a
+/// change, to put back when the change fails half-way.
+struct ConceptFiles {
+    files: Vec<(std::path::PathBuf, Option<Vec<u8>>)>,
+}
+
+impl ConceptFiles {
+    fn read(dir: &Path, name: &str) -> Self {
+        let names = [
+            srem_core::weights_file_name(name),
+            format!("{name}.card.json"),
+            format!("{name}.examples.json"),
+        ];
+        let files = names
+            .into_iter()
+            .map(|file| {
+                let path = dir.join(file);
+                let bytes = std::fs::read(&path).ok();
+                (path, bytes)
+            })
+            .collect();
+        ConceptFiles { files }
+    }
+
+    /// Writes back every file that was there and removes every file that was not.
+    fn put_back(&self) {
+        for (path, bytes) in &self.files {
+            match bytes {
+                Some(bytes) => crate::files::write_atomic(path, bytes).ok(),
+                None if path.is_file() => std::fs::remove_file(path).ok(),
+                None => None,
+            };
+        }
+    }
 }
 
 /// Writes an example set as `NAME.examples.json` in the library folder, under the library lock.

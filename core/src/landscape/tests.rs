@@ -3,8 +3,10 @@
 use std::sync::Arc;
 
 use super::*;
-use crate::concept::ConceptCard;
+use crate::concept::{Calibration, ConceptCard, TrainingFigures};
+use crate::energy::{BoxPair, ConceptEnergy};
 use crate::energy::{RelationEnergy, ShapeEnergy};
+use crate::goal::Term;
 use crate::lexicon::ConceptKind;
 use crate::library::Concept;
 use crate::scene::{Object, Workspace};
@@ -63,7 +65,7 @@ fn card(name: &str, kind: ConceptKind) -> ConceptCard {
         kind,
         words: vec![name.into()],
         examples_digest: None,
-        threshold: None,
+        threshold: Some(1.0),
         allows_overlap: None,
         weights: None,
         training: None,
@@ -232,4 +234,58 @@ fn bad_queries_are_errors_and_a_stop_request_stops() {
         &|| true,
     );
     assert_eq!(stopped, Ok(None));
+}
+
+#[test]
+fn a_term_is_floored_as_the_sampler_floors_it() {
+    // The offset energy is the squared distance to a target 0.1 m to the reference's -y; with a
+    // floor of 0.002 it is flat (and has no slope) within √0.002 ≈ 4.5 cm of the target.
+    let floor = 0.002;
+    let mut offset = card("offset", ConceptKind::Relation);
+    offset.training = Some(TrainingFigures {
+        calibration: Some(Calibration {
+            rule: "test".into(),
+            positive_p50: floor,
+            positive_p99: 0.5,
+            random_p10: 1.0,
+            random_p50: 2.0,
+        }),
+        ..TrainingFigures::default()
+    });
+    let library = Library::new(vec![Concept {
+        card: offset,
+        energy: Some(ConceptEnergy::Relation(Arc::new(Offset))),
+    }])
+    .expect("library");
+    let scene = scene();
+    let goal = Goal::new(vec![Term::Relation {
+        concept: "offset".into(),
+        subjects: vec![0],
+        references: vec![1],
+    }]);
+    let query = LandscapeQuery {
+        object_idx: 0,
+        term_idx: None,
+        n_cells: 32,
+    };
+    let l = landscape(&scene, &scene.centers(), &goal, &library, query, &|| false)
+        .expect("valid")
+        .expect("not stopped");
+    let target = [0.5, -0.1];
+    let mut n_floored = 0;
+    for row in 0..32 {
+        for col in 0..32 {
+            let c = l.cell_center(row, col);
+            let d2 = (c[0] - target[0]).powi(2) + (c[1] - target[1]).powi(2);
+            let (e, g) = (l.energy[row * 32 + col], l.grad[row * 32 + col]);
+            if d2 < 0.75 * floor {
+                assert!((f64::from(e) - floor).abs() < 1e-6, "{e} at {c:?}");
+                assert_eq!(g, [0.0, 0.0]);
+                n_floored += 1;
+            } else if d2 > 1.25 * floor {
+                assert!((f64::from(e) - d2).abs() < 1e-4, "{e} vs {d2} at {c:?}");
+            }
+        }
+    }
+    assert!(n_floored > 0, "some cells lie on the floor");
 }

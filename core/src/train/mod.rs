@@ -287,7 +287,7 @@ pub fn train_concept(
         threshold: Some(outcome.threshold),
         allows_overlap: Some(set.subjects_overlap_references()),
         weights: Some(weights_file_name(&set.concept)),
-        training: Some(figures),
+        training: Some(crate::concept::TrainingFigures::from_value(figures)?),
     };
     Ok(TrainedConcept {
         card,
