@@ -1,4 +1,4 @@
-//! `srem plan`: the core's `Plan` of an instruction, printed as DESIGN.md's contract gives it.
+//! `srem plan`: the core's `Plan` of an instruction, printed as docs/formats.md's contract gives it.
 
 use std::path::PathBuf;
 
@@ -82,13 +82,13 @@ fn record(path: &std::path::Path, _: &Scene, _: &PlanOutput, _: &Library, _: &st
 
 /// A planned instruction: the plan, and the grounded goal it came from.
 pub struct PlanOutput {
-    /// The plan; its JSON is DESIGN.md's `srem plan --json` contract.
+    /// The plan; its JSON is docs/formats.md's `srem plan --json` contract.
     pub plan: Plan,
     /// The grounded goal (object indices), for the recording's landscapes.
     pub goal: srem_core::Goal,
 }
 
-/// Parses, grounds and plans `instruction` in `scene`: DESIGN.md's `plan` contract.
+/// Parses, grounds and plans `instruction` in `scene`: docs/formats.md's `plan` contract.
 pub fn plan(
     scene: &Scene,
     instruction: &str,
