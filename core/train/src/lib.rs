@@ -54,7 +54,7 @@ pub fn train_concept(
         threshold: Some(outcome.threshold),
         allows_overlap: Some(set.subjects_overlap_references()),
         weights: Some(srem_core::weights_file_name(&set.concept)),
-        training: Some(figures),
+        training: Some(srem_core::TrainingFigures::from_value(figures)?),
     };
     Ok(TrainedConcept {
         card,
