@@ -568,7 +568,7 @@ struct EveryNth {
 impl FrameSink for EveryNth {
     fn wants_frame(&mut self) -> bool {
         self.offered += 1;
-        (self.offered - 1) % self.every == 0
+        (self.offered - 1).is_multiple_of(self.every)
     }
 
     fn frame(&mut self, frame: LiveFrame) {
