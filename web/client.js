@@ -1,8 +1,15 @@
 // The WebSocket client: JSON messages with request ids, replies routed by id and by type.
 
+/** `url` with the access token of the page's own address (`?token=…`, when the server printed one). */
+export function withToken(url, pageSearch = globalThis.location?.search ?? '') {
+  const token = new URLSearchParams(pageSearch).get('token');
+  if (!token) return url;
+  return `${url}${url.includes('?') ? '&' : '?'}token=${encodeURIComponent(token)}`;
+}
+
 export class Client {
   constructor(url) {
-    this.url = url;
+    this.url = withToken(url);
     this.nextId = 1;
     this.handlers = new Map();
     this.waiting = new Map();

@@ -252,7 +252,9 @@ export function createTeachPanel(client, hooks) {
   function onTrainMessage(msg) {
     const train = model.train;
     if (!train || msg.id !== train.id || train.status !== 'running') return;
-    if (msg.type === 'train_started') {
+    if (msg.type === 'queued') {
+      train.text = `waiting for another tab's training to finish: place ${msg.position} in the queue`;
+    } else if (msg.type === 'train_started') {
       train.nSteps = msg.n_steps;
       train.text = `training ${msg.concept}: step 0 / ${msg.n_steps}`;
     } else if (msg.type === 'train_progress') {
@@ -588,7 +590,7 @@ export function createTeachPanel(client, hooks) {
     setConcepts(msg.concepts);
   });
   client.on('concepts', (msg) => setConcepts(msg.concepts));
-  for (const type of ['train_started', 'train_progress', 'trained', 'cancelled', 'error']) client.on(type, onTrainMessage);
+  for (const type of ['queued', 'train_started', 'train_progress', 'trained', 'cancelled', 'error']) client.on(type, onTrainMessage);
   client.on('landscape', (msg) => {
     const name = model.landscapeConcept;
     if (landscapeSettled(msg.id) && editing() && name) hooks.showLandscape(msg, `${name}: energy of ${msg.object} moved over the table (log scale)`);

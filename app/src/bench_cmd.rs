@@ -16,6 +16,9 @@ use srem_core::{Library, Planner, Split, Suite};
 pub(crate) enum BenchCommand {
     /// Time the workbench server: frames streamed per second during a plan, landscape latency.
     Serve(crate::serve::bench::BenchServeArgs),
+    /// The workbench server under big requests and many tabs: what the caps answer, peak memory,
+    /// 50 tabs planning at once, how soon a closed tab's plan frees its core.
+    ServeLimits(crate::serve::stress::BenchLimitsArgs),
     /// Time training runs: wall time per concept and optimiser steps per second.
     Train(crate::train_cmd::BenchTrainArgs),
     /// Write benchmark episodes as JSON files, one per episode.
@@ -96,6 +99,7 @@ pub(crate) struct ExamplesArgs {
 pub(crate) fn run(cmd: BenchCommand) -> anyhow::Result<()> {
     match cmd {
         BenchCommand::Serve(args) => crate::serve::bench::run(args),
+        BenchCommand::ServeLimits(args) => crate::serve::stress::run(args),
         BenchCommand::Train(args) => crate::train_cmd::bench_train(args),
         BenchCommand::Generate(args) => generate(&args),
         BenchCommand::Examples(args) => examples(&args),

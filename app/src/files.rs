@@ -2,6 +2,7 @@
 
 use std::io::Write as _;
 use std::path::Path;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use anyhow::Context as _;
 
@@ -16,8 +17,13 @@ pub fn read_scene(path: &Path) -> anyhow::Result<srem_core::Scene> {
     srem_core::Scene::from_json(&text).with_context(|| format!("in {}", path.display()))
 }
 
+/// Temporary files written by this process so far (part of every temporary file's name).
+static TEMP_FILES: AtomicU64 = AtomicU64::new(0);
+
 /// Writes `bytes` to `path` atomically: into a temporary file beside it, synced, then renamed
-/// over the target, so a reader sees the old file or the new one, never a part.
+/// over the target, so a reader sees the old file or the new one, never a part. The temporary
+/// file's name holds the process id, a counter and 64 random bits, and it is created only if no
+/// file has that name, so writers in any number of threads or processes never share one.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
@@ -27,12 +33,23 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     let name = path
         .file_name()
         .with_context(|| format!("{} names no file", path.display()))?;
-    let tmp = dir.join(format!(".{}.{}.tmp", name.to_string_lossy(), std::process::id()));
+    let tmp = dir.join(format!(
+        ".{}.{}-{}-{:016x}.tmp",
+        name.to_string_lossy(),
+        std::process::id(),
+        TEMP_FILES.fetch_add(1, Ordering::Relaxed),
+        rand::random::<u64>()
+    ));
     let result = (|| -> std::io::Result<()> {
-        let mut file = std::fs::File::create(&tmp)?;
+        let mut file = std::fs::OpenOptions::new().write(true).create_new(true).open(&tmp)?;
         file.write_all(bytes)?;
         file.sync_all()?;
-        std::fs::rename(&tmp, path)
+        std::fs::rename(&tmp, path)?;
+        // The rename itself is durable once the folder is synced (not every platform can).
+        if let Ok(folder) = std::fs::File::open(dir) {
+            folder.sync_all().ok();
+        }
+        Ok(())
     })();
     if result.is_err() {
         std::fs::remove_file(&tmp).ok();

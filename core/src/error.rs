@@ -57,6 +57,18 @@ pub enum Error {
         /// What clashes with what.
         message: String,
     },
+    /// A request is larger than a limit that bounds the memory or the time of one step.
+    #[error("{what}: {value} is over the limit of {limit} ({name})")]
+    Limit {
+        /// What was counted, as the request names it ("settings.steps × settings.chains × movable objects").
+        what: String,
+        /// Its value.
+        value: usize,
+        /// The largest value allowed.
+        limit: usize,
+        /// The limit's name (a constant of the code, so the message can be looked up).
+        name: &'static str,
+    },
     /// Something else about the input is invalid (an argument, a setting).
     #[error("{message}")]
     Invalid {
@@ -75,6 +87,7 @@ impl Error {
             Error::Grounding { .. } => "grounding",
             Error::UnknownConcept { .. } => "unknown_concept",
             Error::Clash { .. } => "clash",
+            Error::Limit { .. } => "limit",
             Error::Invalid { .. } => "invalid",
         }
     }
@@ -102,6 +115,19 @@ impl Error {
             column: err.column(),
             message: err.to_string(),
         }
+    }
+
+    /// `Error::Limit` when `value` is over `limit`.
+    pub fn check_limit(what: impl Into<String>, value: usize, limit: usize, name: &'static str) -> Result<()> {
+        if value > limit {
+            return Err(Error::Limit {
+                what: what.into(),
+                value,
+                limit,
+                name,
+            });
+        }
+        Ok(())
     }
 
     pub(crate) fn invalid(message: impl Into<String>) -> Self {

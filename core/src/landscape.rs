@@ -13,8 +13,11 @@ use crate::goal::{Goal, Term};
 use crate::library::Library;
 use crate::scene::Scene;
 
-/// Cells evaluated in one batched call (several grid rows at once).
+/// Cells evaluated in one batched call (several grid rows at once), at most.
 const CELLS_PER_BATCH: usize = 512;
+/// Relation pairs (or members² of a shape) of one batched call at most: a term of many pairs takes
+/// fewer cells per call, so `should_stop` is asked often whatever the goal's size.
+const WORK_PER_BATCH: usize = 32_768;
 
 /// What to evaluate: which object moves, which term (or the sum of all), and how fine the grid is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -81,7 +84,7 @@ fn cell_center(x_range: [f64; 2], y_range: [f64; 2], n_cells: usize, cell: usize
 /// The energy landscape of `query.object_idx` with every other object at `centers`
 /// (table-plane centres in scene order, for instance one frame of a replay).
 ///
-/// `should_stop` is asked between batches; when it answers true the evaluation stops and the
+/// `should_stop` is asked between batches (and between terms within one); when it answers true the evaluation stops and the
 /// result is `Ok(None)` (a newer request has made this one moot).
 pub fn landscape(
     scene: &Scene,
@@ -123,15 +126,27 @@ pub fn landscape(
     let n_total = query.n_cells * query.n_cells;
     let mut energy = vec![0.0f32; n_total];
     let mut grad = vec![[0.0f32; 2]; n_total];
+    let work_per_cell = terms
+        .iter()
+        .map(|term| match term {
+            Term::Relation {
+                subjects, references, ..
+            } => subjects.len() * references.len(),
+            Term::Shape { members, .. } => members.len() * members.len(),
+        })
+        .max()
+        .unwrap_or(1)
+        .max(1);
+    let cells_per_batch = (WORK_PER_BATCH / work_per_cell).clamp(1, CELLS_PER_BATCH);
     let mut start = 0;
     while start < n_total {
-        if should_stop() {
-            return Ok(None);
-        }
-        let cells: Vec<[f64; 2]> = (start..(start + CELLS_PER_BATCH).min(n_total))
+        let cells: Vec<[f64; 2]> = (start..(start + cells_per_batch).min(n_total))
             .map(|c| cell_center(x_range, y_range, query.n_cells, c))
             .collect();
         for term in &terms {
+            if should_stop() {
+                return Ok(None);
+            }
             let evaluation = TermAtCells {
                 scene,
                 centers,

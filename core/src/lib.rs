@@ -53,12 +53,13 @@ pub use parse::parse;
 pub use planner::Planner;
 pub use program::{NounPhrase, Predicate, Program, Quantifier, Span};
 pub use sample::{
-    ChainEnd, ChainStart, Frame, SampleResult, SamplerSettings, TermModel, TermReport, sample, sample_until,
+    ChainEnd, ChainStart, Frame, MAX_RELATION_PAIRS, MAX_SHAPE_MEMBERS, MAX_TERMS, MAX_TRAJECTORY_VALUES, SampleResult,
+    SamplerSettings, TermModel, TermReport, sample, sample_until,
 };
 pub use scene::{Object, Scene, Workspace};
 pub use train::{
     SAMPLES_EVERY_STEPS, SampleBox, SampleRole, TrainProgress, TrainSettings, TrainedConcept, train_concept,
-    weights_file_name,
+    train_concept_until, weights_file_name,
 };
 pub use truth::{
     INSIDE_AREA_RATIO, SPREAD_FULL_M, SPREAD_ZERO_M, has_oracle, relation_holds, shape_reward, shape_spread_m,

@@ -24,6 +24,21 @@ use crate::error::{Error, Result};
 use crate::goal::{Goal, Layout, Term};
 use crate::scene::Scene;
 
+/// Most members of one shape term: a shape's attention is quadratic in its members, so this bounds
+/// the time and memory of one evaluation.
+pub const MAX_SHAPE_MEMBERS: usize = 32;
+/// Most subject × reference pairs of one relation term.
+pub const MAX_RELATION_PAIRS: usize = 1024;
+/// Most terms of one goal.
+pub const MAX_TERMS: usize = 64;
+/// Most values the trajectory of one batch holds while it runs: steps × chains × (movable objects
+/// + terms), each a centre or an energy of 8 to 16 bytes, so at most 32 MiB.
+pub const MAX_TRAJECTORY_VALUES: usize = 1 << 21;
+/// Relation pairs evaluated between two looks at `should_stop` (a multiple of the networks' chunk).
+const ROWS_PER_CHECK: usize = 4096;
+/// Members² of the shape sets evaluated between two looks at `should_stop`.
+const SHAPE_WORK_PER_CHECK: usize = 16_384;
+
 /// The sampler's knobs, with the planner's defaults. The UI exposes them.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -104,6 +119,47 @@ impl SamplerSettings {
             return Err(Error::invalid(
                 "sampler settings: prior_weight and clearance_m must be ≥ 0",
             ));
+        }
+        Ok(())
+    }
+
+    /// Refuses a problem whose one batch would hold more than the limits allow: shapes of more
+    /// than `MAX_SHAPE_MEMBERS` members, relations of more than `MAX_RELATION_PAIRS` pairs, goals
+    /// of more than `MAX_TERMS` terms, and a recorded trajectory of more than
+    /// `MAX_TRAJECTORY_VALUES` values. Each refusal is an `Error::Limit` naming its limit.
+    pub fn check_limits(&self, goal: &Goal) -> Result<()> {
+        Error::check_limit("terms of the goal", goal.terms.len(), MAX_TERMS, "MAX_TERMS")?;
+        for term in &goal.terms {
+            match term {
+                Term::Relation {
+                    concept,
+                    subjects,
+                    references,
+                } => Error::check_limit(
+                    format!("subject × reference pairs of {concept:?}"),
+                    subjects.len().saturating_mul(references.len()),
+                    MAX_RELATION_PAIRS,
+                    "MAX_RELATION_PAIRS",
+                )?,
+                Term::Shape { concept, members } => Error::check_limit(
+                    format!("members of the shape {concept:?}"),
+                    members.len(),
+                    MAX_SHAPE_MEMBERS,
+                    "MAX_SHAPE_MEMBERS",
+                )?,
+            }
+        }
+        if self.record_frames {
+            let values = self
+                .n_steps
+                .saturating_mul(self.n_chains)
+                .saturating_mul(goal.movable.len() + goal.terms.len());
+            Error::check_limit(
+                "steps × chains × (movable objects + terms) of the trajectory",
+                values,
+                MAX_TRAJECTORY_VALUES,
+                "MAX_TRAJECTORY_VALUES",
+            )?;
         }
         Ok(())
     }
@@ -220,8 +276,9 @@ pub fn sample(
         .ok_or_else(|| crate::error::Error::invalid("the sampler was stopped"))
 }
 
-/// As [`sample`], but `should_stop` is asked before every Langevin step; when it answers true the
-/// run ends at once with `Ok(None)` (a newer request has made it moot).
+/// As [`sample`], but `should_stop` is asked before every Langevin step and between chunks of
+/// chains within one (so a step of a large goal stops promptly too); when it answers true the run
+/// ends at once with `Ok(None)` (a newer request has made it moot).
 pub fn sample_until(
     scene: &Scene,
     goal: &Goal,
@@ -231,6 +288,7 @@ pub fn sample_until(
     should_stop: &dyn Fn() -> bool,
 ) -> Result<Option<SampleResult>> {
     settings.check()?;
+    settings.check_limits(goal)?;
     let problem = Problem::new(scene, goal, models, settings)?;
     // A batch is judged as its chains are: by what fails (terms that do not hold, physical
     // violations), then by the energy of its best chain.
@@ -520,6 +578,19 @@ impl<'a> Problem<'a> {
 
     /// Energies and gradients of `n_batch` layouts (`centers` holds n_batch × n_objects centres).
     fn evaluate(&self, centers: &[[f64; 2]], n_batch: usize, buf: &mut Buffers, out: &mut Evaluation) {
+        self.evaluate_until(centers, n_batch, buf, out, &|| false);
+    }
+
+    /// As `evaluate`, asking `should_stop` between chunks of the energies' batched calls; false
+    /// (and `out` partly written) when it answered true.
+    fn evaluate_until(
+        &self,
+        centers: &[[f64; 2]],
+        n_batch: usize,
+        buf: &mut Buffers,
+        out: &mut Evaluation,
+        should_stop: &dyn Fn() -> bool,
+    ) -> bool {
         let n_obj = self.n_objects();
         let n_terms = self.terms.len();
         out.grad[..n_batch * n_obj].iter_mut().for_each(|g| *g = [0.0; 2]);
@@ -539,12 +610,18 @@ impl<'a> Problem<'a> {
                             reference_size: self.size_f32[r],
                         }));
                     }
-                    energy.energy_and_grad(
-                        &buf.pairs,
-                        &mut buf.energy[..rows],
-                        &mut buf.grad_a[..rows],
-                        &mut buf.grad_b[..rows],
-                    );
+                    for lo in (0..rows).step_by(ROWS_PER_CHECK) {
+                        if should_stop() {
+                            return false;
+                        }
+                        let hi = (lo + ROWS_PER_CHECK).min(rows);
+                        energy.energy_and_grad(
+                            &buf.pairs[lo..hi],
+                            &mut buf.energy[lo..hi],
+                            &mut buf.grad_a[lo..hi],
+                            &mut buf.grad_b[lo..hi],
+                        );
+                    }
                     let inv = 1.0 / pairs.len() as f64;
                     for b in 0..n_batch {
                         let (mut sum, mut effective, mut worst) = (0.0, 0.0, f64::NEG_INFINITY);
@@ -569,18 +646,25 @@ impl<'a> Problem<'a> {
                     }
                 }
                 ResolvedTerm::Shape { energy, members, .. } => {
-                    let rows = members.len() * n_batch;
                     buf.set_centers.clear();
                     for b in 0..n_batch {
                         let layout = &centers[b * n_obj..(b + 1) * n_obj];
                         buf.set_centers.extend(members.iter().map(|&m| f32c(layout[m])));
                     }
-                    energy.energy_and_grad(
-                        &buf.set_centers,
-                        members.len(),
-                        &mut buf.energy[..n_batch],
-                        &mut buf.grad_a[..rows],
-                    );
+                    let n = members.len();
+                    let sets_per_check = (SHAPE_WORK_PER_CHECK / (n * n)).max(1);
+                    for lo in (0..n_batch).step_by(sets_per_check) {
+                        if should_stop() {
+                            return false;
+                        }
+                        let hi = (lo + sets_per_check).min(n_batch);
+                        energy.energy_and_grad(
+                            &buf.set_centers[lo * n..hi * n],
+                            n,
+                            &mut buf.energy[lo..hi],
+                            &mut buf.grad_a[lo * n..hi * n],
+                        );
+                    }
                     for b in 0..n_batch {
                         let e = f64::from(buf.energy[b]);
                         let (e_min, pulls) = term.floored(e);
@@ -607,6 +691,7 @@ impl<'a> Problem<'a> {
             out.prior[b] = prior;
             out.n_physical[b] = n_physical;
         }
+        true
     }
 
     /// The physical priors of one layout: adds their gradient into `grad`, returns their energy and the
@@ -731,7 +816,9 @@ impl<'a> Problem<'a> {
             if should_stop() {
                 return None;
             }
-            self.evaluate(&centers, n_chains, &mut buf, &mut eval);
+            if !self.evaluate_until(&centers, n_chains, &mut buf, &mut eval, should_stop) {
+                return None;
+            }
             if s.record_frames {
                 for chain in 0..n_chains {
                     traj.extend(self.movable.iter().map(|&i| centers[chain * n_obj + i]));

@@ -8,7 +8,9 @@ mod grounding;
 mod plan;
 #[cfg(feature = "rerun")]
 mod record;
+mod sampler_limits;
 mod scene_files;
 mod server;
+mod server_limits;
 mod teach;
 mod truth;

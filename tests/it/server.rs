@@ -74,7 +74,7 @@ impl ShapeEnergy for Cluster {
     }
 }
 
-fn test_library() -> Library {
+pub(crate) fn test_library() -> Library {
     let card = |name: &str, kind, words: &[&str]| ConceptCard {
         name: name.into(),
         kind,
@@ -98,14 +98,14 @@ fn test_library() -> Library {
     .expect("test library")
 }
 
-fn temp_dir(tag: &str) -> PathBuf {
+pub(crate) fn temp_dir(tag: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("srem-it-server-{tag}-{}", std::process::id()));
     std::fs::remove_dir_all(&dir).ok();
     std::fs::create_dir_all(&dir).expect("temp dir");
     dir
 }
 
-fn config(scenes_dir: PathBuf) -> ServeConfig {
+pub(crate) fn config(scenes_dir: PathBuf) -> ServeConfig {
     ServeConfig::new(test_library(), scenes_dir).expect("config")
 }
 
@@ -201,12 +201,12 @@ async fn web_dir_serves_from_disk() {
     assert_eq!(get(app, "/missing.css").await.0, StatusCode::NOT_FOUND);
 }
 
-struct Client {
-    socket: tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>>,
+pub(crate) struct Client {
+    pub(crate) socket: tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>>,
 }
 
 impl Client {
-    async fn connect(addr: std::net::SocketAddr) -> (Client, Value) {
+    pub(crate) async fn connect(addr: std::net::SocketAddr) -> (Client, Value) {
         let (socket, _) = tokio_tungstenite::connect_async(format!("ws://{addr}/ws"))
             .await
             .expect("connect");
@@ -216,7 +216,7 @@ impl Client {
         (client, welcome)
     }
 
-    async fn send(&mut self, value: Value) {
+    pub(crate) async fn send(&mut self, value: Value) {
         self.send_text(value.to_string()).await;
     }
 
@@ -224,7 +224,7 @@ impl Client {
         self.socket.send(Message::Text(text.into())).await.expect("send");
     }
 
-    async fn recv(&mut self) -> Value {
+    pub(crate) async fn recv(&mut self) -> Value {
         loop {
             let msg = tokio::time::timeout(Duration::from_secs(60), self.socket.next())
                 .await
@@ -238,7 +238,7 @@ impl Client {
     }
 
     /// The next message of type `kind` for request `id`, skipping others.
-    async fn recv_for(&mut self, id: u64, kinds: &[&str]) -> Value {
+    pub(crate) async fn recv_for(&mut self, id: u64, kinds: &[&str]) -> Value {
         loop {
             let v = self.recv().await;
             if v["id"].as_u64() == Some(id) && kinds.iter().any(|k| v["type"] == *k) {
@@ -248,12 +248,12 @@ impl Client {
     }
 }
 
-async fn start(cfg: ServeConfig) -> std::net::SocketAddr {
+pub(crate) async fn start(cfg: ServeConfig) -> std::net::SocketAddr {
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0")
         .await
         .expect("bind loopback");
     let addr = listener.local_addr().expect("addr");
-    tokio::spawn(async move { axum::serve(listener, router(cfg)).await });
+    tokio::spawn(async move { axum::serve(listener, srem::serve::app(cfg)).await });
     addr
 }
 
@@ -338,7 +338,7 @@ async fn scenes_are_saved_opened_and_listed_by_checked_names_only() {
 }
 
 /// A scene of three cubes for the planning tests.
-fn three_cubes() -> Value {
+pub(crate) fn three_cubes() -> Value {
     let cube = |id: &str, color: &str, y: f64| json!({ "id": id, "category": "cube", "color": color, "size": [0.04, 0.04, 0.04], "position": [0.5, y, 0.02], "yaw": 0.0 });
     json!({ "version": 1, "workspace": { "x": [0.25, 0.75], "y": [-0.5, 0.5] },
             "objects": [cube("r", "red", 0.3), cube("b", "blue", 0.0), cube("g", "green", -0.3)] })

@@ -138,7 +138,7 @@ async fn time_plans(config: ServeConfig, instruction: &str, repeats: usize) -> a
         .await
         .context("cannot bind loopback")?;
     let addr = listener.local_addr()?;
-    let server = tokio::spawn(async move { axum::serve(listener, super::router(config)).await });
+    let server = tokio::spawn(async move { axum::serve(listener, super::app(config)).await });
     let (mut socket, _) = tokio_tungstenite::connect_async(format!("ws://{addr}/ws"))
         .await
         .context("cannot connect to the server")?;

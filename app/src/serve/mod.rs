@@ -1,16 +1,22 @@
 //! `srem serve`: the browser workbench. One page (embedded `web/` files, or a folder on disk while
 //! editing) and a WebSocket JSON API, with one session per browser tab.
 //!
-//! The server binds 127.0.0.1 unless told otherwise. Nothing a browser sends is used as a path,
+//! The server binds 127.0.0.1 unless told otherwise, and answers pages of its own origin only, with
+//! a token when asked (`guard`); what one request may ask is capped (`limits`), and jobs share
+//! slots across tabs (`jobs`). Nothing a browser sends is used as a path,
 //! except a scene name, which `scenes::path_of` keeps inside the scenes folder, and a concept name
 //! (checked by `srem_core::is_concept_name`), which names its files in the library folder.
 
 pub mod assets;
 pub mod bench;
+pub mod guard;
+pub mod jobs;
+pub mod limits;
 pub mod planning;
 pub mod protocol;
 pub mod scenes;
 mod session;
+pub mod stress;
 pub mod teaching;
 
 use std::net::SocketAddr;
@@ -19,6 +25,7 @@ use std::sync::{Arc, Mutex, RwLock};
 
 use anyhow::Context as _;
 use axum::Router;
+use axum::extract::connect_info::IntoMakeServiceWithConnectInfo;
 use axum::extract::{State, WebSocketUpgrade};
 use axum::http::{StatusCode, Uri, header};
 use axum::response::{IntoResponse, Response};
@@ -27,10 +34,6 @@ use srem_core::{Library, Scene};
 
 /// The scene a tab starts on when nothing else is chosen.
 pub const DEFAULT_SCENE_JSON: &str = include_str!("../../../scenes/default.scene.json");
-
-/// The tungstenite frame limit: far above `protocol::MAX_MESSAGE_BYTES`, so an oversized message
-/// is read and answered with an error instead of closing the connection.
-const SOCKET_MESSAGE_LIMIT: usize = 64 << 20;
 
 /// Arguments of `srem serve`.
 #[derive(Debug, Clone, clap::Args)]
@@ -51,6 +54,14 @@ pub struct ServeArgs {
     /// Serve the page from this folder on disk instead of the embedded copy (while editing `web/`).
     #[arg(long)]
     pub web_dir: Option<PathBuf>,
+    /// Require this access token on the WebSocket and the API (`auto`: a random one); the printed
+    /// URL carries it. Required when `--bind` is not a loopback address.
+    #[arg(long, value_name = "auto|VALUE")]
+    pub token: Option<String>,
+    /// A further origin whose pages may connect, as the browser writes it (`http://host:port`);
+    /// repeat for several. The server's own address is always allowed.
+    #[arg(long, value_name = "ORIGIN")]
+    pub allow_origin: Vec<String>,
 }
 
 /// What the server needs, shared by every session.
@@ -66,6 +77,10 @@ pub struct ServeConfig {
     pub web_dir: Option<PathBuf>,
     /// The scene a new tab starts on.
     pub default_scene: Scene,
+    /// Who may connect: the token and the origins allowed besides the server's own.
+    pub access: guard::Access,
+    /// Plans, landscapes and samples running at once across every tab (the cores given).
+    pub plan_slots: usize,
 }
 
 impl ServeConfig {
@@ -78,6 +93,8 @@ impl ServeConfig {
             scenes_dir,
             web_dir: None,
             default_scene,
+            access: guard::Access::default(),
+            plan_slots: std::thread::available_parallelism().map_or(1, |n| n.get()),
         })
     }
 }
@@ -92,16 +109,23 @@ pub struct Shared {
     library_write: Mutex<()>,
     /// Told whenever the library changes, so every tab can refresh its concept list.
     library_changed: tokio::sync::broadcast::Sender<()>,
+    /// Slots of the plans, landscapes, samples and recordings of every tab.
+    plan_slots: Arc<jobs::Slots>,
+    /// Slots of the trainings of every tab (`limits::MAX_TRAININGS`).
+    train_slots: Arc<jobs::Slots>,
 }
 
 impl Shared {
     fn new(config: ServeConfig) -> Self {
         let library = RwLock::new(Arc::new(config.library.clone()));
+        let plan_slots = jobs::Slots::new(config.plan_slots);
         Shared {
             config,
             library,
             library_write: Mutex::new(()),
             library_changed: tokio::sync::broadcast::channel(16).0,
+            plan_slots,
+            train_slots: jobs::Slots::new(limits::MAX_TRAININGS),
         }
     }
 
@@ -125,9 +149,11 @@ impl Shared {
 
 type AppState = Arc<Shared>;
 
-/// The whole HTTP surface: `/` and the page's files, `/api/health`, and `/ws`.
+/// The whole HTTP surface: `/` and the page's files, `/api/health`, and `/ws`, behind the
+/// `guard` (which needs each connection's `guard::Peer`: serve it with [`app`]).
 pub fn router(config: ServeConfig) -> Router {
     let web_dir = config.web_dir.clone();
+    let state = Arc::new(Shared::new(config));
     let router = Router::new()
         .route("/ws", get(websocket))
         .route("/api/health", get(health));
@@ -135,7 +161,14 @@ pub fn router(config: ServeConfig) -> Router {
         Some(dir) => router.fallback_service(tower_http::services::ServeDir::new(dir)),
         None => router.fallback(get(embedded_file)),
     };
-    router.with_state(Arc::new(Shared::new(config)))
+    router
+        .layer(axum::middleware::from_fn_with_state(state.clone(), guard::check))
+        .with_state(state)
+}
+
+/// The router as `axum::serve` takes it, recording each connection's two ends for the guard.
+pub fn app(config: ServeConfig) -> IntoMakeServiceWithConnectInfo<Router, guard::Peer> {
+    router(config).into_make_service_with_connect_info::<guard::Peer>()
 }
 
 async fn embedded_file(uri: Uri) -> Response {
@@ -151,12 +184,16 @@ async fn embedded_file(uri: Uri) -> Response {
 
 async fn health(State(state): State<AppState>) -> Response {
     let concepts: Vec<_> = state.library().concepts().iter().map(|c| c.card.name.clone()).collect();
-    axum::Json(serde_json::json!({ "ok": true, "concepts": concepts })).into_response()
+    let jobs = serde_json::json!({
+        "plans_running": state.plan_slots.running(), "plans_queued": state.plan_slots.queued(),
+        "trainings_running": state.train_slots.running(), "trainings_queued": state.train_slots.queued(),
+    });
+    axum::Json(serde_json::json!({ "ok": true, "concepts": concepts, "jobs": jobs })).into_response()
 }
 
 async fn websocket(ws: WebSocketUpgrade, State(state): State<AppState>) -> Response {
-    ws.max_message_size(SOCKET_MESSAGE_LIMIT)
-        .max_frame_size(SOCKET_MESSAGE_LIMIT)
+    ws.max_message_size(limits::SOCKET_MESSAGE_BYTES)
+        .max_frame_size(limits::SOCKET_MESSAGE_BYTES)
         .on_upgrade(move |socket| session::run(socket, state))
 }
 
@@ -165,6 +202,25 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     let library = crate::library_files::load_library(args.library.as_deref())?;
     let mut config = ServeConfig::new(library, args.scenes.clone())?;
     config.web_dir = args.web_dir.clone();
+    config.access = guard::Access {
+        token: match args.token.as_deref() {
+            Some("auto") => Some(guard::random_token()),
+            Some(value) => {
+                anyhow::ensure!(
+                    value.len() >= 8 && value.bytes().all(|b| b.is_ascii_alphanumeric() || b"-_.~".contains(&b)),
+                    "--token: use `auto` or at least 8 letters, digits, '-', '_', '.' or '~'"
+                );
+                Some(value.to_string())
+            }
+            None => None,
+        },
+        allowed_origins: args.allow_origin.clone(),
+    };
+    anyhow::ensure!(
+        args.bind.is_loopback() || config.access.token.is_some(),
+        "--bind {}: other machines could reach the server, so it needs an access token: add --token auto",
+        args.bind
+    );
     config.library_dir = Some(crate::library_files::library_dir(args.library.as_deref()));
     if let Some(dir) = &config.web_dir {
         anyhow::ensure!(
@@ -187,8 +243,13 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
             .filter(|c| c.energy.is_none())
             .map(|c| c.card.name.clone())
             .collect();
+        let query = config
+            .access
+            .token
+            .as_ref()
+            .map_or_else(String::new, |t| format!("?token={t}"));
         eprintln!(
-            "SREM Workbench: open http://{local}/ (scenes folder {}, concepts taught into {})",
+            "SREM Workbench: open http://{local}/{query} (scenes folder {}, concepts taught into {})",
             config.scenes_dir.display(),
             config.library_dir.as_deref().unwrap_or(Path::new("-")).display()
         );
@@ -198,7 +259,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
                 untrained.join(", ")
             );
         }
-        axum::serve(listener, router(config))
+        axum::serve(listener, app(config))
             .with_graceful_shutdown(async {
                 tokio::signal::ctrl_c().await.ok();
             })

@@ -10,8 +10,7 @@ use serde_json::Value;
 use super::planning::{ChainEnd, Frame, Settings};
 use super::teaching::ConceptSample;
 
-/// Largest text message the server reads; a longer one gets an `error` reply.
-pub const MAX_MESSAGE_BYTES: usize = 1 << 20;
+pub use super::limits::MAX_MESSAGE_BYTES;
 
 /// What the page sends.
 #[derive(Debug, Clone, Deserialize)]
@@ -392,6 +391,14 @@ pub enum ServerMsg {
         grad: Vec<[f32; 2]>,
         /// Smallest and largest energy.
         range: [f32; 2],
+    },
+    /// A job waits for a slot (trainings: one at a time across every tab); sent again whenever
+    /// its place changes.
+    Queued {
+        /// Request id.
+        id: u64,
+        /// Its place in the queue, 1 = next to run.
+        position: usize,
     },
     /// A training run has started.
     TrainStarted {

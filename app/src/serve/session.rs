@@ -15,11 +15,12 @@ use srem_core::{Goal, Program, Scene, Term};
 use tokio::sync::mpsc;
 
 use super::AppState;
+use super::jobs::off_runtime;
 use super::planning::{self, Settings};
 use super::protocol::{
     ClientMsg, ErrorBody, MAX_MESSAGE_BYTES, PhraseGrounding, ServerMsg, TeachInfo, TermInfo, TermVerdict,
 };
-use super::{scenes, teaching};
+use super::{limits, scenes, teaching};
 
 /// Frames per `frames` message.
 const FRAMES_PER_MESSAGE: usize = 10;
@@ -154,7 +155,8 @@ impl Session {
     }
 
     async fn welcome(&self) {
-        let scenes = scenes::list(&self.state.config.scenes_dir).unwrap_or_default();
+        let dir = self.state.config.scenes_dir.clone();
+        let scenes = off_runtime(move || scenes::list(&dir)).await.unwrap_or_default();
         let concepts = teaching::concept_summaries(&self.state.library());
         let dir = self.state.config.library_dir.as_ref();
         let teach = TeachInfo {
@@ -216,7 +218,7 @@ impl Session {
                 self.landscape(id, &text, &object, term, centers, cells.unwrap_or(DEFAULT_CELLS), step)
                     .await
             }
-            ClientMsg::ListScenes { id } => match scenes::list(&self.state.config.scenes_dir) {
+            ClientMsg::ListScenes { id } => match off_runtime(self.scenes_job(scenes::list)).await {
                 Ok(names) => self.send(ServerMsg::Scenes { id, names }).await,
                 Err(err) => {
                     self.send(ServerMsg::Error {
@@ -226,7 +228,12 @@ impl Session {
                     .await
                 }
             },
-            ClientMsg::OpenScene { id, name } => match scenes::open(&self.state.config.scenes_dir, &name) {
+            ClientMsg::OpenScene { id, name } => match off_runtime(self.scenes_job({
+                let name = name.clone();
+                move |dir| scenes::open(dir, &name).and_then(|scene| limits::check_scene(&scene).map(|()| scene))
+            }))
+            .await
+            {
                 Ok(scene) => self.replace_scene(id, scene, Some(name), None).await,
                 Err(err) => {
                     self.send(ServerMsg::Error {
@@ -237,9 +244,13 @@ impl Session {
                 }
             },
             ClientMsg::SaveScene { id, name, scene } => {
-                let result = Scene::from_value(&scene, "")
-                    .map_err(anyhow::Error::from)
-                    .and_then(|scene| scenes::save(&self.state.config.scenes_dir, &name, &scene));
+                let to_save = name.clone();
+                let result = off_runtime(self.scenes_job(move |dir| {
+                    let scene = Scene::from_value(&scene, "")?;
+                    limits::check_scene(&scene)?;
+                    scenes::save(dir, &to_save, &scene)
+                }))
+                .await;
                 match result {
                     Ok(()) => self.send(ServerMsg::Saved { id, name }).await,
                     Err(err) => {
@@ -266,15 +277,19 @@ impl Session {
                 examples,
                 seed,
                 steps,
-            } => self.train(id, &examples, seed, steps).await,
+            } => self.train(id, examples, seed, steps).await,
             ClientMsg::CancelTraining => {
                 self.train_generation.fetch_add(1, Ordering::SeqCst);
             }
             ClientMsg::ListConcepts { id } => self.send_concepts(id).await,
             ClientMsg::RemoveConcept { id, name } => {
-                let result = self
-                    .library_dir()
-                    .and_then(|dir| teaching::remove(&self.state, &dir, &name));
+                let result = match self.library_dir() {
+                    Ok(dir) => {
+                        let state = self.state.clone();
+                        off_runtime(move || teaching::remove(&state, &dir, &name)).await
+                    }
+                    Err(err) => Err(err),
+                };
                 self.after_library_change(id, result).await
             }
             ClientMsg::RenameConcept {
@@ -283,9 +298,13 @@ impl Session {
                 new_name,
                 words,
             } => {
-                let result = self
-                    .library_dir()
-                    .and_then(|dir| teaching::rename(&self.state, &dir, &name, &new_name, words));
+                let result = match self.library_dir() {
+                    Ok(dir) => {
+                        let state = self.state.clone();
+                        off_runtime(move || teaching::rename(&state, &dir, &name, &new_name, words)).await
+                    }
+                    Err(err) => Err(err),
+                };
                 self.after_library_change(id, result).await
             }
             ClientMsg::ConceptSamples {
@@ -323,11 +342,18 @@ impl Session {
                 self.record_plan(id, text, settings.unwrap_or_default()).await
             }
             ClientMsg::SaveExamples { id, examples } => {
-                let result = self.library_dir().and_then(|dir| {
-                    let set = teaching::checked_example_set(&examples, &dir)?;
-                    teaching::save_examples(&self.state, &dir, &set)?;
-                    Ok(set.concept)
-                });
+                let result = match self.library_dir() {
+                    Ok(dir) => {
+                        let state = self.state.clone();
+                        off_runtime(move || {
+                            let set = teaching::checked_example_set(&examples, &dir)?;
+                            teaching::save_examples(&state, &dir, &set)?;
+                            Ok(set.concept)
+                        })
+                        .await
+                    }
+                    Err(err) => Err(err),
+                };
                 match result {
                     Ok(name) => self.send(ServerMsg::ExamplesSaved { id, name }).await,
                     Err(err) => self.send_error(id, &err).await,
@@ -342,6 +368,15 @@ impl Session {
             error: error_body(err),
         })
         .await
+    }
+
+    /// `work` on the scenes folder, ready for `off_runtime`.
+    fn scenes_job<T>(
+        &self,
+        work: impl FnOnce(&std::path::Path) -> anyhow::Result<T> + Send + 'static,
+    ) -> impl FnOnce() -> anyhow::Result<T> + Send + 'static {
+        let dir = self.state.config.scenes_dir.clone();
+        move || work(&dir)
     }
 
     /// The folder teaching writes into, or why there is none.
@@ -365,18 +400,16 @@ impl Session {
         }
     }
 
-    async fn train(&self, id: u64, examples: &Value, seed: u64, steps: Option<usize>) {
-        let checked = self
-            .library_dir()
-            .and_then(|dir| Ok((teaching::checked_example_set(examples, &dir)?, dir)));
+    async fn train(&self, id: u64, examples: Value, seed: u64, steps: Option<usize>) {
+        let checked = match self.library_dir() {
+            Ok(dir) => off_runtime(move || Ok((teaching::checked_example_set(&examples, &dir)?, dir))).await,
+            Err(err) => Err(err),
+        };
         let (set, dir) = match checked {
             Ok(found) => found,
             Err(err) => return self.send_error(id, &err).await,
         };
-        if let Some(steps) = steps
-            && !(1..=20_000).contains(&steps)
-        {
-            let err = anyhow::anyhow!("steps: {steps} is not in 1..=20000");
+        if let Some(Err(err)) = steps.map(limits::check_train_steps) {
             return self.send_error(id, &err).await;
         }
         let settings = srem_core::TrainSettings {
@@ -388,8 +421,17 @@ impl Session {
         // Only a request that will run replaces (cancels) this tab's older training.
         let generation = self.train_generation.fetch_add(1, Ordering::SeqCst) + 1;
         let (state, tx, counter) = (self.state.clone(), self.tx.clone(), self.train_generation.clone());
+        let slots = self.state.train_slots.clone();
         tokio::task::spawn_blocking(move || {
             let stale = || counter.load(Ordering::SeqCst) != generation;
+            // One training at a time across every tab; the others wait, told their place.
+            let mut queued = |position| {
+                tx.blocking_send(ServerMsg::Queued { id, position }).ok();
+            };
+            let Some(_slot) = slots.acquire(&stale, &mut queued) else {
+                tx.blocking_send(ServerMsg::Cancelled { id }).ok();
+                return;
+            };
             let mut started = false;
             let mut on_progress = |p: &srem_core::TrainProgress| {
                 if !started {
@@ -432,8 +474,13 @@ impl Session {
         let (scene, library, tx) = (self.scene.clone(), self.state.library(), self.tx.clone());
         let generation = self.record_generation.fetch_add(1, Ordering::SeqCst) + 1;
         let counter = self.record_generation.clone();
+        let slots = self.state.plan_slots.clone();
         tokio::task::spawn_blocking(move || {
             let stale = || counter.load(Ordering::SeqCst) != generation;
+            let Some(_slot) = slots.acquire(&stale, &mut |_| {}) else {
+                tx.blocking_send(ServerMsg::Cancelled { id }).ok();
+                return;
+            };
             let result = planning::recording(&scene, &goal, &library, &settings, &text, &stale);
             let msg = job_reply(id, result, |bytes| ServerMsg::Recording {
                 id,
@@ -447,8 +494,13 @@ impl Session {
     async fn concept_samples(&self, id: u64, name: String, count: usize, n_members: usize, seed: u64) {
         let generation = self.samples_generation.fetch_add(1, Ordering::SeqCst) + 1;
         let (library, tx, counter) = (self.state.library(), self.tx.clone(), self.samples_generation.clone());
+        let slots = self.state.plan_slots.clone();
         tokio::task::spawn_blocking(move || {
             let stale = || counter.load(Ordering::SeqCst) != generation;
+            let Some(_slot) = slots.acquire(&stale, &mut |_| {}) else {
+                tx.blocking_send(ServerMsg::Cancelled { id }).ok();
+                return;
+            };
             let result = teaching::concept_samples(&library, &name, count, n_members, seed, &stale);
             let msg = job_reply(id, result, |samples| ServerMsg::ConceptSamples { id, name, samples });
             tx.blocking_send(msg).ok();
@@ -459,6 +511,7 @@ impl Session {
         let library = self.state.library();
         let prepared = Scene::from_value(&request.scene, "scene.")
             .map_err(anyhow::Error::from)
+            .and_then(|scene| limits::check_scene(&scene).map(|()| scene))
             .and_then(|scene| {
                 let goal = teaching::concept_goal(
                     &library,
@@ -488,7 +541,10 @@ impl Session {
 
     async fn set_scene(&mut self, id: u64, scene: &Value, name: Option<String>, instruction: Option<String>) {
         match Scene::from_value(scene, "") {
-            Ok(scene) => self.replace_scene(id, scene, name, instruction).await,
+            Ok(scene) => match limits::check_scene(&scene) {
+                Ok(()) => self.replace_scene(id, scene, name, instruction).await,
+                Err(err) => self.send_error(id, &err).await,
+            },
             Err(err) => {
                 self.send(ServerMsg::Error {
                     id: Some(id),
@@ -597,6 +653,9 @@ impl Session {
             Ok((_, goal)) => goal,
             Err(error) => return self.send(ServerMsg::Error { id: Some(id), error }).await,
         };
+        if let Err(err) = limits::check_goal(&goal, &settings.to_sampler()) {
+            return self.send_error(id, &err).await;
+        }
         let terms = self.term_infos(&goal);
         let movable = ids(&self.scene, &goal.movable);
         self.send(ServerMsg::PlanStarted {
@@ -612,8 +671,14 @@ impl Session {
             self.tx.clone(),
             self.plan_generation.clone(),
         );
+        let slots = self.state.plan_slots.clone();
         tokio::task::spawn_blocking(move || {
             let stale = || counter.load(Ordering::SeqCst) != generation;
+            // At most as many plans as the server has cores; a plan waits for one.
+            let Some(_slot) = slots.acquire(&stale, &mut |_| {}) else {
+                tx.blocking_send(ServerMsg::Cancelled { id }).ok();
+                return;
+            };
             let msg = match planning::plan(&scene, &goal, &library, &settings, &stale) {
                 Ok(Some(outcome)) => {
                     for chunk in outcome.frames.chunks(FRAMES_PER_MESSAGE) {
@@ -658,6 +723,13 @@ impl Session {
             Ok((_, goal)) => goal,
             Err(error) => return self.send(ServerMsg::Error { id: Some(id), error }).await,
         };
+        let no_trajectory = srem_core::SamplerSettings {
+            record_frames: false,
+            ..srem_core::SamplerSettings::default()
+        };
+        if let Err(err) = limits::check_goal(&goal, &no_trajectory) {
+            return self.send_error(id, &err).await;
+        }
         let Some(object_idx) = self.scene.index_of(object) else {
             return self
                 .reply_error(Some(id), "input", format!("no object {object:?} in the scene"))
@@ -702,8 +774,13 @@ impl Session {
         let generation = self.landscape_generation.fetch_add(1, Ordering::SeqCst) + 1;
         let (tx, counter) = (self.tx.clone(), self.landscape_generation.clone());
         let (term, cells) = (query.term_idx, query.n_cells);
+        let slots = self.state.plan_slots.clone();
         tokio::task::spawn_blocking(move || {
             let stale = || counter.load(Ordering::SeqCst) != generation;
+            let Some(_slot) = slots.acquire(&stale, &mut |_| {}) else {
+                tx.blocking_send(ServerMsg::Cancelled { id }).ok();
+                return;
+            };
             let msg = match srem_core::landscape(&scene, &centers, &goal, &library, query, &stale) {
                 Ok(Some(l)) => {
                     let range = l.energy_range();

@@ -45,6 +45,7 @@ pub fn concept_summaries(library: &Library) -> Vec<Value> {
 pub fn checked_example_set(examples: &Value, dir: &Path) -> anyhow::Result<ExampleSet> {
     let text = serde_json::to_string(examples).context("examples: not JSON")?;
     let set = ExampleSet::from_json(&text).context("examples")?;
+    super::limits::check_example_set(&set)?;
     let cards = cards_for_change(dir)?;
     check_addable(&cards, &set.concept, set.kind, &set.words)?;
     Ok(set)
@@ -59,21 +60,26 @@ pub fn train_into_library(
     set: &ExampleSet,
     settings: &TrainSettings,
     on_progress: &mut dyn FnMut(&TrainProgress),
-    should_stop: &dyn Fn() -> bool,
+    should_stop: &(dyn Fn() -> bool + Sync),
 ) -> anyhow::Result<Option<(TrainedConcept, f64)>> {
     let start = Instant::now();
     let mut last_sent: Option<Instant> = None;
-    let result = srem_core::train_concept(set, settings, &mut |p| {
-        if should_stop() {
-            return false;
-        }
-        let due = last_sent.is_none_or(|t| t.elapsed() >= PROGRESS_INTERVAL);
-        if due || !p.samples.is_empty() || p.step == p.n_steps {
-            last_sent = Some(Instant::now());
-            on_progress(p);
-        }
-        true
-    });
+    let result = srem_core::train_concept_until(
+        set,
+        settings,
+        &mut |p| {
+            if should_stop() {
+                return false;
+            }
+            let due = last_sent.is_none_or(|t| t.elapsed() >= PROGRESS_INTERVAL);
+            if due || !p.samples.is_empty() || p.step == p.n_steps {
+                last_sent = Some(Instant::now());
+                on_progress(p);
+            }
+            true
+        },
+        should_stop,
+    );
     if should_stop() {
         return Ok(None);
     }

@@ -269,12 +269,24 @@ pub fn train_concept(
     settings: &TrainSettings,
     progress: &mut dyn FnMut(&TrainProgress) -> bool,
 ) -> Result<TrainedConcept> {
+    train_concept_until(set, settings, progress, &|| false)
+}
+
+/// As [`train_concept`], and `should_stop` is also asked within a step (between the Langevin
+/// iterations of a shape's negatives, and during calibration), so a step that takes long stops
+/// promptly too; the run then ends with the same error as a cancelled one.
+pub fn train_concept_until(
+    set: &ExampleSet,
+    settings: &TrainSettings,
+    progress: &mut dyn FnMut(&TrainProgress) -> bool,
+    should_stop: &(dyn Fn() -> bool + Sync),
+) -> Result<TrainedConcept> {
     let contains = set.subjects_overlap_references();
     let hyper = Hyper::new(set.kind, set.examples.len(), contains, settings);
     let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
     let outcome = match set.kind {
         ConceptKind::Relation => relation::train(set, &hyper, &mut rng, progress)?,
-        ConceptKind::Shape => shape::train(set, &hyper, &mut rng, progress)?,
+        ConceptKind::Shape => shape::train(set, &hyper, &mut rng, progress, should_stop)?,
     };
     let mut figures = outcome.figures;
     figures["seed"] = serde_json::json!(settings.seed);

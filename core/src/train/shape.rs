@@ -68,6 +68,7 @@ pub(crate) fn langevin(
     n: usize,
     hyper: &Hyper,
     rng: &mut ChaCha8Rng,
+    should_stop: &(dyn Fn() -> bool + Sync),
 ) -> Vec<[f32; 2]> {
     let sigma = hyper.noise_metres();
     let per_step = neg.len() * n;
@@ -80,7 +81,7 @@ pub(crate) fn langevin(
     let mut pre = vec![[0.0f32; 2]; per_step];
     let sets_per_thread = neg.len().div_ceil(hyper.threads.max(1)).max(1);
     if sets_per_thread >= neg.len() {
-        langevin_sets(net, neg, n, hyper, &noise, 0, per_step, &mut pre);
+        langevin_sets(net, neg, n, hyper, &noise, 0, per_step, &mut pre, should_stop);
         return pre;
     }
     std::thread::scope(|scope| {
@@ -90,7 +91,19 @@ pub(crate) fn langevin(
             .enumerate()
         {
             let noise = &noise;
-            scope.spawn(move || langevin_sets(net, sets, n, hyper, noise, k * sets_per_thread * n, per_step, pre));
+            scope.spawn(move || {
+                langevin_sets(
+                    net,
+                    sets,
+                    n,
+                    hyper,
+                    noise,
+                    k * sets_per_thread * n,
+                    per_step,
+                    pre,
+                    should_stop,
+                )
+            });
         }
     });
     pre
@@ -107,12 +120,17 @@ fn langevin_sets(
     first: usize,
     per_step: usize,
     pre: &mut [[f32; 2]],
+    should_stop: &(dyn Fn() -> bool + Sync),
 ) {
     let eta = hyper.step_metres();
     let mut flat: Vec<[f32; 2]> = neg.iter().flat_map(|s| s.centers.iter().copied()).collect();
     let mut energy = vec![0.0; neg.len()];
     let mut grad = vec![[0.0; 2]; flat.len()];
     for t in 0..hyper.langevin_steps {
+        // The caller sees the stop too and throws these negatives away.
+        if should_stop() {
+            return;
+        }
         let step_noise = &noise[t * per_step + first..t * per_step + first + flat.len()];
         for (c, z) in flat.iter_mut().zip(step_noise) {
             c[0] += z[0];
@@ -139,6 +157,7 @@ pub(crate) fn train(
     hyper: &Hyper,
     rng: &mut ChaCha8Rng,
     progress: &mut dyn FnMut(&TrainProgress) -> bool,
+    should_stop: &(dyn Fn() -> bool + Sync),
 ) -> Result<Outcome> {
     let device = Device::flex().autodiff();
     let positives = data::shape_positives(set)?;
@@ -193,7 +212,10 @@ pub(crate) fn train(
             q.centers = data::set_start(p, rng);
         }
         let mut pre: Vec<[f32; 2]> = neg[..n_raw].iter().flat_map(|q| q.centers.iter().copied()).collect();
-        pre.extend(langevin(&net, &mut neg[n_raw..], n, hyper, rng));
+        pre.extend(langevin(&net, &mut neg[n_raw..], n, hyper, rng, should_stop));
+        if should_stop() {
+            return Err(cancelled());
+        }
         let flat: Vec<[f32; 2]> = neg.iter().flat_map(|s| s.centers.iter().copied()).collect();
         let mut energy = vec![0.0; b];
         let mut v = vec![[0.0; 2]; flat.len()];
@@ -278,6 +300,9 @@ pub(crate) fn train(
     let net = model.to_inference(&config)?;
     let (mut e_pos, mut e_rand) = (Vec::new(), Vec::new());
     for i in 0..512 {
+        if i % 32 == 0 && should_stop() {
+            return Err(cancelled());
+        }
         let p = data::augment_set(&positives[i % positives.len()], true, rng);
         let n = p.centers.len();
         let r = data::set_start(

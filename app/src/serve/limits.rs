@@ -1,0 +1,83 @@
+//! Every cap the server puts on what one request may ask, in one place, and the checks that apply
+//! them. Each refusal names its limit and the value asked for; the planner's own limits (shape
+//! members, relation pairs, terms, trajectory memory) are `srem_core::SamplerSettings::check_limits`.
+//!
+//! Together they bound one request's memory (a scene of `MAX_SCENE_OBJECTS`, a trajectory of
+//! `srem_core::MAX_TRAJECTORY_VALUES`) and, with the planner's checks inside a step, keep a running
+//! job's answer to a cancel within a few tens of milliseconds.
+
+use anyhow::Context as _;
+use srem_core::{ExampleSet, Goal, Scene};
+
+/// Objects of one scene (set, opened, saved, or sent with a concept landscape).
+pub const MAX_SCENE_OBJECTS: usize = 64;
+/// Objects one plan may move.
+pub const MAX_MOVABLE_OBJECTS: usize = 32;
+/// Longest text message the server reads; a longer one gets an `error` reply, the socket stays up.
+pub const MAX_MESSAGE_BYTES: usize = 1 << 20;
+/// The WebSocket frame and message limit: above `MAX_MESSAGE_BYTES`, so a message a little too
+/// long is read and answered with an error; a longer one closes the connection.
+pub const SOCKET_MESSAGE_BYTES: usize = 4 << 20;
+/// Examples of one example set.
+pub const MAX_EXAMPLES: usize = 50;
+/// Objects of one example's scene.
+pub const MAX_EXAMPLE_OBJECTS: usize = 16;
+/// Members of one shape example: training evaluates every negative's attention each Langevin step.
+pub const MAX_EXAMPLE_MEMBERS: usize = 12;
+/// Optimiser steps of one training run.
+pub const MAX_TRAIN_STEPS: usize = 20_000;
+/// Trainings running at once across every tab; the others queue.
+pub const MAX_TRAININGS: usize = 1;
+
+/// `value` over `limit`: the error names the limit.
+fn check(what: &str, value: usize, limit: usize, name: &str) -> anyhow::Result<()> {
+    anyhow::ensure!(value <= limit, "{what}: {value} is over the limit of {limit} ({name})");
+    Ok(())
+}
+
+/// A scene the server will hold.
+pub fn check_scene(scene: &Scene) -> anyhow::Result<()> {
+    check(
+        "objects in the scene",
+        scene.objects.len(),
+        MAX_SCENE_OBJECTS,
+        "MAX_SCENE_OBJECTS",
+    )
+}
+
+/// A goal the server will plan or draw a landscape of, with the sampler settings it will use.
+pub fn check_goal(goal: &Goal, sampler: &srem_core::SamplerSettings) -> anyhow::Result<()> {
+    check(
+        "objects the plan moves",
+        goal.movable.len(),
+        MAX_MOVABLE_OBJECTS,
+        "MAX_MOVABLE_OBJECTS",
+    )?;
+    sampler.check_limits(goal).context("the plan is too large")
+}
+
+/// An example set the server will train on or save.
+pub fn check_example_set(set: &ExampleSet) -> anyhow::Result<()> {
+    check("examples in the set", set.examples.len(), MAX_EXAMPLES, "MAX_EXAMPLES")?;
+    for (i, example) in set.examples.iter().enumerate() {
+        check(
+            &format!("examples[{i}]: objects in its scene"),
+            example.scene.objects.len(),
+            MAX_EXAMPLE_OBJECTS,
+            "MAX_EXAMPLE_OBJECTS",
+        )?;
+        check(
+            &format!("examples[{i}]: members"),
+            example.members.len(),
+            MAX_EXAMPLE_MEMBERS,
+            "MAX_EXAMPLE_MEMBERS",
+        )?;
+    }
+    Ok(())
+}
+
+/// Optimiser steps asked of a training run.
+pub fn check_train_steps(steps: usize) -> anyhow::Result<()> {
+    anyhow::ensure!(steps >= 1, "steps: {steps} is below 1");
+    check("steps", steps, MAX_TRAIN_STEPS, "MAX_TRAIN_STEPS")
+}

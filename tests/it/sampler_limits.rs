@@ -1,0 +1,145 @@
+//! The sampler's own limits (`SamplerSettings::check_limits`: an `Error::Limit` naming the limit)
+//! and its stop inside a long Langevin step.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use srem_core::{
+    ConceptEnergy, Error, Goal, MAX_SHAPE_MEMBERS, MAX_TRAJECTORY_VALUES, Object, SamplerSettings, Scene, ShapeEnergy,
+    Term, TermModel, Workspace,
+};
+
+/// Sum of squared distances from the mean; counts the sets it is asked for.
+struct CountingCluster {
+    sets: Arc<AtomicUsize>,
+}
+
+impl ShapeEnergy for CountingCluster {
+    fn energy(&self, centers: &[[f32; 2]], n: usize, energy: &mut [f32]) {
+        let mut g = vec![[0.0; 2]; centers.len()];
+        self.energy_and_grad(centers, n, energy, &mut g);
+    }
+    fn energy_and_grad(&self, centers: &[[f32; 2]], n: usize, energy: &mut [f32], grad: &mut [[f32; 2]]) {
+        self.sets.fetch_add(energy.len(), Ordering::SeqCst);
+        for (set, e) in energy.iter_mut().enumerate() {
+            let c = &centers[set * n..(set + 1) * n];
+            let mean = c
+                .iter()
+                .fold([0.0, 0.0], |m, p| [m[0] + p[0] / n as f32, m[1] + p[1] / n as f32]);
+            *e = c
+                .iter()
+                .map(|p| (p[0] - mean[0]).powi(2) + (p[1] - mean[1]).powi(2))
+                .sum();
+            for (k, p) in c.iter().enumerate() {
+                grad[set * n + k] = [2.0 * (p[0] - mean[0]), 2.0 * (p[1] - mean[1])];
+            }
+        }
+    }
+}
+
+fn scene(n: usize) -> Scene {
+    let objects = (0..n)
+        .map(|i| Object {
+            id: format!("o{i}"),
+            category: "cube".into(),
+            color: "green".into(),
+            rgb: None,
+            size: [0.02, 0.02, 0.02],
+            position: [0.27 + 0.03 * (i / 30) as f64, -0.45 + 0.03 * (i % 30) as f64, 0.01],
+            yaw: 0.0,
+        })
+        .collect();
+    Scene {
+        version: 1,
+        workspace: Workspace::default(),
+        objects,
+    }
+}
+
+fn model(sets: &Arc<AtomicUsize>) -> TermModel {
+    TermModel {
+        energy: ConceptEnergy::Shape(Arc::new(CountingCluster { sets: sets.clone() })),
+        threshold: 1e-9,
+        allows_overlap: false,
+        floor: None,
+    }
+}
+
+fn shape_goal(n: usize) -> Goal {
+    Goal::new(vec![Term::Shape {
+        concept: "cluster".into(),
+        members: (0..n).collect(),
+    }])
+}
+
+#[test]
+fn a_problem_over_a_limit_is_an_error_naming_it() {
+    let sets = Arc::new(AtomicUsize::new(0));
+    let settings = SamplerSettings::default();
+    let n = MAX_SHAPE_MEMBERS + 1;
+    let err = srem_core::sample(
+        &scene(n),
+        &shape_goal(n),
+        &[model(&sets)],
+        &settings,
+        &mut settings.rng(),
+    )
+    .expect_err("too many members");
+    assert!(
+        matches!(err, Error::Limit { name: "MAX_SHAPE_MEMBERS", value, .. } if value == n),
+        "{err}"
+    );
+    assert_eq!(err.kind(), "limit");
+    assert_eq!(sets.load(Ordering::SeqCst), 0, "refused before any work");
+    let long = SamplerSettings {
+        n_steps: 2000,
+        n_chains: 64,
+        ..SamplerSettings::default()
+    };
+    let err = long
+        .check_limits(&shape_goal(MAX_SHAPE_MEMBERS))
+        .expect_err("too long a trajectory");
+    assert!(
+        matches!(err, Error::Limit { name: "MAX_TRAJECTORY_VALUES", limit, .. } if limit == MAX_TRAJECTORY_VALUES),
+        "{err}"
+    );
+    assert!(
+        err.to_string().contains("4224000 is over the limit of 2097152"),
+        "{err}"
+    );
+    // Without frames there is no trajectory to hold.
+    let unrecorded = SamplerSettings {
+        record_frames: false,
+        ..long
+    };
+    assert!(unrecorded.check_limits(&shape_goal(MAX_SHAPE_MEMBERS)).is_ok());
+}
+
+#[test]
+fn a_stop_is_seen_within_one_langevin_step() {
+    let sets = Arc::new(AtomicUsize::new(0));
+    let settings = SamplerSettings {
+        n_chains: 64,
+        ..SamplerSettings::default()
+    };
+    let n = MAX_SHAPE_MEMBERS;
+    let counter = sets.clone();
+    // Stop as soon as the energy has been asked for anything: the step in progress ends there.
+    let stop = move || counter.load(Ordering::SeqCst) > 0;
+    let result = srem_core::sample_until(
+        &scene(n),
+        &shape_goal(n),
+        &[model(&sets)],
+        &settings,
+        &mut settings.rng(),
+        &stop,
+    )
+    .expect("valid");
+    assert!(result.is_none(), "stopped");
+    let evaluated = sets.load(Ordering::SeqCst);
+    assert!(
+        evaluated > 0 && evaluated < settings.n_chains,
+        "stopped within the first step: {evaluated} of its {} sets",
+        settings.n_chains
+    );
+}
