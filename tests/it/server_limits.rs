@@ -6,7 +6,8 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
-use srem::serve::{ServeConfig, guard};
+use srem::serve::guard;
+use srem::serve::state::ServeConfig;
 use srem_core::{BoxPair, Concept, ConceptCard, ConceptEnergy, ConceptKind, Library, RelationEnergy};
 use tokio::io::{AsyncReadExt as _, AsyncWriteExt as _};
 use tokio_tungstenite::tungstenite::client::IntoClientRequest as _;
@@ -195,7 +196,7 @@ async fn requests_over_the_caps_get_errors_naming_the_limit() {
         "{reply}"
     );
     let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(1);
-    let near = srem_core::novel_example_set(srem_core::NovelConcept::Near, 5, &mut rng).expect("examples");
+    let near = srem_eval::novel_example_set(srem_eval::NovelConcept::Near, 5, &mut rng).expect("examples");
     let near: Value = serde_json::from_str(&near.to_json()).expect("json");
     client
         .send(json!({ "type": "train", "id": 9, "examples": near, "steps": 20_001 }))
@@ -248,7 +249,7 @@ async fn two_tabs_training_at_once_queue_and_a_closed_tab_leaves_the_queue() {
     let (mut b, _) = Client::connect(addr).await;
     let (mut c, _) = Client::connect(addr).await;
     let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(2);
-    let set = srem_core::novel_example_set(srem_core::NovelConcept::Near, 5, &mut rng).expect("examples");
+    let set = srem_eval::novel_example_set(srem_eval::NovelConcept::Near, 5, &mut rng).expect("examples");
     let set: Value = serde_json::from_str(&set.to_json()).expect("json");
     let named = |name: &str, word: &str| {
         let mut s = set.clone();

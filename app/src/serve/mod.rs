@@ -14,14 +14,16 @@ pub mod jobs;
 pub mod limits;
 pub mod planning;
 pub mod protocol;
+pub mod random_scene;
 pub mod scenes;
 mod session;
+pub mod state;
 pub mod stress;
 pub mod teaching;
 
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex, RwLock};
+use std::sync::Arc;
 
 use anyhow::Context as _;
 use axum::Router;
@@ -30,10 +32,8 @@ use axum::extract::{State, WebSocketUpgrade};
 use axum::http::{StatusCode, Uri, header};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
-use srem_core::{Library, Scene};
 
-/// The scene a tab starts on when nothing else is chosen.
-pub const DEFAULT_SCENE_JSON: &str = include_str!("../../../scenes/default.scene.json");
+use self::state::{AppState, ServeConfig, Shared};
 
 /// Arguments of `srem serve`.
 #[derive(Debug, Clone, clap::Args)]
@@ -63,91 +63,6 @@ pub struct ServeArgs {
     #[arg(long, value_name = "ORIGIN")]
     pub allow_origin: Vec<String>,
 }
-
-/// What the server needs, shared by every session.
-#[derive(Debug, Clone)]
-pub struct ServeConfig {
-    /// The concept library.
-    pub library: Library,
-    /// The library folder that teaching writes into; `None` turns teaching off.
-    pub library_dir: Option<PathBuf>,
-    /// The scenes folder.
-    pub scenes_dir: PathBuf,
-    /// Serve `web/` from here instead of the embedded copy.
-    pub web_dir: Option<PathBuf>,
-    /// The scene a new tab starts on.
-    pub default_scene: Scene,
-    /// Who may connect: the token and the origins allowed besides the server's own.
-    pub access: guard::Access,
-    /// Plans, landscapes and samples running at once across every tab (the cores given).
-    pub plan_slots: usize,
-}
-
-impl ServeConfig {
-    /// A configuration with the embedded default scene.
-    pub fn new(library: Library, scenes_dir: PathBuf) -> anyhow::Result<Self> {
-        let default_scene = Scene::from_json(DEFAULT_SCENE_JSON).context("in the embedded default scene")?;
-        Ok(ServeConfig {
-            library,
-            library_dir: None,
-            scenes_dir,
-            web_dir: None,
-            default_scene,
-            access: guard::Access::default(),
-            plan_slots: std::thread::available_parallelism().map_or(1, |n| n.get()),
-        })
-    }
-}
-
-/// What every session shares: the configuration and the library, which teaching replaces.
-#[derive(Debug)]
-pub struct Shared {
-    /// The configuration the server started with.
-    pub config: ServeConfig,
-    library: RwLock<Arc<Library>>,
-    /// Held while the library folder is being changed, so changes never interleave.
-    library_write: Mutex<()>,
-    /// Told whenever the library changes, so every tab can refresh its concept list.
-    library_changed: tokio::sync::broadcast::Sender<()>,
-    /// Slots of the plans, landscapes, samples and recordings of every tab.
-    plan_slots: Arc<jobs::Slots>,
-    /// Slots of the trainings of every tab (`limits::MAX_TRAININGS`).
-    train_slots: Arc<jobs::Slots>,
-}
-
-impl Shared {
-    fn new(config: ServeConfig) -> Self {
-        let library = RwLock::new(Arc::new(config.library.clone()));
-        let plan_slots = jobs::Slots::new(config.plan_slots);
-        Shared {
-            config,
-            library,
-            library_write: Mutex::new(()),
-            library_changed: tokio::sync::broadcast::channel(16).0,
-            plan_slots,
-            train_slots: jobs::Slots::new(limits::MAX_TRAININGS),
-        }
-    }
-
-    /// The library as it is now.
-    pub fn library(&self) -> Arc<Library> {
-        self.library
-            .read()
-            .unwrap_or_else(std::sync::PoisonError::into_inner)
-            .clone()
-    }
-
-    /// Reads the library folder again and makes it the library every session plans with.
-    fn reload_library(&self, dir: &Path) -> anyhow::Result<()> {
-        let library = crate::library_files::load_library(Some(dir))?;
-        *self.library.write().unwrap_or_else(std::sync::PoisonError::into_inner) = Arc::new(library);
-        // No tab listening is fine.
-        self.library_changed.send(()).ok();
-        Ok(())
-    }
-}
-
-type AppState = Arc<Shared>;
 
 /// The whole HTTP surface: `/` and the page's files, `/api/health`, and `/ws`, behind the
 /// `guard` (which needs each connection's `guard::Peer`: serve it with [`app`]).

@@ -14,7 +14,7 @@ use serde_json::{Value, json};
 use tokio::io::{AsyncReadExt as _, AsyncWriteExt as _};
 use tokio_tungstenite::tungstenite::Message;
 
-use super::ServeConfig;
+use super::state::ServeConfig;
 
 /// Arguments of `srem bench serve-limits`.
 #[derive(Debug, Clone, clap::Args)]
