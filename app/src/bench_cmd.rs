@@ -8,9 +8,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 use rand::SeedableRng as _;
 use rand_chacha::ChaCha8Rng;
-use serde::Serialize;
 use srem_core::{Library, Planner};
-use srem_eval::{Split, Suite};
 
 use crate::suite_args::EpisodeArgs;
 
