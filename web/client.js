@@ -5,11 +5,18 @@
 
 const OPEN = 1;
 
+/** `url` with the access token of the page's own address (`?token=…`, when the server printed one). */
+export function withToken(url, pageSearch = globalThis.location?.search ?? '') {
+  const token = new URLSearchParams(pageSearch).get('token');
+  if (!token) return url;
+  return `${url}${url.includes('?') ? '&' : '?'}token=${encodeURIComponent(token)}`;
+}
+
 export class Client {
   /** `options`: `retryMs` (first pause before reconnecting), `maxRetryMs` (longest pause),
    *  `WebSocket` (the constructor, for tests). */
   constructor(url, { retryMs = 500, maxRetryMs = 5000, WebSocket = globalThis.WebSocket } = {}) {
-    this.url = url;
+    this.url = withToken(url);
     this.nextId = 1;
     this.handlers = new Map();
     this.waiting = new Map();

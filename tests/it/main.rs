@@ -10,7 +10,9 @@ mod plan;
 mod quality;
 #[cfg(feature = "rerun")]
 mod record;
+mod sampler_limits;
 mod scene_files;
 mod server;
+mod server_limits;
 mod teach;
 mod truth;

@@ -1,7 +1,7 @@
 import test from 'node:test';
 import assert from 'node:assert/strict';
 
-import { Client } from '../client.js';
+import { Client, withToken } from '../client.js';
 
 /** A stand-in for the browser's WebSocket: the test opens, answers and closes it. */
 class FakeSocket {
@@ -92,4 +92,10 @@ test('the client reconnects after a close, with a growing pause, and works again
   FakeSocket.made[2].reply({ type: 'scenes', id: FakeSocket.made[2].sent[0].id, names: [] });
   assert.deepEqual((await reply).names, []);
   client.close();
+});
+
+test('the page passes its access token on to the socket', () => {
+  assert.equal(withToken('ws://h:1/ws', '?token=ab12'), 'ws://h:1/ws?token=ab12');
+  assert.equal(withToken('ws://h:1/ws?x=1', '?a=b&token=a%20b'), 'ws://h:1/ws?x=1&token=a%20b');
+  assert.equal(withToken('ws://h:1/ws', ''), 'ws://h:1/ws');
 });

@@ -23,6 +23,10 @@ pub struct ServeConfig {
     pub web_dir: Option<PathBuf>,
     /// The scene a new tab starts on.
     pub default_scene: Scene,
+    /// Who may connect: the token and the origins allowed besides the server's own.
+    pub access: super::guard::Access,
+    /// Plans, landscapes and samples running at once across every tab (the cores given).
+    pub plan_slots: usize,
 }
 
 impl ServeConfig {
@@ -35,6 +39,8 @@ impl ServeConfig {
             scenes_dir,
             web_dir: None,
             default_scene,
+            access: super::guard::Access::default(),
+            plan_slots: std::thread::available_parallelism().map_or(1, |n| n.get()),
         })
     }
 }
@@ -49,16 +55,23 @@ pub struct Shared {
     pub(crate) library_write: Mutex<()>,
     /// Told whenever the library changes, so every tab can refresh its concept list.
     pub(crate) library_changed: tokio::sync::broadcast::Sender<()>,
+    /// Slots of the plans, landscapes, samples and recordings of every tab.
+    pub(crate) plan_slots: Arc<super::jobs::Slots>,
+    /// Slots of the trainings of every tab (`limits::MAX_TRAININGS`).
+    pub(crate) train_slots: Arc<super::jobs::Slots>,
 }
 
 impl Shared {
     pub(crate) fn new(config: ServeConfig) -> Self {
         let library = RwLock::new(Arc::new(config.library.clone()));
+        let plan_slots = super::jobs::Slots::new(config.plan_slots);
         Shared {
             config,
             library,
             library_write: Mutex::new(()),
             library_changed: tokio::sync::broadcast::channel(16).0,
+            plan_slots,
+            train_slots: super::jobs::Slots::new(super::limits::MAX_TRAININGS),
         }
     }
 

@@ -28,9 +28,7 @@ const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
 pub const MAX_SAMPLES: usize = 24;
 /// Most objects one role of a `concept_landscape` request may name.
 pub const MAX_ROLE_OBJECTS: usize = 16;
-/// How many examples an example set taught from the page may have, to be trained or saved; the
-/// page learns the rule from `welcome` and checks it before sending.
-pub const EXAMPLES: std::ops::RangeInclusive<usize> = 3..=20;
+pub use super::limits::EXAMPLES;
 
 /// A concept as the page lists it.
 pub fn concept_summary(concept: &Concept) -> Value {
@@ -48,13 +46,7 @@ pub fn concept_summaries(library: &Library) -> Vec<Value> {
 pub fn checked_example_set(examples: &Value, dir: &Path) -> anyhow::Result<ExampleSet> {
     let text = serde_json::to_string(examples).context("examples: not JSON")?;
     let set = ExampleSet::from_json(&text).context("examples")?;
-    anyhow::ensure!(
-        EXAMPLES.contains(&set.examples.len()),
-        "examples: {} examples; give {} to {}",
-        set.examples.len(),
-        EXAMPLES.start(),
-        EXAMPLES.end()
-    );
+    super::limits::check_example_set(&set)?;
     let cards = cards_for_change(dir)?;
     check_addable(&cards, &set.concept, set.kind, &set.words)?;
     Ok(set)
@@ -69,21 +61,26 @@ pub fn train_into_library(
     set: &ExampleSet,
     settings: &TrainSettings,
     on_progress: &mut dyn FnMut(&TrainProgress),
-    should_stop: &dyn Fn() -> bool,
+    should_stop: &(dyn Fn() -> bool + Sync),
 ) -> anyhow::Result<Option<(TrainedConcept, f64)>> {
     let start = Instant::now();
     let mut last_sent: Option<Instant> = None;
-    let result = srem_train::train_concept(set, settings, &mut |p| {
-        if should_stop() {
-            return false;
-        }
-        let due = last_sent.is_none_or(|t| t.elapsed() >= PROGRESS_INTERVAL);
-        if due || !p.samples.is_empty() || p.step == p.n_steps {
-            last_sent = Some(Instant::now());
-            on_progress(p);
-        }
-        true
-    });
+    let result = srem_train::train_concept_until(
+        set,
+        settings,
+        &mut |p| {
+            if should_stop() {
+                return false;
+            }
+            let due = last_sent.is_none_or(|t| t.elapsed() >= PROGRESS_INTERVAL);
+            if due || !p.samples.is_empty() || p.step == p.n_steps {
+                last_sent = Some(Instant::now());
+                on_progress(p);
+            }
+            true
+        },
+        should_stop,
+    );
     if should_stop() {
         return Ok(None);
     }

@@ -10,13 +10,16 @@ use serde::{Deserialize, Serialize};
 
 use crate::ebm_planner::term_models;
 use crate::error::{Error, Result};
-use crate::goal::Goal;
+use crate::goal::{Goal, Term};
 use crate::library::Library;
 use crate::sample::{SamplerSettings, TermField};
 use crate::scene::Scene;
 
-/// Cells evaluated in one batched call (several grid rows at once).
+/// Cells evaluated in one batched call (several grid rows at once), at most.
 const CELLS_PER_BATCH: usize = 512;
+/// Relation pairs (or members² of a shape) of one batched call at most: a term of many pairs takes
+/// fewer cells per call, so `should_stop` is asked often whatever the goal's size.
+const WORK_PER_BATCH: usize = 32_768;
 
 /// What to evaluate: which object moves, which term (or the sum of all), and how fine the grid is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -128,14 +131,27 @@ pub fn landscape(
     let n_total = query.n_cells * query.n_cells;
     let mut energy = vec![0.0f32; n_total];
     let mut grad = vec![[0.0f32; 2]; n_total];
+    let work_per_cell = terms
+        .terms
+        .iter()
+        .map(|term| match term {
+            Term::Relation {
+                subjects, references, ..
+            } => subjects.len() * references.len(),
+            Term::Shape { members, .. } => members.len() * members.len(),
+        })
+        .max()
+        .unwrap_or(1)
+        .max(1);
+    let cells_per_batch = (WORK_PER_BATCH / work_per_cell).clamp(1, CELLS_PER_BATCH);
     let mut start = 0;
     while start < n_total {
+        let cells: Vec<[f64; 2]> = (start..(start + cells_per_batch).min(n_total))
+            .map(|c| cell_center(x_range, y_range, query.n_cells, c))
+            .collect();
         if should_stop() {
             return Ok(None);
         }
-        let cells: Vec<[f64; 2]> = (start..(start + CELLS_PER_BATCH).min(n_total))
-            .map(|c| cell_center(x_range, y_range, query.n_cells, c))
-            .collect();
         field.add_at_cells(
             centers,
             query.object_idx,

@@ -43,7 +43,8 @@ pub use plan::{ChainSummary, GoalLayout, ObjectPose, Plan, TermVerdict};
 pub use planner::Planner;
 pub use program::{NounPhrase, Predicate, Program, Quantifier, Span};
 pub use sample::{
-    ChainEnd, ChainStart, Frame, FrameSink, LiveFrame, NoFrames, SampleResult, SamplerSettings, TermModel, TermReport,
-    sample, sample_until, sample_watched,
+    ChainEnd, ChainStart, Frame, FrameSink, LiveFrame, MAX_RELATION_PAIRS, MAX_SHAPE_MEMBERS, MAX_TERMS,
+    MAX_TRAJECTORY_VALUES, NoFrames, SampleResult, SamplerSettings, TermModel, TermReport, sample, sample_until,
+    sample_watched,
 };
 pub use scene::{Object, Scene, Workspace};
