@@ -7,7 +7,7 @@ import * as edit from './edit.js';
 import { History } from './history.js';
 import { Replay, framesPerTick, verdicts, termLabel } from './replay.js';
 import { colorOf, css, textColorOn, heatColor, ROLE_COLORS } from './colors.js';
-import { buildTree, underline, byteSpanToChars, rolesOf } from './tree.js';
+import { buildTree, underline, byteSpanToChars, rolesOf, applySuggestion } from './tree.js';
 import { seriesOf, drawCurves, SERIES_COLORS } from './plot.js';
 import { heatmapPixels, descentArrows } from './landscape.js';
 import { createTeachPanel } from './teach-panel.js';
@@ -334,6 +334,17 @@ function renderInstruction() {
     echo.appendChild(span);
   }
   $('parse-error').textContent = error ? `${error.kind} error: ${error.message}` : '';
+  for (const suggestion of error?.suggestions ?? []) {
+    const fix = document.createElement('button');
+    fix.className = 'fix';
+    fix.textContent = suggestion;
+    fix.title = 'use this instead of the underlined words';
+    fix.addEventListener('click', () => {
+      $('instruction').value = applySuggestion(text, byteSpanToChars(text, error.span), suggestion);
+      scheduleParse(0);
+    });
+    $('parse-error').appendChild(fix);
+  }
   const list = $('parse-tree');
   list.replaceChildren();
   for (const pred of state.tree) {

@@ -3,10 +3,25 @@
 
 function phraseDetail(phrase) {
   const parts = [];
+  if (phrase.parts?.length) return `list of ${phrase.parts.length}: ${phrase.parts.map((p) => p.text).join(' + ')}`;
   if (phrase.quantifier) parts.push(phrase.quantifier === 'all' ? 'every match' : 'exactly one');
+  if (phrase.count) parts.push(`count ${phrase.count}`);
+  if (phrase.size) parts.push(phrase.size === 'largest' ? 'the largest' : 'the smallest');
   if (phrase.color) parts.push(`colour ${phrase.color}`);
   if (phrase.category) parts.push(`noun ${phrase.category}`);
+  for (const rel of phrase.relations ?? []) {
+    parts.push(`${rel.concept} ${rel.reference ? `“${rel.reference.text}”` : 'the others'}`);
+  }
   return parts.join(', ');
+}
+
+/** The text with the characters of `span` ([start, end), string offsets) replaced by `replacement`:
+ *  a "did you mean" fix applied. */
+export function applySuggestion(text, span, replacement) {
+  if (!span) return text;
+  const start = Math.max(0, Math.min(text.length, span[0]));
+  const end = Math.max(start, Math.min(text.length, span[1]));
+  return text.slice(0, start) + replacement + text.slice(end);
 }
 
 /** Tree nodes {label, role, detail, span, ids, error, children} for a `parsed` reply. */

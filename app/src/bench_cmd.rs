@@ -9,7 +9,7 @@ use anyhow::Context as _;
 use rand::SeedableRng as _;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use srem_core::{Library, Planner, Split, Suite};
+use srem_core::{Library, Phrasing, Planner, Split, Suite};
 
 /// Subcommands of `srem bench`.
 #[derive(Debug, clap::Subcommand)]
@@ -55,6 +55,10 @@ pub(crate) struct RunArgs {
     /// The concept library folder (default: the shipped library).
     #[arg(long)]
     library: Option<PathBuf>,
+    /// How instructions are worded: `canonical` (the generators' templates) or `natural` (the same
+    /// requests reworded in the styles people type, seeded by the episode).
+    #[arg(long, default_value = "canonical")]
+    phrasing: String,
     #[command(flatten)]
     sampler: crate::sampler_args::SamplerArgs,
 }
@@ -242,6 +246,7 @@ pub(crate) fn evaluate(
     seed: u64,
     planner: &dyn Planner,
     library: &Library,
+    phrasing: Phrasing,
 ) -> anyhow::Result<Row> {
     let (mut parse_failures, mut ground_failures, mut plan_failures) = (0, 0, 0);
     let mut rewards = Vec::with_capacity(n_episodes);
@@ -250,7 +255,11 @@ pub(crate) fn evaluate(
     for index in 0..n_episodes {
         let episode = srem_core::generate(suite, split, index, seed)
             .with_context(|| format!("generating {} {} episode {index}", suite.name(), split.name()))?;
-        let program = match srem_core::parse(&episode.instruction, library.lexicon()) {
+        let instruction = match phrasing {
+            Phrasing::Canonical => episode.instruction.clone(),
+            Phrasing::Natural => srem_core::natural_instruction(&episode.instruction, episode.seed),
+        };
+        let program = match srem_core::parse(&instruction, library.lexicon()) {
             Ok(p) => p,
             Err(_) => {
                 parse_failures += 1;
@@ -315,6 +324,8 @@ fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
     let splits = parse_splits(&args.split)?;
     let library = crate::library_files::load_library(args.library.as_deref())?;
     let planner = planner_by_name(&args.planner, &library, args.sampler.settings())?;
+    let phrasing = Phrasing::from_name(&args.phrasing)
+        .with_context(|| format!("--phrasing {:?}: expected canonical or natural", args.phrasing))?;
     let mut rows = Vec::new();
     for &suite in &suites {
         for &split in &splits {
@@ -325,14 +336,16 @@ fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
                 args.seed,
                 planner.as_ref(),
                 &library,
+                phrasing,
             )?);
         }
     }
     crate::outln!(
-        "planner {}, seed {}, {} episodes per suite and split",
+        "planner {}, seed {}, {} episodes per suite and split, {} phrasing",
         planner.name(),
         args.seed,
-        args.episodes
+        args.episodes,
+        args.phrasing.trim()
     );
     crate::outln!(
         "{:<18} {:<15} {:>5} {:>6} {:>6} {:>6} {:>7} {:>7} {:>9} {:>9}",

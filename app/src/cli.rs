@@ -102,6 +102,9 @@ pub fn error_json(err: &anyhow::Error) -> serde_json::Value {
     if let Some(span) = core.and_then(srem_core::Error::span) {
         body["span"] = serde_json::json!([span.start, span.end]);
     }
+    if let Some(suggestions) = core.map(srem_core::Error::suggestions).filter(|s| !s.is_empty()) {
+        body["suggestions"] = serde_json::json!(suggestions);
+    }
     serde_json::json!({ "error": body })
 }
 

@@ -24,7 +24,7 @@ pub(crate) fn run(args: ParseArgs) -> anyhow::Result<()> {
     let grounding = match &args.scene {
         Some(path) => {
             let scene = crate::files::read_scene(path)?;
-            let goal = srem_core::ground(&program, &scene)?;
+            let goal = srem_core::ground_with(&program, &scene, &library)?;
             Some(grounding_json(&goal, &scene))
         }
         None => None,

@@ -99,7 +99,7 @@ pub fn plan(
     settings: SamplerSettings,
 ) -> anyhow::Result<PlanOutput> {
     let program = srem_core::parse(instruction, library.lexicon())?;
-    let goal = srem_core::ground(&program, scene)?;
+    let goal = srem_core::ground_with(&program, scene, &library)?;
     let planner = EbmPlanner::new(library, settings);
     let sample = planner
         .sample(scene, &goal, &mut settings.rng())

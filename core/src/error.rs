@@ -34,6 +34,9 @@ pub enum Error {
         span: Span,
         /// What was found and what was expected there.
         message: String,
+        /// Replacements for the text at `span` that the parser would read ("did you mean"), nearest
+        /// first: lexicon phrases (taught words included) and the parser's verbs, by edit distance.
+        suggestions: Vec<String>,
     },
     /// A noun phrase grounds to no object, or a singular phrase to several.
     #[error("{message}")]
@@ -76,6 +79,14 @@ impl Error {
             Error::UnknownConcept { .. } => "unknown_concept",
             Error::Clash { .. } => "clash",
             Error::Invalid { .. } => "invalid",
+        }
+    }
+
+    /// The "did you mean" replacements for the span, nearest first (parse errors only).
+    pub fn suggestions(&self) -> &[String] {
+        match self {
+            Error::Parse { suggestions, .. } => suggestions,
+            _ => &[],
         }
     }
 

@@ -1,18 +1,48 @@
 //! Grounding: a program's noun phrases matched against a scene's objects, giving a `Goal`.
 //!
 //! Matching is symbolic: colour, category (singular or plural) and id. A singular phrase must
-//! match exactly one object; a plural or "all" phrase takes every match, at least one.
+//! match exactly one object; a plural or "all" phrase takes every match, at least one; a counted
+//! phrase ("the two cylinders") exactly its count. A list ("the red cube and the blue cube") names
+//! the objects of its parts. A size word picks the largest or smallest footprint among the matches,
+//! and a phrase's relations ("the cube left of the bowl") keep the matches for which the concept
+//! holds on the scene, as a [`RelationJudge`] (the library's own energies) says: grounding knows no
+//! concept's meaning.
 
 use crate::error::{Error, Result};
 use crate::goal::{Goal, Term};
-use crate::program::{NounPhrase, Predicate, Program, Quantifier};
+use crate::program::{NounPhrase, PhraseRelation, Predicate, Program, Quantifier, SizeWord};
 use crate::scene::{Object, Scene};
 
 /// Nouns that name any object ("the objects", "all things").
 const ANY_NOUNS: &[&str] = &["object", "thing", "item"];
 
-/// Grounds every predicate of `program` in `scene`.
+/// Says whether a relation concept holds between two objects of a scene (for referring
+/// expressions such as "the cube left of the bowl").
+pub trait RelationJudge {
+    /// Whether `concept` holds for object `subject` with respect to object `reference` (indices
+    /// into `scene.objects`) where they stand now.
+    fn holds(&self, concept: &str, scene: &Scene, subject: usize, reference: usize) -> Result<bool>;
+}
+
+/// A judge for grounding without a concept library: it refuses every relation.
+struct NoJudge;
+
+impl RelationJudge for NoJudge {
+    fn holds(&self, concept: &str, _: &Scene, _: usize, _: usize) -> Result<bool> {
+        Err(Error::invalid(format!(
+            "judging {concept:?} on the scene needs the concept library"
+        )))
+    }
+}
+
+/// Grounds every predicate of `program` in `scene`; a phrase narrowed by a relation ("the cube left
+/// of the bowl") is refused, as that needs [`ground_with`] and a judge.
 pub fn ground(program: &Program, scene: &Scene) -> Result<Goal> {
+    ground_with(program, scene, &NoJudge)
+}
+
+/// Grounds every predicate of `program` in `scene`, judging the phrases' relations with `judge`.
+pub fn ground_with(program: &Program, scene: &Scene, judge: &dyn RelationJudge) -> Result<Goal> {
     let mut terms = Vec::with_capacity(program.predicates.len());
     for predicate in &program.predicates {
         terms.push(match predicate {
@@ -22,8 +52,8 @@ pub fn ground(program: &Program, scene: &Scene) -> Result<Goal> {
                 reference,
                 ..
             } => {
-                let subjects = ground_phrase(subject, scene)?;
-                let references = ground_phrase(reference, scene)?;
+                let subjects = ground_phrase_with(subject, scene, judge)?;
+                let references = ground_phrase_with(reference, scene, judge)?;
                 if let Some(&shared) = subjects.iter().find(|s| references.contains(s)) {
                     return Err(Error::Grounding {
                         span: subject.span.cover(reference.span),
@@ -42,48 +72,189 @@ pub fn ground(program: &Program, scene: &Scene) -> Result<Goal> {
             }
             Predicate::Shape { concept, members, .. } => Term::Shape {
                 concept: concept.clone(),
-                members: ground_phrase(members, scene)?,
+                members: ground_phrase_with(members, scene, judge)?,
             },
         });
     }
     Ok(Goal::new(terms))
 }
 
-/// The indices of the objects a phrase picks out, ascending.
+/// The indices of the objects a phrase picks out, ascending; a phrase narrowed by a relation is
+/// refused (see [`ground_phrase_with`]).
 pub fn ground_phrase(phrase: &NounPhrase, scene: &Scene) -> Result<Vec<usize>> {
-    let matches: Vec<usize> = scene
-        .objects
-        .iter()
-        .enumerate()
-        .filter(|(_, o)| phrase_matches(phrase, o))
-        .map(|(i, _)| i)
-        .collect();
+    ground_phrase_with(phrase, scene, &NoJudge)
+}
+
+/// The indices of the objects a phrase picks out, ascending, judging its relations with `judge`.
+pub fn ground_phrase_with(phrase: &NounPhrase, scene: &Scene, judge: &dyn RelationJudge) -> Result<Vec<usize>> {
     let describe = |ids: &[usize]| {
         ids.iter()
             .map(|&i| describe_object(&scene.objects[i]))
             .collect::<Vec<_>>()
             .join(", ")
     };
-    match (phrase.quantifier, matches.len()) {
-        (_, 0) => {
-            let near = near_misses(phrase, scene);
-            let hint = if near.is_empty() {
-                format!("the scene has {}", summarize(scene))
-            } else {
-                format!("did you mean {}?", describe(&near))
-            };
-            Err(Error::Grounding {
-                span: phrase.span,
-                message: format!("{:?} matches no object in the scene; {hint}", phrase.text),
-                candidates: near.iter().map(|&i| scene.objects[i].id.clone()).collect(),
-            })
+    let ids = |idx: &[usize]| idx.iter().map(|&i| scene.objects[i].id.clone()).collect::<Vec<_>>();
+    if !phrase.parts.is_empty() {
+        let mut all = Vec::new();
+        for part in &phrase.parts {
+            for i in ground_phrase_with(part, scene, judge)? {
+                if all.contains(&i) {
+                    return Err(Error::Grounding {
+                        span: phrase.span,
+                        message: format!("{:?} names {} twice; say each object once", phrase.text, describe(&[i])),
+                        candidates: ids(&[i]),
+                    });
+                }
+                all.push(i);
+            }
         }
-        (Quantifier::One, n) if n > 1 => Err(Error::Grounding {
+        all.sort_unstable();
+        return check_count(phrase, all, scene);
+    }
+    let category_matches: Vec<usize> = scene
+        .objects
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| phrase_matches(phrase, o))
+        .map(|(i, _)| i)
+        .collect();
+    if category_matches.is_empty() {
+        let near = near_misses(phrase, scene);
+        let hint = if near.is_empty() {
+            format!("the scene has {}", summarize(scene))
+        } else {
+            format!("did you mean {}?", describe(&near))
+        };
+        return Err(Error::Grounding {
+            span: phrase.span,
+            message: format!("{:?} matches no object in the scene; {hint}", phrase.text),
+            candidates: ids(&near),
+        });
+    }
+    let mut matches = category_matches.clone();
+    for relation in &phrase.relations {
+        matches = narrow(phrase, relation, &matches, &category_matches, scene, judge)?;
+        if matches.is_empty() {
+            return Err(Error::Grounding {
+                span: phrase.span,
+                message: format!(
+                    "{:?} matches no object in the scene: of {}, none is {:?} {}",
+                    phrase.text,
+                    describe(&category_matches),
+                    relation.concept,
+                    relation
+                        .reference
+                        .as_ref()
+                        .map_or_else(|| "the others".to_string(), |r| format!("{:?}", r.text))
+                ),
+                candidates: ids(&category_matches),
+            });
+        }
+    }
+    if let Some(size) = phrase.size {
+        let area = |i: usize| {
+            let s = scene.objects[i].size;
+            s[0] * s[1]
+        };
+        let mut by_area = matches.clone();
+        by_area.sort_by(|&a, &b| area(a).total_cmp(&area(b)));
+        if size == SizeWord::Largest {
+            by_area.reverse();
+        }
+        let mut tied: Vec<usize> = by_area
+            .iter()
+            .copied()
+            .filter(|&i| (area(i) - area(by_area[0])).abs() < 1e-9)
+            .collect();
+        tied.sort_unstable();
+        if tied.len() > 1 && phrase.quantifier == Quantifier::One {
+            return Err(Error::Grounding {
+                span: phrase.span,
+                message: format!("{:?}: {} are the same size; say which", phrase.text, describe(&tied)),
+                candidates: ids(&tied),
+            });
+        }
+        // A singular phrase takes the extreme one; a plural or counted one the extreme `count`.
+        let keep = match (phrase.quantifier, phrase.count) {
+            (Quantifier::One, _) => 1,
+            (Quantifier::All, Some(n)) => n.min(by_area.len()),
+            (Quantifier::All, None) => tied.len(),
+        };
+        matches = by_area[..keep].to_vec();
+        matches.sort_unstable();
+    }
+    if phrase.quantifier == Quantifier::One && matches.len() > 1 {
+        let n = matches.len();
+        return Err(Error::Grounding {
             span: phrase.span,
             message: format!(
                 "{:?} matches {n} objects ({}); say which, or use a plural",
                 phrase.text,
                 describe(&matches)
+            ),
+            candidates: ids(&matches),
+        });
+    }
+    check_count(phrase, matches, scene)
+}
+
+/// The objects of `matches` for which `relation` holds: with respect to every object of its
+/// reference, or, with no reference (the person), to every other object of `category_matches`.
+fn narrow(
+    phrase: &NounPhrase,
+    relation: &PhraseRelation,
+    matches: &[usize],
+    category_matches: &[usize],
+    scene: &Scene,
+    judge: &dyn RelationJudge,
+) -> Result<Vec<usize>> {
+    let references = match &relation.reference {
+        Some(reference) => Some(ground_phrase_with(reference, scene, judge)?),
+        None => None,
+    };
+    let mut kept = Vec::new();
+    for &candidate in matches {
+        let others: Vec<usize> = references
+            .as_deref()
+            .unwrap_or(category_matches)
+            .iter()
+            .copied()
+            .filter(|&r| r != candidate)
+            .collect();
+        let mut all_hold = references.is_none() || !others.is_empty();
+        for &other in &others {
+            if !all_hold {
+                break;
+            }
+            all_hold = judge
+                .holds(&relation.concept, scene, candidate, other)
+                .map_err(|e| Error::Grounding {
+                    span: relation.span,
+                    message: format!("cannot tell which object {:?} means: {e}", phrase.text),
+                    candidates: Vec::new(),
+                })?;
+        }
+        if all_hold {
+            kept.push(candidate);
+        }
+    }
+    Ok(kept)
+}
+
+/// `matches` when their number agrees with the phrase's count, if it has one.
+fn check_count(phrase: &NounPhrase, matches: Vec<usize>, scene: &Scene) -> Result<Vec<usize>> {
+    match phrase.count {
+        Some(n) if n != matches.len() => Err(Error::Grounding {
+            span: phrase.span,
+            message: format!(
+                "{:?} says {n}, but {} match: {}",
+                phrase.text,
+                matches.len(),
+                matches
+                    .iter()
+                    .map(|&i| describe_object(&scene.objects[i]))
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ),
             candidates: matches.iter().map(|&i| scene.objects[i].id.clone()).collect(),
         }),

@@ -33,9 +33,9 @@ mod truth;
 pub use actions::{MOVED_TOLERANCE_M, PickPlace, Place, moved_objects, plan_actions};
 pub use baseline::{InitialPlanner, SequentialPlanner};
 pub use bench::{
-    Episode, NovelConcept, NovelEpisode, NovelVerdict, Scoring, Split, Suite, Truth, TruthRelation, episode_seed,
-    example_set, generate, near_holds, novel_episode, novel_episode_holds, novel_example_set, novel_verdict,
-    triangle_holds,
+    Episode, NovelConcept, NovelEpisode, NovelVerdict, Phrasing, Scoring, Split, Suite, Truth, TruthRelation,
+    episode_seed, example_set, generate, natural_instruction, near_holds, novel_episode, novel_episode_holds,
+    novel_example_set, novel_verdict, triangle_holds,
 };
 pub use concept::ConceptCard;
 pub use ebm_planner::EbmPlanner;
@@ -44,14 +44,14 @@ pub use error::{Error, Result};
 pub use examples::{Example, ExampleSet, is_concept_name};
 pub use geometry::Aabb;
 pub use goal::{Goal, Layout, Term};
-pub use ground::{ground, ground_phrase, singular};
+pub use ground::{RelationJudge, ground, ground_phrase, ground_phrase_with, ground_with, singular};
 pub use landscape::{Landscape, LandscapeQuery, landscape};
 pub use lexicon::{ConceptKind, Lexicon, LexiconEntry, normalize_words};
 pub use library::{Concept, Library};
 pub use metrics::{Score, is_physical, relation_fraction, reward};
 pub use parse::parse;
 pub use planner::Planner;
-pub use program::{NounPhrase, Predicate, Program, Quantifier, Span};
+pub use program::{NounPhrase, PhraseRelation, Predicate, Program, Quantifier, SizeWord, Span};
 pub use sample::{
     ChainEnd, ChainStart, Frame, SampleResult, SamplerSettings, TermModel, TermReport, sample, sample_until,
 };

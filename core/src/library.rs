@@ -4,9 +4,11 @@
 //! embedded in the binary and a folder on disk.
 
 use crate::concept::ConceptCard;
-use crate::energy::ConceptEnergy;
+use crate::energy::{BoxPair, ConceptEnergy};
 use crate::error::{Error, Result};
+use crate::ground::RelationJudge;
 use crate::lexicon::Lexicon;
+use crate::scene::Scene;
 
 /// One concept of the library.
 #[derive(Debug, Clone)]
@@ -56,5 +58,30 @@ impl Library {
                 "concept {name:?} has no trained network; run `srem train` for it"
             ))
         })
+    }
+}
+
+/// The library judges a relation by the concept's own energy: it holds when the energy of the pair,
+/// where the objects stand, is below the threshold calibrated on the concept's examples.
+impl RelationJudge for Library {
+    fn holds(&self, concept: &str, scene: &Scene, subject: usize, reference: usize) -> Result<bool> {
+        let ConceptEnergy::Relation(relation) = self.energy(concept)? else {
+            return Err(Error::invalid(format!("{concept:?} is a shape, not a relation")));
+        };
+        let threshold = self
+            .get(concept)
+            .and_then(|c| c.card.threshold)
+            .ok_or_else(|| Error::invalid(format!("concept {concept:?} has no calibrated threshold in its card")))?;
+        let (s, r) = (&scene.objects[subject], &scene.objects[reference]);
+        let f32s = |v: [f64; 2]| [v[0] as f32, v[1] as f32];
+        let pair = BoxPair {
+            subject_center: f32s(s.center_xy()),
+            subject_size: f32s(s.footprint().size()),
+            reference_center: f32s(r.center_xy()),
+            reference_size: f32s(r.footprint().size()),
+        };
+        let mut energy = [0.0];
+        relation.energy(&[pair], &mut energy);
+        Ok(energy[0] < threshold)
     }
 }

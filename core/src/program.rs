@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 /// A byte range `[start, end)` in the instruction text; serialised as `[start, end]`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(into = "[usize; 2]", from = "[usize; 2]")]
 pub struct Span {
     /// First byte.
@@ -40,17 +40,45 @@ impl From<[usize; 2]> for Span {
 }
 
 /// How a noun phrase quantifies: a singular phrase must name exactly one object.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Quantifier {
     /// "the red cube", "a cube", "red cube": exactly one object.
+    #[default]
     One,
     /// "the red cubes", "all red cubes", "every cube", "all the cubes": every match, at least one.
     All,
 }
 
-/// A phrase that picks out objects: "the red cube", "all yellow cylinders", "the orange star".
+/// A size word of a noun phrase: "the big bowl", "the smallest cube" pick, among the objects that
+/// match the rest of the phrase, the one with the largest or smallest footprint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SizeWord {
+    /// "big", "large", "bigger", "biggest", "largest".
+    Largest,
+    /// "small", "little", "tiny", "smaller", "smallest".
+    Smallest,
+}
+
+/// A relation that narrows a noun phrase down: "the cube *left of the bowl*", "the ring *that is
+/// behind the green cylinder*", "the bowl *in front of me*". Grounding keeps the objects for which
+/// the concept holds on the current scene, judged by the concept itself.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PhraseRelation {
+    /// The concept's name in the library.
+    pub concept: String,
+    /// Where the relation's words are in the instruction.
+    pub span: Span,
+    /// What the object is related to; `None` for the person ("me", "us"): then the relation holds
+    /// for an object when it holds with respect to every other object the phrase could mean
+    /// ("the bowl in front of me" is the bowl in front of the other bowls).
+    pub reference: Option<Box<NounPhrase>>,
+}
+
+/// A phrase that picks out objects: "the red cube", "all yellow cylinders", "the orange star", "the
+/// red cube and the blue cube", "the big bowl that is left of the ring".
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct NounPhrase {
     /// The phrase as written.
     pub text: String,
@@ -59,12 +87,26 @@ pub struct NounPhrase {
     /// The colour word(s), lowercased ("red", "light blue"), if any.
     pub color: Option<String>,
     /// The noun as written, lowercased ("cube", "cubes", "star", "objects"); grounding treats
-    /// "object", "thing" and "item" as any object. The parser always sets it.
+    /// "object", "thing" and "item" as any object. The parser sets it on every phrase but a list.
     pub category: Option<String>,
-    /// Whether the noun was plural (or the phrase said "all" / "every").
+    /// Whether the noun was plural (or the phrase said "all" / "every", or is a list).
     pub plural: bool,
     /// One object or every match.
     pub quantifier: Quantifier,
+    /// How many objects the phrase says it names ("the two cylinders", "both cubes"); grounding
+    /// refuses a scene where another number matches.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub count: Option<usize>,
+    /// A size word, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub size: Option<SizeWord>,
+    /// Relations that narrow the phrase down, all of which must hold.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub relations: Vec<PhraseRelation>,
+    /// For a list ("the red cube and the blue cube"): its phrases, each grounded on its own; the
+    /// list names all of their objects. Empty for a single phrase.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub parts: Vec<NounPhrase>,
 }
 
 /// One predicate of an instruction.

@@ -1,6 +1,9 @@
 //! Grounding: noun phrases to object ids by colour, category (singular or plural) and id.
 
-use srem_core::{Error, Goal, NounPhrase, Predicate, Program, Quantifier, Scene, Span, Term, ground, ground_phrase};
+use srem_core::{
+    Error, Goal, NounPhrase, PhraseRelation, Predicate, Program, Quantifier, RelationJudge, Scene, SizeWord, Span,
+    Term, ground, ground_phrase, ground_phrase_with,
+};
 
 fn scene() -> Scene {
     let object = |id: &str, category: &str, color: &str, x: f64, y: f64| {
@@ -26,6 +29,7 @@ fn phrase(color: Option<&str>, category: Option<&str>, quantifier: Quantifier) -
         category: category.map(str::to_string),
         plural: quantifier == Quantifier::All,
         quantifier,
+        ..NounPhrase::default()
     }
 }
 
@@ -140,4 +144,136 @@ fn an_object_cannot_relate_to_itself() {
     };
     let err = ground(&program, &scene).unwrap_err();
     assert!(err.to_string().contains("relative to itself"), "{err}");
+}
+
+/// A judge by the objects' centres: "left" when the subject's y is smaller, "behind" when its x is.
+struct CentreJudge;
+
+impl RelationJudge for CentreJudge {
+    fn holds(&self, concept: &str, scene: &Scene, subject: usize, reference: usize) -> srem_core::Result<bool> {
+        let (s, r) = (scene.objects[subject].position, scene.objects[reference].position);
+        match concept {
+            "left" => Ok(s[1] < r[1]),
+            "behind" => Ok(s[0] < r[0]),
+            other => Err(Error::UnknownConcept { concept: other.into() }),
+        }
+    }
+}
+
+fn related(base: NounPhrase, concept: &str, reference: Option<NounPhrase>) -> NounPhrase {
+    NounPhrase {
+        relations: vec![PhraseRelation {
+            concept: concept.into(),
+            span: Span::new(0, 1),
+            reference: reference.map(Box::new),
+        }],
+        ..base
+    }
+}
+
+#[test]
+fn a_relation_narrows_a_phrase_by_the_judge() {
+    let scene = scene();
+    // Cubes a (y −0.3) and b (y −0.2); the star d is at y 0.2: both are left of it, only a is left of b.
+    let left_of_b = related(
+        phrase(None, Some("cube"), Quantifier::One),
+        "left",
+        Some(NounPhrase {
+            category: Some("b".into()),
+            ..phrase(None, Some("b"), Quantifier::One)
+        }),
+    );
+    let got = ground_phrase_with(&left_of_b, &scene, &CentreJudge).unwrap();
+    assert_eq!(ids(&scene, &got), ["a"]);
+    let left_of_star = related(
+        phrase(None, Some("cube"), Quantifier::One),
+        "left",
+        Some(phrase(Some("orange"), Some("star"), Quantifier::One)),
+    );
+    let err = ground_phrase_with(&left_of_star, &scene, &CentreJudge).unwrap_err();
+    assert!(
+        matches!(&err, Error::Grounding { candidates, .. } if candidates == &["a", "b"]),
+        "{err}"
+    );
+    // With no reference: left of the other cubes.
+    let leftmost = related(phrase(None, Some("cube"), Quantifier::One), "left", None);
+    assert_eq!(
+        ids(&scene, &ground_phrase_with(&leftmost, &scene, &CentreJudge).unwrap()),
+        ["a"]
+    );
+    // None is behind the star and the box together... the box e (x 0.7) and the star d (x 0.6):
+    let behind_all = related(
+        phrase(None, Some("cube"), Quantifier::All),
+        "behind",
+        Some(phrase(Some("orange"), Some("star"), Quantifier::One)),
+    );
+    assert_eq!(
+        ids(&scene, &ground_phrase_with(&behind_all, &scene, &CentreJudge).unwrap()),
+        ["a", "b"]
+    );
+    let nothing = related(
+        phrase(Some("orange"), Some("star"), Quantifier::One),
+        "behind",
+        Some(phrase(Some("red"), Some("cubes"), Quantifier::All)),
+    );
+    let err = ground_phrase_with(&nothing, &scene, &CentreJudge).unwrap_err();
+    assert!(err.to_string().contains("matches no object"), "{err}");
+    // Without a judge, a narrowed phrase is refused, not guessed.
+    assert!(ground_phrase(&leftmost, &scene).is_err());
+}
+
+#[test]
+fn lists_counts_and_sizes() {
+    let value = serde_json::json!({ "version": 1, "workspace": { "x": [0.25, 0.75], "y": [-0.5, 0.5] },
+        "objects": [
+            { "id": "small", "category": "bowl", "color": "blue", "size": [0.1, 0.1, 0.05], "position": [0.4, 0.0, 0.03] },
+            { "id": "big", "category": "bowl", "color": "blue", "size": [0.16, 0.16, 0.05], "position": [0.6, 0.2, 0.03] },
+            { "id": "c1", "category": "cube", "color": "red", "size": [0.04, 0.04, 0.04], "position": [0.3, -0.3, 0.02] },
+            { "id": "c2", "category": "cube", "color": "green", "size": [0.04, 0.04, 0.04], "position": [0.5, -0.3, 0.02] },
+        ] });
+    let scene = Scene::from_value(&value, "").unwrap();
+    let sized = |size| NounPhrase {
+        size: Some(size),
+        ..phrase(None, Some("bowl"), Quantifier::One)
+    };
+    assert_eq!(
+        ids(&scene, &ground_phrase(&sized(SizeWord::Largest), &scene).unwrap()),
+        ["big"]
+    );
+    assert_eq!(
+        ids(&scene, &ground_phrase(&sized(SizeWord::Smallest), &scene).unwrap()),
+        ["small"]
+    );
+    let same_size = NounPhrase {
+        size: Some(SizeWord::Largest),
+        ..phrase(None, Some("cube"), Quantifier::One)
+    };
+    let err = ground_phrase(&same_size, &scene).unwrap_err();
+    assert!(
+        matches!(&err, Error::Grounding { candidates, .. } if candidates == &["c1", "c2"]),
+        "{err}"
+    );
+    let counted = |n| NounPhrase {
+        count: Some(n),
+        ..phrase(None, Some("cubes"), Quantifier::All)
+    };
+    assert_eq!(ids(&scene, &ground_phrase(&counted(2), &scene).unwrap()), ["c1", "c2"]);
+    let err = ground_phrase(&counted(3), &scene).unwrap_err();
+    assert!(err.to_string().contains("says 3, but 2 match"), "{err}");
+    let list = NounPhrase {
+        parts: vec![
+            phrase(Some("green"), Some("cube"), Quantifier::One),
+            phrase(Some("red"), Some("cube"), Quantifier::One),
+        ],
+        ..phrase(None, None, Quantifier::All)
+    };
+    assert_eq!(ids(&scene, &ground_phrase(&list, &scene).unwrap()), ["c1", "c2"]);
+    let twice = NounPhrase {
+        parts: vec![
+            phrase(Some("red"), Some("cube"), Quantifier::One),
+            phrase(None, Some("cubes"), Quantifier::All),
+        ],
+        ..phrase(None, None, Quantifier::All)
+    };
+    assert!(ground_phrase(&twice, &scene).unwrap_err().to_string().contains("twice"));
 }

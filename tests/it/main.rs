@@ -3,8 +3,11 @@
 #![allow(clippy::unwrap_used)]
 
 mod bench;
+mod corpus;
+mod direction_words;
 mod examples_files;
 mod grounding;
+mod phrasing;
 mod plan;
 #[cfg(feature = "rerun")]
 mod record;

@@ -1,6 +1,6 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { buildTree, underline, byteSpanToChars, rolesOf } from '../tree.js';
+import { buildTree, underline, byteSpanToChars, rolesOf, applySuggestion } from '../tree.js';
 
 const np = (text, span, extra = {}) => ({ text, span, color: null, category: null, plural: false, quantifier: 'one', ...extra });
 
@@ -54,4 +54,31 @@ test('byte spans become character spans', () => {
   // "é" is two bytes in UTF-8.
   assert.deepEqual(byteSpanToChars('é zorp', [3, 7]), [2, 6]);
   assert.equal(byteSpanToChars('x', null), null);
+});
+
+test('a suggestion replaces the error span', () => {
+  const text = 'put the cube lefft of the bowl';
+  assert.equal(applySuggestion(text, [13, 21], 'left of'), 'put the cube left of the bowl');
+  assert.equal(applySuggestion(text, null, 'left of'), text);
+});
+
+test('phrase details name lists, counts, sizes and relations', () => {
+  const tree = buildTree({
+    program: {
+      predicates: [
+        {
+          kind: 'relation', concept: 'left', span: [0, 1],
+          subject: np('the red cube and the blue cube', [4, 34], { parts: [np('the red cube', [4, 16]), np('the blue cube', [21, 34])] }),
+          reference: np('the big bowl that is behind the ring', [43, 79], {
+            category: 'bowl', size: 'largest', count: null,
+            relations: [{ concept: 'behind', span: [60, 66], reference: np('the ring', [67, 75]) }],
+          }),
+        },
+      ],
+    },
+    phrases: [],
+  });
+  assert.equal(tree[0].children[0].detail, 'list of 2: the red cube + the blue cube');
+  assert.match(tree[0].children[1].detail, /the largest/);
+  assert.match(tree[0].children[1].detail, /behind “the ring”/);
 });

@@ -244,6 +244,9 @@ pub struct ErrorBody {
     /// Byte span in the instruction, for text errors.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub span: Option<[usize; 2]>,
+    /// "Did you mean" replacements for the text at `span`, nearest first.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub suggestions: Vec<String>,
 }
 
 /// A term's final verdict.

@@ -94,6 +94,7 @@ fn error_body(err: &anyhow::Error) -> ErrorBody {
         span: body["span"]
             .as_array()
             .and_then(|a| Some([a.first()?.as_u64()? as usize, a.get(1)?.as_u64()? as usize])),
+        suggestions: serde_json::from_value(body["suggestions"].clone()).unwrap_or_default(),
     }
 }
 
@@ -102,6 +103,7 @@ fn core_error_body(err: &srem_core::Error) -> ErrorBody {
         kind: err.kind().to_string(),
         message: err.to_string(),
         span: err.span().map(|s| [s.start, s.end]),
+        suggestions: err.suggestions().to_vec(),
     }
 }
 
@@ -134,6 +136,7 @@ impl Session {
             kind: kind.to_string(),
             message: message.into(),
             span: None,
+            suggestions: Vec::new(),
         };
         self.send(ServerMsg::Error { id, error }).await;
     }
@@ -519,12 +522,13 @@ impl Session {
     fn program_and_goal(&self, text: &str) -> Result<(Program, Goal), ErrorBody> {
         let library = self.state.library();
         let program = srem_core::parse(text, library.lexicon()).map_err(|e| core_error_body(&e))?;
-        let goal = srem_core::ground(&program, &self.scene).map_err(|e| core_error_body(&e))?;
+        let goal = srem_core::ground_with(&program, &self.scene, &*library).map_err(|e| core_error_body(&e))?;
         if goal.terms.is_empty() {
             return Err(ErrorBody {
                 kind: "parse".into(),
                 message: "the instruction asks for nothing".into(),
                 span: None,
+                suggestions: Vec::new(),
             });
         }
         Ok((program, goal))
@@ -546,7 +550,7 @@ impl Session {
                     srem_core::Predicate::Shape { members, .. } => vec![members],
                 };
                 for phrase in nouns {
-                    let (ids, phrase_error) = match srem_core::ground_phrase(phrase, scene) {
+                    let (ids, phrase_error) = match srem_core::ground_phrase_with(phrase, scene, &*library) {
                         Ok(found) => (ids(scene, &found), None),
                         Err(err) => (Vec::new(), Some(core_error_body(&err))),
                     };
@@ -562,7 +566,7 @@ impl Session {
                     });
                 }
             }
-            match srem_core::ground(program, scene) {
+            match srem_core::ground_with(program, scene, &*library) {
                 Ok(goal) => terms = self.term_infos(&goal),
                 Err(err) => {
                     if error.is_none() {

@@ -8,6 +8,7 @@
 mod catalog;
 mod draft;
 mod examples;
+mod phrasing;
 mod place;
 mod relations;
 mod shapes;
@@ -22,6 +23,7 @@ use crate::goal::Layout;
 use crate::scene::Scene;
 
 pub use examples::example_set;
+pub use phrasing::{Phrasing, natural_instruction};
 pub use taught::{
     NovelConcept, NovelEpisode, NovelVerdict, near_holds, novel_episode, novel_episode_holds, novel_example_set,
     novel_verdict, triangle_holds,

@@ -109,7 +109,7 @@ fn render(text: &str, lexicon: &Lexicon) -> String {
             .map(|p| render_predicate(text, p))
             .collect::<Vec<_>>()
             .join("\n"),
-        Err(Error::Parse { span, message }) => {
+        Err(Error::Parse { span, message, .. }) => {
             format!("error {}..{} {:?}: {message}", span.start, span.end, slice(text, span))
         }
         Err(other) => format!("unexpected error kind: {other}"),
@@ -197,7 +197,7 @@ fn single_relations() {
             put the red cube to the front of the green bowl
               front 'to the front of': "the red cube" red/cube/one -> "the green bowl" green/bowl/one
             put the red cube closer to the robot than the green bowl
-              front 'closer to the robot than': "the red cube" red/cube/one -> "the green bowl" green/bowl/one
+              behind 'closer to the robot than': "the red cube" red/cube/one -> "the green bowl" green/bowl/one
             put the red cube inside the green bowl
               inside 'inside': "the red cube" red/cube/one -> "the green bowl" green/bowl/one
             put the red cube on top of the green bowl
@@ -429,7 +429,7 @@ fn malformed_instructions() {
             put the red cube
               error 4..16 "the red cube": expected a relation (such as 'behind', 'front' or 'in') or a shape (such as 'in a circle' or 'in a line') after "the red cube"
             put the red cube and
-              error 17..20 "and": expected a relation (such as 'behind', 'front' or 'in') or a shape (such as 'in a circle' or 'in a line') after "the red cube", found "and"
+              error 17..20 "and": expected a noun phrase after "and", found the end of the instruction
             put the red cube left of
               error 17..24 "left of": expected a noun phrase after 'left of', found the end of the instruction
             put the red cube left of the
@@ -443,7 +443,7 @@ fn malformed_instructions() {
             put the red cube close to the blue ring
               error 17..25 "close to": unknown word "close to" after "the red cube": expected a relation (such as 'behind', 'front' or 'in') or a shape (such as 'in a circle' or 'in a line')
             put the red cube and the blue cube left of the ring
-              error 17..20 "and": expected a relation (such as 'behind', 'front' or 'in') or a shape (such as 'in a circle' or 'in a line') after "the red cube", found "and"
+              left 'left of': "the red cube and the blue cube" -/-/all -> "the ring" -/ring/one
             put the red cube left of the blue ring and the green bowl
               error 43..57 "the green bowl": expected a relation (such as 'behind', 'front' or 'in') or a shape (such as 'in a circle' or 'in a line') after "the green bowl"
             put the red cube left of the blue ring of the bowl
@@ -463,7 +463,7 @@ fn malformed_instructions() {
             put the cube in the front of the bowl
               error 20..25 "front": expected a noun after "the", found "front"
             put the cube in the bowl that is left of the ring
-              error 25..29 "that": expected 'and', ',', 'then', a relation (such as 'behind', 'front' or 'in'), a shape (such as 'in a circle' or 'in a line') or the end of the instruction after "the bowl", found "that"
+              inside 'in': "the cube" -/cube/one -> "the bowl that is left of the ring" -/bowl/one
         "##]],
     );
 }
@@ -720,7 +720,7 @@ fn check_total(text: &str, lexicon: &Lexicon) {
                 }
             }
         }
-        Err(Error::Parse { span, message }) => {
+        Err(Error::Parse { span, message, .. }) => {
             assert!(in_text(span), "{text:?}: {span:?}");
             assert!(!message.is_empty());
         }
@@ -788,4 +788,52 @@ proptest::proptest! {
         let lexicon = if taught_words { taught() } else { shipped() };
         check_total(&words.join(" "), &lexicon);
     }
+}
+
+#[test]
+fn unknown_words_come_with_suggestions_from_the_lexicon_and_verbs() {
+    let cases: &[(&str, &str, &[&str], bool)] = &[
+        (
+            "put the red cube lefft of the blue bowl",
+            "lefft of",
+            &["left of"],
+            false,
+        ),
+        ("put the red cube behnd the blue bowl", "behnd", &["behind"], false),
+        ("plce the red cube left of the blue bowl", "plce", &["place"], false),
+        ("put the red cube insdie the blue bowl", "insdie", &["inside"], false),
+        // A taught word is suggested too.
+        ("put the red cube neer the blue bowl", "neer", &["near"], true),
+        // Nothing near: no suggestion, the error stands alone.
+        ("put the red cube opposite the blue bowl", "opposite", &[], false),
+    ];
+    for &(text, at, want, taught_words) in cases {
+        let lexicon = if taught_words { taught() } else { shipped() };
+        let err = parse(text, &lexicon).unwrap_err();
+        let Error::Parse {
+            span,
+            suggestions,
+            message,
+        } = &err
+        else {
+            panic!("{text:?}: {err}")
+        };
+        assert_eq!(slice(text, *span), at, "{text:?}: {message}");
+        assert_eq!(
+            suggestions.first().map(String::as_str),
+            want.first().copied(),
+            "{text:?}: {suggestions:?}"
+        );
+        if let Some(first) = want.first() {
+            assert!(message.contains(&format!("did you mean \"{first}\"")), "{message}");
+        }
+    }
+}
+
+#[test]
+fn edit_distance_counts_swaps_as_one() {
+    assert_eq!(super::edit_distance("behind", "behind"), 0);
+    assert_eq!(super::edit_distance("behnid", "behind"), 1);
+    assert_eq!(super::edit_distance("lefft of", "left of"), 1);
+    assert_eq!(super::edit_distance("", "in"), 2);
 }

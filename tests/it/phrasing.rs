@@ -1,0 +1,66 @@
+//! The benchmark's natural phrasing (`srem bench run --phrasing natural`) says what the canonical
+//! wording says: every paraphrase parses to the same program and grounds to the same goal.
+
+use proptest::prelude::*;
+use srem_core::{Lexicon, Split, Suite, generate, ground, natural_instruction, parse};
+
+use crate::corpus::compact_program;
+
+fn lexicon() -> Lexicon {
+    srem::library_files::shipped_library().unwrap().lexicon().clone()
+}
+
+/// Panics unless the natural wording of the episode, with `phrasing_seed`, parses and grounds as
+/// the canonical one does.
+fn check(lexicon: &Lexicon, suite: Suite, split: Split, index: usize, phrasing_seed: u64) {
+    let episode = generate(suite, split, index, 0).unwrap();
+    let natural = natural_instruction(&episode.instruction, phrasing_seed);
+    let canonical = parse(&episode.instruction, lexicon).unwrap();
+    let reworded = parse(&natural, lexicon).unwrap_or_else(|e| panic!("{natural:?}: {e}"));
+    assert_eq!(
+        compact_program(&reworded),
+        compact_program(&canonical),
+        "{natural:?} vs {:?}",
+        episode.instruction
+    );
+    assert_eq!(
+        ground(&reworded, &episode.scene).unwrap(),
+        ground(&canonical, &episode.scene).unwrap(),
+        "{natural:?}"
+    );
+}
+
+#[test]
+fn every_suite_reworded_gives_the_canonical_program() {
+    let lexicon = lexicon();
+    for suite in Suite::ALL {
+        for split in Split::ALL {
+            for index in 0..8 {
+                check(&lexicon, suite, split, index, index as u64);
+            }
+        }
+    }
+}
+
+#[test]
+fn the_rewording_is_seeded_and_varies() {
+    let episode = generate(Suite::CompOneStep, Split::ALL[0], 3, 0).unwrap();
+    let a = natural_instruction(&episode.instruction, 7);
+    assert_eq!(a, natural_instruction(&episode.instruction, 7));
+    let distinct: std::collections::BTreeSet<String> =
+        (0..20).map(|s| natural_instruction(&episode.instruction, s)).collect();
+    assert!(distinct.len() > 10, "{distinct:?}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+    #[test]
+    fn paraphrases_parse_to_the_canonical_program(
+        suite in proptest::sample::select(Suite::ALL.to_vec()),
+        split in proptest::sample::select(Split::ALL.to_vec()),
+        index in 0usize..400,
+        phrasing_seed in any::<u64>(),
+    ) {
+        check(&lexicon(), suite, split, index, phrasing_seed);
+    }
+}
