@@ -2,6 +2,7 @@
 // Test helpers outside #[test] functions unwrap too; a panic is a test failure.
 #![allow(clippy::unwrap_used)]
 
+mod architecture;
 mod bench;
 mod corpus;
 mod direction_words;
@@ -9,6 +10,7 @@ mod examples_files;
 mod grounding;
 mod phrasing;
 mod plan;
+mod quality;
 #[cfg(feature = "rerun")]
 mod record;
 mod scene_files;

@@ -2,7 +2,8 @@
 //! wording says: every paraphrase parses to the same program and grounds to the same goal.
 
 use proptest::prelude::*;
-use srem_core::{Lexicon, Split, Suite, generate, ground, natural_instruction, parse};
+use srem_core::{Lexicon, ground, parse};
+use srem_eval::{Split, Suite, generate, natural_instruction};
 
 use crate::corpus::compact_program;
 
