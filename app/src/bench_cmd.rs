@@ -9,6 +9,7 @@ use anyhow::Context as _;
 use rand::SeedableRng as _;
 use rand_chacha::ChaCha8Rng;
 use srem_core::{Library, Planner};
+use srem_eval::Phrasing;
 
 use crate::suite_args::EpisodeArgs;
 
@@ -49,6 +50,10 @@ pub(crate) struct RunArgs {
     /// The concept library folder (default: the shipped library).
     #[arg(long)]
     library: Option<PathBuf>,
+    /// How instructions are worded: `canonical` (the generators' templates) or `natural` (the same
+    /// requests reworded in the styles people type, seeded by the episode).
+    #[arg(long, default_value = "canonical")]
+    phrasing: String,
     #[command(flatten)]
     sampler: crate::sampler_args::SamplerArgs,
 }
@@ -168,6 +173,8 @@ fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
     let (suites, splits) = args.episodes.suites_and_splits()?;
     let library = crate::library_files::load_library(args.library.as_deref())?;
     let planner = planner_by_name(&args.planner, &library, args.sampler.settings())?;
+    let phrasing = Phrasing::from_name(&args.phrasing)
+        .with_context(|| format!("--phrasing {:?}: expected canonical or natural", args.phrasing))?;
     let mut rows = Vec::new();
     for &suite in &suites {
         for &split in &splits {
@@ -178,14 +185,16 @@ fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
                 args.episodes.seed,
                 planner.as_ref(),
                 &library,
+                phrasing,
             )?);
         }
     }
     crate::outln!(
-        "planner {}, seed {}, {} episodes per suite and split",
+        "planner {}, seed {}, {} episodes per suite and split, {} phrasing",
         planner.name(),
         args.episodes.seed,
-        args.episodes.episodes
+        args.episodes.episodes,
+        args.phrasing.trim()
     );
     crate::outln!(
         "{:<18} {:<15} {:>5} {:>6} {:>6} {:>6} {:>7} {:>7} {:>9} {:>9}",

@@ -96,7 +96,7 @@ pub fn plan(
     settings: SamplerSettings,
 ) -> anyhow::Result<PlanOutput> {
     let program = srem_core::parse(instruction, library.lexicon())?;
-    let goal = srem_core::ground(&program, scene)?;
+    let goal = srem_core::ground_with(&program, scene, &library)?;
     let planner = EbmPlanner::new(library, settings);
     let plan = planner
         .plan_goal(scene, &program, &goal, &mut settings.rng(), &|| false, &mut NoFrames)

@@ -4,8 +4,11 @@
 
 mod architecture;
 mod bench;
+mod corpus;
+mod direction_words;
 mod examples_files;
 mod grounding;
+mod phrasing;
 mod plan;
 mod quality;
 #[cfg(feature = "rerun")]

@@ -30,7 +30,16 @@ fn the_shipped_library_plans_every_suite_above_its_floor() {
     for suite in Suite::ALL {
         let (tp_floor, tc_floor) = floors(suite);
         for split in Split::ALL {
-            let row = evaluate(suite, split, EPISODES, 0, &planner, &library).expect("the suite evaluates");
+            let row = evaluate(
+                suite,
+                split,
+                EPISODES,
+                0,
+                &planner,
+                &library,
+                srem_eval::Phrasing::Canonical,
+            )
+            .expect("the suite evaluates");
             table.push_str(&format!(
                 "{:>18} {:>15}  TP {:5.1}  TC {:5.1}\n",
                 row.suite, row.split, row.tp, row.tc

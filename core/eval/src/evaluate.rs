@@ -9,6 +9,7 @@ use srem_core::{Library, Planner, Result, ground, parse};
 use crate::episode::{Split, Suite};
 use crate::generate::generate;
 use crate::metrics::{Score, is_physical, relation_fraction, reward};
+use crate::phrasing::{Phrasing, natural_instruction};
 
 /// How a planner scored on one suite and split.
 #[derive(Debug, Clone, Serialize)]
@@ -35,7 +36,7 @@ pub struct Row {
     pub physical: f64,
 }
 
-/// Parses, grounds, plans and scores every episode of a suite and split.
+/// Parses, grounds, plans and scores every episode of a suite and split, worded as `phrasing` says.
 pub fn evaluate(
     suite: Suite,
     split: Split,
@@ -43,6 +44,7 @@ pub fn evaluate(
     seed: u64,
     planner: &dyn Planner,
     library: &Library,
+    phrasing: Phrasing,
 ) -> Result<Row> {
     let (mut parse_failures, mut ground_failures, mut plan_failures) = (0, 0, 0);
     let mut rewards = Vec::with_capacity(n_episodes);
@@ -50,7 +52,11 @@ pub fn evaluate(
     let mut n_physical = 0usize;
     for index in 0..n_episodes {
         let episode = generate(suite, split, index, seed)?;
-        let program = match parse(&episode.instruction, library.lexicon()) {
+        let instruction = match phrasing {
+            Phrasing::Canonical => episode.instruction.clone(),
+            Phrasing::Natural => natural_instruction(&episode.instruction, episode.seed),
+        };
+        let program = match parse(&instruction, library.lexicon()) {
             Ok(p) => p,
             Err(_) => {
                 parse_failures += 1;

@@ -12,6 +12,7 @@ mod evaluate;
 mod example_sets;
 mod generate;
 mod metrics;
+mod phrasing;
 mod place;
 mod relations;
 mod shapes;
@@ -24,6 +25,7 @@ pub use evaluate::{Row, evaluate};
 pub use example_sets::example_set;
 pub use generate::generate;
 pub use metrics::{Score, is_physical, relation_fraction, reward};
+pub use phrasing::{Phrasing, natural_instruction};
 pub use taught::{
     NovelConcept, NovelEpisode, NovelVerdict, near_holds, novel_episode, novel_episode_holds, novel_example_set,
     novel_verdict, triangle_holds,

@@ -34,14 +34,14 @@ pub use error::{Error, Result};
 pub use examples::{Example, ExampleSet, is_concept_name};
 pub use geometry::Aabb;
 pub use goal::{Goal, Layout, Term};
-pub use ground::{ground, ground_phrase, singular};
+pub use ground::{RelationJudge, ground, ground_phrase, ground_phrase_with, ground_with, singular};
 pub use landscape::{Landscape, LandscapeQuery, landscape};
 pub use lexicon::{ConceptKind, Lexicon, LexiconEntry, normalize_words};
 pub use library::{Concept, Library};
 pub use parse::parse;
 pub use plan::{ChainSummary, GoalLayout, ObjectPose, Plan, TermVerdict};
 pub use planner::Planner;
-pub use program::{NounPhrase, Predicate, Program, Quantifier, Span};
+pub use program::{NounPhrase, PhraseRelation, Predicate, Program, Quantifier, SizeWord, Span};
 pub use sample::{
     ChainEnd, ChainStart, Frame, FrameSink, LiveFrame, MAX_RELATION_PAIRS, MAX_SHAPE_MEMBERS, MAX_TERMS,
     MAX_TRAJECTORY_VALUES, NoFrames, SampleResult, SamplerSettings, TermModel, TermReport, sample, sample_until,
