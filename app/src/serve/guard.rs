@@ -13,14 +13,10 @@
 use std::net::SocketAddr;
 
 use axum::extract::connect_info::Connected;
-use axum::extract::{Request, State};
 use axum::http::{HeaderMap, Method, StatusCode, header};
-use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use axum::serve::IncomingStream;
 use rand::Rng as _;
-
-use super::AppState;
 
 /// Who may connect, besides the server's own origin.
 #[derive(Debug, Clone, Default)]
@@ -103,7 +99,7 @@ fn same_secret(a: &str, b: &str) -> bool {
     a.len() == b.len() && a.bytes().zip(b.bytes()).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0
 }
 
-fn forbidden(why: String) -> Response {
+pub(super) fn forbidden(why: String) -> Response {
     (StatusCode::FORBIDDEN, why).into_response()
 }
 
@@ -146,26 +142,6 @@ pub fn refusal(
         return Some("this server needs its access token: open the URL it printed (…?token=…)".to_string());
     }
     None
-}
-
-/// The middleware: refuses with 403 what `refusal` refuses.
-pub(super) async fn check(State(state): State<AppState>, request: Request, next: Next) -> Response {
-    let peer = request
-        .extensions()
-        .get::<axum::extract::ConnectInfo<Peer>>()
-        .map(|c| c.0);
-    let uri = request.uri();
-    if let Some(why) = refusal(
-        request.method(),
-        uri.path(),
-        uri.query(),
-        request.headers(),
-        peer,
-        &state.config.access,
-    ) {
-        return forbidden(why);
-    }
-    next.run(request).await
 }
 
 #[cfg(test)]

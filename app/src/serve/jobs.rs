@@ -90,18 +90,18 @@ impl Slots {
                 self.changed.notify_all();
                 return Some(Permit { slots: self.clone() });
             }
-            if should_stop() {
-                state.waiting.retain(|&t| t != ticket);
-                drop(state);
-                self.changed.notify_all();
-                return None;
-            }
             if told != Some(place) {
                 told = Some(place);
                 drop(state);
                 on_queued(place);
                 state = self.lock();
                 continue;
+            }
+            if should_stop() {
+                state.waiting.retain(|&t| t != ticket);
+                drop(state);
+                self.changed.notify_all();
+                return None;
             }
             state = self
                 .changed

@@ -12,6 +12,7 @@ pub mod bench;
 pub mod guard;
 pub mod jobs;
 pub mod limits;
+pub mod live;
 pub mod planning;
 pub mod protocol;
 pub mod random_scene;
@@ -28,8 +29,9 @@ use std::sync::Arc;
 use anyhow::Context as _;
 use axum::Router;
 use axum::extract::connect_info::IntoMakeServiceWithConnectInfo;
-use axum::extract::{State, WebSocketUpgrade};
+use axum::extract::{Request, State, WebSocketUpgrade};
 use axum::http::{StatusCode, Uri, header};
+use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 
@@ -78,7 +80,7 @@ pub fn router(config: ServeConfig) -> Router {
         None => router.fallback(get(embedded_file)),
     };
     router
-        .layer(axum::middleware::from_fn_with_state(state.clone(), guard::check))
+        .layer(axum::middleware::from_fn_with_state(state.clone(), guard_check))
         .with_state(state)
 }
 
@@ -182,4 +184,24 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
             .await
             .context("the server stopped")
     })
+}
+
+/// The middleware: refuses with 403 what `refusal` refuses.
+async fn guard_check(State(state): State<AppState>, request: Request, next: Next) -> Response {
+    let peer = request
+        .extensions()
+        .get::<axum::extract::ConnectInfo<guard::Peer>>()
+        .map(|c| c.0);
+    let uri = request.uri();
+    if let Some(why) = guard::refusal(
+        request.method(),
+        uri.path(),
+        uri.query(),
+        request.headers(),
+        peer,
+        &state.config.access,
+    ) {
+        return guard::forbidden(why);
+    }
+    next.run(request).await
 }

@@ -4,13 +4,8 @@
 //! Planning is the core's energy planner (`EbmPlanner`, the Langevin sampler over the library's
 //! learned energies and the physical priors); this module adds nothing to what it returns.
 
-use std::time::{Duration, Instant};
-
 use serde::{Deserialize, Serialize};
-use srem_core::{EbmPlanner, FrameSink, Goal, Library, LiveFrame, Plan, Program, SamplerSettings, Scene};
-use tokio::sync::mpsc;
-
-use super::protocol::ServerMsg;
+use srem_core::{EbmPlanner, FrameSink, Goal, Library, Plan, Program, SamplerSettings, Scene};
 
 /// The sampler settings the page can change; `Default` is the planner's own.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -80,41 +75,6 @@ impl Settings {
             record_frames: true,
             ..d
         }
-    }
-}
-
-/// Most `live_frame` messages a second: about what the page can draw.
-pub const LIVE_FRAMES_PER_SECOND: u32 = 30;
-
-/// Streams a running plan's frames to the page, throttled to `LIVE_FRAMES_PER_SECOND`. A frame
-/// that finds the connection's queue full is dropped rather than waited for, so a slow page never
-/// slows the sampler; the full trajectory follows once the sampler is done.
-pub struct LiveSink {
-    id: u64,
-    tx: mpsc::Sender<ServerMsg>,
-    last_sent: Option<Instant>,
-}
-
-impl LiveSink {
-    /// A sink for the plan of request `id`.
-    pub fn new(id: u64, tx: mpsc::Sender<ServerMsg>) -> Self {
-        LiveSink {
-            id,
-            tx,
-            last_sent: None,
-        }
-    }
-}
-
-impl FrameSink for LiveSink {
-    fn wants_frame(&mut self) -> bool {
-        let interval = Duration::from_secs(1) / LIVE_FRAMES_PER_SECOND;
-        self.last_sent.is_none_or(|t| t.elapsed() >= interval)
-    }
-
-    fn frame(&mut self, live: LiveFrame) {
-        self.last_sent = Some(Instant::now());
-        self.tx.try_send(ServerMsg::LiveFrame { id: self.id, live }).ok();
     }
 }
 

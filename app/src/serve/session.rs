@@ -687,7 +687,7 @@ impl Session {
                 tx.blocking_send(ServerMsg::Cancelled { id }).ok();
                 return;
             };
-            let mut live = planning::LiveSink::new(id, tx.clone());
+            let mut live = super::live::LiveSink::new(id, tx.clone());
             let msg = match planning::plan(&scene, &program, &goal, &library, &settings, &stale, &mut live) {
                 Ok(Some(mut plan)) => {
                     let frames = std::mem::take(&mut plan.frames);

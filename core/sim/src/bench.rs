@@ -26,7 +26,7 @@ pub struct SimBench {
     /// Physics steps of the pick-and-place.
     pub pick_place_steps: u64,
     /// How the pick-and-place ended (`placed` when all went well).
-    pub outcome: crate::Outcome,
+    pub outcome: crate::report::Outcome,
     /// Drift of the scene while it settled before the action, metres.
     pub settle_drift_m: f64,
 }
@@ -74,12 +74,14 @@ pub fn bench_sim(scene: &Scene, pick: &str, to_xy: [f64; 2], idle_steps: u64) ->
     let idle_started = Instant::now();
     sim.idle(idle_steps);
     let idle_wall_s = idle_started.elapsed().as_secs_f64();
-    let outcome = reports.first().map_or(crate::Outcome::Unreachable, |r| r.outcome);
+    let outcome = reports
+        .first()
+        .map_or(crate::report::Outcome::Unreachable, |r| r.outcome);
     Ok(SimBench {
         steps_per_s_arm_moving: moving_steps as f64 / moving_wall_s.max(1e-9),
         steps_per_s_idle: idle_steps as f64 / idle_wall_s.max(1e-9),
         pick_place_wall_s,
-        pick_place_sim_s: moving_steps as f64 * crate::DT_S,
+        pick_place_sim_s: moving_steps as f64 * crate::config::DT_S,
         pick_place_steps: moving_steps,
         outcome,
         settle_drift_m: settle.drift_m,

@@ -100,7 +100,7 @@ impl Simulator {
     }
 
     /// Every object's current state.
-    pub fn object_states(&self) -> Vec<crate::ObjectState> {
+    pub fn object_states(&self) -> Vec<crate::world::ObjectState> {
         self.world.object_states()
     }
 
