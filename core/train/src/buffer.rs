@@ -18,10 +18,6 @@ impl<T: Clone> ReplayBuffer<T> {
         }
     }
 
-    pub(crate) fn len(&self) -> usize {
-        self.items.len()
-    }
-
     pub(crate) fn push(&mut self, item: T, rng: &mut ChaCha8Rng) {
         if self.items.len() < self.capacity {
             self.items.push(item);
@@ -37,5 +33,20 @@ impl<T: Clone> ReplayBuffer<T> {
             return None;
         }
         Some(&self.items[rng.random_range(0..self.items.len())])
+    }
+
+    /// Once the buffer holds more than a batch of `negatives`, replaces each with a stored one with
+    /// probability `share` (the rest start fresh), drawing in the same order for every kind.
+    pub(crate) fn refill(&self, negatives: &mut [T], share: f32, rng: &mut ChaCha8Rng) {
+        if self.items.len() <= negatives.len() {
+            return;
+        }
+        for q in negatives.iter_mut() {
+            if rng.random::<f32>() < share
+                && let Some(old) = self.sample(rng)
+            {
+                *q = old.clone();
+            }
+        }
     }
 }

@@ -122,15 +122,7 @@ pub(crate) fn train(
                 ..*p
             })
             .collect();
-        if buffer.len() > b {
-            for q in neg.iter_mut() {
-                if rng.random::<f32>() < hyper.buffer_share
-                    && let Some(old) = buffer.sample(rng)
-                {
-                    *q = *old;
-                }
-            }
-        }
+        buffer.refill(&mut neg, hyper.buffer_share, rng);
         // The first negatives stay where they start (fresh, not from the buffer); the rest are refined.
         let n_raw = hyper.n_raw_negatives(b);
         for (q, p) in neg.iter_mut().zip(&pos).take(n_raw) {
