@@ -1,4 +1,4 @@
-//! `srem bench generate`, `srem bench examples` and `srem bench run`.
+//! `srem bench generate`, `srem bench examples`, `srem bench run` and `srem bench sim`.
 //!
 //! `generate` writes one pretty JSON file per episode, `DIR/SUITE-SPLIT-NNNN.episode.json`, each
 //! written atomically. `examples` writes `DIR/NAME.examples.json` for every built-in concept.
@@ -9,7 +9,7 @@ use anyhow::Context as _;
 use rand::SeedableRng as _;
 use rand_chacha::ChaCha8Rng;
 use srem_core::{Library, Planner};
-use srem_eval::Phrasing;
+use srem_eval::{Episodes, Phrasing};
 
 use crate::suite_args::EpisodeArgs;
 
@@ -27,8 +27,12 @@ pub(crate) enum BenchCommand {
     Generate(GenerateArgs),
     /// Write the training example sets of the built-in concepts.
     Examples(ExamplesArgs),
-    /// Run a planner on generated episodes and print Task Progress and Task Completion.
+    /// Run a planner on generated episodes and print Task Progress and Task Completion (with
+    /// `--execute sim`, also of the executed plans).
     Run(RunArgs),
+    /// Time the simulator: physics steps per second with the arm moving and without, and the wall
+    /// time of one pick-and-place on the default scene.
+    Sim(SimBenchArgs),
     /// Time goal generation of the energy planner per instruction: p50 and p95 per suite.
     Latency(crate::latency_cmd::LatencyArgs),
     /// Teach concepts the library lacks from generated examples and score them composed with
@@ -56,6 +60,9 @@ pub(crate) struct RunArgs {
     phrasing: String,
     #[command(flatten)]
     sampler: crate::sampler_args::SamplerArgs,
+    /// Also carry every plan out (`sim`: the simulated UR5e) and score what it left on the table.
+    #[arg(long, value_name = "BACKEND")]
+    execute: Option<String>,
 }
 
 /// Arguments of `srem bench generate`.
@@ -90,6 +97,7 @@ pub(crate) fn run(cmd: BenchCommand) -> anyhow::Result<()> {
         BenchCommand::Generate(args) => generate(&args),
         BenchCommand::Examples(args) => examples(&args),
         BenchCommand::Run(args) => run_bench(&args),
+        BenchCommand::Sim(args) => sim_bench(&args),
         BenchCommand::Latency(args) => crate::latency_cmd::run(&args),
         BenchCommand::Teach(args) => crate::teach_bench::run(&args),
     }
@@ -175,18 +183,40 @@ fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
     let planner = planner_by_name(&args.planner, &library, args.sampler.settings())?;
     let phrasing = Phrasing::from_name(&args.phrasing)
         .with_context(|| format!("--phrasing {:?}: expected canonical or natural", args.phrasing))?;
+    let executor = match args.execute.as_deref() {
+        None => None,
+        Some("sim") => Some(crate::execute::SimExecutor),
+        Some(other) => anyhow::bail!("--execute {other:?}: the benchmark executes on `sim` only"),
+    };
     let mut rows = Vec::new();
+    let mut executed_rows = Vec::new();
     for &suite in &suites {
         for &split in &splits {
-            rows.push(srem_eval::evaluate(
+            let episodes = Episodes {
                 suite,
                 split,
-                args.episodes.episodes,
-                args.episodes.seed,
-                planner.as_ref(),
-                &library,
+                n_episodes: args.episodes.episodes,
+                seed: args.episodes.seed,
                 phrasing,
-            )?);
+            };
+            match &executor {
+                None => rows.push(srem_eval::evaluate(
+                    suite,
+                    split,
+                    episodes.n_episodes,
+                    episodes.seed,
+                    planner.as_ref(),
+                    &library,
+                    phrasing,
+                )?),
+                Some(executor) => {
+                    let started = std::time::Instant::now();
+                    let (row, executed) =
+                        srem_eval::evaluate_executed(&episodes, planner.as_ref(), &library, executor)?;
+                    executed_rows.push((row.clone(), executed, started.elapsed().as_secs_f64()));
+                    rows.push(row);
+                }
+            }
         }
     }
     crate::outln!(
@@ -228,9 +258,162 @@ fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
     crate::outln!(
         "parse/ground/plan: episodes that failed there (scored 0); rel held: share of single relations that hold"
     );
+    if !executed_rows.is_empty() {
+        print_executed(&executed_rows)?;
+    }
     if let Some(path) = &args.json {
-        let body = serde_json::json!({ "planner": planner.name(), "seed": args.episodes.seed, "rows": rows });
+        let executed: Vec<_> = executed_rows
+            .iter()
+            .map(|(row, executed, wall_s)| {
+                serde_json::json!({ "suite": row.suite, "split": row.split, "executed": executed, "total_wall_s": wall_s })
+            })
+            .collect();
+        let body = serde_json::json!({
+            "planner": planner.name(),
+            "seed": args.episodes.seed,
+            "rows": rows,
+            "executed": executed,
+        });
         crate::files::write_atomic(path, serde_json::to_string_pretty(&body)?.as_bytes())?;
     }
     Ok(())
+}
+
+fn print_executed(rows: &[(srem_eval::Row, srem_eval::ExecutedRow, f64)]) -> anyhow::Result<()> {
+    crate::outln!();
+    crate::outln!(
+        "{:<18} {:<15} {:>7} {:>7} {:>7} {:>7} {:>6} {:>7} {:>6} {:>7} {:>7} {:>8} {:>8}",
+        "executed (sim)",
+        "split",
+        "TP",
+        "TC",
+        "plan TP",
+        "reached",
+        "robot",
+        "refused",
+        "acts",
+        "sim s",
+        "wall s",
+        "steps/s",
+        "total s"
+    );
+    for (row, e, total_wall_s) in rows {
+        crate::outln!(
+            "{:<18} {:<15} {:>7.1} {:>7.1} {:>7.1} {:>7.1} {:>6.1} {:>7} {:>6.2} {:>7.1} {:>7.3} {:>8.0} {:>8.1}",
+            row.suite,
+            row.split,
+            e.tp,
+            e.tc,
+            row.tp,
+            e.goal_reached,
+            e.robot_failures,
+            e.execute_failures,
+            e.actions_per_episode,
+            e.sim_s_per_episode,
+            e.wall_s_per_episode,
+            e.steps_per_s,
+            total_wall_s
+        );
+    }
+    crate::outln!(
+        "TP/TC scored by the oracle on what the arm left (an object off the table fails its relations); reached: % of \
+         planned episodes whose moved objects all rest within 1 cm and 15° of their places; robot: % whose executed \
+         reward is below the planned one (the paper: goal reached 93 comp-one-step, 70 comp-group; robot failures 6.0 \
+         comp-group); refused: episodes the executor could not run; sim s, wall s: per episode, executing only; total \
+         s: the suite and split, planning included"
+    );
+    Ok(())
+}
+
+/// Arguments of `srem bench sim`.
+#[derive(Debug, clap::Args)]
+pub(crate) struct SimBenchArgs {
+    /// The scene (default: the embedded default scene).
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// The object to move (default: the scene's first object).
+    #[arg(long)]
+    pick: Option<String>,
+    /// Where to put it, `X,Y` in world metres (default: 10 cm towards the robot's left, +y).
+    #[arg(long, value_name = "X,Y")]
+    to: Option<String>,
+    /// Steps of the settled scene with the arm parked, for the idle figure.
+    #[arg(long, default_value_t = 2400)]
+    idle_steps: u64,
+    /// Repeat the measurement this many times and report the median.
+    #[arg(long, default_value_t = 5)]
+    repeats: usize,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+fn sim_bench(args: &SimBenchArgs) -> anyhow::Result<()> {
+    let scene = match &args.scene {
+        Some(path) => crate::files::read_scene(path)?,
+        None => crate::files::default_scene()?,
+    };
+    let object = match &args.pick {
+        Some(id) => scene
+            .objects
+            .iter()
+            .find(|o| &o.id == id)
+            .with_context(|| format!("--pick {id:?}: the scene has no object with that id"))?,
+        None => scene.objects.first().context("the scene has no objects")?,
+    };
+    let to_xy = match &args.to {
+        Some(text) => parse_xy(text).with_context(|| format!("--to {text:?}: expected X,Y in metres, e.g. 0.5,0.1"))?,
+        None => [object.position[0], object.position[1] + 0.1],
+    };
+    anyhow::ensure!(args.repeats >= 1, "--repeats must be at least 1");
+    let mut runs = Vec::with_capacity(args.repeats);
+    for _ in 0..args.repeats {
+        runs.push(srem_sim::bench_sim(&scene, &object.id, to_xy, args.idle_steps)?);
+    }
+    let median = |f: fn(&srem_sim::SimBench) -> f64| {
+        let mut v: Vec<f64> = runs.iter().map(f).collect();
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let moving = median(|b| b.steps_per_s_arm_moving);
+    let idle = median(|b| b.steps_per_s_idle);
+    let wall = median(|b| b.pick_place_wall_s);
+    let last = &runs[runs.len() - 1];
+    if args.json {
+        let body = serde_json::json!({
+            "steps_per_s_arm_moving": moving,
+            "steps_per_s_idle": idle,
+            "pick_place_wall_s": wall,
+            "pick_place_sim_s": last.pick_place_sim_s,
+            "pick_place_steps": last.pick_place_steps,
+            "outcome": last.outcome,
+            "settle_drift_m": last.settle_drift_m,
+            "repeats": args.repeats,
+        });
+        crate::outln!("{}", serde_json::to_string_pretty(&body)?);
+    } else {
+        crate::outln!(
+            "{} objects; pick {} to ({:.3}, {:.3}); median of {} runs, one thread",
+            scene.objects.len(),
+            object.id,
+            to_xy[0],
+            to_xy[1],
+            args.repeats
+        );
+        crate::outln!("physics steps per second, arm moving: {moving:.0}");
+        crate::outln!("physics steps per second, arm parked: {idle:.0}");
+        crate::outln!(
+            "one pick-and-place: {wall:.3} s wall for {:.1} s simulated ({} steps), {:?}",
+            last.pick_place_sim_s,
+            last.pick_place_steps,
+            last.outcome
+        );
+    }
+    Ok(())
+}
+
+fn parse_xy(text: &str) -> Option<[f64; 2]> {
+    let (x, y) = text.split_once(',')?;
+    let xy = [x.trim().parse().ok()?, y.trim().parse().ok()?];
+    xy.iter().all(|v: &f64| v.is_finite()).then_some(xy)
 }

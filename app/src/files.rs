@@ -75,6 +75,14 @@ pub fn base64(bytes: &[u8]) -> String {
     out
 }
 
+/// The default scene, embedded in the binary (`scenes/default.scene.json`).
+pub const DEFAULT_SCENE_JSON: &str = include_str!("../../scenes/default.scene.json");
+
+/// The embedded default scene.
+pub fn default_scene() -> anyhow::Result<srem_core::Scene> {
+    srem_core::Scene::from_json(DEFAULT_SCENE_JSON).context("in the embedded default scene")
+}
+
 #[cfg(test)]
 mod tests {
     #[test]

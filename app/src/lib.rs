@@ -4,16 +4,21 @@
 //! is `srem-core`.
 
 pub mod cli;
+#[cfg(feature = "rerun")]
+mod colors;
 pub mod errors;
 pub mod files;
 pub mod library_files;
 #[cfg(feature = "rerun")]
 pub mod record;
+#[cfg(feature = "rerun")]
+pub mod record_execution;
 pub mod serve;
 pub mod teach_bench;
 
 mod bench_cmd;
 mod concepts_cmd;
+pub mod execute;
 mod latency_cmd;
 mod parse_cmd;
 mod plan_cmd;

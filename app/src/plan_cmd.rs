@@ -26,12 +26,50 @@ pub(crate) struct PlanArgs {
     /// term energies as scalars, the landscape as an image.
     #[arg(long, value_name = "FILE.rrd")]
     record: Option<PathBuf>,
+    /// Carry the plan out: `sim` runs its actions on the simulated UR5e with suction and adds the
+    /// `execution` object (docs/formats.md) to the output.
+    #[arg(long, value_name = "BACKEND")]
+    execute: Option<String>,
+    /// With `--execute`: `open` runs the planned actions once. (`closed`, re-planning from what the
+    /// camera sees after each round, comes with perception.)
+    #[arg(
+        long = "loop",
+        value_name = "open|closed",
+        default_value = "open",
+        requires = "execute"
+    )]
+    loop_kind: String,
+    /// With `--execute`: `state` plans from the simulator's own object poses.
+    #[arg(long, value_name = "state|render", default_value = "state", requires = "execute")]
+    perception: String,
     /// Print JSON.
     #[arg(long)]
     pub(crate) json: bool,
 }
 
+/// Checks `--execute`, `--loop` and `--perception` before anything is planned.
+fn check_execute_args(args: &PlanArgs) -> anyhow::Result<()> {
+    if let Some(backend) = &args.execute {
+        anyhow::ensure!(
+            backend == "sim",
+            "--execute {backend:?}: the backend must be `sim` (real arms are driven by `srem arm`)"
+        );
+        anyhow::ensure!(
+            args.loop_kind == "open",
+            "--loop {:?}: only `open` is built; the closed loop needs the camera (`--perception render`), which is not built yet",
+            args.loop_kind
+        );
+        anyhow::ensure!(
+            args.perception == "state",
+            "--perception {:?}: only `state` is built; rendering the simulator's camera is not built yet",
+            args.perception
+        );
+    }
+    Ok(())
+}
+
 pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
+    check_execute_args(&args)?;
     let library = crate::library_files::load_library(args.library.as_deref())?;
     let scene = crate::files::read_scene(&args.scene)?;
     let settings = SamplerSettings {
@@ -40,44 +78,82 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
         ..args.sampler.settings()
     };
     let plan = plan(&scene, &args.instruction, library.clone(), settings)?;
+    let mut frames = Vec::new();
+    let execution = match &args.execute {
+        Some(_) => {
+            let mut keep = |f: &srem_sim::Frame| frames.push(f.clone());
+            let on_frame: Option<&mut dyn FnMut(&srem_sim::Frame)> =
+                if args.record.is_some() { Some(&mut keep) } else { None };
+            Some(
+                crate::execute::execute_sim(&scene, &plan.plan.actions, on_frame, RECORD_EVERY_N_STEPS)
+                    .context("while executing the plan in the simulator")?,
+            )
+        }
+        None => None,
+    };
     if let Some(path) = &args.record {
-        record(path, &scene, &plan, &library, &args.instruction)?;
+        record(
+            path,
+            &scene,
+            &plan,
+            &library,
+            &args.instruction,
+            execution.as_ref().map(|e| (frames.as_slice(), e)),
+        )?;
     }
     if args.json {
-        crate::outln!("{}", serde_json::to_string_pretty(&plan.plan)?);
+        let mut value = serde_json::to_value(&plan.plan)?;
+        if let (Some(execution), Some(map)) = (&execution, value.as_object_mut()) {
+            map.insert("execution".into(), serde_json::to_value(execution)?);
+        }
+        crate::outln!("{}", serde_json::to_string_pretty(&value)?);
     } else {
         print!("{}", summary(&plan.plan));
+        if let Some(execution) = &execution {
+            print!("{}", execution_summary(execution));
+        }
     }
     Ok(())
 }
 
-#[cfg(feature = "rerun")]
+/// Physics steps between two recorded frames of an execution (30 per simulated second).
+const RECORD_EVERY_N_STEPS: u64 = 8;
+
+/// A plan's execution to record: its frames and its report.
+type ExecutionToRecord<'a> = (&'a [srem_sim::Frame], &'a crate::execute::ExecutionOutput);
+
+/// Writes the plan (and its execution) as a Rerun recording at `path`.
 fn record(
     path: &std::path::Path,
     scene: &Scene,
     plan: &PlanOutput,
     library: &Library,
     instruction: &str,
+    execution: Option<ExecutionToRecord<'_>>,
 ) -> anyhow::Result<()> {
-    let record = crate::record::PlanRecord {
-        scene,
-        goal: &plan.goal,
-        library,
-        plan: &plan.plan,
-        instruction,
-    };
-    let bytes = crate::record::recording_bytes(&record, &|| false)?.context("the recording was stopped")?;
-    crate::files::write_atomic(path, &bytes)?;
-    eprintln!("recorded {} steps to {}", plan.plan.frames.len(), path.display());
-    Ok(())
-}
-
-#[cfg(not(feature = "rerun"))]
-fn record(path: &std::path::Path, _: &Scene, _: &PlanOutput, _: &Library, _: &str) -> anyhow::Result<()> {
-    anyhow::bail!(
-        "--record {}: this srem was built without the `rerun` feature (rebuild with default features)",
-        path.display()
-    )
+    #[cfg(not(feature = "rerun"))]
+    {
+        let _ = (scene, plan, library, instruction, execution);
+        anyhow::bail!(
+            "--record {}: this srem was built without the `rerun` feature (rebuild with default features)",
+            path.display()
+        )
+    }
+    #[cfg(feature = "rerun")]
+    {
+        let record = crate::record::PlanRecord {
+            scene,
+            goal: &plan.goal,
+            library,
+            plan: &plan.plan,
+            instruction,
+            execution: execution.map(|(frames, output)| crate::record_execution::ExecutionRecord { frames, output }),
+        };
+        let bytes = crate::record::recording_bytes(&record, &|| false)?.context("the recording was stopped")?;
+        crate::files::write_atomic(path, &bytes)?;
+        eprintln!("recorded {} steps to {}", plan.plan.frames.len(), path.display());
+        Ok(())
+    }
 }
 
 /// A planned instruction: the plan, and the grounded goal it came from.
@@ -103,6 +179,43 @@ pub fn plan(
         .context("while planning the goal layout")?
         .context("the planner was stopped")?;
     Ok(PlanOutput { plan, goal })
+}
+
+fn execution_summary(output: &crate::execute::ExecutionOutput) -> String {
+    let e = &output.execution;
+    let mut out = format!(
+        "executed in the simulator: settled in {} steps (drift {:.1} mm)\n",
+        e.settle.n_steps,
+        1000.0 * e.settle.drift_m
+    );
+    for a in &e.actions {
+        let outcome = serde_json::to_value(a.outcome)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_string))
+            .unwrap_or_default();
+        let reason = a.reason.as_deref().map(|r| format!(" ({r})")).unwrap_or_default();
+        out.push_str(&format!(
+            "{}. {} {outcome}{reason}: {:.1} mm off, yaw {:.1}°, tilt {:.1}°, {:.1} s",
+            a.index + 1,
+            a.pick,
+            1000.0 * a.error_xy_m,
+            a.error_yaw_deg,
+            a.tilt_deg,
+            a.sim_s
+        ));
+        for d in &a.disturbed {
+            out.push_str(&format!("; disturbed {} by {:.1} mm", d.id, 1000.0 * d.moved_m));
+        }
+        out.push('\n');
+    }
+    for o in e.final_objects.iter().filter(|o| !o.on_table) {
+        out.push_str(&format!("{} fell off the table\n", o.id));
+    }
+    out.push_str(&format!(
+        "{:.1} s simulated in {} steps, state hash {}\n",
+        e.sim_s, e.n_steps, e.state_hash
+    ));
+    out
 }
 
 fn summary(plan: &Plan) -> String {

@@ -1,13 +1,14 @@
 //! Rerun recordings (`.rrd`) of a plan: the table from above as 2D boxes on a `langevin_step`
 //! timeline, each goal term's energy (and the priors' and the total) as scalars, and the energy
 //! landscape of the first object that moves as an image under the boxes, every few steps; the
-//! plan's verdicts and actions as text.
+//! plan's verdicts and actions as text; and, when the plan was carried out, the execution in 3D on
+//! a `sim_time` timeline (`record_execution`).
 //!
 //! The 2D space is the overhead view of docs/formats.md: Rerun's x is world y (screen right) and Rerun's
 //! y is world x (screen down), so the recording looks like the workbench's table.
 
 use anyhow::Context as _;
-use srem_core::{Goal, Landscape, LandscapeQuery, Library, Object, Plan, Scene, Term};
+use srem_core::{Goal, Landscape, LandscapeQuery, Library, Plan, Scene, Term};
 
 /// Steps between two landscape images (the last step always has one).
 const LANDSCAPE_EVERY_STEPS: usize = 10;
@@ -29,6 +30,8 @@ pub struct PlanRecord<'a> {
     pub plan: &'a Plan,
     /// The instruction, shown as the recording's text.
     pub instruction: &'a str,
+    /// The plan carried out in the simulator, when it was.
+    pub execution: Option<crate::record_execution::ExecutionRecord<'a>>,
 }
 
 /// The plan as the bytes of an `.rrd` file; `Ok(None)` when `should_stop` answered true (it is
@@ -40,6 +43,10 @@ pub fn recording_bytes(plan: &PlanRecord<'_>, should_stop: &dyn Fn() -> bool) ->
     if !log_plan(&rec, plan, should_stop).context("cannot record the plan")? {
         return Ok(None);
     }
+    if let Some(execution) = &plan.execution {
+        crate::record_execution::log_execution(&rec, plan.scene, plan.plan, execution)
+            .context("cannot record the execution")?;
+    }
     storage
         .drain_as_bytes()
         .map(Some)
@@ -49,29 +56,6 @@ pub fn recording_bytes(plan: &PlanRecord<'_>, should_stop: &dyn Fn() -> bool) ->
 /// `[world y, world x]`: a table-plane point in the recording's 2D space.
 fn view(p: [f64; 2]) -> [f32; 2] {
     [p[1] as f32, p[0] as f32]
-}
-
-fn color_of(object: &Object) -> rerun::Color {
-    let [r, g, b] = object.rgb.unwrap_or_else(|| named_rgb(&object.color));
-    rerun::Color::from_rgb(r, g, b)
-}
-
-/// A display colour for a colour word without an `rgb` (grey for words it does not know).
-fn named_rgb(name: &str) -> [u8; 3] {
-    match name.to_ascii_lowercase().as_str() {
-        "red" => [255, 87, 89],
-        "green" => [89, 169, 79],
-        "blue" => [78, 121, 167],
-        "yellow" => [237, 201, 72],
-        "orange" => [242, 142, 43],
-        "purple" => [176, 122, 161],
-        "pink" => [255, 157, 167],
-        "brown" => [156, 117, 95],
-        "cyan" => [118, 183, 178],
-        "white" => [240, 240, 240],
-        "black" => [40, 40, 40],
-        _ => [170, 170, 170],
-    }
 }
 
 fn term_label(k: usize, term: &Term) -> String {
@@ -109,7 +93,7 @@ fn log_plan(
             [fp[1] as f32, fp[0] as f32]
         })
         .collect();
-    let colors: Vec<rerun::Color> = scene.objects.iter().map(color_of).collect();
+    let colors: Vec<rerun::Color> = scene.objects.iter().map(crate::colors::color_of).collect();
     let labels: Vec<String> = scene
         .objects
         .iter()

@@ -7,6 +7,7 @@ mod bench;
 mod corpus;
 mod direction_words;
 mod examples_files;
+mod execute;
 mod grounding;
 mod phrasing;
 mod plan;

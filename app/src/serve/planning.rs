@@ -127,6 +127,7 @@ pub fn recording(
         library,
         plan: &plan,
         instruction,
+        execution: None,
     };
     crate::record::recording_bytes(&record, should_stop)
 }

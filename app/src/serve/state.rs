@@ -4,11 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, RwLock};
 
-use anyhow::Context as _;
 use srem_core::{Library, Scene};
-
-/// The scene a tab starts on when nothing else is chosen.
-pub const DEFAULT_SCENE_JSON: &str = include_str!("../../../scenes/default.scene.json");
 
 /// What the server needs, shared by every session.
 #[derive(Debug, Clone)]
@@ -32,7 +28,7 @@ pub struct ServeConfig {
 impl ServeConfig {
     /// A configuration with the embedded default scene.
     pub fn new(library: Library, scenes_dir: PathBuf) -> anyhow::Result<Self> {
-        let default_scene = Scene::from_json(DEFAULT_SCENE_JSON).context("in the embedded default scene")?;
+        let default_scene = crate::files::default_scene()?;
         Ok(ServeConfig {
             library,
             library_dir: None,

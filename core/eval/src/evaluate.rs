@@ -1,14 +1,17 @@
 //! Scoring a planner on a benchmark suite: every episode parsed, grounded, planned and scored by
-//! the oracle, as `srem bench run` reports it.
+//! the oracle, as `srem bench run` reports it; with an [`Executor`], also carried out and scored
+//! on what the execution left on the table. Wall clock is read only to report how long it took.
+
+use std::time::Instant;
 
 use rand::SeedableRng as _;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use srem_core::{Library, Planner, Result, ground, parse};
+use srem_core::{Library, Planner, Result, Scene, ground, parse};
 
 use crate::episode::{Split, Suite};
 use crate::generate::generate;
-use crate::metrics::{Score, is_physical, relation_fraction, reward};
+use crate::metrics::{Score, is_physical, relation_fraction, reward, reward_on_table};
 use crate::phrasing::{Phrasing, natural_instruction};
 
 /// How a planner scored on one suite and split.
@@ -36,6 +39,58 @@ pub struct Row {
     pub physical: f64,
 }
 
+/// What carrying out a planned layout left on the table, as an [`Executor`] reports it.
+#[derive(Debug, Clone)]
+pub struct Executed {
+    /// Every object of the scene where it came to rest (an object that fell keeps its last pose).
+    pub scene: Scene,
+    /// Ids of the objects that left the table: every relation or shape naming one fails.
+    pub off_table: Vec<String>,
+    /// Whether every object the plan moved came to rest within tolerance of its planned place.
+    pub goal_reached: bool,
+    /// Pick-and-place actions carried out (temporary put-downs included).
+    pub n_actions: usize,
+    /// Simulated time of the run, seconds.
+    pub sim_s: f64,
+    /// Physics steps of the run.
+    pub n_steps: u64,
+}
+
+/// Carries a plan out: from the scene before to the planned layout after (same objects, same
+/// order), and reports what it left on the table. The benchmark knows nothing of how.
+pub trait Executor {
+    /// A short name, as `--execute` takes it.
+    fn name(&self) -> &str;
+
+    /// Moves the objects of `before` towards `after`.
+    fn execute(&self, before: &Scene, after: &Scene) -> std::result::Result<Executed, String>;
+}
+
+/// How the executed plans of one suite and split scored.
+#[derive(Debug, Clone, Serialize)]
+pub struct ExecutedRow {
+    /// The executor's name.
+    pub backend: String,
+    /// Task Progress of the layouts the executor left, mean reward × 100.
+    pub tp: f64,
+    /// Task Completion of those layouts × 100.
+    pub tc: f64,
+    /// Share of planned episodes whose moved objects all reached their places × 100.
+    pub goal_reached: f64,
+    /// Share of planned episodes whose executed reward is below the planned one × 100.
+    pub robot_failures: f64,
+    /// Episodes the executor refused or failed on (scored 0).
+    pub execute_failures: usize,
+    /// Mean actions per executed episode.
+    pub actions_per_episode: f64,
+    /// Mean simulated seconds per executed episode.
+    pub sim_s_per_episode: f64,
+    /// Mean wall seconds the executor took per episode (planning not included).
+    pub wall_s_per_episode: f64,
+    /// Physics steps per wall second over all executed episodes.
+    pub steps_per_s: f64,
+}
+
 /// Parses, grounds, plans and scores every episode of a suite and split, worded as `phrasing` says.
 pub fn evaluate(
     suite: Suite,
@@ -46,10 +101,75 @@ pub fn evaluate(
     library: &Library,
     phrasing: Phrasing,
 ) -> Result<Row> {
+    let episodes = Episodes {
+        suite,
+        split,
+        n_episodes,
+        seed,
+        phrasing,
+    };
+    evaluate_with(&episodes, planner, library, None).map(|(row, _)| row)
+}
+
+/// As [`evaluate`], and each planned layout is also carried out by `executor` and scored on what it
+/// left on the table.
+pub fn evaluate_executed(
+    episodes: &Episodes,
+    planner: &dyn Planner,
+    library: &Library,
+    executor: &dyn Executor,
+) -> Result<(Row, ExecutedRow)> {
+    let (row, executed) = evaluate_with(episodes, planner, library, Some(executor))?;
+    let executed = executed.ok_or_else(|| srem_core::Error::invalid("the executor ran on no episode"))?;
+    Ok((row, executed))
+}
+
+/// Which episodes to run, and how to word them.
+#[derive(Debug, Clone, Copy)]
+pub struct Episodes {
+    /// The suite.
+    pub suite: Suite,
+    /// The split.
+    pub split: Split,
+    /// How many, from index 0.
+    pub n_episodes: usize,
+    /// The generators' seed.
+    pub seed: u64,
+    /// How instructions are worded.
+    pub phrasing: Phrasing,
+}
+
+/// Sums of the executed episodes.
+#[derive(Default)]
+struct ExecutedTally {
+    rewards: Vec<f64>,
+    n_reached: usize,
+    n_robot_failures: usize,
+    n_failures: usize,
+    n_actions: usize,
+    sim_s: f64,
+    wall_s: f64,
+    n_steps: u64,
+}
+
+fn evaluate_with(
+    episodes: &Episodes,
+    planner: &dyn Planner,
+    library: &Library,
+    executor: Option<&dyn Executor>,
+) -> Result<(Row, Option<ExecutedRow>)> {
+    let Episodes {
+        suite,
+        split,
+        n_episodes,
+        seed,
+        phrasing,
+    } = *episodes;
     let (mut parse_failures, mut ground_failures, mut plan_failures) = (0, 0, 0);
     let mut rewards = Vec::with_capacity(n_episodes);
     let mut held = Vec::new();
     let mut n_physical = 0usize;
+    let mut tally = ExecutedTally::default();
     for index in 0..n_episodes {
         let episode = generate(suite, split, index, seed)?;
         let instruction = match phrasing {
@@ -62,6 +182,7 @@ pub fn evaluate(
                 parse_failures += 1;
                 rewards.push(0.0);
                 held.push(0.0);
+                tally.rewards.push(0.0);
                 continue;
             }
         };
@@ -71,6 +192,7 @@ pub fn evaluate(
                 ground_failures += 1;
                 rewards.push(0.0);
                 held.push(0.0);
+                tally.rewards.push(0.0);
                 continue;
             }
         };
@@ -81,6 +203,7 @@ pub fn evaluate(
                 plan_failures += 1;
                 rewards.push(0.0);
                 held.push(0.0);
+                tally.rewards.push(0.0);
                 continue;
             }
         };
@@ -90,15 +213,36 @@ pub fn evaluate(
             centers[i] = layout.centers[i];
         }
         let after = episode.scene.with_centers(&centers);
-        rewards.push(reward(&episode.truth, &after)?);
+        let planned = reward(&episode.truth, &after)?;
+        rewards.push(planned);
         if let Some(f) = relation_fraction(&episode.truth, &after)? {
             held.push(f);
         }
         n_physical += usize::from(is_physical(&after));
+        if let Some(executor) = executor {
+            let started = Instant::now();
+            let run = executor.execute(&episode.scene, &after);
+            tally.wall_s += started.elapsed().as_secs_f64();
+            let executed = match run {
+                Ok(run) => {
+                    tally.n_reached += usize::from(run.goal_reached);
+                    tally.n_actions += run.n_actions;
+                    tally.sim_s += run.sim_s;
+                    tally.n_steps += run.n_steps;
+                    reward_on_table(&episode.truth, &run.scene, &run.off_table)?
+                }
+                Err(_) => {
+                    tally.n_failures += 1;
+                    0.0
+                }
+            };
+            tally.n_robot_failures += usize::from(executed < planned - 1e-9);
+            tally.rewards.push(executed);
+        }
     }
     let score = Score::from_rewards(&rewards);
     let relations_held = (!held.is_empty()).then(|| 100.0 * held.iter().sum::<f64>() / held.len() as f64);
-    Ok(Row {
+    let row = Row {
         suite: suite.name().to_string(),
         split: split.name().to_string(),
         episodes: n_episodes,
@@ -108,10 +252,45 @@ pub fn evaluate(
         tp: score.task_progress,
         tc: score.task_completion,
         relations_held,
-        physical: if n_episodes == 0 {
-            0.0
+        physical: percent(n_physical, n_episodes),
+    };
+    let executed = executor.map(|executor| {
+        executed_row(
+            executor.name(),
+            &tally,
+            n_episodes - parse_failures - ground_failures - plan_failures,
+        )
+    });
+    Ok((row, executed))
+}
+
+fn executed_row(backend: &str, tally: &ExecutedTally, n_planned: usize) -> ExecutedRow {
+    let score = Score::from_rewards(&tally.rewards);
+    let n_run = n_planned - tally.n_failures;
+    let per_run = |x: f64| if n_run == 0 { 0.0 } else { x / n_run as f64 };
+    ExecutedRow {
+        backend: backend.to_string(),
+        tp: score.task_progress,
+        tc: score.task_completion,
+        goal_reached: percent(tally.n_reached, n_planned),
+        robot_failures: percent(tally.n_robot_failures, n_planned),
+        execute_failures: tally.n_failures,
+        actions_per_episode: per_run(tally.n_actions as f64),
+        sim_s_per_episode: per_run(tally.sim_s),
+        wall_s_per_episode: per_run(tally.wall_s),
+        steps_per_s: if tally.wall_s > 0.0 {
+            tally.n_steps as f64 / tally.wall_s
         } else {
-            100.0 * n_physical as f64 / n_episodes as f64
+            0.0
         },
-    })
+    }
+}
+
+/// `part` of `whole` × 100 (0 of nothing).
+fn percent(part: usize, whole: usize) -> f64 {
+    if whole == 0 {
+        0.0
+    } else {
+        100.0 * part as f64 / whole as f64
+    }
 }

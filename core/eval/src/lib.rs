@@ -21,10 +21,10 @@ mod truth;
 
 pub use baseline::{InitialPlanner, SequentialPlanner};
 pub use episode::{Episode, Scoring, Split, Suite, Truth, TruthRelation, episode_seed};
-pub use evaluate::{Row, evaluate};
+pub use evaluate::{Episodes, Executed, ExecutedRow, Executor, Row, evaluate, evaluate_executed};
 pub use example_sets::example_set;
 pub use generate::generate;
-pub use metrics::{Score, is_physical, relation_fraction, reward};
+pub use metrics::{Score, is_physical, relation_fraction, reward, reward_on_table};
 pub use phrasing::{Phrasing, natural_instruction};
 pub use taught::{
     NovelConcept, NovelEpisode, NovelVerdict, near_holds, novel_episode, novel_episode_holds, novel_example_set,

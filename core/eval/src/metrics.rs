@@ -14,6 +14,13 @@ use srem_core::{Error, Result};
 
 /// The reward of a layout (the objects of `scene` where they stand) for an episode's truth, in [0, 1].
 pub fn reward(truth: &Truth, scene: &Scene) -> Result<f64> {
+    reward_on_table(truth, scene, &[])
+}
+
+/// The reward of what an execution left on the table: as [`reward`], except that a relation naming
+/// an object of `off_table` fails, and so does a shape with a member there (its reward is 0).
+pub fn reward_on_table(truth: &Truth, scene: &Scene, off_table: &[String]) -> Result<f64> {
+    let fell = |id: &str| off_table.iter().any(|o| o == id);
     let object = |id: &str| {
         scene
             .objects
@@ -29,6 +36,9 @@ pub fn reward(truth: &Truth, scene: &Scene) -> Result<f64> {
             let mut n_held = 0usize;
             for relation in relations {
                 let (subject, reference) = (object(&relation.subject)?, object(&relation.reference)?);
+                if fell(&relation.subject) || fell(&relation.reference) {
+                    continue;
+                }
                 let held = relation_holds(&relation.concept, &subject.footprint(), &reference.footprint())
                     .ok_or_else(|| Error::invalid(format!("no oracle for the concept {:?}", relation.concept)))?;
                 n_held += usize::from(held);
@@ -39,6 +49,9 @@ pub fn reward(truth: &Truth, scene: &Scene) -> Result<f64> {
             })
         }
         Truth::Shape { concept, members } => {
+            if members.iter().any(|m| fell(m)) {
+                return Ok(0.0);
+            }
             let centers = members
                 .iter()
                 .map(|id| object(id).map(|o| o.center_xy()))

@@ -43,6 +43,10 @@ pub struct PickPlaceRequest {
     pub held_height_m: f64,
     /// The highest top of anything on the table along the way (pick, place and between).
     pub obstacle_top_z_m: f64,
+    /// The highest top of anything under the object's footprint at its place (a bowl's rim, the
+    /// object it goes on), or 0 over bare table. The straight approach stops the approach gap
+    /// above where the held object would first touch it; the guarded descent goes on from there.
+    pub place_clearance_z_m: f64,
 }
 
 /// Speeds and distances of the primitive. `Default` gives UR's movej/movel defaults.
@@ -203,7 +207,7 @@ fn check_settings(s: &MotionSettings) -> Result<(), PlanError> {
 }
 
 fn check_request(i: usize, r: &PickPlaceRequest) -> Result<(), PlanError> {
-    let fields: [(&'static str, &[f64]); 7] = [
+    let fields: [(&'static str, &[f64]); 8] = [
         ("pick_xyz_m", &r.pick_xyz_m),
         ("pick_top_z_m", std::slice::from_ref(&r.pick_top_z_m)),
         ("pick_yaw_rad", std::slice::from_ref(&r.pick_yaw_rad)),
@@ -211,6 +215,7 @@ fn check_request(i: usize, r: &PickPlaceRequest) -> Result<(), PlanError> {
         ("place_yaw_rad", std::slice::from_ref(&r.place_yaw_rad)),
         ("held_height_m", std::slice::from_ref(&r.held_height_m)),
         ("obstacle_top_z_m", std::slice::from_ref(&r.obstacle_top_z_m)),
+        ("place_clearance_z_m", std::slice::from_ref(&r.place_clearance_z_m)),
     ];
     for (field, values) in fields {
         if !values.iter().all(|v| v.is_finite()) {
@@ -245,6 +250,8 @@ fn tool_pose(xy: [f64; 2], z_m: f64, yaw_rad: f64) -> IsometryMatrix3<f64> {
 struct Site {
     xy: [f64; 2],
     contact_z_m: f64,
+    /// Where the straight approach ends and the guarded descent begins.
+    approach_z_m: f64,
     transit_z_m: f64,
     above_joints: Joints,
 }
@@ -270,12 +277,14 @@ fn contact_joints(
 }
 
 /// The contact pose, then the highest transit pose straight above it, on the same branch, that a
-/// straight move from the contact can follow.
+/// straight move from the contact can follow. The guarded descent starts the approach gap above
+/// `first_touch_z_m` (at least the contact height), where the first thing below could be met.
 #[allow(clippy::too_many_arguments)]
 fn site(
     what: &str,
     xy: [f64; 2],
     contact_z_m: f64,
+    first_touch_z_m: f64,
     yaw_rad: f64,
     z_cap_m: f64,
     near: &Joints,
@@ -283,7 +292,7 @@ fn site(
     settings: &MotionSettings,
 ) -> Result<Site, String> {
     let (branch, contact_joints) = contact_joints(what, &tool_pose(xy, contact_z_m, yaw_rad), near, q6_near_rad)?;
-    let lowest_z = contact_z_m + settings.approach_gap_m;
+    let lowest_z = contact_z_m.max(first_touch_z_m) + settings.approach_gap_m;
     let mut z = z_cap_m;
     while z >= lowest_z - 1e-12 {
         if let Some(above) = solve_on_branch(&tool_pose(xy, z, yaw_rad), branch, &contact_joints) {
@@ -301,6 +310,7 @@ fn site(
                 return Ok(Site {
                     xy,
                     contact_z_m,
+                    approach_z_m: lowest_z,
                     transit_z_m: z,
                     above_joints: above,
                 });
@@ -343,11 +353,22 @@ fn plan_action(i: usize, r: &PickPlaceRequest, from: &Joints, s: &MotionSettings
     let place_yaw = pick_yaw + turn_rad;
     let pick_q6 = trial_pick[5] - shift_rad;
     let place_q6 = trial_place[5] - shift_rad;
-    let pick = site("pick", pick_xy, r.pick_top_z_m, pick_yaw, z_cap_m, from, pick_q6, s)?;
+    let pick = site(
+        "pick",
+        pick_xy,
+        r.pick_top_z_m,
+        r.pick_top_z_m,
+        pick_yaw,
+        z_cap_m,
+        from,
+        pick_q6,
+        s,
+    )?;
     let place = site(
         "place",
         place_xy,
         place_contact_z,
+        r.place_clearance_z_m + r.held_height_m,
         place_yaw,
         z_cap_m,
         &pick.above_joints,
@@ -417,7 +438,7 @@ fn descend_grip_rise(steps: &mut Vec<Step>, i: usize, site: &Site, picking: bool
             stops_on_contact: guarded,
         },
     };
-    steps.push(straight(approach, site.contact_z_m + s.approach_gap_m, false));
+    steps.push(straight(approach, site.approach_z_m, false));
     steps.push(straight(descend, lowest_z, true));
     steps.push(Step {
         action_idx: Some(i),

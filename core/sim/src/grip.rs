@@ -7,7 +7,7 @@
 use srem_core::{Object, PickPlace, Scene};
 use srem_robot::PickPlaceRequest;
 
-use crate::shapes::ShapeKind;
+use crate::shapes::{RING_SEGMENT_MIDDLE_RAD, ShapeKind};
 
 /// Where the cup seals on an object.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -25,8 +25,12 @@ pub fn grip_point(object: &Object) -> GripPoint {
     let size = object.size;
     match kind {
         ShapeKind::Ring => GripPoint {
-            // Halfway between the inner radius (0.4 of the outer) and the rim.
-            offset_xy_m: [0.7 * size[0] / 2.0, 0.0],
+            // Halfway between the inner radius (0.4 of the outer) and the rim, in the middle of a
+            // segment of the collider.
+            offset_xy_m: [
+                0.7 * size[0] / 2.0 * RING_SEGMENT_MIDDLE_RAD.cos(),
+                0.7 * size[1] / 2.0 * RING_SEGMENT_MIDDLE_RAD.sin(),
+            ],
             surface_above_bottom_m: size[2],
         },
         k if k.is_container() => GripPoint {
@@ -49,7 +53,8 @@ fn turned(offset: [f64; 2], yaw: f64) -> [f64; 2] {
 /// the earlier actions left it; the tool tip goes to the seal point at the pick and to the same
 /// point of the object at its target (so `place_xyz_m` is where the object's bottom goes, and
 /// `held_height_m` twice the seal height, keeping the model's "centre half the height below the
-/// tip" true for the point that matters). Objects the scene does not have are skipped.
+/// tip" true for the point that matters; the guarded descent at the place then starts a seal
+/// height higher than it must). Objects the scene does not have are skipped.
 pub fn pick_place_requests(scene: &Scene, actions: &[PickPlace]) -> Vec<PickPlaceRequest> {
     let mut poses: Vec<([f64; 3], f64)> = scene.objects.iter().map(|o| (o.position, o.yaw)).collect();
     let tallest_top_m = scene
@@ -70,6 +75,27 @@ pub fn pick_place_requests(scene: &Scene, actions: &[PickPlace]) -> Vec<PickPlac
         let place = &action.place;
         let place_offset = turned(grip.offset_xy_m, place.yaw);
         let place_bottom = place.position[2] - object.size[2] / 2.0;
+        let placed = Object {
+            position: place.position,
+            yaw: place.yaw,
+            ..object.clone()
+        };
+        let footprint = placed.footprint();
+        let place_clearance_z_m = scene
+            .objects
+            .iter()
+            .zip(&poses)
+            .enumerate()
+            .filter(|(j, _)| *j != i)
+            .filter_map(|(_, (other, &(position, yaw)))| {
+                let there = Object {
+                    position,
+                    yaw,
+                    ..other.clone()
+                };
+                (there.footprint().intersection_area(&footprint) > 0.0).then_some(position[2] + other.size[2] / 2.0)
+            })
+            .fold(0.0, f64::max);
         out.push(PickPlaceRequest {
             object_id: object.id.clone(),
             pick_xyz_m: [position[0] + pick_offset[0], position[1] + pick_offset[1], bottom],
@@ -83,6 +109,7 @@ pub fn pick_place_requests(scene: &Scene, actions: &[PickPlace]) -> Vec<PickPlac
             place_yaw_rad: place.yaw,
             held_height_m: 2.0 * grip.surface_above_bottom_m,
             obstacle_top_z_m: tallest_top_m,
+            place_clearance_z_m,
         });
         poses[i] = (place.position, place.yaw);
     }

@@ -29,6 +29,7 @@ pub use error::SimError;
 pub use executor::{DISTURBED_M, Hooks, MAX_ACTION_S, PLACE_TOLERANCE_DEG, PLACE_TOLERANCE_M, Simulator};
 pub use grip::{GripPoint, grip_point, pick_place_requests};
 pub use report::{ActionReport, ArmCollision, Disturbed, Execution, Frame, FrameObject, Outcome, Target};
+pub use shapes::is_round;
 pub use world::{ObjectState, Settle};
 
 #[cfg(test)]

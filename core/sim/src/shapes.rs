@@ -13,6 +13,9 @@ use rapier3d::prelude::{Pose, SharedShape, Vector};
 const ROUND_SIDES: usize = 24;
 /// Segments of a ring and wall slabs of a bowl or plate.
 const SEGMENTS: usize = 16;
+/// The direction, in a ring's own frame, of the middle of its first segment, radians: a seal point
+/// there lies inside one convex piece, never on the seam between two.
+pub(crate) const RING_SEGMENT_MIDDLE_RAD: f64 = std::f64::consts::PI / SEGMENTS as f64;
 /// A ring's inner radius over its outer radius (the facts' Hanoi-disk proportion).
 const RING_INNER_FRACTION: f64 = 0.4;
 /// A bowl's floor radius over its rim radius.
@@ -58,6 +61,19 @@ impl ShapeKind {
             "tray" => ShapeKind::Tray,
             _ => ShapeKind::Box,
         }
+    }
+
+    /// Whether its footprint is round (drawn as a cylinder).
+    pub(crate) fn is_round(self) -> bool {
+        matches!(
+            self,
+            ShapeKind::Cylinder | ShapeKind::Cone | ShapeKind::Ring | ShapeKind::Bowl | ShapeKind::Plate
+        )
+    }
+
+    /// Whether it looks the same upside down (boxes and straight prisms).
+    pub(crate) fn is_flip_symmetric(self) -> bool {
+        matches!(self, ShapeKind::Box | ShapeKind::Cylinder | ShapeKind::Ring)
     }
 
     /// Whether other objects are put into it.
@@ -206,3 +222,9 @@ pub(crate) fn shape(kind: ShapeKind, size: [f64; 3]) -> SharedShape {
 
 #[cfg(test)]
 mod tests;
+
+/// Whether the simulator gives objects of this category a round footprint (cylinders, cones, rings,
+/// bowls, plates), for viewers that draw them.
+pub fn is_round(category: &str) -> bool {
+    ShapeKind::of(category).is_round()
+}

@@ -34,6 +34,10 @@ const TABLE_THICKNESS_M: f64 = 0.05;
 const FLOOR_Z_M: f64 = -0.75;
 /// Distance below which two surfaces count as touching, metres.
 pub(crate) const TOUCH_M: f32 = 1e-3;
+/// The seal test's ray starts this far behind the cup's face, metres.
+const SEAL_RAY_BACK_M: f32 = 0.02;
+/// A surface seals when it is at most this far in front of the cup's face, metres.
+const SEAL_GAP_M: f32 = 3e-3;
 /// Gap left under an object lowered onto a container floor at load, metres.
 const LOAD_GAP_M: f64 = 2e-4;
 /// Consecutive at-rest steps that end settling.
@@ -141,13 +145,28 @@ pub(crate) fn f64x3(p: Vector) -> [f64; 3] {
     [p.x as f64, p.y as f64, p.z as f64]
 }
 
-/// The yaw and tilt (degrees) of a body rotation.
-pub(crate) fn yaw_tilt(rotation: Rotation) -> (f64, f64) {
-    let x = rotation * Vector::X;
-    let z = rotation * Vector::Z;
+/// The yaw and tilt (degrees) of a body rotation, modulo the object's symmetry: the tilt is that
+/// of whichever face-down pose looks the same as standing upright (a box or prism upside down; a
+/// cube on any face; a box on a face of the same height), and the yaw that of its footprint then.
+pub(crate) fn yaw_tilt(rotation: Rotation, kind: ShapeKind, size: [f64; 3]) -> (f64, f64) {
+    let axes = [rotation * Vector::X, rotation * Vector::Y, rotation * Vector::Z];
+    let flips = kind.is_flip_symmetric();
+    let mut best = (2usize, (axes[2].z as f64).clamp(-1.0, 1.0));
+    for (i, axis) in axes.iter().enumerate() {
+        let same_height = i == 2 || (kind == ShapeKind::Box && (size[i] - size[2]).abs() < 1e-3);
+        if !same_height {
+            continue;
+        }
+        let up = if flips { (axis.z as f64).abs() } else { axis.z as f64 };
+        if up > best.1 + 1e-12 {
+            best = (i, up.clamp(-1.0, 1.0));
+        }
+    }
+    let (up_axis, cos_tilt) = best;
+    // The footprint's x axis: x, unless x is up (then z, as long as x is).
+    let x = axes[if up_axis == 0 { 2 } else { 0 }];
     let yaw = (x.y as f64).atan2(x.x as f64);
-    let tilt_deg = (z.z as f64).clamp(-1.0, 1.0).acos().to_degrees();
-    (yaw, tilt_deg)
+    (yaw, cos_tilt.acos().to_degrees())
 }
 
 fn object_pose(object: &Object) -> Pose {
@@ -501,7 +520,9 @@ impl World {
             return Seal::Refused;
         }
         let cos_max = self.config.suction.seal_max_angle_deg.to_radians().cos() as f32;
-        let ray = Ray::new(cup.translation - axis * TOUCH_M, axis);
+        // From inside the cup's body (no object can be there) down past its face: parry's ray cast
+        // on a convex piece is unreliable when the ray starts within a few millimetres of it.
+        let ray = Ray::new(cup.translation - axis * SEAL_RAY_BACK_M, axis);
         for (tag, _) in touches {
             let Tag::Object(i) = tag else { continue };
             let o = &self.objects[i];
@@ -509,9 +530,10 @@ impl World {
                 continue;
             };
             // The surface under the cup's centre must belong to this object and face the cup.
-            let hit = collider
-                .shape()
-                .cast_ray_and_get_normal(collider.position(), &ray, 3.0 * TOUCH_M, true);
+            let hit =
+                collider
+                    .shape()
+                    .cast_ray_and_get_normal(collider.position(), &ray, SEAL_RAY_BACK_M + SEAL_GAP_M, true);
             let faces_cup = hit.is_some_and(|h| h.normal.length() < 0.5 || (-h.normal).dot(axis) >= cos_max);
             if !faces_cup {
                 continue;
@@ -547,7 +569,7 @@ impl World {
             .iter()
             .map(|o| {
                 let b = self.body(o.body);
-                let (yaw, tilt_deg) = yaw_tilt(*b.rotation());
+                let (yaw, tilt_deg) = yaw_tilt(*b.rotation(), o.kind, o.object.size);
                 let position = f64x3(b.translation());
                 let bottom_ok = position[2] > -0.01;
                 ObjectState {

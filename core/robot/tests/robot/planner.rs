@@ -18,6 +18,7 @@ pub(crate) fn cube(id: &str, from: [f64; 2], to: [f64; 2]) -> PickPlaceRequest {
         place_yaw_rad: 0.0,
         held_height_m: 0.04,
         obstacle_top_z_m: 0.04,
+        place_clearance_z_m: 0.0,
     }
 }
 

@@ -20,6 +20,7 @@ pub(crate) fn request() -> impl Strategy<Value = PickPlaceRequest> {
                 place_yaw_rad: place_yaw,
                 held_height_m: height,
                 obstacle_top_z_m: height.max(support) + extra,
+                place_clearance_z_m: support,
             },
         )
 }

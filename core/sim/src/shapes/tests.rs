@@ -47,3 +47,21 @@ fn a_block_of_4_cm_weighs_50_g_at_the_default_density() {
         .mass();
     assert!((mass_kg - 0.05).abs() < 0.002, "{mass_kg}");
 }
+
+#[test]
+fn a_ring_top_faces_straight_up_everywhere_on_its_annulus() {
+    for size in [[0.04, 0.04, 0.02], [0.08, 0.08, 0.02], [0.06, 0.04, 0.03]] {
+        let s = shape(ShapeKind::Ring, size);
+        for k in 0..64 {
+            let a = std::f32::consts::TAU * k as f32 / 64.0;
+            let r = 0.7;
+            let (x, y) = (r * a.cos() * size[0] as f32 / 2.0, r * a.sin() * size[1] as f32 / 2.0);
+            let ray = Ray::new(Vector::new(x, y, 1.0), Vector::new(0.0, 0.0, -1.0));
+            let hit = s.cast_ray_and_get_normal(&Pose::IDENTITY, &ray, 2.0, true);
+            assert!(
+                hit.is_some_and(|h| h.normal.z > 0.999),
+                "size {size:?} at ({x}, {y}): {hit:?}"
+            );
+        }
+    }
+}

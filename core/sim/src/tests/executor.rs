@@ -52,6 +52,18 @@ fn a_ring_is_gripped_on_its_annulus_and_placed() {
 }
 
 #[test]
+fn a_small_ring_is_gripped_at_any_yaw() {
+    for yaw in [0.0, 0.2, 1.0, std::f64::consts::FRAC_PI_2, 3.0] {
+        let mut ring = object("r", "ring", [0.04, 0.04, 0.02], [0.6, 0.2, 0.01]);
+        ring.yaw = yaw;
+        let scene = scene(vec![ring]);
+        let actions = [action("r", [0.5, -0.2, 0.01])];
+        let e = run(&scene, &actions, &SimConfig::default());
+        assert_eq!(e.actions[0].outcome, Outcome::Placed, "yaw {yaw}: {:?}", e.actions[0]);
+    }
+}
+
+#[test]
 fn with_suction_disabled_no_action_is_placed() {
     let scene = two_cubes();
     let actions = [action("a", [0.50, 0.05, 0.01]), action("b", [0.40, 0.25, 0.02])];

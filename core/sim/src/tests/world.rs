@@ -292,3 +292,18 @@ fn the_same_episode_twice_gives_the_same_state_hash() {
     assert_eq!(s1, s2);
     assert_eq!(h1.len(), 16);
 }
+
+#[test]
+fn tilt_is_measured_modulo_the_objects_symmetry() {
+    use crate::shapes::ShapeKind;
+    use crate::world::yaw_tilt;
+    let on_its_side = Rotation::from_axis_angle(rapier3d::prelude::Vector::X, std::f32::consts::FRAC_PI_2);
+    let upside_down = Rotation::from_axis_angle(rapier3d::prelude::Vector::X, std::f32::consts::PI);
+    let cube = [0.04, 0.04, 0.04];
+    assert!(yaw_tilt(on_its_side, ShapeKind::Box, cube).1 < 0.05);
+    // A flat block on its side stands on a face of another height: that is a tilt.
+    assert!((yaw_tilt(on_its_side, ShapeKind::Box, [0.04, 0.04, 0.02]).1 - 90.0).abs() < 0.05);
+    assert!(yaw_tilt(upside_down, ShapeKind::Cylinder, [0.08, 0.08, 0.04]).1 < 0.05);
+    assert!((yaw_tilt(upside_down, ShapeKind::Bowl, [0.15, 0.15, 0.05]).1 - 180.0).abs() < 0.05);
+    assert!((yaw_tilt(on_its_side, ShapeKind::Cylinder, [0.04, 0.04, 0.04]).1 - 90.0).abs() < 0.05);
+}

@@ -1,0 +1,167 @@
+//! `srem plan --execute sim` and `srem bench run --execute sim`: a plan carried out on the simulated
+//! UR5e gives docs/formats.md's `execution` object, the same hash twice, and benchmark figures
+//! scored on what the arm left on the table.
+
+use std::process::ExitCode;
+
+use srem_core::{SamplerSettings, Scene};
+use srem_eval::{Episodes, Executor as _, Phrasing, Split, Suite, evaluate_executed};
+
+fn default_scene() -> Scene {
+    srem::files::default_scene().unwrap()
+}
+
+fn library() -> srem_core::Library {
+    srem::library_files::shipped_library().unwrap()
+}
+
+fn name(scene: &Scene, i: usize) -> String {
+    format!("{} {}", scene.objects[i].color, scene.objects[i].category)
+}
+
+/// Plans `instruction` on `scene` and executes it; the plan and the `execution` object as JSON.
+fn plan_and_execute(scene: &Scene, instruction: &str) -> (srem_core::Plan, serde_json::Value) {
+    let settings = SamplerSettings {
+        seed: 3,
+        ..SamplerSettings::default()
+    };
+    let planned = srem::plan(scene, instruction, library(), settings).unwrap();
+    let output = srem::execute::execute_sim(scene, &planned.plan.actions, None, 1).unwrap();
+    (planned.plan, serde_json::to_value(&output).unwrap())
+}
+
+#[test]
+fn an_executed_plan_reports_the_contracts_execution_object() {
+    let scene = default_scene();
+    let instruction = format!("put the {} right of the {}", name(&scene, 0), name(&scene, 3));
+    let (plan, execution) = plan_and_execute(&scene, &instruction);
+    assert!(!plan.actions.is_empty(), "{instruction}: nothing to carry out");
+    assert_eq!(execution["backend"], "sim");
+    assert_eq!(execution["loop"], "open");
+    assert_eq!(execution["perception"], "state");
+    assert_eq!(execution["rounds"], 1);
+    let actions = execution["actions"].as_array().unwrap();
+    assert_eq!(actions.len(), plan.actions.len());
+    for (report, action) in actions.iter().zip(&plan.actions) {
+        assert_eq!(report["pick"], action.pick.as_str());
+        assert_eq!(report["round"], 1);
+        assert_eq!(report["outcome"], "placed", "{report}");
+        assert!(report["error_xy_m"].as_f64().unwrap() < 0.01, "{report}");
+        assert!(report["sim_s"].as_f64().unwrap() > 0.0);
+        assert!(report["target"]["position"].as_array().is_some_and(|p| p.len() == 3));
+    }
+    // `final` names every object; the moved ones rest where the plan's goal put them.
+    let final_objects = execution["final"].as_array().unwrap();
+    assert_eq!(final_objects.len(), scene.objects.len());
+    for pose in &plan.goal.objects {
+        let state = final_objects.iter().find(|o| o["id"] == pose.id.as_str()).unwrap();
+        assert_eq!(state["on_table"], true, "{state}");
+        let p = state["position"].as_array().unwrap();
+        let error_m = (p[0].as_f64().unwrap() - pose.position[0]).hypot(p[1].as_f64().unwrap() - pose.position[1]);
+        assert!(error_m < 0.01, "{} rests {error_m} m from its goal", pose.id);
+    }
+    // `scene` is a valid version-1 scene, ready to plan from again.
+    let again = Scene::from_value(&execution["scene"], "execution.scene").unwrap();
+    assert_eq!(again.objects.len(), scene.objects.len());
+    let hash = execution["state_hash"].as_str().unwrap();
+    assert!(
+        hash.len() == 16 && hash.chars().all(|c| c.is_ascii_hexdigit()),
+        "{hash}"
+    );
+}
+
+#[test]
+fn the_same_plan_executed_twice_gives_the_same_state_hash() {
+    let scene = default_scene();
+    let instruction = format!("put the {} behind the {}", name(&scene, 1), name(&scene, 4));
+    let (_, first) = plan_and_execute(&scene, &instruction);
+    let (_, second) = plan_and_execute(&scene, &instruction);
+    assert_eq!(first["state_hash"], second["state_hash"]);
+    assert_eq!(first["final"], second["final"]);
+}
+
+#[test]
+fn the_command_refuses_what_it_cannot_execute() {
+    let scene_path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/default.scene.json");
+    let scene_path = scene_path.to_str().unwrap();
+    let scene = default_scene();
+    let instruction = format!("put the {} left of the {}", name(&scene, 0), name(&scene, 3));
+    let run = |extra: &[&str]| {
+        let mut args = vec!["srem", "plan", "--scene", scene_path, "--instruction", &instruction];
+        args.extend_from_slice(extra);
+        srem::cli::main_from(args)
+    };
+    // A backend that is not the simulator: real arms are never reached from `srem plan`.
+    assert_ne!(run(&["--execute", "ur5e"]), ExitCode::SUCCESS);
+    assert_ne!(run(&["--execute", "sim", "--loop", "sometimes"]), ExitCode::SUCCESS);
+    assert_ne!(run(&["--execute", "sim", "--perception", "psychic"]), ExitCode::SUCCESS);
+    // `--loop` means nothing without `--execute`.
+    assert_ne!(run(&["--loop", "open"]), ExitCode::SUCCESS);
+    assert_eq!(run(&["--execute", "sim", "--json"]), ExitCode::SUCCESS);
+}
+
+#[test]
+fn executed_benchmark_episodes_are_scored_on_what_the_arm_left() {
+    let library = library();
+    let planner = srem_core::EbmPlanner::new(library.clone(), SamplerSettings::default());
+    let episodes = Episodes {
+        suite: Suite::CompOneStep,
+        split: Split::SeenColors,
+        n_episodes: 4,
+        seed: 0,
+        phrasing: Phrasing::Canonical,
+    };
+    let (planned, executed) = evaluate_executed(&episodes, &planner, &library, &srem::execute::SimExecutor).unwrap();
+    assert_eq!(executed.backend, "sim");
+    assert_eq!(executed.execute_failures, 0);
+    assert!(executed.actions_per_episode >= 1.0, "{executed:?}");
+    assert!(
+        executed.sim_s_per_episode > 1.0 && executed.steps_per_s > 0.0,
+        "{executed:?}"
+    );
+    // Relations are judged by the oracle on the physics' final poses: with every object placed
+    // within a centimetre, what held in the plan holds on the table.
+    assert!(executed.goal_reached >= 75.0, "{executed:?}");
+    assert!(executed.tp >= planned.tp - 25.0, "{planned:?} {executed:?}");
+}
+
+#[test]
+fn an_object_the_arm_knocked_off_the_table_fails_its_relations() {
+    // An executor that sweeps everything off the table: the planned layouts satisfied their
+    // relations, the executed ones cannot.
+    struct OffTheEdge;
+    impl srem_eval::Executor for OffTheEdge {
+        fn name(&self) -> &str {
+            "off-the-edge"
+        }
+        fn execute(&self, _before: &Scene, after: &Scene) -> Result<srem_eval::Executed, String> {
+            let mut scene = after.clone();
+            for o in &mut scene.objects {
+                o.position[0] -= 2.0;
+            }
+            Ok(srem_eval::Executed {
+                off_table: scene.objects.iter().map(|o| o.id.clone()).collect(),
+                scene,
+                goal_reached: false,
+                n_actions: 1,
+                sim_s: 1.0,
+                n_steps: 240,
+            })
+        }
+    }
+    let library = library();
+    let planner = srem_eval::SequentialPlanner;
+    let episodes = Episodes {
+        suite: Suite::CompOneStep,
+        split: Split::SeenColors,
+        n_episodes: 3,
+        seed: 0,
+        phrasing: Phrasing::Canonical,
+    };
+    assert_eq!(OffTheEdge.name(), "off-the-edge");
+    let (planned, executed) = evaluate_executed(&episodes, &planner, &library, &OffTheEdge).unwrap();
+    assert!(planned.tp > 0.0, "{planned:?}");
+    assert_eq!(executed.tp, 0.0, "{planned:?} {executed:?}");
+    assert!(executed.robot_failures > 0.0, "{executed:?}");
+    assert_eq!(executed.goal_reached, 0.0);
+}
