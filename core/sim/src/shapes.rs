@@ -1,11 +1,13 @@
 //! The collider of each catalogue category, in the object's own frame (origin at the centre of its
 //! `size` box, z up).
 //!
-//! Cubes, blocks, boxes and any unknown noun are boxes; cylinders and mugs are 24-sided prisms;
+//! Cubes, blocks, boxes and any unknown noun are boxes; cylinders and mugs are parry's cylinders
+//! (24-sided prisms when their section is an ellipse);
 //! cones and pyramids convex hulls; a ring is 16 convex segments around a real hole (inner radius
 //! 0.4 of the outer); a bowl, a plate and a tray are concave compounds (a floor plus wall pieces)
-//! that hold what is put in them. Prisms and hulls rather than parry's round primitives give flat
-//! faces with full contact manifolds, so resting objects stay put.
+//! that hold what is put in them (a round floor is parry's cylinder too). Prisms and hulls rather
+//! than parry's rounded primitives give flat faces with full contact manifolds, so resting objects
+//! stay put; but a load on a many-sided hull's flat top sinks through it, hence the cylinders.
 
 use rapier3d::prelude::{Pose, SharedShape, Vector};
 
@@ -123,6 +125,21 @@ fn hull(points: &[Vector]) -> SharedShape {
     SharedShape::convex_hull(points).unwrap_or_else(|| SharedShape::cuboid(1e-3, 1e-3, 1e-3))
 }
 
+/// A straight solid of elliptic section, `2·hz` tall: parry's own cylinder (turned from its y axis
+/// to z) when the section is a circle, else a prism. Something resting on a many-sided hull's flat
+/// top sinks through it (a 4 cm cube through a 24- or 12-sided prism's top in about a second), so
+/// every flat round face that may carry a load is a true cylinder where it can be.
+fn straight_round(rx: f64, ry: f64, hz: f64) -> SharedShape {
+    if (rx - ry).abs() > 1e-6 {
+        return prism(rx, ry, hz, 1.0);
+    }
+    let z_up = Pose::from_parts(
+        Vector::ZERO,
+        rapier3d::prelude::Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2),
+    );
+    SharedShape::compound(vec![(z_up, SharedShape::cylinder(hz as f32, rx as f32))])
+}
+
 /// A prism or frustum between two elliptic rings (`r_bottom` at `-hz`, `r_top` at `+hz`).
 fn prism(rx: f64, ry: f64, hz: f64, top_fraction: f64) -> SharedShape {
     let points: Vec<Vector> = ellipse(rx, ry, -hz, ROUND_SIDES, 0.0)
@@ -165,8 +182,19 @@ fn round_container(size: [f64; 3], floor_fraction: f64) -> SharedShape {
     // Unit radii, scaled to the ellipse of the footprint.
     let scale = [size[0] / 2.0, size[1] / 2.0];
     let t_rel = t / scale[0].min(scale[1]);
-    let floor = prism(scale[0] * floor_fraction, scale[1] * floor_fraction, t / 2.0, 1.0);
-    let mut parts = vec![(Pose::from_translation(v(0.0, 0.0, -hz + t / 2.0)), floor)];
+    let floor_rx = scale[0] * floor_fraction;
+    let floor_ry = scale[1] * floor_fraction;
+    let floor_at = Pose::from_translation(v(0.0, 0.0, -hz + t / 2.0));
+    let mut parts = if (floor_rx - floor_ry).abs() > 1e-6 {
+        vec![(floor_at, prism(floor_rx, floor_ry, t / 2.0, 1.0))]
+    } else {
+        // parry's cylinder, turned from its y axis to z (see `straight_round`).
+        let z_up = rapier3d::prelude::Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2);
+        vec![(
+            Pose::from_parts(floor_at.translation, z_up),
+            SharedShape::cylinder((t / 2.0) as f32, floor_rx as f32),
+        )]
+    };
     parts.extend(annulus(
         [floor_fraction - t_rel, 1.0 - t_rel],
         [floor_fraction, 1.0],
@@ -200,7 +228,7 @@ pub(crate) fn shape(kind: ShapeKind, size: [f64; 3]) -> SharedShape {
     let [hx, hy, hz] = [size[0] / 2.0, size[1] / 2.0, size[2] / 2.0];
     match kind {
         ShapeKind::Box => SharedShape::cuboid(hx as f32, hy as f32, hz as f32),
-        ShapeKind::Cylinder => prism(hx, hy, hz, 1.0),
+        ShapeKind::Cylinder => straight_round(hx, hy, hz),
         ShapeKind::Cone => {
             let mut points: Vec<Vector> = ellipse(hx, hy, -hz, ROUND_SIDES, 0.0).collect();
             points.push(v(0.0, 0.0, hz));

@@ -34,8 +34,12 @@ const TABLE_THICKNESS_M: f64 = 0.05;
 const FLOOR_Z_M: f64 = -0.75;
 /// Distance below which two surfaces count as touching, metres.
 pub(crate) const TOUCH_M: f32 = 1e-3;
+/// Natural frequency of every contact constraint, hertz.
+const CONTACT_NATURAL_FREQUENCY_HZ: f32 = 120.0;
 /// The seal test's ray starts this far behind the cup's face, metres.
 const SEAL_RAY_BACK_M: f32 = 0.02;
+/// How far off the cup's centre the surface's facing is also read, metres.
+const SEAL_PROBE_M: f32 = 1.5e-3;
 /// A surface seals when it is at most this far in front of the cup's face, metres.
 const SEAL_GAP_M: f32 = 3e-3;
 /// Gap left under an object lowered onto a container floor at load, metres.
@@ -186,6 +190,11 @@ impl World {
         // Objects are 2–15 cm: tolerances scaled to a 10 cm unit (2 mm speculative margin, 0.5 mm slop).
         params.length_unit = 0.1;
         params.num_solver_iterations = config.solver_iterations;
+        // Stiffer contacts than rapier's (30 Hz between bodies, 60 Hz on fixed ones), the same for
+        // both: with the defaults a stack of three 4 cm cubes sinks into itself by 0.7 mm in 10 s,
+        // at 120 Hz by 0.05 mm (half a period is still 2 steps of 1/240 s).
+        params.contact_softness.natural_frequency = CONTACT_NATURAL_FREQUENCY_HZ;
+        params.static_contact_softness.natural_frequency = CONTACT_NATURAL_FREQUENCY_HZ;
         // A recycled contact pair skips the joint's contact filter until the pair moves, and a cup
         // and what it holds never move apart: recycling would keep the cup pushing its load away.
         params.contact_recycling = false;
@@ -520,21 +529,37 @@ impl World {
             return Seal::Refused;
         }
         let cos_max = self.config.suction.seal_max_angle_deg.to_radians().cos() as f32;
-        // From inside the cup's body (no object can be there) down past its face: parry's ray cast
-        // on a convex piece is unreliable when the ray starts within a few millimetres of it.
-        let ray = Ray::new(cup.translation - axis * SEAL_RAY_BACK_M, axis);
+        // Rays from inside the cup's body (no object can be there) down past its face: parry's ray
+        // cast on a convex piece is unreliable when the ray starts within a few millimetres of it,
+        // and its normal is ill-defined on the seam between two pieces of a compound, so the
+        // surface's facing is also read a little way off the centre.
+        let side = cup.rotation * Vector::X;
+        let across = cup.rotation * Vector::Y;
+        let origin = cup.translation - axis * SEAL_RAY_BACK_M;
+        let rays = [
+            Vector::ZERO,
+            side * SEAL_PROBE_M,
+            -side * SEAL_PROBE_M,
+            across * SEAL_PROBE_M,
+            -across * SEAL_PROBE_M,
+        ]
+        .map(|offset| Ray::new(origin + offset, axis));
         for (tag, _) in touches {
             let Tag::Object(i) = tag else { continue };
             let o = &self.objects[i];
             let Some(collider) = self.physics.colliders.get(o.collider) else {
                 continue;
             };
-            // The surface under the cup's centre must belong to this object and face the cup.
-            let hit =
+            // The surface under the cup's centre must belong to this object, and face the cup.
+            let hits = rays.map(|ray| {
                 collider
                     .shape()
-                    .cast_ray_and_get_normal(collider.position(), &ray, SEAL_RAY_BACK_M + SEAL_GAP_M, true);
-            let faces_cup = hit.is_some_and(|h| h.normal.length() < 0.5 || (-h.normal).dot(axis) >= cos_max);
+                    .cast_ray_and_get_normal(collider.position(), &ray, SEAL_RAY_BACK_M + SEAL_GAP_M, true)
+            });
+            let facing = |h: &Option<rapier3d::parry::query::RayIntersection>| {
+                h.is_some_and(|h| h.normal.length() < 0.5 || (-h.normal).dot(axis) >= cos_max)
+            };
+            let faces_cup = hits[0].is_some() && hits.iter().any(facing);
             if !faces_cup {
                 continue;
             }

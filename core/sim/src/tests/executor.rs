@@ -64,6 +64,18 @@ fn a_small_ring_is_gripped_at_any_yaw() {
 }
 
 #[test]
+fn a_cube_put_on_a_cylinders_centre_stays_on_it() {
+    let scene = two_cubes();
+    // The cube (2 cm tall) on the cylinder (4 cm tall): its centre 5 cm up.
+    let actions = [action("a", [0.55, 0.20, 0.05])];
+    let e = run(&scene, &actions, &SimConfig::default());
+    let r = &e.actions[0];
+    assert_eq!(r.outcome, Outcome::Placed, "{r:?}");
+    let cube = &e.final_objects[0];
+    assert!((cube.position[2] - 0.05).abs() < 0.002, "{cube:?}");
+}
+
+#[test]
 fn with_suction_disabled_no_action_is_placed() {
     let scene = two_cubes();
     let actions = [action("a", [0.50, 0.05, 0.01]), action("b", [0.40, 0.25, 0.02])];

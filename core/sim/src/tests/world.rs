@@ -237,8 +237,9 @@ fn a_block_put_in_a_bowl_ends_inside_it() {
     let (bowl, block) = (&scene.objects[0], &scene.objects[1]);
     let inside = block.footprint().intersection_area(&bowl.footprint()) / block.footprint().area();
     assert!(inside > 0.8, "{inside}: {block:?}");
-    // It rests on the bowl's floor, not on the rim.
-    assert!(block.position[2] < 0.03, "{block:?}");
+    // It rests in the bowl, on its 4 mm floor or against the foot of its wall: not on the rim
+    // (0.05 up), and not sunk through the floor to the table (centre 0.02 up).
+    assert!(block.position[2] > 0.0225 && block.position[2] < 0.03, "{block:?}");
 }
 
 #[test]
@@ -306,4 +307,26 @@ fn tilt_is_measured_modulo_the_objects_symmetry() {
     assert!(yaw_tilt(upside_down, ShapeKind::Cylinder, [0.08, 0.08, 0.04]).1 < 0.05);
     assert!((yaw_tilt(upside_down, ShapeKind::Bowl, [0.15, 0.15, 0.05]).1 - 180.0).abs() < 0.05);
     assert!((yaw_tilt(on_its_side, ShapeKind::Cylinder, [0.04, 0.04, 0.04]).1 - 90.0).abs() < 0.05);
+}
+
+#[test]
+fn a_stack_of_three_cubes_rests_ten_seconds_with_under_half_a_millimetre_of_drift() {
+    let cube = [0.04, 0.04, 0.04];
+    let objects = vec![
+        object("bottom", "cube", cube, [0.5, 0.1, 0.02]),
+        object("middle", "cube", cube, [0.5, 0.1, 0.06]),
+        object("top", "cube", cube, [0.5, 0.1, 0.10]),
+    ];
+    let mut world = World::new(&scene(objects), &SimConfig::default()).expect("world");
+    let settle = world.settle();
+    assert!(settle.settled, "{settle:?}");
+    let rested: Vec<[f64; 3]> = world.object_states().iter().map(|s| s.position).collect();
+    wait(&mut world, 10.0);
+    for (s, before) in world.object_states().iter().zip(&rested) {
+        let drift_m = ((s.position[0] - before[0]).powi(2)
+            + (s.position[1] - before[1]).powi(2)
+            + (s.position[2] - before[2]).powi(2))
+        .sqrt();
+        assert!(drift_m < 5e-4, "{} drifted {drift_m} m in 10 s", s.id);
+    }
 }
