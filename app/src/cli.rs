@@ -32,6 +32,8 @@ enum Command {
     Bench(crate::bench_cmd::BenchCommand),
     /// Plan a goal layout for an instruction in a scene.
     Plan(crate::plan_cmd::PlanArgs),
+    /// Find the objects on the table in an RGB-D image (or in the simulator's camera view of a scene).
+    Perceive(crate::perceive_cmd::PerceiveArgs),
     /// Train a concept from an example set into the library.
     Train(crate::train_cmd::TrainArgs),
     /// List, show, remove or rename the concepts of a library.
@@ -74,6 +76,7 @@ impl Cli {
         match &self.command {
             Command::Parse(a) => a.json,
             Command::Plan(a) => a.json,
+            Command::Perceive(a) => a.json,
             Command::Bench(_) | Command::Train(_) | Command::Concepts(_) | Command::Serve(_) => false,
         }
     }
@@ -84,6 +87,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Parse(args) => crate::parse_cmd::run(args),
         Command::Bench(cmd) => crate::bench_cmd::run(cmd),
         Command::Plan(args) => crate::plan_cmd::run(args),
+        Command::Perceive(args) => crate::perceive_cmd::run(args),
         Command::Train(args) => crate::train_cmd::run(args),
         Command::Concepts(cmd) => crate::concepts_cmd::run(cmd),
         Command::Serve(args) => crate::serve::run(args),

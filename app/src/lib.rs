@@ -8,6 +8,7 @@ pub mod cli;
 mod colors;
 pub mod errors;
 pub mod files;
+pub mod images;
 pub mod library_files;
 #[cfg(feature = "rerun")]
 pub mod record;
@@ -21,6 +22,7 @@ mod concepts_cmd;
 pub mod execute;
 mod latency_cmd;
 mod parse_cmd;
+mod perceive_cmd;
 mod plan_cmd;
 mod sampler_args;
 mod suite_args;

@@ -9,6 +9,7 @@ mod direction_words;
 mod examples_files;
 mod execute;
 mod grounding;
+mod perceive;
 mod phrasing;
 mod plan;
 mod quality;

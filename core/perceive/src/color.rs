@@ -95,6 +95,14 @@ impl Palette {
         }
     }
 
+    /// The colour of `word` (its first entry), case-insensitive.
+    pub fn rgb_of(&self, word: &str) -> Option<[u8; 3]> {
+        self.entries
+            .iter()
+            .find(|(e, _)| e.word.eq_ignore_ascii_case(word.trim()))
+            .map(|(e, _)| e.rgb)
+    }
+
     /// Whether the palette names no colour.
     pub fn is_empty(&self) -> bool {
         self.entries.is_empty()

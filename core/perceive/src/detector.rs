@@ -190,6 +190,7 @@ impl GeometricDetector {
                 size_m: m.size_m,
             })
             .collect();
+        drop_container_floors(&mut found);
         // World order (x, then y), whatever the view.
         found.sort_by(|a, b| {
             a.center_in_world_m[0]
@@ -198,6 +199,37 @@ impl GeometricDetector {
         });
         Ok(found)
     }
+}
+
+/// Whether a detection of this category holds things (its floor may be seen apart from its walls).
+fn is_container(category: &str) -> bool {
+    matches!(category, "bowl" | "tray" | "plate")
+}
+
+/// A camera looking into a bowl can see its floor as a region of its own, cut from the walls by
+/// the height step: a flat region of the container's colour that lies inside its footprint and is
+/// lower than a third of its height is that floor, not an object. Something standing in the
+/// container is taller or of another colour, and stays.
+fn drop_container_floors(found: &mut Vec<Detection>) {
+    let is_floor = |d: &Detection, found: &[Detection]| {
+        found.iter().any(|c| {
+            let reach_m = 0.5 * c.size_m[0].max(c.size_m[1]);
+            let half_m = 0.5 * d.size_m[0].max(d.size_m[1]);
+            let offset_m = (d.center_in_world_m[0] - c.center_in_world_m[0])
+                .hypot(d.center_in_world_m[1] - c.center_in_world_m[1]);
+            !std::ptr::eq(c, d)
+                && is_container(&c.category)
+                && c.color == d.color
+                && d.size_m[2] < c.size_m[2] / 3.0
+                && offset_m + half_m <= reach_m
+        })
+    };
+    let keep: Vec<bool> = found.iter().map(|d| !is_floor(d, found)).collect();
+    let mut k = 0;
+    found.retain(|_| {
+        k += 1;
+        keep[k - 1]
+    });
 }
 
 impl Detector for GeometricDetector {

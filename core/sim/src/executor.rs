@@ -87,6 +87,11 @@ impl Simulator {
         s
     }
 
+    /// The physics world, for the cameras.
+    pub(crate) fn world(&self) -> &World {
+        &self.world
+    }
+
     /// Physics steps so far.
     pub fn n_steps(&self) -> u64 {
         self.world.n_steps()

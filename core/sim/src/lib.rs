@@ -11,6 +11,7 @@
 //! `ValidatedPlan`; [`Simulator::new`] loads the scene with the arm at the plan's start joints,
 //! [`Simulator::settle`] lets it come to rest, [`Simulator::execute`] runs the plan and reports each
 //! action, [`Simulator::finish`] gives the final state and hash. [`bench_sim`] measures speed.
+//! [`Simulator::render`] and [`Simulator::render_heightmap`] are its cameras.
 #![warn(missing_docs)]
 
 mod arm;
@@ -19,6 +20,7 @@ mod config;
 mod error;
 mod executor;
 mod grip;
+mod render;
 mod report;
 mod shapes;
 mod world;
@@ -28,6 +30,7 @@ pub use config::{DT_S, GRAVITY_M_PER_S2, SimConfig, SuctionConfig};
 pub use error::SimError;
 pub use executor::{DISTURBED_M, Hooks, MAX_ACTION_S, PLACE_TOLERANCE_DEG, PLACE_TOLERANCE_M, Simulator};
 pub use grip::{GripPoint, grip_point, pick_place_requests};
+pub use render::{CameraView, RenderNoise, Rendered};
 pub use report::{ActionReport, ArmCollision, Disturbed, Execution, Frame, FrameObject, Outcome, Target};
 pub use shapes::is_round;
 pub use world::{ObjectState, Settle};

@@ -2,4 +2,5 @@
 //! usable speed in the dev profile (rapier is optimised there); `--release` is faster still.
 
 mod executor;
+mod render;
 mod world;

@@ -409,6 +409,21 @@ impl World {
     }
 
     /// The objects as loaded.
+    /// What a camera sees: the table and every object, each collider with what it is (the arm
+    /// counts as parked out of view; the floor that catches what falls is not drawn, the room
+    /// around the table being no part of the scene).
+    pub(crate) fn visible_colliders(&self) -> Vec<(Tag, &Collider)> {
+        self.physics
+            .colliders
+            .iter()
+            .filter_map(|(_, c)| match tag_of(c.user_data) {
+                Some(Tag::Table) if c.compute_aabb().maxs.z < FLOOR_Z_M as f32 / 2.0 => None,
+                Some(tag @ (Tag::Table | Tag::Object(_))) => Some((tag, c)),
+                _ => None,
+            })
+            .collect()
+    }
+
     pub(crate) fn objects(&self) -> &[SimObject] {
         &self.objects
     }

@@ -1,0 +1,99 @@
+//! RGB-D images as files, in docs/formats.md's formats: an 8-bit RGB PNG and a 16-bit grey PNG of
+//! depth along the optical axis in the camera's depth units (0 where unknown), of the same size.
+
+use std::path::Path;
+
+use anyhow::Context as _;
+use srem_perceive::RgbdImage;
+
+fn decode(path: &Path) -> anyhow::Result<(png::OutputInfo, Vec<u8>)> {
+    let file = std::fs::File::open(path).with_context(|| format!("cannot open {}", path.display()))?;
+    let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
+    decoder.set_transformations(png::Transformations::IDENTITY);
+    let mut reader = decoder
+        .read_info()
+        .with_context(|| format!("{} is not a PNG image", path.display()))?;
+    let size = reader
+        .output_buffer_size()
+        .with_context(|| format!("{}: the image is too large", path.display()))?;
+    let mut buf = vec![0; size];
+    let info = reader
+        .next_frame(&mut buf)
+        .with_context(|| format!("cannot decode {}", path.display()))?;
+    buf.truncate(info.buffer_size());
+    Ok((info, buf))
+}
+
+/// Reads a colour PNG (8-bit RGB or RGBA) and a depth PNG (16-bit grey) into one image.
+pub fn read_rgbd(rgb_path: &Path, depth_path: &Path) -> anyhow::Result<RgbdImage> {
+    let (rgb_info, rgb_bytes) = decode(rgb_path)?;
+    let channels = match (rgb_info.color_type, rgb_info.bit_depth) {
+        (png::ColorType::Rgb, png::BitDepth::Eight) => 3,
+        (png::ColorType::Rgba, png::BitDepth::Eight) => 4,
+        (color, depth) => anyhow::bail!(
+            "{}: the colour image must be 8-bit RGB or RGBA, not {color:?} at {depth:?}",
+            rgb_path.display()
+        ),
+    };
+    let rgb: Vec<[u8; 3]> = rgb_bytes.chunks_exact(channels).map(|p| [p[0], p[1], p[2]]).collect();
+    let (depth_info, depth_bytes) = decode(depth_path)?;
+    anyhow::ensure!(
+        depth_info.color_type == png::ColorType::Grayscale && depth_info.bit_depth == png::BitDepth::Sixteen,
+        "{}: the depth image must be 16-bit greyscale, not {:?} at {:?}",
+        depth_path.display(),
+        depth_info.color_type,
+        depth_info.bit_depth
+    );
+    anyhow::ensure!(
+        (rgb_info.width, rgb_info.height) == (depth_info.width, depth_info.height),
+        "the colour image is {} × {} and the depth image {} × {}: they must be the same size",
+        rgb_info.width,
+        rgb_info.height,
+        depth_info.width,
+        depth_info.height
+    );
+    // PNG stores 16-bit samples big-endian.
+    let depth: Vec<u16> = depth_bytes
+        .chunks_exact(2)
+        .map(|b| u16::from_be_bytes([b[0], b[1]]))
+        .collect();
+    RgbdImage::new(rgb_info.width, rgb_info.height, rgb, depth).context("in the images")
+}
+
+fn encode(
+    width: u32,
+    height: u32,
+    color: png::ColorType,
+    depth: png::BitDepth,
+    data: &[u8],
+) -> anyhow::Result<Vec<u8>> {
+    let mut out = Vec::new();
+    {
+        let mut encoder = png::Encoder::new(&mut out, width, height);
+        encoder.set_color(color);
+        encoder.set_depth(depth);
+        let mut writer = encoder.write_header().context("cannot encode a PNG")?;
+        writer.write_image_data(data).context("cannot encode a PNG")?;
+    }
+    Ok(out)
+}
+
+/// The colour image as PNG bytes.
+pub fn rgb_png(image: &RgbdImage) -> anyhow::Result<Vec<u8>> {
+    let [w, h] = image.size_px();
+    let data: Vec<u8> = image.rgb().iter().flatten().copied().collect();
+    encode(w, h, png::ColorType::Rgb, png::BitDepth::Eight, &data)
+}
+
+/// The depth image as 16-bit PNG bytes.
+pub fn depth_png(image: &RgbdImage) -> anyhow::Result<Vec<u8>> {
+    let [w, h] = image.size_px();
+    let data: Vec<u8> = image.depth().iter().flat_map(|d| d.to_be_bytes()).collect();
+    encode(w, h, png::ColorType::Grayscale, png::BitDepth::Sixteen, &data)
+}
+
+/// Colours of `width` × `height` pixels as PNG bytes (a heightmap's colour, say).
+pub fn colors_png(width: u32, height: u32, rgb: &[[u8; 3]]) -> anyhow::Result<Vec<u8>> {
+    let data: Vec<u8> = rgb.iter().flatten().copied().collect();
+    encode(width, height, png::ColorType::Rgb, png::BitDepth::Eight, &data)
+}

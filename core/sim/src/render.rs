@@ -1,0 +1,305 @@
+//! Cameras in the simulator: colour, depth and object-id images ray-cast through parry's shape
+//! queries, from the pinhole cameras of DESIGN.md's camera file (Ravens' RealSense D415 poses and
+//! SREM's top-down one) and as Ravens' orthographic top-down heightmaps. The arm counts as parked
+//! out of view. Optional seeded noise on depth and colour.
+
+use rand::{Rng as _, SeedableRng as _};
+use rand_chacha::ChaCha8Rng;
+use rapier3d::parry::query::Ray;
+use rapier3d::prelude::{Aabb, Collider, Vector};
+use srem_perceive::{Camera, Heightmap, HeightmapGrid, Palette, RgbdImage};
+
+use crate::error::SimError;
+use crate::executor::Simulator;
+use crate::world::{Tag, World};
+
+/// The table top's colour, a light wood grey.
+const TABLE_RGB: [f64; 3] = [168.0, 158.0, 146.0];
+/// Rays start this high above the table for a heightmap, metres.
+const HEIGHTMAP_RAY_TOP_M: f64 = 1.0;
+/// Where light comes from (world, normalised below): above, a little towards the robot.
+const LIGHT: [f64; 3] = [-0.3, 0.2, 1.0];
+/// Share of a surface's colour it keeps facing away from the light.
+const AMBIENT: f64 = 0.55;
+
+/// A camera pose of Ravens' and SREM's RealSense D415 rig.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CameraView {
+    /// SREM's top-down camera at (0.5, 0, 0.68).
+    Top,
+    /// Ravens' front camera at (1.0, 0, 0.75).
+    Front,
+    /// Ravens' left camera at (0, 0.5, 0.75).
+    Left,
+    /// Ravens' right camera at (0, −0.5, 0.75).
+    Right,
+}
+
+impl CameraView {
+    /// The view called `name` (`top`, `front`, `left`, `right`).
+    pub fn from_name(name: &str) -> Option<CameraView> {
+        match name.trim().to_ascii_lowercase().as_str() {
+            "top" => Some(CameraView::Top),
+            "front" => Some(CameraView::Front),
+            "left" => Some(CameraView::Left),
+            "right" => Some(CameraView::Right),
+            _ => None,
+        }
+    }
+
+    /// The D415 camera of this view: 640 × 480, f = 450 px, centre (320, 240), millimetre depth;
+    /// the pose from its position and pybullet Euler angles (x, then y, then z, fixed axes).
+    pub fn camera(self) -> Camera {
+        use std::f64::consts::PI;
+        let (position, euler) = match self {
+            CameraView::Top => ([0.5, 0.0, 0.68], [0.0, PI, -PI / 2.0]),
+            CameraView::Front => ([1.0, 0.0, 0.75], [PI / 4.0, PI, -PI / 2.0]),
+            CameraView::Left => ([0.0, 0.5, 0.75], [PI / 4.5, PI, PI / 4.0]),
+            CameraView::Right => ([0.0, -0.5, 0.75], [PI / 4.5, PI, 3.0 * PI / 4.0]),
+        };
+        let r = rotation_from_euler_xyz(euler);
+        let mut pose = [[0.0; 4]; 4];
+        for i in 0..3 {
+            pose[i][..3].copy_from_slice(&r[i]);
+            pose[i][3] = position[i];
+        }
+        pose[3][3] = 1.0;
+        // Every number above is finite and positive where it must be.
+        Camera::new([640, 480], [450.0, 450.0], [320.0, 240.0], 0.001, pose).unwrap_or_else(|e| unreachable!("{e}"))
+    }
+}
+
+/// R = Rz(c) · Ry(b) · Rx(a): pybullet's `getQuaternionFromEuler([a, b, c])` as a matrix.
+fn rotation_from_euler_xyz([a, b, c]: [f64; 3]) -> [[f64; 3]; 3] {
+    let (sa, ca) = a.sin_cos();
+    let (sb, cb) = b.sin_cos();
+    let (sc, cc) = c.sin_cos();
+    [
+        [cc * cb, cc * sb * sa - sc * ca, cc * sb * ca + sc * sa],
+        [sc * cb, sc * sb * sa + cc * ca, sc * sb * ca - cc * sa],
+        [-sb, cb * sa, cb * ca],
+    ]
+}
+
+/// Seeded sensor noise: Gaussian on depth (metres) and on each colour channel (0–255).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RenderNoise {
+    /// Seed of the draws.
+    pub seed: u64,
+    /// Standard deviation of the depth, metres.
+    pub depth_sigma_m: f64,
+    /// Standard deviation of each colour channel.
+    pub color_sigma: f64,
+}
+
+impl RenderNoise {
+    /// About what a RealSense D415 shows at 0.7 m: 2 mm of depth noise, 3 levels of colour noise.
+    pub fn d415(seed: u64) -> RenderNoise {
+        RenderNoise {
+            seed,
+            depth_sigma_m: 0.002,
+            color_sigma: 3.0,
+        }
+    }
+}
+
+/// A rendered camera image and which object each pixel shows.
+#[derive(Debug, Clone)]
+pub struct Rendered {
+    /// Colour and depth.
+    pub image: RgbdImage,
+    /// Per pixel, row-major, the index in the scene of the object seen, or `None` (table, nothing).
+    pub object_idx: Vec<Option<usize>>,
+}
+
+/// One visible collider, its world bounds and its colour.
+struct Surface<'a> {
+    tag: Tag,
+    collider: &'a Collider,
+    aabb: Aabb,
+    rgb: [f64; 3],
+}
+
+/// What a ray met: how far along it, the surface normal, and which surface.
+struct Hit {
+    toi: f64,
+    normal: [f64; 3],
+    surface: usize,
+}
+
+fn surfaces(world: &World) -> Vec<Surface<'_>> {
+    let palette = Palette::default();
+    world
+        .visible_colliders()
+        .into_iter()
+        .map(|(tag, collider)| {
+            let rgb = match tag {
+                Tag::Object(i) => {
+                    let o = &world.objects()[i].object;
+                    let rgb = o.rgb.or_else(|| palette.rgb_of(&o.color)).unwrap_or([170, 170, 170]);
+                    rgb.map(f64::from)
+                }
+                _ => TABLE_RGB,
+            };
+            Surface {
+                tag,
+                collider,
+                aabb: collider.compute_aabb(),
+                rgb,
+            }
+        })
+        .collect()
+}
+
+/// Whether the ray meets the box within `max_toi` (the slab test).
+fn meets_aabb(aabb: &Aabb, origin: [f64; 3], inv_dir: [f64; 3], max_toi: f64) -> bool {
+    let (mins, maxs) = (aabb.mins, aabb.maxs);
+    let (lo, hi) = ([mins.x, mins.y, mins.z], [maxs.x, maxs.y, maxs.z]);
+    let (mut t0, mut t1) = (0.0_f64, max_toi);
+    for k in 0..3 {
+        let a = (f64::from(lo[k]) - origin[k]) * inv_dir[k];
+        let b = (f64::from(hi[k]) - origin[k]) * inv_dir[k];
+        let (near, far) = if a <= b { (a, b) } else { (b, a) };
+        t0 = t0.max(near);
+        t1 = t1.min(far);
+        if t0 > t1 {
+            return false;
+        }
+    }
+    true
+}
+
+fn cast(surfaces: &[Surface<'_>], origin: [f64; 3], dir: [f64; 3], max_toi: f64) -> Option<Hit> {
+    let inv_dir = dir.map(|d| if d.abs() < 1e-12 { 1e12_f64.copysign(d) } else { 1.0 / d });
+    let ray = Ray::new(
+        Vector::new(origin[0] as f32, origin[1] as f32, origin[2] as f32),
+        Vector::new(dir[0] as f32, dir[1] as f32, dir[2] as f32),
+    );
+    let mut best: Option<Hit> = None;
+    for (k, s) in surfaces.iter().enumerate() {
+        let limit = best.as_ref().map_or(max_toi, |b| b.toi);
+        if !meets_aabb(&s.aabb, origin, inv_dir, limit) {
+            continue;
+        }
+        let Some(hit) = s
+            .collider
+            .shape()
+            .cast_ray_and_get_normal(s.collider.position(), &ray, limit as f32, true)
+        else {
+            continue;
+        };
+        let toi = f64::from(hit.time_of_impact);
+        if toi < limit {
+            best = Some(Hit {
+                toi,
+                normal: [hit.normal.x, hit.normal.y, hit.normal.z].map(f64::from),
+                surface: k,
+            });
+        }
+    }
+    best
+}
+
+fn shade(rgb: [f64; 3], normal: [f64; 3]) -> [f64; 3] {
+    let norm = (LIGHT[0] * LIGHT[0] + LIGHT[1] * LIGHT[1] + LIGHT[2] * LIGHT[2]).sqrt();
+    let lambert = ((normal[0] * LIGHT[0] + normal[1] * LIGHT[1] + normal[2] * LIGHT[2]) / norm).clamp(0.0, 1.0);
+    let k = AMBIENT + (1.0 - AMBIENT) * lambert;
+    rgb.map(|c| c * k)
+}
+
+/// A standard normal draw (Box–Muller).
+fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
+    let u1: f64 = rng.random::<f64>().max(1e-300);
+    let u2: f64 = rng.random();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+fn to_u8(c: f64) -> u8 {
+    c.round().clamp(0.0, 255.0) as u8
+}
+
+impl Simulator {
+    /// The camera's colour, depth (along the optical axis, in the camera's depth units; 0 where
+    /// nothing is seen) and object-id images of the scene as it is now.
+    pub fn render(&self, camera: &Camera, noise: Option<&RenderNoise>) -> Result<Rendered, SimError> {
+        let surfaces = surfaces(self.world());
+        let [width, height] = camera.size_px();
+        let origin = camera.center_in_world_m();
+        let n = width as usize * height as usize;
+        let (mut rgb, mut depth, mut object_idx) =
+            (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+        let mut rng = noise.map(|n| ChaCha8Rng::seed_from_u64(n.seed));
+        let max_depth_m = f64::from(u16::MAX) * camera.depth_scale_m();
+        for v in 0..height {
+            for u in 0..width {
+                // The ray's component along the optical axis is 1: its time of impact is the depth.
+                let dir = camera.ray_in_world(f64::from(u) + 0.5, f64::from(v) + 0.5);
+                match cast(&surfaces, origin, dir, max_depth_m) {
+                    Some(hit) => {
+                        let s = &surfaces[hit.surface];
+                        let mut color = shade(s.rgb, hit.normal);
+                        let mut depth_m = hit.toi;
+                        if let (Some(noise), Some(rng)) = (noise, rng.as_mut()) {
+                            depth_m += noise.depth_sigma_m * gaussian(rng);
+                            for c in &mut color {
+                                *c += noise.color_sigma * gaussian(rng);
+                            }
+                        }
+                        rgb.push(color.map(to_u8));
+                        depth.push(
+                            (depth_m / camera.depth_scale_m())
+                                .round()
+                                .clamp(0.0, f64::from(u16::MAX)) as u16,
+                        );
+                        object_idx.push(match s.tag {
+                            Tag::Object(i) => Some(i),
+                            _ => None,
+                        });
+                    }
+                    None => {
+                        rgb.push([0, 0, 0]);
+                        depth.push(0);
+                        object_idx.push(None);
+                    }
+                }
+            }
+        }
+        let image =
+            RgbdImage::new(width, height, rgb, depth).map_err(|e| SimError::invalid("camera", e.to_string()))?;
+        Ok(Rendered { image, object_idx })
+    }
+
+    /// The orthographic top-down heightmap of the scene as it is now on `grid`: per cell the world
+    /// z and colour of the highest surface straight below the cell's centre.
+    pub fn render_heightmap(&self, grid: &HeightmapGrid, noise: Option<&RenderNoise>) -> Result<Heightmap, SimError> {
+        let surfaces = surfaces(self.world());
+        let n = grid.n_rows * grid.n_cols;
+        let (mut z_m, mut rgb) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        let mut rng = noise.map(|n| ChaCha8Rng::seed_from_u64(n.seed));
+        let down = [0.0, 0.0, -1.0];
+        for row in 0..grid.n_rows {
+            for col in 0..grid.n_cols {
+                let [x, y] = grid.cell_center_m(row, col);
+                match cast(&surfaces, [x, y, HEIGHTMAP_RAY_TOP_M], down, 2.0 * HEIGHTMAP_RAY_TOP_M) {
+                    Some(hit) => {
+                        let mut z = HEIGHTMAP_RAY_TOP_M - hit.toi;
+                        let mut color = shade(surfaces[hit.surface].rgb, hit.normal);
+                        if let (Some(noise), Some(rng)) = (noise, rng.as_mut()) {
+                            z += noise.depth_sigma_m * gaussian(rng);
+                            for c in &mut color {
+                                *c += noise.color_sigma * gaussian(rng);
+                            }
+                        }
+                        z_m.push(z as f32);
+                        rgb.push(color.map(to_u8));
+                    }
+                    None => {
+                        z_m.push(f32::NAN);
+                        rgb.push([0, 0, 0]);
+                    }
+                }
+            }
+        }
+        Heightmap::new(*grid, z_m, rgb).map_err(|e| SimError::invalid("heightmap", e.to_string()))
+    }
+}

@@ -1,0 +1,85 @@
+//! The cameras: what they render is what perception reads back, from above and as a heightmap.
+
+use srem_core::Scene;
+use srem_perceive::{GeometricDetector, HeightmapGrid, View, perceive};
+use srem_robot::HOME_JOINTS;
+
+use super::world::{object, scene};
+use crate::{CameraView, RenderNoise, SimConfig, Simulator};
+
+fn table() -> Scene {
+    let mut objects = vec![
+        object("c", "cube", [0.04, 0.04, 0.04], [0.35, -0.25, 0.02]),
+        object("y", "cylinder", [0.08, 0.08, 0.04], [0.55, 0.25, 0.02]),
+        object("r", "ring", [0.08, 0.08, 0.02], [0.62, -0.1, 0.01]),
+        object("b", "bowl", [0.15, 0.15, 0.05], [0.45, 0.0, 0.025]),
+    ];
+    for (o, color) in objects.iter_mut().zip(["red", "blue", "yellow", "green"]) {
+        o.color = color.into();
+    }
+    objects[0].yaw = 0.4;
+    scene(objects)
+}
+
+/// Every object of `truth` is found once, within 1 cm, with its colour and category.
+fn check(truth: &Scene, seen: &Scene) {
+    assert_eq!(seen.objects.len(), truth.objects.len(), "{:#?}", seen.objects);
+    for t in &truth.objects {
+        let found = seen
+            .objects
+            .iter()
+            .find(|s| (s.position[0] - t.position[0]).hypot(s.position[1] - t.position[1]) < 0.01)
+            .unwrap_or_else(|| panic!("{} not found in {:#?}", t.id, seen.objects));
+        assert_eq!(found.color, t.color, "{found:?} for {t:?}");
+        assert_eq!(found.category, t.category, "{found:?} for {t:?}");
+        for k in 0..3 {
+            assert!((found.size[k] - t.size[k]).abs() < 0.01, "{found:?} for {t:?}");
+        }
+    }
+}
+
+fn settled(scene: &Scene) -> Simulator {
+    let mut sim = Simulator::new(scene, &SimConfig::default(), &HOME_JOINTS).expect("world");
+    sim.settle();
+    sim
+}
+
+#[test]
+fn the_top_camera_sees_every_object_with_its_colour_category_and_size() {
+    let truth = table();
+    let sim = settled(&truth);
+    for noise in [None, Some(RenderNoise::d415(7))] {
+        let camera = CameraView::Top.camera();
+        let rendered = sim.render(&camera, noise.as_ref()).expect("render");
+        assert!(rendered.object_idx.contains(&Some(3)), "the bowl is in view");
+        let view = View::Camera {
+            image: &rendered.image,
+            camera: &camera,
+        };
+        let seen = perceive(&GeometricDetector::default(), &view, &truth.workspace).expect("perceive");
+        check(&truth, &seen);
+    }
+}
+
+#[test]
+fn the_heightmap_sees_every_object() {
+    let truth = table();
+    let sim = settled(&truth);
+    let map = sim.render_heightmap(&HeightmapGrid::srem(), None).expect("render");
+    let seen = perceive(&GeometricDetector::default(), &View::Heightmap(&map), &truth.workspace).expect("perceive");
+    check(&truth, &seen);
+}
+
+#[test]
+fn the_same_seed_gives_the_same_noisy_image() {
+    let sim = settled(&table());
+    let camera = CameraView::Front.camera();
+    let a = sim.render(&camera, Some(&RenderNoise::d415(3))).expect("render");
+    let b = sim.render(&camera, Some(&RenderNoise::d415(3))).expect("render");
+    let c = sim.render(&camera, Some(&RenderNoise::d415(4))).expect("render");
+    assert_eq!(a.image.depth(), b.image.depth());
+    assert_ne!(a.image.depth(), c.image.depth());
+    // The front camera looks down at the table from beyond its far edge: most pixels see it.
+    let seen = a.image.depth().iter().filter(|d| **d > 0).count();
+    assert!(seen > a.image.depth().len() / 2, "{seen}");
+}
