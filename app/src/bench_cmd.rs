@@ -30,6 +30,9 @@ pub(crate) enum BenchCommand {
     /// Run a planner on generated episodes and print Task Progress and Task Completion (with
     /// `--execute sim`, also of the executed plans).
     Run(RunArgs),
+    /// Render benchmark scenes with the simulator's cameras and perceive them: objects found,
+    /// colours and categories right, render and perception times.
+    Perceive(crate::perceive_cmd::BenchPerceiveArgs),
     /// Time the simulator: physics steps per second with the arm moving and without, and the wall
     /// time of one pick-and-place on the default scene.
     Sim(SimBenchArgs),
@@ -98,6 +101,7 @@ pub(crate) fn run(cmd: BenchCommand) -> anyhow::Result<()> {
         BenchCommand::Examples(args) => examples(&args),
         BenchCommand::Run(args) => run_bench(&args),
         BenchCommand::Sim(args) => sim_bench(&args),
+        BenchCommand::Perceive(args) => crate::perceive_cmd::bench(&args),
         BenchCommand::Latency(args) => crate::latency_cmd::run(&args),
         BenchCommand::Teach(args) => crate::teach_bench::run(&args),
     }

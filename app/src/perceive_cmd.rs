@@ -133,3 +133,182 @@ fn save_camera_images(dir: &std::path::Path, image: &srem_perceive::RgbdImage, c
     eprintln!("wrote rgb.png, depth.png and camera.json to {}", dir.display());
     Ok(())
 }
+
+/// Arguments of `srem bench perceive`.
+#[derive(Debug, clap::Args)]
+pub(crate) struct BenchPerceiveArgs {
+    #[command(flatten)]
+    episodes: crate::suite_args::EpisodeArgs,
+    /// Add a RealSense D415's seeded depth and colour noise (the episode's seed).
+    #[arg(long)]
+    noise: bool,
+    /// Which views: `top` (the D415 above the table), `heightmap`, or both, comma-separated.
+    #[arg(long, default_value = "top,heightmap")]
+    views: String,
+}
+
+/// What one view found on the benchmark's scenes.
+#[derive(Default)]
+struct ViewTally {
+    n_objects: usize,
+    n_found: usize,
+    n_color: usize,
+    n_category_known: usize,
+    n_category: usize,
+    n_extra: usize,
+    /// (true category, perceived category) of the category mistakes, with counts.
+    confusions: std::collections::BTreeMap<(String, String), usize>,
+    render_s: Vec<f64>,
+    perceive_s: Vec<f64>,
+}
+
+/// Categories perception can name from shape alone.
+const NAMED_BY_SHAPE: [&str; 7] = ["ring", "bowl", "tray", "plate", "cylinder", "cube", "block"];
+
+fn iou(a: &srem_core::Object, b: &srem_core::Object) -> f64 {
+    let (fa, fb) = (a.footprint(), b.footprint());
+    let inter = fa.intersection_area(&fb);
+    inter / (fa.area() + fb.area() - inter).max(1e-12)
+}
+
+fn median_ms(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(f64::total_cmp);
+    1000.0 * v[v.len() / 2]
+}
+
+pub(crate) fn bench(args: &BenchPerceiveArgs) -> anyhow::Result<()> {
+    let (suites, splits) = args.episodes.suites_and_splits()?;
+    let views: Vec<String> = args
+        .views
+        .split(',')
+        .map(|v| v.trim().to_string())
+        .filter(|v| !v.is_empty())
+        .collect();
+    for v in &views {
+        anyhow::ensure!(
+            v == "heightmap" || CameraView::from_name(v).is_some(),
+            "--views {v:?}: expected top, front, left, right or heightmap"
+        );
+    }
+    let mut tallies: Vec<ViewTally> = views.iter().map(|_| ViewTally::default()).collect();
+    for &suite in &suites {
+        for &split in &splits {
+            for index in 0..args.episodes.episodes {
+                let episode = srem_eval::generate(suite, split, index, args.episodes.seed)?;
+                let mut sim = Simulator::new(&episode.scene, &SimConfig::default(), &srem_robot::HOME_JOINTS)?;
+                sim.settle();
+                // The truth is where the physics let each object come to rest.
+                let mut truth = episode.scene.clone();
+                for (o, s) in truth.objects.iter_mut().zip(sim.object_states()) {
+                    o.position = s.position;
+                    o.yaw = s.yaw;
+                }
+                let noise = args.noise.then(|| RenderNoise::d415(episode.seed));
+                for (view_name, tally) in views.iter().zip(&mut tallies) {
+                    let started = std::time::Instant::now();
+                    let (seen, render_s) = if view_name == "heightmap" {
+                        let map = sim.render_heightmap(&HeightmapGrid::srem(), noise.as_ref())?;
+                        let render_s = started.elapsed().as_secs_f64();
+                        (
+                            perceive(&GeometricDetector::default(), &View::Heightmap(&map), &truth.workspace)?,
+                            render_s,
+                        )
+                    } else {
+                        let camera = CameraView::from_name(view_name).context("checked above")?.camera();
+                        let rendered = sim.render(&camera, noise.as_ref())?;
+                        let render_s = started.elapsed().as_secs_f64();
+                        let view = View::Camera {
+                            image: &rendered.image,
+                            camera: &camera,
+                        };
+                        (
+                            perceive(&GeometricDetector::default(), &view, &truth.workspace)?,
+                            render_s,
+                        )
+                    };
+                    tally.render_s.push(render_s);
+                    tally.perceive_s.push(started.elapsed().as_secs_f64() - render_s);
+                    let mut matched = vec![false; seen.objects.len()];
+                    for o in &truth.objects {
+                        tally.n_objects += 1;
+                        let best = seen
+                            .objects
+                            .iter()
+                            .enumerate()
+                            .map(|(k, s)| (k, iou(o, s)))
+                            .max_by(|a, b| a.1.total_cmp(&b.1));
+                        let Some((k, _)) = best.filter(|(_, overlap)| *overlap >= 0.7) else {
+                            continue;
+                        };
+                        matched[k] = true;
+                        let s = &seen.objects[k];
+                        tally.n_found += 1;
+                        tally.n_color += usize::from(s.color == o.color);
+                        if NAMED_BY_SHAPE.contains(&o.category.as_str()) {
+                            tally.n_category_known += 1;
+                            tally.n_category += usize::from(s.category == o.category);
+                            if s.category != o.category {
+                                *tally
+                                    .confusions
+                                    .entry((o.category.clone(), s.category.clone()))
+                                    .or_default() += 1;
+                            }
+                        }
+                    }
+                    tally.n_extra += matched.iter().filter(|m| !**m).count();
+                }
+            }
+        }
+    }
+    let pct = |a: usize, b: usize| if b == 0 { 0.0 } else { 100.0 * a as f64 / b as f64 };
+    crate::outln!(
+        "{} episodes per suite and split, seed {}, {}",
+        args.episodes.episodes,
+        args.episodes.seed,
+        if args.noise { "D415 noise" } else { "no noise" }
+    );
+    crate::outln!(
+        "{:<10} {:>8} {:>8} {:>8} {:>9} {:>7} {:>10} {:>11}",
+        "view",
+        "objects",
+        "found %",
+        "colour %",
+        "category %",
+        "extra",
+        "render ms",
+        "perceive ms"
+    );
+    for (view_name, t) in views.iter().zip(&mut tallies) {
+        crate::outln!(
+            "{:<10} {:>8} {:>8.1} {:>8.1} {:>9.1} {:>7} {:>10.1} {:>11.1}",
+            view_name,
+            t.n_objects,
+            pct(t.n_found, t.n_objects),
+            pct(t.n_color, t.n_found),
+            pct(t.n_category, t.n_category_known),
+            t.n_extra,
+            median_ms(&mut t.render_s),
+            median_ms(&mut t.perceive_s)
+        );
+    }
+    for (view_name, t) in views.iter().zip(&tallies) {
+        let mut confusions: Vec<_> = t.confusions.iter().collect();
+        confusions.sort_by(|a, b| b.1.cmp(a.1));
+        let text: Vec<String> = confusions
+            .iter()
+            .take(6)
+            .map(|((a, b), n)| format!("{a} as {b} ×{n}"))
+            .collect();
+        if !text.is_empty() {
+            crate::outln!("{view_name} category mistakes: {}", text.join(", "));
+        }
+    }
+    crate::outln!(
+        "found: true objects with a detection of footprint IoU ≥ 0.7; colour, category: of those found (category of \
+         the catalogue's shapes); extra: detections matching no object; times: medians per image, one thread"
+    );
+    Ok(())
+}

@@ -13,8 +13,8 @@
 //! - a **round** footprint: hull area ≈ π/4 of the box, sides about equal;
 //! - **solidity**: the footprint fills its hull (a star does not).
 //!
-//! A bowl (round) or a tray (not round) is concave, or has a hole covering much of it; a ring has
-//! a small hole; a flat round solid is a cylinder, or a plate when much wider than tall; a flat box is a cube when its sides are about equal and a block otherwise;
+//! A bowl (round) or a tray (not round) is concave, or has a hole covering much of it (a concave
+//! round thing much wider than tall is a plate); a ring has a small hole; a flat round solid is a cylinder, or a plate when much wider than tall; a flat box is a cube when its sides are about equal and a block otherwise;
 //! anything else is an `object`.
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
@@ -122,18 +122,20 @@ pub(crate) fn measure(
     let solid = cues.footprint_area_m2 / hull_area.max(f64::MIN_POSITIVE) >= MIN_SOLIDITY
         || cues.footprint_area_m2 >= hull_area;
     let diameter_m = 0.5 * (a + b) + spacing_m;
+    let flat_for_its_width = diameter_m >= PLATE_WIDTH_PER_HEIGHT * top_m;
     let category = if cues.concave || (cues.table_hole && cues.enclosed_fraction >= RING_HOLE) {
-        if round { "bowl" } else { "tray" }
+        // A plate holds things too, behind a rim low for its width.
+        match (round, flat_for_its_width) {
+            (true, true) => "plate",
+            (true, false) => "bowl",
+            (false, _) => "tray",
+        }
     } else if cues.table_hole {
         "ring"
     } else if !solid || cues.flat_fraction < MIN_FLAT {
         "object"
     } else if round {
-        if diameter_m >= PLATE_WIDTH_PER_HEIGHT * top_m {
-            "plate"
-        } else {
-            "cylinder"
-        }
+        if flat_for_its_width { "plate" } else { "cylinder" }
     } else if box_fill >= BOX_FILL {
         if aspect >= EQUAL_SIDES { "cube" } else { "block" }
     } else {
