@@ -165,12 +165,6 @@ struct ViewTally {
 /// Categories perception can name from shape alone.
 const NAMED_BY_SHAPE: [&str; 7] = ["ring", "bowl", "tray", "plate", "cylinder", "cube", "block"];
 
-fn iou(a: &srem_core::Object, b: &srem_core::Object) -> f64 {
-    let (fa, fb) = (a.footprint(), b.footprint());
-    let inter = fa.intersection_area(&fb);
-    inter / (fa.area() + fb.area() - inter).max(1e-12)
-}
-
 fn median_ms(v: &mut [f64]) -> f64 {
     if v.is_empty() {
         return 0.0;
@@ -238,7 +232,7 @@ pub(crate) fn bench(args: &BenchPerceiveArgs) -> anyhow::Result<()> {
                             .objects
                             .iter()
                             .enumerate()
-                            .map(|(k, s)| (k, iou(o, s)))
+                            .map(|(k, s)| (k, o.footprint().iou(&s.footprint())))
                             .max_by(|a, b| a.1.total_cmp(&b.1));
                         let Some((k, _)) = best.filter(|(_, overlap)| *overlap >= 0.7) else {
                             continue;

@@ -30,8 +30,8 @@ pub(crate) struct PlanArgs {
     /// `execution` object (docs/formats.md) to the output.
     #[arg(long, value_name = "BACKEND")]
     execute: Option<String>,
-    /// With `--execute`: `open` runs the planned actions once. (`closed`, re-planning from what the
-    /// camera sees after each round, comes with perception.)
+    /// With `--execute`: `open` runs the planned actions once (`closed`, re-perceiving and retrying
+    /// the misses, is not built yet).
     #[arg(
         long = "loop",
         value_name = "open|closed",
@@ -39,7 +39,8 @@ pub(crate) struct PlanArgs {
         requires = "execute"
     )]
     loop_kind: String,
-    /// With `--execute`: `state` plans from the simulator's own object poses.
+    /// With `--execute`: `state` plans from the simulator's own object poses; `render` from what
+    /// its top-down camera shows, perceived (the goal is mapped back to the true objects).
     #[arg(long, value_name = "state|render", default_value = "state", requires = "execute")]
     perception: String,
     /// Print JSON.
@@ -56,13 +57,17 @@ fn check_execute_args(args: &PlanArgs) -> anyhow::Result<()> {
         );
         anyhow::ensure!(
             args.loop_kind == "open",
-            "--loop {:?}: only `open` is built; the closed loop needs the camera (`--perception render`), which is not built yet",
+            "--loop {:?}: only `open` is built yet; the closed loop (re-perceive after the actions, retry the misses) is not",
             args.loop_kind
         );
         anyhow::ensure!(
-            args.perception == "state",
-            "--perception {:?}: only `state` is built; rendering the simulator's camera is not built yet",
+            crate::execute::Perception::from_name(&args.perception).is_some(),
+            "--perception {:?}: expected state or render",
             args.perception
+        );
+        anyhow::ensure!(
+            !(args.perception == "render" && args.record.is_some()),
+            "--record with --perception render is not built yet: record with --perception state"
         );
     }
     Ok(())
@@ -77,15 +82,28 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
         record_frames: args.record.is_some(),
         ..args.sampler.settings()
     };
-    let plan = plan(&scene, &args.instruction, library.clone(), settings)?;
+    // Checked above.
+    let perception =
+        crate::execute::Perception::from_name(&args.perception).unwrap_or(crate::execute::Perception::State);
+    // With a camera, the plan is made on what it sees.
+    let perceived = match (&args.execute, perception) {
+        (Some(_), crate::execute::Perception::Render) => Some(crate::execute::perceive_rendered(&scene)?),
+        _ => None,
+    };
+    let planned_on = perceived.as_ref().map_or(&scene, |p| &p.scene);
+    let plan = plan(planned_on, &args.instruction, library.clone(), settings)?;
     let mut frames = Vec::new();
     let execution = match &args.execute {
         Some(_) => {
             let mut keep = |f: &srem_sim::Frame| frames.push(f.clone());
             let on_frame: Option<&mut dyn FnMut(&srem_sim::Frame)> =
                 if args.record.is_some() { Some(&mut keep) } else { None };
+            let (seen, actions) = match &perceived {
+                Some(p) => (p.with_true_ids(), p.true_actions(&plan.plan.actions)?),
+                None => (scene.clone(), plan.plan.actions.clone()),
+            };
             Some(
-                crate::execute::execute_sim(&scene, &plan.plan.actions, on_frame, RECORD_EVERY_N_STEPS)
+                crate::execute::execute_sim(&scene, &seen, perception, &actions, on_frame, RECORD_EVERY_N_STEPS)
                     .context("while executing the plan in the simulator")?,
             )
         }
@@ -103,8 +121,24 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
     }
     if args.json {
         let mut value = serde_json::to_value(&plan.plan)?;
-        if let (Some(execution), Some(map)) = (&execution, value.as_object_mut()) {
-            map.insert("execution".into(), serde_json::to_value(execution)?);
+        if let Some(map) = value.as_object_mut() {
+            if let Some(execution) = &execution {
+                map.insert("execution".into(), serde_json::to_value(execution)?);
+            }
+            if let Some(p) = &perceived {
+                // What the camera saw, and which true object each perceived one is.
+                let matched: serde_json::Map<String, serde_json::Value> = p
+                    .scene
+                    .objects
+                    .iter()
+                    .zip(&p.true_ids)
+                    .map(|(o, id)| (o.id.clone(), serde_json::to_value(id).unwrap_or_default()))
+                    .collect();
+                map.insert(
+                    "perceived".into(),
+                    serde_json::json!({ "scene": p.scene, "true_ids": matched }),
+                );
+            }
         }
         crate::outln!("{}", serde_json::to_string_pretty(&value)?);
     } else {

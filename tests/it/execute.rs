@@ -26,7 +26,8 @@ fn plan_and_execute(scene: &Scene, instruction: &str) -> (srem_core::Plan, serde
         ..SamplerSettings::default()
     };
     let planned = srem::plan(scene, instruction, library(), settings).unwrap();
-    let output = srem::execute::execute_sim(scene, &planned.plan.actions, None, 1).unwrap();
+    let state = srem::execute::Perception::State;
+    let output = srem::execute::execute_sim(scene, scene, state, &planned.plan.actions, None, 1).unwrap();
     (planned.plan, serde_json::to_value(&output).unwrap())
 }
 
@@ -164,4 +165,43 @@ fn an_object_the_arm_knocked_off_the_table_fails_its_relations() {
     assert_eq!(executed.tp, 0.0, "{planned:?} {executed:?}");
     assert!(executed.robot_failures > 0.0, "{executed:?}");
     assert_eq!(executed.goal_reached, 0.0);
+}
+
+#[test]
+fn a_plan_made_on_what_the_camera_sees_moves_the_true_object() {
+    let truth = default_scene();
+    let instruction = format!("put the {} right of the {}", name(&truth, 0), name(&truth, 3));
+    let perceived = srem::execute::perceive_rendered(&truth).unwrap();
+    // Every object of the default scene is seen, and matched to itself.
+    assert_eq!(perceived.scene.objects.len(), truth.objects.len());
+    let mut ids: Vec<String> = perceived.true_ids.iter().flatten().cloned().collect();
+    ids.sort();
+    let mut want: Vec<String> = truth.objects.iter().map(|o| o.id.clone()).collect();
+    want.sort();
+    assert_eq!(ids, want);
+    let planned = srem::plan(&perceived.scene, &instruction, library(), SamplerSettings::default()).unwrap();
+    let actions = perceived.true_actions(&planned.plan.actions).unwrap();
+    assert_eq!(actions.len(), 1);
+    assert_eq!(
+        actions[0].pick, truth.objects[0].id,
+        "the perceived subject is the true one"
+    );
+    let output = srem::execute::execute_sim(
+        &truth,
+        &perceived.with_true_ids(),
+        srem::execute::Perception::Render,
+        &actions,
+        None,
+        1,
+    )
+    .unwrap();
+    let value = serde_json::to_value(&output).unwrap();
+    assert_eq!(value["perception"], "render");
+    assert_eq!(value["actions"][0]["outcome"], "placed", "{}", value["actions"][0]);
+    // An action on something the camera saw but that matches no true object is refused.
+    let mut ghost = perceived;
+    ghost.true_ids[0] = None;
+    let mut on_ghost = actions.clone();
+    on_ghost[0].pick = ghost.scene.objects[0].id.clone();
+    assert!(ghost.true_actions(&on_ghost).is_err());
 }

@@ -52,6 +52,13 @@ impl Aabb {
         w * h
     }
 
+    /// Intersection over union of the two boxes (0 when both are empty).
+    pub fn iou(&self, other: &Aabb) -> f64 {
+        let inter = self.intersection_area(other);
+        let union = self.area() + other.area() - inter;
+        if union > 0.0 { inter / union } else { 0.0 }
+    }
+
     /// The same rectangle moved so that its centre is `center`.
     pub fn with_center(&self, center: [f64; 2]) -> Self {
         let [w, h] = self.size();
