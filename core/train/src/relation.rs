@@ -9,10 +9,7 @@ use crate::buffer::ReplayBuffer;
 use crate::data::{self, PairSample, RelationStats};
 use crate::loss::step_loss;
 use crate::nets::RelationModel;
-use crate::run::{
-    Hyper, Outcome, SAMPLES_PER_REPORT, SampleBox, SampleRole, TrainProgress, calibrate, cancelled, ema,
-    reports_samples, sample_origin,
-};
+use crate::run::{Hyper, Outcome, SampleBox, SampleRole, TrainProgress, calibrate, cancelled, sample_origin};
 use srem_core::ExampleSet;
 use srem_core::Result;
 use srem_core::energy::frame::{N_RELATION_FEATURES, UNITS_PER_METRE, relation_features};
@@ -95,22 +92,14 @@ pub(crate) fn train(
     let mut optim = hyper.optimizer();
     let mut buffer: ReplayBuffer<PairSample> = ReplayBuffer::new(hyper.buffer_capacity);
     let b = hyper.batch_size;
-    let mut report = TrainProgress {
-        step: 0,
-        n_steps: hyper.n_steps,
-        loss: 0.0,
-        energy_positive: 0.0,
-        energy_negative: 0.0,
-        sample_quality: 0.0,
-        samples: Vec::new(),
-    };
+    let mut report = TrainProgress::before_start(hyper.n_steps);
     let mixing = Mixing {
         on: hyper.mix_axes,
         may_overlap: positives.iter().any(PairSample::boxes_overlap),
         sizes: hyper.resize_boxes.then(|| data::size_range(&positives)),
     };
     let shared_signs = stats.signs();
-    for step in 0..hyper.n_steps {
+    for _ in 0..hyper.n_steps {
         let net = model.to_inference();
         let pos: Vec<PairSample> = (0..b)
             .map(|_| data::augment_pair(&draw_positive(&positives, mixing, rng), rng))
@@ -176,22 +165,7 @@ pub(crate) fn train(
         let grads = GradientsParams::from_grads(loss.total.backward(), &model);
         model = optim.step(hyper.learning_rate, model, grads);
 
-        let refined = &neg[n_raw..];
-        let satisfied =
-            refined.iter().filter(|q| stats.looks_satisfied(q)).count() as f32 / refined.len().max(1) as f32;
-        report = TrainProgress {
-            step: step + 1,
-            n_steps: hyper.n_steps,
-            loss: loss.contrastive.into_scalar::<f32>(),
-            energy_positive: loss.energy_positive.mean().into_scalar::<f32>(),
-            energy_negative: loss.energy_negative.mean().into_scalar::<f32>(),
-            sample_quality: ema(report.sample_quality, satisfied, step),
-            samples: if reports_samples(step + 1, hyper.n_steps) {
-                neg[n_raw..].iter().take(SAMPLES_PER_REPORT).map(sample_boxes).collect()
-            } else {
-                Vec::new()
-            },
-        };
+        report = report.after_step(loss, &neg[n_raw..], |q| stats.looks_satisfied(q), sample_boxes);
         for q in neg {
             buffer.push(q, rng);
         }
@@ -219,17 +193,11 @@ pub(crate) fn train(
         e
     };
     let (threshold, calibration) = calibrate(energies(&pos), energies(&random));
-    let figures = serde_json::json!({
-        "steps": hyper.n_steps,
-        "final_loss": report.loss,
-        "final_energy_positive": report.energy_positive,
-        "final_energy_negative": report.energy_negative,
-        "sample_quality": report.sample_quality,
-        "sample_quality_rule": "share of Langevin samples with every corner-difference sign that all examples share",
-        "shared_signs": stats.signs(),
-        "calibration": calibration,
-        "architecture": { "features": "8 corner differences, normalised units (2 per metre)", "hidden": config.hidden },
-    });
+    let mut figures =
+        report.final_figures("share of Langevin samples with every corner-difference sign that all examples share");
+    figures["shared_signs"] = serde_json::json!(stats.signs());
+    figures["calibration"] = calibration;
+    figures["architecture"] = serde_json::json!({ "features": "8 corner differences, normalised units (2 per metre)", "hidden": config.hidden });
     Ok(Outcome {
         weights: model.export(&config).to_bytes(),
         threshold,

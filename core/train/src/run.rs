@@ -3,6 +3,7 @@
 
 use serde::Serialize;
 
+use crate::loss::StepLoss;
 use srem_core::energy::frame::UNITS_PER_METRE;
 use srem_core::{ConceptCard, ConceptKind, Error};
 
@@ -51,7 +52,7 @@ pub struct SampleBox {
 /// Optimiser steps between the reports that carry samples.
 pub const SAMPLES_EVERY_STEPS: usize = 25;
 /// Samples such a report carries.
-pub(crate) const SAMPLES_PER_REPORT: usize = 6;
+const SAMPLES_PER_REPORT: usize = 6;
 
 /// A progress report, sent after every optimiser step.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -74,8 +75,63 @@ pub struct TrainProgress {
     pub samples: Vec<Vec<SampleBox>>,
 }
 
+impl TrainProgress {
+    /// The report before the first of `n_steps` steps.
+    pub(crate) fn before_start(n_steps: usize) -> TrainProgress {
+        TrainProgress {
+            step: 0,
+            n_steps,
+            loss: 0.0,
+            energy_positive: 0.0,
+            energy_negative: 0.0,
+            sample_quality: 0.0,
+            samples: Vec::new(),
+        }
+    }
+
+    /// The report after the next step, from that step's loss and its refined negatives: the share
+    /// of them that `looks_satisfied` enters the moving average, and `boxes` draws the samples
+    /// when the report carries some.
+    pub(crate) fn after_step<T>(
+        &self,
+        loss: StepLoss,
+        refined: &[T],
+        looks_satisfied: impl Fn(&T) -> bool,
+        boxes: impl Fn(&T) -> Vec<SampleBox>,
+    ) -> TrainProgress {
+        let satisfied = refined.iter().filter(|q| looks_satisfied(q)).count() as f32 / refined.len().max(1) as f32;
+        let step = self.step + 1;
+        TrainProgress {
+            step,
+            n_steps: self.n_steps,
+            loss: loss.contrastive.into_scalar::<f32>(),
+            energy_positive: loss.energy_positive.mean().into_scalar::<f32>(),
+            energy_negative: loss.energy_negative.mean().into_scalar::<f32>(),
+            sample_quality: ema(self.sample_quality, satisfied, self.step),
+            samples: if reports_samples(step, self.n_steps) {
+                refined.iter().take(SAMPLES_PER_REPORT).map(boxes).collect()
+            } else {
+                Vec::new()
+            },
+        }
+    }
+
+    /// The figures of a run that ended with this report, `sample_quality_rule` saying what the
+    /// sample quality counts; each kind adds its own.
+    pub(crate) fn final_figures(&self, sample_quality_rule: &str) -> serde_json::Value {
+        serde_json::json!({
+            "steps": self.n_steps,
+            "final_loss": self.loss,
+            "final_energy_positive": self.energy_positive,
+            "final_energy_negative": self.energy_negative,
+            "sample_quality": self.sample_quality,
+            "sample_quality_rule": sample_quality_rule,
+        })
+    }
+}
+
 /// Whether the report after `step` steps (of `n_steps`) carries samples.
-pub(crate) fn reports_samples(step: usize, n_steps: usize) -> bool {
+fn reports_samples(step: usize, n_steps: usize) -> bool {
     step.is_multiple_of(SAMPLES_EVERY_STEPS) || step == n_steps
 }
 
@@ -232,6 +288,6 @@ pub(crate) fn cancelled() -> Error {
 }
 
 /// Exponential moving average used for the sample-quality figure.
-pub(crate) fn ema(old: f32, new: f32, step: usize) -> f32 {
+fn ema(old: f32, new: f32, step: usize) -> f32 {
     if step == 0 { new } else { 0.95 * old + 0.05 * new }
 }

@@ -12,10 +12,7 @@ use crate::buffer::ReplayBuffer;
 use crate::data::{self, SetSample, SetStats};
 use crate::loss::step_loss;
 use crate::nets::ShapeModel;
-use crate::run::{
-    Hyper, Outcome, SAMPLES_PER_REPORT, SampleBox, SampleRole, TrainProgress, calibrate, cancelled, ema,
-    reports_samples, sample_origin,
-};
+use crate::run::{Hyper, Outcome, SampleBox, SampleRole, TrainProgress, calibrate, cancelled, sample_origin};
 use srem_core::ExampleSet;
 use srem_core::Result;
 use srem_core::energy::ShapeEnergy;
@@ -172,16 +169,8 @@ pub(crate) fn train(
     let mut optim = hyper.optimizer();
     let mut buffers: BTreeMap<usize, ReplayBuffer<SetSample>> = BTreeMap::new();
     let b = hyper.batch_size;
-    let mut report = TrainProgress {
-        step: 0,
-        n_steps: hyper.n_steps,
-        loss: 0.0,
-        energy_positive: 0.0,
-        energy_negative: 0.0,
-        sample_quality: 0.0,
-        samples: Vec::new(),
-    };
-    for step in 0..hyper.n_steps {
+    let mut report = TrainProgress::before_start(hyper.n_steps);
+    for _ in 0..hyper.n_steps {
         let net = model.to_inference(&config)?;
         let n = positives[rng.random_range(0..positives.len())].centers.len();
         let group = &by_size[&n];
@@ -256,22 +245,7 @@ pub(crate) fn train(
         let grads = GradientsParams::from_grads(loss.total.backward(), &model);
         model = optim.step(hyper.learning_rate, model, grads);
 
-        let refined = &neg[n_raw..];
-        let satisfied =
-            refined.iter().filter(|q| stats.looks_satisfied(&q.centers)).count() as f32 / refined.len().max(1) as f32;
-        report = TrainProgress {
-            step: step + 1,
-            n_steps: hyper.n_steps,
-            loss: loss.contrastive.into_scalar::<f32>(),
-            energy_positive: loss.energy_positive.mean().into_scalar::<f32>(),
-            energy_negative: loss.energy_negative.mean().into_scalar::<f32>(),
-            sample_quality: ema(report.sample_quality, satisfied, step),
-            samples: if reports_samples(step + 1, hyper.n_steps) {
-                neg[n_raw..].iter().take(SAMPLES_PER_REPORT).map(sample_boxes).collect()
-            } else {
-                Vec::new()
-            },
-        };
+        report = report.after_step(loss, &neg[n_raw..], |q| stats.looks_satisfied(&q.centers), sample_boxes);
         let buffer = buffers
             .entry(n)
             .or_insert_with(|| ReplayBuffer::new(hyper.buffer_capacity));
@@ -306,18 +280,13 @@ pub(crate) fn train(
     }
     let (threshold, calibration) = calibrate(e_pos, e_rand);
     let (lo, hi) = stats.ranges();
-    let figures = serde_json::json!({
-        "steps": hyper.n_steps,
-        "final_loss": report.loss,
-        "final_energy_positive": report.energy_positive,
-        "final_energy_negative": report.energy_negative,
-        "sample_quality": report.sample_quality,
-        "sample_quality_rule": "share of Langevin samples whose radial spread, thinness and spacing spread lie in the examples' range",
-        "statistics_range": { "lo": lo, "hi": hi },
-        "set_sizes": by_size.keys().collect::<Vec<_>>(),
-        "calibration": calibration,
-        "architecture": config,
-    });
+    let mut figures = report.final_figures(
+        "share of Langevin samples whose radial spread, thinness and spacing spread lie in the examples' range",
+    );
+    figures["statistics_range"] = serde_json::json!({ "lo": lo, "hi": hi });
+    figures["set_sizes"] = serde_json::json!(by_size.keys().collect::<Vec<_>>());
+    figures["calibration"] = calibration;
+    figures["architecture"] = serde_json::json!(config);
     Ok(Outcome {
         weights: model.export(&config).to_bytes(),
         threshold,
