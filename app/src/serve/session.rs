@@ -14,7 +14,7 @@ use serde_json::Value;
 use srem_core::{Goal, Program, Scene, Term};
 use tokio::sync::mpsc;
 
-use super::jobs::off_runtime;
+use super::jobs::{Slots, off_runtime};
 use super::planning::{self, Settings};
 use super::protocol::{ClientMsg, ErrorBody, MAX_MESSAGE_BYTES, PhraseGrounding, ServerMsg, TeachInfo, TermInfo};
 use super::state::AppState;
@@ -369,6 +369,33 @@ impl Session {
         }
     }
 
+    /// Runs `work` on a blocking thread once the job holds one of `slots`, and sends the message
+    /// it returns. `work` is given the job's staleness (see `Generation`) to stop on; a job that
+    /// goes stale while it waits for a slot is told `cancelled`.
+    fn spawn_job(
+        &self,
+        id: u64,
+        generation: Generation,
+        slots: Arc<Slots>,
+        tell_place: TellPlace,
+        work: impl FnOnce(&(dyn Fn() -> bool + Sync)) -> ServerMsg + Send + 'static,
+    ) {
+        let tx = self.tx.clone();
+        tokio::task::spawn_blocking(move || {
+            let stale = || generation.is_stale();
+            let mut queued = |position| {
+                if tell_place == TellPlace::Yes {
+                    tx.blocking_send(ServerMsg::Queued { id, position }).ok();
+                }
+            };
+            let Some(_slot) = slots.acquire(&stale, &mut queued) else {
+                tx.blocking_send(ServerMsg::Cancelled { id }).ok();
+                return;
+            };
+            tx.blocking_send(work(&stale)).ok();
+        });
+    }
+
     async fn send_error(&self, id: u64, err: &anyhow::Error) {
         self.send(ServerMsg::Error {
             id: Some(id),
@@ -426,19 +453,11 @@ impl Session {
             ..srem_train::TrainSettings::default()
         };
         // Only a request that will run replaces (cancels) this tab's older training.
-        let generation = self.train_generation.fetch_add(1, Ordering::SeqCst) + 1;
-        let (state, tx, counter) = (self.state.clone(), self.tx.clone(), self.train_generation.clone());
+        let generation = Generation::next(&self.train_generation);
+        let (state, tx) = (self.state.clone(), self.tx.clone());
+        // One training at a time across every tab; the others wait, told their place.
         let slots = self.state.train_slots.clone();
-        tokio::task::spawn_blocking(move || {
-            let stale = || counter.load(Ordering::SeqCst) != generation;
-            // One training at a time across every tab; the others wait, told their place.
-            let mut queued = |position| {
-                tx.blocking_send(ServerMsg::Queued { id, position }).ok();
-            };
-            let Some(_slot) = slots.acquire(&stale, &mut queued) else {
-                tx.blocking_send(ServerMsg::Cancelled { id }).ok();
-                return;
-            };
+        self.spawn_job(id, generation, slots, TellPlace::Yes, move |stale| {
             let mut started = false;
             let mut on_progress = |p: &srem_train::TrainProgress| {
                 if !started {
@@ -456,8 +475,8 @@ impl Session {
                 })
                 .ok();
             };
-            let result = teaching::train_into_library(&state, &dir, &set, &settings, &mut on_progress, &stale);
-            let msg = job_reply(id, result, |(trained, wall_time_s)| {
+            let result = teaching::train_into_library(&state, &dir, &set, &settings, &mut on_progress, stale);
+            job_reply(id, result, |(trained, wall_time_s)| {
                 let library = state.library();
                 let concept = library
                     .get(&trained.card.name)
@@ -468,8 +487,7 @@ impl Session {
                     concepts: teaching::concept_summaries(&library),
                     wall_time_s,
                 }
-            });
-            tx.blocking_send(msg).ok();
+            })
         });
     }
 
@@ -478,39 +496,26 @@ impl Session {
             Ok(found) => found,
             Err(error) => return self.send(ServerMsg::Error { id: Some(id), error }).await,
         };
-        let (scene, library, tx) = (self.scene.clone(), self.state.library(), self.tx.clone());
-        let generation = self.record_generation.fetch_add(1, Ordering::SeqCst) + 1;
-        let counter = self.record_generation.clone();
+        let (scene, library) = (self.scene.clone(), self.state.library());
+        let generation = Generation::next(&self.record_generation);
         let slots = self.state.plan_slots.clone();
-        tokio::task::spawn_blocking(move || {
-            let stale = || counter.load(Ordering::SeqCst) != generation;
-            let Some(_slot) = slots.acquire(&stale, &mut |_| {}) else {
-                tx.blocking_send(ServerMsg::Cancelled { id }).ok();
-                return;
-            };
-            let result = planning::recording(&scene, &program, &goal, &library, &settings, &text, &stale);
-            let msg = job_reply(id, result, |bytes| ServerMsg::Recording {
+        self.spawn_job(id, generation, slots, TellPlace::No, move |stale| {
+            let result = planning::recording(&scene, &program, &goal, &library, &settings, &text, stale);
+            job_reply(id, result, |bytes| ServerMsg::Recording {
                 id,
                 file_name: format!("plan-seed{}.rrd", settings.seed),
                 rrd_base64: crate::files::base64(&bytes),
-            });
-            tx.blocking_send(msg).ok();
+            })
         });
     }
 
     async fn concept_samples(&self, id: u64, name: String, count: usize, n_members: usize, seed: u64) {
-        let generation = self.samples_generation.fetch_add(1, Ordering::SeqCst) + 1;
-        let (library, tx, counter) = (self.state.library(), self.tx.clone(), self.samples_generation.clone());
+        let generation = Generation::next(&self.samples_generation);
+        let library = self.state.library();
         let slots = self.state.plan_slots.clone();
-        tokio::task::spawn_blocking(move || {
-            let stale = || counter.load(Ordering::SeqCst) != generation;
-            let Some(_slot) = slots.acquire(&stale, &mut |_| {}) else {
-                tx.blocking_send(ServerMsg::Cancelled { id }).ok();
-                return;
-            };
-            let result = teaching::concept_samples(&library, &name, count, n_members, seed, &stale);
-            let msg = job_reply(id, result, |samples| ServerMsg::ConceptSamples { id, name, samples });
-            tx.blocking_send(msg).ok();
+        self.spawn_job(id, generation, slots, TellPlace::No, move |stale| {
+            let result = teaching::concept_samples(&library, &name, count, n_members, seed, stale);
+            job_reply(id, result, |samples| ServerMsg::ConceptSamples { id, name, samples })
         });
     }
 
@@ -648,7 +653,7 @@ impl Session {
     }
 
     async fn plan(&self, id: u64, text: &str, settings: Settings) {
-        let generation = self.plan_generation.fetch_add(1, Ordering::SeqCst) + 1;
+        let generation = Generation::next(&self.plan_generation);
         if let Err(err) = settings.validate() {
             return self
                 .send(ServerMsg::Error {
@@ -673,52 +678,30 @@ impl Session {
             settings,
         })
         .await;
-        let (scene, library, tx, counter) = (
-            self.scene.clone(),
-            self.state.library(),
-            self.tx.clone(),
-            self.plan_generation.clone(),
-        );
+        let (scene, library, tx) = (self.scene.clone(), self.state.library(), self.tx.clone());
+        // At most as many plans as the server has cores; a plan waits for one.
         let slots = self.state.plan_slots.clone();
-        tokio::task::spawn_blocking(move || {
-            let stale = || counter.load(Ordering::SeqCst) != generation;
-            // At most as many plans as the server has cores; a plan waits for one.
-            let Some(_slot) = slots.acquire(&stale, &mut |_| {}) else {
-                tx.blocking_send(ServerMsg::Cancelled { id }).ok();
-                return;
-            };
+        self.spawn_job(id, generation, slots, TellPlace::No, move |stale| {
             let mut live = super::live::LiveSink::new(id, tx.clone());
-            let msg = match planning::plan(&scene, &program, &goal, &library, &settings, &stale, &mut live) {
-                Ok(Some(mut plan)) => {
-                    let frames = std::mem::take(&mut plan.frames);
-                    for chunk in frames.chunks(FRAMES_PER_MESSAGE) {
-                        if stale() {
-                            tx.blocking_send(ServerMsg::Cancelled { id }).ok();
-                            return;
-                        }
-                        if tx
-                            .blocking_send(ServerMsg::Frames {
-                                id,
-                                frames: chunk.to_vec(),
-                            })
-                            .is_err()
-                        {
-                            return;
-                        }
-                    }
-                    ServerMsg::PlanDone {
+            let result = planning::plan(&scene, &program, &goal, &library, &settings, stale, &mut live);
+            job_reply(id, result, |mut plan| {
+                let frames = std::mem::take(&mut plan.frames);
+                for chunk in frames.chunks(FRAMES_PER_MESSAGE) {
+                    let message = ServerMsg::Frames {
                         id,
-                        plan,
-                        n_frames: frames.len(),
+                        frames: chunk.to_vec(),
+                    };
+                    // Once the tab is gone (the send fails), no message reaches it anyway.
+                    if stale() || tx.blocking_send(message).is_err() {
+                        return ServerMsg::Cancelled { id };
                     }
                 }
-                Ok(None) => ServerMsg::Cancelled { id },
-                Err(err) => ServerMsg::Error {
-                    id: Some(id),
-                    error: error_body(&err),
-                },
-            };
-            tx.blocking_send(msg).ok();
+                ServerMsg::PlanDone {
+                    id,
+                    plan,
+                    n_frames: frames.len(),
+                }
+            })
         });
     }
 
@@ -785,17 +768,15 @@ impl Session {
         object: String,
         step: Option<usize>,
     ) {
-        let generation = self.landscape_generation.fetch_add(1, Ordering::SeqCst) + 1;
-        let (tx, counter) = (self.tx.clone(), self.landscape_generation.clone());
+        let generation = Generation::next(&self.landscape_generation);
         let (term, cells) = (query.term_idx, query.n_cells);
         let slots = self.state.plan_slots.clone();
-        tokio::task::spawn_blocking(move || {
-            let stale = || counter.load(Ordering::SeqCst) != generation;
-            let Some(_slot) = slots.acquire(&stale, &mut |_| {}) else {
-                tx.blocking_send(ServerMsg::Cancelled { id }).ok();
-                return;
-            };
-            let msg = match srem_core::landscape(&scene, &centers, &goal, &library, query, &stale) {
+        self.spawn_job(
+            id,
+            generation,
+            slots,
+            TellPlace::No,
+            move |stale| match srem_core::landscape(&scene, &centers, &goal, &library, query, stale) {
                 Ok(Some(l)) => {
                     let range = l.energy_range();
                     ServerMsg::Landscape {
@@ -816,10 +797,37 @@ impl Session {
                     id: Some(id),
                     error: core_error_body(&err),
                 },
-            };
-            tx.blocking_send(msg).ok();
-        });
+            },
+        );
     }
+}
+
+/// One job among those of its kind (this tab's plans, say): it is stale once a newer one has
+/// started, or the kind was cancelled.
+struct Generation {
+    counter: Arc<AtomicU64>,
+    generation: u64,
+}
+
+impl Generation {
+    /// Starts the next job of `counter`'s kind, which makes the ones before it stale.
+    fn next(counter: &Arc<AtomicU64>) -> Generation {
+        Generation {
+            counter: counter.clone(),
+            generation: counter.fetch_add(1, Ordering::SeqCst) + 1,
+        }
+    }
+
+    fn is_stale(&self) -> bool {
+        self.counter.load(Ordering::SeqCst) != self.generation
+    }
+}
+
+/// Whether a job waiting for a slot is told its place in the queue.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum TellPlace {
+    Yes,
+    No,
 }
 
 /// A `concept_landscape` request's fields.
