@@ -2,84 +2,29 @@
 
 use std::sync::Arc;
 
-use super::*;
-use crate::concept::{Calibration, ConceptCard, TrainingFigures};
-use crate::energy::{BoxPair, ConceptEnergy};
-use crate::energy::{RelationEnergy, ShapeEnergy};
-use crate::goal::Term;
-use crate::lexicon::ConceptKind;
-use crate::library::Concept;
-use crate::scene::{Object, Workspace};
+use srem_core::{
+    Concept, ConceptEnergy, ConceptKind, Goal, Landscape, LandscapeQuery, Library, Object, Scene, Term, Workspace,
+    landscape,
+};
+
+use crate::energies::{Pull, Spread, calibrated, card};
 
 /// Test energy: squared distance of the subject's centre from a point 0.1 m to the reference's -y.
-struct Offset;
-
-impl RelationEnergy for Offset {
-    fn energy(&self, pairs: &[BoxPair], energy: &mut [f32]) {
-        let mut gs = vec![[0.0; 2]; pairs.len()];
-        let mut gr = vec![[0.0; 2]; pairs.len()];
-        self.energy_and_grad(pairs, energy, &mut gs, &mut gr);
-    }
-    fn energy_and_grad(&self, pairs: &[BoxPair], energy: &mut [f32], gs: &mut [[f32; 2]], gr: &mut [[f32; 2]]) {
-        for (k, p) in pairs.iter().enumerate() {
-            let d = [
-                p.subject_center[0] - p.reference_center[0],
-                p.subject_center[1] - p.reference_center[1] + 0.1,
-            ];
-            energy[k] = d[0] * d[0] + d[1] * d[1];
-            gs[k] = [2.0 * d[0], 2.0 * d[1]];
-            gr[k] = [-2.0 * d[0], -2.0 * d[1]];
-        }
-    }
-}
-
-/// Test energy: sum of squared distances of members from their mean.
-struct Spread;
-
-impl ShapeEnergy for Spread {
-    fn energy(&self, centers: &[[f32; 2]], n: usize, energy: &mut [f32]) {
-        let mut g = vec![[0.0; 2]; centers.len()];
-        self.energy_and_grad(centers, n, energy, &mut g);
-    }
-    fn energy_and_grad(&self, centers: &[[f32; 2]], n: usize, energy: &mut [f32], grad: &mut [[f32; 2]]) {
-        for (set, e) in energy.iter_mut().enumerate() {
-            let c = &centers[set * n..(set + 1) * n];
-            let mean = [
-                c.iter().map(|p| p[0]).sum::<f32>() / n as f32,
-                c.iter().map(|p| p[1]).sum::<f32>() / n as f32,
-            ];
-            *e = c
-                .iter()
-                .map(|p| (p[0] - mean[0]).powi(2) + (p[1] - mean[1]).powi(2))
-                .sum();
-            for (k, p) in c.iter().enumerate() {
-                grad[set * n + k] = [2.0 * (p[0] - mean[0]), 2.0 * (p[1] - mean[1])];
-            }
-        }
-    }
-}
-
-fn card(name: &str, kind: ConceptKind) -> ConceptCard {
-    ConceptCard {
-        name: name.into(),
-        kind,
-        words: vec![name.into()],
-        examples_digest: None,
-        threshold: Some(1.0),
-        allows_overlap: None,
-        weights: None,
-        training: None,
+fn offset() -> Pull {
+    Pull {
+        offset_m: [0.0, -0.1],
+        stiffness: 1.0,
     }
 }
 
 fn library() -> Library {
     Library::new(vec![
         Concept {
-            card: card("offset", ConceptKind::Relation),
-            energy: Some(ConceptEnergy::Relation(Arc::new(Offset))),
+            card: card("offset", ConceptKind::Relation, &["offset"], 1.0),
+            energy: Some(ConceptEnergy::Relation(Arc::new(offset()))),
         },
         Concept {
-            card: card("spread", ConceptKind::Shape),
+            card: card("spread", ConceptKind::Shape, &["spread"], 1.0),
             energy: Some(ConceptEnergy::Shape(Arc::new(Spread))),
         },
     ])
@@ -241,20 +186,11 @@ fn a_term_is_floored_as_the_sampler_floors_it() {
     // The offset energy is the squared distance to a target 0.1 m to the reference's -y; with a
     // floor of 0.002 it is flat (and has no slope) within √0.002 ≈ 4.5 cm of the target.
     let floor = 0.002;
-    let mut offset = card("offset", ConceptKind::Relation);
-    offset.training = Some(TrainingFigures {
-        calibration: Some(Calibration {
-            rule: "test".into(),
-            positive_p50: floor,
-            positive_p99: 0.5,
-            random_p10: 1.0,
-            random_p50: 2.0,
-        }),
-        ..TrainingFigures::default()
-    });
+    let mut offset_card = card("offset", ConceptKind::Relation, &["offset"], 1.0);
+    offset_card.training = Some(calibrated(floor, 0.5));
     let library = Library::new(vec![Concept {
-        card: offset,
-        energy: Some(ConceptEnergy::Relation(Arc::new(Offset))),
+        card: offset_card,
+        energy: Some(ConceptEnergy::Relation(Arc::new(offset()))),
     }])
     .expect("library");
     let scene = scene();

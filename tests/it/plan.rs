@@ -7,10 +7,12 @@ use std::sync::Arc;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use srem_core::{
-    BoxPair, Calibration, Concept, ConceptCard, ConceptEnergy, ConceptKind, EbmPlanner, FrameSink, Goal, Layout,
-    Library, LiveFrame, NoFrames, Object, RelationEnergy, SampleResult, SamplerSettings, Scene, ShapeEnergy, Term,
-    TermModel, TrainingFigures, Workspace, moved_objects, plan_actions, sample, sample_watched,
+    BoxPair, Concept, ConceptCard, ConceptEnergy, ConceptKind, EbmPlanner, FrameSink, Goal, Layout, Library, LiveFrame,
+    NoFrames, Object, RelationEnergy, SampleResult, SamplerSettings, Scene, ShapeEnergy, Term, TermModel, Workspace,
+    moved_objects, plan_actions, sample, sample_watched,
 };
+
+use crate::energies::{Pull, calibrated, card};
 
 const MARGIN_M: f64 = 0.01;
 const STIFFNESS: f64 = 100.0;
@@ -60,38 +62,10 @@ impl RelationEnergy for HingeRelation {
     }
 }
 
-/// Subject centre on the reference centre: E = k · |s − r|².
-struct Concentric;
-
-impl RelationEnergy for Concentric {
-    fn energy(&self, pairs: &[BoxPair], energy: &mut [f32]) {
-        let mut gs = vec![[0.0; 2]; pairs.len()];
-        let mut gr = vec![[0.0; 2]; pairs.len()];
-        self.energy_and_grad(pairs, energy, &mut gs, &mut gr);
-    }
-
-    fn energy_and_grad(&self, pairs: &[BoxPair], energy: &mut [f32], gs: &mut [[f32; 2]], gr: &mut [[f32; 2]]) {
-        for (k, p) in pairs.iter().enumerate() {
-            let d = [
-                p.subject_center[0] - p.reference_center[0],
-                p.subject_center[1] - p.reference_center[1],
-            ];
-            energy[k] = STIFFNESS as f32 * (d[0] * d[0] + d[1] * d[1]);
-            gs[k] = [2.0 * STIFFNESS as f32 * d[0], 2.0 * STIFFNESS as f32 * d[1]];
-            gr[k] = [-gs[k][0], -gs[k][1]];
-        }
-    }
-}
-
 /// Members on one line of constant world x: E = k · variance of their x.
 struct Row;
 
 impl ShapeEnergy for Row {
-    fn energy(&self, centers: &[[f32; 2]], n_members: usize, energy: &mut [f32]) {
-        let mut grad = vec![[0.0; 2]; centers.len()];
-        self.energy_and_grad(centers, n_members, energy, &mut grad);
-    }
-
     fn energy_and_grad(&self, centers: &[[f32; 2]], n_members: usize, energy: &mut [f32], grad: &mut [[f32; 2]]) {
         for (set, e) in energy.iter_mut().enumerate() {
             let members = &centers[set * n_members..(set + 1) * n_members];
@@ -129,7 +103,11 @@ fn behind() -> TermModel {
 
 fn inside() -> TermModel {
     TermModel {
-        energy: ConceptEnergy::Relation(Arc::new(Concentric)),
+        energy: ConceptEnergy::Relation(Arc::new(Pull {
+            // Subject centre on the reference centre.
+            offset_m: [0.0; 2],
+            stiffness: STIFFNESS as f32,
+        })),
         threshold: (STIFFNESS * 0.005f64.powi(2)) as f32,
         allows_overlap: true,
         floor: None,
@@ -651,24 +629,11 @@ fn a_frame_sink_sees_the_leading_chain_while_it_runs_and_changes_nothing() {
 /// A one-concept library of the test "left of", calibrated so its floor is in play.
 fn left_library() -> Library {
     let model = left();
+    let threshold = f64::from(model.threshold);
     let card = ConceptCard {
-        name: "left".into(),
-        kind: ConceptKind::Relation,
-        words: vec!["left of".into()],
-        examples_digest: None,
-        threshold: Some(model.threshold),
         allows_overlap: Some(false),
-        weights: None,
-        training: Some(TrainingFigures {
-            calibration: Some(Calibration {
-                rule: "test".into(),
-                positive_p50: 0.1 * f64::from(model.threshold),
-                positive_p99: f64::from(model.threshold),
-                random_p10: 1.0,
-                random_p50: 2.0,
-            }),
-            ..TrainingFigures::default()
-        }),
+        training: Some(calibrated(0.1 * threshold, threshold)),
+        ..card("left", ConceptKind::Relation, &["left of"], model.threshold)
     };
     Library::new(vec![Concept {
         card,

@@ -9,31 +9,17 @@ use srem_core::{
     Term, TermModel, Workspace,
 };
 
-/// Sum of squared distances from the mean; counts the sets it is asked for.
+use crate::energies::Spread;
+
+/// `Spread`, counting the sets it is asked for.
 struct CountingCluster {
     sets: Arc<AtomicUsize>,
 }
 
 impl ShapeEnergy for CountingCluster {
-    fn energy(&self, centers: &[[f32; 2]], n: usize, energy: &mut [f32]) {
-        let mut g = vec![[0.0; 2]; centers.len()];
-        self.energy_and_grad(centers, n, energy, &mut g);
-    }
     fn energy_and_grad(&self, centers: &[[f32; 2]], n: usize, energy: &mut [f32], grad: &mut [[f32; 2]]) {
         self.sets.fetch_add(energy.len(), Ordering::SeqCst);
-        for (set, e) in energy.iter_mut().enumerate() {
-            let c = &centers[set * n..(set + 1) * n];
-            let mean = c
-                .iter()
-                .fold([0.0, 0.0], |m, p| [m[0] + p[0] / n as f32, m[1] + p[1] / n as f32]);
-            *e = c
-                .iter()
-                .map(|p| (p[0] - mean[0]).powi(2) + (p[1] - mean[1]).powi(2))
-                .sum();
-            for (k, p) in c.iter().enumerate() {
-                grad[set * n + k] = [2.0 * (p[0] - mean[0]), 2.0 * (p[1] - mean[1])];
-            }
-        }
+        Spread.energy_and_grad(centers, n, energy, grad);
     }
 }
 

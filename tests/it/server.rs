@@ -15,9 +15,11 @@ use http_body_util::BodyExt as _;
 use serde_json::{Value, json};
 use srem::serve::state::ServeConfig;
 use srem::serve::{assets, router};
-use srem_core::{BoxPair, Concept, ConceptCard, ConceptEnergy, ConceptKind, Library, RelationEnergy, ShapeEnergy};
+use srem_core::{BoxPair, Concept, ConceptEnergy, ConceptKind, Library, RelationEnergy};
 use tokio_tungstenite::tungstenite::Message;
 use tower::ServiceExt as _;
+
+use crate::energies::{Spread, card};
 
 fn repo_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -30,10 +32,6 @@ fn repo_root() -> PathBuf {
 struct LeftOf;
 
 impl RelationEnergy for LeftOf {
-    fn energy(&self, pairs: &[BoxPair], energy: &mut [f32]) {
-        let (mut gs, mut gr) = (vec![[0.0; 2]; pairs.len()], vec![[0.0; 2]; pairs.len()]);
-        self.energy_and_grad(pairs, energy, &mut gs, &mut gr);
-    }
     fn energy_and_grad(&self, pairs: &[BoxPair], energy: &mut [f32], gs: &mut [[f32; 2]], gr: &mut [[f32; 2]]) {
         for (k, p) in pairs.iter().enumerate() {
             let gap = (p.subject_center[1] + 0.5 * p.subject_size[1])
@@ -49,51 +47,15 @@ impl RelationEnergy for LeftOf {
     }
 }
 
-/// Sum of squared distances of members from their mean.
-struct Cluster;
-
-impl ShapeEnergy for Cluster {
-    fn energy(&self, centers: &[[f32; 2]], n: usize, energy: &mut [f32]) {
-        let mut g = vec![[0.0; 2]; centers.len()];
-        self.energy_and_grad(centers, n, energy, &mut g);
-    }
-    fn energy_and_grad(&self, centers: &[[f32; 2]], n: usize, energy: &mut [f32], grad: &mut [[f32; 2]]) {
-        for (set, e) in energy.iter_mut().enumerate() {
-            let c = &centers[set * n..(set + 1) * n];
-            let mean = [
-                c.iter().map(|p| p[0]).sum::<f32>() / n as f32,
-                c.iter().map(|p| p[1]).sum::<f32>() / n as f32,
-            ];
-            *e = c
-                .iter()
-                .map(|p| (p[0] - mean[0]).powi(2) + (p[1] - mean[1]).powi(2))
-                .sum();
-            for (k, p) in c.iter().enumerate() {
-                grad[set * n + k] = [2.0 * (p[0] - mean[0]), 2.0 * (p[1] - mean[1])];
-            }
-        }
-    }
-}
-
 pub(crate) fn test_library() -> Library {
-    let card = |name: &str, kind, words: &[&str]| ConceptCard {
-        name: name.into(),
-        kind,
-        words: words.iter().map(|w| w.to_string()).collect(),
-        examples_digest: None,
-        threshold: Some(0.5),
-        allows_overlap: None,
-        weights: None,
-        training: None,
-    };
     Library::new(vec![
         Concept {
-            card: card("left", ConceptKind::Relation, &["left of", "to the left of"]),
+            card: card("left", ConceptKind::Relation, &["left of", "to the left of"], 0.5),
             energy: Some(ConceptEnergy::Relation(Arc::new(LeftOf))),
         },
         Concept {
-            card: card("cluster", ConceptKind::Shape, &["cluster", "a cluster"]),
-            energy: Some(ConceptEnergy::Shape(Arc::new(Cluster))),
+            card: card("cluster", ConceptKind::Shape, &["cluster", "a cluster"], 0.5),
+            energy: Some(ConceptEnergy::Shape(Arc::new(Spread))),
         },
     ])
     .expect("test library")

@@ -8,10 +8,11 @@ use std::time::{Duration, Instant};
 use serde_json::{Value, json};
 use srem::serve::guard;
 use srem::serve::state::ServeConfig;
-use srem_core::{BoxPair, Concept, ConceptCard, ConceptEnergy, ConceptKind, Library, RelationEnergy};
+use srem_core::{BoxPair, Concept, ConceptEnergy, ConceptKind, Library, RelationEnergy};
 use tokio::io::{AsyncReadExt as _, AsyncWriteExt as _};
 use tokio_tungstenite::tungstenite::client::IntoClientRequest as _;
 
+use crate::energies::card;
 use crate::server::{Client, config, start, temp_dir, three_cubes};
 
 /// Status of a WebSocket upgrade to `url` with these extra headers: 101 when it went through.
@@ -300,10 +301,6 @@ struct SlowLeftOf {
 }
 
 impl RelationEnergy for SlowLeftOf {
-    fn energy(&self, pairs: &[BoxPair], energy: &mut [f32]) {
-        let (mut gs, mut gr) = (vec![[0.0; 2]; pairs.len()], vec![[0.0; 2]; pairs.len()]);
-        self.energy_and_grad(pairs, energy, &mut gs, &mut gr);
-    }
     fn energy_and_grad(&self, pairs: &[BoxPair], energy: &mut [f32], gs: &mut [[f32; 2]], gr: &mut [[f32; 2]]) {
         let until = Instant::now() + self.delay * pairs.len() as u32;
         while Instant::now() < until {
@@ -319,16 +316,7 @@ impl RelationEnergy for SlowLeftOf {
 }
 
 fn slow_config(tag: &str) -> ServeConfig {
-    let card = ConceptCard {
-        name: "left".into(),
-        kind: ConceptKind::Relation,
-        words: vec!["left of".into()],
-        examples_digest: None,
-        threshold: Some(-1.0),
-        allows_overlap: None,
-        weights: None,
-        training: None,
-    };
+    let card = card("left", ConceptKind::Relation, &["left of"], -1.0);
     let energy = ConceptEnergy::Relation(Arc::new(SlowLeftOf {
         delay: Duration::from_micros(200),
     }));

@@ -169,6 +169,3 @@ pub fn landscape(
         grad,
     }))
 }
-
-#[cfg(test)]
-mod tests;
