@@ -1,7 +1,7 @@
-//! Analytic energies standing in for trained networks (test fixtures only), and the cards that
-//! name them in a test library.
+//! Analytic energies standing in for trained networks (test fixtures only), the cards that name
+//! them in a test library, and the red boxes of test scenes.
 
-use srem_core::{BoxPair, Calibration, ConceptCard, ConceptKind, RelationEnergy, ShapeEnergy, TrainingFigures};
+use srem_core::{BoxPair, Calibration, ConceptCard, ConceptKind, Object, RelationEnergy, ShapeEnergy, TrainingFigures};
 
 /// The subject's centre pulled to a point `offset_m` from the reference's centre:
 /// E = stiffness · |s − r − offset|².
@@ -73,5 +73,19 @@ pub(crate) fn calibrated(positive_p50: f64, positive_p99: f64) -> TrainingFigure
             random_p50: 2.0,
         }),
         ..TrainingFigures::default()
+    }
+}
+
+/// A red box of the cube category, `size_m` along x, y and z, standing on the table at
+/// (`x_m`, `y_m`).
+pub(crate) fn red_box(id: &str, x_m: f64, y_m: f64, size_m: [f64; 3]) -> Object {
+    Object {
+        id: id.into(),
+        category: "cube".into(),
+        color: "red".into(),
+        rgb: None,
+        size: size_m,
+        position: [x_m, y_m, 0.5 * size_m[2]],
+        yaw: 0.0,
     }
 }

@@ -3,11 +3,10 @@
 use std::sync::Arc;
 
 use srem_core::{
-    Concept, ConceptEnergy, ConceptKind, Goal, Landscape, LandscapeQuery, Library, Object, Scene, Term, Workspace,
-    landscape,
+    Concept, ConceptEnergy, ConceptKind, Goal, Landscape, LandscapeQuery, Library, Scene, Term, Workspace, landscape,
 };
 
-use crate::energies::{Pull, Spread, calibrated, card};
+use crate::energies::{Pull, Spread, calibrated, card, red_box};
 
 /// Test energy: squared distance of the subject's centre from a point 0.1 m to the reference's -y.
 fn offset() -> Pull {
@@ -32,15 +31,7 @@ fn library() -> Library {
 }
 
 fn scene() -> Scene {
-    let object = |id: &str, x: f64, y: f64| Object {
-        id: id.into(),
-        category: "cube".into(),
-        color: "red".into(),
-        rgb: None,
-        size: [0.04, 0.04, 0.04],
-        position: [x, y, 0.02],
-        yaw: 0.0,
-    };
+    let object = |id: &str, x_m: f64, y_m: f64| red_box(id, x_m, y_m, [0.04; 3]);
     Scene {
         version: 1,
         workspace: Workspace::default(),

@@ -12,7 +12,7 @@ use srem_core::{
     moved_objects, plan_actions, sample, sample_watched,
 };
 
-use crate::energies::{Pull, calibrated, card};
+use crate::energies::{Pull, calibrated, card, red_box};
 
 const MARGIN_M: f64 = 0.01;
 const STIFFNESS: f64 = 100.0;
@@ -124,15 +124,7 @@ fn row() -> TermModel {
 }
 
 fn cube(id: &str, x: f64, y: f64) -> Object {
-    Object {
-        id: id.into(),
-        category: "cube".into(),
-        color: "red".into(),
-        rgb: None,
-        size: [0.04, 0.04, 0.02],
-        position: [x, y, 0.01],
-        yaw: 0.0,
-    }
+    red_box(id, x, y, [0.04, 0.04, 0.02])
 }
 
 fn scene(objects: Vec<Object>) -> Scene {
@@ -143,6 +135,15 @@ fn scene(objects: Vec<Object>) -> Scene {
     };
     assert!(scene.validate().is_ok());
     scene
+}
+
+/// Cubes a, b, c and d at `centers_m`.
+fn four_cubes(centers_m: [[f64; 2]; 4]) -> Scene {
+    let objects = ["a", "b", "c", "d"]
+        .iter()
+        .zip(centers_m)
+        .map(|(id, [x, y])| cube(id, x, y));
+    scene(objects.collect())
 }
 
 fn relation(concept: &str, subjects: &[usize], references: &[usize]) -> Term {
@@ -168,12 +169,7 @@ fn overlaps(scene: &Scene, layout: &Layout, i: usize, j: usize) -> bool {
 }
 
 fn comp_scene() -> Scene {
-    scene(vec![
-        cube("a", 0.5, 0.2),
-        cube("b", 0.5, 0.0),
-        cube("c", 0.4, -0.2),
-        cube("d", 0.6, 0.3),
-    ])
+    four_cubes([[0.5, 0.2], [0.5, 0.0], [0.4, -0.2], [0.6, 0.3]])
 }
 
 #[test]
@@ -398,12 +394,7 @@ fn a_concept_that_allows_overlap_may_overlap_its_reference_only() {
 
 #[test]
 fn shapes_are_sampled_over_their_member_set() {
-    let scene = scene(vec![
-        cube("a", 0.3, -0.3),
-        cube("b", 0.5, 0.0),
-        cube("c", 0.7, 0.3),
-        cube("d", 0.4, 0.4),
-    ]);
+    let scene = four_cubes([[0.3, -0.3], [0.5, 0.0], [0.7, 0.3], [0.4, 0.4]]);
     let goal = Goal::new(vec![Term::Shape {
         concept: "row".into(),
         members: vec![0, 1, 2],
@@ -419,12 +410,7 @@ fn shapes_are_sampled_over_their_member_set() {
 #[test]
 fn objects_that_already_hold_are_not_moved() {
     // a is already left of b; c is not left of d. Both are subjects, only c must move.
-    let scene = scene(vec![
-        cube("a", 0.5, -0.3),
-        cube("b", 0.5, 0.0),
-        cube("c", 0.6, 0.4),
-        cube("d", 0.6, 0.2),
-    ]);
+    let scene = four_cubes([[0.5, -0.3], [0.5, 0.0], [0.6, 0.4], [0.6, 0.2]]);
     let goal = Goal::new(vec![relation("left", &[0], &[1]), relation("left", &[2], &[3])]);
     let result = run(&scene, &goal, &[left(), left()], 10);
     assert!(result.all_satisfied());
@@ -447,6 +433,14 @@ fn mismatched_models_are_refused() {
         ..settings
     };
     assert!(sample(&scene, &goal, &[left()], &no_rounds, &mut no_rounds.rng()).is_err());
+}
+
+/// The actions from `scene` to the layout with `centers_m`, checked by `check_actions`.
+fn checked_actions(scene: &Scene, centers_m: Vec<[f64; 2]>) -> Vec<srem_core::PickPlace> {
+    let layout = Layout { centers: centers_m };
+    let actions = plan_actions(scene, &layout).expect("actions");
+    check_actions(scene, &layout, &actions);
+    actions
 }
 
 /// Replays actions and checks that every place target is free of objects that have yet to move.
@@ -480,44 +474,27 @@ fn check_actions(scene: &Scene, layout: &Layout, actions: &[srem_core::PickPlace
 #[test]
 fn a_swap_needs_a_temporary_place() {
     let scene = scene(vec![cube("a", 0.4, 0.0), cube("b", 0.6, 0.0), cube("c", 0.5, 0.3)]);
-    let layout = Layout {
-        centers: vec![[0.6, 0.0], [0.4, 0.0], [0.5, 0.3]],
-    };
-    let actions = plan_actions(&scene, &layout).expect("actions");
+    let actions = checked_actions(&scene, vec![[0.6, 0.0], [0.4, 0.0], [0.5, 0.3]]);
     assert_eq!(actions.len(), 3, "{actions:?}");
     assert_eq!(actions.iter().filter(|a| a.temporary).count(), 1);
-    check_actions(&scene, &layout, &actions);
 }
 
 #[test]
 fn a_chain_of_moves_is_ordered_without_temporary_places() {
     // a goes where b is, b where c is, c to free space: c, then b, then a.
-    let scene = scene(vec![
-        cube("a", 0.3, 0.0),
-        cube("b", 0.45, 0.0),
-        cube("c", 0.6, 0.0),
-        cube("d", 0.3, 0.3),
-    ]);
-    let layout = Layout {
-        centers: vec![[0.45, 0.0], [0.6, 0.0], [0.6, -0.3], [0.3, 0.3]],
-    };
-    let actions = plan_actions(&scene, &layout).expect("actions");
+    let scene = four_cubes([[0.3, 0.0], [0.45, 0.0], [0.6, 0.0], [0.3, 0.3]]);
+    let actions = checked_actions(&scene, vec![[0.45, 0.0], [0.6, 0.0], [0.6, -0.3], [0.3, 0.3]]);
     let order: Vec<&str> = actions.iter().map(|a| a.pick.as_str()).collect();
     assert_eq!(order, ["c", "b", "a"]);
     assert!(actions.iter().all(|a| !a.temporary));
-    check_actions(&scene, &layout, &actions);
 }
 
 #[test]
 fn a_three_cycle_is_broken_once() {
     let scene = scene(vec![cube("a", 0.3, 0.0), cube("b", 0.45, 0.0), cube("c", 0.6, 0.0)]);
-    let layout = Layout {
-        centers: vec![[0.45, 0.0], [0.6, 0.0], [0.3, 0.0]],
-    };
-    let actions = plan_actions(&scene, &layout).expect("actions");
+    let actions = checked_actions(&scene, vec![[0.45, 0.0], [0.6, 0.0], [0.3, 0.0]]);
     assert_eq!(actions.len(), 4);
     assert_eq!(actions.iter().filter(|a| a.temporary).count(), 1);
-    check_actions(&scene, &layout, &actions);
 }
 
 #[test]
@@ -529,8 +506,7 @@ fn sampled_layouts_give_valid_actions() {
         relation("behind", &[3], &[1]),
     ]);
     let result = run(&scene, &goal, &[left(), right(), behind()], 11);
-    let actions = plan_actions(&scene, &result.layout).expect("actions");
-    check_actions(&scene, &result.layout, &actions);
+    let actions = checked_actions(&scene, result.layout.centers.clone());
     let json = serde_json::to_value(&actions[0]).expect("json");
     assert!(json.get("pick").is_some() && json["place"]["position"].as_array().is_some_and(|p| p.len() == 3));
     assert!(json.get("temporary").is_none(), "temporary appears only when true");
@@ -565,22 +541,27 @@ fn a_frame_sink_sees_the_leading_chain_while_it_runs_and_changes_nothing() {
         ..SamplerSettings::default()
     };
     let plain = sample(&scene, &goal, &models, &settings, &mut settings.rng()).expect("sample");
-    let mut sink = EveryNth {
-        every: 1,
-        offered: 0,
-        frames: Vec::new(),
+    // The sampler's result with every `every`-th frame taken, and the sink that took them.
+    let watch = |every| {
+        let mut sink = EveryNth {
+            every,
+            offered: 0,
+            frames: Vec::new(),
+        };
+        let result = sample_watched(
+            &scene,
+            &goal,
+            &models,
+            &settings,
+            &mut settings.rng(),
+            &|| false,
+            &mut sink,
+        )
+        .expect("sample")
+        .expect("not stopped");
+        (result, sink)
     };
-    let watched = sample_watched(
-        &scene,
-        &goal,
-        &models,
-        &settings,
-        &mut settings.rng(),
-        &|| false,
-        &mut sink,
-    )
-    .expect("sample")
-    .expect("not stopped");
+    let (watched, sink) = watch(1);
     assert_eq!(watched, plain, "watching does not change the result");
     assert_eq!(
         sink.offered % settings.n_steps,
@@ -608,21 +589,7 @@ fn a_frame_sink_sees_the_leading_chain_while_it_runs_and_changes_nothing() {
     );
 
     // A sink that takes a frame now and then gets only those.
-    let mut sparse = EveryNth {
-        every: 7,
-        offered: 0,
-        frames: Vec::new(),
-    };
-    sample_watched(
-        &scene,
-        &goal,
-        &models,
-        &settings,
-        &mut settings.rng(),
-        &|| false,
-        &mut sparse,
-    )
-    .expect("sample");
+    let (_, sparse) = watch(7);
     assert_eq!(sparse.frames.len(), sparse.offered.div_ceil(7));
 }
 

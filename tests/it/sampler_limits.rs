@@ -58,19 +58,29 @@ fn shape_goal(n: usize) -> Goal {
     }])
 }
 
+/// Samples a cluster of `n` objects with `CountingCluster` counting into `sets`.
+fn sample_cluster(
+    n: usize,
+    sets: &Arc<AtomicUsize>,
+    settings: &SamplerSettings,
+    should_stop: &dyn Fn() -> bool,
+) -> srem_core::Result<Option<srem_core::SampleResult>> {
+    srem_core::sample_until(
+        &scene(n),
+        &shape_goal(n),
+        &[model(sets)],
+        settings,
+        &mut settings.rng(),
+        should_stop,
+    )
+}
+
 #[test]
 fn a_problem_over_a_limit_is_an_error_naming_it() {
     let sets = Arc::new(AtomicUsize::new(0));
     let settings = SamplerSettings::default();
     let n = MAX_SHAPE_MEMBERS + 1;
-    let err = srem_core::sample(
-        &scene(n),
-        &shape_goal(n),
-        &[model(&sets)],
-        &settings,
-        &mut settings.rng(),
-    )
-    .expect_err("too many members");
+    let err = sample_cluster(n, &sets, &settings, &|| false).expect_err("too many members");
     assert!(
         matches!(err, Error::Limit { name: "MAX_SHAPE_MEMBERS", value, .. } if value == n),
         "{err}"
@@ -112,15 +122,7 @@ fn a_stop_is_seen_within_one_langevin_step() {
     let counter = sets.clone();
     // Stop as soon as the energy has been asked for anything: the step in progress ends there.
     let stop = move || counter.load(Ordering::SeqCst) > 0;
-    let result = srem_core::sample_until(
-        &scene(n),
-        &shape_goal(n),
-        &[model(&sets)],
-        &settings,
-        &mut settings.rng(),
-        &stop,
-    )
-    .expect("valid");
+    let result = sample_cluster(n, &sets, &settings, &stop).expect("valid");
     assert!(result.is_none(), "stopped");
     let evaluated = sets.load(Ordering::SeqCst);
     assert!(

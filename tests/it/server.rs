@@ -200,6 +200,13 @@ impl Client {
         }
     }
 
+    /// Sets the tab's scene to `three_cubes` (request 1) and waits for the server to take it.
+    pub(crate) async fn set_three_cubes(&mut self) {
+        self.send(json!({ "type": "set_scene", "id": 1, "scene": three_cubes() }))
+            .await;
+        self.recv_for(1, &["scene"]).await;
+    }
+
     /// The next message of type `kind` for request `id`, skipping others.
     pub(crate) async fn recv_for(&mut self, id: u64, kinds: &[&str]) -> Value {
         loop {
@@ -311,10 +318,7 @@ pub(crate) fn three_cubes() -> Value {
 async fn parse_reports_groundings_and_error_spans() {
     let addr = start(config(temp_dir("parse"))).await;
     let (mut client, _) = Client::connect(addr).await;
-    client
-        .send(json!({ "type": "set_scene", "id": 1, "scene": three_cubes() }))
-        .await;
-    client.recv_for(1, &["scene"]).await;
+    client.set_three_cubes().await;
     client
         .send(json!({ "type": "parse", "id": 2, "text": "put the red cube left of the blue cube" }))
         .await;
@@ -349,10 +353,7 @@ async fn parse_reports_groundings_and_error_spans() {
 async fn a_plan_streams_every_frame_and_a_newer_plan_cancels_it() {
     let addr = start(config(temp_dir("plan"))).await;
     let (mut client, _) = Client::connect(addr).await;
-    client
-        .send(json!({ "type": "set_scene", "id": 1, "scene": three_cubes() }))
-        .await;
-    client.recv_for(1, &["scene"]).await;
+    client.set_three_cubes().await;
     let settings = json!({ "steps": 60, "chains": 3, "noise": 0.005, "step_size": 0.03, "seed": 3 });
     let text = "put the red cube left of the blue cube";
     client
@@ -455,9 +456,7 @@ async fn landscapes_follow_given_centres_and_tabs_keep_their_own_scenes() {
     let addr = start(config(temp_dir("landscape"))).await;
     let (mut a, _) = Client::connect(addr).await;
     let (mut b, welcome_b) = Client::connect(addr).await;
-    a.send(json!({ "type": "set_scene", "id": 1, "scene": three_cubes() }))
-        .await;
-    a.recv_for(1, &["scene"]).await;
+    a.set_three_cubes().await;
     let text = "put the red cube left of the blue cube";
     a.send(json!({ "type": "landscape", "id": 2, "text": text, "object": "r", "term": 0, "cells": 16 }))
         .await;
@@ -533,10 +532,7 @@ async fn a_concept_is_taught_used_at_once_renamed_and_removed_and_a_cancelled_ru
         dir.display().to_string(),
         "the page shows the scenes folder"
     );
-    client
-        .send(json!({ "type": "set_scene", "id": 1, "scene": three_cubes() }))
-        .await;
-    client.recv_for(1, &["scene"]).await;
+    client.set_three_cubes().await;
 
     let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(1);
     let set = srem_eval::novel_example_set(srem_eval::NovelConcept::Near, 5, &mut rng).expect("examples");

@@ -13,7 +13,7 @@ use tokio::io::{AsyncReadExt as _, AsyncWriteExt as _};
 use tokio_tungstenite::tungstenite::client::IntoClientRequest as _;
 
 use crate::energies::card;
-use crate::server::{Client, config, start, temp_dir, three_cubes};
+use crate::server::{Client, config, start, temp_dir};
 
 /// Status of a WebSocket upgrade to `url` with these extra headers: 101 when it went through.
 async fn upgrade_status(url: &str, headers: &[(&'static str, &str)]) -> u16 {
@@ -123,15 +123,20 @@ fn cubes(n: usize) -> Value {
     json!({ "version": 1, "workspace": { "x": [0.25, 0.75], "y": [-0.5, 0.5] }, "objects": objects })
 }
 
+/// The test server's config with a library folder of its own, both named after `tag`.
+fn config_with_library(tag: &str) -> ServeConfig {
+    let mut cfg = config(temp_dir(tag));
+    cfg.library_dir = Some(temp_dir(&format!("{tag}-library")));
+    cfg
+}
+
 fn message(reply: &Value) -> &str {
     reply["error"]["message"].as_str().unwrap_or_default()
 }
 
 #[tokio::test]
 async fn requests_over_the_caps_get_errors_naming_the_limit() {
-    let mut cfg = config(temp_dir("caps"));
-    cfg.library_dir = Some(temp_dir("caps-library"));
-    let addr = start(cfg).await;
+    let addr = start(config_with_library("caps")).await;
     let (mut client, _) = Client::connect(addr).await;
 
     // 10,000 objects are over the message size; 65 are over the scene cap, by set or by save.
@@ -216,8 +221,7 @@ async fn fifty_tabs_each_plan_and_get_their_answer() {
     for k in 0..50u64 {
         tabs.push(tokio::spawn(async move {
             let (mut client, _) = Client::connect(addr).await;
-            client.send(json!({ "type": "set_scene", "id": 1, "scene": three_cubes() })).await;
-            client.recv_for(1, &["scene"]).await;
+            client.set_three_cubes().await;
             let settings = json!({ "steps": 40, "chains": 4, "noise": 0.005, "step_size": 0.03, "seed": k });
             client
                 .send(json!({ "type": "plan", "id": 2, "text": "put the red cube left of the blue cube", "settings": settings }))
@@ -243,9 +247,7 @@ async fn fifty_tabs_each_plan_and_get_their_answer() {
 
 #[tokio::test]
 async fn two_tabs_training_at_once_queue_and_a_closed_tab_leaves_the_queue() {
-    let mut cfg = config(temp_dir("train-queue"));
-    cfg.library_dir = Some(temp_dir("train-queue-library"));
-    let addr = start(cfg).await;
+    let addr = start(config_with_library("train-queue")).await;
     let (mut a, _) = Client::connect(addr).await;
     let (mut b, _) = Client::connect(addr).await;
     let (mut c, _) = Client::connect(addr).await;
@@ -332,10 +334,7 @@ fn slow_config(tag: &str) -> ServeConfig {
 async fn a_tab_that_closes_mid_plan_frees_its_core_at_once() {
     let addr = start(slow_config("close-mid-plan")).await;
     let (mut client, _) = Client::connect(addr).await;
-    client
-        .send(json!({ "type": "set_scene", "id": 1, "scene": three_cubes() }))
-        .await;
-    client.recv_for(1, &["scene"]).await;
+    client.set_three_cubes().await;
     // 64 chains × 200 µs: a step takes about 13 ms, the plan about 26 s.
     let long = json!({ "steps": 2000, "chains": 64, "noise": 0.005, "step_size": 0.03, "seed": 1 });
     client

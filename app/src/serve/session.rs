@@ -184,29 +184,9 @@ impl Session {
     }
 
     async fn handle(&mut self, text: &str) {
-        if text.len() > MAX_MESSAGE_BYTES {
-            let message = format!(
-                "message of {} bytes is over the limit of {MAX_MESSAGE_BYTES} bytes",
-                text.len()
-            );
-            return self.reply_error(None, "protocol", message).await;
-        }
-        let value: Value = match serde_json::from_str(text) {
-            Ok(v) => v,
-            Err(err) => {
-                return self
-                    .reply_error(None, "protocol", format!("not a JSON message: {err}"))
-                    .await;
-            }
-        };
-        let id = value.get("id").and_then(Value::as_u64);
-        let msg: ClientMsg = match serde_json::from_value(value) {
+        let msg = match read_message(text) {
             Ok(msg) => msg,
-            Err(err) => {
-                return self
-                    .reply_error(id, "protocol", format!("not a message this server knows: {err}"))
-                    .await;
-            }
+            Err((id, message)) => return self.reply_error(id, "protocol", message).await,
         };
         match msg {
             ClientMsg::SetScene { id, scene } => self.set_scene(id, &scene, None, None).await,
@@ -800,6 +780,21 @@ impl Session {
             },
         );
     }
+}
+
+/// A client's message, or why it is none: the id to answer (when the message had one) and the
+/// reason.
+fn read_message(text: &str) -> Result<ClientMsg, (Option<u64>, String)> {
+    if text.len() > MAX_MESSAGE_BYTES {
+        let message = format!(
+            "message of {} bytes is over the limit of {MAX_MESSAGE_BYTES} bytes",
+            text.len()
+        );
+        return Err((None, message));
+    }
+    let value: Value = serde_json::from_str(text).map_err(|err| (None, format!("not a JSON message: {err}")))?;
+    let id = value.get("id").and_then(Value::as_u64);
+    serde_json::from_value(value).map_err(|err| (id, format!("not a message this server knows: {err}")))
 }
 
 /// One job among those of its kind (this tab's plans, say): it is stale once a newer one has
