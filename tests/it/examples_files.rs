@@ -2,6 +2,8 @@
 
 use srem_core::{ConceptKind, Error, ExampleSet};
 
+use crate::scene_files::field_of;
+
 fn set(kind: &str, roles: &str) -> String {
     format!(
         r#"{{ "version": 1, "concept": "near", "kind": "{kind}", "words": ["near", "Close  to"],
@@ -11,13 +13,6 @@ fn set(kind: &str, roles: &str) -> String {
       {{ "id": "o2", "category": "cube", "color": "blue", "size": [0.04, 0.04, 0.02], "position": [0.5, 0.0, 0.01] }} ] }},
     {roles} }} ] }}"#
     )
-}
-
-fn field_of(err: &Error) -> String {
-    match err {
-        Error::Field { field, .. } => field.clone(),
-        other => panic!("expected a field error, got {other:?}"),
-    }
 }
 
 #[test]

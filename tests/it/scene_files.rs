@@ -19,7 +19,13 @@ fn refused(text: &str) -> Error {
     }
 }
 
-fn field_of(err: &Error) -> String {
+/// The field named by the error for `GOOD` with `from` replaced by `to`, which must be refused.
+fn field_refused(from: &str, to: &str) -> String {
+    field_of(&refused(&GOOD.replace(from, to)))
+}
+
+/// The field a field error names.
+pub(crate) fn field_of(err: &Error) -> String {
     match err {
         Error::Field { field, .. } => field.clone(),
         other => panic!("expected a field error, got {other:?}"),
@@ -90,17 +96,23 @@ fn duplicate_id_names_both() {
 
 #[test]
 fn non_positive_size_names_the_axis_and_object() {
-    let err = refused(&GOOD.replace("[0.04, 0.04, 0.02]", "[0.04, -0.04, 0.02]"));
-    assert_eq!(field_of(&err), "objects[0] (id \"o1\").size[1]");
-    let err = refused(&GOOD.replace("[0.04, 0.04, 0.02]", "[0.0, 0.04, 0.02]"));
-    assert_eq!(field_of(&err), "objects[0] (id \"o1\").size[0]");
+    assert_eq!(
+        field_refused("[0.04, 0.04, 0.02]", "[0.04, -0.04, 0.02]"),
+        "objects[0] (id \"o1\").size[1]"
+    );
+    assert_eq!(
+        field_refused("[0.04, 0.04, 0.02]", "[0.0, 0.04, 0.02]"),
+        "objects[0] (id \"o1\").size[0]"
+    );
 }
 
 #[test]
 fn nan_and_non_numbers_are_refused() {
     // JSON has no NaN literal; a reader that let one through would see a string or null.
-    let err = refused(&GOOD.replace("[0.04, 0.04, 0.02]", "[\"NaN\", 0.04, 0.02]"));
-    assert_eq!(field_of(&err), "objects[0] (id \"o1\").size[0]");
+    assert_eq!(
+        field_refused("[0.04, 0.04, 0.02]", "[\"NaN\", 0.04, 0.02]"),
+        "objects[0] (id \"o1\").size[0]"
+    );
     let err = refused(&GOOD.replace("[0.40, -0.10, 0.01]", "[NaN, -0.10, 0.01]"));
     assert!(matches!(err, Error::Json { .. }), "{err:?}");
 }
@@ -121,12 +133,15 @@ fn trailing_garbage_is_refused() {
 
 #[test]
 fn unknown_and_mistyped_fields_are_named() {
-    let err = refused(&GOOD.replace("\"yaw\": 0.0", "\"yaww\": 0.0"));
-    assert_eq!(field_of(&err), "objects[0] (id \"o1\").yaww");
-    let err = refused(&GOOD.replace("\"color\": \"red\"", "\"color\": 3"));
-    assert_eq!(field_of(&err), "objects[0] (id \"o1\").color");
-    let err = refused(&GOOD.replace("\"y\": [-0.5, 0.5]", "\"y\": [0.5, -0.5]"));
-    assert_eq!(field_of(&err), "workspace.y");
+    assert_eq!(
+        field_refused("\"yaw\": 0.0", "\"yaww\": 0.0"),
+        "objects[0] (id \"o1\").yaww"
+    );
+    assert_eq!(
+        field_refused("\"color\": \"red\"", "\"color\": 3"),
+        "objects[0] (id \"o1\").color"
+    );
+    assert_eq!(field_refused("\"y\": [-0.5, 0.5]", "\"y\": [0.5, -0.5]"), "workspace.y");
 }
 
 #[test]

@@ -307,6 +307,19 @@ async fn scenes_are_saved_opened_and_listed_by_checked_names_only() {
     assert_eq!(client.recv_for(8, &["saved", "error"]).await["type"], "error");
 }
 
+/// The names of the concepts in a `concepts` reply.
+fn concept_names(reply: &Value) -> Vec<Value> {
+    let concepts = reply["concepts"].as_array().expect("concepts");
+    concepts.iter().map(|c| c["name"].clone()).collect()
+}
+
+/// Five examples of the novel concept "near", drawn with `seed`, as the JSON a tab sends.
+pub(crate) fn near_examples(seed: u64) -> Value {
+    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(seed);
+    let set = srem_eval::novel_example_set(srem_eval::NovelConcept::Near, 5, &mut rng).expect("examples");
+    serde_json::from_str(&set.to_json()).expect("json")
+}
+
 /// A scene of three cubes for the planning tests.
 pub(crate) fn three_cubes() -> Value {
     let cube = |id: &str, color: &str, y: f64| json!({ "id": id, "category": "cube", "color": color, "size": [0.04, 0.04, 0.04], "position": [0.5, y, 0.02], "yaw": 0.0 });
@@ -534,9 +547,7 @@ async fn a_concept_is_taught_used_at_once_renamed_and_removed_and_a_cancelled_ru
     );
     client.set_three_cubes().await;
 
-    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(1);
-    let set = srem_eval::novel_example_set(srem_eval::NovelConcept::Near, 5, &mut rng).expect("examples");
-    let examples: Value = serde_json::from_str(&set.to_json()).expect("json");
+    let examples = near_examples(1);
     client
         .send(json!({ "type": "train", "id": 2, "examples": examples, "steps": 30 }))
         .await;
@@ -564,14 +575,7 @@ async fn a_concept_is_taught_used_at_once_renamed_and_removed_and_a_cancelled_ru
     assert_eq!(trained["concept"]["name"], "near");
     // Another tab's concept list follows.
     let told = other_tab.recv_for(0, &["concepts"]).await;
-    assert!(
-        told["concepts"]
-            .as_array()
-            .expect("concepts")
-            .iter()
-            .any(|c| c["name"] == "near"),
-        "{told}"
-    );
+    assert!(concept_names(&told).contains(&json!("near")), "{told}");
     for file in ["near.card.json", "near.net", "near.examples.json", "left.card.json"] {
         assert!(library.join(file).is_file(), "{file}");
     }
@@ -653,26 +657,14 @@ async fn a_concept_is_taught_used_at_once_renamed_and_removed_and_a_cancelled_ru
     assert_eq!(snapshot(&library), before, "the library is exactly as it was");
     client.send(json!({ "type": "list_concepts", "id": 14 })).await;
     let listed = client.recv_for(14, &["concepts"]).await;
-    assert!(
-        !listed["concepts"]
-            .as_array()
-            .expect("concepts")
-            .iter()
-            .any(|c| c["name"] == "near4"),
-        "{listed}"
-    );
+    assert!(!concept_names(&listed).contains(&json!("near4")), "{listed}");
 
     // Rename, then remove.
     client
         .send(json!({ "type": "rename_concept", "id": 8, "name": "near", "new_name": "close", "words": ["close by"] }))
         .await;
     let renamed = client.recv_for(8, &["concepts", "error"]).await;
-    let names: Vec<_> = renamed["concepts"]
-        .as_array()
-        .expect("concepts")
-        .iter()
-        .map(|c| c["name"].clone())
-        .collect();
+    let names = concept_names(&renamed);
     assert!(
         names.contains(&json!("close")) && !names.contains(&json!("near")),
         "{renamed}"
@@ -681,14 +673,7 @@ async fn a_concept_is_taught_used_at_once_renamed_and_removed_and_a_cancelled_ru
         .send(json!({ "type": "remove_concept", "id": 9, "name": "close" }))
         .await;
     let removed = client.recv_for(9, &["concepts", "error"]).await;
-    assert!(
-        !removed["concepts"]
-            .as_array()
-            .expect("concepts")
-            .iter()
-            .any(|c| c["name"] == "close"),
-        "{removed}"
-    );
+    assert!(!concept_names(&removed).contains(&json!("close")), "{removed}");
     client
         .send(json!({ "type": "remove_concept", "id": 10, "name": "close" }))
         .await;

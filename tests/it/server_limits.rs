@@ -13,7 +13,7 @@ use tokio::io::{AsyncReadExt as _, AsyncWriteExt as _};
 use tokio_tungstenite::tungstenite::client::IntoClientRequest as _;
 
 use crate::energies::card;
-use crate::server::{Client, config, start, temp_dir};
+use crate::server::{Client, config, near_examples, start, temp_dir};
 
 /// Status of a WebSocket upgrade to `url` with these extra headers: 101 when it went through.
 async fn upgrade_status(url: &str, headers: &[(&'static str, &str)]) -> u16 {
@@ -201,9 +201,7 @@ async fn requests_over_the_caps_get_errors_naming_the_limit() {
         message(&reply).contains("13 is over the limit of 12 (MAX_EXAMPLE_MEMBERS)"),
         "{reply}"
     );
-    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(1);
-    let near = srem_eval::novel_example_set(srem_eval::NovelConcept::Near, 5, &mut rng).expect("examples");
-    let near: Value = serde_json::from_str(&near.to_json()).expect("json");
+    let near = near_examples(1);
     client
         .send(json!({ "type": "train", "id": 9, "examples": near, "steps": 20_001 }))
         .await;
@@ -251,9 +249,7 @@ async fn two_tabs_training_at_once_queue_and_a_closed_tab_leaves_the_queue() {
     let (mut a, _) = Client::connect(addr).await;
     let (mut b, _) = Client::connect(addr).await;
     let (mut c, _) = Client::connect(addr).await;
-    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(2);
-    let set = srem_eval::novel_example_set(srem_eval::NovelConcept::Near, 5, &mut rng).expect("examples");
-    let set: Value = serde_json::from_str(&set.to_json()).expect("json");
+    let set = near_examples(2);
     let named = |name: &str, word: &str| {
         let mut s = set.clone();
         s["concept"] = json!(name);

@@ -119,16 +119,23 @@ fn a_shape_taught_from_ten_generated_examples_composes_with_built_in_relations()
     assert_composes(&library, NovelConcept::Triangle);
 }
 
-#[test]
-fn concepts_are_listed_shown_renamed_and_removed() {
-    let dir = temp_dir("concepts");
+/// A temporary folder named after `tag` and the library folder in it: the shipped library
+/// without its "line" (a change to a missing folder first writes the shipped library into it).
+fn library_without_line(tag: &str) -> (PathBuf, PathBuf) {
+    let dir = temp_dir(tag);
     let library = dir.join("library");
     let lib = library.to_str().expect("utf-8");
-    // A change to a missing folder first writes the shipped library into it.
     assert_eq!(
         srem(&["concepts", "remove", "line", "--library", lib]),
         ExitCode::SUCCESS
     );
+    (dir, library)
+}
+
+#[test]
+fn concepts_are_listed_shown_renamed_and_removed() {
+    let (dir, library) = library_without_line("concepts");
+    let lib = library.to_str().expect("utf-8");
     assert!(!library.join("line.card.json").exists());
     assert!(!library.join("line.net").exists());
     assert!(library.join("circle.card.json").is_file());
@@ -181,13 +188,8 @@ fn concepts_are_listed_shown_renamed_and_removed() {
 
 #[test]
 fn bad_teaching_input_leaves_the_library_exactly_as_it_was() {
-    let dir = temp_dir("bad");
-    let library = dir.join("library");
+    let (dir, library) = library_without_line("bad");
     let lib = library.to_str().expect("utf-8");
-    assert_eq!(
-        srem(&["concepts", "remove", "line", "--library", lib]),
-        ExitCode::SUCCESS
-    );
     let snap = snapshot(&library);
     let set = novel_examples(NovelConcept::Near, 0).expect("examples");
     let write = |name: &str, text: String| {
