@@ -20,6 +20,13 @@ pub(crate) struct Kind {
     pub(crate) container: bool,
 }
 
+impl Kind {
+    /// Extents of its footprint at yaw 0 along x and y, metres.
+    pub(crate) fn size_xy(&self) -> [f64; 2] {
+        [self.size[0], self.size[1]]
+    }
+}
+
 const fn kind(noun: &'static str, size: [f64; 3], round: bool, container: bool) -> Kind {
     Kind {
         noun,

@@ -31,8 +31,19 @@ impl Piece {
         }
     }
 
+    /// An object that moves from `start` to `goal`.
+    pub(crate) fn moving(kind: Kind, color: Color, yaw: f64, start: [f64; 2], goal: [f64; 2]) -> Self {
+        Piece {
+            kind,
+            color,
+            yaw,
+            start,
+            goal,
+        }
+    }
+
     pub(crate) fn size_xy(&self) -> [f64; 2] {
-        [self.kind.size[0], self.kind.size[1]]
+        self.kind.size_xy()
     }
 
     /// "red cube".

@@ -11,7 +11,7 @@
 use rand::Rng as _;
 use rand_chacha::ChaCha8Rng;
 
-use crate::catalog::{Kind, TRAIN_COLORS, UNSEEN_CONTAINERS, all_kinds, pick, random_yaw};
+use crate::catalog::{Color, Kind, TRAIN_COLORS, UNSEEN_CONTAINERS, all_kinds, pick, random_yaw};
 use crate::draft::{Draft, DraftTruth, Piece, finish};
 use crate::episode::Scoring;
 use crate::episode::{Truth, TruthRelation};
@@ -145,33 +145,89 @@ fn add_distractors(
     for _ in 0..rng.random_range(0..=max) {
         let kind = random_kind(rng, |k| Some(k.noun) != other_than);
         let yaw = random_yaw(&kind, rng);
-        let center = placer.place([kind.size[0], kind.size[1]], yaw, rng, |_, _| true)?;
+        let (center, _) = placer.place_anywhere(&kind, yaw, rng)?;
         pieces.push(Piece::fixed(kind, pick(TRAIN_COLORS, rng), yaw, center));
     }
     Some(())
 }
 
+/// The first draws of a generated relation example: a subject of any kind in a training colour,
+/// still to be placed, and a reference of any kind placed anywhere on an empty table.
+pub(crate) struct PairStart {
+    pub(crate) placer: Placer,
+    pub(crate) subject_kind: Kind,
+    subject_color: Color,
+    reference_kind: Kind,
+    /// The training colours but the subject's, for the reference.
+    reference_colors: Vec<Color>,
+    reference_yaw: f64,
+    reference_center: [f64; 2],
+    pub(crate) reference_fp: Aabb,
+}
+
+impl PairStart {
+    pub(crate) fn draw(rng: &mut ChaCha8Rng) -> Option<PairStart> {
+        let reference_kind = random_kind(rng, |_| true);
+        let subject_kind = random_kind(rng, |_| true);
+        let subject_color = pick(TRAIN_COLORS, rng);
+        let reference_colors = TRAIN_COLORS.iter().copied().filter(|c| *c != subject_color).collect();
+        let mut placer = Placer::new(Workspace::default());
+        let reference_yaw = random_yaw(&reference_kind, rng);
+        let (reference_center, reference_fp) = placer.place_anywhere(&reference_kind, reference_yaw, rng)?;
+        Some(PairStart {
+            placer,
+            subject_kind,
+            subject_color,
+            reference_kind,
+            reference_colors,
+            reference_yaw,
+            reference_center,
+            reference_fp,
+        })
+    }
+
+    /// The subject at `subject_center` turned by `subject_yaw` and the reference (its colour drawn
+    /// now), both fixed, and the placer that holds them.
+    pub(crate) fn into_pieces(
+        self,
+        subject_yaw: f64,
+        subject_center: [f64; 2],
+        rng: &mut ChaCha8Rng,
+    ) -> (Vec<Piece>, Placer) {
+        let reference_color = pick(&self.reference_colors, rng);
+        let pieces = vec![
+            Piece::fixed(self.subject_kind, self.subject_color, subject_yaw, subject_center),
+            Piece::fixed(
+                self.reference_kind,
+                reference_color,
+                self.reference_yaw,
+                self.reference_center,
+            ),
+        ];
+        (pieces, self.placer)
+    }
+}
+
 fn relation_draft(concept: &'static str, rng: &mut ChaCha8Rng) -> Option<Draft> {
-    let reference_kind = random_kind(rng, |_| true);
-    let subject_kind = random_kind(rng, |_| true);
-    let subject_color = pick(TRAIN_COLORS, rng);
-    let others: Vec<_> = TRAIN_COLORS.iter().copied().filter(|c| *c != subject_color).collect();
-    let mut placer = Placer::new(Workspace::default());
-    let reference_yaw = random_yaw(&reference_kind, rng);
-    let reference_size = [reference_kind.size[0], reference_kind.size[1]];
-    let reference_center = placer.place(reference_size, reference_yaw, rng, |_, _| true)?;
-    let reference_fp = footprint(reference_center, reference_size, reference_yaw);
-    let subject_yaw = random_yaw(&subject_kind, rng);
-    let subject_center = placer.place(
-        [subject_kind.size[0], subject_kind.size[1]],
-        subject_yaw,
-        rng,
-        |_, fp| relation_holds(concept, &grown(fp, RELATION_GAP_M), &reference_fp) == Some(true),
-    )?;
-    let mut pieces = vec![
-        Piece::fixed(subject_kind, subject_color, subject_yaw, subject_center),
-        Piece::fixed(reference_kind, pick(&others, rng), reference_yaw, reference_center),
-    ];
+    let mut start = PairStart::draw(rng)?;
+    let subject_yaw = random_yaw(&start.subject_kind, rng);
+    let reference_fp = start.reference_fp;
+    let subject_center = start
+        .placer
+        .place(start.subject_kind.size_xy(), subject_yaw, rng, |_, fp| {
+            relation_holds(concept, &grown(fp, RELATION_GAP_M), &reference_fp) == Some(true)
+        })?;
+    let (pieces, placer) = start.into_pieces(subject_yaw, subject_center, rng);
+    pair_draft(concept, pieces, placer, rng)
+}
+
+/// The draft of `concept` between the first two `pieces` (the first moves), with distractors.
+fn pair_draft(
+    concept: &'static str,
+    mut pieces: Vec<Piece>,
+    mut placer: Placer,
+    rng: &mut ChaCha8Rng,
+) -> Option<Draft> {
     add_distractors(&mut pieces, &mut placer, 2, None, rng)?;
     Some(Draft {
         pieces,
@@ -193,12 +249,10 @@ fn inside_draft(rng: &mut ChaCha8Rng) -> Option<Draft> {
     let others: Vec<_> = TRAIN_COLORS.iter().copied().filter(|c| *c != item_color).collect();
     let mut placer = Placer::new(Workspace::default());
     let container_yaw = random_yaw(&container_kind, rng);
-    let container_size = [container_kind.size[0], container_kind.size[1]];
-    let container_center = placer.place(container_size, container_yaw, rng, |_, _| true)?;
-    let container_fp = footprint(container_center, container_size, container_yaw);
+    let (container_center, container_fp) = placer.place_anywhere(&container_kind, container_yaw, rng)?;
     // The item stands wholly within the container's footprint, anywhere in it.
     let item_yaw = random_yaw(&item_kind, rng);
-    let item_size = [item_kind.size[0], item_kind.size[1]];
+    let item_size = item_kind.size_xy();
     let half = footprint([0.0, 0.0], item_size, item_yaw).maxs;
     let (x0, x1) = (container_fp.mins[0] + half[0], container_fp.maxs[0] - half[0]);
     let (y0, y1) = (container_fp.mins[1] + half[1], container_fp.maxs[1] - half[1]);
@@ -207,17 +261,11 @@ fn inside_draft(rng: &mut ChaCha8Rng) -> Option<Draft> {
     }
     let item_center = [rng.random_range(x0..x1), rng.random_range(y0..y1)];
     placer.occupied.push(footprint(item_center, item_size, item_yaw));
-    let mut pieces = vec![
+    let pieces = vec![
         Piece::fixed(item_kind, item_color, item_yaw, item_center),
         Piece::fixed(container_kind, pick(&others, rng), container_yaw, container_center),
     ];
-    add_distractors(&mut pieces, &mut placer, 2, None, rng)?;
-    Some(Draft {
-        pieces,
-        instruction: String::new(),
-        truth: DraftTruth::Relations(vec![("inside", 0, 1)], Scoring::All),
-        movable: vec![0],
-    })
+    pair_draft("inside", pieces, placer, rng)
 }
 
 /// Members of one kind and colour at `goals`, if they fit the table apart, plus 0–1 distractor.
@@ -228,7 +276,7 @@ fn shape_draft(
     goals: &[[f64; 2]],
     rng: &mut ChaCha8Rng,
 ) -> Option<Draft> {
-    let size = [kind.size[0], kind.size[1]];
+    let size = kind.size_xy();
     let fps: Vec<Aabb> = goals.iter().zip(yaws).map(|(g, y)| footprint(*g, size, *y)).collect();
     let workspace = Workspace::default();
     if !fps.iter().all(|f| workspace.contains_aabb(f))

@@ -5,6 +5,7 @@
 use rand::Rng as _;
 use rand_chacha::ChaCha8Rng;
 
+use crate::catalog::Kind;
 use srem_core::Aabb;
 use srem_core::Workspace;
 
@@ -61,6 +62,17 @@ impl Placer {
         let center = self.find(size_xy, yaw_rad, rng, constraint)?;
         self.occupied.push(footprint(center, size_xy, yaw_rad));
         Some(center)
+    }
+
+    /// As `place` for an object of `kind`, anywhere free: its centre and its footprint.
+    pub(crate) fn place_anywhere(
+        &mut self,
+        kind: &Kind,
+        yaw_rad: f64,
+        rng: &mut ChaCha8Rng,
+    ) -> Option<([f64; 2], Aabb)> {
+        let center = self.place(kind.size_xy(), yaw_rad, rng, |_, _| true)?;
+        Some((center, footprint(center, kind.size_xy(), yaw_rad)))
     }
 
     /// As `place`, without marking the footprint occupied.

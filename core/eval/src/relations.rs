@@ -67,13 +67,11 @@ pub(crate) fn single(concept: &'static str, split: Split, rng: &mut ChaCha8Rng) 
     let mut placer = Placer::new(Workspace::default());
 
     let reference_yaw = random_yaw(&reference_kind, rng);
-    let reference_size = [reference_kind.size[0], reference_kind.size[1]];
-    let reference_center = placer.place(reference_size, reference_yaw, rng, |_, _| true)?;
-    let reference_fp = footprint(reference_center, reference_size, reference_yaw);
+    let (reference_center, reference_fp) = placer.place_anywhere(&reference_kind, reference_yaw, rng)?;
 
     // The dummy goal reserves the subject's footprint inside the goal region.
     let subject_yaw = random_yaw(&subject_kind, rng);
-    let subject_size = [subject_kind.size[0], subject_kind.size[1]];
+    let subject_size = subject_kind.size_xy();
     let goal = placer.place(subject_size, subject_yaw, rng, |c, fp| {
         in_goal_region(concept, c, &reference_fp) && holds(concept, fp, &reference_fp)
     })?;
@@ -82,13 +80,7 @@ pub(crate) fn single(concept: &'static str, split: Split, rng: &mut ChaCha8Rng) 
     })?;
 
     let mut pieces = vec![
-        Piece {
-            kind: subject_kind,
-            color: subject_color,
-            yaw: subject_yaw,
-            start,
-            goal,
-        },
+        Piece::moving(subject_kind, subject_color, subject_yaw, start, goal),
         Piece::fixed(reference_kind, reference_color, reference_yaw, reference_center),
     ];
     let distractor_kinds: Vec<Kind> = kinds
@@ -99,7 +91,7 @@ pub(crate) fn single(concept: &'static str, split: Split, rng: &mut ChaCha8Rng) 
     for _ in 0..rng.random_range(2..=4) {
         let kind = pick(&distractor_kinds, rng);
         let yaw = random_yaw(&kind, rng);
-        let center = placer.place([kind.size[0], kind.size[1]], yaw, rng, |_, _| true)?;
+        let (center, _) = placer.place_anywhere(&kind, yaw, rng)?;
         pieces.push(Piece::fixed(kind, pick(colors, rng), yaw, center));
     }
     Some(Draft {
@@ -111,7 +103,7 @@ pub(crate) fn single(concept: &'static str, split: Split, rng: &mut ChaCha8Rng) 
 }
 
 /// Every (colour, kind) pair of a split, shuffled.
-fn shuffled_pool(split: Split, rng: &mut ChaCha8Rng) -> Vec<(Color, Kind)> {
+pub(crate) fn shuffled_pool(split: Split, rng: &mut ChaCha8Rng) -> Vec<(Color, Kind)> {
     let mut pool: Vec<(Color, Kind)> = split_colors(split)
         .iter()
         .flat_map(|c| split_kinds(split).iter().map(move |k| (*c, *k)))
@@ -130,7 +122,7 @@ pub(crate) fn comp_one_step(split: Split, rng: &mut ChaCha8Rng) -> Option<Draft>
 
     let (subject_color, subject_kind) = pool[0];
     let subject_yaw = random_yaw(&subject_kind, rng);
-    let subject_size = [subject_kind.size[0], subject_kind.size[1]];
+    let subject_size = subject_kind.size_xy();
     let goal = placer.place(subject_size, subject_yaw, rng, |_, _| true)?;
     let goal_fp = footprint(goal, subject_size, subject_yaw);
 
@@ -138,7 +130,7 @@ pub(crate) fn comp_one_step(split: Split, rng: &mut ChaCha8Rng) -> Option<Draft>
     for (k, concept) in concepts.iter().enumerate() {
         let (color, kind) = pool[1 + k];
         let yaw = random_yaw(&kind, rng);
-        let size = [kind.size[0], kind.size[1]];
+        let size = kind.size_xy();
         let center = placer.place(size, yaw, rng, |c, fp| {
             in_conjugate_region(concept, c, &goal_fp) && holds(concept, &goal_fp, fp)
         })?;
@@ -160,18 +152,12 @@ pub(crate) fn comp_one_step(split: Split, rng: &mut ChaCha8Rng) -> Option<Draft>
         !in_region && !satisfied
     })?;
 
-    let mut pieces = vec![Piece {
-        kind: subject_kind,
-        color: subject_color,
-        yaw: subject_yaw,
-        start,
-        goal,
-    }];
+    let mut pieces = vec![Piece::moving(subject_kind, subject_color, subject_yaw, start, goal)];
     pieces.extend(references);
     for k in 0..n_distractors {
         let (color, kind) = pool[1 + n_relations + k];
         let yaw = random_yaw(&kind, rng);
-        let center = placer.place([kind.size[0], kind.size[1]], yaw, rng, |_, _| true)?;
+        let (center, _) = placer.place_anywhere(&kind, yaw, rng)?;
         pieces.push(Piece::fixed(kind, color, yaw, center));
     }
     let instruction = concepts
@@ -199,14 +185,8 @@ pub(crate) fn comp_group(split: Split, rng: &mut ChaCha8Rng) -> Option<Draft> {
     let mut pieces = Vec::with_capacity(n_objects + 1);
     for &(color, kind) in &pool[..n_objects] {
         let yaw = random_yaw(&kind, rng);
-        let goal = goal_placer.place([kind.size[0], kind.size[1]], yaw, rng, |_, _| true)?;
-        pieces.push(Piece {
-            kind,
-            color,
-            yaw,
-            start: goal,
-            goal,
-        });
+        let (goal, _) = goal_placer.place_anywhere(&kind, yaw, rng)?;
+        pieces.push(Piece::moving(kind, color, yaw, goal, goal));
     }
     let goal_fps: Vec<_> = pieces.iter().map(|p| footprint(p.goal, p.size_xy(), p.yaw)).collect();
 
@@ -235,12 +215,9 @@ pub(crate) fn comp_group(split: Split, rng: &mut ChaCha8Rng) -> Option<Draft> {
     // The distractor stays clear of the goal layout; the start layout is drawn around it.
     let (distractor_color, distractor_kind) = pool[n_objects];
     let distractor_yaw = random_yaw(&distractor_kind, rng);
-    let distractor_size = [distractor_kind.size[0], distractor_kind.size[1]];
-    let distractor_center = goal_placer.place(distractor_size, distractor_yaw, rng, |_, _| true)?;
+    let (distractor_center, distractor_fp) = goal_placer.place_anywhere(&distractor_kind, distractor_yaw, rng)?;
     let mut start_placer = Placer::new(Workspace::default());
-    start_placer
-        .occupied
-        .push(footprint(distractor_center, distractor_size, distractor_yaw));
+    start_placer.occupied.push(distractor_fp);
     for piece in &mut pieces {
         piece.start = start_placer.place(piece.size_xy(), piece.yaw, rng, |_, _| true)?;
     }

@@ -24,7 +24,7 @@ fn fits(goals: &[[f64; 2]], kind: &Kind, yaws: &[f64]) -> bool {
     let fps: Vec<_> = goals
         .iter()
         .zip(yaws)
-        .map(|(g, y)| footprint(*g, [kind.size[0], kind.size[1]], *y))
+        .map(|(g, y)| footprint(*g, kind.size_xy(), *y))
         .collect();
     let workspace = Workspace::default();
     fps.iter().all(|f| workspace.contains_aabb(f))
@@ -58,9 +58,7 @@ fn shape(
 
     let mut goal_placer = Placer::new(Workspace::default());
     for (g, y) in goals.iter().zip(&yaws) {
-        goal_placer
-            .occupied
-            .push(footprint(*g, [kind.size[0], kind.size[1]], *y));
+        goal_placer.occupied.push(footprint(*g, kind.size_xy(), *y));
     }
     let others: Vec<Kind> = split_kinds(split)
         .iter()
@@ -69,23 +67,14 @@ fn shape(
         .collect();
     let distractor_kind = pick(&others, rng);
     let distractor_yaw = random_yaw(&distractor_kind, rng);
-    let distractor_size = [distractor_kind.size[0], distractor_kind.size[1]];
-    let distractor_center = goal_placer.place(distractor_size, distractor_yaw, rng, |_, _| true)?;
+    let (distractor_center, distractor_fp) = goal_placer.place_anywhere(&distractor_kind, distractor_yaw, rng)?;
 
     let mut start_placer = Placer::new(Workspace::default());
-    start_placer
-        .occupied
-        .push(footprint(distractor_center, distractor_size, distractor_yaw));
+    start_placer.occupied.push(distractor_fp);
     let mut pieces = Vec::with_capacity(n_members + 1);
     for (goal, yaw) in goals.iter().zip(&yaws) {
-        let start = start_placer.place([kind.size[0], kind.size[1]], *yaw, rng, |_, _| true)?;
-        pieces.push(Piece {
-            kind,
-            color,
-            yaw: *yaw,
-            start,
-            goal: *goal,
-        });
+        let (start, _) = start_placer.place_anywhere(&kind, *yaw, rng)?;
+        pieces.push(Piece::moving(kind, color, *yaw, start, *goal));
     }
     pieces.push(Piece::fixed(
         distractor_kind,
@@ -163,13 +152,11 @@ pub(crate) fn put_block_in_bowl(split: Split, rng: &mut ChaCha8Rng) -> Option<Dr
 
     let mut goal_placer = Placer::new(Workspace::default());
     let container_yaw = random_yaw(&container_kind, rng);
-    let container_size = [container_kind.size[0], container_kind.size[1]];
-    let container_center = goal_placer.place(container_size, container_yaw, rng, |_, _| true)?;
-    let container_fp = footprint(container_center, container_size, container_yaw);
+    let (container_center, container_fp) = goal_placer.place_anywhere(&container_kind, container_yaw, rng)?;
 
     // Goals in the container: items side by side about its centre, as far apart as their
     // footprints need.
-    let item_size = [item_kind.size[0], item_kind.size[1]];
+    let item_size = item_kind.size_xy();
     let yaws: Vec<f64> = (0..n_items).map(|_| random_yaw(&item_kind, rng)).collect();
     let widest = yaws
         .iter()
@@ -209,13 +196,7 @@ pub(crate) fn put_block_in_bowl(split: Split, rng: &mut ChaCha8Rng) -> Option<Dr
         starts.push(start_placer.place(item_size, *yaw, rng, |_, _| true)?);
     }
     for ((start, goal), yaw) in starts.iter().zip(&goals).zip(&yaws) {
-        pieces.push(Piece {
-            kind: item_kind,
-            color: item_color,
-            yaw: *yaw,
-            start: *start,
-            goal: *goal,
-        });
+        pieces.push(Piece::moving(item_kind, item_color, *yaw, *start, *goal));
     }
     let mut all_placer = start_placer.clone();
     all_placer.occupied.extend(goal_fps);
@@ -227,7 +208,7 @@ pub(crate) fn put_block_in_bowl(split: Split, rng: &mut ChaCha8Rng) -> Option<Dr
             (container_kind, pick(&other_containers, rng))
         };
         let yaw = random_yaw(&kind, rng);
-        let center = all_placer.place([kind.size[0], kind.size[1]], yaw, rng, |_, _| true)?;
+        let (center, _) = all_placer.place_anywhere(&kind, yaw, rng)?;
         pieces.push(Piece::fixed(kind, color, yaw, center));
     }
     Some(Draft {

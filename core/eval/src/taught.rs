@@ -11,7 +11,6 @@
 //!   20 % of their mean, the mean between 8 and 35 cm (examples are equilateral, 12–24 cm a side).
 
 use rand::Rng as _;
-use rand::seq::SliceRandom as _;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng as _;
 use serde::{Deserialize, Serialize};
@@ -19,9 +18,9 @@ use serde::{Deserialize, Serialize};
 use crate::catalog::{Color, Kind, TRAIN_COLORS, all_kinds, pick, plural, random_yaw};
 use crate::draft::Piece;
 use crate::episode::{Split, TruthRelation};
-use crate::example_sets::random_kind;
+use crate::example_sets::{PairStart, random_kind};
 use crate::place::{Placer, footprint, in_conjugate_region, overlaps};
-use crate::relations::{RELATIONS, clause, split_colors, split_kinds};
+use crate::relations::{RELATIONS, clause, shuffled_pool, split_colors, split_kinds};
 use crate::truth::relation_holds;
 use srem_core::Aabb;
 use srem_core::ConceptKind;
@@ -109,10 +108,6 @@ pub fn triangle_holds(centers: &[[f64; 2]]) -> bool {
         && sides.iter().all(|s| (s - mean).abs() <= TRIANGLE_SIDE_TOLERANCE * mean)
 }
 
-fn size_xy(kind: &Kind) -> [f64; 2] {
-    [kind.size[0], kind.size[1]]
-}
-
 /// Scene objects from pieces in order, ids `o1`, `o2`, … (at their start centres).
 fn objects(pieces: &[Piece]) -> Vec<Object> {
     pieces
@@ -156,7 +151,7 @@ fn add_distractors(
             .collect();
         let kind = pick(if candidates.is_empty() { kinds } else { &candidates }, rng);
         let yaw = random_yaw(&kind, rng);
-        let center = placer.place(size_xy(&kind), yaw, rng, |_, _| true)?;
+        let (center, _) = placer.place_anywhere(&kind, yaw, rng)?;
         pieces.push(Piece::fixed(kind, pick(colors, rng), yaw, center));
     }
     Some(())
@@ -188,24 +183,17 @@ pub fn novel_example_set(concept: NovelConcept, n_examples: usize, rng: &mut Cha
 }
 
 fn near_example(rng: &mut ChaCha8Rng) -> Option<Example> {
-    let reference_kind = random_kind(rng, |_| true);
-    let subject_kind = random_kind(rng, |_| true);
-    let subject_color = pick(TRAIN_COLORS, rng);
-    let others: Vec<_> = TRAIN_COLORS.iter().copied().filter(|c| *c != subject_color).collect();
-    let mut placer = Placer::new(Workspace::default());
-    let reference_yaw = random_yaw(&reference_kind, rng);
-    let reference_center = placer.place(size_xy(&reference_kind), reference_yaw, rng, |_, _| true)?;
-    let reference_fp = footprint(reference_center, size_xy(&reference_kind), reference_yaw);
+    let mut start = PairStart::draw(rng)?;
     let wanted_gap = rng.random_range(NEAR_EXAMPLE_GAP_M.0..NEAR_EXAMPLE_GAP_M.1);
-    let subject_yaw = random_yaw(&subject_kind, rng);
-    let subject_center = placer.place(size_xy(&subject_kind), subject_yaw, rng, |_, fp| {
-        let gap = gap_m(fp, &reference_fp);
-        gap >= NEAR_EXAMPLE_GAP_M.0 && gap <= wanted_gap.max(NEAR_EXAMPLE_GAP_M.0 + 0.005)
-    })?;
-    let mut pieces = vec![
-        Piece::fixed(subject_kind, subject_color, subject_yaw, subject_center),
-        Piece::fixed(reference_kind, pick(&others, rng), reference_yaw, reference_center),
-    ];
+    let subject_yaw = random_yaw(&start.subject_kind, rng);
+    let reference_fp = start.reference_fp;
+    let subject_center = start
+        .placer
+        .place(start.subject_kind.size_xy(), subject_yaw, rng, |_, fp| {
+            let gap = gap_m(fp, &reference_fp);
+            gap >= NEAR_EXAMPLE_GAP_M.0 && gap <= wanted_gap.max(NEAR_EXAMPLE_GAP_M.0 + 0.005)
+        })?;
+    let (mut pieces, mut placer) = start.into_pieces(subject_yaw, subject_center, rng);
     let kinds: Vec<Kind> = all_kinds().copied().collect();
     add_distractors(&mut pieces, &mut placer, 2, TRAIN_COLORS, &kinds, &[], rng)?;
     Some(Example {
@@ -235,7 +223,7 @@ fn place_triangle(placer: &mut Placer, kind: &Kind, yaws: &[f64; 3], rng: &mut C
         let fps: Vec<Aabb> = corners
             .iter()
             .zip(yaws)
-            .map(|(c, &yaw)| footprint(*c, size_xy(kind), yaw))
+            .map(|(c, &yaw)| footprint(*c, kind.size_xy(), yaw))
             .collect();
         let apart = (0..3).all(|i| (i + 1..3).all(|j| !overlaps(&fps[i], &fps[j], 0.01)));
         if apart && fps.iter().all(|fp| placer.is_free(fp)) {
@@ -368,48 +356,31 @@ pub fn novel_episode(concept: NovelConcept, split: Split, index: usize, seed: u6
     )))
 }
 
-/// Distinct (colour, kind) pairs of a split, shuffled.
-fn pool(split: Split, rng: &mut ChaCha8Rng) -> Vec<(Color, Kind)> {
-    let mut pool: Vec<(Color, Kind)> = split_colors(split)
-        .iter()
-        .flat_map(|c| split_kinds(split).iter().map(move |k| (*c, *k)))
-        .collect();
-    pool.shuffle(rng);
-    pool
-}
-
 /// "put the S near the A and to the left of the B": the subject moves, A and B stay.
 fn near_episode(split: Split, rng: &mut ChaCha8Rng) -> Option<NovelEpisode> {
-    let pool = pool(split, rng);
+    let pool = shuffled_pool(split, rng);
     let concept = pick(&RELATIONS, rng);
     let mut placer = Placer::new(Workspace::default());
     let (subject_color, subject_kind) = pool[0];
     let subject_yaw = random_yaw(&subject_kind, rng);
-    let goal = placer.place(size_xy(&subject_kind), subject_yaw, rng, |_, _| true)?;
-    let goal_fp = footprint(goal, size_xy(&subject_kind), subject_yaw);
+    let (goal, goal_fp) = placer.place_anywhere(&subject_kind, subject_yaw, rng)?;
 
     let (near_color, near_kind) = pool[1];
     let near_yaw = random_yaw(&near_kind, rng);
-    let near_center = placer.place(size_xy(&near_kind), near_yaw, rng, |_, fp| {
+    let near_center = placer.place(near_kind.size_xy(), near_yaw, rng, |_, fp| {
         let gap = gap_m(fp, &goal_fp);
         (0.015..0.045).contains(&gap)
     })?;
     let (rel_color, rel_kind) = pool[2];
     let rel_yaw = random_yaw(&rel_kind, rng);
-    let rel_center = placer.place(size_xy(&rel_kind), rel_yaw, rng, |c, fp| {
+    let rel_center = placer.place(rel_kind.size_xy(), rel_yaw, rng, |c, fp| {
         in_conjugate_region(concept, c, &goal_fp) && relation_holds(concept, &goal_fp, fp) == Some(true)
     })?;
-    let start = placer.place(size_xy(&subject_kind), subject_yaw, rng, |_, fp| {
-        gap_m(fp, &footprint(near_center, size_xy(&near_kind), near_yaw)) > 0.12
+    let start = placer.place(subject_kind.size_xy(), subject_yaw, rng, |_, fp| {
+        gap_m(fp, &footprint(near_center, near_kind.size_xy(), near_yaw)) > 0.12
     })?;
     let mut pieces = vec![
-        Piece {
-            kind: subject_kind,
-            color: subject_color,
-            yaw: subject_yaw,
-            start,
-            goal,
-        },
+        Piece::moving(subject_kind, subject_color, subject_yaw, start, goal),
         Piece::fixed(near_kind, near_color, near_yaw, near_center),
         Piece::fixed(rel_kind, rel_color, rel_yaw, rel_center),
     ];
@@ -453,7 +424,7 @@ fn near_episode(split: Split, rng: &mut ChaCha8Rng) -> Option<NovelEpisode> {
 /// "arrange the green cubes in a triangle and put the S to the left of the R": three members and
 /// the subject move, R stays.
 fn triangle_episode(split: Split, rng: &mut ChaCha8Rng) -> Option<NovelEpisode> {
-    let pool = pool(split, rng);
+    let pool = shuffled_pool(split, rng);
     let concept = pick(&RELATIONS, rng);
     let (member_color, member) = pool.iter().copied().find(|(_, k)| !k.container && k.size[0] <= 0.08)?;
     let rest: Vec<(Color, Kind)> = pool
@@ -475,10 +446,9 @@ fn triangle_episode(split: Split, rng: &mut ChaCha8Rng) -> Option<NovelEpisode> 
     ];
     let corners = place_triangle(&mut goal_placer, &member, &yaws, rng)?;
     let subject_yaw = random_yaw(&subject_kind, rng);
-    let subject_goal = goal_placer.place(size_xy(&subject_kind), subject_yaw, rng, |_, _| true)?;
-    let subject_goal_fp = footprint(subject_goal, size_xy(&subject_kind), subject_yaw);
+    let (subject_goal, subject_goal_fp) = goal_placer.place_anywhere(&subject_kind, subject_yaw, rng)?;
     let rel_yaw = random_yaw(&rel_kind, rng);
-    let rel_center = goal_placer.place(size_xy(&rel_kind), rel_yaw, rng, |c, fp| {
+    let rel_center = goal_placer.place(rel_kind.size_xy(), rel_yaw, rng, |c, fp| {
         in_conjugate_region(concept, c, &subject_goal_fp) && relation_holds(concept, &subject_goal_fp, fp) == Some(true)
     })?;
 
@@ -486,26 +456,20 @@ fn triangle_episode(split: Split, rng: &mut ChaCha8Rng) -> Option<NovelEpisode> 
     let mut start_placer = Placer::new(Workspace::default());
     start_placer
         .occupied
-        .push(footprint(rel_center, size_xy(&rel_kind), rel_yaw));
+        .push(footprint(rel_center, rel_kind.size_xy(), rel_yaw));
     let mut pieces = Vec::with_capacity(7);
     for (corner, yaw) in corners.iter().zip(yaws) {
-        let start = start_placer.place(size_xy(&member), yaw, rng, |_, _| true)?;
-        pieces.push(Piece {
-            kind: member,
-            color: member_color,
-            yaw,
-            start,
-            goal: *corner,
-        });
+        let (start, _) = start_placer.place_anywhere(&member, yaw, rng)?;
+        pieces.push(Piece::moving(member, member_color, yaw, start, *corner));
     }
-    let subject_start = start_placer.place(size_xy(&subject_kind), subject_yaw, rng, |_, _| true)?;
-    pieces.push(Piece {
-        kind: subject_kind,
-        color: subject_color,
-        yaw: subject_yaw,
-        start: subject_start,
-        goal: subject_goal,
-    });
+    let (subject_start, _) = start_placer.place_anywhere(&subject_kind, subject_yaw, rng)?;
+    pieces.push(Piece::moving(
+        subject_kind,
+        subject_color,
+        subject_yaw,
+        subject_start,
+        subject_goal,
+    ));
     pieces.push(Piece::fixed(rel_kind, rel_color, rel_yaw, rel_center));
     let members_phrase = format!("{} {}", member_color.name, plural(member.noun));
     let verb = pick(

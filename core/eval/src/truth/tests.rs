@@ -10,30 +10,21 @@ fn square(center: [f64; 2], side: f64) -> Aabb {
 fn relations_are_strict_without_margin() {
     let reference = square([0.5, 0.0], 0.04);
     // Touching edges do not count: the order is strict.
-    assert_eq!(
-        relation_holds("left", &square([0.5, -0.04], 0.04), &reference),
-        Some(false)
-    );
-    assert_eq!(
-        relation_holds("left", &square([0.5, -0.0401], 0.04), &reference),
-        Some(true)
-    );
-    assert_eq!(
-        relation_holds("right", &square([0.5, 0.05], 0.04), &reference),
-        Some(true)
-    );
-    assert_eq!(
-        relation_holds("behind", &square([0.44, 0.0], 0.04), &reference),
-        Some(true)
-    );
-    assert_eq!(
-        relation_holds("front", &square([0.56, 0.0], 0.04), &reference),
-        Some(true)
-    );
-    assert_eq!(
-        relation_holds("front", &square([0.44, 0.0], 0.04), &reference),
-        Some(false)
-    );
+    let cases = [
+        ("left", [0.5, -0.04], false),
+        ("left", [0.5, -0.0401], true),
+        ("right", [0.5, 0.05], true),
+        ("behind", [0.44, 0.0], true),
+        ("front", [0.56, 0.0], true),
+        ("front", [0.44, 0.0], false),
+    ];
+    for (concept, center, holds) in cases {
+        assert_eq!(
+            relation_holds(concept, &square(center, 0.04), &reference),
+            Some(holds),
+            "{concept} at {center:?}"
+        );
+    }
     assert_eq!(relation_holds("near", &square([0.44, 0.0], 0.04), &reference), None);
 }
 
