@@ -8,65 +8,22 @@ mod draw;
 
 use std::time::Instant;
 
-use draw::{Noise, Solid, Table, Thing, draw_camera, draw_heightmap, top_down_camera};
+use draw::{
+    BLUE, GREEN, Noise, ORANGE, PURPLE, RED, Table, Thing, YELLOW, bowl, cube, cuboid, cylinder, draw_camera,
+    draw_heightmap, ring, top_down_camera,
+};
 use srem_core::Workspace;
 use srem_perceive::{GeometricDetector, HeightmapGrid, View, perceive};
 
 fn main() {
     let thing = |solid, rgb| Thing { solid, rgb };
     let things = vec![
-        thing(
-            Solid::Cuboid {
-                center: [0.40, -0.15],
-                size: [0.04, 0.04, 0.02],
-                yaw: 0.3,
-            },
-            [255, 87, 89],
-        ),
-        thing(
-            Solid::Cylinder {
-                center: [0.60, 0.10],
-                diameter: 0.08,
-                height: 0.04,
-            },
-            [78, 121, 167],
-        ),
-        thing(
-            Solid::Ring {
-                center: [0.45, 0.15],
-                diameter: 0.04,
-                inner_diameter: 0.016,
-                height: 0.02,
-            },
-            [89, 169, 79],
-        ),
-        thing(
-            Solid::Bowl {
-                center: [0.62, -0.22],
-                diameter: 0.15,
-                height: 0.05,
-                floor_diameter: 0.08,
-                floor_height: 0.008,
-                rim_width: 0.005,
-            },
-            [237, 201, 72],
-        ),
-        thing(
-            Solid::Cuboid {
-                center: [0.36, 0.30],
-                size: [0.07, 0.05, 0.05],
-                yaw: -0.5,
-            },
-            [242, 142, 43],
-        ),
-        thing(
-            Solid::Cuboid {
-                center: [0.55, -0.02],
-                size: [0.05, 0.05, 0.05],
-                yaw: 0.0,
-            },
-            [176, 122, 161],
-        ),
+        thing(cube([0.40, -0.15], 0.04, 0.02, 0.3), RED),
+        thing(cylinder([0.60, 0.10], 0.08, 0.04), BLUE),
+        thing(ring([0.45, 0.15]), GREEN),
+        thing(bowl([0.62, -0.22]), YELLOW),
+        thing(cuboid([0.36, 0.30], [0.07, 0.05, 0.05], -0.5), ORANGE),
+        thing(cube([0.55, -0.02], 0.05, 0.05, 0.0), PURPLE),
     ];
     let camera = top_down_camera([0.5, 0.0, 0.68], 0.0, 0.0);
     let image = draw_camera(&things, &Table::flat(), &camera, Noise::d415(1));
@@ -80,9 +37,7 @@ fn main() {
         ms.push(start.elapsed().as_secs_f64() * 1e3);
         n_objects = scene.objects.len();
     }
-    let cpu_ms = cpu_ticks()
-        .zip(cpu_before)
-        .map(|(after, before)| (after - before) as f64 * 10.0 / n_runs as f64);
+    let cpu_ms = cpu_ms_per_run(cpu_before, n_runs);
     ms.sort_by(f64::total_cmp);
     println!(
         "perceive 640 × 480: {n_objects} objects, wall median {:.2} ms, min {:.2} ms, max {:.2} ms over {n_runs} runs; \
@@ -100,13 +55,18 @@ fn main() {
         let scene = perceive(&detector, &View::Heightmap(&map), &Workspace::default()).expect("a scene");
         n_objects = scene.objects.len();
     }
-    let cpu_ms = cpu_ticks()
-        .zip(cpu_before)
-        .map(|(after, before)| (after - before) as f64 * 10.0 / n_runs as f64);
+    let cpu_ms = cpu_ms_per_run(cpu_before, n_runs);
     println!(
         "perceive 640 × 320 heightmap: {n_objects} objects, CPU {} ms per map",
         cpu_ms.map_or("unknown".to_string(), |c| format!("{c:.1}"))
     );
+}
+
+/// CPU milliseconds per run of the `n_runs` since `cpu_before` (`cpu_ticks`), when known.
+fn cpu_ms_per_run(cpu_before: Option<u64>, n_runs: usize) -> Option<f64> {
+    cpu_ticks()
+        .zip(cpu_before)
+        .map(|(after, before)| (after - before) as f64 * 10.0 / n_runs as f64)
 }
 
 /// User + system CPU time of this process in clock ticks (1/100 s on Linux), from `/proc/self/stat`:

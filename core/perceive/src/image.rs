@@ -136,27 +136,11 @@ impl Heightmap {
         if n == 0 {
             return Err(image_error("heightmap", "the grid is empty".into()));
         }
-        if z_m.len() != n {
-            return Err(image_error(
-                "heightmap",
-                format!(
-                    "{} heights, expected {} × {} = {n}",
-                    z_m.len(),
-                    grid.n_rows,
-                    grid.n_cols
-                ),
-            ));
-        }
-        if rgb.len() != n {
-            return Err(image_error(
-                "heightmap",
-                format!(
-                    "{} colours, expected {} × {} = {n}",
-                    rgb.len(),
-                    grid.n_rows,
-                    grid.n_cols
-                ),
-            ));
+        for (len, what) in [(z_m.len(), "heights"), (rgb.len(), "colours")] {
+            if len != n {
+                let message = format!("{len} {what}, expected {} × {} = {n}", grid.n_rows, grid.n_cols);
+                return Err(image_error("heightmap", message));
+            }
         }
         Ok(Heightmap { grid, z_m, rgb })
     }

@@ -5,23 +5,14 @@
 
 mod draw;
 
-use draw::{Noise, Solid, Table, Thing, draw_camera, draw_heightmap, top_down_camera};
+use draw::{
+    BLUE, BROWN, CYAN, GRAY, GREEN, Noise, ORANGE, PINK, PURPLE, RED, Solid, Table, Thing, WHITE, YELLOW, bowl, cube,
+    cuboid, cylinder, draw_camera, draw_heightmap, ring, top_down_camera,
+};
 use rand::{Rng as _, SeedableRng as _};
 use rand_chacha::ChaCha8Rng;
 use srem_core::{Object, Scene, Workspace};
 use srem_perceive::{Camera, GeometricDetector, HeightmapGrid, View, perceive};
-
-const RED: [u8; 3] = [255, 87, 89];
-const BLUE: [u8; 3] = [78, 121, 167];
-const GREEN: [u8; 3] = [89, 169, 79];
-const YELLOW: [u8; 3] = [237, 201, 72];
-const ORANGE: [u8; 3] = [242, 142, 43];
-const PURPLE: [u8; 3] = [176, 122, 161];
-const PINK: [u8; 3] = [255, 157, 167];
-const CYAN: [u8; 3] = [118, 183, 178];
-const BROWN: [u8; 3] = [156, 117, 95];
-const GRAY: [u8; 3] = [186, 176, 172];
-const WHITE: [u8; 3] = [255, 255, 255];
 
 /// A thing with what perception should say about it.
 struct Truth {
@@ -38,42 +29,6 @@ fn truth(solid: Solid, rgb: [u8; 3], color: &'static str, category: &'static str
     }
 }
 
-fn cube(center: [f64; 2], side: f64, height: f64, yaw: f64) -> Solid {
-    Solid::Cuboid {
-        center,
-        size: [side, side, height],
-        yaw,
-    }
-}
-
-fn bowl(center: [f64; 2]) -> Solid {
-    Solid::Bowl {
-        center,
-        diameter: 0.15,
-        height: 0.05,
-        floor_diameter: 0.08,
-        floor_height: 0.008,
-        rim_width: 0.005,
-    }
-}
-
-fn ring(center: [f64; 2]) -> Solid {
-    Solid::Ring {
-        center,
-        diameter: 0.04,
-        inner_diameter: 0.016,
-        height: 0.02,
-    }
-}
-
-fn cylinder(center: [f64; 2], diameter: f64, height: f64) -> Solid {
-    Solid::Cylinder {
-        center,
-        diameter,
-        height,
-    }
-}
-
 /// Benchmark-sized objects of every seen kind, a block, a tall cube, a cone and two touching cubes of
 /// different colours.
 fn table_a() -> Vec<Truth> {
@@ -83,11 +38,7 @@ fn table_a() -> Vec<Truth> {
         truth(ring([0.45, 0.15]), GREEN, "green", "ring"),
         truth(bowl([0.62, -0.22]), YELLOW, "yellow", "bowl"),
         truth(
-            Solid::Cuboid {
-                center: [0.36, 0.30],
-                size: [0.07, 0.05, 0.05],
-                yaw: -0.5,
-            },
+            cuboid([0.36, 0.30], [0.07, 0.05, 0.05], -0.5),
             ORANGE,
             "orange",
             "block",
@@ -119,16 +70,7 @@ fn table_b() -> Vec<Truth> {
         truth(ring([0.30, 0.12]), BLUE, "blue", "ring"),
         truth(bowl([0.45, -0.05]), RED, "red", "bowl"),
         truth(cylinder([0.66, -0.27], 0.16, 0.01), GREEN, "green", "plate"),
-        truth(
-            Solid::Cuboid {
-                center: [0.68, 0.32],
-                size: [0.05, 0.07, 0.05],
-                yaw: 0.2,
-            },
-            PINK,
-            "pink",
-            "block",
-        ),
+        truth(cuboid([0.68, 0.32], [0.05, 0.07, 0.05], 0.2), PINK, "pink", "block"),
     ]
 }
 
@@ -309,28 +251,37 @@ fn things(truths: &[Truth]) -> Vec<Thing> {
 
 fn perceive_camera(truths: &[Truth], table: &Table, camera: &Camera, noise: Noise) -> Scene {
     let image = draw_camera(&things(truths), table, camera, noise);
+    perceive_image(&image, camera).expect("a valid scene")
+}
+
+/// What the geometric detector makes of `image` from `camera` over the default workspace.
+fn perceive_image(image: &srem_perceive::RgbdImage, camera: &Camera) -> srem_perceive::Result<Scene> {
     perceive(
         &GeometricDetector::default(),
-        &View::Camera { image: &image, camera },
+        &View::Camera { image, camera },
         &Workspace::default(),
     )
-    .expect("a valid scene")
 }
 
 #[test]
 fn a_straight_camera_over_a_flat_table_finds_every_object() {
     let camera = top_down_camera([0.5, 0.0, 0.68], 0.0, 0.0);
-    let table = Table::flat();
+    check_both_tables_without_noise(&Table::flat(), &camera, "straight camera, flat table, no noise");
+}
+
+/// Tables A and B drawn on `table` through `camera` without noise must be perceived (`what`
+/// names the case).
+fn check_both_tables_without_noise(table: &Table, camera: &Camera, what: &str) {
     let mut tally = Tally::default();
     for (name, truths) in [("table A", table_a()), ("table B", table_b())] {
         tally.add(
             name,
-            &perceive_camera(&truths, &table, &camera, Noise::NONE),
+            &perceive_camera(&truths, table, camera, Noise::NONE),
             &truths,
-            &table,
+            table,
         );
     }
-    tally.check("straight camera, flat table, no noise");
+    tally.check(what);
 }
 
 #[test]
@@ -338,16 +289,7 @@ fn a_tilted_table_and_a_turned_camera_are_perceived_alike() {
     // The table leans 3° and sits 1 cm up; the camera looks 4° off vertical.
     let table = Table::tilted(0.7, 3f64.to_radians(), 0.01);
     let camera = top_down_camera([0.5, 0.0, 0.68], 2.0, 4f64.to_radians());
-    let mut tally = Tally::default();
-    for (name, truths) in [("table A", table_a()), ("table B", table_b())] {
-        tally.add(
-            name,
-            &perceive_camera(&truths, &table, &camera, Noise::NONE),
-            &truths,
-            &table,
-        );
-    }
-    tally.check("turned camera, tilted table, no noise");
+    check_both_tables_without_noise(&table, &camera, "turned camera, tilted table, no noise");
 }
 
 #[test]
@@ -415,15 +357,7 @@ fn an_empty_table_has_no_objects_and_a_blank_image_no_table() {
     let scene = perceive_camera(&[], &Table::flat(), &camera, Noise::d415(3));
     assert!(scene.objects.is_empty(), "{:?}", scene.objects);
     let blank = srem_perceive::RgbdImage::new(640, 480, vec![[0; 3]; 640 * 480], vec![0; 640 * 480]).expect("sizes");
-    let err = perceive(
-        &GeometricDetector::default(),
-        &View::Camera {
-            image: &blank,
-            camera: &camera,
-        },
-        &Workspace::default(),
-    )
-    .expect_err("nothing to see");
+    let err = perceive_image(&blank, &camera).expect_err("nothing to see");
     assert!(err.to_string().contains("no table plane"), "{err}");
 }
 
@@ -437,14 +371,7 @@ fn catalogue_solid(kind: usize, center: [f64; 2], yaw: f64) -> (Solid, &'static 
         2 => (cylinder(center, 0.08, 0.04), "cylinder"),
         3 => (bowl(center), "bowl"),
         4 => (cube(center, 0.04, 0.04, yaw), "cube"),
-        5 => (
-            Solid::Cuboid {
-                center,
-                size: [0.07, 0.05, 0.05],
-                yaw,
-            },
-            "block",
-        ),
+        5 => (cuboid(center, [0.07, 0.05, 0.05], yaw), "block"),
         6 => (cylinder(center, 0.16, 0.01), "plate"),
         7 => (cylinder(center, 0.06, 0.08), "cylinder"),
         8 => (
@@ -639,14 +566,6 @@ fn mismatched_buffers_are_refused_with_the_image_named() {
     assert!(err.to_string().starts_with("depth:"), "{err}");
     let camera = top_down_camera([0.5, 0.0, 0.68], 0.0, 0.0);
     let small = srem_perceive::RgbdImage::new(4, 3, vec![[0; 3]; 12], vec![680; 12]).expect("sizes");
-    let err = perceive(
-        &GeometricDetector::default(),
-        &View::Camera {
-            image: &small,
-            camera: &camera,
-        },
-        &Workspace::default(),
-    )
-    .expect_err("not the camera's size");
+    let err = perceive_image(&small, &camera).expect_err("not the camera's size");
     assert!(err.to_string().contains("640 × 480"), "{err}");
 }

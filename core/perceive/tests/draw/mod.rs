@@ -59,6 +59,60 @@ pub enum Solid {
     },
 }
 
+/// Colours of the benchmark's palette.
+pub const RED: [u8; 3] = [255, 87, 89];
+pub const BLUE: [u8; 3] = [78, 121, 167];
+pub const GREEN: [u8; 3] = [89, 169, 79];
+pub const YELLOW: [u8; 3] = [237, 201, 72];
+pub const ORANGE: [u8; 3] = [242, 142, 43];
+pub const PURPLE: [u8; 3] = [176, 122, 161];
+pub const PINK: [u8; 3] = [255, 157, 167];
+pub const CYAN: [u8; 3] = [118, 183, 178];
+pub const BROWN: [u8; 3] = [156, 117, 95];
+pub const GRAY: [u8; 3] = [186, 176, 172];
+pub const WHITE: [u8; 3] = [255, 255, 255];
+
+/// A cuboid of `size` turned by `yaw` (metres, radians).
+pub fn cuboid(center: [f64; 2], size: [f64; 3], yaw: f64) -> Solid {
+    Solid::Cuboid { center, size, yaw }
+}
+
+/// A cuboid `side` × `side` across and `height` tall, turned by `yaw` (metres, radians).
+pub fn cube(center: [f64; 2], side: f64, height: f64, yaw: f64) -> Solid {
+    cuboid(center, [side, side, height], yaw)
+}
+
+/// The benchmark's bowl, 15 cm across.
+pub fn bowl(center: [f64; 2]) -> Solid {
+    Solid::Bowl {
+        center,
+        diameter: 0.15,
+        height: 0.05,
+        floor_diameter: 0.08,
+        floor_height: 0.008,
+        rim_width: 0.005,
+    }
+}
+
+/// The benchmark's ring, 4 cm across.
+pub fn ring(center: [f64; 2]) -> Solid {
+    Solid::Ring {
+        center,
+        diameter: 0.04,
+        inner_diameter: 0.016,
+        height: 0.02,
+    }
+}
+
+/// An upright cylinder (metres).
+pub fn cylinder(center: [f64; 2], diameter: f64, height: f64) -> Solid {
+    Solid::Cylinder {
+        center,
+        diameter,
+        height,
+    }
+}
+
 /// A solid and its colour.
 #[derive(Debug, Clone, Copy)]
 pub struct Thing {
