@@ -8,6 +8,7 @@ use std::time::{Duration, Instant};
 use serde_json::{Value, json};
 use srem::serve::guard;
 use srem::serve::state::ServeConfig;
+use srem::serve::stress::grid_of_cubes;
 use srem_core::{BoxPair, Concept, ConceptEnergy, ConceptKind, Library, RelationEnergy};
 use tokio::io::{AsyncReadExt as _, AsyncWriteExt as _};
 use tokio_tungstenite::tungstenite::client::IntoClientRequest as _;
@@ -107,22 +108,6 @@ async fn an_upgrade_from_another_site_is_refused_and_one_from_the_page_succeeds(
     assert_eq!(http(addr, "GET /api/health?token=s3cret-token HTTP/1.1").await.0, 200);
 }
 
-/// A scene of `n` cubes: a red one, a blue one and `n - 2` green ones, on a grid.
-fn cubes(n: usize) -> Value {
-    let objects: Vec<Value> = (0..n)
-        .map(|i| {
-            let (id, color) = match i {
-                0 => ("r".to_string(), "red"),
-                1 => ("b".to_string(), "blue"),
-                _ => (format!("g{i}"), "green"),
-            };
-            let (x, y) = (0.27 + 0.06 * (i / 16) as f64, -0.45 + 0.06 * (i % 16) as f64);
-            json!({ "id": id, "category": "cube", "color": color, "size": [0.03, 0.03, 0.03], "position": [x, y, 0.015], "yaw": 0.0 })
-        })
-        .collect();
-    json!({ "version": 1, "workspace": { "x": [0.25, 0.75], "y": [-0.5, 0.5] }, "objects": objects })
-}
-
 /// The test server's config with a library folder of its own, both named after `tag`.
 fn config_with_library(tag: &str) -> ServeConfig {
     let mut cfg = config(temp_dir(tag));
@@ -141,12 +126,12 @@ async fn requests_over_the_caps_get_errors_naming_the_limit() {
 
     // 10,000 objects are over the message size; 65 are over the scene cap, by set or by save.
     client
-        .send(json!({ "type": "set_scene", "id": 1, "scene": cubes(10_000) }))
+        .send(json!({ "type": "set_scene", "id": 1, "scene": grid_of_cubes(10_000) }))
         .await;
     let reply = client.recv().await;
     assert!(message(&reply).contains("over the limit of 1048576 bytes"), "{reply}");
     client
-        .send(json!({ "type": "set_scene", "id": 2, "scene": cubes(65) }))
+        .send(json!({ "type": "set_scene", "id": 2, "scene": grid_of_cubes(65) }))
         .await;
     let reply = client.recv_for(2, &["error", "scene"]).await;
     assert!(
@@ -154,14 +139,14 @@ async fn requests_over_the_caps_get_errors_naming_the_limit() {
         "{reply}"
     );
     client
-        .send(json!({ "type": "save_scene", "id": 3, "name": "big", "scene": cubes(65) }))
+        .send(json!({ "type": "save_scene", "id": 3, "name": "big", "scene": grid_of_cubes(65) }))
         .await;
     let reply = client.recv_for(3, &["error", "saved"]).await;
     assert!(message(&reply).contains("MAX_SCENE_OBJECTS"), "{reply}");
 
     // A shape of 59 members is over the sampler's member cap (its attention is quadratic).
     client
-        .send(json!({ "type": "set_scene", "id": 4, "scene": cubes(60) }))
+        .send(json!({ "type": "set_scene", "id": 4, "scene": grid_of_cubes(60) }))
         .await;
     assert_eq!(client.recv_for(4, &["error", "scene"]).await["type"], "scene");
     let big = json!({ "steps": 2000, "chains": 64, "noise": 0.005, "step_size": 0.03, "seed": 1 });
@@ -192,7 +177,7 @@ async fn requests_over_the_caps_get_errors_naming_the_limit() {
 
     // Example sets: too many members in a shape example, too many steps.
     let member_ids: Vec<String> = (2..15).map(|i| format!("g{i}")).collect();
-    let scene = cubes(15);
+    let scene = grid_of_cubes(15);
     let example = json!({ "scene": scene, "members": member_ids });
     let set = json!({ "version": 1, "concept": "blob", "kind": "shape", "words": ["blob"], "examples": [example, example, example] });
     client.send(json!({ "type": "train", "id": 8, "examples": set })).await;
@@ -354,7 +339,7 @@ async fn one_scene_saved_from_eight_tabs_at_once_is_one_whole_version() {
     let addr = start(config(dir.clone())).await;
     let versions: Vec<Value> = (0..8)
         .map(|k| {
-            let mut scene = cubes(60);
+            let mut scene = grid_of_cubes(60);
             scene["objects"][0]["position"][0] = json!(0.3 + 0.01 * k as f64);
             scene
         })

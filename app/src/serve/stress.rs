@@ -68,6 +68,26 @@ async fn reply(socket: &mut Socket, id: Option<u64>, kinds: &[&str]) -> anyhow::
     }
 }
 
+/// Sends `message` and waits for its reply of one of `kinds`.
+async fn ask(socket: &mut Socket, message: Value, kinds: &[&str]) -> anyhow::Result<Value> {
+    let id = message["id"].as_u64();
+    send(socket, message).await?;
+    reply(socket, id, kinds).await
+}
+
+/// Sampler settings of 64 chains of `steps` steps.
+fn big_settings(steps: usize) -> Value {
+    json!({ "steps": steps, "chains": 64, "noise": 0.01, "step_size": 0.03, "seed": 0 })
+}
+
+/// Asks for a circle of the green cubes with `settings` (request `id`): the reply that it
+/// started, or its error.
+async fn plan_circle(socket: &mut Socket, id: u64, settings: &Value) -> anyhow::Result<Value> {
+    let text = "arrange the green cubes in a circle";
+    let request = json!({ "type": "plan", "id": id, "text": text, "settings": settings });
+    ask(socket, request, &["plan_started", "error"]).await
+}
+
 async fn send(socket: &mut Socket, value: Value) -> anyhow::Result<()> {
     socket.send(Message::Text(value.to_string().into())).await?;
     Ok(())
@@ -97,8 +117,9 @@ async fn plans_running(addr: SocketAddr) -> anyhow::Result<u64> {
         .context("health has the job counts")
 }
 
-/// A scene of `n` cubes on a grid: one red, one blue, the rest green (`cubes` wide rows).
-fn cubes(n: usize) -> Value {
+/// A scene of `n` 3 cm cubes on a grid of 16-cube rows: one red (`r`), one blue (`b`), the rest
+/// green (`g2`, `g3`, …). The stress bench and the server's limit tests load it.
+pub fn grid_of_cubes(n: usize) -> Value {
     let objects: Vec<Value> = (0..n)
         .map(|i| {
             let (id, color) = match i {
@@ -133,43 +154,46 @@ async fn measure(config: ServeConfig, args: &BenchLimitsArgs) -> anyhow::Result<
     );
 
     let mut socket = connect(addr).await?;
-    send(
+    let got = ask(
         &mut socket,
-        json!({ "type": "set_scene", "id": 1, "scene": cubes(10_000) }),
+        json!({ "type": "set_scene", "id": 1, "scene": grid_of_cubes(10_000) }),
+        &["scene", "error"],
     )
     .await?;
-    let got = reply(&mut socket, Some(1), &["scene", "error"]).await?;
     crate::outln!(
         "10,000-object scene: {}; peak RSS {:.0} MiB",
         outcome(&got),
         peak_rss_mib()
     );
-    let mut scene = cubes(64);
+    let mut scene = grid_of_cubes(64);
     scene["objects"] = json!(
         (0..5000)
             .map(|i| json!({ "id": format!("m{i}"), "category": "cube", "color": "green", "size": [0.005, 0.005, 0.005],
                              "position": [0.3 + 0.0001 * (i / 100) as f64, -0.4 + 0.0001 * (i % 100) as f64, 0.0025], "yaw": 0.0 }))
             .collect::<Vec<_>>()
     );
-    send(&mut socket, json!({ "type": "set_scene", "id": 2, "scene": scene })).await?;
-    let got = reply(&mut socket, Some(2), &["scene", "error"]).await?;
+    let got = ask(
+        &mut socket,
+        json!({ "type": "set_scene", "id": 2, "scene": scene }),
+        &["scene", "error"],
+    )
+    .await?;
     crate::outln!("5,000-member shape (its scene): {}", outcome(&got));
-    send(
+    let got = ask(
         &mut socket,
         json!({ "type": "concept_samples", "id": 3, "name": "circle", "count": 1, "n_members": 5000 }),
+        &["concept_samples", "error"],
     )
     .await?;
-    let got = reply(&mut socket, Some(3), &["concept_samples", "error"]).await?;
     crate::outln!("5,000-member shape (concept samples): {}", outcome(&got));
-    send(&mut socket, json!({ "type": "set_scene", "id": 4, "scene": cubes(60) })).await?;
-    reply(&mut socket, Some(4), &["scene", "error"]).await?;
-    let big = json!({ "steps": 2000, "chains": 64, "noise": 0.01, "step_size": 0.03, "seed": 0 });
-    send(
+    ask(
         &mut socket,
-        json!({ "type": "plan", "id": 5, "text": "arrange the green cubes in a circle", "settings": big }),
+        json!({ "type": "set_scene", "id": 4, "scene": grid_of_cubes(60) }),
+        &["scene", "error"],
     )
     .await?;
-    let got = reply(&mut socket, Some(5), &["plan_started", "error"]).await?;
+    let big = big_settings(2000);
+    let got = plan_circle(&mut socket, 5, &big).await?;
     crate::outln!(
         "steps 2000, chains 64, a 58-member circle on 60 objects: {}",
         outcome(&got)
@@ -233,19 +257,13 @@ async fn measure(config: ServeConfig, args: &BenchLimitsArgs) -> anyhow::Result<
     let mut freed_ms = Vec::new();
     for _ in 0..args.closes.max(1) {
         let mut socket = connect(addr).await?;
-        send(
+        ask(
             &mut socket,
-            json!({ "type": "set_scene", "id": 1, "scene": cubes(members + 2) }),
+            json!({ "type": "set_scene", "id": 1, "scene": grid_of_cubes(members + 2) }),
+            &["scene"],
         )
         .await?;
-        reply(&mut socket, Some(1), &["scene"]).await?;
-        let settings = json!({ "steps": steps, "chains": 64, "noise": 0.01, "step_size": 0.03, "seed": 0 });
-        send(
-            &mut socket,
-            json!({ "type": "plan", "id": 2, "text": "arrange the green cubes in a circle", "settings": settings }),
-        )
-        .await?;
-        let got = reply(&mut socket, Some(2), &["plan_started", "error"]).await?;
+        let got = plan_circle(&mut socket, 2, &big_settings(steps)).await?;
         anyhow::ensure!(
             got["type"] == "plan_started",
             "the largest plan was refused: {}",
