@@ -431,16 +431,23 @@ function fillSettings(settings) {
   for (const f of SETTINGS_FIELDS) $(`set-${f}`).value = settings[f];
 }
 
-function startPlan() {
-  const text = $('instruction').value.trim();
+// Whether a request about `text` on the tab's scene may go now; if not, the status says why
+// (`editingMessage` while an example is being edited).
+function mayAskAbout(text, editingMessage) {
   if (!text) {
     setStatus('type an instruction first', true);
-    return;
+    return false;
   }
   if (teach.editing()) {
-    setStatus('plans work on the tab\'s scene: press "Back to scene" first', true);
-    return;
+    setStatus(editingMessage, true);
+    return false;
   }
+  return true;
+}
+
+function startPlan() {
+  const text = $('instruction').value.trim();
+  if (!mayAskAbout(text, 'plans work on the tab\'s scene: press "Back to scene" first')) return;
   const settings = readSettings();
   const id = client.send('plan', { text, settings });
   if (id === null) {
@@ -463,14 +470,7 @@ function recordPlan() {
   // The plan shown, with its own settings; else the instruction with the current settings.
   const text = state.plan?.text ?? $('instruction').value.trim();
   const settings = state.plan?.settings ?? readSettings();
-  if (!text) {
-    setStatus('type an instruction first', true);
-    return;
-  }
-  if (teach.editing()) {
-    setStatus('recordings are of the tab\'s scene: press "Back to scene" first', true);
-    return;
-  }
+  if (!mayAskAbout(text, 'recordings are of the tab\'s scene: press "Back to scene" first')) return;
   withStatus(async () => {
     setStatus('recording…');
     const msg = await client.request('record_plan', { text, settings }, ['recording']);

@@ -30,32 +30,32 @@ impl EpisodeArgs {
 
 /// The suites of a `--suite` value: names (or "above"/"below"), comma-separated, or `all`.
 pub(crate) fn parse_suites(text: &str) -> anyhow::Result<Vec<Suite>> {
-    if text.trim() == "all" {
-        return Ok(Suite::ALL.to_vec());
-    }
-    let mut suites = Vec::new();
-    for name in text.split(',').filter(|s| !s.trim().is_empty()) {
-        let suite = Suite::from_name(name).context("in --suite")?;
-        if !suites.contains(&suite) {
-            suites.push(suite);
-        }
-    }
-    anyhow::ensure!(!suites.is_empty(), "--suite names no suite");
-    Ok(suites)
+    parse_names(text, &Suite::ALL, Suite::from_name, "suite")
 }
 
 /// The splits of a `--split` value.
 pub(crate) fn parse_splits(text: &str) -> anyhow::Result<Vec<Split>> {
+    parse_names(text, &Split::ALL, Split::from_name, "split")
+}
+
+/// The values a `--{option}` value names, comma-separated (each once, in the order given), or
+/// every one of `all` for `all`.
+fn parse_names<T: Copy + PartialEq, E: std::error::Error + Send + Sync + 'static>(
+    text: &str,
+    all: &[T],
+    from_name: impl Fn(&str) -> Result<T, E>,
+    option: &str,
+) -> anyhow::Result<Vec<T>> {
     if text.trim() == "all" {
-        return Ok(Split::ALL.to_vec());
+        return Ok(all.to_vec());
     }
-    let mut splits = Vec::new();
+    let mut found = Vec::new();
     for name in text.split(',').filter(|s| !s.trim().is_empty()) {
-        let split = Split::from_name(name).context("in --split")?;
-        if !splits.contains(&split) {
-            splits.push(split);
+        let value = from_name(name).with_context(|| format!("in --{option}"))?;
+        if !found.contains(&value) {
+            found.push(value);
         }
     }
-    anyhow::ensure!(!splits.is_empty(), "--split names no split");
-    Ok(splits)
+    anyhow::ensure!(!found.is_empty(), "--{option} names no {option}");
+    Ok(found)
 }

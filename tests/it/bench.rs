@@ -84,44 +84,47 @@ fn check_grounding(episode: &Episode, goal: &Goal) {
 #[test]
 fn every_generated_episode_is_feasible_and_grounds_to_its_truth() {
     let library = library();
-    for suite in Suite::ALL {
-        for split in Split::ALL {
-            for index in 0..60 {
-                let seed = 1 + index as u64 % 5;
-                let episode = generate(suite, split, index, seed).unwrap();
-                let context = format!("{} {} {index}: {}", suite.name(), split.name(), episode.instruction);
-                episode.scene.validate().unwrap();
-                assert!(is_physical(&episode.scene), "{context}: start overlaps");
-                let goal_scene = episode.witness_scene();
-                goal_scene.validate().unwrap();
-                assert!(
-                    is_physical(&goal_scene),
-                    "{context}: witness overlaps or leaves the table"
-                );
-                assert_eq!(
-                    reward(&episode.truth, &goal_scene).unwrap(),
-                    1.0,
-                    "{context}: witness does not score 1"
-                );
-                // Objects that may not move stand where they started in the witness.
-                for (i, object) in episode.scene.objects.iter().enumerate() {
-                    if !episode.movable.contains(&object.id) {
-                        assert_eq!(episode.witness.centers[i], object.center_xy(), "{context}");
-                    }
-                }
-                if !matches!(suite, Suite::CompGroup | Suite::Circle | Suite::Line) {
-                    assert!(
-                        reward(&episode.truth, &episode.scene).unwrap() < 1.0,
-                        "{context}: start already done"
-                    );
-                }
-                let program =
-                    parse(&episode.instruction, library.lexicon()).unwrap_or_else(|e| panic!("{context}: {e}"));
-                let goal = ground(&program, &episode.scene).unwrap_or_else(|e| panic!("{context}: {e}"));
-                check_grounding(&episode, &goal);
+    for (suite, split, index) in every_suite_and_split(0..60) {
+        let seed = 1 + index as u64 % 5;
+        let episode = generate(suite, split, index, seed).unwrap();
+        let context = format!("{} {} {index}: {}", suite.name(), split.name(), episode.instruction);
+        episode.scene.validate().unwrap();
+        assert!(is_physical(&episode.scene), "{context}: start overlaps");
+        let goal_scene = episode.witness_scene();
+        goal_scene.validate().unwrap();
+        assert!(
+            is_physical(&goal_scene),
+            "{context}: witness overlaps or leaves the table"
+        );
+        assert_eq!(
+            reward(&episode.truth, &goal_scene).unwrap(),
+            1.0,
+            "{context}: witness does not score 1"
+        );
+        // Objects that may not move stand where they started in the witness.
+        for (i, object) in episode.scene.objects.iter().enumerate() {
+            if !episode.movable.contains(&object.id) {
+                assert_eq!(episode.witness.centers[i], object.center_xy(), "{context}");
             }
         }
+        if !matches!(suite, Suite::CompGroup | Suite::Circle | Suite::Line) {
+            assert!(
+                reward(&episode.truth, &episode.scene).unwrap() < 1.0,
+                "{context}: start already done"
+            );
+        }
+        let program = parse(&episode.instruction, library.lexicon()).unwrap_or_else(|e| panic!("{context}: {e}"));
+        let goal = ground(&program, &episode.scene).unwrap_or_else(|e| panic!("{context}: {e}"));
+        check_grounding(&episode, &goal);
     }
+}
+
+/// Episode indices `indices` of every suite and split.
+pub(crate) fn every_suite_and_split(indices: std::ops::Range<usize>) -> impl Iterator<Item = (Suite, Split, usize)> {
+    Suite::ALL
+        .into_iter()
+        .flat_map(|suite| Split::ALL.into_iter().map(move |split| (suite, split)))
+        .flat_map(move |(suite, split)| indices.clone().map(move |index| (suite, split, index)))
 }
 
 #[test]

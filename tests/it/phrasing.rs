@@ -5,6 +5,7 @@ use proptest::prelude::*;
 use srem_core::{Lexicon, ground, parse};
 use srem_eval::{Split, Suite, generate, natural_instruction};
 
+use crate::bench::every_suite_and_split;
 use crate::corpus::compact_program;
 
 fn lexicon() -> Lexicon {
@@ -34,12 +35,8 @@ fn check(lexicon: &Lexicon, suite: Suite, split: Split, index: usize, phrasing_s
 #[test]
 fn every_suite_reworded_gives_the_canonical_program() {
     let lexicon = lexicon();
-    for suite in Suite::ALL {
-        for split in Split::ALL {
-            for index in 0..8 {
-                check(&lexicon, suite, split, index, index as u64);
-            }
-        }
+    for (suite, split, index) in every_suite_and_split(0..8) {
+        check(&lexicon, suite, split, index, index as u64);
     }
 }
 

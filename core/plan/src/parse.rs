@@ -1331,27 +1331,28 @@ impl<'t> Parser<'t> {
 
     /// A shape predicate ("in a circle", "should form a line") starting at token `pos`.
     fn shape_at(&self, pos: usize) -> Option<Match> {
-        self.lead_ends(pos)
+        let found = self
+            .lead_ends(pos)
             .into_iter()
-            .filter_map(|after_lead| self.shape_at_core(after_lead))
-            .max_by_key(|m| m.end)
-            .map(|m| Match {
-                span: self.tokens[pos].span.cover(m.span),
-                ..m
-            })
+            .filter_map(|after_lead| self.shape_at_core(after_lead));
+        self.longest_from(pos, found)
+    }
+
+    /// The longest of `found` (the last of the longest), its span widened back to token `pos`.
+    fn longest_from(&self, pos: usize, found: impl Iterator<Item = Match>) -> Option<Match> {
+        found.max_by_key(|m| m.end).map(|m| Match {
+            span: self.tokens[pos].span.cover(m.span),
+            ..m
+        })
     }
 
     /// A shape predicate with no lead ("in a circle", "to form a line") at `pos`.
     fn shape_at_core(&self, pos: usize) -> Option<Match> {
-        SHAPE_INTROS
+        let found = SHAPE_INTROS
             .iter()
             .filter_map(|intro| self.match_words(pos, intro))
-            .filter_map(|after_intro| self.shape_head(after_intro))
-            .max_by_key(|m| m.end)
-            .map(|m| Match {
-                span: self.tokens[pos].span.cover(m.span),
-                ..m
-            })
+            .filter_map(|after_intro| self.shape_head(after_intro));
+        self.longest_from(pos, found)
     }
 
     /// A shape word with its optional article and noun ("a circle", "a line formation") at `pos`.

@@ -87,11 +87,13 @@ pub(crate) fn relation_positives(set: &ExampleSet) -> Result<Vec<PairSample>> {
             }
         }
     }
+    found_any(out, set, "subject-reference pair")
+}
+
+/// `out`, or an error saying `set` has no `what` when it is empty.
+fn found_any<T>(out: Vec<T>, set: &ExampleSet, what: &str) -> Result<Vec<T>> {
     if out.is_empty() {
-        return Err(Error::invalid(format!(
-            "example set {:?} has no subject-reference pair",
-            set.concept
-        )));
+        return Err(Error::invalid(format!("example set {:?} has no {what}", set.concept)));
     }
     Ok(out)
 }
@@ -118,13 +120,7 @@ pub(crate) fn shape_positives(set: &ExampleSet) -> Result<Vec<SetSample>> {
             });
         }
     }
-    if out.is_empty() {
-        return Err(Error::invalid(format!(
-            "example set {:?} has no member set of two or more",
-            set.concept
-        )));
-    }
-    Ok(out)
+    found_any(out, set, "member set of two or more")
 }
 
 /// Standard normal draw (Box–Muller).

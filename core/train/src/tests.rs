@@ -72,25 +72,33 @@ fn relation_pass_agrees_with_burn() {
     let offsets = Tensor::<2>::from_data(TensorData::new(offsets, [n, 8]), &device);
     let x = (s.clone() - r).matmul(select) + offsets;
     let e = model.forward(x).reshape([n]);
+    assert_agrees_with_burn("", (&energy, &energy_only, &gs), e, &s);
+    for i in 0..n {
+        assert_eq!(gr[i], [-gs[i][0], -gs[i][1]]);
+    }
+}
+
+/// Asserts that a hand-written pass's energies (`ours.0`, and `ours.1` from its energy-only pass)
+/// and gradients (`ours.2`) agree with burn's energies `e` and their gradient with respect to `x`;
+/// `what` starts each message.
+fn assert_agrees_with_burn<const D: usize>(
+    what: &str,
+    ours: (&[f32], &[f32], &[[f32; 2]]),
+    e: Tensor<1>,
+    x: &Tensor<D>,
+) {
+    let (energy, energy_only, grad) = ours;
     let burn_energy = e.to_data().try_to_vec::<f32>().unwrap();
     let grads = e.sum().backward();
-    let burn_grad = s.grad(&grads).unwrap().into_data().try_to_vec::<f32>().unwrap();
-    for i in 0..n {
-        assert!(
-            close(energy[i], burn_energy[i]),
-            "energy {i}: {} vs {}",
-            energy[i],
-            burn_energy[i]
-        );
-        assert_eq!(energy[i], energy_only[i]);
+    let burn_grad = x.grad(&grads).unwrap().into_data().try_to_vec::<f32>().unwrap();
+    for (k, (&ours, &burn)) in energy.iter().zip(&burn_energy).enumerate() {
+        assert!(close(ours, burn), "{what}energy {k}: {ours} vs {burn}");
+        assert_eq!(ours, energy_only[k]);
+    }
+    for (i, g) in grad.iter().enumerate() {
         for a in 0..2 {
-            assert!(
-                close(gs[i][a], burn_grad[2 * i + a]),
-                "grad {i}.{a}: {} vs {}",
-                gs[i][a],
-                burn_grad[2 * i + a]
-            );
-            assert_eq!(gr[i][a], -gs[i][a]);
+            let burn = burn_grad[2 * i + a];
+            assert!(close(g[a], burn), "{what}grad {i}.{a}: {} vs {burn}", g[a]);
         }
     }
 }
@@ -139,28 +147,7 @@ fn shape_pass_agrees_with_burn_for(config: ShapeConfig) {
             }
         };
         let e = model.forward(features).reshape([n_sets]);
-        let burn_energy = e.to_data().try_to_vec::<f32>().unwrap();
-        let grads = e.sum().backward();
-        let burn_grad = x.grad(&grads).unwrap().into_data().try_to_vec::<f32>().unwrap();
-        for k in 0..n_sets {
-            assert!(
-                close(energy[k], burn_energy[k]),
-                "n={n_members} energy {k}: {} vs {}",
-                energy[k],
-                burn_energy[k]
-            );
-            assert_eq!(energy[k], energy_only[k]);
-        }
-        for (i, g) in grad.iter().enumerate() {
-            for a in 0..2 {
-                assert!(
-                    close(g[a], burn_grad[2 * i + a]),
-                    "n={n_members} grad {i}.{a}: {} vs {}",
-                    g[a],
-                    burn_grad[2 * i + a]
-                );
-            }
-        }
+        assert_agrees_with_burn(&format!("n={n_members} "), (&energy, &energy_only, &grad), e, &x);
     }
 }
 

@@ -11,7 +11,7 @@ use super::parse;
 use crate::concept::ConceptCard;
 use crate::error::Error;
 use crate::lexicon::{ConceptKind, Lexicon, LexiconEntry};
-use crate::program::{NounPhrase, Predicate, Quantifier, Span};
+use crate::program::{NounPhrase, Predicate, Program, Quantifier, Span};
 
 const CARDS: &[&str] = &[
     include_str!("../../../../scenes/concepts/behind.card.json"),
@@ -513,10 +513,9 @@ fn taught_concepts_parse_with_no_code_change() {
     );
 }
 
-#[test]
-fn spans_are_bytes_into_the_original_text() {
-    let text = "Put  the CAFÉ cube , to the Left of the blue ring.";
-    let program = parse(text, &shipped()).unwrap();
+/// The one predicate of `program` (parsed from `text`), a relation: its concept, the span of its
+/// words, its subject and its reference.
+fn one_relation<'p>(text: &str, program: &'p Program) -> (&'p str, Span, &'p NounPhrase, &'p NounPhrase) {
     let [
         Predicate::Relation {
             concept,
@@ -526,10 +525,18 @@ fn spans_are_bytes_into_the_original_text() {
         },
     ] = program.predicates.as_slice()
     else {
-        panic!("one relation expected: {program:?}")
+        panic!("one relation expected from {text:?}: {program:?}")
     };
+    (concept, *span, subject, reference)
+}
+
+#[test]
+fn spans_are_bytes_into_the_original_text() {
+    let text = "Put  the CAFÉ cube , to the Left of the blue ring.";
+    let program = parse(text, &shipped()).unwrap();
+    let (concept, span, subject, reference) = one_relation(text, &program);
     assert_eq!(concept, "left");
-    assert_eq!(slice(text, *span), "to the Left of");
+    assert_eq!(slice(text, span), "to the Left of");
     assert_eq!(subject.text, "the CAFÉ cube");
     assert_eq!(subject.color.as_deref(), Some("café"));
     assert_eq!(slice(text, reference.span), "the blue ring");
@@ -673,17 +680,7 @@ fn benchmark_shape_and_cliport_templates() {
         for bowl_color in COLORS {
             let text = format!("put the {color} blocks in a {bowl_color} bowl");
             let program = parse(&text, &lexicon).unwrap_or_else(|e| panic!("{text:?}: {e}"));
-            let [
-                Predicate::Relation {
-                    concept,
-                    subject,
-                    reference,
-                    ..
-                },
-            ] = program.predicates.as_slice()
-            else {
-                panic!("one relation expected from {text:?}: {program:?}")
-            };
+            let (concept, _, subject, reference) = one_relation(&text, &program);
             assert_eq!(concept, "inside");
             assert_phrase(subject, color, "blocks", Quantifier::All);
             assert_phrase(reference, bowl_color, "bowl", Quantifier::One);
