@@ -57,3 +57,18 @@ export function lowestCell(landscape) {
     landscape.y_range[0] + ((col + 0.5) * (landscape.y_range[1] - landscape.y_range[0])) / n,
   ];
 }
+
+/**
+ * Settles the landscape request `holder` has in flight (`holder.lsInFlight`) when `id` is its
+ * reply, cancellation or error: whether it was; if so, a request that came meanwhile
+ * (`holder.lsPending`) goes now through `request`.
+ */
+export function settleLandscape(holder, id, request) {
+  if (id !== holder.lsInFlight) return false;
+  holder.lsInFlight = null;
+  if (holder.lsPending) {
+    holder.lsPending = false;
+    request();
+  }
+  return true;
+}

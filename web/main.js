@@ -9,7 +9,7 @@ import { Replay, framesPerTick, verdictsOf, goalCenters, actionLines, termLabel 
 import { colorOf, css, textColorOn, heatColor, ROLE_COLORS } from './colors.js';
 import { buildTree, underline, byteSpanToChars, rolesOf, applySuggestion } from './tree.js';
 import { seriesOf, drawCurves, SERIES_COLORS } from './plot.js';
-import { heatmapPixels, descentArrows } from './landscape.js';
+import { heatmapPixels, descentArrows, settleLandscape } from './landscape.js';
 import { createTeachPanel } from './teach-panel.js';
 
 const $ = (id) => document.getElementById(id);
@@ -710,13 +710,7 @@ function requestLandscape() {
 }
 
 function landscapeSettled(id) {
-  if (id !== state.lsInFlight) return false;
-  state.lsInFlight = null;
-  if (state.lsPending) {
-    state.lsPending = false;
-    requestLandscape();
-  }
-  return true;
+  return settleLandscape(state, id, requestLandscape);
 }
 
 function onLandscape(msg) {

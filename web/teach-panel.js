@@ -7,6 +7,7 @@ import { randomLayout, mulberry32 } from './random-layout.js';
 import * as teach from './teach.js';
 import { colorOf, css, ROLE_COLORS } from './colors.js';
 import { drawCurves } from './plot.js';
+import { settleLandscape } from './landscape.js';
 
 const $ = (id) => document.getElementById(id);
 const SVG_NS = 'http://www.w3.org/2000/svg';
@@ -206,13 +207,7 @@ export function createTeachPanel(client, hooks) {
   }
 
   function landscapeSettled(id) {
-    if (id == null || id !== model.lsInFlight) return false;
-    model.lsInFlight = null;
-    if (model.lsPending) {
-      model.lsPending = false;
-      requestLandscape();
-    }
-    return true;
+    return id != null && settleLandscape(model, id, requestLandscape);
   }
 
   function toggleLandscape(name) {

@@ -19,9 +19,11 @@ fn refused(text: &str) -> Error {
     }
 }
 
-/// The field named by the error for `GOOD` with `from` replaced by `to`, which must be refused.
-fn field_refused(from: &str, to: &str) -> String {
-    field_of(&refused(&GOOD.replace(from, to)))
+/// The error for `GOOD` with `from` replaced by `to`, which must be refused naming `field`.
+fn refused_naming(from: &str, to: &str, field: &str) -> Error {
+    let err = refused(&GOOD.replace(from, to));
+    assert_eq!(field_of(&err), field, "{err}");
+    err
 }
 
 /// The field a field error names.
@@ -72,15 +74,13 @@ fn positions_are_read_to_the_last_bit() {
 
 #[test]
 fn unknown_version_is_refused() {
-    let err = refused(&GOOD.replace("\"version\": 1", "\"version\": 2"));
-    assert_eq!(field_of(&err), "version");
+    let err = refused_naming("\"version\": 1", "\"version\": 2", "version");
     assert!(err.to_string().contains("unknown version 2"), "{err}");
 }
 
 #[test]
 fn missing_id_names_the_object_index() {
-    let err = refused(&GOOD.replace("\"id\": \"o2\", ", ""));
-    assert_eq!(field_of(&err), "objects[1].id");
+    let err = refused_naming("\"id\": \"o2\", ", "", "objects[1].id");
     assert!(err.to_string().contains("missing"), "{err}");
 }
 
@@ -96,22 +96,25 @@ fn duplicate_id_names_both() {
 
 #[test]
 fn non_positive_size_names_the_axis_and_object() {
-    assert_eq!(
-        field_refused("[0.04, 0.04, 0.02]", "[0.04, -0.04, 0.02]"),
-        "objects[0] (id \"o1\").size[1]"
+    refused_naming(
+        "[0.04, 0.04, 0.02]",
+        "[0.04, -0.04, 0.02]",
+        "objects[0] (id \"o1\").size[1]",
     );
-    assert_eq!(
-        field_refused("[0.04, 0.04, 0.02]", "[0.0, 0.04, 0.02]"),
-        "objects[0] (id \"o1\").size[0]"
+    refused_naming(
+        "[0.04, 0.04, 0.02]",
+        "[0.0, 0.04, 0.02]",
+        "objects[0] (id \"o1\").size[0]",
     );
 }
 
 #[test]
 fn nan_and_non_numbers_are_refused() {
     // JSON has no NaN literal; a reader that let one through would see a string or null.
-    assert_eq!(
-        field_refused("[0.04, 0.04, 0.02]", "[\"NaN\", 0.04, 0.02]"),
-        "objects[0] (id \"o1\").size[0]"
+    refused_naming(
+        "[0.04, 0.04, 0.02]",
+        "[\"NaN\", 0.04, 0.02]",
+        "objects[0] (id \"o1\").size[0]",
     );
     let err = refused(&GOOD.replace("[0.40, -0.10, 0.01]", "[NaN, -0.10, 0.01]"));
     assert!(matches!(err, Error::Json { .. }), "{err:?}");
@@ -119,8 +122,11 @@ fn nan_and_non_numbers_are_refused() {
 
 #[test]
 fn position_outside_the_workspace_is_refused() {
-    let err = refused(&GOOD.replace("[0.40, -0.10, 0.01]", "[0.90, -0.10, 0.01]"));
-    assert_eq!(field_of(&err), "objects[0] (id \"o1\").position");
+    let err = refused_naming(
+        "[0.40, -0.10, 0.01]",
+        "[0.90, -0.10, 0.01]",
+        "objects[0] (id \"o1\").position",
+    );
     assert!(err.to_string().contains("outside the workspace"), "{err}");
 }
 
@@ -133,15 +139,9 @@ fn trailing_garbage_is_refused() {
 
 #[test]
 fn unknown_and_mistyped_fields_are_named() {
-    assert_eq!(
-        field_refused("\"yaw\": 0.0", "\"yaww\": 0.0"),
-        "objects[0] (id \"o1\").yaww"
-    );
-    assert_eq!(
-        field_refused("\"color\": \"red\"", "\"color\": 3"),
-        "objects[0] (id \"o1\").color"
-    );
-    assert_eq!(field_refused("\"y\": [-0.5, 0.5]", "\"y\": [0.5, -0.5]"), "workspace.y");
+    refused_naming("\"yaw\": 0.0", "\"yaww\": 0.0", "objects[0] (id \"o1\").yaww");
+    refused_naming("\"color\": \"red\"", "\"color\": 3", "objects[0] (id \"o1\").color");
+    refused_naming("\"y\": [-0.5, 0.5]", "\"y\": [0.5, -0.5]", "workspace.y");
 }
 
 #[test]

@@ -1,6 +1,6 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { normalize, heatmapPixels, descentArrows, lowestCell } from '../landscape.js';
+import { normalize, heatmapPixels, descentArrows, lowestCell, settleLandscape } from '../landscape.js';
 import { colorOf, heatColor, textColorOn } from '../colors.js';
 import { seriesOf, valueRange, polyline } from '../plot.js';
 
@@ -81,4 +81,13 @@ test('curves: a series per term plus the total, scaled into the box', () => {
   assert.deepEqual(pts, [[0, 0], [50, 50 / 3], [100, 100 / 3]]);
   assert.deepEqual(valueRange([{ values: [2, 2] }]), [1.5, 2.5]);
   assert.deepEqual(valueRange([]), [0, 1]);
+});
+
+test('a settled landscape sends the request that waited, once', () => {
+  const holder = { lsInFlight: 4, lsPending: true };
+  let sent = 0;
+  assert.equal(settleLandscape(holder, 3, () => sent++), false);
+  assert.deepEqual([holder.lsInFlight, holder.lsPending, sent], [4, true, 0]);
+  assert.equal(settleLandscape(holder, 4, () => sent++), true);
+  assert.deepEqual([holder.lsInFlight, holder.lsPending, sent], [null, false, 1]);
 });

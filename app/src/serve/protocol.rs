@@ -14,6 +14,29 @@ use super::teaching::ConceptSample;
 
 pub use super::limits::MAX_MESSAGE_BYTES;
 
+/// A `concept_landscape` request's fields but its id.
+#[derive(Debug, Clone, Deserialize)]
+pub struct ConceptLandscapeRequest {
+    /// The concept.
+    pub name: String,
+    /// A version-1 scene.
+    pub scene: Value,
+    /// Subject ids (relations).
+    #[serde(default)]
+    pub subjects: Vec<String>,
+    /// Reference ids (relations).
+    #[serde(default)]
+    pub references: Vec<String>,
+    /// Member ids (shapes).
+    #[serde(default)]
+    pub members: Vec<String>,
+    /// The object moved over the grid.
+    pub object: String,
+    /// Cells per axis (default 64).
+    #[serde(default)]
+    pub cells: Option<usize>,
+}
+
 /// What the page sends.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case")]
@@ -163,24 +186,9 @@ pub enum ClientMsg {
     ConceptLandscape {
         /// Request id.
         id: u64,
-        /// The concept.
-        name: String,
-        /// A version-1 scene.
-        scene: Value,
-        /// Subject ids (relations).
-        #[serde(default)]
-        subjects: Vec<String>,
-        /// Reference ids (relations).
-        #[serde(default)]
-        references: Vec<String>,
-        /// Member ids (shapes).
-        #[serde(default)]
-        members: Vec<String>,
-        /// The object moved over the grid.
-        object: String,
-        /// Cells per axis (default 64).
-        #[serde(default)]
-        cells: Option<usize>,
+        /// What it asks for.
+        #[serde(flatten)]
+        request: ConceptLandscapeRequest,
     },
     /// The plan of an instruction as a Rerun recording (planned again with the same settings).
     RecordPlan {

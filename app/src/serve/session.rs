@@ -16,7 +16,9 @@ use tokio::sync::mpsc;
 
 use super::jobs::{Slots, off_runtime};
 use super::planning::{self, Settings};
-use super::protocol::{ClientMsg, ErrorBody, MAX_MESSAGE_BYTES, PhraseGrounding, ServerMsg, TeachInfo, TermInfo};
+use super::protocol::{
+    ClientMsg, ConceptLandscapeRequest, ErrorBody, MAX_MESSAGE_BYTES, PhraseGrounding, ServerMsg, TeachInfo, TermInfo,
+};
 use super::state::AppState;
 use super::{limits, scenes, teaching};
 
@@ -304,27 +306,7 @@ impl Session {
                 self.concept_samples(id, name, count.unwrap_or(8), n_members.unwrap_or(4), seed)
                     .await
             }
-            ClientMsg::ConceptLandscape {
-                id,
-                name,
-                scene,
-                subjects,
-                references,
-                members,
-                object,
-                cells,
-            } => {
-                let request = ConceptLandscapeRequest {
-                    name,
-                    scene,
-                    subjects,
-                    references,
-                    members,
-                    object,
-                    cells: cells.unwrap_or(DEFAULT_CELLS),
-                };
-                self.concept_landscape(id, request).await
-            }
+            ClientMsg::ConceptLandscape { id, request } => self.concept_landscape(id, request).await,
             ClientMsg::RecordPlan { id, text, settings } => {
                 self.record_plan(id, text, settings.unwrap_or_default()).await
             }
@@ -525,7 +507,7 @@ impl Session {
         let query = srem_core::LandscapeQuery {
             object_idx,
             term_idx: Some(0),
-            n_cells: request.cells,
+            n_cells: request.cells.unwrap_or(DEFAULT_CELLS),
         };
         let centers = scene.centers();
         self.spawn_landscape(id, Arc::new(scene), centers, goal, library, query, request.object, None);
@@ -823,17 +805,6 @@ impl Generation {
 enum TellPlace {
     Yes,
     No,
-}
-
-/// A `concept_landscape` request's fields.
-struct ConceptLandscapeRequest {
-    name: String,
-    scene: Value,
-    subjects: Vec<String>,
-    references: Vec<String>,
-    members: Vec<String>,
-    object: String,
-    cells: usize,
 }
 
 /// A background job's reply: its message when it finished, `cancelled` when a newer request

@@ -59,27 +59,18 @@ impl ExampleSet {
                 ));
             }
         }
-        match root.get("version") {
-            Some(v) if v.as_u64() == Some(1) => {}
-            Some(v) => {
-                return Err(Error::field(
-                    WHAT,
-                    "version",
-                    format!("unknown version {v}, expected 1"),
-                ));
-            }
-            None => return Err(Error::field(WHAT, "version", "missing")),
+        let required = |key: &str| root.get(key).ok_or_else(|| Error::field(WHAT, key, "missing"));
+        let version = required("version")?;
+        if version.as_u64() != Some(1) {
+            let message = format!("unknown version {version}, expected 1");
+            return Err(Error::field(WHAT, "version", message));
         }
-        let concept = match root.get("concept") {
-            Some(Value::String(s)) if is_concept_name(s) => s.clone(),
-            Some(v) => {
-                return Err(Error::field(
-                    WHAT,
-                    "concept",
-                    format!("expected a name of lowercase letters, digits, '-' or '_', got {v}"),
-                ));
+        let concept = match required("concept")? {
+            Value::String(s) if is_concept_name(s) => s.clone(),
+            v => {
+                let message = format!("expected a name of lowercase letters, digits, '-' or '_', got {v}");
+                return Err(Error::field(WHAT, "concept", message));
             }
-            None => return Err(Error::field(WHAT, "concept", "missing")),
         };
         let kind = match root.get("kind").and_then(Value::as_str) {
             Some("relation") => ConceptKind::Relation,
