@@ -7,10 +7,12 @@ use std::sync::Arc;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use srem_core::{
-    BoxPair, Calibration, Concept, ConceptCard, ConceptEnergy, ConceptKind, EbmPlanner, FrameSink, Goal, Layout,
-    Library, LiveFrame, NoFrames, Object, RelationEnergy, SampleResult, SamplerSettings, Scene, ShapeEnergy, Term,
-    TermModel, TrainingFigures, Workspace, moved_objects, plan_actions, sample, sample_watched,
+    BoxPair, Concept, ConceptCard, ConceptEnergy, ConceptKind, EbmPlanner, FrameSink, Goal, Layout, Library, LiveFrame,
+    NoFrames, Object, RelationEnergy, SampleResult, SamplerSettings, Scene, ShapeEnergy, Term, TermModel, Workspace,
+    moved_objects, plan_actions, sample, sample_watched,
 };
+
+use crate::energies::{Pull, calibrated, card, red_box};
 
 const MARGIN_M: f64 = 0.01;
 const STIFFNESS: f64 = 100.0;
@@ -60,38 +62,10 @@ impl RelationEnergy for HingeRelation {
     }
 }
 
-/// Subject centre on the reference centre: E = k · |s − r|².
-struct Concentric;
-
-impl RelationEnergy for Concentric {
-    fn energy(&self, pairs: &[BoxPair], energy: &mut [f32]) {
-        let mut gs = vec![[0.0; 2]; pairs.len()];
-        let mut gr = vec![[0.0; 2]; pairs.len()];
-        self.energy_and_grad(pairs, energy, &mut gs, &mut gr);
-    }
-
-    fn energy_and_grad(&self, pairs: &[BoxPair], energy: &mut [f32], gs: &mut [[f32; 2]], gr: &mut [[f32; 2]]) {
-        for (k, p) in pairs.iter().enumerate() {
-            let d = [
-                p.subject_center[0] - p.reference_center[0],
-                p.subject_center[1] - p.reference_center[1],
-            ];
-            energy[k] = STIFFNESS as f32 * (d[0] * d[0] + d[1] * d[1]);
-            gs[k] = [2.0 * STIFFNESS as f32 * d[0], 2.0 * STIFFNESS as f32 * d[1]];
-            gr[k] = [-gs[k][0], -gs[k][1]];
-        }
-    }
-}
-
 /// Members on one line of constant world x: E = k · variance of their x.
 struct Row;
 
 impl ShapeEnergy for Row {
-    fn energy(&self, centers: &[[f32; 2]], n_members: usize, energy: &mut [f32]) {
-        let mut grad = vec![[0.0; 2]; centers.len()];
-        self.energy_and_grad(centers, n_members, energy, &mut grad);
-    }
-
     fn energy_and_grad(&self, centers: &[[f32; 2]], n_members: usize, energy: &mut [f32], grad: &mut [[f32; 2]]) {
         for (set, e) in energy.iter_mut().enumerate() {
             let members = &centers[set * n_members..(set + 1) * n_members];
@@ -129,7 +103,11 @@ fn behind() -> TermModel {
 
 fn inside() -> TermModel {
     TermModel {
-        energy: ConceptEnergy::Relation(Arc::new(Concentric)),
+        energy: ConceptEnergy::Relation(Arc::new(Pull {
+            // Subject centre on the reference centre.
+            offset_m: [0.0; 2],
+            stiffness: STIFFNESS as f32,
+        })),
         threshold: (STIFFNESS * 0.005f64.powi(2)) as f32,
         allows_overlap: true,
         floor: None,
@@ -146,15 +124,7 @@ fn row() -> TermModel {
 }
 
 fn cube(id: &str, x: f64, y: f64) -> Object {
-    Object {
-        id: id.into(),
-        category: "cube".into(),
-        color: "red".into(),
-        rgb: None,
-        size: [0.04, 0.04, 0.02],
-        position: [x, y, 0.01],
-        yaw: 0.0,
-    }
+    red_box(id, x, y, [0.04, 0.04, 0.02])
 }
 
 fn scene(objects: Vec<Object>) -> Scene {
@@ -165,6 +135,15 @@ fn scene(objects: Vec<Object>) -> Scene {
     };
     assert!(scene.validate().is_ok());
     scene
+}
+
+/// Cubes a, b, c and d at `centers_m`.
+fn four_cubes(centers_m: [[f64; 2]; 4]) -> Scene {
+    let objects = ["a", "b", "c", "d"]
+        .iter()
+        .zip(centers_m)
+        .map(|(id, [x, y])| cube(id, x, y));
+    scene(objects.collect())
 }
 
 fn relation(concept: &str, subjects: &[usize], references: &[usize]) -> Term {
@@ -190,12 +169,7 @@ fn overlaps(scene: &Scene, layout: &Layout, i: usize, j: usize) -> bool {
 }
 
 fn comp_scene() -> Scene {
-    scene(vec![
-        cube("a", 0.5, 0.2),
-        cube("b", 0.5, 0.0),
-        cube("c", 0.4, -0.2),
-        cube("d", 0.6, 0.3),
-    ])
+    four_cubes([[0.5, 0.2], [0.5, 0.0], [0.4, -0.2], [0.6, 0.3]])
 }
 
 #[test]
@@ -420,12 +394,7 @@ fn a_concept_that_allows_overlap_may_overlap_its_reference_only() {
 
 #[test]
 fn shapes_are_sampled_over_their_member_set() {
-    let scene = scene(vec![
-        cube("a", 0.3, -0.3),
-        cube("b", 0.5, 0.0),
-        cube("c", 0.7, 0.3),
-        cube("d", 0.4, 0.4),
-    ]);
+    let scene = four_cubes([[0.3, -0.3], [0.5, 0.0], [0.7, 0.3], [0.4, 0.4]]);
     let goal = Goal::new(vec![Term::Shape {
         concept: "row".into(),
         members: vec![0, 1, 2],
@@ -441,12 +410,7 @@ fn shapes_are_sampled_over_their_member_set() {
 #[test]
 fn objects_that_already_hold_are_not_moved() {
     // a is already left of b; c is not left of d. Both are subjects, only c must move.
-    let scene = scene(vec![
-        cube("a", 0.5, -0.3),
-        cube("b", 0.5, 0.0),
-        cube("c", 0.6, 0.4),
-        cube("d", 0.6, 0.2),
-    ]);
+    let scene = four_cubes([[0.5, -0.3], [0.5, 0.0], [0.6, 0.4], [0.6, 0.2]]);
     let goal = Goal::new(vec![relation("left", &[0], &[1]), relation("left", &[2], &[3])]);
     let result = run(&scene, &goal, &[left(), left()], 10);
     assert!(result.all_satisfied());
@@ -469,6 +433,14 @@ fn mismatched_models_are_refused() {
         ..settings
     };
     assert!(sample(&scene, &goal, &[left()], &no_rounds, &mut no_rounds.rng()).is_err());
+}
+
+/// The actions from `scene` to the layout with `centers_m`, checked by `check_actions`.
+fn checked_actions(scene: &Scene, centers_m: Vec<[f64; 2]>) -> Vec<srem_core::PickPlace> {
+    let layout = Layout { centers: centers_m };
+    let actions = plan_actions(scene, &layout).expect("actions");
+    check_actions(scene, &layout, &actions);
+    actions
 }
 
 /// Replays actions and checks that every place target is free of objects that have yet to move.
@@ -502,44 +474,27 @@ fn check_actions(scene: &Scene, layout: &Layout, actions: &[srem_core::PickPlace
 #[test]
 fn a_swap_needs_a_temporary_place() {
     let scene = scene(vec![cube("a", 0.4, 0.0), cube("b", 0.6, 0.0), cube("c", 0.5, 0.3)]);
-    let layout = Layout {
-        centers: vec![[0.6, 0.0], [0.4, 0.0], [0.5, 0.3]],
-    };
-    let actions = plan_actions(&scene, &layout).expect("actions");
+    let actions = checked_actions(&scene, vec![[0.6, 0.0], [0.4, 0.0], [0.5, 0.3]]);
     assert_eq!(actions.len(), 3, "{actions:?}");
     assert_eq!(actions.iter().filter(|a| a.temporary).count(), 1);
-    check_actions(&scene, &layout, &actions);
 }
 
 #[test]
 fn a_chain_of_moves_is_ordered_without_temporary_places() {
     // a goes where b is, b where c is, c to free space: c, then b, then a.
-    let scene = scene(vec![
-        cube("a", 0.3, 0.0),
-        cube("b", 0.45, 0.0),
-        cube("c", 0.6, 0.0),
-        cube("d", 0.3, 0.3),
-    ]);
-    let layout = Layout {
-        centers: vec![[0.45, 0.0], [0.6, 0.0], [0.6, -0.3], [0.3, 0.3]],
-    };
-    let actions = plan_actions(&scene, &layout).expect("actions");
+    let scene = four_cubes([[0.3, 0.0], [0.45, 0.0], [0.6, 0.0], [0.3, 0.3]]);
+    let actions = checked_actions(&scene, vec![[0.45, 0.0], [0.6, 0.0], [0.6, -0.3], [0.3, 0.3]]);
     let order: Vec<&str> = actions.iter().map(|a| a.pick.as_str()).collect();
     assert_eq!(order, ["c", "b", "a"]);
     assert!(actions.iter().all(|a| !a.temporary));
-    check_actions(&scene, &layout, &actions);
 }
 
 #[test]
 fn a_three_cycle_is_broken_once() {
     let scene = scene(vec![cube("a", 0.3, 0.0), cube("b", 0.45, 0.0), cube("c", 0.6, 0.0)]);
-    let layout = Layout {
-        centers: vec![[0.45, 0.0], [0.6, 0.0], [0.3, 0.0]],
-    };
-    let actions = plan_actions(&scene, &layout).expect("actions");
+    let actions = checked_actions(&scene, vec![[0.45, 0.0], [0.6, 0.0], [0.3, 0.0]]);
     assert_eq!(actions.len(), 4);
     assert_eq!(actions.iter().filter(|a| a.temporary).count(), 1);
-    check_actions(&scene, &layout, &actions);
 }
 
 #[test]
@@ -551,8 +506,7 @@ fn sampled_layouts_give_valid_actions() {
         relation("behind", &[3], &[1]),
     ]);
     let result = run(&scene, &goal, &[left(), right(), behind()], 11);
-    let actions = plan_actions(&scene, &result.layout).expect("actions");
-    check_actions(&scene, &result.layout, &actions);
+    let actions = checked_actions(&scene, result.layout.centers.clone());
     let json = serde_json::to_value(&actions[0]).expect("json");
     assert!(json.get("pick").is_some() && json["place"]["position"].as_array().is_some_and(|p| p.len() == 3));
     assert!(json.get("temporary").is_none(), "temporary appears only when true");
@@ -587,22 +541,27 @@ fn a_frame_sink_sees_the_leading_chain_while_it_runs_and_changes_nothing() {
         ..SamplerSettings::default()
     };
     let plain = sample(&scene, &goal, &models, &settings, &mut settings.rng()).expect("sample");
-    let mut sink = EveryNth {
-        every: 1,
-        offered: 0,
-        frames: Vec::new(),
+    // The sampler's result with every `every`-th frame taken, and the sink that took them.
+    let watch = |every| {
+        let mut sink = EveryNth {
+            every,
+            offered: 0,
+            frames: Vec::new(),
+        };
+        let result = sample_watched(
+            &scene,
+            &goal,
+            &models,
+            &settings,
+            &mut settings.rng(),
+            &|| false,
+            &mut sink,
+        )
+        .expect("sample")
+        .expect("not stopped");
+        (result, sink)
     };
-    let watched = sample_watched(
-        &scene,
-        &goal,
-        &models,
-        &settings,
-        &mut settings.rng(),
-        &|| false,
-        &mut sink,
-    )
-    .expect("sample")
-    .expect("not stopped");
+    let (watched, sink) = watch(1);
     assert_eq!(watched, plain, "watching does not change the result");
     assert_eq!(
         sink.offered % settings.n_steps,
@@ -630,45 +589,18 @@ fn a_frame_sink_sees_the_leading_chain_while_it_runs_and_changes_nothing() {
     );
 
     // A sink that takes a frame now and then gets only those.
-    let mut sparse = EveryNth {
-        every: 7,
-        offered: 0,
-        frames: Vec::new(),
-    };
-    sample_watched(
-        &scene,
-        &goal,
-        &models,
-        &settings,
-        &mut settings.rng(),
-        &|| false,
-        &mut sparse,
-    )
-    .expect("sample");
+    let (_, sparse) = watch(7);
     assert_eq!(sparse.frames.len(), sparse.offered.div_ceil(7));
 }
 
 /// A one-concept library of the test "left of", calibrated so its floor is in play.
 fn left_library() -> Library {
     let model = left();
+    let threshold = f64::from(model.threshold);
     let card = ConceptCard {
-        name: "left".into(),
-        kind: ConceptKind::Relation,
-        words: vec!["left of".into()],
-        examples_digest: None,
-        threshold: Some(model.threshold),
         allows_overlap: Some(false),
-        weights: None,
-        training: Some(TrainingFigures {
-            calibration: Some(Calibration {
-                rule: "test".into(),
-                positive_p50: 0.1 * f64::from(model.threshold),
-                positive_p99: f64::from(model.threshold),
-                random_p10: 1.0,
-                random_p50: 2.0,
-            }),
-            ..TrainingFigures::default()
-        }),
+        training: Some(calibrated(0.1 * threshold, threshold)),
+        ..card("left", ConceptKind::Relation, &["left of"], model.threshold)
     };
     Library::new(vec![Concept {
         card,

@@ -9,31 +9,17 @@ use srem_core::{
     Term, TermModel, Workspace,
 };
 
-/// Sum of squared distances from the mean; counts the sets it is asked for.
+use crate::energies::Spread;
+
+/// `Spread`, counting the sets it is asked for.
 struct CountingCluster {
     sets: Arc<AtomicUsize>,
 }
 
 impl ShapeEnergy for CountingCluster {
-    fn energy(&self, centers: &[[f32; 2]], n: usize, energy: &mut [f32]) {
-        let mut g = vec![[0.0; 2]; centers.len()];
-        self.energy_and_grad(centers, n, energy, &mut g);
-    }
     fn energy_and_grad(&self, centers: &[[f32; 2]], n: usize, energy: &mut [f32], grad: &mut [[f32; 2]]) {
         self.sets.fetch_add(energy.len(), Ordering::SeqCst);
-        for (set, e) in energy.iter_mut().enumerate() {
-            let c = &centers[set * n..(set + 1) * n];
-            let mean = c
-                .iter()
-                .fold([0.0, 0.0], |m, p| [m[0] + p[0] / n as f32, m[1] + p[1] / n as f32]);
-            *e = c
-                .iter()
-                .map(|p| (p[0] - mean[0]).powi(2) + (p[1] - mean[1]).powi(2))
-                .sum();
-            for (k, p) in c.iter().enumerate() {
-                grad[set * n + k] = [2.0 * (p[0] - mean[0]), 2.0 * (p[1] - mean[1])];
-            }
-        }
+        Spread.energy_and_grad(centers, n, energy, grad);
     }
 }
 
@@ -72,19 +58,29 @@ fn shape_goal(n: usize) -> Goal {
     }])
 }
 
+/// Samples a cluster of `n` objects with `CountingCluster` counting into `sets`.
+fn sample_cluster(
+    n: usize,
+    sets: &Arc<AtomicUsize>,
+    settings: &SamplerSettings,
+    should_stop: &dyn Fn() -> bool,
+) -> srem_core::Result<Option<srem_core::SampleResult>> {
+    srem_core::sample_until(
+        &scene(n),
+        &shape_goal(n),
+        &[model(sets)],
+        settings,
+        &mut settings.rng(),
+        should_stop,
+    )
+}
+
 #[test]
 fn a_problem_over_a_limit_is_an_error_naming_it() {
     let sets = Arc::new(AtomicUsize::new(0));
     let settings = SamplerSettings::default();
     let n = MAX_SHAPE_MEMBERS + 1;
-    let err = srem_core::sample(
-        &scene(n),
-        &shape_goal(n),
-        &[model(&sets)],
-        &settings,
-        &mut settings.rng(),
-    )
-    .expect_err("too many members");
+    let err = sample_cluster(n, &sets, &settings, &|| false).expect_err("too many members");
     assert!(
         matches!(err, Error::Limit { name: "MAX_SHAPE_MEMBERS", value, .. } if value == n),
         "{err}"
@@ -126,15 +122,7 @@ fn a_stop_is_seen_within_one_langevin_step() {
     let counter = sets.clone();
     // Stop as soon as the energy has been asked for anything: the step in progress ends there.
     let stop = move || counter.load(Ordering::SeqCst) > 0;
-    let result = srem_core::sample_until(
-        &scene(n),
-        &shape_goal(n),
-        &[model(&sets)],
-        &settings,
-        &mut settings.rng(),
-        &stop,
-    )
-    .expect("valid");
+    let result = sample_cluster(n, &sets, &settings, &stop).expect("valid");
     assert!(result.is_none(), "stopped");
     let evaluated = sets.load(Ordering::SeqCst);
     assert!(

@@ -15,9 +15,11 @@ use http_body_util::BodyExt as _;
 use serde_json::{Value, json};
 use srem::serve::state::ServeConfig;
 use srem::serve::{assets, router};
-use srem_core::{BoxPair, Concept, ConceptCard, ConceptEnergy, ConceptKind, Library, RelationEnergy, ShapeEnergy};
+use srem_core::{BoxPair, Concept, ConceptEnergy, ConceptKind, Library, RelationEnergy};
 use tokio_tungstenite::tungstenite::Message;
 use tower::ServiceExt as _;
+
+use crate::energies::{Spread, card};
 
 fn repo_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -30,10 +32,6 @@ fn repo_root() -> PathBuf {
 struct LeftOf;
 
 impl RelationEnergy for LeftOf {
-    fn energy(&self, pairs: &[BoxPair], energy: &mut [f32]) {
-        let (mut gs, mut gr) = (vec![[0.0; 2]; pairs.len()], vec![[0.0; 2]; pairs.len()]);
-        self.energy_and_grad(pairs, energy, &mut gs, &mut gr);
-    }
     fn energy_and_grad(&self, pairs: &[BoxPair], energy: &mut [f32], gs: &mut [[f32; 2]], gr: &mut [[f32; 2]]) {
         for (k, p) in pairs.iter().enumerate() {
             let gap = (p.subject_center[1] + 0.5 * p.subject_size[1])
@@ -49,51 +47,15 @@ impl RelationEnergy for LeftOf {
     }
 }
 
-/// Sum of squared distances of members from their mean.
-struct Cluster;
-
-impl ShapeEnergy for Cluster {
-    fn energy(&self, centers: &[[f32; 2]], n: usize, energy: &mut [f32]) {
-        let mut g = vec![[0.0; 2]; centers.len()];
-        self.energy_and_grad(centers, n, energy, &mut g);
-    }
-    fn energy_and_grad(&self, centers: &[[f32; 2]], n: usize, energy: &mut [f32], grad: &mut [[f32; 2]]) {
-        for (set, e) in energy.iter_mut().enumerate() {
-            let c = &centers[set * n..(set + 1) * n];
-            let mean = [
-                c.iter().map(|p| p[0]).sum::<f32>() / n as f32,
-                c.iter().map(|p| p[1]).sum::<f32>() / n as f32,
-            ];
-            *e = c
-                .iter()
-                .map(|p| (p[0] - mean[0]).powi(2) + (p[1] - mean[1]).powi(2))
-                .sum();
-            for (k, p) in c.iter().enumerate() {
-                grad[set * n + k] = [2.0 * (p[0] - mean[0]), 2.0 * (p[1] - mean[1])];
-            }
-        }
-    }
-}
-
 pub(crate) fn test_library() -> Library {
-    let card = |name: &str, kind, words: &[&str]| ConceptCard {
-        name: name.into(),
-        kind,
-        words: words.iter().map(|w| w.to_string()).collect(),
-        examples_digest: None,
-        threshold: Some(0.5),
-        allows_overlap: None,
-        weights: None,
-        training: None,
-    };
     Library::new(vec![
         Concept {
-            card: card("left", ConceptKind::Relation, &["left of", "to the left of"]),
+            card: card("left", ConceptKind::Relation, &["left of", "to the left of"], 0.5),
             energy: Some(ConceptEnergy::Relation(Arc::new(LeftOf))),
         },
         Concept {
-            card: card("cluster", ConceptKind::Shape, &["cluster", "a cluster"]),
-            energy: Some(ConceptEnergy::Shape(Arc::new(Cluster))),
+            card: card("cluster", ConceptKind::Shape, &["cluster", "a cluster"], 0.5),
+            energy: Some(ConceptEnergy::Shape(Arc::new(Spread))),
         },
     ])
     .expect("test library")
@@ -238,6 +200,13 @@ impl Client {
         }
     }
 
+    /// Sets the tab's scene to `three_cubes` (request 1) and waits for the server to take it.
+    pub(crate) async fn set_three_cubes(&mut self) {
+        self.send(json!({ "type": "set_scene", "id": 1, "scene": three_cubes() }))
+            .await;
+        self.recv_for(1, &["scene"]).await;
+    }
+
     /// The next message of type `kind` for request `id`, skipping others.
     pub(crate) async fn recv_for(&mut self, id: u64, kinds: &[&str]) -> Value {
         loop {
@@ -338,6 +307,19 @@ async fn scenes_are_saved_opened_and_listed_by_checked_names_only() {
     assert_eq!(client.recv_for(8, &["saved", "error"]).await["type"], "error");
 }
 
+/// The names of the concepts in a `concepts` reply.
+fn concept_names(reply: &Value) -> Vec<Value> {
+    let concepts = reply["concepts"].as_array().expect("concepts");
+    concepts.iter().map(|c| c["name"].clone()).collect()
+}
+
+/// Five examples of the novel concept "near", drawn with `seed`, as the JSON a tab sends.
+pub(crate) fn near_examples(seed: u64) -> Value {
+    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(seed);
+    let set = srem_eval::novel_example_set(srem_eval::NovelConcept::Near, 5, &mut rng).expect("examples");
+    serde_json::from_str(&set.to_json()).expect("json")
+}
+
 /// A scene of three cubes for the planning tests.
 pub(crate) fn three_cubes() -> Value {
     let cube = |id: &str, color: &str, y: f64| json!({ "id": id, "category": "cube", "color": color, "size": [0.04, 0.04, 0.04], "position": [0.5, y, 0.02], "yaw": 0.0 });
@@ -349,10 +331,7 @@ pub(crate) fn three_cubes() -> Value {
 async fn parse_reports_groundings_and_error_spans() {
     let addr = start(config(temp_dir("parse"))).await;
     let (mut client, _) = Client::connect(addr).await;
-    client
-        .send(json!({ "type": "set_scene", "id": 1, "scene": three_cubes() }))
-        .await;
-    client.recv_for(1, &["scene"]).await;
+    client.set_three_cubes().await;
     client
         .send(json!({ "type": "parse", "id": 2, "text": "put the red cube left of the blue cube" }))
         .await;
@@ -387,10 +366,7 @@ async fn parse_reports_groundings_and_error_spans() {
 async fn a_plan_streams_every_frame_and_a_newer_plan_cancels_it() {
     let addr = start(config(temp_dir("plan"))).await;
     let (mut client, _) = Client::connect(addr).await;
-    client
-        .send(json!({ "type": "set_scene", "id": 1, "scene": three_cubes() }))
-        .await;
-    client.recv_for(1, &["scene"]).await;
+    client.set_three_cubes().await;
     let settings = json!({ "steps": 60, "chains": 3, "noise": 0.005, "step_size": 0.03, "seed": 3 });
     let text = "put the red cube left of the blue cube";
     client
@@ -493,9 +469,7 @@ async fn landscapes_follow_given_centres_and_tabs_keep_their_own_scenes() {
     let addr = start(config(temp_dir("landscape"))).await;
     let (mut a, _) = Client::connect(addr).await;
     let (mut b, welcome_b) = Client::connect(addr).await;
-    a.send(json!({ "type": "set_scene", "id": 1, "scene": three_cubes() }))
-        .await;
-    a.recv_for(1, &["scene"]).await;
+    a.set_three_cubes().await;
     let text = "put the red cube left of the blue cube";
     a.send(json!({ "type": "landscape", "id": 2, "text": text, "object": "r", "term": 0, "cells": 16 }))
         .await;
@@ -571,14 +545,9 @@ async fn a_concept_is_taught_used_at_once_renamed_and_removed_and_a_cancelled_ru
         dir.display().to_string(),
         "the page shows the scenes folder"
     );
-    client
-        .send(json!({ "type": "set_scene", "id": 1, "scene": three_cubes() }))
-        .await;
-    client.recv_for(1, &["scene"]).await;
+    client.set_three_cubes().await;
 
-    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(1);
-    let set = srem_eval::novel_example_set(srem_eval::NovelConcept::Near, 5, &mut rng).expect("examples");
-    let examples: Value = serde_json::from_str(&set.to_json()).expect("json");
+    let examples = near_examples(1);
     client
         .send(json!({ "type": "train", "id": 2, "examples": examples, "steps": 30 }))
         .await;
@@ -606,14 +575,7 @@ async fn a_concept_is_taught_used_at_once_renamed_and_removed_and_a_cancelled_ru
     assert_eq!(trained["concept"]["name"], "near");
     // Another tab's concept list follows.
     let told = other_tab.recv_for(0, &["concepts"]).await;
-    assert!(
-        told["concepts"]
-            .as_array()
-            .expect("concepts")
-            .iter()
-            .any(|c| c["name"] == "near"),
-        "{told}"
-    );
+    assert!(concept_names(&told).contains(&json!("near")), "{told}");
     for file in ["near.card.json", "near.net", "near.examples.json", "left.card.json"] {
         assert!(library.join(file).is_file(), "{file}");
     }
@@ -695,26 +657,14 @@ async fn a_concept_is_taught_used_at_once_renamed_and_removed_and_a_cancelled_ru
     assert_eq!(snapshot(&library), before, "the library is exactly as it was");
     client.send(json!({ "type": "list_concepts", "id": 14 })).await;
     let listed = client.recv_for(14, &["concepts"]).await;
-    assert!(
-        !listed["concepts"]
-            .as_array()
-            .expect("concepts")
-            .iter()
-            .any(|c| c["name"] == "near4"),
-        "{listed}"
-    );
+    assert!(!concept_names(&listed).contains(&json!("near4")), "{listed}");
 
     // Rename, then remove.
     client
         .send(json!({ "type": "rename_concept", "id": 8, "name": "near", "new_name": "close", "words": ["close by"] }))
         .await;
     let renamed = client.recv_for(8, &["concepts", "error"]).await;
-    let names: Vec<_> = renamed["concepts"]
-        .as_array()
-        .expect("concepts")
-        .iter()
-        .map(|c| c["name"].clone())
-        .collect();
+    let names = concept_names(&renamed);
     assert!(
         names.contains(&json!("close")) && !names.contains(&json!("near")),
         "{renamed}"
@@ -723,14 +673,7 @@ async fn a_concept_is_taught_used_at_once_renamed_and_removed_and_a_cancelled_ru
         .send(json!({ "type": "remove_concept", "id": 9, "name": "close" }))
         .await;
     let removed = client.recv_for(9, &["concepts", "error"]).await;
-    assert!(
-        !removed["concepts"]
-            .as_array()
-            .expect("concepts")
-            .iter()
-            .any(|c| c["name"] == "close"),
-        "{removed}"
-    );
+    assert!(!concept_names(&removed).contains(&json!("close")), "{removed}");
     client
         .send(json!({ "type": "remove_concept", "id": 10, "name": "close" }))
         .await;

@@ -8,11 +8,13 @@ use std::time::{Duration, Instant};
 use serde_json::{Value, json};
 use srem::serve::guard;
 use srem::serve::state::ServeConfig;
-use srem_core::{BoxPair, Concept, ConceptCard, ConceptEnergy, ConceptKind, Library, RelationEnergy};
+use srem::serve::stress::grid_of_cubes;
+use srem_core::{BoxPair, Concept, ConceptEnergy, ConceptKind, Library, RelationEnergy};
 use tokio::io::{AsyncReadExt as _, AsyncWriteExt as _};
 use tokio_tungstenite::tungstenite::client::IntoClientRequest as _;
 
-use crate::server::{Client, config, start, temp_dir, three_cubes};
+use crate::energies::card;
+use crate::server::{Client, config, near_examples, start, temp_dir};
 
 /// Status of a WebSocket upgrade to `url` with these extra headers: 101 when it went through.
 async fn upgrade_status(url: &str, headers: &[(&'static str, &str)]) -> u16 {
@@ -106,20 +108,11 @@ async fn an_upgrade_from_another_site_is_refused_and_one_from_the_page_succeeds(
     assert_eq!(http(addr, "GET /api/health?token=s3cret-token HTTP/1.1").await.0, 200);
 }
 
-/// A scene of `n` cubes: a red one, a blue one and `n - 2` green ones, on a grid.
-fn cubes(n: usize) -> Value {
-    let objects: Vec<Value> = (0..n)
-        .map(|i| {
-            let (id, color) = match i {
-                0 => ("r".to_string(), "red"),
-                1 => ("b".to_string(), "blue"),
-                _ => (format!("g{i}"), "green"),
-            };
-            let (x, y) = (0.27 + 0.06 * (i / 16) as f64, -0.45 + 0.06 * (i % 16) as f64);
-            json!({ "id": id, "category": "cube", "color": color, "size": [0.03, 0.03, 0.03], "position": [x, y, 0.015], "yaw": 0.0 })
-        })
-        .collect();
-    json!({ "version": 1, "workspace": { "x": [0.25, 0.75], "y": [-0.5, 0.5] }, "objects": objects })
+/// The test server's config with a library folder of its own, both named after `tag`.
+fn config_with_library(tag: &str) -> ServeConfig {
+    let mut cfg = config(temp_dir(tag));
+    cfg.library_dir = Some(temp_dir(&format!("{tag}-library")));
+    cfg
 }
 
 fn message(reply: &Value) -> &str {
@@ -128,19 +121,17 @@ fn message(reply: &Value) -> &str {
 
 #[tokio::test]
 async fn requests_over_the_caps_get_errors_naming_the_limit() {
-    let mut cfg = config(temp_dir("caps"));
-    cfg.library_dir = Some(temp_dir("caps-library"));
-    let addr = start(cfg).await;
+    let addr = start(config_with_library("caps")).await;
     let (mut client, _) = Client::connect(addr).await;
 
     // 10,000 objects are over the message size; 65 are over the scene cap, by set or by save.
     client
-        .send(json!({ "type": "set_scene", "id": 1, "scene": cubes(10_000) }))
+        .send(json!({ "type": "set_scene", "id": 1, "scene": grid_of_cubes(10_000) }))
         .await;
     let reply = client.recv().await;
     assert!(message(&reply).contains("over the limit of 1048576 bytes"), "{reply}");
     client
-        .send(json!({ "type": "set_scene", "id": 2, "scene": cubes(65) }))
+        .send(json!({ "type": "set_scene", "id": 2, "scene": grid_of_cubes(65) }))
         .await;
     let reply = client.recv_for(2, &["error", "scene"]).await;
     assert!(
@@ -148,14 +139,14 @@ async fn requests_over_the_caps_get_errors_naming_the_limit() {
         "{reply}"
     );
     client
-        .send(json!({ "type": "save_scene", "id": 3, "name": "big", "scene": cubes(65) }))
+        .send(json!({ "type": "save_scene", "id": 3, "name": "big", "scene": grid_of_cubes(65) }))
         .await;
     let reply = client.recv_for(3, &["error", "saved"]).await;
     assert!(message(&reply).contains("MAX_SCENE_OBJECTS"), "{reply}");
 
     // A shape of 59 members is over the sampler's member cap (its attention is quadratic).
     client
-        .send(json!({ "type": "set_scene", "id": 4, "scene": cubes(60) }))
+        .send(json!({ "type": "set_scene", "id": 4, "scene": grid_of_cubes(60) }))
         .await;
     assert_eq!(client.recv_for(4, &["error", "scene"]).await["type"], "scene");
     let big = json!({ "steps": 2000, "chains": 64, "noise": 0.005, "step_size": 0.03, "seed": 1 });
@@ -186,7 +177,7 @@ async fn requests_over_the_caps_get_errors_naming_the_limit() {
 
     // Example sets: too many members in a shape example, too many steps.
     let member_ids: Vec<String> = (2..15).map(|i| format!("g{i}")).collect();
-    let scene = cubes(15);
+    let scene = grid_of_cubes(15);
     let example = json!({ "scene": scene, "members": member_ids });
     let set = json!({ "version": 1, "concept": "blob", "kind": "shape", "words": ["blob"], "examples": [example, example, example] });
     client.send(json!({ "type": "train", "id": 8, "examples": set })).await;
@@ -195,9 +186,7 @@ async fn requests_over_the_caps_get_errors_naming_the_limit() {
         message(&reply).contains("13 is over the limit of 12 (MAX_EXAMPLE_MEMBERS)"),
         "{reply}"
     );
-    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(1);
-    let near = srem_eval::novel_example_set(srem_eval::NovelConcept::Near, 5, &mut rng).expect("examples");
-    let near: Value = serde_json::from_str(&near.to_json()).expect("json");
+    let near = near_examples(1);
     client
         .send(json!({ "type": "train", "id": 9, "examples": near, "steps": 20_001 }))
         .await;
@@ -215,8 +204,7 @@ async fn fifty_tabs_each_plan_and_get_their_answer() {
     for k in 0..50u64 {
         tabs.push(tokio::spawn(async move {
             let (mut client, _) = Client::connect(addr).await;
-            client.send(json!({ "type": "set_scene", "id": 1, "scene": three_cubes() })).await;
-            client.recv_for(1, &["scene"]).await;
+            client.set_three_cubes().await;
             let settings = json!({ "steps": 40, "chains": 4, "noise": 0.005, "step_size": 0.03, "seed": k });
             client
                 .send(json!({ "type": "plan", "id": 2, "text": "put the red cube left of the blue cube", "settings": settings }))
@@ -242,15 +230,11 @@ async fn fifty_tabs_each_plan_and_get_their_answer() {
 
 #[tokio::test]
 async fn two_tabs_training_at_once_queue_and_a_closed_tab_leaves_the_queue() {
-    let mut cfg = config(temp_dir("train-queue"));
-    cfg.library_dir = Some(temp_dir("train-queue-library"));
-    let addr = start(cfg).await;
+    let addr = start(config_with_library("train-queue")).await;
     let (mut a, _) = Client::connect(addr).await;
     let (mut b, _) = Client::connect(addr).await;
     let (mut c, _) = Client::connect(addr).await;
-    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(2);
-    let set = srem_eval::novel_example_set(srem_eval::NovelConcept::Near, 5, &mut rng).expect("examples");
-    let set: Value = serde_json::from_str(&set.to_json()).expect("json");
+    let set = near_examples(2);
     let named = |name: &str, word: &str| {
         let mut s = set.clone();
         s["concept"] = json!(name);
@@ -300,10 +284,6 @@ struct SlowLeftOf {
 }
 
 impl RelationEnergy for SlowLeftOf {
-    fn energy(&self, pairs: &[BoxPair], energy: &mut [f32]) {
-        let (mut gs, mut gr) = (vec![[0.0; 2]; pairs.len()], vec![[0.0; 2]; pairs.len()]);
-        self.energy_and_grad(pairs, energy, &mut gs, &mut gr);
-    }
     fn energy_and_grad(&self, pairs: &[BoxPair], energy: &mut [f32], gs: &mut [[f32; 2]], gr: &mut [[f32; 2]]) {
         let until = Instant::now() + self.delay * pairs.len() as u32;
         while Instant::now() < until {
@@ -319,16 +299,7 @@ impl RelationEnergy for SlowLeftOf {
 }
 
 fn slow_config(tag: &str) -> ServeConfig {
-    let card = ConceptCard {
-        name: "left".into(),
-        kind: ConceptKind::Relation,
-        words: vec!["left of".into()],
-        examples_digest: None,
-        threshold: Some(-1.0),
-        allows_overlap: None,
-        weights: None,
-        training: None,
-    };
+    let card = card("left", ConceptKind::Relation, &["left of"], -1.0);
     let energy = ConceptEnergy::Relation(Arc::new(SlowLeftOf {
         delay: Duration::from_micros(200),
     }));
@@ -344,10 +315,7 @@ fn slow_config(tag: &str) -> ServeConfig {
 async fn a_tab_that_closes_mid_plan_frees_its_core_at_once() {
     let addr = start(slow_config("close-mid-plan")).await;
     let (mut client, _) = Client::connect(addr).await;
-    client
-        .send(json!({ "type": "set_scene", "id": 1, "scene": three_cubes() }))
-        .await;
-    client.recv_for(1, &["scene"]).await;
+    client.set_three_cubes().await;
     // 64 chains × 200 µs: a step takes about 13 ms, the plan about 26 s.
     let long = json!({ "steps": 2000, "chains": 64, "noise": 0.005, "step_size": 0.03, "seed": 1 });
     client
@@ -371,7 +339,7 @@ async fn one_scene_saved_from_eight_tabs_at_once_is_one_whole_version() {
     let addr = start(config(dir.clone())).await;
     let versions: Vec<Value> = (0..8)
         .map(|k| {
-            let mut scene = cubes(60);
+            let mut scene = grid_of_cubes(60);
             scene["objects"][0]["position"][0] = json!(0.3 + 0.01 * k as f64);
             scene
         })
