@@ -54,9 +54,8 @@ pub(crate) struct RunArgs {
     /// Also write the table as JSON to this file.
     #[arg(long)]
     json: Option<PathBuf>,
-    /// The concept library folder (default: the shipped library).
-    #[arg(long)]
-    library: Option<PathBuf>,
+    #[command(flatten)]
+    library: crate::library_files::LibraryArg,
     /// How instructions are worded: `canonical` (the generators' templates) or `natural` (the same
     /// requests reworded in the styles people type, seeded by the episode).
     #[arg(long, default_value = "canonical")]
@@ -183,7 +182,7 @@ pub(crate) fn planner_by_name(
 
 fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
     let (suites, splits) = args.episodes.suites_and_splits()?;
-    let library = crate::library_files::load_library(args.library.as_deref())?;
+    let library = args.library.load()?;
     let planner = planner_by_name(&args.planner, &library, args.sampler.settings())?;
     let phrasing = Phrasing::from_name(&args.phrasing)
         .with_context(|| format!("--phrasing {:?}: expected canonical or natural", args.phrasing))?;

@@ -2,7 +2,6 @@
 //! sample), p50 and p95 per suite, on generated episodes. A benchmark, not a test: run it in a release
 //! build on a quiet machine.
 
-use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context as _;
@@ -24,9 +23,8 @@ pub(crate) struct LatencyArgs {
     /// Run seed of the episodes.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// The concept library folder (default: the shipped library).
-    #[arg(long)]
-    library: Option<PathBuf>,
+    #[command(flatten)]
+    library: crate::library_files::LibraryArg,
     #[command(flatten)]
     sampler: crate::sampler_args::SamplerArgs,
     /// Also record every frame, as the workbench does.
@@ -37,7 +35,7 @@ pub(crate) struct LatencyArgs {
 pub(crate) fn run(args: &LatencyArgs) -> anyhow::Result<()> {
     let suites = crate::suite_args::parse_suites(&args.suite)?;
     let split = Split::from_name(&args.split).context("in --split")?;
-    let library = crate::library_files::load_library(args.library.as_deref())?;
+    let library = args.library.load()?;
     let settings = SamplerSettings {
         record_frames: args.frames,
         ..args.sampler.settings()

@@ -354,3 +354,18 @@ fn load_dir(dir: &Path) -> anyhow::Result<Library> {
     }
     Library::new(concepts).with_context(|| format!("in the library {}", dir.display()))
 }
+
+/// `--library`, for every command that plans.
+#[derive(Debug, Clone, clap::Args)]
+pub(crate) struct LibraryArg {
+    /// The concept library folder (default: the shipped library).
+    #[arg(long)]
+    library: Option<PathBuf>,
+}
+
+impl LibraryArg {
+    /// The library named, or the shipped one.
+    pub(crate) fn load(&self) -> anyhow::Result<Library> {
+        load_library(self.library.as_deref())
+    }
+}

@@ -17,9 +17,8 @@ pub(crate) struct PlanArgs {
     /// Seed of the sampler's RNG: the same seed gives the same layout.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// The concept library folder (default: the shipped library).
-    #[arg(long)]
-    library: Option<PathBuf>,
+    #[command(flatten)]
+    library: crate::library_files::LibraryArg,
     #[command(flatten)]
     sampler: crate::sampler_args::SamplerArgs,
     /// Also write the plan as a Rerun recording (`.rrd`): boxes on a `langevin_step` timeline,
@@ -75,7 +74,7 @@ fn check_execute_args(args: &PlanArgs) -> anyhow::Result<()> {
 
 pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
     check_execute_args(&args)?;
-    let library = crate::library_files::load_library(args.library.as_deref())?;
+    let library = args.library.load()?;
     let scene = crate::files::read_scene(&args.scene)?;
     let settings = SamplerSettings {
         seed: args.seed,

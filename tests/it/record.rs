@@ -61,6 +61,15 @@ fn record_plan(file: &str, instruction: &str, extra: &[&str]) -> Vec<u8> {
     bytes
 }
 
+impl Decoded {
+    /// Fails naming the first of `entities` the recording lacks.
+    fn assert_has(&self, entities: &[&str]) {
+        for entity in entities {
+            assert!(self.entities.contains(*entity), "{entity} in {:?}", self.entities);
+        }
+    }
+}
+
 /// "COLOUR CATEGORY" of the default scene's object `i`.
 fn default_object(i: usize) -> String {
     let scene = srem::files::default_scene().expect("default scene");
@@ -73,15 +82,13 @@ fn a_plan_recording_decodes_with_boxes_on_the_langevin_timeline_energies_and_a_l
     let bytes = record_plan("plan.rrd", &instruction, &[]);
     assert_eq!(&bytes[..4], b"RRF2", "an .rrd file");
     let decoded = decode(&bytes, "langevin_step", "/table/objects");
-    for entity in [
+    decoded.assert_has(&[
         "/table/objects",
         "/table/workspace",
         "/table/landscape",
         "/energy/total",
         "/energy/0_left",
-    ] {
-        assert!(decoded.entities.contains(entity), "{entity} in {:?}", decoded.entities);
-    }
+    ]);
     assert!(decoded.timelines.contains("langevin_step"), "{:?}", decoded.timelines);
     assert_eq!(decoded.times.len(), 30, "one table per step: {:?}", decoded.times);
 }
@@ -91,7 +98,7 @@ fn an_executed_plan_is_recorded_in_3d_on_the_sim_time_timeline() {
     let instruction = format!("put the {} right of the {}", default_object(0), default_object(1));
     let bytes = record_plan("executed.rrd", &instruction, &["--execute", "sim"]);
     let decoded = decode(&bytes, "sim_time", "/sim/arm");
-    for entity in [
+    decoded.assert_has(&[
         "/sim/arm",
         "/sim/objects/boxes",
         "/sim/objects/cylinders",
@@ -99,9 +106,7 @@ fn an_executed_plan_is_recorded_in_3d_on_the_sim_time_timeline() {
         "/execution/suction",
         "/execution/error_xy_mm",
         "/table/objects",
-    ] {
-        assert!(decoded.entities.contains(entity), "{entity} in {:?}", decoded.entities);
-    }
+    ]);
     assert!(
         decoded.timelines.contains("sim_time") && decoded.timelines.contains("langevin_step"),
         "{:?}",

@@ -30,13 +30,17 @@ fn two_cubes() -> Scene {
     ])
 }
 
+/// Moves the cube of [`two_cubes`] to `to` with the default settings; its action must be `placed`.
+fn place_the_cube(to: [f64; 3]) -> Execution {
+    let e = run(&two_cubes(), &[action("a", to)], &SimConfig::default());
+    assert_eq!(e.actions[0].outcome, Outcome::Placed, "{:?}", e.actions[0]);
+    e
+}
+
 #[test]
 fn a_cube_is_picked_and_placed_within_a_centimetre() {
-    let scene = two_cubes();
-    let actions = [action("a", [0.50, 0.05, 0.01])];
-    let e = run(&scene, &actions, &SimConfig::default());
+    let e = place_the_cube([0.50, 0.05, 0.01]);
     let r = &e.actions[0];
-    assert_eq!(r.outcome, Outcome::Placed, "{r:?}");
     assert!(r.error_xy_m < 0.01 && r.tilt_deg < 5.0, "{r:?}");
     assert!(r.disturbed.is_empty(), "{r:?}");
     assert_eq!(e.scene.objects.len(), 2);
@@ -65,12 +69,8 @@ fn a_small_ring_is_gripped_at_any_yaw() {
 
 #[test]
 fn a_cube_put_on_a_cylinders_centre_stays_on_it() {
-    let scene = two_cubes();
     // The cube (2 cm tall) on the cylinder (4 cm tall): its centre 5 cm up.
-    let actions = [action("a", [0.55, 0.20, 0.05])];
-    let e = run(&scene, &actions, &SimConfig::default());
-    let r = &e.actions[0];
-    assert_eq!(r.outcome, Outcome::Placed, "{r:?}");
+    let e = place_the_cube([0.55, 0.20, 0.05]);
     let cube = &e.final_objects[0];
     assert!((cube.position[2] - 0.05).abs() < 0.002, "{cube:?}");
 }

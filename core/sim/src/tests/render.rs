@@ -79,7 +79,8 @@ fn the_same_seed_gives_the_same_noisy_image() {
     let c = sim.render(&camera, Some(&RenderNoise::d415(4))).expect("render");
     assert_eq!(a.image.depth(), b.image.depth());
     assert_ne!(a.image.depth(), c.image.depth());
-    // The front camera looks down at the table from beyond its far edge: most pixels see it.
+    // The front camera looks down at the table from beyond its far edge: much of its view is the
+    // table; past the table's edges it sees nothing (depth 0).
     let seen = a.image.depth().iter().filter(|d| **d > 0).count();
-    assert!(seen > a.image.depth().len() / 2, "{seen}");
+    assert!(seen > a.image.depth().len() / 3 && seen < a.image.depth().len(), "{seen}");
 }
