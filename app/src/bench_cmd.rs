@@ -65,6 +65,9 @@ pub(crate) struct RunArgs {
     /// Also carry every plan out (`sim`: the simulated UR5e) and score what it left on the table.
     #[arg(long, value_name = "BACKEND")]
     execute: Option<String>,
+    /// With `--execute`: `open`, or `closed` (look again after the actions and retry the misses).
+    #[arg(long = "loop", value_name = "open|closed", default_value = "open", requires = "execute", value_parser = ["open", "closed"])]
+    loop_kind: String,
 }
 
 /// Arguments of `srem bench generate`.
@@ -188,7 +191,9 @@ fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
         .with_context(|| format!("--phrasing {:?}: expected canonical or natural", args.phrasing))?;
     let executor = match args.execute.as_deref() {
         None => None,
-        Some("sim") => Some(crate::execute::SimExecutor),
+        Some("sim") => Some(crate::execute::SimExecutor {
+            loop_kind: crate::plan_cmd::loop_kind(&args.loop_kind),
+        }),
         Some(other) => anyhow::bail!("--execute {other:?}: the benchmark executes on `sim` only"),
     };
     let mut rows = Vec::new();
@@ -286,7 +291,10 @@ fn print_executed(rows: &[(srem_eval::Row, srem_eval::ExecutedRow, f64)]) -> any
     crate::outln!();
     crate::outln!(
         "{:<18} {:<15} {:>7} {:>7} {:>7} {:>7} {:>6} {:>7} {:>6} {:>7} {:>7} {:>8} {:>8}",
-        "executed (sim)",
+        format!(
+            "executed ({})",
+            rows.first().map_or("sim", |(_, e, _)| e.backend.as_str())
+        ),
         "split",
         "TP",
         "TC",

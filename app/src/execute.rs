@@ -51,42 +51,192 @@ impl Perception {
     }
 }
 
-/// Runs `actions` from Ravens' home pose, open loop, on the objects of `truth`; the motions are
-/// planned from the poses in `seen` (the truth itself with `Perception::State`, the perceived
-/// scene with the true ids of what it matched with `Perception::Render`). `on_frame` sees a
-/// snapshot every `frame_every_n_steps` physics steps.
+/// Open loop, or the paper's closed loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Loop {
+    /// The planned actions run once.
+    Open,
+    /// After the actions, look again: an object whose seen footprint overlaps its goal footprint
+    /// by less than `done_iou` (IoU) is picked and placed at its goal again, for at most
+    /// `max_retry_rounds` more rounds. A knocked object that was not to move counts too: its goal
+    /// is where it was.
+    Closed {
+        /// IoU of the seen footprint with the goal footprint at which an object is done.
+        done_iou: f64,
+        /// Rounds of retries after the first.
+        max_retry_rounds: u32,
+    },
+}
+
+impl Loop {
+    /// The paper's loop with a 0.5 IoU and two retry rounds.
+    pub const CLOSED: Loop = Loop::Closed {
+        done_iou: 0.5,
+        max_retry_rounds: 2,
+    };
+
+    fn name(self) -> &'static str {
+        match self {
+            Loop::Open => "open",
+            Loop::Closed { .. } => "closed",
+        }
+    }
+}
+
+/// What to carry out: the true scene, the scene the motions are planned from, the actions, and
+/// for a closed loop the goal every object should end at.
+pub struct ExecuteRequest<'a> {
+    /// The objects as they really are (the simulator loads these).
+    pub truth: &'a Scene,
+    /// The poses the first round's motions are planned from: `truth` itself with
+    /// `Perception::State`, the perceived scene with true ids with `Perception::Render`.
+    pub seen: &'a Scene,
+    /// How the arm knows where things are, in every round.
+    pub perception: Perception,
+    /// The planned pick-and-places, on true ids.
+    pub actions: &'a [PickPlace],
+    /// Open or closed loop.
+    pub loop_kind: Loop,
+    /// Where every object should end (by true id): the plan's goal. Only the closed loop reads it.
+    pub goal: &'a Scene,
+}
+
+/// Runs the request from Ravens' home pose. `on_frame` sees a snapshot every
+/// `frame_every_n_steps` physics steps.
 pub fn execute_sim(
-    truth: &Scene,
-    seen: &Scene,
-    perception: Perception,
-    actions: &[PickPlace],
+    request: &ExecuteRequest<'_>,
     on_frame: Option<&mut dyn FnMut(&Frame)>,
     frame_every_n_steps: u64,
 ) -> anyhow::Result<ExecutionOutput> {
     let start = srem_robot::HOME_JOINTS;
-    for a in actions {
+    for a in request.actions {
         anyhow::ensure!(
-            truth.index_of(&a.pick).is_some(),
+            request.truth.index_of(&a.pick).is_some(),
             "the plan picks {:?}, which is no object on the table",
             a.pick
         );
     }
-    let motion = srem_sim::plan_motion(seen, actions, &start)?;
-    let mut sim = Simulator::new(truth, &SimConfig::default(), &start)?;
+    let motion = srem_sim::plan_motion(request.seen, request.actions, &start)?;
+    let mut sim = Simulator::new(request.truth, &SimConfig::default(), &start)?;
     sim.settle();
     let mut hooks = Hooks {
         on_frame,
         frame_every_n_steps: frame_every_n_steps.max(1),
         cancel: None,
     };
-    let reports = sim.execute(&motion, actions, &mut hooks)?;
+    let mut reports = sim.execute(&motion, request.actions, &mut hooks)?;
+    let mut rounds = 1;
+    if let Loop::Closed {
+        done_iou,
+        max_retry_rounds,
+    } = request.loop_kind
+    {
+        for round in 2..=1 + max_retry_rounds {
+            let seen = look(&sim, request.truth, request.perception)?;
+            let retries = misses(&seen, request.goal, done_iou);
+            if retries.is_empty() {
+                break;
+            }
+            let motion = match srem_sim::plan_motion(&seen, &retries, &sim.joints()) {
+                Ok(m) => m,
+                // Nothing the robot model can reach: the loop ends where it is.
+                Err(_) => break,
+            };
+            let first = reports.len();
+            for mut r in sim.execute(&motion, &retries, &mut hooks)? {
+                r.index += first;
+                r.round = round;
+                reports.push(r);
+            }
+            rounds = round;
+        }
+    }
     Ok(ExecutionOutput {
         backend: "sim",
-        loop_kind: "open",
-        perception: perception.name(),
-        rounds: 1,
+        loop_kind: request.loop_kind.name(),
+        perception: request.perception.name(),
+        rounds,
         execution: sim.finish(reports),
     })
+}
+
+/// The scene as the arm's perception has it now, by true id: the physics' poses, or the top
+/// camera's view with each perceived object named after the true object it shows (matched by
+/// colour, category and the nearest place).
+fn look(sim: &Simulator, truth: &Scene, perception: Perception) -> anyhow::Result<Scene> {
+    let mut now = truth.clone();
+    let states = sim.object_states();
+    match perception {
+        Perception::State => {
+            now.objects
+                .retain(|o| states.iter().any(|s| s.id == o.id && s.on_table));
+            for o in &mut now.objects {
+                if let Some(s) = states.iter().find(|s| s.id == o.id) {
+                    o.position = s.position;
+                    o.yaw = s.yaw;
+                }
+            }
+            Ok(now)
+        }
+        Perception::Render => {
+            let camera = srem_sim::CameraView::Top.camera();
+            let rendered = sim.render(&camera, None)?;
+            let view = srem_perceive::View::Camera {
+                image: &rendered.image,
+                camera: &camera,
+            };
+            let seen = srem_perceive::perceive(&srem_perceive::GeometricDetector::default(), &view, &truth.workspace)?;
+            // Each true object takes the nearest unclaimed perceived object that looks like it.
+            let mut claimed = vec![false; seen.objects.len()];
+            let mut objects = Vec::new();
+            for o in &truth.objects {
+                let best = seen
+                    .objects
+                    .iter()
+                    .enumerate()
+                    .filter(|(k, p)| !claimed[*k] && p.color == o.color && p.category == o.category)
+                    .min_by(|(_, a), (_, b)| {
+                        let d = |p: &srem_core::Object| {
+                            (p.position[0] - o.position[0]).hypot(p.position[1] - o.position[1])
+                        };
+                        d(a).total_cmp(&d(b))
+                    });
+                if let Some((k, p)) = best {
+                    claimed[k] = true;
+                    objects.push(srem_core::Object {
+                        id: o.id.clone(),
+                        ..p.clone()
+                    });
+                }
+            }
+            now.objects = objects;
+            Ok(now)
+        }
+    }
+}
+
+/// Pick-and-places that bring every seen object whose footprint misses its goal footprint
+/// (IoU below `done_iou`) back to its goal.
+fn misses(seen: &Scene, goal: &Scene, done_iou: f64) -> Vec<PickPlace> {
+    seen.objects
+        .iter()
+        .filter_map(|o| {
+            let g = goal.objects.iter().find(|g| g.id == o.id)?;
+            let at_goal = srem_core::Object {
+                position: g.position,
+                yaw: g.yaw,
+                ..o.clone()
+            };
+            (o.footprint().iou(&at_goal.footprint()) < done_iou).then(|| PickPlace {
+                pick: o.id.clone(),
+                place: srem_core::Place {
+                    position: g.position,
+                    yaw: g.yaw,
+                },
+                temporary: false,
+            })
+        })
+        .collect()
 }
 
 /// What the simulator's top-down camera shows of a scene, perceived.
@@ -131,7 +281,13 @@ pub fn perceive_rendered(truth: &Scene) -> anyhow::Result<Perceived> {
 impl Perceived {
     /// The perceived scene with each matched object renamed to its true id.
     pub fn with_true_ids(&self) -> Scene {
-        let mut scene = self.scene.clone();
+        self.to_true_ids(&self.scene)
+    }
+
+    /// A scene of the perceived objects (in the perceived scene's order, such as the plan's goal
+    /// layout) with each matched object renamed to its true id.
+    pub fn to_true_ids(&self, perceived: &Scene) -> Scene {
+        let mut scene = perceived.clone();
         for (o, id) in scene.objects.iter_mut().zip(&self.true_ids) {
             if let Some(id) = id {
                 o.id.clone_from(id);
@@ -159,12 +315,18 @@ impl Perceived {
     }
 }
 
-/// The benchmark's executor: each planned layout carried out in srem-sim.
-pub struct SimExecutor;
+/// The benchmark's executor: each planned layout carried out in srem-sim, open or closed loop.
+pub struct SimExecutor {
+    /// Open or closed loop.
+    pub loop_kind: Loop,
+}
 
 impl srem_eval::Executor for SimExecutor {
     fn name(&self) -> &str {
-        "sim"
+        match self.loop_kind {
+            Loop::Open => "sim",
+            Loop::Closed { .. } => "sim, closed loop",
+        }
     }
 
     fn execute(&self, before: &Scene, after: &Scene) -> Result<srem_eval::Executed, String> {
@@ -172,7 +334,15 @@ impl srem_eval::Executor for SimExecutor {
             centers: after.centers(),
         };
         let actions = srem_core::plan_actions(before, &layout).map_err(|e| e.to_string())?;
-        let output = execute_sim(before, before, Perception::State, &actions, None, 1).map_err(|e| format!("{e:#}"))?;
+        let request = ExecuteRequest {
+            truth: before,
+            seen: before,
+            perception: Perception::State,
+            actions: &actions,
+            loop_kind: self.loop_kind,
+            goal: after,
+        };
+        let output = execute_sim(&request, None, 1).map_err(|e| format!("{e:#}"))?;
         Ok(executed(before, after, &output.execution))
     }
 }

@@ -29,8 +29,8 @@ pub(crate) struct PlanArgs {
     /// `execution` object (docs/formats.md) to the output.
     #[arg(long, value_name = "BACKEND")]
     execute: Option<String>,
-    /// With `--execute`: `open` runs the planned actions once (`closed`, re-perceiving and retrying
-    /// the misses, is not built yet).
+    /// With `--execute`: `open` runs the planned actions once; `closed` then looks again and picks
+    /// and places every object whose footprint misses its goal by IoU < 0.5, at most 2 more rounds.
     #[arg(
         long = "loop",
         value_name = "open|closed",
@@ -47,6 +47,15 @@ pub(crate) struct PlanArgs {
     pub(crate) json: bool,
 }
 
+/// The loop `--loop` names (checked by `check_execute_args`).
+pub(crate) fn loop_kind(name: &str) -> crate::execute::Loop {
+    if name == "closed" {
+        crate::execute::Loop::CLOSED
+    } else {
+        crate::execute::Loop::Open
+    }
+}
+
 /// Checks `--execute`, `--loop` and `--perception` before anything is planned.
 fn check_execute_args(args: &PlanArgs) -> anyhow::Result<()> {
     if let Some(backend) = &args.execute {
@@ -55,8 +64,8 @@ fn check_execute_args(args: &PlanArgs) -> anyhow::Result<()> {
             "--execute {backend:?}: the backend must be `sim` (real arms are driven by `srem arm`)"
         );
         anyhow::ensure!(
-            args.loop_kind == "open",
-            "--loop {:?}: only `open` is built yet; the closed loop (re-perceive after the actions, retry the misses) is not",
+            args.loop_kind == "open" || args.loop_kind == "closed",
+            "--loop {:?}: expected open or closed",
             args.loop_kind
         );
         anyhow::ensure!(
@@ -101,8 +110,20 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
                 Some(p) => (p.with_true_ids(), p.true_actions(&plan.plan.actions)?),
                 None => (scene.clone(), plan.plan.actions.clone()),
             };
+            let goal_on_plan = plan.plan.goal.applied_to(planned_on);
+            let goal = perceived
+                .as_ref()
+                .map_or_else(|| goal_on_plan.clone(), |p| p.to_true_ids(&goal_on_plan));
+            let request = crate::execute::ExecuteRequest {
+                truth: &scene,
+                seen: &seen,
+                perception,
+                actions: &actions,
+                loop_kind: loop_kind(&args.loop_kind),
+                goal: &goal,
+            };
             Some(
-                crate::execute::execute_sim(&scene, &seen, perception, &actions, on_frame, RECORD_EVERY_N_STEPS)
+                crate::execute::execute_sim(&request, on_frame, RECORD_EVERY_N_STEPS)
                     .context("while executing the plan in the simulator")?,
             )
         }

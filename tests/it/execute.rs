@@ -26,8 +26,16 @@ fn plan_and_execute(scene: &Scene, instruction: &str) -> (srem_core::Plan, serde
         ..SamplerSettings::default()
     };
     let planned = srem::plan(scene, instruction, library(), settings).unwrap();
-    let state = srem::execute::Perception::State;
-    let output = srem::execute::execute_sim(scene, scene, state, &planned.plan.actions, None, 1).unwrap();
+    let goal = planned.plan.goal.applied_to(scene);
+    let request = srem::execute::ExecuteRequest {
+        truth: scene,
+        seen: scene,
+        perception: srem::execute::Perception::State,
+        actions: &planned.plan.actions,
+        loop_kind: srem::execute::Loop::Open,
+        goal: &goal,
+    };
+    let output = srem::execute::execute_sim(&request, None, 1).unwrap();
     (planned.plan, serde_json::to_value(&output).unwrap())
 }
 
@@ -112,7 +120,10 @@ fn executed_benchmark_episodes_are_scored_on_what_the_arm_left() {
         seed: 0,
         phrasing: Phrasing::Canonical,
     };
-    let (planned, executed) = evaluate_executed(&episodes, &planner, &library, &srem::execute::SimExecutor).unwrap();
+    let open = srem::execute::SimExecutor {
+        loop_kind: srem::execute::Loop::Open,
+    };
+    let (planned, executed) = evaluate_executed(&episodes, &planner, &library, &open).unwrap();
     assert_eq!(executed.backend, "sim");
     assert_eq!(executed.execute_failures, 0);
     assert!(executed.actions_per_episode >= 1.0, "{executed:?}");
@@ -186,17 +197,22 @@ fn a_plan_made_on_what_the_camera_sees_moves_the_true_object() {
         actions[0].pick, truth.objects[0].id,
         "the perceived subject is the true one"
     );
-    let output = srem::execute::execute_sim(
-        &truth,
-        &perceived.with_true_ids(),
-        srem::execute::Perception::Render,
-        &actions,
-        None,
-        1,
-    )
-    .unwrap();
+    let seen = perceived.with_true_ids();
+    let goal = perceived.to_true_ids(&planned.plan.goal.applied_to(&perceived.scene));
+    let request = srem::execute::ExecuteRequest {
+        truth: &truth,
+        seen: &seen,
+        perception: srem::execute::Perception::Render,
+        actions: &actions,
+        loop_kind: srem::execute::Loop::CLOSED,
+        goal: &goal,
+    };
+    let output = srem::execute::execute_sim(&request, None, 1).unwrap();
     let value = serde_json::to_value(&output).unwrap();
     assert_eq!(value["perception"], "render");
+    assert_eq!(value["loop"], "closed");
+    // Placed at the first try: nothing missed its goal, no second round.
+    assert_eq!(value["rounds"], 1);
     assert_eq!(value["actions"][0]["outcome"], "placed", "{}", value["actions"][0]);
     // An action on something the camera saw but that matches no true object is refused.
     let mut ghost = perceived;
@@ -204,4 +220,65 @@ fn a_plan_made_on_what_the_camera_sees_moves_the_true_object() {
     let mut on_ghost = actions.clone();
     on_ghost[0].pick = ghost.scene.objects[0].id.clone();
     assert!(ghost.true_actions(&on_ghost).is_err());
+}
+
+#[test]
+fn the_closed_loop_retries_an_object_that_missed_its_goal_at_most_twice() {
+    // A cube whose goal hangs half over a cylinder's edge falls off every time it is put there.
+    let mut scene = default_scene();
+    scene.objects.truncate(0);
+    let object = |id: &str, category: &str, size: [f64; 3], position: [f64; 3]| srem_core::Object {
+        id: id.into(),
+        category: category.into(),
+        color: "red".into(),
+        rgb: None,
+        size,
+        position,
+        yaw: 0.0,
+    };
+    scene
+        .objects
+        .push(object("cube", "cube", [0.04, 0.04, 0.04], [0.5, -0.1, 0.02]));
+    scene
+        .objects
+        .push(object("cyl", "cylinder", [0.08, 0.08, 0.04], [0.5, 0.1, 0.02]));
+    let place = srem_core::Place {
+        position: [0.5, 0.1 + 0.045, 0.06],
+        yaw: 0.0,
+    };
+    let actions = [srem_core::PickPlace {
+        pick: "cube".into(),
+        place: place.clone(),
+        temporary: false,
+    }];
+    let mut goal = scene.clone();
+    goal.objects[0].position = place.position;
+    let run = |loop_kind| {
+        let request = srem::execute::ExecuteRequest {
+            truth: &scene,
+            seen: &scene,
+            perception: srem::execute::Perception::State,
+            actions: &actions,
+            loop_kind,
+            goal: &goal,
+        };
+        serde_json::to_value(srem::execute::execute_sim(&request, None, 1).unwrap()).unwrap()
+    };
+    let open = run(srem::execute::Loop::Open);
+    assert_eq!(open["rounds"], 1);
+    assert_eq!(open["actions"].as_array().unwrap().len(), 1);
+    let closed = run(srem::execute::Loop::CLOSED);
+    assert_eq!(closed["loop"], "closed");
+    assert_eq!(closed["rounds"], 3, "{}", closed["actions"]);
+    let rounds: Vec<u64> = closed["actions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a["round"].as_u64().unwrap())
+        .collect();
+    assert_eq!(rounds, [1, 2, 3]);
+    for a in closed["actions"].as_array().unwrap() {
+        assert_eq!(a["pick"], "cube");
+        assert_ne!(a["outcome"], "placed", "{a}");
+    }
 }

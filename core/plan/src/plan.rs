@@ -108,6 +108,20 @@ pub struct ChainSummary {
     pub n_unsatisfied: usize,
 }
 
+impl GoalLayout {
+    /// `scene` with each object it names at its goal pose (the others where they are).
+    pub fn applied_to(&self, scene: &Scene) -> Scene {
+        let mut out = scene.clone();
+        for o in &mut out.objects {
+            if let Some(pose) = self.objects.iter().find(|p| p.id == o.id) {
+                o.position = pose.position;
+                o.yaw = pose.yaw;
+            }
+        }
+        out
+    }
+}
+
 impl Plan {
     /// The plan of `goal` (grounded from `program` in `scene`) from the sampler's result.
     pub fn new(scene: &Scene, program: &Program, goal: &Goal, result: SampleResult) -> Result<Plan> {

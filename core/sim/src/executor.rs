@@ -92,6 +92,11 @@ impl Simulator {
         &self.world
     }
 
+    /// The arm's joints now, radians.
+    pub fn joints(&self) -> Joints {
+        self.joints
+    }
+
     /// Physics steps so far.
     pub fn n_steps(&self) -> u64 {
         self.world.n_steps()

@@ -82,5 +82,8 @@ fn the_same_seed_gives_the_same_noisy_image() {
     // The front camera looks down at the table from beyond its far edge: much of its view is the
     // table; past the table's edges it sees nothing (depth 0).
     let seen = a.image.depth().iter().filter(|d| **d > 0).count();
-    assert!(seen > a.image.depth().len() / 3 && seen < a.image.depth().len(), "{seen}");
+    assert!(
+        seen > a.image.depth().len() / 3 && seen < a.image.depth().len(),
+        "{seen}"
+    );
 }
