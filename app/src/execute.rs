@@ -179,13 +179,7 @@ fn look(sim: &Simulator, truth: &Scene, perception: Perception) -> anyhow::Resul
             Ok(now)
         }
         Perception::Render => {
-            let camera = srem_sim::CameraView::Top.camera();
-            let rendered = sim.render(&camera, None)?;
-            let view = srem_perceive::View::Camera {
-                image: &rendered.image,
-                camera: &camera,
-            };
-            let seen = srem_perceive::perceive(&srem_perceive::GeometricDetector::default(), &view, &truth.workspace)?;
+            let seen = perceive_top(sim, &truth.workspace)?;
             // Each true object takes the nearest unclaimed perceived object that looks like it.
             let mut claimed = vec![false; seen.objects.len()];
             let mut objects = Vec::new();
@@ -250,18 +244,27 @@ pub struct Perceived {
 /// Footprint IoU below which a perceived object stands for no true one.
 const MATCH_IOU: f64 = 0.5;
 
-/// Settles `truth` in the simulator, renders the top-down D415 view, perceives it, and matches
-/// each perceived object to the true object under it.
-pub fn perceive_rendered(truth: &Scene) -> anyhow::Result<Perceived> {
-    let mut sim = Simulator::new(truth, &SimConfig::default(), &srem_robot::HOME_JOINTS)?;
-    sim.settle();
+/// What the top-down D415 camera shows of the simulator now, perceived.
+fn perceive_top(sim: &Simulator, workspace: &srem_core::Workspace) -> anyhow::Result<Scene> {
     let camera = srem_sim::CameraView::Top.camera();
     let rendered = sim.render(&camera, None)?;
     let view = srem_perceive::View::Camera {
         image: &rendered.image,
         camera: &camera,
     };
-    let scene = srem_perceive::perceive(&srem_perceive::GeometricDetector::default(), &view, &truth.workspace)?;
+    Ok(srem_perceive::perceive(
+        &srem_perceive::GeometricDetector::default(),
+        &view,
+        workspace,
+    )?)
+}
+
+/// Settles `truth` in the simulator, renders the top-down D415 view, perceives it, and matches
+/// each perceived object to the true object under it.
+pub fn perceive_rendered(truth: &Scene) -> anyhow::Result<Perceived> {
+    let mut sim = Simulator::new(truth, &SimConfig::default(), &srem_robot::HOME_JOINTS)?;
+    sim.settle();
+    let scene = perceive_top(&sim, &truth.workspace)?;
     let true_ids = scene
         .objects
         .iter()

@@ -225,23 +225,12 @@ fn a_plan_made_on_what_the_camera_sees_moves_the_true_object() {
 #[test]
 fn the_closed_loop_retries_an_object_that_missed_its_goal_at_most_twice() {
     // A cube whose goal hangs half over a cylinder's edge falls off every time it is put there.
-    let mut scene = default_scene();
-    scene.objects.truncate(0);
-    let object = |id: &str, category: &str, size: [f64; 3], position: [f64; 3]| srem_core::Object {
-        id: id.into(),
-        category: category.into(),
-        color: "red".into(),
-        rgb: None,
-        size,
-        position,
-        yaw: 0.0,
-    };
-    scene
-        .objects
-        .push(object("cube", "cube", [0.04, 0.04, 0.04], [0.5, -0.1, 0.02]));
-    scene
-        .objects
-        .push(object("cyl", "cylinder", [0.08, 0.08, 0.04], [0.5, 0.1, 0.02]));
+    let scene = Scene::from_json(
+        r#"{ "version": 1, "workspace": { "x": [0.25, 0.75], "y": [-0.5, 0.5] }, "objects": [
+            { "id": "cube", "category": "cube", "color": "red", "size": [0.04, 0.04, 0.04], "position": [0.5, -0.1, 0.02], "yaw": 0.0 },
+            { "id": "cyl", "category": "cylinder", "color": "blue", "size": [0.08, 0.08, 0.04], "position": [0.5, 0.1, 0.02], "yaw": 0.0 } ] }"#,
+    )
+    .unwrap();
     let place = srem_core::Place {
         position: [0.5, 0.1 + 0.045, 0.06],
         yaw: 0.0,
