@@ -68,6 +68,10 @@ pub(crate) struct RunArgs {
     /// With `--execute`: `open`, or `closed` (look again after the actions and retry the misses).
     #[arg(long = "loop", value_name = "open|closed", default_value = "open", requires = "execute", value_parser = ["open", "closed"])]
     loop_kind: String,
+    /// With `--execute`: `state` (the scene file's poses), or `render` (ground, plan and move on
+    /// what the simulator's top-down heightmap shows, perceived).
+    #[arg(long, value_name = "state|render", default_value = "state", requires = "execute", value_parser = ["state", "render"])]
+    perception: String,
 }
 
 /// Arguments of `srem bench generate`.
@@ -193,6 +197,8 @@ fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
         None => None,
         Some("sim") => Some(crate::execute::SimExecutor {
             loop_kind: crate::plan_cmd::loop_kind(&args.loop_kind),
+            perception: crate::execute::Perception::from_name(&args.perception)
+                .unwrap_or(crate::execute::Perception::State),
         }),
         Some(other) => anyhow::bail!("--execute {other:?}: the benchmark executes on `sim` only"),
     };
@@ -219,8 +225,11 @@ fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
                 )?),
                 Some(executor) => {
                     let started = std::time::Instant::now();
+                    let camera = crate::execute::RenderPerceiver;
+                    let perceiver: Option<&dyn srem_eval::Perceiver> =
+                        (args.perception == "render").then_some(&camera as &dyn srem_eval::Perceiver);
                     let (row, executed) =
-                        srem_eval::evaluate_executed(&episodes, planner.as_ref(), &library, executor)?;
+                        srem_eval::evaluate_seen(&episodes, planner.as_ref(), &library, executor, perceiver)?;
                     executed_rows.push((row.clone(), executed, started.elapsed().as_secs_f64()));
                     rows.push(row);
                 }
@@ -325,6 +334,17 @@ fn print_executed(rows: &[(srem_eval::Row, srem_eval::ExecutedRow, f64)]) -> any
             e.steps_per_s,
             total_wall_s
         );
+    }
+    for (row, e, _) in rows {
+        if let Some(accuracy) = e.grounding_accuracy {
+            crate::outln!(
+                "{:<18} {:<15} grounded on the camera's view: {accuracy:.1} % of terms name the true objects; {} episodes \
+                 the camera failed on",
+                row.suite,
+                row.split,
+                e.perceive_failures
+            );
+        }
     }
     crate::outln!(
         "TP/TC scored by the oracle on what the arm left (an object off the table fails its relations); reached: % of \

@@ -29,7 +29,7 @@ pub struct ExecutionOutput {
 pub enum Perception {
     /// The physics' own poses.
     State,
-    /// What the top-down camera's rendered image shows, perceived.
+    /// What the rendered top-down heightmap shows, perceived.
     Render,
 }
 
@@ -233,7 +233,7 @@ fn misses(seen: &Scene, goal: &Scene, done_iou: f64) -> Vec<PickPlace> {
         .collect()
 }
 
-/// What the simulator's top-down camera shows of a scene, perceived.
+/// What the simulator's top-down heightmap shows of a scene, perceived.
 pub struct Perceived {
     /// The perceived scene (ids `p1`, `p2`, …).
     pub scene: Scene,
@@ -244,14 +244,11 @@ pub struct Perceived {
 /// Footprint IoU below which a perceived object stands for no true one.
 const MATCH_IOU: f64 = 0.5;
 
-/// What the top-down D415 camera shows of the simulator now, perceived.
+/// What the simulator's top-down view shows now, perceived: SREM's 640 × 320 heightmap (what its
+/// cameras are fused into), which sees every object from straight above.
 fn perceive_top(sim: &Simulator, workspace: &srem_core::Workspace) -> anyhow::Result<Scene> {
-    let camera = srem_sim::CameraView::Top.camera();
-    let rendered = sim.render(&camera, None)?;
-    let view = srem_perceive::View::Camera {
-        image: &rendered.image,
-        camera: &camera,
-    };
+    let map = sim.render_heightmap(&srem_perceive::HeightmapGrid::srem(), None)?;
+    let view = srem_perceive::View::Heightmap(&map);
     Ok(srem_perceive::perceive(
         &srem_perceive::GeometricDetector::default(),
         &view,
@@ -259,7 +256,7 @@ fn perceive_top(sim: &Simulator, workspace: &srem_core::Workspace) -> anyhow::Re
     )?)
 }
 
-/// Settles `truth` in the simulator, renders the top-down D415 view, perceives it, and matches
+/// Settles `truth` in the simulator, renders the top-down heightmap, perceives it, and matches
 /// each perceived object to the true object under it.
 pub fn perceive_rendered(truth: &Scene) -> anyhow::Result<Perceived> {
     let mut sim = Simulator::new(truth, &SimConfig::default(), &srem_robot::HOME_JOINTS)?;
@@ -322,6 +319,22 @@ impl Perceived {
 pub struct SimExecutor {
     /// Open or closed loop.
     pub loop_kind: Loop,
+    /// Where the motions (and the closed loop's second look) take the objects' poses from.
+    pub perception: Perception,
+}
+
+/// The benchmark's camera: the simulator's top-down view, perceived, each object matched to the
+/// true one under it.
+pub struct RenderPerceiver;
+
+impl srem_eval::Perceiver for RenderPerceiver {
+    fn perceive(&self, scene: &Scene) -> Result<srem_eval::Seen, String> {
+        let perceived = perceive_rendered(scene).map_err(|e| format!("{e:#}"))?;
+        Ok(srem_eval::Seen {
+            scene: perceived.scene,
+            true_ids: perceived.true_ids,
+        })
+    }
 }
 
 impl srem_eval::Executor for SimExecutor {
@@ -337,10 +350,14 @@ impl srem_eval::Executor for SimExecutor {
             centers: after.centers(),
         };
         let actions = srem_core::plan_actions(before, &layout).map_err(|e| e.to_string())?;
+        let seen = match self.perception {
+            Perception::State => before.clone(),
+            Perception::Render => perceive_rendered(before).map_err(|e| format!("{e:#}"))?.with_true_ids(),
+        };
         let request = ExecuteRequest {
             truth: before,
-            seen: before,
-            perception: Perception::State,
+            seen: &seen,
+            perception: self.perception,
             actions: &actions,
             loop_kind: self.loop_kind,
             goal: after,

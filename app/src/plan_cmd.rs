@@ -39,7 +39,7 @@ pub(crate) struct PlanArgs {
     )]
     loop_kind: String,
     /// With `--execute`: `state` plans from the simulator's own object poses; `render` from what
-    /// its top-down camera shows, perceived (the goal is mapped back to the true objects).
+    /// its top-down heightmap shows, perceived (the goal is mapped back to the true objects).
     #[arg(long, value_name = "state|render", default_value = "state", requires = "execute")]
     perception: String,
     /// Print JSON.

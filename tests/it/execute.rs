@@ -122,6 +122,7 @@ fn executed_benchmark_episodes_are_scored_on_what_the_arm_left() {
     };
     let open = srem::execute::SimExecutor {
         loop_kind: srem::execute::Loop::Open,
+        perception: srem::execute::Perception::State,
     };
     let (planned, executed) = evaluate_executed(&episodes, &planner, &library, &open).unwrap();
     assert_eq!(executed.backend, "sim");
@@ -270,4 +271,32 @@ fn the_closed_loop_retries_an_object_that_missed_its_goal_at_most_twice() {
         assert_eq!(a["pick"], "cube");
         assert_ne!(a["outcome"], "placed", "{a}");
     }
+}
+
+#[test]
+fn benchmark_episodes_grounded_on_the_rendered_view_move_the_true_objects() {
+    let library = library();
+    let planner = srem_core::EbmPlanner::new(library.clone(), SamplerSettings::default());
+    let episodes = Episodes {
+        suite: Suite::CompGroup,
+        split: Split::SeenColors,
+        n_episodes: 3,
+        seed: 0,
+        phrasing: Phrasing::Canonical,
+    };
+    let executor = srem::execute::SimExecutor {
+        loop_kind: srem::execute::Loop::CLOSED,
+        perception: srem::execute::Perception::Render,
+    };
+    let camera = srem::execute::RenderPerceiver;
+    let (planned, executed) =
+        srem_eval::evaluate_seen(&episodes, &planner, &library, &executor, Some(&camera)).unwrap();
+    assert_eq!(executed.perceive_failures, 0);
+    // The camera's scene grounds every phrase on the objects the scene file names.
+    assert_eq!(executed.grounding_accuracy, Some(100.0), "{executed:?}");
+    // The goal planned on what was seen, carried back to the true objects, holds on the table.
+    assert!(
+        planned.tp >= 90.0 && executed.tp >= planned.tp - 10.0,
+        "{planned:?} {executed:?}"
+    );
 }

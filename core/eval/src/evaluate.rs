@@ -66,6 +66,22 @@ pub trait Executor {
     fn execute(&self, before: &Scene, after: &Scene) -> std::result::Result<Executed, String>;
 }
 
+/// What a camera made of a scene: the objects it found, and for each the true object it shows.
+#[derive(Debug, Clone)]
+pub struct Seen {
+    /// The perceived scene.
+    pub scene: Scene,
+    /// Per perceived object, the id of the true object it is, if any.
+    pub true_ids: Vec<Option<String>>,
+}
+
+/// Looks at an episode's scene: instructions are then grounded and planned on what it sees, and
+/// the goal is carried back to the true objects. The benchmark knows nothing of how.
+pub trait Perceiver {
+    /// What it sees of `scene`.
+    fn perceive(&self, scene: &Scene) -> std::result::Result<Seen, String>;
+}
+
 /// How the executed plans of one suite and split scored.
 #[derive(Debug, Clone, Serialize)]
 pub struct ExecutedRow {
@@ -89,6 +105,11 @@ pub struct ExecutedRow {
     pub wall_s_per_episode: f64,
     /// Physics steps per wall second over all executed episodes.
     pub steps_per_s: f64,
+    /// With a perceiver: share of grounded terms that name exactly the true objects the scene
+    /// file's grounding names × 100.
+    pub grounding_accuracy: Option<f64>,
+    /// With a perceiver: episodes it failed on (scored 0).
+    pub perceive_failures: usize,
 }
 
 /// Parses, grounds, plans and scores every episode of a suite and split, worded as `phrasing` says.
@@ -108,7 +129,7 @@ pub fn evaluate(
         seed,
         phrasing,
     };
-    evaluate_with(&episodes, planner, library, None).map(|(row, _)| row)
+    evaluate_with(&episodes, planner, library, None, None).map(|(row, _)| row)
 }
 
 /// As [`evaluate`], and each planned layout is also carried out by `executor` and scored on what it
@@ -119,9 +140,36 @@ pub fn evaluate_executed(
     library: &Library,
     executor: &dyn Executor,
 ) -> Result<(Row, ExecutedRow)> {
-    let (row, executed) = evaluate_with(episodes, planner, library, Some(executor))?;
+    evaluate_seen(episodes, planner, library, executor, None)
+}
+
+/// As [`evaluate_executed`], and with a `perceiver` each instruction is grounded and planned on
+/// what it sees; the planned centres are carried back to the true objects it matched.
+pub fn evaluate_seen(
+    episodes: &Episodes,
+    planner: &dyn Planner,
+    library: &Library,
+    executor: &dyn Executor,
+    perceiver: Option<&dyn Perceiver>,
+) -> Result<(Row, ExecutedRow)> {
+    let (row, executed) = evaluate_with(episodes, planner, library, Some(executor), perceiver)?;
     let executed = executed.ok_or_else(|| srem_core::Error::invalid("the executor ran on no episode"))?;
     Ok((row, executed))
+}
+
+/// The true ids a term names, in a fixed order: (role, ids) per role.
+fn term_ids(term: &srem_core::Term, ids: &dyn Fn(usize) -> Option<String>) -> Vec<Vec<Option<String>>> {
+    let sorted = |v: &[usize]| {
+        let mut out: Vec<Option<String>> = v.iter().map(|&i| ids(i)).collect();
+        out.sort();
+        out
+    };
+    match term {
+        srem_core::Term::Relation {
+            subjects, references, ..
+        } => vec![sorted(subjects), sorted(references)],
+        srem_core::Term::Shape { members, .. } => vec![sorted(members)],
+    }
 }
 
 /// Which episodes to run, and how to word them.
@@ -150,6 +198,9 @@ struct ExecutedTally {
     sim_s: f64,
     wall_s: f64,
     n_steps: u64,
+    n_terms: usize,
+    n_terms_right: usize,
+    n_perceive_failures: usize,
 }
 
 fn evaluate_with(
@@ -157,6 +208,7 @@ fn evaluate_with(
     planner: &dyn Planner,
     library: &Library,
     executor: Option<&dyn Executor>,
+    perceiver: Option<&dyn Perceiver>,
 ) -> Result<(Row, Option<ExecutedRow>)> {
     let Episodes {
         suite,
@@ -186,19 +238,47 @@ fn evaluate_with(
                 continue;
             }
         };
-        let goal = match ground(&program, &episode.scene) {
-            Ok(g) => g,
-            Err(_) => {
-                ground_failures += 1;
+        let seen = match perceiver.map(|p| p.perceive(&episode.scene)) {
+            None => None,
+            Some(Ok(seen)) => Some(seen),
+            Some(Err(_)) => {
+                tally.n_perceive_failures += 1;
                 rewards.push(0.0);
                 held.push(0.0);
                 tally.rewards.push(0.0);
                 continue;
             }
         };
+        let plan_scene = seen.as_ref().map_or(&episode.scene, |s| &s.scene);
+        let goal = match ground(&program, plan_scene) {
+            Ok(g) => g,
+            Err(_) => {
+                ground_failures += 1;
+                rewards.push(0.0);
+                held.push(0.0);
+                tally.rewards.push(0.0);
+                if seen.is_some() {
+                    tally.n_terms += 1;
+                }
+                continue;
+            }
+        };
+        if let Some(seen) = &seen {
+            // Grounded on what was seen, each term should name the objects the scene file names.
+            let truth_goal = ground(&program, &episode.scene).ok();
+            let seen_id = |i: usize| seen.true_ids.get(i).cloned().flatten();
+            let true_id = |i: usize| episode.scene.objects.get(i).map(|o| o.id.clone());
+            for (k, term) in goal.terms.iter().enumerate() {
+                tally.n_terms += 1;
+                let right = truth_goal.as_ref().and_then(|g| g.terms.get(k)).is_some_and(|t| {
+                    t.concept() == term.concept() && term_ids(t, &true_id) == term_ids(term, &seen_id)
+                });
+                tally.n_terms_right += usize::from(right);
+            }
+        }
         let mut rng = ChaCha8Rng::seed_from_u64(episode.seed ^ 0x005e_ed0f_91a2);
-        let layout = match planner.plan(&episode.scene, &goal, &mut rng) {
-            Ok(l) if l.centers.len() == episode.scene.objects.len() => l,
+        let layout = match planner.plan(plan_scene, &goal, &mut rng) {
+            Ok(l) if l.centers.len() == plan_scene.objects.len() => l,
             _ => {
                 plan_failures += 1;
                 rewards.push(0.0);
@@ -207,10 +287,17 @@ fn evaluate_with(
                 continue;
             }
         };
-        // Only movable objects may move, whatever the planner returned.
+        // Only movable objects may move, whatever the planner returned; a plan made on what was
+        // seen moves the true objects that were matched.
         let mut centers = episode.scene.centers();
         for &i in &goal.movable {
-            centers[i] = layout.centers[i];
+            let target = match &seen {
+                None => Some(i),
+                Some(seen) => seen.true_ids[i].as_ref().and_then(|id| episode.scene.index_of(id)),
+            };
+            if let Some(t) = target {
+                centers[t] = layout.centers[i];
+            }
         }
         let after = episode.scene.with_centers(&centers);
         let planned = reward(&episode.truth, &after)?;
@@ -254,12 +341,14 @@ fn evaluate_with(
         relations_held,
         physical: percent(n_physical, n_episodes),
     };
+    let n_planned = n_episodes - parse_failures - ground_failures - plan_failures - tally.n_perceive_failures;
     let executed = executor.map(|executor| {
-        executed_row(
-            executor.name(),
-            &tally,
-            n_episodes - parse_failures - ground_failures - plan_failures,
-        )
+        let mut row = executed_row(executor.name(), &tally, n_planned);
+        if perceiver.is_some() {
+            row.grounding_accuracy = Some(percent(tally.n_terms_right, tally.n_terms));
+            row.perceive_failures = tally.n_perceive_failures;
+        }
+        row
     });
     Ok((row, executed))
 }
@@ -283,6 +372,8 @@ fn executed_row(backend: &str, tally: &ExecutedTally, n_planned: usize) -> Execu
         } else {
             0.0
         },
+        grounding_accuracy: None,
+        perceive_failures: 0,
     }
 }
 

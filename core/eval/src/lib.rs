@@ -21,7 +21,9 @@ mod truth;
 
 pub use baseline::{InitialPlanner, SequentialPlanner};
 pub use episode::{Episode, Scoring, Split, Suite, Truth, TruthRelation, episode_seed};
-pub use evaluate::{Episodes, Executed, ExecutedRow, Executor, Row, evaluate, evaluate_executed};
+pub use evaluate::{
+    Episodes, Executed, ExecutedRow, Executor, Perceiver, Row, Seen, evaluate, evaluate_executed, evaluate_seen,
+};
 pub use example_sets::example_set;
 pub use generate::generate;
 pub use metrics::{Score, is_physical, relation_fraction, reward, reward_on_table};
