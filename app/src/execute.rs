@@ -164,20 +164,8 @@ pub fn execute_sim(
 /// camera's view with each perceived object named after the true object it shows (matched by
 /// colour, category and the nearest place).
 fn look(sim: &Simulator, truth: &Scene, perception: Perception) -> anyhow::Result<Scene> {
-    let mut now = truth.clone();
-    let states = sim.object_states();
     match perception {
-        Perception::State => {
-            now.objects
-                .retain(|o| states.iter().any(|s| s.id == o.id && s.on_table));
-            for o in &mut now.objects {
-                if let Some(s) = states.iter().find(|s| s.id == o.id) {
-                    o.position = s.position;
-                    o.yaw = s.yaw;
-                }
-            }
-            Ok(now)
-        }
+        Perception::State => Ok(sim.scene_now()),
         Perception::Render => {
             let seen = perceive_top(sim, &truth.workspace)?;
             // Each true object takes the nearest unclaimed perceived object that looks like it.
@@ -203,8 +191,11 @@ fn look(sim: &Simulator, truth: &Scene, perception: Perception) -> anyhow::Resul
                     });
                 }
             }
-            now.objects = objects;
-            Ok(now)
+            Ok(Scene {
+                version: truth.version,
+                workspace: truth.workspace,
+                objects,
+            })
         }
     }
 }

@@ -15,6 +15,17 @@ fn library() -> srem_core::Library {
     srem::library_files::shipped_library().unwrap()
 }
 
+/// The first `n_episodes` canonical episodes of `suite` on the seen-colours split.
+fn seen_episodes(suite: Suite, n_episodes: usize) -> Episodes {
+    Episodes {
+        suite,
+        split: Split::SeenColors,
+        n_episodes,
+        seed: 0,
+        phrasing: Phrasing::Canonical,
+    }
+}
+
 fn name(scene: &Scene, i: usize) -> String {
     format!("{} {}", scene.objects[i].color, scene.objects[i].category)
 }
@@ -113,13 +124,7 @@ fn the_command_refuses_what_it_cannot_execute() {
 fn executed_benchmark_episodes_are_scored_on_what_the_arm_left() {
     let library = library();
     let planner = srem_core::EbmPlanner::new(library.clone(), SamplerSettings::default());
-    let episodes = Episodes {
-        suite: Suite::CompOneStep,
-        split: Split::SeenColors,
-        n_episodes: 4,
-        seed: 0,
-        phrasing: Phrasing::Canonical,
-    };
+    let episodes = seen_episodes(Suite::CompOneStep, 4);
     let open = srem::execute::SimExecutor {
         loop_kind: srem::execute::Loop::Open,
         perception: srem::execute::Perception::State,
@@ -164,13 +169,7 @@ fn an_object_the_arm_knocked_off_the_table_fails_its_relations() {
     }
     let library = library();
     let planner = srem_eval::SequentialPlanner;
-    let episodes = Episodes {
-        suite: Suite::CompOneStep,
-        split: Split::SeenColors,
-        n_episodes: 3,
-        seed: 0,
-        phrasing: Phrasing::Canonical,
-    };
+    let episodes = seen_episodes(Suite::CompOneStep, 3);
     assert_eq!(OffTheEdge.name(), "off-the-edge");
     let (planned, executed) = evaluate_executed(&episodes, &planner, &library, &OffTheEdge).unwrap();
     assert!(planned.tp > 0.0, "{planned:?}");
@@ -277,13 +276,7 @@ fn the_closed_loop_retries_an_object_that_missed_its_goal_at_most_twice() {
 fn benchmark_episodes_grounded_on_the_rendered_view_move_the_true_objects() {
     let library = library();
     let planner = srem_core::EbmPlanner::new(library.clone(), SamplerSettings::default());
-    let episodes = Episodes {
-        suite: Suite::CompGroup,
-        split: Split::SeenColors,
-        n_episodes: 3,
-        seed: 0,
-        phrasing: Phrasing::Canonical,
-    };
+    let episodes = seen_episodes(Suite::CompGroup, 3);
     let executor = srem::execute::SimExecutor {
         loop_kind: srem::execute::Loop::CLOSED,
         perception: srem::execute::Perception::Render,

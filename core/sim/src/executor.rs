@@ -109,6 +109,11 @@ impl Simulator {
         }
     }
 
+    /// A version-1 scene of the objects still on the table, at their current poses.
+    pub fn scene_now(&self) -> Scene {
+        self.world.scene_now()
+    }
+
     /// Every object's current state.
     pub fn object_states(&self) -> Vec<crate::world::ObjectState> {
         self.world.object_states()
