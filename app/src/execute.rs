@@ -5,7 +5,7 @@
 use anyhow::Context as _;
 use serde::Serialize;
 use srem_core::{Layout, PickPlace, Scene};
-use srem_sim::{Execution, Frame, Hooks, PLACE_TOLERANCE_DEG, PLACE_TOLERANCE_M, SimConfig, Simulator};
+use srem_sim::{ActionReport, Execution, Frame, Hooks, PLACE_TOLERANCE_DEG, PLACE_TOLERANCE_M, SimConfig, Simulator};
 
 /// The `execution` object of `srem plan --execute sim --json`.
 #[derive(Debug, Clone, Serialize)]
@@ -108,6 +108,34 @@ pub fn execute_sim(
     on_frame: Option<&mut dyn FnMut(&Frame)>,
     frame_every_n_steps: u64,
 ) -> anyhow::Result<ExecutionOutput> {
+    let mut watch = Watch {
+        on_frame,
+        frame_every_n_steps,
+        ..Watch::default()
+    };
+    execute_sim_watched(request, &mut watch)
+}
+
+/// Told that a closed-loop round starts: its number and its retries.
+pub type RoundSink<'a> = &'a mut dyn FnMut(u32, &[PickPlace]);
+
+/// What a caller watching an execution is told, and how it stops one; every part optional.
+#[derive(Default)]
+pub struct Watch<'a> {
+    /// A snapshot every `frame_every_n_steps` physics steps.
+    pub on_frame: Option<&'a mut dyn FnMut(&Frame)>,
+    /// Physics steps between two frames (at least 1).
+    pub frame_every_n_steps: u64,
+    /// Each action's report as soon as it is known, with its place in the whole run and its round.
+    pub on_action: Option<&'a mut dyn FnMut(&ActionReport)>,
+    /// A closed-loop round is about to run (round 2 onwards): its number and its retries.
+    pub on_round: Option<RoundSink<'a>>,
+    /// Asked every physics step; `true` stops the arm where it is (`SimError::Cancelled`).
+    pub cancel: Option<&'a dyn Fn() -> bool>,
+}
+
+/// As [`execute_sim`], with everything `watch` asks for.
+pub fn execute_sim_watched(request: &ExecuteRequest<'_>, watch: &mut Watch<'_>) -> anyhow::Result<ExecutionOutput> {
     let start = srem_robot::HOME_JOINTS;
     for a in request.actions {
         anyhow::ensure!(
@@ -119,12 +147,7 @@ pub fn execute_sim(
     let motion = srem_sim::plan_motion(request.seen, request.actions, &start)?;
     let mut sim = Simulator::new(request.truth, &SimConfig::default(), &start)?;
     sim.settle();
-    let mut hooks = Hooks {
-        on_frame,
-        frame_every_n_steps: frame_every_n_steps.max(1),
-        cancel: None,
-    };
-    let mut reports = sim.execute(&motion, request.actions, &mut hooks)?;
+    let mut reports = run_round(&mut sim, &motion, request.actions, 1, 0, watch)?;
     let mut rounds = 1;
     if let Loop::Closed {
         done_iou,
@@ -142,12 +165,11 @@ pub fn execute_sim(
                 // Nothing the robot model can reach: the loop ends where it is.
                 Err(_) => break,
             };
-            let first = reports.len();
-            for mut r in sim.execute(&motion, &retries, &mut hooks)? {
-                r.index += first;
-                r.round = round;
-                reports.push(r);
+            if let Some(tell) = watch.on_round.as_mut() {
+                tell(round, &retries);
             }
+            let first = reports.len();
+            reports.extend(run_round(&mut sim, &motion, &retries, round, first, watch)?);
             rounds = round;
         }
     }
@@ -158,6 +180,42 @@ pub fn execute_sim(
         rounds,
         execution: sim.finish(reports),
     })
+}
+
+/// Runs one round's validated motion; its reports numbered from `first` and marked `round`.
+fn run_round(
+    sim: &mut Simulator,
+    motion: &srem_robot::ValidatedPlan,
+    actions: &[PickPlace],
+    round: u32,
+    first: usize,
+    watch: &mut Watch<'_>,
+) -> anyhow::Result<Vec<ActionReport>> {
+    let renumber = |r: &mut ActionReport| {
+        r.index += first;
+        r.round = round;
+    };
+    let tell_action = &mut watch.on_action;
+    let mut on_action = |r: &ActionReport| {
+        if let Some(tell) = tell_action.as_mut() {
+            let mut r = r.clone();
+            renumber(&mut r);
+            tell(&r);
+        }
+    };
+    let on_frame: Option<&mut dyn FnMut(&Frame)> = match watch.on_frame.as_mut() {
+        Some(f) => Some(&mut **f),
+        None => None,
+    };
+    let mut hooks = Hooks {
+        on_frame,
+        frame_every_n_steps: watch.frame_every_n_steps.max(1),
+        on_action: Some(&mut on_action),
+        cancel: watch.cancel,
+    };
+    let mut reports = sim.execute(motion, actions, &mut hooks)?;
+    reports.iter_mut().for_each(renumber);
+    Ok(reports)
 }
 
 /// The scene as the arm's perception has it now, by true id: the physics' poses, or the top

@@ -88,8 +88,33 @@ pub fn rgb_png(image: &RgbdImage) -> anyhow::Result<Vec<u8>> {
 /// The depth image as 16-bit PNG bytes.
 pub fn depth_png(image: &RgbdImage) -> anyhow::Result<Vec<u8>> {
     let [w, h] = image.size_px();
-    let data: Vec<u8> = image.depth().iter().flat_map(|d| d.to_be_bytes()).collect();
-    encode(w, h, png::ColorType::Grayscale, png::BitDepth::Sixteen, &data)
+    grey16_png(w, h, image.depth())
+}
+
+/// `width` × `height` 16-bit grey values as PNG bytes.
+pub fn grey16_png(width: u32, height: u32, values: &[u16]) -> anyhow::Result<Vec<u8>> {
+    let data: Vec<u8> = values.iter().flat_map(|d| d.to_be_bytes()).collect();
+    encode(width, height, png::ColorType::Grayscale, png::BitDepth::Sixteen, &data)
+}
+
+/// 16-bit depths (or heights, `high_is_near`) as an 8-bit grey PNG to look at: the nearest
+/// known value white, the farthest dark grey, unknown (0) black.
+pub fn depth_preview_png(width: u32, height: u32, values: &[u16], high_is_near: bool) -> anyhow::Result<Vec<u8>> {
+    let known = values.iter().copied().filter(|&d| d > 0);
+    let (lo, hi) = known.fold((u16::MAX, 0), |(lo, hi), d| (lo.min(d), hi.max(d)));
+    let span = f64::from(hi.saturating_sub(lo).max(1));
+    let data: Vec<u8> = values
+        .iter()
+        .map(|&d| {
+            if d == 0 && !high_is_near {
+                return 0;
+            }
+            let t = (f64::from(d.saturating_sub(lo)) / span).clamp(0.0, 1.0);
+            let near = if high_is_near { t } else { 1.0 - t };
+            (60.0 + 195.0 * near).round() as u8
+        })
+        .collect();
+    encode(width, height, png::ColorType::Grayscale, png::BitDepth::Eight, &data)
 }
 
 /// Colours of `width` × `height` pixels as PNG bytes (a heightmap's colour, say).

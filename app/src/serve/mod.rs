@@ -9,6 +9,7 @@
 
 pub mod assets;
 pub mod bench;
+pub mod execution;
 pub mod guard;
 pub mod jobs;
 pub mod limits;

@@ -37,6 +37,17 @@ pub struct ConceptLandscapeRequest {
     pub cells: Option<usize>,
 }
 
+/// An `execute` request's fields.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExecuteMsg {
+    /// Request id.
+    pub id: u64,
+    /// Loop, its settings and the replay speed.
+    #[serde(default)]
+    pub settings: super::execution::ExecuteSettings,
+}
+
 /// What the page sends.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case")]
@@ -55,6 +66,24 @@ pub enum ClientMsg {
         id: u64,
         /// The instruction.
         text: String,
+    },
+    /// Carry this tab's last plan out in the simulator (the plan must be of the tab's current
+    /// scene); cancels any execution still running for this tab. `cancel` stops it.
+    /// Only `id` and `settings`: any other field is refused, so no request names a pose, a
+    /// joint, a limit or an address.
+    Execute(ExecuteMsg),
+    /// A Rerun recording of this tab's last execution.
+    RecordExecution {
+        /// Request id.
+        id: u64,
+    },
+    /// Render this tab's scene through one of the simulator's cameras and perceive it.
+    Look {
+        /// Request id.
+        id: u64,
+        /// `top`, `front`, `left`, `right` (the D415 views) or `heightmap` (the fused top-down
+        /// view the planner's perception uses).
+        camera: String,
     },
     /// Plan the instruction; cancels any plan still running for this tab.
     Plan {
@@ -290,6 +319,8 @@ pub enum ServerMsg {
         suites: Vec<String>,
         /// Where teaching writes.
         teach: TeachInfo,
+        /// The simulated arm, its safety box and its camera, for the 3D view.
+        robot: Box<super::execution::RobotInfo>,
     },
     /// A request failed; the connection stays up.
     Error {
@@ -470,5 +501,76 @@ pub enum ServerMsg {
         id: u64,
         /// The concept it teaches.
         name: String,
+    },
+    /// An execution has started: what it will do, and how often frames come.
+    ExecuteStarted {
+        /// Request id.
+        id: u64,
+        /// The settings in force.
+        settings: super::execution::ExecuteSettings,
+        /// The planned pick-and-places, in order.
+        actions: Vec<srem_core::PickPlace>,
+        /// The plan's goal as a version-1 scene (every object where the plan wants it).
+        goal: Value,
+        /// Simulated seconds between two `sim_frame`s.
+        frame_interval_sim_s: f64,
+    },
+    /// One snapshot of the simulation (paced to the requested speed; at most 30 a wall second).
+    SimFrame {
+        /// Request id.
+        id: u64,
+        /// Simulated time, joints, suction and every object's pose.
+        #[serde(flatten)]
+        frame: srem_sim::Frame,
+        /// The arm's link volumes at these joints, world metres: the robot model's own FK.
+        links: Vec<super::execution::LinkCapsule>,
+    },
+    /// One action has ended (its badge).
+    ActionDone {
+        /// Request id.
+        id: u64,
+        /// The simulator's report of it.
+        report: srem_sim::ActionReport,
+    },
+    /// A closed-loop round of retries starts.
+    ExecutionRound {
+        /// Request id.
+        id: u64,
+        /// The round, 2 onwards.
+        round: u32,
+        /// The objects it picks and places again.
+        retries: Vec<String>,
+    },
+    /// The execution is over.
+    Executed {
+        /// Request id.
+        id: u64,
+        /// docs/formats.md's `execution` object: settle, actions, final, scene, hash, time.
+        execution: Box<crate::execute::ExecutionOutput>,
+        /// Each term of the plan's goal judged on the executed scene.
+        terms: Vec<super::execution::ExecutedTerm>,
+        /// Frames sent.
+        n_frames: usize,
+    },
+    /// What a camera sees of this tab's scene.
+    Seen {
+        /// Request id.
+        id: u64,
+        /// The camera named in the request.
+        camera: String,
+        /// The colour image, PNG, base64.
+        rgb_png_base64: String,
+        /// The depth image (16-bit PNG, the camera's depth scale), base64.
+        depth_png_base64: String,
+        /// A grey rendering of the depth for display, PNG, base64.
+        depth_preview_png_base64: String,
+        /// Image size, pixels.
+        width: u32,
+        /// Image size, pixels.
+        height: u32,
+        /// The perceived objects as a version-1 scene (ids `p1`, `p2`, …).
+        perceived: Value,
+        /// Per perceived object its footprint's four corners in image pixels `[u, v]`.
+        boxes_px: Vec<[[f64; 2]; 4]>,
     },
 }

@@ -5,8 +5,8 @@
 //! tab closing) bumps it, which the running job sees between steps and stops.
 //! A message that is malformed, unknown or too long gets an `error` reply; the connection stays up.
 
-use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
 
 use axum::extract::ws::{Message, WebSocket};
 use futures_util::{SinkExt as _, StreamExt as _};
@@ -14,6 +14,7 @@ use serde_json::Value;
 use srem_core::{Goal, Program, Scene, Term};
 use tokio::sync::mpsc;
 
+use super::execution::{self, ExecuteSettings, ExecutionDone, PlanToExecute};
 use super::jobs::{Slots, off_runtime};
 use super::planning::{self, Settings};
 use super::protocol::{
@@ -84,6 +85,11 @@ struct Session {
     samples_generation: Arc<AtomicU64>,
     record_generation: Arc<AtomicU64>,
     train_generation: Arc<AtomicU64>,
+    execute_generation: Arc<AtomicU64>,
+    /// The last plan finished on the current scene: what `execute` carries out.
+    last_plan: Arc<Mutex<Option<Arc<PlanToExecute>>>>,
+    /// The last execution finished on the current scene: what `record_execution` records.
+    last_execution: Arc<Mutex<Option<Arc<ExecutionDone>>>>,
 }
 
 fn error_body(err: &anyhow::Error) -> ErrorBody {
@@ -124,6 +130,9 @@ impl Session {
             samples_generation: Arc::new(AtomicU64::new(0)),
             record_generation: Arc::new(AtomicU64::new(0)),
             train_generation: Arc::new(AtomicU64::new(0)),
+            execute_generation: Arc::new(AtomicU64::new(0)),
+            last_plan: Arc::new(Mutex::new(None)),
+            last_execution: Arc::new(Mutex::new(None)),
         }
     }
 
@@ -142,9 +151,10 @@ impl Session {
         self.send(ServerMsg::Error { id, error }).await;
     }
 
-    /// Stops the plan, the landscape, the samples and the recording (a newer scene or `cancel`
-    /// makes them moot).
+    /// Stops the plan, the landscape, the samples, the recording and the execution (a newer scene
+    /// or `cancel` makes them moot); an execution's arm stops where it is.
     fn cancel_jobs(&self) {
+        self.execute_generation.fetch_add(1, Ordering::SeqCst);
         self.plan_generation.fetch_add(1, Ordering::SeqCst);
         self.landscape_generation.fetch_add(1, Ordering::SeqCst);
         self.samples_generation.fetch_add(1, Ordering::SeqCst);
@@ -181,6 +191,7 @@ impl Session {
             settings: Settings::default(),
             suites,
             teach,
+            robot: Box::new(execution::RobotInfo::simulated()),
         })
         .await;
     }
@@ -195,6 +206,16 @@ impl Session {
             ClientMsg::Parse { id, text } => self.parse(id, text).await,
             ClientMsg::Plan { id, text, settings } => self.plan(id, &text, settings.unwrap_or_default()).await,
             ClientMsg::Cancel => self.cancel_jobs(),
+            ClientMsg::Execute(request) => self.execute(request.id, request.settings).await,
+            ClientMsg::RecordExecution { id } => self.record_execution(id).await,
+            ClientMsg::Look { id, camera } => {
+                let scene = self.scene.clone();
+                let result = off_runtime(move || execution::look(id, &scene, &camera)).await;
+                match result {
+                    Ok(message) => self.send(message).await,
+                    Err(err) => self.send_error(id, &err).await,
+                }
+            }
             ClientMsg::Landscape {
                 id,
                 text,
@@ -453,6 +474,57 @@ impl Session {
         });
     }
 
+    async fn execute(&self, id: u64, settings: ExecuteSettings) {
+        let generation = Generation::next(&self.execute_generation);
+        if let Err(err) = settings.validate() {
+            return self.send_error(id, &err).await;
+        }
+        // Only a plan of the scene the tab holds now (a plan that ended as the scene changed is not).
+        let Some(planned) = get(&self.last_plan).filter(|p| Arc::ptr_eq(&p.scene, &self.scene)) else {
+            return self
+                .reply_error(
+                    Some(id),
+                    "input",
+                    "there is no plan of this scene to execute: plan an instruction first",
+                )
+                .await;
+        };
+        let (library, tx, last_execution) = (self.state.library(), self.tx.clone(), self.last_execution.clone());
+        let slots = self.state.plan_slots.clone();
+        self.spawn_job(id, generation, slots, TellPlace::No, move |stale| {
+            let result = execution::run(id, &planned, &library, settings, &tx, stale);
+            job_reply(id, result, |(message, done)| {
+                if !stale() {
+                    set(&last_execution, Some(Arc::new(done)));
+                }
+                message
+            })
+        });
+    }
+
+    async fn record_execution(&self, id: u64) {
+        let Some(done) = get(&self.last_execution) else {
+            return self
+                .reply_error(
+                    Some(id),
+                    "input",
+                    "there is no execution of this scene to record: execute a plan first",
+                )
+                .await;
+        };
+        let library = self.state.library();
+        let generation = Generation::next(&self.record_generation);
+        let slots = self.state.plan_slots.clone();
+        self.spawn_job(id, generation, slots, TellPlace::No, move |_| {
+            let result = execution::recording(&done, &library).map(Some);
+            job_reply(id, result, |bytes| ServerMsg::Recording {
+                id,
+                file_name: "execution.rrd".to_string(),
+                rrd_base64: crate::files::base64(&bytes),
+            })
+        });
+    }
+
     async fn record_plan(&self, id: u64, text: String, settings: Settings) {
         let (program, goal) = match self.program_and_goal(&text) {
             Ok(found) => found,
@@ -531,6 +603,9 @@ impl Session {
 
     async fn replace_scene(&mut self, id: u64, scene: Scene, name: Option<String>, instruction: Option<String>) {
         self.cancel_jobs();
+        // A plan or an execution of the old scene is not one of the new scene.
+        set(&self.last_plan, None);
+        set(&self.last_execution, None);
         let value = serde_json::to_value(&scene).unwrap_or(Value::Null);
         self.scene = Arc::new(scene);
         self.send(ServerMsg::Scene {
@@ -641,12 +716,24 @@ impl Session {
         })
         .await;
         let (scene, library, tx) = (self.scene.clone(), self.state.library(), self.tx.clone());
+        let (last_plan, instruction) = (self.last_plan.clone(), text.to_string());
         // At most as many plans as the server has cores; a plan waits for one.
         let slots = self.state.plan_slots.clone();
         self.spawn_job(id, generation, slots, TellPlace::No, move |stale| {
             let mut live = super::live::LiveSink::new(id, tx.clone());
             let result = planning::plan(&scene, &program, &goal, &library, &settings, stale, &mut live);
             job_reply(id, result, |mut plan| {
+                // A newer scene makes this plan stale before it can be kept as the scene's.
+                if !stale() {
+                    let planned = PlanToExecute {
+                        scene: scene.clone(),
+                        program,
+                        goal,
+                        instruction,
+                        plan: plan.clone(),
+                    };
+                    set(&last_plan, Some(Arc::new(planned)));
+                }
                 let frames = std::mem::take(&mut plan.frames);
                 for chunk in frames.chunks(FRAMES_PER_MESSAGE) {
                     let message = ServerMsg::Frames {
@@ -849,4 +936,14 @@ fn term_infos(scene: &Scene, goal: &Goal, library: &srem_core::Library) -> Vec<T
             }
         })
         .collect()
+}
+
+/// The value in `slot` (a poisoned lock still holds a whole value: it is only ever replaced).
+fn get<T>(slot: &Mutex<Option<Arc<T>>>) -> Option<Arc<T>> {
+    slot.lock().unwrap_or_else(std::sync::PoisonError::into_inner).clone()
+}
+
+/// Replaces the value in `slot`.
+fn set<T>(slot: &Mutex<Option<Arc<T>>>, value: Option<Arc<T>>) {
+    *slot.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = value;
 }

@@ -226,6 +226,21 @@ impl Camera {
         }
         out
     }
+
+    /// The pixel `[u, v]` (column, row) a world point projects to, or `None` when it is not in
+    /// front of the camera. The inverse of [`Camera::world_from_pixel`].
+    pub fn pixel_from_world(&self, point_m: [f64; 3]) -> Option<[f64; 2]> {
+        let m = &self.camera_to_world;
+        let d = [point_m[0] - m[0][3], point_m[1] - m[1][3], point_m[2] - m[2][3]];
+        // The rotation's transpose takes world directions into the camera's axes.
+        let p: [f64; 3] = std::array::from_fn(|k| (0..3).map(|i| m[i][k] * d[i]).sum());
+        (p[2] > 0.0).then(|| {
+            [
+                self.cx_px + self.fx_px * p[0] / p[2],
+                self.cy_px + self.fy_px * p[1] / p[2],
+            ]
+        })
+    }
 }
 
 #[cfg(test)]

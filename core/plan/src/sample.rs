@@ -313,6 +313,17 @@ impl SampleResult {
     }
 }
 
+/// Each term of `goal` judged where the objects stand in `scene` (a plan's verdicts, on a scene the
+/// physics left, say): the same energies, floors and thresholds the sampler's final verdict uses.
+///
+/// `models` holds one model per term of `goal`, in the same order, of the term's kind.
+pub fn judge_terms(scene: &Scene, goal: &Goal, models: &[TermModel]) -> Result<Vec<TermReport>> {
+    let settings = SamplerSettings::default();
+    let problem = Problem::new(scene, goal, models, &settings)?;
+    let mut buf = problem.buffers(1);
+    Ok(problem.term_reports(&scene.centers(), &mut buf).0)
+}
+
 /// Samples a goal layout: Langevin dynamics over the centres of `goal.movable`.
 ///
 /// `models` holds one model per term of `goal`, in the same order, of the term's kind.
@@ -703,6 +714,30 @@ impl<'a> Problem<'a> {
 
     fn n_objects(&self) -> usize {
         self.scene.objects.len()
+    }
+
+    /// Every term judged on one layout, and the layout's evaluation.
+    fn term_reports(&self, centers: &[[f64; 2]], buf: &mut Buffers) -> (Vec<TermReport>, Evaluation) {
+        let mut eval = self.evaluation(1);
+        self.evaluate(centers, 1, buf, &mut eval);
+        let terms = self
+            .terms
+            .iter()
+            .enumerate()
+            .map(|(k, t)| {
+                let worst = eval.term_worst[k];
+                TermReport {
+                    term: k,
+                    concept: self.concepts[k].clone(),
+                    energy: eval.term_energy[k],
+                    floored_energy: eval.term_effective[k],
+                    worst_energy: worst,
+                    threshold: f64::from(t.threshold()),
+                    satisfied: worst < f64::from(t.threshold()),
+                }
+            })
+            .collect();
+        (terms, eval)
     }
 
     fn buffers(&self, n_batch: usize) -> Buffers {
@@ -1100,25 +1135,7 @@ impl<'a> Problem<'a> {
         };
 
         let chosen = self.settle(chains[best_chain].layout.centers.clone(), &start, &mut buf);
-        let mut final_eval = self.evaluation(1);
-        self.evaluate(&chosen, 1, &mut buf, &mut final_eval);
-        let terms = self
-            .terms
-            .iter()
-            .enumerate()
-            .map(|(k, t)| {
-                let worst = final_eval.term_worst[k];
-                TermReport {
-                    term: k,
-                    concept: self.concepts[k].clone(),
-                    energy: final_eval.term_energy[k],
-                    floored_energy: final_eval.term_effective[k],
-                    worst_energy: worst,
-                    threshold: f64::from(t.threshold()),
-                    satisfied: worst < f64::from(t.threshold()),
-                }
-            })
-            .collect();
+        let (terms, final_eval) = self.term_reports(&chosen, &mut buf);
         Some(SampleResult {
             layout: Layout { centers: chosen },
             best_chain,

@@ -24,12 +24,15 @@ pub const PLACE_TOLERANCE_DEG: f64 = 15.0;
 /// An action that runs longer than this in simulated time ends as `timeout`, seconds.
 pub const MAX_ACTION_S: f64 = 120.0;
 
-/// Hooks into a run: a frame sink and a cancel check, both optional.
+/// Hooks into a run: a frame sink, an action sink and a cancel check, all optional.
 pub struct Hooks<'a> {
     /// Called every `frame_every_n_steps` steps with a snapshot.
     pub on_frame: Option<&'a mut dyn FnMut(&Frame)>,
     /// Steps between frames (at least 1).
     pub frame_every_n_steps: u64,
+    /// Called with each action's report as soon as it is known (in the order the actions end;
+    /// actions the arm never got to, once the run is over).
+    pub on_action: Option<&'a mut dyn FnMut(&ActionReport)>,
     /// Asked every step; `true` stops the run with [`SimError::Cancelled`].
     pub cancel: Option<&'a dyn Fn() -> bool>,
 }
@@ -39,6 +42,7 @@ impl Default for Hooks<'_> {
         Hooks {
             on_frame: None,
             frame_every_n_steps: 8,
+            on_action: None,
             cancel: None,
         }
     }
@@ -127,6 +131,26 @@ impl Simulator {
         targets: &[PickPlace],
         hooks: &mut Hooks<'_>,
     ) -> Result<Vec<ActionReport>, SimError> {
+        let mut announced = vec![false; targets.len()];
+        let reports = self.run_actions(plan, targets, hooks, &mut announced)?;
+        if let Some(sink) = hooks.on_action.as_mut() {
+            for r in reports
+                .iter()
+                .filter(|r| !announced.get(r.index).copied().unwrap_or(true))
+            {
+                sink(r);
+            }
+        }
+        Ok(reports)
+    }
+
+    fn run_actions(
+        &mut self,
+        plan: &ValidatedPlan,
+        targets: &[PickPlace],
+        hooks: &mut Hooks<'_>,
+        announced: &mut [bool],
+    ) -> Result<Vec<ActionReport>, SimError> {
         if plan.actions().len() != targets.len() {
             return Err(SimError::invalid(
                 "targets",
@@ -152,7 +176,7 @@ impl Simulator {
                 && let Some((a, state)) = current.take()
             {
                 self.world.settle();
-                reports[a] = Some(self.report(a, &targets[a], state));
+                reports[a] = Some(self.announce(a, &targets[a], state, hooks, announced));
             }
             let Some(step) = plan.steps().get(k) else { break };
             if let Some(a) = step.action_idx()
@@ -238,7 +262,7 @@ impl Simulator {
                     && let Some((a, state)) = current.take()
                 {
                     self.world.settle();
-                    reports[a] = Some(self.report(a, &targets[a], state));
+                    reports[a] = Some(self.announce(a, &targets[a], state, hooks, announced));
                 }
                 continue;
             }
@@ -256,7 +280,7 @@ impl Simulator {
         }
         if let Some((a, state)) = current.take() {
             self.world.settle();
-            reports[a] = Some(self.report(a, &targets[a], state));
+            reports[a] = Some(self.announce(a, &targets[a], state, hooks, announced));
         }
         Ok(self.fill_unreachable(reports, targets, plan_reasons(&plan)))
     }
@@ -276,6 +300,23 @@ impl Simulator {
             sim_s: self.world.sim_s(),
             n_steps: self.world.n_steps(),
         }
+    }
+
+    /// Reports action `a` and hands the report to the hooks' action sink.
+    fn announce(
+        &self,
+        a: usize,
+        target: &PickPlace,
+        state: ActionState,
+        hooks: &mut Hooks<'_>,
+        announced: &mut [bool],
+    ) -> ActionReport {
+        let report = self.report(a, target, state);
+        if let Some(sink) = hooks.on_action.as_mut() {
+            sink(&report);
+            announced[a] = true;
+        }
+        report
     }
 
     fn begin_action(&self) -> ActionState {

@@ -25,6 +25,18 @@ fn a_top_down_camera_sees_the_table_below_it() {
     assert_eq!(again, camera);
 }
 
+#[test]
+fn a_world_point_projects_back_to_the_pixel_it_was_seen_at() {
+    let camera = Camera::from_json(TOP_DOWN).expect("valid file");
+    for (u, v, depth) in [(320.0, 240.0, 0.68), (10.5, 470.0, 0.5), (600.0, 3.0, 1.2)] {
+        let p = camera.world_from_pixel(u, v, depth);
+        let [pu, pv] = camera.pixel_from_world(p).expect("in front");
+        assert!((pu - u).abs() < 1e-9 && (pv - v).abs() < 1e-9, "{u} {v} -> {pu} {pv}");
+    }
+    // Above the camera is behind it.
+    assert_eq!(camera.pixel_from_world([0.5, 0.0, 1.0]), None);
+}
+
 fn refused(text: &str) -> String {
     match Camera::from_json(text) {
         Ok(c) => panic!("accepted {c:?}"),

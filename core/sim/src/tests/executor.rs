@@ -144,6 +144,7 @@ fn frames_stream_and_cancel_stops_the_run() {
     let mut hooks = Hooks {
         on_frame: Some(&mut sink),
         frame_every_n_steps: 10,
+        on_action: None,
         cancel: Some(&cancel),
     };
     let result = sim.execute(&plan, &actions, &mut hooks);
@@ -151,6 +152,38 @@ fn frames_stream_and_cancel_stops_the_run() {
     assert!(frames.len() >= 39 && frames.len() <= 41, "{}", frames.len());
     assert!(frames.windows(2).all(|w| w[1].sim_s > w[0].sim_s));
     assert_eq!(frames[0].objects.len(), 2);
+}
+
+#[test]
+fn each_action_is_announced_once_as_it_ends_and_unreachable_ones_after() {
+    let scene = two_cubes();
+    // The second target is far outside the arm's reach: the robot model gives it no motion.
+    let actions = [action("a", [0.50, 0.05, 0.01]), action("b", [3.0, 0.0, 0.02])];
+    let plan = plan_motion(&scene, &actions, &HOME_JOINTS).expect("plan");
+    let mut sim = Simulator::new(&scene, &SimConfig::default(), &HOME_JOINTS).expect("world");
+    let mut announced = Vec::new();
+    let mut frames_before = Vec::new();
+    let n_frames = std::cell::Cell::new(0usize);
+    let mut count = |_: &crate::Frame| n_frames.set(n_frames.get() + 1);
+    let mut on_action = |r: &crate::ActionReport| {
+        announced.push(r.clone());
+        frames_before.push(n_frames.get());
+    };
+    let mut hooks = Hooks {
+        on_frame: Some(&mut count),
+        frame_every_n_steps: 10,
+        on_action: Some(&mut on_action),
+        cancel: None,
+    };
+    let reports = sim.execute(&plan, &actions, &mut hooks).expect("run");
+    assert_eq!(announced, reports);
+    assert_eq!(reports[0].outcome, Outcome::Placed, "{:?}", reports[0]);
+    assert_eq!(reports[1].outcome, Outcome::Unreachable, "{:?}", reports[1]);
+    // The placed action was told while the arm was still to move (frames came after it).
+    assert!(
+        frames_before[0] > 0 && frames_before[0] < n_frames.get(),
+        "{frames_before:?}"
+    );
 }
 
 fn episode_hash() -> String {
