@@ -11,6 +11,8 @@ import { buildTree, underline, byteSpanToChars, rolesOf, applySuggestion } from 
 import { seriesOf, drawCurves, SERIES_COLORS } from './plot.js';
 import { heatmapPixels, descentArrows, settleLandscape } from './landscape.js';
 import { createTeachPanel } from './teach-panel.js';
+import { badgeOf, frameCenters, executedScene, executeSettings, executionSummary, SPEEDS } from './execution.js';
+import { createCameraPanel } from './camera-panel.js';
 
 const $ = (id) => document.getElementById(id);
 const SVG_NS = 'http://www.w3.org/2000/svg';
@@ -28,12 +30,21 @@ const state = {
   replay: new Replay(),
   landscape: null,
   landscapeImage: null,
+  landscapeEl: null,
   lsInFlight: null,
   lsPending: false,
   nLandscapes: 0,
   drag: null,
   defaults: null,
   dirty: true,
+  // The simulated arm (the welcome's `robot`), the execution shown, and the 3D view once open.
+  robot: null,
+  execution: null,
+  view3d: null,
+  view3dLoading: null,
+  goalKey: '',
+  // What the table's SVG was last drawn with: its scene, centres and object groups by id.
+  drawn: null,
 };
 
 const client = new Client(`${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws`);
@@ -46,6 +57,18 @@ const teach = createTeachPanel(client, {
   reparse: () => scheduleParse(0),
   showLandscape,
   clearLandscape,
+  setStatus,
+});
+
+const camera = createCameraPanel(client, {
+  usePerceived: (perceived) => {
+    if (teach.editing()) {
+      setStatus('the camera looks at the tab\'s scene: press "Back to scene" first', true);
+      return;
+    }
+    commit(perceived);
+    setStatus('the scene is now what the camera saw (Ctrl+Z undoes it): plan on it');
+  },
   setStatus,
 });
 
@@ -88,6 +111,8 @@ function showingGoal() {
 /** Centres drawn on the table: the plan's goal or a chain's end at the end of a done plan, the
  *  replay's frame (or the latest live frame) while a plan is shown, else the scene's. */
 function displayCenters() {
+  const shown = executionFrame();
+  if (shown) return frameCenters(shown, scene());
   const plan = state.plan;
   const frame = state.replay.current;
   if (showingGoal()) return goalCenters(plan.result, scene());
@@ -116,7 +141,12 @@ function render() {
   if ($('ls-show').checked && state.landscapeImage && state.landscape) {
     const l = state.landscape;
     const r = screenRect(view, { mins: [l.x_range[0], l.y_range[0]], maxs: [l.x_range[1], l.y_range[1]] });
-    svgEl('image', { href: state.landscapeImage, x: r.left, y: r.top, width: r.width, height: r.height, preserveAspectRatio: 'none', opacity: 0.85, id: 'landscape-image' }, svg);
+    // One image element per heatmap, kept across redraws: a new one would decode the PNG again.
+    if (state.landscapeEl?.getAttribute('href') !== state.landscapeImage) {
+      state.landscapeEl = svgEl('image', { href: state.landscapeImage, preserveAspectRatio: 'none', opacity: 0.85, id: 'landscape-image' });
+    }
+    for (const [k, v] of Object.entries({ x: r.left, y: r.top, width: r.width, height: r.height })) state.landscapeEl.setAttribute(k, v);
+    svg.appendChild(state.landscapeEl);
   }
 
   // The robot sits at the top edge (x min), facing +x (screen down).
@@ -170,6 +200,14 @@ function render() {
     }
   });
 
+  // While an execution is shown: where the plan wanted each object, dashed.
+  for (const g of state.execution?.goal?.objects ?? []) {
+    const i = current.objects.findIndex((o) => o.id === g.id);
+    if (i < 0) continue;
+    const r = screenRect(view, footprint(current.objects[i], [g.position[0], g.position[1]]));
+    svgEl('rect', { x: r.left, y: r.top, width: r.width, height: r.height, fill: 'none', stroke: '#ffffff', 'stroke-dasharray': '3 3', opacity: 0.55, class: 'exec-goal', 'data-id': g.id }, svg);
+  }
+
   if ($('ls-show').checked && $('ls-arrows').checked && state.landscape) {
     const arrows = svgEl('g', { id: 'landscape-arrows', stroke: 'rgba(255,255,255,0.75)', 'stroke-width': 1.2 }, svg);
     for (const a of descentArrows(state.landscape, 4, 0.035)) {
@@ -190,6 +228,49 @@ function render() {
     svgEl('rect', { x: hx - 5, y: hy - 5, width: 10, height: 10, fill: '#fff', stroke: '#000', class: 'resize-handle', 'data-handle': selected.id }, svg);
   }
   state.dirty = false;
+  const groups = new Map([...svg.querySelectorAll('g.obj')].map((g) => [g.dataset.id, g]));
+  state.drawn = { scene: current, centers, groups };
+  follow3d(current, centers);
+}
+
+/** Slides the drawn boxes to `centers` without redrawing the table (while an execution runs). */
+function moveTable(centers) {
+  const { scene: drawnScene, centers: drawnAt, groups } = state.drawn;
+  const current = scene();
+  if (current !== drawnScene || !state.view) {
+    render();
+    return;
+  }
+  current.objects.forEach((o, i) => {
+    const from = toScreen(state.view, drawnAt[i]);
+    const to = toScreen(state.view, centers[i]);
+    groups.get(o.id)?.setAttribute('transform', `translate(${to[0] - from[0]} ${to[1] - from[1]})`);
+  });
+  state.dirty = false;
+  follow3d(current, centers);
+}
+
+/** The 3D view shows what the table shows: an execution's frame, else the objects at the table's
+ *  centres (a plan's replay moves them too), with the goal's ghosts once there is one. */
+function follow3d(current, centers) {
+  const view3d = state.view3d;
+  if (!view3d) return;
+  const shown = executionFrame();
+  if (shown) {
+    view3d.setScene(current);
+    view3d.setFrame(shown, shown.links);
+  } else {
+    view3d.setScene(edit.applyCenters(current, centers));
+    view3d.setArm(state.robot.home_links, false);
+  }
+  const plan = state.plan;
+  const goal = state.execution?.goal ?? (plan?.result ? edit.applyCenters(current, goalCenters(plan.result, current)) : null);
+  const key = goal ? JSON.stringify(goal.objects.map((o) => [o.id, o.position])) : '';
+  if (key !== state.goalKey) {
+    state.goalKey = key;
+    view3d.setGoal(goal);
+  }
+  view3d.select(state.selected);
 }
 
 // ---------------------------------------------------------------- scene changes
@@ -198,6 +279,7 @@ function sceneChanged({ send = true } = {}) {
   // An example's scene stays in the page: the server keeps the tab's own scene.
   if (send && !teach.editing()) client.send('set_scene', { scene: state.history.present });
   teach.sceneEdited();
+  camera.sceneChanged();
   if (state.selected && !scene().objects.some((o) => o.id === state.selected)) state.selected = null;
   updateButtons();
   updateObjectSelect();
@@ -234,10 +316,20 @@ function updateButtons() {
   $('accept').disabled = !onGoal;
   $('accept').title = done && !onGoal ? 'Accept applies the plan\'s goal: pick the ★ chain to see it' : 'Move every object to the plan\'s goal (Ctrl+Z undoes it)';
   $('discard').disabled = !state.plan;
+  const ex = state.execution;
+  const running = ex?.status === 'running';
+  $('accept').disabled = $('accept').disabled || running;
+  $('execute').disabled = !canExecute();
+  $('execute').title = state.plan?.result ? 'Carry the plan out in the simulator (E)' : 'Plan first: Execute carries out the plan';
+  $('execute-cancel').disabled = !running;
+  $('accept-executed').disabled = !ex?.result;
+  $('exec-play').disabled = !ex || running || ex.frames.length === 0;
+  $('exec-scrub').disabled = !ex || running || ex.frames.length === 0;
 }
 
 function select(id) {
   state.selected = id;
+  state.view3d?.select(id);
   const movers = new Set(planTerms().flatMap((t) => [...(t.subjects ?? []), ...(t.members ?? [])]));
   if (id && movers.has(id)) {
     $('ls-object').value = id;
@@ -474,18 +566,13 @@ function recordPlan() {
   withStatus(async () => {
     setStatus('recording…');
     const msg = await client.request('record_plan', { text, settings }, ['recording']);
-    const bytes = Uint8Array.from(atob(msg.rrd_base64), (c) => c.charCodeAt(0));
-    const a = document.createElement('a');
-    a.href = URL.createObjectURL(new Blob([bytes], { type: 'application/octet-stream' }));
-    a.download = msg.file_name;
-    a.click();
-    URL.revokeObjectURL(a.href);
-    return bytes.length;
+    return downloadRecording(msg);
   }, (n) => `saved a Rerun recording (${(n / 1024).toFixed(0)} KiB); open it with \`rerun FILE.rrd\``);
 }
 
 function discardPlan() {
-  if (state.plan && !state.plan.result) client.send('cancel');
+  if ((state.plan && !state.plan.result) || state.execution?.status === 'running') client.send('cancel');
+  clearExecution();
   state.plan = null;
   state.replay = new Replay();
   delete document.body.dataset.plan;
@@ -493,6 +580,203 @@ function discardPlan() {
   updateButtons();
   markDirty();
   requestLandscape();
+}
+
+// ---------------------------------------------------------------- execution
+
+function canExecute() {
+  return Boolean(state.plan?.result) && !teach.editing() && state.execution?.status !== 'running';
+}
+
+/** The sim frame the table and the 3D view show: the one scrubbed to, else the latest. */
+function executionFrame() {
+  const ex = state.execution;
+  if (!ex?.frames.length) return null;
+  return ex.frames[ex.index < 0 ? ex.frames.length - 1 : Math.min(ex.index, ex.frames.length - 1)];
+}
+
+function startExecute() {
+  if (!canExecute()) return;
+  const settings = executeSettings({ loop: $('exec-loop').value, speed: $('exec-speed').value, doneIou: $('exec-iou').value, retryRounds: $('exec-rounds').value });
+  const id = client.send('execute', { settings });
+  if (id === null) {
+    setStatus('cannot execute: the server is gone (reconnecting)', true);
+    return;
+  }
+  // The table shows the execution now, not the plan's replay.
+  if (state.replay.playing) state.replay.toggle();
+  state.execution = { id, settings, status: 'running', actions: [], goal: null, frames: [], badges: [], rounds: [], result: null, terms: [], index: -1, playing: false, lastTick: 0 };
+  document.body.dataset.execution = 'running';
+  document.body.dataset.simFrames = '0';
+  setStatus(`executing in the simulator at ${settings.speed}×…`);
+  open3d();
+  renderExecutePanel();
+  updateButtons();
+  markDirty();
+}
+
+function setExecutionStatus(status) {
+  state.execution.status = status;
+  state.execution.playing = false;
+  document.body.dataset.execution = status;
+  if (state.view3d) state.view3d.live = false;
+  renderExecutePanel();
+  updateButtons();
+  markDirty();
+}
+
+function clearExecution() {
+  state.execution = null;
+  delete document.body.dataset.execution;
+  if (state.view3d) state.view3d.live = false;
+  renderExecutePanel();
+}
+
+function onExecuteMessage(msg) {
+  const ex = state.execution;
+  if (!ex || msg.id !== ex.id) return;
+  if (msg.type === 'execute_started') {
+    ex.actions = msg.actions;
+    ex.goal = msg.goal;
+    // Draw the table once in full, with the goal's outlines; the frames then slide its boxes.
+    state.drawn = null;
+    if (state.view3d) state.view3d.live = true;
+  } else if (msg.type === 'sim_frame') {
+    ex.frames.push(msg);
+    document.body.dataset.simFrames = String(ex.frames.length);
+    if (state.view3d) state.view3d.live = true;
+    $('exec-time').textContent = `${msg.sim_s.toFixed(1)} s simulated`;
+    markDirty();
+    return;
+  } else if (msg.type === 'action_done') {
+    ex.badges.push(msg.report);
+  } else if (msg.type === 'execution_round') {
+    ex.rounds.push(msg);
+  } else if (msg.type === 'executed') {
+    ex.result = msg.execution;
+    ex.terms = msg.terms;
+    setExecutionStatus('done');
+    setStatus(executionSummary(msg.execution, msg.terms));
+    return;
+  } else if (msg.type === 'cancelled') {
+    setExecutionStatus('cancelled');
+    setStatus('execution cancelled: the arm stopped where it was');
+    return;
+  }
+  renderExecutePanel();
+  markDirty();
+}
+
+function renderExecutePanel() {
+  const ex = state.execution;
+  const badges = $('exec-badges');
+  badges.replaceChildren();
+  let round = 1;
+  for (const report of ex?.badges ?? []) {
+    if (report.round !== round) {
+      round = report.round;
+      const mark = document.createElement('span');
+      mark.className = 'exec-round';
+      mark.textContent = `round ${round}:`;
+      badges.appendChild(mark);
+    }
+    const badge = badgeOf(report);
+    const el = document.createElement('span');
+    el.className = `exec-badge ${badge.kind}${badge.knocked.length ? ' knocked' : ''}`;
+    el.dataset.index = String(report.index);
+    el.dataset.outcome = report.outcome;
+    el.dataset.pick = report.pick;
+    el.textContent = badge.label;
+    el.title = badge.title;
+    badges.appendChild(el);
+  }
+  $('exec-rounds-info').textContent = (ex?.rounds ?? []).map((r) => `round ${r.round} retries ${r.retries.join(', ')}`).join('; ');
+  $('exec-summary').textContent = ex?.result ? executionSummary(ex.result, ex.terms) : (ex ? `${ex.status}…` : '');
+  const terms = $('exec-terms');
+  terms.replaceChildren();
+  const planTermsShown = state.plan?.terms ?? [];
+  (ex?.terms ?? []).forEach((t, k) => {
+    const li = document.createElement('li');
+    const label = planTermsShown[k] ? termLabel(planTermsShown[k]) : t.concept;
+    li.append(`${label}: energy ${t.energy.toFixed(3)} (threshold ${t.threshold.toFixed(3)}) `);
+    const badge = document.createElement('span');
+    badge.className = `badge ${t.holds ? 'ok' : 'bad'}`;
+    badge.textContent = t.holds ? 'holds' : (t.off_table.length ? `broken: ${t.off_table.join(', ')} off the table` : 'broken');
+    badge.title = t.held_on_plan ? 'it held on the plan' : 'it did not hold on the plan either';
+    li.appendChild(badge);
+    li.dataset.holds = String(t.holds);
+    terms.appendChild(li);
+  });
+  const n = ex?.frames.length ?? 0;
+  $('exec-scrub').max = String(Math.max(0, n - 1));
+  $('exec-scrub').value = String(ex ? (ex.index < 0 ? n - 1 : ex.index) : 0);
+  $('exec-play').textContent = ex?.playing ? 'Pause' : 'Replay';
+}
+
+/** Puts every object where the physics left it (the objects that fell off the table go). */
+function acceptExecuted() {
+  const ex = state.execution;
+  if (!ex?.result) return;
+  const next = executedScene(state.history.present, ex.result);
+  commit(next);
+  setStatus('executed scene accepted into the editor (Ctrl+Z undoes it)');
+}
+
+function recordExecution() {
+  withStatus(async () => {
+    setStatus('recording the execution…');
+    const msg = await client.request('record_execution', {}, ['recording']);
+    return downloadRecording(msg);
+  }, (n) => `saved a Rerun recording of the plan and its execution (${(n / 1024).toFixed(0)} KiB); open it with \`rerun FILE.rrd\``);
+}
+
+function downloadRecording(msg) {
+  const bytes = Uint8Array.from(atob(msg.rrd_base64), (c) => c.charCodeAt(0));
+  const a = document.createElement('a');
+  a.href = URL.createObjectURL(new Blob([bytes], { type: 'application/octet-stream' }));
+  a.download = msg.file_name;
+  a.click();
+  URL.revokeObjectURL(a.href);
+  return bytes.length;
+}
+
+/** Opens the 3D view, loading three.js the first time; without WebGL it says why it is off. */
+function open3d() {
+  const panel = $('view3d');
+  panel.hidden = false;
+  $('view3d-toggle').setAttribute('aria-pressed', 'true');
+  $('view3d-toggle').textContent = 'Hide 3D';
+  if (state.view3d) state.view3d.paused = false;
+  if (!state.view3dLoading) {
+    state.view3dLoading = (async () => {
+      try {
+        const module = await import('./view3d.js');
+        const problem = module.webglProblem();
+        if (problem) throw new Error(problem);
+        state.view3d = new module.View3d(panel, { robot: state.robot, onSelect: (id) => select(id) });
+        state.view3d.live = state.execution?.status === 'running';
+        document.body.dataset.view3d = 'on';
+        $('view3d-reset').disabled = false;
+        $('view3d-info').textContent = 'UR5e, safety box (yellow), overhead camera (blue); ghosts: the goal';
+        markDirty();
+      } catch (err) {
+        document.body.dataset.view3d = 'off';
+        const off = document.createElement('div');
+        off.className = 'off';
+        off.id = 'view3d-off';
+        off.textContent = `The 3D view is off: ${err.message}. Everything else works; the table above follows the execution.`;
+        panel.replaceChildren(off);
+      }
+    })();
+  }
+  return state.view3dLoading;
+}
+
+function close3d() {
+  $('view3d').hidden = true;
+  $('view3d-toggle').setAttribute('aria-pressed', 'false');
+  $('view3d-toggle').textContent = 'Show 3D';
+  if (state.view3d) state.view3d.paused = true;
 }
 
 /** Applies exactly the plan's goal (`plan.goal`, the settled layout) to the scene. */
@@ -865,8 +1149,16 @@ function onKeyDown(event) {
     startPlan();
     return;
   }
+  if (event.key === 'Escape') {
+    // Stops what runs: a plan, a landscape, an execution (the arm stops where it is).
+    client.send('cancel');
+    return;
+  }
   if (typing || inInstruction) return;
-  if (mod && (event.key === 'z' || event.key === 'Z')) {
+  if (!mod && (event.key === 'e' || event.key === 'E')) {
+    event.preventDefault();
+    startExecute();
+  } else if (mod && (event.key === 'z' || event.key === 'Z')) {
     event.preventDefault();
     if (event.shiftKey) redo();
     else undo();
@@ -900,10 +1192,11 @@ function bindControls() {
   svg.addEventListener('pointerup', onPointerUp);
   svg.addEventListener('pointercancel', onPointerUp);
   svg.addEventListener('wheel', onWheel, { passive: false });
-  window.addEventListener('resize', () => {
+  // The table's size changes with the window and when the 3D view opens or closes: fit again.
+  new ResizeObserver(() => {
     state.view = null;
     markDirty();
-  });
+  }).observe($('table-wrap'));
   document.addEventListener('keydown', onKeyDown);
   $('instruction').addEventListener('input', () => {
     renderInstruction();
@@ -931,7 +1224,41 @@ function bindControls() {
     markDirty();
   };
   $('plan').onclick = startPlan;
-  $('record').onclick = recordPlan;
+  $('record').onclick = () => (state.execution?.result ? recordExecution() : recordPlan());
+  $('execute').onclick = startExecute;
+  $('execute-cancel').onclick = () => client.send('cancel');
+  $('accept-executed').onclick = acceptExecuted;
+  $('view3d-toggle').onclick = () => ($('view3d').hidden ? open3d() : close3d());
+  $('view3d-reset').onclick = () => state.view3d?.resetCamera();
+  const speeds = $('exec-speed');
+  for (const v of SPEEDS) {
+    const opt = document.createElement('option');
+    opt.value = String(v);
+    opt.textContent = `${v}×`;
+    opt.selected = v === 1;
+    speeds.appendChild(opt);
+  }
+  const showClosed = () => { $('exec-closed-settings').hidden = $('exec-loop').value !== 'closed'; };
+  $('exec-loop').addEventListener('change', showClosed);
+  showClosed();
+  $('exec-play').onclick = () => {
+    const ex = state.execution;
+    if (!ex?.frames.length) return;
+    if (!ex.playing && (ex.index < 0 || ex.index >= ex.frames.length - 1)) ex.index = 0;
+    ex.playing = !ex.playing;
+    if (state.view3d) state.view3d.live = ex.playing;
+    renderExecutePanel();
+  };
+  $('exec-scrub').addEventListener('input', () => {
+    const ex = state.execution;
+    if (!ex) return;
+    ex.playing = false;
+    ex.index = Number($('exec-scrub').value);
+    const f = executionFrame();
+    if (f) $('exec-time').textContent = `${f.sim_s.toFixed(1)} s simulated`;
+    renderExecutePanel();
+    markDirty();
+  });
   $('cancel').onclick = () => {
     client.send('cancel');
   };
@@ -965,14 +1292,33 @@ function bindControls() {
 
 // ---------------------------------------------------------------- animation loop
 
-function frame() {
+function frame(now) {
+  const ex = state.execution;
+  if (ex?.playing && now - ex.lastTick >= 1000 / 30) {
+    ex.lastTick = now;
+    ex.index = Math.min(ex.frames.length - 1, Math.max(0, ex.index) + 1);
+    if (ex.index >= ex.frames.length - 1) {
+      ex.playing = false;
+      if (state.view3d) state.view3d.live = false;
+    }
+    const f = executionFrame();
+    if (f) $('exec-time').textContent = `${f.sim_s.toFixed(1)} s simulated`;
+    renderExecutePanel();
+    markDirty();
+  }
   if (state.replay.playing) {
     state.replay.tick(framesPerTick(state.replay.length));
     renderPlanPanel();
     requestLandscape();
     markDirty();
   }
-  if (state.dirty && state.history) render();
+  // While the arm moves, the table's boxes slide to each frame's centres (redrawing the whole SVG
+  // at the frame rate would take the machine from the 3D view); the 3D view follows every frame.
+  const moving = state.execution?.status === 'running' || state.execution?.playing;
+  if (state.dirty && state.history) {
+    if (moving && state.drawn) moveTable(displayCenters());
+    else render();
+  }
   requestAnimationFrame(frame);
 }
 
@@ -996,6 +1342,7 @@ async function start() {
       return;
     }
     state.history = new History(msg.scene);
+    state.robot = msg.robot;
     state.defaults = msg.settings;
     fillSettings(msg.settings);
     const suites = $('suite-list');
@@ -1016,10 +1363,16 @@ async function start() {
   client.on('parsed', onParsed);
   for (const t of ['plan_started', 'live_frame', 'frames', 'plan_done', 'cancelled']) client.on(t, onPlanMessage);
   client.on('cancelled', (msg) => landscapeSettled(msg.id));
+  for (const t of ['execute_started', 'sim_frame', 'action_done', 'execution_round', 'executed', 'cancelled']) client.on(t, onExecuteMessage);
   client.on('landscape', onLandscape);
   client.on('error', (msg) => {
     if (landscapeSettled(msg.id)) {
       $('ls-info').textContent = msg.error.message;
+      return;
+    }
+    if (state.execution && msg.id === state.execution.id) {
+      setExecutionStatus('failed');
+      setStatus(`execution failed: ${msg.error.message}`, true);
       return;
     }
     if (state.plan && msg.id === state.plan.id) {
@@ -1040,6 +1393,7 @@ async function start() {
       renderPlanPanel();
       updateButtons();
     }
+    if (state.execution?.status === 'running') setExecutionStatus('failed');
     state.lsInFlight = null;
     state.lsPending = false;
     setStatus('the server is gone; reconnecting…', true);
@@ -1055,5 +1409,5 @@ async function start() {
   requestAnimationFrame(frame);
 }
 
-window.srem = { state, teach };
+window.srem = { state, teach, camera };
 start();

@@ -1,7 +1,10 @@
 // End-to-end test of the workbench in headless Chromium (Debian's /usr/bin/chromium, driven by
 // playwright-core): load the page, type an instruction, see its parse tree, plan, scrub the
 // replay, see the actions and verdicts, accept exactly the plan's goal, drag a reference box and see
-// the landscape change, teach a concept, and watch a long plan's iterations live. Saves screenshots.
+// the landscape change, teach a concept, and watch a long plan's iterations live; then execute a
+// plan in the simulator with the 3D view open (WebGL through SwiftShader), check the badges and
+// Accept executed scene, and check that a page without WebGL still plans and executes. Saves
+// screenshots.
 //
 // SREM_URL names the running `srem serve` (scripts/browser-test starts one); SCREENSHOT_DIR
 // (default docs/screenshots) receives the PNGs. Without Chromium, outside CI, it says it was
@@ -180,6 +183,122 @@ async function livePlanStep(page) {
   check(!result.moved.includes('bowl'), 'the bowl, not a member, is not moved');
 }
 
+/** Plans the instruction on a fresh page's default scene (Enter) and waits for the plan. */
+async function planOnDefaultScene(page, steps = null) {
+  await page.goto(url);
+  await page.waitForSelector('body[data-ready="1"]', { timeout: 20000 });
+  if (steps) await page.fill('#set-steps', String(steps));
+  await page.fill('#instruction', instruction);
+  await page.waitForSelector('#parse-tree li .concept', { timeout: 10000 });
+  check(await page.isDisabled('#execute'), 'Execute is off before a plan exists');
+  await page.focus('#instruction');
+  await page.keyboard.press('Enter');
+  await page.waitForSelector('body[data-plan="done"]', { timeout: 120000 });
+  await page.waitForFunction(() => document.getElementById('play').textContent === 'Play', null, { timeout: 30000 });
+}
+
+// Execute in the simulator, closed loop at 1×, the 3D view open: frames stream, the table and the
+// 3D view follow, a badge per action as the server reports it, then Accept executed scene.
+async function executeStep(page) {
+  await planOnDefaultScene(page);
+  check(!(await page.isDisabled('#execute')), 'Execute is on once the plan is done');
+  await page.selectOption('#exec-loop', 'closed');
+  await page.selectOption('#exec-speed', '1');
+  const before = await page.evaluate(() => window.srem.state.history.present);
+  await page.click('#execute');
+  await page.waitForSelector('body[data-execution="running"]', { timeout: 10000 });
+  await page.waitForFunction(() => document.body.dataset.view3d, null, { timeout: 30000 });
+  const view3d = await page.getAttribute('body', 'data-view3d');
+  const why = view3d === 'off' ? await page.textContent('#view3d-off') : '';
+  check(view3d === 'on', `the 3D view opens with WebGL (SwiftShader)${why ? `: ${why}` : ''}`);
+  await page.waitForFunction(() => Number(document.body.dataset.simFrames ?? 0) >= 45, null, { timeout: 60000 });
+  // Frames drawn per second over two seconds of the running execution.
+  const fps = await page.evaluate(async () => {
+    const v = window.srem.state.view3d;
+    const d0 = v.stats().drawn;
+    const t0 = performance.now();
+    await new Promise((r) => setTimeout(r, 2000));
+    return ((v.stats().drawn - d0) * 1000) / (performance.now() - t0);
+  });
+  const stillRunning = (await page.getAttribute('body', 'data-execution')) === 'running';
+  console.log(`# 3D view: ${fps.toFixed(1)} frames drawn per second during the execution${stillRunning ? '' : ' (it ended within the window)'}`);
+  check(fps > 0, 'the 3D view draws while the arm moves');
+  const moving = await page.evaluate(() => {
+    const f = window.srem.state.execution.frames;
+    return JSON.stringify(f[0].links) !== JSON.stringify(f[f.length - 1].links);
+  });
+  check(moving, 'the arm\'s links move from frame to frame');
+  await page.screenshot({ path: join(shots, 'execute.png') });
+  await page.waitForSelector('body[data-execution="done"]', { timeout: 300000 });
+  const { reports, streamed, terms, nTerms } = await page.evaluate(() => {
+    const ex = window.srem.state.execution;
+    return { reports: ex.result.actions, streamed: ex.badges, terms: ex.terms, nTerms: window.srem.state.plan.result.terms.length };
+  });
+  const badges = await page.$$eval('#exec-badges .exec-badge', (els) => els.map((e) => `${e.dataset.index}:${e.dataset.pick}:${e.dataset.outcome}`));
+  const expected = reports.map((r) => `${r.index}:${r.pick}:${r.outcome}`);
+  check(reports.length > 0 && JSON.stringify(badges) === JSON.stringify(expected), `one badge per action, as the server reported them (${badges.join(', ')})`);
+  check(JSON.stringify(streamed) === JSON.stringify(reports), 'the badges came as each action ended, the same reports as the final one');
+  check(terms.length === nTerms && (await page.locator('#exec-terms li').count()) === nTerms, `each of the ${nTerms} terms is judged on the executed scene (${terms.map((t) => (t.holds ? 'holds' : 'broken')).join(', ')})`);
+  const goalShown = await page.waitForFunction(() => document.querySelectorAll('#table .exec-goal').length > 0, null, { timeout: 10000 }).then(() => true, () => false);
+  check(goalShown, 'the table shows the goal beside the executed poses');
+  await page.screenshot({ path: join(shots, 'executed.png') });
+  const executed = await page.evaluate(() => window.srem.state.execution.result.scene.objects);
+  await page.click('#accept-executed');
+  const after = await page.evaluate(() => window.srem.state.history.present.objects);
+  const at = new Map(executed.map((o) => [o.id, o]));
+  const wrong = after.filter((o) => !at.has(o.id) || o.position.some((v, k) => v !== at.get(o.id).position[k]) || o.yaw !== at.get(o.id).yaw);
+  check(after.length === executed.length && wrong.length === 0, `Accept executed scene puts each object at its executed pose${wrong.length ? ` (not ${wrong.map((o) => o.id).join(', ')})` : ''}`);
+  await page.click('#table', { position: { x: 5, y: 5 } });
+  await page.keyboard.press('Control+z');
+  const undone = await page.evaluate(() => window.srem.state.history.present);
+  check(JSON.stringify(undone.objects) === JSON.stringify(before.objects), 'Ctrl+Z undoes it');
+}
+
+// The camera panel: the heightmap and the D415 above the table, rendered and perceived, the boxes on
+// the images; then the perceived scene replaces the tab's, to plan on.
+async function cameraStep(page) {
+  const nObjects = await page.evaluate(() => window.srem.state.history.present.objects.length);
+  for (const camera of ['top', 'heightmap']) {
+    await page.selectOption('#look-camera', camera);
+    await page.click('#look');
+    await page.waitForFunction(() => !document.getElementById('look').disabled && !document.getElementById('camera-images').hidden, null, { timeout: 60000 });
+    await page.waitForFunction(() => document.getElementById('camera-rgb').complete && document.getElementById('camera-rgb').naturalWidth > 0, null, { timeout: 10000 });
+    const seen = await page.locator('#camera-boxes polygon').count();
+    check(seen > 0 && seen <= nObjects + 1, `the ${camera} camera's image shows ${seen} perceived boxes (${nObjects} objects on the table)`);
+  }
+  await page.locator('#camera-panel').screenshot({ path: join(shots, 'camera.png') });
+  await page.click('#use-perceived');
+  const ids = await page.evaluate(() => window.srem.state.history.present.objects.map((o) => o.id));
+  check(ids.length > 0 && ids.every((id) => /^p\d+$/.test(id)), `Use perceived scene puts what the camera saw on the table (${ids.join(', ')})`);
+  await page.click('#table', { position: { x: 5, y: 5 } });
+  await page.keyboard.press('Control+z');
+}
+
+// Without WebGL the 3D view says why it is off, and planning and executing still work (E key).
+async function noWebglStep(context) {
+  const page = await context.newPage();
+  const errors = [];
+  page.on('pageerror', (err) => errors.push(err.message));
+  await page.addInitScript(() => {
+    const getContext = HTMLCanvasElement.prototype.getContext;
+    HTMLCanvasElement.prototype.getContext = function (kind, ...rest) {
+      return String(kind).startsWith('webgl') ? null : getContext.call(this, kind, ...rest);
+    };
+  });
+  await planOnDefaultScene(page, 60);
+  await page.click('#view3d-toggle');
+  await page.waitForSelector('body[data-view3d="off"]', { timeout: 30000 });
+  check((await page.textContent('#view3d-off')).includes('WebGL'), `without WebGL the 3D view says why it is off: "${await page.textContent('#view3d-off')}"`);
+  await page.selectOption('#exec-speed', '8');
+  await page.click('#table', { position: { x: 5, y: 5 } });
+  await page.keyboard.press('e');
+  await page.waitForSelector('body[data-execution="running"]', { timeout: 10000 });
+  await page.waitForSelector('body[data-execution="done"]', { timeout: 300000 });
+  check((await page.locator('#exec-badges .exec-badge').count()) > 0, 'without WebGL, E still executes and the badges come');
+  check(errors.length === 0, `no errors in the page without WebGL${errors.length ? `: ${errors.join('; ')}` : ''}`);
+  await page.close();
+}
+
 mkdirSync(shots, { recursive: true });
 const profile = mkdtempSync(join(tmpdir(), 'srem-chromium-'));
 const context = await chromium.launchPersistentContext(profile, {
@@ -190,7 +309,10 @@ const context = await chromium.launchPersistentContext(profile, {
   args: [
     '--headless',
     '--no-sandbox',
-    '--disable-gpu',
+    // WebGL in software, for the 3D view.
+    '--use-angle=swiftshader',
+    '--enable-unsafe-swiftshader',
+    '--ignore-gpu-blocklist',
     '--disable-quic',
     '--no-first-run',
     '--disable-background-networking',
@@ -302,6 +424,9 @@ try {
   check(Math.hypot(redone[0] - dragged[0], redone[1] - dragged[1]) < 1e-9, 'Ctrl+Shift+Z redoes it');
   await teachStep(page, nObjects);
   await livePlanStep(page);
+  await executeStep(page);
+  await cameraStep(page);
+  await noWebglStep(context);
   check(pageErrors.length === 0, `no errors in the page${pageErrors.length ? `: ${pageErrors.join('; ')}` : ''}`);
   console.log(`browser test: passed; screenshots in ${shots}`);
 } catch (err) {

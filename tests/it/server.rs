@@ -117,6 +117,18 @@ fn every_web_file_is_in_the_embedded_table() {
             on_disk.push(format!("/{}", entry.file_name().to_string_lossy()));
         }
     }
+    // Vendored libraries: every script (their licences and notes stay on disk).
+    let vendor = web.join("vendor");
+    for library in std::fs::read_dir(&vendor).expect("web/vendor/ exists") {
+        let library = library.expect("entry").path();
+        for entry in std::fs::read_dir(&library).expect("a vendored library's folder") {
+            let path = entry.expect("entry").path();
+            if path.extension().is_some_and(|e| e == "js") {
+                let relative = path.strip_prefix(&web).expect("under web/");
+                on_disk.push(format!("/{}", relative.to_string_lossy()));
+            }
+        }
+    }
     on_disk.sort();
     let mut table: Vec<String> = assets::ASSETS.iter().map(|(p, _, _)| p.to_string()).collect();
     table.sort();

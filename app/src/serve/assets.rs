@@ -78,6 +78,37 @@ pub const ASSETS: &[(&str, &str, &str)] = &[
         "text/javascript; charset=utf-8",
         include_str!("../../../web/landscape.js"),
     ),
+    (
+        "/execution.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/execution.js"),
+    ),
+    (
+        "/view3d.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/view3d.js"),
+    ),
+    (
+        "/camera-panel.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/camera-panel.js"),
+    ),
+    // three.js from npm, loaded by the 3D view when it first opens (web/vendor/three/README.md).
+    (
+        "/vendor/three/three.module.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/vendor/three/three.module.js"),
+    ),
+    (
+        "/vendor/three/three.core.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/vendor/three/three.core.js"),
+    ),
+    (
+        "/vendor/three/OrbitControls.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/vendor/three/OrbitControls.js"),
+    ),
 ];
 
 /// The embedded file at URL `path` (`/` is `/index.html`): content type and content.

@@ -369,14 +369,21 @@ pub fn look(id: u64, scene: &Scene, camera_name: &str) -> anyhow::Result<ServerM
         let grid = HeightmapGrid::srem();
         let map = sim.render_heightmap(&grid, None)?;
         let perceived = perceive(&detector, &View::Heightmap(&map), &scene.workspace)?;
-        let (w, h) = (grid.n_cols as u32, grid.n_rows as u32);
+        // Shown as the 2D table is: world +y to the right (columns), +x down (rows).
+        let (w, h) = (grid.n_rows as u32, grid.n_cols as u32);
         let to_px = |p: [f64; 2]| {
             [
-                (p[0] - grid.min_corner_m[0]) / grid.pixel_m,
                 (p[1] - grid.min_corner_m[1]) / grid.pixel_m,
+                (p[0] - grid.min_corner_m[0]) / grid.pixel_m,
             ]
         };
-        let z_mm: Vec<u16> = map.z_m().iter().map(|z| (z.max(0.0) * 1000.0).round() as u16).collect();
+        let transposed = |k: usize| (k % grid.n_rows) * grid.n_cols + k / grid.n_rows;
+        let n = grid.n_rows * grid.n_cols;
+        let rgb: Vec<[u8; 3]> = (0..n).map(|k| map.rgb()[transposed(k)]).collect();
+        // Heights above the table in millimetres.
+        let z_mm: Vec<u16> = (0..n)
+            .map(|k| (map.z_m()[transposed(k)].max(0.0) * 1000.0).round() as u16)
+            .collect();
         let boxes_px = perceived
             .objects
             .iter()
@@ -385,7 +392,7 @@ pub fn look(id: u64, scene: &Scene, camera_name: &str) -> anyhow::Result<ServerM
         return Ok(ServerMsg::Seen {
             id,
             camera: camera_name.to_string(),
-            rgb_png_base64: b64(crate::images::colors_png(w, h, map.rgb())?),
+            rgb_png_base64: b64(crate::images::colors_png(w, h, &rgb)?),
             depth_png_base64: b64(crate::images::grey16_png(w, h, &z_mm)?),
             depth_preview_png_base64: b64(crate::images::depth_preview_png(w, h, &z_mm, true)?),
             width: w,

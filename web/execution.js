@@ -1,0 +1,120 @@
+// Executions on the page, as plain functions: an action report's badge, where a sim frame puts the
+// objects, the executed scene to accept, the settings the page may send, and the capsule math the
+// 3D view draws the arm with. No DOM, no three.js: node tests cover it.
+
+/** What each outcome of an action report is called on its badge. */
+export const OUTCOME_LABELS = {
+  placed: 'placed',
+  pick_failed: 'pick failed',
+  dropped: 'dropped',
+  unreachable: 'unreachable',
+  timeout: 'timed out',
+};
+
+/** The speeds the server paces an execution to (simulated seconds per wall second). */
+export const SPEEDS = [0.25, 0.5, 1, 2, 4, 8];
+
+/** The badge of one action report: its outcome, whether it knocked other objects, and a title
+ *  with the action's errors. */
+export function badgeOf(report) {
+  const knocked = (report.disturbed ?? []).map((d) => d.id);
+  const kind = report.outcome in OUTCOME_LABELS ? report.outcome : 'unknown';
+  let label = `${report.pick} ${OUTCOME_LABELS[kind] ?? report.outcome}`;
+  if (knocked.length) label += ` · knocked ${knocked.join(', ')}`;
+  const lines = [
+    `action ${report.index + 1}${report.round > 1 ? ` (round ${report.round})` : ''}: ${report.pick} ${OUTCOME_LABELS[kind] ?? report.outcome}`,
+  ];
+  if (report.reason) lines.push(`why: ${report.reason}`);
+  lines.push(`${(1000 * report.error_xy_m).toFixed(1)} mm from its target, yaw off ${report.error_yaw_deg.toFixed(1)}°, tilted ${report.tilt_deg.toFixed(1)}°`);
+  for (const d of report.disturbed ?? []) lines.push(`moved ${d.id} by ${(1000 * d.moved_m).toFixed(1)} mm`);
+  for (const c of report.collisions ?? []) lines.push(`the ${c.link} touched ${c.id}`);
+  lines.push(`${report.sim_s.toFixed(1)} s simulated`);
+  return { kind, knocked, label, title: lines.join('\n') };
+}
+
+/** The table-plane centres a sim frame gives the scene's objects (scene order); an object the
+ *  frame lacks keeps its centre. */
+export function frameCenters(frame, scene) {
+  const byId = new Map((frame?.objects ?? []).map((o) => [o.id, o.position]));
+  return scene.objects.map((o) => {
+    const p = byId.get(o.id) ?? o.position;
+    return [p[0], p[1]];
+  });
+}
+
+/** The turn about world z of a rotation quaternion `[x, y, z, w]`, radians. */
+export function yawOf([x, y, z, w]) {
+  return Math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z));
+}
+
+/** The scene the physics left: every object still on the table at its executed position and yaw
+ *  (from the execution's own `scene`), the others gone; everything else about each object kept. */
+export function executedScene(current, execution) {
+  const rest = new Map((execution.scene?.objects ?? []).map((o) => [o.id, o]));
+  return {
+    ...current,
+    objects: current.objects
+      .filter((o) => rest.has(o.id))
+      .map((o) => {
+        const r = rest.get(o.id);
+        return { ...o, position: [...r.position], yaw: r.yaw };
+      }),
+  };
+}
+
+/** The ids of objects that left the table in an execution. */
+export function offTable(execution) {
+  return (execution.final ?? []).filter((o) => !o.on_table).map((o) => o.id);
+}
+
+/** The `execute` request's settings from the page's controls, clamped to what the server takes. */
+export function executeSettings({ loop, speed, doneIou, retryRounds }) {
+  const clamp = (v, lo, hi, fallback) => (Number.isFinite(v) ? Math.min(hi, Math.max(lo, v)) : fallback);
+  return {
+    loop: loop === 'closed' ? 'closed' : 'open',
+    speed: clamp(Number(speed), SPEEDS[0], SPEEDS[SPEEDS.length - 1], 1),
+    done_iou: clamp(Number(doneIou), 0.1, 0.95, 0.5),
+    max_retry_rounds: Math.round(clamp(Number(retryRounds), 0, 2, 2)),
+  };
+}
+
+/** A one-line account of a finished execution. */
+export function executionSummary(execution, terms) {
+  const actions = execution.actions ?? [];
+  const placed = actions.filter((a) => a.outcome === 'placed').length;
+  const holding = terms.filter((t) => t.holds).length;
+  const gone = offTable(execution);
+  let text = `executed: ${placed}/${actions.length} actions placed`;
+  if (execution.rounds > 1) text += ` in ${execution.rounds} rounds`;
+  text += `, ${holding}/${terms.length} terms hold on the executed scene`;
+  if (gone.length) text += `; off the table: ${gone.join(', ')}`;
+  return `${text} (${execution.sim_s.toFixed(1)} s simulated)`;
+}
+
+/** How to draw a capsule from `a` to `b` with a cylinder whose axis is +y: its centre, its length,
+ *  and the rotation `[x, y, z, w]` that takes +y onto `b − a`. */
+export function capsuleTransform(a, b) {
+  const d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+  const length = Math.hypot(d[0], d[1], d[2]);
+  const center = [(a[0] + b[0]) / 2, (a[1] + b[1]) / 2, (a[2] + b[2]) / 2];
+  if (length < 1e-12) return { center, length: 0, quaternion: [0, 0, 0, 1] };
+  const u = d.map((v) => v / length);
+  // q = (y × u, 1 + y·u), normalised; straight down turns half about x.
+  const q = [u[2], 0, -u[0], 1 + u[1]];
+  const norm = Math.hypot(...q);
+  const quaternion = norm < 1e-9 ? [1, 0, 0, 0] : q.map((v) => v / norm);
+  return { center, length, quaternion };
+}
+
+/** The four world points where a camera's image corners meet the plane z = `planeZ` (the
+ *  frustum the 3D view draws), from a DESIGN.md camera file. */
+export function frustumCorners(camera, planeZ = 0) {
+  const m = camera.camera_to_world;
+  const origin = [m[0][3], m[1][3], m[2][3]];
+  return [[0, 0], [camera.width, 0], [camera.width, camera.height], [0, camera.height]].map(([u, v]) => {
+    const ray = [(u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, 1];
+    const dir = [0, 1, 2].map((i) => m[i][0] * ray[0] + m[i][1] * ray[1] + m[i][2] * ray[2]);
+    const t = Math.abs(dir[2]) < 1e-9 ? 1 : (planeZ - origin[2]) / dir[2];
+    return [0, 1, 2].map((i) => origin[i] + Math.max(0, t) * dir[i]);
+  });
+}
