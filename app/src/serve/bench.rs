@@ -1,5 +1,6 @@
 //! `srem bench serve`: how fast the workbench's server streams a plan's frames to a WebSocket
-//! client on loopback, and how long a landscape takes.
+//! client on loopback, how long a landscape takes, and how many sim frames an execution of the
+//! plan sends a second at 1× and 8×.
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -65,7 +66,7 @@ pub fn run(args: BenchServeArgs) -> anyhow::Result<()> {
 
     // Plans over a real loopback WebSocket.
     let runtime = tokio::runtime::Runtime::new().context("cannot start the async runtime")?;
-    let plans = runtime.block_on(time_plans(config, &args.instruction, repeats))?;
+    let (plans, executions) = runtime.block_on(time_plans(config, &args.instruction, repeats))?;
 
     let median = |v: &mut Vec<f64>| {
         v.sort_by(f64::total_cmp);
@@ -81,6 +82,13 @@ pub fn run(args: BenchServeArgs) -> anyhow::Result<()> {
         "plan_wall_ms_median": median(&mut walls),
         "frames_per_second_median": median(&mut rates),
         "landscape_64x64_binary_ms_median": if landscape_ms.is_empty() { Value::Null } else { json!(median(&mut landscape_ms)) },
+        "executions": executions.iter().map(|e| json!({
+            "speed": e.speed,
+            "sim_frames": e.n_frames,
+            "sim_frames_per_wall_second": e.frames_per_wall_s(),
+            "sim_seconds_per_wall_second": e.achieved_speed(),
+            "bytes_per_frame_mean": e.frame_bytes as f64 / e.n_frames.max(1) as f64,
+        })).collect::<Vec<_>>(),
     });
     if args.json {
         crate::outln!("{report}");
@@ -99,6 +107,16 @@ pub fn run(args: BenchServeArgs) -> anyhow::Result<()> {
             Some(ms) => crate::outln!("64 x 64 landscape of a binary term, median: {ms:.1} ms"),
             None => crate::outln!("64 x 64 landscape: the instruction has no binary term"),
         }
+        for e in &executions {
+            crate::outln!(
+                "execution at {}×: {} sim frames, {:.1} sent per wall second, {:.2} simulated s per wall s, {:.0} bytes a frame",
+                e.speed,
+                e.n_frames,
+                e.frames_per_wall_s(),
+                e.achieved_speed(),
+                e.frame_bytes as f64 / e.n_frames.max(1) as f64
+            );
+        }
     }
     Ok(())
 }
@@ -108,7 +126,77 @@ struct PlanTiming {
     wall: Duration,
 }
 
-async fn time_plans(config: ServeConfig, instruction: &str, repeats: usize) -> anyhow::Result<Vec<PlanTiming>> {
+/// One execution of the last plan, as the client received it.
+struct ExecutionTiming {
+    speed: f64,
+    n_frames: usize,
+    frame_bytes: usize,
+    /// From the first sim frame to the last.
+    wall: Duration,
+    /// Simulated seconds from the first sim frame to the last.
+    sim_s: f64,
+}
+
+impl ExecutionTiming {
+    fn frames_per_wall_s(&self) -> f64 {
+        (self.n_frames.saturating_sub(1)) as f64 / self.wall.as_secs_f64()
+    }
+
+    fn achieved_speed(&self) -> f64 {
+        self.sim_s / self.wall.as_secs_f64()
+    }
+}
+
+/// Executes this connection's last plan at `speed` and times the frames.
+async fn time_execution<S>(socket: &mut S, id: u64, speed: f64) -> anyhow::Result<ExecutionTiming>
+where
+    S: futures_util::Stream<Item = Result<Message, tokio_tungstenite::tungstenite::Error>>
+        + futures_util::Sink<Message, Error = tokio_tungstenite::tungstenite::Error>
+        + Unpin,
+{
+    let request = json!({ "type": "execute", "id": id, "settings": { "speed": speed } });
+    socket.send(Message::Text(request.to_string().into())).await?;
+    let (mut n_frames, mut frame_bytes) = (0, 0);
+    let mut first: Option<(Instant, f64)> = None;
+    let mut last = (Instant::now(), 0.0);
+    loop {
+        let msg = tokio::time::timeout(Duration::from_secs(300), socket.next())
+            .await
+            .context("no reply from the server in 300 s")?
+            .context("the server closed the connection")??;
+        let Message::Text(text) = msg else { continue };
+        let value: Value = serde_json::from_str(text.as_str())?;
+        if value["id"].as_u64() != Some(id) {
+            continue;
+        }
+        match value["type"].as_str() {
+            Some("sim_frame") => {
+                let sim_s = value["sim_s"].as_f64().unwrap_or(0.0);
+                first.get_or_insert((Instant::now(), sim_s));
+                last = (Instant::now(), sim_s);
+                n_frames += 1;
+                frame_bytes += text.len();
+            }
+            Some("executed") => break,
+            Some("error") => anyhow::bail!("the execution failed: {}", value["error"]["message"]),
+            _ => {}
+        }
+    }
+    let (t0, sim0) = first.context("the execution sent no frames")?;
+    Ok(ExecutionTiming {
+        speed,
+        n_frames,
+        frame_bytes,
+        wall: last.0 - t0,
+        sim_s: last.1 - sim0,
+    })
+}
+
+async fn time_plans(
+    config: ServeConfig,
+    instruction: &str,
+    repeats: usize,
+) -> anyhow::Result<(Vec<PlanTiming>, Vec<ExecutionTiming>)> {
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0")
         .await
         .context("cannot bind loopback")?;
@@ -145,6 +233,10 @@ async fn time_plans(config: ServeConfig, instruction: &str, repeats: usize) -> a
             wall: t0.elapsed(),
         });
     }
+    let mut executions = Vec::new();
+    for (k, speed) in [1.0, 8.0].into_iter().enumerate() {
+        executions.push(time_execution(&mut socket, repeats as u64 + 1 + k as u64, speed).await?);
+    }
     server.abort();
-    Ok(timings)
+    Ok((timings, executions))
 }
