@@ -309,10 +309,9 @@ const context = await chromium.launchPersistentContext(profile, {
   args: [
     '--headless',
     '--no-sandbox',
-    // WebGL in software, for the 3D view.
-    '--use-angle=swiftshader',
+    '--disable-gpu',
+    // WebGL in software (SwiftShader) for the 3D view; the page itself composites in software.
     '--enable-unsafe-swiftshader',
-    '--ignore-gpu-blocklist',
     '--disable-quic',
     '--no-first-run',
     '--disable-background-networking',
