@@ -7,6 +7,7 @@ import { randomLayout, mulberry32 } from './random-layout.js';
 import * as teach from './teach.js';
 import { colorOf, css, ROLE_COLORS } from './colors.js';
 import { drawCurves } from './plot.js';
+import { settleLandscape } from './landscape.js';
 
 const $ = (id) => document.getElementById(id);
 const SVG_NS = 'http://www.w3.org/2000/svg';
@@ -85,6 +86,11 @@ export function createTeachPanel(client, hooks) {
   const editing = () => model.open >= 0;
   const current = () => model.examples[model.open] ?? null;
 
+  /** [fewest, most] examples a set may have: the server's rule, from `welcome`. */
+  function exampleLimits() {
+    return model.info?.examples ?? [teach.MIN_EXAMPLES, teach.MAX_EXAMPLES];
+  }
+
   function form() {
     return { name: $('teach-name').value.trim(), kind: $('teach-kind').value, words: teach.parseWords($('teach-words').value) };
   }
@@ -117,8 +123,8 @@ export function createTeachPanel(client, hooks) {
   }
 
   function addExample(scene) {
-    if (model.examples.length >= teach.MAX_EXAMPLES) {
-      hooks.setStatus(`a concept takes at most ${teach.MAX_EXAMPLES} examples`, true);
+    if (model.examples.length >= exampleLimits()[1]) {
+      hooks.setStatus(`a concept takes at most ${exampleLimits()[1]} examples`, true);
       return;
     }
     model.examples.push({ history: new History(scene), roles: {} });
@@ -201,13 +207,7 @@ export function createTeachPanel(client, hooks) {
   }
 
   function landscapeSettled(id) {
-    if (id == null || id !== model.lsInFlight) return false;
-    model.lsInFlight = null;
-    if (model.lsPending) {
-      model.lsPending = false;
-      requestLandscape();
-    }
-    return true;
+    return id != null && settleLandscape(model, id, requestLandscape);
   }
 
   function toggleLandscape(name) {
@@ -226,7 +226,7 @@ export function createTeachPanel(client, hooks) {
   // ---------------------------------------------------------------- training
 
   function problemsNow() {
-    return teach.validate(currentSet(), model.concepts);
+    return teach.validate(currentSet(), model.concepts, exampleLimits());
   }
 
   function refuse(action, problems) {
@@ -237,12 +237,16 @@ export function createTeachPanel(client, hooks) {
 
   function startTrain() {
     const set = currentSet();
-    const problems = teach.validate(set, model.concepts);
+    const problems = teach.validate(set, model.concepts, exampleLimits());
     if (problems.length) return refuse('train', problems);
     const fields = { examples: set, seed: 0 };
     const steps = Math.round(Number($('teach-steps').value));
     if ($('teach-steps').value !== '' && steps > 0) fields.steps = steps;
     const id = client.send('train', fields);
+    if (id === null) {
+      hooks.setStatus('cannot train: the server is gone (reconnecting)', true);
+      return;
+    }
     model.train = { id, name: set.concept, status: 'running', step: 0, nSteps: 0, losses: [], samples: [], text: `starting to train ${set.concept}…` };
     document.body.dataset.train = 'running';
     hooks.setStatus(`training ${set.concept} on the server…`);
@@ -252,7 +256,9 @@ export function createTeachPanel(client, hooks) {
   function onTrainMessage(msg) {
     const train = model.train;
     if (!train || msg.id !== train.id || train.status !== 'running') return;
-    if (msg.type === 'train_started') {
+    if (msg.type === 'queued') {
+      train.text = `waiting for another tab's training to finish: place ${msg.position} in the queue`;
+    } else if (msg.type === 'train_started') {
       train.nSteps = msg.n_steps;
       train.text = `training ${msg.concept}: step 0 / ${msg.n_steps}`;
     } else if (msg.type === 'train_progress') {
@@ -380,7 +386,7 @@ export function createTeachPanel(client, hooks) {
 
   function save() {
     const set = currentSet();
-    const problems = teach.validate(set, model.concepts);
+    const problems = teach.validate(set, model.concepts, exampleLimits());
     if (problems.length) return refuse('save', problems);
     act(async () => (await client.request('save_examples', { examples: set }, ['examples_saved'])).name, (name) => `saved ${teach.fileNameOf(name)} in the library folder`);
   }
@@ -432,8 +438,8 @@ export function createTeachPanel(client, hooks) {
       div.addEventListener('click', () => openExample(i));
       strip.appendChild(div);
     });
-    $('teach-count').textContent = `${model.examples.length} / ${teach.MAX_EXAMPLES} examples`;
-    const full = model.examples.length >= teach.MAX_EXAMPLES;
+    $('teach-count').textContent = `${model.examples.length} / ${exampleLimits()[1]} examples`;
+    const full = model.examples.length >= exampleLimits()[1];
     $('teach-new-random').disabled = full;
     $('teach-new-scene').disabled = full;
     document.body.dataset.teachExamples = String(model.examples.length);
@@ -588,7 +594,15 @@ export function createTeachPanel(client, hooks) {
     setConcepts(msg.concepts);
   });
   client.on('concepts', (msg) => setConcepts(msg.concepts));
-  for (const type of ['train_started', 'train_progress', 'trained', 'cancelled', 'error']) client.on(type, onTrainMessage);
+  // The server is gone: a run it was training ended with the connection (its library is unchanged).
+  client.on('closed', () => {
+    if (model.train?.status !== 'running') return;
+    model.train.status = 'error';
+    model.train.text = 'the server is gone: the training stopped; the library is unchanged';
+    document.body.dataset.train = 'error';
+    renderTrain();
+  });
+  for (const type of ['queued', 'train_started', 'train_progress', 'trained', 'cancelled', 'error']) client.on(type, onTrainMessage);
   client.on('landscape', (msg) => {
     const name = model.landscapeConcept;
     if (landscapeSettled(msg.id) && editing() && name) hooks.showLandscape(msg, `${name}: energy of ${msg.object} moved over the table (log scale)`);

@@ -1,4 +1,4 @@
-//! `srem bench generate`, `srem bench examples` and `srem bench run`.
+//! `srem bench generate`, `srem bench examples`, `srem bench run` and `srem bench sim`.
 //!
 //! `generate` writes one pretty JSON file per episode, `DIR/SUITE-SPLIT-NNNN.episode.json`, each
 //! written atomically. `examples` writes `DIR/NAME.examples.json` for every built-in concept.
@@ -8,22 +8,34 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 use rand::SeedableRng as _;
 use rand_chacha::ChaCha8Rng;
-use serde::Serialize;
-use srem_core::{Library, Planner, Split, Suite};
+use srem_core::{Library, Planner};
+use srem_eval::{Episodes, Phrasing};
+
+use crate::suite_args::EpisodeArgs;
 
 /// Subcommands of `srem bench`.
 #[derive(Debug, clap::Subcommand)]
 pub(crate) enum BenchCommand {
     /// Time the workbench server: frames streamed per second during a plan, landscape latency.
     Serve(crate::serve::bench::BenchServeArgs),
+    /// The workbench server under big requests and many tabs: what the caps answer, peak memory,
+    /// 50 tabs planning at once, how soon a closed tab's plan frees its core.
+    ServeLimits(crate::serve::stress::BenchLimitsArgs),
     /// Time training runs: wall time per concept and optimiser steps per second.
     Train(crate::train_cmd::BenchTrainArgs),
     /// Write benchmark episodes as JSON files, one per episode.
     Generate(GenerateArgs),
     /// Write the training example sets of the built-in concepts.
     Examples(ExamplesArgs),
-    /// Run a planner on generated episodes and print Task Progress and Task Completion.
+    /// Run a planner on generated episodes and print Task Progress and Task Completion (with
+    /// `--execute sim`, also of the executed plans).
     Run(RunArgs),
+    /// Render benchmark scenes with the simulator's cameras and perceive them: objects found,
+    /// colours and categories right, render and perception times.
+    Perceive(crate::perceive_cmd::BenchPerceiveArgs),
+    /// Time the simulator: physics steps per second with the arm moving and without, and the wall
+    /// time of one pick-and-place on the default scene.
+    Sim(SimBenchArgs),
     /// Time goal generation of the energy planner per instruction: p50 and p95 per suite.
     Latency(crate::latency_cmd::LatencyArgs),
     /// Teach concepts the library lacks from generated examples and score them composed with
@@ -34,46 +46,39 @@ pub(crate) enum BenchCommand {
 /// Arguments of `srem bench run`.
 #[derive(Debug, clap::Args)]
 pub(crate) struct RunArgs {
-    /// Suites, comma-separated, or `all`.
-    #[arg(long)]
-    suite: String,
-    /// Splits, comma-separated, or `all`.
-    #[arg(long, default_value = "all")]
-    split: String,
-    /// Episodes per suite and split.
-    #[arg(long, default_value_t = 100)]
-    episodes: usize,
-    /// Run seed (the same as `generate`'s: the same episodes).
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
+    #[command(flatten)]
+    episodes: EpisodeArgs,
     /// The planner: initial, sequential or ebm.
     #[arg(long)]
     planner: String,
     /// Also write the table as JSON to this file.
     #[arg(long)]
     json: Option<PathBuf>,
-    /// The concept library folder (default: the shipped library).
-    #[arg(long)]
-    library: Option<PathBuf>,
+    #[command(flatten)]
+    library: crate::library_files::LibraryArg,
+    /// How instructions are worded: `canonical` (the generators' templates) or `natural` (the same
+    /// requests reworded in the styles people type, seeded by the episode).
+    #[arg(long, default_value = "canonical")]
+    phrasing: String,
     #[command(flatten)]
     sampler: crate::sampler_args::SamplerArgs,
+    /// Also carry every plan out (`sim`: the simulated UR5e) and score what it left on the table.
+    #[arg(long, value_name = "BACKEND")]
+    execute: Option<String>,
+    /// With `--execute`: `open`, or `closed` (look again after the actions and retry the misses).
+    #[arg(long = "loop", value_name = "open|closed", default_value = "open", requires = "execute", value_parser = ["open", "closed"])]
+    loop_kind: String,
+    /// With `--execute`: `state` (the scene file's poses), or `render` (ground, plan and move on
+    /// what the simulator's top-down heightmap shows, perceived).
+    #[arg(long, value_name = "state|render", default_value = "state", requires = "execute", value_parser = ["state", "render"])]
+    perception: String,
 }
 
 /// Arguments of `srem bench generate`.
 #[derive(Debug, clap::Args)]
 pub(crate) struct GenerateArgs {
-    /// Suites, comma-separated, or `all`.
-    #[arg(long)]
-    suite: String,
-    /// Splits, comma-separated, or `all` (seen-colors, unseen-colors, unseen-objects).
-    #[arg(long, default_value = "all")]
-    split: String,
-    /// Episodes per suite and split.
-    #[arg(long, default_value_t = 100)]
-    episodes: usize,
-    /// Run seed.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
+    #[command(flatten)]
+    episodes: EpisodeArgs,
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
@@ -96,55 +101,25 @@ pub(crate) struct ExamplesArgs {
 pub(crate) fn run(cmd: BenchCommand) -> anyhow::Result<()> {
     match cmd {
         BenchCommand::Serve(args) => crate::serve::bench::run(args),
+        BenchCommand::ServeLimits(args) => crate::serve::stress::run(args),
         BenchCommand::Train(args) => crate::train_cmd::bench_train(args),
         BenchCommand::Generate(args) => generate(&args),
         BenchCommand::Examples(args) => examples(&args),
         BenchCommand::Run(args) => run_bench(&args),
+        BenchCommand::Sim(args) => sim_bench(&args),
+        BenchCommand::Perceive(args) => crate::perceive_cmd::bench(&args),
         BenchCommand::Latency(args) => crate::latency_cmd::run(&args),
         BenchCommand::Teach(args) => crate::teach_bench::run(&args),
     }
 }
 
-/// The suites of a `--suite` value: names (or "above"/"below"), comma-separated, or `all`.
-pub(crate) fn parse_suites(text: &str) -> anyhow::Result<Vec<Suite>> {
-    if text.trim() == "all" {
-        return Ok(Suite::ALL.to_vec());
-    }
-    let mut suites = Vec::new();
-    for name in text.split(',').filter(|s| !s.trim().is_empty()) {
-        let suite = Suite::from_name(name).context("in --suite")?;
-        if !suites.contains(&suite) {
-            suites.push(suite);
-        }
-    }
-    anyhow::ensure!(!suites.is_empty(), "--suite names no suite");
-    Ok(suites)
-}
-
-/// The splits of a `--split` value.
-pub(crate) fn parse_splits(text: &str) -> anyhow::Result<Vec<Split>> {
-    if text.trim() == "all" {
-        return Ok(Split::ALL.to_vec());
-    }
-    let mut splits = Vec::new();
-    for name in text.split(',').filter(|s| !s.trim().is_empty()) {
-        let split = Split::from_name(name).context("in --split")?;
-        if !splits.contains(&split) {
-            splits.push(split);
-        }
-    }
-    anyhow::ensure!(!splits.is_empty(), "--split names no split");
-    Ok(splits)
-}
-
 fn generate(args: &GenerateArgs) -> anyhow::Result<()> {
-    let suites = parse_suites(&args.suite)?;
-    let splits = parse_splits(&args.split)?;
+    let (suites, splits) = args.episodes.suites_and_splits()?;
     let mut n_written = 0usize;
     for &suite in &suites {
         for &split in &splits {
-            for index in 0..args.episodes {
-                let episode = srem_core::generate(suite, split, index, args.seed)
+            for index in 0..args.episodes.episodes {
+                let episode = srem_eval::generate(suite, split, index, args.episodes.seed)
                     .with_context(|| format!("generating {} {} episode {index}", suite.name(), split.name()))?;
                 let path = args
                     .out
@@ -168,7 +143,7 @@ fn examples(args: &ExamplesArgs) -> anyhow::Result<()> {
     for concept in args.concepts.split(',').map(str::trim).filter(|c| !c.is_empty()) {
         // One stream per concept name, so adding a concept never changes the others' files.
         let mut rng = ChaCha8Rng::seed_from_u64(args.seed ^ name_hash(concept));
-        let mut set = srem_core::example_set(concept, n_examples(concept), &mut rng)
+        let mut set = srem_eval::example_set(concept, n_examples(concept), &mut rng)
             .with_context(|| format!("drawing the examples of {concept:?}"))?;
         if let Some(card) = library.get(concept) {
             set.words = card.card.words.clone();
@@ -198,8 +173,8 @@ pub(crate) fn planner_by_name(
     settings: srem_core::SamplerSettings,
 ) -> anyhow::Result<Box<dyn Planner>> {
     match name {
-        "initial" => Ok(Box::new(srem_core::InitialPlanner)),
-        "sequential" => Ok(Box::new(srem_core::SequentialPlanner)),
+        "initial" => Ok(Box::new(srem_eval::InitialPlanner)),
+        "sequential" => Ok(Box::new(srem_eval::SequentialPlanner)),
         // The Langevin planner over the trained concepts of `library`; frames are not needed here.
         "ebm" => {
             let settings = srem_core::SamplerSettings {
@@ -212,127 +187,61 @@ pub(crate) fn planner_by_name(
     }
 }
 
-/// One line of the table: a suite and split.
-#[derive(Debug, Clone, Serialize)]
-pub(crate) struct Row {
-    suite: String,
-    split: String,
-    episodes: usize,
-    /// Instructions the parser refused (scored 0).
-    parse_failures: usize,
-    /// Programs that did not ground (scored 0).
-    ground_failures: usize,
-    /// Planner errors (scored 0).
-    plan_failures: usize,
-    /// Task Progress, mean reward × 100.
-    tp: f64,
-    /// Task Completion, share of full rewards × 100.
-    tc: f64,
-    /// For relation suites: share of single relations that hold (the reference's partial credit) × 100.
-    relations_held: Option<f64>,
-    /// Share of layouts that are physically possible (in bounds, no overlaps but inside) × 100.
-    physical: f64,
-}
-
-/// Parses, grounds, plans and scores every episode of a suite and split.
-pub(crate) fn evaluate(
-    suite: Suite,
-    split: Split,
-    n_episodes: usize,
-    seed: u64,
-    planner: &dyn Planner,
-    library: &Library,
-) -> anyhow::Result<Row> {
-    let (mut parse_failures, mut ground_failures, mut plan_failures) = (0, 0, 0);
-    let mut rewards = Vec::with_capacity(n_episodes);
-    let mut held = Vec::new();
-    let mut n_physical = 0usize;
-    for index in 0..n_episodes {
-        let episode = srem_core::generate(suite, split, index, seed)
-            .with_context(|| format!("generating {} {} episode {index}", suite.name(), split.name()))?;
-        let program = match srem_core::parse(&episode.instruction, library.lexicon()) {
-            Ok(p) => p,
-            Err(_) => {
-                parse_failures += 1;
-                rewards.push(0.0);
-                held.push(0.0);
-                continue;
-            }
-        };
-        let goal = match srem_core::ground(&program, &episode.scene) {
-            Ok(g) => g,
-            Err(_) => {
-                ground_failures += 1;
-                rewards.push(0.0);
-                held.push(0.0);
-                continue;
-            }
-        };
-        let mut rng = ChaCha8Rng::seed_from_u64(episode.seed ^ 0x005e_ed0f_91a2);
-        let layout = match planner.plan(&episode.scene, &goal, &mut rng) {
-            Ok(l) if l.centers.len() == episode.scene.objects.len() => l,
-            _ => {
-                plan_failures += 1;
-                rewards.push(0.0);
-                held.push(0.0);
-                continue;
-            }
-        };
-        // Only movable objects may move, whatever the planner returned.
-        let mut centers = episode.scene.centers();
-        for &i in &goal.movable {
-            centers[i] = layout.centers[i];
-        }
-        let after = episode.scene.with_centers(&centers);
-        rewards.push(srem_core::reward(&episode.truth, &after)?);
-        if let Some(f) = srem_core::relation_fraction(&episode.truth, &after)? {
-            held.push(f);
-        }
-        n_physical += usize::from(srem_core::is_physical(&after));
-    }
-    let score = srem_core::Score::from_rewards(&rewards);
-    let relations_held = (!held.is_empty()).then(|| 100.0 * held.iter().sum::<f64>() / held.len() as f64);
-    Ok(Row {
-        suite: suite.name().to_string(),
-        split: split.name().to_string(),
-        episodes: n_episodes,
-        parse_failures,
-        ground_failures,
-        plan_failures,
-        tp: score.task_progress,
-        tc: score.task_completion,
-        relations_held,
-        physical: if n_episodes == 0 {
-            0.0
-        } else {
-            100.0 * n_physical as f64 / n_episodes as f64
-        },
-    })
-}
-
 fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
-    let suites = parse_suites(&args.suite)?;
-    let splits = parse_splits(&args.split)?;
-    let library = crate::library_files::load_library(args.library.as_deref())?;
+    let (suites, splits) = args.episodes.suites_and_splits()?;
+    let library = args.library.load()?;
     let planner = planner_by_name(&args.planner, &library, args.sampler.settings())?;
+    let phrasing = Phrasing::from_name(&args.phrasing)
+        .with_context(|| format!("--phrasing {:?}: expected canonical or natural", args.phrasing))?;
+    let executor = match args.execute.as_deref() {
+        None => None,
+        Some("sim") => Some(crate::execute::SimExecutor {
+            loop_kind: crate::plan_cmd::loop_kind(&args.loop_kind),
+            perception: crate::execute::Perception::from_name(&args.perception)
+                .unwrap_or(crate::execute::Perception::State),
+        }),
+        Some(other) => anyhow::bail!("--execute {other:?}: the benchmark executes on `sim` only"),
+    };
     let mut rows = Vec::new();
+    let mut executed_rows = Vec::new();
     for &suite in &suites {
         for &split in &splits {
-            rows.push(evaluate(
+            let episodes = Episodes {
                 suite,
                 split,
-                args.episodes,
-                args.seed,
-                planner.as_ref(),
-                &library,
-            )?);
+                n_episodes: args.episodes.episodes,
+                seed: args.episodes.seed,
+                phrasing,
+            };
+            match &executor {
+                None => rows.push(srem_eval::evaluate(
+                    suite,
+                    split,
+                    episodes.n_episodes,
+                    episodes.seed,
+                    planner.as_ref(),
+                    &library,
+                    phrasing,
+                )?),
+                Some(executor) => {
+                    let started = std::time::Instant::now();
+                    let camera = crate::execute::RenderPerceiver;
+                    let perceiver: Option<&dyn srem_eval::Perceiver> =
+                        (args.perception == "render").then_some(&camera as &dyn srem_eval::Perceiver);
+                    let (row, executed) =
+                        srem_eval::evaluate_seen(&episodes, planner.as_ref(), &library, executor, perceiver)?;
+                    executed_rows.push((row.clone(), executed, started.elapsed().as_secs_f64()));
+                    rows.push(row);
+                }
+            }
         }
     }
     crate::outln!(
-        "planner {}, seed {}, {} episodes per suite and split",
+        "planner {}, seed {}, {} episodes per suite and split, {} phrasing",
         planner.name(),
-        args.seed,
-        args.episodes
+        args.episodes.seed,
+        args.episodes.episodes,
+        args.phrasing.trim()
     );
     crate::outln!(
         "{:<18} {:<15} {:>5} {:>6} {:>6} {:>6} {:>7} {:>7} {:>9} {:>9}",
@@ -366,9 +275,176 @@ fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
     crate::outln!(
         "parse/ground/plan: episodes that failed there (scored 0); rel held: share of single relations that hold"
     );
+    if !executed_rows.is_empty() {
+        print_executed(&executed_rows)?;
+    }
     if let Some(path) = &args.json {
-        let body = serde_json::json!({ "planner": planner.name(), "seed": args.seed, "rows": rows });
+        let executed: Vec<_> = executed_rows
+            .iter()
+            .map(|(row, executed, wall_s)| {
+                serde_json::json!({ "suite": row.suite, "split": row.split, "executed": executed, "total_wall_s": wall_s })
+            })
+            .collect();
+        let body = serde_json::json!({
+            "planner": planner.name(),
+            "seed": args.episodes.seed,
+            "rows": rows,
+            "executed": executed,
+        });
         crate::files::write_atomic(path, serde_json::to_string_pretty(&body)?.as_bytes())?;
     }
     Ok(())
+}
+
+fn print_executed(rows: &[(srem_eval::Row, srem_eval::ExecutedRow, f64)]) -> anyhow::Result<()> {
+    crate::outln!();
+    crate::outln!(
+        "{:<18} {:<15} {:>7} {:>7} {:>7} {:>7} {:>6} {:>7} {:>6} {:>7} {:>7} {:>8} {:>8}",
+        format!(
+            "executed ({})",
+            rows.first().map_or("sim", |(_, e, _)| e.backend.as_str())
+        ),
+        "split",
+        "TP",
+        "TC",
+        "plan TP",
+        "reached",
+        "robot",
+        "refused",
+        "acts",
+        "sim s",
+        "wall s",
+        "steps/s",
+        "total s"
+    );
+    for (row, e, total_wall_s) in rows {
+        crate::outln!(
+            "{:<18} {:<15} {:>7.1} {:>7.1} {:>7.1} {:>7.1} {:>6.1} {:>7} {:>6.2} {:>7.1} {:>7.3} {:>8.0} {:>8.1}",
+            row.suite,
+            row.split,
+            e.tp,
+            e.tc,
+            row.tp,
+            e.goal_reached,
+            e.robot_failures,
+            e.execute_failures,
+            e.actions_per_episode,
+            e.sim_s_per_episode,
+            e.wall_s_per_episode,
+            e.steps_per_s,
+            total_wall_s
+        );
+    }
+    for (row, e, _) in rows {
+        if let Some(accuracy) = e.grounding_accuracy {
+            crate::outln!(
+                "{:<18} {:<15} grounded on the camera's view: {accuracy:.1} % of terms name the true objects; {} episodes \
+                 the camera failed on",
+                row.suite,
+                row.split,
+                e.perceive_failures
+            );
+        }
+    }
+    crate::outln!(
+        "TP/TC scored by the oracle on what the arm left (an object off the table fails its relations); reached: % of \
+         planned episodes whose moved objects all rest within 1 cm and 15° of their places; robot: % whose executed \
+         reward is below the planned one (the paper: goal reached 93 comp-one-step, 70 comp-group; robot failures 6.0 \
+         comp-group); refused: episodes the executor could not run; sim s, wall s: per episode, executing only; total \
+         s: the suite and split, planning included"
+    );
+    Ok(())
+}
+
+/// Arguments of `srem bench sim`.
+#[derive(Debug, clap::Args)]
+pub(crate) struct SimBenchArgs {
+    /// The scene (default: the embedded default scene).
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// The object to move (default: the scene's first object).
+    #[arg(long)]
+    pick: Option<String>,
+    /// Where to put it, `X,Y` in world metres (default: 10 cm towards the robot's left, +y).
+    #[arg(long, value_name = "X,Y")]
+    to: Option<String>,
+    /// Steps of the settled scene with the arm parked, for the idle figure.
+    #[arg(long, default_value_t = 2400)]
+    idle_steps: u64,
+    /// Repeat the measurement this many times and report the median.
+    #[arg(long, default_value_t = 5)]
+    repeats: usize,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+fn sim_bench(args: &SimBenchArgs) -> anyhow::Result<()> {
+    let scene = match &args.scene {
+        Some(path) => crate::files::read_scene(path)?,
+        None => crate::files::default_scene()?,
+    };
+    let object = match &args.pick {
+        Some(id) => scene
+            .objects
+            .iter()
+            .find(|o| &o.id == id)
+            .with_context(|| format!("--pick {id:?}: the scene has no object with that id"))?,
+        None => scene.objects.first().context("the scene has no objects")?,
+    };
+    let to_xy = match &args.to {
+        Some(text) => parse_xy(text).with_context(|| format!("--to {text:?}: expected X,Y in metres, e.g. 0.5,0.1"))?,
+        None => [object.position[0], object.position[1] + 0.1],
+    };
+    anyhow::ensure!(args.repeats >= 1, "--repeats must be at least 1");
+    let mut runs = Vec::with_capacity(args.repeats);
+    for _ in 0..args.repeats {
+        runs.push(srem_sim::bench_sim(&scene, &object.id, to_xy, args.idle_steps)?);
+    }
+    let median = |f: fn(&srem_sim::SimBench) -> f64| {
+        let mut v: Vec<f64> = runs.iter().map(f).collect();
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let moving = median(|b| b.steps_per_s_arm_moving);
+    let idle = median(|b| b.steps_per_s_idle);
+    let wall = median(|b| b.pick_place_wall_s);
+    let last = &runs[runs.len() - 1];
+    if args.json {
+        let body = serde_json::json!({
+            "steps_per_s_arm_moving": moving,
+            "steps_per_s_idle": idle,
+            "pick_place_wall_s": wall,
+            "pick_place_sim_s": last.pick_place_sim_s,
+            "pick_place_steps": last.pick_place_steps,
+            "outcome": last.outcome,
+            "settle_drift_m": last.settle_drift_m,
+            "repeats": args.repeats,
+        });
+        crate::outln!("{}", serde_json::to_string_pretty(&body)?);
+    } else {
+        crate::outln!(
+            "{} objects; pick {} to ({:.3}, {:.3}); median of {} runs, one thread",
+            scene.objects.len(),
+            object.id,
+            to_xy[0],
+            to_xy[1],
+            args.repeats
+        );
+        crate::outln!("physics steps per second, arm moving: {moving:.0}");
+        crate::outln!("physics steps per second, arm parked: {idle:.0}");
+        crate::outln!(
+            "one pick-and-place: {wall:.3} s wall for {:.1} s simulated ({} steps), {:?}",
+            last.pick_place_sim_s,
+            last.pick_place_steps,
+            last.outcome
+        );
+    }
+    Ok(())
+}
+
+fn parse_xy(text: &str) -> Option<[f64; 2]> {
+    let (x, y) = text.split_once(',')?;
+    let xy = [x.trim().parse().ok()?, y.trim().parse().ok()?];
+    xy.iter().all(|v: &f64| v.is_finite()).then_some(xy)
 }

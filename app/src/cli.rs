@@ -32,6 +32,8 @@ enum Command {
     Bench(crate::bench_cmd::BenchCommand),
     /// Plan a goal layout for an instruction in a scene.
     Plan(crate::plan_cmd::PlanArgs),
+    /// Find the objects on the table in an RGB-D image (or in the simulator's camera view of a scene).
+    Perceive(crate::perceive_cmd::PerceiveArgs),
     /// Train a concept from an example set into the library.
     Train(crate::train_cmd::TrainArgs),
     /// List, show, remove or rename the concepts of a library.
@@ -77,6 +79,7 @@ impl Cli {
         match &self.command {
             Command::Parse(a) => a.json,
             Command::Plan(a) => a.json,
+            Command::Perceive(a) => a.json,
             Command::Bench(_) | Command::Train(_) | Command::Concepts(_) | Command::Serve(_) | Command::Arm(_) => false,
         }
     }
@@ -87,26 +90,12 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Parse(args) => crate::parse_cmd::run(args),
         Command::Bench(cmd) => crate::bench_cmd::run(cmd),
         Command::Plan(args) => crate::plan_cmd::run(args),
+        Command::Perceive(args) => crate::perceive_cmd::run(args),
         Command::Train(args) => crate::train_cmd::run(args),
         Command::Concepts(cmd) => crate::concepts_cmd::run(cmd),
         Command::Serve(args) => crate::serve::run(args),
         Command::Arm(cmd) => crate::arm::cmd::run(cmd),
     }
-}
-
-/// The error as DESIGN.md gives it: `{"error": {"kind", "message", "span"}}`.
-pub fn error_json(err: &anyhow::Error) -> serde_json::Value {
-    let core = err.chain().find_map(|e| e.downcast_ref::<srem_core::Error>());
-    let kind = match core {
-        Some(e) => e.kind(),
-        None if err.chain().any(|e| e.is::<std::io::Error>()) => "io",
-        None => "input",
-    };
-    let mut body = serde_json::json!({ "kind": kind, "message": format!("{err:#}") });
-    if let Some(span) = core.and_then(srem_core::Error::span) {
-        body["span"] = serde_json::json!([span.start, span.end]);
-    }
-    serde_json::json!({ "error": body })
 }
 
 fn is_broken_pipe(err: &anyhow::Error) -> bool {
@@ -119,7 +108,7 @@ fn report(err: &anyhow::Error, json: bool) -> ExitCode {
     if json {
         use std::io::Write as _;
         // Nothing more can be said if stdout is gone.
-        writeln!(std::io::stdout().lock(), "{}", error_json(err)).ok();
+        writeln!(std::io::stdout().lock(), "{}", crate::errors::error_json(err)).ok();
     } else {
         eprintln!("error: {err:#}");
     }

@@ -2,11 +2,11 @@
 //! sample), p50 and p95 per suite, on generated episodes. A benchmark, not a test: run it in a release
 //! build on a quiet machine.
 
-use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context as _;
-use srem_core::{EbmPlanner, SamplerSettings, Split};
+use srem_core::{EbmPlanner, SamplerSettings};
+use srem_eval::Split;
 
 /// Arguments of `srem bench latency`.
 #[derive(Debug, clap::Args)]
@@ -23,9 +23,8 @@ pub(crate) struct LatencyArgs {
     /// Run seed of the episodes.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// The concept library folder (default: the shipped library).
-    #[arg(long)]
-    library: Option<PathBuf>,
+    #[command(flatten)]
+    library: crate::library_files::LibraryArg,
     #[command(flatten)]
     sampler: crate::sampler_args::SamplerArgs,
     /// Also record every frame, as the workbench does.
@@ -34,9 +33,9 @@ pub(crate) struct LatencyArgs {
 }
 
 pub(crate) fn run(args: &LatencyArgs) -> anyhow::Result<()> {
-    let suites = crate::bench_cmd::parse_suites(&args.suite)?;
+    let suites = crate::suite_args::parse_suites(&args.suite)?;
     let split = Split::from_name(&args.split).context("in --split")?;
-    let library = crate::library_files::load_library(args.library.as_deref())?;
+    let library = args.library.load()?;
     let settings = SamplerSettings {
         record_frames: args.frames,
         ..args.sampler.settings()
@@ -61,7 +60,7 @@ pub(crate) fn run(args: &LatencyArgs) -> anyhow::Result<()> {
         let mut times_ms = Vec::with_capacity(args.episodes);
         let mut n_satisfied = 0usize;
         for index in 0..args.episodes {
-            let episode = srem_core::generate(suite, split, index, args.seed)
+            let episode = srem_eval::generate(suite, split, index, args.seed)
                 .with_context(|| format!("generating {} episode {index}", suite.name()))?;
             let started = Instant::now();
             let program = srem_core::parse(&episode.instruction, planner.library().lexicon())

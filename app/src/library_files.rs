@@ -12,7 +12,8 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
-use srem_core::{Concept, ConceptCard, ConceptEnergy, ConceptKind, Lexicon, LexiconEntry, Library, TrainedConcept};
+use srem_core::{Concept, ConceptCard, ConceptEnergy, ConceptKind, Lexicon, LexiconEntry, Library};
+use srem_train::TrainedConcept;
 
 use crate::files::write_atomic;
 
@@ -352,4 +353,19 @@ fn load_dir(dir: &Path) -> anyhow::Result<Library> {
         concepts.push(concept(card, weights.as_deref())?);
     }
     Library::new(concepts).with_context(|| format!("in the library {}", dir.display()))
+}
+
+/// `--library`, for every command that plans.
+#[derive(Debug, Clone, clap::Args)]
+pub(crate) struct LibraryArg {
+    /// The concept library folder (default: the shipped library).
+    #[arg(long)]
+    library: Option<PathBuf>,
+}
+
+impl LibraryArg {
+    /// The library named, or the shipped one.
+    pub(crate) fn load(&self) -> anyhow::Result<Library> {
+        load_library(self.library.as_deref())
+    }
 }

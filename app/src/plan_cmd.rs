@@ -1,10 +1,9 @@
-//! `srem plan`: a goal layout and pick-and-place actions, as DESIGN.md's contract gives them.
+//! `srem plan`: the core's `Plan` of an instruction, printed as docs/formats.md's contract gives it.
 
 use std::path::PathBuf;
 
 use anyhow::Context as _;
-use serde_json::{Value, json};
-use srem_core::{EbmPlanner, Library, SampleResult, SamplerSettings, Scene, Term};
+use srem_core::{ConceptKind, EbmPlanner, Library, NoFrames, Plan, SamplerSettings, Scene};
 
 /// Arguments of `srem plan`.
 #[derive(Debug, clap::Args)]
@@ -18,80 +17,208 @@ pub(crate) struct PlanArgs {
     /// Seed of the sampler's RNG: the same seed gives the same layout.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// The concept library folder (default: the shipped library).
-    #[arg(long)]
-    library: Option<PathBuf>,
+    #[command(flatten)]
+    library: crate::library_files::LibraryArg,
     #[command(flatten)]
     sampler: crate::sampler_args::SamplerArgs,
     /// Also write the plan as a Rerun recording (`.rrd`): boxes on a `langevin_step` timeline,
     /// term energies as scalars, the landscape as an image.
     #[arg(long, value_name = "FILE.rrd")]
     record: Option<PathBuf>,
+    /// Carry the plan out: `sim` runs its actions on the simulated UR5e with suction and adds the
+    /// `execution` object (docs/formats.md) to the output.
+    #[arg(long, value_name = "BACKEND")]
+    execute: Option<String>,
+    /// With `--execute`: `open` runs the planned actions once; `closed` then looks again and picks
+    /// and places every object whose footprint misses its goal by IoU < 0.5, at most 2 more rounds.
+    #[arg(
+        long = "loop",
+        value_name = "open|closed",
+        default_value = "open",
+        requires = "execute"
+    )]
+    loop_kind: String,
+    /// With `--execute`: `state` plans from the simulator's own object poses; `render` from what
+    /// its top-down heightmap shows, perceived (the goal is mapped back to the true objects).
+    #[arg(long, value_name = "state|render", default_value = "state", requires = "execute")]
+    perception: String,
     /// Print JSON.
     #[arg(long)]
     pub(crate) json: bool,
 }
 
+/// The loop `--loop` names (checked by `check_execute_args`).
+pub(crate) fn loop_kind(name: &str) -> crate::execute::Loop {
+    if name == "closed" {
+        crate::execute::Loop::CLOSED
+    } else {
+        crate::execute::Loop::Open
+    }
+}
+
+/// Checks `--execute`, `--loop` and `--perception` before anything is planned.
+fn check_execute_args(args: &PlanArgs) -> anyhow::Result<()> {
+    if let Some(backend) = &args.execute {
+        anyhow::ensure!(
+            backend == "sim",
+            "--execute {backend:?}: the backend must be `sim` (real arms are driven by `srem arm`)"
+        );
+        anyhow::ensure!(
+            args.loop_kind == "open" || args.loop_kind == "closed",
+            "--loop {:?}: expected open or closed",
+            args.loop_kind
+        );
+        anyhow::ensure!(
+            crate::execute::Perception::from_name(&args.perception).is_some(),
+            "--perception {:?}: expected state or render",
+            args.perception
+        );
+        anyhow::ensure!(
+            !(args.perception == "render" && args.record.is_some()),
+            "--record with --perception render is not built yet: record with --perception state"
+        );
+    }
+    Ok(())
+}
+
 pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
-    let library = crate::library_files::load_library(args.library.as_deref())?;
+    check_execute_args(&args)?;
+    let library = args.library.load()?;
     let scene = crate::files::read_scene(&args.scene)?;
     let settings = SamplerSettings {
         seed: args.seed,
         record_frames: args.record.is_some(),
         ..args.sampler.settings()
     };
-    let plan = plan(&scene, &args.instruction, library.clone(), settings)?;
+    // Checked above.
+    let perception =
+        crate::execute::Perception::from_name(&args.perception).unwrap_or(crate::execute::Perception::State);
+    // With a camera, the plan is made on what it sees.
+    let perceived = match (&args.execute, perception) {
+        (Some(_), crate::execute::Perception::Render) => Some(crate::execute::perceive_rendered(&scene)?),
+        _ => None,
+    };
+    let planned_on = perceived.as_ref().map_or(&scene, |p| &p.scene);
+    let plan = plan(planned_on, &args.instruction, library.clone(), settings)?;
+    let mut frames = Vec::new();
+    let execution = match &args.execute {
+        Some(_) => {
+            let mut keep = |f: &srem_sim::Frame| frames.push(f.clone());
+            let on_frame: Option<&mut dyn FnMut(&srem_sim::Frame)> =
+                if args.record.is_some() { Some(&mut keep) } else { None };
+            let (seen, actions) = match &perceived {
+                Some(p) => (p.with_true_ids(), p.true_actions(&plan.plan.actions)?),
+                None => (scene.clone(), plan.plan.actions.clone()),
+            };
+            let goal_on_plan = plan.plan.goal.applied_to(planned_on);
+            let goal = perceived
+                .as_ref()
+                .map_or_else(|| goal_on_plan.clone(), |p| p.to_true_ids(&goal_on_plan));
+            let request = crate::execute::ExecuteRequest {
+                truth: &scene,
+                seen: &seen,
+                perception,
+                actions: &actions,
+                loop_kind: loop_kind(&args.loop_kind),
+                goal: &goal,
+            };
+            Some(
+                crate::execute::execute_sim(&request, on_frame, RECORD_EVERY_N_STEPS)
+                    .context("while executing the plan in the simulator")?,
+            )
+        }
+        None => None,
+    };
     if let Some(path) = &args.record {
-        record(path, &scene, &plan, &library, &args.instruction)?;
+        record(
+            path,
+            &scene,
+            &plan,
+            &library,
+            &args.instruction,
+            execution.as_ref().map(|e| (frames.as_slice(), e)),
+        )?;
     }
     if args.json {
-        crate::outln!("{}", serde_json::to_string_pretty(&plan.json)?);
+        let mut value = serde_json::to_value(&plan.plan)?;
+        if let Some(map) = value.as_object_mut() {
+            if let Some(execution) = &execution {
+                map.insert("execution".into(), serde_json::to_value(execution)?);
+            }
+            if let Some(p) = &perceived {
+                // What the camera saw, and which true object each perceived one is.
+                let matched: serde_json::Map<String, serde_json::Value> = p
+                    .scene
+                    .objects
+                    .iter()
+                    .zip(&p.true_ids)
+                    .map(|(o, id)| (o.id.clone(), serde_json::to_value(id).unwrap_or_default()))
+                    .collect();
+                map.insert(
+                    "perceived".into(),
+                    serde_json::json!({ "scene": p.scene, "true_ids": matched }),
+                );
+            }
+        }
+        crate::outln!("{}", serde_json::to_string_pretty(&value)?);
     } else {
-        print!("{}", summary(&plan));
+        print!("{}", summary(&plan.plan));
+        if let Some(execution) = &execution {
+            print!("{}", execution_summary(execution));
+        }
     }
     Ok(())
 }
 
-#[cfg(feature = "rerun")]
+/// Physics steps between two recorded frames of an execution (30 per simulated second).
+const RECORD_EVERY_N_STEPS: u64 = 8;
+
+/// A plan's execution to record: its frames and its report.
+type ExecutionToRecord<'a> = (&'a [srem_sim::Frame], &'a crate::execute::ExecutionOutput);
+
+/// Writes the plan (and its execution) as a Rerun recording at `path`.
 fn record(
     path: &std::path::Path,
     scene: &Scene,
     plan: &PlanOutput,
     library: &Library,
     instruction: &str,
+    execution: Option<ExecutionToRecord<'_>>,
 ) -> anyhow::Result<()> {
-    let record = crate::record::PlanRecord {
-        scene,
-        goal: &plan.goal,
-        library,
-        frames: &plan.sample.frames,
-        instruction,
-    };
-    let bytes = crate::record::recording_bytes(&record, &|| false)?.context("the recording was stopped")?;
-    crate::files::write_atomic(path, &bytes)?;
-    eprintln!("recorded {} steps to {}", plan.sample.frames.len(), path.display());
-    Ok(())
+    #[cfg(not(feature = "rerun"))]
+    {
+        let _ = (scene, plan, library, instruction, execution);
+        anyhow::bail!(
+            "--record {}: this srem was built without the `rerun` feature (rebuild with default features)",
+            path.display()
+        )
+    }
+    #[cfg(feature = "rerun")]
+    {
+        let record = crate::record::PlanRecord {
+            scene,
+            goal: &plan.goal,
+            library,
+            plan: &plan.plan,
+            instruction,
+            execution: execution.map(|(frames, output)| crate::record_execution::ExecutionRecord { frames, output }),
+        };
+        let bytes = crate::record::recording_bytes(&record, &|| false)?.context("the recording was stopped")?;
+        crate::files::write_atomic(path, &bytes)?;
+        eprintln!("recorded {} steps to {}", plan.plan.frames.len(), path.display());
+        Ok(())
+    }
 }
 
-#[cfg(not(feature = "rerun"))]
-fn record(path: &std::path::Path, _: &Scene, _: &PlanOutput, _: &Library, _: &str) -> anyhow::Result<()> {
-    anyhow::bail!(
-        "--record {}: this srem was built without the `rerun` feature (rebuild with default features)",
-        path.display()
-    )
-}
-
-/// A planned instruction: the contract's JSON and the sampler's full result.
+/// A planned instruction: the plan, and the grounded goal it came from.
 pub struct PlanOutput {
-    /// DESIGN.md's `srem plan --json` object.
-    pub json: Value,
-    /// The grounded goal.
+    /// The plan; its JSON is docs/formats.md's `srem plan --json` contract.
+    pub plan: Plan,
+    /// The grounded goal (object indices), for the recording's landscapes.
     pub goal: srem_core::Goal,
-    /// Frames, chains and term reports.
-    pub sample: SampleResult,
 }
 
-/// Parses, grounds and plans `instruction` in `scene`: DESIGN.md's `plan` contract.
+/// Parses, grounds and plans `instruction` in `scene`: docs/formats.md's `plan` contract.
 pub fn plan(
     scene: &Scene,
     instruction: &str,
@@ -99,75 +226,71 @@ pub fn plan(
     settings: SamplerSettings,
 ) -> anyhow::Result<PlanOutput> {
     let program = srem_core::parse(instruction, library.lexicon())?;
-    let goal = srem_core::ground(&program, scene)?;
+    let goal = srem_core::ground_with(&program, scene, &library)?;
     let planner = EbmPlanner::new(library, settings);
-    let sample = planner
-        .sample(scene, &goal, &mut settings.rng())
-        .context("while sampling the goal layout")?;
-    let actions = srem_core::plan_actions(scene, &sample.layout).context("while ordering the actions")?;
-    let ids = |idx: &[usize]| idx.iter().map(|&i| scene.objects[i].id.clone()).collect::<Vec<_>>();
-    let objects: Vec<Value> = scene
-        .objects
-        .iter()
-        .zip(&sample.layout.centers)
-        .map(|(o, c)| json!({ "id": o.id, "position": [c[0], c[1], o.position[2]], "yaw": o.yaw }))
-        .collect();
-    let moved = ids(&srem_core::moved_objects(scene, &sample.layout));
-    let terms: Vec<Value> = goal
-        .terms
-        .iter()
-        .zip(&sample.terms)
-        .map(|(term, report)| {
-            let mut t = match term {
-                Term::Relation {
-                    concept,
-                    subjects,
-                    references,
-                } => {
-                    json!({ "concept": concept, "subjects": ids(subjects), "references": ids(references) })
-                }
-                Term::Shape { concept, members } => json!({ "concept": concept, "members": ids(members) }),
-            };
-            t["energy"] = json!(report.energy);
-            t["satisfied"] = json!(report.satisfied);
-            t
-        })
-        .collect();
-    let json = json!({
-        "program": program,
-        "goal": { "objects": objects },
-        "moved": moved,
-        "actions": actions,
-        "terms": terms,
-    });
-    Ok(PlanOutput { json, sample, goal })
+    let plan = planner
+        .plan_goal(scene, &program, &goal, &mut settings.rng(), &|| false, &mut NoFrames)
+        .context("while planning the goal layout")?
+        .context("the planner was stopped")?;
+    Ok(PlanOutput { plan, goal })
 }
 
-fn summary(plan: &PlanOutput) -> String {
-    let mut out = String::new();
-    let empty = Vec::new();
-    let terms = plan.json["terms"].as_array().unwrap_or(&empty);
-    for t in terms {
-        let roles = match t.get("members") {
-            Some(m) => format!("members {m}"),
-            None => format!("{} → {}", t["subjects"], t["references"]),
-        };
-        let verdict = if t["satisfied"].as_bool() == Some(true) {
-            "satisfied"
-        } else {
-            "NOT satisfied"
-        };
-        let concept = t["concept"].as_str().unwrap_or("?");
-        let energy = t["energy"].as_f64().unwrap_or(f64::NAN);
-        out.push_str(&format!("{concept:<8} {roles}: energy {energy:.4}, {verdict}\n"));
+fn execution_summary(output: &crate::execute::ExecutionOutput) -> String {
+    let e = &output.execution;
+    let mut out = format!(
+        "executed in the simulator: settled in {} steps (drift {:.1} mm)\n",
+        e.settle.n_steps,
+        1000.0 * e.settle.drift_m
+    );
+    for a in &e.actions {
+        let outcome = serde_json::to_value(a.outcome)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_string))
+            .unwrap_or_default();
+        let reason = a.reason.as_deref().map(|r| format!(" ({r})")).unwrap_or_default();
+        out.push_str(&format!(
+            "{}. {} {outcome}{reason}: {:.1} mm off, yaw {:.1}°, tilt {:.1}°, {:.1} s",
+            a.index + 1,
+            a.pick,
+            1000.0 * a.error_xy_m,
+            a.error_yaw_deg,
+            a.tilt_deg,
+            a.sim_s
+        ));
+        for d in &a.disturbed {
+            out.push_str(&format!("; disturbed {} by {:.1} mm", d.id, 1000.0 * d.moved_m));
+        }
+        out.push('\n');
     }
-    let actions = plan.json["actions"].as_array().unwrap_or(&empty);
-    if actions.is_empty() {
+    for o in e.final_objects.iter().filter(|o| !o.on_table) {
+        out.push_str(&format!("{} fell off the table\n", o.id));
+    }
+    out.push_str(&format!(
+        "{:.1} s simulated in {} steps, state hash {}\n",
+        e.sim_s, e.n_steps, e.state_hash
+    ));
+    out
+}
+
+fn summary(plan: &Plan) -> String {
+    let mut out = String::new();
+    for t in &plan.terms {
+        let roles = match t.kind {
+            ConceptKind::Shape => format!("members {:?}", t.members),
+            ConceptKind::Relation => format!("{:?} → {:?}", t.subjects, t.references),
+        };
+        let verdict = if t.satisfied { "satisfied" } else { "NOT satisfied" };
+        out.push_str(&format!(
+            "{:<8} {roles}: energy {:.4}, {verdict}\n",
+            t.concept, t.energy
+        ));
+    }
+    if plan.actions.is_empty() {
         out.push_str("nothing needs to move\n");
     }
-    for (k, a) in actions.iter().enumerate() {
-        let p = &a["place"]["position"];
-        let note = if a.get("temporary").is_some() {
+    for (k, a) in plan.actions.iter().enumerate() {
+        let p = a.place.position;
+        let note = if a.temporary {
             " (temporary, to break a cycle)"
         } else {
             ""
@@ -175,15 +298,15 @@ fn summary(plan: &PlanOutput) -> String {
         out.push_str(&format!(
             "{}. pick {} → place at ({:.3}, {:.3}){note}\n",
             k + 1,
-            a["pick"].as_str().unwrap_or("?"),
-            p[0].as_f64().unwrap_or(f64::NAN),
-            p[1].as_f64().unwrap_or(f64::NAN)
+            a.pick,
+            p[0],
+            p[1]
         ));
     }
-    if plan.sample.n_physical_violations > 0 {
+    if plan.n_physical_violations > 0 {
         out.push_str(&format!(
             "{} footprints overlap or leave the table\n",
-            plan.sample.n_physical_violations
+            plan.n_physical_violations
         ));
     }
     out

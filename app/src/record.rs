@@ -1,12 +1,14 @@
 //! Rerun recordings (`.rrd`) of a plan: the table from above as 2D boxes on a `langevin_step`
 //! timeline, each goal term's energy (and the priors' and the total) as scalars, and the energy
-//! landscape of the first object that moves as an image under the boxes, every few steps.
+//! landscape of the first object that moves as an image under the boxes, every few steps; the
+//! plan's verdicts and actions as text; and, when the plan was carried out, the execution in 3D on
+//! a `sim_time` timeline (`record_execution`).
 //!
-//! The 2D space is the overhead view of DESIGN.md: Rerun's x is world y (screen right) and Rerun's
+//! The 2D space is the overhead view of docs/formats.md: Rerun's x is world y (screen right) and Rerun's
 //! y is world x (screen down), so the recording looks like the workbench's table.
 
 use anyhow::Context as _;
-use srem_core::{Frame, Goal, Landscape, LandscapeQuery, Library, Object, Scene, Term};
+use srem_core::{Goal, Landscape, LandscapeQuery, Library, Plan, Scene, Term};
 
 /// Steps between two landscape images (the last step always has one).
 const LANDSCAPE_EVERY_STEPS: usize = 10;
@@ -15,18 +17,21 @@ const LANDSCAPE_CELLS: usize = 48;
 /// The timeline the frames are on.
 pub const TIMELINE: &str = "langevin_step";
 
-/// A plan to record: the scene it started from, its goal and the winning chain's frames.
+/// A plan to record: the scene it started from, its grounded goal and the plan (its frames,
+/// verdicts and actions).
 pub struct PlanRecord<'a> {
     /// The start scene.
     pub scene: &'a Scene,
-    /// The grounded goal.
+    /// The grounded goal the plan came from.
     pub goal: &'a Goal,
     /// The library the goal's concepts come from (for the landscapes).
     pub library: &'a Library,
-    /// Every frame of the winning chain.
-    pub frames: &'a [Frame],
+    /// The plan, with every frame of the winning chain.
+    pub plan: &'a Plan,
     /// The instruction, shown as the recording's text.
     pub instruction: &'a str,
+    /// The plan carried out in the simulator, when it was.
+    pub execution: Option<crate::record_execution::ExecutionRecord<'a>>,
 }
 
 /// The plan as the bytes of an `.rrd` file; `Ok(None)` when `should_stop` answered true (it is
@@ -38,6 +43,10 @@ pub fn recording_bytes(plan: &PlanRecord<'_>, should_stop: &dyn Fn() -> bool) ->
     if !log_plan(&rec, plan, should_stop).context("cannot record the plan")? {
         return Ok(None);
     }
+    if let Some(execution) = &plan.execution {
+        crate::record_execution::log_execution(&rec, plan.scene, plan.plan, execution)
+            .context("cannot record the execution")?;
+    }
     storage
         .drain_as_bytes()
         .map(Some)
@@ -47,29 +56,6 @@ pub fn recording_bytes(plan: &PlanRecord<'_>, should_stop: &dyn Fn() -> bool) ->
 /// `[world y, world x]`: a table-plane point in the recording's 2D space.
 fn view(p: [f64; 2]) -> [f32; 2] {
     [p[1] as f32, p[0] as f32]
-}
-
-fn color_of(object: &Object) -> rerun::Color {
-    let [r, g, b] = object.rgb.unwrap_or_else(|| named_rgb(&object.color));
-    rerun::Color::from_rgb(r, g, b)
-}
-
-/// A display colour for a colour word without an `rgb` (grey for words it does not know).
-fn named_rgb(name: &str) -> [u8; 3] {
-    match name.to_ascii_lowercase().as_str() {
-        "red" => [255, 87, 89],
-        "green" => [89, 169, 79],
-        "blue" => [78, 121, 167],
-        "yellow" => [237, 201, 72],
-        "orange" => [242, 142, 43],
-        "purple" => [176, 122, 161],
-        "pink" => [255, 157, 167],
-        "brown" => [156, 117, 95],
-        "cyan" => [118, 183, 178],
-        "white" => [240, 240, 240],
-        "black" => [40, 40, 40],
-        _ => [170, 170, 170],
-    }
 }
 
 fn term_label(k: usize, term: &Term) -> String {
@@ -88,6 +74,7 @@ fn log_plan(
         "instruction",
         &rerun::TextDocument::new(format!("{}\n\ngoal: {:?}", plan.instruction, plan.goal.terms)),
     )?;
+    rec.log_static("plan", &rerun::TextDocument::new(plan_text(plan.plan)))?;
     rec.log_static(
         "table/workspace",
         &rerun::Boxes2D::from_mins_and_sizes(
@@ -106,7 +93,7 @@ fn log_plan(
             [fp[1] as f32, fp[0] as f32]
         })
         .collect();
-    let colors: Vec<rerun::Color> = scene.objects.iter().map(color_of).collect();
+    let colors: Vec<rerun::Color> = scene.objects.iter().map(crate::colors::color_of).collect();
     let labels: Vec<String> = scene
         .objects
         .iter()
@@ -121,8 +108,17 @@ fn log_plan(
                 .map(|_| rerun::Color::from_unmultiplied_rgba(200, 200, 200, 90)),
         ),
     )?;
+    // The settled goal (what Accept applies), beside the winning chain's raw end.
+    let goal: Vec<[f32; 2]> = plan.plan.layout().centers.into_iter().map(view).collect();
+    rec.log_static(
+        "table/goal",
+        &rerun::Boxes2D::from_centers_and_sizes(goal, sizes.clone())
+            .with_colors(colors.clone())
+            .with_labels(labels.clone()),
+    )?;
     let landscape_object = plan.goal.movable.first().copied();
-    for (i, frame) in plan.frames.iter().enumerate() {
+    let frames = &plan.plan.frames;
+    for (i, frame) in frames.iter().enumerate() {
         rec.set_time_sequence(TIMELINE, frame.step as i64);
         let centers: Vec<[f32; 2]> = frame.centers.iter().copied().map(view).collect();
         rec.log(
@@ -136,7 +132,7 @@ fn log_plan(
         }
         rec.log("energy/priors", &rerun::Scalars::single(frame.prior_energy))?;
         rec.log("energy/total", &rerun::Scalars::single(frame.total))?;
-        let last = i + 1 == plan.frames.len();
+        let last = i + 1 == frames.len();
         if let Some(object_idx) = landscape_object
             && (frame.step % LANDSCAPE_EVERY_STEPS == 0 || last)
         {
@@ -154,6 +150,37 @@ fn log_plan(
         }
     }
     Ok(true)
+}
+
+/// The plan's verdicts and actions, one per line.
+fn plan_text(plan: &Plan) -> String {
+    let mut text = String::new();
+    for t in &plan.terms {
+        let verdict = if t.satisfied { "satisfied" } else { "NOT satisfied" };
+        text.push_str(&format!(
+            "{}: energy {:.4} (worst pair {:.4}, threshold {:.4}), {verdict}\n",
+            t.concept, t.energy, t.worst_energy, t.threshold
+        ));
+    }
+    text.push_str(&format!(
+        "moved: {}\n",
+        if plan.moved.is_empty() {
+            "nothing".to_string()
+        } else {
+            plan.moved.join(", ")
+        }
+    ));
+    for (k, a) in plan.actions.iter().enumerate() {
+        let note = if a.temporary { " (temporary put-down)" } else { "" };
+        text.push_str(&format!(
+            "{}. pick {} → place at ({:.3}, {:.3}){note}\n",
+            k + 1,
+            a.pick,
+            a.place.position[0],
+            a.place.position[1]
+        ));
+    }
+    text
 }
 
 /// The landscape as an RGB image placed under the table: pixel (column, row) covers the cell at

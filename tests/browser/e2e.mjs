@@ -1,6 +1,9 @@
 // End-to-end test of the workbench in headless Chromium (Debian's /usr/bin/chromium, driven by
 // playwright-core): load the page, type an instruction, see its parse tree, plan, scrub the
-// replay, accept, drag a reference box and see the landscape change, and teach a concept. Saves
+// replay, see the actions and verdicts, accept exactly the plan's goal, drag a reference box and see
+// the landscape change, teach a concept, and watch a long plan's iterations live; then execute a
+// plan in the simulator with the 3D view open (WebGL through SwiftShader), check the badges and
+// Accept executed scene, and check that a page without WebGL still plans and executes. Saves
 // screenshots.
 //
 // SREM_URL names the running `srem serve` (scripts/browser-test starts one); SCREENSHOT_DIR
@@ -108,6 +111,194 @@ async function teachStep(page, nObjects) {
   check(!(await page.isVisible('#teach-panel')), 'the Teach button closes the panel');
 }
 
+// The plan's outcome as the page shows it: the action list and the badges at the goal are the plan's.
+async function checkActionsAndVerdicts(page) {
+  const result = await page.evaluate(() => window.srem.state.plan.result);
+  const picks = await page.$$eval('#actions li', (lis) => lis.map((li) => li.dataset.pick));
+  check(picks.length === result.actions.length && picks.every((p, k) => p === result.actions[k].pick), `the action list shows the plan's ${picks.length} pick-and-place actions in order`);
+  check((await page.textContent('#plan-moved')).includes(result.moved.join(', ') || 'nothing'), `the page says what moved (${result.moved.join(', ') || 'nothing'})`);
+  check((await page.textContent('#step-label')).includes('goal'), 'at the end the table shows the settled goal');
+  const badges = await page.$$eval('#legend .badge', (bs) => bs.map((b) => b.textContent));
+  const expected = result.terms.map((t) => (t.satisfied ? 'satisfied' : 'violated'));
+  check(JSON.stringify(badges) === JSON.stringify(expected), `the badges are the plan's verdicts (${badges.join(', ')})`);
+}
+
+// Accepts the shown plan and checks the scene against `plan.goal`, object by object.
+async function acceptAndCheck(page) {
+  const { result, before } = await page.evaluate(() => ({
+    result: window.srem.state.plan.result,
+    before: window.srem.state.history.present.objects.map((o) => ({ id: o.id, position: o.position })),
+  }));
+  const nChains = result.chains.length;
+  if (nChains > 1) {
+    const other = (result.best_chain + 1) % nChains;
+    await page.click(`#chains .chain[data-chain="${other}"]`);
+    check(await page.isDisabled('#accept'), 'Accept is off while another chain than the plan\'s is shown');
+    await page.click(`#chains .chain[data-chain="${result.best_chain}"]`);
+  }
+  check(!(await page.isDisabled('#accept')), 'Accept is on for the plan\'s goal');
+  await page.click('#accept');
+  const after = await page.evaluate(() => window.srem.state.history.present.objects.map((o) => ({ id: o.id, position: o.position })));
+  const goal = new Map(result.goal.objects.map((o) => [o.id, o.position]));
+  const wrong = after.filter((o) => !goal.has(o.id) || o.position[0] !== goal.get(o.id)[0] || o.position[1] !== goal.get(o.id)[1]);
+  check(after.length === goal.size && wrong.length === 0, `every object ends at plan.goal's position${wrong.length ? ` (not ${wrong.map((o) => o.id).join(', ')})` : ''}`);
+  const stayed = before.filter((o) => !result.moved.includes(o.id));
+  const drifted = stayed.filter((o) => {
+    const now = after.find((a) => a.id === o.id).position;
+    return now.some((v, k) => v !== o.position[k]);
+  });
+  check(stayed.length > 0 && drifted.length === 0, `the ${stayed.length} objects the plan did not move stay where they were`);
+  return result;
+}
+
+// A long plan (a circle of 7 at 400 steps × 16 chains): its iterations arrive while the sampler
+// runs and the table follows them; then Accept puts every cube where the plan says.
+async function livePlanStep(page) {
+  const cube = (i, x, y) => ({ id: `c${i}`, category: 'cube', color: 'red', size: [0.04, 0.04, 0.04], position: [x, y, 0.02], yaw: 0 });
+  const objects = [[0.3, -0.4], [0.35, -0.3], [0.7, -0.35], [0.3, 0.1], [0.65, 0.05], [0.4, 0.4], [0.7, 0.42]].map(([x, y], i) => cube(i + 1, x, y));
+  objects.push({ id: 'bowl', category: 'bowl', color: 'blue', size: [0.12, 0.12, 0.06], position: [0.5, -0.2, 0.03], yaw: 0 });
+  const scene = { version: 1, workspace: { x: [0.25, 0.75], y: [-0.5, 0.5] }, objects };
+  await page.setInputFiles('#scene-upload', { name: 'circle7.scene.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(scene)) });
+  await page.waitForFunction(() => document.querySelectorAll('#table g.obj').length === 8, null, { timeout: 10000 });
+  await page.fill('#set-steps', '400');
+  await page.fill('#set-chains', '16');
+  await page.fill('#instruction', 'rearrange red cubes into a circle');
+  await page.waitForFunction(() => [...document.querySelectorAll('#parse-tree .concept')].some((e) => e.textContent === 'circle'), null, { timeout: 10000 });
+  const drawn = () => page.$$eval('#table g.obj[data-id^="c"] rect', (rs) => rs.map((r) => `${r.getAttribute('x')},${r.getAttribute('y')}`).join(' '));
+  const startDrawn = await drawn();
+  await page.click('#plan');
+  await page.waitForFunction(() => Number(document.body.dataset.liveFrames ?? 0) >= 2 && document.body.dataset.plan === 'running', null, { timeout: 60000 });
+  await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+  const firstLive = { n: Number(await page.getAttribute('body', 'data-live-frames')), label: await page.textContent('#step-label'), drawn: await drawn(), running: (await page.getAttribute('body', 'data-plan')) === 'running' };
+  check(firstLive.running && firstLive.label.startsWith('live:'), `frames arrive before the plan ends (${firstLive.n} so far; "${firstLive.label}")`);
+  check(firstLive.drawn !== startDrawn, 'the table shows the live iterations while the sampler runs');
+  await page.waitForSelector('body[data-plan="done"]', { timeout: 300000 });
+  const nLive = Number(await page.getAttribute('body', 'data-live-frames'));
+  const nFrames = Number(await page.getAttribute('#scrub', 'max')) + 1;
+  check(nLive >= 2 && nFrames >= 400, `then the full trajectory: ${nFrames} frames to scrub after ${nLive} live ones`);
+  await page.waitForFunction(() => document.getElementById('play').textContent === 'Play', null, { timeout: 30000 });
+  await page.screenshot({ path: join(shots, 'live.png') });
+  await checkActionsAndVerdicts(page);
+  const result = await acceptAndCheck(page);
+  check(!result.moved.includes('bowl'), 'the bowl, not a member, is not moved');
+}
+
+/** Plans the instruction on a fresh page's default scene (Enter) and waits for the plan. */
+async function planOnDefaultScene(page, steps = null) {
+  await page.goto(url);
+  await page.waitForSelector('body[data-ready="1"]', { timeout: 20000 });
+  if (steps) await page.fill('#set-steps', String(steps));
+  await page.fill('#instruction', instruction);
+  await page.waitForSelector('#parse-tree li .concept', { timeout: 10000 });
+  check(await page.isDisabled('#execute'), 'Execute is off before a plan exists');
+  await page.focus('#instruction');
+  await page.keyboard.press('Enter');
+  await page.waitForSelector('body[data-plan="done"]', { timeout: 120000 });
+  await page.waitForFunction(() => document.getElementById('play').textContent === 'Play', null, { timeout: 30000 });
+}
+
+// Execute in the simulator, closed loop at 1×, the 3D view open: frames stream, the table and the
+// 3D view follow, a badge per action as the server reports it, then Accept executed scene.
+async function executeStep(page) {
+  await planOnDefaultScene(page);
+  check(!(await page.isDisabled('#execute')), 'Execute is on once the plan is done');
+  await page.selectOption('#exec-loop', 'closed');
+  await page.selectOption('#exec-speed', '1');
+  const before = await page.evaluate(() => window.srem.state.history.present);
+  await page.click('#execute');
+  await page.waitForSelector('body[data-execution="running"]', { timeout: 10000 });
+  await page.waitForFunction(() => document.body.dataset.view3d, null, { timeout: 30000 });
+  const view3d = await page.getAttribute('body', 'data-view3d');
+  const why = view3d === 'off' ? await page.textContent('#view3d-off') : '';
+  check(view3d === 'on', `the 3D view opens with WebGL (SwiftShader)${why ? `: ${why}` : ''}`);
+  await page.waitForFunction(() => Number(document.body.dataset.simFrames ?? 0) >= 45, null, { timeout: 60000 });
+  // Frames drawn per second over two seconds of the running execution.
+  const fps = await page.evaluate(async () => {
+    const v = window.srem.state.view3d;
+    const d0 = v.stats().drawn;
+    const t0 = performance.now();
+    await new Promise((r) => setTimeout(r, 2000));
+    return ((v.stats().drawn - d0) * 1000) / (performance.now() - t0);
+  });
+  const stillRunning = (await page.getAttribute('body', 'data-execution')) === 'running';
+  console.log(`# 3D view: ${fps.toFixed(1)} frames drawn per second during the execution${stillRunning ? '' : ' (it ended within the window)'}`);
+  check(fps > 0, 'the 3D view draws while the arm moves');
+  const moving = await page.evaluate(() => {
+    const f = window.srem.state.execution.frames;
+    return JSON.stringify(f[0].links) !== JSON.stringify(f[f.length - 1].links);
+  });
+  check(moving, 'the arm\'s links move from frame to frame');
+  await page.screenshot({ path: join(shots, 'execute.png') });
+  await page.waitForSelector('body[data-execution="done"]', { timeout: 300000 });
+  const { reports, streamed, terms, nTerms } = await page.evaluate(() => {
+    const ex = window.srem.state.execution;
+    return { reports: ex.result.actions, streamed: ex.badges, terms: ex.terms, nTerms: window.srem.state.plan.result.terms.length };
+  });
+  const badges = await page.$$eval('#exec-badges .exec-badge', (els) => els.map((e) => `${e.dataset.index}:${e.dataset.pick}:${e.dataset.outcome}`));
+  const expected = reports.map((r) => `${r.index}:${r.pick}:${r.outcome}`);
+  check(reports.length > 0 && JSON.stringify(badges) === JSON.stringify(expected), `one badge per action, as the server reported them (${badges.join(', ')})`);
+  check(JSON.stringify(streamed) === JSON.stringify(reports), 'the badges came as each action ended, the same reports as the final one');
+  check(terms.length === nTerms && (await page.locator('#exec-terms li').count()) === nTerms, `each of the ${nTerms} terms is judged on the executed scene (${terms.map((t) => (t.holds ? 'holds' : 'broken')).join(', ')})`);
+  const goalShown = await page.waitForFunction(() => document.querySelectorAll('#table .exec-goal').length > 0, null, { timeout: 10000 }).then(() => true, () => false);
+  check(goalShown, 'the table shows the goal beside the executed poses');
+  await page.screenshot({ path: join(shots, 'executed.png') });
+  const executed = await page.evaluate(() => window.srem.state.execution.result.scene.objects);
+  await page.click('#accept-executed');
+  const after = await page.evaluate(() => window.srem.state.history.present.objects);
+  const at = new Map(executed.map((o) => [o.id, o]));
+  const wrong = after.filter((o) => !at.has(o.id) || o.position.some((v, k) => v !== at.get(o.id).position[k]) || o.yaw !== at.get(o.id).yaw);
+  check(after.length === executed.length && wrong.length === 0, `Accept executed scene puts each object at its executed pose${wrong.length ? ` (not ${wrong.map((o) => o.id).join(', ')})` : ''}`);
+  await page.click('#table', { position: { x: 5, y: 5 } });
+  await page.keyboard.press('Control+z');
+  const undone = await page.evaluate(() => window.srem.state.history.present);
+  check(JSON.stringify(undone.objects) === JSON.stringify(before.objects), 'Ctrl+Z undoes it');
+}
+
+// The camera panel: the heightmap and the D415 above the table, rendered and perceived, the boxes on
+// the images; then the perceived scene replaces the tab's, to plan on.
+async function cameraStep(page) {
+  const nObjects = await page.evaluate(() => window.srem.state.history.present.objects.length);
+  for (const camera of ['top', 'heightmap']) {
+    await page.selectOption('#look-camera', camera);
+    await page.click('#look');
+    await page.waitForFunction(() => !document.getElementById('look').disabled && !document.getElementById('camera-images').hidden, null, { timeout: 60000 });
+    await page.waitForFunction(() => document.getElementById('camera-rgb').complete && document.getElementById('camera-rgb').naturalWidth > 0, null, { timeout: 10000 });
+    const seen = await page.locator('#camera-boxes polygon').count();
+    check(seen > 0 && seen <= nObjects + 1, `the ${camera} camera's image shows ${seen} perceived boxes (${nObjects} objects on the table)`);
+  }
+  await page.locator('#camera-panel').screenshot({ path: join(shots, 'camera.png') });
+  await page.click('#use-perceived');
+  const ids = await page.evaluate(() => window.srem.state.history.present.objects.map((o) => o.id));
+  check(ids.length > 0 && ids.every((id) => /^p\d+$/.test(id)), `Use perceived scene puts what the camera saw on the table (${ids.join(', ')})`);
+  await page.click('#table', { position: { x: 5, y: 5 } });
+  await page.keyboard.press('Control+z');
+}
+
+// Without WebGL the 3D view says why it is off, and planning and executing still work (E key).
+async function noWebglStep(context) {
+  const page = await context.newPage();
+  const errors = [];
+  page.on('pageerror', (err) => errors.push(err.message));
+  await page.addInitScript(() => {
+    const getContext = HTMLCanvasElement.prototype.getContext;
+    HTMLCanvasElement.prototype.getContext = function (kind, ...rest) {
+      return String(kind).startsWith('webgl') ? null : getContext.call(this, kind, ...rest);
+    };
+  });
+  await planOnDefaultScene(page, 60);
+  await page.click('#view3d-toggle');
+  await page.waitForSelector('body[data-view3d="off"]', { timeout: 30000 });
+  check((await page.textContent('#view3d-off')).includes('WebGL'), `without WebGL the 3D view says why it is off: "${await page.textContent('#view3d-off')}"`);
+  await page.selectOption('#exec-speed', '8');
+  await page.click('#table', { position: { x: 5, y: 5 } });
+  await page.keyboard.press('e');
+  await page.waitForSelector('body[data-execution="running"]', { timeout: 10000 });
+  await page.waitForSelector('body[data-execution="done"]', { timeout: 300000 });
+  check((await page.locator('#exec-badges .exec-badge').count()) > 0, 'without WebGL, E still executes and the badges come');
+  check(errors.length === 0, `no errors in the page without WebGL${errors.length ? `: ${errors.join('; ')}` : ''}`);
+  await page.close();
+}
+
 mkdirSync(shots, { recursive: true });
 const profile = mkdtempSync(join(tmpdir(), 'srem-chromium-'));
 const context = await chromium.launchPersistentContext(profile, {
@@ -119,6 +310,8 @@ const context = await chromium.launchPersistentContext(profile, {
     '--headless',
     '--no-sandbox',
     '--disable-gpu',
+    // WebGL in software (SwiftShader) for the 3D view; the page itself composites in software.
+    '--enable-unsafe-swiftshader',
     '--disable-quic',
     '--no-first-run',
     '--disable-background-networking',
@@ -183,9 +376,11 @@ try {
   const rrd = await download.path();
   check(download.suggestedFilename().endsWith('.rrd') && readFileSync(rrd).subarray(0, 4).toString() === 'RRF2', `Record .rrd downloads a Rerun recording (${download.suggestedFilename()})`);
 
-  // Accept the goal (undoable), then drag a reference box: the landscape follows.
+  // Accept the goal (undoable): every object ends exactly at plan.goal, an object the plan did not
+  // move stays where it was. Then drag a reference box: the landscape follows.
   await positionAt(nFrames - 1);
-  await page.click('#accept');
+  await checkActionsAndVerdicts(page);
+  await acceptAndCheck(page);
   // The table redraws on the next animation frame; wait for it rather than race it.
   const noGhosts = await page
     .waitForFunction(() => document.querySelectorAll('#table .ghost').length === 0, null, { timeout: 10000 })
@@ -227,6 +422,10 @@ try {
   const redone = await worldOf(reference);
   check(Math.hypot(redone[0] - dragged[0], redone[1] - dragged[1]) < 1e-9, 'Ctrl+Shift+Z redoes it');
   await teachStep(page, nObjects);
+  await livePlanStep(page);
+  await executeStep(page);
+  await cameraStep(page);
+  await noWebglStep(context);
   check(pageErrors.length === 0, `no errors in the page${pageErrors.length ? `: ${pageErrors.join('; ')}` : ''}`);
   console.log(`browser test: passed; screenshots in ${shots}`);
 } catch (err) {

@@ -7,9 +7,12 @@ use std::sync::Arc;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use srem_core::{
-    BoxPair, ConceptEnergy, Goal, Layout, Object, RelationEnergy, SampleResult, SamplerSettings, Scene, ShapeEnergy,
-    Term, TermModel, Workspace, plan_actions, sample,
+    BoxPair, Concept, ConceptCard, ConceptEnergy, ConceptKind, EbmPlanner, FrameSink, Goal, Layout, Library, LiveFrame,
+    NoFrames, Object, RelationEnergy, SampleResult, SamplerSettings, Scene, ShapeEnergy, Term, TermModel, Workspace,
+    moved_objects, plan_actions, sample, sample_watched,
 };
+
+use crate::energies::{Pull, calibrated, card, red_box};
 
 const MARGIN_M: f64 = 0.01;
 const STIFFNESS: f64 = 100.0;
@@ -59,38 +62,10 @@ impl RelationEnergy for HingeRelation {
     }
 }
 
-/// Subject centre on the reference centre: E = k · |s − r|².
-struct Concentric;
-
-impl RelationEnergy for Concentric {
-    fn energy(&self, pairs: &[BoxPair], energy: &mut [f32]) {
-        let mut gs = vec![[0.0; 2]; pairs.len()];
-        let mut gr = vec![[0.0; 2]; pairs.len()];
-        self.energy_and_grad(pairs, energy, &mut gs, &mut gr);
-    }
-
-    fn energy_and_grad(&self, pairs: &[BoxPair], energy: &mut [f32], gs: &mut [[f32; 2]], gr: &mut [[f32; 2]]) {
-        for (k, p) in pairs.iter().enumerate() {
-            let d = [
-                p.subject_center[0] - p.reference_center[0],
-                p.subject_center[1] - p.reference_center[1],
-            ];
-            energy[k] = STIFFNESS as f32 * (d[0] * d[0] + d[1] * d[1]);
-            gs[k] = [2.0 * STIFFNESS as f32 * d[0], 2.0 * STIFFNESS as f32 * d[1]];
-            gr[k] = [-gs[k][0], -gs[k][1]];
-        }
-    }
-}
-
 /// Members on one line of constant world x: E = k · variance of their x.
 struct Row;
 
 impl ShapeEnergy for Row {
-    fn energy(&self, centers: &[[f32; 2]], n_members: usize, energy: &mut [f32]) {
-        let mut grad = vec![[0.0; 2]; centers.len()];
-        self.energy_and_grad(centers, n_members, energy, &mut grad);
-    }
-
     fn energy_and_grad(&self, centers: &[[f32; 2]], n_members: usize, energy: &mut [f32], grad: &mut [[f32; 2]]) {
         for (set, e) in energy.iter_mut().enumerate() {
             let members = &centers[set * n_members..(set + 1) * n_members];
@@ -128,7 +103,11 @@ fn behind() -> TermModel {
 
 fn inside() -> TermModel {
     TermModel {
-        energy: ConceptEnergy::Relation(Arc::new(Concentric)),
+        energy: ConceptEnergy::Relation(Arc::new(Pull {
+            // Subject centre on the reference centre.
+            offset_m: [0.0; 2],
+            stiffness: STIFFNESS as f32,
+        })),
         threshold: (STIFFNESS * 0.005f64.powi(2)) as f32,
         allows_overlap: true,
         floor: None,
@@ -145,15 +124,7 @@ fn row() -> TermModel {
 }
 
 fn cube(id: &str, x: f64, y: f64) -> Object {
-    Object {
-        id: id.into(),
-        category: "cube".into(),
-        color: "red".into(),
-        rgb: None,
-        size: [0.04, 0.04, 0.02],
-        position: [x, y, 0.01],
-        yaw: 0.0,
-    }
+    red_box(id, x, y, [0.04, 0.04, 0.02])
 }
 
 fn scene(objects: Vec<Object>) -> Scene {
@@ -164,6 +135,15 @@ fn scene(objects: Vec<Object>) -> Scene {
     };
     assert!(scene.validate().is_ok());
     scene
+}
+
+/// Cubes a, b, c and d at `centers_m`.
+fn four_cubes(centers_m: [[f64; 2]; 4]) -> Scene {
+    let objects = ["a", "b", "c", "d"]
+        .iter()
+        .zip(centers_m)
+        .map(|(id, [x, y])| cube(id, x, y));
+    scene(objects.collect())
 }
 
 fn relation(concept: &str, subjects: &[usize], references: &[usize]) -> Term {
@@ -189,12 +169,7 @@ fn overlaps(scene: &Scene, layout: &Layout, i: usize, j: usize) -> bool {
 }
 
 fn comp_scene() -> Scene {
-    scene(vec![
-        cube("a", 0.5, 0.2),
-        cube("b", 0.5, 0.0),
-        cube("c", 0.4, -0.2),
-        cube("d", 0.6, 0.3),
-    ])
+    four_cubes([[0.5, 0.2], [0.5, 0.0], [0.4, -0.2], [0.6, 0.3]])
 }
 
 #[test]
@@ -253,10 +228,19 @@ fn frames_count_equals_steps_and_replay_the_winning_chain() {
         assert_eq!(frame.step, k);
         assert_eq!(frame.centers.len(), scene.objects.len());
         assert_eq!(frame.term_energies.len(), 1);
-        assert!((frame.total - frame.term_energies[0] - frame.prior_energy).abs() < 1e-9);
+        assert_eq!(frame.satisfied.len(), 1);
+        // One total everywhere: the floored terms and the priors.
+        assert!((frame.total - frame.floored_energies[0] - frame.prior_energy).abs() < 1e-9);
     }
     let last = result.frames.last().expect("frames");
-    assert_eq!(last.centers, result.chains[result.best_chain].layout.centers);
+    let best = &result.chains[result.best_chain];
+    assert_eq!(last.centers, best.layout.centers);
+    assert_eq!(last.total, best.total, "the frame's total is the chain's");
+    assert_eq!(
+        last.satisfied.iter().filter(|s| !**s).count(),
+        best.n_unsatisfied,
+        "the frame's verdicts are the chain's, by the same rule"
+    );
     if result.best_chain == 0 {
         assert_eq!(
             result.frames[0].centers,
@@ -410,12 +394,7 @@ fn a_concept_that_allows_overlap_may_overlap_its_reference_only() {
 
 #[test]
 fn shapes_are_sampled_over_their_member_set() {
-    let scene = scene(vec![
-        cube("a", 0.3, -0.3),
-        cube("b", 0.5, 0.0),
-        cube("c", 0.7, 0.3),
-        cube("d", 0.4, 0.4),
-    ]);
+    let scene = four_cubes([[0.3, -0.3], [0.5, 0.0], [0.7, 0.3], [0.4, 0.4]]);
     let goal = Goal::new(vec![Term::Shape {
         concept: "row".into(),
         members: vec![0, 1, 2],
@@ -431,12 +410,7 @@ fn shapes_are_sampled_over_their_member_set() {
 #[test]
 fn objects_that_already_hold_are_not_moved() {
     // a is already left of b; c is not left of d. Both are subjects, only c must move.
-    let scene = scene(vec![
-        cube("a", 0.5, -0.3),
-        cube("b", 0.5, 0.0),
-        cube("c", 0.6, 0.4),
-        cube("d", 0.6, 0.2),
-    ]);
+    let scene = four_cubes([[0.5, -0.3], [0.5, 0.0], [0.6, 0.4], [0.6, 0.2]]);
     let goal = Goal::new(vec![relation("left", &[0], &[1]), relation("left", &[2], &[3])]);
     let result = run(&scene, &goal, &[left(), left()], 10);
     assert!(result.all_satisfied());
@@ -459,6 +433,14 @@ fn mismatched_models_are_refused() {
         ..settings
     };
     assert!(sample(&scene, &goal, &[left()], &no_rounds, &mut no_rounds.rng()).is_err());
+}
+
+/// The actions from `scene` to the layout with `centers_m`, checked by `check_actions`.
+fn checked_actions(scene: &Scene, centers_m: Vec<[f64; 2]>) -> Vec<srem_core::PickPlace> {
+    let layout = Layout { centers: centers_m };
+    let actions = plan_actions(scene, &layout).expect("actions");
+    check_actions(scene, &layout, &actions);
+    actions
 }
 
 /// Replays actions and checks that every place target is free of objects that have yet to move.
@@ -492,44 +474,27 @@ fn check_actions(scene: &Scene, layout: &Layout, actions: &[srem_core::PickPlace
 #[test]
 fn a_swap_needs_a_temporary_place() {
     let scene = scene(vec![cube("a", 0.4, 0.0), cube("b", 0.6, 0.0), cube("c", 0.5, 0.3)]);
-    let layout = Layout {
-        centers: vec![[0.6, 0.0], [0.4, 0.0], [0.5, 0.3]],
-    };
-    let actions = plan_actions(&scene, &layout).expect("actions");
+    let actions = checked_actions(&scene, vec![[0.6, 0.0], [0.4, 0.0], [0.5, 0.3]]);
     assert_eq!(actions.len(), 3, "{actions:?}");
     assert_eq!(actions.iter().filter(|a| a.temporary).count(), 1);
-    check_actions(&scene, &layout, &actions);
 }
 
 #[test]
 fn a_chain_of_moves_is_ordered_without_temporary_places() {
     // a goes where b is, b where c is, c to free space: c, then b, then a.
-    let scene = scene(vec![
-        cube("a", 0.3, 0.0),
-        cube("b", 0.45, 0.0),
-        cube("c", 0.6, 0.0),
-        cube("d", 0.3, 0.3),
-    ]);
-    let layout = Layout {
-        centers: vec![[0.45, 0.0], [0.6, 0.0], [0.6, -0.3], [0.3, 0.3]],
-    };
-    let actions = plan_actions(&scene, &layout).expect("actions");
+    let scene = four_cubes([[0.3, 0.0], [0.45, 0.0], [0.6, 0.0], [0.3, 0.3]]);
+    let actions = checked_actions(&scene, vec![[0.45, 0.0], [0.6, 0.0], [0.6, -0.3], [0.3, 0.3]]);
     let order: Vec<&str> = actions.iter().map(|a| a.pick.as_str()).collect();
     assert_eq!(order, ["c", "b", "a"]);
     assert!(actions.iter().all(|a| !a.temporary));
-    check_actions(&scene, &layout, &actions);
 }
 
 #[test]
 fn a_three_cycle_is_broken_once() {
     let scene = scene(vec![cube("a", 0.3, 0.0), cube("b", 0.45, 0.0), cube("c", 0.6, 0.0)]);
-    let layout = Layout {
-        centers: vec![[0.45, 0.0], [0.6, 0.0], [0.3, 0.0]],
-    };
-    let actions = plan_actions(&scene, &layout).expect("actions");
+    let actions = checked_actions(&scene, vec![[0.45, 0.0], [0.6, 0.0], [0.3, 0.0]]);
     assert_eq!(actions.len(), 4);
     assert_eq!(actions.iter().filter(|a| a.temporary).count(), 1);
-    check_actions(&scene, &layout, &actions);
 }
 
 #[test]
@@ -541,9 +506,211 @@ fn sampled_layouts_give_valid_actions() {
         relation("behind", &[3], &[1]),
     ]);
     let result = run(&scene, &goal, &[left(), right(), behind()], 11);
-    let actions = plan_actions(&scene, &result.layout).expect("actions");
-    check_actions(&scene, &result.layout, &actions);
+    let actions = checked_actions(&scene, result.layout.centers.clone());
     let json = serde_json::to_value(&actions[0]).expect("json");
     assert!(json.get("pick").is_some() && json["place"]["position"].as_array().is_some_and(|p| p.len() == 3));
     assert!(json.get("temporary").is_none(), "temporary appears only when true");
+}
+
+/// Takes every `every`-th frame the sampler offers.
+struct EveryNth {
+    every: usize,
+    offered: usize,
+    frames: Vec<LiveFrame>,
+}
+
+impl FrameSink for EveryNth {
+    fn wants_frame(&mut self) -> bool {
+        self.offered += 1;
+        (self.offered - 1).is_multiple_of(self.every)
+    }
+
+    fn frame(&mut self, frame: LiveFrame) {
+        self.frames.push(frame);
+    }
+}
+
+#[test]
+fn a_frame_sink_sees_the_leading_chain_while_it_runs_and_changes_nothing() {
+    let scene = comp_scene();
+    let goal = Goal::new(vec![relation("left", &[0], &[1]), relation("behind", &[0], &[2])]);
+    let models = [left(), behind()];
+    let settings = SamplerSettings {
+        n_steps: 40,
+        n_chains: 4,
+        ..SamplerSettings::default()
+    };
+    let plain = sample(&scene, &goal, &models, &settings, &mut settings.rng()).expect("sample");
+    // The sampler's result with every `every`-th frame taken, and the sink that took them.
+    let watch = |every| {
+        let mut sink = EveryNth {
+            every,
+            offered: 0,
+            frames: Vec::new(),
+        };
+        let result = sample_watched(
+            &scene,
+            &goal,
+            &models,
+            &settings,
+            &mut settings.rng(),
+            &|| false,
+            &mut sink,
+        )
+        .expect("sample")
+        .expect("not stopped");
+        (result, sink)
+    };
+    let (watched, sink) = watch(1);
+    assert_eq!(watched, plain, "watching does not change the result");
+    assert_eq!(
+        sink.offered % settings.n_steps,
+        0,
+        "every step of every round is offered"
+    );
+    assert_eq!(sink.frames.len(), sink.offered);
+    let start = scene.centers();
+    for (k, live) in sink.frames.iter().enumerate() {
+        assert_eq!(live.round, k / settings.n_steps);
+        assert_eq!(live.frame.step, k % settings.n_steps);
+        assert_eq!(live.n_steps, settings.n_steps);
+        assert!(live.chain < settings.n_chains);
+        assert_eq!(live.frame.centers[1..], start[1..], "what may not move stays");
+        let floored: f64 = live.frame.floored_energies.iter().sum();
+        assert!((live.frame.total - floored - live.frame.prior_energy).abs() < 1e-9);
+    }
+    // At the last step the leading chain is the winning chain.
+    let best = &plain.chains[plain.best_chain];
+    assert!(
+        sink.frames.iter().any(|l| l.frame.step + 1 == settings.n_steps
+            && l.chain == plain.best_chain
+            && l.frame.centers == best.layout.centers),
+        "the winner leads at the end of its round"
+    );
+
+    // A sink that takes a frame now and then gets only those.
+    let (_, sparse) = watch(7);
+    assert_eq!(sparse.frames.len(), sparse.offered.div_ceil(7));
+}
+
+/// A one-concept library of the test "left of", calibrated so its floor is in play.
+fn left_library() -> Library {
+    let model = left();
+    let threshold = f64::from(model.threshold);
+    let card = ConceptCard {
+        allows_overlap: Some(false),
+        training: Some(calibrated(0.1 * threshold, threshold)),
+        ..card("left", ConceptKind::Relation, &["left of"], model.threshold)
+    };
+    Library::new(vec![Concept {
+        card,
+        energy: Some(model.energy),
+    }])
+    .expect("library")
+}
+
+#[test]
+fn the_plan_is_the_settled_goal_by_id_with_its_actions_verdicts_and_the_contract() {
+    let mut objects = vec![cube("a", 0.5, 0.2), cube("b", 0.5, 0.0), cube("c", 0.4, -0.2)];
+    objects[1].color = "blue".into();
+    objects[2].color = "green".into();
+    let scene = scene(objects);
+    let library = left_library();
+    let program = srem_core::parse("put the red cube left of the blue cube", library.lexicon()).expect("parses");
+    let goal = srem_core::ground(&program, &scene).expect("grounds");
+    let settings = SamplerSettings {
+        seed: 4,
+        n_steps: 60,
+        ..SamplerSettings::default()
+    };
+    let planner = EbmPlanner::new(library, settings);
+    let direct = planner.sample(&scene, &goal, &mut settings.rng()).expect("sample");
+    let plan = planner
+        .plan_goal(&scene, &program, &goal, &mut settings.rng(), &|| false, &mut NoFrames)
+        .expect("plan")
+        .expect("not stopped");
+    assert_eq!(plan.layout(), direct.layout, "the goal is the sampler's settled layout");
+    let ids: Vec<_> = plan.goal.objects.iter().map(|o| o.id.as_str()).collect();
+    assert_eq!(ids, ["a", "b", "c"]);
+    let moved: Vec<String> = moved_objects(&scene, &direct.layout)
+        .iter()
+        .map(|&i| scene.objects[i].id.clone())
+        .collect();
+    assert_eq!(plan.moved, moved);
+    assert_eq!(plan.moved, ["a"]);
+    assert_eq!(plan.actions, plan_actions(&scene, &direct.layout).expect("actions"));
+    assert_eq!(
+        plan.goal.objects[2].position, scene.objects[2].position,
+        "c stays where it was"
+    );
+    let term = &plan.terms[0];
+    assert!(plan.all_satisfied(), "{:?}", plan.terms);
+    assert_eq!(
+        (term.subjects.as_slice(), term.references.as_slice()),
+        (&["a".to_string()][..], &["b".to_string()][..])
+    );
+    assert_eq!(
+        term.satisfied,
+        term.worst_energy < term.threshold,
+        "the worst-pair rule"
+    );
+    assert!(term.floored_energy >= term.energy, "floored at {}", term.floored_energy);
+    assert!((plan.total - term.floored_energy - plan.prior_energy).abs() < 1e-12);
+    assert_eq!(plan.frames, direct.frames);
+    assert_eq!(
+        plan.chains[plan.best_chain].centers,
+        direct.chains[direct.best_chain].layout.centers
+    );
+
+    // The JSON keeps DESIGN.md's `srem plan --json` contract.
+    let json = serde_json::to_value(&plan).expect("json");
+    for key in ["program", "goal", "moved", "actions", "terms"] {
+        assert!(json.get(key).is_some(), "{key}");
+    }
+    let object = &json["goal"]["objects"][0];
+    assert_eq!(object["id"], "a");
+    assert_eq!(object["position"].as_array().map(Vec::len), Some(3));
+    assert!(object["yaw"].is_number());
+    assert_eq!(json["moved"], serde_json::json!(["a"]));
+    assert_eq!(json["actions"][0]["pick"], "a");
+    assert_eq!(
+        json["actions"][0]["place"]["position"].as_array().map(Vec::len),
+        Some(3)
+    );
+    let t = &json["terms"][0];
+    assert_eq!(t["concept"], "left");
+    assert_eq!(t["subjects"], serde_json::json!(["a"]));
+    assert_eq!(t["references"], serde_json::json!(["b"]));
+    assert!(t["energy"].is_number() && t["satisfied"] == true);
+    assert!(t.get("members").is_none(), "a relation has no members");
+    let back: srem_core::Plan = serde_json::from_value(json).expect("the plan reads back");
+    assert_eq!(back, plan);
+}
+
+#[test]
+fn shipped_cards_read_their_calibration_typed_and_write_back_unchanged() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/concepts");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).expect("the shipped library") {
+        let path = entry.expect("entry").path();
+        if !path.to_string_lossy().ends_with(".card.json") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).expect("card");
+        let card = ConceptCard::from_json(&text).expect("a card reads");
+        let training = card.training.as_ref().expect("trained");
+        let calibration = training.calibration.as_ref().expect("calibrated");
+        assert!(
+            calibration.positive_p50 < calibration.positive_p99,
+            "{}",
+            path.display()
+        );
+        assert!(f64::from(card.threshold.expect("threshold")) >= calibration.positive_p99);
+        assert!(training.steps.is_some_and(|s| s > 0));
+        let before: serde_json::Value = serde_json::from_str(&text).expect("json");
+        let after: serde_json::Value = serde_json::from_str(&card.to_json()).expect("json");
+        assert_eq!(after, before, "{}: every figure kept", path.display());
+        n += 1;
+    }
+    assert!(n >= 7, "{n} cards");
 }

@@ -13,10 +13,13 @@ use axum::http::{Request, StatusCode};
 use futures_util::{SinkExt as _, StreamExt as _};
 use http_body_util::BodyExt as _;
 use serde_json::{Value, json};
-use srem::serve::{ServeConfig, assets, router};
-use srem_core::{BoxPair, Concept, ConceptCard, ConceptEnergy, ConceptKind, Library, RelationEnergy, ShapeEnergy};
+use srem::serve::state::ServeConfig;
+use srem::serve::{assets, router};
+use srem_core::{BoxPair, Concept, ConceptEnergy, ConceptKind, Library, RelationEnergy};
 use tokio_tungstenite::tungstenite::Message;
 use tower::ServiceExt as _;
+
+use crate::energies::{Spread, card};
 
 fn repo_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -29,10 +32,6 @@ fn repo_root() -> PathBuf {
 struct LeftOf;
 
 impl RelationEnergy for LeftOf {
-    fn energy(&self, pairs: &[BoxPair], energy: &mut [f32]) {
-        let (mut gs, mut gr) = (vec![[0.0; 2]; pairs.len()], vec![[0.0; 2]; pairs.len()]);
-        self.energy_and_grad(pairs, energy, &mut gs, &mut gr);
-    }
     fn energy_and_grad(&self, pairs: &[BoxPair], energy: &mut [f32], gs: &mut [[f32; 2]], gr: &mut [[f32; 2]]) {
         for (k, p) in pairs.iter().enumerate() {
             let gap = (p.subject_center[1] + 0.5 * p.subject_size[1])
@@ -48,64 +47,28 @@ impl RelationEnergy for LeftOf {
     }
 }
 
-/// Sum of squared distances of members from their mean.
-struct Cluster;
-
-impl ShapeEnergy for Cluster {
-    fn energy(&self, centers: &[[f32; 2]], n: usize, energy: &mut [f32]) {
-        let mut g = vec![[0.0; 2]; centers.len()];
-        self.energy_and_grad(centers, n, energy, &mut g);
-    }
-    fn energy_and_grad(&self, centers: &[[f32; 2]], n: usize, energy: &mut [f32], grad: &mut [[f32; 2]]) {
-        for (set, e) in energy.iter_mut().enumerate() {
-            let c = &centers[set * n..(set + 1) * n];
-            let mean = [
-                c.iter().map(|p| p[0]).sum::<f32>() / n as f32,
-                c.iter().map(|p| p[1]).sum::<f32>() / n as f32,
-            ];
-            *e = c
-                .iter()
-                .map(|p| (p[0] - mean[0]).powi(2) + (p[1] - mean[1]).powi(2))
-                .sum();
-            for (k, p) in c.iter().enumerate() {
-                grad[set * n + k] = [2.0 * (p[0] - mean[0]), 2.0 * (p[1] - mean[1])];
-            }
-        }
-    }
-}
-
-fn test_library() -> Library {
-    let card = |name: &str, kind, words: &[&str]| ConceptCard {
-        name: name.into(),
-        kind,
-        words: words.iter().map(|w| w.to_string()).collect(),
-        examples_digest: None,
-        threshold: Some(0.5),
-        allows_overlap: None,
-        weights: None,
-        training: None,
-    };
+pub(crate) fn test_library() -> Library {
     Library::new(vec![
         Concept {
-            card: card("left", ConceptKind::Relation, &["left of", "to the left of"]),
+            card: card("left", ConceptKind::Relation, &["left of", "to the left of"], 0.5),
             energy: Some(ConceptEnergy::Relation(Arc::new(LeftOf))),
         },
         Concept {
-            card: card("cluster", ConceptKind::Shape, &["cluster", "a cluster"]),
-            energy: Some(ConceptEnergy::Shape(Arc::new(Cluster))),
+            card: card("cluster", ConceptKind::Shape, &["cluster", "a cluster"], 0.5),
+            energy: Some(ConceptEnergy::Shape(Arc::new(Spread))),
         },
     ])
     .expect("test library")
 }
 
-fn temp_dir(tag: &str) -> PathBuf {
+pub(crate) fn temp_dir(tag: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("srem-it-server-{tag}-{}", std::process::id()));
     std::fs::remove_dir_all(&dir).ok();
     std::fs::create_dir_all(&dir).expect("temp dir");
     dir
 }
 
-fn config(scenes_dir: PathBuf) -> ServeConfig {
+pub(crate) fn config(scenes_dir: PathBuf) -> ServeConfig {
     ServeConfig::new(test_library(), scenes_dir).expect("config")
 }
 
@@ -152,6 +115,18 @@ fn every_web_file_is_in_the_embedded_table() {
         // package.json only tells `node --test` the modules are ES modules; the page does not load it.
         if entry.file_type().expect("type").is_file() && entry.file_name() != "package.json" {
             on_disk.push(format!("/{}", entry.file_name().to_string_lossy()));
+        }
+    }
+    // Vendored libraries: every script (their licences and notes stay on disk).
+    let vendor = web.join("vendor");
+    for library in std::fs::read_dir(&vendor).expect("web/vendor/ exists") {
+        let library = library.expect("entry").path();
+        for entry in std::fs::read_dir(&library).expect("a vendored library's folder") {
+            let path = entry.expect("entry").path();
+            if path.extension().is_some_and(|e| e == "js") {
+                let relative = path.strip_prefix(&web).expect("under web/");
+                on_disk.push(format!("/{}", relative.to_string_lossy()));
+            }
         }
     }
     on_disk.sort();
@@ -201,12 +176,12 @@ async fn web_dir_serves_from_disk() {
     assert_eq!(get(app, "/missing.css").await.0, StatusCode::NOT_FOUND);
 }
 
-struct Client {
-    socket: tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>>,
+pub(crate) struct Client {
+    pub(crate) socket: tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>>,
 }
 
 impl Client {
-    async fn connect(addr: std::net::SocketAddr) -> (Client, Value) {
+    pub(crate) async fn connect(addr: std::net::SocketAddr) -> (Client, Value) {
         let (socket, _) = tokio_tungstenite::connect_async(format!("ws://{addr}/ws"))
             .await
             .expect("connect");
@@ -216,7 +191,7 @@ impl Client {
         (client, welcome)
     }
 
-    async fn send(&mut self, value: Value) {
+    pub(crate) async fn send(&mut self, value: Value) {
         self.send_text(value.to_string()).await;
     }
 
@@ -224,7 +199,7 @@ impl Client {
         self.socket.send(Message::Text(text.into())).await.expect("send");
     }
 
-    async fn recv(&mut self) -> Value {
+    pub(crate) async fn recv(&mut self) -> Value {
         loop {
             let msg = tokio::time::timeout(Duration::from_secs(60), self.socket.next())
                 .await
@@ -237,8 +212,15 @@ impl Client {
         }
     }
 
+    /// Sets the tab's scene to `three_cubes` (request 1) and waits for the server to take it.
+    pub(crate) async fn set_three_cubes(&mut self) {
+        self.send(json!({ "type": "set_scene", "id": 1, "scene": three_cubes() }))
+            .await;
+        self.recv_for(1, &["scene"]).await;
+    }
+
     /// The next message of type `kind` for request `id`, skipping others.
-    async fn recv_for(&mut self, id: u64, kinds: &[&str]) -> Value {
+    pub(crate) async fn recv_for(&mut self, id: u64, kinds: &[&str]) -> Value {
         loop {
             let v = self.recv().await;
             if v["id"].as_u64() == Some(id) && kinds.iter().any(|k| v["type"] == *k) {
@@ -248,12 +230,12 @@ impl Client {
     }
 }
 
-async fn start(cfg: ServeConfig) -> std::net::SocketAddr {
+pub(crate) async fn start(cfg: ServeConfig) -> std::net::SocketAddr {
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0")
         .await
         .expect("bind loopback");
     let addr = listener.local_addr().expect("addr");
-    tokio::spawn(async move { axum::serve(listener, router(cfg)).await });
+    tokio::spawn(async move { axum::serve(listener, srem::serve::app(cfg)).await });
     addr
 }
 
@@ -337,8 +319,21 @@ async fn scenes_are_saved_opened_and_listed_by_checked_names_only() {
     assert_eq!(client.recv_for(8, &["saved", "error"]).await["type"], "error");
 }
 
+/// The names of the concepts in a `concepts` reply.
+fn concept_names(reply: &Value) -> Vec<Value> {
+    let concepts = reply["concepts"].as_array().expect("concepts");
+    concepts.iter().map(|c| c["name"].clone()).collect()
+}
+
+/// Five examples of the novel concept "near", drawn with `seed`, as the JSON a tab sends.
+pub(crate) fn near_examples(seed: u64) -> Value {
+    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(seed);
+    let set = srem_eval::novel_example_set(srem_eval::NovelConcept::Near, 5, &mut rng).expect("examples");
+    serde_json::from_str(&set.to_json()).expect("json")
+}
+
 /// A scene of three cubes for the planning tests.
-fn three_cubes() -> Value {
+pub(crate) fn three_cubes() -> Value {
     let cube = |id: &str, color: &str, y: f64| json!({ "id": id, "category": "cube", "color": color, "size": [0.04, 0.04, 0.04], "position": [0.5, y, 0.02], "yaw": 0.0 });
     json!({ "version": 1, "workspace": { "x": [0.25, 0.75], "y": [-0.5, 0.5] },
             "objects": [cube("r", "red", 0.3), cube("b", "blue", 0.0), cube("g", "green", -0.3)] })
@@ -348,10 +343,7 @@ fn three_cubes() -> Value {
 async fn parse_reports_groundings_and_error_spans() {
     let addr = start(config(temp_dir("parse"))).await;
     let (mut client, _) = Client::connect(addr).await;
-    client
-        .send(json!({ "type": "set_scene", "id": 1, "scene": three_cubes() }))
-        .await;
-    client.recv_for(1, &["scene"]).await;
+    client.set_three_cubes().await;
     client
         .send(json!({ "type": "parse", "id": 2, "text": "put the red cube left of the blue cube" }))
         .await;
@@ -386,10 +378,7 @@ async fn parse_reports_groundings_and_error_spans() {
 async fn a_plan_streams_every_frame_and_a_newer_plan_cancels_it() {
     let addr = start(config(temp_dir("plan"))).await;
     let (mut client, _) = Client::connect(addr).await;
-    client
-        .send(json!({ "type": "set_scene", "id": 1, "scene": three_cubes() }))
-        .await;
-    client.recv_for(1, &["scene"]).await;
+    client.set_three_cubes().await;
     let settings = json!({ "steps": 60, "chains": 3, "noise": 0.005, "step_size": 0.03, "seed": 3 });
     let text = "put the red cube left of the blue cube";
     client
@@ -398,10 +387,19 @@ async fn a_plan_streams_every_frame_and_a_newer_plan_cancels_it() {
     let started = client.recv_for(2, &["plan_started", "error"]).await;
     assert_eq!(started["type"], "plan_started", "{started}");
     assert_eq!(started["movable"], json!(["r"]));
-    let mut steps = Vec::new();
+    let (mut steps, mut live) = (Vec::new(), Vec::new());
     let done = loop {
-        let msg = client.recv_for(2, &["frames", "plan_done", "error"]).await;
+        let msg = client
+            .recv_for(2, &["live_frame", "frames", "plan_done", "error"])
+            .await;
         match msg["type"].as_str() {
+            Some("live_frame") => {
+                assert!(
+                    steps.is_empty(),
+                    "live frames come while sampling, before the trajectory"
+                );
+                live.push(msg);
+            }
             Some("frames") => steps.extend(
                 msg["frames"]
                     .as_array()
@@ -418,12 +416,39 @@ async fn a_plan_streams_every_frame_and_a_newer_plan_cancels_it() {
         (0..60).map(|s| json!(s)).collect::<Vec<_>>(),
         "every frame, in order"
     );
-    assert_eq!(done["chains"].as_array().expect("chains").len(), 3);
-    assert_eq!(done["verdicts"][0]["satisfied"], true, "{done}");
-    assert_eq!(done["moved"], json!(["r"]));
-    let best = done["best_chain"].as_u64().expect("best") as usize;
-    let r_y = done["chains"][best]["centers"][0][1].as_f64().expect("y");
+    // The first step of a run always comes live; every live frame is a step of a chain.
+    assert!(!live.is_empty(), "frames arrive while the sampler runs");
+    assert_eq!(live[0]["round"], 0);
+    assert_eq!(live[0]["frame"]["step"], 0);
+    for msg in &live {
+        assert_eq!(msg["n_steps"], 60);
+        assert!(msg["chain"].as_u64().is_some_and(|c| c < 3), "{msg}");
+        assert_eq!(msg["frame"]["centers"].as_array().map(Vec::len), Some(3), "{msg}");
+    }
+    let plan = &done["plan"];
+    assert_eq!(done["n_frames"], 60);
+    assert!(plan.get("frames").is_none(), "the frames came before plan_done");
+    assert_eq!(plan["chains"].as_array().expect("chains").len(), 3);
+    assert_eq!(plan["terms"][0]["satisfied"], true, "{done}");
+    assert_eq!(plan["terms"][0]["subjects"], json!(["r"]));
+    assert_eq!(plan["moved"], json!(["r"]));
+    assert_eq!(plan["actions"][0]["pick"], "r", "{plan}");
+    let goal = plan["goal"]["objects"].as_array().expect("goal objects");
+    let ids: Vec<_> = goal.iter().map(|o| o["id"].clone()).collect();
+    assert_eq!(
+        ids,
+        vec![json!("r"), json!("b"), json!("g")],
+        "every object, in scene order"
+    );
+    let r_y = goal[0]["position"][1].as_f64().expect("y");
     assert!(r_y < -0.04, "the red cube ends left of the blue one: y = {r_y}");
+    let start = three_cubes();
+    for k in 1..3 {
+        assert_eq!(
+            goal[k]["position"], start["objects"][k]["position"],
+            "an object not moved stays"
+        );
+    }
 
     // A long plan, then a newer one: the first is cancelled, the second completes.
     let long = json!({ "steps": 2000, "chains": 64, "noise": 0.005, "step_size": 0.03, "seed": 1 });
@@ -456,9 +481,7 @@ async fn landscapes_follow_given_centres_and_tabs_keep_their_own_scenes() {
     let addr = start(config(temp_dir("landscape"))).await;
     let (mut a, _) = Client::connect(addr).await;
     let (mut b, welcome_b) = Client::connect(addr).await;
-    a.send(json!({ "type": "set_scene", "id": 1, "scene": three_cubes() }))
-        .await;
-    a.recv_for(1, &["scene"]).await;
+    a.set_three_cubes().await;
     let text = "put the red cube left of the blue cube";
     a.send(json!({ "type": "landscape", "id": 2, "text": text, "object": "r", "term": 0, "cells": 16 }))
         .await;
@@ -524,14 +547,19 @@ async fn a_concept_is_taught_used_at_once_renamed_and_removed_and_a_cancelled_ru
     let (mut client, welcome) = Client::connect(addr).await;
     let (mut other_tab, _) = Client::connect(addr).await;
     assert_eq!(welcome["teach"]["writable"], true, "{}", welcome["teach"]);
-    client
-        .send(json!({ "type": "set_scene", "id": 1, "scene": three_cubes() }))
-        .await;
-    client.recv_for(1, &["scene"]).await;
+    assert_eq!(
+        welcome["teach"]["examples"],
+        json!([3, 20]),
+        "the page learns the server's rule"
+    );
+    assert_eq!(
+        welcome["scenes_folder"],
+        dir.display().to_string(),
+        "the page shows the scenes folder"
+    );
+    client.set_three_cubes().await;
 
-    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(1);
-    let set = srem_core::novel_example_set(srem_core::NovelConcept::Near, 5, &mut rng).expect("examples");
-    let examples: Value = serde_json::from_str(&set.to_json()).expect("json");
+    let examples = near_examples(1);
     client
         .send(json!({ "type": "train", "id": 2, "examples": examples, "steps": 30 }))
         .await;
@@ -559,14 +587,7 @@ async fn a_concept_is_taught_used_at_once_renamed_and_removed_and_a_cancelled_ru
     assert_eq!(trained["concept"]["name"], "near");
     // Another tab's concept list follows.
     let told = other_tab.recv_for(0, &["concepts"]).await;
-    assert!(
-        told["concepts"]
-            .as_array()
-            .expect("concepts")
-            .iter()
-            .any(|c| c["name"] == "near"),
-        "{told}"
-    );
+    assert!(concept_names(&told).contains(&json!("near")), "{told}");
     for file in ["near.card.json", "near.net", "near.examples.json", "left.card.json"] {
         assert!(library.join(file).is_file(), "{file}");
     }
@@ -615,19 +636,47 @@ async fn a_concept_is_taught_used_at_once_renamed_and_removed_and_a_cancelled_ru
         refused["error"]["message"].as_str().unwrap_or("").contains("left of"),
         "{refused}"
     );
+    // One rule for the number of examples: 3 to 20, for training and for saving alike.
+    let mut two = examples.clone();
+    two["concept"] = json!("near5");
+    two["words"] = json!(["nearly5"]);
+    two["examples"] = json!(examples["examples"].as_array().expect("examples")[..2]);
+    for (id, kind) in [(11, "train"), (12, "save_examples")] {
+        client.send(json!({ "type": kind, "id": id, "examples": two })).await;
+        let refused = client.recv_for(id, &["error", "train_started", "examples_saved"]).await;
+        assert_eq!(refused["type"], "error", "{kind}: {refused}");
+        assert!(
+            refused["error"]["message"]
+                .as_str()
+                .unwrap_or("")
+                .contains("give 3 to 20"),
+            "{refused}"
+        );
+    }
+    // A run whose example set cannot be saved (a folder is in the way): all or nothing, so
+    // neither its weights nor its card stay, and the loaded library does not have it.
+    let mut blocked = examples.clone();
+    blocked["concept"] = json!("near4");
+    blocked["words"] = json!(["nearby4"]);
+    let in_the_way = library.join("near4.examples.json");
+    std::fs::create_dir_all(&in_the_way).expect("a folder in the way");
+    client
+        .send(json!({ "type": "train", "id": 13, "examples": blocked, "steps": 10 }))
+        .await;
+    let failed = client.recv_for(13, &["trained", "error"]).await;
+    assert_eq!(failed["type"], "error", "{failed}");
+    std::fs::remove_dir(&in_the_way).expect("the folder is still there");
     assert_eq!(snapshot(&library), before, "the library is exactly as it was");
+    client.send(json!({ "type": "list_concepts", "id": 14 })).await;
+    let listed = client.recv_for(14, &["concepts"]).await;
+    assert!(!concept_names(&listed).contains(&json!("near4")), "{listed}");
 
     // Rename, then remove.
     client
         .send(json!({ "type": "rename_concept", "id": 8, "name": "near", "new_name": "close", "words": ["close by"] }))
         .await;
     let renamed = client.recv_for(8, &["concepts", "error"]).await;
-    let names: Vec<_> = renamed["concepts"]
-        .as_array()
-        .expect("concepts")
-        .iter()
-        .map(|c| c["name"].clone())
-        .collect();
+    let names = concept_names(&renamed);
     assert!(
         names.contains(&json!("close")) && !names.contains(&json!("near")),
         "{renamed}"
@@ -636,14 +685,7 @@ async fn a_concept_is_taught_used_at_once_renamed_and_removed_and_a_cancelled_ru
         .send(json!({ "type": "remove_concept", "id": 9, "name": "close" }))
         .await;
     let removed = client.recv_for(9, &["concepts", "error"]).await;
-    assert!(
-        !removed["concepts"]
-            .as_array()
-            .expect("concepts")
-            .iter()
-            .any(|c| c["name"] == "close"),
-        "{removed}"
-    );
+    assert!(!concept_names(&removed).contains(&json!("close")), "{removed}");
     client
         .send(json!({ "type": "remove_concept", "id": 10, "name": "close" }))
         .await;

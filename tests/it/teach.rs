@@ -1,6 +1,6 @@
 //! Teaching concepts the shipped library lacks: `near` (a relation) and `triangle` (a shape), each
 //! from ten examples a generator draws, composed with built-in relations in generated episodes and
-//! scored by rules written for that check only (`srem_core::novel_episode_holds`). The full figure
+//! scored by rules written for that check only (`srem_eval::novel_episode_holds`). The full figure
 //! over 50 episodes a split is `srem bench teach`; here a few episodes a concept.
 //!
 //! Also the library commands (`srem concepts`, `srem train`) and that bad input leaves a library
@@ -11,7 +11,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use srem::teach_bench::{library_with_taught, novel_examples, score_novel};
-use srem_core::{ConceptCard, NovelConcept, SamplerSettings, Split};
+use srem_core::{ConceptCard, SamplerSettings};
+use srem_eval::{NovelConcept, Split};
 
 /// Episodes per concept here; `srem bench teach` runs 50 per split.
 const N_EPISODES: usize = 10;
@@ -118,16 +119,23 @@ fn a_shape_taught_from_ten_generated_examples_composes_with_built_in_relations()
     assert_composes(&library, NovelConcept::Triangle);
 }
 
-#[test]
-fn concepts_are_listed_shown_renamed_and_removed() {
-    let dir = temp_dir("concepts");
+/// A temporary folder named after `tag` and the library folder in it: the shipped library
+/// without its "line" (a change to a missing folder first writes the shipped library into it).
+fn library_without_line(tag: &str) -> (PathBuf, PathBuf) {
+    let dir = temp_dir(tag);
     let library = dir.join("library");
     let lib = library.to_str().expect("utf-8");
-    // A change to a missing folder first writes the shipped library into it.
     assert_eq!(
         srem(&["concepts", "remove", "line", "--library", lib]),
         ExitCode::SUCCESS
     );
+    (dir, library)
+}
+
+#[test]
+fn concepts_are_listed_shown_renamed_and_removed() {
+    let (dir, library) = library_without_line("concepts");
+    let lib = library.to_str().expect("utf-8");
     assert!(!library.join("line.card.json").exists());
     assert!(!library.join("line.net").exists());
     assert!(library.join("circle.card.json").is_file());
@@ -180,13 +188,8 @@ fn concepts_are_listed_shown_renamed_and_removed() {
 
 #[test]
 fn bad_teaching_input_leaves_the_library_exactly_as_it_was() {
-    let dir = temp_dir("bad");
-    let library = dir.join("library");
+    let (dir, library) = library_without_line("bad");
     let lib = library.to_str().expect("utf-8");
-    assert_eq!(
-        srem(&["concepts", "remove", "line", "--library", lib]),
-        ExitCode::SUCCESS
-    );
     let snap = snapshot(&library);
     let set = novel_examples(NovelConcept::Near, 0).expect("examples");
     let write = |name: &str, text: String| {

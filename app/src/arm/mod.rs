@@ -69,30 +69,16 @@ pub struct RunRequest {
     pub all: bool,
 }
 
-/// The pick-and-place requests of ordered actions, following each object as the actions move it.
+/// The robot model's pick-and-place requests for ordered actions (srem-sim's, the simulator's own:
+/// each object followed as the actions move it, the guarded descent above what is under each place),
+/// refusing an action that picks an object the scene does not have.
 pub fn pick_place_requests(scene: &Scene, actions: &[PickPlace]) -> anyhow::Result<Vec<PickPlaceRequest>> {
-    let mut objects = scene.objects.clone();
-    let mut out = Vec::with_capacity(actions.len());
     for a in actions {
-        let tallest = objects
-            .iter()
-            .map(|o| o.position[2] + o.size[2] / 2.0)
-            .fold(0.0, f64::max);
-        let Some(o) = objects.iter_mut().find(|o| o.id == a.pick) else {
-            anyhow::bail!("action picks {:?}, which is not in the scene", a.pick);
-        };
-        out.push(PickPlaceRequest {
-            object_id: o.id.clone(),
-            pick_xyz_m: o.position,
-            pick_top_z_m: o.position[2] + o.size[2] / 2.0,
-            pick_yaw_rad: o.yaw,
-            place_xyz_m: a.place.position,
-            place_yaw_rad: a.place.yaw,
-            held_height_m: o.size[2],
-            obstacle_top_z_m: tallest,
-        });
-        o.position = a.place.position;
-        o.yaw = a.place.yaw;
+        anyhow::ensure!(
+            scene.index_of(&a.pick).is_some(),
+            "action picks {:?}, which is not in the scene",
+            a.pick
+        );
     }
-    Ok(out)
+    Ok(srem_sim::pick_place_requests(scene, actions))
 }

@@ -86,6 +86,7 @@ fn one_move_plan() -> ValidatedPlan {
         place_yaw_rad: 0.0,
         held_height_m: 0.05,
         obstacle_top_z_m: 0.05,
+        place_clearance_z_m: 0.0,
     };
     let plan = plan_pick_places(&HOME_JOINTS, &[request], &MotionSettings::default()).expect("plans");
     validate(&plan).expect("valid")
@@ -630,6 +631,7 @@ proptest! {
             place_yaw_rad: 0.0,
             held_height_m: height,
             obstacle_top_z_m: height,
+            place_clearance_z_m: 0.0,
         };
         let settings = MotionSettings::default();
         let motion = plan_pick_places(&HOME_JOINTS, &[request], &settings).expect("plans");

@@ -358,6 +358,7 @@ mod tests {
             place_yaw_rad: 0.0,
             held_height_m: 0.05,
             obstacle_top_z_m: 0.05,
+            place_clearance_z_m: 0.0,
         };
         let settings = MotionSettings::default();
         let plan = validate(&plan_pick_places(&HOME_JOINTS, &[request], &settings).expect("plans")).expect("valid");

@@ -1,36 +1,42 @@
 //! `srem serve`: the browser workbench. One page (embedded `web/` files, or a folder on disk while
 //! editing) and a WebSocket JSON API, with one session per browser tab.
 //!
-//! The server binds 127.0.0.1 unless told otherwise. Nothing a browser sends is used as a path,
+//! The server binds 127.0.0.1 unless told otherwise, and answers pages of its own origin only, with
+//! a token when asked (`guard`); what one request may ask is capped (`limits`), and jobs share
+//! slots across tabs (`jobs`). Nothing a browser sends is used as a path,
 //! except a scene name, which `scenes::path_of` keeps inside the scenes folder, and a concept name
 //! (checked by `srem_core::is_concept_name`), which names its files in the library folder.
 
 pub mod assets;
 pub mod bench;
+pub mod execution;
+pub mod guard;
+pub mod jobs;
+pub mod limits;
+pub mod live;
 pub mod planning;
 pub mod protocol;
+pub mod random_scene;
 pub mod scenes;
 mod session;
+pub mod state;
+pub mod stress;
 pub mod teaching;
 
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex, RwLock};
+use std::sync::Arc;
 
 use anyhow::Context as _;
 use axum::Router;
-use axum::extract::{State, WebSocketUpgrade};
+use axum::extract::connect_info::IntoMakeServiceWithConnectInfo;
+use axum::extract::{Request, State, WebSocketUpgrade};
 use axum::http::{StatusCode, Uri, header};
+use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
-use srem_core::{Library, Scene};
 
-/// The scene a tab starts on when nothing else is chosen.
-pub const DEFAULT_SCENE_JSON: &str = include_str!("../../../scenes/default.scene.json");
-
-/// The tungstenite frame limit: far above `protocol::MAX_MESSAGE_BYTES`, so an oversized message
-/// is read and answered with an error instead of closing the connection.
-const SOCKET_MESSAGE_LIMIT: usize = 64 << 20;
+use self::state::{AppState, ServeConfig, Shared};
 
 /// Arguments of `srem serve`.
 #[derive(Debug, Clone, clap::Args)]
@@ -45,89 +51,28 @@ pub struct ServeArgs {
     /// read when it exists, else the shipped library; created holding it on the first change).
     #[arg(long)]
     pub library: Option<PathBuf>,
-    /// The folder of `*.scene.json` files the page lists, opens and saves into.
+    /// The folder of `*.scene.json` files the page lists, opens and saves into. Without this
+    /// flag it is `scenes/` of the working directory (where `srem serve` was started).
     #[arg(long, default_value = "scenes")]
     pub scenes: PathBuf,
     /// Serve the page from this folder on disk instead of the embedded copy (while editing `web/`).
     #[arg(long)]
     pub web_dir: Option<PathBuf>,
+    /// Require this access token on the WebSocket and the API (`auto`: a random one); the printed
+    /// URL carries it. Required when `--bind` is not a loopback address.
+    #[arg(long, value_name = "auto|VALUE")]
+    pub token: Option<String>,
+    /// A further origin whose pages may connect, as the browser writes it (`http://host:port`);
+    /// repeat for several. The server's own address is always allowed.
+    #[arg(long, value_name = "ORIGIN")]
+    pub allow_origin: Vec<String>,
 }
 
-/// What the server needs, shared by every session.
-#[derive(Debug, Clone)]
-pub struct ServeConfig {
-    /// The concept library.
-    pub library: Library,
-    /// The library folder that teaching writes into; `None` turns teaching off.
-    pub library_dir: Option<PathBuf>,
-    /// The scenes folder.
-    pub scenes_dir: PathBuf,
-    /// Serve `web/` from here instead of the embedded copy.
-    pub web_dir: Option<PathBuf>,
-    /// The scene a new tab starts on.
-    pub default_scene: Scene,
-}
-
-impl ServeConfig {
-    /// A configuration with the embedded default scene.
-    pub fn new(library: Library, scenes_dir: PathBuf) -> anyhow::Result<Self> {
-        let default_scene = Scene::from_json(DEFAULT_SCENE_JSON).context("in the embedded default scene")?;
-        Ok(ServeConfig {
-            library,
-            library_dir: None,
-            scenes_dir,
-            web_dir: None,
-            default_scene,
-        })
-    }
-}
-
-/// What every session shares: the configuration and the library, which teaching replaces.
-#[derive(Debug)]
-pub struct Shared {
-    /// The configuration the server started with.
-    pub config: ServeConfig,
-    library: RwLock<Arc<Library>>,
-    /// Held while the library folder is being changed, so changes never interleave.
-    library_write: Mutex<()>,
-    /// Told whenever the library changes, so every tab can refresh its concept list.
-    library_changed: tokio::sync::broadcast::Sender<()>,
-}
-
-impl Shared {
-    fn new(config: ServeConfig) -> Self {
-        let library = RwLock::new(Arc::new(config.library.clone()));
-        Shared {
-            config,
-            library,
-            library_write: Mutex::new(()),
-            library_changed: tokio::sync::broadcast::channel(16).0,
-        }
-    }
-
-    /// The library as it is now.
-    pub fn library(&self) -> Arc<Library> {
-        self.library
-            .read()
-            .unwrap_or_else(std::sync::PoisonError::into_inner)
-            .clone()
-    }
-
-    /// Reads the library folder again and makes it the library every session plans with.
-    fn reload_library(&self, dir: &Path) -> anyhow::Result<()> {
-        let library = crate::library_files::load_library(Some(dir))?;
-        *self.library.write().unwrap_or_else(std::sync::PoisonError::into_inner) = Arc::new(library);
-        // No tab listening is fine.
-        self.library_changed.send(()).ok();
-        Ok(())
-    }
-}
-
-type AppState = Arc<Shared>;
-
-/// The whole HTTP surface: `/` and the page's files, `/api/health`, and `/ws`.
+/// The whole HTTP surface: `/` and the page's files, `/api/health`, and `/ws`, behind the
+/// `guard` (which needs each connection's `guard::Peer`: serve it with [`app`]).
 pub fn router(config: ServeConfig) -> Router {
     let web_dir = config.web_dir.clone();
+    let state = Arc::new(Shared::new(config));
     let router = Router::new()
         .route("/ws", get(websocket))
         .route("/api/health", get(health));
@@ -135,7 +80,14 @@ pub fn router(config: ServeConfig) -> Router {
         Some(dir) => router.fallback_service(tower_http::services::ServeDir::new(dir)),
         None => router.fallback(get(embedded_file)),
     };
-    router.with_state(Arc::new(Shared::new(config)))
+    router
+        .layer(axum::middleware::from_fn_with_state(state.clone(), guard_check))
+        .with_state(state)
+}
+
+/// The router as `axum::serve` takes it, recording each connection's two ends for the guard.
+pub fn app(config: ServeConfig) -> IntoMakeServiceWithConnectInfo<Router, guard::Peer> {
+    router(config).into_make_service_with_connect_info::<guard::Peer>()
 }
 
 async fn embedded_file(uri: Uri) -> Response {
@@ -151,12 +103,16 @@ async fn embedded_file(uri: Uri) -> Response {
 
 async fn health(State(state): State<AppState>) -> Response {
     let concepts: Vec<_> = state.library().concepts().iter().map(|c| c.card.name.clone()).collect();
-    axum::Json(serde_json::json!({ "ok": true, "concepts": concepts })).into_response()
+    let jobs = serde_json::json!({
+        "plans_running": state.plan_slots.running(), "plans_queued": state.plan_slots.queued(),
+        "trainings_running": state.train_slots.running(), "trainings_queued": state.train_slots.queued(),
+    });
+    axum::Json(serde_json::json!({ "ok": true, "concepts": concepts, "jobs": jobs })).into_response()
 }
 
 async fn websocket(ws: WebSocketUpgrade, State(state): State<AppState>) -> Response {
-    ws.max_message_size(SOCKET_MESSAGE_LIMIT)
-        .max_frame_size(SOCKET_MESSAGE_LIMIT)
+    ws.max_message_size(limits::SOCKET_MESSAGE_BYTES)
+        .max_frame_size(limits::SOCKET_MESSAGE_BYTES)
         .on_upgrade(move |socket| session::run(socket, state))
 }
 
@@ -165,6 +121,25 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     let library = crate::library_files::load_library(args.library.as_deref())?;
     let mut config = ServeConfig::new(library, args.scenes.clone())?;
     config.web_dir = args.web_dir.clone();
+    config.access = guard::Access {
+        token: match args.token.as_deref() {
+            Some("auto") => Some(guard::random_token()),
+            Some(value) => {
+                anyhow::ensure!(
+                    value.len() >= 8 && value.bytes().all(|b| b.is_ascii_alphanumeric() || b"-_.~".contains(&b)),
+                    "--token: use `auto` or at least 8 letters, digits, '-', '_', '.' or '~'"
+                );
+                Some(value.to_string())
+            }
+            None => None,
+        },
+        allowed_origins: args.allow_origin.clone(),
+    };
+    anyhow::ensure!(
+        args.bind.is_loopback() || config.access.token.is_some(),
+        "--bind {}: other machines could reach the server, so it needs an access token: add --token auto",
+        args.bind
+    );
     config.library_dir = Some(crate::library_files::library_dir(args.library.as_deref()));
     if let Some(dir) = &config.web_dir {
         anyhow::ensure!(
@@ -187,8 +162,13 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
             .filter(|c| c.energy.is_none())
             .map(|c| c.card.name.clone())
             .collect();
+        let query = config
+            .access
+            .token
+            .as_ref()
+            .map_or_else(String::new, |t| format!("?token={t}"));
         eprintln!(
-            "SREM Workbench: open http://{local}/ (scenes folder {}, concepts taught into {})",
+            "SREM Workbench: open http://{local}/{query} (scenes folder {}, concepts taught into {})",
             config.scenes_dir.display(),
             config.library_dir.as_deref().unwrap_or(Path::new("-")).display()
         );
@@ -198,11 +178,31 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
                 untrained.join(", ")
             );
         }
-        axum::serve(listener, router(config))
+        axum::serve(listener, app(config))
             .with_graceful_shutdown(async {
                 tokio::signal::ctrl_c().await.ok();
             })
             .await
             .context("the server stopped")
     })
+}
+
+/// The middleware: refuses with 403 what `refusal` refuses.
+async fn guard_check(State(state): State<AppState>, request: Request, next: Next) -> Response {
+    let peer = request
+        .extensions()
+        .get::<axum::extract::ConnectInfo<guard::Peer>>()
+        .map(|c| c.0);
+    let uri = request.uri();
+    if let Some(why) = guard::refusal(
+        request.method(),
+        uri.path(),
+        uri.query(),
+        request.headers(),
+        peer,
+        &state.config.access,
+    ) {
+        return guard::forbidden(why);
+    }
+    next.run(request).await
 }

@@ -7,11 +7,46 @@
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use super::planning::{ChainEnd, Frame, Settings};
+use srem_core::{Frame, LiveFrame, Plan};
+
+use super::planning::Settings;
 use super::teaching::ConceptSample;
 
-/// Largest text message the server reads; a longer one gets an `error` reply.
-pub const MAX_MESSAGE_BYTES: usize = 1 << 20;
+pub use super::limits::MAX_MESSAGE_BYTES;
+
+/// A `concept_landscape` request's fields but its id.
+#[derive(Debug, Clone, Deserialize)]
+pub struct ConceptLandscapeRequest {
+    /// The concept.
+    pub name: String,
+    /// A version-1 scene.
+    pub scene: Value,
+    /// Subject ids (relations).
+    #[serde(default)]
+    pub subjects: Vec<String>,
+    /// Reference ids (relations).
+    #[serde(default)]
+    pub references: Vec<String>,
+    /// Member ids (shapes).
+    #[serde(default)]
+    pub members: Vec<String>,
+    /// The object moved over the grid.
+    pub object: String,
+    /// Cells per axis (default 64).
+    #[serde(default)]
+    pub cells: Option<usize>,
+}
+
+/// An `execute` request's fields.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExecuteMsg {
+    /// Request id.
+    pub id: u64,
+    /// Loop, its settings and the replay speed.
+    #[serde(default)]
+    pub settings: super::execution::ExecuteSettings,
+}
 
 /// What the page sends.
 #[derive(Debug, Clone, Deserialize)]
@@ -31,6 +66,24 @@ pub enum ClientMsg {
         id: u64,
         /// The instruction.
         text: String,
+    },
+    /// Carry this tab's last plan out in the simulator (the plan must be of the tab's current
+    /// scene); cancels any execution still running for this tab. `cancel` stops it.
+    /// Only `id` and `settings`: any other field is refused, so no request names a pose, a
+    /// joint, a limit or an address.
+    Execute(ExecuteMsg),
+    /// A Rerun recording of this tab's last execution.
+    RecordExecution {
+        /// Request id.
+        id: u64,
+    },
+    /// Render this tab's scene through one of the simulator's cameras and perceive it.
+    Look {
+        /// Request id.
+        id: u64,
+        /// `top`, `front`, `left`, `right` (the D415 views) or `heightmap` (the fused top-down
+        /// view the planner's perception uses).
+        camera: String,
     },
     /// Plan the instruction; cancels any plan still running for this tab.
     Plan {
@@ -162,24 +215,9 @@ pub enum ClientMsg {
     ConceptLandscape {
         /// Request id.
         id: u64,
-        /// The concept.
-        name: String,
-        /// A version-1 scene.
-        scene: Value,
-        /// Subject ids (relations).
-        #[serde(default)]
-        subjects: Vec<String>,
-        /// Reference ids (relations).
-        #[serde(default)]
-        references: Vec<String>,
-        /// Member ids (shapes).
-        #[serde(default)]
-        members: Vec<String>,
-        /// The object moved over the grid.
-        object: String,
-        /// Cells per axis (default 64).
-        #[serde(default)]
-        cells: Option<usize>,
+        /// What it asks for.
+        #[serde(flatten)]
+        request: ConceptLandscapeRequest,
     },
     /// The plan of an instruction as a Rerun recording (planned again with the same settings).
     RecordPlan {
@@ -234,7 +272,7 @@ pub struct PhraseGrounding {
     pub error: Option<ErrorBody>,
 }
 
-/// An error as DESIGN.md gives it, plus where relevant the span in the instruction.
+/// An error as docs/formats.md gives it, plus where relevant the span in the instruction.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ErrorBody {
     /// Machine-readable kind (`parse`, `grounding`, `protocol`, ...).
@@ -244,15 +282,9 @@ pub struct ErrorBody {
     /// Byte span in the instruction, for text errors.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub span: Option<[usize; 2]>,
-}
-
-/// A term's final verdict.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct TermVerdict {
-    /// Final energy.
-    pub energy: f32,
-    /// Below the concept's threshold; `None` when the concept has none.
-    pub satisfied: Option<bool>,
+    /// "Did you mean" replacements for the text at `span`, nearest first.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub suggestions: Vec<String>,
 }
 
 /// Where the Teach mode trains into.
@@ -262,6 +294,8 @@ pub struct TeachInfo {
     pub library: Option<String>,
     /// Whether concepts can be trained, renamed and removed.
     pub writable: bool,
+    /// Fewest and most examples an example set may have to be trained or saved.
+    pub examples: [usize; 2],
 }
 
 /// What the server sends.
@@ -274,6 +308,9 @@ pub enum ServerMsg {
         scene: Value,
         /// Scenes in the scenes folder.
         scenes: Vec<String>,
+        /// The scenes folder, as an absolute path (`--scenes`; default `scenes/` of the working
+        /// directory the server was started in).
+        scenes_folder: String,
         /// The library's concepts: name, kind, words, trained or not.
         concepts: Vec<Value>,
         /// The planner's default sampler settings.
@@ -282,6 +319,8 @@ pub enum ServerMsg {
         suites: Vec<String>,
         /// Where teaching writes.
         teach: TeachInfo,
+        /// The simulated arm, its safety box and its camera, for the 3D view.
+        robot: Box<super::execution::RobotInfo>,
     },
     /// A request failed; the connection stays up.
     Error {
@@ -341,7 +380,17 @@ pub enum ServerMsg {
         /// The settings used.
         settings: Settings,
     },
-    /// Some frames of the winning chain, in order.
+    /// While the sampler runs: the chain that leads its batch at one step, at most
+    /// `LIVE_FRAMES_PER_SECOND` a second.
+    LiveFrame {
+        /// Request id.
+        id: u64,
+        /// The batch, the leading chain, the steps per chain and the frame.
+        #[serde(flatten)]
+        live: LiveFrame,
+    },
+    /// Once the sampler is done: some frames of the winning chain, in order (the full trajectory,
+    /// for replay and scrubbing).
     Frames {
         /// Request id.
         id: u64,
@@ -352,16 +401,8 @@ pub enum ServerMsg {
     PlanDone {
         /// Request id.
         id: u64,
-        /// Every chain's end.
-        chains: Vec<ChainEnd>,
-        /// The winning chain.
-        best_chain: usize,
-        /// The goal layout: every object's centre (the winning chain's end, needless moves put back).
-        layout: Vec<[f64; 2]>,
-        /// Each term's verdict at the winning chain's end.
-        verdicts: Vec<TermVerdict>,
-        /// Ids of the objects that moved.
-        moved: Vec<String>,
+        /// The core's plan (its frames came in the `frames` messages and are left out here).
+        plan: Plan,
         /// Frames sent in all.
         n_frames: usize,
     },
@@ -393,6 +434,14 @@ pub enum ServerMsg {
         /// Smallest and largest energy.
         range: [f32; 2],
     },
+    /// A job waits for a slot (trainings: one at a time across every tab); sent again whenever
+    /// its place changes.
+    Queued {
+        /// Request id.
+        id: u64,
+        /// Its place in the queue, 1 = next to run.
+        position: usize,
+    },
     /// A training run has started.
     TrainStarted {
         /// Request id.
@@ -408,7 +457,7 @@ pub enum ServerMsg {
         id: u64,
         /// The report: step, n_steps, loss, energies, sample quality, and some samples.
         #[serde(flatten)]
-        progress: srem_core::TrainProgress,
+        progress: srem_train::TrainProgress,
     },
     /// A training run has finished; the concept is in the library.
     Trained {
@@ -452,5 +501,76 @@ pub enum ServerMsg {
         id: u64,
         /// The concept it teaches.
         name: String,
+    },
+    /// An execution has started: what it will do, and how often frames come.
+    ExecuteStarted {
+        /// Request id.
+        id: u64,
+        /// The settings in force.
+        settings: super::execution::ExecuteSettings,
+        /// The planned pick-and-places, in order.
+        actions: Vec<srem_core::PickPlace>,
+        /// The plan's goal as a version-1 scene (every object where the plan wants it).
+        goal: Value,
+        /// Simulated seconds between two `sim_frame`s.
+        frame_interval_sim_s: f64,
+    },
+    /// One snapshot of the simulation (paced to the requested speed; at most 30 a wall second).
+    SimFrame {
+        /// Request id.
+        id: u64,
+        /// Simulated time, joints, suction and every object's pose.
+        #[serde(flatten)]
+        frame: srem_sim::Frame,
+        /// The arm's link volumes at these joints, world metres: the robot model's own FK.
+        links: Vec<super::execution::LinkCapsule>,
+    },
+    /// One action has ended (its badge).
+    ActionDone {
+        /// Request id.
+        id: u64,
+        /// The simulator's report of it.
+        report: srem_sim::ActionReport,
+    },
+    /// A closed-loop round of retries starts.
+    ExecutionRound {
+        /// Request id.
+        id: u64,
+        /// The round, 2 onwards.
+        round: u32,
+        /// The objects it picks and places again.
+        retries: Vec<String>,
+    },
+    /// The execution is over.
+    Executed {
+        /// Request id.
+        id: u64,
+        /// docs/formats.md's `execution` object: settle, actions, final, scene, hash, time.
+        execution: Box<crate::execute::ExecutionOutput>,
+        /// Each term of the plan's goal judged on the executed scene.
+        terms: Vec<super::execution::ExecutedTerm>,
+        /// Frames sent.
+        n_frames: usize,
+    },
+    /// What a camera sees of this tab's scene.
+    Seen {
+        /// Request id.
+        id: u64,
+        /// The camera named in the request.
+        camera: String,
+        /// The colour image, PNG, base64.
+        rgb_png_base64: String,
+        /// The depth image (16-bit PNG, the camera's depth scale), base64.
+        depth_png_base64: String,
+        /// A grey rendering of the depth for display, PNG, base64.
+        depth_preview_png_base64: String,
+        /// Image size, pixels.
+        width: u32,
+        /// Image size, pixels.
+        height: u32,
+        /// The perceived objects as a version-1 scene (ids `p1`, `p2`, …).
+        perceived: Value,
+        /// Per perceived object its footprint's four corners in image pixels `[u, v]`.
+        boxes_px: Vec<[[f64; 2]; 4]>,
     },
 }

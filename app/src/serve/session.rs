@@ -5,8 +5,8 @@
 //! tab closing) bumps it, which the running job sees between steps and stops.
 //! A message that is malformed, unknown or too long gets an `error` reply; the connection stays up.
 
-use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
 
 use axum::extract::ws::{Message, WebSocket};
 use futures_util::{SinkExt as _, StreamExt as _};
@@ -14,15 +14,17 @@ use serde_json::Value;
 use srem_core::{Goal, Program, Scene, Term};
 use tokio::sync::mpsc;
 
-use super::AppState;
+use super::execution::{self, ExecuteSettings, ExecutionDone, PlanToExecute};
+use super::jobs::{Slots, off_runtime};
 use super::planning::{self, Settings};
 use super::protocol::{
-    ClientMsg, ErrorBody, MAX_MESSAGE_BYTES, PhraseGrounding, ServerMsg, TeachInfo, TermInfo, TermVerdict,
+    ClientMsg, ConceptLandscapeRequest, ErrorBody, MAX_MESSAGE_BYTES, PhraseGrounding, ServerMsg, TeachInfo, TermInfo,
 };
-use super::{scenes, teaching};
+use super::state::AppState;
+use super::{limits, scenes, teaching};
 
-/// Frames per `frames` message.
-const FRAMES_PER_MESSAGE: usize = 10;
+/// Frames per `frames` message (the winning chain's trajectory, sent once the sampler is done).
+const FRAMES_PER_MESSAGE: usize = 50;
 /// Default landscape resolution.
 const DEFAULT_CELLS: usize = 64;
 
@@ -83,10 +85,15 @@ struct Session {
     samples_generation: Arc<AtomicU64>,
     record_generation: Arc<AtomicU64>,
     train_generation: Arc<AtomicU64>,
+    execute_generation: Arc<AtomicU64>,
+    /// The last plan finished on the current scene: what `execute` carries out.
+    last_plan: Arc<Mutex<Option<Arc<PlanToExecute>>>>,
+    /// The last execution finished on the current scene: what `record_execution` records.
+    last_execution: Arc<Mutex<Option<Arc<ExecutionDone>>>>,
 }
 
 fn error_body(err: &anyhow::Error) -> ErrorBody {
-    let json = crate::cli::error_json(err);
+    let json = crate::errors::error_json(err);
     let body = &json["error"];
     ErrorBody {
         kind: body["kind"].as_str().unwrap_or("input").to_string(),
@@ -94,6 +101,7 @@ fn error_body(err: &anyhow::Error) -> ErrorBody {
         span: body["span"]
             .as_array()
             .and_then(|a| Some([a.first()?.as_u64()? as usize, a.get(1)?.as_u64()? as usize])),
+        suggestions: serde_json::from_value(body["suggestions"].clone()).unwrap_or_default(),
     }
 }
 
@@ -102,6 +110,7 @@ fn core_error_body(err: &srem_core::Error) -> ErrorBody {
         kind: err.kind().to_string(),
         message: err.to_string(),
         span: err.span().map(|s| [s.start, s.end]),
+        suggestions: err.suggestions().to_vec(),
     }
 }
 
@@ -121,6 +130,9 @@ impl Session {
             samples_generation: Arc::new(AtomicU64::new(0)),
             record_generation: Arc::new(AtomicU64::new(0)),
             train_generation: Arc::new(AtomicU64::new(0)),
+            execute_generation: Arc::new(AtomicU64::new(0)),
+            last_plan: Arc::new(Mutex::new(None)),
+            last_execution: Arc::new(Mutex::new(None)),
         }
     }
 
@@ -134,13 +146,15 @@ impl Session {
             kind: kind.to_string(),
             message: message.into(),
             span: None,
+            suggestions: Vec::new(),
         };
         self.send(ServerMsg::Error { id, error }).await;
     }
 
-    /// Stops the plan, the landscape, the samples and the recording (a newer scene or `cancel`
-    /// makes them moot).
+    /// Stops the plan, the landscape, the samples, the recording and the execution (a newer scene
+    /// or `cancel` makes them moot); an execution's arm stops where it is.
     fn cancel_jobs(&self) {
+        self.execute_generation.fetch_add(1, Ordering::SeqCst);
         self.plan_generation.fetch_add(1, Ordering::SeqCst);
         self.landscape_generation.fetch_add(1, Ordering::SeqCst);
         self.samples_generation.fetch_add(1, Ordering::SeqCst);
@@ -154,56 +168,54 @@ impl Session {
     }
 
     async fn welcome(&self) {
-        let scenes = scenes::list(&self.state.config.scenes_dir).unwrap_or_default();
+        let dir = self.state.config.scenes_dir.clone();
+        let scenes_folder = std::path::absolute(&dir)
+            .unwrap_or_else(|_| dir.clone())
+            .display()
+            .to_string();
+        let scenes = off_runtime(move || scenes::list(&dir)).await.unwrap_or_default();
         let concepts = teaching::concept_summaries(&self.state.library());
         let dir = self.state.config.library_dir.as_ref();
         let teach = TeachInfo {
             library: dir.map(|d| d.display().to_string()),
             writable: dir.is_some(),
+            examples: [*teaching::EXAMPLES.start(), *teaching::EXAMPLES.end()],
         };
         let scene = serde_json::to_value(&*self.scene).unwrap_or(Value::Null);
-        let suites = super::bench::random_scene_suites();
+        let suites = super::random_scene::random_scene_suites();
         self.send(ServerMsg::Welcome {
             scene,
             scenes,
+            scenes_folder,
             concepts,
             settings: Settings::default(),
             suites,
             teach,
+            robot: Box::new(execution::RobotInfo::simulated()),
         })
         .await;
     }
 
     async fn handle(&mut self, text: &str) {
-        if text.len() > MAX_MESSAGE_BYTES {
-            let message = format!(
-                "message of {} bytes is over the limit of {MAX_MESSAGE_BYTES} bytes",
-                text.len()
-            );
-            return self.reply_error(None, "protocol", message).await;
-        }
-        let value: Value = match serde_json::from_str(text) {
-            Ok(v) => v,
-            Err(err) => {
-                return self
-                    .reply_error(None, "protocol", format!("not a JSON message: {err}"))
-                    .await;
-            }
-        };
-        let id = value.get("id").and_then(Value::as_u64);
-        let msg: ClientMsg = match serde_json::from_value(value) {
+        let msg = match read_message(text) {
             Ok(msg) => msg,
-            Err(err) => {
-                return self
-                    .reply_error(id, "protocol", format!("not a message this server knows: {err}"))
-                    .await;
-            }
+            Err((id, message)) => return self.reply_error(id, "protocol", message).await,
         };
         match msg {
             ClientMsg::SetScene { id, scene } => self.set_scene(id, &scene, None, None).await,
             ClientMsg::Parse { id, text } => self.parse(id, text).await,
             ClientMsg::Plan { id, text, settings } => self.plan(id, &text, settings.unwrap_or_default()).await,
             ClientMsg::Cancel => self.cancel_jobs(),
+            ClientMsg::Execute(request) => self.execute(request.id, request.settings).await,
+            ClientMsg::RecordExecution { id } => self.record_execution(id).await,
+            ClientMsg::Look { id, camera } => {
+                let scene = self.scene.clone();
+                let result = off_runtime(move || execution::look(id, &scene, &camera)).await;
+                match result {
+                    Ok(message) => self.send(message).await,
+                    Err(err) => self.send_error(id, &err).await,
+                }
+            }
             ClientMsg::Landscape {
                 id,
                 text,
@@ -216,7 +228,7 @@ impl Session {
                 self.landscape(id, &text, &object, term, centers, cells.unwrap_or(DEFAULT_CELLS), step)
                     .await
             }
-            ClientMsg::ListScenes { id } => match scenes::list(&self.state.config.scenes_dir) {
+            ClientMsg::ListScenes { id } => match off_runtime(self.scenes_job(scenes::list)).await {
                 Ok(names) => self.send(ServerMsg::Scenes { id, names }).await,
                 Err(err) => {
                     self.send(ServerMsg::Error {
@@ -226,7 +238,12 @@ impl Session {
                     .await
                 }
             },
-            ClientMsg::OpenScene { id, name } => match scenes::open(&self.state.config.scenes_dir, &name) {
+            ClientMsg::OpenScene { id, name } => match off_runtime(self.scenes_job({
+                let name = name.clone();
+                move |dir| scenes::open(dir, &name).and_then(|scene| limits::check_scene(&scene).map(|()| scene))
+            }))
+            .await
+            {
                 Ok(scene) => self.replace_scene(id, scene, Some(name), None).await,
                 Err(err) => {
                     self.send(ServerMsg::Error {
@@ -237,9 +254,13 @@ impl Session {
                 }
             },
             ClientMsg::SaveScene { id, name, scene } => {
-                let result = Scene::from_value(&scene, "")
-                    .map_err(anyhow::Error::from)
-                    .and_then(|scene| scenes::save(&self.state.config.scenes_dir, &name, &scene));
+                let to_save = name.clone();
+                let result = off_runtime(self.scenes_job(move |dir| {
+                    let scene = Scene::from_value(&scene, "")?;
+                    limits::check_scene(&scene)?;
+                    scenes::save(dir, &to_save, &scene)
+                }))
+                .await;
                 match result {
                     Ok(()) => self.send(ServerMsg::Saved { id, name }).await,
                     Err(err) => {
@@ -251,7 +272,7 @@ impl Session {
                     }
                 }
             }
-            ClientMsg::RandomScene { id, suite, seed } => match super::bench::random_scene(&suite, seed) {
+            ClientMsg::RandomScene { id, suite, seed } => match super::random_scene::random_scene(&suite, seed) {
                 Ok((scene, instruction)) => self.replace_scene(id, scene, None, Some(instruction)).await,
                 Err(err) => {
                     self.send(ServerMsg::Error {
@@ -266,15 +287,19 @@ impl Session {
                 examples,
                 seed,
                 steps,
-            } => self.train(id, &examples, seed, steps).await,
+            } => self.train(id, examples, seed, steps).await,
             ClientMsg::CancelTraining => {
                 self.train_generation.fetch_add(1, Ordering::SeqCst);
             }
             ClientMsg::ListConcepts { id } => self.send_concepts(id).await,
             ClientMsg::RemoveConcept { id, name } => {
-                let result = self
-                    .library_dir()
-                    .and_then(|dir| teaching::remove(&self.state, &dir, &name));
+                let result = match self.library_dir() {
+                    Ok(dir) => {
+                        let state = self.state.clone();
+                        off_runtime(move || teaching::remove(&state, &dir, &name)).await
+                    }
+                    Err(err) => Err(err),
+                };
                 self.after_library_change(id, result).await
             }
             ClientMsg::RenameConcept {
@@ -283,9 +308,13 @@ impl Session {
                 new_name,
                 words,
             } => {
-                let result = self
-                    .library_dir()
-                    .and_then(|dir| teaching::rename(&self.state, &dir, &name, &new_name, words));
+                let result = match self.library_dir() {
+                    Ok(dir) => {
+                        let state = self.state.clone();
+                        off_runtime(move || teaching::rename(&state, &dir, &name, &new_name, words)).await
+                    }
+                    Err(err) => Err(err),
+                };
                 self.after_library_change(id, result).await
             }
             ClientMsg::ConceptSamples {
@@ -298,36 +327,23 @@ impl Session {
                 self.concept_samples(id, name, count.unwrap_or(8), n_members.unwrap_or(4), seed)
                     .await
             }
-            ClientMsg::ConceptLandscape {
-                id,
-                name,
-                scene,
-                subjects,
-                references,
-                members,
-                object,
-                cells,
-            } => {
-                let request = ConceptLandscapeRequest {
-                    name,
-                    scene,
-                    subjects,
-                    references,
-                    members,
-                    object,
-                    cells: cells.unwrap_or(DEFAULT_CELLS),
-                };
-                self.concept_landscape(id, request).await
-            }
+            ClientMsg::ConceptLandscape { id, request } => self.concept_landscape(id, request).await,
             ClientMsg::RecordPlan { id, text, settings } => {
                 self.record_plan(id, text, settings.unwrap_or_default()).await
             }
             ClientMsg::SaveExamples { id, examples } => {
-                let result = self.library_dir().and_then(|dir| {
-                    let set = teaching::checked_example_set(&examples, &dir)?;
-                    teaching::save_examples(&self.state, &dir, &set)?;
-                    Ok(set.concept)
-                });
+                let result = match self.library_dir() {
+                    Ok(dir) => {
+                        let state = self.state.clone();
+                        off_runtime(move || {
+                            let set = teaching::checked_example_set(&examples, &dir)?;
+                            teaching::save_examples(&state, &dir, &set)?;
+                            Ok(set.concept)
+                        })
+                        .await
+                    }
+                    Err(err) => Err(err),
+                };
                 match result {
                     Ok(name) => self.send(ServerMsg::ExamplesSaved { id, name }).await,
                     Err(err) => self.send_error(id, &err).await,
@@ -336,12 +352,48 @@ impl Session {
         }
     }
 
+    /// Runs `work` on a blocking thread once the job holds one of `slots`, and sends the message
+    /// it returns. `work` is given the job's staleness (see `Generation`) to stop on; a job that
+    /// goes stale while it waits for a slot is told `cancelled`.
+    fn spawn_job(
+        &self,
+        id: u64,
+        generation: Generation,
+        slots: Arc<Slots>,
+        tell_place: TellPlace,
+        work: impl FnOnce(&(dyn Fn() -> bool + Sync)) -> ServerMsg + Send + 'static,
+    ) {
+        let tx = self.tx.clone();
+        tokio::task::spawn_blocking(move || {
+            let stale = || generation.is_stale();
+            let mut queued = |position| {
+                if tell_place == TellPlace::Yes {
+                    tx.blocking_send(ServerMsg::Queued { id, position }).ok();
+                }
+            };
+            let Some(_slot) = slots.acquire(&stale, &mut queued) else {
+                tx.blocking_send(ServerMsg::Cancelled { id }).ok();
+                return;
+            };
+            tx.blocking_send(work(&stale)).ok();
+        });
+    }
+
     async fn send_error(&self, id: u64, err: &anyhow::Error) {
         self.send(ServerMsg::Error {
             id: Some(id),
             error: error_body(err),
         })
         .await
+    }
+
+    /// `work` on the scenes folder, ready for `off_runtime`.
+    fn scenes_job<T>(
+        &self,
+        work: impl FnOnce(&std::path::Path) -> anyhow::Result<T> + Send + 'static,
+    ) -> impl FnOnce() -> anyhow::Result<T> + Send + 'static {
+        let dir = self.state.config.scenes_dir.clone();
+        move || work(&dir)
     }
 
     /// The folder teaching writes into, or why there is none.
@@ -365,33 +417,32 @@ impl Session {
         }
     }
 
-    async fn train(&self, id: u64, examples: &Value, seed: u64, steps: Option<usize>) {
-        let checked = self
-            .library_dir()
-            .and_then(|dir| Ok((teaching::checked_example_set(examples, &dir)?, dir)));
+    async fn train(&self, id: u64, examples: Value, seed: u64, steps: Option<usize>) {
+        let checked = match self.library_dir() {
+            Ok(dir) => off_runtime(move || Ok((teaching::checked_example_set(&examples, &dir)?, dir))).await,
+            Err(err) => Err(err),
+        };
         let (set, dir) = match checked {
             Ok(found) => found,
             Err(err) => return self.send_error(id, &err).await,
         };
-        if let Some(steps) = steps
-            && !(1..=20_000).contains(&steps)
-        {
-            let err = anyhow::anyhow!("steps: {steps} is not in 1..=20000");
+        if let Some(Err(err)) = steps.map(limits::check_train_steps) {
             return self.send_error(id, &err).await;
         }
-        let settings = srem_core::TrainSettings {
+        let settings = srem_train::TrainSettings {
             seed,
             n_steps: steps,
             threads: crate::train_cmd::train_threads(),
-            ..srem_core::TrainSettings::default()
+            ..srem_train::TrainSettings::default()
         };
         // Only a request that will run replaces (cancels) this tab's older training.
-        let generation = self.train_generation.fetch_add(1, Ordering::SeqCst) + 1;
-        let (state, tx, counter) = (self.state.clone(), self.tx.clone(), self.train_generation.clone());
-        tokio::task::spawn_blocking(move || {
-            let stale = || counter.load(Ordering::SeqCst) != generation;
+        let generation = Generation::next(&self.train_generation);
+        let (state, tx) = (self.state.clone(), self.tx.clone());
+        // One training at a time across every tab; the others wait, told their place.
+        let slots = self.state.train_slots.clone();
+        self.spawn_job(id, generation, slots, TellPlace::Yes, move |stale| {
             let mut started = false;
-            let mut on_progress = |p: &srem_core::TrainProgress| {
+            let mut on_progress = |p: &srem_train::TrainProgress| {
                 if !started {
                     started = true;
                     tx.blocking_send(ServerMsg::TrainStarted {
@@ -407,8 +458,8 @@ impl Session {
                 })
                 .ok();
             };
-            let result = teaching::train_into_library(&state, &dir, &set, &settings, &mut on_progress, &stale);
-            let msg = job_reply(id, result, |(trained, wall_time_s)| {
+            let result = teaching::train_into_library(&state, &dir, &set, &settings, &mut on_progress, stale);
+            job_reply(id, result, |(trained, wall_time_s)| {
                 let library = state.library();
                 let concept = library
                     .get(&trained.card.name)
@@ -419,39 +470,86 @@ impl Session {
                     concepts: teaching::concept_summaries(&library),
                     wall_time_s,
                 }
-            });
-            tx.blocking_send(msg).ok();
+            })
+        });
+    }
+
+    async fn execute(&self, id: u64, settings: ExecuteSettings) {
+        let generation = Generation::next(&self.execute_generation);
+        if let Err(err) = settings.validate() {
+            return self.send_error(id, &err).await;
+        }
+        // Only a plan of the scene the tab holds now (a plan that ended as the scene changed is not).
+        let Some(planned) = get(&self.last_plan).filter(|p| Arc::ptr_eq(&p.scene, &self.scene)) else {
+            return self
+                .reply_error(
+                    Some(id),
+                    "input",
+                    "there is no plan of this scene to execute: plan an instruction first",
+                )
+                .await;
+        };
+        let (library, tx, last_execution) = (self.state.library(), self.tx.clone(), self.last_execution.clone());
+        let slots = self.state.plan_slots.clone();
+        self.spawn_job(id, generation, slots, TellPlace::No, move |stale| {
+            let result = execution::run(id, &planned, &library, settings, &tx, stale);
+            job_reply(id, result, |(message, done)| {
+                if !stale() {
+                    set(&last_execution, Some(Arc::new(done)));
+                }
+                message
+            })
+        });
+    }
+
+    async fn record_execution(&self, id: u64) {
+        let Some(done) = get(&self.last_execution) else {
+            return self
+                .reply_error(
+                    Some(id),
+                    "input",
+                    "there is no execution of this scene to record: execute a plan first",
+                )
+                .await;
+        };
+        let library = self.state.library();
+        let generation = Generation::next(&self.record_generation);
+        let slots = self.state.plan_slots.clone();
+        self.spawn_job(id, generation, slots, TellPlace::No, move |_| {
+            let result = execution::recording(&done, &library).map(Some);
+            job_reply(id, result, |bytes| ServerMsg::Recording {
+                id,
+                file_name: "execution.rrd".to_string(),
+                rrd_base64: crate::files::base64(&bytes),
+            })
         });
     }
 
     async fn record_plan(&self, id: u64, text: String, settings: Settings) {
-        let goal = match self.program_and_goal(&text) {
-            Ok((_, goal)) => goal,
+        let (program, goal) = match self.program_and_goal(&text) {
+            Ok(found) => found,
             Err(error) => return self.send(ServerMsg::Error { id: Some(id), error }).await,
         };
-        let (scene, library, tx) = (self.scene.clone(), self.state.library(), self.tx.clone());
-        let generation = self.record_generation.fetch_add(1, Ordering::SeqCst) + 1;
-        let counter = self.record_generation.clone();
-        tokio::task::spawn_blocking(move || {
-            let stale = || counter.load(Ordering::SeqCst) != generation;
-            let result = planning::recording(&scene, &goal, &library, &settings, &text, &stale);
-            let msg = job_reply(id, result, |bytes| ServerMsg::Recording {
+        let (scene, library) = (self.scene.clone(), self.state.library());
+        let generation = Generation::next(&self.record_generation);
+        let slots = self.state.plan_slots.clone();
+        self.spawn_job(id, generation, slots, TellPlace::No, move |stale| {
+            let result = planning::recording(&scene, &program, &goal, &library, &settings, &text, stale);
+            job_reply(id, result, |bytes| ServerMsg::Recording {
                 id,
                 file_name: format!("plan-seed{}.rrd", settings.seed),
                 rrd_base64: crate::files::base64(&bytes),
-            });
-            tx.blocking_send(msg).ok();
+            })
         });
     }
 
     async fn concept_samples(&self, id: u64, name: String, count: usize, n_members: usize, seed: u64) {
-        let generation = self.samples_generation.fetch_add(1, Ordering::SeqCst) + 1;
-        let (library, tx, counter) = (self.state.library(), self.tx.clone(), self.samples_generation.clone());
-        tokio::task::spawn_blocking(move || {
-            let stale = || counter.load(Ordering::SeqCst) != generation;
-            let result = teaching::concept_samples(&library, &name, count, n_members, seed, &stale);
-            let msg = job_reply(id, result, |samples| ServerMsg::ConceptSamples { id, name, samples });
-            tx.blocking_send(msg).ok();
+        let generation = Generation::next(&self.samples_generation);
+        let library = self.state.library();
+        let slots = self.state.plan_slots.clone();
+        self.spawn_job(id, generation, slots, TellPlace::No, move |stale| {
+            let result = teaching::concept_samples(&library, &name, count, n_members, seed, stale);
+            job_reply(id, result, |samples| ServerMsg::ConceptSamples { id, name, samples })
         });
     }
 
@@ -459,6 +557,7 @@ impl Session {
         let library = self.state.library();
         let prepared = Scene::from_value(&request.scene, "scene.")
             .map_err(anyhow::Error::from)
+            .and_then(|scene| limits::check_scene(&scene).map(|()| scene))
             .and_then(|scene| {
                 let goal = teaching::concept_goal(
                     &library,
@@ -480,7 +579,7 @@ impl Session {
         let query = srem_core::LandscapeQuery {
             object_idx,
             term_idx: Some(0),
-            n_cells: request.cells,
+            n_cells: request.cells.unwrap_or(DEFAULT_CELLS),
         };
         let centers = scene.centers();
         self.spawn_landscape(id, Arc::new(scene), centers, goal, library, query, request.object, None);
@@ -488,7 +587,10 @@ impl Session {
 
     async fn set_scene(&mut self, id: u64, scene: &Value, name: Option<String>, instruction: Option<String>) {
         match Scene::from_value(scene, "") {
-            Ok(scene) => self.replace_scene(id, scene, name, instruction).await,
+            Ok(scene) => match limits::check_scene(&scene) {
+                Ok(()) => self.replace_scene(id, scene, name, instruction).await,
+                Err(err) => self.send_error(id, &err).await,
+            },
             Err(err) => {
                 self.send(ServerMsg::Error {
                     id: Some(id),
@@ -501,6 +603,9 @@ impl Session {
 
     async fn replace_scene(&mut self, id: u64, scene: Scene, name: Option<String>, instruction: Option<String>) {
         self.cancel_jobs();
+        // A plan or an execution of the old scene is not one of the new scene.
+        set(&self.last_plan, None);
+        set(&self.last_execution, None);
         let value = serde_json::to_value(&scene).unwrap_or(Value::Null);
         self.scene = Arc::new(scene);
         self.send(ServerMsg::Scene {
@@ -519,12 +624,13 @@ impl Session {
     fn program_and_goal(&self, text: &str) -> Result<(Program, Goal), ErrorBody> {
         let library = self.state.library();
         let program = srem_core::parse(text, library.lexicon()).map_err(|e| core_error_body(&e))?;
-        let goal = srem_core::ground(&program, &self.scene).map_err(|e| core_error_body(&e))?;
+        let goal = srem_core::ground_with(&program, &self.scene, &*library).map_err(|e| core_error_body(&e))?;
         if goal.terms.is_empty() {
             return Err(ErrorBody {
                 kind: "parse".into(),
                 message: "the instruction asks for nothing".into(),
                 span: None,
+                suggestions: Vec::new(),
             });
         }
         Ok((program, goal))
@@ -546,7 +652,7 @@ impl Session {
                     srem_core::Predicate::Shape { members, .. } => vec![members],
                 };
                 for phrase in nouns {
-                    let (ids, phrase_error) = match srem_core::ground_phrase(phrase, scene) {
+                    let (ids, phrase_error) = match srem_core::ground_phrase_with(phrase, scene, &*library) {
                         Ok(found) => (ids(scene, &found), None),
                         Err(err) => (Vec::new(), Some(core_error_body(&err))),
                     };
@@ -562,7 +668,7 @@ impl Session {
                     });
                 }
             }
-            match srem_core::ground(program, scene) {
+            match srem_core::ground_with(program, scene, &*library) {
                 Ok(goal) => terms = self.term_infos(&goal),
                 Err(err) => {
                     if error.is_none() {
@@ -584,7 +690,7 @@ impl Session {
     }
 
     async fn plan(&self, id: u64, text: &str, settings: Settings) {
-        let generation = self.plan_generation.fetch_add(1, Ordering::SeqCst) + 1;
+        let generation = Generation::next(&self.plan_generation);
         if let Err(err) = settings.validate() {
             return self
                 .send(ServerMsg::Error {
@@ -593,10 +699,13 @@ impl Session {
                 })
                 .await;
         }
-        let goal = match self.program_and_goal(text) {
-            Ok((_, goal)) => goal,
+        let (program, goal) = match self.program_and_goal(text) {
+            Ok(found) => found,
             Err(error) => return self.send(ServerMsg::Error { id: Some(id), error }).await,
         };
+        if let Err(err) = limits::check_goal(&goal, &settings.to_sampler()) {
+            return self.send_error(id, &err).await;
+        }
         let terms = self.term_infos(&goal);
         let movable = ids(&self.scene, &goal.movable);
         self.send(ServerMsg::PlanStarted {
@@ -606,40 +715,42 @@ impl Session {
             settings,
         })
         .await;
-        let (scene, library, tx, counter) = (
-            self.scene.clone(),
-            self.state.library(),
-            self.tx.clone(),
-            self.plan_generation.clone(),
-        );
-        tokio::task::spawn_blocking(move || {
-            let stale = || counter.load(Ordering::SeqCst) != generation;
-            let msg = match planning::plan(&scene, &goal, &library, &settings, &stale) {
-                Ok(Some(outcome)) => {
-                    for chunk in outcome.frames.chunks(FRAMES_PER_MESSAGE) {
-                        if stale() {
-                            tx.blocking_send(ServerMsg::Cancelled { id }).ok();
-                            return;
-                        }
-                        if tx
-                            .blocking_send(ServerMsg::Frames {
-                                id,
-                                frames: chunk.to_vec(),
-                            })
-                            .is_err()
-                        {
-                            return;
-                        }
-                    }
-                    plan_done(id, &scene, outcome)
+        let (scene, library, tx) = (self.scene.clone(), self.state.library(), self.tx.clone());
+        let (last_plan, instruction) = (self.last_plan.clone(), text.to_string());
+        // At most as many plans as the server has cores; a plan waits for one.
+        let slots = self.state.plan_slots.clone();
+        self.spawn_job(id, generation, slots, TellPlace::No, move |stale| {
+            let mut live = super::live::LiveSink::new(id, tx.clone());
+            let result = planning::plan(&scene, &program, &goal, &library, &settings, stale, &mut live);
+            job_reply(id, result, |mut plan| {
+                // A newer scene makes this plan stale before it can be kept as the scene's.
+                if !stale() {
+                    let planned = PlanToExecute {
+                        scene: scene.clone(),
+                        program,
+                        goal,
+                        instruction,
+                        plan: plan.clone(),
+                    };
+                    set(&last_plan, Some(Arc::new(planned)));
                 }
-                Ok(None) => ServerMsg::Cancelled { id },
-                Err(err) => ServerMsg::Error {
-                    id: Some(id),
-                    error: error_body(&err),
-                },
-            };
-            tx.blocking_send(msg).ok();
+                let frames = std::mem::take(&mut plan.frames);
+                for chunk in frames.chunks(FRAMES_PER_MESSAGE) {
+                    let message = ServerMsg::Frames {
+                        id,
+                        frames: chunk.to_vec(),
+                    };
+                    // Once the tab is gone (the send fails), no message reaches it anyway.
+                    if stale() || tx.blocking_send(message).is_err() {
+                        return ServerMsg::Cancelled { id };
+                    }
+                }
+                ServerMsg::PlanDone {
+                    id,
+                    plan,
+                    n_frames: frames.len(),
+                }
+            })
         });
     }
 
@@ -658,6 +769,13 @@ impl Session {
             Ok((_, goal)) => goal,
             Err(error) => return self.send(ServerMsg::Error { id: Some(id), error }).await,
         };
+        let no_trajectory = srem_core::SamplerSettings {
+            record_frames: false,
+            ..srem_core::SamplerSettings::default()
+        };
+        if let Err(err) = limits::check_goal(&goal, &no_trajectory) {
+            return self.send_error(id, &err).await;
+        }
         let Some(object_idx) = self.scene.index_of(object) else {
             return self
                 .reply_error(Some(id), "input", format!("no object {object:?} in the scene"))
@@ -699,12 +817,15 @@ impl Session {
         object: String,
         step: Option<usize>,
     ) {
-        let generation = self.landscape_generation.fetch_add(1, Ordering::SeqCst) + 1;
-        let (tx, counter) = (self.tx.clone(), self.landscape_generation.clone());
+        let generation = Generation::next(&self.landscape_generation);
         let (term, cells) = (query.term_idx, query.n_cells);
-        tokio::task::spawn_blocking(move || {
-            let stale = || counter.load(Ordering::SeqCst) != generation;
-            let msg = match srem_core::landscape(&scene, &centers, &goal, &library, query, &stale) {
+        let slots = self.state.plan_slots.clone();
+        self.spawn_job(
+            id,
+            generation,
+            slots,
+            TellPlace::No,
+            move |stale| match srem_core::landscape(&scene, &centers, &goal, &library, query, stale) {
                 Ok(Some(l)) => {
                     let range = l.energy_range();
                     ServerMsg::Landscape {
@@ -725,21 +846,52 @@ impl Session {
                     id: Some(id),
                     error: core_error_body(&err),
                 },
-            };
-            tx.blocking_send(msg).ok();
-        });
+            },
+        );
     }
 }
 
-/// A `concept_landscape` request's fields.
-struct ConceptLandscapeRequest {
-    name: String,
-    scene: Value,
-    subjects: Vec<String>,
-    references: Vec<String>,
-    members: Vec<String>,
-    object: String,
-    cells: usize,
+/// A client's message, or why it is none: the id to answer (when the message had one) and the
+/// reason.
+fn read_message(text: &str) -> Result<ClientMsg, (Option<u64>, String)> {
+    if text.len() > MAX_MESSAGE_BYTES {
+        let message = format!(
+            "message of {} bytes is over the limit of {MAX_MESSAGE_BYTES} bytes",
+            text.len()
+        );
+        return Err((None, message));
+    }
+    let value: Value = serde_json::from_str(text).map_err(|err| (None, format!("not a JSON message: {err}")))?;
+    let id = value.get("id").and_then(Value::as_u64);
+    serde_json::from_value(value).map_err(|err| (id, format!("not a message this server knows: {err}")))
+}
+
+/// One job among those of its kind (this tab's plans, say): it is stale once a newer one has
+/// started, or the kind was cancelled.
+struct Generation {
+    counter: Arc<AtomicU64>,
+    generation: u64,
+}
+
+impl Generation {
+    /// Starts the next job of `counter`'s kind, which makes the ones before it stale.
+    fn next(counter: &Arc<AtomicU64>) -> Generation {
+        Generation {
+            counter: counter.clone(),
+            generation: counter.fetch_add(1, Ordering::SeqCst) + 1,
+        }
+    }
+
+    fn is_stale(&self) -> bool {
+        self.counter.load(Ordering::SeqCst) != self.generation
+    }
+}
+
+/// Whether a job waiting for a slot is told its place in the queue.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum TellPlace {
+    Yes,
+    No,
 }
 
 /// A background job's reply: its message when it finished, `cancelled` when a newer request
@@ -786,30 +938,12 @@ fn term_infos(scene: &Scene, goal: &Goal, library: &srem_core::Library) -> Vec<T
         .collect()
 }
 
-fn plan_done(id: u64, scene: &Scene, outcome: planning::PlanOutcome) -> ServerMsg {
-    let verdicts = outcome
-        .verdicts
-        .iter()
-        .map(|v| TermVerdict {
-            energy: v.energy,
-            satisfied: Some(v.satisfied),
-        })
-        .collect();
-    let moved = scene
-        .objects
-        .iter()
-        .zip(scene.centers().iter().zip(&outcome.layout))
-        .filter(|(_, (a, b))| (a[0] - b[0]).abs() > 1e-9 || (a[1] - b[1]).abs() > 1e-9)
-        .map(|(o, _)| o.id.clone())
-        .collect();
-    let n_frames = outcome.frames.len();
-    ServerMsg::PlanDone {
-        id,
-        chains: outcome.chains,
-        best_chain: outcome.best_chain,
-        layout: outcome.layout,
-        verdicts,
-        moved,
-        n_frames,
-    }
+/// The value in `slot` (a poisoned lock still holds a whole value: it is only ever replaced).
+fn get<T>(slot: &Mutex<Option<Arc<T>>>) -> Option<Arc<T>> {
+    slot.lock().unwrap_or_else(std::sync::PoisonError::into_inner).clone()
+}
+
+/// Replaces the value in `slot`.
+fn set<T>(slot: &Mutex<Option<Arc<T>>>, value: Option<Arc<T>>) {
+    *slot.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = value;
 }

@@ -15,11 +15,11 @@ use rand_chacha::rand_core::SeedableRng as _;
 use serde::Serialize;
 use serde_json::Value;
 use srem_core::{
-    Concept, ConceptKind, EbmPlanner, ExampleSet, Goal, Library, Object, SampleBox, SampleRole, SamplerSettings, Scene,
-    Term, TrainProgress, TrainSettings, TrainedConcept, Workspace,
+    Concept, ConceptKind, EbmPlanner, ExampleSet, Goal, Library, Object, SamplerSettings, Scene, Term, Workspace,
 };
+use srem_train::{SampleBox, SampleRole, TrainProgress, TrainSettings, TrainedConcept};
 
-use super::Shared;
+use super::state::Shared;
 use crate::library_files::{cards_for_change, check_addable, is_shipped, write_concept};
 
 /// Shortest time between two progress messages without samples.
@@ -28,6 +28,7 @@ const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
 pub const MAX_SAMPLES: usize = 24;
 /// Most objects one role of a `concept_landscape` request may name.
 pub const MAX_ROLE_OBJECTS: usize = 16;
+pub use super::limits::EXAMPLES;
 
 /// A concept as the page lists it.
 pub fn concept_summary(concept: &Concept) -> Value {
@@ -45,6 +46,7 @@ pub fn concept_summaries(library: &Library) -> Vec<Value> {
 pub fn checked_example_set(examples: &Value, dir: &Path) -> anyhow::Result<ExampleSet> {
     let text = serde_json::to_string(examples).context("examples: not JSON")?;
     let set = ExampleSet::from_json(&text).context("examples")?;
+    super::limits::check_example_set(&set)?;
     let cards = cards_for_change(dir)?;
     check_addable(&cards, &set.concept, set.kind, &set.words)?;
     Ok(set)
@@ -59,21 +61,26 @@ pub fn train_into_library(
     set: &ExampleSet,
     settings: &TrainSettings,
     on_progress: &mut dyn FnMut(&TrainProgress),
-    should_stop: &dyn Fn() -> bool,
+    should_stop: &(dyn Fn() -> bool + Sync),
 ) -> anyhow::Result<Option<(TrainedConcept, f64)>> {
     let start = Instant::now();
     let mut last_sent: Option<Instant> = None;
-    let result = srem_core::train_concept(set, settings, &mut |p| {
-        if should_stop() {
-            return false;
-        }
-        let due = last_sent.is_none_or(|t| t.elapsed() >= PROGRESS_INTERVAL);
-        if due || !p.samples.is_empty() || p.step == p.n_steps {
-            last_sent = Some(Instant::now());
-            on_progress(p);
-        }
-        true
-    });
+    let result = srem_train::train_concept_until(
+        set,
+        settings,
+        &mut |p| {
+            if should_stop() {
+                return false;
+            }
+            let due = last_sent.is_none_or(|t| t.elapsed() >= PROGRESS_INTERVAL);
+            if due || !p.samples.is_empty() || p.step == p.n_steps {
+                last_sent = Some(Instant::now());
+                on_progress(p);
+            }
+            true
+        },
+        should_stop,
+    );
     if should_stop() {
         return Ok(None);
     }
@@ -91,11 +98,56 @@ pub fn train_into_library(
     }
     let cards = cards_for_change(dir)?;
     check_addable(&cards, &set.concept, set.kind, &set.words)?;
-    write_concept(dir, &trained)?;
-    // The concept is in; its example set goes beside it (a failure here loses no concept).
-    save_example_set(dir, set)?;
-    shared.reload_library(dir)?;
+    // All or nothing: the weights, the card and the example set, then the reload; when a step
+    // fails, the files are put back as they were and the loaded library stays the old one.
+    let before = ConceptFiles::read(dir, &trained.card.name);
+    let written = write_concept(dir, &trained)
+        .and_then(|()| save_example_set(dir, set))
+        .and_then(|()| shared.reload_library(dir));
+    if let Err(err) = written {
+        before.put_back();
+        return Err(err.context(format!(
+            "{:?} was not added to the library; its files are as they were",
+            set.concept
+        )));
+    }
     Ok(Some((trained, wall_s)))
+}
+
+/// A concept's files in the library folder (weights, card, example set) as they were before a
+/// change, to put back when the change fails half-way.
+struct ConceptFiles {
+    files: Vec<(std::path::PathBuf, Option<Vec<u8>>)>,
+}
+
+impl ConceptFiles {
+    fn read(dir: &Path, name: &str) -> Self {
+        let names = [
+            srem_core::weights_file_name(name),
+            format!("{name}.card.json"),
+            format!("{name}.examples.json"),
+        ];
+        let files = names
+            .into_iter()
+            .map(|file| {
+                let path = dir.join(file);
+                let bytes = std::fs::read(&path).ok();
+                (path, bytes)
+            })
+            .collect();
+        ConceptFiles { files }
+    }
+
+    /// Writes back every file that was there and removes every file that was not.
+    fn put_back(&self) {
+        for (path, bytes) in &self.files {
+            match bytes {
+                Some(bytes) => crate::files::write_atomic(path, bytes).ok(),
+                None if path.is_file() => std::fs::remove_file(path).ok(),
+                None => None,
+            };
+        }
+    }
 }
 
 /// Writes an example set as `NAME.examples.json` in the library folder, under the library lock.

@@ -4,7 +4,7 @@
 //! sampled tool point lies inside [`SAFETY_BOX`], every joint stays inside its position limits and
 //! under its speed limit (along straight moves both through the Jacobian and between the samples that
 //! the executor interpolates), and the plan has at most [`MAX_PLAN_STEPS`] steps of at most
-//! [`MAX_STEP_DURATION_S`] each.
+//! [`MAX_STEP_DURATION_S`] each and [`MAX_PLAN_DURATION_S`] in all.
 //!
 //! # Invariant
 //! A `ValidatedPlan` is built only here, from a plan that passed every check; `joints_at` returns
@@ -15,8 +15,8 @@ use nalgebra::{IsometryMatrix3, Translation3, Vector3, Vector6};
 use serde::Serialize;
 
 use crate::error::ValidationError;
-use crate::ik::{Branch, branch_of, solve_on_branch_unlimited};
-use crate::kinematics::{Joints, tip_jacobian, tip_matrix, tip_position};
+use crate::ik::{Branch, branch_of, solve_on_branch_unchecked};
+use crate::kinematics::{Joints, TIP_OFFSET_M, dh_frames, jacobian_of_frames, tip_matrix, tip_position};
 use crate::limits::{
     JOINT_POSITION_LIMITS_RAD, JOINT_SPEED_LIMITS_RAD_S, MAX_GUARDED_SPEED_M_S, MAX_JOINT_ACCEL_RAD_S2,
     MAX_TOOL_ACCEL_M_S2, MAX_TOOL_SPEED_M_S, SAFETY_BOX,
@@ -25,10 +25,13 @@ use crate::motion::{ActionPlan, MotionPlan, Phase, Step, StepKind};
 use crate::profile::Trapezoid;
 
 /// The most steps a plan may have.
-pub const MAX_PLAN_STEPS: usize = 4096;
+pub const MAX_PLAN_STEPS: usize = 1024;
 
 /// The longest a single step may take, seconds.
 pub const MAX_STEP_DURATION_S: f64 = 60.0;
+
+/// The longest a whole plan may take, seconds (a 20-action plan takes about 250 s).
+pub const MAX_PLAN_DURATION_S: f64 = 1800.0;
 
 /// Joint moves are checked every this much of the leading joint's travel, radians.
 const JOINT_SAMPLE_RAD: f64 = 0.001;
@@ -116,21 +119,51 @@ impl ValidatedPlan {
         self.steps.iter().position(|s| s.action_idx == Some(action_idx))
     }
 
+    /// The index of the first step after `step_idx` that serves another action (or the final move
+    /// home), `steps().len()` if none: where to resume after giving up on an action (a failed grasp).
+    pub fn next_action_step(&self, step_idx: usize) -> usize {
+        let action = self.steps.get(step_idx).map(|s| s.action_idx);
+        (step_idx + 1..self.steps.len())
+            .find(|&k| Some(self.steps[k].action_idx) != action)
+            .unwrap_or(self.steps.len())
+    }
+
     /// The rest of the plan from step `step_idx` on, started from the joints the arm actually has
     /// (after a guarded move stopped at contact, or to skip to a later action), and validated again.
     /// A straight move keeps its target point and takes its orientation from `actual_joints`; a joint
-    /// move keeps its target joints.
+    /// move keeps its target joints. Step indices of the result count from its own start.
     pub fn resume_from(&self, step_idx: usize, actual_joints: &Joints) -> Result<ValidatedPlan, ValidationError> {
-        if step_idx > self.source.steps.len() {
+        let Some(rest) = self.source.steps.get(step_idx..) else {
             return Err(ValidationError::NoSuchStep {
                 step: step_idx,
                 n_steps: self.source.steps.len(),
             });
+        };
+        // Steps up to and including the first joint move depend on where the arm starts. A joint move
+        // ends at its target whatever its start, so every step after it is exactly as checked before.
+        let n_dependent = rest
+            .iter()
+            .position(|s| matches!(s.kind, StepKind::Joint { .. }))
+            .map_or(rest.len(), |k| k + 1);
+        let mut steps = check_steps(actual_joints, &rest[..n_dependent], 0)?;
+        let mut clock_s = steps.last().map_or(0.0, |s| s.start_s + s.duration_s);
+        for checked in &self.steps[step_idx + n_dependent..] {
+            let mut step = checked.clone();
+            step.start_s = clock_s;
+            clock_s += step.duration_s;
+            steps.push(step);
         }
-        validate(&MotionPlan {
+        let source = MotionPlan {
             start_joints: *actual_joints,
-            steps: self.source.steps[step_idx..].to_vec(),
+            steps: rest.to_vec(),
             actions: self.source.actions.clone(),
+        };
+        Ok(ValidatedPlan {
+            start_joints: *actual_joints,
+            steps,
+            actions: source.actions.clone(),
+            duration_s: clock_s,
+            source,
         })
     }
 }
@@ -192,6 +225,12 @@ impl ValidatedStep {
 
     /// The joints `t_s` seconds into the step (clamped to its span).
     pub fn joints_at(&self, t_s: f64) -> Joints {
+        // A NaN time is an executor's bug; it gets the step's start rather than NaN joints.
+        let t_s = if t_s.is_nan() {
+            0.0
+        } else {
+            t_s.clamp(0.0, self.duration_s)
+        };
         match &self.motion {
             Motion::Still => self.start_joints,
             Motion::Joint { to, profile, lead_rad } => {
@@ -203,9 +242,8 @@ impl ValidatedStep {
                 lerp(&self.start_joints, to, fraction)
             }
             Motion::Straight { samples, sample_dt_s } => {
-                let t = t_s.clamp(0.0, self.duration_s);
                 let last = samples.len() - 1;
-                let k_float = t / sample_dt_s;
+                let k_float = t_s / sample_dt_s;
                 let k = (k_float.floor() as usize).min(last);
                 if k == last {
                     samples[last]
@@ -261,6 +299,12 @@ pub(crate) fn check_steps(
         let checked = check_step(first_idx + offset, step, &joints, clock_s)?;
         joints = checked.end_joints;
         clock_s += checked.duration_s;
+        if clock_s > MAX_PLAN_DURATION_S {
+            return Err(ValidationError::PlanTooLong {
+                step: first_idx + offset,
+                cap_s: MAX_PLAN_DURATION_S,
+            });
+        }
         out.push(checked);
     }
     Ok(out)
@@ -323,6 +367,11 @@ fn check_duration(idx: usize, duration_s: f64) -> Result<(), ValidationError> {
 
 /// Joint limits and the tool point inside the box, at one sample.
 fn check_pose(step: Option<usize>, t_s: f64, joints: &Joints) -> Result<(), ValidationError> {
+    check_limits(step, t_s, joints)?;
+    check_tip(step, t_s, &tip_position(joints).coords)
+}
+
+fn check_limits(step: Option<usize>, t_s: f64, joints: &Joints) -> Result<(), ValidationError> {
     for (joint, (&angle_rad, [lo, hi])) in joints.iter().zip(JOINT_POSITION_LIMITS_RAD).enumerate() {
         if !(lo..=hi).contains(&angle_rad) {
             return Err(ValidationError::OutsideJointLimits {
@@ -333,12 +382,15 @@ fn check_pose(step: Option<usize>, t_s: f64, joints: &Joints) -> Result<(), Vali
             });
         }
     }
-    let tip = tip_position(joints);
-    if !SAFETY_BOX.contains(&tip) {
+    Ok(())
+}
+
+fn check_tip(step: Option<usize>, t_s: f64, tip_m: &Vector3<f64>) -> Result<(), ValidationError> {
+    if !SAFETY_BOX.contains(&(*tip_m).into()) {
         return Err(ValidationError::OutsideSafetyBox {
             step,
             t_s,
-            tip_m: tip.coords.into(),
+            tip_m: (*tip_m).into(),
         });
     }
     Ok(())
@@ -377,6 +429,8 @@ fn check_joint_move(
     let deltas: Joints = std::array::from_fn(|i| to[i] - from[i]);
     let lead_rad = deltas.iter().fold(0.0_f64, |m, d| m.max(d.abs()));
     let profile = Trapezoid::new(lead_rad, speed_rad_s, accel_rad_s2);
+    // The target inside the limits bounds the travel, hence the number of samples below.
+    check_limits(Some(idx), profile.duration_s(), to)?;
     check_duration(idx, profile.duration_s())?;
     // Every joint moves in proportion to the leading one, so its peak speed is its share of the peak.
     let peak_t_s = profile.duration_s() / 2.0;
@@ -467,15 +521,24 @@ fn check_straight_move(
             t_s,
             tip_m: point.into(),
         };
-        let joints = solve_on_branch_unlimited(&pose, branch, &previous).ok_or_else(broken)?;
-        check_pose(Some(idx), t_s, &joints)?;
+        let joints = solve_on_branch_unchecked(&pose, branch, &previous).ok_or_else(broken)?;
+        check_limits(Some(idx), t_s, &joints)?;
+        // The joints must put the tip on the line, tool orientation unchanged.
+        let frames = dh_frames(&joints);
+        let reached = frames[6] * Translation3::new(0.0, 0.0, TIP_OFFSET_M);
+        let off_line_m = (reached.translation.vector - point).norm();
+        let turned = (reached.rotation.matrix() - start.rotation.matrix()).norm();
+        if !(off_line_m < 1e-9 && turned < 1e-9) {
+            return Err(broken());
+        }
+        check_tip(Some(idx), t_s, &reached.translation.vector)?;
         // The executor interpolates linearly between samples: these are the speeds it commands.
         let between: Joints = std::array::from_fn(|i| (joints[i] - previous[i]) / sample_dt_s);
         check_speeds(idx, t_s, &between)?;
         // And the instantaneous joint speeds the tip's speed needs, through the Jacobian.
         let tip_velocity = direction * profile.speed_at(t_s);
         let twist = Vector6::new(tip_velocity.x, tip_velocity.y, tip_velocity.z, 0.0, 0.0, 0.0);
-        let joint_speeds = tip_jacobian(&joints).lu().solve(&twist).ok_or_else(broken)?;
+        let joint_speeds = jacobian_of_frames(&frames).lu().solve(&twist).ok_or_else(broken)?;
         check_speeds(idx, t_s, &std::array::from_fn(|i| joint_speeds[i]))?;
         samples.push(joints);
     }

@@ -62,6 +62,37 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 16, ..ProptestConfig::default() })]
+    #[test]
+    fn a_nan_anywhere_in_a_generated_plan_is_refused(
+        requests in crate::scenes::requests(),
+        pick in any::<prop::sample::Index>(),
+        field in 0..3_usize,
+    ) {
+        let mut plan = plan_pick_places(&HOME_JOINTS, &requests, &MotionSettings::default()).expect("finite");
+        let moves: Vec<usize> = (0..plan.steps.len()).filter(|&k| !matches!(plan.steps[k].kind, StepKind::Suction { .. })).collect();
+        let step = moves[pick.index(moves.len())];
+        let expected = match &mut plan.steps[step].kind {
+            StepKind::Joint { to, speed_rad_s, accel_rad_s2 } => {
+                [(&mut to[field * 2], "to"), (speed_rad_s, "speed_rad_s"), (accel_rad_s2, "accel_rad_s2")]
+                    .into_iter()
+                    .nth(field)
+                    .map(|(value, name)| { *value = f64::NAN; name })
+            }
+            StepKind::Straight { to_tip_m, speed_m_s, accel_m_s2, .. } => {
+                [(&mut to_tip_m[field], "to_tip_m"), (speed_m_s, "speed_m_s"), (accel_m_s2, "accel_m_s2")]
+                    .into_iter()
+                    .nth(field)
+                    .map(|(value, name)| { *value = f64::NAN; name })
+            }
+            StepKind::Suction { .. } => None,
+        };
+        let name = expected.expect("a move step");
+        prop_assert_eq!(validate(&plan).unwrap_err(), ValidationError::NotFinite { step: Some(step), field: name });
+    }
+}
+
 fn joint_step(to: Joints, speed_rad_s: f64) -> Step {
     Step {
         action_idx: Some(0),
@@ -314,6 +345,26 @@ fn resuming_after_a_guarded_stop_lifts_from_where_the_arm_stopped() {
         assert!((a - b).abs() < 1e-9);
     }
     assert_eq!(resumed.steps().len(), validated.steps().len() - descend - 1);
+    // Reusing the checked steps after the next joint move gives exactly what validating afresh gives.
+    let afresh = validate(&MotionPlan {
+        start_joints: stopped,
+        steps: plan.steps[descend + 1..].to_vec(),
+        actions: plan.actions.clone(),
+    })
+    .expect("valid");
+    assert_eq!(
+        serde_json::to_value(&resumed).expect("json"),
+        serde_json::to_value(&afresh).expect("json")
+    );
+    for step_idx in 0..resumed.steps().len() {
+        for t_s in [0.0, 0.1, 0.5, 1.0, 10.0] {
+            assert_eq!(resumed.joints_at(step_idx, t_s), afresh.joints_at(step_idx, t_s));
+        }
+    }
+    // After a failed grasp the executor skips to the next action's first step.
+    let next = validated.next_action_step(descend);
+    assert_eq!(validated.steps()[next].phase(), Phase::Home);
+    assert!(validated.resume_from(next, &stopped).is_ok());
     // A stop outside the box cannot be resumed from.
     let mut outside = stopped;
     outside[0] += PI; // the tip swung behind the base
@@ -340,4 +391,38 @@ fn the_plan_serialises_as_a_view() {
     assert_eq!(steps[2]["kind"]["stops_on_contact"], true);
     assert_eq!(json["actions"][0]["outcome"]["outcome"], "planned");
     assert!(json["duration_s"].as_f64().expect("a number") > 0.0);
+}
+
+#[test]
+fn steps_and_plans_that_take_too_long_are_refused() {
+    // Wrist 3 turning slowly back and forth: the tip stays put; each turn takes 50.07 s.
+    let mut turned = HOME_JOINTS;
+    turned[5] = 5.0;
+    let slow = |to| Step {
+        action_idx: Some(0),
+        phase: Phase::AbovePick,
+        kind: StepKind::Joint {
+            to,
+            speed_rad_s: 0.1,
+            accel_rad_s2: 1.4,
+        },
+    };
+    let turns = |n: usize| {
+        (0..n)
+            .map(|k| slow(if k % 2 == 0 { turned } else { HOME_JOINTS }))
+            .collect::<Vec<_>>()
+    };
+    assert!(validate(&plan_of(HOME_JOINTS, turns(35))).is_ok());
+    let err = validate(&plan_of(HOME_JOINTS, turns(36))).unwrap_err();
+    assert_eq!(
+        err,
+        ValidationError::PlanTooLong {
+            step: 35,
+            cap_s: srem_robot::MAX_PLAN_DURATION_S
+        }
+    );
+    let mut far = HOME_JOINTS;
+    far[5] = 6.2; // 62 s at 0.1 rad/s
+    let err = validate(&plan_of(HOME_JOINTS, vec![slow(far)])).unwrap_err();
+    assert!(matches!(err, ValidationError::TooLong { step: 0, .. }), "{err}");
 }

@@ -1,0 +1,339 @@
+//! Grounding: a program's noun phrases matched against a scene's objects, giving a `Goal`.
+//!
+//! Matching is symbolic: colour, category (singular or plural) and id. A singular phrase must
+//! match exactly one object; a plural or "all" phrase takes every match, at least one; a counted
+//! phrase ("the two cylinders") exactly its count. A list ("the red cube and the blue cube") names
+//! the objects of its parts. A size word picks the largest or smallest footprint among the matches,
+//! and a phrase's relations ("the cube left of the bowl") keep the matches for which the concept
+//! holds on the scene, as a [`RelationJudge`] (the library's own energies) says: grounding knows no
+//! concept's meaning.
+
+use crate::error::{Error, Result};
+use crate::goal::{Goal, Term};
+use crate::program::{NounPhrase, PhraseRelation, Predicate, Program, Quantifier, SizeWord};
+use crate::scene::{Object, Scene};
+
+/// Nouns that name any object ("the objects", "all things").
+const ANY_NOUNS: &[&str] = &["object", "thing", "item"];
+
+/// Says whether a relation concept holds between two objects of a scene (for referring
+/// expressions such as "the cube left of the bowl").
+pub trait RelationJudge {
+    /// Whether `concept` holds for object `subject` with respect to object `reference` (indices
+    /// into `scene.objects`) where they stand now.
+    fn holds(&self, concept: &str, scene: &Scene, subject: usize, reference: usize) -> Result<bool>;
+}
+
+/// A judge for grounding without a concept library: it refuses every relation.
+struct NoJudge;
+
+impl RelationJudge for NoJudge {
+    fn holds(&self, concept: &str, _: &Scene, _: usize, _: usize) -> Result<bool> {
+        Err(Error::invalid(format!(
+            "judging {concept:?} on the scene needs the concept library"
+        )))
+    }
+}
+
+/// Grounds every predicate of `program` in `scene`; a phrase narrowed by a relation ("the cube left
+/// of the bowl") is refused, as that needs [`ground_with`] and a judge.
+pub fn ground(program: &Program, scene: &Scene) -> Result<Goal> {
+    ground_with(program, scene, &NoJudge)
+}
+
+/// Grounds every predicate of `program` in `scene`, judging the phrases' relations with `judge`.
+pub fn ground_with(program: &Program, scene: &Scene, judge: &dyn RelationJudge) -> Result<Goal> {
+    let mut terms = Vec::with_capacity(program.predicates.len());
+    for predicate in &program.predicates {
+        terms.push(match predicate {
+            Predicate::Relation {
+                concept,
+                subject,
+                reference,
+                ..
+            } => {
+                let subjects = ground_phrase_with(subject, scene, judge)?;
+                let references = ground_phrase_with(reference, scene, judge)?;
+                if let Some(&shared) = subjects.iter().find(|s| references.contains(s)) {
+                    return Err(Error::Grounding {
+                        span: subject.span.cover(reference.span),
+                        message: format!(
+                            "{:?} and {:?} both pick out {:?}: an object cannot be placed relative to itself",
+                            subject.text, reference.text, scene.objects[shared].id
+                        ),
+                        candidates: vec![scene.objects[shared].id.clone()],
+                    });
+                }
+                Term::Relation {
+                    concept: concept.clone(),
+                    subjects,
+                    references,
+                }
+            }
+            Predicate::Shape { concept, members, .. } => Term::Shape {
+                concept: concept.clone(),
+                members: ground_phrase_with(members, scene, judge)?,
+            },
+        });
+    }
+    Ok(Goal::new(terms))
+}
+
+/// The indices of the objects a phrase picks out, ascending; a phrase narrowed by a relation is
+/// refused (see [`ground_phrase_with`]).
+pub fn ground_phrase(phrase: &NounPhrase, scene: &Scene) -> Result<Vec<usize>> {
+    ground_phrase_with(phrase, scene, &NoJudge)
+}
+
+/// The indices of the objects a phrase picks out, ascending, judging its relations with `judge`.
+pub fn ground_phrase_with(phrase: &NounPhrase, scene: &Scene, judge: &dyn RelationJudge) -> Result<Vec<usize>> {
+    let describe = |ids: &[usize]| {
+        ids.iter()
+            .map(|&i| describe_object(&scene.objects[i]))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let ids = |idx: &[usize]| idx.iter().map(|&i| scene.objects[i].id.clone()).collect::<Vec<_>>();
+    if !phrase.parts.is_empty() {
+        let mut all = Vec::new();
+        for part in &phrase.parts {
+            for i in ground_phrase_with(part, scene, judge)? {
+                if all.contains(&i) {
+                    return Err(Error::Grounding {
+                        span: phrase.span,
+                        message: format!("{:?} names {} twice; say each object once", phrase.text, describe(&[i])),
+                        candidates: ids(&[i]),
+                    });
+                }
+                all.push(i);
+            }
+        }
+        all.sort_unstable();
+        return check_count(phrase, all, scene);
+    }
+    let category_matches: Vec<usize> = scene
+        .objects
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| phrase_matches(phrase, o))
+        .map(|(i, _)| i)
+        .collect();
+    if category_matches.is_empty() {
+        let near = near_misses(phrase, scene);
+        let hint = if near.is_empty() {
+            format!("the scene has {}", summarize(scene))
+        } else {
+            format!("did you mean {}?", describe(&near))
+        };
+        return Err(Error::Grounding {
+            span: phrase.span,
+            message: format!("{:?} matches no object in the scene; {hint}", phrase.text),
+            candidates: ids(&near),
+        });
+    }
+    let mut matches = category_matches.clone();
+    for relation in &phrase.relations {
+        matches = narrow(phrase, relation, &matches, &category_matches, scene, judge)?;
+        if matches.is_empty() {
+            return Err(Error::Grounding {
+                span: phrase.span,
+                message: format!(
+                    "{:?} matches no object in the scene: of {}, none is {:?} {}",
+                    phrase.text,
+                    describe(&category_matches),
+                    relation.concept,
+                    relation
+                        .reference
+                        .as_ref()
+                        .map_or_else(|| "the others".to_string(), |r| format!("{:?}", r.text))
+                ),
+                candidates: ids(&category_matches),
+            });
+        }
+    }
+    if let Some(size) = phrase.size {
+        let area = |i: usize| {
+            let s = scene.objects[i].size;
+            s[0] * s[1]
+        };
+        let mut by_area = matches.clone();
+        by_area.sort_by(|&a, &b| area(a).total_cmp(&area(b)));
+        if size == SizeWord::Largest {
+            by_area.reverse();
+        }
+        let mut tied: Vec<usize> = by_area
+            .iter()
+            .copied()
+            .filter(|&i| (area(i) - area(by_area[0])).abs() < 1e-9)
+            .collect();
+        tied.sort_unstable();
+        if tied.len() > 1 && phrase.quantifier == Quantifier::One {
+            return Err(Error::Grounding {
+                span: phrase.span,
+                message: format!("{:?}: {} are the same size; say which", phrase.text, describe(&tied)),
+                candidates: ids(&tied),
+            });
+        }
+        // A singular phrase takes the extreme one; a plural or counted one the extreme `count`.
+        let keep = match (phrase.quantifier, phrase.count) {
+            (Quantifier::One, _) => 1,
+            (Quantifier::All, Some(n)) => n.min(by_area.len()),
+            (Quantifier::All, None) => tied.len(),
+        };
+        matches = by_area[..keep].to_vec();
+        matches.sort_unstable();
+    }
+    if phrase.quantifier == Quantifier::One && matches.len() > 1 {
+        let n = matches.len();
+        return Err(Error::Grounding {
+            span: phrase.span,
+            message: format!(
+                "{:?} matches {n} objects ({}); say which, or use a plural",
+                phrase.text,
+                describe(&matches)
+            ),
+            candidates: ids(&matches),
+        });
+    }
+    check_count(phrase, matches, scene)
+}
+
+/// The objects of `matches` for which `relation` holds: with respect to every object of its
+/// reference, or, with no reference (the person), to every other object of `category_matches`.
+fn narrow(
+    phrase: &NounPhrase,
+    relation: &PhraseRelation,
+    matches: &[usize],
+    category_matches: &[usize],
+    scene: &Scene,
+    judge: &dyn RelationJudge,
+) -> Result<Vec<usize>> {
+    let references = match &relation.reference {
+        Some(reference) => Some(ground_phrase_with(reference, scene, judge)?),
+        None => None,
+    };
+    let mut kept = Vec::new();
+    for &candidate in matches {
+        let others: Vec<usize> = references
+            .as_deref()
+            .unwrap_or(category_matches)
+            .iter()
+            .copied()
+            .filter(|&r| r != candidate)
+            .collect();
+        let mut all_hold = references.is_none() || !others.is_empty();
+        for &other in &others {
+            if !all_hold {
+                break;
+            }
+            all_hold = judge
+                .holds(&relation.concept, scene, candidate, other)
+                .map_err(|e| Error::Grounding {
+                    span: relation.span,
+                    message: format!("cannot tell which object {:?} means: {e}", phrase.text),
+                    candidates: Vec::new(),
+                })?;
+        }
+        if all_hold {
+            kept.push(candidate);
+        }
+    }
+    Ok(kept)
+}
+
+/// `matches` when their number agrees with the phrase's count, if it has one.
+fn check_count(phrase: &NounPhrase, matches: Vec<usize>, scene: &Scene) -> Result<Vec<usize>> {
+    match phrase.count {
+        Some(n) if n != matches.len() => Err(Error::Grounding {
+            span: phrase.span,
+            message: format!(
+                "{:?} says {n}, but {} match: {}",
+                phrase.text,
+                matches.len(),
+                matches
+                    .iter()
+                    .map(|&i| describe_object(&scene.objects[i]))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            candidates: matches.iter().map(|&i| scene.objects[i].id.clone()).collect(),
+        }),
+        _ => Ok(matches),
+    }
+}
+
+fn phrase_matches(phrase: &NounPhrase, object: &Object) -> bool {
+    let color_ok = phrase.color.as_deref().is_none_or(|c| same_color(c, &object.color));
+    let category_ok = phrase.category.as_deref().is_none_or(|c| {
+        let noun = singular(c);
+        noun == singular(&object.category.to_lowercase())
+            || noun == object.id.to_lowercase()
+            || ANY_NOUNS.contains(&noun.as_str())
+    });
+    color_ok && category_ok
+}
+
+/// Whether the phrase's modifiers name the object's colour: all of them ("light blue"), or their
+/// last words, so that other modifiers before the colour ("big red", "small dark-green") still match.
+fn same_color(phrase_color: &str, object_color: &str) -> bool {
+    let fold = |c: &str| c.to_lowercase().replace("grey", "gray");
+    let (phrase, object) = (fold(phrase_color), fold(object_color));
+    phrase == object || phrase.ends_with(&format!(" {object}"))
+}
+
+/// English singular of a lowercase noun, by the regular rules ("boxes" → "box", "berries" → "berry").
+pub fn singular(noun: &str) -> String {
+    let noun = noun.trim();
+    if let Some(stem) = noun.strip_suffix("ies").filter(|s| s.len() > 1) {
+        return format!("{stem}y");
+    }
+    for ending in ["ches", "shes", "sses", "xes", "zes"] {
+        if noun.ends_with(ending) {
+            return noun[..noun.len() - 2].to_string();
+        }
+    }
+    if noun.ends_with('s') && !noun.ends_with("ss") && noun.len() > 2 {
+        return noun[..noun.len() - 1].to_string();
+    }
+    noun.to_string()
+}
+
+/// Objects that match the phrase's category or its colour, but not both.
+fn near_misses(phrase: &NounPhrase, scene: &Scene) -> Vec<usize> {
+    let relaxed = |p: NounPhrase| -> Vec<usize> {
+        scene
+            .objects
+            .iter()
+            .enumerate()
+            .filter(|(_, o)| phrase_matches(&p, o))
+            .map(|(i, _)| i)
+            .collect()
+    };
+    let mut near = Vec::new();
+    if phrase.category.is_some() {
+        near.extend(relaxed(NounPhrase {
+            color: None,
+            ..phrase.clone()
+        }));
+    }
+    if phrase.color.is_some() {
+        near.extend(relaxed(NounPhrase {
+            category: None,
+            ..phrase.clone()
+        }));
+    }
+    near.sort_unstable();
+    near.dedup();
+    near
+}
+
+fn describe_object(object: &Object) -> String {
+    format!("{} {} ({})", object.color, object.category, object.id)
+}
+
+fn summarize(scene: &Scene) -> String {
+    if scene.objects.is_empty() {
+        return "no objects".into();
+    }
+    scene.objects.iter().map(describe_object).collect::<Vec<_>>().join(", ")
+}
