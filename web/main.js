@@ -127,13 +127,22 @@ function markDirty() {
 
 // ---------------------------------------------------------------- drawing the table
 
+/** The table's view transform, fitted to the table's size when there is none (at the start, and
+ *  after a resize or Fit view). */
+function tableView() {
+  if (!state.view) {
+    const svg = $('table');
+    state.view = fitView(scene().workspace, svg.clientWidth || 800, svg.clientHeight || 500);
+  }
+  return state.view;
+}
+
 function render() {
   const svg = $('table');
   const width = svg.clientWidth || 800;
   const height = svg.clientHeight || 500;
   const current = scene();
-  if (!state.view) state.view = fitView(current.workspace, width, height);
-  const view = state.view;
+  const view = tableView();
   svg.replaceChildren();
   const ws = workspaceRect(view, current.workspace);
   svgEl('rect', { x: ws.left, y: ws.top, width: ws.width, height: ws.height, fill: '#20252e', stroke: '#5b6474', 'stroke-width': 1.5 }, svg);
@@ -242,8 +251,8 @@ function moveTable(centers) {
     return;
   }
   current.objects.forEach((o, i) => {
-    const from = toScreen(state.view, drawnAt[i]);
-    const to = toScreen(state.view, centers[i]);
+    const from = toScreen(tableView(), drawnAt[i]);
+    const to = toScreen(tableView(), centers[i]);
     groups.get(o.id)?.setAttribute('transform', `translate(${to[0] - from[0]} ${to[1] - from[1]})`);
   });
   state.dirty = false;
@@ -351,17 +360,17 @@ function onPointerDown(event) {
   const current = scene();
   const selected = current.objects.find((o) => o.id === state.selected);
   $('table').setPointerCapture(event.pointerId);
-  if (selected && !state.plan && onHandle(state.view, selected, pixel)) {
+  if (selected && !state.plan && onHandle(tableView(), selected, pixel)) {
     state.drag = { kind: 'resize', id: selected.id, base: current, scene: current, moved: false };
     return;
   }
   const centers = displayCenters();
-  const hit = hitTest(state.view, current.objects, pixel, centers);
+  const hit = hitTest(tableView(), current.objects, pixel, centers);
   if (hit) {
     teach.pick(hit);
     if (state.plan) discardPlan();
     const object = current.objects.find((o) => o.id === hit);
-    const world = toWorld(state.view, pixel);
+    const world = toWorld(tableView(), pixel);
     const grab = [world[0] - object.position[0], world[1] - object.position[1]];
     state.drag = { kind: 'move', id: hit, base: current, scene: current, grab, moved: false };
     select(hit);
@@ -376,16 +385,16 @@ function onPointerMove(event) {
   if (!drag) return;
   const pixel = pixelOf(event);
   if (drag.kind === 'pan') {
-    state.view = panBy(state.view, pixel[0] - drag.last[0], pixel[1] - drag.last[1]);
+    state.view = panBy(tableView(), pixel[0] - drag.last[0], pixel[1] - drag.last[1]);
     drag.last = pixel;
   } else if (drag.kind === 'move') {
-    const world = toWorld(state.view, pixel);
+    const world = toWorld(tableView(), pixel);
     drag.scene = edit.moveObject(drag.base, drag.id, [world[0] - drag.grab[0], world[1] - drag.grab[1]]);
     drag.moved = true;
     requestLandscape();
   } else if (drag.kind === 'resize') {
     const object = drag.base.objects.find((o) => o.id === drag.id);
-    const world = toWorld(state.view, pixel);
+    const world = toWorld(tableView(), pixel);
     const size = [2 * Math.abs(world[0] - object.position[0]), 2 * Math.abs(world[1] - object.position[1])];
     drag.scene = edit.resizeObject(drag.base, drag.id, size);
     drag.moved = true;
@@ -403,7 +412,7 @@ function onPointerUp() {
 
 function onWheel(event) {
   event.preventDefault();
-  state.view = zoomAt(state.view, pixelOf(event), Math.exp(-event.deltaY * 0.0015));
+  state.view = zoomAt(tableView(), pixelOf(event), Math.exp(-event.deltaY * 0.0015));
   markDirty();
 }
 

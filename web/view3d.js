@@ -13,7 +13,7 @@ const ARM_COLOR = 0xc9ced6;
 const JOINT_COLOR = 0x3c8dbc;
 const CUP_OFF = 0x555a63;
 const CUP_ON = 0x3ddc84;
-const HOME_EYE = [1.55, 0.95, 0.85];
+const HOME_EYE = [1.3, 0.72, 0.68];
 const HOME_TARGET = [0.45, 0, 0.12];
 
 /** A unit-sized geometry for a category (fits a 1 × 1 × 1 box centred at the origin, z up). */
