@@ -119,6 +119,52 @@ async fn the_plan_is_executed_frames_and_badges_stream_and_the_terms_are_judged_
     assert_eq!(terms[0]["holds"], true, "{terms:?}");
     assert_eq!(terms[0]["held_on_plan"], true);
 
+    // The `.rrd` button records the execution with its plan.
+    #[cfg(feature = "rerun")]
+    {
+        client.send(json!({ "type": "record_execution", "id": 40 })).await;
+        let recording = client.recv_for(40, &["recording", "error"]).await;
+        assert_eq!(recording["type"], "recording", "{recording}");
+        let rrd = recording["rrd_base64"].as_str().unwrap();
+        // A Rerun file starts with "RRF2"; its first three bytes are four base64 characters.
+        assert!(
+            rrd.starts_with(&srem::files::base64(b"RRF")) && rrd.len() > 1000,
+            "{}",
+            &rrd[..16]
+        );
+    }
+
+    // What the cameras see of the scene, perceived: the three cubes, boxed on the image.
+    for camera in ["heightmap", "top"] {
+        client.send(json!({ "type": "look", "id": 41, "camera": camera })).await;
+        let seen = client.recv_for(41, &["seen", "error"]).await;
+        assert_eq!(seen["type"], "seen", "{seen}");
+        let perceived = seen["perceived"]["objects"].as_array().unwrap();
+        assert_eq!(perceived.len(), 3, "{camera}: {perceived:?}");
+        assert!(
+            perceived.iter().all(|o| o["category"] == "cube"),
+            "{camera}: {perceived:?}"
+        );
+        let (w, h) = (seen["width"].as_f64().unwrap(), seen["height"].as_f64().unwrap());
+        for corners in seen["boxes_px"].as_array().unwrap() {
+            for c in corners.as_array().unwrap() {
+                let (u, v) = (c[0].as_f64().unwrap(), c[1].as_f64().unwrap());
+                assert!(
+                    (0.0..w).contains(&u) && (0.0..h).contains(&v),
+                    "{camera}: corner {c} off the image"
+                );
+            }
+        }
+    }
+    client
+        .send(json!({ "type": "look", "id": 42, "camera": "sideways" }))
+        .await;
+    let refused = client.recv_for(42, &["error"]).await;
+    assert!(
+        refused["error"]["message"].as_str().unwrap_or("").contains("sideways"),
+        "{refused}"
+    );
+
     // The executed scene is a version-1 scene the tab can take.
     let scene = executed["execution"]["scene"].clone();
     client
