@@ -5,7 +5,7 @@ use std::net::IpAddr;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use anyhow::{Context as _, bail};
+use anyhow::bail;
 use srem_robot::{HOME_JOINTS, MotionSettings, plan_pick_places, validate};
 
 use super::config::ArmConfig;
@@ -90,8 +90,7 @@ async fn run_async(cmd: ArmCommand) -> anyhow::Result<()> {
             let scene = crate::files::read_scene(&scene)?;
             let library = crate::library_files::load_library(None)?;
             let plan = crate::plan(&scene, &instruction, library, srem_core::SamplerSettings::default())?;
-            let actions: Vec<srem_core::PickPlace> =
-                serde_json::from_value(plan.json["actions"].clone()).context("reading the plan's actions")?;
+            let actions = plan.plan.actions;
             let requests = super::pick_place_requests(&scene, &actions)?;
             let settings = MotionSettings::default();
             let motion = plan_pick_places(&HOME_JOINTS, &requests, &settings)?;

@@ -551,7 +551,7 @@ mod tests {
     fn sample() -> Telemetry {
         Telemetry {
             timestamp_s: 12.5,
-            tcp_pose_base: [0.5, 0.1, 0.3, 3.14, 0.0, 0.0],
+            tcp_pose_base: [0.5, 0.1, 0.3, std::f64::consts::PI, 0.0, 0.0],
             q_rad: [-3.1, -1.5, 1.5, -1.5, -1.5, 0.0],
             robot_mode: 7,
             safety_mode: 1,

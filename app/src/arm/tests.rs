@@ -203,8 +203,7 @@ async fn happy_path_preview_arm_run_all_leaves_the_scene_the_plan_asked_for() {
             Default::default(),
         )
         .expect("plans");
-        let actions: Vec<srem_core::PickPlace> =
-            serde_json::from_value(planned.json["actions"].clone()).expect("actions");
+        let actions = planned.plan.actions.clone();
         assert!(!actions.is_empty());
         let requests = super::pick_place_requests(&scene, &actions).expect("requests");
         let motion = plan_pick_places(&HOME_JOINTS, &requests, &MotionSettings::default()).expect("motion");
@@ -233,7 +232,7 @@ async fn happy_path_preview_arm_run_all_leaves_the_scene_the_plan_asked_for() {
         assert!(rig.fake.violations().is_empty(), "{:?}", rig.fake.violations());
         // The fake's scene satisfies the plan's terms, by the oracle.
         let after = rig.fake.scene();
-        for (term, report) in planned.goal.terms.iter().zip(&planned.sample.terms) {
+        for (term, report) in planned.goal.terms.iter().zip(&planned.plan.terms) {
             if !report.satisfied {
                 continue;
             }
@@ -245,7 +244,7 @@ async fn happy_path_preview_arm_run_all_leaves_the_scene_the_plan_asked_for() {
             {
                 for &s in subjects {
                     for &r in references {
-                        let holds = srem_core::relation_holds(
+                        let holds = srem_eval::relation_holds(
                             concept,
                             &after.objects[s].footprint(),
                             &after.objects[r].footprint(),

@@ -417,7 +417,7 @@ mod tests {
         config.limits.travel_speed_m_s = 3.0;
         config.limits.accel_m_s2 = 9.0;
         let commands = [Command::MoveL {
-            pose_base: [0.5, 0.0, 0.2, 3.14, 0.0, 0.0],
+            pose_base: [0.5, 0.0, 0.2, std::f64::consts::PI, 0.0, 0.0],
             speed_m_s: 3.0,
             accel_m_s2: 9.0,
             phase: Phase::AbovePick,

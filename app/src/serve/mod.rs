@@ -10,6 +10,7 @@
 pub mod assets;
 pub mod bench;
 pub mod execution;
+pub mod execution_types;
 pub mod guard;
 pub mod jobs;
 pub mod limits;

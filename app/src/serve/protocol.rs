@@ -45,7 +45,7 @@ pub struct ExecuteMsg {
     pub id: u64,
     /// Loop, its settings and the replay speed.
     #[serde(default)]
-    pub settings: super::execution::ExecuteSettings,
+    pub settings: super::execution_types::ExecuteSettings,
 }
 
 /// What the page sends.
@@ -320,7 +320,7 @@ pub enum ServerMsg {
         /// Where teaching writes.
         teach: TeachInfo,
         /// The simulated arm, its safety box and its camera, for the 3D view.
-        robot: Box<super::execution::RobotInfo>,
+        robot: Box<super::execution_types::RobotInfo>,
     },
     /// A request failed; the connection stays up.
     Error {
@@ -507,7 +507,7 @@ pub enum ServerMsg {
         /// Request id.
         id: u64,
         /// The settings in force.
-        settings: super::execution::ExecuteSettings,
+        settings: super::execution_types::ExecuteSettings,
         /// The planned pick-and-places, in order.
         actions: Vec<srem_core::PickPlace>,
         /// The plan's goal as a version-1 scene (every object where the plan wants it).
@@ -523,7 +523,7 @@ pub enum ServerMsg {
         #[serde(flatten)]
         frame: srem_sim::Frame,
         /// The arm's link volumes at these joints, world metres: the robot model's own FK.
-        links: Vec<super::execution::LinkCapsule>,
+        links: Vec<super::execution_types::LinkCapsule>,
     },
     /// One action has ended (its badge).
     ActionDone {
@@ -548,7 +548,7 @@ pub enum ServerMsg {
         /// docs/formats.md's `execution` object: settle, actions, final, scene, hash, time.
         execution: Box<crate::execute::ExecutionOutput>,
         /// Each term of the plan's goal judged on the executed scene.
-        terms: Vec<super::execution::ExecutedTerm>,
+        terms: Vec<super::execution_types::ExecutedTerm>,
         /// Frames sent.
         n_frames: usize,
     },
