@@ -20,6 +20,7 @@ mod record;
 mod sampler_limits;
 mod scene_files;
 mod server;
+mod server_arm;
 mod server_execute;
 mod server_limits;
 mod teach;

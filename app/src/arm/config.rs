@@ -294,6 +294,34 @@ fn in_range(field: &str, value: f64, lo: f64, hi: f64) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The config of an arm on loopback (the fake controller): its three ports, calibration points
+/// (table, base), the home joints and the audit log; the limits at UR's defaults, below the caps.
+pub fn loopback_config_text(
+    ports: [u16; 3],
+    points: &[([f64; 3], [f64; 3])],
+    home: Joints,
+    audit_log: &std::path::Path,
+) -> String {
+    let pts: String = points
+        .iter()
+        .map(|(t, b)| format!("  {{ table_m = {t:?}, base_m = {b:?} }},\n"))
+        .collect();
+    format!(
+        "audit_log = {:?}\n\
+         [robot]\nhost = \"127.0.0.1\"\ndashboard_port = {}\nrtde_port = {}\nscript_port = {}\nmodel = \"ur5e\"\nrtde_frequency_hz = 250.0\n\
+         [tool]\ntcp_length_m = 0.12\nmass_kg = 0.4\ncog_m = [0.0, 0.0, 0.05]\n\
+         [limits]\ntravel_speed_m_s = 0.25\napproach_speed_m_s = 0.1\naccel_m_s2 = 1.2\npress_m = 0.003\n\
+         [vacuum]\nbank = \"standard\"\noutput_pin = 0\nsensor_pin = 1\nsettle_s = 0.1\n\
+         [home]\njoints_rad = {:?}\n\
+         [calibration]\npoints = [\n{pts}]\n",
+        audit_log.display().to_string(),
+        ports[0],
+        ports[1],
+        ports[2],
+        home
+    )
+}
+
 fn positive_capped(field: &str, value: f64, cap: f64) -> anyhow::Result<()> {
     if !(value.is_finite() && value > 0.0 && value <= cap) {
         bail!("{field} = {value} is outside (0, {cap}] (the hard cap in code)");
@@ -307,20 +335,7 @@ pub(crate) mod tests {
 
     /// A config for tests: loopback ports, the model's home, calibration points of `base_from_table`.
     pub(crate) fn test_config_text(ports: [u16; 3], points: &[([f64; 3], [f64; 3])], home: Joints) -> String {
-        let pts: String = points
-            .iter()
-            .map(|(t, b)| format!("  {{ table_m = {t:?}, base_m = {b:?} }},\n"))
-            .collect();
-        format!(
-            "audit_log = \"/dev/null\"\n\
-             [robot]\nhost = \"127.0.0.1\"\ndashboard_port = {}\nrtde_port = {}\nscript_port = {}\nmodel = \"ur5e\"\nrtde_frequency_hz = 250.0\n\
-             [tool]\ntcp_length_m = 0.12\nmass_kg = 0.4\ncog_m = [0.0, 0.0, 0.05]\n\
-             [limits]\ntravel_speed_m_s = 0.25\napproach_speed_m_s = 0.1\naccel_m_s2 = 1.2\npress_m = 0.003\n\
-             [vacuum]\nbank = \"standard\"\noutput_pin = 0\nsensor_pin = 1\nsettle_s = 0.1\n\
-             [home]\njoints_rad = {:?}\n\
-             [calibration]\npoints = [\n{pts}]\n",
-            ports[0], ports[1], ports[2], home
-        )
+        loopback_config_text(ports, points, home, std::path::Path::new("/dev/null"))
     }
 
     fn sample() -> String {

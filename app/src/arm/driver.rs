@@ -190,6 +190,8 @@ pub struct UrDriver {
     dashboard: Dashboard,
     audit: AuditLog,
     preview: Option<Arc<Preview>>,
+    /// The client whose plan the preview is.
+    preview_client: Option<String>,
     armed: Option<Armed>,
     next_program: usize,
     fault: Option<String>,
@@ -235,6 +237,7 @@ impl UrDriver {
             dashboard,
             audit,
             preview: None,
+            preview_client: None,
             armed: None,
             next_program: 0,
             fault: None,
@@ -332,6 +335,7 @@ impl UrDriver {
             calibration_residual_m: calibration.max_residual_m,
         });
         self.preview = Some(preview.clone());
+        self.preview_client = Some(client.to_string());
         self.next_program = 0;
         self.fault = None;
         self.scene_known = true;
@@ -340,6 +344,11 @@ impl UrDriver {
         )?;
         self.publish();
         Ok(preview)
+    }
+
+    /// The client whose plan the preview in force is, if there is one.
+    pub fn preview_client(&self) -> Option<&str> {
+        self.preview_client.as_deref()
     }
 
     /// Drops the token, if any.
@@ -357,6 +366,7 @@ impl UrDriver {
     pub fn invalidate(&mut self, why: &str) {
         self.disarm(why);
         self.preview = None;
+        self.preview_client = None;
         self.publish();
     }
 

@@ -7,6 +7,7 @@
 //! except a scene name, which `scenes::path_of` keeps inside the scenes folder, and a concept name
 //! (checked by `srem_core::is_concept_name`), which names its files in the library folder.
 
+pub mod arm;
 pub mod assets;
 pub mod bench;
 pub mod execution;
@@ -67,6 +68,10 @@ pub struct ServeArgs {
     /// repeat for several. The server's own address is always allowed.
     #[arg(long, value_name = "ORIGIN")]
     pub allow_origin: Vec<String>,
+    /// Dispatch to a Universal Robots arm: its `arm.toml` (docs/real-arm.md), or `fake` for the
+    /// loopback fake controller with the default scene on its table. The page gets an Arm panel.
+    #[arg(long, value_name = "arm.toml|fake")]
+    pub arm: Option<String>,
 }
 
 /// The whole HTTP surface: `/` and the page's files, `/api/health`, and `/ws`, behind the
@@ -151,6 +156,13 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     }
     let runtime = tokio::runtime::Runtime::new().context("cannot start the async runtime")?;
     runtime.block_on(async move {
+        if let Some(spec) = &args.arm {
+            let hub = arm::ArmHub::start(spec, &config.default_scene)
+                .await
+                .with_context(|| format!("--arm {spec}"))?;
+            eprintln!("arm: {} connected (the page's Arm panel drives it)", hub.info().kind);
+            config.arm = Some(hub);
+        }
         let addr = SocketAddr::new(args.bind, args.port);
         let listener = tokio::net::TcpListener::bind(addr)
             .await

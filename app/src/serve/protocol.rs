@@ -48,6 +48,42 @@ pub struct ExecuteMsg {
     pub settings: super::execution_types::ExecuteSettings,
 }
 
+/// A request with nothing but its id (any other field is refused).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IdOnly {
+    /// Request id.
+    pub id: u64,
+}
+
+/// `arm_enable`: arm for the preview the person saw.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArmEnableMsg {
+    /// Request id.
+    pub id: u64,
+    /// The digest of the preview shown.
+    pub digest: String,
+    /// The person confirmed that the cell is clear.
+    pub cell_clear: bool,
+    /// The person confirmed "run all".
+    #[serde(default)]
+    pub run_all: bool,
+}
+
+/// `arm_run`: the next program, or all.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArmRunMsg {
+    /// Request id.
+    pub id: u64,
+    /// The token from arming.
+    pub token: String,
+    /// Every remaining program (needs a run-all token).
+    #[serde(default)]
+    pub all: bool,
+}
+
 /// What the page sends.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case")]
@@ -72,6 +108,18 @@ pub enum ClientMsg {
     /// Only `id` and `settings`: any other field is refused, so no request names a pose, a
     /// joint, a limit or an address.
     Execute(ExecuteMsg),
+    /// The arm's status and every arming check (with `--arm`).
+    ArmStatus(IdOnly),
+    /// Preview this tab's last plan on the arm: the exact programs, the tool path, the durations.
+    ArmPreview(IdOnly),
+    /// Arm for the preview with a digest, the cell confirmed clear.
+    ArmEnable(ArmEnableMsg),
+    /// Run the next program (or all) with the token.
+    ArmRun(ArmRunMsg),
+    /// Stop the arm's program (not an emergency stop; needs no token).
+    ArmStop(IdOnly),
+    /// Drop this tab's token.
+    ArmDisarm(IdOnly),
     /// A Rerun recording of this tab's last execution.
     RecordExecution {
         /// Request id.
@@ -321,6 +369,8 @@ pub enum ServerMsg {
         teach: TeachInfo,
         /// The simulated arm, its safety box and its camera, for the 3D view.
         robot: Box<super::execution_types::RobotInfo>,
+        /// The real arm (`--arm`), if the server drives one.
+        arm: Option<super::arm::ArmInfo>,
     },
     /// A request failed; the connection stays up.
     Error {
@@ -551,6 +601,43 @@ pub enum ServerMsg {
         terms: Vec<super::execution_types::ExecutedTerm>,
         /// Frames sent.
         n_frames: usize,
+    },
+    /// The arm's status and its arming checks.
+    ArmState {
+        /// Request id (0: unasked, the status changed).
+        id: u64,
+        /// Connection, modes, who is armed, the last fault, progress.
+        status: crate::arm::driver::ArmStatus,
+        /// Every arming check, read now (empty in an unasked update).
+        checks: Vec<crate::arm::driver::Check>,
+    },
+    /// The preview of this tab's last plan: nothing moved.
+    ArmPreview {
+        /// Request id.
+        id: u64,
+        /// The digest, the programs (exact script, tool path on the table, predicted duration).
+        preview: Box<crate::arm::driver::Preview>,
+    },
+    /// Armed: the token, bound to the preview and this tab, and when it expires.
+    ArmArmed {
+        /// Request id.
+        id: u64,
+        /// The token.
+        token: crate::arm::driver::ArmToken,
+    },
+    /// A run call ended.
+    ArmRan {
+        /// Request id.
+        id: u64,
+        /// The programs that ran to their end, and how many are left.
+        report: crate::arm::driver::RunReport,
+        /// The scene the fake controller's table holds now (a real arm's is unknown until seen).
+        scene: Option<Value>,
+    },
+    /// The arm's program was told to stop.
+    ArmStopped {
+        /// Request id.
+        id: u64,
     },
     /// What a camera sees of this tab's scene.
     Seen {

@@ -44,12 +44,24 @@ pub(super) async fn run(socket: WebSocket, state: AppState) {
         }
     });
     let mut library_changed = state.library_changed.subscribe();
+    let mut arm_status = state.config.arm.as_ref().map(|hub| hub.status());
     let mut session = Session::new(state, tx);
     session.welcome().await;
     let mut listening = true;
     loop {
         let message = tokio::select! {
             message = stream.next() => message,
+            // The arm's status changed (a poll, a run, another tab): the Arm panel follows (`id` 0).
+            changed = async { arm_status.as_mut()?.changed().await.ok() }, if arm_status.is_some() => {
+                match (changed, &arm_status) {
+                    (Some(()), Some(rx)) => {
+                        let status = rx.borrow().clone();
+                        session.send(ServerMsg::ArmState { id: 0, status, checks: Vec::new() }).await;
+                    }
+                    _ => arm_status = None,
+                }
+                continue;
+            }
             // The library changed (this tab or another): the concept list follows (`id` 0: unasked).
             changed = library_changed.recv(), if listening => {
                 match changed {
@@ -72,12 +84,18 @@ pub(super) async fn run(socket: WebSocket, state: AppState) {
         }
     }
     session.cancel_all();
+    session.arm_job(|hub, client| async move {
+        hub.disarm_for(&client, "the tab closed").await;
+        None
+    });
     drop(session);
     writer.await.ok();
 }
 
 struct Session {
     state: AppState,
+    /// This tab, as the arm's driver knows it (`tab-N`).
+    client: String,
     scene: Arc<Scene>,
     tx: mpsc::Sender<ServerMsg>,
     plan_generation: Arc<AtomicU64>,
@@ -121,7 +139,9 @@ fn ids(scene: &Scene, indices: &[usize]) -> Vec<String> {
 impl Session {
     fn new(state: AppState, tx: mpsc::Sender<ServerMsg>) -> Self {
         let scene = Arc::new(state.config.default_scene.clone());
+        static TABS: AtomicU64 = AtomicU64::new(0);
         Session {
+            client: format!("tab-{}", TABS.fetch_add(1, Ordering::SeqCst) + 1),
             state,
             scene,
             tx,
@@ -192,6 +212,7 @@ impl Session {
             suites,
             teach,
             robot: Box::new(execution::RobotInfo::simulated()),
+            arm: self.state.config.arm.as_ref().map(|hub| hub.info()),
         })
         .await;
     }
@@ -208,6 +229,25 @@ impl Session {
             ClientMsg::Cancel => self.cancel_jobs(),
             ClientMsg::Execute(request) => self.execute(request.id, request.settings).await,
             ClientMsg::RecordExecution { id } => self.record_execution(id).await,
+            ClientMsg::ArmStatus(m) => self.arm_request(m.id, ArmAsk::Status),
+            ClientMsg::ArmPreview(m) => self.arm_preview(m.id).await,
+            ClientMsg::ArmEnable(m) => self.arm_request(
+                m.id,
+                ArmAsk::Enable {
+                    digest: m.digest,
+                    cell_clear: m.cell_clear,
+                    run_all: m.run_all,
+                },
+            ),
+            ClientMsg::ArmRun(m) => self.arm_request(
+                m.id,
+                ArmAsk::Run {
+                    token: m.token,
+                    all: m.all,
+                },
+            ),
+            ClientMsg::ArmStop(m) => self.arm_request(m.id, ArmAsk::Stop),
+            ClientMsg::ArmDisarm(m) => self.arm_request(m.id, ArmAsk::Disarm),
             ClientMsg::Look { id, camera } => {
                 let scene = self.scene.clone();
                 let result = off_runtime(move || execution::look(id, &scene, &camera)).await;
@@ -502,6 +542,113 @@ impl Session {
         });
     }
 
+    /// Runs `work` on the arm (when the server has one) as a task of its own, so that a run in
+    /// progress never holds up this tab's other requests (Stop above all); sends what it returns.
+    fn arm_job<F>(&self, work: impl FnOnce(Arc<super::arm::ArmHub>, String) -> F)
+    where
+        F: std::future::Future<Output = Option<ServerMsg>> + Send + 'static,
+    {
+        let Some(hub) = self.state.config.arm.clone() else {
+            return;
+        };
+        let tx = self.tx.clone();
+        let job = work(hub, self.client.clone());
+        tokio::spawn(async move {
+            if let Some(message) = job.await {
+                tx.send(message).await.ok();
+            }
+        });
+    }
+
+    /// A request to the arm; `error` when the server has none.
+    fn arm_request(&self, id: u64, ask: ArmAsk) {
+        if self.state.config.arm.is_none() {
+            let tx = self.tx.clone();
+            tokio::spawn(async move {
+                let error = ErrorBody {
+                    kind: "input".into(),
+                    message: "this server drives no arm; start it with --arm arm.toml (or --arm fake)".into(),
+                    span: None,
+                    suggestions: Vec::new(),
+                };
+                tx.send(ServerMsg::Error { id: Some(id), error }).await.ok();
+            });
+            return;
+        }
+        self.arm_job(move |hub, client| async move {
+            let result = match ask {
+                ArmAsk::Status => Ok(ServerMsg::ArmState {
+                    id,
+                    checks: hub.checks(None).await,
+                    status: hub.status().borrow().clone(),
+                }),
+                ArmAsk::Enable {
+                    digest,
+                    cell_clear,
+                    run_all,
+                } => hub
+                    .enable(&client, &digest, cell_clear, run_all)
+                    .await
+                    .map(|token| ServerMsg::ArmArmed { id, token }),
+                ArmAsk::Run { token, all } => hub.run(&client, &token, all).await.and_then(|(report, scene)| {
+                    let scene = scene.map(|s| serde_json::to_value(&s)).transpose()?;
+                    Ok(ServerMsg::ArmRan { id, report, scene })
+                }),
+                ArmAsk::Stop => hub.stop().await.map(|()| ServerMsg::ArmStopped { id }),
+                ArmAsk::Disarm => {
+                    hub.disarm_for(&client, "the page disarmed").await;
+                    Ok(ServerMsg::ArmState {
+                        id,
+                        checks: Vec::new(),
+                        status: hub.status().borrow().clone(),
+                    })
+                }
+            };
+            Some(result.unwrap_or_else(|err| ServerMsg::Error {
+                id: Some(id),
+                error: error_body(&err),
+            }))
+        });
+    }
+
+    /// Previews this tab's last plan of its current scene on the arm.
+    async fn arm_preview(&self, id: u64) {
+        if self.state.config.arm.is_none() {
+            return self.arm_request(id, ArmAsk::Status);
+        }
+        let Some(planned) = get(&self.last_plan).filter(|p| Arc::ptr_eq(&p.scene, &self.scene)) else {
+            return self
+                .reply_error(
+                    Some(id),
+                    "input",
+                    "there is no plan of this scene to preview: plan an instruction first",
+                )
+                .await;
+        };
+        self.arm_job(move |hub, client| async move {
+            Some(
+                match hub.preview(&client, &planned.scene, &planned.plan.actions).await {
+                    Ok(preview) => ServerMsg::ArmPreview {
+                        id,
+                        preview: Box::new((*preview).clone()),
+                    },
+                    Err(err) => ServerMsg::Error {
+                        id: Some(id),
+                        error: error_body(&err),
+                    },
+                },
+            )
+        });
+    }
+
+    /// This tab's arm preview and token are void (its scene or plan changed).
+    fn arm_invalidate(&self, why: &'static str) {
+        self.arm_job(move |hub, client| async move {
+            hub.invalidate_for(&client, why).await;
+            None
+        });
+    }
+
     async fn record_execution(&self, id: u64) {
         let Some(done) = get(&self.last_execution) else {
             return self
@@ -603,9 +750,11 @@ impl Session {
 
     async fn replace_scene(&mut self, id: u64, scene: Scene, name: Option<String>, instruction: Option<String>) {
         self.cancel_jobs();
-        // A plan or an execution of the old scene is not one of the new scene.
+        // A plan or an execution of the old scene is not one of the new scene; nor is the arm's
+        // preview of it, nor a token armed for it.
         set(&self.last_plan, None);
         set(&self.last_execution, None);
+        self.arm_invalidate("the scene changed");
         let value = serde_json::to_value(&scene).unwrap_or(Value::Null);
         self.scene = Arc::new(scene);
         self.send(ServerMsg::Scene {
@@ -708,6 +857,7 @@ impl Session {
         }
         let terms = self.term_infos(&goal);
         let movable = ids(&self.scene, &goal.movable);
+        self.arm_invalidate("a new plan");
         self.send(ServerMsg::PlanStarted {
             id,
             terms,
@@ -885,6 +1035,22 @@ impl Generation {
     fn is_stale(&self) -> bool {
         self.counter.load(Ordering::SeqCst) != self.generation
     }
+}
+
+/// What a tab asks of the arm.
+enum ArmAsk {
+    Status,
+    Enable {
+        digest: String,
+        cell_clear: bool,
+        run_all: bool,
+    },
+    Run {
+        token: String,
+        all: bool,
+    },
+    Stop,
+    Disarm,
 }
 
 /// Whether a job waiting for a slot is told its place in the queue.

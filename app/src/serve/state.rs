@@ -23,6 +23,8 @@ pub struct ServeConfig {
     pub access: super::guard::Access,
     /// Plans, landscapes and samples running at once across every tab (the cores given).
     pub plan_slots: usize,
+    /// The real (or fake) arm every tab shares (`--arm`), if any.
+    pub arm: Option<Arc<super::arm::ArmHub>>,
 }
 
 impl ServeConfig {
@@ -37,6 +39,7 @@ impl ServeConfig {
             default_scene,
             access: super::guard::Access::default(),
             plan_slots: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            arm: None,
         })
     }
 }
