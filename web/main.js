@@ -13,6 +13,7 @@ import { heatmapPixels, descentArrows, settleLandscape } from './landscape.js';
 import { createTeachPanel } from './teach-panel.js';
 import { badgeOf, frameCenters, executedScene, executeSettings, executionSummary, SPEEDS } from './execution.js';
 import { createCameraPanel } from './camera-panel.js';
+import { createArmPanel } from './arm-panel.js';
 
 const $ = (id) => document.getElementById(id);
 const SVG_NS = 'http://www.w3.org/2000/svg';
@@ -43,6 +44,8 @@ const state = {
   view3d: null,
   view3dLoading: null,
   goalKey: '',
+  // The arm preview's tool path on the table, world metres.
+  armPath: null,
   // What the table's SVG was last drawn with: its scene, centres and object groups by id.
   drawn: null,
 };
@@ -68,6 +71,20 @@ const camera = createCameraPanel(client, {
     }
     commit(perceived);
     setStatus('the scene is now what the camera saw (Ctrl+Z undoes it): plan on it');
+  },
+  setStatus,
+});
+
+const arm = createArmPanel(client, {
+  planDone: () => Boolean(state.plan?.result) && !teach.editing(),
+  setPath: (points) => {
+    state.armPath = points;
+    state.view3d?.setPath(points);
+    markDirty();
+  },
+  acceptScene: (next) => {
+    commit(next);
+    setStatus('the arm\'s scene is now the editor\'s (Ctrl+Z undoes it)');
   },
   setStatus,
 });
@@ -209,6 +226,15 @@ function render() {
     }
   });
 
+  // The arm preview's tool path, from above.
+  if (state.armPath?.length) {
+    const d = state.armPath.map((p, k) => {
+      const [x, y] = toScreen(view, [p[0], p[1]]);
+      return `${k ? 'L' : 'M'} ${x} ${y}`;
+    }).join(' ');
+    svgEl('path', { d, fill: 'none', stroke: '#ffc914', 'stroke-width': 1.5, 'stroke-dasharray': '5 3', class: 'arm-path' }, svg);
+  }
+
   // While an execution is shown: where the plan wanted each object, dashed.
   for (const g of state.execution?.goal?.objects ?? []) {
     const i = current.objects.findIndex((o) => o.id === g.id);
@@ -289,6 +315,7 @@ function sceneChanged({ send = true } = {}) {
   if (send && !teach.editing()) client.send('set_scene', { scene: state.history.present });
   teach.sceneEdited();
   camera.sceneChanged();
+  arm.planChanged();
   if (state.selected && !scene().objects.some((o) => o.id === state.selected)) state.selected = null;
   updateButtons();
   updateObjectSelect();
@@ -559,6 +586,7 @@ function startPlan() {
   // `result` is the server's Plan once done; live frames show the leading chain until the winning
   // chain's full trajectory arrives.
   state.plan = { id, text, settings, terms: [], movable: [], startCenters: edit.centersOf(scene()), result: null, chosen: 0, nLive: 0, liveRound: null, live: null, gotFrames: false };
+  arm.planChanged();
   document.body.dataset.plan = 'running';
   setStatus('planning…');
   renderPlanPanel();
@@ -763,6 +791,7 @@ function open3d() {
         const problem = module.webglProblem();
         if (problem) throw new Error(problem);
         state.view3d = new module.View3d(panel, { robot: state.robot, onSelect: (id) => select(id) });
+        state.view3d.setPath(state.armPath);
         state.view3d.live = state.execution?.status === 'running';
         document.body.dataset.view3d = 'on';
         $('view3d-reset').disabled = false;
@@ -1352,6 +1381,7 @@ async function start() {
     }
     state.history = new History(msg.scene);
     state.robot = msg.robot;
+    arm.welcome(msg.arm ?? null);
     state.defaults = msg.settings;
     fillSettings(msg.settings);
     const suites = $('suite-list');
@@ -1418,5 +1448,5 @@ async function start() {
   requestAnimationFrame(frame);
 }
 
-window.srem = { state, teach, camera };
+window.srem = { state, teach, camera, arm };
 start();

@@ -274,6 +274,22 @@ export class View3d {
     this.dirty = true;
   }
 
+  /** The arm preview's tool path (world metres), or none. */
+  setPath(points) {
+    if (this.path) {
+      this.scene.remove(this.path);
+      this.path.geometry.dispose();
+      this.path = null;
+    }
+    if (points?.length > 1) {
+      const geometry = new THREE.BufferGeometry().setFromPoints(points.map((p) => new THREE.Vector3(...p)));
+      this.path = new THREE.Line(geometry, new THREE.LineBasicMaterial({ color: 0xffc914 }));
+      this.path.name = 'arm-path';
+      this.scene.add(this.path);
+    }
+    this.dirty = true;
+  }
+
   select(id) {
     this.selected = id;
     this.highlight();

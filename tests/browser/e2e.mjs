@@ -274,6 +274,39 @@ async function cameraStep(page) {
   await page.keyboard.press('Control+z');
 }
 
+// The Arm panel against the fake UR controller (scripts/browser-test starts `srem serve --arm
+// fake`): preview (the path on the table, nothing moves), arm once the cell is confirmed clear, one
+// step, stop.
+async function armStep(page) {
+  if (!(await page.isVisible('#arm-panel'))) {
+    check(!process.env.CI, 'the server drives no arm (start it with --arm fake); the Arm step is skipped');
+    return;
+  }
+  await planOnDefaultScene(page);
+  await page.click('#arm-checks');
+  await page.waitForFunction(() => document.querySelectorAll('#arm-check-list li').length > 0, null, { timeout: 20000 });
+  await page.click('#arm-preview');
+  await page.waitForSelector('body[data-arm="previewed"]', { timeout: 30000 });
+  const scripts = await page.textContent('#arm-script-text');
+  check(scripts.includes('movel('), 'Preview shows the exact URScript programs');
+  await page.waitForFunction(() => document.querySelectorAll('#table .arm-path').length === 1, null, { timeout: 10000 });
+  check(true, 'the tool path is drawn on the table');
+  check(await page.isDisabled('#arm-enable'), 'Arm stays off until the cell is confirmed clear');
+  await page.check('#arm-cell-clear');
+  await page.click('#arm-enable');
+  await page.waitForSelector('body[data-arm="armed"]', { timeout: 30000 });
+  check(!(await page.isDisabled('#arm-step')) && (await page.isDisabled('#arm-run-all')), 'armed: Step is on, Run all needs its own confirmation');
+  await page.click('#arm-step');
+  await page.waitForSelector('body[data-arm="ran"]', { timeout: 120000 });
+  const status = await page.textContent('#status');
+  check(status.includes('ran program 1'), `one step ran on the fake arm ("${status}")`);
+  check(!(await page.isDisabled('#arm-accept')), 'the fake\'s table can be accepted into the editor');
+  await page.click('#arm-stop');
+  await page.waitForSelector('body[data-arm="stopped"]', { timeout: 20000 });
+  check(true, 'Stop answers');
+  await page.locator('#arm-panel').screenshot({ path: join(shots, 'arm.png') });
+}
+
 // Without WebGL the 3D view says why it is off, and planning and executing still work (E key).
 async function noWebglStep(context) {
   const page = await context.newPage();
@@ -425,6 +458,7 @@ try {
   await livePlanStep(page);
   await executeStep(page);
   await cameraStep(page);
+  await armStep(page);
   await noWebglStep(context);
   check(pageErrors.length === 0, `no errors in the page${pageErrors.length ? `: ${pageErrors.join('; ')}` : ''}`);
   console.log(`browser test: passed; screenshots in ${shots}`);

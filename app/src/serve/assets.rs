@@ -89,6 +89,11 @@ pub const ASSETS: &[(&str, &str, &str)] = &[
         include_str!("../../../web/view3d.js"),
     ),
     (
+        "/arm-panel.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/arm-panel.js"),
+    ),
+    (
         "/camera-panel.js",
         "text/javascript; charset=utf-8",
         include_str!("../../../web/camera-panel.js"),

@@ -1,0 +1,153 @@
+// The Arm panel (with `srem serve --arm`): the real (or fake) UR arm's live state and arming
+// checks; Preview shows the exact programs, the tool path (on the table and in the 3D view) and the
+// durations, and moves nothing; Arm (the cell confirmed clear) gives a token bound to that preview
+// and this tab for 60 s; Step runs one program, Run all (confirmed again) the rest; Stop is always
+// there and is not an emergency stop. The page sends ids and confirmations only, never a pose.
+
+const $ = (id) => document.getElementById(id);
+
+/** A one-line account of the arm's status message. */
+export function armStatusLine(status) {
+  if (!status.connected) return 'not connected (no telemetry)';
+  const parts = [`telemetry ${status.age_ms?.toFixed(0) ?? '?'} ms old`, `robot mode ${status.robot_mode}`, `safety mode ${status.safety_mode}`];
+  if (status.tcp_table_m) parts.push(`tool at ${status.tcp_table_m.map((v) => v.toFixed(3)).join(', ')} m`);
+  parts.push(status.armed_by ? `armed by ${status.armed_by}` : 'not armed');
+  if (status.n_programs) parts.push(`program ${Math.min(status.next_program + 1, status.n_programs)} of ${status.n_programs}`);
+  if (status.fault) parts.push(`FAULT: ${status.fault}`);
+  if (!status.scene_known) parts.push('the scene is unknown until seen again');
+  return parts.join(' · ');
+}
+
+/** `planDone()` says whether the tab has a plan to preview; `setPath(points|null)` draws the tool
+ *  path; `acceptScene(scene)` puts what the fake's table holds into the editor. */
+export function createArmPanel(client, { planDone, setPath, acceptScene, setStatus }) {
+  const state = { info: null, preview: null, token: null, expiresAt: 0, scene: null, busy: false };
+
+  function mark(stage) {
+    document.body.dataset.arm = stage;
+    update();
+  }
+
+  function update() {
+    const connected = Boolean(state.info);
+    $('arm-preview').disabled = !connected || state.busy || !planDone();
+    $('arm-enable').disabled = !state.preview || state.busy || !$('arm-cell-clear').checked;
+    const live = state.token && performance.now() < state.expiresAt;
+    $('arm-step').disabled = !live || state.busy;
+    $('arm-run-all').disabled = !live || state.busy || !state.token.run_all;
+    $('arm-accept').disabled = !state.scene;
+    $('arm-token').textContent = live ? `armed: ${Math.ceil((state.expiresAt - performance.now()) / 1000)} s left` : '';
+  }
+
+  async function ask(type, fields, replies, busy = true) {
+    state.busy = busy;
+    update();
+    try {
+      return await client.request(type, fields, replies);
+    } catch (err) {
+      setStatus(`arm: ${err.message}`, true);
+      mark('error');
+      return null;
+    } finally {
+      state.busy = false;
+      update();
+    }
+  }
+
+  function showChecks(checks) {
+    const list = $('arm-check-list');
+    list.replaceChildren();
+    for (const c of checks) {
+      const li = document.createElement('li');
+      li.className = c.ok ? 'ok' : 'bad';
+      li.textContent = `${c.ok ? '✓' : '✗'} ${c.name}: ${c.detail}`;
+      list.appendChild(li);
+    }
+  }
+
+  function clearPreview() {
+    state.preview = null;
+    state.token = null;
+    $('arm-preview-info').textContent = '';
+    $('arm-script-text').textContent = '';
+    setPath(null);
+    update();
+  }
+
+  $('arm-checks').onclick = async () => {
+    const msg = await ask('arm_status', {}, ['arm_state'], false);
+    if (msg) showChecks(msg.checks);
+  };
+  $('arm-preview').onclick = async () => {
+    const msg = await ask('arm_preview', {}, ['arm_preview']);
+    if (!msg) return;
+    const p = msg.preview;
+    state.preview = p;
+    state.token = null;
+    $('arm-preview-info').textContent = `${p.programs.length} programs, ${p.total_s.toFixed(1)} s predicted, calibration residual ${(1000 * p.calibration_residual_m).toFixed(1)} mm; digest ${p.digest.slice(0, 12)}…; nothing has moved`;
+    $('arm-script-text').textContent = p.programs.map((q) => `# program ${q.index + 1}${q.object_id ? ` (${q.object_id})` : ' (home)'}, ${q.predicted_s.toFixed(1)} s\n${q.script}`).join('\n');
+    setPath(p.programs.flatMap((q) => q.path_table_m));
+    mark('previewed');
+    setStatus('arm preview ready: check the path and the programs, confirm the cell is clear, then Arm');
+  };
+  $('arm-cell-clear').addEventListener('change', update);
+  $('arm-enable').onclick = async () => {
+    if (!state.preview) return;
+    const runAll = $('arm-run-all-confirm').checked;
+    const msg = await ask('arm_enable', { digest: state.preview.digest, cell_clear: $('arm-cell-clear').checked, run_all: runAll }, ['arm_armed']);
+    if (!msg) return;
+    state.token = msg.token;
+    state.expiresAt = performance.now() + 1000 * msg.token.expires_in_s;
+    mark('armed');
+    setStatus(`armed for ${msg.token.expires_in_s.toFixed(0)} s: Step runs one program${runAll ? ', Run all the rest' : ''}`);
+  };
+  const run = async (all) => {
+    if (!state.token) return;
+    if (all && !window.confirm('Run ALL remaining programs without stopping between them?')) return;
+    mark('running');
+    const msg = await ask('arm_run', { token: state.token.token, all }, ['arm_ran']);
+    if (!msg) return;
+    state.scene = msg.scene ?? null;
+    mark('ran');
+    setStatus(`the arm ran program${msg.report.completed.length === 1 ? '' : 's'} ${msg.report.completed.map((k) => k + 1).join(', ')}; ${msg.report.remaining} left${msg.scene ? '' : '; the scene is unknown until seen again'}`);
+    if (msg.report.remaining === 0) state.token = null;
+  };
+  $('arm-step').onclick = () => run(false);
+  $('arm-run-all').onclick = () => run(true);
+  $('arm-stop').onclick = async () => {
+    // Never disabled while connected, never waits for a run to end.
+    const msg = await ask('arm_stop', {}, ['arm_stopped'], false);
+    if (msg) {
+      mark('stopped');
+      setStatus('the arm was told to stop (a program stop, not an emergency stop)');
+    }
+  };
+  $('arm-accept').onclick = () => {
+    if (state.scene) acceptScene(structuredClone(state.scene));
+  };
+  setInterval(update, 500);
+
+  client.on('arm_state', (msg) => {
+    if (!state.info) return;
+    $('arm-status').textContent = armStatusLine(msg.status);
+    if (msg.status.armed_by == null && state.token) {
+      state.token = null;
+      update();
+    }
+  });
+
+  return {
+    /** The welcome's `arm`: shows the panel when the server drives one. */
+    welcome(info) {
+      state.info = info;
+      $('arm-panel').hidden = !info;
+      if (info) $('arm-kind').textContent = info.kind === 'fake' ? 'the loopback fake UR controller' : 'a Universal Robots arm';
+      update();
+    },
+    /** The scene or the plan changed: the server voided the preview and the token. */
+    planChanged() {
+      if (state.preview) clearPreview();
+      else update();
+    },
+  };
+}
