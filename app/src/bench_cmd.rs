@@ -72,6 +72,10 @@ pub(crate) struct RunArgs {
     /// what the simulator's top-down heightmap shows, perceived).
     #[arg(long, value_name = "state|render", default_value = "state", requires = "execute", value_parser = ["state", "render"])]
     perception: String,
+    /// With `--loop closed`: the footprint IoU with its goal box at which the loop counts an
+    /// object done.
+    #[arg(long, value_name = "IOU", default_value_t = 0.5, requires = "execute")]
+    done_iou: f64,
 }
 
 /// Arguments of `srem bench generate`.
@@ -193,10 +197,21 @@ fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
     let planner = planner_by_name(&args.planner, &library, args.sampler.settings())?;
     let phrasing = Phrasing::from_name(&args.phrasing)
         .with_context(|| format!("--phrasing {:?}: expected canonical or natural", args.phrasing))?;
+    anyhow::ensure!(
+        args.done_iou > 0.0 && args.done_iou <= 1.0,
+        "--done-iou {}: expected an IoU in (0, 1]",
+        args.done_iou
+    );
     let executor = match args.execute.as_deref() {
         None => None,
         Some("sim") => Some(crate::execute::SimExecutor {
-            loop_kind: crate::plan_cmd::loop_kind(&args.loop_kind),
+            loop_kind: match crate::plan_cmd::loop_kind(&args.loop_kind) {
+                crate::execute::Loop::Closed { max_retry_rounds, .. } => crate::execute::Loop::Closed {
+                    done_iou: args.done_iou,
+                    max_retry_rounds,
+                },
+                open => open,
+            },
             perception: crate::execute::Perception::from_name(&args.perception)
                 .unwrap_or(crate::execute::Perception::State),
         }),
@@ -277,6 +292,7 @@ fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
     );
     if !executed_rows.is_empty() {
         print_executed(&executed_rows)?;
+        print_closed_loop(&executed_rows, args.done_iou)?;
     }
     if let Some(path) = &args.json {
         let executed: Vec<_> = executed_rows
@@ -352,6 +368,102 @@ fn print_executed(rows: &[(srem_eval::Row, srem_eval::ExecutedRow, f64)]) -> any
          reward is below the planned one (the paper: goal reached 93 comp-one-step, 70 comp-group; robot failures 6.0 \
          comp-group); refused: episodes the executor could not run; sim s, wall s: per episode, executing only; total \
          s: the suite and split, planning included"
+    );
+    Ok(())
+}
+
+/// The paper's failure detection (its appendix table): suite, precision, recall, accuracy.
+const PAPER_FAILURE_DETECTION: [(&str, f64, f64, f64); 2] =
+    [("comp-group", 80.5, 82.5, 85.0), ("comp-one-step", 71.4, 19.2, 77.0)];
+
+/// The closed loop's retries and its failure detector against the oracle, beside the paper's.
+fn print_closed_loop(rows: &[(srem_eval::Row, srem_eval::ExecutedRow, f64)], done_iou: f64) -> anyhow::Result<()> {
+    if rows.iter().all(|(_, e, _)| e.failure_detection.is_none()) {
+        return Ok(());
+    }
+    let figure = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |v| format!("{v:.1}"));
+    crate::outln!();
+    crate::outln!(
+        "{:<18} {:<15} {:>7} {:>7} {:>5} {:>5} {:>5} {:>5} {:>6} {:>6} {:>6}   {:>17}",
+        format!("closed loop ({done_iou})"),
+        "split",
+        "retries",
+        "rounds",
+        "TP",
+        "FP",
+        "FN",
+        "TN",
+        "prec",
+        "recall",
+        "acc",
+        "paper prec/rec/acc"
+    );
+    // Per suite and split, then per suite over its splits (retries weighted by episodes run).
+    let mut lines: Vec<(String, String, f64, f64, srem_eval::FailureDetection)> = Vec::new();
+    let mut suites: Vec<&str> = Vec::new();
+    for (row, e, _) in rows {
+        let Some(d) = e.failure_detection else { continue };
+        lines.push((
+            row.suite.clone(),
+            row.split.clone(),
+            e.retry_actions_per_episode,
+            e.rounds_per_episode,
+            d,
+        ));
+        if !suites.contains(&row.suite.as_str()) {
+            suites.push(&row.suite);
+        }
+    }
+    let n_split_lines = lines.len();
+    for suite in suites {
+        let parts: Vec<_> = lines[..n_split_lines]
+            .iter()
+            .filter(|l| l.0 == suite)
+            .cloned()
+            .collect();
+        if parts.len() < 2 {
+            continue;
+        }
+        let mut d = srem_eval::FailureDetection::default();
+        let (mut retries, mut rounds, mut n) = (0.0, 0.0, 0.0);
+        for (.., r, k, part) in &parts {
+            let w = part.n_episodes() as f64;
+            retries += r * w;
+            rounds += k * w;
+            n += w;
+            d.true_positives += part.true_positives;
+            d.false_positives += part.false_positives;
+            d.false_negatives += part.false_negatives;
+            d.true_negatives += part.true_negatives;
+        }
+        let per = |x: f64| if n > 0.0 { x / n } else { 0.0 };
+        lines.push((suite.to_string(), "all".to_string(), per(retries), per(rounds), d));
+    }
+    for (suite, split, retries, rounds, d) in &lines {
+        let paper = PAPER_FAILURE_DETECTION
+            .iter()
+            .find(|(name, ..)| name == suite)
+            .map_or_else(|| "-".to_string(), |(_, p, r, a)| format!("{p:.1}/{r:.1}/{a:.1}"));
+        crate::outln!(
+            "{:<18} {:<15} {:>7.2} {:>7.2} {:>5} {:>5} {:>5} {:>5} {:>6} {:>6} {:>6}   {:>17}",
+            suite,
+            split,
+            retries,
+            rounds,
+            d.true_positives,
+            d.false_positives,
+            d.false_negatives,
+            d.true_negatives,
+            figure(d.precision()),
+            figure(d.recall()),
+            figure(d.accuracy()),
+            paper
+        );
+    }
+    crate::outln!(
+        "retries: retry actions per episode; rounds: rounds of actions per episode; TP..TN: the loop's failure \
+         detector at its first look (after the planned actions) against the oracle then, per episode, a failure \
+         (the instruction not satisfied) being positive; prec, recall, acc in %"
     );
     Ok(())
 }

@@ -5,7 +5,7 @@
 use anyhow::Context as _;
 use serde::Serialize;
 use srem_core::{Layout, PickPlace, Scene};
-use srem_sim::{Execution, Frame, Hooks, PLACE_TOLERANCE_DEG, PLACE_TOLERANCE_M, SimConfig, Simulator};
+use srem_sim::{Execution, Frame, Hooks, ObjectState, PLACE_TOLERANCE_DEG, PLACE_TOLERANCE_M, SimConfig, Simulator};
 
 /// The `execution` object of `srem plan --execute sim --json`.
 #[derive(Debug, Clone, Serialize)]
@@ -19,6 +19,9 @@ pub struct ExecutionOutput {
     pub perception: &'static str,
     /// Rounds of plan-and-execute (1 for an open loop).
     pub rounds: u32,
+    /// The closed loop's looks, one after each round it checked (none for an open loop).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub checks: Vec<Check>,
     /// Settle, actions, final, scene, state hash, simulated time and steps.
     #[serde(flatten)]
     pub execution: Execution,
@@ -126,14 +129,21 @@ pub fn execute_sim(
     };
     let mut reports = sim.execute(&motion, request.actions, &mut hooks)?;
     let mut rounds = 1;
+    let mut checks = Vec::new();
     if let Loop::Closed {
         done_iou,
         max_retry_rounds,
     } = request.loop_kind
     {
+        let mut tracker = Tracker::new(request.seen, request.goal);
+        tracker.moved(request.actions);
         for round in 2..=1 + max_retry_rounds {
-            let seen = look(&sim, request.truth, request.perception)?;
-            let retries = misses(&seen, request.goal, done_iou);
+            let seen = tracker.look(&sim, request.perception)?;
+            let (check, retries) = tracker.check(&seen, done_iou, round - 1);
+            checks.push(Check {
+                objects: sim.object_states(),
+                ..check
+            });
             if retries.is_empty() {
                 break;
             }
@@ -148,6 +158,7 @@ pub fn execute_sim(
                 r.round = round;
                 reports.push(r);
             }
+            tracker.moved(&retries);
             rounds = round;
         }
     }
@@ -156,72 +167,152 @@ pub fn execute_sim(
         loop_kind: request.loop_kind.name(),
         perception: request.perception.name(),
         rounds,
+        checks,
         execution: sim.finish(reports),
     })
 }
 
-/// The scene as the arm's perception has it now, by true id: the physics' poses, or the top
-/// camera's view with each perceived object named after the true object it shows (matched by
-/// colour, category and the nearest place).
-fn look(sim: &Simulator, truth: &Scene, perception: Perception) -> anyhow::Result<Scene> {
-    match perception {
-        Perception::State => Ok(sim.scene_now()),
-        Perception::Render => {
-            let seen = perceive_top(sim, &truth.workspace)?;
-            // Each true object takes the nearest unclaimed perceived object that looks like it.
-            let mut claimed = vec![false; seen.objects.len()];
-            let mut objects = Vec::new();
-            for o in &truth.objects {
-                let best = seen
-                    .objects
-                    .iter()
-                    .enumerate()
-                    .filter(|(k, p)| !claimed[*k] && p.color == o.color && p.category == o.category)
-                    .min_by(|(_, a), (_, b)| {
-                        let d = |p: &srem_core::Object| {
-                            (p.position[0] - o.position[0]).hypot(p.position[1] - o.position[1])
-                        };
-                        d(a).total_cmp(&d(b))
-                    });
-                if let Some((k, p)) = best {
-                    claimed[k] = true;
-                    objects.push(srem_core::Object {
-                        id: o.id.clone(),
-                        ..p.clone()
-                    });
-                }
-            }
-            Ok(Scene {
-                version: truth.version,
-                workspace: truth.workspace,
-                objects,
-            })
-        }
+/// One look of the closed loop, after a round of actions: the objects it judged off their goal
+/// (its failure detector says the round failed when any is), and the objects' true states then,
+/// which only the benchmark's oracle reads.
+#[derive(Debug, Clone, Serialize)]
+pub struct Check {
+    /// The round whose actions had run.
+    pub after_round: u32,
+    /// True ids of the objects seen off their goal (footprint IoU with the goal box below the
+    /// loop's threshold), in the goal's order; the next round picks and places them.
+    pub missed: Vec<String>,
+    /// True ids of the objects the look did not find (fallen, hidden, or not recognised).
+    pub not_seen: Vec<String>,
+    /// Every object's true state when it looked (the physics'), for scoring the check.
+    pub objects: Vec<ObjectState>,
+}
+
+impl Check {
+    /// Whether the loop judged the round failed: an object missed its goal or was not found.
+    pub fn failure_detected(&self) -> bool {
+        !self.missed.is_empty() || !self.not_seen.is_empty()
     }
 }
 
-/// Pick-and-places that bring every seen object whose footprint misses its goal footprint
-/// (IoU below `done_iou`) back to its goal.
-fn misses(seen: &Scene, goal: &Scene, done_iou: f64) -> Vec<PickPlace> {
-    seen.objects
-        .iter()
-        .filter_map(|o| {
-            let g = goal.objects.iter().find(|g| g.id == o.id)?;
-            let at_goal = srem_core::Object {
-                position: g.position,
-                yaw: g.yaw,
-                ..o.clone()
+/// What the closed loop knows of the objects it looks after, without the truth: how each looked
+/// at the first look (by true id), where its goal is, and where it should be now (where it was
+/// last seen, or where the arm last put it).
+struct Tracker<'a> {
+    goal: &'a Scene,
+    /// Per object of the first look that has a goal: its first-seen appearance and box.
+    first: Vec<&'a srem_core::Object>,
+    /// Where each object of `first` should be now, world metres.
+    expected_xy: Vec<[f64; 2]>,
+}
+
+impl<'a> Tracker<'a> {
+    fn new(seen: &'a Scene, goal: &'a Scene) -> Tracker<'a> {
+        let first: Vec<_> = seen.objects.iter().filter(|o| goal.index_of(&o.id).is_some()).collect();
+        let expected_xy = first.iter().map(|o| o.center_xy()).collect();
+        Tracker {
+            goal,
+            first,
+            expected_xy,
+        }
+    }
+
+    /// The arm put the objects of `actions` at their places.
+    fn moved(&mut self, actions: &[PickPlace]) {
+        for a in actions {
+            if let Some(k) = self.first.iter().position(|o| o.id == a.pick) {
+                self.expected_xy[k] = [a.place.position[0], a.place.position[1]];
+            }
+        }
+    }
+
+    /// The scene as the arm's perception has it now, by true id: the physics' poses, or the top
+    /// camera's view with each perceived object named after the tracked object it shows: among
+    /// the perceived objects of the colour and category that object was first seen with, pairs are
+    /// matched nearest first to where each should be (so look-alikes keep their identities).
+    fn look(&mut self, sim: &Simulator, perception: Perception) -> anyhow::Result<Scene> {
+        let seen = match perception {
+            Perception::State => sim.scene_now(),
+            Perception::Render => {
+                let view = perceive_top(sim, &self.goal.workspace)?;
+                let mut pairs = Vec::new();
+                for (k, o) in self.first.iter().enumerate() {
+                    for (j, p) in view.objects.iter().enumerate() {
+                        if p.color == o.color && p.category == o.category {
+                            let [x, y] = self.expected_xy[k];
+                            pairs.push(((p.position[0] - x).hypot(p.position[1] - y), k, j));
+                        }
+                    }
+                }
+                pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+                let mut tracked = vec![None; self.first.len()];
+                let mut claimed = vec![false; view.objects.len()];
+                for (_, k, j) in pairs {
+                    if tracked[k].is_none() && !claimed[j] {
+                        tracked[k] = Some(j);
+                        claimed[j] = true;
+                    }
+                }
+                let objects = self
+                    .first
+                    .iter()
+                    .zip(&tracked)
+                    .filter_map(|(o, j)| {
+                        j.map(|j| srem_core::Object {
+                            id: o.id.clone(),
+                            ..view.objects[j].clone()
+                        })
+                    })
+                    .collect();
+                Scene {
+                    version: view.version,
+                    workspace: view.workspace,
+                    objects,
+                }
+            }
+        };
+        for (k, o) in self.first.iter().enumerate() {
+            if let Some(now) = seen.objects.iter().find(|s| s.id == o.id) {
+                self.expected_xy[k] = now.center_xy();
+            }
+        }
+        Ok(seen)
+    }
+
+    /// The check of what `seen` shows after round `after_round`, and the pick-and-places that bring
+    /// every object seen off its goal back to it. An object is done when its seen footprint
+    /// overlaps its goal box, the box it was first seen with moved to its goal centre (the box the
+    /// plan imagined there: plans move centres, never sizes or turns), by IoU ≥ `done_iou`.
+    fn check(&self, seen: &Scene, done_iou: f64, after_round: u32) -> (Check, Vec<PickPlace>) {
+        let mut check = Check {
+            after_round,
+            missed: Vec::new(),
+            not_seen: Vec::new(),
+            objects: Vec::new(),
+        };
+        let mut retries = Vec::new();
+        for g in &self.goal.objects {
+            let Some(first) = self.first.iter().find(|o| o.id == g.id) else {
+                continue;
             };
-            (o.footprint().iou(&at_goal.footprint()) < done_iou).then(|| PickPlace {
-                pick: o.id.clone(),
-                place: srem_core::Place {
-                    position: g.position,
-                    yaw: g.yaw,
-                },
-                temporary: false,
-            })
-        })
-        .collect()
+            let Some(now) = seen.objects.iter().find(|o| o.id == g.id) else {
+                check.not_seen.push(g.id.clone());
+                continue;
+            };
+            if now.footprint().iou(&first.footprint_at(g.center_xy())) < done_iou {
+                check.missed.push(g.id.clone());
+                retries.push(PickPlace {
+                    pick: g.id.clone(),
+                    place: srem_core::Place {
+                        position: g.position,
+                        yaw: g.yaw,
+                    },
+                    temporary: false,
+                });
+            }
+        }
+        (check, retries)
+    }
 }
 
 /// What the simulator's top-down heightmap shows of a scene, perceived.
@@ -354,20 +445,17 @@ impl srem_eval::Executor for SimExecutor {
             goal: after,
         };
         let output = execute_sim(&request, None, 1).map_err(|e| format!("{e:#}"))?;
-        Ok(executed(before, after, &output.execution))
+        Ok(executed(before, after, &output))
     }
 }
 
-/// What `execution` left, for the oracle: every object of `before` at its final pose.
-///
-/// A moved object reached its goal when it rests on the table, upright (modulo its symmetry), and
-/// within 1 cm of its planned centre; or, when it was planned inside another object (a bowl, a
-/// tray), when it ended inside that object, since a container's walls decide where it comes to rest.
-fn executed(before: &Scene, after: &Scene, execution: &Execution) -> srem_eval::Executed {
+/// Every object of `before` at its pose in `states`, and the ids of those off the table (or
+/// missing from `states`).
+fn at_rest(before: &Scene, states: &[ObjectState]) -> (Scene, Vec<String>) {
     let mut scene = before.clone();
     let mut off_table = Vec::new();
     for object in &mut scene.objects {
-        match execution.final_objects.iter().find(|s| s.id == object.id) {
+        match states.iter().find(|s| s.id == object.id) {
             Some(state) => {
                 object.position = state.position;
                 object.yaw = state.yaw;
@@ -378,6 +466,18 @@ fn executed(before: &Scene, after: &Scene, execution: &Execution) -> srem_eval::
             None => off_table.push(object.id.clone()),
         }
     }
+    (scene, off_table)
+}
+
+/// What `output` left, for the oracle: every object of `before` at its final pose, and for a
+/// closed loop the table at its first look with what the loop judged of it.
+///
+/// A moved object reached its goal when it rests on the table, upright (modulo its symmetry), and
+/// within 1 cm of its planned centre; or, when it was planned inside another object (a bowl, a
+/// tray), when it ended inside that object, since a container's walls decide where it comes to rest.
+fn executed(before: &Scene, after: &Scene, output: &ExecutionOutput) -> srem_eval::Executed {
+    let execution = &output.execution;
+    let (scene, off_table) = at_rest(before, &execution.final_objects);
     let goal_reached = before.objects.iter().enumerate().all(|(i, start)| {
         let planned = &after.objects[i];
         let moved = (0..2).any(|k| (planned.position[k] - start.position[k]).abs() > 1e-9);
@@ -406,11 +506,22 @@ fn executed(before: &Scene, after: &Scene, execution: &Execution) -> srem_eval::
             }
         }
     });
+    let first_check = output.checks.first().map(|check| {
+        let (scene, off_table) = at_rest(before, &check.objects);
+        srem_eval::LoopCheck {
+            scene,
+            off_table,
+            failure_detected: check.failure_detected(),
+        }
+    });
     srem_eval::Executed {
         scene,
         off_table,
         goal_reached,
         n_actions: execution.actions.len(),
+        n_retry_actions: execution.actions.iter().filter(|a| a.round > 1).count(),
+        n_rounds: output.rounds,
+        first_check,
         sim_s: execution.sim_s,
         n_steps: execution.n_steps,
     }

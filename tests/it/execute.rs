@@ -162,6 +162,9 @@ fn an_object_the_arm_knocked_off_the_table_fails_its_relations() {
                 scene,
                 goal_reached: false,
                 n_actions: 1,
+                n_retry_actions: 0,
+                n_rounds: 1,
+                first_check: None,
                 sim_s: 1.0,
                 n_steps: 240,
             })
@@ -270,6 +273,55 @@ fn the_closed_loop_retries_an_object_that_missed_its_goal_at_most_twice() {
         assert_eq!(a["pick"], "cube");
         assert_ne!(a["outcome"], "placed", "{a}");
     }
+    // The loop looked after rounds 1 and 2 (the third round's actions were its last), and each
+    // time judged the cube off its goal; each look keeps the true states it saw.
+    let checks = closed["checks"].as_array().unwrap();
+    let after: Vec<u64> = checks.iter().map(|c| c["after_round"].as_u64().unwrap()).collect();
+    assert_eq!(after, [1, 2]);
+    for c in checks {
+        assert_eq!(c["missed"], serde_json::json!(["cube"]), "{c}");
+        assert_eq!(c["objects"].as_array().unwrap().len(), 2);
+    }
+    assert!(open.get("checks").is_none(), "an open loop does not look");
+}
+
+#[test]
+fn the_closed_loop_keeps_look_alikes_apart_by_where_the_arm_put_them() {
+    // Two red cubes that look the same: the one that moves ends far from where it stood, nearer
+    // where the other stands; the loop must not take the other for it.
+    let truth = Scene::from_json(
+        r#"{ "version": 1, "workspace": { "x": [0.25, 0.75], "y": [-0.5, 0.5] }, "objects": [
+            { "id": "a", "category": "cube", "color": "red", "size": [0.04, 0.04, 0.02], "position": [0.45, -0.20, 0.01], "yaw": 0.0 },
+            { "id": "b", "category": "cube", "color": "red", "size": [0.04, 0.04, 0.02], "position": [0.45, -0.08, 0.01], "yaw": 0.0 } ] }"#,
+    )
+    .unwrap();
+    let perceived = srem::execute::perceive_rendered(&truth).unwrap();
+    let seen = perceived.with_true_ids();
+    assert_eq!(seen.objects.len(), 2, "{seen:?}");
+    let mut goal = truth.clone();
+    goal.objects[0].position = [0.55, 0.25, 0.01];
+    let actions = [srem_core::PickPlace {
+        pick: "a".into(),
+        place: srem_core::Place {
+            position: goal.objects[0].position,
+            yaw: 0.0,
+        },
+        temporary: false,
+    }];
+    let request = srem::execute::ExecuteRequest {
+        truth: &truth,
+        seen: &seen,
+        perception: srem::execute::Perception::Render,
+        actions: &actions,
+        loop_kind: srem::execute::Loop::CLOSED,
+        goal: &goal,
+    };
+    let output = srem::execute::execute_sim(&request, None, 1).unwrap();
+    assert_eq!(output.execution.actions[0].outcome, srem_sim::Outcome::Placed);
+    assert_eq!(output.rounds, 1, "{:?}", output.checks);
+    let check = &output.checks[0];
+    assert!(!check.failure_detected(), "{check:?}");
+    assert!(check.missed.is_empty() && check.not_seen.is_empty());
 }
 
 #[test]
@@ -292,4 +344,8 @@ fn benchmark_episodes_grounded_on_the_rendered_view_move_the_true_objects() {
         planned.tp >= 90.0 && executed.tp >= planned.tp - 10.0,
         "{planned:?} {executed:?}"
     );
+    // The loop's failure detector judged each episode at its first look.
+    let detection = executed.failure_detection.expect("a closed loop looks");
+    assert_eq!(detection.n_episodes(), 3, "{detection:?}");
+    assert!(executed.rounds_per_episode >= 1.0);
 }

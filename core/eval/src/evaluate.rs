@@ -11,7 +11,7 @@ use srem_core::{Library, Planner, Result, Scene, ground, parse};
 
 use crate::episode::{Split, Suite};
 use crate::generate::generate;
-use crate::metrics::{Score, is_physical, relation_fraction, reward, reward_on_table};
+use crate::metrics::{FailureDetection, Score, is_physical, relation_fraction, reward, reward_on_table};
 use crate::phrasing::{Phrasing, natural_instruction};
 
 /// How a planner scored on one suite and split.
@@ -50,10 +50,28 @@ pub struct Executed {
     pub goal_reached: bool,
     /// Pick-and-place actions carried out (temporary put-downs included).
     pub n_actions: usize,
+    /// Of those, the retries: actions of a closed loop's rounds after the first.
+    pub n_retry_actions: usize,
+    /// Rounds of actions run (1 for an open loop).
+    pub n_rounds: u32,
+    /// A closed loop's first look, after the planned actions ran (none for an open loop).
+    pub first_check: Option<LoopCheck>,
     /// Simulated time of the run, seconds.
     pub sim_s: f64,
     /// Physics steps of the run.
     pub n_steps: u64,
+}
+
+/// A closed loop's look at the table: what the oracle scores of that moment, and what the loop's
+/// own failure detector judged.
+#[derive(Debug, Clone)]
+pub struct LoopCheck {
+    /// Every object of the scene where it stood when the loop looked.
+    pub scene: Scene,
+    /// Ids of the objects off the table then.
+    pub off_table: Vec<String>,
+    /// Whether the loop judged the rearrangement failed (an object off its goal box, or not found).
+    pub failure_detected: bool,
 }
 
 /// Carries a plan out: from the scene before to the planned layout after (same objects, same
@@ -99,6 +117,13 @@ pub struct ExecutedRow {
     pub execute_failures: usize,
     /// Mean actions per executed episode.
     pub actions_per_episode: f64,
+    /// Mean retry actions (a closed loop's rounds after the first) per executed episode.
+    pub retry_actions_per_episode: f64,
+    /// Mean rounds of actions per executed episode (1 for an open loop).
+    pub rounds_per_episode: f64,
+    /// With a closed loop: its failure detector at the first look (after the planned actions)
+    /// against the oracle at that moment, per episode, a failure being the positive class.
+    pub failure_detection: Option<FailureDetection>,
     /// Mean simulated seconds per executed episode.
     pub sim_s_per_episode: f64,
     /// Mean wall seconds the executor took per episode (planning not included).
@@ -195,6 +220,9 @@ struct ExecutedTally {
     n_robot_failures: usize,
     n_failures: usize,
     n_actions: usize,
+    n_retry_actions: usize,
+    n_rounds: u64,
+    detection: Option<FailureDetection>,
     sim_s: f64,
     wall_s: f64,
     n_steps: u64,
@@ -314,6 +342,16 @@ fn evaluate_with(
                 Ok(run) => {
                     tally.n_reached += usize::from(run.goal_reached);
                     tally.n_actions += run.n_actions;
+                    tally.n_retry_actions += run.n_retry_actions;
+                    tally.n_rounds += u64::from(run.n_rounds);
+                    if let Some(check) = &run.first_check {
+                        // A failure is a rearrangement that does not satisfy the instruction.
+                        let then = reward_on_table(&episode.truth, &check.scene, &check.off_table)?;
+                        tally
+                            .detection
+                            .get_or_insert_with(FailureDetection::default)
+                            .add(check.failure_detected, then < 1.0 - 1e-9);
+                    }
                     tally.sim_s += run.sim_s;
                     tally.n_steps += run.n_steps;
                     reward_on_table(&episode.truth, &run.scene, &run.off_table)?
@@ -365,6 +403,9 @@ fn executed_row(backend: &str, tally: &ExecutedTally, n_planned: usize) -> Execu
         robot_failures: percent(tally.n_robot_failures, n_planned),
         execute_failures: tally.n_failures,
         actions_per_episode: per_run(tally.n_actions as f64),
+        retry_actions_per_episode: per_run(tally.n_retry_actions as f64),
+        rounds_per_episode: per_run(tally.n_rounds as f64),
+        failure_detection: tally.detection,
         sim_s_per_episode: per_run(tally.sim_s),
         wall_s_per_episode: per_run(tally.wall_s),
         steps_per_s: if tally.wall_s > 0.0 {

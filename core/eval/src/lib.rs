@@ -22,11 +22,12 @@ mod truth;
 pub use baseline::{InitialPlanner, SequentialPlanner};
 pub use episode::{Episode, Scoring, Split, Suite, Truth, TruthRelation, episode_seed};
 pub use evaluate::{
-    Episodes, Executed, ExecutedRow, Executor, Perceiver, Row, Seen, evaluate, evaluate_executed, evaluate_seen,
+    Episodes, Executed, ExecutedRow, Executor, LoopCheck, Perceiver, Row, Seen, evaluate, evaluate_executed,
+    evaluate_seen,
 };
 pub use example_sets::example_set;
 pub use generate::generate;
-pub use metrics::{Score, is_physical, relation_fraction, reward, reward_on_table};
+pub use metrics::{FailureDetection, Score, is_physical, relation_fraction, reward, reward_on_table};
 pub use phrasing::{Phrasing, natural_instruction};
 pub use taught::{
     NovelConcept, NovelEpisode, NovelVerdict, near_holds, novel_episode, novel_episode_holds, novel_example_set,

@@ -126,3 +126,85 @@ impl Score {
         }
     }
 }
+
+/// A failure detector against the oracle, per episode: a failure (the rearrangement does not
+/// satisfy the instruction) is the positive class, as in the paper's failure-detection table.
+///
+/// Serialized with its precision, recall and accuracy beside the counts.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[serde(into = "FailureDetectionFigures")]
+pub struct FailureDetection {
+    /// Failures it detected.
+    pub true_positives: usize,
+    /// Successes it called failures.
+    pub false_positives: usize,
+    /// Failures it missed.
+    pub false_negatives: usize,
+    /// Successes it called successes.
+    pub true_negatives: usize,
+}
+
+impl FailureDetection {
+    /// Counts one episode: whether the detector called it failed, and whether it was.
+    pub fn add(&mut self, detected: bool, failed: bool) {
+        match (detected, failed) {
+            (true, true) => self.true_positives += 1,
+            (true, false) => self.false_positives += 1,
+            (false, true) => self.false_negatives += 1,
+            (false, false) => self.true_negatives += 1,
+        }
+    }
+
+    /// Episodes counted.
+    pub fn n_episodes(&self) -> usize {
+        self.true_positives + self.false_positives + self.false_negatives + self.true_negatives
+    }
+
+    /// Share of detected failures that were failures × 100 (`None` when none was detected).
+    pub fn precision(&self) -> Option<f64> {
+        ratio(self.true_positives, self.true_positives + self.false_positives)
+    }
+
+    /// Share of failures detected × 100 (`None` when there was none).
+    pub fn recall(&self) -> Option<f64> {
+        ratio(self.true_positives, self.true_positives + self.false_negatives)
+    }
+
+    /// Share of episodes judged right × 100 (`None` for none).
+    pub fn accuracy(&self) -> Option<f64> {
+        ratio(self.true_positives + self.true_negatives, self.n_episodes())
+    }
+}
+
+/// [`FailureDetection`] as it is written out.
+#[derive(Serialize)]
+struct FailureDetectionFigures {
+    true_positives: usize,
+    false_positives: usize,
+    false_negatives: usize,
+    true_negatives: usize,
+    precision: Option<f64>,
+    recall: Option<f64>,
+    accuracy: Option<f64>,
+}
+
+impl From<FailureDetection> for FailureDetectionFigures {
+    fn from(d: FailureDetection) -> Self {
+        FailureDetectionFigures {
+            true_positives: d.true_positives,
+            false_positives: d.false_positives,
+            false_negatives: d.false_negatives,
+            true_negatives: d.true_negatives,
+            precision: d.precision(),
+            recall: d.recall(),
+            accuracy: d.accuracy(),
+        }
+    }
+}
+
+fn ratio(part: usize, whole: usize) -> Option<f64> {
+    (whole > 0).then(|| 100.0 * part as f64 / whole as f64)
+}
+
+#[cfg(test)]
+mod tests;
