@@ -152,6 +152,9 @@ pub(crate) struct BenchPerceiveArgs {
 struct ViewTally {
     n_objects: usize,
     n_found: usize,
+    /// Objects whose whole box the view sees (every corner inside the image), and of those, found.
+    n_in_view: usize,
+    n_found_in_view: usize,
     n_color: usize,
     n_category_known: usize,
     n_category: usize,
@@ -160,6 +163,43 @@ struct ViewTally {
     confusions: std::collections::BTreeMap<(String, String), usize>,
     render_s: Vec<f64>,
     perceive_s: Vec<f64>,
+    /// CPU time of the rendering thread per render (the machine may be shared), when known.
+    render_cpu_s: Vec<f64>,
+}
+
+/// This thread's CPU time so far, seconds (Linux's `/proc/thread-self/schedstat`; `None` elsewhere).
+fn thread_cpu_s() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: u64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns as f64 * 1e-9)
+}
+
+/// Whether every corner of `object`'s box (at its pose) lies inside `camera`'s image.
+fn in_view(camera: &Camera, object: &srem_core::Object) -> bool {
+    let [width, height] = camera.size_px().map(f64::from);
+    let (s, c) = object.yaw.sin_cos();
+    let half = object.size.map(|e| 0.5 * e);
+    (0..8).all(|corner| {
+        let sign = |bit: usize| if corner & bit == 0 { -1.0 } else { 1.0 };
+        let (dx, dy, dz) = (sign(1) * half[0], sign(2) * half[1], sign(4) * half[2]);
+        let p = [
+            object.position[0] + c * dx - s * dy,
+            object.position[1] + s * dx + c * dy,
+            object.position[2] + dz,
+        ];
+        camera
+            .pixel_from_world(p)
+            .is_some_and(|[u, v, _]| (0.0..=width).contains(&u) && (0.0..=height).contains(&v))
+    })
+}
+
+/// Whether `perceived` names `truth`'s category: the same noun, or a name for the same shape. The
+/// catalogue's "block" is a box with three equal sides, which is a cube by shape (perception names
+/// a box with a square footprint a cube, and an oblong one a block).
+fn category_right(truth: &srem_core::Object, perceived: &str) -> bool {
+    let [a, b, c] = truth.size;
+    let equal_sides = (a - b).abs() < 1e-3 && (a - c).abs() < 1e-3;
+    perceived == truth.category || (truth.category == "block" && equal_sides && perceived == "cube")
 }
 
 /// Categories perception can name from shape alone.
@@ -202,10 +242,14 @@ pub(crate) fn bench(args: &BenchPerceiveArgs) -> anyhow::Result<()> {
                 }
                 let noise = args.noise.then(|| RenderNoise::d415(episode.seed));
                 for (view_name, tally) in views.iter().zip(&mut tallies) {
+                    let cpu_started = thread_cpu_s();
                     let started = std::time::Instant::now();
                     let (seen, render_s) = if view_name == "heightmap" {
                         let map = sim.render_heightmap(&HeightmapGrid::srem(), noise.as_ref())?;
                         let render_s = started.elapsed().as_secs_f64();
+                        if let (Some(a), Some(b)) = (cpu_started, thread_cpu_s()) {
+                            tally.render_cpu_s.push(b - a);
+                        }
                         (
                             perceive(&GeometricDetector::default(), &View::Heightmap(&map), &truth.workspace)?,
                             render_s,
@@ -214,6 +258,9 @@ pub(crate) fn bench(args: &BenchPerceiveArgs) -> anyhow::Result<()> {
                         let camera = CameraView::from_name(view_name).context("checked above")?.camera();
                         let rendered = sim.render(&camera, noise.as_ref())?;
                         let render_s = started.elapsed().as_secs_f64();
+                        if let (Some(a), Some(b)) = (cpu_started, thread_cpu_s()) {
+                            tally.render_cpu_s.push(b - a);
+                        }
                         let view = View::Camera {
                             image: &rendered.image,
                             camera: &camera,
@@ -226,8 +273,12 @@ pub(crate) fn bench(args: &BenchPerceiveArgs) -> anyhow::Result<()> {
                     tally.render_s.push(render_s);
                     tally.perceive_s.push(started.elapsed().as_secs_f64() - render_s);
                     let mut matched = vec![false; seen.objects.len()];
+                    let camera = CameraView::from_name(view_name).map(CameraView::camera);
                     for o in &truth.objects {
                         tally.n_objects += 1;
+                        // A heightmap sees the whole workspace.
+                        let whole = camera.as_ref().is_none_or(|c| in_view(c, o));
+                        tally.n_in_view += usize::from(whole);
                         let best = seen
                             .objects
                             .iter()
@@ -240,11 +291,13 @@ pub(crate) fn bench(args: &BenchPerceiveArgs) -> anyhow::Result<()> {
                         matched[k] = true;
                         let s = &seen.objects[k];
                         tally.n_found += 1;
+                        tally.n_found_in_view += usize::from(whole);
                         tally.n_color += usize::from(s.color == o.color);
                         if NAMED_BY_SHAPE.contains(&o.category.as_str()) {
                             tally.n_category_known += 1;
-                            tally.n_category += usize::from(s.category == o.category);
-                            if s.category != o.category {
+                            let right = category_right(o, &s.category);
+                            tally.n_category += usize::from(right);
+                            if !right {
                                 *tally
                                     .confusions
                                     .entry((o.category.clone(), s.category.clone()))
@@ -265,26 +318,37 @@ pub(crate) fn bench(args: &BenchPerceiveArgs) -> anyhow::Result<()> {
         if args.noise { "D415 noise" } else { "no noise" }
     );
     crate::outln!(
-        "{:<10} {:>8} {:>8} {:>8} {:>9} {:>7} {:>10} {:>11}",
+        "{:<10} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>7} {:>10} {:>14} {:>11}",
         "view",
         "objects",
+        "found %",
+        "in view",
         "found %",
         "colour %",
         "category %",
         "extra",
         "render ms",
+        "render cpu ms",
         "perceive ms"
     );
     for (view_name, t) in views.iter().zip(&mut tallies) {
+        let cpu = if t.render_cpu_s.is_empty() {
+            "-".to_string()
+        } else {
+            format!("{:.1}", median_ms(&mut t.render_cpu_s))
+        };
         crate::outln!(
-            "{:<10} {:>8} {:>8.1} {:>8.1} {:>9.1} {:>7} {:>10.1} {:>11.1}",
+            "{:<10} {:>8} {:>8.1} {:>8} {:>8.1} {:>8.1} {:>9.1} {:>7} {:>10.1} {:>14} {:>11.1}",
             view_name,
             t.n_objects,
             pct(t.n_found, t.n_objects),
+            t.n_in_view,
+            pct(t.n_found_in_view, t.n_in_view),
             pct(t.n_color, t.n_found),
             pct(t.n_category, t.n_category_known),
             t.n_extra,
             median_ms(&mut t.render_s),
+            cpu,
             median_ms(&mut t.perceive_s)
         );
     }
@@ -301,8 +365,10 @@ pub(crate) fn bench(args: &BenchPerceiveArgs) -> anyhow::Result<()> {
         }
     }
     crate::outln!(
-        "found: true objects with a detection of footprint IoU ≥ 0.7; colour, category: of those found (category of \
-         the catalogue's shapes); extra: detections matching no object; times: medians per image, one thread"
+        "found: true objects with a detection of footprint IoU ≥ 0.7, of all and of those whose whole box is in view; \
+         colour, category: of those found (category of the catalogue's shapes; a block with three equal sides is a \
+         cube); extra: detections matching no object; times: medians per image, one thread (wall, and the \
+         rendering thread's CPU time, which a shared machine does not inflate)"
     );
     Ok(())
 }

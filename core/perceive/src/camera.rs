@@ -215,6 +215,23 @@ impl Camera {
         out
     }
 
+    /// Where the world point `p_m` is seen: `[u, v, depth]`, the pixel coordinates (column, row;
+    /// pixel `i` spans `i..i + 1`) and the z-depth in metres; `None` unless it lies in front of
+    /// the camera (depth above a micrometre).
+    pub fn pixel_from_world(&self, p_m: [f64; 3]) -> Option<[f64; 3]> {
+        let m = &self.camera_to_world;
+        let d = [p_m[0] - m[0][3], p_m[1] - m[1][3], p_m[2] - m[2][3]];
+        // The camera's axes are the columns of the pose's rotation.
+        let q = [0, 1, 2].map(|j| m[0][j] * d[0] + m[1][j] * d[1] + m[2][j] * d[2]);
+        (q[2] > 1e-6).then(|| {
+            [
+                self.fx_px * q[0] / q[2] + self.cx_px,
+                self.fy_px * q[1] / q[2] + self.cy_px,
+                q[2],
+            ]
+        })
+    }
+
     /// The ray through pixel `(u, v)` in world axes, scaled so that its component along the optical
     /// axis is 1 (a point at z-depth `d` is `center + d · ray`).
     pub fn ray_in_world(&self, u_px: f64, v_px: f64) -> [f64; 3] {

@@ -2,8 +2,12 @@
 //! queries, from the pinhole cameras of DESIGN.md's camera file (Ravens' RealSense D415 poses and
 //! SREM's top-down one) and as Ravens' orthographic top-down heightmaps. The arm counts as parked
 //! out of view. Optional seeded noise on depth and colour.
+//!
+//! Culling: each render cuts its image into square tiles and lists, per tile, the surfaces whose
+//! bounds project onto it (a pixel wider all round); a ray tests only its tile's list, in the
+//! surfaces' order, so the image is the one testing every surface would give, bit for bit.
 
-use rand::{Rng as _, SeedableRng as _};
+use rand::{RngCore as _, SeedableRng as _};
 use rand_chacha::ChaCha8Rng;
 use rapier3d::parry::query::Ray;
 use rapier3d::prelude::{Aabb, Collider, Vector};
@@ -169,14 +173,113 @@ fn meets_aabb(aabb: &Aabb, origin: [f64; 3], inv_dir: [f64; 3], max_toi: f64) ->
     true
 }
 
-fn cast(surfaces: &[Surface<'_>], origin: [f64; 3], dir: [f64; 3], max_toi: f64) -> Option<Hit> {
+/// Side of the square tiles an image is cut into for culling, pixels (or heightmap cells).
+const TILE_PX: usize = 16;
+
+/// An inclusive range of pixel columns `[u0, u1]` and rows `[v0, v1]`.
+type PixelRange = [usize; 4];
+
+/// Per tile of an image, the surfaces a ray through one of its pixels may meet, in order.
+struct Tiles {
+    n_tiles_u: usize,
+    lists: Vec<Vec<usize>>,
+}
+
+impl Tiles {
+    /// Tiles of a `width` × `height` image from each surface's pixel range (`None`: out of view).
+    fn new(width: usize, height: usize, ranges: impl IntoIterator<Item = Option<PixelRange>>) -> Tiles {
+        let n_tiles_u = width.div_ceil(TILE_PX);
+        let n_tiles_v = height.div_ceil(TILE_PX);
+        let mut lists = vec![Vec::new(); n_tiles_u * n_tiles_v];
+        for (k, range) in ranges.into_iter().enumerate() {
+            let Some([u0, u1, v0, v1]) = range else { continue };
+            for tv in v0 / TILE_PX..=v1 / TILE_PX {
+                for tu in u0 / TILE_PX..=u1 / TILE_PX {
+                    lists[tv * n_tiles_u + tu].push(k);
+                }
+            }
+        }
+        Tiles { n_tiles_u, lists }
+    }
+
+    /// One tile holding every surface: no culling.
+    fn everything(n_surfaces: usize) -> Tiles {
+        Tiles {
+            n_tiles_u: 1,
+            lists: vec![(0..n_surfaces).collect()],
+        }
+    }
+
+    /// The surfaces a ray through pixel `(u, v)` may meet.
+    fn at(&self, u: usize, v: usize) -> &[usize] {
+        if self.lists.len() == 1 {
+            return &self.lists[0];
+        }
+        &self.lists[(v / TILE_PX) * self.n_tiles_u + u / TILE_PX]
+    }
+}
+
+/// The pixels `[i0, i1]` (of `0..n`) whose centres `i + 0.5` lie in `[lo, hi]`, a pixel wider on
+/// each side for rounding; `None` when none does.
+fn pixel_span(lo: f64, hi: f64, n: usize) -> Option<[usize; 2]> {
+    if !(lo.is_finite() && hi.is_finite()) {
+        return Some([0, n - 1]);
+    }
+    let first = (lo - 0.5).floor() - 1.0;
+    let last = (hi - 0.5).ceil() + 1.0;
+    if last < 0.0 || first > (n - 1) as f64 {
+        return None;
+    }
+    Some([first.max(0.0) as usize, last.min((n - 1) as f64) as usize])
+}
+
+/// The pixels of `camera` whose rays may meet `aabb`: the bounds of its corners' images, or the
+/// whole image when a corner is not in front of the camera.
+fn camera_range(camera: &Camera, aabb: &Aabb) -> Option<PixelRange> {
+    let [width, height] = camera.size_px().map(|n| n as usize);
+    let (mut u_lo, mut u_hi, mut v_lo, mut v_hi) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for corner in 0..8 {
+        let p = [
+            if corner & 1 == 0 { aabb.mins.x } else { aabb.maxs.x },
+            if corner & 2 == 0 { aabb.mins.y } else { aabb.maxs.y },
+            if corner & 4 == 0 { aabb.mins.z } else { aabb.maxs.z },
+        ]
+        .map(f64::from);
+        let Some([u, v, _]) = camera.pixel_from_world(p) else {
+            return Some([0, width - 1, 0, height - 1]);
+        };
+        u_lo = u_lo.min(u);
+        u_hi = u_hi.max(u);
+        v_lo = v_lo.min(v);
+        v_hi = v_hi.max(v);
+    }
+    let [u0, u1] = pixel_span(u_lo, u_hi, width)?;
+    let [v0, v1] = pixel_span(v_lo, v_hi, height)?;
+    Some([u0, u1, v0, v1])
+}
+
+/// The heightmap cells whose straight-down rays may meet `aabb` (columns along x, rows along y).
+fn grid_range(grid: &HeightmapGrid, aabb: &Aabb) -> Option<PixelRange> {
+    let cells = |lo: f32, hi: f32, k: usize| {
+        let to_cells = |w: f32| (f64::from(w) - grid.min_corner_m[k]) / grid.pixel_m;
+        (to_cells(lo), to_cells(hi))
+    };
+    let (u_lo, u_hi) = cells(aabb.mins.x, aabb.maxs.x, 0);
+    let (v_lo, v_hi) = cells(aabb.mins.y, aabb.maxs.y, 1);
+    let [u0, u1] = pixel_span(u_lo, u_hi, grid.n_cols)?;
+    let [v0, v1] = pixel_span(v_lo, v_hi, grid.n_rows)?;
+    Some([u0, u1, v0, v1])
+}
+
+fn cast(surfaces: &[Surface<'_>], candidates: &[usize], origin: [f64; 3], dir: [f64; 3], max_toi: f64) -> Option<Hit> {
     let inv_dir = dir.map(|d| if d.abs() < 1e-12 { 1e12_f64.copysign(d) } else { 1.0 / d });
     let ray = Ray::new(
         Vector::new(origin[0] as f32, origin[1] as f32, origin[2] as f32),
         Vector::new(dir[0] as f32, dir[1] as f32, dir[2] as f32),
     );
     let mut best: Option<Hit> = None;
-    for (k, s) in surfaces.iter().enumerate() {
+    for &k in candidates {
+        let s = &surfaces[k];
         let limit = best.as_ref().map_or(max_toi, |b| b.toi);
         if !meets_aabb(&s.aabb, origin, inv_dir, limit) {
             continue;
@@ -207,23 +310,61 @@ fn shade(rgb: [f64; 3], normal: [f64; 3]) -> [f64; 3] {
     rgb.map(|c| c * k)
 }
 
-/// A standard normal draw (Box–Muller).
-fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
-    let u1: f64 = rng.random::<f64>().max(1e-300);
-    let u2: f64 = rng.random();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+/// Four draws of about a standard normal from two 64-bit words of the stream: each the sum of
+/// four of their bytes as uniforms (Irwin–Hall, n = 4), centred and scaled to unit variance. Its
+/// density is within a few per cent of a normal's inside 2σ and it never passes √12 ≈ 3.46σ; its
+/// steps of 0.007σ vanish in millimetre depths and 8-bit colours. A sensor's noise needs no more,
+/// and it costs no logarithm or cosine.
+fn gaussians(rng: &mut ChaCha8Rng) -> [f64; 4] {
+    // A byte is uniform on 0..256: mean 127.5, variance (256² − 1) / 12; four of them add up.
+    const MEAN: f64 = 4.0 * 127.5;
+    const PER_SIGMA: f64 = 0.006_765_875_086_793_228; // 1 / √(4 · 65535 / 12)
+    let normal = |word: u64| {
+        let sum = (word & 0xff) + ((word >> 8) & 0xff) + ((word >> 16) & 0xff) + ((word >> 24) & 0xff);
+        (sum as f64 - MEAN) * PER_SIGMA
+    };
+    let (a, b) = (rng.next_u64(), rng.next_u64());
+    [normal(a), normal(a >> 32), normal(b), normal(b >> 32)]
+}
+
+/// `x.round()` (half away from zero) for |x| < 2⁵², without a call into libm: the integer part by
+/// truncation, one further from zero when the rest is at least a half.
+pub(crate) fn round_half_away(x: f64) -> f64 {
+    let whole = x as i64 as f64;
+    let rest = x - whole;
+    // Without branches: noisy values would make them unpredictable.
+    whole + f64::from(u8::from(rest >= 0.5)) - f64::from(u8::from(rest <= -0.5))
 }
 
 fn to_u8(c: f64) -> u8 {
-    c.round().clamp(0.0, 255.0) as u8
+    round_half_away(c).clamp(0.0, 255.0) as u8
 }
 
 impl Simulator {
     /// The camera's colour, depth (along the optical axis, in the camera's depth units; 0 where
     /// nothing is seen) and object-id images of the scene as it is now.
     pub fn render(&self, camera: &Camera, noise: Option<&RenderNoise>) -> Result<Rendered, SimError> {
+        self.render_culled(camera, noise, true)
+    }
+
+    /// [`Simulator::render`], with culling or testing every surface for every ray.
+    pub(crate) fn render_culled(
+        &self,
+        camera: &Camera,
+        noise: Option<&RenderNoise>,
+        cull: bool,
+    ) -> Result<Rendered, SimError> {
         let surfaces = surfaces(self.world());
         let [width, height] = camera.size_px();
+        let tiles = if cull {
+            Tiles::new(
+                width as usize,
+                height as usize,
+                surfaces.iter().map(|s| camera_range(camera, &s.aabb)),
+            )
+        } else {
+            Tiles::everything(surfaces.len())
+        };
         let origin = camera.center_in_world_m();
         let n = width as usize * height as usize;
         let (mut rgb, mut depth, mut object_idx) =
@@ -234,22 +375,21 @@ impl Simulator {
             for u in 0..width {
                 // The ray's component along the optical axis is 1: its time of impact is the depth.
                 let dir = camera.ray_in_world(f64::from(u) + 0.5, f64::from(v) + 0.5);
-                match cast(&surfaces, origin, dir, max_depth_m) {
+                match cast(&surfaces, tiles.at(u as usize, v as usize), origin, dir, max_depth_m) {
                     Some(hit) => {
                         let s = &surfaces[hit.surface];
                         let mut color = shade(s.rgb, hit.normal);
                         let mut depth_m = hit.toi;
                         if let (Some(noise), Some(rng)) = (noise, rng.as_mut()) {
-                            depth_m += noise.depth_sigma_m * gaussian(rng);
-                            for c in &mut color {
-                                *c += noise.color_sigma * gaussian(rng);
+                            let [d, r, g, b] = gaussians(rng);
+                            depth_m += noise.depth_sigma_m * d;
+                            for (c, z) in color.iter_mut().zip([r, g, b]) {
+                                *c += noise.color_sigma * z;
                             }
                         }
                         rgb.push(color.map(to_u8));
                         depth.push(
-                            (depth_m / camera.depth_scale_m())
-                                .round()
-                                .clamp(0.0, f64::from(u16::MAX)) as u16,
+                            round_half_away(depth_m / camera.depth_scale_m()).clamp(0.0, f64::from(u16::MAX)) as u16,
                         );
                         object_idx.push(match s.tag {
                             Tag::Object(i) => Some(i),
@@ -272,7 +412,26 @@ impl Simulator {
     /// The orthographic top-down heightmap of the scene as it is now on `grid`: per cell the world
     /// z and colour of the highest surface straight below the cell's centre.
     pub fn render_heightmap(&self, grid: &HeightmapGrid, noise: Option<&RenderNoise>) -> Result<Heightmap, SimError> {
+        self.render_heightmap_culled(grid, noise, true)
+    }
+
+    /// [`Simulator::render_heightmap`], with culling or testing every surface for every ray.
+    pub(crate) fn render_heightmap_culled(
+        &self,
+        grid: &HeightmapGrid,
+        noise: Option<&RenderNoise>,
+        cull: bool,
+    ) -> Result<Heightmap, SimError> {
         let surfaces = surfaces(self.world());
+        let tiles = if cull {
+            Tiles::new(
+                grid.n_cols,
+                grid.n_rows,
+                surfaces.iter().map(|s| grid_range(grid, &s.aabb)),
+            )
+        } else {
+            Tiles::everything(surfaces.len())
+        };
         let n = grid.n_rows * grid.n_cols;
         let (mut z_m, mut rgb) = (Vec::with_capacity(n), Vec::with_capacity(n));
         let mut rng = noise.map(|n| ChaCha8Rng::seed_from_u64(n.seed));
@@ -280,14 +439,22 @@ impl Simulator {
         for row in 0..grid.n_rows {
             for col in 0..grid.n_cols {
                 let [x, y] = grid.cell_center_m(row, col);
-                match cast(&surfaces, [x, y, HEIGHTMAP_RAY_TOP_M], down, 2.0 * HEIGHTMAP_RAY_TOP_M) {
+                let candidates = tiles.at(col, row);
+                match cast(
+                    &surfaces,
+                    candidates,
+                    [x, y, HEIGHTMAP_RAY_TOP_M],
+                    down,
+                    2.0 * HEIGHTMAP_RAY_TOP_M,
+                ) {
                     Some(hit) => {
                         let mut z = HEIGHTMAP_RAY_TOP_M - hit.toi;
                         let mut color = shade(surfaces[hit.surface].rgb, hit.normal);
                         if let (Some(noise), Some(rng)) = (noise, rng.as_mut()) {
-                            z += noise.depth_sigma_m * gaussian(rng);
-                            for c in &mut color {
-                                *c += noise.color_sigma * gaussian(rng);
+                            let [d, r, g, b] = gaussians(rng);
+                            z += noise.depth_sigma_m * d;
+                            for (c, w) in color.iter_mut().zip([r, g, b]) {
+                                *c += noise.color_sigma * w;
                             }
                         }
                         z_m.push(z as f32);

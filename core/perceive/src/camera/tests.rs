@@ -49,3 +49,15 @@ fn bad_files_name_the_field() {
     let projective = TOP_DOWN.replace("[0, 0, 0, 1]", "[0, 0, 1, 1]");
     assert!(refused(&projective).contains("camera_to_world[3]"));
 }
+
+#[test]
+fn projection_undoes_back_projection() {
+    let camera = Camera::from_json(TOP_DOWN).expect("valid file");
+    for (u, v, depth) in [(320.0, 240.0, 0.68), (12.5, 470.25, 0.6), (639.0, 3.0, 0.7)] {
+        let p = camera.world_from_pixel(u, v, depth);
+        let [u2, v2, d2] = camera.pixel_from_world(p).expect("in front");
+        assert!((u2 - u).abs() < 1e-9 && (v2 - v).abs() < 1e-9 && (d2 - depth).abs() < 1e-12);
+    }
+    // Behind the camera (above it, as it looks down) nothing is seen.
+    assert_eq!(camera.pixel_from_world([0.5, 0.0, 1.0]), None);
+}

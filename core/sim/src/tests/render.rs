@@ -87,3 +87,56 @@ fn the_same_seed_gives_the_same_noisy_image() {
         "{seen}"
     );
 }
+
+#[test]
+fn culling_gives_the_image_that_testing_every_surface_gives() {
+    let sim = settled(&table());
+    for view in [CameraView::Top, CameraView::Front, CameraView::Left, CameraView::Right] {
+        let camera = view.camera();
+        let culled = sim.render_culled(&camera, None, true).expect("render");
+        let every = sim.render_culled(&camera, None, false).expect("render");
+        assert_eq!(culled.image, every.image, "{view:?}");
+        assert_eq!(culled.object_idx, every.object_idx, "{view:?}");
+    }
+    for grid in [HeightmapGrid::srem(), HeightmapGrid::ravens()] {
+        let culled = sim.render_heightmap_culled(&grid, None, true).expect("render");
+        let every = sim.render_heightmap_culled(&grid, None, false).expect("render");
+        // NaN cells (nothing below) compare by their bits.
+        let bits = |m: &srem_perceive::Heightmap| m.z_m().iter().map(|z| z.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&culled), bits(&every));
+        assert_eq!(culled.rgb(), every.rgb());
+    }
+}
+
+#[test]
+fn the_noise_has_the_sigma_it_is_given() {
+    let sim = settled(&table());
+    let grid = HeightmapGrid::srem();
+    let clean = sim.render_heightmap(&grid, None).expect("render");
+    let noisy = sim
+        .render_heightmap(&grid, Some(&RenderNoise::d415(5)))
+        .expect("render");
+    let d: Vec<f64> = clean
+        .z_m()
+        .iter()
+        .zip(noisy.z_m())
+        .filter(|(a, b)| a.is_finite() && b.is_finite())
+        .map(|(a, b)| f64::from(*b) - f64::from(*a))
+        .collect();
+    let mean = d.iter().sum::<f64>() / d.len() as f64;
+    let sigma = (d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / d.len() as f64).sqrt();
+    assert!(mean.abs() < 1e-4, "{mean}");
+    assert!((sigma - 0.002).abs() < 0.0001, "{sigma}");
+}
+
+#[test]
+fn rounding_without_libm_rounds_as_round_does() {
+    let mut x = -300.0;
+    while x < 300.0 {
+        for v in [x, x + 0.5, x - 0.5, x + 0.49999999999999994, x + 1e-9] {
+            assert_eq!(crate::render::round_half_away(v), v.round(), "{v}");
+        }
+        x += 0.25;
+    }
+    assert_eq!(crate::render::round_half_away(f64::NAN).clamp(0.0, 255.0) as u8, 0);
+}
