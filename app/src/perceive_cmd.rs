@@ -328,14 +328,18 @@ pub(crate) fn bench(args: &BenchPerceiveArgs) -> anyhow::Result<()> {
         "category %",
         "extra",
         "render ms",
-        "render cpu ms",
+        "cpu ms (mean)",
         "perceive ms"
     );
     for (view_name, t) in views.iter().zip(&mut tallies) {
         let cpu = if t.render_cpu_s.is_empty() {
             "-".to_string()
         } else {
-            format!("{:.1}", median_ms(&mut t.render_cpu_s))
+            // The kernel counts a thread's time at scheduler ticks: the mean, not a median of ticks.
+            format!(
+                "{:.1}",
+                1000.0 * t.render_cpu_s.iter().sum::<f64>() / t.render_cpu_s.len() as f64
+            )
         };
         crate::outln!(
             "{:<10} {:>8} {:>8.1} {:>8} {:>8.1} {:>8.1} {:>9.1} {:>7} {:>10.1} {:>14} {:>11.1}",
@@ -367,8 +371,8 @@ pub(crate) fn bench(args: &BenchPerceiveArgs) -> anyhow::Result<()> {
     crate::outln!(
         "found: true objects with a detection of footprint IoU ≥ 0.7, of all and of those whose whole box is in view; \
          colour, category: of those found (category of the catalogue's shapes; a block with three equal sides is a \
-         cube); extra: detections matching no object; times: medians per image, one thread (wall, and the \
-         rendering thread's CPU time, which a shared machine does not inflate)"
+         cube); extra: detections matching no object; times: medians per image, one thread (wall; and the \
+         mean of the rendering thread's CPU time, which a shared machine inflates less)"
     );
     Ok(())
 }

@@ -6,7 +6,9 @@
 //! Its height is the median of the samples near the top (within the table's noise), or the peak
 //! of an object without a flat top. A top-down raster of the object, aligned with that box, gives the cues:
 //! - a **hole**: cells enclosed by the footprint where something low is seen (the table, or a floor
-//!   at most half the object's height that the segmentation left out);
+//!   at most half the object's height that the segmentation left out), or where the table itself is
+//!   seen among the object's own samples but cut off from the table around it (a camera far off a
+//!   ring's axis sees only a sliver of the table through its hole, beside the inner wall);
 //! - **concavity**: the footprint's core (the cells farthest from its edge) well below its rim (the
 //!   cells near the edge);
 //! - a **flat top**: most cells near the top height;
@@ -278,6 +280,8 @@ struct Raster {
     cell_m: f64,
     top_m: Vec<f32>,
     table: Vec<bool>,
+    /// Cells where a low sample that is not the object's own was seen: the table beyond it.
+    beyond: Vec<bool>,
 }
 
 /// The shape cues a raster gives.
@@ -331,7 +335,13 @@ impl Raster {
             c0 = c0.min(c);
             c1 = c1.max(c);
         }
+        let n_box_cols = c1 + 1 - c0;
+        let mut member = vec![false; (r1 + 1 - r0) * n_box_cols];
+        for &k in members {
+            member[(k / cols - r0) * n_box_cols + k % cols - c0] = true;
+        }
         let mut table = vec![false; n_i * n_j];
+        let mut beyond = vec![false; n_i * n_j];
         for r in r0..=r1 {
             for c in c0..=c1 {
                 let k = r * cols + c;
@@ -339,6 +349,7 @@ impl Raster {
                     && let Some(cell) = cell_of(foot_m[k])
                 {
                     table[cell] = true;
+                    beyond[cell] |= !member[(r - r0) * n_box_cols + c - c0];
                 }
             }
         }
@@ -348,6 +359,7 @@ impl Raster {
             cell_m,
             top_m,
             table,
+            beyond,
         }
     }
 
@@ -364,39 +376,45 @@ impl Raster {
         .flatten()
     }
 
-    fn cues(&self, top_m: f64) -> Cues {
+    /// The cells reachable from the raster's border through `passable` cells.
+    fn flood_from_border(&self, passable: &[bool]) -> Vec<bool> {
         let n = self.n_i * self.n_j;
-        let seen: Vec<bool> = self.top_m.iter().map(|h| h.is_finite()).collect();
-        // Closing (grow one cell, then shrink one) fills gaps between samples.
-        let grown: Vec<bool> = (0..n).map(|k| seen[k] || self.neighbours(k).any(|m| seen[m])).collect();
-        let occupied: Vec<bool> = (0..n)
-            .map(|k| grown[k] && self.neighbours(k).all(|m| grown[m]))
-            .collect();
-        // Empty cells reachable from the border are outside; the rest are enclosed.
-        let mut outside = vec![false; n];
+        let mut reached = vec![false; n];
         let mut stack: Vec<usize> = (0..n)
             .filter(|&k| {
                 let (i, j) = (k / self.n_j, k % self.n_j);
-                (i == 0 || j == 0 || i + 1 == self.n_i || j + 1 == self.n_j) && !occupied[k]
+                (i == 0 || j == 0 || i + 1 == self.n_i || j + 1 == self.n_j) && passable[k]
             })
             .collect();
         for &k in &stack {
-            outside[k] = true;
+            reached[k] = true;
         }
         while let Some(k) = stack.pop() {
             for m in self.neighbours(k) {
-                if !occupied[m] && !outside[m] {
-                    outside[m] = true;
+                if passable[m] && !reached[m] {
+                    reached[m] = true;
                     stack.push(m);
                 }
             }
         }
+        reached
+    }
+
+    fn cues(&self, top_m: f64) -> Cues {
+        let n = self.n_i * self.n_j;
+        let seen: Vec<bool> = self.top_m.iter().map(|h| h.is_finite()).collect();
+        // Closing (grow one cell, then shrink one) fills gaps between samples, but not where the
+        // table itself was seen: a hole seen at a slant shows only a sliver of the table.
+        let grown: Vec<bool> = (0..n).map(|k| seen[k] || self.neighbours(k).any(|m| seen[m])).collect();
+        let occupied: Vec<bool> = (0..n)
+            .map(|k| seen[k] || (!self.table[k] && grown[k] && self.neighbours(k).all(|m| grown[m])))
+            .collect();
+        // Empty cells reachable from the border are outside; the rest are enclosed.
+        let empty: Vec<bool> = occupied.iter().map(|o| !o).collect();
+        let outside = self.flood_from_border(&empty);
         let footprint: Vec<bool> = (0..n).map(|k| !outside[k]).collect();
         let n_footprint = footprint.iter().filter(|f| **f).count().max(1);
         let enclosed: Vec<usize> = (0..n).filter(|&k| footprint[k] && !occupied[k]).collect();
-        let n_table_hole = enclosed.iter().filter(|&&k| self.table[k]).count();
-        let table_hole = n_table_hole >= 3 && n_table_hole * 100 >= n_footprint;
-
         // City-block distance to the outside, two passes.
         let mut dist = vec![0u32; n];
         for k in 0..n {
@@ -415,6 +433,16 @@ impl Raster {
                 dist[k] = dist[k].min(down.min(right) + 1);
             }
         }
+        // The table seen through the object: low samples in an enclosed empty cell, or the table
+        // itself seen in the object's cells but cut off from the table around it by its high
+        // parts (a hole seen at a slant shows a sliver of the table next to the inner wall, in the
+        // same cells; the low part of an outer wall cuts nothing off).
+        let passable: Vec<bool> = (0..n).map(|k| !occupied[k] || self.table[k]).collect();
+        let reached = self.flood_from_border(&passable);
+        let n_table_hole = (0..n)
+            .filter(|&k| footprint[k] && ((self.table[k] && !occupied[k]) || (self.beyond[k] && !reached[k])))
+            .count();
+        let table_hole = n_table_hole >= 3 && n_table_hole * 100 >= n_footprint;
         let d_max = dist.iter().copied().max().unwrap_or(0);
         let median = |keep: &dyn Fn(u32) -> bool| {
             let mut h: Vec<f32> = (0..n)

@@ -140,3 +140,30 @@ fn rounding_without_libm_rounds_as_round_does() {
     }
     assert_eq!(crate::render::round_half_away(f64::NAN).clamp(0.0, 255.0) as u8, 0);
 }
+
+#[test]
+fn issue_15_a_ring_far_off_the_top_cameras_axis_is_a_ring_and_a_cylinder_a_cylinder() {
+    // Seen 0.4 m off the axis, the ring's 16 mm hole shows only a sliver of the table; the
+    // cylinder's edge beside the table must not pass for one.
+    let mut objects = vec![
+        object("r", "ring", [0.04, 0.04, 0.02], [0.5, 0.4, 0.01]),
+        object("y", "cylinder", [0.08, 0.08, 0.04], [0.54, -0.41, 0.02]),
+        object("c", "cube", [0.04, 0.04, 0.02], [0.45, 0.3, 0.01]),
+    ];
+    for (o, color) in objects.iter_mut().zip(["red", "blue", "green"]) {
+        o.color = color.into();
+    }
+    let truth = scene(objects);
+    let sim = settled(&truth);
+    let camera = CameraView::Top.camera();
+    for seed in [None, Some(1), Some(2), Some(3)] {
+        let noise = seed.map(RenderNoise::d415);
+        let rendered = sim.render(&camera, noise.as_ref()).expect("render");
+        let view = View::Camera {
+            image: &rendered.image,
+            camera: &camera,
+        };
+        let seen = perceive(&GeometricDetector::default(), &view, &truth.workspace).expect("perceive");
+        check(&truth, &seen);
+    }
+}
