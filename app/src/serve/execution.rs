@@ -255,7 +255,7 @@ pub fn look(id: u64, scene: &Scene, camera_name: &str) -> anyhow::Result<ServerM
     let boxes_px = perceived
         .objects
         .iter()
-        .map(|o| corners(o).map(|c| camera.pixel_from_world(c).unwrap_or([f64::NAN; 2])))
+        .map(|o| corners(o).map(|c| camera.pixel_from_world(c).map_or([f64::NAN; 2], |[u, v, _]| [u, v])))
         .collect();
     Ok(ServerMsg::Seen {
         id,
