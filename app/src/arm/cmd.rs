@@ -10,7 +10,7 @@ use srem_robot::{HOME_JOINTS, MotionSettings, plan_pick_places, validate};
 
 use super::config::ArmConfig;
 use super::driver::{RunScope, SystemClock, UrDriver};
-use super::fake::{FakeUr, FakeUrConfig, Knobs};
+use super::fake::{FakeUr, FakeUrConfig};
 
 /// `srem arm …`.
 #[derive(Debug, clap::Subcommand)]
@@ -149,15 +149,7 @@ async fn run_async(cmd: ArmCommand) -> anyhow::Result<()> {
             let fake = FakeUr::start(FakeUrConfig {
                 host,
                 ports: [d, r, s],
-                base_from_table: nalgebra::Isometry3::identity(),
-                start_joints: HOME_JOINTS,
-                scene,
-                tcp_length_m: srem_robot::TIP_OFFSET_M,
-                vacuum_pin: 0,
-                sensor_pin: 1,
-                vacuum_on_tool: false,
-                progress_register: 24,
-                knobs: Knobs::default(),
+                ..FakeUrConfig::loopback(scene, nalgebra::Isometry3::identity())
             })
             .await?;
             eprintln!(

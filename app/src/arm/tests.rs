@@ -101,17 +101,8 @@ struct Rig {
 
 async fn rig_with(knobs: Knobs, scene: Scene, calibration_error_m: f64) -> Rig {
     let fake = FakeUr::start(FakeUrConfig {
-        host: "127.0.0.1".parse().expect("address"),
-        ports: [0, 0, 0],
-        base_from_table: truth(),
-        start_joints: HOME_JOINTS,
-        scene,
-        tcp_length_m: 0.12,
-        vacuum_pin: 0,
-        sensor_pin: 1,
-        vacuum_on_tool: false,
-        progress_register: 24,
         knobs,
+        ..FakeUrConfig::loopback(scene, truth())
     })
     .await
     .expect("fake starts");
@@ -585,16 +576,7 @@ fn a_page_request_naming_a_host_port_limit_or_pose_is_refused() {
 async fn the_fake_refuses_a_non_loopback_address() {
     let err = FakeUr::start(FakeUrConfig {
         host: "0.0.0.0".parse().expect("address"),
-        ports: [0, 0, 0],
-        base_from_table: Isometry3::identity(),
-        start_joints: HOME_JOINTS,
-        scene: Scene::empty(),
-        tcp_length_m: 0.12,
-        vacuum_pin: 0,
-        sensor_pin: 1,
-        vacuum_on_tool: false,
-        progress_register: 24,
-        knobs: Knobs::default(),
+        ..FakeUrConfig::loopback(Scene::empty(), Isometry3::identity())
     })
     .await;
     assert!(err.is_err());

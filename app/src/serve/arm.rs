@@ -13,7 +13,7 @@ use tokio::sync::{Mutex, watch};
 
 use crate::arm::config::{ArmConfig, loopback_config_text};
 use crate::arm::driver::{ArmStatus, ArmToken, Check, Preview, RunReport, RunScope, StopHandle, SystemClock, UrDriver};
-use crate::arm::fake::{FakeUr, FakeUrConfig, Knobs};
+use crate::arm::fake::{FakeUr, FakeUrConfig};
 
 /// How often the driver is polled for the conditions that end an armed state.
 const POLL_PERIOD: Duration = Duration::from_millis(200);
@@ -50,20 +50,7 @@ impl ArmHub {
     pub async fn start(spec: &str, scene: &Scene) -> anyhow::Result<Arc<ArmHub>> {
         let approach_gap_m = srem_robot::MotionSettings::default().approach_gap_m;
         let (config, fake, kind) = if spec == "fake" {
-            let fake = FakeUr::start(FakeUrConfig {
-                host: std::net::IpAddr::from([127, 0, 0, 1]),
-                ports: [0, 0, 0],
-                base_from_table: nalgebra::Isometry3::identity(),
-                start_joints: srem_robot::HOME_JOINTS,
-                scene: scene.clone(),
-                tcp_length_m: srem_robot::TIP_OFFSET_M,
-                vacuum_pin: 0,
-                sensor_pin: 1,
-                vacuum_on_tool: false,
-                progress_register: 24,
-                knobs: Knobs::default(),
-            })
-            .await?;
+            let fake = FakeUr::start(FakeUrConfig::loopback(scene.clone(), nalgebra::Isometry3::identity())).await?;
             let corners = [[0.25, -0.5, 0.0], [0.75, -0.5, 0.0], [0.75, 0.5, 0.0], [0.25, 0.5, 0.0]];
             let points: Vec<_> = corners.into_iter().map(|p| (p, p)).collect();
             let audit = std::env::temp_dir().join(format!("srem-fake-arm-audit-{}.jsonl", std::process::id()));

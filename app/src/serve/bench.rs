@@ -147,35 +147,52 @@ impl ExecutionTiming {
     }
 }
 
-/// Executes this connection's last plan at `speed` and times the frames.
-async fn time_execution<S>(socket: &mut S, id: u64, speed: f64) -> anyhow::Result<ExecutionTiming>
-where
+/// The WebSocket client's end of the connection.
+trait Socket:
+    futures_util::Stream<Item = Result<Message, tokio_tungstenite::tungstenite::Error>>
+    + futures_util::Sink<Message, Error = tokio_tungstenite::tungstenite::Error>
+    + Unpin
+{
+}
+
+impl<S> Socket for S where
     S: futures_util::Stream<Item = Result<Message, tokio_tungstenite::tungstenite::Error>>
         + futures_util::Sink<Message, Error = tokio_tungstenite::tungstenite::Error>
-        + Unpin,
+        + Unpin
 {
+}
+
+/// The next message of request `id` within `within_s` seconds, and its length in bytes.
+async fn next_for(socket: &mut impl Socket, id: u64, within_s: u64) -> anyhow::Result<(Value, usize)> {
+    loop {
+        let msg = tokio::time::timeout(Duration::from_secs(within_s), socket.next())
+            .await
+            .with_context(|| format!("no reply from the server in {within_s} s"))?
+            .context("the server closed the connection")??;
+        let Message::Text(text) = msg else { continue };
+        let value: Value = serde_json::from_str(text.as_str())?;
+        if value["id"].as_u64() == Some(id) {
+            return Ok((value, text.len()));
+        }
+    }
+}
+
+/// Executes this connection's last plan at `speed` and times the frames.
+async fn time_execution(socket: &mut impl Socket, id: u64, speed: f64) -> anyhow::Result<ExecutionTiming> {
     let request = json!({ "type": "execute", "id": id, "settings": { "speed": speed } });
     socket.send(Message::Text(request.to_string().into())).await?;
     let (mut n_frames, mut frame_bytes) = (0, 0);
     let mut first: Option<(Instant, f64)> = None;
     let mut last = (Instant::now(), 0.0);
     loop {
-        let msg = tokio::time::timeout(Duration::from_secs(300), socket.next())
-            .await
-            .context("no reply from the server in 300 s")?
-            .context("the server closed the connection")??;
-        let Message::Text(text) = msg else { continue };
-        let value: Value = serde_json::from_str(text.as_str())?;
-        if value["id"].as_u64() != Some(id) {
-            continue;
-        }
+        let (value, n_bytes) = next_for(socket, id, 300).await?;
         match value["type"].as_str() {
             Some("sim_frame") => {
                 let sim_s = value["sim_s"].as_f64().unwrap_or(0.0);
                 first.get_or_insert((Instant::now(), sim_s));
                 last = (Instant::now(), sim_s);
                 n_frames += 1;
-                frame_bytes += text.len();
+                frame_bytes += n_bytes;
             }
             Some("executed") => break,
             Some("error") => anyhow::bail!("the execution failed: {}", value["error"]["message"]),
@@ -212,15 +229,7 @@ async fn time_plans(
         socket.send(Message::Text(request.to_string().into())).await?;
         let mut n_frames = 0;
         loop {
-            let msg = tokio::time::timeout(Duration::from_secs(120), socket.next())
-                .await
-                .context("no reply from the server in 120 s")?
-                .context("the server closed the connection")??;
-            let Message::Text(text) = msg else { continue };
-            let value: Value = serde_json::from_str(text.as_str())?;
-            if value["id"].as_u64() != Some(id) {
-                continue;
-            }
+            let (value, _) = next_for(&mut socket, id, 120).await?;
             match value["type"].as_str() {
                 Some("frames") => n_frames += value["frames"].as_array().map_or(0, Vec::len),
                 Some("plan_done") => break,

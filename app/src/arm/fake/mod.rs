@@ -84,6 +84,27 @@ pub struct FakeUrConfig {
     pub knobs: Knobs,
 }
 
+impl FakeUrConfig {
+    /// A UR5e with a suction cup at the robot model's tip on 127.0.0.1 (ports the OS picks), at
+    /// Ravens' home, the table where `base_from_table` puts it with `scene` on it, the vacuum on
+    /// standard output 0 and its sensor on input 1, progress in register 24, no fault switched on.
+    pub fn loopback(scene: Scene, base_from_table: Isometry3<f64>) -> FakeUrConfig {
+        FakeUrConfig {
+            host: IpAddr::from([127, 0, 0, 1]),
+            ports: [0, 0, 0],
+            base_from_table,
+            start_joints: srem_robot::HOME_JOINTS,
+            scene,
+            tcp_length_m: srem_robot::TIP_OFFSET_M,
+            vacuum_pin: 0,
+            sensor_pin: 1,
+            vacuum_on_tool: false,
+            progress_register: 24,
+            knobs: Knobs::default(),
+        }
+    }
+}
+
 /// What happened to a program sent to the secondary port.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ProgramOutcome {
