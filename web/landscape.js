@@ -64,7 +64,8 @@ export function lowestCell(landscape) {
  * (`holder.lsPending`) goes now through `request`.
  */
 export function settleLandscape(holder, id, request) {
-  if (id !== holder.lsInFlight) return false;
+  // A reply without an id (an error about an unreadable message) answers no landscape.
+  if (id == null || id !== holder.lsInFlight) return false;
   holder.lsInFlight = null;
   if (holder.lsPending) {
     holder.lsPending = false;

@@ -91,3 +91,12 @@ test('a settled landscape sends the request that waited, once', () => {
   assert.equal(settleLandscape(holder, 4, () => sent++), true);
   assert.deepEqual([holder.lsInFlight, holder.lsPending, sent], [null, false, 1]);
 });
+
+test('a reply without an id settles no landscape, even when none is in flight', () => {
+  const idle = { lsInFlight: null, lsPending: false };
+  assert.equal(settleLandscape(idle, null, () => {}), false);
+  assert.equal(settleLandscape(idle, undefined, () => {}), false);
+  const busy = { lsInFlight: 7, lsPending: false };
+  assert.equal(settleLandscape(busy, null, () => {}), false);
+  assert.equal(busy.lsInFlight, 7);
+});
