@@ -6,10 +6,13 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use anyhow::bail;
-use srem_robot::{HOME_JOINTS, MotionSettings, plan_pick_places, validate};
+use srem_core::Scene;
+use srem_robot::{HOME_JOINTS, MotionSettings, ValidatedPlan, plan_pick_places, validate};
 
-use super::config::ArmConfig;
-use super::driver::{RunScope, SystemClock, UrDriver};
+use super::AnyConfig;
+use super::driver::{Backend, Driver, RunScope, SystemClock};
+use super::ros::backend::RosDriver;
+use super::ur::UrDriver;
 use super::fake::{FakeUr, FakeUrConfig};
 
 /// `srem arm …`.
@@ -17,13 +20,13 @@ use super::fake::{FakeUr, FakeUrConfig};
 pub enum ArmCommand {
     /// Print the arm's state and every arming check.
     Check {
-        /// The arm config (`arm.toml`).
+        /// The arm config (`arm.toml`: `[robot]` for UR, `[ros]` for ROS 2).
         #[arg(long)]
         config: PathBuf,
     },
     /// Plan an instruction and preview it; with --step N or --all, run it after confirmation.
     Run {
-        /// The arm config (`arm.toml`).
+        /// The arm config (`arm.toml`: `[robot]` for UR, `[ros]` for ROS 2).
         #[arg(long)]
         config: PathBuf,
         /// The scene file.
@@ -67,18 +70,12 @@ fn confirm(question: &str) -> anyhow::Result<bool> {
 }
 
 async fn run_async(cmd: ArmCommand) -> anyhow::Result<()> {
+    let gap = MotionSettings::default().approach_gap_m;
     match cmd {
-        ArmCommand::Check { config } => {
-            let config = ArmConfig::load(&config)?;
-            let mut driver =
-                UrDriver::connect(config, Arc::new(SystemClock), MotionSettings::default().approach_gap_m).await?;
-            let status = driver.status().borrow().clone();
-            crate::outln!("{}", serde_json::to_string_pretty(&status)?);
-            for c in driver.checks(None).await {
-                crate::outln!("{} {:<32} {}", if c.ok { "ok  " } else { "FAIL" }, c.name, c.detail);
-            }
-            Ok(())
-        }
+        ArmCommand::Check { config } => match super::load_config(&config)? {
+            AnyConfig::Ur(c) => check(&mut UrDriver::connect(c, Arc::new(SystemClock), gap).await?).await,
+            AnyConfig::Ros(c) => check(&mut RosDriver::connect_ros(c, Arc::new(SystemClock), gap).await?).await,
+        },
         ArmCommand::Run {
             config,
             scene,
@@ -86,57 +83,25 @@ async fn run_async(cmd: ArmCommand) -> anyhow::Result<()> {
             step,
             all,
         } => {
-            let config = ArmConfig::load(&config)?;
+            let config = super::load_config(&config)?;
             let scene = crate::files::read_scene(&scene)?;
             let library = crate::library_files::load_library(None)?;
             let plan = crate::plan(&scene, &instruction, library, srem_core::SamplerSettings::default())?;
             let actions = plan.plan.actions;
             let requests = super::pick_place_requests(&scene, &actions)?;
-            let settings = MotionSettings::default();
-            let motion = plan_pick_places(&HOME_JOINTS, &requests, &settings)?;
+            let motion = plan_pick_places(&HOME_JOINTS, &requests, &MotionSettings::default())?;
             let validated = validate(&motion)?;
-            let mut driver = UrDriver::connect(config, Arc::new(SystemClock), settings.approach_gap_m).await?;
-            let preview = driver.preview(&validated, "terminal")?;
-            for p in &preview.programs {
-                crate::outln!(
-                    "# program {} ({:?}), predicted {:.1} s",
-                    p.index,
-                    p.object_id,
-                    p.predicted_s
-                );
-                crate::outln!("{}", p.script);
-            }
-            crate::outln!("digest {}  total {:.1} s", preview.digest, preview.total_s);
-            let steps = match (step, all) {
-                (None, false) => return Ok(()),
-                (Some(n), _) => n,
-                (None, true) => preview.programs.len(),
-            };
-            if !confirm("Is the cell clear, the speed slider low, and a hand on the e-stop?")? {
-                bail!("not confirmed; nothing was sent");
-            }
-            if all && !confirm("Run ALL steps without stopping between them?")? {
-                bail!("run all not confirmed; nothing was sent");
-            }
-            let mut token = driver.arm("terminal", &preview.digest, true, all).await?;
-            let scope = if all { RunScope::All } else { RunScope::Step };
-            for k in 0..steps {
-                if k > 0 && !all {
-                    if !confirm(&format!("Run step {k}?"))? {
-                        break;
-                    }
-                    driver.poll();
-                    if driver.status().borrow().armed_by.is_none() {
-                        token = driver.arm("terminal", &preview.digest, true, false).await?;
-                    }
+            let run = RunAsked { step, all };
+            match config {
+                AnyConfig::Ur(c) => {
+                    let mut d = UrDriver::connect(c, Arc::new(SystemClock), gap).await?;
+                    preview_and_run(&mut d, &validated, &scene, run).await
                 }
-                let report = driver.run("terminal", &token.token, scope).await?;
-                crate::outln!("ran {:?}, {} left", report.completed, report.remaining);
-                if report.remaining == 0 || all {
-                    break;
+                AnyConfig::Ros(c) => {
+                    let mut d = RosDriver::connect_ros(c, Arc::new(SystemClock), gap).await?;
+                    preview_and_run(&mut d, &validated, &scene, run).await
                 }
             }
-            Ok(())
         }
         ArmCommand::FakeUr { host, ports, scene } => {
             let scene = match scene {
@@ -160,4 +125,69 @@ async fn run_async(cmd: ArmCommand) -> anyhow::Result<()> {
             Ok(())
         }
     }
+}
+
+async fn check<B: Backend>(driver: &mut Driver<B>) -> anyhow::Result<()> {
+    let status = driver.status().borrow().clone();
+    crate::outln!("{}", serde_json::to_string_pretty(&status)?);
+    for c in driver.checks(None).await {
+        crate::outln!("{} {:<32} {}", if c.ok { "ok  " } else { "FAIL" }, c.name, c.detail);
+    }
+    Ok(())
+}
+
+/// What `srem arm run` was asked to run after the preview.
+struct RunAsked {
+    step: Option<usize>,
+    all: bool,
+}
+
+async fn preview_and_run<B: Backend>(
+    driver: &mut Driver<B>,
+    validated: &ValidatedPlan,
+    scene: &Scene,
+    asked: RunAsked,
+) -> anyhow::Result<()> {
+    let preview = driver.preview(validated, scene, "terminal").await?.view();
+    for p in &preview.programs {
+        crate::outln!(
+            "# step {} ({}), predicted {:.1} s",
+            p.index,
+            p.object_id.as_deref().unwrap_or("home"),
+            p.predicted_s
+        );
+        crate::outln!("{}", p.script);
+    }
+    crate::outln!("digest {}  total {:.1} s", preview.digest, preview.total_s);
+    let all = asked.all;
+    let steps = match (asked.step, all) {
+        (None, false) => return Ok(()),
+        (Some(n), _) => n,
+        (None, true) => preview.programs.len(),
+    };
+    if !confirm("Is the cell clear, the speed slider low, and a hand on the e-stop?")? {
+        bail!("not confirmed; nothing was sent");
+    }
+    if all && !confirm("Run ALL steps without stopping between them?")? {
+        bail!("run all not confirmed; nothing was sent");
+    }
+    let mut token = driver.arm("terminal", &preview.digest, true, all).await?;
+    let scope = if all { RunScope::All } else { RunScope::Step };
+    for k in 0..steps {
+        if k > 0 && !all {
+            if !confirm(&format!("Run step {k}?"))? {
+                break;
+            }
+            driver.poll();
+            if driver.status().borrow().armed_by.is_none() {
+                token = driver.arm("terminal", &preview.digest, true, false).await?;
+            }
+        }
+        let report = driver.run("terminal", &token.token, scope).await?;
+        crate::outln!("ran {:?}, {} left", report.completed, report.remaining);
+        if report.remaining == 0 || all {
+            break;
+        }
+    }
+    Ok(())
 }

@@ -232,15 +232,7 @@ impl ArmConfig {
         for (i, c) in t.cog_m.iter().enumerate() {
             in_range(&format!("tool.cog_m[{i}]"), *c, -0.3, 0.3)?;
         }
-        let l = &self.limits;
-        positive_capped("limits.travel_speed_m_s", l.travel_speed_m_s, HARD_MAX_TOOL_SPEED_M_S)?;
-        positive_capped(
-            "limits.approach_speed_m_s",
-            l.approach_speed_m_s,
-            HARD_MAX_TOOL_SPEED_M_S,
-        )?;
-        positive_capped("limits.accel_m_s2", l.accel_m_s2, HARD_MAX_TOOL_ACCEL_M_S2)?;
-        in_range("limits.press_m", l.press_m, 0.0, 0.01)?;
+        self.limits.check()?;
         let v = &self.vacuum;
         let max_pin = match v.bank {
             IoBank::Standard => 7,
@@ -267,13 +259,36 @@ impl ArmConfig {
         for (i, q) in self.home.joints_rad.iter().enumerate() {
             in_range(&format!("home.joints_rad[{i}]"), *q, -7.0, 7.0)?;
         }
-        if self.calibration.points.len() < 3 {
+        self.calibration.check()
+    }
+}
+
+impl LimitsSection {
+    /// Every speed positive and under its hard cap, the press at most 10 mm.
+    pub fn check(&self) -> anyhow::Result<()> {
+        let l = &self;
+        positive_capped("limits.travel_speed_m_s", l.travel_speed_m_s, HARD_MAX_TOOL_SPEED_M_S)?;
+        positive_capped(
+            "limits.approach_speed_m_s",
+            l.approach_speed_m_s,
+            HARD_MAX_TOOL_SPEED_M_S,
+        )?;
+        positive_capped("limits.accel_m_s2", l.accel_m_s2, HARD_MAX_TOOL_ACCEL_M_S2)?;
+        in_range("limits.press_m", l.press_m, 0.0, 0.01)?;
+        Ok(())
+    }
+}
+
+impl CalibrationSection {
+    /// At least 3 points, every coordinate a finite number of metres.
+    pub fn check(&self) -> anyhow::Result<()> {
+        if self.points.len() < 3 {
             bail!(
                 "calibration.points has {} points; at least 3 touched points are needed",
-                self.calibration.points.len()
+                self.points.len()
             );
         }
-        for (i, p) in self.calibration.points.iter().enumerate() {
+        for (i, p) in self.points.iter().enumerate() {
             if !p
                 .table_m
                 .iter()
@@ -287,7 +302,8 @@ impl ArmConfig {
     }
 }
 
-fn in_range(field: &str, value: f64, lo: f64, hi: f64) -> anyhow::Result<()> {
+/// Refuses a value outside `[lo, hi]`, naming the field.
+pub fn in_range(field: &str, value: f64, lo: f64, hi: f64) -> anyhow::Result<()> {
     if !(value.is_finite() && (lo..=hi).contains(&value)) {
         bail!("{field} = {value} is outside [{lo}, {hi}]");
     }
@@ -322,7 +338,8 @@ pub fn loopback_config_text(
     )
 }
 
-fn positive_capped(field: &str, value: f64, cap: f64) -> anyhow::Result<()> {
+/// Refuses a value outside `(0, cap]`, naming the field and the hard cap.
+pub fn positive_capped(field: &str, value: f64, cap: f64) -> anyhow::Result<()> {
     if !(value.is_finite() && value > 0.0 && value <= cap) {
         bail!("{field} = {value} is outside (0, {cap}] (the hard cap in code)");
     }

@@ -1,8 +1,8 @@
-//! Dispatch to a real Universal Robots arm, safely (issue 17): the Dashboard, RTDE and URScript
-//! clients, frames and calibration, the safety rules in [`driver::UrDriver`], a fake controller for
-//! tests (`srem arm fake-ur`), and the `srem arm` commands.
+//! Dispatch to a real arm, safely: the safety rules in [`driver::Driver`], whatever the backend;
+//! the Universal Robots backend ([`ur`]: Dashboard, RTDE and URScript clients, frames and
+//! calibration), a fake controller for tests (`srem arm fake-ur`), and the `srem arm` commands.
 //!
-//! A server session drives it through [`driver::UrDriver`]: `preview(&plan, client)` →
+//! A server session drives it through [`driver::Driver`]: `preview(&plan, &scene, client)` →
 //! `arm(client, digest, cell_clear, run_all)` → `run(client, token, Step | All)`, with
 //! `stop_handle().stop()` always available (no token) and `status()` a watch of [`driver::ArmStatus`].
 //! Nothing a browser sends names a host, port, limit or pose: see [`ArmRequest`].
@@ -13,7 +13,10 @@ pub mod dashboard;
 pub mod driver;
 pub mod fake;
 pub mod frames;
+pub mod ros;
 pub mod rtde;
+pub mod toolpath;
+pub mod ur;
 pub mod urscript;
 
 #[cfg(test)]
@@ -81,4 +84,27 @@ pub fn pick_place_requests(scene: &Scene, actions: &[PickPlace]) -> anyhow::Resu
         );
     }
     Ok(srem_sim::pick_place_requests(scene, actions))
+}
+
+/// An arm config file of either backend.
+#[derive(Debug)]
+pub enum AnyConfig {
+    /// A Universal Robots controller (`[robot]`).
+    Ur(config::ArmConfig),
+    /// A ROS 2 arm through rosbridge (`[ros]`).
+    Ros(ros::config::RosConfig),
+}
+
+/// Reads an arm config: a file with a `[ros]` table is a ROS 2 arm, any other a UR arm.
+pub fn load_config(path: &std::path::Path) -> anyhow::Result<AnyConfig> {
+    let text = std::fs::read_to_string(path).map_err(|e| anyhow::anyhow!("reading {}: {e}", path.display()))?;
+    let is_ros = text
+        .parse::<toml::Table>()
+        .map(|t| t.contains_key("ros"))
+        .unwrap_or(false);
+    Ok(if is_ros {
+        AnyConfig::Ros(ros::config::RosConfig::load(path)?)
+    } else {
+        AnyConfig::Ur(config::ArmConfig::load(path)?)
+    })
 }

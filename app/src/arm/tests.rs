@@ -16,7 +16,8 @@ use tokio::time::{Instant, timeout};
 use super::ArmRequest;
 use super::config::ArmConfig;
 use super::config::tests::test_config_text;
-use super::driver::{Clock, RunScope, UrDriver};
+use super::driver::{Clock, RunScope};
+use super::ur::UrDriver;
 use super::fake::interp::{Statement, parse_program};
 use super::fake::{FakeUr, FakeUrConfig, Knobs, ProgramOutcome};
 use super::frames::fit_rigid;
@@ -200,7 +201,7 @@ async fn happy_path_preview_arm_run_all_leaves_the_scene_the_plan_asked_for() {
         let motion = plan_pick_places(&HOME_JOINTS, &requests, &MotionSettings::default()).expect("motion");
         let validated = validate(&motion).expect("validated");
         let mut rig = rig_with(fast(), scene.clone(), 0.0).await;
-        let preview = rig.driver.preview(&validated, "tab-a").expect("preview");
+        let preview = rig.driver.preview(&validated, &scene, "tab-a").await.expect("preview");
         assert_eq!(
             preview.programs.len(),
             actions.len() + 1,
@@ -268,7 +269,7 @@ async fn happy_path_preview_arm_run_all_leaves_the_scene_the_plan_asked_for() {
 async fn one_step_per_call_and_run_all_needs_its_own_confirmation() {
     timeout(TEST_LIMIT, async {
         let mut rig = rig(fast()).await;
-        let preview = rig.driver.preview(&one_move_plan(), "tab-a").expect("preview");
+        let preview = rig.driver.preview(&one_move_plan(), &one_cube_scene(), "tab-a").await.expect("preview");
         let token = rig
             .driver
             .arm("tab-a", &preview.digest, true, false)
@@ -292,7 +293,7 @@ async fn one_step_per_call_and_run_all_needs_its_own_confirmation() {
 async fn arming_needs_confirmation_a_matching_digest_and_a_good_calibration() {
     timeout(TEST_LIMIT, async {
         let mut rig = rig(fast()).await;
-        let preview = rig.driver.preview(&one_move_plan(), "tab-a").expect("preview");
+        let preview = rig.driver.preview(&one_move_plan(), &one_cube_scene(), "tab-a").await.expect("preview");
         assert!(rig.driver.arm("tab-a", &preview.digest, false, false).await.is_err());
         let err = rig
             .driver
@@ -301,7 +302,7 @@ async fn arming_needs_confirmation_a_matching_digest_and_a_good_calibration() {
             .expect_err("wrong digest");
         assert!(format!("{err:#}").contains("preview digest"), "{err:#}");
         let mut bad = rig_with(fast(), one_cube_scene(), 0.03).await;
-        let preview = bad.driver.preview(&one_move_plan(), "tab-a").expect("preview");
+        let preview = bad.driver.preview(&one_move_plan(), &one_cube_scene(), "tab-a").await.expect("preview");
         let err = bad
             .driver
             .arm("tab-a", &preview.digest, true, false)
@@ -318,7 +319,7 @@ async fn arming_needs_confirmation_a_matching_digest_and_a_good_calibration() {
 async fn a_token_expires_after_60_seconds() {
     timeout(TEST_LIMIT, async {
         let mut rig = rig(fast()).await;
-        let preview = rig.driver.preview(&one_move_plan(), "tab-a").expect("preview");
+        let preview = rig.driver.preview(&one_move_plan(), &one_cube_scene(), "tab-a").await.expect("preview");
         let token = rig
             .driver
             .arm("tab-a", &preview.digest, true, true)
@@ -342,7 +343,7 @@ async fn a_token_expires_after_60_seconds() {
 async fn a_second_client_cannot_arm_and_disarms_the_first() {
     timeout(TEST_LIMIT, async {
         let mut rig = rig(fast()).await;
-        let preview = rig.driver.preview(&one_move_plan(), "tab-a").expect("preview");
+        let preview = rig.driver.preview(&one_move_plan(), &one_cube_scene(), "tab-a").await.expect("preview");
         let token = rig
             .driver
             .arm("tab-a", &preview.digest, true, true)
@@ -359,7 +360,7 @@ async fn a_second_client_cannot_arm_and_disarms_the_first() {
 
 /// Arms for the one-move plan and runs all; returns the error and the token and digest.
 async fn run_into_fault(rig: &mut Rig, during: impl FnOnce(Arc<FakeUr>) + Send + 'static) -> (String, String, String) {
-    let preview = rig.driver.preview(&one_move_plan(), "tab-a").expect("preview");
+    let preview = rig.driver.preview(&one_move_plan(), &one_cube_scene(), "tab-a").await.expect("preview");
     let token = rig
         .driver
         .arm("tab-a", &preview.digest, true, true)
@@ -526,7 +527,7 @@ async fn local_mode_or_a_foreign_program_stop_the_next_step() {
             |k: &mut Knobs| k.foreign_program = true,
         ] {
             let mut rig = rig(fast()).await;
-            let preview = rig.driver.preview(&one_move_plan(), "tab-a").expect("preview");
+            let preview = rig.driver.preview(&one_move_plan(), &one_cube_scene(), "tab-a").await.expect("preview");
             let token = rig
                 .driver
                 .arm("tab-a", &preview.digest, true, false)
@@ -543,7 +544,7 @@ async fn local_mode_or_a_foreign_program_stop_the_next_step() {
             // And arming from scratch is refused too.
             let mut fresh = rig_with(fast(), one_cube_scene(), 0.0).await;
             fresh.fake.set_knobs(knob);
-            let p = fresh.driver.preview(&one_move_plan(), "tab-a").expect("preview");
+            let p = fresh.driver.preview(&one_move_plan(), &one_cube_scene(), "tab-a").await.expect("preview");
             assert!(fresh.driver.arm("tab-a", &p.digest, true, false).await.is_err());
         }
     })
@@ -555,7 +556,7 @@ async fn local_mode_or_a_foreign_program_stop_the_next_step() {
 async fn a_mode_change_disarms() {
     timeout(TEST_LIMIT, async {
         let mut rig = rig(fast()).await;
-        let preview = rig.driver.preview(&one_move_plan(), "tab-a").expect("preview");
+        let preview = rig.driver.preview(&one_move_plan(), &one_cube_scene(), "tab-a").await.expect("preview");
         let token = rig
             .driver
             .arm("tab-a", &preview.digest, true, true)

@@ -3,20 +3,19 @@
 //! config capped again by the hard caps, the vacuum output, and a run token written to an output
 //! register first so that the driver knows the program running is its own.
 //!
-//! Waypoints: the end of every step, as a tool pose, mapped from the table frame to the controller
-//! base by the calibration. A joint move becomes a straight `movel` between its two validated ends
-//! (the safety box is convex, so the segment stays inside); a guarded descent ends at the expected
-//! contact minus `limits.press_m` (a point of the validated segment), as the real arm has no contact
-//! stop; the way home goes to the recorded home. Every segment is then checked again in the base
-//! frame: inside the safety box (mapped back to the table), and reachable by the arm model.
+//! Waypoints: [`super::toolpath`]'s tool moves, mapped from the table frame to the controller base
+//! by the calibration, each a `movel`; the way home goes to the recorded home. Every segment is then
+//! checked again in the base frame: inside the safety box (mapped back to the table), and reachable
+//! by the arm model.
 
 use anyhow::{Context as _, bail};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
 use serde::Serialize;
-use srem_robot::{Phase, SAFETY_BOX, StepKind, TIP_OFFSET_M, ValidatedPlan, forward_kinematics, ik_solutions};
+use srem_robot::{Phase, SAFETY_BOX, TIP_OFFSET_M, ValidatedPlan, forward_kinematics, ik_solutions};
 
 use super::config::{ArmConfig, HARD_MAX_TOOL_ACCEL_M_S2, HARD_MAX_TOOL_SPEED_M_S, IoBank};
 use super::frames::{Calibration, ur_pose};
+use super::toolpath::{Pace, ToolMove, tool_groups};
 
 /// What the progress register holds once a program has run to its end.
 pub const PROGRESS_DONE: i32 = 999;
@@ -106,50 +105,37 @@ pub fn generate(
     let tcp_l = config.tool.tcp_length_m;
     let home_tcp_base = tcp_of_joints(&config.home.joints_rad, tcp_l);
     let to_table = |base: &Isometry3<f64>| calibration.base_from_table.inverse() * base;
-    let mut groups: Vec<(Option<usize>, Vec<Command>)> = Vec::new();
-    let mut previous_end_z_table = f64::NAN;
-    for step in plan.steps() {
-        if groups.last().is_none_or(|g| g.0 != step.action_idx()) {
-            groups.push((step.action_idx(), Vec::new()));
-        }
-        let Some((_, commands)) = groups.last_mut() else {
-            continue;
-        };
-        let end_table = forward_kinematics(&step.end_joints()).tip_in_world;
-        let mut target_table = end_table;
-        let (speed, phase) = match step.kind() {
-            StepKind::Suction { on } => {
-                commands.push(Command::Vacuum { on: *on });
-                continue;
-            }
-            StepKind::Joint { .. } => (travel_v, step.phase()),
-            StepKind::Straight { stops_on_contact, .. } => {
-                if *stops_on_contact {
-                    let contact_z = previous_end_z_table - approach_gap_m;
-                    let z = end_table.translation.z.max(contact_z - l.press_m);
-                    target_table.translation.z = z;
-                }
-                (approach_v, step.phase())
-            }
-        };
-        previous_end_z_table = end_table.translation.z;
-        let pose_base = if phase == Phase::Home {
-            // The way home ends at the recorded home, not the model's (vias of the joint move are
-            // dropped: one straight segment between two checked poses).
-            if let Some(Command::MoveL { phase: Phase::Home, .. }) = commands.last() {
-                commands.pop();
-            }
-            home_tcp_base
-        } else {
-            calibration.base_from_table * target_table
-        };
-        commands.push(Command::MoveL {
-            pose_base: ur_pose(&pose_base),
-            speed_m_s: speed,
-            accel_m_s2: accel,
-            phase,
-        });
-    }
+    let groups: Vec<(Option<usize>, Vec<Command>)> = tool_groups(plan, approach_gap_m, l.press_m)
+        .into_iter()
+        .map(|g| {
+            let commands = g
+                .moves
+                .into_iter()
+                .map(|m| match m {
+                    ToolMove::Grip { on } => Command::Vacuum { on },
+                    ToolMove::To {
+                        tip_in_table,
+                        pace,
+                        phase,
+                    } => Command::MoveL {
+                        // The way home ends at the recorded home, not the model's.
+                        pose_base: ur_pose(&if phase == Phase::Home {
+                            home_tcp_base
+                        } else {
+                            calibration.base_from_table * tip_in_table
+                        }),
+                        speed_m_s: match pace {
+                            Pace::Travel => travel_v,
+                            Pace::Approach => approach_v,
+                        },
+                        accel_m_s2: accel,
+                        phase,
+                    },
+                })
+                .collect();
+            (g.action_idx, commands)
+        })
+        .collect();
     // Check every segment in the base frame: inside the box (in the table frame) and reachable.
     let mut at = home_tcp_base;
     let mut seed = config.home.joints_rad;

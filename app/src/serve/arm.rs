@@ -1,5 +1,5 @@
-//! The workbench's real arm (`srem serve --arm arm.toml`, or `--arm fake` for the loopback fake
-//! controller): one UR driver that every tab shares, under the driver's own rules (preview → arm
+//! The workbench's real arm (`srem serve --arm arm.toml`, or `--arm fake` / `--arm fake-ros` for
+//! the loopback fakes): one driver, UR or ROS 2, that every tab shares, under the driver's own rules (preview → arm
 //! with a token bound to that preview and tab → run one step or all; Stop always; disarm on any
 //! change). A tab can only preview its own last plan of its current scene: nothing it sends names
 //! a host, a port, a limit or a pose.
@@ -12,8 +12,13 @@ use srem_core::Scene;
 use tokio::sync::{Mutex, watch};
 
 use crate::arm::config::{ArmConfig, loopback_config_text};
-use crate::arm::driver::{ArmStatus, ArmToken, Check, Preview, RunReport, RunScope, StopHandle, SystemClock, UrDriver};
+use crate::arm::driver::{ArmStatus, ArmToken, Check, Preview, RunReport, RunScope, StepView, StopHandle, SystemClock};
+use crate::arm::ur::UrDriver;
+use crate::arm::fake::ros::{FakeRos, FakeRosConfig};
 use crate::arm::fake::{FakeUr, FakeUrConfig};
+use crate::arm::ros::adapter::AdapterKind;
+use crate::arm::ros::backend::RosDriver;
+use crate::arm::ros::config::{RosConfig, loopback_ros_config_text};
 
 /// How often the driver is polled for the conditions that end an armed state.
 const POLL_PERIOD: Duration = Duration::from_millis(200);
@@ -21,7 +26,8 @@ const POLL_PERIOD: Duration = Duration::from_millis(200);
 /// What the page is told of the arm in `welcome`.
 #[derive(Debug, Clone, Serialize)]
 pub struct ArmInfo {
-    /// `fake` (the loopback fake controller) or `ur` (a configured arm).
+    /// `fake` (the loopback fake UR controller), `fake-ros` (the loopback fake rosbridge), `ur`
+    /// or `ros` (a configured arm).
     pub kind: &'static str,
 }
 
@@ -33,37 +39,103 @@ impl std::fmt::Debug for ArmHub {
     }
 }
 
+/// The driver behind the hub, one per backend.
+enum Drivers {
+    Ur(Box<Mutex<UrDriver>>),
+    Ros(Box<Mutex<RosDriver>>),
+}
+
+/// Runs `$body` with `$d` the locked driver, whichever backend it is.
+macro_rules! with_driver {
+    ($hub:expr, $d:ident => $body:expr) => {
+        match &$hub.driver {
+            Drivers::Ur(m) => {
+                #[allow(unused_mut)]
+                let mut $d = m.lock().await;
+                $body
+            }
+            Drivers::Ros(m) => {
+                #[allow(unused_mut)]
+                let mut $d = m.lock().await;
+                $body
+            }
+        }
+    };
+}
+
+/// A fake serving while the hub lives.
+enum Fake {
+    Ur(FakeUr),
+    Ros(FakeRos),
+}
+
 /// The arm every tab shares.
 pub struct ArmHub {
-    driver: Mutex<UrDriver>,
+    driver: Drivers,
     status: watch::Receiver<ArmStatus>,
     stop: StopHandle,
     kind: &'static str,
-    /// The fake controller, while it serves (`--arm fake`).
-    fake: Option<FakeUr>,
+    /// The fake controller or bridge, while it serves (`--arm fake`, `--arm fake-ros`).
+    fake: Option<Fake>,
+}
+
+/// Calibration points of a fake whose robot frame is the table frame.
+fn identity_points() -> Vec<([f64; 3], [f64; 3])> {
+    let corners = [[0.25, -0.5, 0.0], [0.75, -0.5, 0.0], [0.75, 0.5, 0.0], [0.25, 0.5, 0.0]];
+    corners.into_iter().map(|p| (p, p)).collect()
+}
+
+fn fake_audit_log() -> std::path::PathBuf {
+    std::env::temp_dir().join(format!("srem-fake-arm-audit-{}.jsonl", std::process::id()))
 }
 
 impl ArmHub {
-    /// Connects the arm `spec` names: `fake` starts the fake controller on loopback with `scene` on
-    /// its table (calibrated as the table frame), anything else is an `arm.toml` path. Call inside
-    /// the runtime; it spawns the 5 Hz poll.
+    /// Connects the arm `spec` names: `fake` starts the fake UR controller on loopback with
+    /// `scene` on its table (calibrated as the table frame), `fake-ros` (or `fake-ros:fr3`,
+    /// `:xarm`, `:generic`; `:ur` by default) the fake rosbridge with scripted MoveIt, anything
+    /// else is an `arm.toml` path (a UR arm, or a ROS 2 arm when it has a `[ros]` table). Call
+    /// inside the runtime; it spawns the 5 Hz poll.
     pub async fn start(spec: &str, scene: &Scene) -> anyhow::Result<Arc<ArmHub>> {
-        let approach_gap_m = srem_robot::MotionSettings::default().approach_gap_m;
-        let (config, fake, kind) = if spec == "fake" {
-            let fake = FakeUr::start(FakeUrConfig::loopback(scene.clone(), nalgebra::Isometry3::identity())).await?;
-            let corners = [[0.25, -0.5, 0.0], [0.75, -0.5, 0.0], [0.75, 0.5, 0.0], [0.25, 0.5, 0.0]];
-            let points: Vec<_> = corners.into_iter().map(|p| (p, p)).collect();
-            let audit = std::env::temp_dir().join(format!("srem-fake-arm-audit-{}.jsonl", std::process::id()));
-            let text = loopback_config_text(fake.ports, &points, srem_robot::HOME_JOINTS, &audit);
-            (ArmConfig::parse(&text)?, Some(fake), "fake")
+        let gap = srem_robot::MotionSettings::default().approach_gap_m;
+        let clock = Arc::new(SystemClock);
+        let identity = nalgebra::Isometry3::identity();
+        let (driver, status, stop, fake, kind) = if spec == "fake" {
+            let fake = FakeUr::start(FakeUrConfig::loopback(scene.clone(), identity)).await?;
+            let text = loopback_config_text(fake.ports, &identity_points(), srem_robot::HOME_JOINTS, &fake_audit_log());
+            let d = UrDriver::connect(ArmConfig::parse(&text)?, clock, gap).await?;
+            let (status, stop) = (d.status(), d.stop_handle());
+            (Drivers::Ur(Box::new(Mutex::new(d))), status, stop, Some(Fake::Ur(fake)), "fake")
+        } else if let Some(rest) = spec.strip_prefix("fake-ros") {
+            let adapter = match rest.strip_prefix(':').unwrap_or(if rest.is_empty() { "ur" } else { rest }) {
+                "ur" => AdapterKind::Ur,
+                "fr3" => AdapterKind::Fr3,
+                "xarm" => AdapterKind::Xarm,
+                "generic" => AdapterKind::Generic,
+                other => anyhow::bail!("--arm fake-ros:{other}: the adapters are ur, fr3, xarm and generic"),
+            };
+            let fake = FakeRos::start(FakeRosConfig::loopback(adapter, scene.clone(), identity)).await?;
+            let text = loopback_ros_config_text(fake.port, adapter, &identity_points(), &fake_audit_log());
+            let d = RosDriver::connect_ros(RosConfig::parse(&text)?, clock, gap).await?;
+            let (status, stop) = (d.status(), d.stop_handle());
+            (Drivers::Ros(Box::new(Mutex::new(d))), status, stop, Some(Fake::Ros(fake)), "fake-ros")
         } else {
-            (ArmConfig::load(std::path::Path::new(spec))?, None, "ur")
+            match crate::arm::load_config(std::path::Path::new(spec))? {
+                crate::arm::AnyConfig::Ur(config) => {
+                    let d = UrDriver::connect(config, clock, gap).await?;
+                    let (status, stop) = (d.status(), d.stop_handle());
+                    (Drivers::Ur(Box::new(Mutex::new(d))), status, stop, None, "ur")
+                }
+                crate::arm::AnyConfig::Ros(config) => {
+                    let d = RosDriver::connect_ros(config, clock, gap).await?;
+                    let (status, stop) = (d.status(), d.stop_handle());
+                    (Drivers::Ros(Box::new(Mutex::new(d))), status, stop, None, "ros")
+                }
+            }
         };
-        let driver = UrDriver::connect(config, Arc::new(SystemClock), approach_gap_m).await?;
         let hub = Arc::new(ArmHub {
-            status: driver.status(),
-            stop: driver.stop_handle(),
-            driver: Mutex::new(driver),
+            driver,
+            status,
+            stop,
             kind,
             fake,
         });
@@ -71,7 +143,7 @@ impl ArmHub {
         tokio::spawn(async move {
             while let Some(hub) = weak.upgrade() {
                 // A run holds the driver; the poll waits for it rather than race it.
-                hub.driver.lock().await.poll();
+                with_driver!(hub, d => d.poll());
                 drop(hub);
                 tokio::time::sleep(POLL_PERIOD).await;
             }
@@ -91,7 +163,7 @@ impl ArmHub {
 
     /// Every arming check, read now, for the preview with `digest`.
     pub async fn checks(&self, digest: Option<&str>) -> Vec<Check> {
-        self.driver.lock().await.checks(digest).await
+        with_driver!(self, d => d.checks(digest).await)
     }
 
     /// The preview for tab `client` of a plan's `actions` in `scene`: the robot model's validated
@@ -101,7 +173,7 @@ impl ArmHub {
         client: &str,
         scene: &Scene,
         actions: &[srem_core::PickPlace],
-    ) -> anyhow::Result<Arc<Preview>> {
+    ) -> anyhow::Result<Preview<StepView>> {
         let requests = crate::arm::pick_place_requests(scene, actions)?;
         let motion = srem_robot::plan_pick_places(
             &srem_robot::HOME_JOINTS,
@@ -109,7 +181,7 @@ impl ArmHub {
             &srem_robot::MotionSettings::default(),
         )?;
         let validated = srem_robot::validate(&motion)?;
-        self.driver.lock().await.preview(&validated, client)
+        with_driver!(self, d => Ok(d.preview(&validated, scene, client).await?.view()))
     }
 
     /// Arms tab `client` for the preview with `digest`.
@@ -120,14 +192,19 @@ impl ArmHub {
         cell_clear: bool,
         run_all: bool,
     ) -> anyhow::Result<ArmToken> {
-        self.driver.lock().await.arm(client, digest, cell_clear, run_all).await
+        with_driver!(self, d => d.arm(client, digest, cell_clear, run_all).await)
     }
 
     /// Runs the next program (or all) with `token`; with the fake, the scene its table now holds.
     pub async fn run(&self, client: &str, token: &str, all: bool) -> anyhow::Result<(RunReport, Option<Scene>)> {
         let scope = if all { RunScope::All } else { RunScope::Step };
-        let report = self.driver.lock().await.run(client, token, scope).await?;
-        Ok((report, self.fake.as_ref().map(FakeUr::scene)))
+        let report = with_driver!(self, d => d.run(client, token, scope).await)?;
+        let scene = match &self.fake {
+            Some(Fake::Ur(f)) => Some(f.scene()),
+            Some(Fake::Ros(f)) => Some(f.scene()),
+            None => None,
+        };
+        Ok((report, scene))
     }
 
     /// Dashboard `stop` (a program stop, not an emergency stop); never waits for the driver.
@@ -138,15 +215,15 @@ impl ArmHub {
     /// Drops the token when tab `client` holds it.
     pub async fn disarm_for(&self, client: &str, why: &str) {
         if self.status.borrow().armed_by.as_deref() == Some(client) {
-            self.driver.lock().await.disarm(why);
+            with_driver!(self, d => d.disarm(why));
         }
     }
 
     /// Tab `client`'s scene or plan changed: a preview and a token of its are void.
     pub async fn invalidate_for(&self, client: &str, why: &str) {
-        let mut driver = self.driver.lock().await;
-        if driver.preview_client() == Some(client) || self.status.borrow().armed_by.as_deref() == Some(client) {
-            driver.invalidate(why);
-        }
+        let armed_by_client = self.status.borrow().armed_by.as_deref() == Some(client);
+        with_driver!(self, d => if d.preview_client() == Some(client) || armed_by_client {
+            d.invalidate(why);
+        })
     }
 }

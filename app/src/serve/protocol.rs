@@ -616,7 +616,7 @@ pub enum ServerMsg {
         /// Request id.
         id: u64,
         /// The digest, the programs (exact script, tool path on the table, predicted duration).
-        preview: Box<crate::arm::driver::Preview>,
+        preview: Box<crate::arm::driver::Preview<crate::arm::driver::StepView>>,
     },
     /// Armed: the token, bound to the preview and this tab, and when it expires.
     ArmArmed {

@@ -630,7 +630,7 @@ impl Session {
                 match hub.preview(&client, &planned.scene, &planned.plan.actions).await {
                     Ok(preview) => ServerMsg::ArmPreview {
                         id,
-                        preview: Box::new((*preview).clone()),
+                        preview: Box::new(preview),
                     },
                     Err(err) => ServerMsg::Error {
                         id: Some(id),

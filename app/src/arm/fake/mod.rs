@@ -5,6 +5,7 @@
 //! the robot frame. Fault switches in [`Knobs`] and [`FakeUr`]'s methods.
 
 pub mod interp;
+pub mod ros;
 
 use std::net::{IpAddr, SocketAddr};
 use std::sync::{Arc, Mutex};

@@ -1,0 +1,490 @@
+//! The ROS 2 backend of the [`Driver`]: MoveIt 2 through rosbridge. A preview plans every step
+//! with MoveIt ([`super::steps`]); a step sends exactly its previewed trajectories to
+//! `/execute_trajectory` and its gripper commands between, judged by the goal's status, while
+//! `/joint_states` must stay fresh (≤ 0.5 s) and the adapter's status topics good; Stop cancels the
+//! goal in flight.
+
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use anyhow::{Context as _, bail};
+use nalgebra::Point3;
+use serde_json::Value;
+use srem_core::Scene;
+use srem_robot::ValidatedPlan;
+use tokio::sync::watch;
+use tokio::time::Instant;
+
+use super::adapter::{Adapter, StatusTopic};
+use super::bridge::{ActionGoal, Bridge, STATUS_CANCELED, STATUS_SUCCEEDED, Subscription};
+use super::config::RosConfig;
+use super::moveit::BridgeMoveIt;
+use super::steps::{GripperRequest, RosOp, RosStep, StepInputs, build_steps};
+use crate::arm::driver::{
+    AuditLog, Backend, Check, Clock, Driver, Prepared, Reading, StopAction, StopFlag, StopFuture,
+};
+use crate::arm::frames::{Calibration, fit_rigid};
+
+/// `/joint_states` older than this disarms and cancels a goal in flight.
+pub const MAX_JOINT_STATE_AGE: Duration = Duration::from_millis(500);
+/// A trajectory must start within this of where the arm is, per joint, radians (MoveIt's
+/// `allowed_start_tolerance`), and end within it of its last point.
+pub const JOINT_TOLERANCE_RAD: f64 = 0.01;
+/// An action's first feedback must come within this.
+pub const FIRST_FEEDBACK_TIMEOUT: Duration = Duration::from_secs(3);
+/// A service call's answer must come within this.
+pub const SERVICE_TIMEOUT: Duration = Duration::from_secs(5);
+/// Connecting to rosbridge must take no longer than this.
+pub const CONNECT_TIMEOUT: Duration = Duration::from_secs(2);
+
+/// A ROS 2 arm under the safety rules.
+pub type RosDriver = Driver<RosBackend>;
+
+/// The goal in flight, which Stop cancels.
+type InFlight = Arc<Mutex<Option<(String, String)>>>;
+
+struct CancelGoal {
+    bridge: Bridge,
+    in_flight: InFlight,
+}
+
+impl StopAction for CancelGoal {
+    fn stop(&self) -> StopFuture {
+        let bridge = self.bridge.clone();
+        let goal = self.in_flight.lock().ok().and_then(|g| g.clone());
+        Box::pin(async move {
+            match goal {
+                Some((action, id)) => bridge.cancel_action_goal(&action, &id).await,
+                None => Ok(()),
+            }
+        })
+    }
+}
+
+/// A MoveIt arm behind rosbridge.
+pub struct RosBackend {
+    config: RosConfig,
+    adapter: Adapter,
+    calibration: Result<Calibration, String>,
+    clock: Arc<dyn Clock>,
+    bridge: Bridge,
+    joint_states: Subscription,
+    status_topics: Vec<(StatusTopic, Subscription)>,
+    /// The tool in the planning frame, read by FK of the newest joints.
+    tip_in_base: watch::Receiver<Option<[f64; 3]>>,
+    in_flight: InFlight,
+    /// Where the arm was when the preview was made.
+    preview_start: Option<Vec<f64>>,
+    approach_gap_m: f64,
+}
+
+impl Driver<RosBackend> {
+    /// Connects to rosbridge and subscribes to the joint states and the adapter's status topics
+    /// (nothing is sent that could move the arm).
+    pub async fn connect_ros(config: RosConfig, clock: Arc<dyn Clock>, approach_gap_m: f64) -> anyhow::Result<RosDriver> {
+        let adapter = config.adapter();
+        let bridge = Bridge::connect(&config.ros.url, CONNECT_TIMEOUT)
+            .await
+            .with_context(|| format!("connecting to rosbridge at {}", config.ros.url))?;
+        let joint_states = bridge
+            .subscribe("/joint_states", "sensor_msgs/msg/JointState", 0)
+            .await?;
+        let mut status_topics = Vec::new();
+        for t in &adapter.status_topics {
+            let s = bridge.subscribe(&t.topic, &t.msg_type, 100).await?;
+            status_topics.push((t.clone(), s));
+        }
+        let pairs: Vec<_> = config
+            .calibration
+            .points
+            .iter()
+            .map(|p| (p.table_m, p.base_m))
+            .collect();
+        let calibration = fit_rigid(&pairs).map_err(|e| format!("{e:#}"));
+        let (tip_tx, tip_in_base) = watch::channel(None);
+        spawn_tip_reader(bridge.clone(), adapter.clone(), joint_states.latest.clone(), tip_tx);
+        let audit = AuditLog::new(config.audit_log.clone());
+        let backend = RosBackend {
+            config,
+            adapter,
+            calibration,
+            clock: clock.clone(),
+            bridge,
+            joint_states,
+            status_topics,
+            tip_in_base,
+            in_flight: Arc::new(Mutex::new(None)),
+            preview_start: None,
+            approach_gap_m,
+        };
+        Ok(Driver::new(backend, clock, audit))
+    }
+}
+
+/// Reads the tool's position by `/compute_fk` of the newest joints, at most 5 times a second,
+/// while anyone listens.
+fn spawn_tip_reader(
+    bridge: Bridge,
+    adapter: Adapter,
+    mut joints: watch::Receiver<Option<(Value, Instant)>>,
+    tip: watch::Sender<Option<[f64; 3]>>,
+) {
+    tokio::spawn(async move {
+        let mut moveit = BridgeMoveIt::new(bridge.clone(), adapter.clone(), SERVICE_TIMEOUT);
+        loop {
+            if joints.changed().await.is_err() || bridge.closed().is_some() || tip.is_closed() {
+                return;
+            }
+            let q = joints
+                .borrow_and_update()
+                .as_ref()
+                .and_then(|(msg, _)| ordered_positions(msg, &adapter.joint_names));
+            if let Some(q) = q
+                && let Ok(p) = super::steps::MoveIt::fk(&mut moveit, &q).await
+            {
+                tip.send_replace(Some(p.translation.vector.into()));
+            }
+            tokio::time::sleep(Duration::from_millis(200)).await;
+        }
+    });
+}
+
+/// A `JointState` message's positions in `names`' order, if it has every one.
+pub fn ordered_positions(msg: &Value, names: &[String]) -> Option<Vec<f64>> {
+    let got: Vec<&str> = msg["name"].as_array()?.iter().filter_map(Value::as_str).collect();
+    let pos = msg["position"].as_array()?;
+    names
+        .iter()
+        .map(|n| {
+            let i = got.iter().position(|g| g == n)?;
+            pos.get(i)?.as_f64().filter(|v| v.is_finite())
+        })
+        .collect()
+}
+
+impl RosBackend {
+    /// The joints now, if `/joint_states` is fresh and names every joint of the group.
+    fn joints(&self) -> Result<Vec<f64>, String> {
+        let latest = self.joint_states.latest.borrow();
+        let Some((msg, received)) = latest.as_ref() else {
+            return Err("no /joint_states message yet".into());
+        };
+        let age = self.clock.now().saturating_duration_since(*received);
+        if age > MAX_JOINT_STATE_AGE {
+            return Err(format!("/joint_states is {} ms old (> 500 ms)", age.as_millis()));
+        }
+        ordered_positions(msg, &self.adapter.joint_names)
+            .ok_or_else(|| format!("/joint_states does not name every joint of {:?}", self.adapter.joint_names))
+    }
+
+    /// Each status topic's value, or why it is not good.
+    fn status_faults(&self) -> Vec<(String, Result<i64, String>)> {
+        self.status_topics
+            .iter()
+            .map(|(t, s)| {
+                let v = match s.latest.borrow().as_ref() {
+                    None => Err(format!("no message on {} yet", t.topic)),
+                    Some((msg, _)) => match msg[t.field.as_str()].as_i64() {
+                        None => Err(format!("{} has no integer field {:?}", t.topic, t.field)),
+                        Some(v) if t.ok_values.contains(&v) => Ok(v),
+                        Some(v) => Err(format!("{} {} = {v} (good: {:?})", t.name, t.topic, t.ok_values)),
+                    },
+                };
+                (t.name.clone(), v)
+            })
+            .collect()
+    }
+
+    fn mode(&self, word: &str) -> Option<i32> {
+        self.status_topics.iter().find(|(t, _)| t.name.contains(word)).and_then(|(t, s)| {
+            s.latest
+                .borrow()
+                .as_ref()
+                .and_then(|(m, _)| m[t.field.as_str()].as_i64())
+                .map(|v| v as i32)
+        })
+    }
+
+    /// Why the run must stop now, if it must.
+    fn watch_fault(&self) -> Option<String> {
+        if let Some(why) = self.bridge.closed() {
+            return Some(format!("rosbridge closed: {why}"));
+        }
+        if let Err(e) = self.joints() {
+            return Some(e);
+        }
+        self.status_faults().into_iter().find_map(|(_, v)| v.err())
+    }
+
+    async fn run_trajectory(&mut self, op: &RosOp, stop: &StopFlag) -> anyhow::Result<()> {
+        let RosOp::Trajectory {
+            goal,
+            duration_s,
+            first_joints_rad,
+            last_joints_rad,
+            ..
+        } = op
+        else {
+            bail!("not a trajectory");
+        };
+        let now = self.joints().map_err(anyhow::Error::msg)?;
+        let off = max_abs_diff(&now, first_joints_rad);
+        if off > JOINT_TOLERANCE_RAD {
+            bail!(
+                "the arm is {off:.3} rad from where the previewed trajectory starts (> {JOINT_TOLERANCE_RAD} rad): preview again"
+            );
+        }
+        let action = "/execute_trajectory";
+        let g = self
+            .bridge
+            .send_action_goal(action, "moveit_msgs/action/ExecuteTrajectory", goal.clone())
+            .await?;
+        let deadline = Duration::from_secs_f64(1.5 * duration_s + 2.0);
+        let values = self.follow_goal(action, g, deadline, stop).await?;
+        let code = values["error_code"]["val"].as_i64();
+        if code != Some(1) {
+            bail!(
+                "/execute_trajectory reported MoveIt error code {}",
+                super::msgs::MoveItErrorCodes { val: code.unwrap_or(0) as i32 }.describe()
+            );
+        }
+        // Post-condition: the arm is where the trajectory ends.
+        tokio::time::sleep(Duration::from_millis(50)).await;
+        let end = self.joints().map_err(anyhow::Error::msg)?;
+        let off = max_abs_diff(&end, last_joints_rad);
+        if off > JOINT_TOLERANCE_RAD {
+            bail!("the arm ended {off:.3} rad from the trajectory's last point (> {JOINT_TOLERANCE_RAD} rad)");
+        }
+        Ok(())
+    }
+
+    /// Waits for a goal's result, cancelling it on a fault, on Stop, without first feedback in
+    /// 3 s or past `deadline`; Ok with the result's values when it succeeded.
+    async fn follow_goal(
+        &mut self,
+        action: &str,
+        mut g: ActionGoal,
+        deadline: Duration,
+        stop: &StopFlag,
+    ) -> anyhow::Result<Value> {
+        if let Ok(mut f) = self.in_flight.lock() {
+            *f = Some((action.to_string(), g.id.clone()));
+        }
+        let started = Instant::now();
+        let mut fed_back = false;
+        let outcome = loop {
+            let why = tokio::select! {
+                r = &mut g.result => match r {
+                    Ok(r) if r.status == STATUS_SUCCEEDED => break Ok(r.values),
+                    Ok(r) if r.status == STATUS_CANCELED && stop.requested() => break Err(anyhow::anyhow!("stopped by the person ({action} cancelled)")),
+                    Ok(r) if r.status == STATUS_CANCELED => break Err(anyhow::anyhow!("{action} was cancelled (status 5)")),
+                    Ok(r) => break Err(anyhow::anyhow!("{action} ended with status {} (6: aborted): {}", r.status, r.values)),
+                    Err(_) => break Err(anyhow::anyhow!("rosbridge closed while {action} ran: {}", self.bridge.closed().unwrap_or_default())),
+                },
+                f = g.feedback.recv() => {
+                    fed_back |= f.is_some();
+                    None
+                }
+                () = tokio::time::sleep(Duration::from_millis(20)) => None,
+            };
+            let why = why
+                .or_else(|| stop.requested().then(|| "stopped by the person".to_string()))
+                .or_else(|| self.watch_fault())
+                .or_else(|| {
+                    (!fed_back && started.elapsed() > FIRST_FEEDBACK_TIMEOUT).then(|| {
+                        format!(
+                            "no feedback from {action} within 3 s: rosbridge < 2.0 (no actions), a missing server, or a bad request (see the bridge's log)"
+                        )
+                    })
+                })
+                .or_else(|| {
+                    (started.elapsed() > deadline)
+                        .then(|| format!("timeout: {action} took longer than {:.1} s", deadline.as_secs_f64()))
+                });
+            if let Some(why) = why {
+                // Best effort: the goal may be gone already.
+                let _ = self.bridge.cancel_action_goal(action, &g.id).await;
+                break Err(anyhow::anyhow!(why));
+            }
+        };
+        if let Ok(mut f) = self.in_flight.lock() {
+            *f = None;
+        }
+        outcome
+    }
+
+    async fn run_gripper(&mut self, op: &RosOp, stop: &StopFlag) -> anyhow::Result<()> {
+        let RosOp::Gripper {
+            request, duration_s, ..
+        } = op
+        else {
+            bail!("not a gripper command");
+        };
+        match request {
+            GripperRequest::Service { service, args } => {
+                let values = self.bridge.call_service(service, args.clone(), SERVICE_TIMEOUT).await?;
+                let ok = values
+                    .get("success")
+                    .and_then(Value::as_bool)
+                    .or_else(|| values.get("ret").and_then(Value::as_i64).map(|r| r == 0));
+                if ok != Some(true) {
+                    bail!("the gripper service {service} answered {values}");
+                }
+                tokio::time::sleep(Duration::from_secs_f64(*duration_s)).await;
+            }
+            GripperRequest::Action {
+                action,
+                action_type,
+                args,
+            } => {
+                let g = self.bridge.send_action_goal(action, action_type, args.clone()).await?;
+                let values = self
+                    .follow_goal(action, g, Duration::from_secs_f64(2.0 * duration_s + 3.0), stop)
+                    .await?;
+                if values.get("success").and_then(Value::as_bool) == Some(false) {
+                    bail!("the gripper {action} did not succeed: {values}");
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    if a.len() != b.len() {
+        return f64::INFINITY;
+    }
+    a.iter().zip(b).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()))
+}
+
+impl Backend for RosBackend {
+    type Step = RosStep;
+
+    fn reading(&self, now: Instant) -> Reading {
+        let latest = self.joint_states.latest.borrow();
+        let age_ms = latest
+            .as_ref()
+            .map(|(_, r)| now.saturating_duration_since(*r).as_secs_f64() * 1000.0);
+        let tcp_table_m = match (*self.tip_in_base.borrow(), &self.calibration) {
+            (Some(p), Ok(c)) => {
+                let t = c.to_table(&Point3::from(p));
+                Some([t.x, t.y, t.z])
+            }
+            _ => None,
+        };
+        Reading {
+            connected: self.bridge.closed().is_none() && latest.is_some(),
+            age_ms,
+            robot_mode: self.mode("robot"),
+            safety_mode: self.mode("safety"),
+            tcp_table_m,
+        }
+    }
+
+    fn live_fault(&self, _now: Instant) -> Option<String> {
+        self.watch_fault()
+    }
+
+    async fn checks(&mut self, after: Option<&RosStep>) -> Vec<Check> {
+        let mut out = Vec::new();
+        let mut check = |name, ok, detail: String| out.push(Check { name, ok, detail });
+        let closed = self.bridge.closed();
+        check(
+            "rosbridge connected",
+            closed.is_none(),
+            closed.unwrap_or_else(|| self.config.ros.url.clone()),
+        );
+        let joints = self.joints();
+        check(
+            "joint states fresh",
+            joints.is_ok(),
+            joints.as_ref().map_or_else(Clone::clone, |_| "ok".into()),
+        );
+        for (name, v) in self.status_faults() {
+            let (ok, detail) = match v {
+                Ok(v) => (true, format!("{name} = {v}")),
+                Err(e) => (false, e),
+            };
+            check("robot status good", ok, detail);
+        }
+        match &self.calibration {
+            Ok(c) => check(
+                "calibration valid",
+                c.is_valid(),
+                format!("largest residual {:.1} mm (≤ 5 mm)", c.max_residual_m * 1000.0),
+            ),
+            Err(e) => check("calibration valid", false, e.clone()),
+        }
+        let expected = match after {
+            None => self.preview_start.clone(),
+            Some(s) => s.ops.iter().rev().find_map(|o| match o {
+                RosOp::Trajectory { last_joints_rad, .. } => Some(last_joints_rad.clone()),
+                RosOp::Gripper { .. } => None,
+            }),
+        };
+        let (ok, detail) = match (&joints, &expected) {
+            (Err(_), _) => (false, "no joint states".to_string()),
+            (Ok(_), None) => (false, "no preview".to_string()),
+            (Ok(q), Some(e)) => {
+                let off = max_abs_diff(q, e);
+                (off <= JOINT_TOLERANCE_RAD, format!("{off:.4} rad off (≤ {JOINT_TOLERANCE_RAD})"))
+            }
+        };
+        check("arm where the next step starts", ok, detail);
+        out
+    }
+
+    async fn prepare(&mut self, plan: &ValidatedPlan, scene: &Scene) -> anyhow::Result<Prepared<RosStep>> {
+        self.preview_start = None;
+        let calibration = *self
+            .calibration
+            .as_ref()
+            .map_err(|e| anyhow::anyhow!("no calibration: {e}"))?;
+        let start_joints = self.joints().map_err(anyhow::Error::msg)?;
+        let mut moveit = BridgeMoveIt::new(self.bridge.clone(), self.adapter.clone(), SERVICE_TIMEOUT);
+        let inputs = StepInputs {
+            config: &self.config,
+            adapter: &self.adapter,
+            calibration: &calibration,
+            approach_gap_m: self.approach_gap_m,
+            start_joints: start_joints.clone(),
+        };
+        let steps = build_steps(&mut moveit, &inputs, plan, scene).await?;
+        self.preview_start = Some(start_joints);
+        Ok(Prepared {
+            steps,
+            calibration_residual_m: calibration.max_residual_m,
+        })
+    }
+
+    async fn execute(&mut self, step: &RosStep, stop: StopFlag) -> anyhow::Result<()> {
+        for (k, op) in step.ops.iter().enumerate() {
+            if stop.requested() {
+                bail!("stopped by the person");
+            }
+            if let Some(why) = self.watch_fault() {
+                bail!("{why}");
+            }
+            match op {
+                RosOp::Trajectory { .. } => self.run_trajectory(op, &stop).await,
+                RosOp::Gripper { .. } => self.run_gripper(op, &stop).await,
+            }
+            .with_context(|| format!("operation {k}"))?;
+        }
+        Ok(())
+    }
+
+    async fn halt(&mut self) {
+        let goal = self.in_flight.lock().ok().and_then(|mut g| g.take());
+        if let Some((action, id)) = goal {
+            let _ = self.bridge.cancel_action_goal(&action, &id).await;
+        }
+    }
+
+    fn stop_action(&self) -> Arc<dyn StopAction> {
+        Arc::new(CancelGoal {
+            bridge: self.bridge.clone(),
+            in_flight: self.in_flight.clone(),
+        })
+    }
+}

@@ -1,0 +1,17 @@
+//! Dispatch to any ROS 2 arm through rosbridge (≥ 2.0) and MoveIt 2 (issue 18): the rosbridge
+//! client ([`bridge`]) and the messages it carries ([`msgs`]), MoveIt's services ([`moveit`]),
+//! the robot presets ([`adapter`]: UR, Franka FR3, xArm, any `GripperCommand` gripper), the steps
+//! a preview plans ([`steps`]) and their re-timing ([`retime`]), and the backend of the driver
+//! ([`backend`]). The safety rules are the driver's, as for UR.
+
+pub mod adapter;
+pub mod backend;
+pub mod bridge;
+pub mod config;
+pub mod moveit;
+pub mod msgs;
+pub mod retime;
+pub mod steps;
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,377 @@
+//! Loopback tests of the ROS 2 backend against the fake bridge: the happy path per adapter (the
+//! fake's final scene satisfies the plan's terms), one test per fault switch (a clear message,
+//! nothing sent after the fault, re-arming needs a fresh preview), and golden JSON of MoveIt's
+//! requests and the trajectory goal. Every wait is bounded.
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use nalgebra::Isometry3;
+use srem_core::{Object, Scene, Term, Workspace};
+use srem_robot::{HOME_JOINTS, MotionSettings, PickPlaceRequest, ValidatedPlan, plan_pick_places, validate};
+use tokio::time::timeout;
+
+use super::adapter::{Adapter, AdapterKind};
+use super::backend::RosDriver;
+use super::config::{RosConfig, loopback_ros_config_text};
+use crate::arm::driver::{RunScope, SystemClock};
+use crate::arm::fake::ros::{FakeRos, FakeRosConfig, RosFaults};
+
+/// Every test ends within this.
+const TEST_LIMIT: Duration = Duration::from_secs(90);
+
+fn identity_points() -> Vec<([f64; 3], [f64; 3])> {
+    [[0.25, -0.5, 0.0], [0.75, -0.5, 0.0], [0.75, 0.5, 0.0], [0.25, 0.5, 0.0]]
+        .into_iter()
+        .map(|p| (p, p))
+        .collect()
+}
+
+struct Rig {
+    fake: Arc<FakeRos>,
+    driver: RosDriver,
+}
+
+async fn rig(adapter: AdapterKind, scene: Scene) -> Rig {
+    let mut config = FakeRosConfig::loopback(adapter, scene, Isometry3::identity());
+    config.time_scale = 20.0;
+    let fake = FakeRos::start(config).await.expect("fake bridge");
+    let text = loopback_ros_config_text(fake.port, adapter, &identity_points(), std::path::Path::new("/dev/null"));
+    let config = RosConfig::parse(&text).expect("config");
+    let driver = RosDriver::connect_ros(config, Arc::new(SystemClock), MotionSettings::default().approach_gap_m)
+        .await
+        .expect("connects");
+    // Wait for the first joint state.
+    let mut status = driver.status();
+    let _ = timeout(Duration::from_secs(5), status.wait_for(|s| s.connected)).await;
+    Rig {
+        fake: Arc::new(fake),
+        driver,
+    }
+}
+
+fn cube(id: &str, xy: [f64; 2], size_m: f64) -> Object {
+    Object {
+        id: id.into(),
+        category: "cube".into(),
+        color: "red".into(),
+        rgb: None,
+        size: [size_m; 3],
+        position: [xy[0], xy[1], 0.5 * size_m],
+        yaw: 0.3,
+    }
+}
+
+fn one_cube_scene() -> Scene {
+    Scene {
+        version: 1,
+        workspace: Workspace::default(),
+        objects: vec![cube("o1", [0.45, -0.1], 0.04)],
+    }
+}
+
+fn one_move_plan() -> ValidatedPlan {
+    let request = PickPlaceRequest {
+        object_id: "o1".into(),
+        pick_xyz_m: [0.45, -0.1, 0.02],
+        pick_top_z_m: 0.04,
+        pick_yaw_rad: 0.3,
+        place_xyz_m: [0.55, 0.1, 0.02],
+        place_yaw_rad: 0.3,
+        held_height_m: 0.04,
+        obstacle_top_z_m: 0.04,
+        place_clearance_z_m: 0.0,
+    };
+    let plan = plan_pick_places(&HOME_JOINTS, &[request], &MotionSettings::default()).expect("plans");
+    validate(&plan).expect("valid")
+}
+
+/// Plans an instruction on the default scene, runs it all on `adapter`'s fake, and checks the
+/// fake's table against the plan's terms.
+async fn happy_path(adapter: AdapterKind) {
+    let scene = crate::files::read_scene(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../scenes/default.scene.json"
+    )))
+    .expect("scene");
+    let library = crate::library_files::shipped_library().expect("library");
+    let planned = crate::plan(
+        &scene,
+        "put the red cube right of the green bowl",
+        library,
+        Default::default(),
+    )
+    .expect("plans");
+    let actions = planned.plan.actions.clone();
+    assert!(!actions.is_empty());
+    let requests = crate::arm::pick_place_requests(&scene, &actions).expect("requests");
+    let motion = plan_pick_places(&HOME_JOINTS, &requests, &MotionSettings::default()).expect("motion");
+    let validated = validate(&motion).expect("validated");
+    let mut rig = rig(adapter, scene.clone()).await;
+    let preview = rig
+        .driver
+        .preview(&validated, &scene, "tab-a")
+        .await
+        .expect("preview");
+    assert_eq!(preview.programs.len(), actions.len() + 1, "one step per action and the way home");
+    assert_eq!(
+        rig.fake.executed().len(),
+        0,
+        "a preview executed something"
+    );
+    let token = rig
+        .driver
+        .arm("tab-a", &preview.digest, true, true)
+        .await
+        .expect("arms");
+    let report = rig
+        .driver
+        .run("tab-a", &token.token, RunScope::All)
+        .await
+        .expect("runs");
+    assert_eq!(report.remaining, 0);
+    let after = rig.fake.scene();
+    for (a, goal) in actions.iter().zip(&requests) {
+        let o = after.objects.iter().find(|o| o.id == a.pick).expect("object");
+        let off = (o.position[0] - goal.place_xyz_m[0]).hypot(o.position[1] - goal.place_xyz_m[1]);
+        assert!(off < 0.005, "{adapter:?}: {} ended {off} m from its goal", a.pick);
+    }
+    for (term, report) in planned.goal.terms.iter().zip(&planned.plan.terms) {
+        if !report.satisfied {
+            continue;
+        }
+        if let Term::Relation {
+            concept,
+            subjects,
+            references,
+        } = term
+        {
+            for &s in subjects {
+                for &r in references {
+                    let holds = srem_eval::relation_holds(
+                        concept,
+                        &after.objects[s].footprint(),
+                        &after.objects[r].footprint(),
+                    );
+                    assert_ne!(holds, Some(false), "{adapter:?}: {concept}({s}, {r}) fails after the run");
+                }
+            }
+        }
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn happy_path_ur() {
+    timeout(TEST_LIMIT, happy_path(AdapterKind::Ur)).await.expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn happy_path_fr3() {
+    timeout(TEST_LIMIT, happy_path(AdapterKind::Fr3)).await.expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn happy_path_xarm() {
+    timeout(TEST_LIMIT, happy_path(AdapterKind::Xarm)).await.expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn happy_path_generic() {
+    timeout(TEST_LIMIT, happy_path(AdapterKind::Generic)).await.expect("bounded");
+}
+
+/// Frames the client sent that could move the arm or its gripper.
+fn moving_ops(fake: &FakeRos) -> usize {
+    fake.received()
+        .iter()
+        .filter(|f| {
+            let op = f["op"].as_str().unwrap_or("");
+            op == "send_action_goal"
+                || (op == "call_service"
+                    && !f["service"]
+                        .as_str()
+                        .is_some_and(|s| s.starts_with("/compute_")))
+        })
+        .count()
+}
+
+/// Arms the one-move plan, turns `faults` on once `after_ops` moving operations were sent, runs
+/// all; the run fails with an error `names` accepts, nothing that moves is sent after the failing
+/// operation, and re-arming needs a fresh preview.
+async fn assert_fault_ends_the_run(
+    adapter: AdapterKind,
+    after_ops: usize,
+    faults: impl FnOnce(&mut RosFaults) + Send + 'static,
+    names: impl Fn(&str) -> bool,
+) {
+    let mut rig = rig(adapter, one_cube_scene()).await;
+    let preview = rig
+        .driver
+        .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
+        .await
+        .expect("preview");
+    let token = rig
+        .driver
+        .arm("tab-a", &preview.digest, true, true)
+        .await
+        .expect("arms");
+    let fake = rig.fake.clone();
+    let trigger = tokio::spawn(async move {
+        while moving_ops(&fake) < after_ops {
+            tokio::time::sleep(Duration::from_millis(5)).await;
+        }
+        fake.set_faults(faults);
+    });
+    let err = rig
+        .driver
+        .run("tab-a", &token.token, RunScope::All)
+        .await
+        .expect_err("the fault ends the run");
+    trigger.abort();
+    let err = format!("{err:#}");
+    assert!(names(&err), "{err}");
+    let sent = moving_ops(&rig.fake);
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    assert_eq!(moving_ops(&rig.fake), sent, "something was sent after the fault");
+    assert!(sent <= after_ops + 1, "{sent} operations for a fault after {after_ops}: {err}");
+    assert!(rig.driver.run("tab-a", &token.token, RunScope::Step).await.is_err());
+    let status = rig.driver.status().borrow().clone();
+    assert!(status.fault.is_some() && !status.scene_known);
+    assert!(
+        rig.driver.arm("tab-a", &preview.digest, true, true).await.is_err(),
+        "re-arming needs a fresh preview"
+    );
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_aborted_trajectory_ends_the_run() {
+    let f = assert_fault_ends_the_run(AdapterKind::Ur, 0, |f| f.execute_aborts = true, |e| e.contains("status 6"));
+    timeout(TEST_LIMIT, f).await.expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_trajectory_that_never_answers_times_out() {
+    let f = assert_fault_ends_the_run(
+        AdapterKind::Fr3,
+        1,
+        |f| f.execute_never_answers = true,
+        |e| e.contains("no feedback") || e.contains("timeout"),
+    );
+    timeout(TEST_LIMIT, f).await.expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_rejected_goal_ends_the_run() {
+    let f = assert_fault_ends_the_run(AdapterKind::Xarm, 0, |f| f.reject_goals = true, |e| e.contains("execute_trajectory"));
+    timeout(TEST_LIMIT, f).await.expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn stale_joint_states_cancel_the_goal() {
+    let f = assert_fault_ends_the_run(
+        AdapterKind::Generic,
+        1,
+        |f| f.stale_joint_states = true,
+        |e| e.contains("/joint_states is"),
+    );
+    timeout(TEST_LIMIT, f).await.expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_bridge_older_than_2_0_is_named() {
+    let f = assert_fault_ends_the_run(
+        AdapterKind::Ur,
+        0,
+        |f| f.old_bridge = true,
+        |e| e.contains("rosbridge < 2.0"),
+    );
+    timeout(TEST_LIMIT, f).await.expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_protective_stop_on_the_status_topic_ends_the_run() {
+    let f = assert_fault_ends_the_run(
+        AdapterKind::Ur,
+        1,
+        |f| f.status_fault = true,
+        |e| e.to_lowercase().contains("safety"),
+    );
+    timeout(TEST_LIMIT, f).await.expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_partial_cartesian_path_is_refused_at_the_preview() {
+    timeout(TEST_LIMIT, async {
+        let mut rig = rig(AdapterKind::Ur, one_cube_scene()).await;
+        rig.fake.set_faults(|f| f.cartesian_fraction = Some(0.8));
+        let err = rig
+            .driver
+            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
+            .await
+            .expect_err("refused");
+        assert!(format!("{err:#}").contains("80.0 %"), "{err:#}");
+        assert_eq!(moving_ops(&rig.fake), 0);
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_object_too_wide_for_the_franka_hand_is_refused_at_the_preview() {
+    timeout(TEST_LIMIT, async {
+        let scene = Scene {
+            objects: vec![cube("o1", [0.45, -0.1], 0.07)],
+            ..one_cube_scene()
+        };
+        let mut rig = rig(AdapterKind::Fr3, scene.clone()).await;
+        let err = rig
+            .driver
+            .preview(&one_move_plan(), &scene, "tab-a")
+            .await
+            .expect_err("refused");
+        assert!(format!("{err:#}").contains("the gripper opens 80 mm"), "{err:#}");
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn stop_cancels_the_goal_in_flight() {
+    timeout(TEST_LIMIT, async {
+        let mut rig = rig(AdapterKind::Ur, one_cube_scene()).await;
+        let preview = rig
+            .driver
+            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
+            .await
+            .expect("preview");
+        let token = rig.driver.arm("tab-a", &preview.digest, true, true).await.expect("arms");
+        let stop = rig.driver.stop_handle();
+        let fake = rig.fake.clone();
+        tokio::spawn(async move {
+            while moving_ops(&fake) < 1 {
+                tokio::time::sleep(Duration::from_millis(5)).await;
+            }
+            stop.stop().await.expect("stops");
+        });
+        let err = rig.driver.run("tab-a", &token.token, RunScope::All).await.expect_err("stopped");
+        assert!(format!("{err:#}").contains("stopped by the person"), "{err:#}");
+        assert!(
+            rig.fake.received().iter().any(|f| f["op"] == "cancel_action_goal"),
+            "Stop sent no cancel_action_goal"
+        );
+    })
+    .await
+    .expect("bounded");
+}
+
+#[test]
+fn golden_moveit_requests() {
+    use super::moveit::{cartesian_request, fk_request, ik_request};
+    let adapter = Adapter::preset(AdapterKind::Ur);
+    let pose = Isometry3::translation(0.5, -0.1, 0.2);
+    let seed = [0.0, -1.57, 1.57, -1.57, -1.57, 0.0];
+    expect_test::expect![[r#""#]].assert_eq(&serde_json::to_string_pretty(&ik_request(&adapter, &pose, &seed)).unwrap_or_default());
+    expect_test::expect![[r#""#]]
+        .assert_eq(&serde_json::to_string_pretty(&cartesian_request(&adapter, &seed, &pose)).unwrap_or_default());
+    expect_test::expect![[r#""#]].assert_eq(&serde_json::to_string_pretty(&fk_request(&adapter, &seed)).unwrap_or_default());
+}

@@ -1,0 +1,342 @@
+//! The Universal Robots backend of the [`Driver`]: URScript programs sent to the secondary port,
+//! read back over RTDE (run token, progress register, modes, TCP), checked against the Dashboard
+//! (robot mode, safety, Remote Control, no foreign program), the recorded home and the end-of-step
+//! position; Stop is a Dashboard `stop` on its own connection.
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use anyhow::{Context as _, bail};
+use nalgebra::Point3;
+use srem_core::Scene;
+use srem_robot::ValidatedPlan;
+use tokio::time::Instant;
+
+use super::config::ArmConfig;
+use super::dashboard::{Dashboard, send_script};
+use super::driver::{
+    AuditLog, Backend, Check, Clock, Driver, Prepared, Reading, StepInfo, StopAction, StopFlag, StopFuture,
+};
+use super::frames::{Calibration, fit_rigid, pose_from_ur};
+use super::rtde::{self, RtdeClient, RtdeState, Telemetry};
+use super::urscript::{PROGRESS_DONE, PROGRESS_NO_VACUUM, Program, generate, tcp_of_joints};
+
+/// Telemetry older than this disarms.
+pub const MAX_TELEMETRY_AGE: Duration = Duration::from_millis(100);
+/// A sent program must show its run token within this.
+pub const ACCEPT_TIMEOUT: Duration = Duration::from_secs(2);
+/// After a program the tool is within this of its last waypoint, metres.
+pub const END_TOLERANCE_M: f64 = 0.002;
+/// At arming the tool is within this of the recorded home, metres, and every joint within
+/// [`HOME_JOINT_TOLERANCE_RAD`].
+pub const HOME_TOLERANCE_M: f64 = 0.005;
+/// Joint tolerance of the home check, radians.
+pub const HOME_JOINT_TOLERANCE_RAD: f64 = 0.05;
+
+/// A UR arm under the safety rules.
+pub type UrDriver = Driver<UrBackend>;
+
+impl StepInfo for Program {
+    fn index(&self) -> usize {
+        self.index
+    }
+    fn object_id(&self) -> Option<&str> {
+        self.object_id.as_deref()
+    }
+    fn predicted_s(&self) -> f64 {
+        self.predicted_s
+    }
+    fn sent_text(&self) -> &str {
+        &self.script
+    }
+    fn path_table_m(&self) -> &[[f64; 3]] {
+        &self.path_table_m
+    }
+}
+
+struct DashboardStop {
+    host: String,
+    port: u16,
+}
+
+impl StopAction for DashboardStop {
+    fn stop(&self) -> StopFuture {
+        let (host, port) = (self.host.clone(), self.port);
+        Box::pin(async move {
+            let mut d = Dashboard::connect(&host, port).await?;
+            d.stop().await
+        })
+    }
+}
+
+/// A connected UR controller.
+pub struct UrBackend {
+    config: ArmConfig,
+    calibration: Result<Calibration, String>,
+    clock: Arc<dyn Clock>,
+    rtde: RtdeClient,
+    dashboard: Dashboard,
+    approach_gap_m: f64,
+}
+
+impl Driver<UrBackend> {
+    /// Connects the Dashboard and RTDE (nothing is sent that could move the arm).
+    pub async fn connect(config: ArmConfig, clock: Arc<dyn Clock>, approach_gap_m: f64) -> anyhow::Result<UrDriver> {
+        let r = &config.robot;
+        let dashboard = Dashboard::connect(&r.host, r.dashboard_port).await?;
+        let rtde = RtdeClient::connect(
+            &r.host,
+            r.rtde_port,
+            r.rtde_frequency_hz,
+            (config.registers.progress, config.registers.run_token),
+        )
+        .await?;
+        let pairs: Vec<_> = config
+            .calibration
+            .points
+            .iter()
+            .map(|p| (p.table_m, p.base_m))
+            .collect();
+        let calibration = fit_rigid(&pairs).map_err(|e| format!("{e:#}"));
+        let audit = AuditLog::new(config.audit_log.clone());
+        let backend = UrBackend {
+            config,
+            calibration,
+            clock: clock.clone(),
+            rtde,
+            dashboard,
+            approach_gap_m,
+        };
+        Ok(Driver::new(backend, clock, audit))
+    }
+}
+
+impl UrBackend {
+    /// The calibration in force, or why there is none.
+    pub fn calibration(&self) -> Result<&Calibration, &str> {
+        self.calibration.as_ref().map_err(String::as_str)
+    }
+
+    fn telemetry(&self) -> Result<Telemetry, String> {
+        match &*self.rtde.state.borrow() {
+            RtdeState::Connecting => Err("RTDE has not sent a package yet".into()),
+            RtdeState::Lost(why) => Err(format!("RTDE lost: {why}")),
+            RtdeState::Live { telemetry, received } => {
+                let age = self.clock.now().saturating_duration_since(*received);
+                if age > MAX_TELEMETRY_AGE {
+                    Err(format!("telemetry is {} ms old (> 100 ms)", age.as_millis()))
+                } else {
+                    Ok(*telemetry)
+                }
+            }
+        }
+    }
+
+    fn position_check(&self, t: &Result<Telemetry, String>, after: Option<&Program>) -> Check {
+        let tcp_l = self.config.tool.tcp_length_m;
+        let (name, ok, detail) = match (t, after) {
+            (Err(_), _) => ("arm at its start", false, "no telemetry".to_string()),
+            (Ok(t), None) => {
+                let home = tcp_of_joints(&self.config.home.joints_rad, tcp_l);
+                let off_m = (pose_from_ur(&t.tcp_pose_base).translation.vector - home.translation.vector).norm();
+                let off_rad = t
+                    .q_rad
+                    .iter()
+                    .zip(&self.config.home.joints_rad)
+                    .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+                (
+                    "arm at its recorded home",
+                    off_m <= HOME_TOLERANCE_M && off_rad <= HOME_JOINT_TOLERANCE_RAD,
+                    format!("{:.1} mm, {:.3} rad from home", off_m * 1000.0, off_rad),
+                )
+            }
+            (Ok(t), Some(last)) => match last.last_pose_base() {
+                Some(end) => {
+                    let off = (pose_from_ur(&t.tcp_pose_base).translation.vector
+                        - pose_from_ur(&end).translation.vector)
+                        .norm();
+                    (
+                        "arm where the last step ended",
+                        off <= END_TOLERANCE_M,
+                        format!("{:.1} mm off", off * 1000.0),
+                    )
+                }
+                None => ("arm where the last step ended", false, "no previous step".into()),
+            },
+        };
+        Check { name, ok, detail }
+    }
+}
+
+impl Backend for UrBackend {
+    type Step = Program;
+
+    fn reading(&self, now: Instant) -> Reading {
+        let t = match &*self.rtde.state.borrow() {
+            RtdeState::Live { telemetry, received } => Some((*telemetry, *received)),
+            _ => None,
+        };
+        let tcp_table_m = match (&t, &self.calibration) {
+            (Some((t, _)), Ok(c)) => {
+                let p = c.to_table(&Point3::new(t.tcp_pose_base[0], t.tcp_pose_base[1], t.tcp_pose_base[2]));
+                Some([p.x, p.y, p.z])
+            }
+            _ => None,
+        };
+        Reading {
+            connected: t.is_some(),
+            age_ms: t.map(|(_, r)| now.saturating_duration_since(r).as_secs_f64() * 1000.0),
+            robot_mode: t.map(|(t, _)| t.robot_mode),
+            safety_mode: t.map(|(t, _)| t.safety_mode),
+            tcp_table_m,
+        }
+    }
+
+    fn live_fault(&self, _now: Instant) -> Option<String> {
+        match self.telemetry() {
+            Err(e) => Some(e),
+            Ok(t) if t.robot_mode != rtde::ROBOT_MODE_RUNNING || t.safety_mode != rtde::SAFETY_MODE_NORMAL => Some(
+                format!("mode changed: robot {}, safety {}", t.robot_mode, t.safety_mode),
+            ),
+            Ok(_) => None,
+        }
+    }
+
+    async fn checks(&mut self, after: Option<&Program>) -> Vec<Check> {
+        let mut out = Vec::new();
+        let mut check = |name, ok, detail: String| out.push(Check { name, ok, detail });
+        let t = self.telemetry();
+        check(
+            "telemetry fresh",
+            t.is_ok(),
+            t.as_ref().map_or_else(Clone::clone, |_| "ok".into()),
+        );
+        let d = &mut self.dashboard;
+        let mode = d.robot_mode().await;
+        let rtde_mode = t.as_ref().map(|t| t.robot_mode).ok();
+        let ok = matches!(&mode, Ok(m) if m == "RUNNING") && rtde_mode == Some(rtde::ROBOT_MODE_RUNNING);
+        check(
+            "robot mode running",
+            ok,
+            format!("dashboard {mode:?}, RTDE {rtde_mode:?}"),
+        );
+        let safety = d.safety_status().await;
+        let rtde_safety = t.as_ref().map(|t| t.safety_mode).ok();
+        let ok = matches!(&safety, Ok(m) if m == "NORMAL") && rtde_safety == Some(rtde::SAFETY_MODE_NORMAL);
+        check(
+            "safety mode normal",
+            ok,
+            format!("dashboard {safety:?}, RTDE {rtde_safety:?}"),
+        );
+        let remote = d.is_in_remote_control().await;
+        check(
+            "remote control",
+            matches!(remote, Ok(true)),
+            format!("{remote:?} (switch to Remote on the pendant)"),
+        );
+        let program = d.program_state().await;
+        let rtde_runtime = t.as_ref().map(|t| t.runtime_state).ok();
+        let ok = matches!(&program, Ok((s, _)) if s != "PLAYING") && rtde_runtime != Some(rtde::RUNTIME_PLAYING);
+        check(
+            "no program playing",
+            ok,
+            format!("dashboard {program:?}, RTDE runtime {rtde_runtime:?}"),
+        );
+        match &self.calibration {
+            Ok(c) => check(
+                "calibration valid",
+                c.is_valid(),
+                format!("largest residual {:.1} mm (≤ 5 mm)", c.max_residual_m * 1000.0),
+            ),
+            Err(e) => check("calibration valid", false, e.clone()),
+        }
+        out.push(self.position_check(&t, after));
+        out
+    }
+
+    async fn prepare(&mut self, plan: &ValidatedPlan, _scene: &Scene) -> anyhow::Result<Prepared<Program>> {
+        let calibration = self
+            .calibration
+            .as_ref()
+            .map_err(|e| anyhow::anyhow!("no calibration: {e}"))?;
+        let mut tokens = || (rand::random::<u32>() & 0x7fff_ffff).max(1) as i32;
+        let steps = generate(plan, &self.config, calibration, self.approach_gap_m, &mut tokens)?;
+        Ok(Prepared {
+            steps,
+            calibration_residual_m: calibration.max_residual_m,
+        })
+    }
+
+    async fn halt(&mut self) {
+        // Best effort: the program may already be stopped or the controller unreachable.
+        let _ = self.dashboard.stop().await;
+    }
+
+    fn stop_action(&self) -> Arc<dyn StopAction> {
+        Arc::new(DashboardStop {
+            host: self.config.robot.host.clone(),
+            port: self.config.robot.dashboard_port,
+        })
+    }
+
+    async fn execute(&mut self, program: &Program, stop: StopFlag) -> anyhow::Result<()> {
+        let r = &self.config.robot;
+        send_script(&r.host, r.script_port, &program.script).await?;
+        let sent = Instant::now();
+        let deadline = sent + Duration::from_secs_f64(1.5 * program.predicted_s + 2.0);
+        let mut accepted = false;
+        let mut state = self.rtde.state.clone();
+        loop {
+            // Wake at least every 20 ms to check staleness and the deadline.
+            let _ = tokio::time::timeout(Duration::from_millis(20), state.changed()).await;
+            let t = self.telemetry().map_err(|e| anyhow::anyhow!(e))?;
+            if t.safety_mode == rtde::SAFETY_MODE_PROTECTIVE_STOP {
+                bail!("protective stop read back: clear the cause and unlock on the pendant");
+            }
+            if t.safety_mode != rtde::SAFETY_MODE_NORMAL {
+                bail!(
+                    "safety mode {} read back (emergency stop or safeguard): recovery is manual",
+                    t.safety_mode
+                );
+            }
+            if t.robot_mode != rtde::ROBOT_MODE_RUNNING {
+                bail!("robot mode changed to {}", t.robot_mode);
+            }
+            if stop.requested() {
+                bail!("stopped by the person");
+            }
+            if !accepted {
+                if t.run_token == program.run_token {
+                    accepted = true;
+                } else if sent.elapsed() > ACCEPT_TIMEOUT {
+                    let remote = self.dashboard.is_in_remote_control().await;
+                    bail!(
+                        "program not accepted within 2 s — is the robot in Remote Control? (dashboard `is in remote control` = {remote:?})"
+                    );
+                }
+                continue;
+            }
+            if t.progress == PROGRESS_NO_VACUUM {
+                bail!("the vacuum sensor did not confirm the grip; the program halted");
+            }
+            if t.progress == PROGRESS_DONE && t.runtime_state != rtde::RUNTIME_PLAYING {
+                let end = program.last_pose_base().context("a program without motion")?;
+                let off =
+                    (pose_from_ur(&t.tcp_pose_base).translation.vector - pose_from_ur(&end).translation.vector).norm();
+                if off > END_TOLERANCE_M {
+                    bail!("the tool ended {:.1} mm from the last waypoint (> 2 mm)", off * 1000.0);
+                }
+                return Ok(());
+            }
+            if t.runtime_state != rtde::RUNTIME_PLAYING && t.progress != PROGRESS_DONE {
+                bail!("the program stopped at phase {} before its end", t.progress);
+            }
+            if Instant::now() > deadline {
+                bail!(
+                    "timeout: the step took longer than 1.5 × {:.1} s + 2 s",
+                    program.predicted_s
+                );
+            }
+        }
+    }
+}
