@@ -1,7 +1,7 @@
 // The Arm panel (with `srem serve --arm`): the real (or fake) UR arm's live state and arming
-// checks; Preview shows the exact programs, the tool path (on the table and in the 3D view) and the
+// checks; Preview shows exactly what each step sends (URScript, or MoveIt trajectories and gripper commands), the tool path (on the table and in the 3D view) and the
 // durations, and moves nothing; Arm (the cell confirmed clear) gives a token bound to that preview
-// and this tab for 60 s; Step runs one program, Run all (confirmed again) the rest; Stop is always
+// and this tab for 60 s; Step runs one step, Run all (confirmed again) the rest; Stop is always
 // there and is not an emergency stop. The page sends ids and confirmations only, never a pose.
 
 const $ = (id) => document.getElementById(id);
@@ -12,9 +12,18 @@ export function armStatusLine(status) {
   const parts = [`telemetry ${status.age_ms?.toFixed(0) ?? '?'} ms old`, `robot mode ${status.robot_mode}`, `safety mode ${status.safety_mode}`];
   if (status.tcp_table_m) parts.push(`tool at ${status.tcp_table_m.map((v) => v.toFixed(3)).join(', ')} m`);
   parts.push(status.armed_by ? `armed by ${status.armed_by}` : 'not armed');
-  if (status.n_programs) parts.push(`program ${Math.min(status.next_program + 1, status.n_programs)} of ${status.n_programs}`);
+  if (status.n_programs) parts.push(`step ${Math.min(status.next_program + 1, status.n_programs)} of ${status.n_programs}`);
   if (status.fault) parts.push(`FAULT: ${status.fault}`);
   if (!status.scene_known) parts.push('the scene is unknown until seen again');
+  return parts.join(' · ');
+}
+
+/** A one-line account of a calibration being touched. */
+export function calibrationLine(session) {
+  const touched = session.points.filter((p) => p.robot_m).length;
+  const parts = [`${touched} of ${session.points.length} points touched`];
+  if (session.max_residual_m != null) parts.push(`largest residual ${(1000 * session.max_residual_m).toFixed(1)} mm (${session.valid ? 'good' : '> 5 mm: touch again'})`);
+  else parts.push('touch at least 3 to fit');
   return parts.join(' · ');
 }
 
@@ -84,11 +93,11 @@ export function createArmPanel(client, { planDone, setPath, acceptScene, setStat
     const p = msg.preview;
     state.preview = p;
     state.token = null;
-    $('arm-preview-info').textContent = `${p.programs.length} programs, ${p.total_s.toFixed(1)} s predicted, calibration residual ${(1000 * p.calibration_residual_m).toFixed(1)} mm; digest ${p.digest.slice(0, 12)}…; nothing has moved`;
-    $('arm-script-text').textContent = p.programs.map((q) => `# program ${q.index + 1}${q.object_id ? ` (${q.object_id})` : ' (home)'}, ${q.predicted_s.toFixed(1)} s\n${q.script}`).join('\n');
+    $('arm-preview-info').textContent = `${p.programs.length} step${p.programs.length === 1 ? '' : 's'}, ${p.total_s.toFixed(1)} s predicted, calibration residual ${(1000 * p.calibration_residual_m).toFixed(1)} mm; digest ${p.digest.slice(0, 12)}…; nothing has moved`;
+    $('arm-script-text').textContent = p.programs.map((q) => `# step ${q.index + 1}${q.object_id ? ` (${q.object_id})` : ' (home)'}, ${q.predicted_s.toFixed(1)} s\n${q.script}`).join('\n');
     setPath(p.programs.flatMap((q) => q.path_table_m));
     mark('previewed');
-    setStatus('arm preview ready: check the path and the programs, confirm the cell is clear, then Arm');
+    setStatus('arm preview ready: check the path and what each step sends, confirm the cell is clear, then Arm');
   };
   $('arm-cell-clear').addEventListener('change', update);
   $('arm-enable').onclick = async () => {
@@ -99,17 +108,17 @@ export function createArmPanel(client, { planDone, setPath, acceptScene, setStat
     state.token = msg.token;
     state.expiresAt = performance.now() + 1000 * msg.token.expires_in_s;
     mark('armed');
-    setStatus(`armed for ${msg.token.expires_in_s.toFixed(0)} s: Step runs one program${runAll ? ', Run all the rest' : ''}`);
+    setStatus(`armed for ${msg.token.expires_in_s.toFixed(0)} s: Step runs one step${runAll ? ', Run all the rest' : ''}`);
   };
   const run = async (all) => {
     if (!state.token) return;
-    if (all && !window.confirm('Run ALL remaining programs without stopping between them?')) return;
+    if (all && !window.confirm('Run ALL remaining steps without stopping between them?')) return;
     mark('running');
     const msg = await ask('arm_run', { token: state.token.token, all }, ['arm_ran']);
     if (!msg) return;
     state.scene = msg.scene ?? null;
     mark('ran');
-    setStatus(`the arm ran program${msg.report.completed.length === 1 ? '' : 's'} ${msg.report.completed.map((k) => k + 1).join(', ')}; ${msg.report.remaining} left${msg.scene ? '' : '; the scene is unknown until seen again'}`);
+    setStatus(`the arm ran step${msg.report.completed.length === 1 ? '' : 's'} ${msg.report.completed.map((k) => k + 1).join(', ')}; ${msg.report.remaining} left${msg.scene ? '' : '; the scene is unknown until seen again'}`);
     if (msg.report.remaining === 0) state.token = null;
   };
   $('arm-step').onclick = () => run(false);
@@ -119,9 +128,54 @@ export function createArmPanel(client, { planDone, setPath, acceptScene, setStat
     const msg = await ask('arm_stop', {}, ['arm_stopped'], false);
     if (msg) {
       mark('stopped');
-      setStatus('the arm was told to stop (a program stop, not an emergency stop)');
+      setStatus('the arm was told to stop (a program stop or a cancelled goal, not an emergency stop)');
     }
   };
+  const fmt = (v) => (v ? v.map((x) => x.toFixed(4)).join(', ') : '–');
+  function showCalibration(session, saved) {
+    const body = $('arm-calib-table').querySelector('tbody');
+    body.replaceChildren();
+    session.points.forEach((p, index) => {
+      const tr = document.createElement('tr');
+      for (const text of [String(index + 1), fmt(p.table_m), fmt(p.robot_m), p.residual_m == null ? '–' : `${(1000 * p.residual_m).toFixed(1)} mm`]) {
+        const td = document.createElement('td');
+        td.textContent = text;
+        tr.appendChild(td);
+      }
+      const td = document.createElement('td');
+      if (state.info?.kind.startsWith('fake')) {
+        const jog = document.createElement('button');
+        jog.textContent = 'Jog here';
+        jog.title = 'Move the fake arm\'s tool onto this point (a real arm is moved by hand)';
+        jog.onclick = () => calibrationAsk('arm_fake_jog', { index });
+        td.appendChild(jog);
+      }
+      const touch = document.createElement('button');
+      touch.textContent = 'Touch';
+      touch.className = 'arm-touch';
+      touch.title = 'Record where the tool is now as touching this point';
+      touch.onclick = () => calibrationAsk('arm_touch', { index });
+      td.appendChild(touch);
+      tr.appendChild(td);
+      body.appendChild(tr);
+    });
+    $('arm-calib-fit').textContent = calibrationLine(session) + (saved ? ` · ${saved}` : '');
+    $('arm-calib-save').disabled = !session.valid;
+  }
+  async function calibrationAsk(type, fields) {
+    const msg = await ask(type, fields, ['arm_calibration'], false);
+    if (!msg) return;
+    showCalibration(msg.session, msg.saved);
+    if (msg.saved) {
+      clearPreview();
+      mark('calibrated');
+      setStatus(`calibration saved: ${msg.saved}; preview again`);
+    }
+  }
+  $('arm-calibration').addEventListener('toggle', () => {
+    if ($('arm-calibration').open) calibrationAsk('arm_calibration', {});
+  });
+  $('arm-calib-save').onclick = () => calibrationAsk('arm_calibration_save', {});
   $('arm-accept').onclick = () => {
     if (state.scene) acceptScene(structuredClone(state.scene));
   };
@@ -141,7 +195,7 @@ export function createArmPanel(client, { planDone, setPath, acceptScene, setStat
     welcome(info) {
       state.info = info;
       $('arm-panel').hidden = !info;
-      if (info) $('arm-kind').textContent = info.kind === 'fake' ? 'the loopback fake UR controller' : 'a Universal Robots arm';
+      if (info) $('arm-kind').textContent = info.description;
       update();
     },
     /** The scene or the plan changed: the server voided the preview and the token. */

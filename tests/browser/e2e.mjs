@@ -184,8 +184,8 @@ async function livePlanStep(page) {
 }
 
 /** Plans the instruction on a fresh page's default scene (Enter) and waits for the plan. */
-async function planOnDefaultScene(page, steps = null) {
-  await page.goto(url);
+async function planOnDefaultScene(page, steps = null, at = url) {
+  await page.goto(at);
   await page.waitForSelector('body[data-ready="1"]', { timeout: 20000 });
   if (steps) await page.fill('#set-steps', String(steps));
   await page.fill('#instruction', instruction);
@@ -274,21 +274,23 @@ async function cameraStep(page) {
   await page.keyboard.press('Control+z');
 }
 
-// The Arm panel against the fake UR controller (scripts/browser-test starts `srem serve --arm
-// fake`): preview (the path on the table, nothing moves), arm once the cell is confirmed clear, one
-// step, stop.
-async function armStep(page) {
+// The Arm panel against a fake arm: preview (exactly what each step sends, the path on the
+// table, nothing moves), arm once the cell is confirmed clear, one step, stop. scripts/browser-test
+// starts `srem serve --arm fake` (the fake UR controller: URScript) at SREM_URL and `srem serve
+// --arm fake-ros:fr3` (the fake rosbridge with scripted MoveIt: trajectories and Franka Hand
+// goals) at SREM_ROS_URL.
+async function armStep(page, { at = url, sends, what, shot }) {
+  await planOnDefaultScene(page, null, at);
   if (!(await page.isVisible('#arm-panel'))) {
-    check(!process.env.CI, 'the server drives no arm (start it with --arm fake); the Arm step is skipped');
+    check(!process.env.CI, `the server at ${at} drives no arm (start it with --arm fake); the Arm step is skipped`);
     return;
   }
-  await planOnDefaultScene(page);
   await page.click('#arm-checks');
   await page.waitForFunction(() => document.querySelectorAll('#arm-check-list li').length > 0, null, { timeout: 20000 });
   await page.click('#arm-preview');
-  await page.waitForSelector('body[data-arm="previewed"]', { timeout: 30000 });
+  await page.waitForSelector('body[data-arm="previewed"]', { timeout: 60000 });
   const scripts = await page.textContent('#arm-script-text');
-  check(scripts.includes('movel('), 'Preview shows the exact URScript programs');
+  check(sends.every((s) => scripts.includes(s)), `Preview shows ${what}`);
   await page.waitForFunction(() => document.querySelectorAll('#table .arm-path').length === 1, null, { timeout: 10000 });
   check(true, 'the tool path is drawn on the table');
   check(await page.isDisabled('#arm-enable'), 'Arm stays off until the cell is confirmed clear');
@@ -299,12 +301,29 @@ async function armStep(page) {
   await page.click('#arm-step');
   await page.waitForSelector('body[data-arm="ran"]', { timeout: 120000 });
   const status = await page.textContent('#status');
-  check(status.includes('ran program 1'), `one step ran on the fake arm ("${status}")`);
+  check(status.includes('ran step 1'), `one step ran on the fake arm ("${status}")`);
   check(!(await page.isDisabled('#arm-accept')), 'the fake\'s table can be accepted into the editor');
   await page.click('#arm-stop');
   await page.waitForSelector('body[data-arm="stopped"]', { timeout: 20000 });
   check(true, 'Stop answers');
-  await page.locator('#arm-panel').screenshot({ path: join(shots, 'arm.png') });
+  await page.locator('#arm-panel').screenshot({ path: join(shots, shot) });
+}
+
+async function rosArmStep(context) {
+  const rosUrl = process.env.SREM_ROS_URL;
+  if (!rosUrl) {
+    check(!process.env.CI, 'SREM_ROS_URL is not set (scripts/browser-test sets it); the ROS 2 Arm step is skipped');
+    return;
+  }
+  const page = await context.newPage();
+  await armStep(page, {
+    at: rosUrl,
+    sends: ['/execute_trajectory', 'franka_gripper/grasp'],
+    what: 'the exact MoveIt trajectories and Franka Hand goals',
+    shot: 'arm-ros.png',
+  });
+  check((await page.textContent('#arm-kind')).includes('rosbridge'), 'the panel says it drives the fake rosbridge');
+  await page.close();
 }
 
 // Without WebGL the 3D view says why it is off, and planning and executing still work (E key).
@@ -458,7 +477,8 @@ try {
   await livePlanStep(page);
   await executeStep(page);
   await cameraStep(page);
-  await armStep(page);
+  await armStep(page, { sends: ['movel('], what: 'the exact URScript programs', shot: 'arm.png' });
+  await rosArmStep(context);
   await noWebglStep(context);
   check(pageErrors.length === 0, `no errors in the page${pageErrors.length ? `: ${pageErrors.join('; ')}` : ''}`);
   console.log(`browser test: passed; screenshots in ${shots}`);

@@ -1,7 +1,8 @@
 //! The workbench's Arm panel over its WebSocket, against the loopback fake UR controller
 //! (`srem serve --arm fake`): preview (nothing moves), arm with the cell confirmed clear, one step,
 //! Stop; a second tab cannot arm; a scene change voids the preview; nothing the page sends may
-//! name a host, a port, a limit or a pose.
+//! name a host, a port, a limit or a pose. The same against the fake rosbridge with scripted MoveIt
+//! and the Franka adapter (`--arm fake-ros:fr3`).
 
 use serde_json::{Value, json};
 use srem::serve::arm::ArmHub;
@@ -9,9 +10,13 @@ use srem::serve::arm::ArmHub;
 use crate::server::{Client, config, start, temp_dir, three_cubes};
 
 async fn start_with_fake_arm(tag: &str) -> std::net::SocketAddr {
+    start_with(tag, "fake").await
+}
+
+async fn start_with(tag: &str, arm: &str) -> std::net::SocketAddr {
     let mut cfg = config(temp_dir(tag));
     let scene = srem_core::Scene::from_value(&three_cubes(), "").unwrap();
-    cfg.arm = Some(ArmHub::start("fake", &scene).await.unwrap());
+    cfg.arm = Some(ArmHub::start(arm, &scene).await.unwrap());
     start(cfg).await
 }
 
@@ -161,4 +166,205 @@ async fn arm_messages_naming_a_host_port_limit_or_pose_are_refused_and_no_arm_me
     let none = reply(&mut client, json!({ "type": "arm_status", "id": 26 }), &["arm_state"]).await;
     assert_eq!(none["type"], "error");
     assert!(none["error"]["message"].as_str().unwrap().contains("--arm"), "{none}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn preview_arm_one_step_and_stop_against_the_fake_rosbridge() {
+    let addr = start_with("arm-ros", "fake-ros:fr3").await;
+    let (mut a, welcome) = Client::connect(addr).await;
+    assert_eq!(welcome["arm"]["kind"], "fake-ros", "{welcome}");
+    plan(&mut a).await;
+    let preview = reply(&mut a, json!({ "type": "arm_preview", "id": 4 }), &["arm_preview"]).await;
+    assert_eq!(preview["type"], "arm_preview", "{preview}");
+    let steps = preview["preview"]["programs"].as_array().unwrap();
+    assert_eq!(steps.len(), 2, "one step for the pick-and-place, one home");
+    let sent = steps[0]["script"].as_str().unwrap();
+    assert!(
+        sent.contains("/execute_trajectory") && sent.contains("/franka_gripper/grasp"),
+        "{sent}"
+    );
+    let digest = preview["preview"]["digest"].as_str().unwrap().to_string();
+    let armed = reply(
+        &mut a,
+        json!({ "type": "arm_enable", "id": 5, "digest": digest, "cell_clear": true }),
+        &["arm_armed"],
+    )
+    .await;
+    assert_eq!(armed["type"], "arm_armed", "{armed}");
+    let token = armed["token"]["token"].as_str().unwrap().to_string();
+    let ran = reply(
+        &mut a,
+        json!({ "type": "arm_run", "id": 6, "token": token }),
+        &["arm_ran"],
+    )
+    .await;
+    assert_eq!(ran["type"], "arm_ran", "{ran}");
+    assert_eq!(ran["report"]["completed"], json!([0]));
+    let r = ran["scene"]["objects"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["id"] == "r")
+        .unwrap()
+        .clone();
+    assert!(
+        r["position"][1].as_f64().unwrap() < -0.04,
+        "the red cube ended left of the blue one: {r}"
+    );
+    let stopped = reply(&mut a, json!({ "type": "arm_stop", "id": 7 }), &["arm_stopped"]).await;
+    assert_eq!(stopped["type"], "arm_stopped", "{stopped}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn calibration_by_touching_the_marked_points_from_the_page() {
+    let addr = start_with_fake_arm("arm-calib").await;
+    let (mut a, _) = Client::connect(addr).await;
+    let session = reply(
+        &mut a,
+        json!({ "type": "arm_calibration", "id": 2 }),
+        &["arm_calibration"],
+    )
+    .await;
+    assert_eq!(session["type"], "arm_calibration", "{session}");
+    let points = session["session"]["points"].as_array().unwrap().clone();
+    assert!(
+        points.len() >= 3 && points.iter().all(|p| p["robot_m"].is_null()),
+        "{session}"
+    );
+    let save_early = reply(
+        &mut a,
+        json!({ "type": "arm_calibration_save", "id": 3 }),
+        &["arm_calibration"],
+    )
+    .await;
+    assert_eq!(save_early["type"], "error", "saved with nothing touched: {save_early}");
+    // Touching every point with the tool where it is gives no fit: all points read the same.
+    let mut id = 10;
+    for index in 0..points.len() {
+        id += 1;
+        let touched = reply(
+            &mut a,
+            json!({ "type": "arm_touch", "id": id, "index": index }),
+            &["arm_calibration"],
+        )
+        .await;
+        assert_eq!(touched["type"], "arm_calibration", "{touched}");
+    }
+    assert_eq!(touched_valid(&mut a).await, false, "points touched in one place fit");
+    // Jog the fake's tool onto each marked point and touch it: the fit is exact.
+    for index in 0..points.len() {
+        id += 2;
+        let jog = reply(
+            &mut a,
+            json!({ "type": "arm_fake_jog", "id": id, "index": index }),
+            &["arm_calibration"],
+        )
+        .await;
+        assert_eq!(jog["type"], "arm_calibration", "{jog}");
+        let touched = reply(
+            &mut a,
+            json!({ "type": "arm_touch", "id": id + 1, "index": index }),
+            &["arm_calibration"],
+        )
+        .await;
+        let read = &touched["session"]["points"][index]["robot_m"];
+        for k in 0..3 {
+            let want = points[index]["table_m"][k].as_f64().unwrap();
+            assert!(
+                (read[k].as_f64().unwrap() - want).abs() < 1e-3,
+                "point {index}: read {read}"
+            );
+        }
+    }
+    assert!(touched_valid(&mut a).await);
+    let saved = reply(
+        &mut a,
+        json!({ "type": "arm_calibration_save", "id": 90 }),
+        &["arm_calibration"],
+    )
+    .await;
+    assert_eq!(saved["type"], "arm_calibration", "{saved}");
+    assert!(saved["saved"].as_str().unwrap().contains("memory"), "{saved}");
+
+    for bad in [
+        json!({ "type": "arm_touch", "id": 91, "index": 0, "robot_m": [0.5, 0.0, 0.0] }),
+        json!({ "type": "arm_fake_jog", "id": 92, "index": 0, "pose": [0.5, 0.0, 0.1] }),
+        json!({ "type": "arm_calibration_save", "id": 93, "path": "/etc/arm.toml" }),
+    ] {
+        let answer = reply(&mut a, bad.clone(), &["arm_calibration"]).await;
+        assert_eq!(answer["error"]["kind"], "protocol", "{bad} was accepted: {answer}");
+    }
+    let missing = reply(
+        &mut a,
+        json!({ "type": "arm_touch", "id": 94, "index": 99 }),
+        &["arm_calibration"],
+    )
+    .await;
+    assert!(
+        missing["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("no marked point 99"),
+        "{missing}"
+    );
+}
+
+async fn touched_valid(client: &mut Client) -> bool {
+    let session = reply(
+        client,
+        json!({ "type": "arm_calibration", "id": 80 }),
+        &["arm_calibration"],
+    )
+    .await;
+    session["session"]["valid"].as_bool().unwrap()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_touched_calibration_is_written_whole_to_the_config_file() {
+    use srem::arm::fake::{FakeUr, FakeUrConfig};
+    let truth = nalgebra::Isometry3::from_parts(
+        nalgebra::Translation3::new(0.02, -0.01, 0.004),
+        nalgebra::UnitQuaternion::from_euler_angles(0.0, 0.0, 0.02),
+    );
+    let scene = srem_core::Scene::from_value(&three_cubes(), "").unwrap();
+    let fake = FakeUr::start(FakeUrConfig::loopback(scene.clone(), truth))
+        .await
+        .unwrap();
+    // A config whose calibration is a guess (table = base), 10–20 mm off the truth.
+    let table = [[0.25, -0.5, 0.0], [0.75, -0.5, 0.0], [0.75, 0.5, 0.0], [0.25, 0.5, 0.0]];
+    let guess: Vec<_> = table.iter().map(|p| (*p, *p)).collect();
+    let dir = temp_dir("arm-calib-file");
+    let path = dir.join("arm.toml");
+    let text =
+        srem::arm::config::loopback_config_text(fake.ports, &guess, srem_robot::HOME_JOINTS, &dir.join("audit.jsonl"));
+    std::fs::write(&path, format!("# commissioned by hand\n{text}")).unwrap();
+    let hub = ArmHub::start(path.to_str().unwrap(), &scene).await.unwrap();
+    assert!(
+        hub.fake_jog(Some(0)).await.is_err(),
+        "a real arm was jogged from the page"
+    );
+    for (index, p) in table.iter().enumerate() {
+        fake.freedrive(Some(*p));
+        tokio::time::sleep(std::time::Duration::from_millis(100)).await;
+        hub.touch(index).await.unwrap();
+    }
+    let (session, saved) = hub.save_calibration().await.unwrap();
+    assert!(saved.contains("arm.toml"), "{saved}");
+    assert!(
+        session.points.iter().all(|p| p.robot_m.is_none()),
+        "the session starts over once saved"
+    );
+    let written = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        written.starts_with("# commissioned by hand\n"),
+        "the rest of the file was kept"
+    );
+    let config = srem::arm::config::ArmConfig::parse(&written).unwrap();
+    for (p, t) in config.calibration.points.iter().zip(&table) {
+        let want = truth * nalgebra::Point3::from(*t);
+        let off = (nalgebra::Point3::from(p.base_m) - want).norm();
+        assert!(off < 1e-3, "{p:?} is {off} m from the truth");
+    }
+    assert!(!dir.join("arm.toml.tmp").exists());
+    fake.freedrive(None);
 }

@@ -11,9 +11,9 @@ use srem_robot::{HOME_JOINTS, MotionSettings, ValidatedPlan, plan_pick_places, v
 
 use super::AnyConfig;
 use super::driver::{Backend, Driver, RunScope, SystemClock};
+use super::fake::{FakeUr, FakeUrConfig};
 use super::ros::backend::RosDriver;
 use super::ur::UrDriver;
-use super::fake::{FakeUr, FakeUrConfig};
 
 /// `srem arm …`.
 #[derive(Debug, clap::Subcommand)]

@@ -302,6 +302,54 @@ impl CalibrationSection {
     }
 }
 
+/// `text` (an `arm.toml`) with its `[calibration]` table replaced by `pairs` (table, robot), every
+/// other line kept as it was.
+pub fn with_calibration(text: &str, pairs: &[([f64; 3], [f64; 3])]) -> anyhow::Result<String> {
+    let lines: Vec<&str> = text.lines().collect();
+    let is_header = |l: &str| l.trim_start().starts_with('[') && !l.trim_start().starts_with("[[");
+    let Some(start) = lines.iter().position(|l| l.trim() == "[calibration]") else {
+        bail!("the config has no [calibration] table to replace");
+    };
+    let end = lines[start + 1..]
+        .iter()
+        .position(|l| {
+            // A table header starts a line with `[name]`; an array's continuation does not.
+            let t = l.trim_start();
+            is_header(l)
+                && t.find(']')
+                    .is_some_and(|e| t[1..e].chars().all(|c| c.is_alphanumeric() || "_.-".contains(c)))
+        })
+        .map_or(lines.len(), |k| start + 1 + k);
+    let mut out: Vec<String> = lines[..start].iter().map(|l| l.to_string()).collect();
+    out.push("[calibration]".into());
+    out.push("points = [".into());
+    for (t, r) in pairs {
+        out.push(format!("  {{ table_m = {t:?}, base_m = {r:?} }},"));
+    }
+    out.push("]".into());
+    out.extend(lines[end..].iter().map(|l| l.to_string()));
+    let mut text = out.join("\n");
+    text.push('\n');
+    Ok(text)
+}
+
+/// Writes `pairs` as the calibration of the config at `path`: the new text is checked by `check`
+/// (it must still load), then written whole beside it and renamed over it, so the file is either
+/// the old or the new one, never a part.
+pub fn save_calibration(
+    path: &Path,
+    pairs: &[([f64; 3], [f64; 3])],
+    check: impl Fn(&str) -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
+    let old = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let new = with_calibration(&old, pairs).with_context(|| format!("in {}", path.display()))?;
+    check(&new).with_context(|| format!("the new calibration of {}", path.display()))?;
+    let tmp = path.with_extension("toml.tmp");
+    std::fs::write(&tmp, new).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("replacing {}", path.display()))?;
+    Ok(())
+}
+
 /// Refuses a value outside `[lo, hi]`, naming the field.
 pub fn in_range(field: &str, value: f64, lo: f64, hi: f64) -> anyhow::Result<()> {
     if !(value.is_finite() && (lo..=hi).contains(&value)) {
@@ -386,6 +434,23 @@ pub(crate) mod tests {
         assert!(ArmConfig::parse(&text).is_err());
         let text = sample().replace("\"ur5e\"", "\"ur10e\"");
         assert!(format!("{:#}", ArmConfig::parse(&text).expect_err("refused")).contains("robot.model"));
+    }
+
+    #[test]
+    fn a_new_calibration_replaces_only_its_table() {
+        let text = format!("{}[later]\nkey = 1\n", sample());
+        let pairs = [
+            ([0.3, -0.4, 0.0], [0.31, -0.4, 0.0]),
+            ([0.7, -0.4, 0.0], [0.71, -0.4, 0.0]),
+            ([0.7, 0.4, 0.0], [0.71, 0.4, 0.0]),
+        ];
+        let new = with_calibration(&text, &pairs).expect("replaced");
+        assert!(new.ends_with("[later]\nkey = 1\n"), "{new}");
+        assert_eq!(new.matches("table_m").count(), 3);
+        let c = ArmConfig::parse(&with_calibration(&sample(), &pairs).expect("replaced")).expect("still parses");
+        assert_eq!(c.calibration.points[0].base_m, [0.31, -0.4, 0.0]);
+        assert_eq!(c.robot.rtde_port, 30004, "the rest is kept");
+        assert!(with_calibration("[robot]\nhost = \"x\"\n", &pairs).is_err());
     }
 
     #[test]

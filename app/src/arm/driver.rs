@@ -263,6 +263,34 @@ pub trait Backend: Send + 'static {
     fn halt(&mut self) -> impl Future<Output = ()> + Send;
     /// The stop action.
     fn stop_action(&self) -> Arc<dyn StopAction>;
+    /// The marked table points of the calibration (from the config), table frame, metres.
+    fn calibration_table_points(&self) -> Vec<[f64; 3]>;
+    /// Where the tool is now in the robot's frame, from fresh telemetry, metres.
+    fn tool_in_robot_m(&self) -> Result<[f64; 3], String>;
+    /// Puts a new calibration in force: (table, robot) point pairs, fitted.
+    fn set_calibration(&mut self, pairs: &[([f64; 3], [f64; 3])]) -> anyhow::Result<()>;
+}
+
+/// One marked table point of a calibration and where the tool was read when it touched it.
+#[derive(Debug, Clone, Serialize)]
+pub struct TouchedPoint {
+    /// The marked point, table frame, metres.
+    pub table_m: [f64; 3],
+    /// The tool read when touching it, robot frame, metres (`None`: not touched yet).
+    pub robot_m: Option<[f64; 3]>,
+    /// Its residual under the fit, metres.
+    pub residual_m: Option<f64>,
+}
+
+/// A calibration being touched from the page or the terminal.
+#[derive(Debug, Clone, Serialize)]
+pub struct CalibrationSession {
+    /// The config's marked points, in order, with what was read.
+    pub points: Vec<TouchedPoint>,
+    /// The fit of the touched points (at least 3): its largest residual, metres.
+    pub max_residual_m: Option<f64>,
+    /// Whether the fit is good enough to use (largest residual ≤ 5 mm).
+    pub valid: bool,
 }
 
 /// The append-only audit log.
@@ -310,6 +338,8 @@ pub struct Driver<B: Backend> {
     scene_known: bool,
     status: watch::Sender<ArmStatus>,
     stop: StopHandle,
+    /// What was touched so far, per marked point.
+    touched: Vec<Option<[f64; 3]>>,
 }
 
 impl<B: Backend> Driver<B> {
@@ -332,6 +362,7 @@ impl<B: Backend> Driver<B> {
             scene_known: true,
             status,
             stop,
+            touched: Vec::new(),
         };
         d.publish();
         d
@@ -595,6 +626,84 @@ impl<B: Backend> Driver<B> {
         }
         self.publish();
         Ok(RunReport { completed, remaining })
+    }
+
+    /// The calibration being touched.
+    pub fn calibration_session(&self) -> CalibrationSession {
+        let table = self.backend.calibration_table_points();
+        let touched: Vec<Option<[f64; 3]>> = (0..table.len())
+            .map(|i| self.touched.get(i).copied().flatten())
+            .collect();
+        let pairs: Vec<([f64; 3], [f64; 3])> = table
+            .iter()
+            .zip(&touched)
+            .filter_map(|(t, r)| r.map(|r| (*t, r)))
+            .collect();
+        let fit = (pairs.len() >= 3)
+            .then(|| super::frames::fit_rigid(&pairs).ok())
+            .flatten();
+        let points = table
+            .iter()
+            .zip(&touched)
+            .map(|(t, r)| TouchedPoint {
+                table_m: *t,
+                robot_m: *r,
+                residual_m: match (&fit, r) {
+                    (Some(f), Some(r)) => {
+                        let p = f.to_base(&nalgebra::Point3::from(*t));
+                        Some((p - nalgebra::Point3::from(*r)).norm())
+                    }
+                    _ => None,
+                },
+            })
+            .collect();
+        CalibrationSession {
+            points,
+            max_residual_m: fit.as_ref().map(|f| f.max_residual_m),
+            valid: fit.as_ref().is_some_and(super::frames::Calibration::is_valid),
+        }
+    }
+
+    /// Records where the tool is now as touching marked point `index` (never while armed: the arm
+    /// is moved by hand for this).
+    pub fn touch(&mut self, index: usize) -> anyhow::Result<CalibrationSession> {
+        let n = self.backend.calibration_table_points().len();
+        if index >= n {
+            bail!("there is no marked point {index}: the config marks {n}");
+        }
+        if self.armed.is_some() {
+            bail!("disarm before touching calibration points");
+        }
+        let at = self.backend.tool_in_robot_m().map_err(anyhow::Error::msg)?;
+        self.touched.resize(n, None);
+        self.touched[index] = Some(at);
+        Ok(self.calibration_session())
+    }
+
+    /// Puts the touched calibration in force (at least 3 points, largest residual ≤ 5 mm): any
+    /// preview and token are void. Returns the (table, robot) pairs, for the config file.
+    pub fn apply_calibration(&mut self) -> anyhow::Result<Vec<([f64; 3], [f64; 3])>> {
+        let session = self.calibration_session();
+        let pairs: Vec<([f64; 3], [f64; 3])> = session
+            .points
+            .iter()
+            .filter_map(|p| p.robot_m.map(|r| (p.table_m, r)))
+            .collect();
+        if pairs.len() < 3 {
+            bail!("touch at least 3 marked points first ({} touched)", pairs.len());
+        }
+        if !session.valid {
+            bail!(
+                "the fit's largest residual is {:.1} mm (> 5 mm): touch the points again",
+                session.max_residual_m.unwrap_or(f64::NAN) * 1000.0
+            );
+        }
+        self.backend.set_calibration(&pairs)?;
+        self.invalidate("the calibration changed");
+        self.audit
+            .write(json!({"event": "calibration", "pairs": pairs, "max_residual_m": session.max_residual_m}))?;
+        self.touched.clear();
+        Ok(pairs)
     }
 
     /// Ends the run after a fault: no further step, scene unknown, fresh preview needed.

@@ -17,10 +17,10 @@ use super::ArmRequest;
 use super::config::ArmConfig;
 use super::config::tests::test_config_text;
 use super::driver::{Clock, RunScope};
-use super::ur::UrDriver;
 use super::fake::interp::{Statement, parse_program};
 use super::fake::{FakeUr, FakeUrConfig, Knobs, ProgramOutcome};
 use super::frames::fit_rigid;
+use super::ur::UrDriver;
 use super::urscript::generate;
 
 /// Every test ends within this.
@@ -269,7 +269,11 @@ async fn happy_path_preview_arm_run_all_leaves_the_scene_the_plan_asked_for() {
 async fn one_step_per_call_and_run_all_needs_its_own_confirmation() {
     timeout(TEST_LIMIT, async {
         let mut rig = rig(fast()).await;
-        let preview = rig.driver.preview(&one_move_plan(), &one_cube_scene(), "tab-a").await.expect("preview");
+        let preview = rig
+            .driver
+            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
+            .await
+            .expect("preview");
         let token = rig
             .driver
             .arm("tab-a", &preview.digest, true, false)
@@ -293,7 +297,11 @@ async fn one_step_per_call_and_run_all_needs_its_own_confirmation() {
 async fn arming_needs_confirmation_a_matching_digest_and_a_good_calibration() {
     timeout(TEST_LIMIT, async {
         let mut rig = rig(fast()).await;
-        let preview = rig.driver.preview(&one_move_plan(), &one_cube_scene(), "tab-a").await.expect("preview");
+        let preview = rig
+            .driver
+            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
+            .await
+            .expect("preview");
         assert!(rig.driver.arm("tab-a", &preview.digest, false, false).await.is_err());
         let err = rig
             .driver
@@ -302,7 +310,11 @@ async fn arming_needs_confirmation_a_matching_digest_and_a_good_calibration() {
             .expect_err("wrong digest");
         assert!(format!("{err:#}").contains("preview digest"), "{err:#}");
         let mut bad = rig_with(fast(), one_cube_scene(), 0.03).await;
-        let preview = bad.driver.preview(&one_move_plan(), &one_cube_scene(), "tab-a").await.expect("preview");
+        let preview = bad
+            .driver
+            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
+            .await
+            .expect("preview");
         let err = bad
             .driver
             .arm("tab-a", &preview.digest, true, false)
@@ -319,7 +331,11 @@ async fn arming_needs_confirmation_a_matching_digest_and_a_good_calibration() {
 async fn a_token_expires_after_60_seconds() {
     timeout(TEST_LIMIT, async {
         let mut rig = rig(fast()).await;
-        let preview = rig.driver.preview(&one_move_plan(), &one_cube_scene(), "tab-a").await.expect("preview");
+        let preview = rig
+            .driver
+            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
+            .await
+            .expect("preview");
         let token = rig
             .driver
             .arm("tab-a", &preview.digest, true, true)
@@ -343,7 +359,11 @@ async fn a_token_expires_after_60_seconds() {
 async fn a_second_client_cannot_arm_and_disarms_the_first() {
     timeout(TEST_LIMIT, async {
         let mut rig = rig(fast()).await;
-        let preview = rig.driver.preview(&one_move_plan(), &one_cube_scene(), "tab-a").await.expect("preview");
+        let preview = rig
+            .driver
+            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
+            .await
+            .expect("preview");
         let token = rig
             .driver
             .arm("tab-a", &preview.digest, true, true)
@@ -360,7 +380,11 @@ async fn a_second_client_cannot_arm_and_disarms_the_first() {
 
 /// Arms for the one-move plan and runs all; returns the error and the token and digest.
 async fn run_into_fault(rig: &mut Rig, during: impl FnOnce(Arc<FakeUr>) + Send + 'static) -> (String, String, String) {
-    let preview = rig.driver.preview(&one_move_plan(), &one_cube_scene(), "tab-a").await.expect("preview");
+    let preview = rig
+        .driver
+        .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
+        .await
+        .expect("preview");
     let token = rig
         .driver
         .arm("tab-a", &preview.digest, true, true)
@@ -527,7 +551,11 @@ async fn local_mode_or_a_foreign_program_stop_the_next_step() {
             |k: &mut Knobs| k.foreign_program = true,
         ] {
             let mut rig = rig(fast()).await;
-            let preview = rig.driver.preview(&one_move_plan(), &one_cube_scene(), "tab-a").await.expect("preview");
+            let preview = rig
+                .driver
+                .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
+                .await
+                .expect("preview");
             let token = rig
                 .driver
                 .arm("tab-a", &preview.digest, true, false)
@@ -544,7 +572,11 @@ async fn local_mode_or_a_foreign_program_stop_the_next_step() {
             // And arming from scratch is refused too.
             let mut fresh = rig_with(fast(), one_cube_scene(), 0.0).await;
             fresh.fake.set_knobs(knob);
-            let p = fresh.driver.preview(&one_move_plan(), &one_cube_scene(), "tab-a").await.expect("preview");
+            let p = fresh
+                .driver
+                .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
+                .await
+                .expect("preview");
             assert!(fresh.driver.arm("tab-a", &p.digest, true, false).await.is_err());
         }
     })
@@ -556,7 +588,11 @@ async fn local_mode_or_a_foreign_program_stop_the_next_step() {
 async fn a_mode_change_disarms() {
     timeout(TEST_LIMIT, async {
         let mut rig = rig(fast()).await;
-        let preview = rig.driver.preview(&one_move_plan(), &one_cube_scene(), "tab-a").await.expect("preview");
+        let preview = rig
+            .driver
+            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
+            .await
+            .expect("preview");
         let token = rig
             .driver
             .arm("tab-a", &preview.digest, true, true)

@@ -279,6 +279,27 @@ impl Backend for UrBackend {
         })
     }
 
+    fn calibration_table_points(&self) -> Vec<[f64; 3]> {
+        self.config.calibration.points.iter().map(|p| p.table_m).collect()
+    }
+
+    fn tool_in_robot_m(&self) -> Result<[f64; 3], String> {
+        let t = self.telemetry()?;
+        Ok([t.tcp_pose_base[0], t.tcp_pose_base[1], t.tcp_pose_base[2]])
+    }
+
+    fn set_calibration(&mut self, pairs: &[([f64; 3], [f64; 3])]) -> anyhow::Result<()> {
+        self.calibration = Ok(fit_rigid(pairs)?);
+        self.config.calibration.points = pairs
+            .iter()
+            .map(|(table_m, base_m)| super::config::CalibrationPoint {
+                table_m: *table_m,
+                base_m: *base_m,
+            })
+            .collect();
+        Ok(())
+    }
+
     async fn execute(&mut self, program: &Program, stop: StopFlag) -> anyhow::Result<()> {
         let r = &self.config.robot;
         send_script(&r.host, r.script_port, &program.script).await?;

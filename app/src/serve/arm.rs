@@ -12,13 +12,17 @@ use srem_core::Scene;
 use tokio::sync::{Mutex, watch};
 
 use crate::arm::config::{ArmConfig, loopback_config_text};
-use crate::arm::driver::{ArmStatus, ArmToken, Check, Preview, RunReport, RunScope, StepView, StopHandle, SystemClock};
-use crate::arm::ur::UrDriver;
+use anyhow::Context as _;
+
+use crate::arm::driver::{
+    ArmStatus, ArmToken, CalibrationSession, Check, Preview, RunReport, RunScope, StepView, StopHandle, SystemClock,
+};
 use crate::arm::fake::ros::{FakeRos, FakeRosConfig};
 use crate::arm::fake::{FakeUr, FakeUrConfig};
 use crate::arm::ros::adapter::AdapterKind;
 use crate::arm::ros::backend::RosDriver;
 use crate::arm::ros::config::{RosConfig, loopback_ros_config_text};
+use crate::arm::ur::UrDriver;
 
 /// How often the driver is polled for the conditions that end an armed state.
 const POLL_PERIOD: Duration = Duration::from_millis(200);
@@ -29,6 +33,8 @@ pub struct ArmInfo {
     /// `fake` (the loopback fake UR controller), `fake-ros` (the loopback fake rosbridge), `ur`
     /// or `ros` (a configured arm).
     pub kind: &'static str,
+    /// What it is, in words, for the panel's heading.
+    pub description: String,
 }
 
 impl std::fmt::Debug for ArmHub {
@@ -75,6 +81,9 @@ pub struct ArmHub {
     status: watch::Receiver<ArmStatus>,
     stop: StopHandle,
     kind: &'static str,
+    description: String,
+    /// The config file, for saving a new calibration (none for a fake).
+    config_path: Option<std::path::PathBuf>,
     /// The fake controller or bridge, while it serves (`--arm fake`, `--arm fake-ros`).
     fake: Option<Fake>,
 }
@@ -99,14 +108,30 @@ impl ArmHub {
         let gap = srem_robot::MotionSettings::default().approach_gap_m;
         let clock = Arc::new(SystemClock);
         let identity = nalgebra::Isometry3::identity();
-        let (driver, status, stop, fake, kind) = if spec == "fake" {
+        let (driver, status, stop, fake, kind, description) = if spec == "fake" {
             let fake = FakeUr::start(FakeUrConfig::loopback(scene.clone(), identity)).await?;
-            let text = loopback_config_text(fake.ports, &identity_points(), srem_robot::HOME_JOINTS, &fake_audit_log());
+            let text = loopback_config_text(
+                fake.ports,
+                &identity_points(),
+                srem_robot::HOME_JOINTS,
+                &fake_audit_log(),
+            );
             let d = UrDriver::connect(ArmConfig::parse(&text)?, clock, gap).await?;
             let (status, stop) = (d.status(), d.stop_handle());
-            (Drivers::Ur(Box::new(Mutex::new(d))), status, stop, Some(Fake::Ur(fake)), "fake")
+            let description = "the loopback fake UR controller".to_string();
+            (
+                Drivers::Ur(Box::new(Mutex::new(d))),
+                status,
+                stop,
+                Some(Fake::Ur(fake)),
+                "fake",
+                description,
+            )
         } else if let Some(rest) = spec.strip_prefix("fake-ros") {
-            let adapter = match rest.strip_prefix(':').unwrap_or(if rest.is_empty() { "ur" } else { rest }) {
+            let adapter = match rest
+                .strip_prefix(':')
+                .unwrap_or(if rest.is_empty() { "ur" } else { rest })
+            {
                 "ur" => AdapterKind::Ur,
                 "fr3" => AdapterKind::Fr3,
                 "xarm" => AdapterKind::Xarm,
@@ -117,18 +142,48 @@ impl ArmHub {
             let text = loopback_ros_config_text(fake.port, adapter, &identity_points(), &fake_audit_log());
             let d = RosDriver::connect_ros(RosConfig::parse(&text)?, clock, gap).await?;
             let (status, stop) = (d.status(), d.stop_handle());
-            (Drivers::Ros(Box::new(Mutex::new(d))), status, stop, Some(Fake::Ros(fake)), "fake-ros")
+            let description = format!(
+                "the loopback fake rosbridge with scripted MoveIt ({} adapter)",
+                adapter.name()
+            );
+            (
+                Drivers::Ros(Box::new(Mutex::new(d))),
+                status,
+                stop,
+                Some(Fake::Ros(fake)),
+                "fake-ros",
+                description,
+            )
         } else {
             match crate::arm::load_config(std::path::Path::new(spec))? {
                 crate::arm::AnyConfig::Ur(config) => {
                     let d = UrDriver::connect(config, clock, gap).await?;
                     let (status, stop) = (d.status(), d.stop_handle());
-                    (Drivers::Ur(Box::new(Mutex::new(d))), status, stop, None, "ur")
+                    let description = "a Universal Robots arm".to_string();
+                    (
+                        Drivers::Ur(Box::new(Mutex::new(d))),
+                        status,
+                        stop,
+                        None,
+                        "ur",
+                        description,
+                    )
                 }
                 crate::arm::AnyConfig::Ros(config) => {
+                    let description = format!(
+                        "a ROS 2 arm through rosbridge and MoveIt ({} adapter)",
+                        config.ros.adapter.name()
+                    );
                     let d = RosDriver::connect_ros(config, clock, gap).await?;
                     let (status, stop) = (d.status(), d.stop_handle());
-                    (Drivers::Ros(Box::new(Mutex::new(d))), status, stop, None, "ros")
+                    (
+                        Drivers::Ros(Box::new(Mutex::new(d))),
+                        status,
+                        stop,
+                        None,
+                        "ros",
+                        description,
+                    )
                 }
             }
         };
@@ -137,6 +192,8 @@ impl ArmHub {
             status,
             stop,
             kind,
+            description,
+            config_path: fake.is_none().then(|| std::path::PathBuf::from(spec)),
             fake,
         });
         let weak = Arc::downgrade(&hub);
@@ -153,7 +210,10 @@ impl ArmHub {
 
     /// What `welcome` says of the arm.
     pub fn info(&self) -> ArmInfo {
-        ArmInfo { kind: self.kind }
+        ArmInfo {
+            kind: self.kind,
+            description: self.description.clone(),
+        }
     }
 
     /// The live status.
@@ -210,6 +270,59 @@ impl ArmHub {
     /// Dashboard `stop` (a program stop, not an emergency stop); never waits for the driver.
     pub async fn stop(&self) -> anyhow::Result<()> {
         self.stop.stop().await
+    }
+
+    /// The calibration being touched.
+    pub async fn calibration(&self) -> CalibrationSession {
+        with_driver!(self, d => d.calibration_session())
+    }
+
+    /// Records where the tool is as touching marked point `index`.
+    pub async fn touch(&self, index: usize) -> anyhow::Result<CalibrationSession> {
+        with_driver!(self, d => d.touch(index))
+    }
+
+    /// Puts the touched calibration in force and writes it to the config file (a fake has none:
+    /// it stays in memory). Returns what is in force and where it went.
+    pub async fn save_calibration(&self) -> anyhow::Result<(CalibrationSession, String)> {
+        let pairs = with_driver!(self, d => d.apply_calibration())?;
+        let saved = match &self.config_path {
+            Some(path) => {
+                let ros = matches!(self.driver, Drivers::Ros(_));
+                crate::arm::config::save_calibration(path, &pairs, |text| {
+                    if ros {
+                        RosConfig::parse(text).map(drop)
+                    } else {
+                        ArmConfig::parse(text).map(drop)
+                    }
+                })?;
+                format!("written to {}", path.display())
+            }
+            None => "in force in memory (a fake arm has no config file)".to_string(),
+        };
+        Ok((self.calibration().await, saved))
+    }
+
+    /// Moves a fake arm's tool onto marked point `index` (its true place), or back to its start.
+    pub async fn fake_jog(&self, index: Option<usize>) -> anyhow::Result<CalibrationSession> {
+        let table_points = with_driver!(self, d => d.calibration_session()).points;
+        let target = match index {
+            None => None,
+            Some(i) => Some(
+                table_points
+                    .get(i)
+                    .map(|p| p.table_m)
+                    .with_context(|| format!("there is no marked point {i}"))?,
+            ),
+        };
+        match &self.fake {
+            Some(Fake::Ur(f)) => f.freedrive(target),
+            Some(Fake::Ros(f)) => f.freedrive(target),
+            None => anyhow::bail!("only a fake arm is jogged from the page; move a real one by hand"),
+        }
+        // Let the telemetry catch up.
+        tokio::time::sleep(Duration::from_millis(300)).await;
+        Ok(self.calibration().await)
     }
 
     /// Drops the token when tab `client` holds it.

@@ -84,6 +84,28 @@ pub struct ArmRunMsg {
     pub all: bool,
 }
 
+/// `arm_touch`: the tool touches the config's marked table point `index` now.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArmTouchMsg {
+    /// Request id.
+    pub id: u64,
+    /// Which marked point (0-based, in the config's order).
+    pub index: usize,
+}
+
+/// `arm_fake_jog`: a fake arm's tool moves onto marked point `index`, or back to where it started
+/// when there is none (only with `--arm fake` or `fake-ros`: a stand-in for the hand on a real arm).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArmFakeJogMsg {
+    /// Request id.
+    pub id: u64,
+    /// Which marked point; absent: the start.
+    #[serde(default)]
+    pub index: Option<usize>,
+}
+
 /// What the page sends.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case")]
@@ -120,6 +142,14 @@ pub enum ClientMsg {
     ArmStop(IdOnly),
     /// Drop this tab's token.
     ArmDisarm(IdOnly),
+    /// The calibration being touched: the marked points, what was read, the fit.
+    ArmCalibration(IdOnly),
+    /// Record where the tool is as touching a marked point (not while armed).
+    ArmTouch(ArmTouchMsg),
+    /// Put the touched calibration in force and write it to the config file.
+    ArmCalibrationSave(IdOnly),
+    /// Move a fake arm's tool onto a marked point (fakes only).
+    ArmFakeJog(ArmFakeJogMsg),
     /// A Rerun recording of this tab's last execution.
     RecordExecution {
         /// Request id.
@@ -633,6 +663,15 @@ pub enum ServerMsg {
         report: crate::arm::driver::RunReport,
         /// The scene the fake controller's table holds now (a real arm's is unknown until seen).
         scene: Option<Value>,
+    },
+    /// The calibration being touched.
+    ArmCalibration {
+        /// Request id.
+        id: u64,
+        /// The marked points, what was read at each, the fit.
+        session: crate::arm::driver::CalibrationSession,
+        /// After a save: where it was written (or that it stays in memory, for a fake).
+        saved: Option<String>,
     },
     /// The arm's program was told to stop.
     ArmStopped {

@@ -248,6 +248,10 @@ impl Session {
             ),
             ClientMsg::ArmStop(m) => self.arm_request(m.id, ArmAsk::Stop),
             ClientMsg::ArmDisarm(m) => self.arm_request(m.id, ArmAsk::Disarm),
+            ClientMsg::ArmCalibration(m) => self.arm_request(m.id, ArmAsk::Calibration),
+            ClientMsg::ArmTouch(m) => self.arm_request(m.id, ArmAsk::Touch(m.index)),
+            ClientMsg::ArmCalibrationSave(m) => self.arm_request(m.id, ArmAsk::SaveCalibration),
+            ClientMsg::ArmFakeJog(m) => self.arm_request(m.id, ArmAsk::FakeJog(m.index)),
             ClientMsg::Look { id, camera } => {
                 let scene = self.scene.clone();
                 let result = off_runtime(move || execution::look(id, &scene, &camera)).await;
@@ -595,6 +599,30 @@ impl Session {
                     Ok(ServerMsg::ArmRan { id, report, scene })
                 }),
                 ArmAsk::Stop => hub.stop().await.map(|()| ServerMsg::ArmStopped { id }),
+                ArmAsk::Calibration => Ok(ServerMsg::ArmCalibration {
+                    id,
+                    session: hub.calibration().await,
+                    saved: None,
+                }),
+                ArmAsk::Touch(index) => hub.touch(index).await.map(|session| ServerMsg::ArmCalibration {
+                    id,
+                    session,
+                    saved: None,
+                }),
+                ArmAsk::SaveCalibration => {
+                    hub.save_calibration()
+                        .await
+                        .map(|(session, saved)| ServerMsg::ArmCalibration {
+                            id,
+                            session,
+                            saved: Some(saved),
+                        })
+                }
+                ArmAsk::FakeJog(index) => hub.fake_jog(index).await.map(|session| ServerMsg::ArmCalibration {
+                    id,
+                    session,
+                    saved: None,
+                }),
                 ArmAsk::Disarm => {
                     hub.disarm_for(&client, "the page disarmed").await;
                     Ok(ServerMsg::ArmState {
@@ -1051,6 +1079,10 @@ enum ArmAsk {
     },
     Stop,
     Disarm,
+    Calibration,
+    Touch(usize),
+    SaveCalibration,
+    FakeJog(Option<usize>),
 }
 
 /// Whether a job waiting for a slot is told its place in the queue.

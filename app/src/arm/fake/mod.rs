@@ -299,6 +299,26 @@ impl FakeUr {
         lock(&self.state).tcp_base
     }
 
+    /// Moves the tool by hand (freedrive), with nothing running: onto a point of the table (its
+    /// true place, tool down as it is), or back to the start joints.
+    pub fn freedrive(&self, onto_table_m: Option<[f64; 3]>) {
+        let mut s = lock(&self.state);
+        if s.running.is_some() {
+            return;
+        }
+        match onto_table_m {
+            Some(p) => {
+                let mut tcp_table = self.config.base_from_table.inverse() * s.tcp_base;
+                tcp_table.translation.vector = Vector3::from(p);
+                set_tcp(&mut s, &self.config, self.config.base_from_table * tcp_table);
+            }
+            None => {
+                s.q = self.config.start_joints;
+                s.tcp_base = tcp_of_joints(&self.config.start_joints, self.config.tcp_length_m);
+            }
+        }
+    }
+
     /// The table frame of the fake (its truth).
     pub fn base_from_table(&self) -> Isometry3<f64> {
         self.config.base_from_table

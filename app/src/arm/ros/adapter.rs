@@ -52,7 +52,12 @@ pub enum AdapterKind {
 
 impl AdapterKind {
     /// Every kind.
-    pub const ALL: [AdapterKind; 4] = [AdapterKind::Ur, AdapterKind::Fr3, AdapterKind::Xarm, AdapterKind::Generic];
+    pub const ALL: [AdapterKind; 4] = [
+        AdapterKind::Ur,
+        AdapterKind::Fr3,
+        AdapterKind::Xarm,
+        AdapterKind::Generic,
+    ];
 
     /// The config word: `ur`, `fr3`, `xarm`, `generic`.
     pub fn name(self) -> &'static str {

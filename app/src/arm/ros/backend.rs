@@ -81,7 +81,11 @@ pub struct RosBackend {
 impl Driver<RosBackend> {
     /// Connects to rosbridge and subscribes to the joint states and the adapter's status topics
     /// (nothing is sent that could move the arm).
-    pub async fn connect_ros(config: RosConfig, clock: Arc<dyn Clock>, approach_gap_m: f64) -> anyhow::Result<RosDriver> {
+    pub async fn connect_ros(
+        config: RosConfig,
+        clock: Arc<dyn Clock>,
+        approach_gap_m: f64,
+    ) -> anyhow::Result<RosDriver> {
         let adapter = config.adapter();
         let bridge = Bridge::connect(&config.ros.url, CONNECT_TIMEOUT)
             .await
@@ -173,8 +177,12 @@ impl RosBackend {
         if age > MAX_JOINT_STATE_AGE {
             return Err(format!("/joint_states is {} ms old (> 500 ms)", age.as_millis()));
         }
-        ordered_positions(msg, &self.adapter.joint_names)
-            .ok_or_else(|| format!("/joint_states does not name every joint of {:?}", self.adapter.joint_names))
+        ordered_positions(msg, &self.adapter.joint_names).ok_or_else(|| {
+            format!(
+                "/joint_states does not name every joint of {:?}",
+                self.adapter.joint_names
+            )
+        })
     }
 
     /// Each status topic's value, or why it is not good.
@@ -196,13 +204,16 @@ impl RosBackend {
     }
 
     fn mode(&self, word: &str) -> Option<i32> {
-        self.status_topics.iter().find(|(t, _)| t.name.contains(word)).and_then(|(t, s)| {
-            s.latest
-                .borrow()
-                .as_ref()
-                .and_then(|(m, _)| m[t.field.as_str()].as_i64())
-                .map(|v| v as i32)
-        })
+        self.status_topics
+            .iter()
+            .find(|(t, _)| t.name.contains(word))
+            .and_then(|(t, s)| {
+                s.latest
+                    .borrow()
+                    .as_ref()
+                    .and_then(|(m, _)| m[t.field.as_str()].as_i64())
+                    .map(|v| v as i32)
+            })
     }
 
     /// Why the run must stop now, if it must.
@@ -245,7 +256,10 @@ impl RosBackend {
         if code != Some(1) {
             bail!(
                 "/execute_trajectory reported MoveIt error code {}",
-                super::msgs::MoveItErrorCodes { val: code.unwrap_or(0) as i32 }.describe()
+                super::msgs::MoveItErrorCodes {
+                    val: code.unwrap_or(0) as i32
+                }
+                .describe()
             );
         }
         // Post-condition: the arm is where the trajectory ends.
@@ -427,7 +441,10 @@ impl Backend for RosBackend {
             (Ok(_), None) => (false, "no preview".to_string()),
             (Ok(q), Some(e)) => {
                 let off = max_abs_diff(q, e);
-                (off <= JOINT_TOLERANCE_RAD, format!("{off:.4} rad off (≤ {JOINT_TOLERANCE_RAD})"))
+                (
+                    off <= JOINT_TOLERANCE_RAD,
+                    format!("{off:.4} rad off (≤ {JOINT_TOLERANCE_RAD})"),
+                )
             }
         };
         check("arm where the next step starts", ok, detail);
@@ -479,6 +496,27 @@ impl Backend for RosBackend {
         if let Some((action, id)) = goal {
             let _ = self.bridge.cancel_action_goal(&action, &id).await;
         }
+    }
+
+    fn calibration_table_points(&self) -> Vec<[f64; 3]> {
+        self.config.calibration.points.iter().map(|p| p.table_m).collect()
+    }
+
+    fn tool_in_robot_m(&self) -> Result<[f64; 3], String> {
+        self.joints()?;
+        (*self.tip_in_base.borrow()).ok_or_else(|| "/compute_fk has not placed the tool yet".to_string())
+    }
+
+    fn set_calibration(&mut self, pairs: &[([f64; 3], [f64; 3])]) -> anyhow::Result<()> {
+        self.calibration = Ok(fit_rigid(pairs)?);
+        self.config.calibration.points = pairs
+            .iter()
+            .map(|(table_m, base_m)| crate::arm::config::CalibrationPoint {
+                table_m: *table_m,
+                base_m: *base_m,
+            })
+            .collect();
+        Ok(())
     }
 
     fn stop_action(&self) -> Arc<dyn StopAction> {

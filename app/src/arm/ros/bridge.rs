@@ -303,7 +303,10 @@ pub enum Incoming {
 /// Reads one text frame; a frame that is not a rosbridge message is an error, never a panic.
 pub fn parse_incoming(text: &str) -> anyhow::Result<Incoming> {
     let v: Value = serde_json::from_str(text).context("a frame from rosbridge is not JSON")?;
-    let op = v.get("op").and_then(Value::as_str).context("a frame from rosbridge has no op")?;
+    let op = v
+        .get("op")
+        .and_then(Value::as_str)
+        .context("a frame from rosbridge has no op")?;
     let id = || -> anyhow::Result<String> {
         match v.get("id") {
             Some(Value::String(s)) => Ok(s.clone()),
@@ -400,7 +403,12 @@ impl Bridge {
         }
         let (ws, _) = tokio::time::timeout(timeout, tokio_tungstenite::connect_async(url))
             .await
-            .map_err(|_| anyhow!("rosbridge at {url} did not accept a connection within {} s", seconds_text(timeout)))?
+            .map_err(|_| {
+                anyhow!(
+                    "rosbridge at {url} did not accept a connection within {} s",
+                    seconds_text(timeout)
+                )
+            })?
             .with_context(|| format!("cannot connect to rosbridge at {url}"))?;
         let (mut sink, mut stream) = ws.split();
         let shared = Arc::new(SharedLock::default());
@@ -485,10 +493,7 @@ impl Bridge {
                 result: result_tx,
             },
         );
-        if let Err(e) = self
-            .inner
-            .send(send_action_goal_frame(&id, action, action_type, &args))
-        {
+        if let Err(e) = self.inner.send(send_action_goal_frame(&id, action, action_type, &args)) {
             self.inner.shared.lock().goals.remove(&id);
             return Err(e);
         }
@@ -518,8 +523,7 @@ impl Bridge {
             inner: Arc::downgrade(&self.inner),
         };
         // On failure the subscription's drop takes it out again.
-        self.inner
-            .send(subscribe_frame(&id, topic, msg_type, throttle_ms))?;
+        self.inner.send(subscribe_frame(&id, topic, msg_type, throttle_ms))?;
         Ok(subscription)
     }
 
@@ -531,10 +535,7 @@ impl Bridge {
     /// Closes the connection: pending requests fail with "closed by this client".
     pub fn close(&self) {
         let _ = self.inner.out.send(Message::Close(None));
-        self.inner
-            .shared
-            .lock()
-            .close("closed by this client".to_string());
+        self.inner.shared.lock().close("closed by this client".to_string());
     }
 
     /// The frames this client sent, oldest first (the newest [`SENT_LOG_FRAMES`]).
@@ -592,7 +593,11 @@ fn dispatch(shared: &SharedLock, text: &str) {
                 }
             }
         }
-        Incoming::Status { id: Some(id), level, msg } if level == "error" => {
+        Incoming::Status {
+            id: Some(id),
+            level,
+            msg,
+        } if level == "error" => {
             if let Some((service, tx)) = s.services.remove(&id) {
                 let _ = tx.send(Err(anyhow!("rosbridge error for call_service {service}: {msg}")));
             } else if let Some(goal) = s.goals.remove(&id) {
@@ -613,7 +618,9 @@ fn fail_unreadable(shared: &SharedLock, text: &str) {
     let Some(id) = v.get("id").and_then(Value::as_str) else {
         return;
     };
-    let why = parse_incoming(text).err().map_or_else(String::new, |e| format!("{e:#}"));
+    let why = parse_incoming(text)
+        .err()
+        .map_or_else(String::new, |e| format!("{e:#}"));
     let mut s = shared.lock();
     if let Some((service, tx)) = s.services.remove(id) {
         let _ = tx.send(Err(anyhow!("unreadable answer to call_service {service}: {why}")));
@@ -641,7 +648,12 @@ mod tests {
             r#"{"args":{"a":1},"id":"call_service:/compute_ik:1","op":"call_service","service":"/compute_ik"}"#
         );
         assert_eq!(
-            send_action_goal_frame("g1", "/execute_trajectory", "moveit_msgs/action/ExecuteTrajectory", &args),
+            send_action_goal_frame(
+                "g1",
+                "/execute_trajectory",
+                "moveit_msgs/action/ExecuteTrajectory",
+                &args
+            ),
             json!({"op": "send_action_goal", "id": "g1", "action": "/execute_trajectory",
                    "action_type": "moveit_msgs/action/ExecuteTrajectory", "args": {"a": 1}, "feedback": true})
         );
@@ -663,7 +675,8 @@ mod tests {
     #[test]
     fn replies_parse() {
         assert_eq!(
-            parse_incoming(r#"{"op":"service_response","id":"a","service":"/s","values":{"x":1},"result":true}"#).unwrap(),
+            parse_incoming(r#"{"op":"service_response","id":"a","service":"/s","values":{"x":1},"result":true}"#)
+                .unwrap(),
             Incoming::ServiceResponse {
                 id: "a".into(),
                 values: json!({"x": 1}),
@@ -729,7 +742,10 @@ mod tests {
                 msg: "call_service: bad".into()
             }
         );
-        assert_eq!(parse_incoming(r#"{"op":"png","data":"x"}"#).unwrap(), Incoming::Other("png".into()));
+        assert_eq!(
+            parse_incoming(r#"{"op":"png","data":"x"}"#).unwrap(),
+            Incoming::Other("png".into())
+        );
         for bad in [
             "not json",
             "[1]",
@@ -788,7 +804,8 @@ mod tests {
             if p.len() < 3 {
                 return vec![];
             }
-            let mut out = vec![json!({"op": "service_response", "id": "nobody", "service": "/x", "values": {}, "result": true})];
+            let mut out =
+                vec![json!({"op": "service_response", "id": "nobody", "service": "/x", "values": {}, "result": true})];
             for r in p.drain(..).rev() {
                 out.push(json!({"op": "service_response", "id": r["id"], "service": r["service"],
                                 "values": {"echo": r["args"]["n"]}, "result": true}));
@@ -830,14 +847,20 @@ mod tests {
         let e = bridge.call_service("/status", json!({}), LIMIT).await.unwrap_err();
         assert_eq!(e.to_string(), "rosbridge error for call_service /status: bad args");
         let e = bridge.call_service("/garbled", json!({}), LIMIT).await.unwrap_err();
-        assert!(e.to_string().contains("unreadable answer to call_service /garbled"), "{e}");
+        assert!(
+            e.to_string().contains("unreadable answer to call_service /garbled"),
+            "{e}"
+        );
         let started = Instant::now();
         let e = bridge
             .call_service("/silent", json!({}), Duration::from_millis(200))
             .await
             .unwrap_err();
         assert!(started.elapsed() < Duration::from_secs(5));
-        assert_eq!(e.to_string(), no_answer("call_service", "/silent", Duration::from_millis(200)).to_string());
+        assert_eq!(
+            e.to_string(),
+            no_answer("call_service", "/silent", Duration::from_millis(200)).to_string()
+        );
         assert!(bridge.closed().is_none());
     }
 
@@ -862,17 +885,26 @@ mod tests {
             .unwrap();
         // Let the first two reach the server before the one that closes it.
         tokio::time::sleep(Duration::from_millis(100)).await;
-        let e = timeout(LIMIT, bridge.call_service("/close", json!({}), Duration::from_secs(600)))
-            .await
-            .unwrap()
-            .unwrap_err();
+        let e = timeout(
+            LIMIT,
+            bridge.call_service("/close", json!({}), Duration::from_secs(600)),
+        )
+        .await
+        .unwrap()
+        .unwrap_err();
         assert!(e.to_string().contains("rosbridge closed the connection"), "{e}");
         let e = timeout(LIMIT, waiting).await.unwrap().unwrap().unwrap_err();
         assert!(e.to_string().contains("closed during call_service /slow"), "{e}");
         let result = timeout(LIMIT, goal.result).await.unwrap().unwrap();
         assert_eq!(result.status, STATUS_UNKNOWN);
         assert!(!result.result);
-        assert!(result.values.as_str().unwrap().contains("closed during send_action_goal"));
+        assert!(
+            result
+                .values
+                .as_str()
+                .unwrap()
+                .contains("closed during send_action_goal")
+        );
         assert!(bridge.closed().unwrap().contains("rosbridge closed the connection"));
         let e = bridge.call_service("/after", json!({}), LIMIT).await.unwrap_err();
         assert!(e.to_string().contains("is closed"), "{e}");
@@ -894,7 +926,11 @@ mod tests {
         .await;
         let bridge = timeout(LIMIT, Bridge::connect(&url, LIMIT)).await.unwrap().unwrap();
         let mut goal = bridge
-            .send_action_goal("/execute_trajectory", "moveit_msgs/action/ExecuteTrajectory", json!({"trajectory": {}}))
+            .send_action_goal(
+                "/execute_trajectory",
+                "moveit_msgs/action/ExecuteTrajectory",
+                json!({"trajectory": {}}),
+            )
             .await
             .unwrap();
         let feedback = timeout(LIMIT, goal.feedback.recv()).await.unwrap().unwrap();
@@ -903,12 +939,22 @@ mod tests {
         assert_eq!(result.status, STATUS_ABORTED);
         assert!(!result.succeeded());
         assert_eq!(timeout(LIMIT, goal.feedback.recv()).await.unwrap(), None);
-        bridge.cancel_action_goal("/execute_trajectory", &goal.id).await.unwrap();
-        let mut sub = bridge
-            .subscribe("/io_and_status_controller/robot_mode", "ur_dashboard_msgs/msg/RobotMode", 100)
+        bridge
+            .cancel_action_goal("/execute_trajectory", &goal.id)
             .await
             .unwrap();
-        timeout(LIMIT, sub.latest.wait_for(Option::is_some)).await.unwrap().unwrap();
+        let mut sub = bridge
+            .subscribe(
+                "/io_and_status_controller/robot_mode",
+                "ur_dashboard_msgs/msg/RobotMode",
+                100,
+            )
+            .await
+            .unwrap();
+        timeout(LIMIT, sub.latest.wait_for(Option::is_some))
+            .await
+            .unwrap()
+            .unwrap();
         let (msg, _) = sub.latest.borrow().clone().unwrap();
         assert_eq!(msg, json!({"mode": 7}));
         let sub_id = sub.id().to_string();
@@ -916,7 +962,10 @@ mod tests {
         let log = bridge.sent_log();
         assert_eq!(log.len(), 4);
         assert_eq!(log[1], cancel_action_goal_frame(&goal.id, "/execute_trajectory"));
-        assert_eq!(log[3], unsubscribe_frame(&sub_id, "/io_and_status_controller/robot_mode"));
+        assert_eq!(
+            log[3],
+            unsubscribe_frame(&sub_id, "/io_and_status_controller/robot_mode")
+        );
     }
 
     #[tokio::test]

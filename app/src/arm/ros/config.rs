@@ -56,10 +56,6 @@ pub struct RosSection {
     /// Every joint's speed cap, rad/s (≤ 1.05).
     #[serde(default = "default_joint_speed")]
     pub joint_speed_rad_s: f64,
-    /// Add the table and a box around the workspace to MoveIt's planning scene (removed again when
-    /// the arm disconnects).
-    #[serde(default)]
-    pub planning_scene: bool,
 }
 
 /// `[grasp]`.

@@ -76,7 +76,10 @@ fn error_code(values: &Value, service: &str) -> anyhow::Result<()> {
         .as_i64()
         .with_context(|| format!("{service} answered without an error code: {values}"))?;
     if code != 1 {
-        bail!("{service}: {}", super::msgs::MoveItErrorCodes { val: code as i32 }.describe());
+        bail!(
+            "{service}: {}",
+            super::msgs::MoveItErrorCodes { val: code as i32 }.describe()
+        );
     }
     Ok(())
 }

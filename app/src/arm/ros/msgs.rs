@@ -374,13 +374,19 @@ impl MoveItErrorCodes {
             1 => ("SUCCESS", "done"),
             -1 => ("PLANNING_FAILED", "MoveIt found no plan"),
             -2 => ("INVALID_MOTION_PLAN", "the trajectory is invalid"),
-            -4 => ("CONTROL_FAILED", "the controller failed or the robot stopped during the move"),
+            -4 => (
+                "CONTROL_FAILED",
+                "the controller failed or the robot stopped during the move",
+            ),
             -6 => ("TIMED_OUT", "the move took too long"),
             -7 => ("PREEMPTED", "the move was cancelled or replaced"),
             -10 => ("START_STATE_IN_COLLISION", "the start state is in collision"),
             -12 => ("GOAL_IN_COLLISION", "the goal is in collision"),
             -15 => ("INVALID_GROUP_NAME", "MoveIt has no such planning group"),
-            -17 => ("INVALID_ROBOT_STATE", "the robot state names joints MoveIt does not know"),
+            -17 => (
+                "INVALID_ROBOT_STATE",
+                "the robot state names joints MoveIt does not know",
+            ),
             -18 => ("INVALID_LINK_NAME", "MoveIt has no such link"),
             -21 => ("FRAME_TRANSFORM_FAILURE", "a frame could not be transformed"),
             -31 => ("NO_IK_SOLUTION", "the pose is out of reach"),
@@ -715,7 +721,10 @@ mod tests {
         assert!((d.secs_f64() - 1.25).abs() < 1e-12);
         let carry = Duration::from_secs_f64(1.999_999_999_9).unwrap();
         assert_eq!(carry, Duration { sec: 2, nanosec: 0 });
-        assert_eq!(serde_json::to_value(d).unwrap(), json!({"sec": 1, "nanosec": 250000000}));
+        assert_eq!(
+            serde_json::to_value(d).unwrap(),
+            json!({"sec": 1, "nanosec": 250000000})
+        );
         for bad in [-0.1, f64::NAN, f64::INFINITY, 3e9] {
             assert!(Duration::from_secs_f64(bad).is_err(), "{bad}");
         }
@@ -922,7 +931,10 @@ mod tests {
         }))
         .unwrap();
         assert_eq!(ik.error_code.val, MoveItErrorCodes::NO_IK_SOLUTION);
-        assert_eq!(ik.solution.joint_state.positions_for(&["a".to_string()]).unwrap(), vec![0.5]);
+        assert_eq!(
+            ik.solution.joint_state.positions_for(&["a".to_string()]).unwrap(),
+            vec![0.5]
+        );
         assert_eq!(
             ik.solution.joint_state.header.and_then(|h| h.stamp),
             Some(Time { sec: 3, nanosec: 4 })

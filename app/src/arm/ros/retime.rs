@@ -97,7 +97,8 @@ pub fn retime(joints_rad: &[Vec<f64>], tool_m: &[[f64; 3]], caps: &Caps) -> anyh
     let profile = Trapezoid::new(total_tau, alpha);
     let time_s: Vec<f64> = tau.iter().map(|u| profile.time_at(*u)).collect();
     // Velocities: the mean of the two neighbouring intervals' speeds, zero at the ends.
-    let interval_velocity = |i: usize, j: usize| (joints_rad[i][j] - joints_rad[i - 1][j]) / (time_s[i] - time_s[i - 1]);
+    let interval_velocity =
+        |i: usize, j: usize| (joints_rad[i][j] - joints_rad[i - 1][j]) / (time_s[i] - time_s[i - 1]);
     let last = joints_rad.len() - 1;
     let velocity_rad_s = (0..=last)
         .map(|i| {
@@ -185,7 +186,10 @@ mod tests {
         let joints = vec![vec![0.0, 0.0], vec![0.0, 0.25]];
         let tool = vec![[0.0; 3], [0.0; 3]];
         let e = retime(&joints, &tool, &caps(2)).expect_err("refused");
-        assert_eq!(e.to_string(), "joint 1 jumps 0.250 rad between points 0 and 1 (> 0.1 rad): refused");
+        assert_eq!(
+            e.to_string(),
+            "joint 1 jumps 0.250 rad between points 0 and 1 (> 0.1 rad): refused"
+        );
     }
 
     #[test]

@@ -190,7 +190,9 @@ pub async fn build_steps(
             match m {
                 ToolMove::Grip { on } => {
                     flush(&mut ops, &mut segments, inputs);
-                    let width = grasp.as_ref().map_or(0.0, |g| if *on { g.width_m } else { g.open_width_m });
+                    let width = grasp
+                        .as_ref()
+                        .map_or(0.0, |g| if *on { g.width_m } else { g.open_width_m });
                     ops.push(gripper_op(inputs, *on, width));
                 }
                 ToolMove::To {
@@ -320,7 +322,10 @@ async fn check_path(
     if let Some(last) = tool_m.last() {
         let off = (Vector3::from(*last) - (cal.base_from_table * to_table).translation.vector).norm();
         if off > PATH_TOLERANCE_M {
-            anyhow::bail!("{what}: the Cartesian path ends {:.1} mm from its waypoint", off * 1000.0);
+            anyhow::bail!(
+                "{what}: the Cartesian path ends {:.1} mm from its waypoint",
+                off * 1000.0
+            );
         }
     }
     Ok(tool_m)
@@ -329,13 +334,19 @@ async fn check_path(
 fn distance_to_segment(p: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
     let ab = b - a;
     let len2 = ab.norm_squared();
-    let t = if len2 > 0.0 { ((p - a).dot(&ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    let t = if len2 > 0.0 {
+        ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     (p - (a + ab * t)).norm()
 }
 
 fn max_tool_speed(tool_m: &[[f64; 3]], timed: &Timed) -> f64 {
     (1..tool_m.len())
-        .map(|i| (Vector3::from(tool_m[i]) - Vector3::from(tool_m[i - 1])).norm() / (timed.time_s[i] - timed.time_s[i - 1]))
+        .map(|i| {
+            (Vector3::from(tool_m[i]) - Vector3::from(tool_m[i - 1])).norm() / (timed.time_s[i] - timed.time_s[i - 1])
+        })
         .fold(0.0, f64::max)
 }
 
@@ -410,7 +421,11 @@ fn parallel_grasp(cfg: &RosConfig, scene: &Scene, id: &str, group: &ToolGroup) -
     let Some(o) = scene.objects.iter().find(|o| o.id == id) else {
         anyhow::bail!("the plan moves {id:?}, which is not in the scene");
     };
-    let (narrow, along_y) = if o.size[0] <= o.size[1] { (o.size[0], false) } else { (o.size[1], true) };
+    let (narrow, along_y) = if o.size[0] <= o.size[1] {
+        (o.size[0], false)
+    } else {
+        (o.size[1], true)
+    };
     let open = narrow + 2.0 * g.clearance_m;
     if open > g.max_width_m {
         anyhow::bail!(

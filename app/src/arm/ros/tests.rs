@@ -36,7 +36,12 @@ async fn rig(adapter: AdapterKind, scene: Scene) -> Rig {
     let mut config = FakeRosConfig::loopback(adapter, scene, Isometry3::identity());
     config.time_scale = 20.0;
     let fake = FakeRos::start(config).await.expect("fake bridge");
-    let text = loopback_ros_config_text(fake.port, adapter, &identity_points(), std::path::Path::new("/dev/null"));
+    let text = loopback_ros_config_text(
+        fake.port,
+        adapter,
+        &identity_points(),
+        std::path::Path::new("/dev/null"),
+    );
     let config = RosConfig::parse(&text).expect("config");
     let driver = RosDriver::connect_ros(config, Arc::new(SystemClock), MotionSettings::default().approach_gap_m)
         .await
@@ -108,17 +113,13 @@ async fn happy_path(adapter: AdapterKind) {
     let motion = plan_pick_places(&HOME_JOINTS, &requests, &MotionSettings::default()).expect("motion");
     let validated = validate(&motion).expect("validated");
     let mut rig = rig(adapter, scene.clone()).await;
-    let preview = rig
-        .driver
-        .preview(&validated, &scene, "tab-a")
-        .await
-        .expect("preview");
-    assert_eq!(preview.programs.len(), actions.len() + 1, "one step per action and the way home");
+    let preview = rig.driver.preview(&validated, &scene, "tab-a").await.expect("preview");
     assert_eq!(
-        rig.fake.executed().len(),
-        0,
-        "a preview executed something"
+        preview.programs.len(),
+        actions.len() + 1,
+        "one step per action and the way home"
     );
+    assert_eq!(rig.fake.executed().len(), 0, "a preview executed something");
     let token = rig
         .driver
         .arm("tab-a", &preview.digest, true, true)
@@ -153,7 +154,11 @@ async fn happy_path(adapter: AdapterKind) {
                         &after.objects[s].footprint(),
                         &after.objects[r].footprint(),
                     );
-                    assert_ne!(holds, Some(false), "{adapter:?}: {concept}({s}, {r}) fails after the run");
+                    assert_ne!(
+                        holds,
+                        Some(false),
+                        "{adapter:?}: {concept}({s}, {r}) fails after the run"
+                    );
                 }
             }
         }
@@ -167,17 +172,23 @@ async fn happy_path_ur() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn happy_path_fr3() {
-    timeout(TEST_LIMIT, happy_path(AdapterKind::Fr3)).await.expect("bounded");
+    timeout(TEST_LIMIT, happy_path(AdapterKind::Fr3))
+        .await
+        .expect("bounded");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn happy_path_xarm() {
-    timeout(TEST_LIMIT, happy_path(AdapterKind::Xarm)).await.expect("bounded");
+    timeout(TEST_LIMIT, happy_path(AdapterKind::Xarm))
+        .await
+        .expect("bounded");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn happy_path_generic() {
-    timeout(TEST_LIMIT, happy_path(AdapterKind::Generic)).await.expect("bounded");
+    timeout(TEST_LIMIT, happy_path(AdapterKind::Generic))
+        .await
+        .expect("bounded");
 }
 
 /// Frames the client sent that could move the arm or its gripper.
@@ -187,10 +198,7 @@ fn moving_ops(fake: &FakeRos) -> usize {
         .filter(|f| {
             let op = f["op"].as_str().unwrap_or("");
             op == "send_action_goal"
-                || (op == "call_service"
-                    && !f["service"]
-                        .as_str()
-                        .is_some_and(|s| s.starts_with("/compute_")))
+                || (op == "call_service" && !f["service"].as_str().is_some_and(|s| s.starts_with("/compute_")))
         })
         .count()
 }
@@ -233,7 +241,10 @@ async fn assert_fault_ends_the_run(
     let sent = moving_ops(&rig.fake);
     tokio::time::sleep(Duration::from_millis(300)).await;
     assert_eq!(moving_ops(&rig.fake), sent, "something was sent after the fault");
-    assert!(sent <= after_ops + 1, "{sent} operations for a fault after {after_ops}: {err}");
+    assert!(
+        sent <= after_ops + 1,
+        "{sent} operations for a fault after {after_ops}: {err}"
+    );
     assert!(rig.driver.run("tab-a", &token.token, RunScope::Step).await.is_err());
     let status = rig.driver.status().borrow().clone();
     assert!(status.fault.is_some() && !status.scene_known);
@@ -245,7 +256,12 @@ async fn assert_fault_ends_the_run(
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn an_aborted_trajectory_ends_the_run() {
-    let f = assert_fault_ends_the_run(AdapterKind::Ur, 0, |f| f.execute_aborts = true, |e| e.contains("status 6"));
+    let f = assert_fault_ends_the_run(
+        AdapterKind::Ur,
+        0,
+        |f| f.execute_aborts = true,
+        |e| e.contains("status 6"),
+    );
     timeout(TEST_LIMIT, f).await.expect("bounded");
 }
 
@@ -262,7 +278,12 @@ async fn a_trajectory_that_never_answers_times_out() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_rejected_goal_ends_the_run() {
-    let f = assert_fault_ends_the_run(AdapterKind::Xarm, 0, |f| f.reject_goals = true, |e| e.contains("execute_trajectory"));
+    let f = assert_fault_ends_the_run(
+        AdapterKind::Xarm,
+        0,
+        |f| f.reject_goals = true,
+        |e| e.contains("execute_trajectory"),
+    );
     timeout(TEST_LIMIT, f).await.expect("bounded");
 }
 
@@ -344,7 +365,11 @@ async fn stop_cancels_the_goal_in_flight() {
             .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
             .await
             .expect("preview");
-        let token = rig.driver.arm("tab-a", &preview.digest, true, true).await.expect("arms");
+        let token = rig
+            .driver
+            .arm("tab-a", &preview.digest, true, true)
+            .await
+            .expect("arms");
         let stop = rig.driver.stop_handle();
         let fake = rig.fake.clone();
         tokio::spawn(async move {
@@ -353,7 +378,11 @@ async fn stop_cancels_the_goal_in_flight() {
             }
             stop.stop().await.expect("stops");
         });
-        let err = rig.driver.run("tab-a", &token.token, RunScope::All).await.expect_err("stopped");
+        let err = rig
+            .driver
+            .run("tab-a", &token.token, RunScope::All)
+            .await
+            .expect_err("stopped");
         assert!(format!("{err:#}").contains("stopped by the person"), "{err:#}");
         assert!(
             rig.fake.received().iter().any(|f| f["op"] == "cancel_action_goal"),
@@ -370,8 +399,10 @@ fn golden_moveit_requests() {
     let adapter = Adapter::preset(AdapterKind::Ur);
     let pose = Isometry3::translation(0.5, -0.1, 0.2);
     let seed = [0.0, -1.57, 1.57, -1.57, -1.57, 0.0];
-    expect_test::expect![[r#""#]].assert_eq(&serde_json::to_string_pretty(&ik_request(&adapter, &pose, &seed)).unwrap_or_default());
+    expect_test::expect![[r#""#]]
+        .assert_eq(&serde_json::to_string_pretty(&ik_request(&adapter, &pose, &seed)).unwrap_or_default());
     expect_test::expect![[r#""#]]
         .assert_eq(&serde_json::to_string_pretty(&cartesian_request(&adapter, &seed, &pose)).unwrap_or_default());
-    expect_test::expect![[r#""#]].assert_eq(&serde_json::to_string_pretty(&fk_request(&adapter, &seed)).unwrap_or_default());
+    expect_test::expect![[r#""#]]
+        .assert_eq(&serde_json::to_string_pretty(&fk_request(&adapter, &seed)).unwrap_or_default());
 }
