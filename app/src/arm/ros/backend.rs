@@ -192,10 +192,15 @@ impl RosBackend {
             .map(|(t, s)| {
                 let v = match s.latest.borrow().as_ref() {
                     None => Err(format!("no message on {} yet", t.topic)),
-                    Some((msg, _)) => match msg[t.field.as_str()].as_i64() {
+                    Some((msg, _)) => match t.read(msg) {
                         None => Err(format!("{} has no integer field {:?}", t.topic, t.field)),
-                        Some(v) if t.ok_values.contains(&v) => Ok(v),
-                        Some(v) => Err(format!("{} {} = {v} (good: {:?})", t.name, t.topic, t.ok_values)),
+                        Some(v) if t.is_ok(v) => Ok(v),
+                        Some(v) => Err(format!(
+                            "{} on {} is {}: not one that may move",
+                            t.name,
+                            t.topic,
+                            t.describe(v)
+                        )),
                     },
                 };
                 (t.name.clone(), v)
@@ -211,7 +216,7 @@ impl RosBackend {
                 s.latest
                     .borrow()
                     .as_ref()
-                    .and_then(|(m, _)| m[t.field.as_str()].as_i64())
+                    .and_then(|(m, _)| t.read(m))
                     .map(|v| v as i32)
             })
     }
