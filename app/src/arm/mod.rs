@@ -13,6 +13,7 @@ pub mod dashboard;
 pub mod driver;
 pub mod fake;
 pub mod frames;
+pub mod ros;
 pub mod rtde;
 pub mod urscript;
 
