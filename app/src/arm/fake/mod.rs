@@ -2,9 +2,13 @@
 //! UR's field names and types, and the secondary port running [`interp`]'s URScript subset. The
 //! tool moves along each `movel` on a trapezoid (time-scaled), the suction cup carries objects of a
 //! scene, and every program and commanded pose is recorded and checked against the safety box in
-//! the robot frame. Fault switches in [`Knobs`] and [`FakeUr`]'s methods.
+//! the robot frame. Fault switches in [`Knobs`] and [`FakeUr`]'s methods. [`ros`] is the fake
+//! rosbridge with a scripted MoveIt, for the ROS 2 backend.
 
 pub mod interp;
+pub mod ros;
+mod ros_schema;
+mod ros_world;
 
 use std::net::{IpAddr, SocketAddr};
 use std::sync::{Arc, Mutex};

@@ -5,3 +5,6 @@
 pub mod adapter;
 pub mod bridge;
 pub mod msgs;
+
+#[cfg(test)]
+mod fake_tests;

@@ -1,0 +1,703 @@
+//! The fake rosbridge's world: the robot with its stand-in kinematics (tip at (q0, q1, q2), q3 the
+//! tool's yaw, the other joints 0, in the planning frame), MoveIt's services and trajectory
+//! execution on it, the grippers and the objects they carry, and the status topics' messages.
+
+use std::sync::{Mutex, MutexGuard};
+use std::time::Duration;
+
+use nalgebra::{Isometry3, Point3, Vector3};
+use serde::Serialize;
+use serde_json::{Value, json};
+use srem_core::Scene;
+use srem_robot::ToolPose;
+use tokio::sync::watch;
+use tokio::time::Instant;
+
+use super::ros::{FakeRosConfig, RosFaults};
+use super::ros_schema::{self, Field};
+use crate::arm::ros::adapter::{Adapter, Gripper};
+use crate::arm::ros::bridge::{STATUS_ABORTED, STATUS_CANCELED, STATUS_SUCCEEDED};
+use crate::arm::ros::msgs::{
+    self, Duration as RosDuration, FrankaGraspGoal, GetCartesianPathRequest, GetCartesianPathResponse,
+    GetPositionFKRequest, GetPositionFKResponse, GetPositionIKRequest, GetPositionIKResponse, GripperCommandGoal,
+    Header, JointState, JointTrajectory, JointTrajectoryPoint, MoveItErrorCodes, Pose, PoseStamped, RobotState,
+    RobotTrajectory, SetIoRequest, Time, VacuumGripperCtrlRequest, names, types,
+};
+
+/// The Cartesian speed the fake times its paths at, m/s (the client re-times them).
+const NOMINAL_SPEED_M_S: f64 = 0.1;
+/// Highest reachable tip, metres above the base.
+const MAX_Z_M: f64 = 0.6;
+/// How far below (suction) or above an object's top the tip may be to take it, metres.
+const TOP_TOLERANCE_M: f64 = 0.006;
+/// MoveIt's usual `allowed_start_tolerance`, radians.
+const START_TOLERANCE_RAD: f64 = 0.01;
+/// Motion step of an execution.
+pub(super) const TICK: Duration = Duration::from_millis(5);
+
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Held {
+    object: usize,
+    offset_table_m: Vector3<f64>,
+    tool_yaw_at_pick_rad: f64,
+    object_yaw_at_pick_rad: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Stop {
+    Run,
+    Cancel,
+    Preempt,
+}
+
+#[derive(Debug)]
+pub(super) struct State {
+    pub(super) q: Vec<f64>,
+    pub(super) scene: Scene,
+    pub(super) held: Option<Held>,
+    pub(super) received: Vec<Value>,
+    pub(super) executed: Vec<RobotTrajectory>,
+    pub(super) gripper_log: Vec<(bool, [f64; 3])>,
+    pub(super) applied_scenes: Vec<Value>,
+    pub(super) faults: RosFaults,
+    /// The running execution: its serial and its stop switch.
+    pub(super) motion: Option<(u64, watch::Sender<Stop>)>,
+    pub(super) motions_started: u64,
+}
+
+pub(super) struct World {
+    pub(super) config: FakeRosConfig,
+    pub(super) adapter: Adapter,
+    pub(super) state: Mutex<State>,
+    pub(super) started: Instant,
+}
+
+impl World {
+    pub(super) fn lock(&self) -> MutexGuard<'_, State> {
+        // A panic elsewhere must not silence the fake; its data stay usable.
+        self.state.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    pub(super) fn debug(&self, what: &str) {
+        if self.config.verbose {
+            eprintln!("fake-ros: {what}");
+        }
+    }
+
+    fn stamp(&self) -> Time {
+        let d = self.started.elapsed();
+        Time {
+            sec: i32::try_from(d.as_secs()).unwrap_or(i32::MAX),
+            nanosec: d.subsec_nanos(),
+        }
+    }
+
+    fn joints_of(&self, tip_m: Vector3<f64>, yaw_rad: f64) -> Vec<f64> {
+        let mut q = vec![0.0; self.adapter.joint_names.len()];
+        q[..4].copy_from_slice(&[tip_m.x, tip_m.y, tip_m.z, yaw_rad]);
+        q
+    }
+
+    fn reachable(&self, p: &Vector3<f64>) -> bool {
+        p.xy().norm() <= self.config.reach_m && (0.0..=MAX_Z_M).contains(&p.z)
+    }
+
+    /// Positions in the adapter's order from a joint state; joints it does not name keep `base`.
+    fn joints_from(&self, state: &JointState, base: &[f64]) -> Result<Vec<f64>, String> {
+        if state.name.len() != state.position.len() {
+            return Err("a joint state with as many names as positions".into());
+        }
+        let mut q = base.to_vec();
+        for (name, p) in state.name.iter().zip(&state.position) {
+            match self.adapter.joint_names.iter().position(|n| n == name) {
+                Some(i) => q[i] = *p,
+                None => return Err(format!("joint {name:?} is not in group {}", self.adapter.group)),
+            }
+        }
+        Ok(q)
+    }
+
+    fn full_state(&self, q: &[f64]) -> RobotState {
+        RobotState {
+            joint_state: JointState {
+                header: Some(Header {
+                    stamp: Some(Time::default()),
+                    frame_id: self.adapter.planning_frame.clone(),
+                }),
+                ..JointState::positions(&self.adapter.joint_names, q)
+            },
+            is_diff: false,
+        }
+    }
+}
+
+pub(super) fn tip_of(q: &[f64]) -> Vector3<f64> {
+    Vector3::new(q[0], q[1], q[2])
+}
+
+pub(super) fn tool_base(q: &[f64]) -> Isometry3<f64> {
+    ToolPose {
+        tip_m: Point3::from(tip_of(q)),
+        yaw_rad: q[3],
+    }
+    .to_isometry()
+}
+
+pub(super) fn to_json(value: &impl Serialize) -> Value {
+    serde_json::to_value(value).unwrap_or(Value::Null)
+}
+
+/// Checks args and reads them into `T`, with rosbridge's words on failure.
+fn read_args<T: serde::de::DeserializeOwned>(root: &str, args: &Value, schema: &Field) -> Result<T, String> {
+    ros_schema::check(root, args, schema)?;
+    serde_json::from_value(args.clone()).map_err(|e| format!("{root}: {e}"))
+}
+
+pub(super) fn service_outcome(world: &World, service: &str, args: &Value) -> Result<Value, String> {
+    let a = &world.adapter;
+    let request = |ty: &str| format!("{ty}_Request");
+    match service {
+        names::COMPUTE_IK => {
+            let req: GetPositionIKRequest =
+                read_args(&request(types::GET_POSITION_IK), args, &ros_schema::GET_POSITION_IK)?;
+            Ok(decorate_states(to_json(&compute_ik(world, &req))))
+        }
+        names::COMPUTE_FK => {
+            let req: GetPositionFKRequest =
+                read_args(&request(types::GET_POSITION_FK), args, &ros_schema::GET_POSITION_FK)?;
+            Ok(to_json(&compute_fk(world, &req)))
+        }
+        names::COMPUTE_CARTESIAN_PATH => {
+            let req: GetCartesianPathRequest = read_args(
+                &request(types::GET_CARTESIAN_PATH),
+                args,
+                &ros_schema::GET_CARTESIAN_PATH,
+            )?;
+            Ok(decorate_states(to_json(&cartesian_path(world, &req))))
+        }
+        names::APPLY_PLANNING_SCENE => {
+            ros_schema::check(
+                &request(types::APPLY_PLANNING_SCENE),
+                args,
+                &ros_schema::APPLY_PLANNING_SCENE,
+            )?;
+            world
+                .lock()
+                .applied_scenes
+                .push(args.get("scene").cloned().unwrap_or(Value::Null));
+            Ok(json!({"success": true}))
+        }
+        _ => match &a.gripper {
+            Gripper::UrSetIo { service: s, pin } if s == service => {
+                let req: SetIoRequest = read_args(&request(types::UR_SET_IO), args, &ros_schema::SET_IO)?;
+                if req.fun != SetIoRequest::FUN_SET_DIGITAL_OUT {
+                    return Ok(json!({"success": false}));
+                }
+                if i16::from(req.pin) == i16::from(*pin) {
+                    grip(world, req.state >= 0.5, false);
+                }
+                Ok(json!({"success": true}))
+            }
+            Gripper::XarmVacuum { service: s } if s == service => {
+                let req: VacuumGripperCtrlRequest =
+                    read_args(&request(types::XARM_VACUUM_GRIPPER), args, &ros_schema::VACUUM_GRIPPER)?;
+                grip(world, req.on, false);
+                Ok(json!({"ret": 0, "message": "set_vacuum_gripper, ret=0"}))
+            }
+            _ => Err(format!("Service {service} does not exist")),
+        },
+    }
+}
+
+/// Adds the fields every real `moveit_msgs/RobotState` has, so the client meets them.
+fn decorate_states(mut v: Value) -> Value {
+    for key in ["solution", "start_state"] {
+        if let Some(state) = v.get_mut(key).and_then(Value::as_object_mut)
+            && state.contains_key("joint_state")
+        {
+            state.insert(
+                "multi_dof_joint_state".into(),
+                json!({"header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": ""}, "joint_names": [],
+                       "transforms": [], "twist": [], "wrench": []}),
+            );
+            state.insert("attached_collision_objects".into(), json!([]));
+        }
+    }
+    if let Some(t) = v.get_mut("solution").and_then(Value::as_object_mut)
+        && t.contains_key("joint_trajectory")
+    {
+        t.insert(
+            "multi_dof_joint_trajectory".into(),
+            json!({"header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": ""}, "joint_names": [], "points": []}),
+        );
+    }
+    v
+}
+
+/// An error code unless group, link and frame are the adapter's.
+fn check_names(world: &World, group: &str, link: &str, frame: &str) -> Option<i32> {
+    let a = &world.adapter;
+    if group != a.group {
+        Some(MoveItErrorCodes::INVALID_GROUP_NAME)
+    } else if !link.is_empty() && link != a.tip_link {
+        Some(MoveItErrorCodes::INVALID_LINK_NAME)
+    } else if !frame.is_empty() && frame != a.planning_frame {
+        Some(MoveItErrorCodes::FRAME_TRANSFORM_FAILURE)
+    } else {
+        None
+    }
+}
+
+fn failed_ik(val: i32) -> GetPositionIKResponse {
+    GetPositionIKResponse {
+        solution: RobotState::default(),
+        error_code: MoveItErrorCodes { val },
+    }
+}
+
+fn compute_ik(world: &World, req: &GetPositionIKRequest) -> GetPositionIKResponse {
+    let r = &req.ik_request;
+    if let Some(val) = check_names(world, &r.group_name, &r.ik_link_name, &r.pose_stamped.header.frame_id) {
+        return failed_ik(val);
+    }
+    let Ok(pose) = r.pose_stamped.pose.to_isometry() else {
+        return failed_ik(MoveItErrorCodes::NO_IK_SOLUTION);
+    };
+    let p = pose.translation.vector;
+    if !world.reachable(&p) {
+        return failed_ik(MoveItErrorCodes::NO_IK_SOLUTION);
+    }
+    let q = world.joints_of(p, ToolPose::yaw_of(&pose));
+    GetPositionIKResponse {
+        solution: world.full_state(&q),
+        error_code: MoveItErrorCodes {
+            val: MoveItErrorCodes::SUCCESS,
+        },
+    }
+}
+
+fn compute_fk(world: &World, req: &GetPositionFKRequest) -> GetPositionFKResponse {
+    let a = &world.adapter;
+    let fail = |val| GetPositionFKResponse {
+        error_code: MoveItErrorCodes { val },
+        ..Default::default()
+    };
+    if !req.header.frame_id.is_empty() && req.header.frame_id != a.planning_frame {
+        return fail(MoveItErrorCodes::FRAME_TRANSFORM_FAILURE);
+    }
+    let current = world.lock().q.clone();
+    let Ok(q) = world.joints_from(&req.robot_state.joint_state, &current) else {
+        return fail(MoveItErrorCodes::INVALID_ROBOT_STATE);
+    };
+    let mut poses = Vec::new();
+    for link in &req.fk_link_names {
+        let pose = if *link == a.tip_link {
+            tool_base(&q)
+        } else if *link == a.planning_frame {
+            Isometry3::identity()
+        } else {
+            return fail(MoveItErrorCodes::INVALID_LINK_NAME);
+        };
+        poses.push(PoseStamped {
+            header: Header {
+                stamp: Some(world.stamp()),
+                frame_id: a.planning_frame.clone(),
+            },
+            pose: Pose::from_isometry(&pose),
+        });
+    }
+    GetPositionFKResponse {
+        pose_stamped: poses,
+        fk_link_names: req.fk_link_names.clone(),
+        error_code: MoveItErrorCodes {
+            val: MoveItErrorCodes::SUCCESS,
+        },
+    }
+}
+
+fn cartesian_path(world: &World, req: &GetCartesianPathRequest) -> GetCartesianPathResponse {
+    let fail = |val| GetCartesianPathResponse {
+        error_code: MoveItErrorCodes { val },
+        ..Default::default()
+    };
+    if let Some(val) = check_names(world, &req.group_name, &req.link_name, &req.header.frame_id) {
+        return fail(val);
+    }
+    if !(req.max_step.is_finite() && req.max_step > 0.0) {
+        return fail(MoveItErrorCodes::INVALID_MOTION_PLAN);
+    }
+    let current = world.lock().q.clone();
+    let Ok(start) = world.joints_from(&req.start_state.joint_state, &current) else {
+        return fail(MoveItErrorCodes::INVALID_ROBOT_STATE);
+    };
+    let mut targets = vec![(tip_of(&start), start[3])];
+    for w in &req.waypoints {
+        let Ok(pose) = w.to_isometry() else {
+            return fail(MoveItErrorCodes::INVALID_MOTION_PLAN);
+        };
+        targets.push((pose.translation.vector, ToolPose::yaw_of(&pose)));
+    }
+    let total_m: f64 = targets.windows(2).map(|w| (w[1].0 - w[0].0).norm()).sum();
+    let wanted = world
+        .lock()
+        .faults
+        .cartesian_fraction
+        .map_or(1.0, |f| f.clamp(0.0, 1.0));
+    // Sample each leg in steps ≤ max_step (and ≤ 0.05 rad of yaw), timed at the nominal speed.
+    let mut points = vec![(start.clone(), 0.0)];
+    let (mut done_m, mut t_s, mut complete) = (0.0, 0.0, true);
+    'legs: for w in targets.windows(2) {
+        let ((a, yaw_a), (b, yaw_b)) = (w[0], w[1]);
+        let length = (b - a).norm();
+        let turn = yaw_b - yaw_a;
+        let n = ((length / req.max_step).ceil() as usize)
+            .max((turn.abs() / 0.05).ceil() as usize)
+            .max(1);
+        for k in 1..=n {
+            let f = k as f64 / n as f64;
+            let p = a.lerp(&b, f);
+            let step_m = length / n as f64;
+            if (total_m > 0.0 && done_m + step_m > wanted * total_m + 1e-9) || !world.reachable(&p) {
+                complete = false;
+                break 'legs;
+            }
+            done_m += step_m;
+            t_s += (step_m / NOMINAL_SPEED_M_S)
+                .max((turn.abs() / n as f64) / 0.5)
+                .max(1e-3);
+            points.push((world.joints_of(p, yaw_a + turn * f), t_s));
+        }
+    }
+    let fraction = if complete {
+        1.0
+    } else if total_m > 0.0 {
+        done_m / total_m
+    } else {
+        0.0
+    };
+    GetCartesianPathResponse {
+        start_state: world.full_state(&start),
+        solution: RobotTrajectory {
+            joint_trajectory: timed_trajectory(world, &points),
+        },
+        fraction,
+        error_code: MoveItErrorCodes {
+            val: MoveItErrorCodes::SUCCESS,
+        },
+    }
+}
+
+/// Points with velocities and accelerations by central differences (zero at the ends).
+fn timed_trajectory(world: &World, points: &[(Vec<f64>, f64)]) -> JointTrajectory {
+    let n = points.len();
+    let dofs = world.adapter.joint_names.len();
+    let diff = |values: &[Vec<f64>], i: usize| -> Vec<f64> {
+        if i == 0 || i + 1 >= n {
+            return vec![0.0; dofs];
+        }
+        let dt = points[i + 1].1 - points[i - 1].1;
+        (0..dofs).map(|j| (values[i + 1][j] - values[i - 1][j]) / dt).collect()
+    };
+    let positions: Vec<Vec<f64>> = points.iter().map(|(q, _)| q.clone()).collect();
+    let velocities: Vec<Vec<f64>> = (0..n).map(|i| diff(&positions, i)).collect();
+    JointTrajectory {
+        header: Some(Header {
+            stamp: Some(Time::default()),
+            frame_id: world.adapter.planning_frame.clone(),
+        }),
+        joint_names: world.adapter.joint_names.clone(),
+        points: (0..n)
+            .map(|i| JointTrajectoryPoint {
+                positions: positions[i].clone(),
+                velocities: velocities[i].clone(),
+                accelerations: diff(&velocities, i),
+                time_from_start: RosDuration::from_secs_f64(points[i].1).unwrap_or_default(),
+            })
+            .collect(),
+    }
+}
+
+pub(super) fn error_values(val: i32) -> Value {
+    json!({"error_code": {"val": val}})
+}
+
+pub(super) async fn run_motion(
+    world: &World,
+    trajectory: &JointTrajectory,
+    stop: watch::Receiver<Stop>,
+) -> (i32, Value) {
+    let aborted = |val| (STATUS_ABORTED, error_values(val));
+    let Ok(path) = trajectory_path(world, trajectory) else {
+        return aborted(MoveItErrorCodes::INVALID_MOTION_PLAN);
+    };
+    let start_q = world.lock().q.clone();
+    let first = &path[0].0;
+    if first
+        .iter()
+        .zip(&start_q)
+        .any(|(a, b)| (a - b).abs() > START_TOLERANCE_RAD)
+        || path.iter().any(|(q, _)| !world.reachable(&tip_of(q)))
+    {
+        return aborted(MoveItErrorCodes::CONTROL_FAILED);
+    }
+    let end_s = path.last().map_or(0.0, |(_, t)| *t);
+    let scale = world.config.time_scale.max(1e-3);
+    let started = Instant::now();
+    loop {
+        let t_s = (started.elapsed().as_secs_f64() * scale).min(end_s);
+        let faults = world.lock().faults.clone();
+        let abort_at = match (faults.execute_aborts, faults.abort_after_s) {
+            (_, Some(t)) => Some(t),
+            (true, None) => Some(0.0),
+            (false, None) => None,
+        };
+        if let Some(at) = abort_at
+            && t_s >= at
+        {
+            // The arm stops where it was at the fault.
+            set_joints(world, &joints_at(&path, at));
+            return aborted(MoveItErrorCodes::CONTROL_FAILED);
+        }
+        if faults.status_fault {
+            return aborted(MoveItErrorCodes::CONTROL_FAILED);
+        }
+        match *stop.borrow() {
+            Stop::Run => {}
+            Stop::Cancel => return (STATUS_CANCELED, error_values(MoveItErrorCodes::PREEMPTED)),
+            Stop::Preempt => return aborted(MoveItErrorCodes::PREEMPTED),
+        }
+        set_joints(world, &joints_at(&path, t_s));
+        if t_s >= end_s {
+            return (STATUS_SUCCEEDED, error_values(MoveItErrorCodes::SUCCESS));
+        }
+        tokio::time::sleep(TICK).await;
+    }
+}
+
+/// The trajectory as (joints in the adapter's order, seconds); refuses what MoveIt would refuse.
+fn trajectory_path(world: &World, t: &JointTrajectory) -> Result<Vec<(Vec<f64>, f64)>, String> {
+    let names = &world.adapter.joint_names;
+    let order: Vec<usize> = names
+        .iter()
+        .map(|n| t.joint_names.iter().position(|m| m == n))
+        .collect::<Option<_>>()
+        .ok_or("the trajectory's joints are not the group's")?;
+    if t.joint_names.len() != names.len() || t.points.is_empty() {
+        return Err("the trajectory's joints are not the group's, or it has no points".into());
+    }
+    let mut path = Vec::with_capacity(t.points.len());
+    let mut last_s = -1.0;
+    for p in &t.points {
+        let time_s = p.time_from_start.secs_f64();
+        if p.positions.len() != names.len() || p.positions.iter().any(|v| !v.is_finite()) || time_s < last_s {
+            return Err("a trajectory point with the wrong size, a non-finite position or going back in time".into());
+        }
+        last_s = time_s;
+        path.push((order.iter().map(|&i| p.positions[i]).collect(), time_s));
+    }
+    Ok(path)
+}
+
+/// Linear interpolation of the joints at `t_s`.
+pub(super) fn joints_at(path: &[(Vec<f64>, f64)], t_s: f64) -> Vec<f64> {
+    let i = path.partition_point(|(_, t)| *t <= t_s);
+    match (i.checked_sub(1).and_then(|k| path.get(k)), path.get(i)) {
+        (Some((a, ta)), Some((b, tb))) if tb > ta => {
+            let f = (t_s - ta) / (tb - ta);
+            a.iter().zip(b).map(|(x, y)| x + (y - x) * f).collect()
+        }
+        (Some((a, _)), _) => a.clone(),
+        (None, _) => path[0].0.clone(),
+    }
+}
+
+/// The tool in the table frame.
+fn tool_table(world: &World, q: &[f64]) -> Isometry3<f64> {
+    world.config.base_from_table.inverse() * tool_base(q)
+}
+
+/// Moves the arm; a held object follows the tip.
+pub(super) fn set_joints(world: &World, q: &[f64]) {
+    let tool = tool_table(world, q);
+    let mut s = world.lock();
+    s.q = q.to_vec();
+    if let Some(h) = s.held
+        && let Some(o) = s.scene.objects.get_mut(h.object)
+    {
+        let p = tool.translation.vector + h.offset_table_m;
+        o.position = [p.x, p.y, p.z];
+        o.yaw = h.object_yaw_at_pick_rad + ToolPose::yaw_of(&tool) - h.tool_yaw_at_pick_rad;
+    }
+}
+
+/// Whether table point `p` is inside an object's footprint (its yaw-turned box).
+fn in_footprint(o: &srem_core::Object, p: &Vector3<f64>) -> bool {
+    let (s, c) = o.yaw.sin_cos();
+    let (dx, dy) = (p.x - o.position[0], p.y - o.position[1]);
+    let (u, v) = (c * dx + s * dy, -s * dx + c * dy);
+    u.abs() <= o.size[0] / 2.0 && v.abs() <= o.size[1] / 2.0
+}
+
+/// Closes (or switches on) the gripper and takes the highest object at the tip, or opens it and
+/// puts the held object down on what is under it. `fingers`: the tip may be anywhere within the
+/// object's height (a parallel gripper); else at its top (suction).
+pub(super) fn grip(world: &World, close: bool, fingers: bool) -> Option<usize> {
+    let tool = tool_table(world, &world.lock().q);
+    let tip = tool.translation.vector;
+    let mut s = world.lock();
+    s.gripper_log.push((close, tip.into()));
+    if !close {
+        if let Some(h) = s.held.take() {
+            put_down(&mut s.scene, h.object);
+        }
+        return None;
+    }
+    if let Some(h) = s.held {
+        return Some(h.object);
+    }
+    let at_tip = |o: &srem_core::Object| {
+        let top = o.position[2] + o.size[2] / 2.0;
+        let bottom = o.position[2] - o.size[2] / 2.0;
+        let height_ok = if fingers {
+            (bottom..=top + TOP_TOLERANCE_M).contains(&tip.z)
+        } else {
+            (tip.z - top).abs() <= TOP_TOLERANCE_M
+        };
+        height_ok && in_footprint(o, &tip)
+    };
+    let best = s
+        .scene
+        .objects
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| at_tip(o))
+        .max_by(|a, b| a.1.position[2].total_cmp(&b.1.position[2]))
+        .map(|(i, _)| i)?;
+    let o = &s.scene.objects[best];
+    s.held = Some(Held {
+        object: best,
+        offset_table_m: Vector3::from(o.position) - tip,
+        tool_yaw_at_pick_rad: ToolPose::yaw_of(&tool),
+        object_yaw_at_pick_rad: o.yaw,
+    });
+    Some(best)
+}
+
+/// Lets an object down onto the highest top under its centre (or the table).
+fn put_down(scene: &mut Scene, index: usize) {
+    let Some(o) = scene.objects.get(index) else {
+        return;
+    };
+    let centre = Vector3::from(o.position);
+    let bottom = o.position[2] - o.size[2] / 2.0;
+    let support = scene
+        .objects
+        .iter()
+        .enumerate()
+        .filter(|(i, p)| *i != index && in_footprint(p, &centre))
+        .map(|(_, p)| p.position[2] + p.size[2] / 2.0)
+        .filter(|top| *top <= bottom + 0.01)
+        .fold(0.0, f64::max);
+    if let Some(o) = scene.objects.get_mut(index) {
+        o.position[2] = support + o.size[2] / 2.0;
+    }
+}
+
+/// `franka_msgs/action/Grasp`: succeeds when an object as wide as asked (within epsilon) is
+/// between the fingers; the fingers close either way.
+pub(super) fn franka_grasp(world: &World, args: &Value) -> (i32, Value) {
+    let goal: FrankaGraspGoal = serde_json::from_value(args.clone()).unwrap_or_default();
+    let Some(index) = grip(world, true, true) else {
+        return (
+            STATUS_ABORTED,
+            json!({"success": false, "error": "no object between the fingers"}),
+        );
+    };
+    let tool_yaw = ToolPose::yaw_of(&tool_table(world, &world.lock().q));
+    let mut s = world.lock();
+    let o = &s.scene.objects[index];
+    // The fingers close along the tool's y axis: the object's extent along it.
+    let turn = tool_yaw - o.yaw;
+    let across = turn.sin().abs() * o.size[0] + turn.cos().abs() * o.size[1];
+    if across < goal.width - goal.epsilon.inner || across > goal.width + goal.epsilon.outer {
+        s.held = None;
+        let error = format!("the object is {across:.3} m across, not {:.3} m", goal.width);
+        return (STATUS_ABORTED, json!({"success": false, "error": error}));
+    }
+    (STATUS_SUCCEEDED, json!({"success": true, "error": ""}))
+}
+
+/// `control_msgs/action/GripperCommand`: nearer the closed position closes.
+pub(super) fn gripper_command(world: &World, args: &Value) -> (i32, Value) {
+    let goal: GripperCommandGoal = serde_json::from_value(args.clone()).unwrap_or_default();
+    let Gripper::GripperCommand {
+        closed_position,
+        open_position,
+        ..
+    } = world.adapter.gripper
+    else {
+        return (STATUS_ABORTED, json!({}));
+    };
+    let p = goal.command.position;
+    let close = (p - closed_position).abs() < (p - open_position).abs();
+    let holding = grip(world, close, true).is_some();
+    let result = msgs::GripperCommandResult {
+        position: p,
+        effort: if holding { goal.command.max_effort } else { 0.0 },
+        stalled: holding,
+        reached_goal: !holding,
+    };
+    (STATUS_SUCCEEDED, to_json(&result))
+}
+
+/// The type of a topic the fake publishes.
+pub(super) fn topic_type(world: &World, topic: &str) -> Option<String> {
+    if topic == names::JOINT_STATES {
+        return Some(types::JOINT_STATE.to_string());
+    }
+    world
+        .adapter
+        .status_topics
+        .iter()
+        .find(|t| t.topic == topic)
+        .map(|t| t.msg_type.clone())
+}
+
+/// The message on a topic now.
+pub(super) fn topic_message(world: &World, topic: &str) -> Option<Value> {
+    let s = world.lock();
+    let header = json!({"stamp": world.stamp(), "frame_id": ""});
+    if topic == names::JOINT_STATES {
+        if s.faults.stale_joint_states {
+            return None;
+        }
+        let zeros = vec![0.0; s.q.len()];
+        return Some(
+            json!({"header": header, "name": world.adapter.joint_names, "position": s.q,
+                           "velocity": zeros, "effort": zeros}),
+        );
+    }
+    let (index, t) = world
+        .adapter
+        .status_topics
+        .iter()
+        .enumerate()
+        .find(|(_, t)| t.topic == topic)?;
+    let ok = t.ok_values.first().copied().unwrap_or(0);
+    let value = if s.faults.status_fault && index == 0 {
+        match t.msg_type.as_str() {
+            types::UR_SAFETY_MODE => 3,
+            types::FRANKA_ROBOT_STATE => 4,
+            _ => t.ok_values.iter().max().map_or(1, |m| m + 1),
+        }
+    } else {
+        ok
+    };
+    let mut msg = serde_json::Map::new();
+    msg.insert(t.field.clone(), json!(value));
+    // The UR mode messages have no header; the others do.
+    if t.msg_type != types::UR_SAFETY_MODE && t.msg_type != types::UR_ROBOT_MODE {
+        msg.insert("header".into(), header);
+    }
+    Some(Value::Object(msg))
+}
