@@ -1,4 +1,5 @@
-//! `srem arm check | run | fake-ur`: the arm from the terminal, under the same rules as the page.
+//! `srem arm check | run | fake-ur | fake-ros`: the arm from the terminal, under the same rules as
+//! the page.
 
 use std::io::BufRead as _;
 use std::net::IpAddr;
@@ -10,7 +11,9 @@ use srem_robot::{HOME_JOINTS, MotionSettings, plan_pick_places, validate};
 
 use super::config::ArmConfig;
 use super::driver::{RunScope, SystemClock, UrDriver};
+use super::fake::ros::{FakeRos, FakeRosConfig};
 use super::fake::{FakeUr, FakeUrConfig};
+use super::ros::adapter::AdapterKind;
 
 /// `srem arm …`.
 #[derive(Debug, clap::Subcommand)]
@@ -47,6 +50,21 @@ pub enum ArmCommand {
         /// Dashboard, RTDE and secondary ports.
         #[arg(long, num_args = 3, default_values_t = [29999u16, 30004, 30002])]
         ports: Vec<u16>,
+        /// The scene on the table.
+        #[arg(long)]
+        scene: Option<PathBuf>,
+    },
+    /// A fake rosbridge with a scripted MoveIt on loopback.
+    FakeRos {
+        /// Loopback address to bind.
+        #[arg(long, default_value = "127.0.0.1")]
+        host: IpAddr,
+        /// The WebSocket port.
+        #[arg(long, default_value_t = 9090)]
+        port: u16,
+        /// The robot: ur, fr3, xarm or generic.
+        #[arg(long, default_value = "ur")]
+        adapter: AdapterKind,
         /// The scene on the table.
         #[arg(long)]
         scene: Option<PathBuf>,
@@ -156,6 +174,27 @@ async fn run_async(cmd: ArmCommand) -> anyhow::Result<()> {
                 "fake UR on {host}: dashboard {}, RTDE {}, secondary {} (Ctrl-C ends)",
                 fake.ports[0], fake.ports[1], fake.ports[2]
             );
+            tokio::signal::ctrl_c().await?;
+            Ok(())
+        }
+        ArmCommand::FakeRos {
+            host,
+            port,
+            adapter,
+            scene,
+        } => {
+            let scene = match scene {
+                Some(p) => crate::files::read_scene(&p)?,
+                None => srem_core::Scene::empty(),
+            };
+            let fake = FakeRos::start(FakeRosConfig {
+                host,
+                port,
+                verbose: true,
+                ..FakeRosConfig::loopback(adapter, scene, nalgebra::Isometry3::identity())
+            })
+            .await?;
+            eprintln!("fake rosbridge ({adapter}) on ws://{host}:{} (Ctrl-C ends)", fake.port);
             tokio::signal::ctrl_c().await?;
             Ok(())
         }
