@@ -1,7 +1,8 @@
-//! The fake rosbridge's world: the robot with its stand-in kinematics (tip at (q0, q1, q2), q3 the
+//! The fake rosbridge's set-up, fault switches and world: the robot with its stand-in kinematics (tip at (q0, q1, q2), q3 the
 //! tool's yaw, the other joints 0, in the planning frame), MoveIt's services and trajectory
 //! execution on it, the grippers and the objects they carry, and the status topics' messages.
 
+use std::net::IpAddr;
 use std::sync::{Mutex, MutexGuard};
 use std::time::Duration;
 
@@ -13,9 +14,8 @@ use srem_robot::ToolPose;
 use tokio::sync::watch;
 use tokio::time::Instant;
 
-use super::ros::{FakeRosConfig, RosFaults};
 use super::ros_schema::{self, Field};
-use crate::arm::ros::adapter::{Adapter, Gripper};
+use crate::arm::ros::adapter::{Adapter, AdapterKind, Gripper};
 use crate::arm::ros::bridge::{STATUS_ABORTED, STATUS_CANCELED, STATUS_SUCCEEDED};
 use crate::arm::ros::msgs::{
     self, Duration as RosDuration, FrankaGraspGoal, GetCartesianPathRequest, GetCartesianPathResponse,
@@ -23,6 +23,78 @@ use crate::arm::ros::msgs::{
     Header, JointState, JointTrajectory, JointTrajectoryPoint, MoveItErrorCodes, Pose, PoseStamped, RobotState,
     RobotTrajectory, SetIoRequest, Time, VacuumGripperCtrlRequest, names, types,
 };
+
+/// How the fake is set up.
+#[derive(Debug, Clone)]
+pub struct FakeRosConfig {
+    /// A loopback address to bind.
+    pub host: IpAddr,
+    /// The port (0: the OS picks).
+    pub port: u16,
+    /// Which robot's names, gripper and status topics.
+    pub adapter: AdapterKind,
+    /// Objects on the table (table frame).
+    pub scene: Scene,
+    /// Where the table is in the robot's base (planning) frame.
+    pub base_from_table: Isometry3<f64>,
+    /// IK solves within this distance of the base axis (and for 0 ≤ z ≤ 0.6 m), metres.
+    pub reach_m: f64,
+    /// Joints at start (as many as the adapter has).
+    pub start_joints: Vec<f64>,
+    /// Motion runs this many times faster than the trajectory's timing.
+    pub time_scale: f64,
+    /// `/joint_states` and status topics are published this often.
+    pub joint_state_period: Duration,
+    /// Say on stderr what is ignored (unknown ops, unread frames).
+    pub verbose: bool,
+}
+
+impl FakeRosConfig {
+    /// `adapter`'s robot on 127.0.0.1 (a port the OS picks), the tip 0.3 m in front of the base at
+    /// 0.3 m, reach 0.85 m, real-time motion, joint states at 10 Hz, no fault on.
+    pub fn loopback(adapter: AdapterKind, scene: Scene, base_from_table: Isometry3<f64>) -> Self {
+        let mut start_joints = vec![0.0; Adapter::preset(adapter).joint_names.len()];
+        start_joints[0] = 0.3;
+        start_joints[2] = 0.3;
+        FakeRosConfig {
+            host: IpAddr::from([127, 0, 0, 1]),
+            port: 0,
+            adapter,
+            scene,
+            base_from_table,
+            reach_m: 0.85,
+            start_joints,
+            time_scale: 1.0,
+            joint_state_period: Duration::from_millis(100),
+            verbose: false,
+        }
+    }
+}
+
+/// Fault switches.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RosFaults {
+    /// `/execute_trajectory` aborts (status 6, CONTROL_FAILED) at the start, or at `abort_after_s`.
+    pub execute_aborts: bool,
+    /// `/execute_trajectory` accepts (one feedback), never moves and never answers, not even a cancel.
+    pub execute_never_answers: bool,
+    /// Every goal is rejected: status 0, `result: false`, "Action goal was rejected".
+    pub reject_goals: bool,
+    /// `/joint_states` stops being published.
+    pub stale_joint_states: bool,
+    /// rosbridge 1.3: `send_action_goal` is an unknown op, ignored without an answer.
+    pub old_bridge: bool,
+    /// `/compute_cartesian_path` plans only this fraction of the path.
+    pub cartesian_fraction: Option<f64>,
+    /// The adapter's first status topic reads not-ok (UR safety mode 3 PROTECTIVE_STOP, Franka
+    /// REFLEX), and executions abort.
+    pub status_fault: bool,
+    /// Executions abort this many trajectory seconds in (also without `execute_aborts`).
+    pub abort_after_s: Option<f64>,
+    /// rosbridge's default `send_action_goals_in_new_thread: false`: while a goal of a connection
+    /// runs, nothing else that connection sends is read (not even a cancel).
+    pub goals_block_incoming: bool,
+}
 
 /// The Cartesian speed the fake times its paths at, m/s (the client re-times them).
 const NOMINAL_SPEED_M_S: f64 = 0.1;
