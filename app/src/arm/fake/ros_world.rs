@@ -1,6 +1,7 @@
-//! The fake rosbridge's set-up, fault switches and world: the robot with its stand-in kinematics (tip at (q0, q1, q2), q3 the
-//! tool's yaw, the other joints 0, in the planning frame), MoveIt's services and trajectory
-//! execution on it, the grippers and the objects they carry, and the status topics' messages.
+//! The fake rosbridge's set-up, fault switches and world: the robot with its stand-in kinematics
+//! (tip at (q0, q1, q2), q3 the tool's yaw, the other joints 0, in the planning frame), MoveIt's
+//! services and trajectory execution on it, the grippers and the objects they carry, and the
+//! status topics' messages.
 
 use std::net::IpAddr;
 use std::sync::{Mutex, MutexGuard};
@@ -104,6 +105,8 @@ const MAX_Z_M: f64 = 0.6;
 const TOP_TOLERANCE_M: f64 = 0.006;
 /// MoveIt's usual `allowed_start_tolerance`, radians.
 const START_TOLERANCE_RAD: f64 = 0.01;
+/// The most points a Cartesian path may have.
+const MAX_PATH_POINTS: usize = 100_000;
 /// Motion step of an execution.
 pub(super) const TICK: Duration = Duration::from_millis(5);
 
@@ -201,6 +204,12 @@ impl World {
             is_diff: false,
         }
     }
+}
+
+/// `yaw_rad` turned by whole turns to lie within half a turn of `from_rad`.
+fn nearest_turn(from_rad: f64, yaw_rad: f64) -> f64 {
+    let tau = std::f64::consts::TAU;
+    from_rad + (yaw_rad - from_rad + tau / 2.0).rem_euclid(tau) - tau / 2.0
 }
 
 pub(super) fn tip_of(q: &[f64]) -> Vector3<f64> {
@@ -339,7 +348,12 @@ fn compute_ik(world: &World, req: &GetPositionIKRequest) -> GetPositionIKRespons
     if !world.reachable(&p) {
         return failed_ik(MoveItErrorCodes::NO_IK_SOLUTION);
     }
-    let q = world.joints_of(p, ToolPose::yaw_of(&pose));
+    // The yaw nearest the seed's, as a solver seeded there would find it.
+    let current = world.lock().q.clone();
+    let seed_yaw = world
+        .joints_from(&r.robot_state.joint_state, &current)
+        .map_or(current[3], |q| q[3]);
+    let q = world.joints_of(p, nearest_turn(seed_yaw, ToolPose::yaw_of(&pose)));
     GetPositionIKResponse {
         solution: world.full_state(&q),
         error_code: MoveItErrorCodes {
@@ -407,9 +421,16 @@ fn cartesian_path(world: &World, req: &GetCartesianPathRequest) -> GetCartesianP
         let Ok(pose) = w.to_isometry() else {
             return fail(MoveItErrorCodes::INVALID_MOTION_PLAN);
         };
-        targets.push((pose.translation.vector, ToolPose::yaw_of(&pose)));
+        let previous_yaw = targets.last().map_or(start[3], |t| t.1);
+        targets.push((
+            pose.translation.vector,
+            nearest_turn(previous_yaw, ToolPose::yaw_of(&pose)),
+        ));
     }
     let total_m: f64 = targets.windows(2).map(|w| (w[1].0 - w[0].0).norm()).sum();
+    if total_m / req.max_step > MAX_PATH_POINTS as f64 {
+        return fail(MoveItErrorCodes::INVALID_MOTION_PLAN);
+    }
     let wanted = world
         .lock()
         .faults
@@ -772,4 +793,16 @@ pub(super) fn topic_message(world: &World, topic: &str) -> Option<Value> {
         msg.insert("header".into(), header);
     }
     Some(Value::Object(msg))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn turns_take_the_short_way() {
+        assert!((nearest_turn(3.1, -3.1) - (2.0 * std::f64::consts::PI - 3.1)).abs() < 1e-12);
+        assert!((nearest_turn(0.0, 0.5) - 0.5).abs() < 1e-12);
+        assert!((nearest_turn(-3.0, 3.0) - (3.0 - 2.0 * std::f64::consts::PI)).abs() < 1e-12);
+    }
 }
