@@ -250,7 +250,7 @@ async fn calibration_by_touching_the_marked_points_from_the_page() {
         .await;
         assert_eq!(touched["type"], "arm_calibration", "{touched}");
     }
-    assert_eq!(touched_valid(&mut a).await, false, "points touched in one place fit");
+    assert!(!touched_valid(&mut a).await, "points touched in one place fit");
     // Jog the fake's tool onto each marked point and touch it: the fit is exact.
     for index in 0..points.len() {
         id += 2;

@@ -19,6 +19,7 @@ use super::adapter::{Adapter, StatusTopic};
 use super::bridge::{ActionGoal, Bridge, STATUS_CANCELED, STATUS_SUCCEEDED, Subscription};
 use super::config::RosConfig;
 use super::moveit::BridgeMoveIt;
+use super::msgs::JointState;
 use super::steps::{GripperRequest, RosOp, RosStep, StepInputs, build_steps};
 use crate::arm::driver::{
     AuditLog, Backend, Check, Clock, Driver, Prepared, Reading, StopAction, StopFlag, StopFuture,
@@ -153,17 +154,14 @@ fn spawn_tip_reader(
     });
 }
 
-/// A `JointState` message's positions in `names`' order, if it has every one.
-pub fn ordered_positions(msg: &Value, names: &[String]) -> Option<Vec<f64>> {
-    let got: Vec<&str> = msg["name"].as_array()?.iter().filter_map(Value::as_str).collect();
-    let pos = msg["position"].as_array()?;
-    names
-        .iter()
-        .map(|n| {
-            let i = got.iter().position(|g| g == n)?;
-            pos.get(i)?.as_f64().filter(|v| v.is_finite())
-        })
-        .collect()
+/// A `JointState` message's positions in `names`' order, if it names every one with a finite
+/// number.
+fn ordered_positions(msg: &Value, names: &[String]) -> Option<Vec<f64>> {
+    let state: JointState = serde_json::from_value(msg.clone()).ok()?;
+    state
+        .positions_for(names)
+        .ok()
+        .filter(|q| q.iter().all(|v| v.is_finite()))
 }
 
 impl RosBackend {
@@ -183,6 +181,21 @@ impl RosBackend {
                 self.adapter.joint_names
             )
         })
+    }
+
+    /// The joints by the first `/joint_states` message received after `moment` (within the 0.5 s a
+    /// joint state may be old).
+    async fn joints_after(&self, moment: Instant) -> anyhow::Result<Vec<f64>> {
+        let mut latest = self.joint_states.latest.clone();
+        let fresh = tokio::time::timeout(
+            MAX_JOINT_STATE_AGE,
+            latest.wait_for(|m| m.as_ref().is_some_and(|(_, received)| *received > moment)),
+        )
+        .await;
+        match fresh {
+            Ok(Ok(_)) => self.joints().map_err(anyhow::Error::msg),
+            _ => bail!("/joint_states is silent since the move ended (> 500 ms): the arm's position is unknown"),
+        }
     }
 
     /// Each status topic's value, or why it is not good.
@@ -267,14 +280,28 @@ impl RosBackend {
                 .describe()
             );
         }
-        // Post-condition: the arm is where the trajectory ends.
-        tokio::time::sleep(Duration::from_millis(50)).await;
-        let end = self.joints().map_err(anyhow::Error::msg)?;
+        // Post-condition: the arm is where the trajectory ends, by a joint state read after it did.
+        let end = self.joints_after(Instant::now()).await?;
         let off = max_abs_diff(&end, last_joints_rad);
         if off > JOINT_TOLERANCE_RAD {
             bail!("the arm ended {off:.3} rad from the trajectory's last point (> {JOINT_TOLERANCE_RAD} rad)");
         }
         Ok(())
+    }
+
+    /// After a failed goal, what the status topics say (they may lag the result a little: read
+    /// for up to 0.3 s), if anything is wrong.
+    async fn cause_of_failure(&self) -> Option<String> {
+        let until = Instant::now() + Duration::from_millis(300);
+        loop {
+            if let Some(f) = self.watch_fault() {
+                return Some(f);
+            }
+            if Instant::now() >= until {
+                return None;
+            }
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
     }
 
     /// Waits for a goal's result, cancelling it on a fault, on Stop, without first feedback in
@@ -297,7 +324,15 @@ impl RosBackend {
                     Ok(r) if r.status == STATUS_SUCCEEDED => break Ok(r.values),
                     Ok(r) if r.status == STATUS_CANCELED && stop.requested() => break Err(anyhow::anyhow!("stopped by the person ({action} cancelled)")),
                     Ok(r) if r.status == STATUS_CANCELED => break Err(anyhow::anyhow!("{action} was cancelled (status 5)")),
-                    Ok(r) => break Err(anyhow::anyhow!("{action} ended with status {} (6: aborted): {}", r.status, r.values)),
+                    Ok(r) => {
+                        let what = match r.status {
+                            0 => "was rejected or not run",
+                            6 => "was aborted",
+                            _ => "failed",
+                        };
+                        let cause = self.cause_of_failure().await.map(|f| format!("; {f}")).unwrap_or_default();
+                        break Err(anyhow::anyhow!("{action} {what} (status {}): {}{cause}", r.status, r.values));
+                    }
                     Err(_) => break Err(anyhow::anyhow!("rosbridge closed while {action} ran: {}", self.bridge.closed().unwrap_or_default())),
                 },
                 f = g.feedback.recv() => {

@@ -10,14 +10,18 @@
 //!   (`send_action_goal.py`: `client_handler_list[cid]`).
 //! - An action ends with `action_result {status, values, result}`; `result` only says whether the
 //!   bridge got a result at all, `status` is the `action_msgs/GoalStatus` the server ended with.
-//!   A rejected goal or a missing action server answers `status` 0 (UNKNOWN), `result` false and
-//!   `values` a string (`internal/actions.py` since the fix of rosbridge_suite#1139; before it a
-//!   rejected goal was never answered).
-//! - A `call_service` that fails answers `service_response` with `result` false and the error text
-//!   as `values`.
-//! - Errors in a request itself (an unknown op, a missing field, a name outside the globs) go to
-//!   the bridge's own log only (`protocol.py` `log`): no answer at all. Hence every wait here is
-//!   bounded and the timeout's message names the likely causes.
+//!   With the fix of rosbridge_suite#1139 (`internal/actions.py`) a rejected goal or a missing
+//!   action server answers `status` 0 (UNKNOWN), `result` false and `values` a string ("Action goal
+//!   was rejected", "No action server available"); 2.1.0 never answers either.
+//! - A `call_service` that fails, an unknown service included ("Service /x does not exist"), and
+//!   args naming a field the message lacks (`message_conversion.py`) answer `result` false with the
+//!   error text as `values`; a failing goal's args answer like a rejected goal.
+//! - Errors in the frame itself (an unknown op, a missing or mistyped `service` / `action_type`, a
+//!   name outside the globs) go to the bridge's own log only (`protocol.py` `log`): no answer at
+//!   all. Hence every wait here is bounded and the timeout's message names the likely causes.
+//! - With the bridge's default `send_action_goals_in_new_thread: false`, a goal runs on the thread
+//!   that reads the connection: nothing else this client sends (a service call, a cancel) is read
+//!   until the goal ends (`rosbridge_server/.../websocket_handler.py` `IncomingQueue`).
 //! - A `status` message (`{"op": "status", "level": "error", "id": …}`) is not sent by the ROS 2
 //!   bridge, but when one arrives with a request's id at level error it fails that request.
 
@@ -236,7 +240,10 @@ pub fn call_service_frame(id: &str, service: &str, args: &Value) -> Value {
 
 /// `send_action_goal` with feedback.
 pub fn send_action_goal_frame(id: &str, action: &str, action_type: &str, args: &Value) -> Value {
-    json!({"op": "send_action_goal", "id": id, "action": action, "action_type": action_type, "args": args, "feedback": true})
+    json!({
+        "op": "send_action_goal", "id": id, "action": action, "action_type": action_type,
+        "args": args, "feedback": true,
+    })
 }
 
 /// `cancel_action_goal` of the goal sent with `goal_id`.
@@ -246,7 +253,10 @@ pub fn cancel_action_goal_frame(goal_id: &str, action: &str) -> Value {
 
 /// `subscribe`, newest message only.
 pub fn subscribe_frame(id: &str, topic: &str, msg_type: &str, throttle_ms: u32) -> Value {
-    json!({"op": "subscribe", "id": id, "topic": topic, "type": msg_type, "throttle_rate": throttle_ms, "queue_length": 1})
+    json!({
+        "op": "subscribe", "id": id, "topic": topic, "type": msg_type,
+        "throttle_rate": throttle_ms, "queue_length": 1,
+    })
 }
 
 /// `unsubscribe` of one subscription.
@@ -684,8 +694,11 @@ mod tests {
             }
         );
         assert_eq!(
-            parse_incoming(r#"{"op":"service_response","id":"a","service":"/s","values":"Service /s does not exist","result":false}"#)
-                .unwrap(),
+            parse_incoming(
+                r#"{"op":"service_response","id":"a","service":"/s","values":"Service /s does not exist",
+                    "result":false}"#
+            )
+            .unwrap(),
             Incoming::ServiceResponse {
                 id: "a".into(),
                 values: json!("Service /s does not exist"),
@@ -701,7 +714,8 @@ mod tests {
         );
         // result true with status ABORTED is a failure: the status decides.
         let Incoming::ActionResult { id, result } = parse_incoming(
-            r#"{"op":"action_result","id":"g","action":"/a","values":{"error_code":{"val":-4}},"status":6,"result":true}"#,
+            r#"{"op":"action_result","id":"g","action":"/a","values":{"error_code":{"val":-4}},"status":6,
+                "result":true}"#,
         )
         .unwrap() else {
             panic!("not an action result")
@@ -711,7 +725,8 @@ mod tests {
         assert_eq!(result.status_name(), "ABORTED (6)");
         assert!(result.result);
         let Incoming::ActionResult { result, .. } = parse_incoming(
-            r#"{"op":"action_result","id":"g","action":"/a","values":"Action goal was rejected","status":0,"result":false}"#,
+            r#"{"op":"action_result","id":"g","action":"/a","values":"Action goal was rejected","status":0,
+                "result":false}"#,
         )
         .unwrap() else {
             panic!("not an action result")
@@ -720,7 +735,8 @@ mod tests {
         assert_eq!(result.values, json!("Action goal was rejected"));
         // The pre-#953 shape: status inside values.
         let Incoming::ActionResult { result, .. } = parse_incoming(
-            r#"{"op":"action_result","id":"g","action":"/a","values":{"status":4,"result":{"error_code":{"val":1}}},"result":true}"#,
+            r#"{"op":"action_result","id":"g","action":"/a","values":{"status":4,"result":{"error_code":{"val":1}}},
+                "result":true}"#,
         )
         .unwrap() else {
             panic!("not an action result")
@@ -814,11 +830,13 @@ mod tests {
         })
         .await;
         let bridge = timeout(LIMIT, Bridge::connect(&url, LIMIT)).await.unwrap().unwrap();
-        let calls = (0..3).map(|n| {
-            let b = bridge.clone();
-            tokio::spawn(async move { b.call_service("/echo", json!({"n": n}), LIMIT).await })
-        });
-        for (n, call) in calls.enumerate() {
+        let calls: Vec<_> = (0..3)
+            .map(|n| {
+                let b = bridge.clone();
+                tokio::spawn(async move { b.call_service("/echo", json!({"n": n}), LIMIT).await })
+            })
+            .collect();
+        for (n, call) in calls.into_iter().enumerate() {
             let values = timeout(LIMIT, call).await.unwrap().unwrap().unwrap();
             assert_eq!(values, json!({"echo": n}));
         }
@@ -916,9 +934,10 @@ mod tests {
         let (url, _server) = script_server(|v| match v["op"].as_str() {
             Some("send_action_goal") => vec![
                 json!({"op": "action_feedback", "id": v["id"], "action": v["action"], "values": {"state": "MONITOR"}}),
-                json!({"op": "action_result", "id": "someone else", "action": v["action"], "values": {}, "status": 4, "result": true}),
-                json!({"op": "action_result", "id": v["id"], "action": v["action"], "values": {"error_code": {"val": -4}},
-                       "status": 6, "result": true}),
+                json!({"op": "action_result", "id": "someone else", "action": v["action"], "values": {},
+                       "status": 4, "result": true}),
+                json!({"op": "action_result", "id": v["id"], "action": v["action"],
+                       "values": {"error_code": {"val": -4}}, "status": 6, "result": true}),
             ],
             Some("subscribe") => vec![json!({"op": "publish", "topic": v["topic"], "msg": {"mode": 7}})],
             _ => vec![],

@@ -1,17 +1,26 @@
 //! MoveIt 2's services through rosbridge: `/compute_ik`, `/compute_cartesian_path` and
-//! `/compute_fk`, with only the request fields Humble and Jazzy share (rosbridge refuses fields a
-//! distro lacks), each answer's error code read and named.
+//! `/compute_fk`, as [`msgs`](super::msgs)' requests (only the fields Humble and Jazzy share:
+//! rosbridge refuses fields a distro lacks), each answer's error code read and named.
 
 use std::time::Duration;
 
 use anyhow::{Context as _, bail};
-use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
-use serde_json::{Value, json};
+use nalgebra::Isometry3;
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+use serde_json::Value;
 
 use super::adapter::Adapter;
-use super::backend::ordered_positions;
 use super::bridge::Bridge;
-use super::steps::{CARTESIAN_MAX_STEP_M, JUMP_THRESHOLD, MoveIt, pose_json};
+use super::msgs::{
+    self, GetCartesianPathRequest, GetCartesianPathResponse, GetPositionFKRequest, GetPositionFKResponse,
+    GetPositionIKRequest, GetPositionIKResponse, Header, JointState, MoveItErrorCodes, Pose, PoseStamped,
+    PositionIKRequest, RobotState, names,
+};
+use super::steps::{CARTESIAN_MAX_STEP_M, JUMP_THRESHOLD, MoveIt};
+
+/// How long MoveIt's IK solver may try per waypoint.
+const IK_TIMEOUT_S: f64 = 0.2;
 
 /// MoveIt behind a bridge, for one adapter's group and tip link.
 pub struct BridgeMoveIt {
@@ -29,136 +38,115 @@ impl BridgeMoveIt {
             timeout,
         }
     }
+
+    async fn call<Req: Serialize, Resp: DeserializeOwned>(&self, service: &str, request: &Req) -> anyhow::Result<Resp> {
+        let values = self
+            .bridge
+            .call_service(service, msgs_value(request)?, self.timeout)
+            .await?;
+        serde_json::from_value(values).with_context(|| format!("{service}'s answer"))
+    }
 }
 
-/// A `moveit_msgs/RobotState` of joints.
-pub fn robot_state_json(adapter: &Adapter, joints: &[f64]) -> Value {
-    json!({"joint_state": {"name": adapter.joint_names, "position": joints}})
+fn msgs_value(request: &impl Serialize) -> anyhow::Result<Value> {
+    serde_json::to_value(request).context("encoding a request")
 }
 
-/// `/compute_ik`'s request.
-pub fn ik_request(adapter: &Adapter, pose: &Isometry3<f64>, seed: &[f64]) -> Value {
-    json!({"ik_request": {
-        "group_name": adapter.group,
-        "robot_state": robot_state_json(adapter, seed),
-        "avoid_collisions": true,
-        "ik_link_name": adapter.tip_link,
-        "pose_stamped": {"header": {"frame_id": adapter.planning_frame}, "pose": pose_json(pose)},
-        "timeout": {"sec": 0, "nanosec": 200_000_000},
-    }})
+fn robot_state(adapter: &Adapter, joints: &[f64]) -> RobotState {
+    RobotState {
+        joint_state: JointState::positions(&adapter.joint_names, joints),
+        is_diff: false,
+    }
+}
+
+/// `/compute_ik`'s request: the tip link at `pose`, seeded with `seed`, collisions avoided.
+pub fn ik_request(adapter: &Adapter, pose: &Isometry3<f64>, seed: &[f64]) -> anyhow::Result<GetPositionIKRequest> {
+    Ok(GetPositionIKRequest {
+        ik_request: PositionIKRequest {
+            group_name: adapter.group.clone(),
+            robot_state: robot_state(adapter, seed),
+            avoid_collisions: true,
+            ik_link_name: adapter.tip_link.clone(),
+            pose_stamped: PoseStamped {
+                header: Header::frame(&adapter.planning_frame),
+                pose: Pose::from_isometry(pose),
+            },
+            timeout: msgs::Duration::from_secs_f64(IK_TIMEOUT_S)?,
+        },
+    })
 }
 
 /// `/compute_cartesian_path`'s request: one straight segment from `start` to `pose`.
-pub fn cartesian_request(adapter: &Adapter, start: &[f64], pose: &Isometry3<f64>) -> Value {
-    json!({
-        "header": {"frame_id": adapter.planning_frame},
-        "start_state": robot_state_json(adapter, start),
-        "group_name": adapter.group,
-        "link_name": adapter.tip_link,
-        "waypoints": [pose_json(pose)],
-        "max_step": CARTESIAN_MAX_STEP_M,
-        "jump_threshold": JUMP_THRESHOLD,
-        "avoid_collisions": true,
-    })
+pub fn cartesian_request(adapter: &Adapter, start: &[f64], pose: &Isometry3<f64>) -> GetCartesianPathRequest {
+    GetCartesianPathRequest {
+        header: Header::frame(&adapter.planning_frame),
+        start_state: robot_state(adapter, start),
+        group_name: adapter.group.clone(),
+        link_name: adapter.tip_link.clone(),
+        waypoints: vec![Pose::from_isometry(pose)],
+        max_step: CARTESIAN_MAX_STEP_M,
+        jump_threshold: JUMP_THRESHOLD,
+        avoid_collisions: true,
+    }
 }
 
 /// `/compute_fk`'s request for the tip link.
-pub fn fk_request(adapter: &Adapter, joints: &[f64]) -> Value {
-    json!({
-        "header": {"frame_id": adapter.planning_frame},
-        "fk_link_names": [adapter.tip_link],
-        "robot_state": robot_state_json(adapter, joints),
-    })
+pub fn fk_request(adapter: &Adapter, joints: &[f64]) -> GetPositionFKRequest {
+    GetPositionFKRequest {
+        header: Header::frame(&adapter.planning_frame),
+        fk_link_names: vec![adapter.tip_link.clone()],
+        robot_state: robot_state(adapter, joints),
+    }
 }
 
-fn error_code(values: &Value, service: &str) -> anyhow::Result<()> {
-    let code = values["error_code"]["val"]
-        .as_i64()
-        .with_context(|| format!("{service} answered without an error code: {values}"))?;
-    if code != 1 {
-        bail!(
-            "{service}: {}",
-            super::msgs::MoveItErrorCodes { val: code as i32 }.describe()
-        );
+fn succeeded(code: &MoveItErrorCodes, service: &str) -> anyhow::Result<()> {
+    if !code.is_success() {
+        bail!("{service}: {}", code.describe());
     }
     Ok(())
 }
 
-/// A pose from ROS JSON.
-pub fn pose_from_json(p: &Value) -> anyhow::Result<Isometry3<f64>> {
-    let f = |v: &Value, k: &str| -> anyhow::Result<f64> {
-        v[k].as_f64()
-            .filter(|x| x.is_finite())
-            .with_context(|| format!("a pose without a finite {k}: {v}"))
-    };
-    let (t, q) = (&p["position"], &p["orientation"]);
-    let rotation = UnitQuaternion::from_quaternion(Quaternion::new(f(q, "w")?, f(q, "x")?, f(q, "y")?, f(q, "z")?));
-    Ok(Isometry3::from_parts(
-        Translation3::new(f(t, "x")?, f(t, "y")?, f(t, "z")?),
-        rotation,
-    ))
-}
-
 impl MoveIt for BridgeMoveIt {
     async fn ik(&mut self, pose: &Isometry3<f64>, seed: &[f64]) -> anyhow::Result<Vec<f64>> {
-        let values = self
-            .bridge
-            .call_service("/compute_ik", ik_request(&self.adapter, pose, seed), self.timeout)
-            .await?;
-        error_code(&values, "/compute_ik")?;
-        ordered_positions(&values["solution"]["joint_state"], &self.adapter.joint_names)
-            .with_context(|| "/compute_ik's solution does not name every joint of the group")
+        let request = ik_request(&self.adapter, pose, seed)?;
+        let answer: GetPositionIKResponse = self.call(names::COMPUTE_IK, &request).await?;
+        succeeded(&answer.error_code, names::COMPUTE_IK)?;
+        answer
+            .solution
+            .joint_state
+            .positions_for(&self.adapter.joint_names)
+            .context("/compute_ik's solution")
     }
 
     async fn cartesian(&mut self, start: &[f64], pose: &Isometry3<f64>) -> anyhow::Result<(Vec<Vec<f64>>, f64)> {
-        let values = self
-            .bridge
-            .call_service(
-                "/compute_cartesian_path",
-                cartesian_request(&self.adapter, start, pose),
-                self.timeout,
-            )
-            .await?;
-        error_code(&values, "/compute_cartesian_path")?;
-        let fraction = values["fraction"]
-            .as_f64()
-            .context("/compute_cartesian_path answered without a fraction")?;
-        let traj = &values["solution"]["joint_trajectory"];
-        let names: Vec<&str> = traj["joint_names"]
-            .as_array()
-            .context("a trajectory without joint names")?
-            .iter()
-            .filter_map(Value::as_str)
-            .collect();
-        let order: Vec<usize> = self
-            .adapter
-            .joint_names
-            .iter()
-            .map(|n| names.iter().position(|m| m == n))
-            .collect::<Option<_>>()
-            .context("the Cartesian path does not name every joint of the group")?;
-        let points = traj["points"]
-            .as_array()
-            .context("a trajectory without points")?
+        let request = cartesian_request(&self.adapter, start, pose);
+        let answer: GetCartesianPathResponse = self.call(names::COMPUTE_CARTESIAN_PATH, &request).await?;
+        succeeded(&answer.error_code, names::COMPUTE_CARTESIAN_PATH)?;
+        let traj = &answer.solution.joint_trajectory;
+        let points = traj
+            .points
             .iter()
             .map(|p| {
-                let pos = p["positions"].as_array()?;
-                order
-                    .iter()
-                    .map(|i| pos.get(*i)?.as_f64().filter(|v| v.is_finite()))
-                    .collect::<Option<Vec<f64>>>()
+                JointState {
+                    name: traj.joint_names.clone(),
+                    position: p.positions.clone(),
+                    ..JointState::default()
+                }
+                .positions_for(&self.adapter.joint_names)
             })
-            .collect::<Option<Vec<_>>>()
-            .context("a trajectory point without a finite position for every joint")?;
-        Ok((points, fraction))
+            .collect::<anyhow::Result<Vec<_>>>()
+            .context("the Cartesian path's points")?;
+        if !points.iter().flatten().all(|v| v.is_finite()) {
+            bail!("the Cartesian path has a position that is not a finite number");
+        }
+        Ok((points, answer.fraction))
     }
 
     async fn fk(&mut self, joints: &[f64]) -> anyhow::Result<Isometry3<f64>> {
-        let values = self
-            .bridge
-            .call_service("/compute_fk", fk_request(&self.adapter, joints), self.timeout)
-            .await?;
-        error_code(&values, "/compute_fk")?;
-        pose_from_json(&values["pose_stamped"][0]["pose"]).context("/compute_fk's pose")
+        let request = fk_request(&self.adapter, joints);
+        let answer: GetPositionFKResponse = self.call(names::COMPUTE_FK, &request).await?;
+        succeeded(&answer.error_code, names::COMPUTE_FK)?;
+        let pose = answer.pose_stamped.first().context("/compute_fk answered no pose")?;
+        pose.pose.to_isometry().context("/compute_fk's pose")
     }
 }

@@ -783,7 +783,10 @@ mod tests {
                 "ik_link_name": "tool0",
                 "pose_stamped": {
                     "header": {"frame_id": "base_link"},
-                    "pose": {"position": {"x": 0.4, "y": 0.0, "z": 0.2}, "orientation": {"x": 1.0, "y": 0.0, "z": 0.0, "w": 0.0}}
+                    "pose": {
+                        "position": {"x": 0.4, "y": 0.0, "z": 0.2},
+                        "orientation": {"x": 1.0, "y": 0.0, "z": 0.0, "w": 0.0}
+                    }
                 },
                 "timeout": {"sec": 0, "nanosec": 100000000}
             }})
@@ -831,7 +834,10 @@ mod tests {
                 "start_state": {"joint_state": {"name": [], "position": []}, "is_diff": false},
                 "group_name": "ur_manipulator",
                 "link_name": "tool0",
-                "waypoints": [{"position": {"x": 0.0, "y": 0.0, "z": 0.0}, "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}}],
+                "waypoints": [{
+                    "position": {"x": 0.0, "y": 0.0, "z": 0.0},
+                    "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}
+                }],
                 "max_step": 0.005,
                 "jump_threshold": 5.0,
                 "avoid_collisions": true
@@ -859,7 +865,10 @@ mod tests {
             serde_json::to_value(&goal).unwrap(),
             json!({"trajectory": {"joint_trajectory": {
                 "joint_names": ["j"],
-                "points": [{"positions": [0.1], "velocities": [0.0], "accelerations": [], "time_from_start": {"sec": 0, "nanosec": 500000000}}]
+                "points": [{
+                    "positions": [0.1], "velocities": [0.0], "accelerations": [],
+                    "time_from_start": {"sec": 0, "nanosec": 500000000}
+                }]
             }}})
         );
     }
@@ -922,8 +931,14 @@ mod tests {
     fn responses_ignore_the_fields_not_modelled() {
         let ik: GetPositionIKResponse = serde_json::from_value(json!({
             "solution": {
-                "joint_state": {"header": {"stamp": {"sec": 3, "nanosec": 4}, "frame_id": ""}, "name": ["a"], "position": [0.5], "velocity": [], "effort": []},
-                "multi_dof_joint_state": {"header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": ""}, "joint_names": [], "transforms": [], "twist": [], "wrench": []},
+                "joint_state": {
+                    "header": {"stamp": {"sec": 3, "nanosec": 4}, "frame_id": ""},
+                    "name": ["a"], "position": [0.5], "velocity": [], "effort": []
+                },
+                "multi_dof_joint_state": {
+                    "header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": ""},
+                    "joint_names": [], "transforms": [], "twist": [], "wrench": []
+                },
                 "attached_collision_objects": [],
                 "is_diff": false
             },

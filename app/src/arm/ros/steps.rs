@@ -11,6 +11,7 @@ use srem_robot::{Phase, SAFETY_BOX, ToolPose, ValidatedPlan};
 
 use super::adapter::{Adapter, Gripper};
 use super::config::RosConfig;
+use super::msgs::{Duration, ExecuteTrajectoryGoal, JointTrajectory, JointTrajectoryPoint, RobotTrajectory};
 use super::retime::{Caps, Timed, retime};
 use crate::arm::driver::StepInfo;
 use crate::arm::frames::Calibration;
@@ -130,13 +131,6 @@ pub trait MoveIt {
     fn fk(&mut self, joints: &[f64]) -> impl Future<Output = anyhow::Result<Isometry3<f64>>> + Send;
 }
 
-/// A pose as ROS writes it.
-pub fn pose_json(p: &Isometry3<f64>) -> Value {
-    let t = p.translation.vector;
-    let q = p.rotation.coords;
-    json!({"position": {"x": t.x, "y": t.y, "z": t.z}, "orientation": {"x": q.x, "y": q.y, "z": q.z, "w": q.w}})
-}
-
 /// Everything the step builder needs besides MoveIt.
 pub struct StepInputs<'a> {
     /// The config (limits, grasp).
@@ -189,7 +183,7 @@ pub async fn build_steps(
         for m in &group.moves {
             match m {
                 ToolMove::Grip { on } => {
-                    flush(&mut ops, &mut segments, inputs);
+                    flush(&mut ops, &mut segments, inputs)?;
                     let width = grasp
                         .as_ref()
                         .map_or(0.0, |g| if *on { g.width_m } else { g.open_width_m });
@@ -248,7 +242,7 @@ pub async fn build_steps(
                 }
             }
         }
-        flush(&mut ops, &mut segments, inputs);
+        flush(&mut ops, &mut segments, inputs)?;
         let predicted_s = ops
             .iter()
             .map(|o| match o {
@@ -351,9 +345,13 @@ fn max_tool_speed(tool_m: &[[f64; 3]], timed: &Timed) -> f64 {
 }
 
 /// Appends the segments gathered so far as one trajectory (rest-to-rest at every waypoint).
-fn flush(ops: &mut Vec<RosOp>, segments: &mut Vec<(Vec<Vec<f64>>, Timed, f64)>, inputs: &StepInputs<'_>) {
+fn flush(
+    ops: &mut Vec<RosOp>,
+    segments: &mut Vec<(Vec<Vec<f64>>, Timed, f64)>,
+    inputs: &StepInputs<'_>,
+) -> anyhow::Result<()> {
     if segments.is_empty() {
-        return;
+        return Ok(());
     }
     let mut points = Vec::new();
     let mut t0 = 0.0;
@@ -381,14 +379,27 @@ fn flush(ops: &mut Vec<RosOp>, segments: &mut Vec<(Vec<Vec<f64>>, Timed, f64)>, 
     }
     let first = points.first().map(|p| p.0.clone()).unwrap_or_default();
     let last = points.last().map(|p| p.0.clone()).unwrap_or_default();
-    let goal = json!({"trajectory": {"joint_trajectory": {
-        "joint_names": inputs.adapter.joint_names,
-        "points": points.iter().map(|(q, v, t)| json!({
-            "positions": q,
-            "velocities": v,
-            "time_from_start": duration_json(*t),
-        })).collect::<Vec<_>>(),
-    }}});
+    let points = points
+        .into_iter()
+        .map(|(positions, velocities, t)| {
+            Ok(JointTrajectoryPoint {
+                positions,
+                velocities,
+                accelerations: Vec::new(),
+                time_from_start: Duration::from_secs_f64(t)?,
+            })
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let goal = ExecuteTrajectoryGoal {
+        trajectory: RobotTrajectory {
+            joint_trajectory: JointTrajectory {
+                header: None,
+                joint_names: inputs.adapter.joint_names.clone(),
+                points,
+            },
+        },
+    };
+    let goal = serde_json::to_value(&goal)?;
     ops.push(RosOp::Trajectory {
         goal,
         duration_s: t0,
@@ -397,13 +408,7 @@ fn flush(ops: &mut Vec<RosOp>, segments: &mut Vec<(Vec<Vec<f64>>, Timed, f64)>, 
         max_joint_speed_rad_s: max_joint,
         max_tool_speed_m_s: max_tool,
     });
-}
-
-/// `builtin_interfaces/Duration` of seconds.
-pub fn duration_json(t_s: f64) -> Value {
-    let sec = t_s.floor();
-    let nanosec = ((t_s - sec) * 1e9).round().min(999_999_999.0);
-    json!({"sec": sec as i64, "nanosec": nanosec as u64})
+    Ok(())
 }
 
 /// A parallel gripper's grasp of one object.
