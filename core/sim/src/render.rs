@@ -5,7 +5,9 @@
 //!
 //! Culling: each render cuts its image into square tiles and lists, per tile, the surfaces whose
 //! bounds project onto it (a pixel wider all round); a ray tests only its tile's list, in the
-//! surfaces' order, so the image is the one testing every surface would give, bit for bit.
+//! surfaces' order, so the image is the one testing every surface would give, bit for bit. A
+//! heightmap's straight-down rays all meet the table top at the same time of impact, so it is cast
+//! once (`TableTop`) and that hit reused, again bit for bit.
 
 use rand::{RngCore as _, SeedableRng as _};
 use rand_chacha::ChaCha8Rng;
@@ -271,7 +273,99 @@ fn grid_range(grid: &HeightmapGrid, aabb: &Aabb) -> Option<PixelRange> {
     Some([u0, u1, v0, v1])
 }
 
+/// A straight-down heightmap ray's hit on the table top, cast once. Parry's slab test of an
+/// axis-aligned box reads a vertical ray's x and y only to ask whether it passes over the box, so
+/// every such ray from one height that meets the top face gets the same time of impact and normal,
+/// bit for bit; the cached hit stands for parry's over the face less a margin, and rays near its
+/// edges are cast as any other.
+struct TableTop {
+    /// The table's index among the surfaces.
+    surface: usize,
+    /// Where the cached hit is used: `[x_min, x_max, y_min, y_max]`, world metres.
+    inner: [f64; 4],
+    /// Parry's time of impact and normal there.
+    toi: f32,
+    normal: [f64; 3],
+}
+
+/// Margin of the table top's face where rays are cast through parry, metres.
+const TABLE_TOP_MARGIN_M: f64 = 1e-3;
+
+impl TableTop {
+    /// The table top of `surfaces` for straight-down rays from height `top_z_m`, when there is
+    /// one table surface and parry answers the same at its inner face's corners and centre.
+    fn find(surfaces: &[Surface<'_>], top_z_m: f64, max_toi: f64) -> Option<TableTop> {
+        let mut tables = surfaces.iter().enumerate().filter(|(_, s)| s.tag == Tag::Table);
+        let (surface, table) = tables.next()?;
+        if tables.next().is_some() {
+            return None;
+        }
+        table.collider.shape().as_cuboid()?;
+        let (lo, hi) = (table.aabb.mins, table.aabb.maxs);
+        let inner = [
+            f64::from(lo.x) + TABLE_TOP_MARGIN_M,
+            f64::from(hi.x) - TABLE_TOP_MARGIN_M,
+            f64::from(lo.y) + TABLE_TOP_MARGIN_M,
+            f64::from(hi.y) - TABLE_TOP_MARGIN_M,
+        ];
+        if inner[0] >= inner[1] || inner[2] >= inner[3] {
+            return None;
+        }
+        let down = |x: f64, y: f64| {
+            let ray = Ray::new(
+                Vector::new(x as f32, y as f32, top_z_m as f32),
+                Vector::new(0.0, 0.0, -1.0),
+            );
+            table
+                .collider
+                .shape()
+                .cast_ray_and_get_normal(table.collider.position(), &ray, max_toi as f32, true)
+                .map(|h| {
+                    (
+                        h.time_of_impact.to_bits(),
+                        [h.normal.x, h.normal.y, h.normal.z].map(f32::to_bits),
+                    )
+                })
+        };
+        let centre = down(0.5 * (inner[0] + inner[1]), 0.5 * (inner[2] + inner[3]))?;
+        let corners = [
+            (inner[0], inner[2]),
+            (inner[0], inner[3]),
+            (inner[1], inner[2]),
+            (inner[1], inner[3]),
+        ];
+        if corners.iter().any(|&(x, y)| down(x, y) != Some(centre)) {
+            return None;
+        }
+        Some(TableTop {
+            surface,
+            inner,
+            toi: f32::from_bits(centre.0),
+            normal: centre.1.map(|b| f64::from(f32::from_bits(b))),
+        })
+    }
+
+    /// Whether the cached hit is parry's for the straight-down ray from `origin`.
+    fn covers(&self, origin: [f64; 3]) -> bool {
+        let [x0, x1, y0, y1] = self.inner;
+        (x0..=x1).contains(&origin[0]) && (y0..=y1).contains(&origin[1])
+    }
+}
+
 fn cast(surfaces: &[Surface<'_>], candidates: &[usize], origin: [f64; 3], dir: [f64; 3], max_toi: f64) -> Option<Hit> {
+    cast_over(surfaces, candidates, origin, dir, max_toi, None)
+}
+
+/// [`cast`], with the table top's hit taken from `table` where it covers the ray (a straight-down
+/// ray from the height `table` was found for).
+fn cast_over(
+    surfaces: &[Surface<'_>],
+    candidates: &[usize],
+    origin: [f64; 3],
+    dir: [f64; 3],
+    max_toi: f64,
+    table: Option<&TableTop>,
+) -> Option<Hit> {
     let inv_dir = dir.map(|d| if d.abs() < 1e-12 { 1e12_f64.copysign(d) } else { 1.0 / d });
     let ray = Ray::new(
         Vector::new(origin[0] as f32, origin[1] as f32, origin[2] as f32),
@@ -284,18 +378,23 @@ fn cast(surfaces: &[Surface<'_>], candidates: &[usize], origin: [f64; 3], dir: [
         if !meets_aabb(&s.aabb, origin, inv_dir, limit) {
             continue;
         }
-        let Some(hit) = s
-            .collider
-            .shape()
-            .cast_ray_and_get_normal(s.collider.position(), &ray, limit as f32, true)
-        else {
+        let hit = match table {
+            // Parry's answer: its hit when no further than the limit.
+            Some(t) if t.surface == k && t.covers(origin) => (t.toi <= limit as f32).then_some((t.toi, t.normal)),
+            _ => s
+                .collider
+                .shape()
+                .cast_ray_and_get_normal(s.collider.position(), &ray, limit as f32, true)
+                .map(|h| (h.time_of_impact, [h.normal.x, h.normal.y, h.normal.z].map(f64::from))),
+        };
+        let Some((toi, normal)) = hit else {
             continue;
         };
-        let toi = f64::from(hit.time_of_impact);
+        let toi = f64::from(toi);
         if toi < limit {
             best = Some(Hit {
                 toi,
-                normal: [hit.normal.x, hit.normal.y, hit.normal.z].map(f64::from),
+                normal,
                 surface: k,
             });
         }
@@ -415,14 +514,39 @@ impl Simulator {
         self.render_heightmap_culled(grid, noise, true)
     }
 
-    /// [`Simulator::render_heightmap`], with culling or testing every surface for every ray.
+    /// [`Simulator::render_heightmap`], with culling or testing every surface for every ray; each
+    /// casts the table top once (`TableTop`).
     pub(crate) fn render_heightmap_culled(
         &self,
         grid: &HeightmapGrid,
         noise: Option<&RenderNoise>,
         cull: bool,
     ) -> Result<Heightmap, SimError> {
+        self.render_heightmap_with(grid, noise, cull, true)
+    }
+
+    /// Whether a heightmap of the scene casts its table top once (`TableTop`).
+    #[cfg(test)]
+    pub(crate) fn heightmap_casts_table_once(&self) -> bool {
+        let max_toi = 2.0 * HEIGHTMAP_RAY_TOP_M;
+        TableTop::find(&surfaces(self.world()), HEIGHTMAP_RAY_TOP_M, max_toi).is_some()
+    }
+
+    /// [`Simulator::render_heightmap_culled`], with the table top cast once or through every ray.
+    pub(crate) fn render_heightmap_with(
+        &self,
+        grid: &HeightmapGrid,
+        noise: Option<&RenderNoise>,
+        cull: bool,
+        table_once: bool,
+    ) -> Result<Heightmap, SimError> {
         let surfaces = surfaces(self.world());
+        let max_toi = 2.0 * HEIGHTMAP_RAY_TOP_M;
+        let table = if table_once {
+            TableTop::find(&surfaces, HEIGHTMAP_RAY_TOP_M, max_toi)
+        } else {
+            None
+        };
         let tiles = if cull {
             Tiles::new(
                 grid.n_cols,
@@ -440,12 +564,13 @@ impl Simulator {
             for col in 0..grid.n_cols {
                 let [x, y] = grid.cell_center_m(row, col);
                 let candidates = tiles.at(col, row);
-                match cast(
+                match cast_over(
                     &surfaces,
                     candidates,
                     [x, y, HEIGHTMAP_RAY_TOP_M],
                     down,
-                    2.0 * HEIGHTMAP_RAY_TOP_M,
+                    max_toi,
+                    table.as_ref(),
                 ) {
                     Some(hit) => {
                         let mut z = HEIGHTMAP_RAY_TOP_M - hit.toi;

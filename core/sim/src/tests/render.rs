@@ -109,6 +109,43 @@ fn culling_gives_the_image_that_testing_every_surface_gives() {
 }
 
 #[test]
+fn the_table_top_cast_once_gives_the_image_that_casting_every_ray_gives() {
+    // Objects at the workspace's corners and edges, and cells past the table's edges: the cached
+    // table hit must be parry's wherever it is used.
+    let mut objects = table().objects;
+    objects.extend([
+        object("e1", "cube", [0.04, 0.04, 0.04], [0.27, -0.48, 0.02]),
+        object("e2", "cylinder", [0.05, 0.05, 0.03], [0.73, 0.48, 0.015]),
+        object("e3", "block", [0.06, 0.03, 0.03], [0.74, -0.2, 0.015]),
+    ]);
+    let sim = settled(&scene(objects));
+    assert!(sim.heightmap_casts_table_once());
+    let bits = |m: &srem_perceive::Heightmap| m.z_m().iter().map(|z| z.to_bits()).collect::<Vec<_>>();
+    // A grid wider than the table: some rays miss it, some graze its edges.
+    let wide = HeightmapGrid {
+        min_corner_m: [0.18, -0.58],
+        ..HeightmapGrid::ravens()
+    };
+    for grid in [HeightmapGrid::srem(), HeightmapGrid::ravens(), wide] {
+        for noise in [None, Some(RenderNoise::d415(9))] {
+            let once = sim
+                .render_heightmap_with(&grid, noise.as_ref(), true, true)
+                .expect("render");
+            let every = sim
+                .render_heightmap_with(&grid, noise.as_ref(), true, false)
+                .expect("render");
+            assert_eq!(bits(&once), bits(&every), "{grid:?} {noise:?}");
+            assert_eq!(once.rgb(), every.rgb(), "{grid:?} {noise:?}");
+        }
+    }
+    let wide_map = sim.render_heightmap(&wide, None).expect("render");
+    assert!(
+        wide_map.z_m().iter().any(|z| z.is_nan()),
+        "the wide grid sees past the table"
+    );
+}
+
+#[test]
 fn the_noise_has_the_sigma_it_is_given() {
     let sim = settled(&table());
     let grid = HeightmapGrid::srem();
