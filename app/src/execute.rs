@@ -4,7 +4,7 @@
 
 use anyhow::Context as _;
 use serde::Serialize;
-use srem_core::{Layout, PickPlace, Scene};
+use srem_core::{Goal, Layout, PickPlace, Scene, Term, TermModel};
 use srem_sim::{
     ActionReport, Execution, Frame, Hooks, ObjectState, PLACE_TOLERANCE_DEG, PLACE_TOLERANCE_M, SimConfig, Simulator,
 };
@@ -61,10 +61,14 @@ impl Perception {
 pub enum Loop {
     /// The planned actions run once.
     Open,
-    /// After the actions, look again: an object whose seen footprint overlaps its goal footprint
-    /// by less than `done_iou` (IoU) is picked and placed at its goal again, for at most
-    /// `max_retry_rounds` more rounds. A knocked object that was not to move counts too: its goal
-    /// is where it was.
+    /// After the actions, look again and judge the round: with the instruction's terms
+    /// ([`ExecuteRequest::terms`]), it failed when a term the plan satisfies does not hold on what
+    /// the look saw (the concepts' own energies and thresholds), an object a term names was not
+    /// found, or an object of a term the look could not judge is off its goal box; without them,
+    /// when an object's seen footprint overlaps its goal footprint by less than `done_iou` (IoU) or
+    /// an object was not found. A failed round is followed by one that picks and places again
+    /// every object off its goal box, for at most `max_retry_rounds` more rounds. A knocked object
+    /// that was not to move counts too: its goal is where it was.
     Closed {
         /// IoU of the seen footprint with the goal footprint at which an object is done.
         done_iou: f64,
@@ -104,6 +108,19 @@ pub struct ExecuteRequest<'a> {
     pub loop_kind: Loop,
     /// Where every object should end (by true id): the plan's goal. Only the closed loop reads it.
     pub goal: &'a Scene,
+    /// The instruction's terms over `goal`'s objects, for the closed loop's done check; `None`:
+    /// every object is judged by its goal box alone.
+    pub terms: Option<GoalTerms<'a>>,
+}
+
+/// The instruction's terms over the objects of [`ExecuteRequest::goal`] (term indices are that
+/// scene's), each with its concept's model: what the closed loop judges each look by.
+#[derive(Debug, Clone, Copy)]
+pub struct GoalTerms<'a> {
+    /// The grounded terms.
+    pub goal: &'a Goal,
+    /// One model per term, in order (`srem_core::term_models`): the energy and its threshold.
+    pub models: &'a [TermModel],
 }
 
 /// Runs the request from Ravens' home pose. `on_frame` sees a snapshot every
@@ -160,11 +177,11 @@ pub fn execute_sim_watched(request: &ExecuteRequest<'_>, watch: &mut Watch<'_>) 
         max_retry_rounds,
     } = request.loop_kind
     {
-        let mut tracker = Tracker::new(request.seen, request.goal);
+        let mut tracker = Tracker::new(request.seen, request.goal, request.terms)?;
         tracker.moved(request.actions);
         for round in 2..=1 + max_retry_rounds {
             let seen = tracker.look(&sim, request.perception)?;
-            let (check, retries) = tracker.check(&seen, done_iou, round - 1);
+            let (check, retries) = tracker.check(&seen, done_iou, round - 1)?;
             checks.push(Check {
                 objects: sim.object_states(),
                 ..check
@@ -232,27 +249,138 @@ fn run_round(
     Ok(reports)
 }
 
-/// One look of the closed loop, after a round of actions: the objects it judged off their goal
-/// (its failure detector says the round failed when any is), and the objects' true states then,
-/// which only the benchmark's oracle reads.
+/// One look of the closed loop, after a round of actions: what it judged of each term, the objects
+/// it picks and places again, the objects it did not find, whether it judged the round failed, and
+/// the objects' true states then, which only the benchmark's oracle reads.
 #[derive(Debug, Clone, Serialize)]
 pub struct Check {
     /// The round whose actions had run.
     pub after_round: u32,
-    /// True ids of the objects seen off their goal (footprint IoU with the goal box below the
-    /// loop's threshold), in the goal's order; the next round picks and places them.
+    /// True ids of the objects the next round picks and places, in the goal's order: with a
+    /// failed round, those seen off their goal box (footprint IoU with it below the loop's
+    /// threshold); none when the round did not fail.
     pub missed: Vec<String>,
     /// True ids of the objects the look did not find (fallen, hidden, or not recognised).
     pub not_seen: Vec<String>,
+    /// Each term of the instruction judged on what the look saw, in goal order (empty when the
+    /// loop was given no terms).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub terms: Vec<LookedTerm>,
+    /// Whether the loop judged the round failed (its failure detector): a term the plan satisfies
+    /// broken, an object a term names not found, or an object of a term not judged off its goal
+    /// box (without terms: an object off its goal box or not found).
+    pub failed: bool,
     /// Every object's true state when it looked (the physics'), for scoring the check.
     pub objects: Vec<ObjectState>,
 }
 
 impl Check {
-    /// Whether the loop judged the round failed: an object missed its goal or was not found.
+    /// Whether the loop judged the round failed.
     pub fn failure_detected(&self) -> bool {
-        !self.missed.is_empty() || !self.not_seen.is_empty()
+        self.failed
     }
+}
+
+/// A term of the instruction as one look judged it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LookedTerm {
+    /// The concept's name.
+    pub concept: String,
+    /// Whether it holds on the plan's goal (each object's first-seen box at its goal centre):
+    /// only then is it asked of a look.
+    pub held_on_plan: bool,
+    /// `true`: it holds where the look saw its objects, by the concept's energy and threshold;
+    /// `false`: it is broken; `None` (`null`): not judged, because the plan does not satisfy it
+    /// or an object it names was not found (its objects are then judged by their goal boxes).
+    pub holds: Option<bool>,
+    /// Its worst pair's energy (a shape's set energy) on the look, when judged.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub worst_energy: Option<f64>,
+}
+
+/// The objects `term` names (subjects and references, or members).
+fn named_by(term: &Term) -> impl Iterator<Item = usize> + '_ {
+    let (a, b): (&[usize], &[usize]) = match term {
+        Term::Relation {
+            subjects, references, ..
+        } => (subjects, references),
+        Term::Shape { members, .. } => (members, &[]),
+    };
+    a.iter().chain(b).copied()
+}
+
+/// Each term of `terms` judged on `scene` (one per term, in order).
+fn judge(terms: GoalTerms<'_>, scene: &Scene, which: &[usize]) -> anyhow::Result<Vec<srem_core::TermReport>> {
+    if which.is_empty() {
+        return Ok(Vec::new());
+    }
+    let goal = Goal::new(which.iter().map(|&k| terms.goal.terms[k].clone()).collect());
+    let models: Vec<TermModel> = which.iter().map(|&k| terms.models[k].clone()).collect();
+    Ok(srem_core::judge_terms(scene, &goal, &models)?)
+}
+
+/// Per term of `terms`, whether it holds on the goal as the loop knows it: each object's
+/// first-seen box at its goal centre (`first`: per object of `goal`, its first look, if any). A
+/// term the plan itself does not satisfy is not asked of a look.
+fn promised_terms(
+    terms: GoalTerms<'_>,
+    goal: &Scene,
+    first: &[Option<&srem_core::Object>],
+) -> anyhow::Result<Vec<bool>> {
+    anyhow::ensure!(
+        terms.models.len() == terms.goal.terms.len(),
+        "the closed loop got {} concept models for {} terms",
+        terms.models.len(),
+        terms.goal.terms.len()
+    );
+    let mut planned = goal.clone();
+    for (object, first) in planned.objects.iter_mut().zip(first) {
+        if let Some(first) = first {
+            *object = srem_core::Object {
+                position: [object.position[0], object.position[1], first.position[2]],
+                ..(*first).clone()
+            };
+        }
+    }
+    let all: Vec<usize> = (0..terms.goal.terms.len()).collect();
+    let reports = judge(terms, &planned, &all).context("while judging the terms on the plan")?;
+    Ok(reports.iter().map(|r| r.satisfied).collect())
+}
+
+/// Each term of `terms` judged where `now` saw the objects of `goal` (per object of `goal`, what
+/// the look saw of it, if anything): a term is judged when the plan satisfies it (`promised`) and
+/// the look saw every object it names.
+fn judge_look(
+    terms: GoalTerms<'_>,
+    promised: &[bool],
+    goal: &Scene,
+    now: &[Option<&srem_core::Object>],
+) -> anyhow::Result<Vec<LookedTerm>> {
+    let mut scene = goal.clone();
+    for (object, seen) in scene.objects.iter_mut().zip(now) {
+        if let Some(seen) = seen {
+            object.clone_from(seen);
+        }
+    }
+    let decided: Vec<usize> = (0..terms.goal.terms.len())
+        .filter(|&k| promised[k] && named_by(&terms.goal.terms[k]).all(|i| now.get(i).is_some_and(Option::is_some)))
+        .collect();
+    let reports = judge(terms, &scene, &decided).context("while judging the terms on the look")?;
+    Ok(terms
+        .goal
+        .terms
+        .iter()
+        .enumerate()
+        .map(|(k, term)| {
+            let report = decided.iter().position(|&d| d == k).map(|j| &reports[j]);
+            LookedTerm {
+                concept: term.concept().to_string(),
+                held_on_plan: promised[k],
+                holds: report.map(|r| r.satisfied),
+                worst_energy: report.map(|r| r.worst_energy),
+            }
+        })
+        .collect())
 }
 
 /// What the closed loop knows of the objects it looks after, without the truth: how each looked
@@ -260,6 +388,8 @@ impl Check {
 /// last seen, or where the arm last put it).
 struct Tracker<'a> {
     goal: &'a Scene,
+    /// The instruction's terms, and per term whether the plan satisfies it.
+    terms: Option<(GoalTerms<'a>, Vec<bool>)>,
     /// Per object of the first look that has a goal: its first-seen appearance and box.
     first: Vec<&'a srem_core::Object>,
     /// Where each object of `first` should be now, world metres.
@@ -267,14 +397,26 @@ struct Tracker<'a> {
 }
 
 impl<'a> Tracker<'a> {
-    fn new(seen: &'a Scene, goal: &'a Scene) -> Tracker<'a> {
+    fn new(seen: &'a Scene, goal: &'a Scene, terms: Option<GoalTerms<'a>>) -> anyhow::Result<Tracker<'a>> {
         let first: Vec<_> = seen.objects.iter().filter(|o| goal.index_of(&o.id).is_some()).collect();
         let expected_xy = first.iter().map(|o| o.center_xy()).collect();
-        Tracker {
+        let terms = match terms {
+            None => None,
+            Some(terms) => {
+                let first_of_goal: Vec<_> = goal
+                    .objects
+                    .iter()
+                    .map(|g| first.iter().find(|o| o.id == g.id).copied())
+                    .collect();
+                Some((terms, promised_terms(terms, goal, &first_of_goal)?))
+            }
+        };
+        Ok(Tracker {
             goal,
+            terms,
             first,
             expected_xy,
-        }
+        })
     }
 
     /// The arm put the objects of `actions` at their places.
@@ -339,39 +481,83 @@ impl<'a> Tracker<'a> {
         Ok(seen)
     }
 
-    /// The check of what `seen` shows after round `after_round`, and the pick-and-places that bring
-    /// every object seen off its goal back to it. An object is done when its seen footprint
-    /// overlaps its goal box, the box it was first seen with moved to its goal centre (the box the
-    /// plan imagined there: plans move centres, never sizes or turns), by IoU ≥ `done_iou`.
-    fn check(&self, seen: &Scene, done_iou: f64, after_round: u32) -> (Check, Vec<PickPlace>) {
-        let mut check = Check {
-            after_round,
-            missed: Vec::new(),
-            not_seen: Vec::new(),
-            objects: Vec::new(),
-        };
-        let mut retries = Vec::new();
-        for g in &self.goal.objects {
+    /// The check of what `seen` shows after round `after_round`, and the pick-and-places that take
+    /// the objects it picks and places again back to their goals. An object's goal box is the box
+    /// it was first seen with, moved to its goal centre (the box the plan imagined there: plans
+    /// move centres, never sizes or turns); it is off it below IoU `done_iou`.
+    ///
+    /// With the instruction's terms, the round failed when a term the plan satisfies is broken on
+    /// the look, an object a term names was not seen, or an object a term names that the look
+    /// could not judge by its terms (one the plan does not satisfy) is off its goal box; an object
+    /// no term names may be anywhere. Without terms, it failed when an object is off its goal box
+    /// or was not seen. A failed round's retries are the objects seen off their goal boxes.
+    fn check(&self, seen: &Scene, done_iou: f64, after_round: u32) -> anyhow::Result<(Check, Vec<PickPlace>)> {
+        // Per object of the goal: what the look saw of it, when it is tracked.
+        let now: Vec<Option<&srem_core::Object>> = self
+            .goal
+            .objects
+            .iter()
+            .map(|g| {
+                self.first
+                    .iter()
+                    .any(|o| o.id == g.id)
+                    .then(|| seen.objects.iter().find(|o| o.id == g.id))
+                    .flatten()
+            })
+            .collect();
+        let mut not_seen = Vec::new();
+        let mut off_box = vec![false; self.goal.objects.len()];
+        for (i, g) in self.goal.objects.iter().enumerate() {
             let Some(first) = self.first.iter().find(|o| o.id == g.id) else {
                 continue;
             };
-            let Some(now) = seen.objects.iter().find(|o| o.id == g.id) else {
-                check.not_seen.push(g.id.clone());
-                continue;
-            };
-            if now.footprint().iou(&first.footprint_at(g.center_xy())) < done_iou {
-                check.missed.push(g.id.clone());
-                retries.push(PickPlace {
-                    pick: g.id.clone(),
-                    place: srem_core::Place {
-                        position: g.position,
-                        yaw: g.yaw,
-                    },
-                    temporary: false,
-                });
+            match now[i] {
+                None => not_seen.push(i),
+                Some(o) => off_box[i] = o.footprint().iou(&first.footprint_at(g.center_xy())) < done_iou,
             }
         }
-        (check, retries)
+        let (looked, failed, redo) = match &self.terms {
+            Some((terms, promised)) => {
+                let looked = judge_look(*terms, promised, self.goal, &now)?;
+                let terms = &terms.goal.terms;
+                let broken = looked.iter().any(|l| l.holds == Some(false));
+                let named = |i: usize| terms.iter().any(|t| named_by(t).any(|j| j == i));
+                // Objects a term names that the look did not judge by it: their goal boxes speak.
+                let unjudged = |i: usize| {
+                    terms
+                        .iter()
+                        .zip(&looked)
+                        .any(|(t, l)| l.holds.is_none() && named_by(t).any(|j| j == i))
+                };
+                let failed = broken
+                    || not_seen.iter().any(|&i| named(i))
+                    || (0..self.goal.objects.len()).any(|i| off_box[i] && unjudged(i));
+                let redo: Vec<bool> = off_box.iter().map(|&off| failed && off).collect();
+                (looked, failed, redo)
+            }
+            None => (Vec::new(), off_box.iter().any(|&b| b) || !not_seen.is_empty(), off_box),
+        };
+        let mut check = Check {
+            after_round,
+            missed: Vec::new(),
+            not_seen: not_seen.iter().map(|&i| self.goal.objects[i].id.clone()).collect(),
+            terms: looked,
+            failed,
+            objects: Vec::new(),
+        };
+        let mut retries = Vec::new();
+        for (g, _) in self.goal.objects.iter().zip(&redo).filter(|(_, r)| **r) {
+            check.missed.push(g.id.clone());
+            retries.push(PickPlace {
+                pick: g.id.clone(),
+                place: srem_core::Place {
+                    position: g.position,
+                    yaw: g.yaw,
+                },
+                temporary: false,
+            });
+        }
+        Ok((check, retries))
     }
 }
 
@@ -487,7 +673,12 @@ impl srem_eval::Executor for SimExecutor {
         }
     }
 
-    fn execute(&self, before: &Scene, after: &Scene) -> Result<srem_eval::Executed, String> {
+    fn execute(
+        &self,
+        before: &Scene,
+        after: &Scene,
+        terms: Option<&srem_eval::GoalTerms>,
+    ) -> Result<srem_eval::Executed, String> {
         let layout = Layout {
             centers: after.centers(),
         };
@@ -503,6 +694,10 @@ impl srem_eval::Executor for SimExecutor {
             actions: &actions,
             loop_kind: self.loop_kind,
             goal: after,
+            terms: terms.map(|t| GoalTerms {
+                goal: &t.goal,
+                models: &t.models,
+            }),
         };
         let output = execute_sim(&request, None, 1).map_err(|e| format!("{e:#}"))?;
         Ok(executed(before, after, &output))

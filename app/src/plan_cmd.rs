@@ -114,6 +114,8 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
             let goal = perceived
                 .as_ref()
                 .map_or_else(|| goal_on_plan.clone(), |p| p.to_true_ids(&goal_on_plan));
+            // The goal's terms are over the scene planned on, whose order `goal` keeps.
+            let models = srem_core::term_models(&library, planned_on, &plan.goal)?;
             let request = crate::execute::ExecuteRequest {
                 truth: &scene,
                 seen: &seen,
@@ -121,6 +123,10 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
                 actions: &actions,
                 loop_kind: loop_kind(&args.loop_kind),
                 goal: &goal,
+                terms: Some(crate::execute::GoalTerms {
+                    goal: &plan.goal,
+                    models: &models,
+                }),
             };
             Some(
                 crate::execute::execute_sim(&request, on_frame, RECORD_EVERY_N_STEPS)

@@ -45,6 +45,7 @@ fn plan_and_execute(scene: &Scene, instruction: &str) -> (srem_core::Plan, serde
         actions: &planned.plan.actions,
         loop_kind: srem::execute::Loop::Open,
         goal: &goal,
+        terms: None,
     };
     let output = srem::execute::execute_sim(&request, None, 1).unwrap();
     (planned.plan, serde_json::to_value(&output).unwrap())
@@ -152,7 +153,12 @@ fn an_object_the_arm_knocked_off_the_table_fails_its_relations() {
         fn name(&self) -> &str {
             "off-the-edge"
         }
-        fn execute(&self, _before: &Scene, after: &Scene) -> Result<srem_eval::Executed, String> {
+        fn execute(
+            &self,
+            _before: &Scene,
+            after: &Scene,
+            _terms: Option<&srem_eval::GoalTerms>,
+        ) -> Result<srem_eval::Executed, String> {
             let mut scene = after.clone();
             for o in &mut scene.objects {
                 o.position[0] -= 2.0;
@@ -209,6 +215,7 @@ fn a_plan_made_on_what_the_camera_sees_moves_the_true_object() {
         actions: &actions,
         loop_kind: srem::execute::Loop::CLOSED,
         goal: &goal,
+        terms: None,
     };
     let output = srem::execute::execute_sim(&request, None, 1).unwrap();
     let value = serde_json::to_value(&output).unwrap();
@@ -253,6 +260,7 @@ fn the_closed_loop_retries_an_object_that_missed_its_goal_at_most_twice() {
             actions: &actions,
             loop_kind,
             goal: &goal,
+            terms: None,
         };
         serde_json::to_value(srem::execute::execute_sim(&request, None, 1).unwrap()).unwrap()
     };
@@ -315,6 +323,7 @@ fn the_closed_loop_keeps_look_alikes_apart_by_where_the_arm_put_them() {
         actions: &actions,
         loop_kind: srem::execute::Loop::CLOSED,
         goal: &goal,
+        terms: None,
     };
     let output = srem::execute::execute_sim(&request, None, 1).unwrap();
     assert_eq!(output.execution.actions[0].outcome, srem_sim::Outcome::Placed);
@@ -348,4 +357,83 @@ fn benchmark_episodes_grounded_on_the_rendered_view_move_the_true_objects() {
     let detection = executed.failure_detection.expect("a closed loop looks");
     assert_eq!(detection.n_episodes(), 3, "{detection:?}");
     assert!(executed.rounds_per_episode >= 1.0);
+}
+
+/// A red cube to be put left of a blue cylinder (smaller y), its goal at y = −0.1, and the
+/// closed loop of one action that puts it at `put_y` instead, judged with the instruction's terms
+/// or by its goal box alone.
+fn cube_left_of_cylinder_put_at(put_y: f64, with_terms: bool) -> serde_json::Value {
+    let scene = Scene::from_json(
+        r#"{ "version": 1, "workspace": { "x": [0.25, 0.75], "y": [-0.5, 0.5] }, "objects": [
+            { "id": "cube", "category": "cube", "color": "red", "size": [0.04, 0.04, 0.04], "position": [0.4, 0.3, 0.02], "yaw": 0.0 },
+            { "id": "cyl", "category": "cylinder", "color": "blue", "size": [0.08, 0.08, 0.04], "position": [0.5, 0.1, 0.02], "yaw": 0.0 } ] }"#,
+    )
+    .unwrap();
+    let mut goal = scene.clone();
+    goal.objects[0].position = [0.5, -0.1, 0.02];
+    let terms = srem_core::Goal::new(vec![srem_core::Term::Relation {
+        concept: "left".into(),
+        subjects: vec![0],
+        references: vec![1],
+    }]);
+    let models = srem_core::term_models(&library(), &scene, &terms).unwrap();
+    let actions = [srem_core::PickPlace {
+        pick: "cube".into(),
+        place: srem_core::Place {
+            position: [0.5, put_y, 0.02],
+            yaw: 0.0,
+        },
+        temporary: false,
+    }];
+    let request = srem::execute::ExecuteRequest {
+        truth: &scene,
+        seen: &scene,
+        perception: srem::execute::Perception::State,
+        actions: &actions,
+        loop_kind: srem::execute::Loop::CLOSED,
+        goal: &goal,
+        terms: with_terms.then_some(srem::execute::GoalTerms {
+            goal: &terms,
+            models: &models,
+        }),
+    };
+    serde_json::to_value(srem::execute::execute_sim(&request, None, 1).unwrap()).unwrap()
+}
+
+#[test]
+fn issue_15_an_object_off_its_goal_box_whose_terms_hold_is_done() {
+    // Put left of the cylinder, 10 cm past its goal box: the instruction holds.
+    let judged = cube_left_of_cylinder_put_at(-0.2, true);
+    assert_eq!(judged["actions"][0]["outcome"], "placed", "{}", judged["actions"]);
+    assert_eq!(judged["rounds"], 1, "{}", judged["checks"]);
+    let check = &judged["checks"][0];
+    assert_eq!(check["failed"], false, "{check}");
+    assert_eq!(check["missed"], serde_json::json!([]));
+    assert_eq!(check["terms"][0]["concept"], "left");
+    assert_eq!(check["terms"][0]["held_on_plan"], true, "{check}");
+    assert_eq!(check["terms"][0]["holds"], true, "{check}");
+    // By its goal box alone, the same look is a failure and the cube goes to its goal.
+    let by_box = cube_left_of_cylinder_put_at(-0.2, false);
+    let check = &by_box["checks"][0];
+    assert_eq!(check["failed"], true, "{check}");
+    assert_eq!(check["missed"], serde_json::json!(["cube"]));
+    assert!(check.get("terms").is_none(), "{check}");
+    assert_eq!(by_box["rounds"], 2);
+}
+
+#[test]
+fn issue_15_a_broken_term_fails_the_round_and_its_object_goes_to_its_goal() {
+    // Put right of the cylinder: the term is broken; the retry puts the cube at its goal, where
+    // the next look finds the term holding.
+    let judged = cube_left_of_cylinder_put_at(0.3, true);
+    let checks = judged["checks"].as_array().unwrap();
+    assert_eq!(checks[0]["failed"], true, "{}", checks[0]);
+    assert_eq!(checks[0]["terms"][0]["holds"], false, "{}", checks[0]);
+    assert!(checks[0]["terms"][0]["worst_energy"].as_f64().is_some());
+    assert_eq!(checks[0]["missed"], serde_json::json!(["cube"]));
+    assert_eq!(judged["rounds"], 2, "{}", judged["actions"]);
+    assert_eq!(judged["actions"][1]["outcome"], "placed", "{}", judged["actions"]);
+    assert_eq!(checks.len(), 2);
+    assert_eq!(checks[1]["failed"], false, "{}", checks[1]);
+    assert_eq!(checks[1]["terms"][0]["holds"], true, "{}", checks[1]);
 }

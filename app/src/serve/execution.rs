@@ -14,7 +14,7 @@ use tokio::sync::mpsc;
 
 pub use super::execution_types::{ExecuteSettings, ExecutedTerm, LinkCapsule, RobotInfo, links_at};
 use super::protocol::ServerMsg;
-use crate::execute::{ExecuteRequest, ExecutionOutput, Perception, Watch};
+use crate::execute::{ExecuteRequest, ExecutionOutput, GoalTerms, Perception, Watch};
 
 /// A plan the tab may execute: the scene it was made in, and everything it came from.
 pub struct PlanToExecute {
@@ -62,6 +62,7 @@ pub fn run(
         frame_interval_sim_s: every_n as f64 * DT_S,
     })
     .ok();
+    let models = srem_core::term_models(library, scene, &planned.goal)?;
     let request = ExecuteRequest {
         truth: scene,
         seen: scene,
@@ -69,6 +70,10 @@ pub fn run(
         actions: &planned.plan.actions,
         loop_kind: settings.to_loop(),
         goal: &goal_scene,
+        terms: Some(GoalTerms {
+            goal: &planned.goal,
+            models: &models,
+        }),
     };
     let mut frames = Vec::new();
     let mut clock: Option<(Instant, f64)> = None;

@@ -7,7 +7,7 @@ use std::time::Instant;
 use rand::SeedableRng as _;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use srem_core::{Library, Planner, Result, Scene, ground, parse};
+use srem_core::{Goal, Library, Planner, Result, Scene, TermModel, ground, parse, term_models};
 
 use crate::episode::{Split, Suite};
 use crate::generate::generate;
@@ -80,8 +80,25 @@ pub trait Executor {
     /// A short name, as `--execute` takes it.
     fn name(&self) -> &str;
 
-    /// Moves the objects of `before` towards `after`.
-    fn execute(&self, before: &Scene, after: &Scene) -> std::result::Result<Executed, String>;
+    /// Moves the objects of `before` towards `after`; `terms` is the instruction as the planner
+    /// grounded it, for an executor that checks its own work (never the oracle).
+    fn execute(
+        &self,
+        before: &Scene,
+        after: &Scene,
+        terms: Option<&GoalTerms>,
+    ) -> std::result::Result<Executed, String>;
+}
+
+/// The instruction as grounded and planned, carried over to the true objects: its terms over
+/// indices of the scene before (the executor's), each with the library's model of its concept
+/// (energy and threshold), as the planner had them.
+#[derive(Debug, Clone)]
+pub struct GoalTerms {
+    /// The terms, on the true objects.
+    pub goal: Goal,
+    /// One model per term, in order.
+    pub models: Vec<TermModel>,
 }
 
 /// What a camera made of a scene: the objects it found, and for each the true object it shows.
@@ -195,6 +212,51 @@ fn term_ids(term: &srem_core::Term, ids: &dyn Fn(usize) -> Option<String>) -> Ve
         } => vec![sorted(subjects), sorted(references)],
         srem_core::Term::Shape { members, .. } => vec![sorted(members)],
     }
+}
+
+/// `goal` (grounded on `plan_scene`) on the objects of `truth`, with the library's models: through
+/// the perceived objects' true ids when `seen`. `None` when a term names an object that stands for
+/// no true one, or a concept has no model: the executor then has no terms to check.
+fn goal_terms(
+    library: &Library,
+    plan_scene: &Scene,
+    goal: &Goal,
+    truth: &Scene,
+    seen: Option<&Seen>,
+) -> Option<GoalTerms> {
+    let models = term_models(library, plan_scene, goal).ok()?;
+    let to_truth = |i: usize| -> Option<usize> {
+        match seen {
+            None => Some(i),
+            Some(seen) => seen.true_ids.get(i)?.as_ref().and_then(|id| truth.index_of(id)),
+        }
+    };
+    let map = |v: &[usize]| v.iter().map(|&i| to_truth(i)).collect::<Option<Vec<usize>>>();
+    let terms = goal
+        .terms
+        .iter()
+        .map(|term| {
+            Some(match term {
+                srem_core::Term::Relation {
+                    concept,
+                    subjects,
+                    references,
+                } => srem_core::Term::Relation {
+                    concept: concept.clone(),
+                    subjects: map(subjects)?,
+                    references: map(references)?,
+                },
+                srem_core::Term::Shape { concept, members } => srem_core::Term::Shape {
+                    concept: concept.clone(),
+                    members: map(members)?,
+                },
+            })
+        })
+        .collect::<Option<Vec<_>>>()?;
+    Some(GoalTerms {
+        goal: Goal::new(terms),
+        models,
+    })
 }
 
 /// Which episodes to run, and how to word them.
@@ -335,8 +397,9 @@ fn evaluate_with(
         }
         n_physical += usize::from(is_physical(&after));
         if let Some(executor) = executor {
+            let terms = goal_terms(library, plan_scene, &goal, &episode.scene, seen.as_ref());
             let started = Instant::now();
-            let run = executor.execute(&episode.scene, &after);
+            let run = executor.execute(&episode.scene, &after, terms.as_ref());
             tally.wall_s += started.elapsed().as_secs_f64();
             let executed = match run {
                 Ok(run) => {

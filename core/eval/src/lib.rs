@@ -22,7 +22,7 @@ mod truth;
 pub use baseline::{InitialPlanner, SequentialPlanner};
 pub use episode::{Episode, Scoring, Split, Suite, Truth, TruthRelation, episode_seed};
 pub use evaluate::{
-    Episodes, Executed, ExecutedRow, Executor, LoopCheck, Perceiver, Row, Seen, evaluate, evaluate_executed,
+    Episodes, Executed, ExecutedRow, Executor, GoalTerms, LoopCheck, Perceiver, Row, Seen, evaluate, evaluate_executed,
     evaluate_seen,
 };
 pub use example_sets::example_set;
