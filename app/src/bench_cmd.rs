@@ -73,7 +73,7 @@ pub(crate) struct RunArgs {
     #[arg(long, value_name = "state|render", default_value = "state", requires = "execute", value_parser = ["state", "render"])]
     perception: String,
     /// With `--loop closed`: the footprint IoU with its goal box at which the loop counts an
-    /// object done.
+    /// object done (for the objects its terms do not judge, and for which to retry).
     #[arg(long, value_name = "IOU", default_value_t = 0.5, requires = "execute")]
     done_iou: f64,
 }

@@ -29,8 +29,9 @@ pub(crate) struct PlanArgs {
     /// `execution` object (docs/formats.md) to the output.
     #[arg(long, value_name = "BACKEND")]
     execute: Option<String>,
-    /// With `--execute`: `open` runs the planned actions once; `closed` then looks again and picks
-    /// and places every object whose footprint misses its goal by IoU < 0.5, at most 2 more rounds.
+    /// With `--execute`: `open` runs the planned actions once; `closed` then looks again, judges the
+    /// instruction's terms on what it sees, and when the round failed picks and places every object
+    /// whose footprint misses its goal by IoU < 0.5, at most 2 more rounds.
     #[arg(
         long = "loop",
         value_name = "open|closed",
