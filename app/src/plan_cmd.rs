@@ -29,8 +29,9 @@ pub(crate) struct PlanArgs {
     /// `execution` object (docs/formats.md) to the output.
     #[arg(long, value_name = "BACKEND")]
     execute: Option<String>,
-    /// With `--execute`: `open` runs the planned actions once; `closed` then looks again and picks
-    /// and places every object whose footprint misses its goal by IoU < 0.5, at most 2 more rounds.
+    /// With `--execute`: `open` runs the planned actions once; `closed` then looks again, judges the
+    /// instruction's terms on what it sees, and when the round failed picks and places every object
+    /// whose footprint misses its goal by IoU < 0.5, at most 2 more rounds.
     #[arg(
         long = "loop",
         value_name = "open|closed",
@@ -114,6 +115,8 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
             let goal = perceived
                 .as_ref()
                 .map_or_else(|| goal_on_plan.clone(), |p| p.to_true_ids(&goal_on_plan));
+            // The goal's terms are over the scene planned on, whose order `goal` keeps.
+            let models = srem_core::term_models(&library, planned_on, &plan.goal)?;
             let request = crate::execute::ExecuteRequest {
                 truth: &scene,
                 seen: &seen,
@@ -121,6 +124,10 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
                 actions: &actions,
                 loop_kind: loop_kind(&args.loop_kind),
                 goal: &goal,
+                terms: Some(crate::execute::GoalTerms {
+                    goal: &plan.goal,
+                    models: &models,
+                }),
             };
             Some(
                 crate::execute::execute_sim(&request, on_frame, RECORD_EVERY_N_STEPS)
