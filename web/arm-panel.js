@@ -9,7 +9,9 @@ const $ = (id) => document.getElementById(id);
 /** A one-line account of the arm's status message. */
 export function armStatusLine(status) {
   if (!status.connected) return 'not connected (no telemetry)';
-  const parts = [`telemetry ${status.age_ms?.toFixed(0) ?? '?'} ms old`, `robot mode ${status.robot_mode}`, `safety mode ${status.safety_mode}`];
+  const parts = [`telemetry ${status.age_ms?.toFixed(0) ?? '?'} ms old`];
+  if (status.robot_mode != null) parts.push(`robot mode ${status.robot_mode}`);
+  if (status.safety_mode != null) parts.push(`safety mode ${status.safety_mode}`);
   if (status.tcp_table_m) parts.push(`tool at ${status.tcp_table_m.map((v) => v.toFixed(3)).join(', ')} m`);
   parts.push(status.armed_by ? `armed by ${status.armed_by}` : 'not armed');
   if (status.n_programs) parts.push(`step ${Math.min(status.next_program + 1, status.n_programs)} of ${status.n_programs}`);
@@ -160,6 +162,8 @@ export function createArmPanel(client, { planDone, setPath, acceptScene, setStat
       body.appendChild(tr);
     });
     $('arm-calib-fit').textContent = calibrationLine(session) + (saved ? ` · ${saved}` : '');
+    // Counts the answers, for tests that wait for the next one.
+    document.body.dataset.armCalib = String(Number(document.body.dataset.armCalib ?? 0) + 1);
     $('arm-calib-save').disabled = !session.valid;
   }
   async function calibrationAsk(type, fields) {

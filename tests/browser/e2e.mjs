@@ -306,7 +306,31 @@ async function armStep(page, { at = url, sends, what, shot }) {
   await page.click('#arm-stop');
   await page.waitForSelector('body[data-arm="stopped"]', { timeout: 20000 });
   check(true, 'Stop answers');
+  await calibrationStep(page);
   await page.locator('#arm-panel').screenshot({ path: join(shots, shot) });
+}
+
+// Calibration by touching the marked points: the fake's tool is jogged onto each (a hand moves a
+// real arm's), Touch reads it, and Save puts the fit in force.
+async function calibrationStep(page) {
+  await page.click('#arm-calibration summary');
+  await page.waitForFunction(() => document.querySelectorAll('#arm-calib-table tbody tr').length >= 3, null, { timeout: 20000 });
+  check(await page.isDisabled('#arm-calib-save'), 'Save calibration is off until three points fit');
+  const rows = await page.locator('#arm-calib-table tbody tr').count();
+  const answered = async (click) => {
+    const n = await page.getAttribute('body', 'data-arm-calib');
+    await click();
+    await page.waitForFunction((m) => document.body.dataset.armCalib !== m, n, { timeout: 10000 });
+  };
+  for (let i = 0; i < rows; i += 1) {
+    await answered(() => page.locator('#arm-calib-table tbody tr').nth(i).locator('button', { hasText: 'Jog here' }).click());
+    await answered(() => page.locator('#arm-calib-table tbody tr').nth(i).locator('button.arm-touch').click());
+  }
+  const fit = await page.textContent('#arm-calib-fit');
+  check(fit.includes(`${rows} of ${rows} points touched`) && fit.includes('(good)'), `every marked point touched and the fit good ("${fit}")`);
+  await page.click('#arm-calib-save');
+  await page.waitForSelector('body[data-arm="calibrated"]', { timeout: 10000 });
+  check((await page.textContent('#arm-calib-fit')).includes('in memory'), 'Save puts the fit in force (a fake keeps it in memory)');
 }
 
 async function rosArmStep(context) {

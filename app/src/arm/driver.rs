@@ -664,16 +664,14 @@ impl<B: Backend> Driver<B> {
         }
     }
 
-    /// Records where the tool is now as touching marked point `index` (never while armed: the arm
-    /// is moved by hand for this).
+    /// Records where the tool is now as touching marked point `index`. The arm is moved by hand
+    /// for this: any token is dropped first.
     pub fn touch(&mut self, index: usize) -> anyhow::Result<CalibrationSession> {
         let n = self.backend.calibration_table_points().len();
         if index >= n {
             bail!("there is no marked point {index}: the config marks {n}");
         }
-        if self.armed.is_some() {
-            bail!("disarm before touching calibration points");
-        }
+        self.disarm("a calibration point was touched");
         let at = self.backend.tool_in_robot_m().map_err(anyhow::Error::msg)?;
         self.touched.resize(n, None);
         self.touched[index] = Some(at);

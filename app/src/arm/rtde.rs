@@ -136,7 +136,17 @@ pub fn output_field_type(name: &str) -> Option<FieldType> {
         | "actual_main_voltage"
         | "actual_robot_voltage"
         | "actual_robot_current"
-        | "actual_execution_time" => Double,
+        | "actual_execution_time"
+        | "standard_analog_input0"
+        | "standard_analog_input1"
+        | "standard_analog_output0"
+        | "standard_analog_output1"
+        | "tool_analog_input0"
+        | "tool_analog_input1"
+        | "tool_output_current"
+        | "tool_temperature"
+        | "io_current"
+        | "payload" => Double,
         "target_q"
         | "target_qd"
         | "target_qdd"
@@ -152,14 +162,17 @@ pub fn output_field_type(name: &str) -> Option<FieldType> {
         | "target_TCP_pose"
         | "target_TCP_speed"
         | "joint_temperatures"
-        | "actual_joint_voltage" => Vector6d,
-        "actual_tool_accelerometer" | "elbow_position" | "elbow_velocity" => Vector3d,
+        | "actual_joint_voltage"
+        | "ft_raw_wrench"
+        | "payload_inertia" => Vector6d,
+        "actual_tool_accelerometer" | "elbow_position" | "elbow_velocity" | "payload_cog" => Vector3d,
         "joint_mode" => Vector6Int32,
-        "robot_mode" | "safety_mode" | "tool_mode" => Int32,
+        "robot_mode" | "safety_mode" | "tool_mode" | "tool_output_voltage" => Int32,
         "runtime_state"
         | "robot_status_bits"
         | "safety_status_bits"
         | "analog_io_types"
+        | "tool_analog_input_types"
         | "output_bit_registers0_to_31"
         | "output_bit_registers32_to_63" => Uint32,
         "actual_digital_input_bits" | "actual_digital_output_bits" => Uint64,
@@ -304,25 +317,6 @@ pub fn decode_telemetry(payload: &[u8], recipe_id: u8) -> anyhow::Result<Telemet
         bail!("RTDE: data package longer than its recipe");
     }
     Ok(t)
-}
-
-/// Encodes a telemetry record as a data package payload (for the fake).
-pub fn encode_telemetry(t: &Telemetry, recipe_id: u8) -> Vec<u8> {
-    let mut p = vec![recipe_id];
-    p.extend_from_slice(&t.timestamp_s.to_be_bytes());
-    for v in t.tcp_pose_base.iter().chain(&t.q_rad) {
-        p.extend_from_slice(&v.to_be_bytes());
-    }
-    p.extend_from_slice(&t.robot_mode.to_be_bytes());
-    p.extend_from_slice(&t.safety_mode.to_be_bytes());
-    p.extend_from_slice(&t.runtime_state.to_be_bytes());
-    p.extend_from_slice(&t.robot_status_bits.to_be_bytes());
-    p.extend_from_slice(&t.digital_out_bits.to_be_bytes());
-    p.extend_from_slice(&t.digital_in_bits.to_be_bytes());
-    p.extend_from_slice(&t.progress.to_be_bytes());
-    p.extend_from_slice(&t.run_token.to_be_bytes());
-    p.extend_from_slice(&t.speed_scaling.to_be_bytes());
-    p
 }
 
 /// What the client's watch holds: the newest telemetry with its arrival time, or why there is none.
@@ -503,6 +497,25 @@ async fn stream_loop(mut stream: TcpStream, mut reader: FrameReader, recipe_id: 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Encodes a telemetry record as a data package payload of the driver's recipe.
+    fn encode_telemetry(t: &Telemetry, recipe_id: u8) -> Vec<u8> {
+        let mut p = vec![recipe_id];
+        p.extend_from_slice(&t.timestamp_s.to_be_bytes());
+        for v in t.tcp_pose_base.iter().chain(&t.q_rad) {
+            p.extend_from_slice(&v.to_be_bytes());
+        }
+        p.extend_from_slice(&t.robot_mode.to_be_bytes());
+        p.extend_from_slice(&t.safety_mode.to_be_bytes());
+        p.extend_from_slice(&t.runtime_state.to_be_bytes());
+        p.extend_from_slice(&t.robot_status_bits.to_be_bytes());
+        p.extend_from_slice(&t.digital_out_bits.to_be_bytes());
+        p.extend_from_slice(&t.digital_in_bits.to_be_bytes());
+        p.extend_from_slice(&t.progress.to_be_bytes());
+        p.extend_from_slice(&t.run_token.to_be_bytes());
+        p.extend_from_slice(&t.speed_scaling.to_be_bytes());
+        p
+    }
 
     fn hex(bytes: &[u8]) -> String {
         bytes.iter().map(|b| format!("{b:02x}")).collect::<Vec<_>>().join(" ")

@@ -315,6 +315,10 @@ impl ArmHub {
                     .with_context(|| format!("there is no marked point {i}"))?,
             ),
         };
+        if self.fake.is_none() {
+            anyhow::bail!("only a fake arm is jogged from the page; move a real one by hand");
+        }
+        with_driver!(self, d => d.disarm("the fake arm was jogged"));
         match &self.fake {
             Some(Fake::Ur(f)) => f.freedrive(target),
             Some(Fake::Ros(f)) => f.freedrive(target),

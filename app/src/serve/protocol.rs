@@ -144,7 +144,7 @@ pub enum ClientMsg {
     ArmDisarm(IdOnly),
     /// The calibration being touched: the marked points, what was read, the fit.
     ArmCalibration(IdOnly),
-    /// Record where the tool is as touching a marked point (not while armed).
+    /// Record where the tool is as touching a marked point (any token is dropped first).
     ArmTouch(ArmTouchMsg),
     /// Put the touched calibration in force and write it to the config file.
     ArmCalibrationSave(IdOnly),

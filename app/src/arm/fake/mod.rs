@@ -25,7 +25,7 @@ use tokio::time::Instant;
 use self::interp::{ScriptProgram, Statement, parse_program};
 use super::config::{HARD_MAX_TOOL_ACCEL_M_S2, HARD_MAX_TOOL_SPEED_M_S};
 use super::frames::{pose_from_ur, ur_pose};
-use super::rtde::{self, FieldType, FrameReader, Telemetry};
+use super::rtde::{self, FieldType, FrameReader};
 use super::urscript::tcp_of_joints;
 
 /// Fault switches and speed of the fake.
@@ -439,27 +439,50 @@ async fn serve_dashboard(stream: TcpStream, state: Arc<Mutex<State>>) -> anyhow:
     Ok(())
 }
 
-fn telemetry_of(s: &State, started: Instant, recipe_regs: (u8, u8)) -> Telemetry {
+/// One output field of a data package, big-endian, for any name UR's table has (what the fake does
+/// not model reads zero).
+fn field_bytes(name: &str, kind: FieldType, s: &State, started: Instant) -> Vec<u8> {
     let playing = s.knobs.foreign_program || s.runtime_state == rtde::RUNTIME_PLAYING;
-    let holding = s.held.is_some() as u64;
-    Telemetry {
-        timestamp_s: started.elapsed().as_secs_f64(),
-        tcp_pose_base: ur_pose(&s.tcp_base),
-        q_rad: s.q,
-        robot_mode: s.robot_mode,
-        safety_mode: s.safety_mode,
-        runtime_state: if s.knobs.foreign_program {
+    let doubles = |v: &[f64]| v.iter().flat_map(|x| x.to_be_bytes()).collect::<Vec<u8>>();
+    let register = |prefix: &str| {
+        name.strip_prefix(prefix)
+            .and_then(|n| n.parse::<usize>().ok())
+            .and_then(|n| s.registers.get(n).copied())
+    };
+    match name {
+        "timestamp" => doubles(&[started.elapsed().as_secs_f64()]),
+        "actual_TCP_pose" | "target_TCP_pose" => doubles(&ur_pose(&s.tcp_base)),
+        "actual_q" | "target_q" => doubles(&s.q),
+        "robot_mode" => s.robot_mode.to_be_bytes().to_vec(),
+        "safety_mode" | "safety_status" => s.safety_mode.to_be_bytes().to_vec(),
+        "runtime_state" => (if s.knobs.foreign_program {
             rtde::RUNTIME_PLAYING
         } else {
             s.runtime_state
+        })
+        .to_be_bytes()
+        .to_vec(),
+        "robot_status_bits" => (1u32 | if playing { 2 } else { 0 }).to_be_bytes().to_vec(),
+        "safety_status_bits" => u32::from(s.safety_mode == rtde::SAFETY_MODE_NORMAL)
+            .to_be_bytes()
+            .to_vec(),
+        "actual_digital_output_bits" => s.digital_out.to_be_bytes().to_vec(),
+        "actual_digital_input_bits" => ((s.held.is_some() as u64) << 1).to_be_bytes().to_vec(),
+        "speed_scaling" | "target_speed_fraction" => doubles(&[1.0]),
+        _ => match register("output_int_register_") {
+            Some(v) => v.to_be_bytes().to_vec(),
+            None => vec![0; kind.size()],
         },
-        robot_status_bits: 1 | if playing { 2 } else { 0 },
-        digital_out_bits: s.digital_out,
-        digital_in_bits: holding << 1,
-        progress: s.registers[recipe_regs.0 as usize],
-        run_token: s.registers[recipe_regs.1 as usize],
-        speed_scaling: 1.0,
     }
+}
+
+/// A data package of `fields` (recipe 1).
+fn data_package(fields: &[(String, FieldType)], s: &State, started: Instant) -> Vec<u8> {
+    let mut p = vec![1u8];
+    for (name, kind) in fields {
+        p.extend(field_bytes(name, *kind, s, started));
+    }
+    p
 }
 
 async fn serve_rtde(mut stream: TcpStream, state: Arc<Mutex<State>>, started: Instant) -> anyhow::Result<()> {
@@ -468,7 +491,7 @@ async fn serve_rtde(mut stream: TcpStream, state: Arc<Mutex<State>>, started: In
     let mut reader = FrameReader::default();
     let mut buf = [0u8; 4096];
     let mut frequency_hz = 0.0;
-    let mut recipe: Option<(Vec<FieldType>, (u8, u8))> = None;
+    let mut recipe: Option<Vec<(String, FieldType)>> = None;
     let mut streaming = false;
     let mut next_tick = Instant::now();
     loop {
@@ -513,10 +536,12 @@ async fn serve_rtde(mut stream: TcpStream, state: Arc<Mutex<State>>, started: In
                             let mut reply = vec![1u8];
                             reply.extend_from_slice(words.join(",").as_bytes());
                             stream.write_all(&rtde::encode(kind, &reply)).await?;
-                            // Serve only recipes shaped like the driver's (the fake's one encoder).
-                            let ours = rtde::recipe(reg_of(names.get(9)), reg_of(names.get(10)));
-                            let same = names.len() == ours.len() && names.iter().zip(&ours).all(|(a, (b, _))| *a == b);
-                            recipe = same.then(|| (types.iter().flatten().copied().collect(), (reg_of(names.get(9)), reg_of(names.get(10)))));
+                            // A recipe with an unknown name cannot start (as on a controller).
+                            recipe = names
+                                .iter()
+                                .zip(&types)
+                                .map(|(n, t)| t.map(|t| (n.to_string(), t)))
+                                .collect();
                         }
                         rtde::CONTROL_PACKAGE_SETUP_INPUTS => {
                             let names = String::from_utf8_lossy(&payload).to_string();
@@ -540,25 +565,19 @@ async fn serve_rtde(mut stream: TcpStream, state: Arc<Mutex<State>>, started: In
                 }
             }
             _ = tokio::time::sleep_until(wait) => {
-                if streaming && let Some((_, regs)) = &recipe {
+                if streaming && let Some(fields) = &recipe {
                     next_tick += Duration::from_secs_f64(1.0 / frequency_hz);
                     let package = {
                         let s = lock(&state);
-                        (!s.knobs.rtde_stall).then(|| telemetry_of(&s, started, *regs))
+                        (!s.knobs.rtde_stall).then(|| data_package(fields, &s, started))
                     };
-                    if let Some(t) = package {
-                        stream.write_all(&rtde::encode(rtde::DATA_PACKAGE, &rtde::encode_telemetry(&t, 1))).await?;
+                    if let Some(p) = package {
+                        stream.write_all(&rtde::encode(rtde::DATA_PACKAGE, &p)).await?;
                     }
                 }
             }
         }
     }
-}
-
-fn reg_of(name: Option<&&str>) -> u8 {
-    name.and_then(|n| n.strip_prefix("output_int_register_"))
-        .and_then(|n| n.parse().ok())
-        .unwrap_or(0)
 }
 
 async fn serve_script(
