@@ -532,6 +532,9 @@ impl<B: Backend> Driver<B> {
             self.disarm(&format!("client {client} asked to arm"));
             bail!("another client ({other}) was armed; both are disarmed now");
         }
+        if self.preview.is_some() && self.preview_client.as_deref() != Some(client) {
+            bail!("the preview in force is another client's: preview this plan first");
+        }
         if !cell_clear {
             bail!("confirm that the cell is clear before arming");
         }
@@ -589,6 +592,8 @@ impl<B: Backend> Driver<B> {
         self.check_token(client, token, scope)?;
         let preview = self.preview.clone().context("no preview")?;
         let mut completed = Vec::new();
+        // A Stop pressed from here on, between steps too, ends this run.
+        self.stop.requested.store(false, Ordering::SeqCst);
         loop {
             let k = self.next_program;
             let Some(step) = preview.programs.get(k) else {
@@ -600,7 +605,10 @@ impl<B: Backend> Driver<B> {
                 self.disarm("a check failed before a step");
                 bail!("step {k} not sent: {failed}");
             }
-            self.stop.requested.store(false, Ordering::SeqCst);
+            if self.stop.requested.load(Ordering::SeqCst) {
+                self.disarm("stopped by the person between steps");
+                bail!("step {k} not sent: stopped by the person; arm again to go on");
+            }
             self.audit.write(json!({
                 "event": "program_sent", "client": client, "preview": preview.digest, "program": k,
                 "object": step.object_id(), "sha256": sha256_hex(step.sent_text().as_bytes()),
@@ -610,11 +618,17 @@ impl<B: Backend> Driver<B> {
                 self.fail(&format!("step {k}: {e:#}")).await;
                 return Err(e.context(format!("step {k}")));
             }
-            self.audit
-                .write(json!({"event": "outcome", "client": client, "program": k, "outcome": "done"}))?;
             completed.push(k);
             self.next_program = k + 1;
             self.publish();
+            let logged = self
+                .audit
+                .write(json!({"event": "outcome", "client": client, "program": k, "outcome": "done"}));
+            if let Err(e) = logged {
+                // Nothing more runs unlogged.
+                self.fail(&format!("after step {k}: {e:#}")).await;
+                return Err(e.context(format!("after step {k}")));
+            }
             if scope == RunScope::Step {
                 break;
             }
@@ -678,9 +692,21 @@ impl<B: Backend> Driver<B> {
         Ok(self.calibration_session())
     }
 
-    /// Puts the touched calibration in force (at least 3 points, largest residual ≤ 5 mm): any
-    /// preview and token are void. Returns the (table, robot) pairs, for the config file.
+    /// Puts the touched calibration in force ([`Self::touched_pairs`]): any preview and token are
+    /// void. Returns the (table, robot) pairs.
     pub fn apply_calibration(&mut self) -> anyhow::Result<Vec<([f64; 3], [f64; 3])>> {
+        let pairs = self.touched_pairs()?;
+        self.backend.set_calibration(&pairs)?;
+        self.invalidate("the calibration changed");
+        self.audit
+            .write(json!({"event": "calibration", "pairs": pairs, "max_residual_m": self.calibration_session().max_residual_m}))?;
+        self.touched.clear();
+        Ok(pairs)
+    }
+
+    /// The touched (table, robot) pairs, when they make a calibration good enough to use (at least
+    /// 3 points, largest residual ≤ 5 mm).
+    pub fn touched_pairs(&self) -> anyhow::Result<Vec<([f64; 3], [f64; 3])>> {
         let session = self.calibration_session();
         let pairs: Vec<([f64; 3], [f64; 3])> = session
             .points
@@ -696,11 +722,6 @@ impl<B: Backend> Driver<B> {
                 session.max_residual_m.unwrap_or(f64::NAN) * 1000.0
             );
         }
-        self.backend.set_calibration(&pairs)?;
-        self.invalidate("the calibration changed");
-        self.audit
-            .write(json!({"event": "calibration", "pairs": pairs, "max_residual_m": session.max_residual_m}))?;
-        self.touched.clear();
         Ok(pairs)
     }
 

@@ -5,7 +5,8 @@
 //! A server session drives it through [`driver::Driver`]: `preview(&plan, &scene, client)` →
 //! `arm(client, digest, cell_clear, run_all)` → `run(client, token, Step | All)`, with
 //! `stop_handle().stop()` always available (no token) and `status()` a watch of [`driver::ArmStatus`].
-//! Nothing a browser sends names a host, port, limit or pose: see [`ArmRequest`].
+//! Nothing a browser sends names a host, port, limit or pose: the page's `arm_*` messages
+//! (`serve::protocol`) carry ids, a digest, a token, confirmations and a marked point's number.
 
 pub mod cmd;
 pub mod config;
@@ -22,55 +23,8 @@ pub mod urscript;
 #[cfg(test)]
 mod tests;
 
-use serde::Deserialize;
 use srem_core::{PickPlace, Scene};
 use srem_robot::PickPlaceRequest;
-
-/// What a page may ask of the arm. Each variant takes only the fields listed; anything else (a
-/// host, a port, a limit, a pose) is refused by the deserialiser.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(tag = "type", rename_all = "snake_case")]
-pub enum ArmRequest {
-    /// Preview this tab's last plan.
-    ArmPreview(Empty),
-    /// Arm for the preview with this digest.
-    ArmEnable(EnableRequest),
-    /// Run the next step or all.
-    ArmRun(RunRequest),
-    /// Stop the program (not an emergency stop).
-    ArmStop(Empty),
-    /// Drop the token.
-    ArmDisarm(Empty),
-}
-
-/// A request without fields.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Empty {}
-
-/// `arm_enable`.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct EnableRequest {
-    /// The preview digest shown.
-    pub digest: String,
-    /// The person confirmed the cell is clear.
-    pub cell_clear: bool,
-    /// The person confirmed "run all".
-    #[serde(default)]
-    pub run_all: bool,
-}
-
-/// `arm_run`.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RunRequest {
-    /// The token from arming.
-    pub token: String,
-    /// Run every remaining step (needs a run-all token).
-    #[serde(default)]
-    pub all: bool,
-}
 
 /// The robot model's pick-and-place requests for ordered actions (srem-sim's, the simulator's own:
 /// each object followed as the actions move it, the guarded descent above what is under each place),

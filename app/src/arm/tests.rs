@@ -1,6 +1,6 @@
 //! Loopback tests of the driver against the fake controller: the happy path, one test per fault
-//! switch (no program after the fault, re-arming needed), token expiry, a second client, the page
-//! request type, and a property test of commanded poses in the robot frame. Every wait is bounded.
+//! switch (no program after the fault, re-arming needed), token expiry, a second client, and a
+//! property test of commanded poses in the robot frame. Every wait is bounded.
 
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -13,7 +13,6 @@ use srem_robot::{
 };
 use tokio::time::{Instant, timeout};
 
-use super::ArmRequest;
 use super::config::ArmConfig;
 use super::config::tests::test_config_text;
 use super::driver::{Clock, RunScope};
@@ -607,22 +606,6 @@ async fn a_mode_change_disarms() {
     })
     .await
     .expect("bounded");
-}
-
-#[test]
-fn a_page_request_naming_a_host_port_limit_or_pose_is_refused() {
-    let ok: ArmRequest =
-        serde_json::from_str(r#"{"type":"arm_enable","digest":"ab","cell_clear":true}"#).expect("plain request");
-    assert!(matches!(ok, ArmRequest::ArmEnable(_)));
-    for bad in [
-        r#"{"type":"arm_enable","digest":"ab","cell_clear":true,"host":"10.0.0.2"}"#,
-        r#"{"type":"arm_run","token":"t","port":30002}"#,
-        r#"{"type":"arm_run","token":"t","speed_m_s":1.0}"#,
-        r#"{"type":"arm_preview","pose":[0.5,0,0.2,3.14,0,0]}"#,
-        r#"{"type":"arm_movel","pose":[0.5,0,0.2,3.14,0,0]}"#,
-    ] {
-        assert!(serde_json::from_str::<ArmRequest>(bad).is_err(), "accepted {bad}");
-    }
 }
 
 #[tokio::test]

@@ -15,7 +15,8 @@ use crate::arm::config::{ArmConfig, loopback_config_text};
 use anyhow::Context as _;
 
 use crate::arm::driver::{
-    ArmStatus, ArmToken, CalibrationSession, Check, Preview, RunReport, RunScope, StepView, StopHandle, SystemClock,
+    ArmStatus, ArmToken, Backend as _, CalibrationSession, Check, Preview, RunReport, RunScope, StepView, StopHandle,
+    SystemClock,
 };
 use crate::arm::fake::ros::{FakeRos, FakeRosConfig};
 use crate::arm::fake::{FakeUr, FakeUrConfig};
@@ -267,7 +268,8 @@ impl ArmHub {
         Ok((report, scene))
     }
 
-    /// Dashboard `stop` (a program stop, not an emergency stop); never waits for the driver.
+    /// Stops what runs (UR: a Dashboard `stop`; ROS 2: the goal in flight cancelled), not an
+    /// emergency stop; never waits for the driver.
     pub async fn stop(&self) -> anyhow::Result<()> {
         self.stop.stop().await
     }
@@ -285,7 +287,8 @@ impl ArmHub {
     /// Puts the touched calibration in force and writes it to the config file (a fake has none:
     /// it stays in memory). Returns what is in force and where it went.
     pub async fn save_calibration(&self) -> anyhow::Result<(CalibrationSession, String)> {
-        let pairs = with_driver!(self, d => d.apply_calibration())?;
+        // The file first: a calibration in force is always the one on disk.
+        let pairs = with_driver!(self, d => d.touched_pairs())?;
         let saved = match &self.config_path {
             Some(path) => {
                 let ros = matches!(self.driver, Drivers::Ros(_));
@@ -300,6 +303,7 @@ impl ArmHub {
             }
             None => "in force in memory (a fake arm has no config file)".to_string(),
         };
+        with_driver!(self, d => d.apply_calibration())?;
         Ok((self.calibration().await, saved))
     }
 
@@ -318,14 +322,24 @@ impl ArmHub {
         if self.fake.is_none() {
             anyhow::bail!("only a fake arm is jogged from the page; move a real one by hand");
         }
-        with_driver!(self, d => d.disarm("the fake arm was jogged"));
+        let before = with_driver!(self, d => {
+            d.disarm("the fake arm was jogged");
+            d.backend().tool_in_robot_m().ok()
+        });
         match &self.fake {
             Some(Fake::Ur(f)) => f.freedrive(target),
             Some(Fake::Ros(f)) => f.freedrive(target),
             None => anyhow::bail!("only a fake arm is jogged from the page; move a real one by hand"),
         }
-        // Let the telemetry catch up.
-        tokio::time::sleep(Duration::from_millis(300)).await;
+        // Until the telemetry shows the tool moved (or 2 s), so that a touch reads where it went.
+        let until = tokio::time::Instant::now() + Duration::from_secs(2);
+        while tokio::time::Instant::now() < until {
+            tokio::time::sleep(Duration::from_millis(50)).await;
+            let now = with_driver!(self, d => d.backend().tool_in_robot_m().ok());
+            if now.is_some() && now != before {
+                break;
+            }
+        }
         Ok(self.calibration().await)
     }
 

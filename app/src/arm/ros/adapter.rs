@@ -123,18 +123,6 @@ pub enum Gripper {
     },
 }
 
-impl Gripper {
-    /// The ROS type of the gripper's service or action.
-    pub fn ros_type(&self) -> &'static str {
-        match self {
-            Gripper::UrSetIo { .. } => types::UR_SET_IO,
-            Gripper::FrankaHand { .. } => types::FRANKA_GRASP,
-            Gripper::XarmVacuum { .. } => types::XARM_VACUUM_GRIPPER,
-            Gripper::GripperCommand { .. } => types::GRIPPER_COMMAND,
-        }
-    }
-}
-
 /// A topic whose field must hold one of `ok_values` before and during a move.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -16,11 +16,13 @@ use tokio::sync::watch;
 use tokio::time::Instant;
 
 use super::adapter::{Adapter, StatusTopic};
-use super::bridge::{ActionGoal, Bridge, STATUS_CANCELED, STATUS_SUCCEEDED, Subscription};
+use super::bridge::{
+    ActionGoal, Bridge, STATUS_ABORTED, STATUS_CANCELED, STATUS_SUCCEEDED, STATUS_UNKNOWN, Subscription,
+};
 use super::config::RosConfig;
 use super::moveit::BridgeMoveIt;
-use super::msgs::JointState;
-use super::steps::{GripperRequest, RosOp, RosStep, StepInputs, build_steps};
+use super::msgs::{JointState, MoveItErrorCodes, names, types};
+use super::steps::{GripperRequest, RosOp, RosStep, StepInputs, build_steps, max_abs_diff};
 use crate::arm::driver::{
     AuditLog, Backend, Check, Clock, Driver, Prepared, Reading, StopAction, StopFlag, StopFuture,
 };
@@ -35,6 +37,8 @@ pub const JOINT_TOLERANCE_RAD: f64 = 0.01;
 pub const FIRST_FEEDBACK_TIMEOUT: Duration = Duration::from_secs(3);
 /// A service call's answer must come within this.
 pub const SERVICE_TIMEOUT: Duration = Duration::from_secs(5);
+/// A cancelled goal must confirm its end (a result) within this.
+pub const CANCEL_TIMEOUT: Duration = Duration::from_secs(2);
 /// Connecting to rosbridge must take no longer than this.
 pub const CONNECT_TIMEOUT: Duration = Duration::from_secs(2);
 
@@ -72,7 +76,8 @@ pub struct RosBackend {
     joint_states: Subscription,
     status_topics: Vec<(StatusTopic, Subscription)>,
     /// The tool in the planning frame, read by FK of the newest joints.
-    tip_in_base: watch::Receiver<Option<[f64; 3]>>,
+    /// The tool in the planning frame, with when the joints it was read from arrived.
+    tip_in_base: watch::Receiver<Option<([f64; 3], Instant)>>,
     in_flight: InFlight,
     /// Where the arm was when the preview was made.
     preview_start: Option<Vec<f64>>,
@@ -91,9 +96,7 @@ impl Driver<RosBackend> {
         let bridge = Bridge::connect(&config.ros.url, CONNECT_TIMEOUT)
             .await
             .with_context(|| format!("connecting to rosbridge at {}", config.ros.url))?;
-        let joint_states = bridge
-            .subscribe("/joint_states", "sensor_msgs/msg/JointState", 0)
-            .await?;
+        let joint_states = bridge.subscribe(names::JOINT_STATES, types::JOINT_STATE, 0).await?;
         let mut status_topics = Vec::new();
         for t in &adapter.status_topics {
             let s = bridge.subscribe(&t.topic, &t.msg_type, 100).await?;
@@ -132,7 +135,7 @@ fn spawn_tip_reader(
     bridge: Bridge,
     adapter: Adapter,
     mut joints: watch::Receiver<Option<(Value, Instant)>>,
-    tip: watch::Sender<Option<[f64; 3]>>,
+    tip: watch::Sender<Option<([f64; 3], Instant)>>,
 ) {
     tokio::spawn(async move {
         let mut moveit = BridgeMoveIt::new(bridge.clone(), adapter.clone(), SERVICE_TIMEOUT);
@@ -143,11 +146,11 @@ fn spawn_tip_reader(
             let q = joints
                 .borrow_and_update()
                 .as_ref()
-                .and_then(|(msg, _)| ordered_positions(msg, &adapter.joint_names));
-            if let Some(q) = q
-                && let Ok(p) = super::steps::MoveIt::fk(&mut moveit, &q).await
-            {
-                tip.send_replace(Some(p.translation.vector.into()));
+                .and_then(|(msg, received)| Some((ordered_positions(msg, &adapter.joint_names)?, *received)));
+            if let Some((q, received)) = q {
+                // A failed FK leaves no old reading behind.
+                let p = super::steps::MoveIt::fk(&mut moveit, &q).await.ok();
+                tip.send_replace(p.map(|p| (p.translation.vector.into(), received)));
             }
             tokio::time::sleep(Duration::from_millis(200)).await;
         }
@@ -221,10 +224,11 @@ impl RosBackend {
             .collect()
     }
 
-    fn mode(&self, word: &str) -> Option<i32> {
+    /// The value of the status topic named `name` ("robot mode", "safety mode"), if it has one.
+    fn mode(&self, name: &str) -> Option<i32> {
         self.status_topics
             .iter()
-            .find(|(t, _)| t.name.contains(word))
+            .find(|(t, _)| t.name == name)
             .and_then(|(t, s)| {
                 s.latest
                     .borrow()
@@ -263,15 +267,15 @@ impl RosBackend {
                 "the arm is {off:.3} rad from where the previewed trajectory starts (> {JOINT_TOLERANCE_RAD} rad): preview again"
             );
         }
-        let action = "/execute_trajectory";
+        let action = names::EXECUTE_TRAJECTORY;
         let g = self
             .bridge
-            .send_action_goal(action, "moveit_msgs/action/ExecuteTrajectory", goal.clone())
+            .send_action_goal(action, types::EXECUTE_TRAJECTORY, goal.clone())
             .await?;
         let deadline = Duration::from_secs_f64(1.5 * duration_s + 2.0);
         let values = self.follow_goal(action, g, deadline, stop).await?;
         let code = values["error_code"]["val"].as_i64();
-        if code != Some(1) {
+        if code != Some(i64::from(MoveItErrorCodes::SUCCESS)) {
             bail!(
                 "/execute_trajectory reported MoveIt error code {}",
                 super::msgs::MoveItErrorCodes {
@@ -326,8 +330,8 @@ impl RosBackend {
                     Ok(r) if r.status == STATUS_CANCELED => break Err(anyhow::anyhow!("{action} was cancelled (status 5)")),
                     Ok(r) => {
                         let what = match r.status {
-                            0 => "was rejected or not run",
-                            6 => "was aborted",
+                            STATUS_UNKNOWN => "was rejected or not run",
+                            STATUS_ABORTED => "was aborted",
                             _ => "failed",
                         };
                         let cause = self.cause_of_failure().await.map(|f| format!("; {f}")).unwrap_or_default();
@@ -356,15 +360,38 @@ impl RosBackend {
                         .then(|| format!("timeout: {action} took longer than {:.1} s", deadline.as_secs_f64()))
                 });
             if let Some(why) = why {
-                // Best effort: the goal may be gone already.
-                let _ = self.bridge.cancel_action_goal(action, &g.id).await;
                 break Err(anyhow::anyhow!(why));
             }
         };
-        if let Ok(mut f) = self.in_flight.lock() {
+        let ended = match &outcome {
+            Ok(_) => true,
+            // A result came (the goal is over) unless the loop left on its own account.
+            Err(_) if g.result.is_terminated() => true,
+            Err(_) => self.cancel_and_wait(action, &mut g).await,
+        };
+        if ended && let Ok(mut f) = self.in_flight.lock() {
             *f = None;
         }
-        outcome
+        match (outcome, ended) {
+            (Err(e), false) => Err(e.context(format!(
+                "{action} did not confirm the cancel within {} s: the goal may still be running — use the robot's emergency stop",
+                CANCEL_TIMEOUT.as_secs()
+            ))),
+            (outcome, _) => outcome,
+        }
+    }
+
+    /// Cancels a goal and waits (bounded) for its result, sending the cancel again once (rosbridge
+    /// drops a cancel that arrives before the goal is accepted). Whether the goal is over.
+    async fn cancel_and_wait(&self, action: &str, g: &mut ActionGoal) -> bool {
+        for _ in 0..2 {
+            // Best effort: the goal may be gone already.
+            let _ = self.bridge.cancel_action_goal(action, &g.id).await;
+            if tokio::time::timeout(CANCEL_TIMEOUT / 2, &mut g.result).await.is_ok() {
+                return true;
+            }
+        }
+        false
     }
 
     async fn run_gripper(&mut self, op: &RosOp, stop: &StopFlag) -> anyhow::Result<()> {
@@ -404,13 +431,6 @@ impl RosBackend {
     }
 }
 
-fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
-    if a.len() != b.len() {
-        return f64::INFINITY;
-    }
-    a.iter().zip(b).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()))
-}
-
 impl Backend for RosBackend {
     type Step = RosStep;
 
@@ -420,7 +440,7 @@ impl Backend for RosBackend {
             .as_ref()
             .map(|(_, r)| now.saturating_duration_since(*r).as_secs_f64() * 1000.0);
         let tcp_table_m = match (*self.tip_in_base.borrow(), &self.calibration) {
-            (Some(p), Ok(c)) => {
+            (Some((p, _)), Ok(c)) => {
                 let t = c.to_table(&Point3::from(p));
                 Some([t.x, t.y, t.z])
             }
@@ -429,8 +449,8 @@ impl Backend for RosBackend {
         Reading {
             connected: self.bridge.closed().is_none() && latest.is_some(),
             age_ms,
-            robot_mode: self.mode("robot"),
-            safety_mode: self.mode("safety"),
+            robot_mode: self.mode("robot mode"),
+            safety_mode: self.mode("safety mode"),
             tcp_table_m,
         }
     }
@@ -532,7 +552,8 @@ impl Backend for RosBackend {
     }
 
     async fn halt(&mut self) {
-        let goal = self.in_flight.lock().ok().and_then(|mut g| g.take());
+        // A goal whose end was never confirmed: cancel it once more.
+        let goal = self.in_flight.lock().ok().and_then(|g| g.clone());
         if let Some((action, id)) = goal {
             let _ = self.bridge.cancel_action_goal(&action, &id).await;
         }
@@ -544,7 +565,13 @@ impl Backend for RosBackend {
 
     fn tool_in_robot_m(&self) -> Result<[f64; 3], String> {
         self.joints()?;
-        (*self.tip_in_base.borrow()).ok_or_else(|| "/compute_fk has not placed the tool yet".to_string())
+        match *self.tip_in_base.borrow() {
+            Some((p, read)) if self.clock.now().saturating_duration_since(read) <= MAX_JOINT_STATE_AGE => Ok(p),
+            Some(_) => {
+                Err("the tool's position (by /compute_fk) is older than 500 ms: hold still and touch again".into())
+            }
+            None => Err("/compute_fk has not placed the tool yet".into()),
+        }
     }
 
     fn set_calibration(&mut self, pairs: &[([f64; 3], [f64; 3])]) -> anyhow::Result<()> {

@@ -5,7 +5,8 @@
 //! Each interval gets the least time at which every joint and the tool stay under their caps
 //! (`τ`); a trapezoid in that "time at the caps" then adds the speed-up and the slow-down at the
 //! tool's acceleration, and never runs faster than the caps (`dτ/dt ≤ 1`), so every interval's
-//! mean speed and every point's velocity are within the caps.
+//! mean speed and every point's velocity are within the caps; where the controller's cubic
+//! between two points would still run faster than a joint's cap, the whole path slows down.
 
 use anyhow::bail;
 
@@ -96,24 +97,65 @@ pub fn retime(joints_rad: &[Vec<f64>], tool_m: &[[f64; 3]], caps: &Caps) -> anyh
     let alpha = caps.tool_accel_m_s2 / caps.tool_speed_m_s;
     let profile = Trapezoid::new(total_tau, alpha);
     let time_s: Vec<f64> = tau.iter().map(|u| profile.time_at(*u)).collect();
-    // Velocities: the mean of the two neighbouring intervals' speeds, zero at the ends.
+    // Velocities: the slower of the two neighbouring intervals' speeds, zero where a joint turns
+    // back and at the ends, so a cubic through the points does not overshoot between them.
     let interval_velocity =
         |i: usize, j: usize| (joints_rad[i][j] - joints_rad[i - 1][j]) / (time_s[i] - time_s[i - 1]);
     let last = joints_rad.len() - 1;
-    let velocity_rad_s = (0..=last)
+    let mut velocity_rad_s: Vec<Vec<f64>> = (0..=last)
         .map(|i| {
             (0..n_joints)
                 .map(|j| {
                     if i == 0 || i == last {
+                        return 0.0;
+                    }
+                    let (a, b) = (interval_velocity(i, j), interval_velocity(i + 1, j));
+                    if a * b <= 0.0 {
                         0.0
                     } else {
-                        0.5 * (interval_velocity(i, j) + interval_velocity(i + 1, j))
+                        a.signum() * a.abs().min(b.abs())
                     }
                 })
                 .collect()
         })
         .collect();
+    // The controller interpolates positions and velocities with cubics: where a cubic would run
+    // faster than a cap between points, slow the whole path down by that much (times × k,
+    // velocities / k keep the same curves).
+    let mut worst = 1.0_f64;
+    for i in 1..=last {
+        for j in 0..n_joints {
+            let peak = hermite_peak_speed(interval_velocity(i, j), velocity_rad_s[i - 1][j], velocity_rad_s[i][j]);
+            worst = worst.max(peak / caps.joint_speed_rad_s[j]);
+        }
+    }
+    let mut time_s = time_s;
+    if worst > 1.0 {
+        for t in &mut time_s {
+            *t *= worst;
+        }
+        for v in velocity_rad_s.iter_mut().flatten() {
+            *v /= worst;
+        }
+    }
     Ok(Timed { time_s, velocity_rad_s })
+}
+
+/// The fastest speed of a cubic Hermite segment with mean speed `secant` and end speeds `v0`,
+/// `v1`: `p'(u) = 6u(1−u)·secant + (3u²−4u+1)·v0 + (3u²−2u)·v1` over `u ∈ [0, 1]`.
+pub fn hermite_peak_speed(secant: f64, v0: f64, v1: f64) -> f64 {
+    let speed =
+        |u: f64| 6.0 * u * (1.0 - u) * secant + (3.0 * u * u - 4.0 * u + 1.0) * v0 + (3.0 * u * u - 2.0 * u) * v1;
+    let mut peak = v0.abs().max(v1.abs());
+    let a = -6.0 * secant + 3.0 * v0 + 3.0 * v1;
+    let b = 6.0 * secant - 4.0 * v0 - 2.0 * v1;
+    if a != 0.0 {
+        let u = -b / (2.0 * a);
+        if (0.0..=1.0).contains(&u) {
+            peak = peak.max(speed(u).abs());
+        }
+    }
+    peak
 }
 
 /// A rest-to-rest trapezoid of progress `total` at peak rate 1 and acceleration `alpha`.
@@ -230,6 +272,19 @@ mod tests {
             for v in &t.velocity_rad_s {
                 for x in v {
                     prop_assert!(x.abs() <= joint_cap * (1.0 + eps));
+                }
+            }
+            // Between points too, as the controller's cubics run.
+            for i in 1..joints.len() {
+                let dt = t.time_s[i] - t.time_s[i - 1];
+                for j in 0..6 {
+                    let secant = (joints[i][j] - joints[i - 1][j]) / dt;
+                    let (v0, v1) = (t.velocity_rad_s[i - 1][j], t.velocity_rad_s[i][j]);
+                    for k in 0..=20 {
+                        let u = f64::from(k) / 20.0;
+                        let speed = 6.0 * u * (1.0 - u) * secant + (3.0 * u * u - 4.0 * u + 1.0) * v0 + (3.0 * u * u - 2.0 * u) * v1;
+                        prop_assert!(speed.abs() <= joint_cap * (1.0 + 1e-6), "joint {} between points {} and {}: {} rad/s", j, i - 1, i, speed);
+                    }
                 }
             }
         }

@@ -11,7 +11,7 @@ use srem_robot::{Phase, SAFETY_BOX, ToolPose, ValidatedPlan};
 
 use super::adapter::{Adapter, Gripper};
 use super::config::RosConfig;
-use super::msgs::{Duration, ExecuteTrajectoryGoal, JointTrajectory, JointTrajectoryPoint, RobotTrajectory};
+use super::msgs::{Duration, ExecuteTrajectoryGoal, JointTrajectory, JointTrajectoryPoint, RobotTrajectory, types};
 use super::retime::{Caps, Timed, retime};
 use crate::arm::driver::StepInfo;
 use crate::arm::frames::Calibration;
@@ -36,11 +36,11 @@ pub enum RosOp {
         goal: Value,
         /// Its duration, seconds.
         duration_s: f64,
-        /// The joints it starts and ends at.
+        /// The joints it starts at.
         first_joints_rad: Vec<f64>,
         /// The joints it ends at.
         last_joints_rad: Vec<f64>,
-        /// Its fastest joint, rad/s, and its fastest tool, m/s (both under the caps).
+        /// Its fastest joint at a point or over an interval, rad/s (under the cap).
         max_joint_speed_rad_s: f64,
         /// The tool's fastest sampled speed, m/s.
         max_tool_speed_m_s: f64,
@@ -216,7 +216,7 @@ pub async fn build_steps(
                         .ik(&target_base, &joints)
                         .await
                         .map_err(|e| e.context(format!("{what}: no IK solution for the waypoint")))?;
-                    let (points, fraction) = moveit.cartesian(&joints, &target_base).await?;
+                    let (mut points, fraction) = moveit.cartesian(&joints, &target_base).await?;
                     if fraction < 1.0 {
                         anyhow::bail!(
                             "{what}: MoveIt's Cartesian path covers {:.1} % of the straight segment (refused below 100 %)",
@@ -224,6 +224,11 @@ pub async fn build_steps(
                         );
                     }
                     let tool_m = check_path(moveit, &points, &joints, &at_table, &target_table, cal, &what).await?;
+                    // The path starts exactly where the previous one ended (it is within 0.01 rad
+                    // of it): the trajectories join without a gap.
+                    if let Some(first) = points.first_mut() {
+                        first.clone_from(&joints);
+                    }
                     let end = points.last().cloned().unwrap_or_else(|| joints.clone());
                     let caps = Caps {
                         joint_speed_rad_s: vec![cfg.ros.joint_speed_rad_s; joints.len()],
@@ -267,7 +272,11 @@ fn point(p: &Isometry3<f64>) -> [f64; 3] {
     p.translation.vector.into()
 }
 
-fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+/// The largest difference of two joint vectors, radians (infinite when their lengths differ).
+pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    if a.len() != b.len() {
+        return f64::INFINITY;
+    }
     a.iter().zip(b).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()))
 }
 
@@ -491,7 +500,7 @@ fn gripper_op(inputs: &StepInputs<'_>, close: bool, width_m: f64) -> RosOp {
                 (
                     GripperRequest::Action {
                         action: grasp_action.clone(),
-                        action_type: "franka_msgs/action/Grasp".into(),
+                        action_type: types::FRANKA_GRASP.into(),
                         args: json!({"width": width_m, "epsilon": {"inner": 0.01, "outer": 0.01}, "speed": g.speed_m_s, "force": g.force_n}),
                     },
                     travel_s,
@@ -500,7 +509,7 @@ fn gripper_op(inputs: &StepInputs<'_>, close: bool, width_m: f64) -> RosOp {
                 (
                     GripperRequest::Action {
                         action: move_action.clone(),
-                        action_type: "franka_msgs/action/Move".into(),
+                        action_type: types::FRANKA_MOVE.into(),
                         args: json!({"width": width_m, "speed": g.speed_m_s}),
                     },
                     travel_s,
@@ -515,7 +524,7 @@ fn gripper_op(inputs: &StepInputs<'_>, close: bool, width_m: f64) -> RosOp {
         } => (
             GripperRequest::Action {
                 action: action.clone(),
-                action_type: "control_msgs/action/GripperCommand".into(),
+                action_type: types::GRIPPER_COMMAND.into(),
                 args: json!({"command": {"position": if close { *closed_position } else { *open_position }, "max_effort": max_effort}}),
             },
             1.0,
