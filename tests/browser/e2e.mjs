@@ -61,7 +61,14 @@ async function teachStep(page, nObjects) {
   await page.selectOption('#teach-kind', 'relation');
   await page.fill('#teach-words', 'near test, close beside');
   const clickObject = async (id) => {
-    const box = await page.locator(`#table g.obj[data-id="${id}"] rect`).first().boundingBox();
+    // The table may be redrawing (a role tool was just picked): measure the box once it is there.
+    const rect = page.locator(`#table g.obj[data-id="${id}"] rect`).first();
+    let box = null;
+    for (let tries = 0; !box && tries < 40; tries++) {
+      box = await rect.boundingBox();
+      if (!box) await page.waitForTimeout(50);
+    }
+    check(box !== null, `${id} is drawn on the table`);
     await page.mouse.click(box.x + box.width / 2, box.y + box.height / 2);
   };
   for (let k = 1; k <= 3; k++) {
