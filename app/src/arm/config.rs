@@ -280,6 +280,29 @@ impl LimitsSection {
 }
 
 impl CalibrationSection {
+    /// The points as (table, robot) pairs.
+    pub fn pairs(&self) -> Vec<([f64; 3], [f64; 3])> {
+        self.points.iter().map(|p| (p.table_m, p.base_m)).collect()
+    }
+
+    /// The points of (table, robot) pairs.
+    pub fn from_pairs(pairs: &[([f64; 3], [f64; 3])]) -> CalibrationSection {
+        CalibrationSection {
+            points: pairs
+                .iter()
+                .map(|(table_m, base_m)| CalibrationPoint {
+                    table_m: *table_m,
+                    base_m: *base_m,
+                })
+                .collect(),
+        }
+    }
+
+    /// The marked table points.
+    pub fn table_points(&self) -> Vec<[f64; 3]> {
+        self.points.iter().map(|p| p.table_m).collect()
+    }
+
     /// At least 3 points, every coordinate a finite number of metres.
     pub fn check(&self) -> anyhow::Result<()> {
         if self.points.len() < 3 {

@@ -92,6 +92,83 @@ fn one_move_plan() -> ValidatedPlan {
     validate(&plan).expect("valid")
 }
 
+/// A plan of the default scene ("put the red cube right of the green bowl") down to its validated
+/// motion, for the happy paths of every backend.
+pub(super) struct PlannedRun {
+    pub(super) scene: Scene,
+    pub(super) planned: crate::PlanOutput,
+    pub(super) actions: Vec<srem_core::PickPlace>,
+    pub(super) requests: Vec<PickPlaceRequest>,
+    pub(super) validated: ValidatedPlan,
+}
+
+/// Plans the default scene's happy-path instruction.
+pub(super) fn plan_on_default_scene() -> PlannedRun {
+    let scene = crate::files::read_scene(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../scenes/default.scene.json"
+    )))
+    .expect("scene");
+    let library = crate::library_files::shipped_library().expect("library");
+    let planned = crate::plan(
+        &scene,
+        "put the red cube right of the green bowl",
+        library,
+        Default::default(),
+    )
+    .expect("plans");
+    let actions = planned.plan.actions.clone();
+    assert!(!actions.is_empty());
+    let requests = super::pick_place_requests(&scene, &actions).expect("requests");
+    let motion = plan_pick_places(&HOME_JOINTS, &requests, &MotionSettings::default()).expect("motion");
+    let validated = validate(&motion).expect("validated");
+    PlannedRun {
+        scene,
+        planned,
+        actions,
+        requests,
+        validated,
+    }
+}
+
+/// What an arm left on its table (`after`) satisfies the plan: every satisfied relation still
+/// holds by the oracle and every moved object is within 5 mm of its goal.
+pub(super) fn assert_scene_satisfies(
+    after: &Scene,
+    planned: &crate::PlanOutput,
+    actions: &[srem_core::PickPlace],
+    requests: &[PickPlaceRequest],
+    arm: &str,
+) {
+    for (term, report) in planned.goal.terms.iter().zip(&planned.plan.terms) {
+        if !report.satisfied {
+            continue;
+        }
+        if let Term::Relation {
+            concept,
+            subjects,
+            references,
+        } = term
+        {
+            for &s in subjects {
+                for &r in references {
+                    let holds = srem_eval::relation_holds(
+                        concept,
+                        &after.objects[s].footprint(),
+                        &after.objects[r].footprint(),
+                    );
+                    assert_ne!(holds, Some(false), "{arm}: {concept}({s}, {r}) fails after the run");
+                }
+            }
+        }
+    }
+    for (a, goal) in actions.iter().zip(requests) {
+        let o = after.objects.iter().find(|o| o.id == a.pick).expect("object");
+        let off = (o.position[0] - goal.place_xyz_m[0]).hypot(o.position[1] - goal.place_xyz_m[1]);
+        assert!(off < 0.005, "{arm}: {} ended {off} m from its goal", a.pick);
+    }
+}
+
 struct Rig {
     fake: Arc<FakeUr>,
     driver: UrDriver,
@@ -181,24 +258,13 @@ async fn assert_rearm_needed(rig: &mut Rig, digest: &str, token: &str) {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn happy_path_preview_arm_run_all_leaves_the_scene_the_plan_asked_for() {
     timeout(TEST_LIMIT, async {
-        let scene = crate::files::read_scene(std::path::Path::new(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../scenes/default.scene.json"
-        )))
-        .expect("scene");
-        let library = crate::library_files::shipped_library().expect("library");
-        let planned = crate::plan(
-            &scene,
-            "put the red cube right of the green bowl",
-            library,
-            Default::default(),
-        )
-        .expect("plans");
-        let actions = planned.plan.actions.clone();
-        assert!(!actions.is_empty());
-        let requests = super::pick_place_requests(&scene, &actions).expect("requests");
-        let motion = plan_pick_places(&HOME_JOINTS, &requests, &MotionSettings::default()).expect("motion");
-        let validated = validate(&motion).expect("validated");
+        let PlannedRun {
+            scene,
+            planned,
+            actions,
+            requests,
+            validated,
+        } = plan_on_default_scene();
         let mut rig = rig_with(fast(), scene.clone(), 0.0).await;
         let preview = rig.driver.preview(&validated, &scene, "tab-a").await.expect("preview");
         assert_eq!(
@@ -222,34 +288,7 @@ async fn happy_path_preview_arm_run_all_leaves_the_scene_the_plan_asked_for() {
         assert_eq!(ran(&rig.fake), preview.programs.len());
         assert!(rig.fake.violations().is_empty(), "{:?}", rig.fake.violations());
         // The fake's scene satisfies the plan's terms, by the oracle.
-        let after = rig.fake.scene();
-        for (term, report) in planned.goal.terms.iter().zip(&planned.plan.terms) {
-            if !report.satisfied {
-                continue;
-            }
-            if let Term::Relation {
-                concept,
-                subjects,
-                references,
-            } = term
-            {
-                for &s in subjects {
-                    for &r in references {
-                        let holds = srem_eval::relation_holds(
-                            concept,
-                            &after.objects[s].footprint(),
-                            &after.objects[r].footprint(),
-                        );
-                        assert_ne!(holds, Some(false), "{concept}({}, {}) fails after the run", s, r);
-                    }
-                }
-            }
-        }
-        for (a, goal) in actions.iter().zip(&requests) {
-            let o = after.objects.iter().find(|o| o.id == a.pick).expect("object");
-            let off = (o.position[0] - goal.place_xyz_m[0]).hypot(o.position[1] - goal.place_xyz_m[1]);
-            assert!(off < 0.005, "{} ended {off} m from its goal", a.pick);
-        }
+        assert_scene_satisfies(&rig.fake.scene(), &planned, &actions, &requests, "UR");
         let log = std::fs::read_to_string(&rig.audit).expect("audit log");
         assert_eq!(
             log.lines().filter(|l| l.contains("\"program_sent\"")).count(),
@@ -348,6 +387,27 @@ async fn a_token_expires_after_60_seconds() {
             .expect_err("expired");
         assert!(format!("{err:#}").contains("expired"), "{err:#}");
         assert!(rig.fake.programs().is_empty());
+        assert!(rig.driver.status().borrow().armed_by.is_none());
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_client_cannot_arm_for_another_clients_preview() {
+    timeout(TEST_LIMIT, async {
+        let mut rig = rig(fast()).await;
+        let preview = rig
+            .driver
+            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
+            .await
+            .expect("preview");
+        let err = rig
+            .driver
+            .arm("tab-b", &preview.digest, true, false)
+            .await
+            .expect_err("armed for another tab's preview");
+        assert!(format!("{err:#}").contains("another client's"), "{err:#}");
         assert!(rig.driver.status().borrow().armed_by.is_none());
     })
     .await

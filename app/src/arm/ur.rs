@@ -91,13 +91,7 @@ impl Driver<UrBackend> {
             (config.registers.progress, config.registers.run_token),
         )
         .await?;
-        let pairs: Vec<_> = config
-            .calibration
-            .points
-            .iter()
-            .map(|p| (p.table_m, p.base_m))
-            .collect();
-        let calibration = fit_rigid(&pairs).map_err(|e| format!("{e:#}"));
+        let calibration = fit_rigid(&config.calibration.pairs()).map_err(|e| format!("{e:#}"));
         let audit = AuditLog::new(config.audit_log.clone());
         let backend = UrBackend {
             config,
@@ -280,7 +274,7 @@ impl Backend for UrBackend {
     }
 
     fn calibration_table_points(&self) -> Vec<[f64; 3]> {
-        self.config.calibration.points.iter().map(|p| p.table_m).collect()
+        self.config.calibration.table_points()
     }
 
     fn tool_in_robot_m(&self) -> Result<[f64; 3], String> {
@@ -290,13 +284,7 @@ impl Backend for UrBackend {
 
     fn set_calibration(&mut self, pairs: &[([f64; 3], [f64; 3])]) -> anyhow::Result<()> {
         self.calibration = Ok(fit_rigid(pairs)?);
-        self.config.calibration.points = pairs
-            .iter()
-            .map(|(table_m, base_m)| super::config::CalibrationPoint {
-                table_m: *table_m,
-                base_m: *base_m,
-            })
-            .collect();
+        self.config.calibration = crate::arm::config::CalibrationSection::from_pairs(pairs);
         Ok(())
     }
 

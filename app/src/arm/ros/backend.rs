@@ -102,13 +102,7 @@ impl Driver<RosBackend> {
             let s = bridge.subscribe(&t.topic, &t.msg_type, 100).await?;
             status_topics.push((t.clone(), s));
         }
-        let pairs: Vec<_> = config
-            .calibration
-            .points
-            .iter()
-            .map(|p| (p.table_m, p.base_m))
-            .collect();
-        let calibration = fit_rigid(&pairs).map_err(|e| format!("{e:#}"));
+        let calibration = fit_rigid(&config.calibration.pairs()).map_err(|e| format!("{e:#}"));
         let (tip_tx, tip_in_base) = watch::channel(None);
         spawn_tip_reader(bridge.clone(), adapter.clone(), joint_states.latest.clone(), tip_tx);
         let audit = AuditLog::new(config.audit_log.clone());
@@ -560,7 +554,7 @@ impl Backend for RosBackend {
     }
 
     fn calibration_table_points(&self) -> Vec<[f64; 3]> {
-        self.config.calibration.points.iter().map(|p| p.table_m).collect()
+        self.config.calibration.table_points()
     }
 
     fn tool_in_robot_m(&self) -> Result<[f64; 3], String> {
@@ -576,13 +570,7 @@ impl Backend for RosBackend {
 
     fn set_calibration(&mut self, pairs: &[([f64; 3], [f64; 3])]) -> anyhow::Result<()> {
         self.calibration = Ok(fit_rigid(pairs)?);
-        self.config.calibration.points = pairs
-            .iter()
-            .map(|(table_m, base_m)| crate::arm::config::CalibrationPoint {
-                table_m: *table_m,
-                base_m: *base_m,
-            })
-            .collect();
+        self.config.calibration = crate::arm::config::CalibrationSection::from_pairs(pairs);
         Ok(())
     }
 

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use nalgebra::Isometry3;
-use srem_core::{Object, Scene, Term, Workspace};
+use srem_core::{Object, Scene, Workspace};
 use srem_robot::{HOME_JOINTS, MotionSettings, PickPlaceRequest, ValidatedPlan, plan_pick_places, validate};
 use tokio::time::timeout;
 
@@ -16,6 +16,7 @@ use super::backend::RosDriver;
 use super::config::{RosConfig, loopback_ros_config_text};
 use crate::arm::driver::{RunScope, SystemClock};
 use crate::arm::fake::ros::{FakeRos, FakeRosConfig, RosFaults};
+use crate::arm::tests::{PlannedRun, assert_scene_satisfies, plan_on_default_scene};
 
 /// Every test ends within this.
 const TEST_LIMIT: Duration = Duration::from_secs(90);
@@ -94,24 +95,13 @@ fn one_move_plan() -> ValidatedPlan {
 /// Plans an instruction on the default scene, runs it all on `adapter`'s fake, and checks the
 /// fake's table against the plan's terms.
 async fn happy_path(adapter: AdapterKind) {
-    let scene = crate::files::read_scene(std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../scenes/default.scene.json"
-    )))
-    .expect("scene");
-    let library = crate::library_files::shipped_library().expect("library");
-    let planned = crate::plan(
-        &scene,
-        "put the red cube right of the green bowl",
-        library,
-        Default::default(),
-    )
-    .expect("plans");
-    let actions = planned.plan.actions.clone();
-    assert!(!actions.is_empty());
-    let requests = crate::arm::pick_place_requests(&scene, &actions).expect("requests");
-    let motion = plan_pick_places(&HOME_JOINTS, &requests, &MotionSettings::default()).expect("motion");
-    let validated = validate(&motion).expect("validated");
+    let PlannedRun {
+        scene,
+        planned,
+        actions,
+        requests,
+        validated,
+    } = plan_on_default_scene();
     let mut rig = rig(adapter, scene.clone()).await;
     let preview = rig.driver.preview(&validated, &scene, "tab-a").await.expect("preview");
     assert_eq!(
@@ -131,38 +121,13 @@ async fn happy_path(adapter: AdapterKind) {
         .await
         .expect("runs");
     assert_eq!(report.remaining, 0);
-    let after = rig.fake.scene();
-    for (a, goal) in actions.iter().zip(&requests) {
-        let o = after.objects.iter().find(|o| o.id == a.pick).expect("object");
-        let off = (o.position[0] - goal.place_xyz_m[0]).hypot(o.position[1] - goal.place_xyz_m[1]);
-        assert!(off < 0.005, "{adapter:?}: {} ended {off} m from its goal", a.pick);
-    }
-    for (term, report) in planned.goal.terms.iter().zip(&planned.plan.terms) {
-        if !report.satisfied {
-            continue;
-        }
-        if let Term::Relation {
-            concept,
-            subjects,
-            references,
-        } = term
-        {
-            for &s in subjects {
-                for &r in references {
-                    let holds = srem_eval::relation_holds(
-                        concept,
-                        &after.objects[s].footprint(),
-                        &after.objects[r].footprint(),
-                    );
-                    assert_ne!(
-                        holds,
-                        Some(false),
-                        "{adapter:?}: {concept}({s}, {r}) fails after the run"
-                    );
-                }
-            }
-        }
-    }
+    assert_scene_satisfies(
+        &rig.fake.scene(),
+        &planned,
+        &actions,
+        &requests,
+        &format!("{adapter:?}"),
+    );
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
