@@ -8,6 +8,8 @@ use anyhow::{Context as _, bail};
 use serde::Deserialize;
 use srem_robot::Joints;
 
+use super::envelope::{BaseEnvelope, EnvelopeSection};
+
 /// Hard caps no config can exceed (URScript's own movel/movej defaults).
 pub const HARD_MAX_TOOL_SPEED_M_S: f64 = 0.25;
 /// Hard cap on tool acceleration, m/s².
@@ -37,10 +39,16 @@ pub struct ArmConfig {
     pub home: HomeSection,
     /// Touched points, table frame ↔ controller base.
     pub calibration: CalibrationSection,
+    /// Where a tool point sent to the controller may be, base frame (defaults from the reach).
+    #[serde(default)]
+    pub envelope: EnvelopeSection,
     /// The audit log (JSON lines); relative paths are beside the config file.
     #[serde(default = "default_audit_log")]
     pub audit_log: PathBuf,
 }
+
+/// The UR5e's reach (Universal Robots' data sheet: 850 mm), metres.
+pub const UR5E_REACH_M: f64 = 0.85;
 
 /// `[robot]`.
 #[derive(Debug, Clone, Deserialize)]
@@ -259,7 +267,13 @@ impl ArmConfig {
         for (i, q) in self.home.joints_rad.iter().enumerate() {
             in_range(&format!("home.joints_rad[{i}]"), *q, -7.0, 7.0)?;
         }
+        self.envelope()?;
         self.calibration.check()
+    }
+
+    /// The base-frame envelope in force: `[envelope]` over the UR5e's reach and this tool.
+    pub fn envelope(&self) -> anyhow::Result<BaseEnvelope> {
+        self.envelope.resolve(UR5E_REACH_M, self.tool.tcp_length_m)
     }
 }
 

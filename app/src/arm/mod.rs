@@ -12,6 +12,7 @@ pub mod cmd;
 pub mod config;
 pub mod dashboard;
 pub mod driver;
+pub mod envelope;
 pub mod fake;
 pub mod frames;
 pub mod ros;

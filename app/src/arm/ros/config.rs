@@ -9,6 +9,7 @@ use anyhow::{Context as _, bail};
 use serde::Deserialize;
 
 use super::adapter::{Adapter, AdapterKind, Gripper};
+use crate::arm::envelope::EnvelopeSection;
 use crate::arm::config::{CalibrationSection, HARD_MAX_JOINT_SPEED_RAD_S, LimitsSection, in_range, positive_capped};
 
 /// The whole file.
@@ -25,6 +26,9 @@ pub struct RosConfig {
     pub grasp: GraspSection,
     /// Touched points, table frame ↔ the planning frame.
     pub calibration: CalibrationSection,
+    /// Where a tool point sent to MoveIt may be, planning frame (defaults from the adapter's reach).
+    #[serde(default)]
+    pub envelope: EnvelopeSection,
     /// The audit log (JSON lines); relative paths are beside the config file.
     #[serde(default = "default_audit_log")]
     pub audit_log: PathBuf,
