@@ -176,6 +176,10 @@ pub struct Reading {
     pub robot_mode: Option<i32>,
     /// The safety mode (UR `safety_mode`, or the adapter's).
     pub safety_mode: Option<i32>,
+    /// The robot mode in words (`RUNNING`, `IDLE`, …).
+    pub robot_mode_name: Option<String>,
+    /// The safety mode in words (`NORMAL`, `PROTECTIVE_STOP`, …).
+    pub safety_mode_name: Option<String>,
     /// The tool on the table, metres.
     pub tcp_table_m: Option<[f64; 3]>,
 }
@@ -191,6 +195,10 @@ pub struct ArmStatus {
     pub robot_mode: Option<i32>,
     /// The safety mode.
     pub safety_mode: Option<i32>,
+    /// The robot mode in words.
+    pub robot_mode_name: Option<String>,
+    /// The safety mode in words.
+    pub safety_mode_name: Option<String>,
     /// The TCP on the table, metres.
     pub tcp_table_m: Option<[f64; 3]>,
     /// The client holding a live token.
@@ -259,8 +267,9 @@ pub trait Backend: Send + 'static {
     ) -> impl Future<Output = anyhow::Result<Prepared<Self::Step>>> + Send;
     /// Runs one step to its end, watching telemetry, the deadline and `stop`.
     fn execute(&mut self, step: &Self::Step, stop: StopFlag) -> impl Future<Output = anyhow::Result<()>> + Send;
-    /// After a fault: stop whatever may still run (best effort).
-    fn halt(&mut self) -> impl Future<Output = ()> + Send;
+    /// After a fault: stop whatever may still run, and confirm it stopped; an error says the arm
+    /// may still be moving (what the person must do then).
+    fn halt(&mut self) -> impl Future<Output = anyhow::Result<()>> + Send;
     /// The stop action.
     fn stop_action(&self) -> Arc<dyn StopAction>;
     /// The marked table points of the calibration (from the config), table frame, metres.
@@ -396,6 +405,8 @@ impl<B: Backend> Driver<B> {
             age_ms: r.age_ms,
             robot_mode: r.robot_mode,
             safety_mode: r.safety_mode,
+            robot_mode_name: r.robot_mode_name,
+            safety_mode_name: r.safety_mode_name,
             tcp_table_m: r.tcp_table_m,
             armed_by,
             fault: self.fault.clone(),
@@ -732,7 +743,7 @@ impl<B: Backend> Driver<B> {
         self.fault = Some(why.to_string());
         self.scene_known = false;
         // Best effort: the arm may already be stopped or unreachable.
-        self.backend.halt().await;
+        let _ = self.backend.halt().await;
         let _ = self.audit.write(json!({"event": "fault", "why": why}));
         self.publish();
     }

@@ -182,6 +182,8 @@ impl Backend for UrBackend {
             age_ms: t.map(|(_, r)| now.saturating_duration_since(r).as_secs_f64() * 1000.0),
             robot_mode: t.map(|(t, _)| t.robot_mode),
             safety_mode: t.map(|(t, _)| t.safety_mode),
+            robot_mode_name: None,
+            safety_mode_name: None,
             tcp_table_m,
         }
     }
@@ -261,9 +263,8 @@ impl Backend for UrBackend {
         })
     }
 
-    async fn halt(&mut self) {
-        // Best effort: the program may already be stopped or the controller unreachable.
-        let _ = self.dashboard.stop().await;
+    async fn halt(&mut self) -> anyhow::Result<()> {
+        self.dashboard.stop().await
     }
 
     fn stop_action(&self) -> Arc<dyn StopAction> {

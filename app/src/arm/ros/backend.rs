@@ -445,6 +445,8 @@ impl Backend for RosBackend {
             age_ms,
             robot_mode: self.mode("robot mode"),
             safety_mode: self.mode("safety mode"),
+            robot_mode_name: None,
+            safety_mode_name: None,
             tcp_table_m,
         }
     }
@@ -545,12 +547,13 @@ impl Backend for RosBackend {
         Ok(())
     }
 
-    async fn halt(&mut self) {
+    async fn halt(&mut self) -> anyhow::Result<()> {
         // A goal whose end was never confirmed: cancel it once more.
         let goal = self.in_flight.lock().ok().and_then(|g| g.clone());
         if let Some((action, id)) = goal {
-            let _ = self.bridge.cancel_action_goal(&action, &id).await;
+            self.bridge.cancel_action_goal(&action, &id).await?;
         }
+        Ok(())
     }
 
     fn calibration_table_points(&self) -> Vec<[f64; 3]> {
