@@ -10,10 +10,14 @@ const $ = (id) => document.getElementById(id);
 export function armStatusLine(status) {
   if (!status.connected) return 'not connected (no telemetry)';
   const parts = [`telemetry ${status.age_ms?.toFixed(0) ?? '?'} ms old`];
-  if (status.robot_mode != null) parts.push(`robot mode ${status.robot_mode}`);
-  if (status.safety_mode != null) parts.push(`safety mode ${status.safety_mode}`);
+  const mode = (name, code) => name ?? (code != null ? `code ${code}` : null);
+  const robot = mode(status.robot_mode_name, status.robot_mode);
+  const safety = mode(status.safety_mode_name, status.safety_mode);
+  if (robot) parts.push(`robot mode ${robot}`);
+  if (safety) parts.push(`safety mode ${safety}`);
   if (status.tcp_table_m) parts.push(`tool at ${status.tcp_table_m.map((v) => v.toFixed(3)).join(', ')} m`);
   parts.push(status.armed_by ? `armed by ${status.armed_by}` : 'not armed');
+  if (status.running_for) parts.push(`running for ${status.running_for}`);
   if (status.n_programs) parts.push(`step ${Math.min(status.next_program + 1, status.n_programs)} of ${status.n_programs}`);
   if (status.fault) parts.push(`FAULT: ${status.fault}`);
   if (!status.scene_known) parts.push('the scene is unknown until seen again');
@@ -24,8 +28,11 @@ export function armStatusLine(status) {
 export function calibrationLine(session) {
   const touched = session.points.filter((p) => p.robot_m).length;
   const parts = [`${touched} of ${session.points.length} points touched`];
-  if (session.max_residual_m != null) parts.push(`largest residual ${(1000 * session.max_residual_m).toFixed(1)} mm (${session.valid ? 'good' : '> 5 mm: touch again'})`);
-  else parts.push('touch at least 3 to fit');
+  if (session.max_residual_m != null) {
+    parts.push(`largest residual ${(1000 * session.max_residual_m).toFixed(1)} mm`);
+    if (session.tilt_deg != null) parts.push(`table tilted ${session.tilt_deg.toFixed(1)}°`);
+  }
+  parts.push(session.valid ? 'good' : (session.problem ?? 'touch at least 3 to fit'));
   return parts.join(' · ');
 }
 

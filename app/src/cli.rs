@@ -41,9 +41,20 @@ enum Command {
     Concepts(crate::concepts_cmd::ConceptsCommand),
     /// Serve the browser workbench.
     Serve(crate::serve::ServeArgs),
-    /// Drive a Universal Robots arm (or the fake controller), safely.
+    /// Drive a Universal Robots or ROS 2 arm (or a loopback fake), safely.
     #[command(subcommand)]
-    Arm(crate::arm::cmd::ArmCommand),
+    Arm(ArmCommand),
+}
+
+/// `srem arm …`: the driver's commands, and the fault campaign over the server's hub.
+#[derive(Debug, Subcommand)]
+enum ArmCommand {
+    #[command(flatten)]
+    Driver(crate::arm::cmd::ArmCommand),
+    /// A seeded fault campaign against a loopback fake: Stops, closed tabs and faults at random
+    /// moments; reports the runs, the disturbances per kind and every rule broken (exit status 1
+    /// when one was).
+    Chaos(crate::serve::arm_chaos::ChaosArgs),
 }
 
 /// Runs the command line and returns the process status.
@@ -94,7 +105,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Train(args) => crate::train_cmd::run(args),
         Command::Concepts(cmd) => crate::concepts_cmd::run(cmd),
         Command::Serve(args) => crate::serve::run(args),
-        Command::Arm(cmd) => crate::arm::cmd::run(cmd),
+        Command::Arm(ArmCommand::Driver(cmd)) => crate::arm::cmd::run(cmd),
+        Command::Arm(ArmCommand::Chaos(args)) => crate::serve::arm_chaos::run(args),
     }
 }
 

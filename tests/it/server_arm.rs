@@ -368,3 +368,86 @@ async fn a_touched_calibration_is_written_whole_to_the_config_file() {
     assert!(!dir.join("arm.toml.tmp").exists());
     fake.freedrive(None);
 }
+
+/// Previews and arms tab `client` for "run all" over the WebSocket; returns the token.
+async fn preview_and_arm_all(client: &mut Client) -> String {
+    plan(client).await;
+    let preview = reply(client, json!({ "type": "arm_preview", "id": 30 }), &["arm_preview"]).await;
+    assert_eq!(preview["type"], "arm_preview", "{preview}");
+    let digest = preview["preview"]["digest"].as_str().unwrap().to_string();
+    let armed = reply(
+        client,
+        json!({ "type": "arm_enable", "id": 31, "digest": digest, "cell_clear": true, "run_all": true }),
+        &["arm_armed"],
+    )
+    .await;
+    assert_eq!(armed["type"], "arm_armed", "{armed}");
+    armed["token"]["token"].as_str().unwrap().to_string()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_stop_voids_the_token_the_arming_gave_even_while_nothing_runs() {
+    // The reproduction: plan, preview, arm, Stop, then `arm_run` with the token.
+    let addr = start_with_fake_arm("arm-stop-token").await;
+    let (mut a, _) = Client::connect(addr).await;
+    let token = preview_and_arm_all(&mut a).await;
+    let stopped = reply(&mut a, json!({ "type": "arm_stop", "id": 32 }), &["arm_stopped"]).await;
+    assert_eq!(stopped["type"], "arm_stopped", "{stopped}");
+    let ran = reply(
+        &mut a,
+        json!({ "type": "arm_run", "id": 33, "token": token }),
+        &["arm_ran"],
+    )
+    .await;
+    assert_eq!(ran["type"], "error", "the step ran after a Stop: {ran}");
+    assert!(
+        ran["error"]["message"].as_str().unwrap().contains("Stop was pressed"),
+        "{ran}"
+    );
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_tab_closing_during_run_all_stops_the_arm_and_nothing_more_is_sent() {
+    let scene = srem_core::Scene::from_value(&three_cubes(), "").unwrap();
+    let hub = ArmHub::start_fake(srem::serve::arm::FakeArm::Ur, &scene, 1.0)
+        .await
+        .unwrap();
+    let mut cfg = config(temp_dir("arm-close"));
+    cfg.arm = Some(hub.clone());
+    let addr = start(cfg).await;
+    let (mut a, _) = Client::connect(addr).await;
+    let token = preview_and_arm_all(&mut a).await;
+    a.send(json!({ "type": "arm_run", "id": 34, "token": token, "all": true }))
+        .await;
+    let fake = hub.fake_ur().unwrap();
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(20);
+    while fake.programs().is_empty() {
+        assert!(std::time::Instant::now() < until, "the first program never arrived");
+        tokio::time::sleep(std::time::Duration::from_millis(5)).await;
+    }
+    assert_eq!(
+        hub.status()
+            .borrow()
+            .running_for
+            .as_deref()
+            .map(|c| c.starts_with("tab-")),
+        Some(true)
+    );
+    // The first program (of two) runs in real time for seconds: the tab closes in it.
+    drop(a);
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(10);
+    loop {
+        let s = hub.status().borrow().clone();
+        if s.running_for.is_none() && s.fault.is_some() {
+            assert!(!s.scene_known, "{s:?}");
+            break;
+        }
+        assert!(
+            std::time::Instant::now() < until,
+            "the run went on after the tab closed: {s:?}"
+        );
+        tokio::time::sleep(std::time::Duration::from_millis(20)).await;
+    }
+    tokio::time::sleep(std::time::Duration::from_millis(300)).await;
+    assert_eq!(fake.programs().len(), 1, "a program was sent after the tab closed");
+}

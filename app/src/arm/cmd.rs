@@ -217,7 +217,7 @@ async fn preview_and_run<B: Backend>(
             if !confirm(&format!("Run step {k}?"))? {
                 break;
             }
-            driver.poll();
+            driver.poll().await;
             if driver.status().borrow().armed_by.is_none() {
                 token = driver.arm("terminal", &preview.digest, true, false).await?;
             }

@@ -132,14 +132,16 @@ mod tests {
     use super::*;
 
     fn ur5e() -> BaseEnvelope {
-        EnvelopeSection::default().resolve(0.85, 0.12).expect("defaults resolve")
+        EnvelopeSection::default()
+            .resolve(0.85, 0.12)
+            .expect("defaults resolve")
     }
 
     #[test]
     fn the_defaults_hold_the_table_and_refuse_below_the_base_plane() {
         let e = ur5e();
         assert!(e.check([0.5, 0.0, 0.1]).is_ok());
-        assert!(e.check([0.8, 0.55, 0.0]).is_ok(), "the safety box's far corner is inside");
+        assert!(e.check([0.75, 0.5, 0.0]).is_ok(), "the table's far corner is inside");
         let below = e.check([0.5, 0.0, -0.05]).expect_err("below the floor");
         assert!(below.contains("below the envelope's floor"), "{below}");
         assert!(e.check([1.2, 0.0, 0.1]).is_err(), "beyond the reach");

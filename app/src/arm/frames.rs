@@ -13,6 +13,11 @@ use nalgebra::{Isometry3, Matrix3, Point3, Translation3, UnitQuaternion, Vector3
 /// Largest residual at which the calibration may be used to arm, metres.
 pub const MAX_CALIBRATION_RESIDUAL_M: f64 = 0.005;
 
+/// The touched table points must span a triangle at least this high (its smallest height),
+/// metres: points near one line leave the rotation about that line to a millimetre of noise (three
+/// marks 3 mm off a line, touched 1.5 mm high, fit a table tilted 26° with a 0.24 mm residual).
+pub const MIN_CALIBRATION_SPAN_M: f64 = 0.15;
+
 /// A fitted table → base transform with its residuals.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Calibration {
@@ -22,12 +27,38 @@ pub struct Calibration {
     pub max_residual_m: f64,
     /// Root-mean-square residual, metres.
     pub rms_residual_m: f64,
+    /// The angle between the table's normal (its frame's z axis) mapped into the base frame and
+    /// the base's z axis, radians.
+    pub tilt_rad: f64,
+    /// The smallest height of the widest triangle of touched table points, metres.
+    pub span_m: f64,
 }
 
 impl Calibration {
-    /// Whether the fit is good enough to arm.
+    /// Whether the fit is good enough to arm, tilt aside (see [`Self::problem`]).
     pub fn is_valid(&self) -> bool {
         self.max_residual_m <= MAX_CALIBRATION_RESIDUAL_M
+    }
+
+    /// Why this calibration may not be used, if it may not: its residual, or a table tilted more
+    /// than `max_tilt_rad` against the base's z axis (the `[envelope] max_table_tilt_deg` of the
+    /// config).
+    pub fn problem(&self, max_tilt_rad: f64) -> Option<String> {
+        if !self.is_valid() {
+            return Some(format!(
+                "the fit's largest residual is {:.1} mm (> {:.0} mm): touch the points again",
+                self.max_residual_m * 1000.0,
+                MAX_CALIBRATION_RESIDUAL_M * 1000.0
+            ));
+        }
+        if !(self.tilt_rad <= max_tilt_rad) {
+            return Some(format!(
+                "the fitted table is tilted {:.1}° against the base's z axis (at most {:.1}°): touch the points again, or set [envelope] max_table_tilt_deg if the table really is tilted",
+                self.tilt_rad.to_degrees(),
+                max_tilt_rad.to_degrees()
+            ));
+        }
+        None
     }
 
     /// A table point in the base frame.
@@ -47,6 +78,12 @@ pub fn fit_rigid(pairs: &[([f64; 3], [f64; 3])]) -> anyhow::Result<Calibration> 
     if pairs.len() < 3 {
         bail!("calibration needs at least 3 touched points, got {}", pairs.len());
     }
+    if let Some(i) = pairs
+        .iter()
+        .position(|(t, b)| !t.iter().chain(b).all(|v| v.is_finite()))
+    {
+        bail!("calibration: point {i} has a coordinate that is not a finite number");
+    }
     let n = pairs.len() as f64;
     let table: Vec<Vector3<f64>> = pairs.iter().map(|(t, _)| Vector3::from(*t)).collect();
     let base: Vec<Vector3<f64>> = pairs.iter().map(|(_, b)| Vector3::from(*b)).collect();
@@ -55,6 +92,14 @@ pub fn fit_rigid(pairs: &[([f64; 3], [f64; 3])]) -> anyhow::Result<Calibration> 
     let mut h = Matrix3::zeros();
     for (t, b) in table.iter().zip(&base) {
         h += (t - ct) * (b - cb).transpose();
+    }
+    let span_m = span(&table);
+    if span_m < MIN_CALIBRATION_SPAN_M {
+        bail!(
+            "calibration: the touched points span {:.0} mm (the smallest height of their widest triangle); they must span at least {:.0} mm: touch 3 corners of the table",
+            span_m * 1000.0,
+            MIN_CALIBRATION_SPAN_M * 1000.0
+        );
     }
     let svd = h.svd(true, true);
     let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else {
@@ -78,13 +123,39 @@ pub fn fit_rigid(pairs: &[([f64; 3], [f64; 3])]) -> anyhow::Result<Calibration> 
         .zip(&base)
         .map(|(t, b)| (base_from_table * Point3::from(*t) - Point3::from(*b)).norm())
         .collect();
+    // `f64::max` drops a NaN: refuse one first.
+    if residuals.iter().any(|r| !r.is_finite()) {
+        bail!("calibration: a residual is not a finite number");
+    }
     let max_residual_m = residuals.iter().copied().fold(0.0, f64::max);
     let rms_residual_m = (residuals.iter().map(|r| r * r).sum::<f64>() / n).sqrt();
+    let tilt_rad = (rotation * Vector3::z()).angle(&Vector3::z());
     Ok(Calibration {
         base_from_table,
         max_residual_m,
         rms_residual_m,
+        tilt_rad,
+        span_m,
     })
+}
+
+/// The smallest height of the widest triangle of `points` (the triangle whose smallest height is
+/// largest), metres; 0 for fewer than 3 points.
+fn span(points: &[Vector3<f64>]) -> f64 {
+    let mut best = 0.0_f64;
+    for i in 0..points.len() {
+        for j in i + 1..points.len() {
+            for k in j + 1..points.len() {
+                let (a, b, c) = (points[i], points[j], points[k]);
+                let twice_area = (b - a).cross(&(c - a)).norm();
+                let longest = (b - a).norm().max((c - b).norm()).max((a - c).norm());
+                if longest > 0.0 {
+                    best = best.max(twice_area / longest);
+                }
+            }
+        }
+    }
+    best
 }
 
 /// A pose as UR writes it: `[x, y, z, rx, ry, rz]`, the rotation as a rotation vector.
@@ -194,6 +265,61 @@ mod tests {
         bad[2].1[0] += 0.03; // one point touched 3 cm off
         let c = fit_rigid(&bad).expect("fits");
         assert!(!c.is_valid(), "residual {}", c.max_residual_m);
+    }
+
+    #[test]
+    fn near_collinear_marks_are_refused_before_they_can_tilt_the_table() {
+        // The third mark 3 mm off the line of the other two, touched 1.5 mm high: without the span
+        // rule this fits with a 0.24 mm residual and a table tilted 26°.
+        let pairs = vec![
+            ([0.3, -0.4, 0.0], [0.3, -0.4, 0.0]),
+            ([0.7, -0.4, 0.0], [0.7, -0.4, 0.0]),
+            ([0.5, -0.397, 0.0], [0.5, -0.397, 0.0015]),
+        ];
+        let err = format!("{:#}", fit_rigid(&pairs).expect_err("refused"));
+        assert!(err.contains("must span at least 150 mm"), "{err}");
+        // Three corners of the table span it.
+        let wide = vec![
+            ([0.3, -0.4, 0.0], [0.3, -0.4, 0.0]),
+            ([0.7, -0.4, 0.0], [0.7, -0.4, 0.0]),
+            ([0.5, 0.4, 0.0], [0.5, 0.4, 0.0015]),
+        ];
+        let c = fit_rigid(&wide).expect("fits");
+        assert!(c.span_m > 0.38 && c.tilt_rad.to_degrees() < 0.3, "{c:?}");
+    }
+
+    #[test]
+    fn a_tilted_fit_is_refused_unless_the_config_allows_the_tilt() {
+        // A table turned 5° about the base's x axis: a good fit of a tilted table.
+        let tilted = Isometry3::from_parts(
+            Translation3::new(0.0, 0.0, 0.0),
+            UnitQuaternion::from_euler_angles(5f64.to_radians(), 0.0, 0.0),
+        );
+        let pairs: Vec<_> = corners()
+            .into_iter()
+            .map(|t| (t, (tilted * Point3::from(t)).coords.into()))
+            .collect();
+        let c = fit_rigid(&pairs).expect("fits");
+        assert!(c.is_valid(), "the residual is tiny");
+        assert!(
+            (c.tilt_rad.to_degrees() - 5.0).abs() < 1e-6,
+            "{}",
+            c.tilt_rad.to_degrees()
+        );
+        let why = c.problem(3f64.to_radians()).expect("refused at 3°");
+        assert!(why.contains("tilted 5.0°"), "{why}");
+        assert_eq!(c.problem(10f64.to_radians()), None, "a config that allows 10° takes it");
+        assert!(c.problem(f64::NAN).is_some(), "a NaN limit allows nothing");
+    }
+
+    #[test]
+    fn non_finite_points_are_refused() {
+        let mut pairs: Vec<_> = corners().into_iter().map(|t| (t, t)).collect();
+        pairs[1].1[2] = f64::NAN;
+        let err = format!("{:#}", fit_rigid(&pairs).expect_err("refused"));
+        assert!(err.contains("point 1"), "{err}");
+        pairs[1].1[2] = f64::INFINITY;
+        assert!(fit_rigid(&pairs).is_err());
     }
 
     #[test]

@@ -659,7 +659,7 @@ async fn a_mode_change_disarms() {
             .expect("arms");
         rig.fake.emergency_stop();
         tokio::time::sleep(Duration::from_millis(50)).await;
-        rig.driver.poll();
+        rig.driver.poll().await;
         assert!(rig.driver.status().borrow().armed_by.is_none());
         assert!(rig.driver.run("tab-a", &token.token, RunScope::All).await.is_err());
         assert!(rig.fake.programs().is_empty());

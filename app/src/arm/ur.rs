@@ -289,9 +289,17 @@ impl Backend for UrBackend {
         Ok(())
     }
 
+    fn calibration_in_force(&self) -> Result<Calibration, String> {
+        self.calibration.clone()
+    }
+
+    fn envelope(&self) -> Result<crate::arm::envelope::BaseEnvelope, String> {
+        self.config.envelope().map_err(|e| format!("{e:#}"))
+    }
+
     async fn execute(&mut self, program: &Program, stop: StopFlag) -> anyhow::Result<()> {
         let r = &self.config.robot;
-        send_script(&r.host, r.script_port, &program.script).await?;
+        stop.send(send_script(&r.host, r.script_port, &program.script)).await?;
         let sent = Instant::now();
         let deadline = sent + Duration::from_secs_f64(1.5 * program.predicted_s + 2.0);
         let mut accepted = false;

@@ -52,6 +52,18 @@ enum Drivers {
     Ros(Box<Mutex<RosDriver>>),
 }
 
+impl Drivers {
+    fn ur(d: UrDriver) -> (Drivers, watch::Receiver<ArmStatus>, StopHandle) {
+        let (status, stop) = (d.status(), d.stop_handle());
+        (Drivers::Ur(Box::new(Mutex::new(d))), status, stop)
+    }
+
+    fn ros(d: RosDriver) -> (Drivers, watch::Receiver<ArmStatus>, StopHandle) {
+        let (status, stop) = (d.status(), d.stop_handle());
+        (Drivers::Ros(Box::new(Mutex::new(d))), status, stop)
+    }
+}
+
 /// Runs `$body` with `$d` the locked driver, whichever backend it is.
 macro_rules! with_driver {
     ($hub:expr, $d:ident => $body:expr) => {
@@ -68,6 +80,15 @@ macro_rules! with_driver {
             }
         }
     };
+}
+
+/// Which loopback fake [`ArmHub::start_fake`] starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FakeArm {
+    /// The fake UR controller.
+    Ur,
+    /// The fake rosbridge with scripted MoveIt, for an adapter.
+    Ros(AdapterKind),
 }
 
 /// A fake serving while the hub lives.
@@ -106,29 +127,10 @@ impl ArmHub {
     /// else is an `arm.toml` path (a UR arm, or a ROS 2 arm when it has a `[ros]` table). Call
     /// inside the runtime; it spawns the 5 Hz poll.
     pub async fn start(spec: &str, scene: &Scene) -> anyhow::Result<Arc<ArmHub>> {
-        let gap = srem_robot::MotionSettings::default().approach_gap_m;
-        let clock = Arc::new(SystemClock);
-        let identity = nalgebra::Isometry3::identity();
-        let (driver, status, stop, fake, kind, description) = if spec == "fake" {
-            let fake = FakeUr::start(FakeUrConfig::loopback(scene.clone(), identity)).await?;
-            let text = loopback_config_text(
-                fake.ports,
-                &identity_points(),
-                srem_robot::HOME_JOINTS,
-                &fake_audit_log(),
-            );
-            let d = UrDriver::connect(ArmConfig::parse(&text)?, clock, gap).await?;
-            let (status, stop) = (d.status(), d.stop_handle());
-            let description = "the loopback fake UR controller".to_string();
-            (
-                Drivers::Ur(Box::new(Mutex::new(d))),
-                status,
-                stop,
-                Some(Fake::Ur(fake)),
-                "fake",
-                description,
-            )
-        } else if let Some(rest) = spec.strip_prefix("fake-ros") {
+        if spec == "fake" {
+            return ArmHub::start_fake(FakeArm::Ur, scene, 1.0).await;
+        }
+        if let Some(rest) = spec.strip_prefix("fake-ros") {
             let adapter = match rest
                 .strip_prefix(':')
                 .unwrap_or(if rest.is_empty() { "ur" } else { rest })
@@ -139,74 +141,134 @@ impl ArmHub {
                 "generic" => AdapterKind::Generic,
                 other => anyhow::bail!("--arm fake-ros:{other}: the adapters are ur, fr3, xarm and generic"),
             };
-            let fake = FakeRos::start(FakeRosConfig::loopback(adapter, scene.clone(), identity)).await?;
-            let text = loopback_ros_config_text(fake.port, adapter, &identity_points(), &fake_audit_log());
-            let d = RosDriver::connect_ros(RosConfig::parse(&text)?, clock, gap).await?;
-            let (status, stop) = (d.status(), d.stop_handle());
-            let description = format!(
-                "the loopback fake rosbridge with scripted MoveIt ({} adapter)",
-                adapter.name()
-            );
-            (
-                Drivers::Ros(Box::new(Mutex::new(d))),
-                status,
-                stop,
-                Some(Fake::Ros(fake)),
-                "fake-ros",
-                description,
-            )
-        } else {
-            match crate::arm::load_config(std::path::Path::new(spec))? {
-                crate::arm::AnyConfig::Ur(config) => {
-                    let d = UrDriver::connect(config, clock, gap).await?;
-                    let (status, stop) = (d.status(), d.stop_handle());
-                    let description = "a Universal Robots arm".to_string();
-                    (
-                        Drivers::Ur(Box::new(Mutex::new(d))),
-                        status,
-                        stop,
-                        None,
-                        "ur",
-                        description,
-                    )
-                }
-                crate::arm::AnyConfig::Ros(config) => {
-                    let description = format!(
-                        "a ROS 2 arm through rosbridge and MoveIt ({} adapter)",
-                        config.ros.adapter.name()
-                    );
-                    let d = RosDriver::connect_ros(config, clock, gap).await?;
-                    let (status, stop) = (d.status(), d.stop_handle());
-                    (
-                        Drivers::Ros(Box::new(Mutex::new(d))),
-                        status,
-                        stop,
-                        None,
-                        "ros",
-                        description,
-                    )
-                }
+            return ArmHub::start_fake(FakeArm::Ros(adapter), scene, 1.0).await;
+        }
+        let gap = srem_robot::MotionSettings::default().approach_gap_m;
+        let clock = Arc::new(SystemClock);
+        let path = Some(std::path::PathBuf::from(spec));
+        Ok(match crate::arm::load_config(std::path::Path::new(spec))? {
+            crate::arm::AnyConfig::Ur(config) => {
+                let d = UrDriver::connect(config, clock, gap).await?;
+                ArmHub::assemble(Drivers::ur(d), "ur", "a Universal Robots arm".into(), path, None)
             }
-        };
+            crate::arm::AnyConfig::Ros(config) => {
+                let description = format!(
+                    "a ROS 2 arm through rosbridge and MoveIt ({} adapter)",
+                    config.ros.adapter.name()
+                );
+                let d = RosDriver::connect_ros(config, clock, gap).await?;
+                ArmHub::assemble(Drivers::ros(d), "ros", description, path, None)
+            }
+        })
+    }
+
+    /// Starts a loopback fake of `which` with `scene` on its table (calibrated as the table frame),
+    /// its motion `time_scale` times faster than real time, and connects the hub to it.
+    pub async fn start_fake(which: FakeArm, scene: &Scene, time_scale: f64) -> anyhow::Result<Arc<ArmHub>> {
+        let gap = srem_robot::MotionSettings::default().approach_gap_m;
+        let clock = Arc::new(SystemClock);
+        let identity = nalgebra::Isometry3::identity();
+        Ok(match which {
+            FakeArm::Ur => {
+                let mut config = FakeUrConfig::loopback(scene.clone(), identity);
+                config.knobs.time_scale = time_scale;
+                let fake = FakeUr::start(config).await?;
+                let text = loopback_config_text(
+                    fake.ports,
+                    &identity_points(),
+                    srem_robot::HOME_JOINTS,
+                    &fake_audit_log(),
+                );
+                let d = UrDriver::connect(ArmConfig::parse(&text)?, clock, gap).await?;
+                let description = "the loopback fake UR controller".to_string();
+                ArmHub::assemble(Drivers::ur(d), "fake", description, None, Some(Fake::Ur(fake)))
+            }
+            FakeArm::Ros(adapter) => {
+                let mut config = FakeRosConfig::loopback(adapter, scene.clone(), identity);
+                config.time_scale = time_scale;
+                // Faster motion, faster joint states (10 Hz in real time, at most 100 Hz).
+                config.joint_state_period = config
+                    .joint_state_period
+                    .div_f64(time_scale.max(1.0))
+                    .max(Duration::from_millis(10));
+                let fake = FakeRos::start(config).await?;
+                let text = loopback_ros_config_text(fake.port, adapter, &identity_points(), &fake_audit_log());
+                let d = RosDriver::connect_ros(RosConfig::parse(&text)?, clock, gap).await?;
+                let description = format!(
+                    "the loopback fake rosbridge with scripted MoveIt ({} adapter)",
+                    adapter.name()
+                );
+                ArmHub::assemble(Drivers::ros(d), "fake-ros", description, None, Some(Fake::Ros(fake)))
+            }
+        })
+    }
+
+    /// The hub of a connected driver; spawns the 5 Hz poll.
+    fn assemble(
+        (driver, status, stop): (Drivers, watch::Receiver<ArmStatus>, StopHandle),
+        kind: &'static str,
+        description: String,
+        config_path: Option<std::path::PathBuf>,
+        fake: Option<Fake>,
+    ) -> Arc<ArmHub> {
         let hub = Arc::new(ArmHub {
             driver,
             status,
             stop,
             kind,
             description,
-            config_path: fake.is_none().then(|| std::path::PathBuf::from(spec)),
+            config_path,
             fake,
         });
         let weak = Arc::downgrade(&hub);
         tokio::spawn(async move {
             while let Some(hub) = weak.upgrade() {
                 // A run holds the driver; the poll waits for it rather than race it.
-                with_driver!(hub, d => d.poll());
+                with_driver!(hub, d => d.poll().await);
                 drop(hub);
                 tokio::time::sleep(POLL_PERIOD).await;
             }
         });
-        Ok(hub)
+        hub
+    }
+
+    /// Whether someone holds the driver now (a preview, an arming, a run, a status query).
+    pub fn driver_busy(&self) -> bool {
+        match &self.driver {
+            Drivers::Ur(m) => m.try_lock().is_err(),
+            Drivers::Ros(m) => m.try_lock().is_err(),
+        }
+    }
+
+    /// Waits (at most `limit`) until the arm's telemetry streams; whether it does.
+    pub async fn wait_for_telemetry(&self, limit: Duration) -> bool {
+        let until = tokio::time::Instant::now() + limit;
+        loop {
+            with_driver!(self, d => d.poll().await);
+            if self.status.borrow().connected {
+                return true;
+            }
+            if tokio::time::Instant::now() >= until {
+                return false;
+            }
+            tokio::time::sleep(Duration::from_millis(5)).await;
+        }
+    }
+
+    /// The fake UR controller this hub drives, if it drives one.
+    pub fn fake_ur(&self) -> Option<&FakeUr> {
+        match &self.fake {
+            Some(Fake::Ur(f)) => Some(f),
+            _ => None,
+        }
+    }
+
+    /// The fake rosbridge this hub drives, if it drives one.
+    pub fn fake_ros(&self) -> Option<&FakeRos> {
+        match &self.fake {
+            Some(Fake::Ros(f)) => Some(f),
+            _ => None,
+        }
     }
 
     /// What `welcome` says of the arm.
@@ -285,25 +347,31 @@ impl ArmHub {
     }
 
     /// Puts the touched calibration in force and writes it to the config file (a fake has none:
-    /// it stays in memory). Returns what is in force and where it went.
+    /// it stays in memory). Returns what is in force and where it went. The driver is held from
+    /// reading the touched pairs to putting them in force, so what is in force is exactly what was
+    /// written, whatever another tab touches meanwhile.
     pub async fn save_calibration(&self) -> anyhow::Result<(CalibrationSession, String)> {
-        // The file first: a calibration in force is always the one on disk.
-        let pairs = with_driver!(self, d => d.touched_pairs())?;
-        let saved = match &self.config_path {
-            Some(path) => {
-                let ros = matches!(self.driver, Drivers::Ros(_));
-                crate::arm::config::save_calibration(path, &pairs, |text| {
-                    if ros {
-                        RosConfig::parse(text).map(drop)
-                    } else {
-                        ArmConfig::parse(text).map(drop)
-                    }
-                })?;
-                format!("written to {}", path.display())
-            }
-            None => "in force in memory (a fake arm has no config file)".to_string(),
-        };
-        with_driver!(self, d => d.apply_calibration())?;
+        let ros = matches!(self.driver, Drivers::Ros(_));
+        let path = self.config_path.clone();
+        let saved = with_driver!(self, d => {
+            let pairs = d.touched_pairs()?;
+            // The file first: a calibration in force is always the one on disk.
+            let saved = match &path {
+                Some(path) => {
+                    crate::arm::config::save_calibration(path, &pairs, |text| {
+                        if ros {
+                            RosConfig::parse(text).map(drop)
+                        } else {
+                            ArmConfig::parse(text).map(drop)
+                        }
+                    })?;
+                    format!("written to {}", path.display())
+                }
+                None => "in force in memory (a fake arm has no config file)".to_string(),
+            };
+            d.apply_calibration(&pairs)?;
+            saved
+        });
         Ok((self.calibration().await, saved))
     }
 
@@ -341,6 +409,21 @@ impl ArmHub {
             }
         }
         Ok(self.calibration().await)
+    }
+
+    /// Tab `client` closed (or its socket dropped): when it holds the token or a run is sending
+    /// its steps, the arm stops at once, through the Stop button's own path (no driver lock);
+    /// then its preview and token are void.
+    pub async fn tab_closed(&self, client: &str) {
+        let holds = {
+            let s = self.status.borrow();
+            s.armed_by.as_deref() == Some(client) || s.running_for.as_deref() == Some(client)
+        };
+        if holds {
+            // A Stop not confirmed is the driver's fault now; nobody is left to tell.
+            let _ = self.stop.stop().await;
+        }
+        self.invalidate_for(client, "the tab closed").await;
     }
 
     /// Drops the token when tab `client` holds it.

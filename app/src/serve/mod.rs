@@ -8,6 +8,7 @@
 //! (checked by `srem_core::is_concept_name`), which names its files in the library folder.
 
 pub mod arm;
+pub mod arm_chaos;
 pub mod assets;
 pub mod bench;
 pub mod execution;

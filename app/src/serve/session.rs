@@ -85,7 +85,7 @@ pub(super) async fn run(socket: WebSocket, state: AppState) {
     }
     session.cancel_all();
     session.arm_job(|hub, client| async move {
-        hub.disarm_for(&client, "the tab closed").await;
+        hub.tab_closed(&client).await;
         None
     });
     drop(session);

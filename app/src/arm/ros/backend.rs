@@ -262,9 +262,11 @@ impl RosBackend {
             );
         }
         let action = names::EXECUTE_TRAJECTORY;
-        let g = self
-            .bridge
-            .send_action_goal(action, types::EXECUTE_TRAJECTORY, goal.clone())
+        let g = stop
+            .send(
+                self.bridge
+                    .send_action_goal(action, types::EXECUTE_TRAJECTORY, goal.clone()),
+            )
             .await?;
         let deadline = Duration::from_secs_f64(1.5 * duration_s + 2.0);
         let values = self.follow_goal(action, g, deadline, stop).await?;
@@ -397,7 +399,9 @@ impl RosBackend {
         };
         match request {
             GripperRequest::Service { service, args } => {
-                let values = self.bridge.call_service(service, args.clone(), SERVICE_TIMEOUT).await?;
+                let values = stop
+                    .send(self.bridge.call_service(service, args.clone(), SERVICE_TIMEOUT))
+                    .await?;
                 let ok = values
                     .get("success")
                     .and_then(Value::as_bool)
@@ -412,7 +416,9 @@ impl RosBackend {
                 action_type,
                 args,
             } => {
-                let g = self.bridge.send_action_goal(action, action_type, args.clone()).await?;
+                let g = stop
+                    .send(self.bridge.send_action_goal(action, action_type, args.clone()))
+                    .await?;
                 let values = self
                     .follow_goal(action, g, Duration::from_secs_f64(2.0 * duration_s + 3.0), stop)
                     .await?;
@@ -575,6 +581,14 @@ impl Backend for RosBackend {
         self.calibration = Ok(fit_rigid(pairs)?);
         self.config.calibration = crate::arm::config::CalibrationSection::from_pairs(pairs);
         Ok(())
+    }
+
+    fn calibration_in_force(&self) -> Result<Calibration, String> {
+        self.calibration.clone()
+    }
+
+    fn envelope(&self) -> Result<crate::arm::envelope::BaseEnvelope, String> {
+        self.config.envelope().map_err(|e| format!("{e:#}"))
     }
 
     fn stop_action(&self) -> Arc<dyn StopAction> {

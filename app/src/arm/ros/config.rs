@@ -9,8 +9,8 @@ use anyhow::{Context as _, bail};
 use serde::Deserialize;
 
 use super::adapter::{Adapter, AdapterKind, Gripper};
-use crate::arm::envelope::EnvelopeSection;
 use crate::arm::config::{CalibrationSection, HARD_MAX_JOINT_SPEED_RAD_S, LimitsSection, in_range, positive_capped};
+use crate::arm::envelope::EnvelopeSection;
 
 /// The whole file.
 #[derive(Debug, Clone, Deserialize)]
@@ -115,6 +115,12 @@ impl RosConfig {
         let config: RosConfig = toml::from_str(text).context("ROS arm config")?;
         config.check()?;
         Ok(config)
+    }
+
+    /// The base-frame envelope in force: `[envelope]` over the arm's reach (the UR5e's 0.85 m for
+    /// every adapter until each preset states its own) and the gripper's length.
+    pub fn envelope(&self) -> anyhow::Result<crate::arm::envelope::BaseEnvelope> {
+        self.envelope.resolve(crate::arm::config::UR5E_REACH_M, 0.12)
     }
 
     /// The adapter preset with this file's overrides.

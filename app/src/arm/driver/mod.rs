@@ -6,21 +6,19 @@
 //! [`super::ros`]) only turns a validated plan into steps, reads its checks and runs one step.
 
 use std::future::Future;
-use std::io::Write as _;
-use std::path::PathBuf;
-use std::pin::Pin;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use anyhow::{Context as _, bail};
-use serde::Serialize;
 use serde_json::json;
 use sha2::{Digest as _, Sha256};
 use srem_core::Scene;
 use srem_robot::ValidatedPlan;
 use tokio::sync::watch;
 use tokio::time::Instant;
+
+use super::envelope::BaseEnvelope;
+use super::frames::Calibration;
 
 /// How long a token lasts.
 pub const TOKEN_LIFETIME: Duration = Duration::from_secs(60);
@@ -40,103 +38,17 @@ impl Clock for SystemClock {
     }
 }
 
-/// One arming check.
-#[derive(Debug, Clone, Serialize)]
-pub struct Check {
-    /// What is checked.
-    pub name: &'static str,
-    /// Whether it passed.
-    pub ok: bool,
-    /// The value read, or why it failed.
-    pub detail: String,
-}
+mod audit;
+mod calibration;
+mod stop;
+mod types;
 
-/// What every backend's step shows in a preview.
-pub trait StepInfo: Serialize + Send + Sync + 'static {
-    /// 0-based index in the preview.
-    fn index(&self) -> usize;
-    /// The object it moves (`None`: the way home).
-    fn object_id(&self) -> Option<&str>;
-    /// Predicted duration, seconds.
-    fn predicted_s(&self) -> f64;
-    /// The exact text of what is sent (URScript, or the trajectories and gripper commands as JSON):
-    /// the preview's digest covers it.
-    fn sent_text(&self) -> &str;
-    /// The tool path in the table frame (start, then each waypoint), metres.
-    fn path_table_m(&self) -> &[[f64; 3]];
-}
+pub use audit::AuditLog;
+pub use calibration::{CalibrationSession, TouchedPoint};
+pub use stop::{StopAction, StopFlag, StopFuture, StopHandle};
+pub use types::{ArmStatus, ArmToken, Check, Prepared, Preview, Reading, RunReport, RunScope, StepInfo, StepView};
 
-/// What a page is shown of one step, whatever the backend.
-#[derive(Debug, Clone, Serialize)]
-pub struct StepView {
-    /// 0-based index in the preview.
-    pub index: usize,
-    /// The object it moves (`None`: the way home).
-    pub object_id: Option<String>,
-    /// Predicted duration, seconds.
-    pub predicted_s: f64,
-    /// The tool path in the table frame, metres.
-    pub path_table_m: Vec<[f64; 3]>,
-    /// The exact text sent.
-    pub script: String,
-}
-
-impl<S: StepInfo> Preview<S> {
-    /// What a page is shown.
-    pub fn view(&self) -> Preview<StepView> {
-        Preview {
-            digest: self.digest.clone(),
-            programs: self
-                .programs
-                .iter()
-                .map(|s| StepView {
-                    index: s.index(),
-                    object_id: s.object_id().map(str::to_string),
-                    predicted_s: s.predicted_s(),
-                    path_table_m: s.path_table_m().to_vec(),
-                    script: s.sent_text().to_string(),
-                })
-                .collect(),
-            total_s: self.total_s,
-            calibration_residual_m: self.calibration_residual_m,
-        }
-    }
-}
-
-/// A preview: the exact steps, the tool path and the durations; nothing moves.
-#[derive(Debug, Clone, Serialize)]
-pub struct Preview<S> {
-    /// SHA-256 of the steps' text, hex.
-    pub digest: String,
-    /// The steps, one per pick-and-place, then the way home (`programs` for the page's sake:
-    /// URScript programs, or MoveIt trajectories with gripper commands).
-    pub programs: Vec<S>,
-    /// The sum of the predicted durations, seconds.
-    pub total_s: f64,
-    /// The calibration's largest residual, metres.
-    pub calibration_residual_m: f64,
-}
-
-/// A backend's steps for a plan, before the driver digests them.
-pub struct Prepared<S> {
-    /// The steps.
-    pub steps: Vec<S>,
-    /// The calibration's largest residual, metres.
-    pub calibration_residual_m: f64,
-}
-
-/// A token returned by arming.
-#[derive(Debug, Clone, Serialize)]
-pub struct ArmToken {
-    /// The secret the client hands back.
-    pub token: String,
-    /// The preview it is bound to.
-    pub digest: String,
-    /// Seconds until it expires.
-    pub expires_in_s: f64,
-    /// Whether "run all" was confirmed.
-    pub run_all: bool,
-}
+use stop::StopState;
 
 #[derive(Debug, Clone)]
 struct Armed {
@@ -145,108 +57,8 @@ struct Armed {
     digest: String,
     expires: Instant,
     run_all: bool,
-}
-
-/// How much a run call runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum RunScope {
-    /// The next step only.
-    Step,
-    /// Every remaining step (needs a token armed with `run_all`).
-    All,
-}
-
-/// What a run call did.
-#[derive(Debug, Clone, Serialize)]
-pub struct RunReport {
-    /// Steps that ran to their end in this call.
-    pub completed: Vec<usize>,
-    /// Steps of the preview not yet run.
-    pub remaining: usize,
-}
-
-/// What a backend reads of the arm, for the status.
-#[derive(Debug, Clone, Default)]
-pub struct Reading {
-    /// Telemetry is streaming.
-    pub connected: bool,
-    /// Age of the newest telemetry, ms.
-    pub age_ms: Option<f64>,
-    /// The robot mode (UR `robot_mode`, or the adapter's mode topic).
-    pub robot_mode: Option<i32>,
-    /// The safety mode (UR `safety_mode`, or the adapter's).
-    pub safety_mode: Option<i32>,
-    /// The robot mode in words (`RUNNING`, `IDLE`, …).
-    pub robot_mode_name: Option<String>,
-    /// The safety mode in words (`NORMAL`, `PROTECTIVE_STOP`, …).
-    pub safety_mode_name: Option<String>,
-    /// The tool on the table, metres.
-    pub tcp_table_m: Option<[f64; 3]>,
-}
-
-/// The live state for a page or terminal.
-#[derive(Debug, Clone, Default, Serialize)]
-pub struct ArmStatus {
-    /// Telemetry is streaming.
-    pub connected: bool,
-    /// Age of the newest telemetry, ms.
-    pub age_ms: Option<f64>,
-    /// The robot mode.
-    pub robot_mode: Option<i32>,
-    /// The safety mode.
-    pub safety_mode: Option<i32>,
-    /// The robot mode in words.
-    pub robot_mode_name: Option<String>,
-    /// The safety mode in words.
-    pub safety_mode_name: Option<String>,
-    /// The TCP on the table, metres.
-    pub tcp_table_m: Option<[f64; 3]>,
-    /// The client holding a live token.
-    pub armed_by: Option<String>,
-    /// The last fault (cleared by a fresh preview).
-    pub fault: Option<String>,
-    /// Whether the scene is still known (false after any fault).
-    pub scene_known: bool,
-    /// The next step to run.
-    pub next_program: usize,
-    /// Steps in the preview.
-    pub n_programs: usize,
-}
-
-/// A boxed future, for the stop action.
-pub type StopFuture = Pin<Box<dyn Future<Output = anyhow::Result<()>> + Send>>;
-
-/// How a backend stops what runs, from anywhere, without the driver (a Dashboard `stop`, a
-/// `cancel_action_goal`).
-pub trait StopAction: Send + Sync {
-    /// Stops the running step (not an emergency stop).
-    fn stop(&self) -> StopFuture;
-}
-
-/// Stops the running step; never needs a token or the driver.
-#[derive(Clone)]
-pub struct StopHandle {
-    requested: Arc<AtomicBool>,
-    action: Arc<dyn StopAction>,
-}
-
-impl StopHandle {
-    /// Marks the run stopped (a step in flight fails at its next check) and stops the arm.
-    pub async fn stop(&self) -> anyhow::Result<()> {
-        self.requested.store(true, Ordering::SeqCst);
-        self.action.stop().await
-    }
-}
-
-/// Whether the person asked to stop, as a step in flight sees it.
-#[derive(Clone)]
-pub struct StopFlag(Arc<AtomicBool>);
-
-impl StopFlag {
-    /// Whether Stop was pressed since the step began.
-    pub fn requested(&self) -> bool {
-        self.0.load(Ordering::SeqCst)
-    }
+    /// The Stop epoch it was armed in: any Stop after it voids the token.
+    stop_epoch: u64,
 }
 
 /// One arm interface: turns validated plans into steps, reads its checks, runs one step.
@@ -278,55 +90,10 @@ pub trait Backend: Send + 'static {
     fn tool_in_robot_m(&self) -> Result<[f64; 3], String>;
     /// Puts a new calibration in force: (table, robot) point pairs, fitted.
     fn set_calibration(&mut self, pairs: &[([f64; 3], [f64; 3])]) -> anyhow::Result<()>;
-}
-
-/// One marked table point of a calibration and where the tool was read when it touched it.
-#[derive(Debug, Clone, Serialize)]
-pub struct TouchedPoint {
-    /// The marked point, table frame, metres.
-    pub table_m: [f64; 3],
-    /// The tool read when touching it, robot frame, metres (`None`: not touched yet).
-    pub robot_m: Option<[f64; 3]>,
-    /// Its residual under the fit, metres.
-    pub residual_m: Option<f64>,
-}
-
-/// A calibration being touched from the page or the terminal.
-#[derive(Debug, Clone, Serialize)]
-pub struct CalibrationSession {
-    /// The config's marked points, in order, with what was read.
-    pub points: Vec<TouchedPoint>,
-    /// The fit of the touched points (at least 3): its largest residual, metres.
-    pub max_residual_m: Option<f64>,
-    /// Whether the fit is good enough to use (largest residual ≤ 5 mm).
-    pub valid: bool,
-}
-
-/// The append-only audit log.
-pub struct AuditLog {
-    path: PathBuf,
-}
-
-impl AuditLog {
-    /// The log at `path` (created on first write).
-    pub fn new(path: PathBuf) -> AuditLog {
-        AuditLog { path }
-    }
-
-    /// Appends one event with its time.
-    pub fn write(&self, mut event: serde_json::Value) -> anyhow::Result<()> {
-        let t = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0.0, |d| d.as_secs_f64());
-        event["t_unix_s"] = json!(t);
-        let mut f = std::fs::OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(&self.path)
-            .with_context(|| format!("opening the audit log {}", self.path.display()))?;
-        writeln!(f, "{event}").with_context(|| format!("writing the audit log {}", self.path.display()))?;
-        Ok(())
-    }
+    /// The calibration in force, or why there is none.
+    fn calibration_in_force(&self) -> Result<Calibration, String>;
+    /// The base-frame envelope of the config (its tilt limit judges a calibration).
+    fn envelope(&self) -> Result<BaseEnvelope, String>;
 }
 
 fn sha256_hex(bytes: &[u8]) -> String {
@@ -347,6 +114,8 @@ pub struct Driver<B: Backend> {
     scene_known: bool,
     status: watch::Sender<ArmStatus>,
     stop: StopHandle,
+    /// The client whose run is sending steps now.
+    running_for: Option<String>,
     /// What was touched so far, per marked point.
     touched: Vec<Option<[f64; 3]>>,
 }
@@ -354,11 +123,12 @@ pub struct Driver<B: Backend> {
 impl<B: Backend> Driver<B> {
     /// Puts a connected backend under the rules.
     pub fn new(backend: B, clock: Arc<dyn Clock>, audit: AuditLog) -> Driver<B> {
-        let stop = StopHandle {
-            requested: Arc::new(AtomicBool::new(false)),
-            action: backend.stop_action(),
-        };
         let (status, _) = watch::channel(ArmStatus::default());
+        let stop = StopHandle {
+            state: Arc::new(StopState::default()),
+            action: backend.stop_action(),
+            status: status.clone(),
+        };
         let mut d = Driver {
             backend,
             clock,
@@ -371,6 +141,7 @@ impl<B: Backend> Driver<B> {
             scene_known: true,
             status,
             stop,
+            running_for: None,
             touched: Vec::new(),
         };
         d.publish();
@@ -395,10 +166,11 @@ impl<B: Backend> Driver<B> {
     fn publish(&mut self) {
         let now = self.clock.now();
         let r = self.backend.reading(now);
+        let epoch = self.stop.epoch();
         let armed_by = self
             .armed
             .as_ref()
-            .filter(|a| a.expires > now)
+            .filter(|a| a.expires > now && a.stop_epoch == epoch)
             .map(|a| a.client.clone());
         self.status.send_replace(ArmStatus {
             connected: r.connected,
@@ -409,11 +181,29 @@ impl<B: Backend> Driver<B> {
             safety_mode_name: r.safety_mode_name,
             tcp_table_m: r.tcp_table_m,
             armed_by,
-            fault: self.fault.clone(),
-            scene_known: self.scene_known,
+            running_for: self.running_for.clone(),
+            // A Stop not confirmed since the driver last looked is a fault already.
+            fault: self.fault.clone().or_else(|| self.unconfirmed_stop()),
+            scene_known: self.scene_known && self.unconfirmed_stop().is_none(),
             next_program: self.next_program,
             n_programs: self.preview.as_ref().map_or(0, |p| p.programs.len()),
         });
+    }
+
+    fn unconfirmed_stop(&self) -> Option<String> {
+        self.stop.state.unconfirmed.lock().ok().and_then(|u| u.clone())
+    }
+
+    /// Takes up what Stops left while the driver was busy or idle: a Stop whose end was not
+    /// confirmed is a fault; any Stop since the arming voids the token.
+    async fn take_up_stops(&mut self) {
+        let unconfirmed = self.stop.state.unconfirmed.lock().ok().and_then(|mut u| u.take());
+        if let Some(why) = unconfirmed {
+            self.fail(&why).await;
+        }
+        if self.armed.as_ref().is_some_and(|a| a.stop_epoch != self.stop.epoch()) {
+            self.disarm("stopped by the person");
+        }
     }
 
     /// The preview of a plan on `scene`: the exact steps, path and durations. Any earlier preview
@@ -424,6 +214,7 @@ impl<B: Backend> Driver<B> {
         scene: &Scene,
         client: &str,
     ) -> anyhow::Result<Arc<Preview<B::Step>>> {
+        self.take_up_stops().await;
         self.disarm("a new preview");
         self.preview = None;
         self.preview_client = None;
@@ -475,18 +266,18 @@ impl<B: Backend> Driver<B> {
         self.publish();
     }
 
-    /// Checks the conditions that end an armed state (telemetry, modes, token expiry) and disarms
-    /// when one fails; call it often (the server at 5 Hz).
-    pub fn poll(&mut self) {
+    /// Checks the conditions that end an armed state and acts on them: a Stop (disarms), a token
+    /// that expired (disarms), a fault of the arm while armed — stale telemetry, a mode change —
+    /// and a Stop not confirmed (each ends the run through [`Self::fail`]); call it often (the
+    /// server at 5 Hz).
+    pub async fn poll(&mut self) {
+        self.take_up_stops().await;
         if let Some(a) = &self.armed {
             let now = self.clock.now();
-            let why = if now >= a.expires {
-                Some("the token expired".to_string())
-            } else {
-                self.backend.live_fault(now)
-            };
-            if let Some(why) = why {
-                self.disarm(&why);
+            if now >= a.expires {
+                self.disarm("the token expired");
+            } else if let Some(why) = self.backend.live_fault(now) {
+                self.fail(&format!("while armed: {why}")).await;
             }
         }
         self.publish();
@@ -494,6 +285,7 @@ impl<B: Backend> Driver<B> {
 
     /// Every arming check, read now (`digest`: the preview the person saw).
     pub async fn checks(&mut self, digest: Option<&str>) -> Vec<Check> {
+        self.take_up_stops().await;
         let after = match (&self.preview, self.next_program) {
             (_, 0) => None,
             (Some(p), k) => p.programs.get(k - 1),
@@ -505,6 +297,23 @@ impl<B: Backend> Driver<B> {
             "no fault since the preview",
             self.fault.is_none(),
             self.fault.clone().unwrap_or_else(|| "none".into()),
+        );
+        let level = self.backend.calibration_in_force().and_then(|c| {
+            let envelope = self.backend.envelope()?;
+            match c.problem(envelope.max_table_tilt_rad) {
+                None => Ok(format!(
+                    "table tilted {:.2}° (≤ {:.1}°), marks spanning {:.0} mm",
+                    c.tilt_rad.to_degrees(),
+                    envelope.max_table_tilt_rad.to_degrees(),
+                    c.span_m * 1000.0
+                )),
+                Some(why) => Err(why),
+            }
+        });
+        check(
+            "calibration level and spread",
+            level.is_ok(),
+            level.unwrap_or_else(|e| e),
         );
         let preview_digest = self.preview.as_ref().map(|p| p.digest.clone());
         let ok = preview_digest.is_some() && preview_digest.as_deref() == digest;
@@ -534,6 +343,9 @@ impl<B: Backend> Driver<B> {
         cell_clear: bool,
         run_all: bool,
     ) -> anyhow::Result<ArmToken> {
+        self.take_up_stops().await;
+        // A Stop pressed while the checks below are read voids this arming too.
+        let stop_epoch = self.stop.epoch();
         let now = self.clock.now();
         if let Some(a) = &self.armed
             && a.client != client
@@ -554,6 +366,9 @@ impl<B: Backend> Driver<B> {
             self.disarm("a check failed");
             bail!("cannot arm: {failed}");
         }
+        if self.stop.epoch() != stop_epoch {
+            bail!("Stop was pressed while arming: arm again");
+        }
         let token = format!("{:016x}{:016x}", rand::random::<u64>(), rand::random::<u64>());
         self.armed = Some(Armed {
             token: token.clone(),
@@ -561,6 +376,7 @@ impl<B: Backend> Driver<B> {
             digest: digest.to_string(),
             expires: now + TOKEN_LIFETIME,
             run_all,
+            stop_epoch,
         });
         self.audit
             .write(json!({"event": "armed", "client": client, "digest": digest, "run_all": run_all}))?;
@@ -573,12 +389,17 @@ impl<B: Backend> Driver<B> {
         })
     }
 
-    fn check_token(&mut self, client: &str, token: &str, scope: RunScope) -> anyhow::Result<()> {
+    /// The token's Stop epoch, when `token` may run `scope` now.
+    fn check_token(&mut self, client: &str, token: &str, scope: RunScope) -> anyhow::Result<u64> {
         let Some(a) = self.armed.clone() else {
             bail!("not armed: preview, then arm");
         };
         if a.token != token {
             bail!("the token does not match");
+        }
+        if a.stop_epoch != self.stop.epoch() {
+            self.disarm("stopped by the person");
+            bail!("Stop was pressed after arming: nothing is sent; arm again");
         }
         if a.client != client {
             self.disarm("another client used the token");
@@ -595,16 +416,42 @@ impl<B: Backend> Driver<B> {
         if scope == RunScope::All && !a.run_all {
             bail!("run all needs its own confirmation: arm again with run all");
         }
-        Ok(())
+        Ok(a.stop_epoch)
     }
 
-    /// Runs the next step (or all remaining ones) of the armed preview.
+    /// Runs the next step (or all remaining ones) of the armed preview. A Stop pressed since the
+    /// arming — before this call, while it waited for the driver, between steps or during one —
+    /// ends it: nothing further is sent.
     pub async fn run(&mut self, client: &str, token: &str, scope: RunScope) -> anyhow::Result<RunReport> {
-        self.check_token(client, token, scope)?;
+        // The token first, so that a refusal names the Stop that voided it.
+        let since = self.check_token(client, token, scope);
+        self.take_up_stops().await;
+        let since = since?;
         let preview = self.preview.clone().context("no preview")?;
+        self.running_for = Some(client.to_string());
+        self.publish();
+        let report = self.run_steps(client, scope, &preview, since).await;
+        self.running_for = None;
+        if report.is_ok() && preview.programs.len() == self.next_program {
+            self.disarm("the preview has run to its end");
+            self.preview = None;
+        }
+        self.publish();
+        report
+    }
+
+    async fn run_steps(
+        &mut self,
+        client: &str,
+        scope: RunScope,
+        preview: &Preview<B::Step>,
+        since: u64,
+    ) -> anyhow::Result<RunReport> {
+        let stop = StopFlag {
+            state: self.stop.state.clone(),
+            since,
+        };
         let mut completed = Vec::new();
-        // A Stop pressed from here on, between steps too, ends this run.
-        self.stop.requested.store(false, Ordering::SeqCst);
         loop {
             let k = self.next_program;
             let Some(step) = preview.programs.get(k) else {
@@ -612,20 +459,20 @@ impl<B: Backend> Driver<B> {
             };
             // Every condition again, right before sending.
             let failed = failed_checks(&self.checks(Some(&preview.digest)).await);
-            if !failed.is_empty() {
-                self.disarm("a check failed before a step");
-                bail!("step {k} not sent: {failed}");
-            }
-            if self.stop.requested.load(Ordering::SeqCst) {
+            if stop.requested() || self.armed.is_none() {
                 self.disarm("stopped by the person between steps");
                 bail!("step {k} not sent: stopped by the person; arm again to go on");
+            }
+            if !failed.is_empty() {
+                let why = format!("step {k} not sent: {failed}");
+                self.fail(&why).await;
+                bail!(why);
             }
             self.audit.write(json!({
                 "event": "program_sent", "client": client, "preview": preview.digest, "program": k,
                 "object": step.object_id(), "sha256": sha256_hex(step.sent_text().as_bytes()),
             }))?;
-            let flag = StopFlag(self.stop.requested.clone());
-            if let Err(e) = self.backend.execute(step, flag).await {
+            if let Err(e) = self.backend.execute(step, stop.clone()).await {
                 self.fail(&format!("step {k}: {e:#}")).await;
                 return Err(e.context(format!("step {k}")));
             }
@@ -645,107 +492,37 @@ impl<B: Backend> Driver<B> {
             }
         }
         let remaining = preview.programs.len() - self.next_program;
-        if remaining == 0 {
-            self.disarm("the preview has run to its end");
-            self.preview = None;
-        }
-        self.publish();
         Ok(RunReport { completed, remaining })
     }
 
-    /// The calibration being touched.
-    pub fn calibration_session(&self) -> CalibrationSession {
-        let table = self.backend.calibration_table_points();
-        let touched: Vec<Option<[f64; 3]>> = (0..table.len())
-            .map(|i| self.touched.get(i).copied().flatten())
-            .collect();
-        let pairs: Vec<([f64; 3], [f64; 3])> = table
-            .iter()
-            .zip(&touched)
-            .filter_map(|(t, r)| r.map(|r| (*t, r)))
-            .collect();
-        let fit = (pairs.len() >= 3)
-            .then(|| super::frames::fit_rigid(&pairs).ok())
-            .flatten();
-        let points = table
-            .iter()
-            .zip(&touched)
-            .map(|(t, r)| TouchedPoint {
-                table_m: *t,
-                robot_m: *r,
-                residual_m: match (&fit, r) {
-                    (Some(f), Some(r)) => {
-                        let p = f.to_base(&nalgebra::Point3::from(*t));
-                        Some((p - nalgebra::Point3::from(*r)).norm())
-                    }
-                    _ => None,
-                },
-            })
-            .collect();
-        CalibrationSession {
-            points,
-            max_residual_m: fit.as_ref().map(|f| f.max_residual_m),
-            valid: fit.as_ref().is_some_and(super::frames::Calibration::is_valid),
-        }
-    }
-
-    /// Records where the tool is now as touching marked point `index`. The arm is moved by hand
-    /// for this: any token is dropped first.
-    pub fn touch(&mut self, index: usize) -> anyhow::Result<CalibrationSession> {
-        let n = self.backend.calibration_table_points().len();
-        if index >= n {
-            bail!("there is no marked point {index}: the config marks {n}");
-        }
-        self.disarm("a calibration point was touched");
-        let at = self.backend.tool_in_robot_m().map_err(anyhow::Error::msg)?;
-        self.touched.resize(n, None);
-        self.touched[index] = Some(at);
-        Ok(self.calibration_session())
-    }
-
-    /// Puts the touched calibration in force ([`Self::touched_pairs`]): any preview and token are
-    /// void. Returns the (table, robot) pairs.
-    pub fn apply_calibration(&mut self) -> anyhow::Result<Vec<([f64; 3], [f64; 3])>> {
-        let pairs = self.touched_pairs()?;
-        self.backend.set_calibration(&pairs)?;
-        self.invalidate("the calibration changed");
-        self.audit
-            .write(json!({"event": "calibration", "pairs": pairs, "max_residual_m": self.calibration_session().max_residual_m}))?;
-        self.touched.clear();
-        Ok(pairs)
-    }
-
-    /// The touched (table, robot) pairs, when they make a calibration good enough to use (at least
-    /// 3 points, largest residual ≤ 5 mm).
-    pub fn touched_pairs(&self) -> anyhow::Result<Vec<([f64; 3], [f64; 3])>> {
-        let session = self.calibration_session();
-        let pairs: Vec<([f64; 3], [f64; 3])> = session
-            .points
-            .iter()
-            .filter_map(|p| p.robot_m.map(|r| (p.table_m, r)))
-            .collect();
-        if pairs.len() < 3 {
-            bail!("touch at least 3 marked points first ({} touched)", pairs.len());
-        }
-        if !session.valid {
-            bail!(
-                "the fit's largest residual is {:.1} mm (> 5 mm): touch the points again",
-                session.max_residual_m.unwrap_or(f64::NAN) * 1000.0
-            );
-        }
-        Ok(pairs)
-    }
-
-    /// Ends the run after a fault: no further step, scene unknown, fresh preview needed.
+    /// Ends the run after a fault, the one path every fault takes: the token and the preview are
+    /// void (a fresh preview is needed), the scene is unknown, and the arm is halted; a halt that
+    /// is not confirmed is added to the fault.
     async fn fail(&mut self, why: &str) {
         self.armed = None;
         self.preview = None;
-        self.fault = Some(why.to_string());
+        self.preview_client = None;
         self.scene_known = false;
-        // Best effort: the arm may already be stopped or unreachable.
-        let _ = self.backend.halt().await;
-        let _ = self.audit.write(json!({"event": "fault", "why": why}));
+        let mut fault = why.to_string();
+        let unconfirmed = self.stop.state.unconfirmed.lock().ok().and_then(|mut u| u.take());
+        if let Some(u) = unconfirmed
+            && u != fault
+        {
+            fault = format!("{fault}; {u}");
+        }
+        if let Err(e) = self.backend.halt().await {
+            fault = format!(
+                "{fault}; the halt after it was not confirmed, the arm may still be moving: {e:#} (use the pendant's or the e-stop)"
+            );
+        }
+        self.fault = Some(fault.clone());
+        let _ = self.audit.write(json!({"event": "fault", "why": fault}));
         self.publish();
+    }
+
+    /// The last fault, if any (cleared by a fresh preview).
+    pub fn fault(&self) -> Option<&str> {
+        self.fault.as_deref()
     }
 }
 
@@ -758,3 +535,6 @@ fn failed_checks(checks: &[Check]) -> String {
         .collect::<Vec<_>>()
         .join("; ")
 }
+
+#[cfg(test)]
+mod tests;
