@@ -201,9 +201,9 @@ pub struct Telemetry {
     pub q_rad: [f64; 6],
     /// `robot_mode` (7 RUNNING).
     pub robot_mode: i32,
-    /// `safety_mode` (1 NORMAL, 3 PROTECTIVE_STOP, 6/7 emergency stops).
+    /// `safety_mode` (1 NORMAL, 2 REDUCED, 3 PROTECTIVE_STOP, 6/7 emergency stops: [`safety_mode_name`]).
     pub safety_mode: i32,
-    /// `runtime_state` (1 STOPPED, 2 PLAYING, 4 PAUSED).
+    /// `runtime_state` (0 STOPPING, 1 STOPPED, 2 PLAYING, 4 PAUSED: [`runtime_state_name`]).
     pub runtime_state: u32,
     /// `robot_status_bits` (bit 1: program running).
     pub robot_status_bits: u32,
@@ -223,16 +223,81 @@ pub struct Telemetry {
 pub const ROBOT_MODE_RUNNING: i32 = 7;
 /// `safety_mode` NORMAL.
 pub const SAFETY_MODE_NORMAL: i32 = 1;
+/// `safety_mode` REDUCED: the safety system's reduced limits are in force (a safeguard input or a
+/// trigger plane switched them on); the arm may be armed and run in it.
+pub const SAFETY_MODE_REDUCED: i32 = 2;
 /// `safety_mode` PROTECTIVE_STOP.
 pub const SAFETY_MODE_PROTECTIVE_STOP: i32 = 3;
 /// `safety_mode` ROBOT_EMERGENCY_STOP.
 pub const SAFETY_MODE_ROBOT_EMERGENCY_STOP: i32 = 7;
+/// `runtime_state` STOPPING: a stop was asked, the program is still decelerating.
+pub const RUNTIME_STOPPING: u32 = 0;
 /// `runtime_state` STOPPED.
 pub const RUNTIME_STOPPED: u32 = 1;
 /// `runtime_state` PLAYING.
 pub const RUNTIME_PLAYING: u32 = 2;
 /// `runtime_state` PAUSED.
 pub const RUNTIME_PAUSED: u32 = 4;
+
+/// Whether a safety mode lets the arm be armed and a step run: NORMAL, or REDUCED (stricter limits
+/// of the robot's own safety system; the commissioning checklist allows a first run in it).
+pub fn safety_mode_allows_motion(safety_mode: i32) -> bool {
+    safety_mode == SAFETY_MODE_NORMAL || safety_mode == SAFETY_MODE_REDUCED
+}
+
+/// `robot_mode` in words (UR's RTDE guide), `UNKNOWN_ROBOT_MODE(n)` for a value it does not list.
+pub fn robot_mode_name(robot_mode: i32) -> String {
+    let name = match robot_mode {
+        -1 => "NO_CONTROLLER",
+        0 => "DISCONNECTED",
+        1 => "CONFIRM_SAFETY",
+        2 => "BOOTING",
+        3 => "POWER_OFF",
+        4 => "POWER_ON",
+        5 => "IDLE",
+        6 => "BACKDRIVE",
+        7 => "RUNNING",
+        8 => "UPDATING_FIRMWARE",
+        other => return format!("UNKNOWN_ROBOT_MODE({other})"),
+    };
+    name.to_string()
+}
+
+/// `safety_mode` in words (UR's RTDE guide), `UNKNOWN_SAFETY_MODE(n)` for a value it does not list.
+pub fn safety_mode_name(safety_mode: i32) -> String {
+    let name = match safety_mode {
+        1 => "NORMAL",
+        2 => "REDUCED",
+        3 => "PROTECTIVE_STOP",
+        4 => "RECOVERY",
+        5 => "SAFEGUARD_STOP",
+        6 => "SYSTEM_EMERGENCY_STOP",
+        7 => "ROBOT_EMERGENCY_STOP",
+        8 => "VIOLATION",
+        9 => "FAULT",
+        10 => "VALIDATE_JOINT_ID",
+        11 => "UNDEFINED_SAFETY_MODE",
+        12 => "AUTOMATIC_MODE_SAFEGUARD_STOP",
+        13 => "SYSTEM_THREE_POSITION_ENABLING_STOP",
+        other => return format!("UNKNOWN_SAFETY_MODE({other})"),
+    };
+    name.to_string()
+}
+
+/// `runtime_state` in words (UR's RTDE guide), `UNKNOWN_RUNTIME_STATE(n)` for a value it does not
+/// list.
+pub fn runtime_state_name(runtime_state: u32) -> String {
+    let name = match runtime_state {
+        0 => "STOPPING",
+        1 => "STOPPED",
+        2 => "PLAYING",
+        3 => "PAUSING",
+        4 => "PAUSED",
+        5 => "RESUMING",
+        other => return format!("UNKNOWN_RUNTIME_STATE({other})"),
+    };
+    name.to_string()
+}
 
 /// Our recipe: names with the types we require, registers from the config.
 pub fn recipe(progress_register: u8, token_register: u8) -> Vec<(String, FieldType)> {
@@ -597,6 +662,30 @@ mod tests {
         // 1 + 8 + 48 + 48 + 4·4 + 8·2 + 4·2 + 8 payload bytes.
         assert_eq!(frames[0].1.len(), 1 + 8 + 48 + 48 + 16 + 16 + 8 + 8);
         assert!(decode_telemetry(&frames[1].1, 2).is_err(), "another recipe's package");
+    }
+
+    #[test]
+    fn mode_names_follow_urs_rtde_guide_and_the_constants() {
+        assert_eq!(robot_mode_name(-1), "NO_CONTROLLER");
+        assert_eq!(robot_mode_name(ROBOT_MODE_RUNNING), "RUNNING");
+        assert_eq!(robot_mode_name(8), "UPDATING_FIRMWARE");
+        assert_eq!(robot_mode_name(9), "UNKNOWN_ROBOT_MODE(9)");
+        assert_eq!(safety_mode_name(SAFETY_MODE_NORMAL), "NORMAL");
+        assert_eq!(safety_mode_name(SAFETY_MODE_REDUCED), "REDUCED");
+        assert_eq!(safety_mode_name(SAFETY_MODE_PROTECTIVE_STOP), "PROTECTIVE_STOP");
+        assert_eq!(
+            safety_mode_name(SAFETY_MODE_ROBOT_EMERGENCY_STOP),
+            "ROBOT_EMERGENCY_STOP"
+        );
+        assert_eq!(safety_mode_name(13), "SYSTEM_THREE_POSITION_ENABLING_STOP");
+        assert_eq!(safety_mode_name(0), "UNKNOWN_SAFETY_MODE(0)");
+        assert_eq!(runtime_state_name(RUNTIME_STOPPING), "STOPPING");
+        assert_eq!(runtime_state_name(RUNTIME_STOPPED), "STOPPED");
+        assert_eq!(runtime_state_name(RUNTIME_PLAYING), "PLAYING");
+        assert_eq!(runtime_state_name(RUNTIME_PAUSED), "PAUSED");
+        assert_eq!(runtime_state_name(5), "RESUMING");
+        assert!(safety_mode_allows_motion(SAFETY_MODE_REDUCED));
+        assert!(!safety_mode_allows_motion(SAFETY_MODE_PROTECTIVE_STOP));
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! The Universal Robots backend of the [`Driver`]: URScript programs sent to the secondary port,
 //! read back over RTDE (run token, progress register, modes, TCP), checked against the Dashboard
 //! (robot mode, safety, Remote Control, no foreign program), the recorded home and the end-of-step
-//! position; Stop is a Dashboard `stop` on its own connection.
+//! position; Stop is a Dashboard `stop` on its own connection, confirmed by its reply and by RTDE's
+//! `runtime_state` ([`stop_and_confirm`]); the step deadline follows the speed slider.
 
 use std::sync::Arc;
 use std::time::Duration;
@@ -10,10 +11,11 @@ use anyhow::{Context as _, bail};
 use nalgebra::Point3;
 use srem_core::Scene;
 use srem_robot::ValidatedPlan;
+use tokio::sync::watch;
 use tokio::time::Instant;
 
 use super::config::ArmConfig;
-use super::dashboard::{Dashboard, send_script};
+use super::dashboard::{Dashboard, Query, send_script};
 use super::driver::{
     AuditLog, Backend, Check, Clock, Driver, Prepared, Reading, StepInfo, StopAction, StopFlag, StopFuture,
 };
@@ -32,6 +34,39 @@ pub const END_TOLERANCE_M: f64 = 0.002;
 pub const HOME_TOLERANCE_M: f64 = 0.005;
 /// Joint tolerance of the home check, radians.
 pub const HOME_JOINT_TOLERANCE_RAD: f64 = 0.05;
+
+/// The slowest speed fraction the step deadline allows for: below a 5 % slider (or a paused
+/// program, `speed_scaling` 0) wall time counts as if at 5 %, so a step still ends within
+/// 20 × its full-speed allowance.
+pub const DEADLINE_MIN_SPEED_FRACTION: f64 = 0.05;
+
+/// How long a step may take at full speed: 1.5 × its predicted duration + 2 s.
+pub fn step_allowance_s(predicted_s: f64) -> f64 {
+    1.5 * predicted_s + 2.0
+}
+
+/// The fraction of full speed a step's deadline counts wall time at: RTDE's `speed_scaling` (the
+/// slider times the controller's own slow-down), at least [`DEADLINE_MIN_SPEED_FRACTION`], at most 1
+/// (a value that is not a number counts as full speed: the deadline never grows on bad data).
+pub fn deadline_speed_fraction(speed_scaling: f64) -> f64 {
+    if speed_scaling.is_nan() {
+        return 1.0;
+    }
+    speed_scaling.clamp(DEADLINE_MIN_SPEED_FRACTION, 1.0)
+}
+
+/// A Dashboard answer in words, or why it was not read.
+fn words(answer: &anyhow::Result<String>) -> String {
+    match answer {
+        Ok(w) => w.clone(),
+        Err(e) => format!("not read: {e:#}"),
+    }
+}
+
+/// What a check shows for a value RTDE did not give.
+fn not_read() -> String {
+    "not read".to_string()
+}
 
 /// A UR arm under the safety rules.
 pub type UrDriver = Driver<UrBackend>;
@@ -54,18 +89,87 @@ impl StepInfo for Program {
     }
 }
 
+/// After `stop`, the Dashboard must have answered "Stopped" and RTDE shown the program at rest
+/// within this.
+pub const STOP_CONFIRM_TIMEOUT: Duration = Duration::from_secs(1);
+/// Connecting to the Dashboard (and its greeting) for a stop, at most this.
+const STOP_CONNECT_TIMEOUT: Duration = Duration::from_secs(2);
+/// What an unconfirmed stop tells the person.
+pub const STOP_NOT_CONFIRMED: &str =
+    "the stop was not confirmed: the arm may still be moving — press Stop (or the e-stop) on the pendant now";
+
+/// A `runtime_state` with no program moving the arm: STOPPED, or PAUSED (STOPPING and PAUSING
+/// still decelerate).
+fn program_at_rest(runtime_state: u32) -> bool {
+    runtime_state == rtde::RUNTIME_STOPPED || runtime_state == rtde::RUNTIME_PAUSED
+}
+
+/// One Dashboard `stop` on its own connection, confirmed: the reply is "Stopped" and a package RTDE
+/// received after it was sent shows the program at rest, both within [`STOP_CONFIRM_TIMEOUT`].
+/// UR may answer "Failed to execute: stop" when no program runs: that counts as confirmed only when
+/// RTDE showed no program playing when it was sent and shows none after.
+async fn stop_once(host: &str, port: u16, mut state: watch::Receiver<RtdeState>) -> anyhow::Result<()> {
+    let mut dashboard = tokio::time::timeout(STOP_CONNECT_TIMEOUT, Dashboard::connect(host, port))
+        .await
+        .context("Dashboard: no greeting within 2 s")??;
+    let playing_when_sent = match &*state.borrow_and_update() {
+        RtdeState::Live { telemetry, .. } => !program_at_rest(telemetry.runtime_state),
+        _ => true,
+    };
+    let sent = Instant::now();
+    let deadline = sent + STOP_CONFIRM_TIMEOUT;
+    let reply = tokio::time::timeout_at(deadline, dashboard.ask(Query::Stop))
+        .await
+        .context("Dashboard: no answer to `stop` within 1 s")??;
+    if reply != "Stopped" && playing_when_sent {
+        bail!("Dashboard: `stop` answered {reply:?}, not \"Stopped\"");
+    }
+    loop {
+        let seen = match &*state.borrow_and_update() {
+            RtdeState::Live { telemetry, received } if *received >= sent => Some(telemetry.runtime_state),
+            RtdeState::Lost(why) => bail!("RTDE lost, the stop cannot be read back: {why}"),
+            _ => None,
+        };
+        if let Some(runtime) = seen
+            && program_at_rest(runtime)
+        {
+            return Ok(());
+        }
+        let changed = tokio::time::timeout_at(deadline, state.changed()).await;
+        match changed {
+            Ok(Ok(())) => {}
+            Ok(Err(_)) => bail!("RTDE closed, the stop cannot be read back"),
+            Err(_) => bail!(
+                "RTDE: runtime_state is {} 1 s after `stop` (not STOPPED or PAUSED)",
+                seen.map_or_else(|| "not read".to_string(), rtde::runtime_state_name)
+            ),
+        }
+    }
+}
+
+/// Stops the program and confirms it ([`stop_once`]); an unconfirmed stop is sent once more, and
+/// if that is not confirmed either, the error says the arm may still be moving.
+pub async fn stop_and_confirm(host: &str, port: u16, state: watch::Receiver<RtdeState>) -> anyhow::Result<()> {
+    let first = match stop_once(host, port, state.clone()).await {
+        Ok(()) => return Ok(()),
+        Err(e) => e,
+    };
+    match stop_once(host, port, state).await {
+        Ok(()) => Ok(()),
+        Err(again) => bail!("{STOP_NOT_CONFIRMED} (stop: {first:#}; sent again: {again:#})"),
+    }
+}
+
 struct DashboardStop {
     host: String,
     port: u16,
+    state: watch::Receiver<RtdeState>,
 }
 
 impl StopAction for DashboardStop {
     fn stop(&self) -> StopFuture {
-        let (host, port) = (self.host.clone(), self.port);
-        Box::pin(async move {
-            let mut d = Dashboard::connect(&host, port).await?;
-            d.stop().await
-        })
+        let (host, port, state) = (self.host.clone(), self.port, self.state.clone());
+        Box::pin(async move { stop_and_confirm(&host, port, state).await })
     }
 }
 
@@ -82,6 +186,16 @@ pub struct UrBackend {
 impl Driver<UrBackend> {
     /// Connects the Dashboard and RTDE (nothing is sent that could move the arm).
     pub async fn connect(config: ArmConfig, clock: Arc<dyn Clock>, approach_gap_m: f64) -> anyhow::Result<UrDriver> {
+        let audit = AuditLog::new(config.audit_log.clone());
+        let backend = UrBackend::connect(config, clock.clone(), approach_gap_m).await?;
+        Ok(Driver::new(backend, clock, audit))
+    }
+}
+
+impl UrBackend {
+    /// Connects the Dashboard and RTDE (nothing is sent that could move the arm); the driver puts it
+    /// under the rules ([`Driver::connect`]).
+    pub async fn connect(config: ArmConfig, clock: Arc<dyn Clock>, approach_gap_m: f64) -> anyhow::Result<UrBackend> {
         let r = &config.robot;
         let dashboard = Dashboard::connect(&r.host, r.dashboard_port).await?;
         let rtde = RtdeClient::connect(
@@ -92,20 +206,16 @@ impl Driver<UrBackend> {
         )
         .await?;
         let calibration = fit_rigid(&config.calibration.pairs()).map_err(|e| format!("{e:#}"));
-        let audit = AuditLog::new(config.audit_log.clone());
-        let backend = UrBackend {
+        Ok(UrBackend {
             config,
             calibration,
-            clock: clock.clone(),
+            clock,
             rtde,
             dashboard,
             approach_gap_m,
-        };
-        Ok(Driver::new(backend, clock, audit))
+        })
     }
-}
 
-impl UrBackend {
     /// The calibration in force, or why there is none.
     pub fn calibration(&self) -> Result<&Calibration, &str> {
         self.calibration.as_ref().map_err(String::as_str)
@@ -182,8 +292,8 @@ impl Backend for UrBackend {
             age_ms: t.map(|(_, r)| now.saturating_duration_since(r).as_secs_f64() * 1000.0),
             robot_mode: t.map(|(t, _)| t.robot_mode),
             safety_mode: t.map(|(t, _)| t.safety_mode),
-            robot_mode_name: None,
-            safety_mode_name: None,
+            robot_mode_name: t.map(|(t, _)| rtde::robot_mode_name(t.robot_mode)),
+            safety_mode_name: t.map(|(t, _)| rtde::safety_mode_name(t.safety_mode)),
             tcp_table_m,
         }
     }
@@ -191,9 +301,13 @@ impl Backend for UrBackend {
     fn live_fault(&self, _now: Instant) -> Option<String> {
         match self.telemetry() {
             Err(e) => Some(e),
-            Ok(t) if t.robot_mode != rtde::ROBOT_MODE_RUNNING || t.safety_mode != rtde::SAFETY_MODE_NORMAL => Some(
-                format!("mode changed: robot {}, safety {}", t.robot_mode, t.safety_mode),
-            ),
+            Ok(t) if t.robot_mode != rtde::ROBOT_MODE_RUNNING || !rtde::safety_mode_allows_motion(t.safety_mode) => {
+                Some(format!(
+                    "mode changed: robot {}, safety {}",
+                    rtde::robot_mode_name(t.robot_mode),
+                    rtde::safety_mode_name(t.safety_mode)
+                ))
+            }
             Ok(_) => None,
         }
     }
@@ -214,29 +328,50 @@ impl Backend for UrBackend {
         check(
             "robot mode running",
             ok,
-            format!("dashboard {mode:?}, RTDE {rtde_mode:?}"),
+            format!(
+                "dashboard {}, RTDE {}",
+                words(&mode),
+                rtde_mode.map_or_else(not_read, rtde::robot_mode_name)
+            ),
         );
         let safety = d.safety_status().await;
         let rtde_safety = t.as_ref().map(|t| t.safety_mode).ok();
-        let ok = matches!(&safety, Ok(m) if m == "NORMAL") && rtde_safety == Some(rtde::SAFETY_MODE_NORMAL);
+        let ok = matches!(&safety, Ok(m) if m == "NORMAL" || m == "REDUCED")
+            && rtde_safety.is_some_and(rtde::safety_mode_allows_motion);
         check(
-            "safety mode normal",
+            "safety mode normal or reduced",
             ok,
-            format!("dashboard {safety:?}, RTDE {rtde_safety:?}"),
+            format!(
+                "dashboard {}, RTDE {}",
+                words(&safety),
+                rtde_safety.map_or_else(not_read, rtde::safety_mode_name)
+            ),
         );
         let remote = d.is_in_remote_control().await;
         check(
             "remote control",
             matches!(remote, Ok(true)),
-            format!("{remote:?} (switch to Remote on the pendant)"),
+            match &remote {
+                Ok(true) => "yes".to_string(),
+                Ok(false) => "no (switch to Remote on the pendant)".to_string(),
+                Err(e) => format!("not read: {e:#} (switch to Remote on the pendant)"),
+            },
         );
         let program = d.program_state().await;
         let rtde_runtime = t.as_ref().map(|t| t.runtime_state).ok();
-        let ok = matches!(&program, Ok((s, _)) if s != "PLAYING") && rtde_runtime != Some(rtde::RUNTIME_PLAYING);
+        let ok = matches!(&program, Ok((s, _)) if s != "PLAYING")
+            && rtde_runtime.is_some_and(|r| r != rtde::RUNTIME_PLAYING);
         check(
             "no program playing",
             ok,
-            format!("dashboard {program:?}, RTDE runtime {rtde_runtime:?}"),
+            format!(
+                "dashboard {}, RTDE runtime {}",
+                match &program {
+                    Ok((state, name)) => format!("{state} {name}"),
+                    Err(e) => format!("not read: {e:#}"),
+                },
+                rtde_runtime.map_or_else(not_read, rtde::runtime_state_name)
+            ),
         );
         match &self.calibration {
             Ok(c) => check(
@@ -264,13 +399,15 @@ impl Backend for UrBackend {
     }
 
     async fn halt(&mut self) -> anyhow::Result<()> {
-        self.dashboard.stop().await
+        let r = &self.config.robot;
+        stop_and_confirm(&r.host, r.dashboard_port, self.rtde.state.clone()).await
     }
 
     fn stop_action(&self) -> Arc<dyn StopAction> {
         Arc::new(DashboardStop {
             host: self.config.robot.host.clone(),
             port: self.config.robot.dashboard_port,
+            state: self.rtde.state.clone(),
         })
     }
 
@@ -293,24 +430,31 @@ impl Backend for UrBackend {
         let r = &self.config.robot;
         send_script(&r.host, r.script_port, &program.script).await?;
         let sent = Instant::now();
-        let deadline = sent + Duration::from_secs_f64(1.5 * program.predicted_s + 2.0);
+        let allowed_s = step_allowance_s(program.predicted_s);
+        // Seconds of the step at full speed so far: wall time weighted by the slider.
+        let mut full_speed_s = 0.0;
+        let mut last_tick = sent;
         let mut accepted = false;
         let mut state = self.rtde.state.clone();
         loop {
             // Wake at least every 20 ms to check staleness and the deadline.
             let _ = tokio::time::timeout(Duration::from_millis(20), state.changed()).await;
             let t = self.telemetry().map_err(|e| anyhow::anyhow!(e))?;
+            let now = Instant::now();
+            full_speed_s += now.duration_since(last_tick).as_secs_f64() * deadline_speed_fraction(t.speed_scaling);
+            last_tick = now;
             if t.safety_mode == rtde::SAFETY_MODE_PROTECTIVE_STOP {
                 bail!("protective stop read back: clear the cause and unlock on the pendant");
             }
-            if t.safety_mode != rtde::SAFETY_MODE_NORMAL {
+            if !rtde::safety_mode_allows_motion(t.safety_mode) {
                 bail!(
-                    "safety mode {} read back (emergency stop or safeguard): recovery is manual",
-                    t.safety_mode
+                    "safety mode {} ({}) read back (emergency stop or safeguard): recovery is manual",
+                    t.safety_mode,
+                    rtde::safety_mode_name(t.safety_mode)
                 );
             }
             if t.robot_mode != rtde::ROBOT_MODE_RUNNING {
-                bail!("robot mode changed to {}", t.robot_mode);
+                bail!("robot mode changed to {}", rtde::robot_mode_name(t.robot_mode));
             }
             if stop.requested() {
                 bail!("stopped by the person");
@@ -341,10 +485,13 @@ impl Backend for UrBackend {
             if t.runtime_state != rtde::RUNTIME_PLAYING && t.progress != PROGRESS_DONE {
                 bail!("the program stopped at phase {} before its end", t.progress);
             }
-            if Instant::now() > deadline {
+            if full_speed_s > allowed_s {
                 bail!(
-                    "timeout: the step took longer than 1.5 × {:.1} s + 2 s",
-                    program.predicted_s
+                    "timeout: the step took longer than 1.5 × {:.1} s + 2 s at full speed \
+                     (wall time scaled by the speed slider, counted at {:.0} % at least; {:.1} s so far)",
+                    program.predicted_s,
+                    DEADLINE_MIN_SPEED_FRACTION * 100.0,
+                    sent.elapsed().as_secs_f64()
                 );
             }
         }

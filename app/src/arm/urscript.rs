@@ -5,15 +5,19 @@
 //!
 //! Waypoints: [`super::toolpath`]'s tool moves, mapped from the table frame to the controller base
 //! by the calibration, each a `movel`; the way home goes to the recorded home. Every segment is then
-//! checked again in the base frame: inside the safety box (mapped back to the table), and reachable
-//! by the arm model.
+//! checked again in the base frame at samples 5 mm apart ([`check_movel`]): inside the safety box
+//! (mapped back to the table), inside the base-frame envelope (the last check before bytes leave:
+//! a wrong calibration is caught on what the arm receives), reachable by the arm model, and with
+//! joint speeds under the hard cap (a `movel` is slowed for its joints, refused where a joint jumps:
+//! a wrist flip, a change of IK branch, a singularity).
 
-use anyhow::{Context as _, bail};
+use anyhow::Context as _;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
 use serde::Serialize;
-use srem_robot::{Phase, SAFETY_BOX, TIP_OFFSET_M, ValidatedPlan, forward_kinematics, ik_solutions};
+use srem_robot::{Joints, Phase, SAFETY_BOX, TIP_OFFSET_M, ValidatedPlan, forward_kinematics, ik_solutions};
 
-use super::config::{ArmConfig, HARD_MAX_TOOL_ACCEL_M_S2, HARD_MAX_TOOL_SPEED_M_S, IoBank};
+use super::config::{ArmConfig, HARD_MAX_JOINT_SPEED_RAD_S, HARD_MAX_TOOL_ACCEL_M_S2, HARD_MAX_TOOL_SPEED_M_S, IoBank};
+use super::envelope::BaseEnvelope;
 use super::frames::{Calibration, ur_pose};
 use super::toolpath::{Pace, ToolMove, tool_groups};
 
@@ -79,14 +83,128 @@ impl Program {
 }
 
 /// The TCP pose of joints for a tool `tcp_length_m` past the flange, in the base frame.
-pub fn tcp_of_joints(joints: &srem_robot::Joints, tcp_length_m: f64) -> Isometry3<f64> {
+pub fn tcp_of_joints(joints: &Joints, tcp_length_m: f64) -> Isometry3<f64> {
     forward_kinematics(joints).flange_in_world() * Translation3::new(0.0, 0.0, tcp_length_m)
 }
 
-/// Whether the arm model reaches a TCP pose (base frame) within its joint limits.
-fn reachable(tcp_base: &Isometry3<f64>, tcp_length_m: f64, seed: &srem_robot::Joints) -> bool {
-    let model_tip = tcp_base * Translation3::new(0.0, 0.0, TIP_OFFSET_M - tcp_length_m);
-    !ik_solutions(&model_tip, seed).is_empty()
+/// A joint moving more than this between two samples of a `movel` (at most 5 mm apart) is a change
+/// of IK branch (a wrist flip, an elbow turning over) or a path at a singularity: the move is
+/// refused, radians. It also bounds the slowing: a joint turning at most 0.3 rad per 5 mm of tool
+/// travel is kept under the cap by a tool at 16 mm/s or faster.
+pub const BRANCH_JUMP_RAD: f64 = 0.3;
+/// A slowed `movel` keeps its fastest joint at this fraction of the cap.
+const SLOWED_JOINT_SPEED_FRACTION: f64 = 0.9;
+
+/// Where the tool and the arm are between two `movel`s, base frame.
+#[derive(Debug, Clone, Copy)]
+pub struct ArmAt {
+    /// The TCP pose, base frame.
+    pub tcp_base: Isometry3<f64>,
+    /// The joints (the branch followed from the recorded home), radians.
+    pub joints: Joints,
+}
+
+/// What every pose sent is checked against.
+pub struct MoveLimits<'a> {
+    /// Maps table points into the base frame.
+    pub calibration: &'a Calibration,
+    /// The base-frame envelope.
+    pub envelope: BaseEnvelope,
+    /// Flange to cup tip, metres.
+    pub tcp_length_m: f64,
+}
+
+/// A checked `movel`: where the arm ends and the tool speed to command (the requested speed, or
+/// less where the joints need it).
+#[derive(Debug, Clone, Copy)]
+pub struct CheckedMove {
+    /// The arm at the target.
+    pub end: ArmAt,
+    /// Tool speed, m/s.
+    pub speed_m_s: f64,
+}
+
+/// Checks one `movel` from `from` to `target` (base frame) at `speed_m_s` and `accel_m_s2`, at
+/// samples at most 5 mm apart: each inside the safety box (mapped back to the table), inside the
+/// base-frame envelope, and reachable by the arm model on the branch nearest the previous sample's
+/// joints. Joint speeds are the joint-space step between samples over the sample's time at the
+/// trapezoid's peak tool speed (an upper bound): over [`HARD_MAX_JOINT_SPEED_RAD_S`] the move is
+/// slowed to keep them under it; a joint jumping more than [`BRANCH_JUMP_RAD`] between samples is
+/// refused. The error names the point.
+pub fn check_movel(
+    from: &ArmAt,
+    target: &Isometry3<f64>,
+    speed_m_s: f64,
+    accel_m_s2: f64,
+    limits: &MoveLimits<'_>,
+) -> Result<CheckedMove, String> {
+    let to_table = |base: &Isometry3<f64>| limits.calibration.base_from_table.inverse() * base;
+    let at = from.tcp_base;
+    let length_m = (target.translation.vector - at.translation.vector).norm();
+    let turn_rad = at.rotation.angle_to(&target.rotation);
+    if length_m < 1e-6 && turn_rad > 1e-3 {
+        return Err(format!(
+            "a movel turns the tool {turn_rad:.3} rad without moving it: its joint speeds are unknown"
+        ));
+    }
+    let n = ((length_m / REACH_SAMPLE_M).ceil() as usize).max(1);
+    let peak_m_s = speed_m_s.min((length_m * accel_m_s2).sqrt());
+    let sample_s = length_m / n as f64 / peak_m_s;
+    let mut q = from.joints;
+    let mut fastest_rad_s = 0.0_f64;
+    for k in 0..=n {
+        let f = k as f64 / n as f64;
+        let p = at.translation.vector.lerp(&target.translation.vector, f);
+        let r: UnitQuaternion<f64> = at.rotation.slerp(&target.rotation, f);
+        let sample = Isometry3::from_parts(Translation3::from(p), r);
+        let table_point = Point3::from(to_table(&sample).translation.vector);
+        let on_table = format!(
+            "({:.3}, {:.3}, {:.3}) m on the table",
+            table_point.x, table_point.y, table_point.z
+        );
+        if !SAFETY_BOX.contains(&table_point) {
+            return Err(format!("the tool would pass {on_table}, outside the safety box"));
+        }
+        limits
+            .envelope
+            .check(p.into())
+            .map_err(|why| format!("sample {k} of {n} ({on_table}): {why}"))?;
+        let model_tip = sample * Translation3::new(0.0, 0.0, TIP_OFFSET_M - limits.tcp_length_m);
+        let Some(next) = ik_solutions(&model_tip, &q).first().copied() else {
+            return Err(format!("{on_table} is out of the arm's reach"));
+        };
+        if k > 0 {
+            let (joint, step_rad) = next
+                .iter()
+                .zip(&q)
+                .map(|(a, b)| (a - b).abs())
+                .enumerate()
+                .fold((0, 0.0_f64), |m, (j, d)| if d > m.1 { (j, d) } else { m });
+            if step_rad > BRANCH_JUMP_RAD {
+                return Err(format!(
+                    "joint {} would jump {step_rad:.2} rad between two samples {:.1} mm apart near {on_table} \
+                     (a wrist flip or a change of IK branch)",
+                    joint + 1,
+                    length_m / n as f64 * 1000.0
+                ));
+            }
+            if sample_s > 0.0 {
+                fastest_rad_s = fastest_rad_s.max(step_rad / sample_s);
+            }
+        }
+        q = next;
+    }
+    let mut speed = speed_m_s;
+    if fastest_rad_s > HARD_MAX_JOINT_SPEED_RAD_S {
+        speed = speed.min(peak_m_s * SLOWED_JOINT_SPEED_FRACTION * HARD_MAX_JOINT_SPEED_RAD_S / fastest_rad_s);
+    }
+    Ok(CheckedMove {
+        end: ArmAt {
+            tcp_base: *target,
+            joints: q,
+        },
+        speed_m_s: speed,
+    })
 }
 
 /// Generates the programs of a plan. `approach_gap_m` is the planner's gap between the end of a
@@ -136,14 +254,26 @@ pub fn generate(
             (g.action_idx, commands)
         })
         .collect();
-    // Check every segment in the base frame: inside the box (in the table frame) and reachable.
-    let mut at = home_tcp_base;
-    let mut seed = config.home.joints_rad;
+    // Check every segment in the base frame (box, envelope, reach, joint speeds); slow a movel
+    // whose joints need it.
+    let limits = MoveLimits {
+        calibration,
+        envelope: config.envelope()?,
+        tcp_length_m: tcp_l,
+    };
+    let mut arm = ArmAt {
+        tcp_base: home_tcp_base,
+        joints: config.home.joints_rad,
+    };
     let mut programs = Vec::with_capacity(groups.len());
-    for (index, (action_idx, commands)) in groups.into_iter().enumerate() {
-        let mut path_table_m = vec![to_table(&at).translation.vector.into()];
+    for (index, (action_idx, mut commands)) in groups.into_iter().enumerate() {
+        let name = match action_idx {
+            Some(a) => format!("srem_action_{a}"),
+            None => "srem_home".to_string(),
+        };
+        let mut path_table_m = vec![to_table(&arm.tcp_base).translation.vector.into()];
         let mut predicted_s = 0.0;
-        for c in &commands {
+        for (m, c) in commands.iter_mut().enumerate() {
             match c {
                 Command::MoveL {
                     pose_base,
@@ -152,38 +282,17 @@ pub fn generate(
                     phase,
                 } => {
                     let target = super::frames::pose_from_ur(pose_base);
-                    let length_m = (target.translation.vector - at.translation.vector).norm();
-                    let n = ((length_m / REACH_SAMPLE_M).ceil() as usize).max(1);
-                    for k in 0..=n {
-                        let f = k as f64 / n as f64;
-                        let p = at.translation.vector.lerp(&target.translation.vector, f);
-                        let r: UnitQuaternion<f64> = at.rotation.slerp(&target.rotation, f);
-                        let sample = Isometry3::from_parts(Translation3::from(p), r);
-                        let table_point = Point3::from(to_table(&sample).translation.vector);
-                        if !SAFETY_BOX.contains(&table_point) {
-                            bail!(
-                                "program {index} ({phase:?}): the tool would pass ({:.3}, {:.3}, {:.3}) m on the table, outside the safety box",
-                                table_point.x,
-                                table_point.y,
-                                table_point.z
-                            );
-                        }
-                        if !reachable(&sample, tcp_l, &seed) {
-                            bail!(
-                                "program {index} ({phase:?}): ({:.3}, {:.3}, {:.3}) m on the table is out of the arm's reach",
-                                table_point.x,
-                                table_point.y,
-                                table_point.z
-                            );
-                        }
-                    }
-                    let model_tip = target * Translation3::new(0.0, 0.0, TIP_OFFSET_M - tcp_l);
-                    if let Some(q) = ik_solutions(&model_tip, &seed).first() {
-                        seed = *q;
-                    }
+                    let checked = check_movel(&arm, &target, *speed_m_s, *accel_m_s2, &limits).map_err(|why| {
+                        anyhow::anyhow!(
+                            "program {index} ({name}), command {m} (movel, {}): {why}",
+                            phase_word(*phase)
+                        )
+                    })?;
+                    *speed_m_s = checked.speed_m_s;
+                    let length_m = (target.translation.vector - arm.tcp_base.translation.vector).norm();
                     predicted_s += trapezoid_duration_s(length_m, *speed_m_s, *accel_m_s2);
                     path_table_m.push(to_table(&target).translation.vector.into());
-                    at = target;
+                    arm = checked.end;
                 }
                 Command::Vacuum { .. } => predicted_s += config.vacuum.settle_s,
             }
@@ -192,10 +301,6 @@ pub fn generate(
             .and_then(|a| plan.actions().get(a))
             .map(|a| a.object_id.clone());
         let run_token = tokens();
-        let name = match action_idx {
-            Some(a) => format!("srem_action_{a}"),
-            None => "srem_home".to_string(),
-        };
         let script = render(&name, run_token, &commands, config).context("rendering URScript")?;
         programs.push(Program {
             index,

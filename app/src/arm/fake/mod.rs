@@ -1,10 +1,11 @@
-//! A fake UR controller on loopback: the Dashboard subset with a robot state machine, RTDE with
+//! A fake UR controller on loopback: the Dashboard subset ([`dashboard`]) with a robot state machine, RTDE with
 //! UR's field names and types, and the secondary port running [`interp`]'s URScript subset. The
 //! tool moves along each `movel` on a trapezoid (time-scaled), the suction cup carries objects of a
 //! scene, and every program and commanded pose is recorded and checked against the safety box in
 //! the robot frame. Fault switches in [`Knobs`] and [`FakeUr`]'s methods. [`ros`] is the fake
 //! rosbridge with a scripted MoveIt, for the ROS 2 backend.
 
+mod dashboard;
 pub mod interp;
 pub mod ros;
 mod ros_schema;
@@ -18,7 +19,7 @@ use anyhow::{Context as _, bail};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use srem_core::Scene;
 use srem_robot::{Joints, SAFETY_BOX, TIP_OFFSET_M, ToolPose, inverse_kinematics};
-use tokio::io::{AsyncBufReadExt as _, AsyncReadExt as _, AsyncWriteExt as _, BufReader};
+use tokio::io::{AsyncReadExt as _, AsyncWriteExt as _};
 use tokio::net::{TcpListener, TcpStream};
 use tokio::time::Instant;
 
@@ -45,6 +46,25 @@ pub struct Knobs {
     pub time_scale: f64,
     /// The valve switches but no vacuum builds: nothing is picked, the sensor stays low.
     pub no_vacuum: bool,
+    /// How the Dashboard answers `stop`.
+    pub stop_reply: StopReply,
+    /// The Dashboard answers `stop` but the program keeps PLAYING (and moving).
+    pub playing_after_stop: bool,
+    /// The pendant's speed slider, (0, 1]: RTDE's `speed_scaling`, and motion runs this much slower.
+    pub speed_slider: f64,
+}
+
+/// How the fake Dashboard answers `stop` (whether the program stops is
+/// [`Knobs::playing_after_stop`]: set both for a controller that refuses and goes on).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StopReply {
+    /// "Stopped".
+    #[default]
+    Stopped,
+    /// "Failed to execute: stop".
+    Refuses,
+    /// Reads the line and never answers.
+    Silent,
 }
 
 impl Default for Knobs {
@@ -57,6 +77,9 @@ impl Default for Knobs {
             foreign_program: false,
             time_scale: 1.0,
             no_vacuum: false,
+            stop_reply: StopReply::Stopped,
+            playing_after_stop: false,
+            speed_slider: 1.0,
         }
     }
 }
@@ -143,6 +166,7 @@ struct State {
     programs: Vec<ReceivedProgram>,
     commanded_base: Vec<[f64; 6]>,
     violations: Vec<String>,
+    dashboard_commands: Vec<String>,
     running: Option<tokio::task::AbortHandle>,
     knobs: Knobs,
     rtde_generation: u64,
@@ -207,6 +231,7 @@ impl FakeUr {
             programs: Vec::new(),
             commanded_base: Vec::new(),
             violations: Vec::new(),
+            dashboard_commands: Vec::new(),
             running: None,
             knobs: config.knobs.clone(),
             rtde_generation: 0,
@@ -270,6 +295,17 @@ impl FakeUr {
         let mut s = lock(&self.state);
         s.safety_mode = rtde::SAFETY_MODE_ROBOT_EMERGENCY_STOP;
         halt_program(&mut s, rtde::RUNTIME_PAUSED);
+    }
+
+    /// Sets the safety mode (`rtde::SAFETY_MODE_*`), as the robot's safety system would: a
+    /// reduced-mode trigger, a safeguard stop. Nothing else changes.
+    pub fn set_safety_mode(&self, safety_mode: i32) {
+        lock(&self.state).safety_mode = safety_mode;
+    }
+
+    /// Every line the Dashboard received, in order (`stop`, `robotmode`, …).
+    pub fn dashboard_commands(&self) -> Vec<String> {
+        lock(&self.state).dashboard_commands.clone()
     }
 
     /// Closes every RTDE connection.
@@ -354,89 +390,12 @@ async fn accept_loop(
         tokio::spawn(async move {
             // A client going away mid-conversation is normal for a server.
             let _ = match service {
-                Service::Dashboard => serve_dashboard(stream, state).await,
+                Service::Dashboard => dashboard::serve_dashboard(stream, state).await,
                 Service::Rtde => serve_rtde(stream, state, started).await,
                 Service::Script => serve_script(stream, state, config).await,
             };
         });
     }
-}
-
-fn robot_mode_word(m: i32) -> &'static str {
-    match m {
-        -1 => "NO_CONTROLLER",
-        0 => "DISCONNECTED",
-        1 => "CONFIRM_SAFETY",
-        2 => "BOOTING",
-        3 => "POWER_OFF",
-        4 => "POWER_ON",
-        5 => "IDLE",
-        6 => "BACKDRIVE",
-        7 => "RUNNING",
-        _ => "UPDATING_FIRMWARE",
-    }
-}
-
-fn safety_word(m: i32) -> &'static str {
-    match m {
-        1 => "NORMAL",
-        2 => "REDUCED",
-        3 => "PROTECTIVE_STOP",
-        4 => "RECOVERY",
-        5 => "SAFEGUARD_STOP",
-        6 => "SYSTEM_EMERGENCY_STOP",
-        7 => "ROBOT_EMERGENCY_STOP",
-        8 => "VIOLATION",
-        _ => "FAULT",
-    }
-}
-
-async fn serve_dashboard(stream: TcpStream, state: Arc<Mutex<State>>) -> anyhow::Result<()> {
-    let (r, mut w) = stream.into_split();
-    w.write_all(b"Connected: Universal Robots Dashboard Server\n").await?;
-    let mut lines = BufReader::new(r).lines();
-    while let Some(line) = lines.next_line().await? {
-        let reply = {
-            let mut s = lock(&state);
-            match line.trim() {
-                "PolyscopeVersion" => "URSoftware 5.11.0.108249 (fake)".to_string(),
-                "is in remote control" => (!s.knobs.local_mode).to_string(),
-                "robotmode" => format!("Robotmode: {}", robot_mode_word(s.robot_mode)),
-                "safetystatus" => format!("Safetystatus: {}", safety_word(s.safety_mode)),
-                "programState" => {
-                    if s.knobs.foreign_program {
-                        "PLAYING foreign.urp".to_string()
-                    } else {
-                        let word = match s.runtime_state {
-                            rtde::RUNTIME_PLAYING => "PLAYING",
-                            rtde::RUNTIME_PAUSED => "PAUSED",
-                            _ => "STOPPED",
-                        };
-                        format!("{word} {}", s.program_name)
-                    }
-                }
-                "stop" => {
-                    halt_program(&mut s, rtde::RUNTIME_STOPPED);
-                    "Stopped".to_string()
-                }
-                "power on" if s.robot_mode == 3 => {
-                    s.robot_mode = 5;
-                    "Powering on".to_string()
-                }
-                "brake release" if s.robot_mode == 5 => {
-                    s.robot_mode = 7;
-                    "Brake releasing".to_string()
-                }
-                "quit" => "Disconnected".to_string(),
-                other => format!("could not understand: '{other}'"),
-            }
-        };
-        w.write_all(format!("{reply}\n").as_bytes()).await?;
-        if reply == "Disconnected" {
-            return Ok(());
-        }
-    }
-    Ok(())
 }
 
 /// One output field of a data package, big-endian, for any name UR's table has (what the fake does
@@ -468,7 +427,7 @@ fn field_bytes(name: &str, kind: FieldType, s: &State, started: Instant) -> Vec<
             .to_vec(),
         "actual_digital_output_bits" => s.digital_out.to_be_bytes().to_vec(),
         "actual_digital_input_bits" => ((s.held.is_some() as u64) << 1).to_be_bytes().to_vec(),
-        "speed_scaling" | "target_speed_fraction" => doubles(&[1.0]),
+        "speed_scaling" | "target_speed_fraction" => doubles(&[s.knobs.speed_slider]),
         _ => match register("output_int_register_") {
             Some(v) => v.to_be_bytes().to_vec(),
             None => vec![0; kind.size()],
@@ -609,7 +568,7 @@ async fn serve_script(
             });
             // A new `def` program stops the running one, as on a real controller.
             halt_program(&mut s, rtde::RUNTIME_STOPPED);
-            if s.safety_mode != rtde::SAFETY_MODE_NORMAL || s.robot_mode != rtde::ROBOT_MODE_RUNNING {
+            if !rtde::safety_mode_allows_motion(s.safety_mode) || s.robot_mode != rtde::ROBOT_MODE_RUNNING {
                 return Ok(());
             }
             s.runtime_state = rtde::RUNTIME_PLAYING;
@@ -754,10 +713,10 @@ async fn move_linear(
     loop {
         tokio::time::sleep(tick).await;
         let mut s = lock(state);
-        if s.runtime_state != rtde::RUNTIME_PLAYING || s.safety_mode != rtde::SAFETY_MODE_NORMAL {
+        if s.runtime_state != rtde::RUNTIME_PLAYING || !rtde::safety_mode_allows_motion(s.safety_mode) {
             return None;
         }
-        t_s += tick.as_secs_f64() * s.knobs.time_scale;
+        t_s += tick.as_secs_f64() * s.knobs.time_scale * s.knobs.speed_slider.clamp(0.0, 1.0);
         let t = t_s.min(duration);
         let distance = if duration <= 0.0 {
             length

@@ -1,26 +1,26 @@
 //! Loopback tests of the driver against the fake controller: the happy path, one test per fault
-//! switch (no program after the fault, re-arming needed), token expiry, a second client, and a
-//! property test of commanded poses in the robot frame. Every wait is bounded.
+//! switch (no program after the fault, re-arming needed), token expiry, a second client; [`motion`]
+//! checks what the generator sends (mapping, box, envelope, reach, joint speeds), [`stop`] the
+//! confirmed Stop, `srem arm run`'s Ctrl-C and `srem arm check`, [`pace`] the speed slider and
+//! reduced mode. Every wait is bounded.
+
+mod motion;
+mod pace;
+mod stop;
 
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
-use proptest::prelude::*;
 use srem_core::{Object, Scene, Term, Workspace};
-use srem_robot::{
-    HOME_JOINTS, MotionSettings, PickPlaceRequest, SAFETY_BOX, ValidatedPlan, plan_pick_places, validate,
-};
+use srem_robot::{HOME_JOINTS, MotionSettings, PickPlaceRequest, ValidatedPlan, plan_pick_places, validate};
 use tokio::time::{Instant, timeout};
 
 use super::config::ArmConfig;
 use super::config::tests::test_config_text;
 use super::driver::{Clock, RunScope};
-use super::fake::interp::{Statement, parse_program};
 use super::fake::{FakeUr, FakeUrConfig, Knobs, ProgramOutcome};
-use super::frames::fit_rigid;
 use super::ur::UrDriver;
-use super::urscript::generate;
 
 /// Every test ends within this.
 const TEST_LIMIT: Duration = Duration::from_secs(60);
@@ -174,6 +174,8 @@ struct Rig {
     driver: UrDriver,
     clock: Arc<TestClock>,
     audit: std::path::PathBuf,
+    /// The config the driver was connected with.
+    config: ArmConfig,
 }
 
 async fn rig_with(knobs: Knobs, scene: Scene, calibration_error_m: f64) -> Rig {
@@ -201,7 +203,7 @@ async fn rig_with(knobs: Knobs, scene: Scene, calibration_error_m: f64) -> Rig {
     let clock = Arc::new(TestClock {
         offset: Mutex::new(Duration::ZERO),
     });
-    let driver = UrDriver::connect(config, clock.clone(), MotionSettings::default().approach_gap_m)
+    let driver = UrDriver::connect(config.clone(), clock.clone(), MotionSettings::default().approach_gap_m)
         .await
         .expect("driver connects");
     // Let the first telemetry arrive.
@@ -213,6 +215,7 @@ async fn rig_with(knobs: Knobs, scene: Scene, calibration_error_m: f64) -> Rig {
         driver,
         clock,
         audit,
+        config,
     }
 }
 
@@ -676,55 +679,4 @@ async fn the_fake_refuses_a_non_loopback_address() {
     })
     .await;
     assert!(err.is_err());
-}
-
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, .. ProptestConfig::default() })]
-
-    /// For generated pick-and-places and table placements, every pose a generated program commands
-    /// lies in the safety box once mapped back to the table by the true transform (or generation
-    /// refuses the plan).
-    #[test]
-    fn no_commanded_pose_leaves_the_safety_box_in_the_robot_frame(
-        pick in (0.3f64..0.7, -0.4f64..0.4),
-        place in (0.3f64..0.7, -0.4f64..0.4),
-        height in 0.02f64..0.1,
-        yaw in -0.2f64..0.2,
-        shift in (-0.04f64..0.04, -0.04f64..0.04, -0.01f64..0.01),
-    ) {
-        let truth = Isometry3::from_parts(
-            Translation3::new(shift.0, shift.1, shift.2),
-            UnitQuaternion::from_euler_angles(0.0, 0.0, yaw),
-        );
-        let points = calibration_points(&truth, 0.0);
-        let config = ArmConfig::parse(&test_config_text([1, 2, 3], &points, HOME_JOINTS)).expect("config");
-        let calibration = fit_rigid(&points).expect("fit");
-        let request = PickPlaceRequest {
-            object_id: "o".into(),
-            pick_xyz_m: [pick.0, pick.1, height / 2.0],
-            pick_top_z_m: height,
-            pick_yaw_rad: 0.0,
-            place_xyz_m: [place.0, place.1, height / 2.0],
-            place_yaw_rad: 0.0,
-            held_height_m: height,
-            obstacle_top_z_m: height,
-            place_clearance_z_m: 0.0,
-        };
-        let settings = MotionSettings::default();
-        let motion = plan_pick_places(&HOME_JOINTS, &[request], &settings).expect("plans");
-        let Ok(plan) = validate(&motion) else { return Ok(()) };
-        let Ok(programs) = generate(&plan, &config, &calibration, settings.approach_gap_m, &mut || 1) else {
-            return Ok(());
-        };
-        for p in programs {
-            let parsed = parse_program(&p.script).expect("the fake reads every generated program");
-            for st in parsed.body {
-                if let Statement::MoveL { pose, speed_m_s, accel_m_s2 } = st {
-                    let table = truth.inverse_transform_point(&Point3::new(pose[0], pose[1], pose[2]));
-                    prop_assert!(SAFETY_BOX.contains(&table), "{table:?} outside the box");
-                    prop_assert!(speed_m_s <= 0.25 && accel_m_s2 <= 1.2);
-                }
-            }
-        }
-    }
 }

@@ -1,0 +1,284 @@
+//! The confirmed UR Stop (the Dashboard's "Stopped" and RTDE's runtime state leaving PLAYING, or
+//! the "may still be moving" error), `srem arm run`'s Ctrl-C / SIGTERM, and `srem arm check`'s wait
+//! for telemetry, words and verdict. Every wait is bounded.
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use srem_robot::MotionSettings;
+use tokio::time::{Instant, timeout};
+
+use super::{TEST_LIMIT, fast, one_cube_scene, one_move_plan, rig, wait_for_progress};
+use crate::arm::cmd::{Ask, RunAsked, check_report, preview_and_run};
+use crate::arm::driver::{Backend as _, RunScope, SystemClock};
+use crate::arm::fake::{Knobs, StopReply};
+use crate::arm::ur::{STOP_NOT_CONFIRMED, UrBackend};
+
+/// Arms the one-move plan at real-time speed, runs it, and presses Stop once the program plays.
+/// Returns what the stop said and how long it took, and the fake.
+async fn stop_during_a_step(knobs: Knobs) -> (anyhow::Result<()>, Duration, Arc<crate::arm::fake::FakeUr>) {
+    let mut rig = rig(knobs).await;
+    let preview = rig
+        .driver
+        .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
+        .await
+        .expect("preview");
+    let token = rig
+        .driver
+        .arm("tab-a", &preview.digest, true, true)
+        .await
+        .expect("arms");
+    let stop = rig.driver.stop_handle();
+    let fake = rig.fake.clone();
+    let stopper = tokio::spawn(async move {
+        wait_for_progress(&fake, 1).await;
+        let started = Instant::now();
+        let stopped = stop.stop().await;
+        (stopped, started.elapsed())
+    });
+    let run = rig.driver.run("tab-a", &token.token, RunScope::All).await;
+    assert!(run.is_err(), "the run went on after Stop");
+    let (stopped, took) = stopper.await.expect("the stopper ran");
+    assert_eq!(rig.fake.programs().len(), 1, "a program was sent after Stop");
+    assert!(
+        rig.fake.dashboard_commands().iter().any(|c| c == "stop"),
+        "no `stop` reached the Dashboard"
+    );
+    (stopped, took, rig.fake.clone())
+}
+
+fn assert_not_confirmed(stopped: &anyhow::Result<()>) {
+    let err = format!("{:#}", stopped.as_ref().expect_err("the stop was taken as confirmed"));
+    assert!(err.contains(STOP_NOT_CONFIRMED), "{err}");
+    assert!(err.contains("may still be moving") && err.contains("pendant"), "{err}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_normal_stop_is_confirmed() {
+    timeout(TEST_LIMIT, async {
+        let (stopped, took, fake) = stop_during_a_step(Knobs::default()).await;
+        stopped.expect("confirmed");
+        assert!(took < Duration::from_secs(2), "{took:?}");
+        let stops = fake.dashboard_commands().iter().filter(|c| *c == "stop").count();
+        // The Stop, then the driver's halt after the fault: each confirmed the first time.
+        assert!(stops <= 2, "{stops} stops sent");
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_dashboard_that_refuses_stop_is_not_a_confirmed_stop() {
+    timeout(TEST_LIMIT, async {
+        // The reply alone: the program does stop, but the Dashboard says it failed.
+        let (stopped, _, fake) = stop_during_a_step(Knobs {
+            stop_reply: StopReply::Refuses,
+            ..Knobs::default()
+        })
+        .await;
+        assert_not_confirmed(&stopped);
+        let stops = fake.dashboard_commands().iter().filter(|c| *c == "stop").count();
+        assert!(stops >= 2, "the stop was not sent again: {stops}");
+        // A controller that refuses and goes on.
+        let (stopped, _, _) = stop_during_a_step(Knobs {
+            stop_reply: StopReply::Refuses,
+            playing_after_stop: true,
+            ..Knobs::default()
+        })
+        .await;
+        assert_not_confirmed(&stopped);
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_dashboard_that_never_answers_stop_is_not_a_confirmed_stop() {
+    timeout(TEST_LIMIT, async {
+        let (stopped, took, _) = stop_during_a_step(Knobs {
+            stop_reply: StopReply::Silent,
+            ..Knobs::default()
+        })
+        .await;
+        assert_not_confirmed(&stopped);
+        assert!(took < Duration::from_secs(4), "each attempt waits 1 s: {took:?}");
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_program_still_playing_after_stop_is_not_a_confirmed_stop() {
+    timeout(TEST_LIMIT, async {
+        let (stopped, _, _) = stop_during_a_step(Knobs {
+            playing_after_stop: true,
+            ..Knobs::default()
+        })
+        .await;
+        assert_not_confirmed(&stopped);
+        let err = format!("{:#}", stopped.expect_err("unconfirmed"));
+        assert!(err.contains("PLAYING"), "names the runtime state in words: {err}");
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_refused_stop_with_nothing_playing_is_confirmed() {
+    timeout(TEST_LIMIT, async {
+        // UR may answer "Failed to execute: stop" when no program runs: RTDE shows none before
+        // and after, so nothing moves.
+        let rig = rig(Knobs {
+            stop_reply: StopReply::Refuses,
+            ..fast()
+        })
+        .await;
+        rig.driver.stop_handle().stop().await.expect("nothing was playing");
+        // And a program playing (a foreign one) is not excused.
+        rig.fake.set_knobs(|k| k.foreign_program = true);
+        tokio::time::sleep(Duration::from_millis(50)).await;
+        assert_not_confirmed(&rig.driver.stop_handle().stop().await);
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn halt_confirms_the_stop_or_says_the_arm_may_still_move() {
+    timeout(TEST_LIMIT, async {
+        let rig = rig(fast()).await;
+        let gap = MotionSettings::default().approach_gap_m;
+        let mut backend = UrBackend::connect(rig.config.clone(), Arc::new(SystemClock), gap)
+            .await
+            .expect("connects");
+        tokio::time::sleep(Duration::from_millis(100)).await;
+        backend.halt().await.expect("nothing runs: confirmed");
+        rig.fake.set_knobs(|k| k.stop_reply = StopReply::Silent);
+        let stops = || rig.fake.dashboard_commands().iter().filter(|c| *c == "stop").count();
+        let before = stops();
+        let err = format!("{:#}", backend.halt().await.expect_err("unanswered"));
+        assert!(err.contains(STOP_NOT_CONFIRMED), "{err}");
+        assert_eq!(
+            stops() - before,
+            2,
+            "an unconfirmed stop is sent once more, then reported"
+        );
+    })
+    .await
+    .expect("bounded");
+}
+
+/// Answers every question yes.
+fn yes() -> Ask {
+    Box::new(|_| Box::pin(async { Ok(true) }))
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_shutdown_signal_mid_step_stops_the_arm_and_sends_nothing_more() {
+    timeout(TEST_LIMIT, async {
+        let mut rig = rig(Knobs::default()).await;
+        let fake = rig.fake.clone();
+        let shutdown = async move {
+            wait_for_progress(&fake, 1).await;
+            "Ctrl-C"
+        };
+        let asked = RunAsked {
+            step: Some(2),
+            all: false,
+        };
+        let err = preview_and_run(
+            &mut rig.driver,
+            &one_move_plan(),
+            &one_cube_scene(),
+            asked,
+            shutdown,
+            &mut yes(),
+        )
+        .await
+        .expect_err("a shutdown ends the command with an error");
+        let err = format!("{err:#}");
+        assert!(err.contains("Ctrl-C") && err.contains("stop confirmed"), "{err}");
+        assert!(
+            rig.fake.dashboard_commands().iter().any(|c| c == "stop"),
+            "the fake never received `stop`"
+        );
+        tokio::time::sleep(Duration::from_millis(200)).await;
+        assert_eq!(rig.fake.programs().len(), 1, "a program was sent after the shutdown");
+        let status = rig.driver.status().borrow().clone();
+        assert!(status.armed_by.is_none() && !status.scene_known, "{status:?}");
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_shutdown_whose_stop_is_not_confirmed_says_so() {
+    timeout(TEST_LIMIT, async {
+        let mut rig = rig(Knobs {
+            playing_after_stop: true,
+            ..Knobs::default()
+        })
+        .await;
+        let fake = rig.fake.clone();
+        let shutdown = async move {
+            wait_for_progress(&fake, 1).await;
+            "SIGTERM"
+        };
+        let asked = RunAsked { step: None, all: true };
+        let err = preview_and_run(
+            &mut rig.driver,
+            &one_move_plan(),
+            &one_cube_scene(),
+            asked,
+            shutdown,
+            &mut yes(),
+        )
+        .await
+        .expect_err("an error");
+        let err = format!("{err:#}");
+        assert!(err.contains("SIGTERM") && err.contains(STOP_NOT_CONFIRMED), "{err}");
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn arm_check_waits_for_telemetry_names_modes_in_words_and_gives_a_verdict() {
+    timeout(TEST_LIMIT, async {
+        // RTDE sends nothing for the first 300 ms after the driver connects.
+        let mut rig = rig(Knobs {
+            rtde_stall: true,
+            ..fast()
+        })
+        .await;
+        let fake = rig.fake.clone();
+        tokio::spawn(async move {
+            tokio::time::sleep(Duration::from_millis(300)).await;
+            fake.set_knobs(|k| k.rtde_stall = false);
+        });
+        let (lines, failed) = check_report(&mut rig.driver).await.expect("report");
+        let text = lines.join("\n");
+        assert_eq!(failed, 0, "{text}");
+        assert!(text.contains("ready to arm"), "{text}");
+        assert!(!text.contains("has not sent a package"), "{text}");
+        assert!(
+            text.contains("dashboard RUNNING, RTDE RUNNING") && text.contains("RTDE NORMAL"),
+            "{text}"
+        );
+        assert!(text.contains("RTDE runtime STOPPED"), "{text}");
+        assert!(text.contains("\"robot_mode_name\": \"RUNNING\""), "{text}");
+        assert!(text.contains("\"safety_mode_name\": \"NORMAL\""), "{text}");
+        for debug in ["Ok(", "Some(", "Err("] {
+            assert!(!text.contains(debug), "Rust's {debug} in the output: {text}");
+        }
+        // A failing check: the verdict counts it and the command would exit non-zero.
+        rig.fake.set_knobs(|k| k.local_mode = true);
+        let (lines, failed) = check_report(&mut rig.driver).await.expect("report");
+        let text = lines.join("\n");
+        assert_eq!(failed, 1, "{text}");
+        assert!(text.contains("not ready: 1 checks failed"), "{text}");
+        assert!(text.contains("FAIL remote control"), "{text}");
+    })
+    .await
+    .expect("bounded");
+}
