@@ -32,8 +32,8 @@ use tokio_tungstenite::tungstenite::Message;
 use super::ros_schema;
 pub use super::ros_world::{FakeRosConfig, RosFaults};
 use super::ros_world::{
-    State, Stop, World, franka_grasp, grip, gripper_command, run_motion, service_outcome, set_joints, tip_of,
-    topic_message, topic_type,
+    State, Stop, World, franka_grasp, grip, gripper_command, published_on_change, run_motion, service_outcome,
+    set_joints, tip_of, topic_message, topic_type,
 };
 use crate::arm::ros::adapter::{Adapter, Gripper};
 use crate::arm::ros::bridge::{STATUS_SUCCEEDED, STATUS_UNKNOWN};
@@ -189,6 +189,8 @@ struct Sub {
     ids: Vec<Option<String>>,
     throttle: Duration,
     last: Option<Instant>,
+    /// The last message sent (for a topic published on change only).
+    last_msg: Option<Value>,
 }
 
 impl Conn {
@@ -452,6 +454,7 @@ fn subscribe(conn: &Conn, world: &World, frame: &Value) {
         ids: Vec::new(),
         throttle: Duration::from_millis(throttle_ms),
         last: None,
+        last_msg: None,
     });
     // Several subscriptions to a topic: messages at the lowest throttle rate, as in rosbridge.
     sub.throttle = sub.throttle.min(Duration::from_millis(throttle_ms));
@@ -474,9 +477,20 @@ async fn publish_loop(conn: Arc<Conn>, world: Arc<World>) {
             })
             .collect();
         for topic in due {
-            if let Some(msg) = topic_message(&world, &topic) {
-                conn.send(json!({"op": "publish", "topic": topic, "msg": msg}));
+            let Some(msg) = topic_message(&world, &topic) else {
+                continue;
+            };
+            if published_on_change(&world, &topic) {
+                let mut subs = conn.subs();
+                let Some(sub) = subs.get_mut(&topic) else {
+                    continue;
+                };
+                if sub.last_msg.as_ref() == Some(&msg) {
+                    continue;
+                }
+                sub.last_msg = Some(msg.clone());
             }
+            conn.send(json!({"op": "publish", "topic": topic, "msg": msg}));
         }
     }
 }

@@ -16,7 +16,7 @@ use tokio::sync::watch;
 use tokio::time::Instant;
 
 use super::ros_schema::{self, Field};
-use crate::arm::ros::adapter::{Adapter, AdapterKind, Gripper};
+use crate::arm::ros::adapter::{Adapter, AdapterKind, Gripper, UR_IO_STATES};
 use crate::arm::ros::bridge::{STATUS_ABORTED, STATUS_CANCELED, STATUS_SUCCEEDED};
 use crate::arm::ros::msgs::{
     self, Duration as RosDuration, FrankaGraspGoal, GetCartesianPathRequest, GetCartesianPathResponse,
@@ -38,8 +38,11 @@ pub struct FakeRosConfig {
     pub scene: Scene,
     /// Where the table is in the robot's base (planning) frame.
     pub base_from_table: Isometry3<f64>,
-    /// IK solves within this distance of the base axis (and for 0 ≤ z ≤ 0.6 m), metres.
+    /// IK solves within this distance of the base axis (and for `min_z_m` ≤ z ≤ 0.6 m), metres.
     pub reach_m: f64,
+    /// The lowest tip IK solves for, metres in the base frame (0: the base plane; lower stands for
+    /// a MoveIt without the table as a collision object, which solves below the base).
+    pub min_z_m: f64,
     /// Joints at start (as many as the adapter has).
     pub start_joints: Vec<f64>,
     /// Motion runs this many times faster than the trajectory's timing.
@@ -64,6 +67,7 @@ impl FakeRosConfig {
             scene,
             base_from_table,
             reach_m: 0.85,
+            min_z_m: 0.0,
             start_joints,
             time_scale: 1.0,
             joint_state_period: Duration::from_millis(100),
@@ -90,6 +94,9 @@ pub struct RosFaults {
     /// The adapter's first status topic reads not-ok (UR safety mode 3 PROTECTIVE_STOP, Franka
     /// REFLEX), and executions abort.
     pub status_fault: bool,
+    /// The status topics and their heartbeats stop being published (the node publishing them
+    /// died); UR's mode topics are published on change only, so only the silent heartbeat shows it.
+    pub status_silent: bool,
     /// Executions abort this many trajectory seconds in (also without `execute_aborts`).
     pub abort_after_s: Option<f64>,
     /// rosbridge's default `send_action_goals_in_new_thread: false`: while a goal of a connection
@@ -174,7 +181,7 @@ impl World {
     }
 
     fn reachable(&self, p: &Vector3<f64>) -> bool {
-        p.xy().norm() <= self.config.reach_m && (0.0..=MAX_Z_M).contains(&p.z)
+        p.xy().norm() <= self.config.reach_m && (self.config.min_z_m..=MAX_Z_M).contains(&p.z)
     }
 
     /// Positions in the adapter's order from a joint state; joints it does not name keep `base`.
@@ -748,12 +755,25 @@ pub(super) fn topic_type(world: &World, topic: &str) -> Option<String> {
     if topic == names::JOINT_STATES {
         return Some(types::JOINT_STATE.to_string());
     }
+    if topic == UR_IO_STATES && world.adapter.kind == AdapterKind::Ur {
+        return Some(types::UR_IO_STATES.to_string());
+    }
     world
         .adapter
         .status_topics
         .iter()
         .find(|t| t.topic == topic)
         .map(|t| t.msg_type.clone())
+}
+
+/// Whether the driver publishes `topic` only when its value changes (UR's latched mode topics;
+/// `ur_controllers`' GPIOController::publishRobotMode / publishSafetyMode).
+pub(super) fn published_on_change(world: &World, topic: &str) -> bool {
+    world
+        .adapter
+        .status_topics
+        .iter()
+        .any(|t| t.topic == topic && (t.msg_type == types::UR_SAFETY_MODE || t.msg_type == types::UR_ROBOT_MODE))
 }
 
 /// The message on a topic now.
@@ -768,6 +788,15 @@ pub(super) fn topic_message(world: &World, topic: &str) -> Option<Value> {
         return Some(
             json!({"header": header, "name": world.adapter.joint_names, "position": s.q,
                            "velocity": zeros, "effort": zeros}),
+        );
+    }
+    if s.faults.status_silent {
+        return None;
+    }
+    if topic == UR_IO_STATES {
+        return Some(
+            json!({"digital_in_states": [], "digital_out_states": [], "flag_states": [],
+                           "analog_in_states": [], "analog_out_states": []}),
         );
     }
     let (index, t) = world

@@ -123,7 +123,20 @@ pub enum Gripper {
     },
 }
 
-/// A topic whose field must hold one of `ok_values` before and during a move.
+/// A topic published at a fixed rate by the same node as a change-only status topic: while it is
+/// fresh, that node is alive and the status topic's last (latched) value still holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Heartbeat {
+    /// The topic.
+    pub topic: String,
+    /// Its message type.
+    pub msg_type: String,
+}
+
+/// A topic whose field must hold one of `ok_values` before and during a move, and be fresh: its
+/// newest message (or, for a topic published on change only, its [`Heartbeat`]'s) at most
+/// `max_age_ms` old.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StatusTopic {
@@ -137,6 +150,11 @@ pub struct StatusTopic {
     pub ok_values: Vec<i64>,
     /// What it is called in messages ("safety mode").
     pub name: String,
+    /// The oldest its newest message (or its heartbeat's) may be, milliseconds.
+    pub max_age_ms: u64,
+    /// For a topic published on change only: the periodic topic of the same node whose age
+    /// stands for it (`None`: the topic is periodic and its own age counts).
+    pub heartbeat: Option<Heartbeat>,
 }
 
 impl StatusTopic {
@@ -150,9 +168,14 @@ impl StatusTopic {
         self.ok_values.contains(&value)
     }
 
+    /// The name of `value` where the type's enum is known, e.g. "PROTECTIVE_STOP".
+    pub fn value_name(&self, value: i64) -> Option<&'static str> {
+        value_name(&self.msg_type, &self.field, value)
+    }
+
     /// The value with its name where the type's enum is known, e.g. "3 (PROTECTIVE_STOP)".
     pub fn describe(&self, value: i64) -> String {
-        match value_name(&self.msg_type, &self.field, value) {
+        match self.value_name(value) {
             Some(name) => format!("{value} ({name})"),
             None => value.to_string(),
         }
@@ -223,7 +246,43 @@ pub struct Adapter {
     pub gripper: Gripper,
     /// Status topics that must be ok.
     pub status_topics: Vec<StatusTopic>,
+    /// How far the arm reaches from its base's axis to the flange, metres (the vendor's data
+    /// sheet; the envelope's default radius with `tool_length_m`).
+    pub reach_m: f64,
+    /// How far the tip link is beyond the flange, metres.
+    pub tool_length_m: f64,
 }
+
+/// The UR e-Series arms' `io_and_status_controller` status: `robot_mode` and `safety_mode` are
+/// published on change only (latched), `io_states` at every controller update.
+fn ur_status(topic: &str, msg_type: &str, ok: i64, name: &str) -> StatusTopic {
+    StatusTopic {
+        topic: topic.into(),
+        msg_type: msg_type.into(),
+        field: "mode".into(),
+        ok_values: vec![ok],
+        name: name.into(),
+        max_age_ms: UR_HEARTBEAT_MAX_AGE_MS,
+        heartbeat: Some(Heartbeat {
+            topic: UR_IO_STATES.into(),
+            msg_type: types::UR_IO_STATES.into(),
+        }),
+    }
+}
+
+/// The io_and_status_controller's periodic topic (`ur_msgs/msg/IOStates`, every update cycle).
+pub const UR_IO_STATES: &str = "/io_and_status_controller/io_states";
+/// The oldest UR's `io_states` may be, milliseconds (it comes at the controller's rate, ≥ 100 Hz).
+pub const UR_HEARTBEAT_MAX_AGE_MS: u64 = 500;
+/// The oldest Franka's `robot_state` may be, milliseconds (the broadcaster publishes at the
+/// controller manager's rate).
+pub const FR3_STATE_MAX_AGE_MS: u64 = 500;
+/// The oldest xArm's `robot_states` may be, milliseconds (xarm_ros2 publishes it at the report
+/// rate, 5 Hz for `report_type` normal: 5 periods).
+pub const XARM_STATE_MAX_AGE_MS: u64 = 1000;
+/// The generic adapter's reach when the config names none: a mid-size arm's; set
+/// `envelope.max_radius_m` to the real arm's reach plus its tool.
+pub const GENERIC_REACH_M: f64 = 0.85;
 
 fn strings(names: &[&str]) -> Vec<String> {
     names.iter().map(|s| s.to_string()).collect()
@@ -255,21 +314,22 @@ impl Adapter {
                     pin: 0,
                 },
                 status_topics: vec![
-                    StatusTopic {
-                        topic: "/io_and_status_controller/safety_mode".into(),
-                        msg_type: types::UR_SAFETY_MODE.into(),
-                        field: "mode".into(),
-                        ok_values: vec![1],
-                        name: "safety mode".into(),
-                    },
-                    StatusTopic {
-                        topic: "/io_and_status_controller/robot_mode".into(),
-                        msg_type: types::UR_ROBOT_MODE.into(),
-                        field: "mode".into(),
-                        ok_values: vec![7],
-                        name: "robot mode".into(),
-                    },
+                    ur_status(
+                        "/io_and_status_controller/safety_mode",
+                        types::UR_SAFETY_MODE,
+                        1,
+                        "safety mode",
+                    ),
+                    ur_status(
+                        "/io_and_status_controller/robot_mode",
+                        types::UR_ROBOT_MODE,
+                        7,
+                        "robot mode",
+                    ),
                 ],
+                // UR data sheet (UR5e): reach 850 mm; tool0 is the flange.
+                reach_m: 0.85,
+                tool_length_m: 0.0,
             },
             AdapterKind::Fr3 => Adapter {
                 kind,
@@ -287,7 +347,13 @@ impl Adapter {
                     field: "robot_mode".into(),
                     ok_values: vec![1, 2],
                     name: "robot mode".into(),
+                    max_age_ms: FR3_STATE_MAX_AGE_MS,
+                    heartbeat: None,
                 }],
+                // Franka data sheet (FR3): reach 855 mm to the flange; fr3_hand_tcp is 0.1034 m
+                // beyond it (franka_description's hand TCP).
+                reach_m: 0.855,
+                tool_length_m: 0.1034,
             },
             AdapterKind::Xarm => Adapter {
                 kind,
@@ -304,7 +370,12 @@ impl Adapter {
                     field: "err".into(),
                     ok_values: vec![0],
                     name: "error code".into(),
+                    max_age_ms: XARM_STATE_MAX_AGE_MS,
+                    heartbeat: None,
                 }],
+                // UFactory data sheet (xArm 6): reach 700 mm; link_eef is the flange.
+                reach_m: 0.70,
+                tool_length_m: 0.0,
             },
             AdapterKind::Generic => Adapter {
                 kind,
@@ -319,6 +390,8 @@ impl Adapter {
                     max_effort: 40.0,
                 },
                 status_topics: Vec::new(),
+                reach_m: GENERIC_REACH_M,
+                tool_length_m: 0.0,
             },
         }
     }

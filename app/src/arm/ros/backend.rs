@@ -1,8 +1,9 @@
 //! The ROS 2 backend of the [`Driver`]: MoveIt 2 through rosbridge. A preview plans every step
 //! with MoveIt ([`super::steps`]); a step sends exactly its previewed trajectories to
 //! `/execute_trajectory` and its gripper commands between, judged by the goal's status, while
-//! `/joint_states` must stay fresh (≤ 0.5 s) and the adapter's status topics good; Stop cancels the
-//! goal in flight.
+//! `/joint_states` must stay fresh (≤ 0.5 s) and the adapter's status topics good and fresh (each
+//! within its stated age, a change-only topic through its node's heartbeat); Stop cancels the goal
+//! in flight. Every tool point that leaves for MoveIt or the controller is inside the envelope.
 
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -26,6 +27,7 @@ use super::steps::{GripperRequest, RosOp, RosStep, StepInputs, build_steps, max_
 use crate::arm::driver::{
     AuditLog, Backend, Check, Clock, Driver, Prepared, Reading, StopAction, StopFlag, StopFuture,
 };
+use crate::arm::envelope::BaseEnvelope;
 use crate::arm::frames::{Calibration, fit_rigid};
 
 /// `/joint_states` older than this disarms and cancels a goal in flight.
@@ -41,6 +43,8 @@ pub const SERVICE_TIMEOUT: Duration = Duration::from_secs(5);
 pub const CANCEL_TIMEOUT: Duration = Duration::from_secs(2);
 /// Connecting to rosbridge must take no longer than this.
 pub const CONNECT_TIMEOUT: Duration = Duration::from_secs(2);
+/// Periodic status topics and heartbeats come through rosbridge at most this often, milliseconds.
+const STATUS_THROTTLE_MS: u32 = 100;
 
 /// A ROS 2 arm under the safety rules.
 pub type RosDriver = Driver<RosBackend>;
@@ -74,8 +78,10 @@ pub struct RosBackend {
     clock: Arc<dyn Clock>,
     bridge: Bridge,
     joint_states: Subscription,
-    status_topics: Vec<(StatusTopic, Subscription)>,
-    /// The tool in the planning frame, read by FK of the newest joints.
+    /// Each status topic, its subscription, and its heartbeat's subscription if it has one.
+    status_topics: Vec<(StatusTopic, Subscription, Option<Subscription>)>,
+    /// Where a tool point sent may be, planning frame.
+    envelope: BaseEnvelope,
     /// The tool in the planning frame, with when the joints it was read from arrived.
     tip_in_base: watch::Receiver<Option<([f64; 3], Instant)>>,
     in_flight: InFlight,
@@ -93,14 +99,24 @@ impl Driver<RosBackend> {
         approach_gap_m: f64,
     ) -> anyhow::Result<RosDriver> {
         let adapter = config.adapter();
+        let envelope = config.envelope()?;
         let bridge = Bridge::connect(&config.ros.url, CONNECT_TIMEOUT)
             .await
             .with_context(|| format!("connecting to rosbridge at {}", config.ros.url))?;
         let joint_states = bridge.subscribe(names::JOINT_STATES, types::JOINT_STATE, 0).await?;
         let mut status_topics = Vec::new();
         for t in &adapter.status_topics {
-            let s = bridge.subscribe(&t.topic, &t.msg_type, 100).await?;
-            status_topics.push((t.clone(), s));
+            // A change-only topic unthrottled (rosbridge's throttle could drop a short fault);
+            // a periodic one at 10 Hz at most.
+            let (throttle_ms, heartbeat) = match &t.heartbeat {
+                Some(h) => (
+                    0,
+                    Some(bridge.subscribe(&h.topic, &h.msg_type, STATUS_THROTTLE_MS).await?),
+                ),
+                None => (STATUS_THROTTLE_MS, None),
+            };
+            let s = bridge.subscribe(&t.topic, &t.msg_type, throttle_ms).await?;
+            status_topics.push((t.clone(), s, heartbeat));
         }
         let calibration = fit_rigid(&config.calibration.pairs()).map_err(|e| format!("{e:#}"));
         let (tip_tx, tip_in_base) = watch::channel(None);
@@ -114,6 +130,7 @@ impl Driver<RosBackend> {
             bridge,
             joint_states,
             status_topics,
+            envelope,
             tip_in_base,
             in_flight: Arc::new(Mutex::new(None)),
             preview_start: None,
@@ -161,6 +178,68 @@ fn ordered_positions(msg: &Value, names: &[String]) -> Option<Vec<f64>> {
         .filter(|q| q.iter().all(|v| v.is_finite()))
 }
 
+/// Why a status topic's value may no longer hold, if it may not: the topic (or, for a topic
+/// published on change only, its node's heartbeat) is older than its stated age.
+fn stale_status(
+    t: &StatusTopic,
+    topic: &Subscription,
+    heartbeat: Option<&Subscription>,
+    now: Instant,
+) -> Option<String> {
+    let max_age = Duration::from_millis(t.max_age_ms);
+    let age_of = |s: &Subscription| {
+        s.latest
+            .borrow()
+            .as_ref()
+            .map(|(_, received)| now.saturating_duration_since(*received))
+    };
+    match (heartbeat, &t.heartbeat) {
+        (Some(h), Some(beat)) => match age_of(h) {
+            None => Some(format!(
+                "no message on {} yet, which shows that {} on {} (published on change only) still holds",
+                beat.topic, t.name, t.topic
+            )),
+            Some(age) if age > max_age => Some(format!(
+                "{} is silent for {} ms (> {} ms): the node publishing {} on {} may have died",
+                beat.topic,
+                age.as_millis(),
+                t.max_age_ms,
+                t.name,
+                t.topic
+            )),
+            Some(_) => None,
+        },
+        _ => age_of(topic).filter(|age| *age > max_age).map(|age| {
+            format!(
+                "{} on {} is {} ms old (> {} ms): its publisher may have died",
+                t.name,
+                t.topic,
+                age.as_millis(),
+                t.max_age_ms
+            )
+        }),
+    }
+}
+
+/// The angle between the calibrated table's normal and the planning frame's z axis, radians.
+pub fn table_tilt_rad(calibration: &Calibration) -> f64 {
+    let normal = calibration.base_from_table.rotation * nalgebra::Vector3::z();
+    normal.z.clamp(-1.0, 1.0).acos()
+}
+
+/// `Ok` with the tilt in words when the calibrated table is level with the base within the
+/// envelope's `max_table_tilt_deg`; otherwise why not.
+fn table_level(calibration: &Calibration, envelope: &BaseEnvelope) -> Result<String, String> {
+    let tilt_deg = table_tilt_rad(calibration).to_degrees();
+    let max_deg = envelope.max_table_tilt_rad.to_degrees();
+    if tilt_deg > max_deg {
+        return Err(format!(
+            "the calibrated table is tilted {tilt_deg:.1}° against the planning frame's z axis (> {max_deg:.1}°): touch the points again, or raise envelope.max_table_tilt_deg for a table that really is tilted"
+        ));
+    }
+    Ok(format!("tilted {tilt_deg:.1}° (≤ {max_deg:.1}°)"))
+}
+
 impl RosBackend {
     /// The joints now, if `/joint_states` is fresh and names every joint of the group.
     fn joints(&self) -> Result<Vec<f64>, String> {
@@ -174,8 +253,8 @@ impl RosBackend {
         }
         ordered_positions(msg, &self.adapter.joint_names).ok_or_else(|| {
             format!(
-                "/joint_states does not name every joint of {:?}",
-                self.adapter.joint_names
+                "/joint_states does not name every joint of the group ({}) with a finite position",
+                self.adapter.joint_names.join(", ")
             )
         })
     }
@@ -195,14 +274,18 @@ impl RosBackend {
         }
     }
 
-    /// Each status topic's value, or why it is not good.
+    /// Each status topic's value, or why it is not good (a value, or a stale topic).
     fn status_faults(&self) -> Vec<(String, Result<i64, String>)> {
+        let now = self.clock.now();
         self.status_topics
             .iter()
-            .map(|(t, s)| {
-                let v = match s.latest.borrow().as_ref() {
-                    None => Err(format!("no message on {} yet", t.topic)),
-                    Some((msg, _)) => match t.read(msg) {
+            .map(|(t, s, heartbeat)| {
+                // Read before the value is borrowed: one watch lock at a time.
+                let stale = stale_status(t, s, heartbeat.as_ref(), now);
+                let v = match (s.latest.borrow().as_ref(), stale) {
+                    (None, _) => Err(format!("no message on {} yet", t.topic)),
+                    (Some(_), Some(stale)) => Err(stale),
+                    (Some((msg, _)), None) => match t.read(msg) {
                         None => Err(format!("{} has no integer field {:?}", t.topic, t.field)),
                         Some(v) if t.is_ok(v) => Ok(v),
                         Some(v) => Err(format!(
@@ -218,17 +301,16 @@ impl RosBackend {
             .collect()
     }
 
-    /// The value of the status topic named `name` ("robot mode", "safety mode"), if it has one.
-    fn mode(&self, name: &str) -> Option<i32> {
+    /// The value of the status topic named `name` ("robot mode", "safety mode") and its name in
+    /// words where the message type's enum is known, if the topic has a value.
+    fn mode(&self, name: &str) -> Option<(i32, Option<String>)> {
         self.status_topics
             .iter()
-            .find(|(t, _)| t.name == name)
-            .and_then(|(t, s)| {
-                s.latest
-                    .borrow()
-                    .as_ref()
-                    .and_then(|(m, _)| t.read(m))
-                    .map(|v| v as i32)
+            .find(|(t, _, _)| t.name == name)
+            .and_then(|(t, s, _)| {
+                let v = s.latest.borrow().as_ref().and_then(|(m, _)| t.read(m))?;
+                let value = i32::try_from(v).ok()?;
+                Some((value, t.value_name(v).map(str::to_string)))
             })
     }
 
@@ -440,13 +522,15 @@ impl Backend for RosBackend {
             }
             _ => None,
         };
+        let (robot_mode, robot_mode_name) = self.mode("robot mode").unzip();
+        let (safety_mode, safety_mode_name) = self.mode("safety mode").unzip();
         Reading {
             connected: self.bridge.closed().is_none() && latest.is_some(),
             age_ms,
-            robot_mode: self.mode("robot mode"),
-            safety_mode: self.mode("safety mode"),
-            robot_mode_name: None,
-            safety_mode_name: None,
+            robot_mode,
+            safety_mode,
+            robot_mode_name: robot_mode_name.flatten(),
+            safety_mode_name: safety_mode_name.flatten(),
             tcp_table_m,
         }
     }
@@ -470,9 +554,10 @@ impl Backend for RosBackend {
             joints.is_ok(),
             joints.as_ref().map_or_else(Clone::clone, |_| "ok".into()),
         );
-        for (name, v) in self.status_faults() {
+        let describe: Vec<StatusTopic> = self.status_topics.iter().map(|(t, _, _)| t.clone()).collect();
+        for ((name, v), t) in self.status_faults().into_iter().zip(&describe) {
             let (ok, detail) = match v {
-                Ok(v) => (true, format!("{name} = {v}")),
+                Ok(v) => (true, format!("{name} is {} on {}", t.describe(v), t.topic)),
                 Err(e) => (false, e),
             };
             check("robot status good", ok, detail);
@@ -484,6 +569,11 @@ impl Backend for RosBackend {
                 format!("largest residual {:.1} mm (≤ 5 mm)", c.max_residual_m * 1000.0),
             ),
             Err(e) => check("calibration valid", false, e.clone()),
+        }
+        if let Ok(c) = &self.calibration {
+            let level = table_level(c, &self.envelope);
+            let ok = level.is_ok();
+            check("table level with the base", ok, level.unwrap_or_else(|e| e));
         }
         let expected = match after {
             None => self.preview_start.clone(),
@@ -513,12 +603,14 @@ impl Backend for RosBackend {
             .calibration
             .as_ref()
             .map_err(|e| anyhow::anyhow!("no calibration: {e}"))?;
+        table_level(&calibration, &self.envelope).map_err(anyhow::Error::msg)?;
         let start_joints = self.joints().map_err(anyhow::Error::msg)?;
         let mut moveit = BridgeMoveIt::new(self.bridge.clone(), self.adapter.clone(), SERVICE_TIMEOUT);
         let inputs = StepInputs {
             config: &self.config,
             adapter: &self.adapter,
             calibration: &calibration,
+            envelope: &self.envelope,
             approach_gap_m: self.approach_gap_m,
             start_joints: start_joints.clone(),
         };

@@ -9,8 +9,8 @@ use anyhow::{Context as _, bail};
 use serde::Deserialize;
 
 use super::adapter::{Adapter, AdapterKind, Gripper};
-use crate::arm::envelope::EnvelopeSection;
 use crate::arm::config::{CalibrationSection, HARD_MAX_JOINT_SPEED_RAD_S, LimitsSection, in_range, positive_capped};
+use crate::arm::envelope::{BaseEnvelope, EnvelopeSection};
 
 /// The whole file.
 #[derive(Debug, Clone, Deserialize)]
@@ -60,6 +60,10 @@ pub struct RosSection {
     /// Every joint's speed cap, rad/s (≤ 1.05).
     #[serde(default = "default_joint_speed")]
     pub joint_speed_rad_s: f64,
+    /// How far the tip link is beyond the flange, metres (default: the adapter's; set it when
+    /// `tip_link` names a TCP link of your own tool).
+    #[serde(default)]
+    pub tool_length_m: Option<f64>,
 }
 
 /// `[grasp]`.
@@ -136,7 +140,16 @@ impl RosConfig {
         if let (Some(p), Gripper::UrSetIo { pin, .. }) = (r.vacuum_pin, &mut a.gripper) {
             *pin = p;
         }
+        if let Some(t) = r.tool_length_m {
+            a.tool_length_m = t;
+        }
         a
+    }
+
+    /// The envelope in force, planning frame: `[envelope]` over the adapter's reach and tool.
+    pub fn envelope(&self) -> anyhow::Result<BaseEnvelope> {
+        let a = self.adapter();
+        self.envelope.resolve(a.reach_m, a.tool_length_m)
     }
 
     fn check(&self) -> anyhow::Result<()> {
@@ -161,6 +174,10 @@ impl RosConfig {
             bail!("ros.vacuum_pin = {p} is not a UR digital output (0–17)");
         }
         positive_capped("ros.joint_speed_rad_s", r.joint_speed_rad_s, HARD_MAX_JOINT_SPEED_RAD_S)?;
+        if let Some(t) = r.tool_length_m {
+            in_range("ros.tool_length_m", t, 0.0, 0.4)?;
+        }
+        self.envelope()?;
         self.limits.check()?;
         let g = &self.grasp;
         in_range("grasp.force_n", g.force_n, 1.0, 70.0)?;

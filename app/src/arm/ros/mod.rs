@@ -17,4 +17,6 @@ pub mod steps;
 #[cfg(test)]
 mod fake_tests;
 #[cfg(test)]
+mod path_tests;
+#[cfg(test)]
 mod tests;

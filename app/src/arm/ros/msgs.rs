@@ -44,6 +44,8 @@ pub mod types {
     pub const UR_SAFETY_MODE: &str = "ur_dashboard_msgs/msg/SafetyMode";
     /// `ur_dashboard_msgs/msg/RobotMode`.
     pub const UR_ROBOT_MODE: &str = "ur_dashboard_msgs/msg/RobotMode";
+    /// `ur_msgs/msg/IOStates`.
+    pub const UR_IO_STATES: &str = "ur_msgs/msg/IOStates";
     /// `franka_msgs/action/Grasp`.
     pub const FRANKA_GRASP: &str = "franka_msgs/action/Grasp";
     /// `franka_msgs/action/Move`.

@@ -14,6 +14,7 @@ use super::config::RosConfig;
 use super::msgs::{Duration, ExecuteTrajectoryGoal, JointTrajectory, JointTrajectoryPoint, RobotTrajectory, types};
 use super::retime::{Caps, Timed, retime};
 use crate::arm::driver::StepInfo;
+use crate::arm::envelope::BaseEnvelope;
 use crate::arm::frames::Calibration;
 use crate::arm::toolpath::{Pace, ToolGroup, ToolMove, tool_groups};
 
@@ -139,15 +140,28 @@ pub struct StepInputs<'a> {
     pub adapter: &'a Adapter,
     /// Table ↔ planning frame.
     pub calibration: &'a Calibration,
+    /// Where a tool point sent to MoveIt or the controller may be, planning frame.
+    pub envelope: &'a BaseEnvelope,
     /// The planner's approach gap, metres.
     pub approach_gap_m: f64,
     /// The joints now.
     pub start_joints: Vec<f64>,
 }
 
-/// The steps of `plan` on `scene`: every waypoint through IK, every segment a straight Cartesian
-/// path, each checked (complete, no joint jump, straight within 2 mm, inside the safety box) and
-/// re-timed under the caps; gripper commands between.
+/// One straight segment, checked and re-timed: the joints of its points, their tool points by FK
+/// (planning frame), its timing and fastest tool speed, and what it is called in a refusal.
+struct Segment {
+    points: Vec<Vec<f64>>,
+    tool_base_m: Vec<[f64; 3]>,
+    timed: Timed,
+    tool_speed_m_s: f64,
+    what: String,
+}
+
+/// The steps of `plan` on `scene`: every waypoint inside the envelope (before MoveIt hears of
+/// it) and through IK, every segment a straight Cartesian path, each checked (complete, no joint
+/// jump, straight within 2 mm, inside the safety box) and re-timed under the caps, every joint set
+/// of a trajectory goal inside the envelope by FK; gripper commands between.
 pub async fn build_steps(
     moveit: &mut impl MoveIt,
     inputs: &StepInputs<'_>,
@@ -159,6 +173,8 @@ pub async fn build_steps(
     let to_table = |base: &Isometry3<f64>| cal.base_from_table.inverse() * base;
     let start_tip_base = moveit.fk(&inputs.start_joints).await?;
     let start_tip_table = to_table(&start_tip_base);
+    // The tool point of `joints`, planning frame (the joint set a trajectory starts at).
+    let mut joints_tip_base_m: [f64; 3] = point(&start_tip_base);
     let groups = tool_groups(plan, inputs.approach_gap_m, cfg.limits.press_m);
     let mut joints = inputs.start_joints.clone();
     let mut at_table = start_tip_table;
@@ -176,7 +192,7 @@ pub async fn build_steps(
         };
         let mut ops = Vec::new();
         let mut path_table_m = vec![point(&at_table)];
-        let mut segments: Vec<(Vec<Vec<f64>>, Timed, f64)> = Vec::new();
+        let mut segments: Vec<Segment> = Vec::new();
         if let Some(g) = &grasp {
             ops.push(gripper_op(inputs, false, g.open_width_m));
         }
@@ -211,6 +227,12 @@ pub async fn build_steps(
                     };
                     let target_base = cal.base_from_table * target_table;
                     let what = format!("step {index} ({phase:?})");
+                    // The envelope, before any request carrying the pose leaves.
+                    inputs.envelope.check(point(&target_base)).map_err(|e| {
+                        anyhow::anyhow!(
+                            "{what}: the waypoint for /compute_ik and /compute_cartesian_path is outside the envelope: {e}"
+                        )
+                    })?;
                     // Reachability of the waypoint itself, seeded with where the arm will be.
                     moveit
                         .ik(&target_base, &joints)
@@ -223,11 +245,14 @@ pub async fn build_steps(
                             fraction * 100.0
                         );
                     }
-                    let tool_m = check_path(moveit, &points, &joints, &at_table, &target_table, cal, &what).await?;
+                    let mut tool_m = check_path(moveit, &points, &joints, &at_table, &target_table, cal, &what).await?;
                     // The path starts exactly where the previous one ended (it is within 0.01 rad
                     // of it): the trajectories join without a gap.
                     if let Some(first) = points.first_mut() {
                         first.clone_from(&joints);
+                    }
+                    if let Some(first) = tool_m.first_mut() {
+                        *first = joints_tip_base_m;
                     }
                     let end = points.last().cloned().unwrap_or_else(|| joints.clone());
                     let caps = Caps {
@@ -240,7 +265,14 @@ pub async fn build_steps(
                     };
                     let timed = retime(&points, &tool_m, &caps).map_err(|e| e.context(what.clone()))?;
                     let speed = max_tool_speed(&tool_m, &timed);
-                    segments.push((points, timed, speed));
+                    joints_tip_base_m = tool_m.last().copied().unwrap_or(joints_tip_base_m);
+                    segments.push(Segment {
+                        points,
+                        tool_base_m: tool_m,
+                        timed,
+                        tool_speed_m_s: speed,
+                        what,
+                    });
                     joints = end;
                     at_table = target_table;
                     path_table_m.push(point(&at_table));
@@ -283,7 +315,7 @@ pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
 /// Checks a returned path: it starts at `start`, every point's tool (by FK) stays within
 /// [`PATH_TOLERANCE_M`] of the straight segment and inside the safety box, and it ends at the
 /// target. Returns the tool positions in the planning frame.
-async fn check_path(
+pub(super) async fn check_path(
     moveit: &mut impl MoveIt,
     points: &[Vec<f64>],
     start: &[f64],
@@ -353,21 +385,36 @@ fn max_tool_speed(tool_m: &[[f64; 3]], timed: &Timed) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Appends the segments gathered so far as one trajectory (rest-to-rest at every waypoint).
-fn flush(
-    ops: &mut Vec<RosOp>,
-    segments: &mut Vec<(Vec<Vec<f64>>, Timed, f64)>,
-    inputs: &StepInputs<'_>,
-) -> anyhow::Result<()> {
+/// Refuses a trajectory goal with a joint set whose tool point (by FK, planning frame) is outside
+/// the envelope, naming the segment and the point.
+fn check_goal_envelope(segments: &[Segment], envelope: &BaseEnvelope) -> anyhow::Result<()> {
+    for s in segments {
+        for (i, p) in s.tool_base_m.iter().enumerate() {
+            if let Err(e) = envelope.check(*p) {
+                anyhow::bail!(
+                    "{}: point {i} of the /execute_trajectory goal puts the tool outside the envelope: {e}",
+                    s.what
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Appends the segments gathered so far as one trajectory (rest-to-rest at every waypoint), once
+/// every joint set's tool point is inside the envelope.
+fn flush(ops: &mut Vec<RosOp>, segments: &mut Vec<Segment>, inputs: &StepInputs<'_>) -> anyhow::Result<()> {
     if segments.is_empty() {
         return Ok(());
     }
+    check_goal_envelope(segments, inputs.envelope)?;
     let mut points = Vec::new();
     let mut t0 = 0.0;
     let mut max_joint = 0.0_f64;
     let mut max_tool = 0.0_f64;
-    for (k, (positions, timed, tool_speed)) in segments.drain(..).enumerate() {
-        max_tool = max_tool.max(tool_speed);
+    for (k, s) in segments.drain(..).enumerate() {
+        let (positions, timed) = (s.points, s.timed);
+        max_tool = max_tool.max(s.tool_speed_m_s);
         for w in 1..positions.len() {
             let dt = timed.time_s[w] - timed.time_s[w - 1];
             max_joint = positions[w]

@@ -6,7 +6,7 @@
 use std::sync::Arc;
 use std::time::Duration;
 
-use nalgebra::Isometry3;
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
 use srem_core::{Object, Scene, Workspace};
 use srem_robot::{HOME_JOINTS, MotionSettings, PickPlaceRequest, ValidatedPlan, plan_pick_places, validate};
 use tokio::time::timeout;
@@ -34,15 +34,26 @@ struct Rig {
 }
 
 async fn rig(adapter: AdapterKind, scene: Scene) -> Rig {
-    let mut config = FakeRosConfig::loopback(adapter, scene, Isometry3::identity());
+    rig_with(adapter, scene, Isometry3::identity(), |_| {}).await
+}
+
+/// A rig whose table is at `base_from_table` in the fake's planning frame, calibrated to it (the
+/// table points touched where they truly are), the fake set up by `tweak`.
+async fn rig_with(
+    adapter: AdapterKind,
+    scene: Scene,
+    base_from_table: Isometry3<f64>,
+    tweak: impl FnOnce(&mut FakeRosConfig),
+) -> Rig {
+    let mut config = FakeRosConfig::loopback(adapter, scene, base_from_table);
     config.time_scale = 20.0;
+    tweak(&mut config);
     let fake = FakeRos::start(config).await.expect("fake bridge");
-    let text = loopback_ros_config_text(
-        fake.port,
-        adapter,
-        &identity_points(),
-        std::path::Path::new("/dev/null"),
-    );
+    let points: Vec<([f64; 3], [f64; 3])> = identity_points()
+        .into_iter()
+        .map(|(t, _)| (t, (base_from_table * Point3::from(t)).coords.into()))
+        .collect();
+    let text = loopback_ros_config_text(fake.port, adapter, &points, std::path::Path::new("/dev/null"));
     let config = RosConfig::parse(&text).expect("config");
     let driver = RosDriver::connect_ros(config, Arc::new(SystemClock), MotionSettings::default().approach_gap_m)
         .await
@@ -102,7 +113,13 @@ async fn happy_path(adapter: AdapterKind) {
         requests,
         validated,
     } = plan_on_default_scene();
-    let mut rig = rig(adapter, scene.clone()).await;
+    // The xArm 6 reaches 0.70 m: it stands 12 cm nearer the table than the others, or the default
+    // scene's far places are outside its envelope.
+    let base_from_table = match adapter {
+        AdapterKind::Xarm => Isometry3::from(Translation3::new(-0.12, 0.0, 0.0)),
+        _ => Isometry3::identity(),
+    };
+    let mut rig = rig_with(adapter, scene.clone(), base_from_table, |_| {}).await;
     let preview = rig.driver.preview(&validated, &scene, "tab-a").await.expect("preview");
     assert_eq!(
         preview.programs.len(),
@@ -177,7 +194,16 @@ async fn assert_fault_ends_the_run(
     faults: impl FnOnce(&mut RosFaults) + Send + 'static,
     names: impl Fn(&str) -> bool,
 ) {
-    let mut rig = rig(adapter, one_cube_scene()).await;
+    assert_fault_ends_the_run_on(rig(adapter, one_cube_scene()).await, after_ops, faults, names).await;
+}
+
+/// [`assert_fault_ends_the_run`] on a rig of the caller's.
+async fn assert_fault_ends_the_run_on(
+    mut rig: Rig,
+    after_ops: usize,
+    faults: impl FnOnce(&mut RosFaults) + Send + 'static,
+    names: impl Fn(&str) -> bool,
+) {
     let preview = rig
         .driver
         .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
@@ -287,6 +313,242 @@ async fn a_protective_stop_on_the_status_topic_ends_the_run() {
         |e| e.contains("PROTECTIVE_STOP"),
     );
     timeout(TEST_LIMIT, f).await.expect("bounded");
+}
+
+/// Motion in real time, so a status fault that shows after its stated age (0.5 s) meets a run still
+/// in progress.
+async fn real_time_rig(adapter: AdapterKind) -> Rig {
+    rig_with(adapter, one_cube_scene(), Isometry3::identity(), |c| c.time_scale = 1.0).await
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_silent_ur_status_controller_ends_the_run() {
+    // UR's mode topics come on change only: their node's io_states heartbeat going silent shows it.
+    let f = async {
+        assert_fault_ends_the_run_on(
+            real_time_rig(AdapterKind::Ur).await,
+            1,
+            |f| f.status_silent = true,
+            |e| e.contains("/io_and_status_controller/io_states is silent for") && e.contains("may have died"),
+        )
+        .await;
+    };
+    timeout(TEST_LIMIT, f).await.expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_silent_franka_state_topic_ends_the_run() {
+    let f = async {
+        assert_fault_ends_the_run_on(
+            real_time_rig(AdapterKind::Fr3).await,
+            1,
+            |f| f.status_silent = true,
+            |e| e.contains("robot mode on /franka_robot_state_broadcaster/robot_state is") && e.contains("(> 500 ms)"),
+        )
+        .await;
+    };
+    timeout(TEST_LIMIT, f).await.expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_silent_status_topic_refuses_arming_and_ends_an_armed_state() {
+    timeout(TEST_LIMIT, async {
+        for adapter in [AdapterKind::Ur, AdapterKind::Xarm] {
+            let mut rig = rig(adapter, one_cube_scene()).await;
+            let preview = rig
+                .driver
+                .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
+                .await
+                .expect("preview");
+            rig.driver
+                .arm("tab-a", &preview.digest, true, true)
+                .await
+                .expect("arms while the status is fresh");
+            rig.fake.set_faults(|f| f.status_silent = true);
+            // Past the largest stated age (xArm's 1 s).
+            tokio::time::sleep(Duration::from_millis(1300)).await;
+            rig.driver.poll();
+            let status = rig.driver.status().borrow().clone();
+            assert_eq!(status.armed_by, None, "{adapter}: a stale status left the arm armed");
+            let err = format!(
+                "{:#}",
+                rig.driver
+                    .arm("tab-a", &preview.digest, true, true)
+                    .await
+                    .expect_err("a stale status refuses arming")
+            );
+            assert!(err.contains("may have died"), "{adapter}: {err}");
+            assert_eq!(moving_ops(&rig.fake), 0);
+        }
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_readings_and_checks_name_the_modes_in_words() {
+    timeout(TEST_LIMIT, async {
+        let mut rig = rig(AdapterKind::Ur, one_cube_scene()).await;
+        // The modes come once (on change only) soon after connecting.
+        for _ in 0..50 {
+            rig.driver.poll();
+            let s = rig.driver.status().borrow().clone();
+            if s.safety_mode_name.is_some() && s.robot_mode_name.is_some() {
+                break;
+            }
+            tokio::time::sleep(Duration::from_millis(100)).await;
+        }
+        let s = rig.driver.status().borrow().clone();
+        assert_eq!((s.robot_mode, s.robot_mode_name.as_deref()), (Some(7), Some("RUNNING")));
+        assert_eq!(
+            (s.safety_mode, s.safety_mode_name.as_deref()),
+            (Some(1), Some("NORMAL"))
+        );
+        let checks = rig.driver.checks(None).await;
+        let details: Vec<&str> = checks
+            .iter()
+            .filter(|c| c.name == "robot status good")
+            .map(|c| c.detail.as_str())
+            .collect();
+        assert_eq!(
+            details,
+            [
+                "safety mode is 1 (NORMAL) on /io_and_status_controller/safety_mode",
+                "robot mode is 7 (RUNNING) on /io_and_status_controller/robot_mode"
+            ]
+        );
+        for c in &checks {
+            assert!(
+                !c.detail.contains("Some(") && !c.detail.contains("Ok(") && !c.detail.contains("Err("),
+                "{}: {}",
+                c.name,
+                c.detail
+            );
+        }
+    })
+    .await
+    .expect("bounded");
+}
+
+/// The poses of the `/compute_ik` and `/compute_cartesian_path` requests the fake received,
+/// planning frame.
+fn poses_sent_to_moveit(fake: &FakeRos) -> Vec<[f64; 3]> {
+    let xyz = |p: &serde_json::Value| {
+        [
+            p["position"]["x"].as_f64().unwrap_or(f64::NAN),
+            p["position"]["y"].as_f64().unwrap_or(f64::NAN),
+            p["position"]["z"].as_f64().unwrap_or(f64::NAN),
+        ]
+    };
+    let mut out = Vec::new();
+    for f in fake.received() {
+        match f["service"].as_str() {
+            Some("/compute_ik") => out.push(xyz(&f["args"]["ik_request"]["pose_stamped"]["pose"])),
+            Some("/compute_cartesian_path") => {
+                out.extend(f["args"]["waypoints"].as_array().into_iter().flatten().map(xyz));
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_calibration_below_the_base_plane_is_refused_at_the_preview() {
+    timeout(TEST_LIMIT, async {
+        // The table 10 cm below the base, and a MoveIt that solves there (no table collision
+        // object): only the envelope stands between the plan and the arm.
+        let below = Isometry3::from(Translation3::new(0.0, 0.0, -0.10));
+        let mut rig = rig_with(AdapterKind::Ur, one_cube_scene(), below, |c| c.min_z_m = -0.5).await;
+        let err = rig
+            .driver
+            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
+            .await
+            .expect_err("refused");
+        let err = format!("{err:#}");
+        assert!(err.contains("step 0 ("), "{err}");
+        assert!(
+            err.contains("the waypoint for /compute_ik and /compute_cartesian_path is outside the envelope"),
+            "{err}"
+        );
+        assert!(
+            err.contains("m in the base frame is below the envelope's floor z = -0.020 m"),
+            "{err}"
+        );
+        let sent = poses_sent_to_moveit(&rig.fake);
+        assert!(!sent.is_empty(), "the waypoints above the floor were asked");
+        assert!(
+            sent.iter().all(|p| p[2] >= -0.02),
+            "a pose below the floor was sent to MoveIt: {sent:?}"
+        );
+        assert_eq!(moving_ops(&rig.fake), 0);
+        assert!(rig.fake.executed().is_empty());
+        assert!(
+            rig.driver.arm("tab-a", "", true, true).await.is_err(),
+            "no preview to arm"
+        );
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_tilted_calibration_is_refused_at_the_preview() {
+    timeout(TEST_LIMIT, async {
+        // The table turned 5° about the x axis (> the default 3°); the fake's world agrees, so
+        // the plan itself would run.
+        let tilted = Isometry3::from_parts(
+            Translation3::new(0.0, 0.0, 0.1),
+            UnitQuaternion::from_euler_angles(5_f64.to_radians(), 0.0, 0.0),
+        );
+        let mut rig = rig_with(AdapterKind::Ur, one_cube_scene(), tilted, |_| {}).await;
+        let err = rig
+            .driver
+            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
+            .await
+            .expect_err("refused");
+        let err = format!("{err:#}");
+        assert!(err.contains("the calibrated table is tilted 5.0°"), "{err}");
+        assert_eq!(poses_sent_to_moveit(&rig.fake), Vec::<[f64; 3]>::new());
+        assert!(rig.fake.executed().is_empty());
+        let checks = rig.driver.checks(None).await;
+        let level = checks
+            .iter()
+            .find(|c| c.name == "table level with the base")
+            .expect("a level check");
+        assert!(!level.ok && level.detail.contains("(> 3.0°)"), "{}", level.detail);
+    })
+    .await
+    .expect("bounded");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_trajectory_through_the_arms_column_is_refused_at_the_preview() {
+    timeout(TEST_LIMIT, async {
+        // The base's axis stands at (0.5, 0) on the table: every waypoint of the one-move plan is
+        // > 0.10 m from it, the straight path from the start to above the pick passes 7 cm from it.
+        let shifted = Isometry3::from(Translation3::new(-0.5, 0.0, 0.0));
+        let mut rig = rig_with(AdapterKind::Ur, one_cube_scene(), shifted, |c| {
+            c.start_joints[0] = 0.2;
+        })
+        .await;
+        let err = rig
+            .driver
+            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
+            .await
+            .expect_err("refused");
+        let err = format!("{err:#}");
+        assert!(
+            err.contains("of the /execute_trajectory goal puts the tool outside the envelope"),
+            "{err}"
+        );
+        assert!(err.contains("step 0 ("), "{err}");
+        assert!(err.contains("inside the keep-out radius 0.100 m"), "{err}");
+        assert_eq!(moving_ops(&rig.fake), 0);
+        assert!(rig.fake.executed().is_empty());
+    })
+    .await
+    .expect("bounded");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
