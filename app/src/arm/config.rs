@@ -9,6 +9,7 @@ use serde::Deserialize;
 use srem_robot::Joints;
 
 use super::envelope::{BaseEnvelope, EnvelopeSection};
+pub use super::fields::{in_range, positive_capped};
 
 /// Hard caps no config can exceed (URScript's own movel/movej defaults).
 pub const HARD_MAX_TOOL_SPEED_M_S: f64 = 0.25;
@@ -387,14 +388,6 @@ pub fn save_calibration(
     Ok(())
 }
 
-/// Refuses a value outside `[lo, hi]`, naming the field.
-pub fn in_range(field: &str, value: f64, lo: f64, hi: f64) -> anyhow::Result<()> {
-    if !(value.is_finite() && (lo..=hi).contains(&value)) {
-        bail!("{field} = {value} is outside [{lo}, {hi}]");
-    }
-    Ok(())
-}
-
 /// The config of an arm on loopback (the fake controller): its three ports, calibration points
 /// (table, base), the home joints and the audit log; the limits at UR's defaults, below the caps.
 pub fn loopback_config_text(
@@ -421,14 +414,6 @@ pub fn loopback_config_text(
         ports[2],
         home
     )
-}
-
-/// Refuses a value outside `(0, cap]`, naming the field and the hard cap.
-pub fn positive_capped(field: &str, value: f64, cap: f64) -> anyhow::Result<()> {
-    if !(value.is_finite() && value > 0.0 && value <= cap) {
-        bail!("{field} = {value} is outside (0, {cap}] (the hard cap in code)");
-    }
-    Ok(())
 }
 
 #[cfg(test)]

@@ -12,7 +12,7 @@
 
 use serde::Deserialize;
 
-use super::config::in_range;
+use super::fields::in_range;
 
 /// `[envelope]` of `arm.toml`: every field optional, the defaults from the arm's reach and the
 /// mounting (see [`EnvelopeSection::resolve`]).

@@ -14,6 +14,7 @@ pub mod dashboard;
 pub mod driver;
 pub mod envelope;
 pub mod fake;
+pub mod fields;
 pub mod frames;
 pub mod ros;
 pub mod rtde;

@@ -216,6 +216,13 @@ impl<B: Backend> Driver<B> {
     ) -> anyhow::Result<Arc<Preview<B::Step>>> {
         self.take_up_stops().await;
         self.disarm("a new preview");
+        // A calibration that tilts the table previews nothing, whatever the backend (a residual
+        // over 5 mm still previews, for the person to see; it fails the arming).
+        let calibration = self.backend.calibration_in_force().map_err(|e| anyhow::anyhow!("no calibration: {e}"))?;
+        let envelope = self.backend.envelope().map_err(anyhow::Error::msg)?;
+        if let Some(why) = calibration.tilt_problem(envelope.max_table_tilt_rad) {
+            bail!("{why}");
+        }
         self.preview = None;
         self.preview_client = None;
         self.publish();
