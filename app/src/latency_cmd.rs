@@ -63,9 +63,9 @@ pub(crate) fn run(args: &LatencyArgs) -> anyhow::Result<()> {
             let episode = srem_eval::generate(suite, split, index, args.seed)
                 .with_context(|| format!("generating {} episode {index}", suite.name()))?;
             let started = Instant::now();
-            let program = srem_core::parse(&episode.instruction, planner.library().lexicon())
-                .with_context(|| format!("parsing {:?}", episode.instruction))?;
-            let goal = srem_core::ground(&program, &episode.scene)?;
+            let goal = srem_core::Instruction::read(&episode.instruction, planner.library())
+                .with_context(|| format!("parsing {:?}", episode.instruction))?
+                .ground(&episode.scene)?;
             let mut rng = settings.rng();
             let result = planner.sample(&episode.scene, &goal, &mut rng)?;
             times_ms.push(started.elapsed().as_secs_f64() * 1e3);

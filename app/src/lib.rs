@@ -29,4 +29,22 @@ mod sampler_args;
 mod suite_args;
 mod train_cmd;
 
-pub use plan_cmd::{PlanOutput, plan};
+/// A planned instruction: the plan, and the grounded goal it came from (`srem_core::Planned`).
+pub type PlanOutput = srem_core::Planned;
+
+/// Reads, grounds and plans `instruction` in `scene`, neither stopped nor watched: `srem plan`'s
+/// planning (docs/formats.md's `plan` contract) through the core's one door,
+/// [`srem_core::plan_instruction`], with the command line's error context.
+pub fn plan(
+    scene: &srem_core::Scene,
+    instruction: &str,
+    library: srem_core::Library,
+    settings: srem_core::SamplerSettings,
+) -> anyhow::Result<PlanOutput> {
+    use anyhow::Context as _;
+    let grounded = srem_core::Instruction::read(instruction, &library)?.grounded(scene)?;
+    grounded
+        .plan(scene, &library, &settings, &|| false, &mut srem_core::NoFrames)
+        .context("while planning the goal layout")?
+        .context("the planner was stopped")
+}

@@ -20,11 +20,12 @@ pub(crate) struct ParseArgs {
 
 pub(crate) fn run(args: ParseArgs) -> anyhow::Result<()> {
     let library = crate::library_files::load_library(args.library.as_deref())?;
-    let program = srem_core::parse(&args.text, library.lexicon())?;
+    let instruction = srem_core::Instruction::read(&args.text, &library)?;
+    let program = instruction.program();
     let grounding = match &args.scene {
         Some(path) => {
             let scene = crate::files::read_scene(path)?;
-            let goal = srem_core::ground_with(&program, &scene, &library)?;
+            let goal = instruction.ground(&scene)?;
             Some(grounding_json(&goal, &scene))
         }
         None => None,

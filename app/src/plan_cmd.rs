@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::Context as _;
-use srem_core::{ConceptKind, EbmPlanner, Library, NoFrames, Plan, SamplerSettings, Scene};
+use srem_core::{ConceptKind, Library, Plan, Planned, SamplerSettings, Scene};
 
 /// Arguments of `srem plan`.
 #[derive(Debug, clap::Args)]
@@ -100,7 +100,7 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
         _ => None,
     };
     let planned_on = perceived.as_ref().map_or(&scene, |p| &p.scene);
-    let plan = plan(planned_on, &args.instruction, library.clone(), settings)?;
+    let plan = crate::plan(planned_on, &args.instruction, library.clone(), settings)?;
     let mut frames = Vec::new();
     let execution = match &args.execute {
         Some(_) => {
@@ -187,7 +187,7 @@ type ExecutionToRecord<'a> = (&'a [srem_sim::Frame], &'a crate::execute::Executi
 fn record(
     path: &std::path::Path,
     scene: &Scene,
-    plan: &PlanOutput,
+    plan: &Planned,
     library: &Library,
     instruction: &str,
     execution: Option<ExecutionToRecord<'_>>,
@@ -215,31 +215,6 @@ fn record(
         eprintln!("recorded {} steps to {}", plan.plan.frames.len(), path.display());
         Ok(())
     }
-}
-
-/// A planned instruction: the plan, and the grounded goal it came from.
-pub struct PlanOutput {
-    /// The plan; its JSON is docs/formats.md's `srem plan --json` contract.
-    pub plan: Plan,
-    /// The grounded goal (object indices), for the recording's landscapes.
-    pub goal: srem_core::Goal,
-}
-
-/// Parses, grounds and plans `instruction` in `scene`: docs/formats.md's `plan` contract.
-pub fn plan(
-    scene: &Scene,
-    instruction: &str,
-    library: Library,
-    settings: SamplerSettings,
-) -> anyhow::Result<PlanOutput> {
-    let program = srem_core::parse(instruction, library.lexicon())?;
-    let goal = srem_core::ground_with(&program, scene, &library)?;
-    let planner = EbmPlanner::new(library, settings);
-    let plan = planner
-        .plan_goal(scene, &program, &goal, &mut settings.rng(), &|| false, &mut NoFrames)
-        .context("while planning the goal layout")?
-        .context("the planner was stopped")?;
-    Ok(PlanOutput { plan, goal })
 }
 
 fn execution_summary(output: &crate::execute::ExecutionOutput) -> String {

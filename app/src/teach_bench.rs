@@ -106,9 +106,8 @@ pub fn score_novel(
     };
     for index in 0..n {
         let episode = novel_episode(concept, split, index, seed)?;
-        let program = srem_core::parse(&episode.instruction, library.lexicon())
-            .with_context(|| format!("episode {index}: {:?}", episode.instruction))?;
-        let goal = srem_core::ground(&program, &episode.scene)
+        let goal = srem_core::Instruction::read(&episode.instruction, library)
+            .and_then(|instruction| instruction.ground(&episode.scene))
             .with_context(|| format!("episode {index}: {:?}", episode.instruction))?;
         let mut rng = ChaCha8Rng::seed_from_u64(settings.seed ^ index as u64);
         let layout = planner.plan(&episode.scene, &goal, &mut rng)?;

@@ -389,3 +389,58 @@ fn shipped_relations_hold_along_their_whole_side() {
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// The benchmark reads and grounds an instruction as the page and `srem plan` do (the core's one
+/// door): a referring expression ("the cube left of the green bowl") is judged by the library's
+/// own energies, where `ground`, the benchmark's grounding before, refused it for want of a judge.
+#[test]
+fn the_benchmark_grounds_a_referring_expression_as_the_page_does() {
+    let library = library();
+    let mut episode = generate(Suite::Left, Split::SeenColors, 0, 0).unwrap();
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/default.scene.json");
+    episode.scene = srem::files::read_scene(&path).unwrap();
+    episode.instruction = "put the cube that is left of the green bowl to the right of the purple cylinder".into();
+
+    let program = parse(&episode.instruction, library.lexicon()).unwrap();
+    let refused = ground(&program, &episode.scene).unwrap_err();
+    assert!(refused.to_string().contains("needs the concept library"), "{refused}");
+
+    let instruction = srem_eval::read_episode(&episode, srem_eval::Phrasing::Canonical, &library).unwrap();
+    let goal = instruction.ground(&episode.scene).unwrap();
+    let page = srem_core::Instruction::read(&episode.instruction, &library)
+        .and_then(|i| i.ground(&episode.scene))
+        .unwrap();
+    assert_eq!(goal, page, "the benchmark grounds as the page does");
+    let Term::Relation {
+        subjects, references, ..
+    } = &goal.terms[0]
+    else {
+        panic!("{goal:?}")
+    };
+    assert_eq!(
+        subjects,
+        &vec![index_of(&episode, "o1")],
+        "the red cube is the one left of the green bowl"
+    );
+    assert_eq!(references, &vec![index_of(&episode, "o9")]);
+
+    // The benchmark plans that goal; the page's door plans the same instruction from its text.
+    let settings = srem_core::SamplerSettings::default();
+    let planner = srem_core::EbmPlanner::new(library.clone(), settings);
+    let layout = planner
+        .plan(&episode.scene, &goal, &mut ChaCha8Rng::seed_from_u64(0))
+        .unwrap();
+    assert_eq!(layout.centers.len(), episode.scene.objects.len());
+    let planned = srem_core::plan_instruction(
+        &episode.scene,
+        &episode.instruction,
+        &library,
+        &settings,
+        &|| false,
+        &mut srem_core::NoFrames,
+    )
+    .unwrap()
+    .expect("not stopped");
+    assert_eq!(planned.goal, goal);
+    assert_eq!(planned.plan.program, *instruction.program());
+}

@@ -40,8 +40,9 @@ pub fn run(args: BenchServeArgs) -> anyhow::Result<()> {
         config.default_scene = crate::files::read_scene(path)?;
     }
     let scene = config.default_scene.clone();
-    let program = srem_core::parse(&args.instruction, library.lexicon()).context("in --instruction")?;
-    let goal = srem_core::ground(&program, &scene).context("in --instruction")?;
+    let goal = srem_core::Instruction::read(&args.instruction, &library)
+        .and_then(|instruction| instruction.ground(&scene))
+        .context("in --instruction")?;
     let repeats = args.repeats.max(1);
 
     // Landscapes in-process: the server's own computation, without the socket.

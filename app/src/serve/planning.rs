@@ -1,11 +1,12 @@
 //! The server's one door to the planner: sampler settings as the page edits them, and the core's
 //! `Plan` of an instruction, as the page shows it.
 //!
-//! Planning is the core's energy planner (`EbmPlanner`, the Langevin sampler over the library's
-//! learned energies and the physical priors); this module adds nothing to what it returns.
+//! Planning is the core's one door from text to plan (`srem_core::Instruction`, then
+//! `Grounded::plan`: the energy planner, the Langevin sampler over the library's learned
+//! energies and the physical priors); this module adds nothing to what it returns.
 
 use serde::{Deserialize, Serialize};
-use srem_core::{EbmPlanner, FrameSink, Goal, Library, Plan, Program, SamplerSettings, Scene};
+use srem_core::{FrameSink, Grounded, Library, Planned, SamplerSettings, Scene};
 
 /// The sampler settings the page can change; `Default` is the planner's own.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -78,23 +79,20 @@ impl Settings {
     }
 }
 
-/// Runs the planner. `Ok(None)` when `should_stop` answered true: the sampler asks it before
+/// Runs the planner on an instruction read and grounded in `scene` (the core's one door from
+/// text to plan). `Ok(None)` when `should_stop` answered true: the sampler asks it before
 /// every step and stops at once when a newer request has made the plan moot. `sink` gets the
 /// leading chain's frames while the sampler runs.
 pub fn plan(
     scene: &Scene,
-    program: &Program,
-    goal: &Goal,
+    grounded: Grounded,
     library: &Library,
     settings: &Settings,
     should_stop: &dyn Fn() -> bool,
     sink: &mut dyn FrameSink,
-) -> anyhow::Result<Option<Plan>> {
+) -> anyhow::Result<Option<Planned>> {
     settings.validate()?;
-    let sampler = settings.to_sampler();
-    let planner = EbmPlanner::new(library.clone(), sampler);
-    let mut rng = sampler.rng();
-    Ok(planner.plan_goal(scene, program, goal, &mut rng, should_stop, sink)?)
+    Ok(grounded.plan(scene, library, &settings.to_sampler(), should_stop, sink)?)
 }
 
 /// Plans again with the same settings (so the same frames, bit for bit) and returns the plan as
@@ -102,17 +100,14 @@ pub fn plan(
 #[cfg(feature = "rerun")]
 pub fn recording(
     scene: &Scene,
-    program: &Program,
-    goal: &Goal,
+    grounded: Grounded,
     library: &Library,
     settings: &Settings,
-    instruction: &str,
     should_stop: &dyn Fn() -> bool,
 ) -> anyhow::Result<Option<Vec<u8>>> {
-    let Some(plan) = plan(
+    let Some(planned) = plan(
         scene,
-        program,
-        goal,
+        grounded,
         library,
         settings,
         should_stop,
@@ -123,10 +118,10 @@ pub fn recording(
     };
     let record = crate::record::PlanRecord {
         scene,
-        goal,
+        goal: &planned.goal,
         library,
-        plan: &plan,
-        instruction,
+        plan: &planned.plan,
+        instruction: &planned.instruction,
         execution: None,
     };
     crate::record::recording_bytes(&record, should_stop)
@@ -136,11 +131,9 @@ pub fn recording(
 #[cfg(not(feature = "rerun"))]
 pub fn recording(
     _: &Scene,
-    _: &Program,
-    _: &Goal,
+    _: Grounded,
     _: &Library,
     _: &Settings,
-    _: &str,
     _: &dyn Fn() -> bool,
 ) -> anyhow::Result<Option<Vec<u8>>> {
     anyhow::bail!("this server was built without the `rerun` feature, so it cannot write recordings")

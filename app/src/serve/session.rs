@@ -11,7 +11,7 @@ use std::sync::{Arc, Mutex};
 use axum::extract::ws::{Message, WebSocket};
 use futures_util::{SinkExt as _, StreamExt as _};
 use serde_json::Value;
-use srem_core::{Goal, Program, Scene, Term};
+use srem_core::{Goal, Grounded, Scene, Term};
 use tokio::sync::mpsc;
 
 use super::execution::{self, ExecuteSettings, ExecutionDone, PlanToExecute};
@@ -701,7 +701,7 @@ impl Session {
     }
 
     async fn record_plan(&self, id: u64, text: String, settings: Settings) {
-        let (program, goal) = match self.program_and_goal(&text) {
+        let grounded = match self.grounded(&text) {
             Ok(found) => found,
             Err(error) => return self.send(ServerMsg::Error { id: Some(id), error }).await,
         };
@@ -709,7 +709,7 @@ impl Session {
         let generation = Generation::next(&self.record_generation);
         let slots = self.state.plan_slots.clone();
         self.spawn_job(id, generation, slots, TellPlace::No, move |stale| {
-            let result = planning::recording(&scene, &program, &goal, &library, &settings, &text, stale);
+            let result = planning::recording(&scene, grounded, &library, &settings, stale);
             job_reply(id, result, |bytes| ServerMsg::Recording {
                 id,
                 file_name: format!("plan-seed{}.rrd", settings.seed),
@@ -798,11 +798,12 @@ impl Session {
         term_infos(&self.scene, goal, &self.state.library())
     }
 
-    fn program_and_goal(&self, text: &str) -> Result<(Program, Goal), ErrorBody> {
+    fn grounded(&self, text: &str) -> Result<Grounded, ErrorBody> {
         let library = self.state.library();
-        let program = srem_core::parse(text, library.lexicon()).map_err(|e| core_error_body(&e))?;
-        let goal = srem_core::ground_with(&program, &self.scene, &*library).map_err(|e| core_error_body(&e))?;
-        if goal.terms.is_empty() {
+        let grounded = srem_core::Instruction::read(text, &library)
+            .and_then(|instruction| instruction.grounded(&self.scene))
+            .map_err(|e| core_error_body(&e))?;
+        if grounded.goal.terms.is_empty() {
             return Err(ErrorBody {
                 kind: "parse".into(),
                 message: "the instruction asks for nothing".into(),
@@ -810,26 +811,26 @@ impl Session {
                 suggestions: Vec::new(),
             });
         }
-        Ok((program, goal))
+        Ok(grounded)
     }
 
     async fn parse(&self, id: u64, text: String) {
         let scene = &self.scene;
         let library = self.state.library();
-        let (program, mut error) = match srem_core::parse(&text, library.lexicon()) {
-            Ok(program) => (Some(program), None),
+        let (instruction, mut error) = match srem_core::Instruction::read(&text, &library) {
+            Ok(instruction) => (Some(instruction), None),
             Err(err) => (None, Some(core_error_body(&err))),
         };
         let mut phrases = Vec::new();
         let mut terms = Vec::new();
-        if let Some(program) = &program {
-            for predicate in &program.predicates {
+        if let Some(instruction) = &instruction {
+            for predicate in &instruction.program().predicates {
                 let nouns = match predicate {
                     srem_core::Predicate::Relation { subject, reference, .. } => vec![subject, reference],
                     srem_core::Predicate::Shape { members, .. } => vec![members],
                 };
                 for phrase in nouns {
-                    let (ids, phrase_error) = match srem_core::ground_phrase_with(phrase, scene, &*library) {
+                    let (ids, phrase_error) = match instruction.ground_phrase(phrase, scene) {
                         Ok(found) => (ids(scene, &found), None),
                         Err(err) => (Vec::new(), Some(core_error_body(&err))),
                     };
@@ -845,7 +846,7 @@ impl Session {
                     });
                 }
             }
-            match srem_core::ground_with(program, scene, &*library) {
+            match instruction.ground(scene) {
                 Ok(goal) => terms = self.term_infos(&goal),
                 Err(err) => {
                     if error.is_none() {
@@ -854,7 +855,7 @@ impl Session {
                 }
             }
         }
-        let program = program.and_then(|p| serde_json::to_value(p).ok());
+        let program = instruction.and_then(|i| serde_json::to_value(i.program()).ok());
         self.send(ServerMsg::Parsed {
             id,
             text,
@@ -876,15 +877,15 @@ impl Session {
                 })
                 .await;
         }
-        let (program, goal) = match self.program_and_goal(text) {
+        let grounded = match self.grounded(text) {
             Ok(found) => found,
             Err(error) => return self.send(ServerMsg::Error { id: Some(id), error }).await,
         };
-        if let Err(err) = limits::check_goal(&goal, &settings.to_sampler()) {
+        if let Err(err) = limits::check_goal(&grounded.goal, &settings.to_sampler()) {
             return self.send_error(id, &err).await;
         }
-        let terms = self.term_infos(&goal);
-        let movable = ids(&self.scene, &goal.movable);
+        let terms = self.term_infos(&grounded.goal);
+        let movable = ids(&self.scene, &grounded.goal.movable);
         self.arm_invalidate("a new plan");
         self.send(ServerMsg::PlanStarted {
             id,
@@ -894,18 +895,23 @@ impl Session {
         })
         .await;
         let (scene, library, tx) = (self.scene.clone(), self.state.library(), self.tx.clone());
-        let (last_plan, instruction) = (self.last_plan.clone(), text.to_string());
+        let last_plan = self.last_plan.clone();
         // At most as many plans as the server has cores; a plan waits for one.
         let slots = self.state.plan_slots.clone();
         self.spawn_job(id, generation, slots, TellPlace::No, move |stale| {
             let mut live = super::live::LiveSink::new(id, tx.clone());
-            let result = planning::plan(&scene, &program, &goal, &library, &settings, stale, &mut live);
-            job_reply(id, result, |mut plan| {
+            let result = planning::plan(&scene, grounded, &library, &settings, stale, &mut live);
+            job_reply(id, result, |planned| {
+                let srem_core::Planned {
+                    instruction,
+                    goal,
+                    mut plan,
+                } = planned;
                 // A newer scene makes this plan stale before it can be kept as the scene's.
                 if !stale() {
                     let planned = PlanToExecute {
                         scene: scene.clone(),
-                        program,
+                        program: plan.program.clone(),
                         goal,
                         instruction,
                         plan: plan.clone(),
@@ -943,8 +949,8 @@ impl Session {
         cells: usize,
         step: Option<usize>,
     ) {
-        let goal = match self.program_and_goal(text) {
-            Ok((_, goal)) => goal,
+        let goal = match self.grounded(text) {
+            Ok(grounded) => grounded.goal,
             Err(error) => return self.send(ServerMsg::Error { id: Some(id), error }).await,
         };
         let no_trajectory = srem_core::SamplerSettings {

@@ -7,9 +7,9 @@ use std::time::Instant;
 use rand::SeedableRng as _;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use srem_core::{Goal, Library, Planner, Result, Scene, TermModel, ground, parse, term_models};
+use srem_core::{Goal, Instruction, Library, Planner, Result, Scene, TermModel, term_models};
 
-use crate::episode::{Split, Suite};
+use crate::episode::{Episode, Split, Suite};
 use crate::generate::generate;
 use crate::metrics::{FailureDetection, Score, is_physical, relation_fraction, reward, reward_on_table};
 use crate::phrasing::{Phrasing, natural_instruction};
@@ -199,6 +199,17 @@ pub fn evaluate_seen(
     Ok((row, executed))
 }
 
+/// The benchmark's reading of an episode's instruction, worded as `phrasing` says: read with the
+/// library's words, it grounds with the library as the judge of referring expressions, through
+/// the core's one door (`srem_core::Instruction`), as the page and `srem plan` do.
+pub fn read_episode<'l>(episode: &Episode, phrasing: Phrasing, library: &'l Library) -> Result<Instruction<'l>> {
+    let text = match phrasing {
+        Phrasing::Canonical => episode.instruction.clone(),
+        Phrasing::Natural => natural_instruction(&episode.instruction, episode.seed),
+    };
+    Instruction::read(&text, library)
+}
+
 /// The true ids a term names, in a fixed order: (role, ids) per role.
 fn term_ids(term: &srem_core::Term, ids: &dyn Fn(usize) -> Option<String>) -> Vec<Vec<Option<String>>> {
     let sorted = |v: &[usize]| {
@@ -314,12 +325,8 @@ fn evaluate_with(
     let mut tally = ExecutedTally::default();
     for index in 0..n_episodes {
         let episode = generate(suite, split, index, seed)?;
-        let instruction = match phrasing {
-            Phrasing::Canonical => episode.instruction.clone(),
-            Phrasing::Natural => natural_instruction(&episode.instruction, episode.seed),
-        };
-        let program = match parse(&instruction, library.lexicon()) {
-            Ok(p) => p,
+        let instruction = match read_episode(&episode, phrasing, library) {
+            Ok(instruction) => instruction,
             Err(_) => {
                 parse_failures += 1;
                 rewards.push(0.0);
@@ -340,7 +347,7 @@ fn evaluate_with(
             }
         };
         let plan_scene = seen.as_ref().map_or(&episode.scene, |s| &s.scene);
-        let goal = match ground(&program, plan_scene) {
+        let goal = match instruction.ground(plan_scene) {
             Ok(g) => g,
             Err(_) => {
                 ground_failures += 1;
@@ -355,7 +362,7 @@ fn evaluate_with(
         };
         if let Some(seen) = &seen {
             // Grounded on what was seen, each term should name the objects the scene file names.
-            let truth_goal = ground(&program, &episode.scene).ok();
+            let truth_goal = instruction.ground(&episode.scene).ok();
             let seen_id = |i: usize| seen.true_ids.get(i).cloned().flatten();
             let true_id = |i: usize| episode.scene.objects.get(i).map(|o| o.id.clone());
             for (k, term) in goal.terms.iter().enumerate() {

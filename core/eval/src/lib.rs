@@ -23,7 +23,7 @@ pub use baseline::{InitialPlanner, SequentialPlanner};
 pub use episode::{Episode, Scoring, Split, Suite, Truth, TruthRelation, episode_seed};
 pub use evaluate::{
     Episodes, Executed, ExecutedRow, Executor, GoalTerms, LoopCheck, Perceiver, Row, Seen, evaluate, evaluate_executed,
-    evaluate_seen,
+    evaluate_seen, read_episode,
 };
 pub use example_sets::example_set;
 pub use generate::generate;

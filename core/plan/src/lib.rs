@@ -2,6 +2,8 @@
 //!
 //! The one-way pipeline: instruction ─`parse`▶ `Program` ─`ground`(Scene)▶ `Goal` ─sample▶ `Layout`
 //! ─plan▶ pick-and-place actions, gathered in one `Plan`. Every noun is plain serde data.
+//! Callers go from text to plan through one door, [`plan_instruction`] (or its steps,
+//! [`Instruction`] and [`Grounded`]), which grounds with the library as the relation judge.
 //!
 //! `core` never touches sockets, files or the terminal; every random draw comes from a seeded RNG
 //! passed in, so the same inputs and seed give the same result.
@@ -16,6 +18,7 @@ mod examples;
 mod geometry;
 mod goal;
 mod ground;
+mod instruction;
 mod landscape;
 mod lexicon;
 mod library;
@@ -35,6 +38,7 @@ pub use examples::{Example, ExampleSet, is_concept_name};
 pub use geometry::Aabb;
 pub use goal::{Goal, Layout, Term};
 pub use ground::{RelationJudge, ground, ground_phrase, ground_phrase_with, ground_with, singular};
+pub use instruction::{Grounded, Instruction, Planned, plan_instruction};
 pub use landscape::{Landscape, LandscapeQuery, landscape};
 pub use lexicon::{ConceptKind, Lexicon, LexiconEntry, normalize_words};
 pub use library::{Concept, Library};
