@@ -13,36 +13,6 @@ use srem_eval::{Episodes, Phrasing};
 
 use crate::suite_args::EpisodeArgs;
 
-/// Subcommands of `srem bench`.
-#[derive(Debug, clap::Subcommand)]
-pub(crate) enum BenchCommand {
-    /// Time the workbench server: frames streamed per second during a plan, landscape latency.
-    Serve(crate::serve::bench::BenchServeArgs),
-    /// The workbench server under big requests and many tabs: what the caps answer, peak memory,
-    /// 50 tabs planning at once, how soon a closed tab's plan frees its core.
-    ServeLimits(crate::serve::stress::BenchLimitsArgs),
-    /// Time training runs: wall time per concept and optimiser steps per second.
-    Train(crate::train_cmd::BenchTrainArgs),
-    /// Write benchmark episodes as JSON files, one per episode.
-    Generate(GenerateArgs),
-    /// Write the training example sets of the built-in concepts.
-    Examples(ExamplesArgs),
-    /// Run a planner on generated episodes and print Task Progress and Task Completion (with
-    /// `--execute sim`, also of the executed plans).
-    Run(RunArgs),
-    /// Render benchmark scenes with the simulator's cameras and perceive them: objects found,
-    /// colours and categories right, render and perception times.
-    Perceive(crate::perceive_cmd::BenchPerceiveArgs),
-    /// Time the simulator: physics steps per second with the arm moving and without, and the wall
-    /// time of one pick-and-place on the default scene.
-    Sim(SimBenchArgs),
-    /// Time goal generation of the energy planner per instruction: p50 and p95 per suite.
-    Latency(crate::latency_cmd::LatencyArgs),
-    /// Teach concepts the library lacks from generated examples and score them composed with
-    /// built-in relations.
-    Teach(crate::teach_bench::TeachArgs),
-}
-
 /// Arguments of `srem bench run`.
 #[derive(Debug, clap::Args)]
 pub(crate) struct RunArgs {
@@ -102,22 +72,7 @@ pub(crate) struct ExamplesArgs {
     concepts: String,
 }
 
-pub(crate) fn run(cmd: BenchCommand) -> anyhow::Result<()> {
-    match cmd {
-        BenchCommand::Serve(args) => crate::serve::bench::run(args),
-        BenchCommand::ServeLimits(args) => crate::serve::stress::run(args),
-        BenchCommand::Train(args) => crate::train_cmd::bench_train(args),
-        BenchCommand::Generate(args) => generate(&args),
-        BenchCommand::Examples(args) => examples(&args),
-        BenchCommand::Run(args) => run_bench(&args),
-        BenchCommand::Sim(args) => sim_bench(&args),
-        BenchCommand::Perceive(args) => crate::perceive_cmd::bench(&args),
-        BenchCommand::Latency(args) => crate::latency_cmd::run(&args),
-        BenchCommand::Teach(args) => crate::teach_bench::run(&args),
-    }
-}
-
-fn generate(args: &GenerateArgs) -> anyhow::Result<()> {
+pub(crate) fn generate(args: &GenerateArgs) -> anyhow::Result<()> {
     let (suites, splits) = args.episodes.suites_and_splits()?;
     let mut n_written = 0usize;
     for &suite in &suites {
@@ -142,7 +97,7 @@ fn n_examples(concept: &str) -> usize {
     if concept == "inside" { 40 } else { 10 }
 }
 
-fn examples(args: &ExamplesArgs) -> anyhow::Result<()> {
+pub(crate) fn examples(args: &ExamplesArgs) -> anyhow::Result<()> {
     let library = crate::library_files::shipped_library()?;
     for concept in args.concepts.split(',').map(str::trim).filter(|c| !c.is_empty()) {
         // One stream per concept name, so adding a concept never changes the others' files.
@@ -191,7 +146,7 @@ pub(crate) fn planner_by_name(
     }
 }
 
-fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
+pub(crate) fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
     let (suites, splits) = args.episodes.suites_and_splits()?;
     let library = args.library.load()?;
     let planner = planner_by_name(&args.planner, &library, args.sampler.settings())?;
@@ -205,7 +160,7 @@ fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
     let executor = match args.execute.as_deref() {
         None => None,
         Some("sim") => Some(crate::execute::SimExecutor {
-            loop_kind: match crate::plan_cmd::loop_kind(&args.loop_kind) {
+            loop_kind: match crate::execute::Loop::from_name(&args.loop_kind) {
                 crate::execute::Loop::Closed { max_retry_rounds, .. } => crate::execute::Loop::Closed {
                     done_iou: args.done_iou,
                     max_retry_rounds,
@@ -491,7 +446,7 @@ pub(crate) struct SimBenchArgs {
     json: bool,
 }
 
-fn sim_bench(args: &SimBenchArgs) -> anyhow::Result<()> {
+pub(crate) fn sim_bench(args: &SimBenchArgs) -> anyhow::Result<()> {
     let scene = match &args.scene {
         Some(path) => crate::files::read_scene(path)?,
         None => crate::files::default_scene()?,

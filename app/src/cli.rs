@@ -1,5 +1,6 @@
-//! The command line: argument parsing, dispatch, and the error contract (status 2 on bad input,
-//! JSON errors with `--json`).
+//! The command line: argument parsing, dispatch to the commands (`*_cmd.rs`, `teach_bench`,
+//! `serve::bench`, `serve::stress`, `arm::cmd`; none imports another), and the error contract
+//! (status 2 on bad input, JSON errors with `--json`).
 
 use std::process::ExitCode;
 
@@ -29,7 +30,7 @@ enum Command {
     Parse(crate::parse_cmd::ParseArgs),
     /// Generate benchmark episodes, or run a planner on them.
     #[command(subcommand)]
-    Bench(crate::bench_cmd::BenchCommand),
+    Bench(BenchCommand),
     /// Plan a goal layout for an instruction in a scene.
     Plan(crate::plan_cmd::PlanArgs),
     /// Find the objects on the table in an RGB-D image (or in the simulator's camera view of a scene).
@@ -44,6 +45,51 @@ enum Command {
     /// Drive a Universal Robots arm (or the fake controller), safely.
     #[command(subcommand)]
     Arm(crate::arm::cmd::ArmCommand),
+}
+
+/// Subcommands of `srem bench`.
+#[derive(Debug, clap::Subcommand)]
+enum BenchCommand {
+    /// Time the workbench server: frames streamed per second during a plan, landscape latency.
+    Serve(crate::serve::bench::BenchServeArgs),
+    /// The workbench server under big requests and many tabs: what the caps answer, peak memory,
+    /// 50 tabs planning at once, how soon a closed tab's plan frees its core.
+    ServeLimits(crate::serve::stress::BenchLimitsArgs),
+    /// Time training runs: wall time per concept and optimiser steps per second.
+    Train(crate::train_cmd::BenchTrainArgs),
+    /// Write benchmark episodes as JSON files, one per episode.
+    Generate(crate::bench_cmd::GenerateArgs),
+    /// Write the training example sets of the built-in concepts.
+    Examples(crate::bench_cmd::ExamplesArgs),
+    /// Run a planner on generated episodes and print Task Progress and Task Completion (with
+    /// `--execute sim`, also of the executed plans).
+    Run(crate::bench_cmd::RunArgs),
+    /// Render benchmark scenes with the simulator's cameras and perceive them: objects found,
+    /// colours and categories right, render and perception times.
+    Perceive(crate::perceive_cmd::BenchPerceiveArgs),
+    /// Time the simulator: physics steps per second with the arm moving and without, and the wall
+    /// time of one pick-and-place on the default scene.
+    Sim(crate::bench_cmd::SimBenchArgs),
+    /// Time goal generation of the energy planner per instruction: p50 and p95 per suite.
+    Latency(crate::latency_cmd::LatencyArgs),
+    /// Teach concepts the library lacks from generated examples and score them composed with
+    /// built-in relations.
+    Teach(crate::teach_bench::TeachArgs),
+}
+
+fn run_bench(cmd: BenchCommand) -> anyhow::Result<()> {
+    match cmd {
+        BenchCommand::Serve(args) => crate::serve::bench::run(args),
+        BenchCommand::ServeLimits(args) => crate::serve::stress::run(args),
+        BenchCommand::Train(args) => crate::train_cmd::bench_train(args),
+        BenchCommand::Generate(args) => crate::bench_cmd::generate(&args),
+        BenchCommand::Examples(args) => crate::bench_cmd::examples(&args),
+        BenchCommand::Run(args) => crate::bench_cmd::run_bench(&args),
+        BenchCommand::Sim(args) => crate::bench_cmd::sim_bench(&args),
+        BenchCommand::Perceive(args) => crate::perceive_cmd::bench(&args),
+        BenchCommand::Latency(args) => crate::latency_cmd::run(&args),
+        BenchCommand::Teach(args) => crate::teach_bench::run(&args),
+    }
 }
 
 /// Runs the command line and returns the process status.
@@ -88,7 +134,7 @@ impl Cli {
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Parse(args) => crate::parse_cmd::run(args),
-        Command::Bench(cmd) => crate::bench_cmd::run(cmd),
+        Command::Bench(cmd) => run_bench(cmd),
         Command::Plan(args) => crate::plan_cmd::run(args),
         Command::Perceive(args) => crate::perceive_cmd::run(args),
         Command::Train(args) => crate::train_cmd::run(args),

@@ -84,6 +84,11 @@ impl Loop {
         max_retry_rounds: 2,
     };
 
+    /// The loop `--loop` names: `closed` is [`Loop::CLOSED`], anything else (checked before) open.
+    pub fn from_name(name: &str) -> Loop {
+        if name == "closed" { Loop::CLOSED } else { Loop::Open }
+    }
+
     fn name(self) -> &'static str {
         match self {
             Loop::Open => "open",

@@ -28,6 +28,7 @@ mod plan_cmd;
 mod sampler_args;
 mod suite_args;
 mod train_cmd;
+mod training;
 
 /// A planned instruction: the plan, and the grounded goal it came from (`srem_core::Planned`).
 pub type PlanOutput = srem_core::Planned;

@@ -48,15 +48,6 @@ pub(crate) struct PlanArgs {
     pub(crate) json: bool,
 }
 
-/// The loop `--loop` names (checked by `check_execute_args`).
-pub(crate) fn loop_kind(name: &str) -> crate::execute::Loop {
-    if name == "closed" {
-        crate::execute::Loop::CLOSED
-    } else {
-        crate::execute::Loop::Open
-    }
-}
-
 /// Checks `--execute`, `--loop` and `--perception` before anything is planned.
 fn check_execute_args(args: &PlanArgs) -> anyhow::Result<()> {
     if let Some(backend) = &args.execute {
@@ -122,7 +113,7 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
                 seen: &seen,
                 perception,
                 actions: &actions,
-                loop_kind: loop_kind(&args.loop_kind),
+                loop_kind: crate::execute::Loop::from_name(&args.loop_kind),
                 goal: &goal,
                 terms: Some(crate::execute::GoalTerms {
                     goal: &plan.goal,

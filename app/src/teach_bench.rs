@@ -126,11 +126,11 @@ pub fn teach_novel(dir: &Path, concept: NovelConcept, seed: u64) -> anyhow::Resu
     let set = novel_examples(concept, seed)?;
     let settings = TrainSettings {
         seed,
-        threads: crate::train_cmd::train_threads(),
+        threads: crate::training::train_threads(),
         ..TrainSettings::default()
     };
-    let (mut trained, wall_s) = crate::train_cmd::train_with_bar(&set, &settings)?;
-    crate::train_cmd::stamp_wall_time(&mut trained, wall_s);
+    let (mut trained, wall_s) = crate::training::train_with_bar(&set, &settings)?;
+    crate::training::stamp_wall_time(&mut trained, wall_s);
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     crate::library_files::write_example_set(dir, &set)?;
     crate::library_files::write_concept_only(dir, &trained)?;

@@ -1,6 +1,7 @@
 //! What ARCHITECTURE.md promises about the code's shape, checked on the sources: the planner
-//! package depends on neither burn nor the oracle, and no module imports one that imports it,
-//! directly or around a loop, in any package.
+//! package depends on neither burn nor the oracle, no module imports one that imports it,
+//! directly or around a loop, in any package, and in `app/` no command imports another command
+//! and nothing below the commands imports one (or the command line, or its `outln!`).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -241,4 +242,93 @@ fn the_import_check_sees_a_circle() {
     assert!(cycle_through(&graph, &a).is_some(), "a ⇄ a::c is a circle: {graph:?}");
     assert!(cycle_through(&graph, &vec!["b".to_string()]).is_none());
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Whether an `app/src` module is a command (one `srem` command or bench, called only by the CLI).
+fn is_command(module: &[String]) -> bool {
+    let names: Vec<&str> = module.iter().map(String::as_str).collect();
+    matches!(
+        names.as_slice(),
+        [name] if name.ends_with("_cmd") || *name == "teach_bench"
+    ) || matches!(names.as_slice(), ["serve", "bench" | "stress"] | ["arm", "cmd"])
+}
+
+/// What a crate's modules break of the command rules: a command importing another command (or
+/// the CLI), and a module below the commands importing a command, the CLI or its `outln!`.
+fn command_rule_breaks(src: &Path) -> Vec<String> {
+    let graph = import_graph(src);
+    let cli = vec!["cli".to_string()];
+    let mut breaks = Vec::new();
+    for (module, edges) in &graph {
+        if module.is_empty() || *module == cli {
+            continue; // The crate root declares the modules; the CLI dispatches to every command.
+        }
+        let name = module.join("::");
+        for target in edges {
+            if is_command(target) || *target == cli {
+                let what = if is_command(module) {
+                    "command"
+                } else {
+                    "library module"
+                };
+                breaks.push(format!("{what} {name} imports {}", target.join("::")));
+            }
+        }
+        if !is_command(module) {
+            let mut files = Vec::new();
+            rust_files(src, &mut files);
+            for file in files.iter().filter(|f| module_of(src, f) == *module) {
+                let code = code_of(&std::fs::read_to_string(file).expect("source file"));
+                if code.contains("outln!") {
+                    breaks.push(format!("library module {name} prints with the CLI's outln!"));
+                }
+            }
+        }
+    }
+    breaks
+}
+
+#[test]
+fn no_command_imports_another_and_nothing_imports_back_up() {
+    let breaks = command_rule_breaks(&root().join("app/src"));
+    assert!(breaks.is_empty(), "command imports:\n{}", breaks.join("\n"));
+}
+
+#[test]
+fn the_command_check_sees_cross_and_upward_imports() {
+    let dir = std::env::temp_dir().join(format!("srem-commands-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    std::fs::write(
+        dir.join("lib.rs"),
+        "mod cli;\nmod a_cmd;\nmod b_cmd;\nmod shared;\nmod low;\n",
+    )
+    .expect("write");
+    std::fs::write(dir.join("cli.rs"), "use crate::a_cmd::run;\nuse crate::b_cmd::run;\n").expect("write");
+    std::fs::write(
+        dir.join("a_cmd.rs"),
+        "use crate::shared::X;\nuse crate::b_cmd::helper;\n",
+    )
+    .expect("write");
+    std::fs::write(dir.join("b_cmd.rs"), "use crate::shared::X;\npub fn helper() {}\n").expect("write");
+    std::fs::write(
+        dir.join("shared.rs"),
+        "pub struct X;\nfn f() { crate::a_cmd::run(); }\n",
+    )
+    .expect("write");
+    std::fs::write(
+        dir.join("low.rs"),
+        "fn f() -> std::io::Result<()> { crate::outln!(\"hi\"); Ok(()) }\n",
+    )
+    .expect("write");
+    let breaks = command_rule_breaks(&dir);
+    std::fs::remove_dir_all(&dir).ok();
+    assert_eq!(
+        breaks,
+        vec![
+            "command a_cmd imports b_cmd".to_string(),
+            "library module low prints with the CLI's outln!".to_string(),
+            "library module shared imports a_cmd".to_string(),
+        ],
+        "{breaks:?}"
+    );
 }

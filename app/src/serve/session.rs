@@ -476,7 +476,7 @@ impl Session {
         let settings = srem_train::TrainSettings {
             seed,
             n_steps: steps,
-            threads: crate::train_cmd::train_threads(),
+            threads: crate::training::train_threads(),
             ..srem_train::TrainSettings::default()
         };
         // Only a request that will run replaces (cancels) this tab's older training.

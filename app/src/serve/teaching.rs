@@ -86,7 +86,7 @@ pub fn train_into_library(
     }
     let mut trained = result.with_context(|| format!("training {:?} failed", set.concept))?;
     let wall_s = start.elapsed().as_secs_f64();
-    crate::train_cmd::stamp_wall_time(&mut trained, wall_s);
+    crate::training::stamp_wall_time(&mut trained, wall_s);
 
     // One writer at a time; the clash check is repeated, as the library may have changed meanwhile.
     let _guard = shared
