@@ -107,7 +107,7 @@ export function capsuleTransform(a, b) {
 }
 
 /** The four world points where a camera's image corners meet the plane z = `planeZ` (the
- *  frustum the 3D view draws), from a DESIGN.md camera file. */
+ *  frustum the 3D view draws), from a docs/formats.md camera file. */
 export function frustumCorners(camera, planeZ = 0) {
   const m = camera.camera_to_world;
   const origin = [m[0][3], m[1][3], m[2][3]];

@@ -1,4 +1,4 @@
-//! Every word of every shipped relation card means what DESIGN.md's table says: each word is planned
+//! Every word of every shipped relation card means what docs/formats.md's table says: each word is planned
 //! in a scene with the shipped library, and the planned footprints are checked against the table.
 //!
 //! The words are read from the cards (a word added later is tested with no change here); what a
@@ -17,7 +17,7 @@ struct Footprint {
     y: [f64; 2],
 }
 
-/// DESIGN.md's table of meanings, one oracle per meaning.
+/// docs/formats.md's table of meanings, one oracle per meaning.
 fn holds(meaning: &str, subject: Footprint, reference: Footprint) -> bool {
     match meaning {
         "left" => subject.y[1] < reference.y[0],
@@ -33,7 +33,7 @@ fn holds(meaning: &str, subject: Footprint, reference: Footprint) -> bool {
     }
 }
 
-/// What a relation word should mean, from DESIGN.md's table and its viewer convention; `None` when
+/// What a relation word should mean, from docs/formats.md's table and its viewer convention; `None` when
 /// the rules do not know the word.
 fn meaning_of(word: &str) -> Option<&'static str> {
     let padded = format!(" {} ", word.replace('-', " "));

@@ -662,7 +662,7 @@ fn the_plan_is_the_settled_goal_by_id_with_its_actions_verdicts_and_the_contract
         direct.chains[direct.best_chain].layout.centers
     );
 
-    // The JSON keeps DESIGN.md's `srem plan --json` contract.
+    // The JSON keeps docs/formats.md's `srem plan --json` contract.
     let json = serde_json::to_value(&plan).expect("json");
     for key in ["program", "goal", "moved", "actions", "terms"] {
         assert!(json.get(key).is_some(), "{key}");

@@ -44,7 +44,7 @@ test('examples in the file form: relation roles to subjects and references, shap
   assert.deepEqual(shape, { scene: s, members: ['o4'] });
 });
 
-test('an example set follows DESIGN.md version 1', () => {
+test('an example set follows docs/formats.md version 1', () => {
   const set = relationSet(3);
   assert.equal(set.version, 1);
   assert.equal(set.concept, 'near_test');

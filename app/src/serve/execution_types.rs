@@ -130,7 +130,7 @@ pub struct RobotInfo {
     pub home_joints: [f64; 6],
     /// The box every commanded tool point lies in.
     pub safety_box: srem_robot::SafetyBox,
-    /// The overhead D415 camera (DESIGN.md's camera file).
+    /// The overhead D415 camera (docs/formats.md's camera file).
     pub camera: srem_perceive::Camera,
 }
 

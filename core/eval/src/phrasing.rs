@@ -30,7 +30,7 @@ impl Phrasing {
     }
 }
 
-/// Ways to say each benchmark relation word, in the viewer's frame (DESIGN.md).
+/// Ways to say each benchmark relation word, in the viewer's frame (docs/formats.md).
 fn relation_words(word: &str) -> &'static [&'static str] {
     match word {
         "left" => &[

@@ -1,4 +1,4 @@
-//! A pinhole camera (DESIGN.md's camera file) and the back-projection of its depth pixels.
+//! A pinhole camera (docs/formats.md's camera file) and the back-projection of its depth pixels.
 //!
 //! Axes are OpenCV's: x right, y down, z forward along the optical axis. Pixel `(u, v)` (column,
 //! row) has its centre at image coordinates `(u, v)`, so its ray is `((u − cx)/fx, (v − cy)/fy, 1)`.
@@ -29,7 +29,7 @@ pub struct Camera {
     camera_to_world: [[f64; 4]; 4],
 }
 
-/// The camera file exactly as DESIGN.md spells it.
+/// The camera file exactly as docs/formats.md spells it.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct CameraFile {
@@ -154,7 +154,7 @@ impl Camera {
         })
     }
 
-    /// Reads and validates a camera file (DESIGN.md's JSON).
+    /// Reads and validates a camera file (docs/formats.md's JSON, with its rules).
     pub fn from_json(text: &str) -> Result<Camera> {
         let file: CameraFile = serde_json::from_str(text).map_err(|e| {
             let message = e.to_string();

@@ -1,7 +1,7 @@
 //! The plan: what the planner returns for an instruction in a scene, by object id, and what the
 //! command line prints, the server sends, the recorder writes and the page shows.
 //!
-//! Its JSON is DESIGN.md's `srem plan --json` contract (`program`, `goal.objects`, `moved`,
+//! Its JSON is docs/formats.md's `srem plan --json` contract (`program`, `goal.objects`, `moved`,
 //! `actions`, `terms`), with additions: each term's floored energy, worst pair and threshold, the
 //! goal's total, every chain's end and the winning chain's frames.
 

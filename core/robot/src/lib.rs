@@ -2,7 +2,7 @@
 //! the validator that every motion passes before anything may execute it.
 //!
 //! No clocks, threads, files or sockets: every function is a deterministic function of its inputs
-//! (f64 throughout, nalgebra types for poses). Frames and figures follow DESIGN.md, "Execution,
+//! (f64 throughout, nalgebra types for poses). Frames and figures follow docs/formats.md, "Execution,
 //! perception and arms": the world frame is the UR5e's DH base frame, lengths are metres, angles
 //! radians, times seconds.
 //!

@@ -56,7 +56,7 @@ pub struct SafetyBox {
     pub max_m: [f64; 3],
 }
 
-/// The box every commanded tool point lies in (DESIGN.md): x ∈ [0.20, 0.80], y ∈ [−0.55, 0.55],
+/// The box every commanded tool point lies in (docs/formats.md, "The robot"): x ∈ [0.20, 0.80], y ∈ [−0.55, 0.55],
 /// z ∈ [−0.005, 0.60].
 pub const SAFETY_BOX: SafetyBox = SafetyBox {
     min_m: [0.20, -0.55, -0.005],

@@ -1,6 +1,6 @@
 //! Cameras in the simulator: colour, depth and object-id images ray-cast through parry's shape
-//! queries, from the pinhole cameras of DESIGN.md's camera file (Ravens' RealSense D415 poses and
-//! SREM's top-down one) and as Ravens' orthographic top-down heightmaps. The arm counts as parked
+//! queries, from the pinhole cameras of docs/formats.md's camera file (Ravens' RealSense D415
+//! poses and SREM's top-down one) and as Ravens' orthographic top-down heightmaps. The arm counts as parked
 //! out of view. Optional seeded noise on depth and colour.
 //!
 //! Culling: each render cuts its image into square tiles and lists, per tile, the surfaces whose

@@ -1,5 +1,5 @@
 //! What an execution reports: per action its outcome and errors, the final state of every object,
-//! and the frames a UI streams. Plain serde data in the shape of DESIGN.md's `execution` contract.
+//! and the frames a UI streams. Plain serde data in the shape of docs/formats.md's `execution` contract.
 
 use serde::{Deserialize, Serialize};
 use srem_core::Scene;
