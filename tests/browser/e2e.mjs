@@ -334,7 +334,7 @@ async function calibrationStep(page) {
     await answered(() => page.locator('#arm-calib-table tbody tr').nth(i).locator('button.arm-touch').click());
   }
   const fit = await page.textContent('#arm-calib-fit');
-  check(fit.includes(`${rows} of ${rows} points touched`) && fit.includes('(good)'), `every marked point touched and the fit good ("${fit}")`);
+  check(fit.includes(`${rows} of ${rows} points touched`) && fit.includes('· good'), `every marked point touched and the fit good ("${fit}")`);
   await page.click('#arm-calib-save');
   await page.waitForSelector('body[data-arm="calibrated"]', { timeout: 10000 });
   check((await page.textContent('#arm-calib-fit')).includes('in memory'), 'Save puts the fit in force (a fake keeps it in memory)');

@@ -250,7 +250,10 @@ fn is_command(module: &[String]) -> bool {
     matches!(
         names.as_slice(),
         [name] if name.ends_with("_cmd") || *name == "teach_bench"
-    ) || matches!(names.as_slice(), ["serve", "bench" | "stress"] | ["arm", "cmd"])
+    ) || matches!(
+        names.as_slice(),
+        ["serve", "bench" | "stress" | "arm_chaos"] | ["arm", "cmd"]
+    )
 }
 
 /// What a crate's modules break of the command rules: a command importing another command (or

@@ -57,7 +57,8 @@ impl Calibration {
     /// Why the fitted table is too tilted against the base's z axis, if it is (more than
     /// `max_tilt_rad`, or a limit that is not a number).
     pub fn tilt_problem(&self, max_tilt_rad: f64) -> Option<String> {
-        if !(self.tilt_rad <= max_tilt_rad) {
+        // A limit that is not a number allows nothing.
+        if max_tilt_rad.is_nan() || self.tilt_rad > max_tilt_rad {
             return Some(format!(
                 "the fitted table is tilted {:.1}° against the base's z axis (at most {:.1}°): touch the points again, or set [envelope] max_table_tilt_deg if the table really is tilted",
                 self.tilt_rad.to_degrees(),

@@ -218,7 +218,10 @@ impl<B: Backend> Driver<B> {
         self.disarm("a new preview");
         // A calibration that tilts the table previews nothing, whatever the backend (a residual
         // over 5 mm still previews, for the person to see; it fails the arming).
-        let calibration = self.backend.calibration_in_force().map_err(|e| anyhow::anyhow!("no calibration: {e}"))?;
+        let calibration = self
+            .backend
+            .calibration_in_force()
+            .map_err(|e| anyhow::anyhow!("no calibration: {e}"))?;
         let envelope = self.backend.envelope().map_err(anyhow::Error::msg)?;
         if let Some(why) = calibration.tilt_problem(envelope.max_table_tilt_rad) {
             bail!("{why}");

@@ -221,7 +221,6 @@ fn stale_status(
     }
 }
 
-
 impl RosBackend {
     /// The joints now, if `/joint_states` is fresh and names every joint of the group.
     fn joints(&self) -> Result<Vec<f64>, String> {
@@ -499,10 +498,10 @@ impl Backend for RosBackend {
     type Step = RosStep;
 
     fn reading(&self, now: Instant) -> Reading {
-        let latest = self.joint_states.latest.borrow();
-        let age_ms = latest
-            .as_ref()
-            .map(|(_, r)| now.saturating_duration_since(*r).as_secs_f64() * 1000.0);
+        // The watch's read lock is let go at once: the bridge's reader takes the bridge's own
+        // lock before it writes this watch, so holding both the other way round deadlocks.
+        let received = self.joint_states.latest.borrow().as_ref().map(|(_, r)| *r);
+        let age_ms = received.map(|r| now.saturating_duration_since(r).as_secs_f64() * 1000.0);
         let tcp_table_m = match (*self.tip_in_base.borrow(), &self.calibration) {
             (Some((p, _)), Ok(c)) => {
                 let t = c.to_table(&Point3::from(p));
@@ -513,7 +512,7 @@ impl Backend for RosBackend {
         let (robot_mode, robot_mode_name) = self.mode("robot mode").unzip();
         let (safety_mode, safety_mode_name) = self.mode("safety mode").unzip();
         Reading {
-            connected: self.bridge.closed().is_none() && latest.is_some(),
+            connected: self.bridge.closed().is_none() && received.is_some(),
             age_ms,
             robot_mode,
             safety_mode,
