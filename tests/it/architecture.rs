@@ -139,7 +139,8 @@ fn import_graph(src: &Path) -> BTreeMap<Vec<String>, BTreeSet<Vec<String>>> {
     let modules: BTreeMap<Vec<String>, PathBuf> = files.iter().map(|f| (module_of(src, f), f.clone())).collect();
     let mut graph = BTreeMap::new();
     for (module, file) in &modules {
-        if module.last().is_some_and(|m| m == "tests") {
+        // Test code (a `tests` module and everything below it) is not part of the architecture.
+        if module.iter().any(|m| m == "tests") {
             continue;
         }
         let code = code_of(&std::fs::read_to_string(file).expect("source file"));

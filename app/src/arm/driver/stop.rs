@@ -10,7 +10,7 @@ use std::time::Duration;
 
 use tokio::sync::watch;
 
-use super::ArmStatus;
+use super::types::ArmStatus;
 
 /// A boxed future, for the stop action.
 pub type StopFuture = Pin<Box<dyn Future<Output = anyhow::Result<()>> + Send>>;

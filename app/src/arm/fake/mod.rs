@@ -1,13 +1,13 @@
-//! A fake UR controller on loopback: the Dashboard subset ([`dashboard`]) with a robot state machine, RTDE with
+//! A fake UR controller on loopback: the Dashboard subset (`serve_dashboard`) with a robot state machine, RTDE with
 //! UR's field names and types, and the secondary port running [`interp`]'s URScript subset. The
 //! tool moves along each `movel` on a trapezoid (time-scaled), the suction cup carries objects of a
 //! scene, and every program and commanded pose is recorded and checked against the safety box in
 //! the robot frame. Fault switches in [`Knobs`] and [`FakeUr`]'s methods. [`ros`] is the fake
 //! rosbridge with a scripted MoveIt, for the ROS 2 backend.
 
-mod dashboard;
 pub mod interp;
 pub mod ros;
+mod ros_moveit;
 mod ros_schema;
 mod ros_world;
 
@@ -19,7 +19,7 @@ use anyhow::{Context as _, bail};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use srem_core::Scene;
 use srem_robot::{Joints, SAFETY_BOX, TIP_OFFSET_M, ToolPose, inverse_kinematics};
-use tokio::io::{AsyncReadExt as _, AsyncWriteExt as _};
+use tokio::io::{AsyncBufReadExt as _, AsyncReadExt as _, AsyncWriteExt as _, BufReader};
 use tokio::net::{TcpListener, TcpStream};
 use tokio::time::Instant;
 
@@ -390,7 +390,7 @@ async fn accept_loop(
         tokio::spawn(async move {
             // A client going away mid-conversation is normal for a server.
             let _ = match service {
-                Service::Dashboard => dashboard::serve_dashboard(stream, state).await,
+                Service::Dashboard => serve_dashboard(stream, state).await,
                 Service::Rtde => serve_rtde(stream, state, started).await,
                 Service::Script => serve_script(stream, state, config).await,
             };
@@ -796,4 +796,69 @@ fn release(s: &mut State, _config: &FakeUrConfig) {
         // Put down where it is held; never below the table.
         o.position[2] = o.position[2].max(o.size[2] / 2.0);
     }
+}
+
+// The Dashboard server (port 29999): the subset the driver reads, `stop` with the [`StopReply`]
+// and `Knobs::playing_after_stop` switches, and a log of every line received.
+
+/// The reply to one Dashboard line (`None`: the line is read and never answered).
+fn reply_to(s: &mut State, line: &str) -> Option<String> {
+    s.dashboard_commands.push(line.to_string());
+    let reply = match line {
+        "PolyscopeVersion" => "URSoftware 5.11.0.108249 (fake)".to_string(),
+        "is in remote control" => (!s.knobs.local_mode).to_string(),
+        "robotmode" => format!("Robotmode: {}", rtde::robot_mode_name(s.robot_mode)),
+        "safetystatus" => format!("Safetystatus: {}", rtde::safety_mode_name(s.safety_mode)),
+        "programState" => {
+            if s.knobs.foreign_program {
+                "PLAYING foreign.urp".to_string()
+            } else {
+                let word = match s.runtime_state {
+                    rtde::RUNTIME_PLAYING => "PLAYING",
+                    rtde::RUNTIME_PAUSED => "PAUSED",
+                    _ => "STOPPED",
+                };
+                format!("{word} {}", s.program_name)
+            }
+        }
+        "stop" => {
+            // Whether the program stops and what the Dashboard says are separate switches, so each
+            // of the driver's two confirmations (the reply, RTDE) is tested on its own.
+            if !s.knobs.playing_after_stop {
+                halt_program(s, rtde::RUNTIME_STOPPED);
+            }
+            match s.knobs.stop_reply {
+                StopReply::Silent => return None,
+                StopReply::Refuses => "Failed to execute: stop".to_string(),
+                StopReply::Stopped => "Stopped".to_string(),
+            }
+        }
+        "power on" if s.robot_mode == 3 => {
+            s.robot_mode = 5;
+            "Powering on".to_string()
+        }
+        "brake release" if s.robot_mode == 5 => {
+            s.robot_mode = 7;
+            "Brake releasing".to_string()
+        }
+        "quit" => "Disconnected".to_string(),
+        other => format!("could not understand: '{other}'"),
+    };
+    Some(reply)
+}
+
+/// Serves one Dashboard connection: the greeting, then one reply line per line.
+async fn serve_dashboard(stream: TcpStream, state: Arc<Mutex<State>>) -> anyhow::Result<()> {
+    let (r, mut w) = stream.into_split();
+    w.write_all(b"Connected: Universal Robots Dashboard Server\n").await?;
+    let mut lines = BufReader::new(r).lines();
+    while let Some(line) = lines.next_line().await? {
+        let reply = reply_to(&mut lock(&state), line.trim());
+        let Some(reply) = reply else { continue };
+        w.write_all(format!("{reply}\n").as_bytes()).await?;
+        if reply == "Disconnected" {
+            return Ok(());
+        }
+    }
+    Ok(())
 }

@@ -29,11 +29,12 @@ use tokio::sync::{mpsc, watch};
 use tokio::time::Instant;
 use tokio_tungstenite::tungstenite::Message;
 
+use super::ros_moveit::service_outcome;
 use super::ros_schema;
 pub use super::ros_world::{FakeRosConfig, RosFaults};
 use super::ros_world::{
-    State, Stop, World, franka_grasp, grip, gripper_command, published_on_change, run_motion, service_outcome,
-    set_joints, tip_of, topic_message, topic_type,
+    State, Stop, World, franka_grasp, grip, gripper_command, published_on_change, run_motion, set_joints, tip_of,
+    topic_message, topic_type,
 };
 use crate::arm::ros::adapter::{Adapter, Gripper};
 use crate::arm::ros::bridge::{STATUS_SUCCEEDED, STATUS_UNKNOWN};

@@ -22,9 +22,6 @@ use crate::arm::ros::msgs::{
     RobotTrajectory, Time, names, types,
 };
 
-mod moveit;
-pub(super) use moveit::service_outcome;
-
 /// How the fake is set up.
 #[derive(Debug, Clone)]
 pub struct FakeRosConfig {
@@ -105,7 +102,7 @@ pub struct RosFaults {
 }
 
 /// The Cartesian speed the fake times its paths at, m/s (the client re-times them).
-const NOMINAL_SPEED_M_S: f64 = 0.1;
+pub(super) const NOMINAL_SPEED_M_S: f64 = 0.1;
 /// Highest reachable tip, metres above the base.
 const MAX_Z_M: f64 = 0.6;
 /// How far below (suction) or above an object's top the tip may be to take it, metres.
@@ -113,7 +110,7 @@ const TOP_TOLERANCE_M: f64 = 0.006;
 /// MoveIt's usual `allowed_start_tolerance`, radians.
 const START_TOLERANCE_RAD: f64 = 0.01;
 /// The most points a Cartesian path may have.
-const MAX_PATH_POINTS: usize = 100_000;
+pub(super) const MAX_PATH_POINTS: usize = 100_000;
 /// Motion step of an execution.
 pub(super) const TICK: Duration = Duration::from_millis(5);
 
@@ -166,7 +163,7 @@ impl World {
         }
     }
 
-    fn stamp(&self) -> Time {
+    pub(super) fn stamp(&self) -> Time {
         let d = self.started.elapsed();
         Time {
             sec: i32::try_from(d.as_secs()).unwrap_or(i32::MAX),
@@ -174,18 +171,18 @@ impl World {
         }
     }
 
-    fn joints_of(&self, tip_m: Vector3<f64>, yaw_rad: f64) -> Vec<f64> {
+    pub(super) fn joints_of(&self, tip_m: Vector3<f64>, yaw_rad: f64) -> Vec<f64> {
         let mut q = vec![0.0; self.adapter.joint_names.len()];
         q[..4].copy_from_slice(&[tip_m.x, tip_m.y, tip_m.z, yaw_rad]);
         q
     }
 
-    fn reachable(&self, p: &Vector3<f64>) -> bool {
+    pub(super) fn reachable(&self, p: &Vector3<f64>) -> bool {
         p.xy().norm() <= self.config.reach_m && (self.config.min_z_m..=MAX_Z_M).contains(&p.z)
     }
 
     /// Positions in the adapter's order from a joint state; joints it does not name keep `base`.
-    fn joints_from(&self, state: &JointState, base: &[f64]) -> Result<Vec<f64>, String> {
+    pub(super) fn joints_from(&self, state: &JointState, base: &[f64]) -> Result<Vec<f64>, String> {
         if state.name.len() != state.position.len() {
             return Err("a joint state with as many names as positions".into());
         }
@@ -199,7 +196,7 @@ impl World {
         Ok(q)
     }
 
-    fn full_state(&self, q: &[f64]) -> RobotState {
+    pub(super) fn full_state(&self, q: &[f64]) -> RobotState {
         RobotState {
             joint_state: JointState {
                 header: Some(Header {
@@ -214,7 +211,7 @@ impl World {
 }
 
 /// `yaw_rad` turned by whole turns to lie within half a turn of `from_rad`.
-fn nearest_turn(from_rad: f64, yaw_rad: f64) -> f64 {
+pub(super) fn nearest_turn(from_rad: f64, yaw_rad: f64) -> f64 {
     let tau = std::f64::consts::TAU;
     from_rad + (yaw_rad - from_rad + tau / 2.0).rem_euclid(tau) - tau / 2.0
 }

@@ -7,7 +7,7 @@ use nalgebra::Isometry3;
 use serde_json::{Value, json};
 use srem_robot::ToolPose;
 
-use super::{MAX_PATH_POINTS, NOMINAL_SPEED_M_S, World, grip, nearest_turn, tip_of, to_json, tool_base};
+use super::ros_world::{MAX_PATH_POINTS, NOMINAL_SPEED_M_S, World, grip, nearest_turn, tip_of, to_json, tool_base};
 use crate::arm::fake::ros_schema::{self, Field};
 use crate::arm::ros::adapter::Gripper;
 use crate::arm::ros::msgs::{
