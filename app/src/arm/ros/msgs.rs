@@ -24,11 +24,6 @@ use anyhow::{bail, ensure};
 use nalgebra::{Isometry3, Quaternion as NaQuaternion, Translation3, UnitQuaternion};
 use serde::{Deserialize, Serialize};
 
-mod moveit_msgs;
-mod vendor;
-pub use moveit_msgs::*;
-pub use vendor::*;
-
 /// ROS 2 type strings (the `type` of a subscription, the `action_type` of a goal).
 pub mod types {
     /// `moveit_msgs/srv/GetPositionIK`.
@@ -333,6 +328,381 @@ pub struct RobotTrajectory {
     /// The joint trajectory.
     #[serde(default)]
     pub joint_trajectory: JointTrajectory,
+}
+
+/// `moveit_msgs/MoveItErrorCodes`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct MoveItErrorCodes {
+    /// The code; see the constants.
+    pub val: i32,
+}
+
+impl MoveItErrorCodes {
+    /// Success.
+    pub const SUCCESS: i32 = 1;
+    /// Planning failed.
+    pub const PLANNING_FAILED: i32 = -1;
+    /// The motion plan was invalid.
+    pub const INVALID_MOTION_PLAN: i32 = -2;
+    /// The controller failed during execution.
+    pub const CONTROL_FAILED: i32 = -4;
+    /// Timed out.
+    pub const TIMED_OUT: i32 = -6;
+    /// Preempted (cancelled, or replaced by another goal).
+    pub const PREEMPTED: i32 = -7;
+    /// The start state is in collision.
+    pub const START_STATE_IN_COLLISION: i32 = -10;
+    /// The goal is in collision.
+    pub const GOAL_IN_COLLISION: i32 = -12;
+    /// No such planning group.
+    pub const INVALID_GROUP_NAME: i32 = -15;
+    /// The robot state is invalid (unknown joints).
+    pub const INVALID_ROBOT_STATE: i32 = -17;
+    /// No such link.
+    pub const INVALID_LINK_NAME: i32 = -18;
+    /// A frame could not be transformed.
+    pub const FRAME_TRANSFORM_FAILURE: i32 = -21;
+    /// No inverse kinematics solution.
+    pub const NO_IK_SOLUTION: i32 = -31;
+
+    /// Whether the code is SUCCESS.
+    pub fn is_success(&self) -> bool {
+        self.val == Self::SUCCESS
+    }
+
+    /// The code's name and a plain explanation, e.g. "NO_IK_SOLUTION (−31): the pose is out of reach".
+    pub fn describe(&self) -> String {
+        let (name, what) = match self.val {
+            1 => ("SUCCESS", "done"),
+            -1 => ("PLANNING_FAILED", "MoveIt found no plan"),
+            -2 => ("INVALID_MOTION_PLAN", "the trajectory is invalid"),
+            -4 => (
+                "CONTROL_FAILED",
+                "the controller failed or the robot stopped during the move",
+            ),
+            -6 => ("TIMED_OUT", "the move took too long"),
+            -7 => ("PREEMPTED", "the move was cancelled or replaced"),
+            -10 => ("START_STATE_IN_COLLISION", "the start state is in collision"),
+            -12 => ("GOAL_IN_COLLISION", "the goal is in collision"),
+            -15 => ("INVALID_GROUP_NAME", "MoveIt has no such planning group"),
+            -17 => (
+                "INVALID_ROBOT_STATE",
+                "the robot state names joints MoveIt does not know",
+            ),
+            -18 => ("INVALID_LINK_NAME", "MoveIt has no such link"),
+            -21 => ("FRAME_TRANSFORM_FAILURE", "a frame could not be transformed"),
+            -31 => ("NO_IK_SOLUTION", "the pose is out of reach"),
+            _ => ("error", "see MoveItErrorCodes.msg"),
+        };
+        format!("{name} ({}): {what}", self.val)
+    }
+}
+
+/// `moveit_msgs/PositionIKRequest` (the fields every distro has, minus the unused constraints and
+/// multi-link forms).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct PositionIKRequest {
+    /// Planning group.
+    pub group_name: String,
+    /// The seed (start) state.
+    pub robot_state: RobotState,
+    /// Refuse solutions in collision.
+    pub avoid_collisions: bool,
+    /// The link the pose is for.
+    pub ik_link_name: String,
+    /// The pose wanted.
+    pub pose_stamped: PoseStamped,
+    /// How long the solver may try.
+    pub timeout: Duration,
+}
+
+/// `moveit_msgs/srv/GetPositionIK` request.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct GetPositionIKRequest {
+    /// The request.
+    pub ik_request: PositionIKRequest,
+}
+
+/// `moveit_msgs/srv/GetPositionIK` response.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct GetPositionIKResponse {
+    /// The solution (when `error_code` is SUCCESS).
+    #[serde(default)]
+    pub solution: RobotState,
+    /// The outcome.
+    #[serde(default)]
+    pub error_code: MoveItErrorCodes,
+}
+
+/// `moveit_msgs/srv/GetPositionFK` request.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct GetPositionFKRequest {
+    /// The frame to answer in.
+    pub header: Header,
+    /// The links wanted.
+    pub fk_link_names: Vec<String>,
+    /// The joints.
+    pub robot_state: RobotState,
+}
+
+/// `moveit_msgs/srv/GetPositionFK` response.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct GetPositionFKResponse {
+    /// One pose per link.
+    #[serde(default)]
+    pub pose_stamped: Vec<PoseStamped>,
+    /// The links, in the order of the poses.
+    #[serde(default)]
+    pub fk_link_names: Vec<String>,
+    /// The outcome.
+    #[serde(default)]
+    pub error_code: MoveItErrorCodes,
+}
+
+/// `moveit_msgs/srv/GetCartesianPath` request: only the fields Humble and Jazzy share (no speed
+/// limits, no velocity scaling; the client re-times the answer itself).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct GetCartesianPathRequest {
+    /// The waypoints' frame.
+    pub header: Header,
+    /// Where the path starts.
+    pub start_state: RobotState,
+    /// Planning group.
+    pub group_name: String,
+    /// The link that moves along the waypoints.
+    pub link_name: String,
+    /// Waypoints after the start, in `header.frame_id`.
+    pub waypoints: Vec<Pose>,
+    /// Largest Cartesian step between points, metres.
+    pub max_step: f64,
+    /// Joint-jump detection (> 0; 0 disables it).
+    pub jump_threshold: f64,
+    /// Refuse a path in collision.
+    pub avoid_collisions: bool,
+}
+
+/// `moveit_msgs/srv/GetCartesianPath` response.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct GetCartesianPathResponse {
+    /// The start state used.
+    #[serde(default)]
+    pub start_state: RobotState,
+    /// The path, timed by MoveIt.
+    #[serde(default)]
+    pub solution: RobotTrajectory,
+    /// How much of the path was planned, 0–1.
+    #[serde(default)]
+    pub fraction: f64,
+    /// The outcome.
+    #[serde(default)]
+    pub error_code: MoveItErrorCodes,
+}
+
+/// `moveit_msgs/action/ExecuteTrajectory` goal.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ExecuteTrajectoryGoal {
+    /// What to run.
+    pub trajectory: RobotTrajectory,
+}
+
+/// `moveit_msgs/action/ExecuteTrajectory` result.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct ExecuteTrajectoryResult {
+    /// The outcome.
+    #[serde(default)]
+    pub error_code: MoveItErrorCodes,
+}
+
+/// `moveit_msgs/action/ExecuteTrajectory` feedback.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct ExecuteTrajectoryFeedback {
+    /// MoveIt's state word (e.g. "MONITOR").
+    #[serde(default)]
+    pub state: String,
+}
+
+/// `ur_msgs/srv/SetIO` request.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SetIoRequest {
+    /// The function (`FUN_SET_DIGITAL_OUT`).
+    pub fun: i8,
+    /// The pin: 0–7 standard, 8–15 configurable, 16–17 tool outputs.
+    pub pin: i8,
+    /// `STATE_ON` or `STATE_OFF` for a digital output.
+    pub state: f64,
+}
+
+impl SetIoRequest {
+    /// `FUN_SET_DIGITAL_OUT`.
+    pub const FUN_SET_DIGITAL_OUT: i8 = 1;
+    /// `STATE_ON`.
+    pub const STATE_ON: f64 = 1.0;
+    /// `STATE_OFF`.
+    pub const STATE_OFF: f64 = 0.0;
+
+    /// Switch digital output `pin` on or off; refuses a pin outside 0–17.
+    pub fn digital_out(pin: u8, on: bool) -> anyhow::Result<SetIoRequest> {
+        ensure!(pin <= 17, "UR digital output pin {pin} is not 0–17");
+        Ok(SetIoRequest {
+            fun: Self::FUN_SET_DIGITAL_OUT,
+            pin: pin as i8,
+            state: if on { Self::STATE_ON } else { Self::STATE_OFF },
+        })
+    }
+}
+
+/// `ur_msgs/srv/SetIO` response.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct SetIoResponse {
+    /// Whether the driver set it.
+    #[serde(default)]
+    pub success: bool,
+}
+
+/// `franka_msgs/msg/GraspEpsilon`, metres.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct GraspEpsilon {
+    /// How much narrower than `width` the object may be.
+    pub inner: f64,
+    /// How much wider.
+    pub outer: f64,
+}
+
+/// `franka_msgs/action/Grasp` goal.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct FrankaGraspGoal {
+    /// Expected object width, metres.
+    pub width: f64,
+    /// Tolerance on the width.
+    pub epsilon: GraspEpsilon,
+    /// Closing speed, m/s.
+    pub speed: f64,
+    /// Grasp force, N.
+    pub force: f64,
+}
+
+/// `franka_msgs/action/Move` goal.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct FrankaMoveGoal {
+    /// Finger opening, metres.
+    pub width: f64,
+    /// Speed, m/s.
+    pub speed: f64,
+}
+
+/// `franka_msgs/action/Grasp` and `Move` result.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct FrankaGripperResult {
+    /// Whether it worked (a grasp: whether an object of the width is held).
+    #[serde(default)]
+    pub success: bool,
+    /// Why not.
+    #[serde(default)]
+    pub error: String,
+}
+
+/// `xarm_msgs/srv/VacuumGripperCtrl` request. Only `on` is in every version; the others are left out
+/// unless set (newer versions also have `sync` and `hardware_version`, which are never sent).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct VacuumGripperCtrlRequest {
+    /// Suction on.
+    pub on: bool,
+    /// Wait for the vacuum (default false).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wait: Option<bool>,
+    /// How long to wait, seconds (default 3).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub timeout: Option<f64>,
+    /// Delay before switching, seconds (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delay_sec: Option<f64>,
+}
+
+impl VacuumGripperCtrlRequest {
+    /// Suction on or off with the driver's defaults.
+    pub fn switch(on: bool) -> VacuumGripperCtrlRequest {
+        VacuumGripperCtrlRequest {
+            on,
+            ..Default::default()
+        }
+    }
+}
+
+/// `xarm_msgs/srv/VacuumGripperCtrl` response.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct VacuumGripperCtrlResponse {
+    /// 0 on success, else the SDK's error code.
+    #[serde(default)]
+    pub ret: i16,
+    /// The driver's words.
+    #[serde(default)]
+    pub message: String,
+}
+
+/// `control_msgs/msg/GripperCommand`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct GripperCommand {
+    /// Gap (or joint position) to reach, metres.
+    pub position: f64,
+    /// Effort limit, N (0: none).
+    pub max_effort: f64,
+}
+
+/// `control_msgs/action/GripperCommand` goal.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct GripperCommandGoal {
+    /// The command.
+    pub command: GripperCommand,
+}
+
+/// `control_msgs/action/GripperCommand` result.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct GripperCommandResult {
+    /// Gap reached, metres.
+    #[serde(default)]
+    pub position: f64,
+    /// Effort, N.
+    #[serde(default)]
+    pub effort: f64,
+    /// At max effort and not moving (holding something).
+    #[serde(default)]
+    pub stalled: bool,
+    /// The setpoint was reached.
+    #[serde(default)]
+    pub reached_goal: bool,
+}
+
+/// `ur_dashboard_msgs/msg/SafetyMode` (`uint8 mode`: 1 NORMAL, 2 REDUCED, 3 PROTECTIVE_STOP, …).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct UrSafetyMode {
+    /// The mode.
+    pub mode: u8,
+}
+
+/// `ur_dashboard_msgs/msg/RobotMode` (`int8 mode`: 7 RUNNING, …).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct UrRobotMode {
+    /// The mode.
+    pub mode: i8,
+}
+
+/// `franka_msgs/msg/FrankaRobotState`, only `robot_mode` (`uint8`: 0 OTHER, 1 IDLE, 2 MOVE,
+/// 3 GUIDING, 4 REFLEX, 5 USER_STOPPED, 6 AUTOMATIC_ERROR_RECOVERY).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct FrankaRobotState {
+    /// The mode.
+    pub robot_mode: u8,
 }
 
 #[cfg(test)]
