@@ -244,15 +244,18 @@ impl RosBackend {
     /// joint state may be old).
     async fn joints_after(&self, moment: Instant) -> anyhow::Result<Vec<f64>> {
         let mut latest = self.joint_states.latest.clone();
+        // `wait_for` hands back a read lock of the watch: it is let go at once (`is_ok_and`), since
+        // reading the watch again while holding it deadlocks against the bridge's waiting writer.
         let fresh = tokio::time::timeout(
             MAX_JOINT_STATE_AGE,
             latest.wait_for(|m| m.as_ref().is_some_and(|(_, received)| *received > moment)),
         )
-        .await;
-        match fresh {
-            Ok(Ok(_)) => self.joints().map_err(anyhow::Error::msg),
-            _ => bail!("/joint_states is silent since the move ended (> 500 ms): the arm's position is unknown"),
+        .await
+        .is_ok_and(|r| r.is_ok());
+        if !fresh {
+            bail!("/joint_states is silent since the move ended (> 500 ms): the arm's position is unknown");
         }
+        self.joints().map_err(anyhow::Error::msg)
     }
 
     /// Each status topic's value, or why it is not good (a value, or a stale topic).
