@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 use rand::SeedableRng as _;
 use rand_chacha::ChaCha8Rng;
-use srem_core::{Library, Planner};
 use srem_eval::{Episodes, Phrasing};
+use srem_plan::{Library, Planner};
 
 use crate::suite_args::EpisodeArgs;
 
@@ -129,18 +129,18 @@ fn name_hash(name: &str) -> u64 {
 pub(crate) fn planner_by_name(
     name: &str,
     library: &Library,
-    settings: srem_core::SamplerSettings,
+    settings: srem_plan::SamplerSettings,
 ) -> anyhow::Result<Box<dyn Planner>> {
     match name {
         "initial" => Ok(Box::new(srem_eval::InitialPlanner)),
         "sequential" => Ok(Box::new(srem_eval::SequentialPlanner)),
         // The Langevin planner over the trained concepts of `library`; frames are not needed here.
         "ebm" => {
-            let settings = srem_core::SamplerSettings {
+            let settings = srem_plan::SamplerSettings {
                 record_frames: false,
                 ..settings
             };
-            Ok(Box::new(srem_core::EbmPlanner::new(library.clone(), settings)))
+            Ok(Box::new(srem_plan::EbmPlanner::new(library.clone(), settings)))
         }
         other => anyhow::bail!("unknown planner {other:?}; expected initial, sequential or ebm"),
     }

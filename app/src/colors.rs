@@ -1,6 +1,6 @@
 //! Display colours of objects in recordings: the scene's `rgb`, or a colour for its colour word.
 
-use srem_core::Object;
+use srem_plan::Object;
 
 /// The object's display colour.
 pub(crate) fn color_of(object: &Object) -> rerun::Color {

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use anyhow::Context as _;
-use srem_core::ConceptCard;
+use srem_plan::ConceptCard;
 
 use crate::library_files::{
     DEFAULT_LIBRARY_DIR, cards_for_change, ensure_library_dir, is_shipped, library_dir, read_cards, remove_concept,

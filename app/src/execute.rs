@@ -4,7 +4,7 @@
 
 use anyhow::Context as _;
 use serde::Serialize;
-use srem_core::{Goal, Layout, PickPlace, Scene, Term, TermModel};
+use srem_plan::{Goal, Layout, PickPlace, Scene, Term, TermModel};
 use srem_sim::{
     ActionReport, Execution, Frame, Hooks, ObjectState, PLACE_TOLERANCE_DEG, PLACE_TOLERANCE_M, SimConfig, Simulator,
 };
@@ -124,7 +124,7 @@ pub struct ExecuteRequest<'a> {
 pub struct GoalTerms<'a> {
     /// The grounded terms.
     pub goal: &'a Goal,
-    /// One model per term, in order (`srem_core::term_models`): the energy and its threshold.
+    /// One model per term, in order (`srem_plan::term_models`): the energy and its threshold.
     pub models: &'a [TermModel],
 }
 
@@ -315,13 +315,13 @@ fn named_by(term: &Term) -> impl Iterator<Item = usize> + '_ {
 }
 
 /// Each term of `terms` judged on `scene` (one per term, in order).
-fn judge(terms: GoalTerms<'_>, scene: &Scene, which: &[usize]) -> anyhow::Result<Vec<srem_core::TermReport>> {
+fn judge(terms: GoalTerms<'_>, scene: &Scene, which: &[usize]) -> anyhow::Result<Vec<srem_plan::TermReport>> {
     if which.is_empty() {
         return Ok(Vec::new());
     }
     let goal = Goal::new(which.iter().map(|&k| terms.goal.terms[k].clone()).collect());
     let models: Vec<TermModel> = which.iter().map(|&k| terms.models[k].clone()).collect();
-    Ok(srem_core::judge_terms(scene, &goal, &models)?)
+    Ok(srem_plan::judge_terms(scene, &goal, &models)?)
 }
 
 /// Per term of `terms`, whether it holds on the goal as the loop knows it: each object's
@@ -330,7 +330,7 @@ fn judge(terms: GoalTerms<'_>, scene: &Scene, which: &[usize]) -> anyhow::Result
 fn promised_terms(
     terms: GoalTerms<'_>,
     goal: &Scene,
-    first: &[Option<&srem_core::Object>],
+    first: &[Option<&srem_plan::Object>],
 ) -> anyhow::Result<Vec<bool>> {
     anyhow::ensure!(
         terms.models.len() == terms.goal.terms.len(),
@@ -341,7 +341,7 @@ fn promised_terms(
     let mut planned = goal.clone();
     for (object, first) in planned.objects.iter_mut().zip(first) {
         if let Some(first) = first {
-            *object = srem_core::Object {
+            *object = srem_plan::Object {
                 position: [object.position[0], object.position[1], first.position[2]],
                 ..(*first).clone()
             };
@@ -359,7 +359,7 @@ fn judge_look(
     terms: GoalTerms<'_>,
     promised: &[bool],
     goal: &Scene,
-    now: &[Option<&srem_core::Object>],
+    now: &[Option<&srem_plan::Object>],
 ) -> anyhow::Result<Vec<LookedTerm>> {
     let mut scene = goal.clone();
     for (object, seen) in scene.objects.iter_mut().zip(now) {
@@ -396,7 +396,7 @@ struct Tracker<'a> {
     /// The instruction's terms, and per term whether the plan satisfies it.
     terms: Option<(GoalTerms<'a>, Vec<bool>)>,
     /// Per object of the first look that has a goal: its first-seen appearance and box.
-    first: Vec<&'a srem_core::Object>,
+    first: Vec<&'a srem_plan::Object>,
     /// Where each object of `first` should be now, world metres.
     expected_xy: Vec<[f64; 2]>,
 }
@@ -465,7 +465,7 @@ impl<'a> Tracker<'a> {
                     .iter()
                     .zip(&tracked)
                     .filter_map(|(o, j)| {
-                        j.map(|j| srem_core::Object {
+                        j.map(|j| srem_plan::Object {
                             id: o.id.clone(),
                             ..view.objects[j].clone()
                         })
@@ -498,7 +498,7 @@ impl<'a> Tracker<'a> {
     /// or was not seen. A failed round's retries are the objects seen off their goal boxes.
     fn check(&self, seen: &Scene, done_iou: f64, after_round: u32) -> anyhow::Result<(Check, Vec<PickPlace>)> {
         // Per object of the goal: what the look saw of it, when it is tracked.
-        let now: Vec<Option<&srem_core::Object>> = self
+        let now: Vec<Option<&srem_plan::Object>> = self
             .goal
             .objects
             .iter()
@@ -555,7 +555,7 @@ impl<'a> Tracker<'a> {
             check.missed.push(g.id.clone());
             retries.push(PickPlace {
                 pick: g.id.clone(),
-                place: srem_core::Place {
+                place: srem_plan::Place {
                     position: g.position,
                     yaw: g.yaw,
                 },
@@ -579,7 +579,7 @@ const MATCH_IOU: f64 = 0.5;
 
 /// What the simulator's top-down view shows now, perceived: SREM's 640 × 320 heightmap (what its
 /// cameras are fused into), which sees every object from straight above.
-fn perceive_top(sim: &Simulator, workspace: &srem_core::Workspace) -> anyhow::Result<Scene> {
+fn perceive_top(sim: &Simulator, workspace: &srem_plan::Workspace) -> anyhow::Result<Scene> {
     let map = sim.render_heightmap(&srem_perceive::HeightmapGrid::srem(), None)?;
     let view = srem_perceive::View::Heightmap(&map);
     Ok(srem_perceive::perceive(
@@ -687,7 +687,7 @@ impl srem_eval::Executor for SimExecutor {
         let layout = Layout {
             centers: after.centers(),
         };
-        let actions = srem_core::plan_actions(before, &layout).map_err(|e| e.to_string())?;
+        let actions = srem_plan::plan_actions(before, &layout).map_err(|e| e.to_string())?;
         let seen = match self.perception {
             Perception::State => before.clone(),
             Perception::Render => perceive_rendered(before).map_err(|e| format!("{e:#}"))?.with_true_ids(),

@@ -12,9 +12,9 @@ pub fn read_text(path: &Path) -> anyhow::Result<String> {
 }
 
 /// Reads and validates a scene file.
-pub fn read_scene(path: &Path) -> anyhow::Result<srem_core::Scene> {
+pub fn read_scene(path: &Path) -> anyhow::Result<srem_plan::Scene> {
     let text = read_text(path)?;
-    srem_core::Scene::from_json(&text).with_context(|| format!("in {}", path.display()))
+    srem_plan::Scene::from_json(&text).with_context(|| format!("in {}", path.display()))
 }
 
 /// Temporary files written by this process so far (part of every temporary file's name).
@@ -79,8 +79,8 @@ pub fn base64(bytes: &[u8]) -> String {
 pub const DEFAULT_SCENE_JSON: &str = include_str!("../../scenes/default.scene.json");
 
 /// The embedded default scene.
-pub fn default_scene() -> anyhow::Result<srem_core::Scene> {
-    srem_core::Scene::from_json(DEFAULT_SCENE_JSON).context("in the embedded default scene")
+pub fn default_scene() -> anyhow::Result<srem_plan::Scene> {
+    srem_plan::Scene::from_json(DEFAULT_SCENE_JSON).context("in the embedded default scene")
 }
 
 #[cfg(test)]

@@ -5,8 +5,8 @@
 use std::time::Instant;
 
 use anyhow::Context as _;
-use srem_core::{EbmPlanner, SamplerSettings};
 use srem_eval::Split;
+use srem_plan::{EbmPlanner, SamplerSettings};
 
 /// Arguments of `srem bench latency`.
 #[derive(Debug, clap::Args)]
@@ -63,7 +63,7 @@ pub(crate) fn run(args: &LatencyArgs) -> anyhow::Result<()> {
             let episode = srem_eval::generate(suite, split, index, args.seed)
                 .with_context(|| format!("generating {} episode {index}", suite.name()))?;
             let started = Instant::now();
-            let goal = srem_core::Instruction::read(&episode.instruction, planner.library())
+            let goal = srem_plan::Instruction::read(&episode.instruction, planner.library())
                 .with_context(|| format!("parsing {:?}", episode.instruction))?
                 .ground(&episode.scene)?;
             let mut rng = settings.rng();

@@ -1,7 +1,7 @@
 //! `srem`: the command line, the web server and the file handling of SREM Workbench.
 //!
 //! Everything that touches files, sockets, threads or the terminal lives here; the planning itself
-//! is `srem-core`.
+//! is `srem-plan`.
 
 pub mod arm;
 pub mod cli;
@@ -30,22 +30,22 @@ mod suite_args;
 mod train_cmd;
 mod training;
 
-/// A planned instruction: the plan, and the grounded goal it came from (`srem_core::Planned`).
-pub type PlanOutput = srem_core::Planned;
+/// A planned instruction: the plan, and the grounded goal it came from (`srem_plan::Planned`).
+pub type PlanOutput = srem_plan::Planned;
 
 /// Reads, grounds and plans `instruction` in `scene`, neither stopped nor watched: `srem plan`'s
 /// planning (docs/formats.md's `plan` contract) through the core's one door,
-/// [`srem_core::plan_instruction`], with the command line's error context.
+/// [`srem_plan::plan_instruction`], with the command line's error context.
 pub fn plan(
-    scene: &srem_core::Scene,
+    scene: &srem_plan::Scene,
     instruction: &str,
-    library: srem_core::Library,
-    settings: srem_core::SamplerSettings,
+    library: srem_plan::Library,
+    settings: srem_plan::SamplerSettings,
 ) -> anyhow::Result<PlanOutput> {
     use anyhow::Context as _;
-    let grounded = srem_core::Instruction::read(instruction, &library)?.grounded(scene)?;
+    let grounded = srem_plan::Instruction::read(instruction, &library)?.grounded(scene)?;
     grounded
-        .plan(scene, &library, &settings, &|| false, &mut srem_core::NoFrames)
+        .plan(scene, &library, &settings, &|| false, &mut srem_plan::NoFrames)
         .context("while planning the goal layout")?
         .context("the planner was stopped")
 }

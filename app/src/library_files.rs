@@ -12,7 +12,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
-use srem_core::{Concept, ConceptCard, ConceptEnergy, ConceptKind, Lexicon, LexiconEntry, Library};
+use srem_plan::{Concept, ConceptCard, ConceptEnergy, ConceptKind, Lexicon, LexiconEntry, Library};
 use srem_train::TrainedConcept;
 
 use crate::files::write_atomic;
@@ -103,7 +103,7 @@ pub fn ensure_library_dir(dir: &Path) -> anyhow::Result<()> {
 /// kind replaces it.
 pub fn check_addable(cards: &[ConceptCard], name: &str, kind: ConceptKind, words: &[String]) -> anyhow::Result<()> {
     anyhow::ensure!(
-        srem_core::is_concept_name(name),
+        srem_plan::is_concept_name(name),
         "{name:?} is not a concept name: use 1 to 64 lowercase letters, digits, - or _"
     );
     if let Some(old) = cards.iter().find(|c| c.name == name)
@@ -140,7 +140,7 @@ pub fn write_concept_only(dir: &Path, trained: &TrainedConcept) -> anyhow::Resul
         .card
         .weights
         .clone()
-        .unwrap_or_else(|| srem_core::weights_file_name(&trained.card.name));
+        .unwrap_or_else(|| srem_plan::weights_file_name(&trained.card.name));
     let weights_path = dir.join(&weights_name);
     let card_path = card_path(dir, &trained.card.name);
     let old_weights = std::fs::read(&weights_path).ok();
@@ -156,7 +156,7 @@ pub fn write_concept_only(dir: &Path, trained: &TrainedConcept) -> anyhow::Resul
 }
 
 /// Writes an example set as `NAME.examples.json` in `dir`, atomically.
-pub fn write_example_set(dir: &Path, set: &srem_core::ExampleSet) -> anyhow::Result<()> {
+pub fn write_example_set(dir: &Path, set: &srem_plan::ExampleSet) -> anyhow::Result<()> {
     let mut json = set.to_json();
     json.push('\n');
     write_atomic(&dir.join(format!("{}.examples.json", set.concept)), json.as_bytes())
@@ -226,7 +226,7 @@ pub fn rename_concept(
         Some(old_weights) => {
             let path = dir.join(old_weights);
             let bytes = std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
-            let new_weights = srem_core::weights_file_name(new_name);
+            let new_weights = srem_plan::weights_file_name(new_name);
             write_atomic(&dir.join(&new_weights), &bytes)?;
             Some(new_weights)
         }
@@ -311,7 +311,7 @@ pub fn read_cards(dir: &Path) -> anyhow::Result<Vec<ConceptCard>> {
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
         anyhow::ensure!(
-            srem_core::is_concept_name(&card.name) && file == format!("{}.card.json", card.name),
+            srem_plan::is_concept_name(&card.name) && file == format!("{}.card.json", card.name),
             "{}: the card names the concept {:?}, which does not match its file name",
             path.display(),
             card.name

@@ -20,7 +20,7 @@ pub(crate) struct ParseArgs {
 
 pub(crate) fn run(args: ParseArgs) -> anyhow::Result<()> {
     let library = crate::library_files::load_library(args.library.as_deref())?;
-    let instruction = srem_core::Instruction::read(&args.text, &library)?;
+    let instruction = srem_plan::Instruction::read(&args.text, &library)?;
     let program = instruction.program();
     let grounding = match &args.scene {
         Some(path) => {
@@ -48,19 +48,19 @@ pub(crate) fn run(args: ParseArgs) -> anyhow::Result<()> {
 }
 
 /// The goal's terms with object ids instead of indices.
-pub(crate) fn grounding_json(goal: &srem_core::Goal, scene: &srem_core::Scene) -> serde_json::Value {
+pub(crate) fn grounding_json(goal: &srem_plan::Goal, scene: &srem_plan::Scene) -> serde_json::Value {
     let ids = |idx: &[usize]| idx.iter().map(|&i| scene.objects[i].id.clone()).collect::<Vec<_>>();
     let terms: Vec<_> = goal
         .terms
         .iter()
         .map(|t| match t {
-            srem_core::Term::Relation {
+            srem_plan::Term::Relation {
                 concept,
                 subjects,
                 references,
             } => serde_json::json!({
                 "concept": concept, "subjects": ids(subjects), "references": ids(references) }),
-            srem_core::Term::Shape { concept, members } => {
+            srem_plan::Term::Shape { concept, members } => {
                 serde_json::json!({ "concept": concept, "members": ids(members) })
             }
         })
@@ -68,9 +68,9 @@ pub(crate) fn grounding_json(goal: &srem_core::Goal, scene: &srem_core::Scene) -
     serde_json::json!({ "terms": terms, "movable": ids(&goal.movable) })
 }
 
-fn describe(predicate: &srem_core::Predicate) -> String {
+fn describe(predicate: &srem_plan::Predicate) -> String {
     match predicate {
-        srem_core::Predicate::Relation {
+        srem_plan::Predicate::Relation {
             concept,
             subject,
             reference,
@@ -78,6 +78,6 @@ fn describe(predicate: &srem_core::Predicate) -> String {
         } => {
             format!("{concept}({:?}, {:?})", subject.text, reference.text)
         }
-        srem_core::Predicate::Shape { concept, members, .. } => format!("{concept}({:?})", members.text),
+        srem_plan::Predicate::Shape { concept, members, .. } => format!("{concept}({:?})", members.text),
     }
 }

@@ -4,8 +4,8 @@
 use std::path::PathBuf;
 
 use anyhow::Context as _;
-use srem_core::{Scene, Workspace};
 use srem_perceive::{Camera, GeometricDetector, HeightmapGrid, View, perceive};
+use srem_plan::{Scene, Workspace};
 use srem_sim::{CameraView, RenderNoise, SimConfig, Simulator};
 
 /// Arguments of `srem perceive`.
@@ -175,7 +175,7 @@ fn thread_cpu_s() -> Option<f64> {
 }
 
 /// Whether every corner of `object`'s box (at its pose) lies inside `camera`'s image.
-fn in_view(camera: &Camera, object: &srem_core::Object) -> bool {
+fn in_view(camera: &Camera, object: &srem_plan::Object) -> bool {
     let [width, height] = camera.size_px().map(f64::from);
     let (s, c) = object.yaw.sin_cos();
     let half = object.size.map(|e| 0.5 * e);
@@ -196,7 +196,7 @@ fn in_view(camera: &Camera, object: &srem_core::Object) -> bool {
 /// Whether `perceived` names `truth`'s category: the same noun, or a name for the same shape. The
 /// catalogue's "block" is a box with three equal sides, which is a cube by shape (perception names
 /// a box with a square footprint a cube, and an oblong one a block).
-fn category_right(truth: &srem_core::Object, perceived: &str) -> bool {
+fn category_right(truth: &srem_plan::Object, perceived: &str) -> bool {
     let [a, b, c] = truth.size;
     let equal_sides = (a - b).abs() < 1e-3 && (a - c).abs() < 1e-3;
     perceived == truth.category || (truth.category == "block" && equal_sides && perceived == "cube")

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::Context as _;
-use srem_core::{ConceptKind, Library, Plan, Planned, SamplerSettings, Scene};
+use srem_plan::{ConceptKind, Library, Plan, Planned, SamplerSettings, Scene};
 
 /// Arguments of `srem plan`.
 #[derive(Debug, clap::Args)]
@@ -107,7 +107,7 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
                 .as_ref()
                 .map_or_else(|| goal_on_plan.clone(), |p| p.to_true_ids(&goal_on_plan));
             // The goal's terms are over the scene planned on, whose order `goal` keeps.
-            let models = srem_core::term_models(&library, planned_on, &plan.goal)?;
+            let models = srem_plan::term_models(&library, planned_on, &plan.goal)?;
             let request = crate::execute::ExecuteRequest {
                 truth: &scene,
                 seen: &seen,

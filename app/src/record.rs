@@ -8,7 +8,7 @@
 //! y is world x (screen down), so the recording looks like the workbench's table.
 
 use anyhow::Context as _;
-use srem_core::{Goal, Landscape, LandscapeQuery, Library, Plan, Scene, Term};
+use srem_plan::{Goal, Landscape, LandscapeQuery, Library, Plan, Scene, Term};
 
 /// Steps between two landscape images (the last step always has one).
 const LANDSCAPE_EVERY_STEPS: usize = 10;
@@ -142,7 +142,7 @@ fn log_plan(
                 n_cells: LANDSCAPE_CELLS,
             };
             let Some(landscape) =
-                srem_core::landscape(scene, &frame.centers, plan.goal, plan.library, query, should_stop)?
+                srem_plan::landscape(scene, &frame.centers, plan.goal, plan.library, query, should_stop)?
             else {
                 return Ok(false);
             };

@@ -3,7 +3,7 @@
 //! state and each action's errors as scalars. Positions are world metres (z up), unlike the plan's
 //! overhead 2D view.
 
-use srem_core::{Object, Plan, Scene};
+use srem_plan::{Object, Plan, Scene};
 use srem_sim::Frame;
 
 use crate::execute::ExecutionOutput;

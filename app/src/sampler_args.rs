@@ -1,6 +1,6 @@
 //! The sampler options that `srem plan`, `srem bench run` and `srem bench latency` share.
 
-use srem_core::SamplerSettings;
+use srem_plan::SamplerSettings;
 
 /// `--steps`, `--chains` and `--rounds`, each defaulting to the planner's own setting.
 #[derive(Debug, clap::Args)]

@@ -13,8 +13,8 @@ use anyhow::Context as _;
 use rand::SeedableRng as _;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use srem_core::{EbmPlanner, ExampleSet, Library, Planner as _, SamplerSettings};
 use srem_eval::{NovelConcept, Split, novel_episode, novel_example_set, novel_verdict};
+use srem_plan::{EbmPlanner, ExampleSet, Library, Planner as _, SamplerSettings};
 use srem_train::TrainSettings;
 
 use crate::library_files::{read_cards, shipped_library};
@@ -106,7 +106,7 @@ pub fn score_novel(
     };
     for index in 0..n {
         let episode = novel_episode(concept, split, index, seed)?;
-        let goal = srem_core::Instruction::read(&episode.instruction, library)
+        let goal = srem_plan::Instruction::read(&episode.instruction, library)
             .and_then(|instruction| instruction.ground(&episode.scene))
             .with_context(|| format!("episode {index}: {:?}", episode.instruction))?;
         let mut rng = ChaCha8Rng::seed_from_u64(settings.seed ^ index as u64);
@@ -143,7 +143,7 @@ pub(crate) fn run(args: &TeachArgs) -> anyhow::Result<()> {
         .split(',')
         .filter(|s| !s.trim().is_empty())
         .map(|s| NovelConcept::from_name(s.trim()))
-        .collect::<srem_core::Result<Vec<_>>>()
+        .collect::<srem_plan::Result<Vec<_>>>()
         .context("in --concepts")?;
     let splits = crate::suite_args::parse_splits(&args.split)?;
     let temp;

@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
-use srem_core::ExampleSet;
+use srem_plan::ExampleSet;
 use srem_train::TrainSettings;
 
 use crate::files::read_text;

@@ -4,7 +4,7 @@
 use std::time::Instant;
 
 use anyhow::Context as _;
-use srem_core::ExampleSet;
+use srem_plan::ExampleSet;
 use srem_train::{TrainSettings, TrainedConcept, train_concept};
 
 /// Threads a training run may use: every core (the result does not depend on it).

@@ -27,7 +27,7 @@ fn the_planner_depends_on_neither_burn_nor_the_oracle() {
             let name = line.split(['.', '=', ' ']).next().unwrap_or("");
             assert!(
                 !["burn", "srem-train", "srem-eval"].contains(&name),
-                "srem-core must not depend on {name} (in {section})"
+                "srem-plan must not depend on {name} (in {section})"
             );
         }
     }

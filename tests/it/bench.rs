@@ -6,11 +6,11 @@
 
 use rand::SeedableRng as _;
 use rand_chacha::ChaCha8Rng;
-use srem_core::{ConceptKind, ExampleSet, Goal, Library, Planner, Term, ground, parse};
 use srem_eval::{
     Episode, InitialPlanner, Score, SequentialPlanner, Split, Suite, Truth, example_set, generate, is_physical,
     relation_holds, reward, shape_reward,
 };
+use srem_plan::{ConceptKind, ExampleSet, Goal, Library, Planner, Term, ground, parse};
 
 fn library() -> Library {
     srem::library_files::shipped_library().unwrap()
@@ -322,7 +322,7 @@ fn smallest_example_gap(concept: &str, axis: usize) -> f32 {
 /// shipped at the end of the third session failed 28 of the 108 checks.
 #[test]
 fn shipped_relations_hold_along_their_whole_side() {
-    use srem_core::{BoxPair, ConceptEnergy};
+    use srem_plan::{BoxPair, ConceptEnergy};
     let library = library();
     let reference = [0.5f32, 0.0];
     let size = [0.04f32, 0.04];
@@ -407,7 +407,7 @@ fn the_benchmark_grounds_a_referring_expression_as_the_page_does() {
 
     let instruction = srem_eval::read_episode(&episode, srem_eval::Phrasing::Canonical, &library).unwrap();
     let goal = instruction.ground(&episode.scene).unwrap();
-    let page = srem_core::Instruction::read(&episode.instruction, &library)
+    let page = srem_plan::Instruction::read(&episode.instruction, &library)
         .and_then(|i| i.ground(&episode.scene))
         .unwrap();
     assert_eq!(goal, page, "the benchmark grounds as the page does");
@@ -425,19 +425,19 @@ fn the_benchmark_grounds_a_referring_expression_as_the_page_does() {
     assert_eq!(references, &vec![index_of(&episode, "o9")]);
 
     // The benchmark plans that goal; the page's door plans the same instruction from its text.
-    let settings = srem_core::SamplerSettings::default();
-    let planner = srem_core::EbmPlanner::new(library.clone(), settings);
+    let settings = srem_plan::SamplerSettings::default();
+    let planner = srem_plan::EbmPlanner::new(library.clone(), settings);
     let layout = planner
         .plan(&episode.scene, &goal, &mut ChaCha8Rng::seed_from_u64(0))
         .unwrap();
     assert_eq!(layout.centers.len(), episode.scene.objects.len());
-    let planned = srem_core::plan_instruction(
+    let planned = srem_plan::plan_instruction(
         &episode.scene,
         &episode.instruction,
         &library,
         &settings,
         &|| false,
-        &mut srem_core::NoFrames,
+        &mut srem_plan::NoFrames,
     )
     .unwrap()
     .expect("not stopped");

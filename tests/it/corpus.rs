@@ -10,7 +10,7 @@
 
 use std::path::Path;
 
-use srem_core::{Error, NounPhrase, Predicate, Program, Quantifier, SizeWord};
+use srem_plan::{Error, NounPhrase, Predicate, Program, Quantifier, SizeWord};
 
 /// A noun phrase in the corpus's compact form.
 pub(crate) fn compact_phrase(phrase: &NounPhrase) -> String {
@@ -96,7 +96,7 @@ fn every_corpus_instruction_gives_its_program() {
                 .rsplit_once(" => ")
                 .unwrap_or_else(|| panic!("{name}:{}: no ' => ' in {line:?}", i + 1));
             n_entries += 1;
-            let result = srem_core::parse(text, library.lexicon());
+            let result = srem_plan::parse(text, library.lexicon());
             let got = compact_result(text, &result);
             if got != expected.trim() {
                 let detail = match &result {

@@ -8,7 +8,7 @@
 
 use std::path::Path;
 
-use srem_core::{ConceptCard, ConceptKind, SamplerSettings, Scene};
+use srem_plan::{ConceptCard, ConceptKind, SamplerSettings, Scene};
 
 /// A footprint on the table: (x_min, x_max, y_min, y_max) in metres.
 #[derive(Debug, Clone, Copy)]

@@ -1,7 +1,7 @@
 //! Analytic energies standing in for trained networks (test fixtures only), the cards that name
 //! them in a test library, and the red boxes of test scenes.
 
-use srem_core::{BoxPair, Calibration, ConceptCard, ConceptKind, Object, RelationEnergy, ShapeEnergy, TrainingFigures};
+use srem_plan::{BoxPair, Calibration, ConceptCard, ConceptKind, Object, RelationEnergy, ShapeEnergy, TrainingFigures};
 
 /// The subject's centre pulled to a point `offset_m` from the reference's centre:
 /// E = stiffness · |s − r − offset|².

@@ -1,6 +1,6 @@
 //! Concept example sets: the version-1 format, and clear errors for corrupt files and missing roles.
 
-use srem_core::{ConceptKind, Error, ExampleSet};
+use srem_plan::{ConceptKind, Error, ExampleSet};
 
 use crate::scene_files::field_of;
 

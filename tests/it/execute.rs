@@ -4,14 +4,14 @@
 
 use std::process::ExitCode;
 
-use srem_core::{SamplerSettings, Scene};
 use srem_eval::{Episodes, Executor as _, Phrasing, Split, Suite, evaluate_executed};
+use srem_plan::{SamplerSettings, Scene};
 
 fn default_scene() -> Scene {
     srem::files::default_scene().unwrap()
 }
 
-fn library() -> srem_core::Library {
+fn library() -> srem_plan::Library {
     srem::library_files::shipped_library().unwrap()
 }
 
@@ -31,7 +31,7 @@ fn name(scene: &Scene, i: usize) -> String {
 }
 
 /// Plans `instruction` on `scene` and executes it; the plan and the `execution` object as JSON.
-fn plan_and_execute(scene: &Scene, instruction: &str) -> (srem_core::Plan, serde_json::Value) {
+fn plan_and_execute(scene: &Scene, instruction: &str) -> (srem_plan::Plan, serde_json::Value) {
     let settings = SamplerSettings {
         seed: 3,
         ..SamplerSettings::default()
@@ -124,7 +124,7 @@ fn the_command_refuses_what_it_cannot_execute() {
 #[test]
 fn executed_benchmark_episodes_are_scored_on_what_the_arm_left() {
     let library = library();
-    let planner = srem_core::EbmPlanner::new(library.clone(), SamplerSettings::default());
+    let planner = srem_plan::EbmPlanner::new(library.clone(), SamplerSettings::default());
     let episodes = seen_episodes(Suite::CompOneStep, 4);
     let open = srem::execute::SimExecutor {
         loop_kind: srem::execute::Loop::Open,
@@ -241,11 +241,11 @@ fn the_closed_loop_retries_an_object_that_missed_its_goal_at_most_twice() {
             { "id": "cyl", "category": "cylinder", "color": "blue", "size": [0.08, 0.08, 0.04], "position": [0.5, 0.1, 0.02], "yaw": 0.0 } ] }"#,
     )
     .unwrap();
-    let place = srem_core::Place {
+    let place = srem_plan::Place {
         position: [0.5, 0.1 + 0.045, 0.06],
         yaw: 0.0,
     };
-    let actions = [srem_core::PickPlace {
+    let actions = [srem_plan::PickPlace {
         pick: "cube".into(),
         place: place.clone(),
         temporary: false,
@@ -308,9 +308,9 @@ fn the_closed_loop_keeps_look_alikes_apart_by_where_the_arm_put_them() {
     assert_eq!(seen.objects.len(), 2, "{seen:?}");
     let mut goal = truth.clone();
     goal.objects[0].position = [0.55, 0.25, 0.01];
-    let actions = [srem_core::PickPlace {
+    let actions = [srem_plan::PickPlace {
         pick: "a".into(),
-        place: srem_core::Place {
+        place: srem_plan::Place {
             position: goal.objects[0].position,
             yaw: 0.0,
         },
@@ -336,7 +336,7 @@ fn the_closed_loop_keeps_look_alikes_apart_by_where_the_arm_put_them() {
 #[test]
 fn benchmark_episodes_grounded_on_the_rendered_view_move_the_true_objects() {
     let library = library();
-    let planner = srem_core::EbmPlanner::new(library.clone(), SamplerSettings::default());
+    let planner = srem_plan::EbmPlanner::new(library.clone(), SamplerSettings::default());
     let episodes = seen_episodes(Suite::CompGroup, 3);
     let executor = srem::execute::SimExecutor {
         loop_kind: srem::execute::Loop::CLOSED,
@@ -371,15 +371,15 @@ fn cube_left_of_cylinder_put_at(put_y: f64, with_terms: bool) -> serde_json::Val
     .unwrap();
     let mut goal = scene.clone();
     goal.objects[0].position = [0.5, -0.1, 0.02];
-    let terms = srem_core::Goal::new(vec![srem_core::Term::Relation {
+    let terms = srem_plan::Goal::new(vec![srem_plan::Term::Relation {
         concept: "left".into(),
         subjects: vec![0],
         references: vec![1],
     }]);
-    let models = srem_core::term_models(&library(), &scene, &terms).unwrap();
-    let actions = [srem_core::PickPlace {
+    let models = srem_plan::term_models(&library(), &scene, &terms).unwrap();
+    let actions = [srem_plan::PickPlace {
         pick: "cube".into(),
-        place: srem_core::Place {
+        place: srem_plan::Place {
             position: [0.5, put_y, 0.02],
             yaw: 0.0,
         },

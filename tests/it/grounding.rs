@@ -1,6 +1,6 @@
 //! Grounding: noun phrases to object ids by colour, category (singular or plural) and id.
 
-use srem_core::{
+use srem_plan::{
     Error, Goal, NounPhrase, PhraseRelation, Predicate, Program, Quantifier, RelationJudge, Scene, SizeWord, Span,
     Term, ground, ground_phrase, ground_phrase_with,
 };
@@ -150,7 +150,7 @@ fn an_object_cannot_relate_to_itself() {
 struct CentreJudge;
 
 impl RelationJudge for CentreJudge {
-    fn holds(&self, concept: &str, scene: &Scene, subject: usize, reference: usize) -> srem_core::Result<bool> {
+    fn holds(&self, concept: &str, scene: &Scene, subject: usize, reference: usize) -> srem_plan::Result<bool> {
         let (s, r) = (scene.objects[subject].position, scene.objects[reference].position);
         match concept {
             "left" => Ok(s[1] < r[1]),

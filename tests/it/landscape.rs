@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use srem_core::{
+use srem_plan::{
     Concept, ConceptEnergy, ConceptKind, Goal, Landscape, LandscapeQuery, Library, Scene, Term, Workspace, landscape,
 };
 

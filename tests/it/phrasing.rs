@@ -2,8 +2,8 @@
 //! wording says: every paraphrase parses to the same program and grounds to the same goal.
 
 use proptest::prelude::*;
-use srem_core::{Lexicon, ground, parse};
 use srem_eval::{Split, Suite, generate, natural_instruction};
+use srem_plan::{Lexicon, ground, parse};
 
 use crate::bench::every_suite_and_split;
 use crate::corpus::compact_program;

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use srem_core::{
+use srem_plan::{
     BoxPair, Concept, ConceptCard, ConceptEnergy, ConceptKind, EbmPlanner, FrameSink, Goal, Layout, Library, LiveFrame,
     NoFrames, Object, RelationEnergy, SampleResult, SamplerSettings, Scene, ShapeEnergy, Term, TermModel, Workspace,
     moved_objects, plan_actions, sample, sample_watched,
@@ -415,7 +415,7 @@ fn objects_that_already_hold_are_not_moved() {
     let result = run(&scene, &goal, &[left(), left()], 10);
     assert!(result.all_satisfied());
     assert_eq!(result.layout.centers[0], scene.centers()[0]);
-    let moved = srem_core::moved_objects(&scene, &result.layout);
+    let moved = srem_plan::moved_objects(&scene, &result.layout);
     assert_eq!(moved, vec![2]);
 }
 
@@ -436,7 +436,7 @@ fn mismatched_models_are_refused() {
 }
 
 /// The actions from `scene` to the layout with `centers_m`, checked by `check_actions`.
-fn checked_actions(scene: &Scene, centers_m: Vec<[f64; 2]>) -> Vec<srem_core::PickPlace> {
+fn checked_actions(scene: &Scene, centers_m: Vec<[f64; 2]>) -> Vec<srem_plan::PickPlace> {
     let layout = Layout { centers: centers_m };
     let actions = plan_actions(scene, &layout).expect("actions");
     check_actions(scene, &layout, &actions);
@@ -444,9 +444,9 @@ fn checked_actions(scene: &Scene, centers_m: Vec<[f64; 2]>) -> Vec<srem_core::Pi
 }
 
 /// Replays actions and checks that every place target is free of objects that have yet to move.
-fn check_actions(scene: &Scene, layout: &Layout, actions: &[srem_core::PickPlace]) {
+fn check_actions(scene: &Scene, layout: &Layout, actions: &[srem_plan::PickPlace]) {
     let mut current = scene.centers();
-    let moved = srem_core::moved_objects(scene, layout);
+    let moved = srem_plan::moved_objects(scene, layout);
     let mut done = vec![false; scene.objects.len()];
     for action in actions {
         let i = scene.index_of(&action.pick).expect("pick names an object");
@@ -616,8 +616,8 @@ fn the_plan_is_the_settled_goal_by_id_with_its_actions_verdicts_and_the_contract
     objects[2].color = "green".into();
     let scene = scene(objects);
     let library = left_library();
-    let program = srem_core::parse("put the red cube left of the blue cube", library.lexicon()).expect("parses");
-    let goal = srem_core::ground(&program, &scene).expect("grounds");
+    let program = srem_plan::parse("put the red cube left of the blue cube", library.lexicon()).expect("parses");
+    let goal = srem_plan::ground(&program, &scene).expect("grounds");
     let settings = SamplerSettings {
         seed: 4,
         n_steps: 60,
@@ -683,7 +683,7 @@ fn the_plan_is_the_settled_goal_by_id_with_its_actions_verdicts_and_the_contract
     assert_eq!(t["references"], serde_json::json!(["b"]));
     assert!(t["energy"].is_number() && t["satisfied"] == true);
     assert!(t.get("members").is_none(), "a relation has no members");
-    let back: srem_core::Plan = serde_json::from_value(json).expect("the plan reads back");
+    let back: srem_plan::Plan = serde_json::from_value(json).expect("the plan reads back");
     assert_eq!(back, plan);
 }
 

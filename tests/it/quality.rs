@@ -3,8 +3,8 @@
 //! points under the figures the library reaches today. A change that breaks a concept, the
 //! sampler or the grounding fails here, not in a benchmark nobody ran.
 
-use srem_core::{EbmPlanner, SamplerSettings};
 use srem_eval::{Split, Suite, evaluate};
+use srem_plan::{EbmPlanner, SamplerSettings};
 
 /// Episodes per suite and split: a single episode moves a figure by 3.3 points.
 const EPISODES: usize = 30;

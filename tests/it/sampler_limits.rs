@@ -4,7 +4,7 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use srem_core::{
+use srem_plan::{
     ConceptEnergy, Error, Goal, MAX_SHAPE_MEMBERS, MAX_TRAJECTORY_VALUES, Object, SamplerSettings, Scene, ShapeEnergy,
     Term, TermModel, Workspace,
 };
@@ -64,8 +64,8 @@ fn sample_cluster(
     sets: &Arc<AtomicUsize>,
     settings: &SamplerSettings,
     should_stop: &dyn Fn() -> bool,
-) -> srem_core::Result<Option<srem_core::SampleResult>> {
-    srem_core::sample_until(
+) -> srem_plan::Result<Option<srem_plan::SampleResult>> {
+    srem_plan::sample_until(
         &scene(n),
         &shape_goal(n),
         &[model(sets)],

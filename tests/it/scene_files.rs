@@ -1,7 +1,7 @@
 //! Scene files: the version-1 format is read exactly, and every malformed file is refused with
 //! an error that names the field and the object at fault.
 
-use srem_core::{Error, Scene};
+use srem_plan::{Error, Scene};
 
 const GOOD: &str = r#"{ "version": 1,
   "workspace": { "x": [0.25, 0.75], "y": [-0.5, 0.5] },

@@ -15,7 +15,7 @@ use http_body_util::BodyExt as _;
 use serde_json::{Value, json};
 use srem::serve::state::ServeConfig;
 use srem::serve::{assets, router};
-use srem_core::{BoxPair, Concept, ConceptEnergy, ConceptKind, Library, RelationEnergy};
+use srem_plan::{BoxPair, Concept, ConceptEnergy, ConceptKind, Library, RelationEnergy};
 use tokio_tungstenite::tungstenite::Message;
 use tower::ServiceExt as _;
 

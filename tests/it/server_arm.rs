@@ -15,7 +15,7 @@ async fn start_with_fake_arm(tag: &str) -> std::net::SocketAddr {
 
 async fn start_with(tag: &str, arm: &str) -> std::net::SocketAddr {
     let mut cfg = config(temp_dir(tag));
-    let scene = srem_core::Scene::from_value(&three_cubes(), "").unwrap();
+    let scene = srem_plan::Scene::from_value(&three_cubes(), "").unwrap();
     cfg.arm = Some(ArmHub::start(arm, &scene).await.unwrap());
     start(cfg).await
 }
@@ -326,7 +326,7 @@ async fn a_touched_calibration_is_written_whole_to_the_config_file() {
         nalgebra::Translation3::new(0.02, -0.01, 0.004),
         nalgebra::UnitQuaternion::from_euler_angles(0.0, 0.0, 0.02),
     );
-    let scene = srem_core::Scene::from_value(&three_cubes(), "").unwrap();
+    let scene = srem_plan::Scene::from_value(&three_cubes(), "").unwrap();
     let fake = FakeUr::start(FakeUrConfig::loopback(scene.clone(), truth))
         .await
         .unwrap();
@@ -408,7 +408,7 @@ async fn a_stop_voids_the_token_the_arming_gave_even_while_nothing_runs() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_tab_closing_during_run_all_stops_the_arm_and_nothing_more_is_sent() {
-    let scene = srem_core::Scene::from_value(&three_cubes(), "").unwrap();
+    let scene = srem_plan::Scene::from_value(&three_cubes(), "").unwrap();
     let hub = ArmHub::start_fake(srem::serve::arm::FakeArm::Ur, &scene, 1.0)
         .await
         .unwrap();

@@ -9,7 +9,7 @@ use serde_json::{Value, json};
 use srem::serve::guard;
 use srem::serve::state::ServeConfig;
 use srem::serve::stress::grid_of_cubes;
-use srem_core::{BoxPair, Concept, ConceptEnergy, ConceptKind, Library, RelationEnergy};
+use srem_plan::{BoxPair, Concept, ConceptEnergy, ConceptKind, Library, RelationEnergy};
 use tokio::io::{AsyncReadExt as _, AsyncWriteExt as _};
 use tokio_tungstenite::tungstenite::client::IntoClientRequest as _;
 

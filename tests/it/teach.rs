@@ -11,8 +11,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use srem::teach_bench::{library_with_taught, novel_examples, score_novel};
-use srem_core::{ConceptCard, SamplerSettings};
 use srem_eval::{NovelConcept, Split};
+use srem_plan::{ConceptCard, SamplerSettings};
 
 /// Episodes per concept here; `srem bench teach` runs 50 per split.
 const N_EPISODES: usize = 10;
@@ -54,7 +54,7 @@ fn card(dir: &Path, name: &str) -> ConceptCard {
 
 /// Plans `N_EPISODES` seen-colour episodes of `concept` composed with a built-in relation; at least
 /// nine in ten must hold.
-fn assert_composes(library: &srem_core::Library, concept: NovelConcept) {
+fn assert_composes(library: &srem_plan::Library, concept: NovelConcept) {
     let score = score_novel(
         library,
         concept,
@@ -167,7 +167,7 @@ fn concepts_are_listed_shown_renamed_and_removed() {
     assert_eq!(renamed.words, ["rightward of", "to the rightward of"]);
     assert_eq!(std::fs::read(library.join("rightward.net")).expect("weights"), before);
     let loaded = srem::library_files::load_library(Some(&library)).expect("loads");
-    let program = srem_core::parse("put the red cube rightward of the blue cube", loaded.lexicon()).expect("parses");
+    let program = srem_plan::parse("put the red cube rightward of the blue cube", loaded.lexicon()).expect("parses");
     assert!(format!("{program:?}").contains("rightward"));
     // A word another concept has is refused, and nothing changes.
     let snap = snapshot(&library);

@@ -6,8 +6,8 @@
 //! the strict comparisons cannot flip by rounding.
 
 use proptest::prelude::*;
-use srem_core::Aabb;
 use srem_eval::{relation_holds, shape_reward, shape_spread_m};
+use srem_plan::Aabb;
 
 const CONCEPTS: [&str; 5] = ["left", "right", "behind", "front", "inside"];
 

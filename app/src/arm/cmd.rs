@@ -10,7 +10,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use anyhow::bail;
-use srem_core::Scene;
+use srem_plan::Scene;
 use srem_robot::{HOME_JOINTS, MotionSettings, ValidatedPlan, plan_pick_places, validate};
 
 use super::AnyConfig;
@@ -170,7 +170,7 @@ async fn run_async(cmd: ArmCommand) -> anyhow::Result<()> {
             let config = super::load_config(&config)?;
             let scene = crate::files::read_scene(&scene)?;
             let library = crate::library_files::load_library(None)?;
-            let plan = crate::plan(&scene, &instruction, library, srem_core::SamplerSettings::default())?;
+            let plan = crate::plan(&scene, &instruction, library, srem_plan::SamplerSettings::default())?;
             let actions = plan.plan.actions;
             let requests = super::pick_place_requests(&scene, &actions)?;
             let motion = plan_pick_places(&HOME_JOINTS, &requests, &MotionSettings::default())?;
@@ -191,7 +191,7 @@ async fn run_async(cmd: ArmCommand) -> anyhow::Result<()> {
         ArmCommand::FakeUr { host, ports, scene } => {
             let scene = match scene {
                 Some(p) => crate::files::read_scene(&p)?,
-                None => srem_core::Scene::empty(),
+                None => srem_plan::Scene::empty(),
             };
             let [d, r, s] = ports[..] else {
                 bail!("--ports takes three ports: dashboard, RTDE, secondary");
@@ -217,7 +217,7 @@ async fn run_async(cmd: ArmCommand) -> anyhow::Result<()> {
         } => {
             let scene = match scene {
                 Some(p) => crate::files::read_scene(&p)?,
-                None => srem_core::Scene::empty(),
+                None => srem_plan::Scene::empty(),
             };
             let fake = FakeRos::start(FakeRosConfig {
                 host,

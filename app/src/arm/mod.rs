@@ -25,7 +25,7 @@ pub mod urscript;
 #[cfg(test)]
 mod tests;
 
-use srem_core::{PickPlace, Scene};
+use srem_plan::{PickPlace, Scene};
 use srem_robot::PickPlaceRequest;
 
 /// The robot model's pick-and-place requests for ordered actions (srem-sim's, the simulator's own:

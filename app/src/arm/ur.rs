@@ -9,7 +9,7 @@ use std::time::Duration;
 
 use anyhow::{Context as _, bail};
 use nalgebra::Point3;
-use srem_core::Scene;
+use srem_plan::Scene;
 use srem_robot::ValidatedPlan;
 use tokio::sync::watch;
 use tokio::time::Instant;

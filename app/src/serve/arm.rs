@@ -8,7 +8,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use serde::Serialize;
-use srem_core::Scene;
+use srem_plan::Scene;
 use tokio::sync::{Mutex, watch};
 
 use crate::arm::config::{ArmConfig, loopback_config_text};
@@ -295,7 +295,7 @@ impl ArmHub {
         &self,
         client: &str,
         scene: &Scene,
-        actions: &[srem_core::PickPlace],
+        actions: &[srem_plan::PickPlace],
     ) -> anyhow::Result<Preview<StepView>> {
         let requests = crate::arm::pick_place_requests(scene, actions)?;
         let motion = srem_robot::plan_pick_places(

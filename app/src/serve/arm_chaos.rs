@@ -16,7 +16,7 @@ use rand::{Rng as _, SeedableRng as _};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 use serde_json::Value;
-use srem_core::{PickPlace, Place, Scene};
+use srem_plan::{PickPlace, Place, Scene};
 
 use super::arm::{ArmHub, FakeArm};
 use crate::arm::envelope::{BaseEnvelope, EnvelopeSection};
@@ -184,7 +184,7 @@ struct RunOutcome {
 
 /// A random move of one object the grippers take, to a free place on the table.
 fn random_move(scene: &Scene, rng: &mut ChaCha8Rng) -> Vec<PickPlace> {
-    let movable: Vec<&srem_core::Object> = scene
+    let movable: Vec<&srem_plan::Object> = scene
         .objects
         .iter()
         .filter(|o| matches!(o.category.as_str(), "cube" | "cylinder"))

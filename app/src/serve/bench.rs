@@ -40,7 +40,7 @@ pub fn run(args: BenchServeArgs) -> anyhow::Result<()> {
         config.default_scene = crate::files::read_scene(path)?;
     }
     let scene = config.default_scene.clone();
-    let goal = srem_core::Instruction::read(&args.instruction, &library)
+    let goal = srem_plan::Instruction::read(&args.instruction, &library)
         .and_then(|instruction| instruction.ground(&scene))
         .context("in --instruction")?;
     let repeats = args.repeats.max(1);
@@ -49,18 +49,18 @@ pub fn run(args: BenchServeArgs) -> anyhow::Result<()> {
     let binary_term = goal
         .terms
         .iter()
-        .position(|t| matches!(t, srem_core::Term::Relation { .. }));
+        .position(|t| matches!(t, srem_plan::Term::Relation { .. }));
     let mut landscape_ms = Vec::new();
     if let Some(term_idx) = binary_term {
         let object_idx = goal.terms[term_idx].movers()[0];
-        let query = srem_core::LandscapeQuery {
+        let query = srem_plan::LandscapeQuery {
             object_idx,
             term_idx: Some(term_idx),
             n_cells: 64,
         };
         for _ in 0..repeats {
             let t0 = Instant::now();
-            srem_core::landscape(&scene, &scene.centers(), &goal, &library, query, &|| false)?;
+            srem_plan::landscape(&scene, &scene.centers(), &goal, &library, query, &|| false)?;
             landscape_ms.push(t0.elapsed().as_secs_f64() * 1e3);
         }
     }

@@ -8,7 +8,7 @@
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use srem_core::{Goal, Library, Plan, Program, Scene};
+use srem_plan::{Goal, Library, Plan, Program, Scene};
 use srem_sim::{ActionReport, DT_S, Frame, SimConfig, Simulator};
 use tokio::sync::mpsc;
 
@@ -62,7 +62,7 @@ pub fn run(
         frame_interval_sim_s: every_n as f64 * DT_S,
     })
     .ok();
-    let models = srem_core::term_models(library, scene, &planned.goal)?;
+    let models = srem_plan::term_models(library, scene, &planned.goal)?;
     let request = ExecuteRequest {
         truth: scene,
         seen: scene,
@@ -99,7 +99,7 @@ pub fn run(
         })
         .ok();
     };
-    let mut on_round = |round: u32, retries: &[srem_core::PickPlace]| {
+    let mut on_round = |round: u32, retries: &[srem_plan::PickPlace]| {
         tx.blocking_send(ServerMsg::ExecutionRound {
             id,
             round,
@@ -153,8 +153,8 @@ fn executed_terms(
             _ => off_table.push(object.id.clone()),
         }
     }
-    let models = srem_core::term_models(library, &executed, &planned.goal)?;
-    let reports = srem_core::judge_terms(&executed, &planned.goal, &models)?;
+    let models = srem_plan::term_models(library, &executed, &planned.goal)?;
+    let reports = srem_plan::judge_terms(&executed, &planned.goal, &models)?;
     Ok(planned
         .goal
         .terms
@@ -276,7 +276,7 @@ pub fn look(id: u64, scene: &Scene, camera_name: &str) -> anyhow::Result<ServerM
 }
 
 /// The four corners of an object's footprint on its top face, world metres.
-fn corners(o: &srem_core::Object) -> [[f64; 3]; 4] {
+fn corners(o: &srem_plan::Object) -> [[f64; 3]; 4] {
     let (s, c) = o.yaw.sin_cos();
     let [hx, hy] = [o.size[0] / 2.0, o.size[1] / 2.0];
     let top = o.position[2] + o.size[2] / 2.0;

@@ -1,13 +1,13 @@
 //! Every cap the server puts on what one request may ask, in one place, and the checks that apply
 //! them. Each refusal names its limit and the value asked for; the planner's own limits (shape
-//! members, relation pairs, terms, trajectory memory) are `srem_core::SamplerSettings::check_limits`.
+//! members, relation pairs, terms, trajectory memory) are `srem_plan::SamplerSettings::check_limits`.
 //!
 //! Together they bound one request's memory (a scene of `MAX_SCENE_OBJECTS`, a trajectory of
-//! `srem_core::MAX_TRAJECTORY_VALUES`) and, with the planner's checks inside a step, keep a running
+//! `srem_plan::MAX_TRAJECTORY_VALUES`) and, with the planner's checks inside a step, keep a running
 //! job's answer to a cancel within a few tens of milliseconds.
 
 use anyhow::Context as _;
-use srem_core::{ExampleSet, Goal, Scene};
+use srem_plan::{ExampleSet, Goal, Scene};
 
 /// Objects of one scene (set, opened, saved, or sent with a concept landscape).
 pub const MAX_SCENE_OBJECTS: usize = 64;
@@ -47,7 +47,7 @@ pub fn check_scene(scene: &Scene) -> anyhow::Result<()> {
 }
 
 /// A goal the server will plan or draw a landscape of, with the sampler settings it will use.
-pub fn check_goal(goal: &Goal, sampler: &srem_core::SamplerSettings) -> anyhow::Result<()> {
+pub fn check_goal(goal: &Goal, sampler: &srem_plan::SamplerSettings) -> anyhow::Result<()> {
     check(
         "objects the plan moves",
         goal.movable.len(),

@@ -2,7 +2,7 @@
 
 use std::time::{Duration, Instant};
 
-use srem_core::{FrameSink, LiveFrame};
+use srem_plan::{FrameSink, LiveFrame};
 use tokio::sync::mpsc;
 
 use super::protocol::ServerMsg;

@@ -5,7 +5,7 @@
 //! a token when asked (`guard`); what one request may ask is capped (`limits`), and jobs share
 //! slots across tabs (`jobs`). Nothing a browser sends is used as a path,
 //! except a scene name, which `scenes::path_of` keeps inside the scenes folder, and a concept name
-//! (checked by `srem_core::is_concept_name`), which names its files in the library folder.
+//! (checked by `srem_plan::is_concept_name`), which names its files in the library folder.
 
 pub mod arm;
 pub mod arm_chaos;

@@ -1,12 +1,12 @@
 //! The server's one door to the planner: sampler settings as the page edits them, and the core's
 //! `Plan` of an instruction, as the page shows it.
 //!
-//! Planning is the core's one door from text to plan (`srem_core::Instruction`, then
+//! Planning is the core's one door from text to plan (`srem_plan::Instruction`, then
 //! `Grounded::plan`: the energy planner, the Langevin sampler over the library's learned
 //! energies and the physical priors); this module adds nothing to what it returns.
 
 use serde::{Deserialize, Serialize};
-use srem_core::{FrameSink, Grounded, Library, Planned, SamplerSettings, Scene};
+use srem_plan::{FrameSink, Grounded, Library, Planned, SamplerSettings, Scene};
 
 /// The sampler settings the page can change; `Default` is the planner's own.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -111,7 +111,7 @@ pub fn recording(
         library,
         settings,
         should_stop,
-        &mut srem_core::NoFrames,
+        &mut srem_plan::NoFrames,
     )?
     else {
         return Ok(None);

@@ -2,12 +2,12 @@
 //! message, tagged by `"type"`. Requests that get a reply carry an `id` the reply repeats.
 //!
 //! Nothing in a message is used as a file path; a scene `name` is checked by `scenes::path_of`, a
-//! concept name by `srem_core::is_concept_name` before it names files in the library folder.
+//! concept name by `srem_plan::is_concept_name` before it names files in the library folder.
 
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use srem_core::{Frame, LiveFrame, Plan};
+use srem_plan::{Frame, LiveFrame, Plan};
 
 use super::planning::Settings;
 use super::teaching::ConceptSample;
@@ -589,7 +589,7 @@ pub enum ServerMsg {
         /// The settings in force.
         settings: super::execution_types::ExecuteSettings,
         /// The planned pick-and-places, in order.
-        actions: Vec<srem_core::PickPlace>,
+        actions: Vec<srem_plan::PickPlace>,
         /// The plan's goal as a version-1 scene (every object where the plan wants it).
         goal: Value,
         /// Simulated seconds between two `sim_frame`s.

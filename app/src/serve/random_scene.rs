@@ -1,7 +1,7 @@
 //! The benchmark scenes the page's "random scene" offers: any suite and split of the generators.
 
 use anyhow::Context as _;
-use srem_core::Scene;
+use srem_plan::Scene;
 
 /// The benchmark generators a random scene can come from, as `SUITE/SPLIT`.
 pub fn random_scene_suites() -> Vec<String> {

@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
-use srem_core::Scene;
+use srem_plan::Scene;
 
 const SUFFIX: &str = ".scene.json";
 

@@ -11,7 +11,7 @@ use std::sync::{Arc, Mutex};
 use axum::extract::ws::{Message, WebSocket};
 use futures_util::{SinkExt as _, StreamExt as _};
 use serde_json::Value;
-use srem_core::Scene;
+use srem_plan::Scene;
 use tokio::sync::mpsc;
 
 use super::execution::{self, ExecutionDone, PlanToExecute};
@@ -127,7 +127,7 @@ fn error_body(err: &anyhow::Error) -> ErrorBody {
     }
 }
 
-fn core_error_body(err: &srem_core::Error) -> ErrorBody {
+fn core_error_body(err: &srem_plan::Error) -> ErrorBody {
     ErrorBody {
         kind: err.kind().to_string(),
         message: err.to_string(),

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, RwLock};
 
-use srem_core::{Library, Scene};
+use srem_plan::{Library, Scene};
 
 /// What the server needs, shared by every session.
 #[derive(Debug, Clone)]

@@ -252,8 +252,8 @@ async fn measure(config: ServeConfig, args: &BenchLimitsArgs) -> anyhow::Result<
 
     // The largest plan the caps allow: a 32-member circle, 64 chains, as many steps as the
     // trajectory holds; closed after a second.
-    let members = srem_core::MAX_SHAPE_MEMBERS;
-    let steps = srem_core::MAX_TRAJECTORY_VALUES / (64 * (members + 1));
+    let members = srem_plan::MAX_SHAPE_MEMBERS;
+    let steps = srem_plan::MAX_TRAJECTORY_VALUES / (64 * (members + 1));
     let mut freed_ms = Vec::new();
     for _ in 0..args.closes.max(1) {
         let mut socket = connect(addr).await?;

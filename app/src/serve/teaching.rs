@@ -14,7 +14,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng as _;
 use serde::Serialize;
 use serde_json::Value;
-use srem_core::{
+use srem_plan::{
     Concept, ConceptKind, EbmPlanner, ExampleSet, Goal, Library, Object, SamplerSettings, Scene, Term, Workspace,
 };
 use srem_train::{SampleBox, SampleRole, TrainProgress, TrainSettings, TrainedConcept};
@@ -123,7 +123,7 @@ struct ConceptFiles {
 impl ConceptFiles {
     fn read(dir: &Path, name: &str) -> Self {
         let names = [
-            srem_core::weights_file_name(name),
+            srem_plan::weights_file_name(name),
             format!("{name}.card.json"),
             format!("{name}.examples.json"),
         ];

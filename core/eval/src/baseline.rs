@@ -9,11 +9,11 @@ use rand::Rng as _;
 use rand_chacha::ChaCha8Rng;
 
 use crate::truth::relation_holds;
-use srem_core::Aabb;
-use srem_core::Planner;
-use srem_core::Result;
-use srem_core::Scene;
-use srem_core::{Goal, Layout, Term};
+use srem_plan::Aabb;
+use srem_plan::Planner;
+use srem_plan::Result;
+use srem_plan::Scene;
+use srem_plan::{Goal, Layout, Term};
 
 /// Draws per placement before the baseline gives up and leaves the object where it is.
 const N_DRAWS: usize = 4000;

@@ -6,8 +6,8 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::catalog::{Color, Kind};
 use crate::episode::{Scoring, Truth, TruthRelation};
-use srem_core::Layout;
-use srem_core::{Object, Scene, Workspace};
+use srem_plan::Layout;
+use srem_plan::{Object, Scene, Workspace};
 
 /// One object of a draft.
 #[derive(Debug, Clone)]

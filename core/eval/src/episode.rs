@@ -7,7 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use srem_core::{Error, Layout, Result, Scene};
+use srem_plan::{Error, Layout, Result, Scene};
 
 /// A benchmark task family.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]

@@ -7,7 +7,7 @@ use std::time::Instant;
 use rand::SeedableRng as _;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use srem_core::{Goal, Instruction, Library, Planner, Result, Scene, TermModel, term_models};
+use srem_plan::{Goal, Instruction, Library, Planner, Result, Scene, TermModel, term_models};
 
 use crate::episode::{Episode, Split, Suite};
 use crate::generate::generate;
@@ -195,13 +195,13 @@ pub fn evaluate_seen(
     perceiver: Option<&dyn Perceiver>,
 ) -> Result<(Row, ExecutedRow)> {
     let (row, executed) = evaluate_with(episodes, planner, library, Some(executor), perceiver)?;
-    let executed = executed.ok_or_else(|| srem_core::Error::invalid("the executor ran on no episode"))?;
+    let executed = executed.ok_or_else(|| srem_plan::Error::invalid("the executor ran on no episode"))?;
     Ok((row, executed))
 }
 
 /// The benchmark's reading of an episode's instruction, worded as `phrasing` says: read with the
 /// library's words, it grounds with the library as the judge of referring expressions, through
-/// the core's one door (`srem_core::Instruction`), as the page and `srem plan` do.
+/// the core's one door (`srem_plan::Instruction`), as the page and `srem plan` do.
 pub fn read_episode<'l>(episode: &Episode, phrasing: Phrasing, library: &'l Library) -> Result<Instruction<'l>> {
     let text = match phrasing {
         Phrasing::Canonical => episode.instruction.clone(),
@@ -211,17 +211,17 @@ pub fn read_episode<'l>(episode: &Episode, phrasing: Phrasing, library: &'l Libr
 }
 
 /// The true ids a term names, in a fixed order: (role, ids) per role.
-fn term_ids(term: &srem_core::Term, ids: &dyn Fn(usize) -> Option<String>) -> Vec<Vec<Option<String>>> {
+fn term_ids(term: &srem_plan::Term, ids: &dyn Fn(usize) -> Option<String>) -> Vec<Vec<Option<String>>> {
     let sorted = |v: &[usize]| {
         let mut out: Vec<Option<String>> = v.iter().map(|&i| ids(i)).collect();
         out.sort();
         out
     };
     match term {
-        srem_core::Term::Relation {
+        srem_plan::Term::Relation {
             subjects, references, ..
         } => vec![sorted(subjects), sorted(references)],
-        srem_core::Term::Shape { members, .. } => vec![sorted(members)],
+        srem_plan::Term::Shape { members, .. } => vec![sorted(members)],
     }
 }
 
@@ -248,16 +248,16 @@ fn goal_terms(
         .iter()
         .map(|term| {
             Some(match term {
-                srem_core::Term::Relation {
+                srem_plan::Term::Relation {
                     concept,
                     subjects,
                     references,
-                } => srem_core::Term::Relation {
+                } => srem_plan::Term::Relation {
                     concept: concept.clone(),
                     subjects: map(subjects)?,
                     references: map(references)?,
                 },
-                srem_core::Term::Shape { concept, members } => srem_core::Term::Shape {
+                srem_plan::Term::Shape { concept, members } => srem_plan::Term::Shape {
                     concept: concept.clone(),
                     members: map(members)?,
                 },

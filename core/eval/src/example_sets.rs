@@ -17,11 +17,11 @@ use crate::episode::Scoring;
 use crate::episode::{Truth, TruthRelation};
 use crate::place::{CLEARANCE_M, Placer, footprint, overlaps};
 use crate::truth::relation_holds;
-use srem_core::Aabb;
-use srem_core::ConceptKind;
-use srem_core::Workspace;
-use srem_core::{Error, Result};
-use srem_core::{Example, ExampleSet};
+use srem_plan::Aabb;
+use srem_plan::ConceptKind;
+use srem_plan::Workspace;
+use srem_plan::{Error, Result};
+use srem_plan::{Example, ExampleSet};
 
 /// Smallest footprint gap, metres, between a relation example's subject and its reference.
 const RELATION_GAP_M: f64 = 0.01;

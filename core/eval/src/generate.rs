@@ -3,7 +3,7 @@
 use rand::SeedableRng as _;
 use rand_chacha::ChaCha8Rng;
 
-use srem_core::{Error, Result, Scene};
+use srem_plan::{Error, Result, Scene};
 
 use crate::draft::{Task, finish};
 use crate::episode::{Episode, Split, Suite, episode_seed};

@@ -9,8 +9,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::episode::{Scoring, Truth};
 use crate::truth::{relation_holds, shape_reward};
-use srem_core::Scene;
-use srem_core::{Error, Result};
+use srem_plan::Scene;
+use srem_plan::{Error, Result};
 
 /// The reward of a layout (the objects of `scene` where they stand) for an episode's truth, in [0, 1].
 pub fn reward(truth: &Truth, scene: &Scene) -> Result<f64> {

@@ -6,8 +6,8 @@ use rand::Rng as _;
 use rand_chacha::ChaCha8Rng;
 
 use crate::catalog::Kind;
-use srem_core::Aabb;
-use srem_core::Workspace;
+use srem_plan::Aabb;
+use srem_plan::Workspace;
 
 /// Gap kept between footprints at placement, metres (the reference erodes its free-space mask by
 /// 5 pixels of 1.56 mm beyond the object's diagonal, about 4 mm a side).

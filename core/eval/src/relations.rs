@@ -12,7 +12,7 @@ use crate::episode::Scoring;
 use crate::episode::Split;
 use crate::place::{Placer, footprint, in_conjugate_region, in_goal_region};
 use crate::truth::relation_holds;
-use srem_core::Workspace;
+use srem_plan::Workspace;
 
 /// The four benchmark relations.
 pub(crate) const RELATIONS: [&str; 4] = ["left", "right", "behind", "front"];
@@ -53,7 +53,7 @@ pub(crate) fn clause(concept: &str, subject: &Piece, reference: &Piece) -> Strin
     )
 }
 
-fn holds(concept: &str, subject: &srem_core::Aabb, reference: &srem_core::Aabb) -> bool {
+fn holds(concept: &str, subject: &srem_plan::Aabb, reference: &srem_plan::Aabb) -> bool {
     relation_holds(concept, subject, reference) == Some(true)
 }
 

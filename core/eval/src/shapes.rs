@@ -13,7 +13,7 @@ use crate::draft::{Draft, DraftTruth, Piece};
 use crate::episode::{Scoring, Split};
 use crate::place::{CLEARANCE_M, Placer, footprint, overlaps};
 use crate::relations::{split_colors, split_kinds};
-use srem_core::Workspace;
+use srem_plan::Workspace;
 
 const CIRCLE_RADII_M: [f64; 3] = [0.22, 0.17, 0.13];
 const LINE_SPACINGS_M: [f64; 3] = [0.17, 0.13, 0.09];
@@ -177,7 +177,7 @@ pub(crate) fn put_block_in_bowl(split: Split, rng: &mut ChaCha8Rng) -> Option<Dr
         .zip(&yaws)
         .map(|(g, y)| footprint(*g, item_size, *y))
         .collect();
-    let inside = |fp: &srem_core::Aabb| crate::truth::relation_holds("inside", fp, &container_fp) == Some(true);
+    let inside = |fp: &srem_plan::Aabb| crate::truth::relation_holds("inside", fp, &container_fp) == Some(true);
     if !goal_fps.iter().all(inside) {
         return None;
     }

@@ -22,12 +22,12 @@ use crate::example_sets::{PairStart, random_kind};
 use crate::place::{Placer, footprint, in_conjugate_region, overlaps};
 use crate::relations::{RELATIONS, clause, shuffled_pool, split_colors, split_kinds};
 use crate::truth::relation_holds;
-use srem_core::Aabb;
-use srem_core::ConceptKind;
-use srem_core::Layout;
-use srem_core::{Error, Result};
-use srem_core::{Example, ExampleSet};
-use srem_core::{Object, Scene, Workspace};
+use srem_plan::Aabb;
+use srem_plan::ConceptKind;
+use srem_plan::Layout;
+use srem_plan::{Error, Result};
+use srem_plan::{Example, ExampleSet};
+use srem_plan::{Object, Scene, Workspace};
 
 /// The largest footprint gap, metres, at which `near` holds.
 pub(crate) const NEAR_MAX_GAP_M: f64 = 0.06;

@@ -6,7 +6,7 @@
 //! Inside asks that more than 80 % of the subject's footprint lie in the reference's.
 //! Shapes are scored by the spread of their members: 1 below 0.03 m, falling linearly to 0 at 0.06 m.
 
-use srem_core::Aabb;
+use srem_plan::Aabb;
 
 /// Share of the subject's footprint that must lie in the reference's for "inside".
 pub const INSIDE_AREA_RATIO: f64 = 0.8;

@@ -12,8 +12,8 @@ use draw::{
     BLUE, GREEN, Noise, ORANGE, PURPLE, RED, Table, Thing, YELLOW, bowl, cube, cuboid, cylinder, draw_camera,
     draw_heightmap, ring, top_down_camera,
 };
-use srem_core::Workspace;
 use srem_perceive::{GeometricDetector, HeightmapGrid, View, perceive};
+use srem_plan::Workspace;
 
 fn main() {
     let thing = |solid, rgb| Thing { solid, rgb };

@@ -6,7 +6,7 @@
 //! while a lit gray is still gray and not a shaded white.
 //!
 //! The default palette holds the benchmark's colours (Ravens' `TRAIN_COLORS` ∪ `EVAL_COLORS`, as
-//! `srem-core`'s catalogue draws them) and the page's display colours for the same words
+//! `srem-plan`'s catalogue draws them) and the page's display colours for the same words
 //! (`web/colors.js`), so objects drawn either way get their word back.
 
 /// ΔE charged per unit of |ln scale| when a palette colour is darkened (or brightened) to match.

@@ -35,7 +35,7 @@ pub enum Error {
     },
     /// A detection could not become a valid scene object.
     #[error("the perceived scene is invalid: {0}")]
-    Scene(#[from] srem_core::Error),
+    Scene(#[from] srem_plan::Error),
 }
 
 /// Shorthand for results of this package.

@@ -27,7 +27,7 @@ pub use detector::{Detection, Detector, GeometricDetector, GeometricSettings, Vi
 pub use error::{Error, Result};
 pub use image::{Heightmap, HeightmapGrid, RgbdImage};
 
-use srem_core::{Object, Scene, Workspace};
+use srem_plan::{Object, Scene, Workspace};
 
 /// The scene of what `detector` finds in `view`: ids `p1`, `p2`, … in the detector's order, each
 /// object standing on the table (z = half its height); detections centred outside `workspace` are

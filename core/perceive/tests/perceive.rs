@@ -11,8 +11,8 @@ use draw::{
 };
 use rand::{Rng as _, SeedableRng as _};
 use rand_chacha::ChaCha8Rng;
-use srem_core::{Object, Scene, Workspace};
 use srem_perceive::{Camera, GeometricDetector, HeightmapGrid, View, perceive};
+use srem_plan::{Object, Scene, Workspace};
 
 /// A thing with what perception should say about it.
 struct Truth {
@@ -361,7 +361,7 @@ fn an_empty_table_has_no_objects_and_a_blank_image_no_table() {
     assert!(err.to_string().contains("no table plane"), "{err}");
 }
 
-/// The catalogue's objects (srem-core's `bench/catalog.rs`, sizes in metres) as solids, with the
+/// The catalogue's objects (srem-plan's `bench/catalog.rs`, sizes in metres) as solids, with the
 /// noun their shape gives: the catalogue's 4 cm `block` is a cube, its 7 × 5 cm `box` a block, a
 /// mug a cylinder, a cone and a pyramid plain objects.
 fn catalogue_solid(kind: usize, center: [f64; 2], yaw: f64) -> (Solid, &'static str) {

@@ -1,8 +1,8 @@
-//! The one error type of `srem-core`: every failure says what was wrong and where.
+//! The one error type of `srem-plan`: every failure says what was wrong and where.
 
 use crate::program::Span;
 
-/// Everything in `srem-core` that can fail on user input fails with this.
+/// Everything in `srem-plan` that can fail on user input fails with this.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum Error {
     /// A scene, example-set, episode or card file is not valid JSON.

@@ -1,4 +1,4 @@
-//! `srem-core`: the planning library of SREM Workbench.
+//! `srem-plan`: the planning library of SREM Workbench.
 //!
 //! The one-way pipeline: instruction ─`parse`▶ `Program` ─`ground`(Scene)▶ `Goal` ─sample▶ `Layout`
 //! ─plan▶ pick-and-place actions, gathered in one `Plan`. Every noun is plain serde data.

@@ -15,7 +15,7 @@ fn main() -> ExitCode {
     };
     let scene = match std::fs::read_to_string(path)
         .map_err(|e| e.to_string())
-        .and_then(|t| srem_core::Scene::from_json(&t).map_err(|e| e.to_string()))
+        .and_then(|t| srem_plan::Scene::from_json(&t).map_err(|e| e.to_string()))
     {
         Ok(s) => s,
         Err(e) => {

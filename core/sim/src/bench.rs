@@ -4,7 +4,7 @@
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
-use srem_core::{PickPlace, Place, Scene};
+use srem_plan::{PickPlace, Place, Scene};
 use srem_robot::{HOME_JOINTS, MotionSettings, ValidatedPlan, plan_pick_places, validate};
 
 use crate::config::SimConfig;

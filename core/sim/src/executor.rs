@@ -6,7 +6,7 @@
 //! re-validated from where the arm stopped (`resume_from`). A failed pick or a lost object skips to
 //! the next action once the arm is back at its transit height. Nothing here reads a clock.
 
-use srem_core::{PickPlace, Scene};
+use srem_plan::{PickPlace, Scene};
 use srem_robot::{ActionOutcome, Joints, Phase, ValidatedPlan};
 
 use crate::arm::Arm;

@@ -4,7 +4,7 @@
 //! A solid is gripped at the centre of its top face. A ring's centre is its hole, so it is gripped
 //! halfway across its annulus; a bowl, plate or tray at the middle of its floor.
 
-use srem_core::{Object, PickPlace, Scene};
+use srem_plan::{Object, PickPlace, Scene};
 use srem_robot::PickPlaceRequest;
 
 use crate::shapes::{RING_SEGMENT_MIDDLE_RAD, ShapeKind};

@@ -1,6 +1,6 @@
 //! `srem-sim`: pick-and-place on a simulated UR5e with a suction cup, in rapier3d.
 //!
-//! A [`Scene`](srem_core::Scene) becomes a rapier world (table top at z = 0, gravity −z, 240 Hz);
+//! A [`Scene`](srem_plan::Scene) becomes a rapier world (table top at z = 0, gravity −z, 240 Hz);
 //! the arm's links are kinematic capsules driven every step from a validated motion plan through
 //! the robot model's forward kinematics; suction is a fixed joint that breaks above a force limit.
 //! Time is counted in physics steps, never wall clock, and the same episode gives the same

@@ -2,7 +2,7 @@
 //! and the frames a UI streams. Plain serde data in the shape of docs/formats.md's `execution` contract.
 
 use serde::{Deserialize, Serialize};
-use srem_core::Scene;
+use srem_plan::Scene;
 
 use crate::world::{ObjectState, Settle};
 

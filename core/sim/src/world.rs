@@ -7,7 +7,7 @@
 
 use rapier3d::parry::query::{self, ShapeCastOptions};
 use rapier3d::prelude::*;
-use srem_core::{Object, Scene, Workspace};
+use srem_plan::{Object, Scene, Workspace};
 
 use crate::config::{DT_S, GRAVITY_M_PER_S2, SimConfig};
 use crate::error::SimError;

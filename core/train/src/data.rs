@@ -7,9 +7,9 @@
 use rand::Rng as _;
 use rand_chacha::ChaCha8Rng;
 
-use srem_core::ExampleSet;
-use srem_core::energy::frame::{N_RELATION_FEATURES, UNITS_PER_METRE, relation_features};
-use srem_core::{Error, Result};
+use srem_plan::ExampleSet;
+use srem_plan::energy::frame::{N_RELATION_FEATURES, UNITS_PER_METRE, relation_features};
+use srem_plan::{Error, Result};
 
 /// One (subject, reference) pair in metres relative to the table centre, with the table's
 /// half extents.
@@ -52,7 +52,7 @@ pub(crate) struct SetSample {
     pub(crate) table_half: [f32; 2],
 }
 
-fn table_frame(scene: &srem_core::Scene) -> ([f64; 2], [f32; 2]) {
+fn table_frame(scene: &srem_plan::Scene) -> ([f64; 2], [f32; 2]) {
     let ws = scene.workspace;
     let c = ws.center();
     (

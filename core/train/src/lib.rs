@@ -24,7 +24,7 @@ mod tests;
 
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng as _;
-use srem_core::{ConceptCard, ConceptKind, ExampleSet, Result};
+use srem_plan::{ConceptCard, ConceptKind, ExampleSet, Result};
 
 use crate::run::Hyper;
 pub use crate::run::{SAMPLES_EVERY_STEPS, SampleBox, SampleRole, TrainProgress, TrainSettings, TrainedConcept};
@@ -65,8 +65,8 @@ pub fn train_concept_until(
         examples_digest: Some(set.digest()),
         threshold: Some(outcome.threshold),
         allows_overlap: Some(set.subjects_overlap_references()),
-        weights: Some(srem_core::weights_file_name(&set.concept)),
-        training: Some(srem_core::TrainingFigures::from_value(figures)?),
+        weights: Some(srem_plan::weights_file_name(&set.concept)),
+        training: Some(srem_plan::TrainingFigures::from_value(figures)?),
     };
     Ok(TrainedConcept {
         card,

@@ -9,10 +9,10 @@ use burn::tensor::activation::{leaky_relu, relu, softmax};
 use rand::Rng as _;
 use rand_chacha::ChaCha8Rng;
 
-use srem_core::energy::dense::LEAKY_SLOPE;
-use srem_core::energy::relation_net::{RelationConfig, RelationNet};
-use srem_core::energy::shape_net::{ShapeConfig, ShapeNet};
-use srem_core::energy::weights::NetFile;
+use srem_plan::energy::dense::LEAKY_SLOPE;
+use srem_plan::energy::relation_net::{RelationConfig, RelationNet};
+use srem_plan::energy::shape_net::{ShapeConfig, ShapeNet};
+use srem_plan::energy::weights::NetFile;
 
 /// A linear layer with PyTorch's default initialisation, `U(−1/√n_in, 1/√n_in)`, drawn from `rng`.
 fn linear(n_in: usize, n_out: usize, rng: &mut ChaCha8Rng, device: &Device) -> Linear {
@@ -180,7 +180,7 @@ impl ShapeModel {
         ShapeNet::file(config, &self.tensors())
     }
 
-    pub(crate) fn to_inference(&self, config: &ShapeConfig) -> srem_core::Result<ShapeNet> {
+    pub(crate) fn to_inference(&self, config: &ShapeConfig) -> srem_plan::Result<ShapeNet> {
         ShapeNet::from_tensors(config.clone(), self.tensors())
     }
 }

@@ -10,11 +10,11 @@ use crate::data::{self, PairSample, RelationStats};
 use crate::loss::step_loss;
 use crate::nets::RelationModel;
 use crate::run::{Hyper, Outcome, SampleBox, SampleRole, TrainProgress, calibrate, cancelled, sample_origin};
-use srem_core::ExampleSet;
-use srem_core::Result;
-use srem_core::energy::frame::{N_RELATION_FEATURES, UNITS_PER_METRE, relation_features};
-use srem_core::energy::relation_net::{RelationConfig, RelationNet};
-use srem_core::energy::{BoxPair, RelationEnergy};
+use srem_plan::ExampleSet;
+use srem_plan::Result;
+use srem_plan::energy::frame::{N_RELATION_FEATURES, UNITS_PER_METRE, relation_features};
+use srem_plan::energy::relation_net::{RelationConfig, RelationNet};
+use srem_plan::energy::{BoxPair, RelationEnergy};
 
 /// Hidden widths of the relation MLP. The reference uses 128-128-128; 64-64-64 reaches the same
 /// accuracy here at a quarter of the cost in the sampler's inner loop.

@@ -4,8 +4,8 @@
 use serde::Serialize;
 
 use crate::loss::StepLoss;
-use srem_core::energy::frame::UNITS_PER_METRE;
-use srem_core::{ConceptCard, ConceptKind, Error};
+use srem_plan::energy::frame::UNITS_PER_METRE;
+use srem_plan::{ConceptCard, ConceptKind, Error};
 
 /// What may be changed about a training run; `None` takes the kind's default.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -138,7 +138,7 @@ fn reports_samples(step: usize, n_steps: usize) -> bool {
 /// The table frame's origin in world metres: training works relative to the table centre, and
 /// samples are shown on the default workspace.
 pub(crate) fn sample_origin() -> [f32; 2] {
-    let c = srem_core::Workspace::default().center();
+    let c = srem_plan::Workspace::default().center();
     [c[0] as f32, c[1] as f32]
 }
 

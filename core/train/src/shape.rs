@@ -13,11 +13,11 @@ use crate::data::{self, SetSample, SetStats};
 use crate::loss::step_loss;
 use crate::nets::ShapeModel;
 use crate::run::{Hyper, Outcome, SampleBox, SampleRole, TrainProgress, calibrate, cancelled, sample_origin};
-use srem_core::ExampleSet;
-use srem_core::Result;
-use srem_core::energy::ShapeEnergy;
-use srem_core::energy::frame::UNITS_PER_METRE;
-use srem_core::energy::shape_net::{ShapeConfig, ShapeInputs, ShapeNet};
+use srem_plan::ExampleSet;
+use srem_plan::Result;
+use srem_plan::energy::ShapeEnergy;
+use srem_plan::energy::frame::UNITS_PER_METRE;
+use srem_plan::energy::shape_net::{ShapeConfig, ShapeInputs, ShapeNet};
 
 /// The shape network's sizes. The reference uses 4 layers of width 128; 2 layers of width 64 keep
 /// training within minutes on two cores. Form and size inputs: see `ShapeInputs`.

@@ -8,10 +8,10 @@ use rand_chacha::rand_core::SeedableRng as _;
 
 use crate::nets::{RelationModel, ShapeModel};
 use crate::shape::shape_config;
-use srem_core::energy::frame::UNITS_PER_METRE;
-use srem_core::energy::relation_net::RelationConfig;
-use srem_core::energy::shape_net::{ShapeConfig, ShapeInputs};
-use srem_core::energy::{BoxPair, RelationEnergy, ShapeEnergy};
+use srem_plan::energy::frame::UNITS_PER_METRE;
+use srem_plan::energy::relation_net::RelationConfig;
+use srem_plan::energy::shape_net::{ShapeConfig, ShapeInputs};
+use srem_plan::energy::{BoxPair, RelationEnergy, ShapeEnergy};
 
 fn close(a: f32, b: f32) -> bool {
     (a - b).abs() <= 1e-4 * (1.0 + a.abs().max(b.abs()))
@@ -230,7 +230,7 @@ fn a_pair_mixed_across_axes_has_the_x_features_of_one_and_the_y_features_of_the_
 #[test]
 fn relations_mix_their_pairs_across_axes_but_containment_and_shapes_do_not() {
     use crate::run::{Hyper, TrainSettings};
-    use srem_core::ConceptKind;
+    use srem_plan::ConceptKind;
     let s = TrainSettings::default();
     assert!(Hyper::new(ConceptKind::Relation, 10, false, &s).mix_axes);
     assert!(!Hyper::new(ConceptKind::Relation, 40, true, &s).mix_axes);

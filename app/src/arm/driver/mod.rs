@@ -12,7 +12,7 @@ use std::time::Duration;
 use anyhow::{Context as _, bail};
 use serde_json::json;
 use sha2::{Digest as _, Sha256};
-use srem_core::Scene;
+use srem_plan::Scene;
 use srem_robot::ValidatedPlan;
 use tokio::sync::watch;
 use tokio::time::Instant;

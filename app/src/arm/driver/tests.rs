@@ -8,7 +8,7 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use serde::Serialize;
-use srem_core::{Scene, Workspace};
+use srem_plan::{Scene, Workspace};
 use srem_robot::{HOME_JOINTS, MotionSettings, PickPlaceRequest, ValidatedPlan, plan_pick_places, validate};
 use tokio::sync::Notify;
 use tokio::time::{Instant, timeout};

@@ -17,7 +17,7 @@ use std::time::Duration;
 
 use anyhow::{Context as _, bail};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
-use srem_core::Scene;
+use srem_plan::Scene;
 use srem_robot::{Joints, SAFETY_BOX, TIP_OFFSET_M, ToolPose, inverse_kinematics};
 use tokio::io::{AsyncBufReadExt as _, AsyncReadExt as _, AsyncWriteExt as _, BufReader};
 use tokio::net::{TcpListener, TcpStream};

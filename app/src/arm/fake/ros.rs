@@ -23,7 +23,7 @@ use anyhow::{Context as _, bail};
 use futures_util::{SinkExt as _, StreamExt as _};
 use nalgebra::Point3;
 use serde_json::{Value, json};
-use srem_core::Scene;
+use srem_plan::Scene;
 use tokio::net::{TcpListener, TcpStream};
 use tokio::sync::{mpsc, watch};
 use tokio::time::Instant;

@@ -10,7 +10,7 @@ use std::time::Duration;
 use nalgebra::{Isometry3, Point3, Vector3};
 use serde::Serialize;
 use serde_json::{Value, json};
-use srem_core::Scene;
+use srem_plan::Scene;
 use srem_robot::ToolPose;
 use tokio::sync::watch;
 use tokio::time::Instant;
@@ -346,7 +346,7 @@ pub(super) fn set_joints(world: &World, q: &[f64]) {
 }
 
 /// Whether table point `p` is inside an object's footprint (its yaw-turned box).
-fn in_footprint(o: &srem_core::Object, p: &Vector3<f64>) -> bool {
+fn in_footprint(o: &srem_plan::Object, p: &Vector3<f64>) -> bool {
     let (s, c) = o.yaw.sin_cos();
     let (dx, dy) = (p.x - o.position[0], p.y - o.position[1]);
     let (u, v) = (c * dx + s * dy, -s * dx + c * dy);
@@ -370,7 +370,7 @@ pub(super) fn grip(world: &World, close: bool, fingers: bool) -> Option<usize> {
     if let Some(h) = s.held {
         return Some(h.object);
     }
-    let at_tip = |o: &srem_core::Object| {
+    let at_tip = |o: &srem_plan::Object| {
         let top = o.position[2] + o.size[2] / 2.0;
         let bottom = o.position[2] - o.size[2] / 2.0;
         let height_ok = if fingers {

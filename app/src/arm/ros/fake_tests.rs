@@ -6,7 +6,7 @@ use std::time::Duration;
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use serde_json::{Value, json};
-use srem_core::{Object, Scene, Workspace};
+use srem_plan::{Object, Scene, Workspace};
 use srem_robot::ToolPose;
 use tokio::time::{Instant, timeout};
 

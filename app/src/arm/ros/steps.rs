@@ -6,7 +6,7 @@
 use nalgebra::{Isometry3, Point3, Vector3};
 use serde::Serialize;
 use serde_json::{Value, json};
-use srem_core::Scene;
+use srem_plan::Scene;
 use srem_robot::{Phase, SAFETY_BOX, ToolPose, ValidatedPlan};
 
 use super::adapter::{Adapter, Gripper};

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
-use srem_core::{Object, Scene, Workspace};
+use srem_plan::{Object, Scene, Workspace};
 use srem_robot::{HOME_JOINTS, MotionSettings, PickPlaceRequest, ValidatedPlan, plan_pick_places, validate};
 use tokio::time::timeout;
 

@@ -12,7 +12,7 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
-use srem_core::{Object, Scene, Term, Workspace};
+use srem_plan::{Object, Scene, Term, Workspace};
 use srem_robot::{HOME_JOINTS, MotionSettings, PickPlaceRequest, ValidatedPlan, plan_pick_places, validate};
 use tokio::time::{Instant, timeout};
 
@@ -97,7 +97,7 @@ fn one_move_plan() -> ValidatedPlan {
 pub(super) struct PlannedRun {
     pub(super) scene: Scene,
     pub(super) planned: crate::PlanOutput,
-    pub(super) actions: Vec<srem_core::PickPlace>,
+    pub(super) actions: Vec<srem_plan::PickPlace>,
     pub(super) requests: Vec<PickPlaceRequest>,
     pub(super) validated: ValidatedPlan,
 }
@@ -136,7 +136,7 @@ pub(super) fn plan_on_default_scene() -> PlannedRun {
 pub(super) fn assert_scene_satisfies(
     after: &Scene,
     planned: &crate::PlanOutput,
-    actions: &[srem_core::PickPlace],
+    actions: &[srem_plan::PickPlace],
     requests: &[PickPlaceRequest],
     arm: &str,
 ) {

@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use srem_core::{Goal, Grounded, Scene, Term};
+use srem_plan::{Goal, Grounded, Scene, Term};
 
 use super::{FRAMES_PER_MESSAGE, Generation, Session, TellPlace, core_error_body, error_body, ids, job_reply, set};
 use crate::serve::execution::PlanToExecute;
@@ -18,7 +18,7 @@ impl Session {
 
     pub(super) fn grounded(&self, text: &str) -> Result<Grounded, ErrorBody> {
         let library = self.state.library();
-        let grounded = srem_core::Instruction::read(text, &library)
+        let grounded = srem_plan::Instruction::read(text, &library)
             .and_then(|instruction| instruction.grounded(&self.scene))
             .map_err(|e| core_error_body(&e))?;
         if grounded.goal.terms.is_empty() {
@@ -35,7 +35,7 @@ impl Session {
     pub(super) async fn parse(&self, id: u64, text: String) {
         let scene = &self.scene;
         let library = self.state.library();
-        let (instruction, mut error) = match srem_core::Instruction::read(&text, &library) {
+        let (instruction, mut error) = match srem_plan::Instruction::read(&text, &library) {
             Ok(instruction) => (Some(instruction), None),
             Err(err) => (None, Some(core_error_body(&err))),
         };
@@ -44,8 +44,8 @@ impl Session {
         if let Some(instruction) = &instruction {
             for predicate in &instruction.program().predicates {
                 let nouns = match predicate {
-                    srem_core::Predicate::Relation { subject, reference, .. } => vec![subject, reference],
-                    srem_core::Predicate::Shape { members, .. } => vec![members],
+                    srem_plan::Predicate::Relation { subject, reference, .. } => vec![subject, reference],
+                    srem_plan::Predicate::Shape { members, .. } => vec![members],
                 };
                 for phrase in nouns {
                     let (ids, phrase_error) = match instruction.ground_phrase(phrase, scene) {
@@ -120,7 +120,7 @@ impl Session {
             let mut live = crate::serve::live::LiveSink::new(id, tx.clone());
             let result = planning::plan(&scene, grounded, &library, &settings, stale, &mut live);
             job_reply(id, result, |planned| {
-                let srem_core::Planned {
+                let srem_plan::Planned {
                     instruction,
                     goal,
                     mut plan,
@@ -189,9 +189,9 @@ impl Session {
             Ok(grounded) => grounded.goal,
             Err(error) => return self.send(ServerMsg::Error { id: Some(id), error }).await,
         };
-        let no_trajectory = srem_core::SamplerSettings {
+        let no_trajectory = srem_plan::SamplerSettings {
             record_frames: false,
-            ..srem_core::SamplerSettings::default()
+            ..srem_plan::SamplerSettings::default()
         };
         if let Err(err) = limits::check_goal(&goal, &no_trajectory) {
             return self.send_error(id, &err).await;
@@ -206,7 +206,7 @@ impl Session {
             let message = format!("centers: expected {} finite [x, y] pairs", self.scene.objects.len());
             return self.reply_error(Some(id), "input", message).await;
         }
-        let query = srem_core::LandscapeQuery {
+        let query = srem_plan::LandscapeQuery {
             object_idx,
             term_idx: term,
             n_cells: cells,
@@ -232,8 +232,8 @@ impl Session {
         scene: Arc<Scene>,
         centers: Vec<[f64; 2]>,
         goal: Goal,
-        library: Arc<srem_core::Library>,
-        query: srem_core::LandscapeQuery,
+        library: Arc<srem_plan::Library>,
+        query: srem_plan::LandscapeQuery,
         object: String,
         step: Option<usize>,
     ) {
@@ -245,7 +245,7 @@ impl Session {
             generation,
             slots,
             TellPlace::No,
-            move |stale| match srem_core::landscape(&scene, &centers, &goal, &library, query, stale) {
+            move |stale| match srem_plan::landscape(&scene, &centers, &goal, &library, query, stale) {
                 Ok(Some(l)) => {
                     let range = l.energy_range();
                     ServerMsg::Landscape {
@@ -271,7 +271,7 @@ impl Session {
     }
 }
 
-fn term_infos(scene: &Scene, goal: &Goal, library: &srem_core::Library) -> Vec<TermInfo> {
+fn term_infos(scene: &Scene, goal: &Goal, library: &srem_plan::Library) -> Vec<TermInfo> {
     goal.terms
         .iter()
         .map(|term| {

@@ -3,7 +3,7 @@
 use std::sync::Arc;
 
 use serde_json::Value;
-use srem_core::Scene;
+use srem_plan::Scene;
 
 use super::{Session, core_error_body, set};
 use crate::serve::limits;

@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use serde_json::Value;
-use srem_core::Scene;
+use srem_plan::Scene;
 
 use super::{DEFAULT_CELLS, Generation, Session, TellPlace, job_reply};
 use crate::serve::jobs::off_runtime;
@@ -123,7 +123,7 @@ impl Session {
             Ok(p) => p,
             Err(err) => return self.send_error(id, &err).await,
         };
-        let query = srem_core::LandscapeQuery {
+        let query = srem_plan::LandscapeQuery {
             object_idx,
             term_idx: Some(0),
             n_cells: request.cells.unwrap_or(DEFAULT_CELLS),

@@ -1,4 +1,4 @@
-//! Parser tests: snapshot tables of instructions (`UPDATE_EXPECT=1 cargo test -p srem-core parse::`
+//! Parser tests: snapshot tables of instructions (`UPDATE_EXPECT=1 cargo test -p srem-plan parse::`
 //! updates them), the benchmarks' templates, and a lexicon extended by taught concepts.
 //!
 //! Snapshot format, one line per predicate:

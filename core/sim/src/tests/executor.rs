@@ -1,6 +1,6 @@
 //! Whole pick-and-places: the robot model's validated plan run on the simulated arm.
 
-use srem_core::{PickPlace, Place, Scene};
+use srem_plan::{PickPlace, Place, Scene};
 use srem_robot::{HOME_JOINTS, MotionSettings, plan_pick_places, validate};
 
 use super::world::{object, scene};

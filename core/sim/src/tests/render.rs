@@ -1,7 +1,7 @@
 //! The cameras: what they render is what perception reads back, from above and as a heightmap.
 
-use srem_core::Scene;
 use srem_perceive::{GeometricDetector, HeightmapGrid, View, perceive};
+use srem_plan::Scene;
 use srem_robot::HOME_JOINTS;
 
 use super::world::{object, scene};

@@ -1,7 +1,7 @@
 //! The world without the arm: settling, stacks, suction with a lone kinematic cup, determinism.
 
 use rapier3d::prelude::{Pose, Rotation};
-use srem_core::{Object, Scene};
+use srem_plan::{Object, Scene};
 
 use crate::world::{Seal, World, v3};
 use crate::{DT_S, SimConfig, SimError};
