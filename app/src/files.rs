@@ -57,6 +57,38 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     result.with_context(|| format!("cannot write {}", path.display()))
 }
 
+/// Whether `name` is one of [`write_atomic`]'s temporary files, and written by a process that is
+/// no longer running: `.NAME.PID-COUNT-RANDOM.tmp`. Where the platform cannot say which processes
+/// run (no `/proc`), none is stale.
+fn is_stale_temp(name: &str) -> bool {
+    let Some(stem) = name.strip_prefix('.').and_then(|n| n.strip_suffix(".tmp")) else {
+        return false;
+    };
+    let Some((_, tag)) = stem.rsplit_once('.') else {
+        return false;
+    };
+    let mut parts = tag.split('-');
+    let (Some(pid), Some(count), Some(random), None) = (parts.next(), parts.next(), parts.next(), parts.next()) else {
+        return false;
+    };
+    let is_number = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    let shaped =
+        is_number(pid) && is_number(count) && random.len() == 16 && random.bytes().all(|b| b.is_ascii_hexdigit());
+    shaped && Path::new("/proc/self").exists() && !Path::new("/proc").join(pid).exists()
+}
+
+/// Removes from `dir` the temporary files of [`write_atomic`] that a killed process left behind
+/// (never one a running process may still be writing). Nothing reads them, so this only keeps
+/// the folder clean; a folder that cannot be read is left alone.
+pub fn remove_stale_temps(dir: &Path) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    for entry in entries.flatten() {
+        if entry.file_name().to_str().is_some_and(is_stale_temp) {
+            std::fs::remove_file(entry.path()).ok();
+        }
+    }
+}
+
 /// Standard base64 (RFC 4648, with padding), for binary files sent in JSON.
 pub fn base64(bytes: &[u8]) -> String {
     const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -85,6 +117,29 @@ pub fn default_scene() -> anyhow::Result<srem_plan::Scene> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn only_temporary_files_of_dead_writers_are_stale() {
+        let live = std::process::id();
+        // Far above any pid a Linux kernel hands out (pid_max is at most 2^22).
+        let dead = 99_999_999u64;
+        assert!(super::is_stale_temp(&format!(
+            ".left.net.{dead}-3-00ff00ff00ff00ff.tmp"
+        )));
+        assert!(!super::is_stale_temp(&format!(
+            ".left.net.{live}-3-00ff00ff00ff00ff.tmp"
+        )));
+        for name in [
+            "left.net",
+            ".left.net",
+            &format!("left.net.{dead}-3-00ff00ff00ff00ff.tmp"),
+            &format!(".left.net.{dead}-3-00ff00ff.tmp"),
+            &format!(".left.net.{dead}-x-00ff00ff00ff00ff.tmp"),
+            &format!(".left.net.{dead}-3-00ff00ff00ff00ff-1.tmp"),
+        ] {
+            assert!(!super::is_stale_temp(name), "{name}");
+        }
+    }
+
     #[test]
     fn base64_matches_rfc_4648() {
         for (input, expected) in [

@@ -6,8 +6,9 @@
 //! library (train, remove, rename) and finds no folder first writes the shipped library into it, so
 //! what `srem train` adds, `srem plan` and `srem serve` then see.
 //!
-//! Changes are atomic per file and ordered so that a failure leaves the library as it was: new
-//! weights before the card that names them, a card removed before its weights.
+//! Changes are atomic per file and ordered so that a failure, or a kill at any moment, leaves the
+//! library as it was or as it was meant to be: new weights before the card that names them (a
+//! card is the commit), a card removed before its weights.
 
 use std::path::{Path, PathBuf};
 
@@ -127,30 +128,47 @@ pub fn check_addable(cards: &[ConceptCard], name: &str, kind: ConceptKind, words
     Ok(())
 }
 
-/// Writes a trained concept into `dir` (created with the shipped library if missing): the weights,
-/// then the card; if the card cannot be written, the old weights come back.
+/// Writes a trained concept into `dir` (created with the shipped library if missing), so that a
+/// process killed at any moment leaves the concept wholly as it was or wholly new (see
+/// [`write_concept_only`]).
 pub fn write_concept(dir: &Path, trained: &TrainedConcept) -> anyhow::Result<()> {
     ensure_library_dir(dir)?;
     write_concept_only(dir, trained)
 }
 
 /// As [`write_concept`], into a folder that need not hold the shipped library.
+///
+/// A concept is two files, its card and the weights the card names, and no rename replaces two
+/// files at once; the card is what commits. So the new weights go first under a name no card
+/// names (`NAME.next.net`), then a card naming them; then the weights are copied to their own name
+/// (`NAME.net`, which the old card named, but no card does now), a card naming those is written,
+/// and the staging copy goes. Every file is written atomically, so at every moment the card on
+/// disk names whole weights of its own version: killed before the first card, the concept is the
+/// old one (and a staging file is left, which the next save overwrites); after it, the new one.
+/// A failure after the first card is not an error: the concept is new and whole, under the staged
+/// name until the next save.
 pub fn write_concept_only(dir: &Path, trained: &TrainedConcept) -> anyhow::Result<()> {
-    let weights_name = trained
-        .card
-        .weights
-        .clone()
-        .unwrap_or_else(|| srem_plan::weights_file_name(&trained.card.name));
-    let weights_path = dir.join(&weights_name);
-    let card_path = card_path(dir, &trained.card.name);
-    let old_weights = std::fs::read(&weights_path).ok();
-    write_atomic(&weights_path, &trained.weights)?;
-    if let Err(err) = write_card(dir, &trained.card) {
-        match old_weights {
-            Some(bytes) => write_atomic(&weights_path, &bytes).ok(),
-            None => std::fs::remove_file(&weights_path).ok(),
-        };
-        return Err(err).with_context(|| format!("cannot write {}", card_path.display()));
+    let name = &trained.card.name;
+    let staged_name = format!("{name}.next.net");
+    let final_name = match trained.card.weights.clone() {
+        Some(weights) if weights != staged_name => weights,
+        _ => srem_plan::weights_file_name(name),
+    };
+    crate::files::remove_stale_temps(dir);
+    let mut card = trained.card.clone();
+    write_atomic(&dir.join(&staged_name), &trained.weights)?;
+    card.weights = Some(staged_name.clone());
+    if let Err(err) = write_card(dir, &card) {
+        std::fs::remove_file(dir.join(&staged_name)).ok();
+        return Err(err);
+    }
+    // The new concept is committed. The rest only gives its weights their own name back: when it
+    // fails, the card still names the staged weights, which are whole, and the next save renames.
+    if write_atomic(&dir.join(&final_name), &trained.weights).is_ok() {
+        card.weights = Some(final_name);
+        if write_card(dir, &card).is_ok() {
+            std::fs::remove_file(dir.join(&staged_name)).ok();
+        }
     }
     Ok(())
 }

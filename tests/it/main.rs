@@ -10,6 +10,7 @@ mod energies;
 mod examples_files;
 mod execute;
 mod grounding;
+mod kill_saves;
 mod landscape;
 mod perceive;
 mod phrasing;

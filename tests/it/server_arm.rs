@@ -16,7 +16,14 @@ async fn start_with_fake_arm(tag: &str) -> std::net::SocketAddr {
 async fn start_with(tag: &str, arm: &str) -> std::net::SocketAddr {
     let mut cfg = config(temp_dir(tag));
     let scene = srem_plan::Scene::from_value(&three_cubes(), "").unwrap();
-    cfg.arm = Some(ArmHub::start(arm, &scene).await.unwrap());
+    let hub = ArmHub::start(arm, &scene).await.unwrap();
+    // As a person opening the page would find it: the arm's telemetry streaming (a fake rosbridge
+    // publishes its first joint state up to 100 ms after it starts).
+    assert!(
+        hub.wait_for_telemetry(std::time::Duration::from_secs(10)).await,
+        "the fake's telemetry streams"
+    );
+    cfg.arm = Some(hub);
     start(cfg).await
 }
 

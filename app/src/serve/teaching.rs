@@ -20,7 +20,7 @@ use srem_plan::{
 use srem_train::{SampleBox, SampleRole, TrainProgress, TrainSettings, TrainedConcept};
 
 use super::state::Shared;
-use crate::library_files::{cards_for_change, check_addable, is_shipped, write_concept};
+use crate::library_files::{cards_for_change, check_addable, ensure_library_dir, is_shipped, write_concept};
 
 /// Shortest time between two progress messages without samples.
 const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
@@ -98,11 +98,14 @@ pub fn train_into_library(
     }
     let cards = cards_for_change(dir)?;
     check_addable(&cards, &set.concept, set.kind, &set.words)?;
-    // All or nothing: the weights, the card and the example set, then the reload; when a step
-    // fails, the files are put back as they were and the loaded library stays the old one.
+    // All or nothing: the example set first (the annotations, which stand on their own as an
+    // untrained change, so a kill after it loses none of them), then the weights and the card (the
+    // card commits the concept), then the reload; when a step fails, the files are put back as
+    // they were and the loaded library stays the old one.
     let before = ConceptFiles::read(dir, &trained.card.name);
-    let written = write_concept(dir, &trained)
+    let written = ensure_library_dir(dir)
         .and_then(|()| save_example_set(dir, set))
+        .and_then(|()| write_concept(dir, &trained))
         .and_then(|()| shared.reload_library(dir));
     if let Err(err) = written {
         before.put_back();
@@ -124,6 +127,7 @@ impl ConceptFiles {
     fn read(dir: &Path, name: &str) -> Self {
         let names = [
             srem_plan::weights_file_name(name),
+            format!("{name}.next.net"),
             format!("{name}.card.json"),
             format!("{name}.examples.json"),
         ];
