@@ -1,4 +1,5 @@
-// Executions on the page, as plain functions: an action report's badge, where a sim frame puts the
+// Executions on the page, as plain functions: an execution run and the server's messages applied
+// to it, its replay, an action report's badge, a term's verdict, where a sim frame puts the
 // objects, the executed scene to accept, the settings the page may send, and the capsule math the
 // 3D view draws the arm with. No DOM, no three.js: node tests cover it.
 
@@ -13,6 +14,87 @@ export const OUTCOME_LABELS = {
 
 /** The speeds the server paces an execution to (simulated seconds per wall second). */
 export const SPEEDS = [0.25, 0.5, 1, 2, 4, 8];
+
+/** An execution run of request `id` with the `settings` sent, before the server said anything.
+ *  `index` is the frame scrubbed to (-1: the latest); `playing` whether its replay runs. */
+export function newExecution(id, settings) {
+  return { id, settings, status: 'running', actions: [], goal: null, frames: [], badges: [], rounds: [], result: null, terms: [], index: -1, playing: false, lastTick: 0 };
+}
+
+/**
+ * Applies one of the server's messages about execution `ex` to it and says what it was:
+ * 'started' (its actions and goal are known), 'frame' (a sim frame came), 'action' (an action's
+ * report), 'round' (a closed loop's round), 'done' (`ex.result` and `ex.terms` are set), 'cancelled',
+ * or 'ignored'. The status is the caller's to set (`done`, `cancelled`).
+ */
+export function applyExecuteMessage(ex, msg) {
+  switch (msg.type) {
+    case 'execute_started':
+      Object.assign(ex, { actions: msg.actions, goal: msg.goal });
+      return 'started';
+    case 'sim_frame':
+      ex.frames.push(msg);
+      return 'frame';
+    case 'action_done':
+      ex.badges.push(msg.report);
+      return 'action';
+    case 'execution_round':
+      ex.rounds.push(msg);
+      return 'round';
+    case 'executed':
+      Object.assign(ex, { result: msg.execution, terms: msg.terms });
+      return 'done';
+    case 'cancelled':
+      return 'cancelled';
+    default:
+      return 'ignored';
+  }
+}
+
+/** The sim frame an execution shows: the one scrubbed to, else the latest; null without frames. */
+export function shownFrame(ex) {
+  if (!ex?.frames.length) return null;
+  return ex.frames[ex.index < 0 ? ex.frames.length - 1 : Math.min(ex.index, ex.frames.length - 1)];
+}
+
+/** Play or pause an execution's replay; playing from the end (or the latest) starts again at the
+ *  first frame. Returns whether it plays now. */
+export function togglePlayback(ex) {
+  if (!ex.playing && (ex.index < 0 || ex.index >= ex.frames.length - 1)) ex.index = 0;
+  ex.playing = !ex.playing;
+  return ex.playing;
+}
+
+/** Advances a playing execution replay by one frame when `1000 / fps` ms have passed since the
+ *  last (`now` in ms); stops at the last frame. Returns whether it advanced. */
+export function advancePlayback(ex, now, fps = 30) {
+  if (!ex?.playing || now - ex.lastTick < 1000 / fps) return false;
+  ex.lastTick = now;
+  ex.index = Math.min(ex.frames.length - 1, Math.max(0, ex.index) + 1);
+  if (ex.index >= ex.frames.length - 1) ex.playing = false;
+  return true;
+}
+
+/** A sim frame's time line. */
+export function simTimeLine(frame) {
+  return `${frame.sim_s.toFixed(1)} s simulated`;
+}
+
+/** A closed loop's rounds in one line: each round's retried objects. */
+export function roundsLine(rounds) {
+  return rounds.map((r) => `round ${r.round} retries ${r.retries.join(', ')}`).join('; ');
+}
+
+/** The line and badge of one term judged on the executed scene; `label` names the term. */
+export function termVerdict(term, label) {
+  const broken = term.off_table.length ? `broken: ${term.off_table.join(', ')} off the table` : 'broken';
+  return {
+    line: `${label}: energy ${term.energy.toFixed(3)} (threshold ${term.threshold.toFixed(3)}) `,
+    kind: term.holds ? 'ok' : 'bad',
+    text: term.holds ? 'holds' : broken,
+    title: term.held_on_plan ? 'it held on the plan' : 'it did not hold on the plan either',
+  };
+}
 
 /** The badge of one action report: its outcome, whether it knocked other objects, and a title
  *  with the action's errors. */

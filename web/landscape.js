@@ -1,5 +1,6 @@
-// The energy landscape as pixels and arrows: colour scaling of the grid, and descent arrows from
-// its gradient. Pure functions over the server's `landscape` reply.
+// The energy landscape as pixels and arrows: colour scaling of the grid, descent arrows from its
+// gradient, the caption, which objects and terms the panel offers, and the one request in flight.
+// Pure functions over the server's `landscape` reply and the plan's terms.
 
 import { heatColor } from './colors.js';
 
@@ -72,4 +73,32 @@ export function settleLandscape(holder, id, request) {
     request();
   }
   return true;
+}
+
+/** The ids a plan moves: its movable objects, then every term's subjects and members. */
+export function moverIds(movable, terms) {
+  const movers = new Set(movable ?? []);
+  for (const t of terms) for (const id of [...(t.subjects ?? []), ...(t.members ?? [])]) movers.add(id);
+  return movers;
+}
+
+/** The object select's options (every object, a mover marked •) and its value: the `previous`
+ *  one while it still exists, else the first mover, else the first object. */
+export function objectChoice(objects, movers, previous) {
+  const options = objects.map((o) => ({ value: o.id, text: `${o.id} ${o.color} ${o.category}${movers.has(o.id) ? ' •' : ''}` }));
+  const ids = objects.map((o) => o.id);
+  const value = ids.includes(previous) && previous ? previous : ([...movers][0] ?? ids[0] ?? '');
+  return { options, value };
+}
+
+/** The term select's options ('' the total, else a term's index with its label) and its value:
+ *  the `previous` one while it still exists, else the total. */
+export function termChoice(labels, previous) {
+  const options = [{ value: '', text: 'total' }, ...labels.map((text, i) => ({ value: String(i), text }))];
+  return { options, value: options.some((o) => o.value === previous) ? previous : '' };
+}
+
+/** The line under the scale of a `landscape` reply: object, term and iteration. */
+export function landscapeCaption(msg) {
+  return `${msg.object}, ${msg.term === null ? 'total' : `term ${msg.term}`}${msg.step !== null ? `, iteration ${msg.step}` : ''} (log scale)`;
 }

@@ -1,6 +1,6 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { badgeOf, frameCenters, yawOf, executedScene, offTable, executeSettings, executionSummary, capsuleTransform, frustumCorners } from '../execution.js';
+import { badgeOf, frameCenters, yawOf, executedScene, offTable, executeSettings, executionSummary, capsuleTransform, frustumCorners, newExecution, applyExecuteMessage, shownFrame, togglePlayback, advancePlayback, simTimeLine, roundsLine, termVerdict } from '../execution.js';
 
 const report = (over = {}) => ({
   index: 0, round: 1, pick: 'r', outcome: 'placed', target: { position: [0.5, 0, 0.02], yaw: 0 },
@@ -96,4 +96,67 @@ test('the frustum of a camera looking straight down meets the table in its footp
   // Pixel (0, 0): image left is world +y, image up is world +x.
   assert.ok(Math.abs(corners[0][0] - (0.5 + halfAlong)) < 1e-12 && Math.abs(corners[0][1] - halfAcross) < 1e-12, `${corners[0]}`);
   assert.ok(corners.every((c) => Math.abs(c[2]) < 1e-12));
+});
+
+test('an execution collects its messages: actions and goal, frames, reports, rounds, the result', () => {
+  const ex = newExecution(3, { loop: 'closed', speed: 2 });
+  assert.equal(ex.status, 'running');
+  assert.equal(applyExecuteMessage(ex, { type: 'execute_started', actions: [{ pick: 'r' }], goal: { objects: [] } }), 'started');
+  assert.deepEqual(ex.actions, [{ pick: 'r' }]);
+  assert.equal(applyExecuteMessage(ex, { type: 'sim_frame', sim_s: 0.1 }), 'frame');
+  applyExecuteMessage(ex, { type: 'sim_frame', sim_s: 0.2 });
+  assert.equal(ex.frames.length, 2);
+  assert.equal(applyExecuteMessage(ex, { type: 'action_done', report: report() }), 'action');
+  assert.equal(applyExecuteMessage(ex, { type: 'execution_round', round: 2, retries: ['r', 'g'] }), 'round');
+  assert.equal(ex.badges.length, 1);
+  assert.equal(roundsLine(ex.rounds), 'round 2 retries r, g');
+  assert.equal(roundsLine([...ex.rounds, { round: 3, retries: ['g'] }]), 'round 2 retries r, g; round 3 retries g');
+  assert.equal(applyExecuteMessage(ex, { type: 'executed', execution: { sim_s: 3 }, terms: [{ holds: true }] }), 'done');
+  assert.deepEqual(ex.terms, [{ holds: true }]);
+  assert.equal(applyExecuteMessage(ex, { type: 'cancelled' }), 'cancelled');
+  assert.equal(applyExecuteMessage(ex, { type: 'welcome' }), 'ignored');
+  assert.equal(ex.status, 'running', 'the status is the caller\'s');
+});
+
+test('the frame shown: the latest, or the one scrubbed to, clamped', () => {
+  const ex = newExecution(1, {});
+  assert.equal(shownFrame(ex), null);
+  assert.equal(shownFrame(null), null);
+  ex.frames = [0, 1, 2].map((k) => ({ sim_s: k / 4 }));
+  assert.equal(shownFrame(ex), ex.frames[2]);
+  ex.index = 1;
+  assert.equal(shownFrame(ex), ex.frames[1]);
+  ex.index = 9;
+  assert.equal(shownFrame(ex), ex.frames[2]);
+  assert.equal(simTimeLine(ex.frames[1]), '0.3 s simulated');
+});
+
+test('the replay of an execution plays at 30 frames a second and stops at its last frame', () => {
+  const ex = newExecution(1, {});
+  ex.frames = [0, 1, 2, 3].map((k) => ({ sim_s: k }));
+  assert.ok(!advancePlayback(ex, 1000), 'not while paused');
+  assert.ok(togglePlayback(ex), 'playing from the latest starts at the first frame');
+  assert.equal(ex.index, 0);
+  assert.ok(advancePlayback(ex, 1000));
+  assert.equal(ex.index, 1);
+  assert.ok(!advancePlayback(ex, 1020), 'too soon for the next frame');
+  assert.ok(advancePlayback(ex, 1034));
+  assert.ok(advancePlayback(ex, 1068));
+  assert.equal(ex.index, 3);
+  assert.ok(!ex.playing, 'it stopped at the last frame');
+  assert.ok(togglePlayback(ex) && ex.index === 0, 'from the end it starts again');
+  ex.index = 2;
+  assert.ok(!togglePlayback(ex) && ex.index === 2, 'pausing keeps the frame');
+  assert.ok(togglePlayback(ex) && ex.index === 2, 'and playing on resumes there');
+  assert.ok(!advancePlayback(null, 5000));
+});
+
+test('a term judged on the executed scene: its line, badge and title', () => {
+  const held = termVerdict({ holds: true, energy: 0.01234, threshold: 0.5, off_table: [], held_on_plan: true }, 'left(a | b)');
+  assert.deepEqual(held, { line: 'left(a | b): energy 0.012 (threshold 0.500) ', kind: 'ok', text: 'holds', title: 'it held on the plan' });
+  const broken = termVerdict({ holds: false, energy: 2, threshold: 0.5, off_table: ['a', 'c'], held_on_plan: false }, 'left');
+  assert.equal(broken.kind, 'bad');
+  assert.equal(broken.text, 'broken: a, c off the table');
+  assert.equal(broken.title, 'it did not hold on the plan either');
+  assert.equal(termVerdict({ holds: false, energy: 2, threshold: 0.5, off_table: [], held_on_plan: true }, 'x').text, 'broken');
 });

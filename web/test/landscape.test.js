@@ -1,6 +1,6 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { normalize, heatmapPixels, descentArrows, lowestCell, settleLandscape } from '../landscape.js';
+import { normalize, heatmapPixels, descentArrows, lowestCell, settleLandscape, moverIds, objectChoice, termChoice, landscapeCaption } from '../landscape.js';
 import { colorOf, heatColor, textColorOn } from '../colors.js';
 import { seriesOf, valueRange, polyline } from '../plot.js';
 
@@ -99,4 +99,35 @@ test('a reply without an id settles no landscape, even when none is in flight', 
   const busy = { lsInFlight: 7, lsPending: false };
   assert.equal(settleLandscape(busy, null, () => {}), false);
   assert.equal(busy.lsInFlight, 7);
+});
+
+test('the movers: the plan\'s movable objects, then the terms\' subjects and members', () => {
+  const terms = [{ subjects: ['b'], references: ['c'] }, { members: ['d', 'a'] }];
+  assert.deepEqual([...moverIds(['a'], terms)], ['a', 'b', 'd']);
+  assert.deepEqual([...moverIds(undefined, [])], []);
+});
+
+test('the object select keeps its choice while it exists, else the first mover, else the first object', () => {
+  const objects = [{ id: 'a', color: 'red', category: 'cube' }, { id: 'b', color: 'blue', category: 'bowl' }];
+  const movers = new Set(['b']);
+  const { options, value } = objectChoice(objects, movers, 'a');
+  assert.deepEqual(options, [{ value: 'a', text: 'a red cube' }, { value: 'b', text: 'b blue bowl •' }]);
+  assert.equal(value, 'a');
+  assert.equal(objectChoice(objects, movers, 'gone').value, 'b');
+  assert.equal(objectChoice(objects, movers, '').value, 'b');
+  assert.equal(objectChoice(objects, new Set(), 'gone').value, 'a');
+  assert.equal(objectChoice([], new Set(), 'a').value, '');
+});
+
+test('the term select: the total, then each term; a gone term falls back to the total', () => {
+  const { options, value } = termChoice(['left(a | b)', 'cluster(c, d)'], '1');
+  assert.deepEqual(options, [{ value: '', text: 'total' }, { value: '0', text: 'left(a | b)' }, { value: '1', text: 'cluster(c, d)' }]);
+  assert.equal(value, '1');
+  assert.equal(termChoice(['left(a | b)'], '1').value, '');
+});
+
+test('the caption names the object, the term and the iteration', () => {
+  assert.equal(landscapeCaption({ object: 'a', term: null, step: null }), 'a, total (log scale)');
+  assert.equal(landscapeCaption({ object: 'a', term: 1, step: 40 }), 'a, term 1, iteration 40 (log scale)');
+  assert.equal(landscapeCaption({ object: 'b', term: 0, step: 0 }), 'b, term 0, iteration 0 (log scale)');
 });

@@ -98,6 +98,76 @@ pub const ASSETS: &[(&str, &str, &str)] = &[
         "text/javascript; charset=utf-8",
         include_str!("../../../web/camera-panel.js"),
     ),
+    (
+        "/dom.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/dom.js"),
+    ),
+    (
+        "/status-bar.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/status-bar.js"),
+    ),
+    (
+        "/keys.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/keys.js"),
+    ),
+    (
+        "/table.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/table.js"),
+    ),
+    (
+        "/table-panel.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/table-panel.js"),
+    ),
+    (
+        "/scene-editor.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/scene-editor.js"),
+    ),
+    (
+        "/scene-files.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/scene-files.js"),
+    ),
+    (
+        "/instruction-panel.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/instruction-panel.js"),
+    ),
+    (
+        "/plan.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/plan.js"),
+    ),
+    (
+        "/plan-panel.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/plan-panel.js"),
+    ),
+    (
+        "/landscape-panel.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/landscape-panel.js"),
+    ),
+    (
+        "/execution-panel.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/execution-panel.js"),
+    ),
+    (
+        "/view3d-panel.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/view3d-panel.js"),
+    ),
+    (
+        "/record.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/record.js"),
+    ),
     // three.js from npm, loaded by the 3D view when it first opens (web/vendor/three/README.md).
     (
         "/vendor/three/three.module.js",
