@@ -1,5 +1,5 @@
 // The few DOM helpers the page's panels share: an element by id, an SVG element, a select's
-// options.
+// options, a file download.
 
 const SVG_NS = 'http://www.w3.org/2000/svg';
 
@@ -23,4 +23,13 @@ export function setOptions(select, options) {
     opt.textContent = text;
     select.appendChild(opt);
   }
+}
+
+/** Downloads `blob` as a file named `name`, through a link clicked once. */
+export function download(blob, name) {
+  const a = document.createElement('a');
+  a.href = URL.createObjectURL(blob);
+  a.download = name;
+  a.click();
+  URL.revokeObjectURL(a.href);
 }

@@ -1,5 +1,5 @@
-// The page's keyboard shortcuts: which action a key press asks for, given where the focus is (a
-// plain function node tests cover), and the one listener that carries the actions out.
+// The page's keyboard shortcuts as a plain function: which action a key press asks for, given
+// where the focus is. No DOM: node tests cover it; main.js listens and carries the actions out.
 
 const FIELDS = ['INPUT', 'SELECT', 'TEXTAREA'];
 
@@ -28,15 +28,4 @@ export function shortcutOf({ key, ctrlKey = false, metaKey = false, shiftKey = f
   if (key === 'ArrowLeft') return prevented('step-back');
   if (key === 'Delete' || key === 'Backspace') return prevented('delete');
   return null;
-}
-
-/** Listens for the shortcuts on the page: `actions` maps each action's name to what it does. */
-export function listenForShortcuts(actions) {
-  document.addEventListener('keydown', (event) => {
-    const target = event.target;
-    const shortcut = shortcutOf(event, { tagName: target.tagName, inInstruction: target === document.getElementById('instruction') });
-    if (!shortcut) return;
-    if (shortcut.preventDefault) event.preventDefault();
-    actions[shortcut.action]();
-  });
 }

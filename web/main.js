@@ -6,7 +6,7 @@
 import { Client } from './client.js';
 import { rolesOf } from './tree.js';
 import { shownCenters, ghostGoal } from './table.js';
-import { listenForShortcuts } from './keys.js';
+import { shortcutOf } from './keys.js';
 import { createStatusBar, conceptsLine } from './status-bar.js';
 import { createTeachPanel } from './teach-panel.js';
 import { createCameraPanel } from './camera-panel.js';
@@ -20,6 +20,7 @@ import { createExecutionPanel } from './execution-panel.js';
 import { createView3dPanel } from './view3d-panel.js';
 import { createSceneFiles } from './scene-files.js';
 import { createRecorder } from './record.js';
+import { $ } from './dom.js';
 
 const client = new Client(`${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws`);
 const status = createStatusBar(client);
@@ -205,15 +206,10 @@ const files = createSceneFiles(client, {
 
 createRecorder(client, {
   executed: () => Boolean(execution.execution?.result),
-  plan: () => plan.plan,
-  instructionText,
-  settings: () => plan.settings(),
-  mayAskAbout: (text, message) => plan.mayAskAbout(text, message),
+  toRecord: () => plan.toRecord(),
   setStatus,
   withStatus: status.withStatus,
 });
-
-// ---------------------------------------------------------------- the server's greeting and errors
 
 client.on('welcome', (msg) => {
   files.welcome(msg);
@@ -243,9 +239,7 @@ client.on('error', (msg) => {
   setStatus(msg.error.message, true);
 });
 
-// ---------------------------------------------------------------- keyboard
-
-listenForShortcuts({
+const SHORTCUTS = {
   plan: () => plan.start(),
   cancel: () => client.send('cancel'),
   execute: () => execution.start(),
@@ -255,9 +249,12 @@ listenForShortcuts({
   'step-forward': () => plan.step(1),
   'step-back': () => plan.step(-1),
   delete: () => editor.deleteSelected(),
+};
+document.addEventListener('keydown', (event) => {
+  const shortcut = shortcutOf(event, { tagName: event.target.tagName, inInstruction: event.target === $('instruction') });
+  if (shortcut?.preventDefault) event.preventDefault();
+  if (shortcut) SHORTCUTS[shortcut.action]();
 });
-
-// ---------------------------------------------------------------- animation loop
 
 function frame(now) {
   execution.tick(now);
@@ -281,13 +278,7 @@ const state = {
 };
 window.srem = { state, teach, camera, arm };
 
-async function start() {
-  try {
-    await client.connect();
-  } catch (err) {
-    setStatus(`${err.message}; retrying…`, true);
-  }
-  requestAnimationFrame(frame);
-}
-
-start();
+client
+  .connect()
+  .catch((err) => setStatus(`${err.message}; retrying…`, true))
+  .then(() => requestAnimationFrame(frame));

@@ -249,8 +249,13 @@ export function createPlanPanel(client, hooks) {
     terms: () => (plan?.terms?.length ? plan.terms : hooks.parsedTerms()),
     /** The plan's replay is shown (for the table's start ghosts). */
     ghosts: () => (plan && replay.length > 0 ? plan : null),
-    mayAskAbout,
-    settings: readSettings,
+    /** What Record .rrd plans again: the plan shown with its own settings, else the instruction
+     *  with the current settings; null when it may not be asked (the status says why). */
+    toRecord() {
+      const text = plan?.text ?? hooks.instructionText().trim();
+      const settings = plan?.settings ?? readSettings();
+      return mayAskAbout(text, 'recordings are of the tab\'s scene: press "Back to scene" first') ? { text, settings } : null;
+    },
     /** The server's default settings (the welcome's): the fields show them. */
     welcome(settings) {
       defaults = settings;

@@ -2,8 +2,7 @@
 // server with the same settings and seed, so the same frames, and downloaded as a Rerun recording;
 // once an execution is done, the plan and its execution together.
 
-import { download } from './scene-files.js';
-import { $ } from './dom.js';
+import { $, download } from './dom.js';
 
 /** The bytes of a `recording` reply's base64 `.rrd`. */
 export function recordingBytes(rrdBase64) {
@@ -16,9 +15,9 @@ export function savedLine(nBytes, what) {
 }
 
 /**
- * Wires the Record button. `hooks` are the page's: executed() (an execution is done), plan() (the
- * plan shown, or null), instructionText(), settings() (the Plan panel's), mayAskAbout(text, editingMessage),
- * setStatus(text, isError), withStatus(action, done).
+ * Wires the Record button. `hooks` are the page's: executed() (an execution is done), toRecord()
+ * (the plan request to record, `{ text, settings }`, or null when none may go: the status says
+ * why), setStatus(text, isError), withStatus(action, done).
  */
 export function createRecorder(client, hooks) {
   function save(msg) {
@@ -28,14 +27,11 @@ export function createRecorder(client, hooks) {
   }
 
   function recordPlan() {
-    // The plan shown, with its own settings; else the instruction with the current settings.
-    const plan = hooks.plan();
-    const text = plan?.text ?? hooks.instructionText().trim();
-    const settings = plan?.settings ?? hooks.settings();
-    if (!hooks.mayAskAbout(text, 'recordings are of the tab\'s scene: press "Back to scene" first')) return;
+    const request = hooks.toRecord();
+    if (!request) return;
     hooks.withStatus(async () => {
       hooks.setStatus('recording…');
-      return save(await client.request('record_plan', { text, settings }, ['recording']));
+      return save(await client.request('record_plan', request, ['recording']));
     }, (n) => savedLine(n, ''));
   }
 

@@ -2,16 +2,7 @@
 // Upload a scene file, and a random scene from one of the benchmark's generators (with its
 // instruction).
 
-import { $, setOptions } from './dom.js';
-
-/** A download of `blob` named `name`, through a link clicked once. */
-export function download(blob, name) {
-  const a = document.createElement('a');
-  a.href = URL.createObjectURL(blob);
-  a.download = name;
-  a.click();
-  URL.revokeObjectURL(a.href);
-}
+import { $, setOptions, download } from './dom.js';
 
 /**
  * Wires the controls. `hooks` are the page's: present() (the editor's scene), editing(),
