@@ -20,7 +20,6 @@ pub mod teach_bench;
 
 mod bench_cmd;
 mod concepts_cmd;
-pub mod execute;
 mod latency_cmd;
 mod parse_cmd;
 mod perceive_cmd;
@@ -29,6 +28,9 @@ mod sampler_args;
 mod suite_args;
 mod train_cmd;
 mod training;
+
+/// The closed loop, now its own package.
+pub use srem_execute as execute;
 
 /// A planned instruction: the plan, and the grounded goal it came from (`srem_plan::Planned`).
 pub type PlanOutput = srem_plan::Planned;
