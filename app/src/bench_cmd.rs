@@ -9,6 +9,7 @@ use anyhow::Context as _;
 use rand::SeedableRng as _;
 use rand_chacha::ChaCha8Rng;
 use srem_eval::{Episodes, Phrasing};
+use srem_execute::{ClosedLoop, Loop, Perception};
 use srem_plan::{Library, Planner};
 
 use crate::suite_args::EpisodeArgs;
@@ -36,15 +37,15 @@ pub(crate) struct RunArgs {
     #[arg(long, value_name = "BACKEND")]
     execute: Option<String>,
     /// With `--execute`: `open`, or `closed` (look again after the actions and retry the misses).
-    #[arg(long = "loop", value_name = "open|closed", default_value = "open", requires = "execute", value_parser = ["open", "closed"])]
-    loop_kind: String,
+    #[arg(long = "loop", value_name = "open|closed", default_value_t = Loop::Open, requires = "execute")]
+    loop_kind: Loop,
     /// With `--execute`: `state` (the scene file's poses), or `render` (ground, plan and move on
     /// what the simulator's top-down heightmap shows, perceived).
-    #[arg(long, value_name = "state|render", default_value = "state", requires = "execute", value_parser = ["state", "render"])]
-    perception: String,
+    #[arg(long, value_name = "state|render", default_value_t = Perception::State, requires = "execute")]
+    perception: Perception,
     /// With `--loop closed`: the footprint IoU with its goal box at which the loop counts an
     /// object done (for the objects its terms do not judge, and for which to retry).
-    #[arg(long, value_name = "IOU", default_value_t = 0.5, requires = "execute")]
+    #[arg(long, value_name = "IOU", default_value_t = ClosedLoop::PAPER.done_iou, requires = "execute")]
     done_iou: f64,
 }
 
@@ -159,16 +160,13 @@ pub(crate) fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
     );
     let executor = match args.execute.as_deref() {
         None => None,
-        Some("sim") => Some(crate::execute::SimExecutor {
-            loop_kind: match crate::execute::Loop::from_name(&args.loop_kind) {
-                crate::execute::Loop::Closed { max_retry_rounds, .. } => crate::execute::Loop::Closed {
-                    done_iou: args.done_iou,
-                    max_retry_rounds,
-                },
-                open => open,
+        Some("sim") => Some(srem_execute::SimExecutor {
+            loop_kind: args.loop_kind,
+            closed_loop: ClosedLoop {
+                done_iou: args.done_iou,
+                ..ClosedLoop::PAPER
             },
-            perception: crate::execute::Perception::from_name(&args.perception)
-                .unwrap_or(crate::execute::Perception::State),
+            perception: args.perception,
         }),
         Some(other) => anyhow::bail!("--execute {other:?}: the benchmark executes on `sim` only"),
     };
@@ -195,9 +193,9 @@ pub(crate) fn run_bench(args: &RunArgs) -> anyhow::Result<()> {
                 )?),
                 Some(executor) => {
                     let started = std::time::Instant::now();
-                    let camera = crate::execute::RenderPerceiver;
+                    let camera = srem_execute::RenderPerceiver;
                     let perceiver: Option<&dyn srem_eval::Perceiver> =
-                        (args.perception == "render").then_some(&camera as &dyn srem_eval::Perceiver);
+                        (args.perception == Perception::Render).then_some(&camera as &dyn srem_eval::Perceiver);
                     let (row, executed) =
                         srem_eval::evaluate_seen(&episodes, planner.as_ref(), &library, executor, perceiver)?;
                     executed_rows.push((row.clone(), executed, started.elapsed().as_secs_f64()));

@@ -29,10 +29,8 @@ mod suite_args;
 mod train_cmd;
 mod training;
 
-/// The closed loop, now its own package.
-pub use srem_execute as execute;
-
-/// A planned instruction: the plan, and the grounded goal it came from (`srem_plan::Planned`).
+/// `srem_plan::Planned` by its old name, which only the arm's tests still use (the arm is moving
+/// into its own package, whose tests will name `Planned`); no new code should.
 pub type PlanOutput = srem_plan::Planned;
 
 /// Reads, grounds and plans `instruction` in `scene`, neither stopped nor watched: `srem plan`'s
@@ -43,7 +41,7 @@ pub fn plan(
     instruction: &str,
     library: srem_plan::Library,
     settings: srem_plan::SamplerSettings,
-) -> anyhow::Result<PlanOutput> {
+) -> anyhow::Result<srem_plan::Planned> {
     use anyhow::Context as _;
     let grounded = srem_plan::Instruction::read(instruction, &library)?.grounded(scene)?;
     grounded

@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::Context as _;
+use srem_execute::{ClosedLoop, ExecutionOutput, Loop, Perception};
 use srem_plan::{ConceptKind, Library, Plan, Planned, SamplerSettings, Scene};
 
 /// Arguments of `srem plan`.
@@ -31,24 +32,25 @@ pub(crate) struct PlanArgs {
     execute: Option<String>,
     /// With `--execute`: `open` runs the planned actions once; `closed` then looks again, judges the
     /// instruction's terms on what it sees, and when the round failed picks and places every object
-    /// whose footprint misses its goal by IoU < 0.5, at most 2 more rounds.
+    /// whose footprint misses its goal by IoU < 0.5, at most 2 more rounds (the paper's loop).
     #[arg(
         long = "loop",
         value_name = "open|closed",
-        default_value = "open",
+        default_value_t = Loop::Open,
         requires = "execute"
     )]
-    loop_kind: String,
+    loop_kind: Loop,
     /// With `--execute`: `state` plans from the simulator's own object poses; `render` from what
     /// its top-down heightmap shows, perceived (the goal is mapped back to the true objects).
-    #[arg(long, value_name = "state|render", default_value = "state", requires = "execute")]
-    perception: String,
+    #[arg(long, value_name = "state|render", default_value_t = Perception::State, requires = "execute")]
+    perception: Perception,
     /// Print JSON.
     #[arg(long)]
     pub(crate) json: bool,
 }
 
-/// Checks `--execute`, `--loop` and `--perception` before anything is planned.
+/// Checks `--execute` (and `--perception` with `--record`) before anything is planned; clap has
+/// read `--loop` and `--perception` by name.
 fn check_execute_args(args: &PlanArgs) -> anyhow::Result<()> {
     if let Some(backend) = &args.execute {
         anyhow::ensure!(
@@ -56,17 +58,7 @@ fn check_execute_args(args: &PlanArgs) -> anyhow::Result<()> {
             "--execute {backend:?}: the backend must be `sim` (real arms are driven by `srem arm`)"
         );
         anyhow::ensure!(
-            args.loop_kind == "open" || args.loop_kind == "closed",
-            "--loop {:?}: expected open or closed",
-            args.loop_kind
-        );
-        anyhow::ensure!(
-            crate::execute::Perception::from_name(&args.perception).is_some(),
-            "--perception {:?}: expected state or render",
-            args.perception
-        );
-        anyhow::ensure!(
-            !(args.perception == "render" && args.record.is_some()),
+            !(args.perception == Perception::Render && args.record.is_some()),
             "--record with --perception render is not built yet: record with --perception state"
         );
     }
@@ -82,12 +74,10 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
         record_frames: args.record.is_some(),
         ..args.sampler.settings()
     };
-    // Checked above.
-    let perception =
-        crate::execute::Perception::from_name(&args.perception).unwrap_or(crate::execute::Perception::State);
+    let perception = args.perception;
     // With a camera, the plan is made on what it sees.
     let perceived = match (&args.execute, perception) {
-        (Some(_), crate::execute::Perception::Render) => Some(crate::execute::perceive_rendered(&scene)?),
+        (Some(_), Perception::Render) => Some(srem_execute::perceive_rendered(&scene)?),
         _ => None,
     };
     let planned_on = perceived.as_ref().map_or(&scene, |p| &p.scene);
@@ -108,20 +98,21 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
                 .map_or_else(|| goal_on_plan.clone(), |p| p.to_true_ids(&goal_on_plan));
             // The goal's terms are over the scene planned on, whose order `goal` keeps.
             let models = srem_plan::term_models(&library, planned_on, &plan.goal)?;
-            let request = crate::execute::ExecuteRequest {
+            let request = srem_execute::ExecuteRequest {
                 truth: &scene,
                 seen: &seen,
                 perception,
                 actions: &actions,
-                loop_kind: crate::execute::Loop::from_name(&args.loop_kind),
+                loop_kind: args.loop_kind,
+                closed_loop: ClosedLoop::PAPER,
                 goal: &goal,
-                terms: Some(crate::execute::GoalTerms {
+                terms: Some(srem_execute::GoalTerms {
                     goal: &plan.goal,
                     models: &models,
                 }),
             };
             Some(
-                crate::execute::execute_sim(&request, on_frame, RECORD_EVERY_N_STEPS)
+                srem_execute::execute_sim(&request, on_frame, RECORD_EVERY_N_STEPS)
                     .context("while executing the plan in the simulator")?,
             )
         }
@@ -133,7 +124,6 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
             &scene,
             &plan,
             &library,
-            &args.instruction,
             execution.as_ref().map(|e| (frames.as_slice(), e)),
         )?;
     }
@@ -172,7 +162,7 @@ pub(crate) fn run(args: PlanArgs) -> anyhow::Result<()> {
 const RECORD_EVERY_N_STEPS: u64 = 8;
 
 /// A plan's execution to record: its frames and its report.
-type ExecutionToRecord<'a> = (&'a [srem_sim::Frame], &'a crate::execute::ExecutionOutput);
+type ExecutionToRecord<'a> = (&'a [srem_sim::Frame], &'a ExecutionOutput);
 
 /// Writes the plan (and its execution) as a Rerun recording at `path`.
 fn record(
@@ -180,12 +170,11 @@ fn record(
     scene: &Scene,
     plan: &Planned,
     library: &Library,
-    instruction: &str,
     execution: Option<ExecutionToRecord<'_>>,
 ) -> anyhow::Result<()> {
     #[cfg(not(feature = "rerun"))]
     {
-        let _ = (scene, plan, library, instruction, execution);
+        let _ = (scene, plan, library, execution);
         anyhow::bail!(
             "--record {}: this srem was built without the `rerun` feature (rebuild with default features)",
             path.display()
@@ -195,10 +184,8 @@ fn record(
     {
         let record = crate::record::PlanRecord {
             scene,
-            goal: &plan.goal,
+            planned: plan,
             library,
-            plan: &plan.plan,
-            instruction,
             execution: execution.map(|(frames, output)| crate::record_execution::ExecutionRecord { frames, output }),
         };
         let bytes = crate::record::recording_bytes(&record, &|| false)?.context("the recording was stopped")?;
@@ -208,7 +195,7 @@ fn record(
     }
 }
 
-fn execution_summary(output: &crate::execute::ExecutionOutput) -> String {
+fn execution_summary(output: &ExecutionOutput) -> String {
     let e = &output.execution;
     let mut out = format!(
         "executed in the simulator: settled in {} steps (drift {:.1} mm)\n",

@@ -8,7 +8,7 @@
 //! y is world x (screen down), so the recording looks like the workbench's table.
 
 use anyhow::Context as _;
-use srem_plan::{Goal, Landscape, LandscapeQuery, Library, Plan, Scene, Term};
+use srem_plan::{Landscape, LandscapeQuery, Library, Plan, Planned, Scene, Term};
 
 /// Steps between two landscape images (the last step always has one).
 const LANDSCAPE_EVERY_STEPS: usize = 10;
@@ -17,19 +17,16 @@ const LANDSCAPE_CELLS: usize = 48;
 /// The timeline the frames are on.
 pub const TIMELINE: &str = "langevin_step";
 
-/// A plan to record: the scene it started from, its grounded goal and the plan (its frames,
-/// verdicts and actions).
+/// What a recording is written from, borrowed from its caller (the command line, a tab's plan or
+/// its execution): the scene the plan started from, the planned instruction (its text, grounded
+/// goal and plan with every frame of the winning chain), the library, and the execution if any.
 pub struct PlanRecord<'a> {
     /// The start scene.
     pub scene: &'a Scene,
-    /// The grounded goal the plan came from.
-    pub goal: &'a Goal,
+    /// The instruction, its grounded goal and its plan.
+    pub planned: &'a Planned,
     /// The library the goal's concepts come from (for the landscapes).
     pub library: &'a Library,
-    /// The plan, with every frame of the winning chain.
-    pub plan: &'a Plan,
-    /// The instruction, shown as the recording's text.
-    pub instruction: &'a str,
     /// The plan carried out in the simulator, when it was.
     pub execution: Option<crate::record_execution::ExecutionRecord<'a>>,
 }
@@ -44,7 +41,7 @@ pub fn recording_bytes(plan: &PlanRecord<'_>, should_stop: &dyn Fn() -> bool) ->
         return Ok(None);
     }
     if let Some(execution) = &plan.execution {
-        crate::record_execution::log_execution(&rec, plan.scene, plan.plan, execution)
+        crate::record_execution::log_execution(&rec, plan.scene, &plan.planned.plan, execution)
             .context("cannot record the execution")?;
     }
     storage
@@ -72,9 +69,12 @@ fn log_plan(
     let ws = scene.workspace;
     rec.log_static(
         "instruction",
-        &rerun::TextDocument::new(format!("{}\n\ngoal: {:?}", plan.instruction, plan.goal.terms)),
+        &rerun::TextDocument::new(format!(
+            "{}\n\ngoal: {:?}",
+            plan.planned.instruction, plan.planned.goal.terms
+        )),
     )?;
-    rec.log_static("plan", &rerun::TextDocument::new(plan_text(plan.plan)))?;
+    rec.log_static("plan", &rerun::TextDocument::new(plan_text(&plan.planned.plan)))?;
     rec.log_static(
         "table/workspace",
         &rerun::Boxes2D::from_mins_and_sizes(
@@ -109,15 +109,15 @@ fn log_plan(
         ),
     )?;
     // The settled goal (what Accept applies), beside the winning chain's raw end.
-    let goal: Vec<[f32; 2]> = plan.plan.layout().centers.into_iter().map(view).collect();
+    let goal: Vec<[f32; 2]> = plan.planned.plan.layout().centers.into_iter().map(view).collect();
     rec.log_static(
         "table/goal",
         &rerun::Boxes2D::from_centers_and_sizes(goal, sizes.clone())
             .with_colors(colors.clone())
             .with_labels(labels.clone()),
     )?;
-    let landscape_object = plan.goal.movable.first().copied();
-    let frames = &plan.plan.frames;
+    let landscape_object = plan.planned.goal.movable.first().copied();
+    let frames = &plan.planned.plan.frames;
     for (i, frame) in frames.iter().enumerate() {
         rec.set_time_sequence(TIMELINE, frame.step as i64);
         let centers: Vec<[f32; 2]> = frame.centers.iter().copied().map(view).collect();
@@ -127,7 +127,7 @@ fn log_plan(
                 .with_colors(colors.clone())
                 .with_labels(labels.clone()),
         )?;
-        for (k, (term, energy)) in plan.goal.terms.iter().zip(&frame.term_energies).enumerate() {
+        for (k, (term, energy)) in plan.planned.goal.terms.iter().zip(&frame.term_energies).enumerate() {
             rec.log(term_label(k, term), &rerun::Scalars::single(*energy))?;
         }
         rec.log("energy/priors", &rerun::Scalars::single(frame.prior_energy))?;
@@ -141,8 +141,14 @@ fn log_plan(
                 term_idx: None,
                 n_cells: LANDSCAPE_CELLS,
             };
-            let Some(landscape) =
-                srem_plan::landscape(scene, &frame.centers, plan.goal, plan.library, query, should_stop)?
+            let Some(landscape) = srem_plan::landscape(
+                scene,
+                &frame.centers,
+                &plan.planned.goal,
+                plan.library,
+                query,
+                should_stop,
+            )?
             else {
                 return Ok(false);
             };

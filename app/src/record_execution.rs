@@ -3,10 +3,9 @@
 //! state and each action's errors as scalars. Positions are world metres (z up), unlike the plan's
 //! overhead 2D view.
 
+use srem_execute::ExecutionOutput;
 use srem_plan::{Object, Plan, Scene};
 use srem_sim::Frame;
-
-use crate::execute::ExecutionOutput;
 
 /// The timeline of the execution, simulated seconds.
 pub const SIM_TIMELINE: &str = "sim_time";

@@ -1,7 +1,9 @@
 //! What ARCHITECTURE.md promises about the code's shape, checked on the sources: the planner
-//! package depends on neither burn nor the oracle, no module imports one that imports it,
-//! directly or around a loop, in any package, and in `app/` no command imports another command
-//! and nothing below the commands imports one (or the command line, or its `outln!`).
+//! package depends on neither burn nor the oracle, the libraries under `core/` on neither anyhow
+//! nor clap and touch no files, sockets or terminal, the closed loop never names the oracle, no
+//! module imports one that imports it, directly or around a loop, in any package, and in `app/` no
+//! command imports another command and nothing below the commands imports one (or the command
+//! line, or its `outln!`).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -30,6 +32,122 @@ fn the_planner_depends_on_neither_burn_nor_the_oracle() {
                 "srem-plan must not depend on {name} (in {section})"
             );
         }
+    }
+}
+
+/// The `[dependencies]`-like sections' package names of a manifest, each with its section.
+fn dependencies_of(manifest: &str) -> Vec<(String, String)> {
+    let mut section = String::new();
+    let mut out = Vec::new();
+    for line in manifest.lines().map(str::trim) {
+        if line.starts_with('[') {
+            section = line.to_string();
+            continue;
+        }
+        if section.contains("dependencies") && !line.is_empty() && !line.starts_with('#') {
+            let name = line.split(['.', '=', ' ']).next().unwrap_or("");
+            out.push((name.to_string(), section.clone()));
+        }
+    }
+    out
+}
+
+/// The library packages under `core/`: each folder's name and its `src/`.
+fn core_packages() -> Vec<(String, PathBuf)> {
+    let mut packages: Vec<(String, PathBuf)> = std::fs::read_dir(root().join("core"))
+        .expect("core/")
+        .flatten()
+        .map(|e| (e.file_name().to_string_lossy().to_string(), e.path().join("src")))
+        .filter(|(_, src)| src.is_dir())
+        .collect();
+    packages.sort();
+    packages
+}
+
+#[test]
+fn the_libraries_leave_anyhow_and_clap_to_the_binary() {
+    for (name, src) in core_packages() {
+        let manifest = std::fs::read_to_string(src.with_file_name("Cargo.toml")).expect("Cargo.toml");
+        for (dependency, section) in dependencies_of(&manifest) {
+            assert!(
+                !["anyhow", "clap"].contains(&dependency.as_str()),
+                "core/{name} must not depend on {dependency} (in {section}): thiserror, and `FromStr` for clap"
+            );
+        }
+    }
+}
+
+/// What a library's source does that only the binary may: files, sockets, processes, the terminal.
+fn io_in(code: &str) -> Vec<&'static str> {
+    [
+        "std::fs",
+        "std::net",
+        "std::process",
+        "std::io::stdin",
+        "std::io::stdout",
+        "std::io::stderr",
+        "println!",
+        "eprintln!",
+        "print!",
+        "eprint!",
+        "File::open",
+        "File::create",
+    ]
+    .into_iter()
+    .filter(|what| code.contains(what))
+    .collect()
+}
+
+#[test]
+fn the_libraries_touch_no_files_sockets_or_terminal() {
+    let mut found = Vec::new();
+    for (name, src) in core_packages() {
+        let mut files = Vec::new();
+        rust_files(&src, &mut files);
+        for file in files {
+            // Test code may read fixtures and print.
+            if module_of(&src, &file).iter().any(|m| m == "tests") {
+                continue;
+            }
+            let code = code_of(&std::fs::read_to_string(&file).expect("source file"));
+            for what in io_in(&code) {
+                found.push(format!("core/{name}: {} uses {what}", file.display()));
+            }
+        }
+    }
+    assert!(found.is_empty(), "I/O in a library:\n{}", found.join("\n"));
+    assert_eq!(
+        io_in(&code_of(
+            "fn f() { println!(\"x\"); let _ = std::fs::read(p); }\n// std::net\n"
+        )),
+        vec!["std::fs", "println!"],
+        "the check sees I/O in code, not in comments"
+    );
+}
+
+#[test]
+fn the_closed_loop_never_sees_the_oracle() {
+    // srem-execute depends on srem-eval for the benchmark's `Executor` and `Perceiver` traits
+    // only: the loop judges by the concepts' energies, never by the oracle's truth tests.
+    let src = root().join("core/execute/src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    assert!(files.len() > 1, "core/execute/src has its modules");
+    for file in files {
+        let module = module_of(&src, &file);
+        let code = code_of(&std::fs::read_to_string(&file).expect("source file"));
+        if module == ["benchmark"] {
+            assert!(
+                code.contains("srem_eval::"),
+                "benchmark.rs is where the benchmark's traits are"
+            );
+            continue;
+        }
+        assert!(
+            !code.contains("srem_eval"),
+            "{} names srem_eval: only benchmark.rs may",
+            file.display()
+        );
     }
 }
 

@@ -38,16 +38,17 @@ fn plan_and_execute(scene: &Scene, instruction: &str) -> (srem_plan::Plan, serde
     };
     let planned = srem::plan(scene, instruction, library(), settings).unwrap();
     let goal = planned.plan.goal.applied_to(scene);
-    let request = srem::execute::ExecuteRequest {
+    let request = srem_execute::ExecuteRequest {
         truth: scene,
         seen: scene,
-        perception: srem::execute::Perception::State,
+        perception: srem_execute::Perception::State,
         actions: &planned.plan.actions,
-        loop_kind: srem::execute::Loop::Open,
+        loop_kind: srem_execute::Loop::Open,
+        closed_loop: srem_execute::ClosedLoop::PAPER,
         goal: &goal,
         terms: None,
     };
-    let output = srem::execute::execute_sim(&request, None, 1).unwrap();
+    let output = srem_execute::execute_sim(&request, None, 1).unwrap();
     (planned.plan, serde_json::to_value(&output).unwrap())
 }
 
@@ -126,9 +127,10 @@ fn executed_benchmark_episodes_are_scored_on_what_the_arm_left() {
     let library = library();
     let planner = srem_plan::EbmPlanner::new(library.clone(), SamplerSettings::default());
     let episodes = seen_episodes(Suite::CompOneStep, 4);
-    let open = srem::execute::SimExecutor {
-        loop_kind: srem::execute::Loop::Open,
-        perception: srem::execute::Perception::State,
+    let open = srem_execute::SimExecutor {
+        loop_kind: srem_execute::Loop::Open,
+        closed_loop: srem_execute::ClosedLoop::PAPER,
+        perception: srem_execute::Perception::State,
     };
     let (planned, executed) = evaluate_executed(&episodes, &planner, &library, &open).unwrap();
     assert_eq!(executed.backend, "sim");
@@ -191,7 +193,7 @@ fn an_object_the_arm_knocked_off_the_table_fails_its_relations() {
 fn a_plan_made_on_what_the_camera_sees_moves_the_true_object() {
     let truth = default_scene();
     let instruction = format!("put the {} right of the {}", name(&truth, 0), name(&truth, 3));
-    let perceived = srem::execute::perceive_rendered(&truth).unwrap();
+    let perceived = srem_execute::perceive_rendered(&truth).unwrap();
     // Every object of the default scene is seen, and matched to itself.
     assert_eq!(perceived.scene.objects.len(), truth.objects.len());
     let mut ids: Vec<String> = perceived.true_ids.iter().flatten().cloned().collect();
@@ -208,16 +210,17 @@ fn a_plan_made_on_what_the_camera_sees_moves_the_true_object() {
     );
     let seen = perceived.with_true_ids();
     let goal = perceived.to_true_ids(&planned.plan.goal.applied_to(&perceived.scene));
-    let request = srem::execute::ExecuteRequest {
+    let request = srem_execute::ExecuteRequest {
         truth: &truth,
         seen: &seen,
-        perception: srem::execute::Perception::Render,
+        perception: srem_execute::Perception::Render,
         actions: &actions,
-        loop_kind: srem::execute::Loop::CLOSED,
+        loop_kind: srem_execute::Loop::Closed,
+        closed_loop: srem_execute::ClosedLoop::PAPER,
         goal: &goal,
         terms: None,
     };
-    let output = srem::execute::execute_sim(&request, None, 1).unwrap();
+    let output = srem_execute::execute_sim(&request, None, 1).unwrap();
     let value = serde_json::to_value(&output).unwrap();
     assert_eq!(value["perception"], "render");
     assert_eq!(value["loop"], "closed");
@@ -253,21 +256,22 @@ fn the_closed_loop_retries_an_object_that_missed_its_goal_at_most_twice() {
     let mut goal = scene.clone();
     goal.objects[0].position = place.position;
     let run = |loop_kind| {
-        let request = srem::execute::ExecuteRequest {
+        let request = srem_execute::ExecuteRequest {
             truth: &scene,
             seen: &scene,
-            perception: srem::execute::Perception::State,
+            perception: srem_execute::Perception::State,
             actions: &actions,
             loop_kind,
+            closed_loop: srem_execute::ClosedLoop::PAPER,
             goal: &goal,
             terms: None,
         };
-        serde_json::to_value(srem::execute::execute_sim(&request, None, 1).unwrap()).unwrap()
+        serde_json::to_value(srem_execute::execute_sim(&request, None, 1).unwrap()).unwrap()
     };
-    let open = run(srem::execute::Loop::Open);
+    let open = run(srem_execute::Loop::Open);
     assert_eq!(open["rounds"], 1);
     assert_eq!(open["actions"].as_array().unwrap().len(), 1);
-    let closed = run(srem::execute::Loop::CLOSED);
+    let closed = run(srem_execute::Loop::Closed);
     assert_eq!(closed["loop"], "closed");
     assert_eq!(closed["rounds"], 3, "{}", closed["actions"]);
     let rounds: Vec<u64> = closed["actions"]
@@ -303,7 +307,7 @@ fn the_closed_loop_keeps_look_alikes_apart_by_where_the_arm_put_them() {
             { "id": "b", "category": "cube", "color": "red", "size": [0.04, 0.04, 0.02], "position": [0.45, -0.08, 0.01], "yaw": 0.0 } ] }"#,
     )
     .unwrap();
-    let perceived = srem::execute::perceive_rendered(&truth).unwrap();
+    let perceived = srem_execute::perceive_rendered(&truth).unwrap();
     let seen = perceived.with_true_ids();
     assert_eq!(seen.objects.len(), 2, "{seen:?}");
     let mut goal = truth.clone();
@@ -316,16 +320,17 @@ fn the_closed_loop_keeps_look_alikes_apart_by_where_the_arm_put_them() {
         },
         temporary: false,
     }];
-    let request = srem::execute::ExecuteRequest {
+    let request = srem_execute::ExecuteRequest {
         truth: &truth,
         seen: &seen,
-        perception: srem::execute::Perception::Render,
+        perception: srem_execute::Perception::Render,
         actions: &actions,
-        loop_kind: srem::execute::Loop::CLOSED,
+        loop_kind: srem_execute::Loop::Closed,
+        closed_loop: srem_execute::ClosedLoop::PAPER,
         goal: &goal,
         terms: None,
     };
-    let output = srem::execute::execute_sim(&request, None, 1).unwrap();
+    let output = srem_execute::execute_sim(&request, None, 1).unwrap();
     assert_eq!(output.execution.actions[0].outcome, srem_sim::Outcome::Placed);
     assert_eq!(output.rounds, 1, "{:?}", output.checks);
     let check = &output.checks[0];
@@ -338,11 +343,12 @@ fn benchmark_episodes_grounded_on_the_rendered_view_move_the_true_objects() {
     let library = library();
     let planner = srem_plan::EbmPlanner::new(library.clone(), SamplerSettings::default());
     let episodes = seen_episodes(Suite::CompGroup, 3);
-    let executor = srem::execute::SimExecutor {
-        loop_kind: srem::execute::Loop::CLOSED,
-        perception: srem::execute::Perception::Render,
+    let executor = srem_execute::SimExecutor {
+        loop_kind: srem_execute::Loop::Closed,
+        closed_loop: srem_execute::ClosedLoop::PAPER,
+        perception: srem_execute::Perception::Render,
     };
-    let camera = srem::execute::RenderPerceiver;
+    let camera = srem_execute::RenderPerceiver;
     let (planned, executed) =
         srem_eval::evaluate_seen(&episodes, &planner, &library, &executor, Some(&camera)).unwrap();
     assert_eq!(executed.perceive_failures, 0);
@@ -385,19 +391,20 @@ fn cube_left_of_cylinder_put_at(put_y: f64, with_terms: bool) -> serde_json::Val
         },
         temporary: false,
     }];
-    let request = srem::execute::ExecuteRequest {
+    let request = srem_execute::ExecuteRequest {
         truth: &scene,
         seen: &scene,
-        perception: srem::execute::Perception::State,
+        perception: srem_execute::Perception::State,
         actions: &actions,
-        loop_kind: srem::execute::Loop::CLOSED,
+        loop_kind: srem_execute::Loop::Closed,
+        closed_loop: srem_execute::ClosedLoop::PAPER,
         goal: &goal,
-        terms: with_terms.then_some(srem::execute::GoalTerms {
+        terms: with_terms.then_some(srem_execute::GoalTerms {
             goal: &terms,
             models: &models,
         }),
     };
-    serde_json::to_value(srem::execute::execute_sim(&request, None, 1).unwrap()).unwrap()
+    serde_json::to_value(srem_execute::execute_sim(&request, None, 1).unwrap()).unwrap()
 }
 
 #[test]

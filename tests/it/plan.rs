@@ -658,7 +658,7 @@ fn the_plan_is_the_settled_goal_by_id_with_its_actions_verdicts_and_the_contract
     assert!((plan.total - term.floored_energy - plan.prior_energy).abs() < 1e-12);
     assert_eq!(plan.frames, direct.frames);
     assert_eq!(
-        plan.chains[plan.best_chain].centers,
+        plan.chains[plan.best_chain].layout.centers,
         direct.chains[direct.best_chain].layout.centers
     );
 

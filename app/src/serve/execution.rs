@@ -8,26 +8,30 @@
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use srem_plan::{Goal, Library, Plan, Program, Scene};
+use srem_execute::{ExecuteRequest, ExecutionOutput, GoalTerms, Perception, Watch};
+use srem_plan::{Library, Planned, Scene};
 use srem_sim::{ActionReport, DT_S, Frame, SimConfig, Simulator};
 use tokio::sync::mpsc;
 
 pub use super::execution_types::{ExecuteSettings, ExecutedTerm, LinkCapsule, RobotInfo, links_at};
 use super::protocol::ServerMsg;
-use crate::execute::{ExecuteRequest, ExecutionOutput, GoalTerms, Perception, Watch};
 
-/// A plan the tab may execute: the scene it was made in, and everything it came from.
+/// A plan the tab may execute: the core's [`Planned`] (instruction, grounded goal, plan with its
+/// frames), and the scene it was made in, which the tab's scene must still be (the same `Arc`).
+/// It reads as its `Planned` (`planned.plan`, `planned.goal`).
 pub struct PlanToExecute {
     /// The scene planned in (the tab's scene when the plan finished).
     pub scene: Arc<Scene>,
-    /// The parsed instruction.
-    pub program: Program,
-    /// The grounded goal (object indices into `scene`).
-    pub goal: Goal,
-    /// The instruction's text.
-    pub instruction: String,
-    /// The plan, frames included.
-    pub plan: Plan,
+    /// The instruction planned in `scene` (goal indices into `scene`).
+    pub planned: Planned,
+}
+
+impl std::ops::Deref for PlanToExecute {
+    type Target = Planned;
+
+    fn deref(&self) -> &Planned {
+        &self.planned
+    }
 }
 
 /// The tab's last execution, for its recording.
@@ -68,7 +72,8 @@ pub fn run(
         seen: scene,
         perception: Perception::State,
         actions: &planned.plan.actions,
-        loop_kind: settings.to_loop(),
+        loop_kind: settings.loop_kind,
+        closed_loop: settings.closed_loop,
         goal: &goal_scene,
         terms: Some(GoalTerms {
             goal: &planned.goal,
@@ -115,10 +120,10 @@ pub fn run(
         on_round: Some(&mut on_round),
         cancel: Some(&cancel),
     };
-    let output = match crate::execute::execute_sim_watched(&request, &mut watch) {
+    let output = match srem_execute::execute_sim_watched(&request, &mut watch) {
         Ok(output) => output,
-        Err(err) if matches!(err.downcast_ref(), Some(srem_sim::SimError::Cancelled { .. })) => return Ok(None),
-        Err(err) => return Err(err),
+        Err(err) if err.is_cancelled() => return Ok(None),
+        Err(err) => return Err(err.into()),
     };
     let terms = executed_terms(planned, library, &output)?;
     let message = ServerMsg::Executed {
@@ -187,10 +192,8 @@ pub fn recording(done: &ExecutionDone, library: &Library) -> anyhow::Result<Vec<
     let planned = &done.planned;
     let record = crate::record::PlanRecord {
         scene: &planned.scene,
-        goal: &planned.goal,
+        planned: &planned.planned,
         library,
-        plan: &planned.plan,
-        instruction: &planned.instruction,
         execution: Some(crate::record_execution::ExecutionRecord {
             frames: &done.frames,
             output: &done.output,

@@ -3,9 +3,8 @@
 //! scene.
 
 use serde::{Deserialize, Serialize};
+use srem_execute::{ClosedLoop, Loop};
 use srem_sim::DT_S;
-
-use crate::execute::Loop;
 
 /// Frames a wall second, at most, whatever the speed.
 pub const FRAMES_PER_WALL_S: f64 = 30.0;
@@ -13,42 +12,31 @@ pub const FRAMES_PER_WALL_S: f64 = 30.0;
 pub const SPEED_RANGE: [f64; 2] = [0.25, 8.0];
 /// Done-IoU the closed loop may be given.
 pub const DONE_IOU_RANGE: [f64; 2] = [0.1, 0.95];
-/// Most retry rounds after the first (the paper's loop).
-pub const MAX_RETRY_ROUNDS: u32 = 2;
+/// Most retry rounds after the first: the paper's loop.
+pub const MAX_RETRY_ROUNDS: u32 = ClosedLoop::PAPER.max_retry_rounds;
 
-/// Open or closed loop, by name.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum LoopName {
-    /// The planned actions run once.
-    #[default]
-    Open,
-    /// Then look, and retry the objects off their goal.
-    Closed,
-}
-
-/// How to execute: the loop, its settings, and the speed frames are paced to.
+/// How to execute: the loop, the speed frames are paced to, and the closed loop's settings, all
+/// at the top level of the message (`{loop, speed, done_iou, max_retry_rounds}`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ExecuteSettings {
     /// `open` or `closed`.
     #[serde(rename = "loop")]
-    pub loop_kind: LoopName,
+    pub loop_kind: Loop,
     /// Simulated seconds per wall second, 0.25 to 8.
     pub speed: f64,
-    /// Closed loop: IoU of an object's seen footprint with its goal footprint at which it is done.
-    pub done_iou: f64,
-    /// Closed loop: rounds of retries after the first, 0 to 2.
-    pub max_retry_rounds: u32,
+    /// The closed loop's done IoU (0.1 to 0.95) and retry rounds (0 to 2); kept, sent back and
+    /// checked with an open loop too.
+    #[serde(flatten)]
+    pub closed_loop: ClosedLoop,
 }
 
 impl Default for ExecuteSettings {
     fn default() -> Self {
         ExecuteSettings {
-            loop_kind: LoopName::Open,
+            loop_kind: Loop::Open,
             speed: 1.0,
-            done_iou: 0.5,
-            max_retry_rounds: MAX_RETRY_ROUNDS,
+            closed_loop: ClosedLoop::PAPER,
         }
     }
 }
@@ -64,29 +52,21 @@ impl ExecuteSettings {
             SPEED_RANGE[0],
             SPEED_RANGE[1]
         );
+        let ClosedLoop {
+            done_iou,
+            max_retry_rounds,
+        } = self.closed_loop;
         anyhow::ensure!(
-            within(self.done_iou, DONE_IOU_RANGE),
-            "settings.done_iou: {} is not an IoU from {} to {}",
-            self.done_iou,
+            within(done_iou, DONE_IOU_RANGE),
+            "settings.done_iou: {done_iou} is not an IoU from {} to {}",
             DONE_IOU_RANGE[0],
             DONE_IOU_RANGE[1]
         );
         anyhow::ensure!(
-            self.max_retry_rounds <= MAX_RETRY_ROUNDS,
-            "settings.max_retry_rounds: {} is more than {MAX_RETRY_ROUNDS}",
-            self.max_retry_rounds
+            max_retry_rounds <= MAX_RETRY_ROUNDS,
+            "settings.max_retry_rounds: {max_retry_rounds} is more than {MAX_RETRY_ROUNDS}"
         );
         Ok(())
-    }
-
-    pub(super) fn to_loop(self) -> Loop {
-        match self.loop_kind {
-            LoopName::Open => Loop::Open,
-            LoopName::Closed => Loop::Closed {
-                done_iou: self.done_iou,
-                max_retry_rounds: self.max_retry_rounds,
-            },
-        }
     }
 
     /// Physics steps between two frames: `speed / 30` simulated seconds.

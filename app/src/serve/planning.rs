@@ -118,10 +118,8 @@ pub fn recording(
     };
     let record = crate::record::PlanRecord {
         scene,
-        goal: &planned.goal,
+        planned: &planned,
         library,
-        plan: &planned.plan,
-        instruction: &planned.instruction,
         execution: None,
     };
     crate::record::recording_bytes(&record, should_stop)

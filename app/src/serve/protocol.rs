@@ -626,7 +626,7 @@ pub enum ServerMsg {
         /// Request id.
         id: u64,
         /// docs/formats.md's `execution` object: settle, actions, final, scene, hash, time.
-        execution: Box<crate::execute::ExecutionOutput>,
+        execution: Box<srem_execute::ExecutionOutput>,
         /// Each term of the plan's goal judged on the executed scene.
         terms: Vec<super::execution_types::ExecutedTerm>,
         /// Frames sent.

@@ -43,12 +43,12 @@ pub use landscape::{Landscape, LandscapeQuery, landscape};
 pub use lexicon::{ConceptKind, Lexicon, LexiconEntry, normalize_words};
 pub use library::{Concept, Library};
 pub use parse::parse;
-pub use plan::{ChainSummary, GoalLayout, ObjectPose, Plan, TermVerdict};
+pub use plan::{GoalLayout, ObjectPose, Plan};
 pub use planner::Planner;
 pub use program::{NounPhrase, PhraseRelation, Predicate, Program, Quantifier, SizeWord, Span};
 pub use sample::{
     ChainEnd, ChainStart, Frame, FrameSink, LiveFrame, MAX_RELATION_PAIRS, MAX_SHAPE_MEMBERS, MAX_TERMS,
-    MAX_TRAJECTORY_VALUES, NoFrames, SampleResult, SamplerSettings, TermModel, TermReport, judge_terms, sample,
+    MAX_TRAJECTORY_VALUES, NoFrames, SampleResult, SamplerSettings, TermModel, TermVerdict, judge_terms, sample,
     sample_until, sample_watched,
 };
 pub use scene::{Object, Scene, Workspace};

@@ -9,10 +9,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::actions::{PickPlace, moved_objects, plan_actions};
 use crate::error::{Error, Result};
-use crate::goal::{Goal, Layout, Term};
-use crate::lexicon::ConceptKind;
+use crate::goal::{Goal, Layout};
 use crate::program::Program;
-use crate::sample::{ChainStart, Frame, SampleResult};
+use crate::sample::{ChainEnd, Frame, SampleResult, TermVerdict};
 use crate::scene::Scene;
 
 /// An instruction planned in a scene.
@@ -32,7 +31,7 @@ pub struct Plan {
     /// The pick-and-places that take the scene to `goal`, in order; a `temporary` one sets an
     /// object aside to break a cycle, and that object moves again later.
     pub actions: Vec<PickPlace>,
-    /// Each term's verdict on `goal`, in goal order.
+    /// Each term's verdict on `goal`, in goal order (as the sampler reports it).
     pub terms: Vec<TermVerdict>,
     /// Sum of the floored terms and the priors on `goal` (as `Frame::total`).
     pub total: f64,
@@ -40,8 +39,8 @@ pub struct Plan {
     pub prior_energy: f64,
     /// Footprints of `goal` that overlap (where not allowed) or leave the workspace.
     pub n_physical_violations: usize,
-    /// Every chain's end, of the winning batch.
-    pub chains: Vec<ChainSummary>,
+    /// Every chain's end, of the winning batch (as the sampler reports it).
+    pub chains: Vec<ChainEnd>,
     /// Index into `chains` of the winning chain (the one `goal` settled from).
     pub best_chain: usize,
     /// Every step of the winning chain (empty when frames were not recorded).
@@ -49,7 +48,9 @@ pub struct Plan {
     pub frames: Vec<Frame>,
 }
 
-/// Where every object goes.
+/// Where every object goes, by id, as it will stand (height and yaw kept): the contract's
+/// `goal.objects`. The sampler's [`Layout`] is the same goal as it moves it, table-plane centres by
+/// object index; [`Plan::layout`] gives that back.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GoalLayout {
     /// Every object of the scene, in scene order, moved or not.
@@ -65,47 +66,6 @@ pub struct ObjectPose {
     pub position: [f64; 3],
     /// Turn about z, radians.
     pub yaw: f64,
-}
-
-/// A term of the goal and the concept's verdict on it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct TermVerdict {
-    /// The concept's name.
-    pub concept: String,
-    /// Relation or shape.
-    pub kind: ConceptKind,
-    /// Ids of the objects placed (a relation's).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub subjects: Vec<String>,
-    /// Ids of the objects placed with respect to (a relation's).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub references: Vec<String>,
-    /// Ids of the members (a shape's).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub members: Vec<String>,
-    /// The concept's energy: a relation's mean over its pairs, a shape's set energy.
-    pub energy: f64,
-    /// The energy with each pair's (or the set's) raised to the term's floor.
-    pub floored_energy: f64,
-    /// The largest energy of one pair (a shape's set energy): what the verdict compares.
-    pub worst_energy: f64,
-    /// The concept's calibrated threshold.
-    pub threshold: f64,
-    /// The concept's verdict: `worst_energy` below `threshold`.
-    pub satisfied: bool,
-}
-
-/// How one chain ended.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ChainSummary {
-    /// Where it started.
-    pub start: ChainStart,
-    /// Its last centres, in scene order (not settled).
-    pub centers: Vec<[f64; 2]>,
-    /// Sum of the floored terms and the priors at its end.
-    pub total: f64,
-    /// Terms the concepts do not call satisfied at its end.
-    pub n_unsatisfied: usize,
 }
 
 impl GoalLayout {
@@ -147,51 +107,16 @@ impl Plan {
                 yaw: o.yaw,
             })
             .collect();
-        let terms = goal
-            .terms
-            .iter()
-            .zip(&result.terms)
-            .map(|(term, report)| {
-                let (kind, subjects, references, members) = match term {
-                    Term::Relation {
-                        subjects, references, ..
-                    } => (ConceptKind::Relation, ids(subjects), ids(references), Vec::new()),
-                    Term::Shape { members, .. } => (ConceptKind::Shape, Vec::new(), Vec::new(), ids(members)),
-                };
-                TermVerdict {
-                    concept: term.concept().to_string(),
-                    kind,
-                    subjects,
-                    references,
-                    members,
-                    energy: report.energy,
-                    floored_energy: report.floored_energy,
-                    worst_energy: report.worst_energy,
-                    threshold: report.threshold,
-                    satisfied: report.satisfied,
-                }
-            })
-            .collect();
-        let chains = result
-            .chains
-            .into_iter()
-            .map(|c| ChainSummary {
-                start: c.start,
-                centers: c.layout.centers,
-                total: c.total,
-                n_unsatisfied: c.n_unsatisfied,
-            })
-            .collect();
         Ok(Plan {
             program: program.clone(),
             goal: GoalLayout { objects },
             moved,
             actions,
-            terms,
+            terms: result.terms,
             total: result.total,
             prior_energy: result.prior_energy,
             n_physical_violations: result.n_physical_violations,
-            chains,
+            chains: result.chains,
             best_chain: result.best_chain,
             frames: result.frames,
         })

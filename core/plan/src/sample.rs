@@ -28,14 +28,14 @@ use crate::goal::Goal;
 use crate::scene::Scene;
 pub(crate) use problem::TermField;
 use problem::{Problem, Watch};
-pub use report::{ChainEnd, ChainStart, Frame, FrameSink, LiveFrame, NoFrames, SampleResult, TermModel, TermReport};
+pub use report::{ChainEnd, ChainStart, Frame, FrameSink, LiveFrame, NoFrames, SampleResult, TermModel, TermVerdict};
 pub use settings::{MAX_RELATION_PAIRS, MAX_SHAPE_MEMBERS, MAX_TERMS, MAX_TRAJECTORY_VALUES, SamplerSettings};
 
 /// Each term of `goal` judged where the objects stand in `scene` (a plan's verdicts, on a scene the
 /// physics left, say): the same energies, floors and thresholds the sampler's final verdict uses.
 ///
 /// `models` holds one model per term of `goal`, in the same order, of the term's kind.
-pub fn judge_terms(scene: &Scene, goal: &Goal, models: &[TermModel]) -> Result<Vec<TermReport>> {
+pub fn judge_terms(scene: &Scene, goal: &Goal, models: &[TermModel]) -> Result<Vec<TermVerdict>> {
     let settings = SamplerSettings::default();
     let problem = Problem::new(scene, goal, models, &settings)?;
     let mut buf = problem.buffers(1);

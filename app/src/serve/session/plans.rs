@@ -120,19 +120,12 @@ impl Session {
             let mut live = crate::serve::live::LiveSink::new(id, tx.clone());
             let result = planning::plan(&scene, grounded, &library, &settings, stale, &mut live);
             job_reply(id, result, |planned| {
-                let srem_plan::Planned {
-                    instruction,
-                    goal,
-                    mut plan,
-                } = planned;
+                let mut plan = planned.plan.clone();
                 // A newer scene makes this plan stale before it can be kept as the scene's.
                 if !stale() {
                     let planned = PlanToExecute {
                         scene: scene.clone(),
-                        program: plan.program.clone(),
-                        goal,
-                        instruction,
-                        plan: plan.clone(),
+                        planned,
                     };
                     set(&last_plan, Some(Arc::new(planned)));
                 }

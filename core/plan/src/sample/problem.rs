@@ -4,7 +4,7 @@
 use crate::energy::{BoxPair, ConceptEnergy, RelationEnergy, ShapeEnergy};
 use crate::error::{Error, Result};
 use crate::goal::{Goal, Term};
-use crate::sample::report::{Frame, FrameSink, TermModel, TermReport};
+use crate::sample::report::{Frame, FrameSink, TermEnergies, TermModel, TermVerdict};
 use crate::sample::settings::{ROWS_PER_CHECK, SHAPE_WORK_PER_CHECK, SamplerSettings};
 use crate::scene::Scene;
 
@@ -62,7 +62,8 @@ pub(super) struct Problem<'a> {
     pub(super) scene: &'a Scene,
     pub(super) settings: &'a SamplerSettings,
     pub(super) terms: Vec<ResolvedTerm<'a>>,
-    pub(super) concepts: Vec<String>,
+    /// The goal's terms as grounded, for the verdicts' ids.
+    pub(super) goal_terms: Vec<Term>,
     pub(super) movable: Vec<usize>,
     /// Half extents of each object's footprint (yaw fixed).
     pub(super) half_m: Vec<[f64; 2]>,
@@ -315,7 +316,7 @@ impl<'a> Problem<'a> {
             scene,
             settings,
             terms,
-            concepts: goal.terms.iter().map(|t| t.concept().to_string()).collect(),
+            goal_terms: goal.terms.clone(),
             movable: goal.movable.clone(),
             half_m,
             size_f32,
@@ -330,7 +331,7 @@ impl<'a> Problem<'a> {
     }
 
     /// Every term judged on one layout, and the layout's evaluation.
-    pub(super) fn term_reports(&self, centers: &[[f64; 2]], buf: &mut Buffers) -> (Vec<TermReport>, Evaluation) {
+    pub(super) fn term_reports(&self, centers: &[[f64; 2]], buf: &mut Buffers) -> (Vec<TermVerdict>, Evaluation) {
         let mut eval = self.evaluation(1);
         self.evaluate(centers, 1, buf, &mut eval);
         let terms = self
@@ -338,16 +339,13 @@ impl<'a> Problem<'a> {
             .iter()
             .enumerate()
             .map(|(k, t)| {
-                let worst = eval.term_worst[k];
-                TermReport {
-                    term: k,
-                    concept: self.concepts[k].clone(),
+                let energies = TermEnergies {
                     energy: eval.term_energy[k],
                     floored_energy: eval.term_effective[k],
-                    worst_energy: worst,
+                    worst_energy: eval.term_worst[k],
                     threshold: f64::from(t.threshold()),
-                    satisfied: worst < f64::from(t.threshold()),
-                }
+                };
+                TermVerdict::new(self.scene, &self.goal_terms[k], energies)
             })
             .collect();
         (terms, eval)

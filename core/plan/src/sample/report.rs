@@ -1,10 +1,13 @@
 //! What the sampler reports: the term models it is given, frames (kept and live), chains' ends,
-//! term reports and the result.
+//! term verdicts and the result. A chain's end and a term's verdict are the plan's own types: the
+//! plan carries them as the sampler made them.
 
 use serde::{Deserialize, Serialize};
 
 use crate::energy::ConceptEnergy;
-use crate::goal::Layout;
+use crate::goal::{Layout, Term};
+use crate::lexicon::ConceptKind;
+use crate::scene::Scene;
 
 /// What the sampler needs to know of a term's concept: its energy, its verdict and its overlap rule.
 #[derive(Debug, Clone)]
@@ -99,7 +102,9 @@ pub enum ChainStart {
 pub struct ChainEnd {
     /// Where it started.
     pub start: ChainStart,
-    /// Its last layout (every object).
+    /// Its last layout (every object, in scene order; not settled); in JSON its `centers` stand
+    /// beside `start`.
+    #[serde(flatten)]
     pub layout: Layout,
     /// Sum of the floored terms and the priors at the end (as `Frame::total`).
     pub total: f64,
@@ -107,23 +112,78 @@ pub struct ChainEnd {
     pub n_unsatisfied: usize,
 }
 
-/// A term of the goal, judged on the chosen layout.
+/// A term of the goal and the concept's verdict on it, its objects by id: what the sampler says
+/// of its chosen layout, what [`judge_terms`](crate::sample::judge_terms) says of any scene, and
+/// the plan's `terms`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct TermReport {
-    /// Index into `Goal::terms`.
-    pub term: usize,
+pub struct TermVerdict {
     /// The concept's name.
     pub concept: String,
-    /// The term's energy: a relation's mean over its pairs, a shape's set energy.
+    /// Relation or shape.
+    pub kind: ConceptKind,
+    /// Ids of the objects placed (a relation's).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub subjects: Vec<String>,
+    /// Ids of the objects placed with respect to (a relation's).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub references: Vec<String>,
+    /// Ids of the members (a shape's).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub members: Vec<String>,
+    /// The concept's energy: a relation's mean over its pairs, a shape's set energy.
     pub energy: f64,
-    /// The term's floored energy (as `Frame::floored_energies`).
+    /// The energy with each pair's (or the set's) raised to the term's floor (as
+    /// `Frame::floored_energies`).
     pub floored_energy: f64,
-    /// The largest energy of one pair (equal to `energy` for a shape); compared with the threshold.
+    /// The largest energy of one pair (a shape's set energy): what the verdict compares.
     pub worst_energy: f64,
     /// The concept's calibrated threshold.
     pub threshold: f64,
-    /// The concept's own verdict: every pair (or the set) below the threshold.
+    /// The concept's verdict: `worst_energy` below `threshold`.
     pub satisfied: bool,
+}
+
+/// A term's energies on one layout, as the sampler's evaluation gives them.
+pub(crate) struct TermEnergies {
+    /// The concept's energy.
+    pub(crate) energy: f64,
+    /// The floored energy.
+    pub(crate) floored_energy: f64,
+    /// The worst pair's (or the set's) energy.
+    pub(crate) worst_energy: f64,
+    /// The concept's threshold.
+    pub(crate) threshold: f64,
+}
+
+impl TermVerdict {
+    /// The verdict on `term` (object indices into `scene`) of its energies on a layout.
+    pub(crate) fn new(scene: &Scene, term: &Term, energies: TermEnergies) -> TermVerdict {
+        let ids = |indices: &[usize]| -> Vec<String> { indices.iter().map(|&i| scene.objects[i].id.clone()).collect() };
+        let (kind, subjects, references, members) = match term {
+            Term::Relation {
+                subjects, references, ..
+            } => (ConceptKind::Relation, ids(subjects), ids(references), Vec::new()),
+            Term::Shape { members, .. } => (ConceptKind::Shape, Vec::new(), Vec::new(), ids(members)),
+        };
+        let TermEnergies {
+            energy,
+            floored_energy,
+            worst_energy,
+            threshold,
+        } = energies;
+        TermVerdict {
+            concept: term.concept().to_string(),
+            kind,
+            subjects,
+            references,
+            members,
+            energy,
+            floored_energy,
+            worst_energy,
+            threshold,
+            satisfied: worst_energy < threshold,
+        }
+    }
 }
 
 /// What the sampler found.
@@ -137,8 +197,8 @@ pub struct SampleResult {
     pub frames: Vec<Frame>,
     /// Every chain's end, of the winning batch.
     pub chains: Vec<ChainEnd>,
-    /// Each term's energy and verdict on `layout`.
-    pub terms: Vec<TermReport>,
+    /// Each term's energy and verdict on `layout`, in goal order.
+    pub terms: Vec<TermVerdict>,
     /// Energy of the physical priors on `layout`.
     pub prior_energy: f64,
     /// Sum of the floored terms and the priors on `layout` (as `Frame::total`).
