@@ -143,3 +143,28 @@ pub struct ExecutedTerm {
     /// The term's objects that are no longer on the table.
     pub off_table: Vec<String>,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_settings_keep_their_flat_json_and_refuse_unknown_fields() {
+        assert_eq!(
+            serde_json::to_string(&ExecuteSettings::default()).unwrap(),
+            r#"{"loop":"open","speed":1.0,"done_iou":0.5,"max_retry_rounds":2}"#
+        );
+        let sent: ExecuteSettings = serde_json::from_str(r#"{"loop":"closed","done_iou":0.7}"#).unwrap();
+        let want = ExecuteSettings {
+            loop_kind: Loop::Closed,
+            closed_loop: ClosedLoop {
+                done_iou: 0.7,
+                ..ClosedLoop::PAPER
+            },
+            ..ExecuteSettings::default()
+        };
+        assert_eq!(sent, want);
+        let refused = serde_json::from_str::<ExecuteSettings>(r#"{"speed":2.0,"joints":[0]}"#).unwrap_err();
+        assert!(refused.to_string().contains("joints"), "{refused}");
+    }
+}
