@@ -20,7 +20,6 @@ pub mod teach_bench;
 
 mod bench_cmd;
 mod concepts_cmd;
-pub mod execute;
 mod latency_cmd;
 mod parse_cmd;
 mod perceive_cmd;
@@ -30,7 +29,8 @@ mod suite_args;
 mod train_cmd;
 mod training;
 
-/// A planned instruction: the plan, and the grounded goal it came from (`srem_plan::Planned`).
+/// `srem_plan::Planned` by its old name, which only the arm's tests still use (the arm is moving
+/// into its own package, whose tests will name `Planned`); no new code should.
 pub type PlanOutput = srem_plan::Planned;
 
 /// Reads, grounds and plans `instruction` in `scene`, neither stopped nor watched: `srem plan`'s
@@ -41,7 +41,7 @@ pub fn plan(
     instruction: &str,
     library: srem_plan::Library,
     settings: srem_plan::SamplerSettings,
-) -> anyhow::Result<PlanOutput> {
+) -> anyhow::Result<srem_plan::Planned> {
     use anyhow::Context as _;
     let grounded = srem_plan::Instruction::read(instruction, &library)?.grounded(scene)?;
     grounded
