@@ -51,7 +51,7 @@ enum Command {
 #[derive(Debug, Subcommand)]
 enum ArmCommand {
     #[command(flatten)]
-    Driver(crate::arm::cmd::ArmCommand),
+    Driver(crate::arm_cmd::ArmCommand),
     /// A seeded fault campaign against a loopback fake: Stops, closed tabs and faults at random
     /// moments; reports the runs, the disturbances per kind and every rule broken (exit status 1
     /// when one was).
@@ -151,7 +151,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Train(args) => crate::train_cmd::run(args),
         Command::Concepts(cmd) => crate::concepts_cmd::run(cmd),
         Command::Serve(args) => crate::serve::run(args),
-        Command::Arm(ArmCommand::Driver(cmd)) => crate::arm::cmd::run(cmd),
+        Command::Arm(ArmCommand::Driver(cmd)) => crate::arm_cmd::run(cmd),
         Command::Arm(ArmCommand::Chaos(args)) => crate::serve::arm_chaos::run(args),
     }
 }

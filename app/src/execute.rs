@@ -171,7 +171,7 @@ pub fn execute_sim_watched(request: &ExecuteRequest<'_>, watch: &mut Watch<'_>) 
             a.pick
         );
     }
-    let motion = srem_sim::plan_motion(request.seen, request.actions, &start)?;
+    let motion = srem_robot::motion_for(request.seen, request.actions, &start)?;
     let mut sim = Simulator::new(request.truth, &SimConfig::default(), &start)?;
     sim.settle();
     let mut reports = run_round(&mut sim, &motion, request.actions, 1, 0, watch)?;
@@ -194,7 +194,7 @@ pub fn execute_sim_watched(request: &ExecuteRequest<'_>, watch: &mut Watch<'_>) 
             if retries.is_empty() {
                 break;
             }
-            let motion = match srem_sim::plan_motion(&seen, &retries, &sim.joints()) {
+            let motion = match srem_robot::motion_for(&seen, &retries, &sim.joints()) {
                 Ok(m) => m,
                 // Nothing the robot model can reach: the loop ends where it is.
                 Err(_) => break,

@@ -3,7 +3,7 @@
 //! Everything that touches files, sockets, threads or the terminal lives here; the planning itself
 //! is `srem-plan`.
 
-pub mod arm;
+pub mod arm_cmd;
 pub mod cli;
 #[cfg(feature = "rerun")]
 mod colors;

@@ -54,7 +54,7 @@ fn log_objects(
 ) -> anyhow::Result<()> {
     let (mut boxes, mut cylinders): (Vec<usize>, Vec<usize>) = (Vec::new(), Vec::new());
     for (i, o) in objects.iter().enumerate() {
-        if srem_sim::is_round(&o.category) {
+        if srem_robot::is_round(&o.category) {
             cylinders.push(i);
         } else {
             boxes.push(i);

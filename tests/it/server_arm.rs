@@ -321,7 +321,7 @@ async fn touched_valid(client: &mut Client) -> bool {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_touched_calibration_is_written_whole_to_the_config_file() {
-    use srem::arm::fake::{FakeUr, FakeUrConfig};
+    use srem_arm::fake::{FakeUr, FakeUrConfig};
     let truth = nalgebra::Isometry3::from_parts(
         nalgebra::Translation3::new(0.02, -0.01, 0.004),
         nalgebra::UnitQuaternion::from_euler_angles(0.0, 0.0, 0.02),
@@ -336,7 +336,7 @@ async fn a_touched_calibration_is_written_whole_to_the_config_file() {
     let dir = temp_dir("arm-calib-file");
     let path = dir.join("arm.toml");
     let text =
-        srem::arm::config::loopback_config_text(fake.ports, &guess, srem_robot::HOME_JOINTS, &dir.join("audit.jsonl"));
+        srem_arm::config::loopback_config_text(fake.ports, &guess, srem_robot::HOME_JOINTS, &dir.join("audit.jsonl"));
     std::fs::write(&path, format!("# commissioned by hand\n{text}")).unwrap();
     let hub = ArmHub::start(path.to_str().unwrap(), &scene).await.unwrap();
     assert!(
@@ -359,7 +359,7 @@ async fn a_touched_calibration_is_written_whole_to_the_config_file() {
         written.starts_with("# commissioned by hand\n"),
         "the rest of the file was kept"
     );
-    let config = srem::arm::config::ArmConfig::parse(&written).unwrap();
+    let config = srem_arm::config::ArmConfig::parse(&written).unwrap();
     for (p, t) in config.calibration.points.iter().zip(&table) {
         let want = truth * nalgebra::Point3::from(*t);
         let off = (nalgebra::Point3::from(p.base_m) - want).norm();

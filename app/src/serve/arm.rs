@@ -11,19 +11,19 @@ use serde::Serialize;
 use srem_plan::Scene;
 use tokio::sync::{Mutex, watch};
 
-use crate::arm::config::{ArmConfig, loopback_config_text};
+use srem_arm::config::{ArmConfig, loopback_config_text};
 use anyhow::Context as _;
 
-use crate::arm::driver::{
+use srem_arm::driver::{
     ArmStatus, ArmToken, Backend as _, CalibrationSession, Check, Preview, RunReport, RunScope, StepView, StopHandle,
     SystemClock,
 };
-use crate::arm::fake::ros::{FakeRos, FakeRosConfig};
-use crate::arm::fake::{FakeUr, FakeUrConfig};
-use crate::arm::ros::adapter::AdapterKind;
-use crate::arm::ros::backend::RosDriver;
-use crate::arm::ros::config::{RosConfig, loopback_ros_config_text};
-use crate::arm::ur::UrDriver;
+use srem_arm::fake::ros::{FakeRos, FakeRosConfig};
+use srem_arm::fake::{FakeUr, FakeUrConfig};
+use srem_arm::ros::adapter::AdapterKind;
+use srem_arm::ros::backend::RosDriver;
+use srem_arm::ros::config::{RosConfig, loopback_ros_config_text};
+use srem_arm::ur::UrDriver;
 
 /// How often the driver is polled for the conditions that end an armed state.
 const POLL_PERIOD: Duration = Duration::from_millis(200);
@@ -146,12 +146,12 @@ impl ArmHub {
         let gap = srem_robot::MotionSettings::default().approach_gap_m;
         let clock = Arc::new(SystemClock);
         let path = Some(std::path::PathBuf::from(spec));
-        Ok(match crate::arm::load_config(std::path::Path::new(spec))? {
-            crate::arm::AnyConfig::Ur(config) => {
+        Ok(match srem_arm::load_config(std::path::Path::new(spec))? {
+            srem_arm::AnyConfig::Ur(config) => {
                 let d = UrDriver::connect(config, clock, gap).await?;
                 ArmHub::assemble(Drivers::ur(d), "ur", "a Universal Robots arm".into(), path, None)
             }
-            crate::arm::AnyConfig::Ros(config) => {
+            srem_arm::AnyConfig::Ros(config) => {
                 let description = format!(
                     "a ROS 2 arm through rosbridge and MoveIt ({} adapter)",
                     config.ros.adapter.name()
@@ -297,13 +297,7 @@ impl ArmHub {
         scene: &Scene,
         actions: &[srem_plan::PickPlace],
     ) -> anyhow::Result<Preview<StepView>> {
-        let requests = crate::arm::pick_place_requests(scene, actions)?;
-        let motion = srem_robot::plan_pick_places(
-            &srem_robot::HOME_JOINTS,
-            &requests,
-            &srem_robot::MotionSettings::default(),
-        )?;
-        let validated = srem_robot::validate(&motion)?;
+        let validated = srem_robot::motion_for(scene, actions, &srem_robot::HOME_JOINTS)?;
         with_driver!(self, d => Ok(d.preview(&validated, scene, client).await?.view()))
     }
 
@@ -358,7 +352,7 @@ impl ArmHub {
             // The file first: a calibration in force is always the one on disk.
             let saved = match &path {
                 Some(path) => {
-                    crate::arm::config::save_calibration(path, &pairs, |text| {
+                    srem_arm::config::save_calibration(path, &pairs, |text| {
                         if ros {
                             RosConfig::parse(text).map(drop)
                         } else {

@@ -19,8 +19,8 @@ use serde_json::Value;
 use srem_plan::{PickPlace, Place, Scene};
 
 use super::arm::{ArmHub, FakeArm};
-use crate::arm::envelope::{BaseEnvelope, EnvelopeSection};
-use crate::arm::ros::adapter::AdapterKind;
+use srem_arm::envelope::{BaseEnvelope, EnvelopeSection};
+use srem_arm::ros::adapter::AdapterKind;
 
 /// Which fake a campaign drives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
@@ -116,7 +116,7 @@ const TAB: &str = "tab-chaos";
 /// Runs `runs` seeded runs against `backend`'s fake, [`CONCURRENT_RUNS`] at a time.
 pub async fn campaign(backend: ChaosBackend, runs: usize, seed: u64) -> anyhow::Result<ChaosReport> {
     let scene = crate::files::default_scene()?;
-    let envelope = EnvelopeSection::default().resolve(crate::arm::config::UR5E_REACH_M, 0.12)?;
+    let envelope = EnvelopeSection::default().resolve(srem_arm::config::UR5E_REACH_M, 0.12)?;
     let started = std::time::Instant::now();
     let mut report = ChaosReport {
         backend,

@@ -637,30 +637,30 @@ pub enum ServerMsg {
         /// Request id (0: unasked, the status changed).
         id: u64,
         /// Connection, modes, who is armed, the last fault, progress.
-        status: crate::arm::driver::ArmStatus,
+        status: srem_arm::driver::ArmStatus,
         /// Every arming check, read now (empty in an unasked update).
-        checks: Vec<crate::arm::driver::Check>,
+        checks: Vec<srem_arm::driver::Check>,
     },
     /// The preview of this tab's last plan: nothing moved.
     ArmPreview {
         /// Request id.
         id: u64,
         /// The digest, the programs (exact script, tool path on the table, predicted duration).
-        preview: Box<crate::arm::driver::Preview<crate::arm::driver::StepView>>,
+        preview: Box<srem_arm::driver::Preview<srem_arm::driver::StepView>>,
     },
     /// Armed: the token, bound to the preview and this tab, and when it expires.
     ArmArmed {
         /// Request id.
         id: u64,
         /// The token.
-        token: crate::arm::driver::ArmToken,
+        token: srem_arm::driver::ArmToken,
     },
     /// A run call ended.
     ArmRan {
         /// Request id.
         id: u64,
         /// The programs that ran to their end, and how many are left.
-        report: crate::arm::driver::RunReport,
+        report: srem_arm::driver::RunReport,
         /// The scene the fake controller's table holds now (a real arm's is unknown until seen).
         scene: Option<Value>,
     },
@@ -669,7 +669,7 @@ pub enum ServerMsg {
         /// Request id.
         id: u64,
         /// The marked points, what was read at each, the fit.
-        session: crate::arm::driver::CalibrationSession,
+        session: srem_arm::driver::CalibrationSession,
         /// After a save: where it was written (or that it stays in memory, for a fake).
         saved: Option<String>,
     },

@@ -34,21 +34,29 @@
 //!   [`ValidatedPlan::next_action_step`] (the next action's first step, or the move home).
 //!   `ValidatedPlan` serialises (serde) as a view for the UI and recordings: per step its action,
 //!   phase, kind, start time, duration, start and end joints and tip points.
+//! - **Scenes.** [`ShapeKind`] (the shape family of a category noun), [`grip_point`] (where the cup
+//!   seals on an object), [`pick_place_requests`] (a scene's ordered actions as requests), and
+//!   [`motion_for`]`(scene, actions, start)`: the whole chain, requests → plan → validate, that
+//!   every executor (simulated or real) takes its motion from.
 
 #![warn(missing_docs)]
 
 mod capsules;
 mod error;
+mod grip;
 mod ik;
 mod kinematics;
 mod limits;
 mod motion;
 mod planner;
 mod profile;
+mod scene_motion;
+mod shape_kind;
 mod validate;
 
 pub use capsules::{Capsule, TOOL_RADIUS_M, link_capsules};
 pub use error::{IkError, ValidationError};
+pub use grip::{GripPoint, grip_point, pick_place_requests};
 pub use ik::{ik_solutions, inverse_kinematics};
 pub use kinematics::{HOME_JOINTS, Joints, LinkFrames, TIP_OFFSET_M, ToolPose, forward_kinematics, tip_jacobian};
 pub use limits::{
@@ -57,4 +65,6 @@ pub use limits::{
 };
 pub use motion::{ActionOutcome, ActionPlan, MotionPlan, Phase, Step, StepKind};
 pub use planner::{HOME_TOOL_YAW_RAD, MotionSettings, PickPlaceRequest, PlanError, plan_pick_places};
+pub use scene_motion::{MotionError, motion_for};
+pub use shape_kind::{RING_INNER_FRACTION, RING_SEGMENT_MIDDLE_RAD, RING_SEGMENTS, ShapeKind, is_round, wall_m};
 pub use validate::{MAX_PLAN_DURATION_S, MAX_PLAN_STEPS, MAX_STEP_DURATION_S, ValidatedPlan, ValidatedStep, validate};

@@ -5,12 +5,11 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 use srem_plan::{PickPlace, Place, Scene};
-use srem_robot::{HOME_JOINTS, MotionSettings, ValidatedPlan, plan_pick_places, validate};
+use srem_robot::{HOME_JOINTS, motion_for};
 
 use crate::config::SimConfig;
 use crate::error::SimError;
 use crate::executor::{Hooks, Simulator};
-use crate::grip::pick_place_requests;
 
 /// What [`bench_sim`] measured.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -31,19 +30,6 @@ pub struct SimBench {
     pub settle_drift_m: f64,
 }
 
-/// Plans and validates the motion for `actions` on `scene` from `start` joints, with UR's default
-/// speeds.
-pub fn plan_motion(
-    scene: &Scene,
-    actions: &[PickPlace],
-    start: &srem_robot::Joints,
-) -> Result<ValidatedPlan, SimError> {
-    let requests = pick_place_requests(scene, actions);
-    let plan = plan_pick_places(start, &requests, &MotionSettings::default())
-        .map_err(|e| SimError::Plan { message: e.to_string() })?;
-    validate(&plan).map_err(|e| SimError::Plan { message: e.to_string() })
-}
-
 /// Moves `pick` of `scene` to `to_xy` (same yaw) once and measures; then steps the settled scene
 /// with the arm parked for `idle_steps` steps.
 pub fn bench_sim(scene: &Scene, pick: &str, to_xy: [f64; 2], idle_steps: u64) -> Result<SimBench, SimError> {
@@ -60,7 +46,7 @@ pub fn bench_sim(scene: &Scene, pick: &str, to_xy: [f64; 2], idle_steps: u64) ->
         },
         temporary: false,
     }];
-    let plan = plan_motion(scene, &actions, &HOME_JOINTS)?;
+    let plan = motion_for(scene, &actions, &HOME_JOINTS).map_err(|e| SimError::Plan { message: e.to_string() })?;
     let config = SimConfig::default();
     let started = Instant::now();
     let mut sim = Simulator::new(scene, &config, &HOME_JOINTS)?;

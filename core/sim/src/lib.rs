@@ -7,7 +7,7 @@
 //! `state_hash` in any process.
 //!
 //! # Use
-//! [`plan_motion`] (or the robot model directly, with [`pick_place_requests`]) gives a
+//! `srem_robot::motion_for` (the robot model's chain from a scene's actions) gives a
 //! `ValidatedPlan`; [`Simulator::new`] loads the scene with the arm at the plan's start joints,
 //! [`Simulator::settle`] lets it come to rest, [`Simulator::execute`] runs the plan and reports each
 //! action, [`Simulator::finish`] gives the final state and hash. [`bench_sim`] measures speed.
@@ -19,20 +19,17 @@ mod bench;
 mod config;
 mod error;
 mod executor;
-mod grip;
 mod render;
 mod report;
 mod shapes;
 mod world;
 
-pub use bench::{SimBench, bench_sim, plan_motion};
+pub use bench::{SimBench, bench_sim};
 pub use config::{DT_S, GRAVITY_M_PER_S2, SimConfig, SuctionConfig};
 pub use error::SimError;
 pub use executor::{DISTURBED_M, Hooks, MAX_ACTION_S, PLACE_TOLERANCE_DEG, PLACE_TOLERANCE_M, Simulator};
-pub use grip::{GripPoint, grip_point, pick_place_requests};
 pub use render::{CameraView, RenderNoise, Rendered};
 pub use report::{ActionReport, ArmCollision, Disturbed, Execution, Frame, FrameObject, Outcome, Target};
-pub use shapes::is_round;
 pub use world::{ObjectState, Settle};
 
 #[cfg(test)]

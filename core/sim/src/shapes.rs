@@ -10,101 +10,15 @@
 //! stay put; but a load on a many-sided hull's flat top sinks through it, hence the cylinders.
 
 use rapier3d::prelude::{Pose, SharedShape, Vector};
+pub(crate) use srem_robot::ShapeKind;
+use srem_robot::{RING_INNER_FRACTION, RING_SEGMENTS as SEGMENTS, wall_m};
 
 /// Sides of the prisms that stand for round solids.
 const ROUND_SIDES: usize = 24;
-/// Segments of a ring and wall slabs of a bowl or plate.
-const SEGMENTS: usize = 16;
-/// The direction, in a ring's own frame, of the middle of its first segment, radians: a seal point
-/// there lies inside one convex piece, never on the seam between two.
-pub(crate) const RING_SEGMENT_MIDDLE_RAD: f64 = std::f64::consts::PI / SEGMENTS as f64;
-/// A ring's inner radius over its outer radius (the facts' Hanoi-disk proportion).
-const RING_INNER_FRACTION: f64 = 0.4;
 /// A bowl's floor radius over its rim radius.
 const BOWL_FLOOR_FRACTION: f64 = 0.5;
 /// A plate's floor radius over its rim radius: a flat plate with a low rim.
 const PLATE_FLOOR_FRACTION: f64 = 0.85;
-/// Thickness of a container's floor and walls, metres (capped at a third of the height).
-const WALL_M: f64 = 0.004;
-
-/// The shape family a category noun is simulated as.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum ShapeKind {
-    /// Cube, block, box, and every noun without a shape of its own.
-    Box,
-    /// Cylinder, mug: a solid prism.
-    Cylinder,
-    /// Cone: a hull of a base polygon and an apex.
-    Cone,
-    /// Pyramid: a hull of four base corners and an apex.
-    Pyramid,
-    /// Ring: an annulus with a hole through it.
-    Ring,
-    /// Bowl: a floor and walls tilted outward.
-    Bowl,
-    /// Plate: a wide floor and a low rim.
-    Plate,
-    /// Tray: a rectangular floor and four straight walls.
-    Tray,
-}
-
-impl ShapeKind {
-    /// The shape family of a category noun (case-insensitive, singular or regular plural).
-    pub(crate) fn of(category: &str) -> ShapeKind {
-        let noun = category.trim().to_ascii_lowercase();
-        let noun = noun.strip_suffix('s').filter(|n| !n.is_empty()).unwrap_or(&noun);
-        match noun {
-            "cylinder" | "mug" | "can" | "disk" | "disc" => ShapeKind::Cylinder,
-            "cone" => ShapeKind::Cone,
-            "pyramid" => ShapeKind::Pyramid,
-            "ring" => ShapeKind::Ring,
-            "bowl" => ShapeKind::Bowl,
-            "plate" => ShapeKind::Plate,
-            "tray" => ShapeKind::Tray,
-            _ => ShapeKind::Box,
-        }
-    }
-
-    /// Whether its footprint is round (drawn as a cylinder).
-    pub(crate) fn is_round(self) -> bool {
-        matches!(
-            self,
-            ShapeKind::Cylinder | ShapeKind::Cone | ShapeKind::Ring | ShapeKind::Bowl | ShapeKind::Plate
-        )
-    }
-
-    /// Whether it looks the same upside down (boxes and straight prisms).
-    pub(crate) fn is_flip_symmetric(self) -> bool {
-        matches!(self, ShapeKind::Box | ShapeKind::Cylinder | ShapeKind::Ring)
-    }
-
-    /// Whether other objects are put into it.
-    pub(crate) fn is_container(self) -> bool {
-        matches!(self, ShapeKind::Bowl | ShapeKind::Plate | ShapeKind::Tray)
-    }
-
-    /// The yaw period of its footprint, radians: `None` for round things (yaw does not matter),
-    /// π/2 for square boxes and pyramids, π for other boxes and trays.
-    pub(crate) fn yaw_period_rad(self, size: [f64; 3]) -> Option<f64> {
-        let square = (size[0] - size[1]).abs() < 1e-3;
-        match self {
-            ShapeKind::Cylinder | ShapeKind::Cone | ShapeKind::Ring | ShapeKind::Bowl | ShapeKind::Plate if square => {
-                None
-            }
-            ShapeKind::Box | ShapeKind::Pyramid if square => Some(std::f64::consts::FRAC_PI_2),
-            _ => Some(std::f64::consts::PI),
-        }
-    }
-
-    /// Height of a container's floor top above its bottom, metres (0 for solids).
-    pub(crate) fn floor_m(self, size: [f64; 3]) -> f64 {
-        if self.is_container() { wall_m(size) } else { 0.0 }
-    }
-}
-
-fn wall_m(size: [f64; 3]) -> f64 {
-    WALL_M.min(size[2] / 3.0)
-}
 
 fn v(x: f64, y: f64, z: f64) -> Vector {
     Vector::new(x as f32, y as f32, z as f32)
@@ -250,9 +164,3 @@ pub(crate) fn shape(kind: ShapeKind, size: [f64; 3]) -> SharedShape {
 
 #[cfg(test)]
 mod tests;
-
-/// Whether the simulator gives objects of this category a round footprint (cylinders, cones, rings,
-/// bowls, plates), for viewers that draw them.
-pub fn is_round(category: &str) -> bool {
-    ShapeKind::of(category).is_round()
-}

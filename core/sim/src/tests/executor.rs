@@ -1,10 +1,10 @@
 //! Whole pick-and-places: the robot model's validated plan run on the simulated arm.
 
 use srem_plan::{PickPlace, Place, Scene};
-use srem_robot::{HOME_JOINTS, MotionSettings, plan_pick_places, validate};
+use srem_robot::{HOME_JOINTS, MotionSettings, motion_for, pick_place_requests, plan_pick_places, validate};
 
 use super::world::{object, scene};
-use crate::{Execution, Hooks, Outcome, SimConfig, Simulator, pick_place_requests, plan_motion};
+use crate::{Execution, Hooks, Outcome, SimConfig, Simulator};
 
 fn action(id: &str, to: [f64; 3]) -> PickPlace {
     PickPlace {
@@ -15,7 +15,7 @@ fn action(id: &str, to: [f64; 3]) -> PickPlace {
 }
 
 fn run(scene: &Scene, actions: &[PickPlace], config: &SimConfig) -> Execution {
-    let plan = plan_motion(scene, actions, &HOME_JOINTS).expect("plan");
+    let plan = motion_for(scene, actions, &HOME_JOINTS).expect("plan");
     let mut sim = Simulator::new(scene, config, &HOME_JOINTS).expect("world");
     let settle = sim.settle();
     assert!(settle.settled, "{settle:?}");
@@ -132,7 +132,7 @@ fn a_transit_that_crosses_a_tall_object_knocks_it() {
 fn frames_stream_and_cancel_stops_the_run() {
     let scene = two_cubes();
     let actions = [action("a", [0.50, 0.05, 0.01])];
-    let plan = plan_motion(&scene, &actions, &HOME_JOINTS).expect("plan");
+    let plan = motion_for(&scene, &actions, &HOME_JOINTS).expect("plan");
     let mut sim = Simulator::new(&scene, &SimConfig::default(), &HOME_JOINTS).expect("world");
     let mut frames = Vec::new();
     let mut sink = |f: &crate::Frame| frames.push(f.clone());
@@ -159,7 +159,7 @@ fn each_action_is_announced_once_as_it_ends_and_unreachable_ones_after() {
     let scene = two_cubes();
     // The second target is far outside the arm's reach: the robot model gives it no motion.
     let actions = [action("a", [0.50, 0.05, 0.01]), action("b", [3.0, 0.0, 0.02])];
-    let plan = plan_motion(&scene, &actions, &HOME_JOINTS).expect("plan");
+    let plan = motion_for(&scene, &actions, &HOME_JOINTS).expect("plan");
     let mut sim = Simulator::new(&scene, &SimConfig::default(), &HOME_JOINTS).expect("world");
     let mut announced = Vec::new();
     let mut frames_before = Vec::new();

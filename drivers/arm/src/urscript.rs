@@ -426,8 +426,8 @@ mod tests {
     use srem_robot::{HOME_JOINTS, MotionSettings, PickPlaceRequest, plan_pick_places, validate};
 
     use super::*;
-    use crate::arm::config::tests::test_config_text;
-    use crate::arm::frames::fit_rigid;
+    use crate::config::tests::test_config_text;
+    use crate::frames::fit_rigid;
 
     fn identity_points() -> Vec<([f64; 3], [f64; 3])> {
         [[0.3, -0.4, 0.0], [0.7, -0.4, 0.0], [0.7, 0.4, 0.0]]

@@ -5,10 +5,10 @@ use std::time::Duration;
 use tokio::time::{Instant, timeout};
 
 use super::{TEST_LIMIT, fast, one_cube_scene, one_move_plan, rig};
-use crate::arm::driver::{RunScope, StepInfo as _};
-use crate::arm::fake::Knobs;
-use crate::arm::rtde;
-use crate::arm::ur::{DEADLINE_MIN_SPEED_FRACTION, deadline_speed_fraction, step_allowance_s};
+use crate::driver::{RunScope, StepInfo as _};
+use crate::fake::Knobs;
+use crate::rtde;
+use crate::ur::{DEADLINE_MIN_SPEED_FRACTION, deadline_speed_fraction, step_allowance_s};
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_low_speed_slider_does_not_time_the_step_out() {

@@ -10,15 +10,15 @@ use proptest::prelude::*;
 use srem_robot::{HOME_JOINTS, MotionSettings, PickPlaceRequest, SAFETY_BOX, plan_pick_places, validate};
 
 use super::{calibration_points, one_move_plan};
-use crate::arm::config::tests::test_config_text;
-use crate::arm::config::{ArmConfig, HARD_MAX_JOINT_SPEED_RAD_S};
-use crate::arm::fake::interp::{Statement, parse_program};
-use crate::arm::frames::{fit_rigid, pose_from_ur};
-use crate::arm::toolpath::{ToolMove, tool_groups};
-use crate::arm::urscript::{ArmAt, MoveLimits, check_movel, generate, tcp_of_joints};
+use crate::config::tests::test_config_text;
+use crate::config::{ArmConfig, HARD_MAX_JOINT_SPEED_RAD_S};
+use crate::fake::interp::{Statement, parse_program};
+use crate::frames::{fit_rigid, pose_from_ur};
+use crate::toolpath::{ToolMove, tool_groups};
+use crate::urscript::{ArmAt, MoveLimits, check_movel, generate, tcp_of_joints};
 
 /// The config and calibration of a table placed at `truth`, touched exactly.
-fn placed_at(truth: &Isometry3<f64>, extra_config: &str) -> (ArmConfig, crate::arm::frames::Calibration) {
+fn placed_at(truth: &Isometry3<f64>, extra_config: &str) -> (ArmConfig, crate::frames::Calibration) {
     let points = calibration_points(truth, 0.0);
     let text = format!("{}{extra_config}", test_config_text([1, 2, 3], &points, HOME_JOINTS));
     let config = ArmConfig::parse(&text).expect("config");
@@ -28,9 +28,9 @@ fn placed_at(truth: &Isometry3<f64>, extra_config: &str) -> (ArmConfig, crate::a
 
 fn generate_for(
     config: &ArmConfig,
-    calibration: &crate::arm::frames::Calibration,
+    calibration: &crate::frames::Calibration,
     plan: &srem_robot::ValidatedPlan,
-) -> anyhow::Result<Vec<crate::arm::urscript::Program>> {
+) -> anyhow::Result<Vec<crate::urscript::Program>> {
     generate(
         plan,
         config,
@@ -235,7 +235,7 @@ fn a_generated_plan_keeps_every_joint_under_the_cap() {
     let mut arm = at_home(&config);
     for p in &programs {
         for c in &p.commands {
-            if let crate::arm::urscript::Command::MoveL {
+            if let crate::urscript::Command::MoveL {
                 pose_base,
                 speed_m_s,
                 accel_m_s2,

@@ -1,6 +1,8 @@
-//! Dispatch to a real arm, safely: the safety rules in [`driver::Driver`], whatever the backend;
-//! the Universal Robots backend ([`ur`]: Dashboard, RTDE and URScript clients, frames and
-//! calibration), a fake controller for tests (`srem arm fake-ur`), and the `srem arm` commands.
+//! `srem-arm`: dispatch to a real arm, safely: the safety rules in [`driver::Driver`], whatever the
+//! backend; the Universal Robots backend ([`ur`]: Dashboard, RTDE and URScript clients, frames and
+//! calibration), the ROS 2 backend ([`ros`]), and, with the cargo feature `fake`, the loopback fake
+//! controllers ([`fake`]) that tests, `srem arm fake-ur|fake-ros` and `srem arm chaos` run against.
+//! The motion comes from `srem_robot::motion_for`; nothing here knows the physics simulator.
 //!
 //! A server session drives it through [`driver::Driver`]: `preview(&plan, &scene, client)` →
 //! `arm(client, digest, cell_clear, run_all)` → `run(client, token, Step | All)`, with
@@ -8,11 +10,11 @@
 //! Nothing a browser sends names a host, port, limit or pose: the page's `arm_*` messages
 //! (`serve::protocol`) carry ids, a digest, a token, confirmations and a marked point's number.
 
-pub mod cmd;
 pub mod config;
 pub mod dashboard;
 pub mod driver;
 pub mod envelope;
+#[cfg(any(test, feature = "fake"))]
 pub mod fake;
 pub mod fields;
 pub mod frames;
@@ -24,23 +26,6 @@ pub mod urscript;
 
 #[cfg(test)]
 mod tests;
-
-use srem_plan::{PickPlace, Scene};
-use srem_robot::PickPlaceRequest;
-
-/// The robot model's pick-and-place requests for ordered actions (srem-sim's, the simulator's own:
-/// each object followed as the actions move it, the guarded descent above what is under each place),
-/// refusing an action that picks an object the scene does not have.
-pub fn pick_place_requests(scene: &Scene, actions: &[PickPlace]) -> anyhow::Result<Vec<PickPlaceRequest>> {
-    for a in actions {
-        anyhow::ensure!(
-            scene.index_of(&a.pick).is_some(),
-            "action picks {:?}, which is not in the scene",
-            a.pick
-        );
-    }
-    Ok(srem_sim::pick_place_requests(scene, actions))
-}
 
 /// An arm config file of either backend.
 #[derive(Debug)]

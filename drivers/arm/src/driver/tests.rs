@@ -17,8 +17,8 @@ use super::{
     AuditLog, Backend, Check, Driver, Prepared, Reading, RunScope, StepInfo, StopAction, StopFlag, StopFuture,
     SystemClock,
 };
-use crate::arm::envelope::{BaseEnvelope, EnvelopeSection};
-use crate::arm::frames::{Calibration, fit_rigid};
+use crate::envelope::{BaseEnvelope, EnvelopeSection};
+use crate::frames::{Calibration, fit_rigid};
 
 /// Every test ends within this.
 const TEST_LIMIT: Duration = Duration::from_secs(20);

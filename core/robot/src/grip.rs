@@ -5,9 +5,9 @@
 //! halfway across its annulus; a bowl, plate or tray at the middle of its floor.
 
 use srem_plan::{Object, PickPlace, Scene};
-use srem_robot::PickPlaceRequest;
 
-use crate::shapes::{RING_SEGMENT_MIDDLE_RAD, ShapeKind};
+use crate::planner::PickPlaceRequest;
+use crate::shape_kind::{RING_SEGMENT_MIDDLE_RAD, ShapeKind};
 
 /// Where the cup seals on an object.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -18,7 +18,7 @@ use super::msgs::{
     GripperCommand, GripperCommandGoal, Header, JointState, MoveItErrorCodes, Pose, PoseStamped, PositionIKRequest,
     RobotState, SetIoRequest, VacuumGripperCtrlRequest, names, types,
 };
-use crate::arm::fake::ros::{FakeRos, FakeRosConfig};
+use crate::fake::ros::{FakeRos, FakeRosConfig};
 
 const LIMIT: Duration = Duration::from_secs(30);
 

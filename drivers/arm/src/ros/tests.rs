@@ -14,9 +14,9 @@ use tokio::time::timeout;
 use super::adapter::{Adapter, AdapterKind};
 use super::backend::RosDriver;
 use super::config::{RosConfig, loopback_ros_config_text};
-use crate::arm::driver::{RunScope, SystemClock};
-use crate::arm::fake::ros::{FakeRos, FakeRosConfig, RosFaults};
-use crate::arm::tests::{PlannedRun, assert_scene_satisfies, plan_on_default_scene};
+use crate::driver::{RunScope, SystemClock};
+use crate::fake::ros::{FakeRos, FakeRosConfig, RosFaults};
+use crate::tests::{PlannedRun, assert_scene_satisfies, plan_on_default_scene};
 
 /// Every test ends within this.
 const TEST_LIMIT: Duration = Duration::from_secs(90);

@@ -422,7 +422,7 @@ impl Backend for UrBackend {
 
     fn set_calibration(&mut self, pairs: &[([f64; 3], [f64; 3])]) -> anyhow::Result<()> {
         self.calibration = Ok(fit_rigid(pairs)?);
-        self.config.calibration = crate::arm::config::CalibrationSection::from_pairs(pairs);
+        self.config.calibration = crate::config::CalibrationSection::from_pairs(pairs);
         Ok(())
     }
 
@@ -430,7 +430,7 @@ impl Backend for UrBackend {
         self.calibration.clone()
     }
 
-    fn envelope(&self) -> Result<crate::arm::envelope::BaseEnvelope, String> {
+    fn envelope(&self) -> Result<crate::envelope::BaseEnvelope, String> {
         self.config.envelope().map_err(|e| format!("{e:#}"))
     }
 

@@ -548,7 +548,7 @@ impl<B: Backend> Driver<B> {
             .zip(&touched)
             .filter_map(|(t, r)| r.map(|r| (*t, r)))
             .collect();
-        let fitted = (pairs.len() >= 3).then(|| crate::arm::frames::fit_rigid(&pairs));
+        let fitted = (pairs.len() >= 3).then(|| crate::frames::fit_rigid(&pairs));
         let problem = match (&fitted, self.backend.envelope()) {
             (None, _) => Some(format!("touch at least 3 marked points ({} touched)", pairs.len())),
             (Some(Err(e)), _) => Some(format!("{e:#}")),
@@ -598,7 +598,7 @@ impl<B: Backend> Driver<B> {
     /// to the config file, not the touches as they are now — after checking them as a touched
     /// calibration is checked: any preview and token are void.
     pub fn apply_calibration(&mut self, pairs: &[([f64; 3], [f64; 3])]) -> anyhow::Result<()> {
-        let fit = crate::arm::frames::fit_rigid(pairs)?;
+        let fit = crate::frames::fit_rigid(pairs)?;
         let envelope = self.backend.envelope().map_err(anyhow::Error::msg)?;
         if let Some(why) = fit.problem(envelope.max_table_tilt_rad) {
             bail!("{why}");

@@ -15,9 +15,9 @@ use srem_robot::ToolPose;
 use tokio::sync::watch;
 use tokio::time::Instant;
 
-use crate::arm::ros::adapter::{Adapter, AdapterKind, Gripper, UR_IO_STATES};
-use crate::arm::ros::bridge::{STATUS_ABORTED, STATUS_CANCELED, STATUS_SUCCEEDED};
-use crate::arm::ros::msgs::{
+use crate::ros::adapter::{Adapter, AdapterKind, Gripper, UR_IO_STATES};
+use crate::ros::bridge::{STATUS_ABORTED, STATUS_CANCELED, STATUS_SUCCEEDED};
+use crate::ros::msgs::{
     self, FrankaGraspGoal, GripperCommandGoal, Header, JointState, JointTrajectory, MoveItErrorCodes, RobotState,
     RobotTrajectory, Time, names, types,
 };

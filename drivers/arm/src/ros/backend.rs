@@ -24,11 +24,11 @@ use super::config::RosConfig;
 use super::moveit::BridgeMoveIt;
 use super::msgs::{JointState, MoveItErrorCodes, names, types};
 use super::steps::{GripperRequest, RosOp, RosStep, StepInputs, build_steps, max_abs_diff};
-use crate::arm::driver::{
+use crate::driver::{
     AuditLog, Backend, Check, Clock, Driver, Prepared, Reading, StopAction, StopFlag, StopFuture,
 };
-use crate::arm::envelope::BaseEnvelope;
-use crate::arm::frames::{Calibration, fit_rigid};
+use crate::envelope::BaseEnvelope;
+use crate::frames::{Calibration, fit_rigid};
 
 /// `/joint_states` older than this disarms and cancels a goal in flight.
 pub const MAX_JOINT_STATE_AGE: Duration = Duration::from_millis(500);
@@ -649,7 +649,7 @@ impl Backend for RosBackend {
 
     fn set_calibration(&mut self, pairs: &[([f64; 3], [f64; 3])]) -> anyhow::Result<()> {
         self.calibration = Ok(fit_rigid(pairs)?);
-        self.config.calibration = crate::arm::config::CalibrationSection::from_pairs(pairs);
+        self.config.calibration = crate::config::CalibrationSection::from_pairs(pairs);
         Ok(())
     }
 
@@ -657,7 +657,7 @@ impl Backend for RosBackend {
         self.calibration.clone()
     }
 
-    fn envelope(&self) -> Result<crate::arm::envelope::BaseEnvelope, String> {
+    fn envelope(&self) -> Result<crate::envelope::BaseEnvelope, String> {
         self.config.envelope().map_err(|e| format!("{e:#}"))
     }
 

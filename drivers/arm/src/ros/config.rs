@@ -9,8 +9,8 @@ use anyhow::{Context as _, bail};
 use serde::Deserialize;
 
 use super::adapter::{Adapter, AdapterKind, Gripper};
-use crate::arm::config::{CalibrationSection, HARD_MAX_JOINT_SPEED_RAD_S, LimitsSection, in_range, positive_capped};
-use crate::arm::envelope::{BaseEnvelope, EnvelopeSection};
+use crate::config::{CalibrationSection, HARD_MAX_JOINT_SPEED_RAD_S, LimitsSection, in_range, positive_capped};
+use crate::envelope::{BaseEnvelope, EnvelopeSection};
 
 /// The whole file.
 #[derive(Debug, Clone, Deserialize)]

@@ -13,10 +13,10 @@ use super::adapter::{Adapter, Gripper};
 use super::config::RosConfig;
 use super::msgs::{Duration, ExecuteTrajectoryGoal, JointTrajectory, JointTrajectoryPoint, RobotTrajectory, types};
 use super::retime::{Caps, Timed, retime};
-use crate::arm::driver::StepInfo;
-use crate::arm::envelope::BaseEnvelope;
-use crate::arm::frames::Calibration;
-use crate::arm::toolpath::{Pace, ToolGroup, ToolMove, tool_groups};
+use crate::driver::StepInfo;
+use crate::envelope::BaseEnvelope;
+use crate::frames::Calibration;
+use crate::toolpath::{Pace, ToolGroup, ToolMove, tool_groups};
 
 /// A returned Cartesian path's tool may leave the straight segment by at most this, metres.
 pub const PATH_TOLERANCE_M: f64 = 0.002;

@@ -36,9 +36,9 @@ use super::ros_world::{
     State, Stop, World, franka_grasp, grip, gripper_command, published_on_change, run_motion, set_joints, tip_of,
     topic_message, topic_type,
 };
-use crate::arm::ros::adapter::{Adapter, Gripper};
-use crate::arm::ros::bridge::{STATUS_SUCCEEDED, STATUS_UNKNOWN};
-use crate::arm::ros::msgs::{ExecuteTrajectoryGoal, RobotTrajectory, names, types};
+use crate::ros::adapter::{Adapter, Gripper};
+use crate::ros::bridge::{STATUS_SUCCEEDED, STATUS_UNKNOWN};
+use crate::ros::msgs::{ExecuteTrajectoryGoal, RobotTrajectory, names, types};
 
 /// A running fake bridge. Dropping it stops its listener and connections.
 pub struct FakeRos {

@@ -8,9 +8,9 @@ use serde_json::{Value, json};
 use srem_robot::ToolPose;
 
 use super::ros_world::{MAX_PATH_POINTS, NOMINAL_SPEED_M_S, World, grip, nearest_turn, tip_of, to_json, tool_base};
-use crate::arm::fake::ros_schema::{self, Field};
-use crate::arm::ros::adapter::Gripper;
-use crate::arm::ros::msgs::{
+use crate::fake::ros_schema::{self, Field};
+use crate::ros::adapter::Gripper;
+use crate::ros::msgs::{
     Duration as RosDuration, GetCartesianPathRequest, GetCartesianPathResponse, GetPositionFKRequest,
     GetPositionFKResponse, GetPositionIKRequest, GetPositionIKResponse, Header, JointTrajectory, JointTrajectoryPoint,
     MoveItErrorCodes, Pose, PoseStamped, RobotState, RobotTrajectory, SetIoRequest, Time, VacuumGripperCtrlRequest,
@@ -23,7 +23,7 @@ fn read_args<T: serde::de::DeserializeOwned>(root: &str, args: &Value, schema: &
     serde_json::from_value(args.clone()).map_err(|e| format!("{root}: {e}"))
 }
 
-pub(in crate::arm::fake) fn service_outcome(world: &World, service: &str, args: &Value) -> Result<Value, String> {
+pub(in crate::fake) fn service_outcome(world: &World, service: &str, args: &Value) -> Result<Value, String> {
     let a = &world.adapter;
     let request = |ty: &str| format!("{ty}_Request");
     match service {

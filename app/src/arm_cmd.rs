@@ -11,15 +11,15 @@ use std::time::Duration;
 
 use anyhow::bail;
 use srem_plan::Scene;
-use srem_robot::{HOME_JOINTS, MotionSettings, ValidatedPlan, plan_pick_places, validate};
+use srem_robot::{HOME_JOINTS, ValidatedPlan, motion_for};
 
-use super::AnyConfig;
-use super::driver::{Backend, Driver, RunReport, RunScope, SystemClock};
-use super::fake::ros::{FakeRos, FakeRosConfig};
-use super::fake::{FakeUr, FakeUrConfig};
-use super::ros::adapter::AdapterKind;
-use super::ros::backend::RosDriver;
-use super::ur::UrDriver;
+use srem_arm::AnyConfig;
+use srem_arm::driver::{Backend, Driver, RunReport, RunScope, SystemClock};
+use srem_arm::fake::ros::{FakeRos, FakeRosConfig};
+use srem_arm::fake::{FakeUr, FakeUrConfig};
+use srem_arm::ros::adapter::AdapterKind;
+use srem_arm::ros::backend::RosDriver;
+use srem_arm::ur::UrDriver;
 
 /// `srem arm …`.
 #[derive(Debug, clap::Subcommand)]
@@ -156,7 +156,7 @@ async fn ask_or_shutdown(
 async fn run_async(cmd: ArmCommand) -> anyhow::Result<()> {
     let gap = MotionSettings::default().approach_gap_m;
     match cmd {
-        ArmCommand::Check { config } => match super::load_config(&config)? {
+        ArmCommand::Check { config } => match srem_arm::load_config(&config)? {
             AnyConfig::Ur(c) => check(&mut UrDriver::connect(c, Arc::new(SystemClock), gap).await?).await,
             AnyConfig::Ros(c) => check(&mut RosDriver::connect_ros(c, Arc::new(SystemClock), gap).await?).await,
         },
@@ -167,14 +167,12 @@ async fn run_async(cmd: ArmCommand) -> anyhow::Result<()> {
             step,
             all,
         } => {
-            let config = super::load_config(&config)?;
+            let config = srem_arm::load_config(&config)?;
             let scene = crate::files::read_scene(&scene)?;
             let library = crate::library_files::load_library(None)?;
             let plan = crate::plan(&scene, &instruction, library, srem_plan::SamplerSettings::default())?;
             let actions = plan.plan.actions;
-            let requests = super::pick_place_requests(&scene, &actions)?;
-            let motion = plan_pick_places(&HOME_JOINTS, &requests, &MotionSettings::default())?;
-            let validated = validate(&motion)?;
+            let validated = motion_for(&scene, &actions, &HOME_JOINTS)?;
             let run = RunAsked { step, all };
             let mut ask = terminal_ask();
             match config {
@@ -351,7 +349,7 @@ pub(super) async fn preview_and_run<B: Backend>(
 }
 
 /// Runs the armed preview, unless `shutdown` comes first: then the arm is stopped through the
-/// driver's [`StopHandle`](super::driver::StopHandle) (no driver lock needed), the stop's
+/// driver's [`StopHandle`](srem_arm::driver::StopHandle) (no driver lock needed), the stop's
 /// confirmation awaited and printed, the step let end (bounded by [`RUN_END_AFTER_STOP`]), and an
 /// error returned either way (the command exits non-zero).
 pub(super) async fn run_or_stop<B: Backend>(

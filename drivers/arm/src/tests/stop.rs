@@ -9,14 +9,14 @@ use srem_robot::MotionSettings;
 use tokio::time::{Instant, timeout};
 
 use super::{TEST_LIMIT, fast, one_cube_scene, one_move_plan, rig, wait_for_progress};
-use crate::arm::cmd::{Ask, RunAsked, check_report, preview_and_run};
-use crate::arm::driver::{Backend as _, RunScope, SystemClock};
-use crate::arm::fake::{Knobs, StopReply};
-use crate::arm::ur::{STOP_NOT_CONFIRMED, UrBackend};
+use crate::cmd::{Ask, RunAsked, check_report, preview_and_run};
+use crate::driver::{Backend as _, RunScope, SystemClock};
+use crate::fake::{Knobs, StopReply};
+use crate::ur::{STOP_NOT_CONFIRMED, UrBackend};
 
 /// Arms the one-move plan at real-time speed, runs it, and presses Stop once the program plays.
 /// Returns what the stop said and how long it took, and the fake.
-async fn stop_during_a_step(knobs: Knobs) -> (anyhow::Result<()>, Duration, Arc<crate::arm::fake::FakeUr>) {
+async fn stop_during_a_step(knobs: Knobs) -> (anyhow::Result<()>, Duration, Arc<crate::fake::FakeUr>) {
     let mut rig = rig(knobs).await;
     let preview = rig
         .driver

@@ -7,7 +7,7 @@
 use nalgebra::{Isometry3, Translation3};
 
 use super::steps::{MoveIt, check_path};
-use crate::arm::frames::Calibration;
+use crate::frames::Calibration;
 
 /// FK only: the tip at the first three joints; IK and Cartesian paths are never asked here.
 struct TipAtJoints {
