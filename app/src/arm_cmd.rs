@@ -154,7 +154,7 @@ async fn ask_or_shutdown(
 }
 
 async fn run_async(cmd: ArmCommand) -> anyhow::Result<()> {
-    let gap = MotionSettings::default().approach_gap_m;
+    let gap = srem_robot::MotionSettings::default().approach_gap_m;
     match cmd {
         ArmCommand::Check { config } => match srem_arm::load_config(&config)? {
             AnyConfig::Ur(c) => check(&mut UrDriver::connect(c, Arc::new(SystemClock), gap).await?).await,
@@ -251,7 +251,7 @@ pub(super) async fn check_report<B: Backend>(driver: &mut Driver<B>) -> anyhow::
         let fresh = {
             let s = driver.status();
             let s = s.borrow();
-            s.connected && s.age_ms.is_some_and(|a| a <= CHECK_FRESH_MS)
+            s.reading.connected && s.reading.age_ms.is_some_and(|a| a <= CHECK_FRESH_MS)
         };
         if fresh || tokio::time::Instant::now() >= deadline {
             break;
@@ -362,7 +362,7 @@ pub(super) async fn run_or_stop<B: Backend>(
     let run = std::pin::pin!(driver.run("terminal", token, scope));
     let mut run = run;
     let why = tokio::select! {
-        report = run.as_mut() => return report,
+        report = run.as_mut() => return Ok(report?),
         why = shutdown => why,
     };
     eprintln!("{why}: stopping the arm…");
@@ -383,3 +383,6 @@ pub(super) async fn run_or_stop<B: Backend>(
         }
     }
 }
+
+#[cfg(test)]
+mod tests;

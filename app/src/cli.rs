@@ -1,5 +1,5 @@
 //! The command line: argument parsing, dispatch to the commands (`*_cmd.rs`, `teach_bench`,
-//! `serve::bench`, `serve::stress`, `arm::cmd`; none imports another), and the error contract
+//! `serve::bench`, `serve::stress`, `arm_cmd`; none imports another), and the error contract
 //! (status 2 on bad input, JSON errors with `--json`).
 
 use std::process::ExitCode;

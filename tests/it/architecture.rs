@@ -1,5 +1,6 @@
 //! What ARCHITECTURE.md promises about the code's shape, checked on the sources: the planner
-//! package depends on neither burn nor the oracle, no module imports one that imports it,
+//! package depends on neither burn nor the oracle, the arm drivers and the robot model on no
+//! physics (neither srem-sim nor rapier3d), no module imports one that imports it,
 //! directly or around a loop, in any package, and in `app/` no command imports another command
 //! and nothing below the commands imports one (or the command line, or its `outln!`).
 
@@ -14,20 +15,51 @@ fn root() -> PathBuf {
         .to_path_buf()
 }
 
-#[test]
-fn the_planner_depends_on_neither_burn_nor_the_oracle() {
-    let manifest = std::fs::read_to_string(root().join("core/plan/Cargo.toml")).expect("core/plan/Cargo.toml");
+/// The dependencies a package's manifest names (normal, dev and build), each with its section.
+fn dependencies_of(manifest_path: &str) -> Vec<(String, String)> {
+    let manifest = std::fs::read_to_string(root().join(manifest_path)).expect("manifest");
     let mut section = String::new();
+    let mut out = Vec::new();
     for line in manifest.lines().map(str::trim) {
         if line.starts_with('[') {
             section = line.to_string();
             continue;
         }
-        if section.contains("dependencies") {
+        if section.contains("dependencies") && !line.is_empty() && !line.starts_with('#') {
             let name = line.split(['.', '=', ' ']).next().unwrap_or("");
+            out.push((name.to_string(), section.clone()));
+        }
+    }
+    out
+}
+
+#[test]
+fn the_planner_depends_on_neither_burn_nor_the_oracle() {
+    let deps = dependencies_of("core/plan/Cargo.toml");
+    assert!(
+        deps.iter().any(|(n, _)| n == "serde"),
+        "the manifest reader found no dependency: {deps:?}"
+    );
+    for (name, section) in deps {
+        assert!(
+            !["burn", "srem-train", "srem-eval"].contains(&name.as_str()),
+            "srem-plan must not depend on {name} (in {section})"
+        );
+    }
+}
+
+#[test]
+fn the_arm_and_the_robot_model_depend_on_no_physics() {
+    for manifest in ["drivers/arm/Cargo.toml", "core/robot/Cargo.toml"] {
+        let deps = dependencies_of(manifest);
+        assert!(
+            deps.iter().any(|(n, _)| n == "srem-plan"),
+            "the manifest reader found no dependency in {manifest}: {deps:?}"
+        );
+        for (name, section) in deps {
             assert!(
-                !["burn", "srem-train", "srem-eval"].contains(&name),
-                "srem-plan must not depend on {name} (in {section})"
+                !["srem-sim", "rapier3d"].contains(&name.as_str()),
+                "{manifest} must not depend on {name} (in {section})"
             );
         }
     }
@@ -199,9 +231,13 @@ fn cycle_through(
 fn no_module_imports_one_that_imports_it() {
     let root = root();
     let mut crates = vec![root.join("app/src"), root.join("tests/it")];
-    let mut packages: Vec<PathBuf> = std::fs::read_dir(root.join("core"))
-        .expect("core/")
-        .flatten()
+    let mut packages: Vec<PathBuf> = ["core", "drivers"]
+        .iter()
+        .flat_map(|folder| {
+            std::fs::read_dir(root.join(folder))
+                .expect("a folder of packages")
+                .flatten()
+        })
         .map(|e| e.path().join("src"))
         .filter(|p| p.is_dir())
         .collect();
@@ -251,10 +287,7 @@ fn is_command(module: &[String]) -> bool {
     matches!(
         names.as_slice(),
         [name] if name.ends_with("_cmd") || *name == "teach_bench"
-    ) || matches!(
-        names.as_slice(),
-        ["serve", "bench" | "stress" | "arm_chaos"] | ["arm", "cmd"]
-    )
+    ) || matches!(names.as_slice(), ["serve", "bench" | "stress" | "arm_chaos"])
 }
 
 /// What a crate's modules break of the command rules: a command importing another command (or

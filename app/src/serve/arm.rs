@@ -11,12 +11,11 @@ use serde::Serialize;
 use srem_plan::Scene;
 use tokio::sync::{Mutex, watch};
 
-use srem_arm::config::{ArmConfig, loopback_config_text};
 use anyhow::Context as _;
-
+use srem_arm::AnyDriver;
+use srem_arm::config::{ArmConfig, loopback_config_text};
 use srem_arm::driver::{
-    ArmStatus, ArmToken, Backend as _, CalibrationSession, Check, Preview, RunReport, RunScope, StepView, StopHandle,
-    SystemClock,
+    ArmStatus, ArmToken, CalibrationSession, Check, Preview, RunReport, RunScope, StepView, StopHandle, SystemClock,
 };
 use srem_arm::fake::ros::{FakeRos, FakeRosConfig};
 use srem_arm::fake::{FakeUr, FakeUrConfig};
@@ -46,42 +45,6 @@ impl std::fmt::Debug for ArmHub {
     }
 }
 
-/// The driver behind the hub, one per backend.
-enum Drivers {
-    Ur(Box<Mutex<UrDriver>>),
-    Ros(Box<Mutex<RosDriver>>),
-}
-
-impl Drivers {
-    fn ur(d: UrDriver) -> (Drivers, watch::Receiver<ArmStatus>, StopHandle) {
-        let (status, stop) = (d.status(), d.stop_handle());
-        (Drivers::Ur(Box::new(Mutex::new(d))), status, stop)
-    }
-
-    fn ros(d: RosDriver) -> (Drivers, watch::Receiver<ArmStatus>, StopHandle) {
-        let (status, stop) = (d.status(), d.stop_handle());
-        (Drivers::Ros(Box::new(Mutex::new(d))), status, stop)
-    }
-}
-
-/// Runs `$body` with `$d` the locked driver, whichever backend it is.
-macro_rules! with_driver {
-    ($hub:expr, $d:ident => $body:expr) => {
-        match &$hub.driver {
-            Drivers::Ur(m) => {
-                #[allow(unused_mut)]
-                let mut $d = m.lock().await;
-                $body
-            }
-            Drivers::Ros(m) => {
-                #[allow(unused_mut)]
-                let mut $d = m.lock().await;
-                $body
-            }
-        }
-    };
-}
-
 /// Which loopback fake [`ArmHub::start_fake`] starts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FakeArm {
@@ -99,7 +62,7 @@ enum Fake {
 
 /// The arm every tab shares.
 pub struct ArmHub {
-    driver: Drivers,
+    driver: Mutex<AnyDriver>,
     status: watch::Receiver<ArmStatus>,
     stop: StopHandle,
     kind: &'static str,
@@ -146,20 +109,19 @@ impl ArmHub {
         let gap = srem_robot::MotionSettings::default().approach_gap_m;
         let clock = Arc::new(SystemClock);
         let path = Some(std::path::PathBuf::from(spec));
-        Ok(match srem_arm::load_config(std::path::Path::new(spec))? {
-            srem_arm::AnyConfig::Ur(config) => {
-                let d = UrDriver::connect(config, clock, gap).await?;
-                ArmHub::assemble(Drivers::ur(d), "ur", "a Universal Robots arm".into(), path, None)
-            }
-            srem_arm::AnyConfig::Ros(config) => {
-                let description = format!(
+        let config = srem_arm::load_config(std::path::Path::new(spec))?;
+        let (kind, description) = match &config {
+            srem_arm::AnyConfig::Ur(_) => ("ur", "a Universal Robots arm".to_string()),
+            srem_arm::AnyConfig::Ros(c) => (
+                "ros",
+                format!(
                     "a ROS 2 arm through rosbridge and MoveIt ({} adapter)",
-                    config.ros.adapter.name()
-                );
-                let d = RosDriver::connect_ros(config, clock, gap).await?;
-                ArmHub::assemble(Drivers::ros(d), "ros", description, path, None)
-            }
-        })
+                    c.ros.adapter.name()
+                ),
+            ),
+        };
+        let d = AnyDriver::connect(config, clock, gap).await?;
+        Ok(ArmHub::assemble(d, kind, description, path, None))
     }
 
     /// Starts a loopback fake of `which` with `scene` on its table (calibrated as the table frame),
@@ -181,7 +143,7 @@ impl ArmHub {
                 );
                 let d = UrDriver::connect(ArmConfig::parse(&text)?, clock, gap).await?;
                 let description = "the loopback fake UR controller".to_string();
-                ArmHub::assemble(Drivers::ur(d), "fake", description, None, Some(Fake::Ur(fake)))
+                ArmHub::assemble(d.into(), "fake", description, None, Some(Fake::Ur(fake)))
             }
             FakeArm::Ros(adapter) => {
                 let mut config = FakeRosConfig::loopback(adapter, scene.clone(), identity);
@@ -198,21 +160,22 @@ impl ArmHub {
                     "the loopback fake rosbridge with scripted MoveIt ({} adapter)",
                     adapter.name()
                 );
-                ArmHub::assemble(Drivers::ros(d), "fake-ros", description, None, Some(Fake::Ros(fake)))
+                ArmHub::assemble(d.into(), "fake-ros", description, None, Some(Fake::Ros(fake)))
             }
         })
     }
 
     /// The hub of a connected driver; spawns the 5 Hz poll.
     fn assemble(
-        (driver, status, stop): (Drivers, watch::Receiver<ArmStatus>, StopHandle),
+        driver: AnyDriver,
         kind: &'static str,
         description: String,
         config_path: Option<std::path::PathBuf>,
         fake: Option<Fake>,
     ) -> Arc<ArmHub> {
+        let (status, stop) = (driver.status(), driver.stop_handle());
         let hub = Arc::new(ArmHub {
-            driver,
+            driver: Mutex::new(driver),
             status,
             stop,
             kind,
@@ -224,7 +187,7 @@ impl ArmHub {
         tokio::spawn(async move {
             while let Some(hub) = weak.upgrade() {
                 // A run holds the driver; the poll waits for it rather than race it.
-                with_driver!(hub, d => d.poll().await);
+                hub.driver.lock().await.poll().await;
                 drop(hub);
                 tokio::time::sleep(POLL_PERIOD).await;
             }
@@ -234,18 +197,15 @@ impl ArmHub {
 
     /// Whether someone holds the driver now (a preview, an arming, a run, a status query).
     pub fn driver_busy(&self) -> bool {
-        match &self.driver {
-            Drivers::Ur(m) => m.try_lock().is_err(),
-            Drivers::Ros(m) => m.try_lock().is_err(),
-        }
+        self.driver.try_lock().is_err()
     }
 
     /// Waits (at most `limit`) until the arm's telemetry streams; whether it does.
     pub async fn wait_for_telemetry(&self, limit: Duration) -> bool {
         let until = tokio::time::Instant::now() + limit;
         loop {
-            with_driver!(self, d => d.poll().await);
-            if self.status.borrow().connected {
+            self.driver.lock().await.poll().await;
+            if self.status.borrow().reading.connected {
                 return true;
             }
             if tokio::time::Instant::now() >= until {
@@ -286,7 +246,7 @@ impl ArmHub {
 
     /// Every arming check, read now, for the preview with `digest`.
     pub async fn checks(&self, digest: Option<&str>) -> Vec<Check> {
-        with_driver!(self, d => d.checks(digest).await)
+        self.driver.lock().await.checks(digest).await
     }
 
     /// The preview for tab `client` of a plan's `actions` in `scene`: the robot model's validated
@@ -297,8 +257,7 @@ impl ArmHub {
         scene: &Scene,
         actions: &[srem_plan::PickPlace],
     ) -> anyhow::Result<Preview<StepView>> {
-        let validated = srem_robot::motion_for(scene, actions, &srem_robot::HOME_JOINTS)?;
-        with_driver!(self, d => Ok(d.preview(&validated, scene, client).await?.view()))
+        Ok(self.driver.lock().await.preview_actions(scene, actions, client).await?)
     }
 
     /// Arms tab `client` for the preview with `digest`.
@@ -309,13 +268,18 @@ impl ArmHub {
         cell_clear: bool,
         run_all: bool,
     ) -> anyhow::Result<ArmToken> {
-        with_driver!(self, d => d.arm(client, digest, cell_clear, run_all).await)
+        Ok(self
+            .driver
+            .lock()
+            .await
+            .arm(client, digest, cell_clear, run_all)
+            .await?)
     }
 
     /// Runs the next program (or all) with `token`; with the fake, the scene its table now holds.
     pub async fn run(&self, client: &str, token: &str, all: bool) -> anyhow::Result<(RunReport, Option<Scene>)> {
         let scope = if all { RunScope::All } else { RunScope::Step };
-        let report = with_driver!(self, d => d.run(client, token, scope).await)?;
+        let report = self.driver.lock().await.run(client, token, scope).await?;
         let scene = match &self.fake {
             Some(Fake::Ur(f)) => Some(f.scene()),
             Some(Fake::Ros(f)) => Some(f.scene()),
@@ -327,17 +291,17 @@ impl ArmHub {
     /// Stops what runs (UR: a Dashboard `stop`; ROS 2: the goal in flight cancelled), not an
     /// emergency stop; never waits for the driver.
     pub async fn stop(&self) -> anyhow::Result<()> {
-        self.stop.stop().await
+        Ok(self.stop.stop().await?)
     }
 
     /// The calibration being touched.
     pub async fn calibration(&self) -> CalibrationSession {
-        with_driver!(self, d => d.calibration_session())
+        self.driver.lock().await.calibration_session()
     }
 
     /// Records where the tool is as touching marked point `index`.
     pub async fn touch(&self, index: usize) -> anyhow::Result<CalibrationSession> {
-        with_driver!(self, d => d.touch(index))
+        Ok(self.driver.lock().await.touch(index)?)
     }
 
     /// Puts the touched calibration in force and writes it to the config file (a fake has none:
@@ -345,33 +309,26 @@ impl ArmHub {
     /// reading the touched pairs to putting them in force, so what is in force is exactly what was
     /// written, whatever another tab touches meanwhile.
     pub async fn save_calibration(&self) -> anyhow::Result<(CalibrationSession, String)> {
-        let ros = matches!(self.driver, Drivers::Ros(_));
-        let path = self.config_path.clone();
-        let saved = with_driver!(self, d => {
+        let saved = {
+            let mut d = self.driver.lock().await;
             let pairs = d.touched_pairs()?;
             // The file first: a calibration in force is always the one on disk.
-            let saved = match &path {
+            let saved = match &self.config_path {
                 Some(path) => {
-                    srem_arm::config::save_calibration(path, &pairs, |text| {
-                        if ros {
-                            RosConfig::parse(text).map(drop)
-                        } else {
-                            ArmConfig::parse(text).map(drop)
-                        }
-                    })?;
+                    srem_arm::config::save_calibration(path, &pairs, |text| d.check_config_text(text))?;
                     format!("written to {}", path.display())
                 }
                 None => "in force in memory (a fake arm has no config file)".to_string(),
             };
             d.apply_calibration(&pairs)?;
             saved
-        });
+        };
         Ok((self.calibration().await, saved))
     }
 
     /// Moves a fake arm's tool onto marked point `index` (its true place), or back to its start.
     pub async fn fake_jog(&self, index: Option<usize>) -> anyhow::Result<CalibrationSession> {
-        let table_points = with_driver!(self, d => d.calibration_session()).points;
+        let table_points = self.driver.lock().await.calibration_session().points;
         let target = match index {
             None => None,
             Some(i) => Some(
@@ -384,10 +341,11 @@ impl ArmHub {
         if self.fake.is_none() {
             anyhow::bail!("only a fake arm is jogged from the page; move a real one by hand");
         }
-        let before = with_driver!(self, d => {
+        let before = {
+            let mut d = self.driver.lock().await;
             d.disarm("the fake arm was jogged");
-            d.backend().tool_in_robot_m().ok()
-        });
+            d.tool_in_robot_m().ok()
+        };
         match &self.fake {
             Some(Fake::Ur(f)) => f.freedrive(target),
             Some(Fake::Ros(f)) => f.freedrive(target),
@@ -397,7 +355,7 @@ impl ArmHub {
         let until = tokio::time::Instant::now() + Duration::from_secs(2);
         while tokio::time::Instant::now() < until {
             tokio::time::sleep(Duration::from_millis(50)).await;
-            let now = with_driver!(self, d => d.backend().tool_in_robot_m().ok());
+            let now = self.driver.lock().await.tool_in_robot_m().ok();
             if now.is_some() && now != before {
                 break;
             }
@@ -423,15 +381,16 @@ impl ArmHub {
     /// Drops the token when tab `client` holds it.
     pub async fn disarm_for(&self, client: &str, why: &str) {
         if self.status.borrow().armed_by.as_deref() == Some(client) {
-            with_driver!(self, d => d.disarm(why));
+            self.driver.lock().await.disarm(why);
         }
     }
 
     /// Tab `client`'s scene or plan changed: a preview and a token of its are void.
     pub async fn invalidate_for(&self, client: &str, why: &str) {
         let armed_by_client = self.status.borrow().armed_by.as_deref() == Some(client);
-        with_driver!(self, d => if d.preview_client() == Some(client) || armed_by_client {
+        let mut d = self.driver.lock().await;
+        if d.preview_client() == Some(client) || armed_by_client {
             d.invalidate(why);
-        })
+        }
     }
 }

@@ -4,12 +4,12 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context as _, bail};
 use serde::Deserialize;
 use srem_robot::Joints;
 
 use super::envelope::{BaseEnvelope, EnvelopeSection};
 pub use super::fields::{in_range, positive_capped};
+use crate::error::{ArmError, Context as _, Result};
 
 /// Hard caps no config can exceed (URScript's own movel/movej defaults).
 pub const HARD_MAX_TOOL_SPEED_M_S: f64 = 0.25;
@@ -202,8 +202,8 @@ fn default_settle() -> f64 {
 
 impl ArmConfig {
     /// Reads and checks a config file; the audit log path is resolved beside it.
-    pub fn load(path: &Path) -> anyhow::Result<ArmConfig> {
-        let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    pub fn load(path: &Path) -> Result<ArmConfig> {
+        let text = std::fs::read_to_string(path).map_err(|e| ArmError::io(format!("reading {}", path.display()), e))?;
         let mut config = ArmConfig::parse(&text).with_context(|| format!("in {}", path.display()))?;
         if config.audit_log.is_relative() {
             let dir = path.parent().unwrap_or(Path::new("."));
@@ -213,27 +213,33 @@ impl ArmConfig {
     }
 
     /// Parses and checks config text.
-    pub fn parse(text: &str) -> anyhow::Result<ArmConfig> {
-        let config: ArmConfig = toml::from_str(text).context("arm config")?;
+    pub fn parse(text: &str) -> Result<ArmConfig> {
+        let config: ArmConfig = toml::from_str(text).map_err(|error| ArmError::ConfigSyntax {
+            what: "arm config",
+            error,
+        })?;
         config.check()?;
         Ok(config)
     }
 
-    fn check(&self) -> anyhow::Result<()> {
+    fn check(&self) -> Result<()> {
         if self.robot.host.trim().is_empty() {
-            bail!("robot.host is empty");
+            return Err(ArmError::config("robot.host", "is empty"));
         }
         if self.robot.model != "ur5e" {
-            bail!(
-                "robot.model = {:?}: only \"ur5e\" has a kinematic model for the reach check",
-                self.robot.model
-            );
+            return Err(ArmError::config(
+                "robot.model",
+                format!(
+                    "= {:?}: only \"ur5e\" has a kinematic model for the reach check",
+                    self.robot.model
+                ),
+            ));
         }
         if !(125.0..=500.0).contains(&self.robot.rtde_frequency_hz) {
-            bail!(
-                "robot.rtde_frequency_hz = {} is outside [125, 500]",
-                self.robot.rtde_frequency_hz
-            );
+            return Err(ArmError::config(
+                "robot.rtde_frequency_hz",
+                format!("= {} is outside [125, 500]", self.robot.rtde_frequency_hz),
+            ));
         }
         let t = &self.tool;
         in_range("tool.tcp_length_m", t.tcp_length_m, 0.0, 0.4)?;
@@ -248,22 +254,34 @@ impl ArmConfig {
             IoBank::Tool => 1,
         };
         if v.output_pin > max_pin {
-            bail!("vacuum.output_pin = {} is above {max_pin} for this bank", v.output_pin);
+            return Err(ArmError::config(
+                "vacuum.output_pin",
+                format!("= {} is above {max_pin} for this bank", v.output_pin),
+            ));
         }
         if let Some(p) = v.sensor_pin
             && p > max_pin
         {
-            bail!("vacuum.sensor_pin = {p} is above {max_pin} for this bank");
+            return Err(ArmError::config(
+                "vacuum.sensor_pin",
+                format!("= {p} is above {max_pin} for this bank"),
+            ));
         }
         in_range("vacuum.settle_s", v.settle_s, 0.0, 5.0)?;
         let r = &self.registers;
         for (name, reg) in [("registers.progress", r.progress), ("registers.run_token", r.run_token)] {
             if !(24..=47).contains(&reg) {
-                bail!("{name} = {reg} is outside the external-client range 24–47");
+                return Err(ArmError::config(
+                    name,
+                    format!("= {reg} is outside the external-client range 24–47"),
+                ));
             }
         }
         if r.progress == r.run_token {
-            bail!("registers.progress and registers.run_token are both {}", r.progress);
+            return Err(ArmError::config(
+                "registers.progress",
+                format!("and registers.run_token are both {}", r.progress),
+            ));
         }
         for (i, q) in self.home.joints_rad.iter().enumerate() {
             in_range(&format!("home.joints_rad[{i}]"), *q, -7.0, 7.0)?;
@@ -273,14 +291,14 @@ impl ArmConfig {
     }
 
     /// The base-frame envelope in force: `[envelope]` over the UR5e's reach and this tool.
-    pub fn envelope(&self) -> anyhow::Result<BaseEnvelope> {
+    pub fn envelope(&self) -> Result<BaseEnvelope> {
         self.envelope.resolve(UR5E_REACH_M, self.tool.tcp_length_m)
     }
 }
 
 impl LimitsSection {
     /// Every speed positive and under its hard cap, the press at most 10 mm.
-    pub fn check(&self) -> anyhow::Result<()> {
+    pub fn check(&self) -> Result<()> {
         let l = &self;
         positive_capped("limits.travel_speed_m_s", l.travel_speed_m_s, HARD_MAX_TOOL_SPEED_M_S)?;
         positive_capped(
@@ -319,12 +337,12 @@ impl CalibrationSection {
     }
 
     /// At least 3 points, every coordinate a finite number of metres.
-    pub fn check(&self) -> anyhow::Result<()> {
+    pub fn check(&self) -> Result<()> {
         if self.points.len() < 3 {
-            bail!(
-                "calibration.points has {} points; at least 3 touched points are needed",
-                self.points.len()
-            );
+            return Err(ArmError::config(
+                "calibration.points",
+                format!("has {} points; at least 3 touched points are needed", self.points.len()),
+            ));
         }
         for (i, p) in self.points.iter().enumerate() {
             if !p
@@ -333,7 +351,10 @@ impl CalibrationSection {
                 .chain(&p.base_m)
                 .all(|v| v.is_finite() && v.abs() < 5.0)
             {
-                bail!("calibration.points[{i}] has a coordinate that is not a finite number of metres");
+                return Err(ArmError::config(
+                    format!("calibration.points[{i}]"),
+                    "has a coordinate that is not a finite number of metres",
+                ));
             }
         }
         Ok(())
@@ -342,11 +363,11 @@ impl CalibrationSection {
 
 /// `text` (an `arm.toml`) with its `[calibration]` table replaced by `pairs` (table, robot), every
 /// other line kept as it was.
-pub fn with_calibration(text: &str, pairs: &[([f64; 3], [f64; 3])]) -> anyhow::Result<String> {
+pub fn with_calibration(text: &str, pairs: &[([f64; 3], [f64; 3])]) -> Result<String> {
     let lines: Vec<&str> = text.lines().collect();
     let is_header = |l: &str| l.trim_start().starts_with('[') && !l.trim_start().starts_with("[[");
     let Some(start) = lines.iter().position(|l| l.trim() == "[calibration]") else {
-        bail!("the config has no [calibration] table to replace");
+        return Err(ArmError::NoCalibrationTable);
     };
     let end = lines[start + 1..]
         .iter()
@@ -374,17 +395,13 @@ pub fn with_calibration(text: &str, pairs: &[([f64; 3], [f64; 3])]) -> anyhow::R
 /// Writes `pairs` as the calibration of the config at `path`: the new text is checked by `check`
 /// (it must still load), then written whole beside it and renamed over it, so the file is either
 /// the old or the new one, never a part.
-pub fn save_calibration(
-    path: &Path,
-    pairs: &[([f64; 3], [f64; 3])],
-    check: impl Fn(&str) -> anyhow::Result<()>,
-) -> anyhow::Result<()> {
-    let old = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+pub fn save_calibration(path: &Path, pairs: &[([f64; 3], [f64; 3])], check: impl Fn(&str) -> Result<()>) -> Result<()> {
+    let old = std::fs::read_to_string(path).map_err(|e| ArmError::io(format!("reading {}", path.display()), e))?;
     let new = with_calibration(&old, pairs).with_context(|| format!("in {}", path.display()))?;
     check(&new).with_context(|| format!("the new calibration of {}", path.display()))?;
     let tmp = path.with_extension("toml.tmp");
-    std::fs::write(&tmp, new).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("replacing {}", path.display()))?;
+    std::fs::write(&tmp, new).map_err(|e| ArmError::io(format!("writing {}", tmp.display()), e))?;
+    std::fs::rename(&tmp, path).map_err(|e| ArmError::io(format!("replacing {}", path.display()), e))?;
     Ok(())
 }
 

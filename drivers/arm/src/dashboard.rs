@@ -4,11 +4,12 @@
 
 use std::time::Duration;
 
-use anyhow::{Context as _, bail};
 use tokio::io::{AsyncBufReadExt as _, AsyncWriteExt as _, BufReader};
 use tokio::net::TcpStream;
 use tokio::net::tcp::{OwnedReadHalf, OwnedWriteHalf};
 use tokio::time::timeout;
+
+use crate::error::{ArmError, Peer, Result};
 
 const CONNECT_TIMEOUT: Duration = Duration::from_secs(2);
 const GREETING_TIMEOUT: Duration = Duration::from_secs(10);
@@ -52,11 +53,16 @@ pub struct Dashboard {
 
 impl Dashboard {
     /// Connects and reads the greeting.
-    pub async fn connect(host: &str, port: u16) -> anyhow::Result<Dashboard> {
+    pub async fn connect(host: &str, port: u16) -> Result<Dashboard> {
         let stream = timeout(CONNECT_TIMEOUT, TcpStream::connect((host, port)))
             .await
-            .with_context(|| format!("Dashboard: connecting to {host}:{port} timed out after 2 s"))?
-            .with_context(|| format!("Dashboard: connecting to {host}:{port}"))?;
+            .map_err(|_| {
+                ArmError::timeout(
+                    Peer::Dashboard,
+                    format!("connecting to {host}:{port} timed out after 2 s"),
+                )
+            })?
+            .map_err(|e| ArmError::io(format!("Dashboard: connecting to {host}:{port}"), e))?;
         let (r, w) = stream.into_split();
         let mut d = Dashboard {
             reader: BufReader::new(r),
@@ -64,87 +70,107 @@ impl Dashboard {
         };
         let greeting = d.read_line(GREETING_TIMEOUT).await?;
         if !greeting.starts_with("Connected: Universal Robots Dashboard Server") {
-            bail!("Dashboard: unexpected greeting {greeting:?}");
+            return Err(ArmError::protocol(
+                Peer::Dashboard,
+                format!("unexpected greeting {greeting:?}"),
+            ));
         }
         Ok(d)
     }
 
-    async fn read_line(&mut self, wait: Duration) -> anyhow::Result<String> {
+    async fn read_line(&mut self, wait: Duration) -> Result<String> {
         let mut line = String::new();
         let n = timeout(wait, self.reader.read_line(&mut line))
             .await
-            .context("Dashboard: no reply within the timeout")??;
+            .map_err(|_| ArmError::timeout(Peer::Dashboard, "no reply within the timeout"))?
+            .map_err(|e| ArmError::io("Dashboard: reading a reply", e))?;
         if n == 0 {
-            bail!("Dashboard: the controller closed the connection");
+            return Err(ArmError::protocol(
+                Peer::Dashboard,
+                "the controller closed the connection",
+            ));
         }
         Ok(line.trim_end().to_string())
     }
 
     /// Sends one command and returns the reply line.
-    pub async fn ask(&mut self, q: Query) -> anyhow::Result<String> {
-        self.writer.write_all(format!("{}\n", q.line()).as_bytes()).await?;
+    pub async fn ask(&mut self, q: Query) -> Result<String> {
+        self.writer
+            .write_all(format!("{}\n", q.line()).as_bytes())
+            .await
+            .map_err(|e| ArmError::io(format!("Dashboard: sending `{}`", q.line()), e))?;
         self.read_line(REPLY_TIMEOUT).await
     }
 
     /// `is in remote control` → true/false.
-    pub async fn is_in_remote_control(&mut self) -> anyhow::Result<bool> {
+    pub async fn is_in_remote_control(&mut self) -> Result<bool> {
         match self.ask(Query::IsInRemoteControl).await?.as_str() {
             "true" => Ok(true),
             "false" => Ok(false),
-            other => bail!("Dashboard: `is in remote control` answered {other:?} (PolyScope < 5.6?)"),
+            other => Err(ArmError::protocol(
+                Peer::Dashboard,
+                format!("`is in remote control` answered {other:?} (PolyScope < 5.6?)"),
+            )),
         }
     }
 
     /// `robotmode` → the mode word (`RUNNING`, …).
-    pub async fn robot_mode(&mut self) -> anyhow::Result<String> {
+    pub async fn robot_mode(&mut self) -> Result<String> {
         let reply = self.ask(Query::RobotMode).await?;
         reply
             .strip_prefix("Robotmode: ")
             .map(str::to_string)
-            .with_context(|| format!("Dashboard: `robotmode` answered {reply:?}"))
+            .ok_or_else(|| ArmError::protocol(Peer::Dashboard, format!("`robotmode` answered {reply:?}")))
     }
 
     /// `safetystatus` → the status word (`NORMAL`, …).
-    pub async fn safety_status(&mut self) -> anyhow::Result<String> {
+    pub async fn safety_status(&mut self) -> Result<String> {
         let reply = self.ask(Query::SafetyStatus).await?;
         reply
             .strip_prefix("Safetystatus: ")
             .map(str::to_string)
-            .with_context(|| format!("Dashboard: `safetystatus` answered {reply:?}"))
+            .ok_or_else(|| ArmError::protocol(Peer::Dashboard, format!("`safetystatus` answered {reply:?}")))
     }
 
     /// `programState` → (state word, program name).
-    pub async fn program_state(&mut self) -> anyhow::Result<(String, String)> {
+    pub async fn program_state(&mut self) -> Result<(String, String)> {
         let reply = self.ask(Query::ProgramState).await?;
         let (state, name) = reply.split_once(' ').unwrap_or((reply.as_str(), ""));
         if !["STOPPED", "PLAYING", "PAUSED"].contains(&state) {
-            bail!("Dashboard: `programState` answered {reply:?}");
+            return Err(ArmError::protocol(
+                Peer::Dashboard,
+                format!("`programState` answered {reply:?}"),
+            ));
         }
         Ok((state.to_string(), name.to_string()))
     }
 
     /// `stop`: stops the running program (not an emergency stop).
-    pub async fn stop(&mut self) -> anyhow::Result<()> {
+    pub async fn stop(&mut self) -> Result<()> {
         let reply = self.ask(Query::Stop).await?;
         if reply != "Stopped" {
-            bail!("Dashboard: `stop` answered {reply:?}");
+            return Err(ArmError::protocol(
+                Peer::Dashboard,
+                format!("`stop` answered {reply:?}"),
+            ));
         }
         Ok(())
     }
 }
 
 /// Sends one program to the secondary interface and closes the connection.
-pub async fn send_script(host: &str, port: u16, script: &str) -> anyhow::Result<()> {
+pub async fn send_script(host: &str, port: u16, script: &str) -> Result<()> {
     let mut stream = timeout(CONNECT_TIMEOUT, TcpStream::connect((host, port)))
         .await
-        .with_context(|| format!("script: connecting to {host}:{port} timed out after 2 s"))?
-        .with_context(|| format!("script: connecting to {host}:{port}"))?;
+        .map_err(|_| ArmError::timeout(Peer::Script, format!("connecting to {host}:{port} timed out after 2 s")))?
+        .map_err(|e| ArmError::io(format!("script: connecting to {host}:{port}"), e))?;
     timeout(REPLY_TIMEOUT, async {
         stream.write_all(script.as_bytes()).await?;
         stream.flush().await?;
         stream.shutdown().await
     })
     .await
-    .context("script: sending timed out after 2 s")??;
+    .map_err(|_| ArmError::timeout(Peer::Script, "sending timed out after 2 s"))?
+    .map_err(|e| ArmError::io("script: sending", e))?;
     Ok(())
 }

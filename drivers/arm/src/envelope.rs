@@ -67,7 +67,7 @@ impl EnvelopeSection {
     /// The envelope of an arm whose reach is `reach_m` carrying a tool `tool_length_m` long,
     /// with this section's overrides; refuses values that are not finite or make an empty ring,
     /// naming the field.
-    pub fn resolve(&self, reach_m: f64, tool_length_m: f64) -> anyhow::Result<BaseEnvelope> {
+    pub fn resolve(&self, reach_m: f64, tool_length_m: f64) -> crate::error::Result<BaseEnvelope> {
         let e = BaseEnvelope {
             min_z_m: self.min_z_m.unwrap_or(DEFAULT_MIN_Z_M),
             max_z_m: self.max_z_m.unwrap_or(DEFAULT_MAX_Z_M),

@@ -7,7 +7,7 @@
 //! 0 0 π). A calibration of the identity therefore means "the table sits exactly where the
 //! simulator puts it"; nothing ever assumes it.
 
-use anyhow::bail;
+use crate::error::{ArmError, Result};
 use nalgebra::{Isometry3, Matrix3, Point3, Translation3, UnitQuaternion, Vector3};
 
 /// Largest residual at which the calibration may be used to arm, metres.
@@ -81,15 +81,16 @@ impl Calibration {
 
 /// The closed-form least-squares rigid fit (Kabsch/Umeyama without scale, by SVD) of
 /// `base ≈ R·table + t` over point pairs. Needs ≥ 3 points not on one line.
-pub fn fit_rigid(pairs: &[([f64; 3], [f64; 3])]) -> anyhow::Result<Calibration> {
+pub fn fit_rigid(pairs: &[([f64; 3], [f64; 3])]) -> Result<Calibration> {
+    let refuse = |problem: String| -> Result<Calibration> { Err(ArmError::Calibration { problem }) };
     if pairs.len() < 3 {
-        bail!("calibration needs at least 3 touched points, got {}", pairs.len());
+        return Err(ArmError::TooFewCalibrationPoints { got: pairs.len() });
     }
     if let Some(i) = pairs
         .iter()
         .position(|(t, b)| !t.iter().chain(b).all(|v| v.is_finite()))
     {
-        bail!("calibration: point {i} has a coordinate that is not a finite number");
+        return refuse(format!("point {i} has a coordinate that is not a finite number"));
     }
     let n = pairs.len() as f64;
     let table: Vec<Vector3<f64>> = pairs.iter().map(|(t, _)| Vector3::from(*t)).collect();
@@ -102,21 +103,21 @@ pub fn fit_rigid(pairs: &[([f64; 3], [f64; 3])]) -> anyhow::Result<Calibration> 
     }
     let span_m = span(&table);
     if span_m < MIN_CALIBRATION_SPAN_M {
-        bail!(
-            "calibration: the touched points span {:.0} mm (the smallest height of their widest triangle); they must span at least {:.0} mm: touch 3 corners of the table",
+        return refuse(format!(
+            "the touched points span {:.0} mm (the smallest height of their widest triangle); they must span at least {:.0} mm: touch 3 corners of the table",
             span_m * 1000.0,
             MIN_CALIBRATION_SPAN_M * 1000.0
-        );
+        ));
     }
     let svd = h.svd(true, true);
     let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else {
-        bail!("calibration: the SVD did not converge");
+        return refuse("the SVD did not converge".into());
     };
     // Three points on a line (or all equal) leave the rotation about that line undetermined.
     let mut sv = svd.singular_values.as_slice().to_vec();
     sv.sort_by(|a, b| b.total_cmp(a));
     if sv[1] < 1e-6 {
-        bail!("calibration: the touched points lie on a line (or coincide); touch 3 corners of the table");
+        return refuse("the touched points lie on a line (or coincide); touch 3 corners of the table".into());
     }
     let v = v_t.transpose();
     let d = (v * u.transpose()).determinant().signum();
@@ -132,7 +133,7 @@ pub fn fit_rigid(pairs: &[([f64; 3], [f64; 3])]) -> anyhow::Result<Calibration> 
         .collect();
     // `f64::max` drops a NaN: refuse one first.
     if residuals.iter().any(|r| !r.is_finite()) {
-        bail!("calibration: a residual is not a finite number");
+        return refuse("a residual is not a finite number".into());
     }
     let max_residual_m = residuals.iter().copied().fold(0.0, f64::max);
     let rms_residual_m = (residuals.iter().map(|r| r * r).sum::<f64>() / n).sqrt();

@@ -10,14 +10,17 @@
 //! Nothing a browser sends names a host, port, limit or pose: the page's `arm_*` messages
 //! (`serve::protocol`) carry ids, a digest, a token, confirmations and a marked point's number.
 
+pub mod any_driver;
 pub mod config;
 pub mod dashboard;
 pub mod driver;
 pub mod envelope;
+pub mod error;
 #[cfg(any(test, feature = "fake"))]
 pub mod fake;
 pub mod fields;
 pub mod frames;
+pub mod refusal;
 pub mod ros;
 pub mod rtde;
 pub mod toolpath;
@@ -27,25 +30,6 @@ pub mod urscript;
 #[cfg(test)]
 mod tests;
 
-/// An arm config file of either backend.
-#[derive(Debug)]
-pub enum AnyConfig {
-    /// A Universal Robots controller (`[robot]`).
-    Ur(config::ArmConfig),
-    /// A ROS 2 arm through rosbridge (`[ros]`).
-    Ros(ros::config::RosConfig),
-}
-
-/// Reads an arm config: a file with a `[ros]` table is a ROS 2 arm, any other a UR arm.
-pub fn load_config(path: &std::path::Path) -> anyhow::Result<AnyConfig> {
-    let text = std::fs::read_to_string(path).map_err(|e| anyhow::anyhow!("reading {}: {e}", path.display()))?;
-    let is_ros = text
-        .parse::<toml::Table>()
-        .map(|t| t.contains_key("ros"))
-        .unwrap_or(false);
-    Ok(if is_ros {
-        AnyConfig::Ros(ros::config::RosConfig::load(path)?)
-    } else {
-        AnyConfig::Ur(config::ArmConfig::load(path)?)
-    })
-}
+pub use any_driver::{AnyConfig, AnyDriver, load_config};
+pub use error::{ArmError, Result};
+pub use refusal::Refusal;

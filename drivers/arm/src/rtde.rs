@@ -4,11 +4,12 @@
 
 use std::time::Duration;
 
-use anyhow::{Context as _, bail};
 use tokio::io::{AsyncReadExt as _, AsyncWriteExt as _};
 use tokio::net::TcpStream;
 use tokio::sync::watch;
 use tokio::time::{Instant, timeout};
+
+use crate::error::{ArmError, Peer, Result};
 
 /// `V`: request protocol version.
 pub const REQUEST_PROTOCOL_VERSION: u8 = b'V';
@@ -55,13 +56,16 @@ impl FrameReader {
     }
 
     /// The next whole package `(type, payload)`, if one has arrived.
-    pub fn next_frame(&mut self) -> anyhow::Result<Option<(u8, Vec<u8>)>> {
+    pub fn next_frame(&mut self) -> Result<Option<(u8, Vec<u8>)>> {
         if self.buffer.len() < 3 {
             return Ok(None);
         }
         let size = u16::from_be_bytes([self.buffer[0], self.buffer[1]]) as usize;
         if !(3..=MAX_PACKAGE).contains(&size) {
-            bail!("RTDE: package size {size} is out of range (the stream is out of step)");
+            return Err(ArmError::protocol(
+                Peer::Rtde,
+                format!("package size {size} is out of range (the stream is out of step)"),
+            ));
         }
         if self.buffer.len() < size {
             return Ok(None);
@@ -325,43 +329,50 @@ struct Cursor<'a> {
 }
 
 impl Cursor<'_> {
-    fn take(&mut self, n: usize) -> anyhow::Result<&[u8]> {
+    fn take(&mut self, n: usize) -> Result<&[u8]> {
         let end = self.at + n;
         let Some(s) = self.bytes.get(self.at..end) else {
-            bail!("RTDE: data package shorter than its recipe");
+            return Err(ArmError::protocol(Peer::Rtde, "data package shorter than its recipe"));
         };
         self.at = end;
         Ok(s)
     }
-    fn f64(&mut self) -> anyhow::Result<f64> {
-        let b = self.take(8)?;
-        Ok(f64::from_be_bytes(b.try_into()?))
+    fn bytes<const N: usize>(&mut self) -> Result<[u8; N]> {
+        let mut out = [0u8; N];
+        out.copy_from_slice(self.take(N)?);
+        Ok(out)
     }
-    fn v6(&mut self) -> anyhow::Result<[f64; 6]> {
+    fn f64(&mut self) -> Result<f64> {
+        Ok(f64::from_be_bytes(self.bytes()?))
+    }
+    fn v6(&mut self) -> Result<[f64; 6]> {
         let mut out = [0.0; 6];
         for v in &mut out {
             *v = self.f64()?;
         }
         Ok(out)
     }
-    fn i32(&mut self) -> anyhow::Result<i32> {
-        Ok(i32::from_be_bytes(self.take(4)?.try_into()?))
+    fn i32(&mut self) -> Result<i32> {
+        Ok(i32::from_be_bytes(self.bytes()?))
     }
-    fn u32(&mut self) -> anyhow::Result<u32> {
-        Ok(u32::from_be_bytes(self.take(4)?.try_into()?))
+    fn u32(&mut self) -> Result<u32> {
+        Ok(u32::from_be_bytes(self.bytes()?))
     }
-    fn u64(&mut self) -> anyhow::Result<u64> {
-        Ok(u64::from_be_bytes(self.take(8)?.try_into()?))
+    fn u64(&mut self) -> Result<u64> {
+        Ok(u64::from_be_bytes(self.bytes()?))
     }
 }
 
 /// Decodes a data package of our recipe (payload after the type byte).
-pub fn decode_telemetry(payload: &[u8], recipe_id: u8) -> anyhow::Result<Telemetry> {
+pub fn decode_telemetry(payload: &[u8], recipe_id: u8) -> Result<Telemetry> {
     let Some((&id, rest)) = payload.split_first() else {
-        bail!("RTDE: empty data package");
+        return Err(ArmError::protocol(Peer::Rtde, "empty data package"));
     };
     if id != recipe_id {
-        bail!("RTDE: data package for recipe {id}, ours is {recipe_id}");
+        return Err(ArmError::protocol(
+            Peer::Rtde,
+            format!("data package for recipe {id}, ours is {recipe_id}"),
+        ));
     }
     let mut c = Cursor { bytes: rest, at: 0 };
     let t = Telemetry {
@@ -379,7 +390,7 @@ pub fn decode_telemetry(payload: &[u8], recipe_id: u8) -> anyhow::Result<Telemet
         speed_scaling: c.f64()?,
     };
     if c.at != rest.len() {
-        bail!("RTDE: data package longer than its recipe");
+        return Err(ArmError::protocol(Peer::Rtde, "data package longer than its recipe"));
     }
     Ok(t)
 }
@@ -428,7 +439,7 @@ impl Drop for RtdeClient {
     }
 }
 
-async fn read_reply(stream: &mut TcpStream, reader: &mut FrameReader, want: u8) -> anyhow::Result<Vec<u8>> {
+async fn read_reply(stream: &mut TcpStream, reader: &mut FrameReader, want: u8) -> Result<Vec<u8>> {
     let deadline = Instant::now() + REPLY_TIMEOUT;
     let mut buf = [0u8; 1024];
     loop {
@@ -440,9 +451,13 @@ async fn read_reply(stream: &mut TcpStream, reader: &mut FrameReader, want: u8) 
         }
         let n = tokio::time::timeout_at(deadline, stream.read(&mut buf))
             .await
-            .with_context(|| format!("RTDE: no reply of type {:?} within 2 s", want as char))??;
+            .map_err(|_| ArmError::timeout(Peer::Rtde, format!("no reply of type {:?} within 2 s", want as char)))?
+            .map_err(|e| ArmError::io("RTDE: reading the handshake", e))?;
         if n == 0 {
-            bail!("RTDE: the controller closed the connection during the handshake");
+            return Err(ArmError::protocol(
+                Peer::Rtde,
+                "the controller closed the connection during the handshake",
+            ));
         }
         reader.push(&buf[..n]);
     }
@@ -450,24 +465,37 @@ async fn read_reply(stream: &mut TcpStream, reader: &mut FrameReader, want: u8) 
 
 impl RtdeClient {
     /// Connects, negotiates protocol 2, reads the version, sets up our recipe and starts streaming.
-    pub async fn connect(host: &str, port: u16, frequency_hz: f64, registers: (u8, u8)) -> anyhow::Result<RtdeClient> {
+    pub async fn connect(host: &str, port: u16, frequency_hz: f64, registers: (u8, u8)) -> Result<RtdeClient> {
         let mut stream = timeout(CONNECT_TIMEOUT, TcpStream::connect((host, port)))
             .await
-            .with_context(|| format!("RTDE: connecting to {host}:{port} timed out after 2 s"))?
-            .with_context(|| format!("RTDE: connecting to {host}:{port}"))?;
-        stream.set_nodelay(true)?;
+            .map_err(|_| ArmError::timeout(Peer::Rtde, format!("connecting to {host}:{port} timed out after 2 s")))?
+            .map_err(|e| ArmError::io(format!("RTDE: connecting to {host}:{port}"), e))?;
+        stream
+            .set_nodelay(true)
+            .map_err(|e| ArmError::io("RTDE: setting TCP_NODELAY", e))?;
+        let sent = |e: std::io::Error| ArmError::io("RTDE: sending the handshake", e);
         let mut reader = FrameReader::default();
         stream
             .write_all(&encode(REQUEST_PROTOCOL_VERSION, &2u16.to_be_bytes()))
-            .await?;
+            .await
+            .map_err(sent)?;
         let accepted = read_reply(&mut stream, &mut reader, REQUEST_PROTOCOL_VERSION).await?;
         if accepted.first() != Some(&1) {
-            bail!("RTDE: the controller refused protocol version 2 (needs CB3 ≥ 3.2.19171 or any e-Series)");
+            return Err(ArmError::protocol(
+                Peer::Rtde,
+                "the controller refused protocol version 2 (needs CB3 ≥ 3.2.19171 or any e-Series)",
+            ));
         }
-        stream.write_all(&encode(GET_URCONTROL_VERSION, &[])).await?;
+        stream
+            .write_all(&encode(GET_URCONTROL_VERSION, &[]))
+            .await
+            .map_err(sent)?;
         let v = read_reply(&mut stream, &mut reader, GET_URCONTROL_VERSION).await?;
         if v.len() != 16 {
-            bail!("RTDE: controller version reply has {} bytes, not 16", v.len());
+            return Err(ArmError::protocol(
+                Peer::Rtde,
+                format!("controller version reply has {} bytes, not 16", v.len()),
+            ));
         }
         let word = |i: usize| u32::from_be_bytes([v[4 * i], v[4 * i + 1], v[4 * i + 2], v[4 * i + 3]]);
         let version = ControllerVersion {
@@ -477,11 +505,13 @@ impl RtdeClient {
             build: word(3),
         };
         if version.major < 5 && frequency_hz > 125.0 {
-            bail!(
-                "RTDE: a CB3 controller ({}.{}) streams at most 125 Hz, the config asks {frequency_hz}",
-                version.major,
-                version.minor
-            );
+            return Err(ArmError::protocol(
+                Peer::Rtde,
+                format!(
+                    "a CB3 controller ({}.{}) streams at most 125 Hz, the config asks {frequency_hz}",
+                    version.major, version.minor
+                ),
+            ));
         }
         let fields = recipe(registers.0, registers.1);
         let names: Vec<&str> = fields.iter().map(|(n, _)| n.as_str()).collect();
@@ -489,28 +519,41 @@ impl RtdeClient {
         payload.extend_from_slice(names.join(",").as_bytes());
         stream
             .write_all(&encode(CONTROL_PACKAGE_SETUP_OUTPUTS, &payload))
-            .await?;
+            .await
+            .map_err(sent)?;
         let reply = read_reply(&mut stream, &mut reader, CONTROL_PACKAGE_SETUP_OUTPUTS).await?;
         let Some((&recipe_id, types)) = reply.split_first() else {
-            bail!("RTDE: empty output setup reply");
+            return Err(ArmError::protocol(Peer::Rtde, "empty output setup reply"));
         };
         let types = String::from_utf8_lossy(types);
         let got: Vec<&str> = types.split(',').collect();
         if got.len() != fields.len() {
-            bail!("RTDE: {} types for {} fields ({types})", got.len(), fields.len());
+            return Err(ArmError::protocol(
+                Peer::Rtde,
+                format!("{} types for {} fields ({types})", got.len(), fields.len()),
+            ));
         }
         for ((name, want), got) in fields.iter().zip(&got) {
             if *got != want.name() {
-                bail!(
-                    "RTDE: field {name} is {got}, expected {} (old controller, or register taken?)",
-                    want.name()
-                );
+                return Err(ArmError::protocol(
+                    Peer::Rtde,
+                    format!(
+                        "field {name} is {got}, expected {} (old controller, or register taken?)",
+                        want.name()
+                    ),
+                ));
             }
         }
-        stream.write_all(&encode(CONTROL_PACKAGE_START, &[])).await?;
+        stream
+            .write_all(&encode(CONTROL_PACKAGE_START, &[]))
+            .await
+            .map_err(sent)?;
         let started = read_reply(&mut stream, &mut reader, CONTROL_PACKAGE_START).await?;
         if started.first() != Some(&1) {
-            bail!("RTDE: the controller refused to start streaming");
+            return Err(ArmError::protocol(
+                Peer::Rtde,
+                "the controller refused to start streaming",
+            ));
         }
         let (tx, rx) = watch::channel(RtdeState::Connecting);
         let task = tokio::spawn(stream_loop(stream, reader, recipe_id, tx));

@@ -7,7 +7,6 @@
 use std::sync::Arc;
 use std::time::Duration;
 
-use anyhow::{Context as _, bail};
 use nalgebra::Point3;
 use srem_plan::Scene;
 use srem_robot::ValidatedPlan;
@@ -17,11 +16,13 @@ use tokio::time::Instant;
 use super::config::ArmConfig;
 use super::dashboard::{Dashboard, Query, send_script};
 use super::driver::{
-    AuditLog, Backend, Check, Clock, Driver, Prepared, Reading, StepInfo, StopAction, StopFlag, StopFuture,
+    AuditLog, Backend, Check, Clock, Driver, Prepared, Reading, StepCommon, StepInfo, StopAction, StopFlag, StopFuture,
 };
 use super::frames::{Calibration, fit_rigid, pose_from_ur};
 use super::rtde::{self, RtdeClient, RtdeState, Telemetry};
 use super::urscript::{PROGRESS_DONE, PROGRESS_NO_VACUUM, Program, generate, tcp_of_joints};
+use crate::error::{ArmError, Peer, Result};
+use crate::refusal::Refusal;
 
 /// Telemetry older than this disarms.
 pub const MAX_TELEMETRY_AGE: Duration = Duration::from_millis(100);
@@ -56,7 +57,7 @@ pub fn deadline_speed_fraction(speed_scaling: f64) -> f64 {
 }
 
 /// A Dashboard answer in words, or why it was not read.
-fn words(answer: &anyhow::Result<String>) -> String {
+fn words(answer: &Result<String>) -> String {
     match answer {
         Ok(w) => w.clone(),
         Err(e) => format!("not read: {e:#}"),
@@ -72,20 +73,11 @@ fn not_read() -> String {
 pub type UrDriver = Driver<UrBackend>;
 
 impl StepInfo for Program {
-    fn index(&self) -> usize {
-        self.index
-    }
-    fn object_id(&self) -> Option<&str> {
-        self.object_id.as_deref()
-    }
-    fn predicted_s(&self) -> f64 {
-        self.predicted_s
+    fn common(&self) -> &StepCommon {
+        &self.common
     }
     fn sent_text(&self) -> &str {
         &self.script
-    }
-    fn path_table_m(&self) -> &[[f64; 3]] {
-        &self.path_table_m
     }
 }
 
@@ -108,10 +100,10 @@ fn program_at_rest(runtime_state: u32) -> bool {
 /// received after it was sent shows the program at rest, both within [`STOP_CONFIRM_TIMEOUT`].
 /// UR may answer "Failed to execute: stop" when no program runs: that counts as confirmed only when
 /// RTDE showed no program playing when it was sent and shows none after.
-async fn stop_once(host: &str, port: u16, mut state: watch::Receiver<RtdeState>) -> anyhow::Result<()> {
+async fn stop_once(host: &str, port: u16, mut state: watch::Receiver<RtdeState>) -> Result<()> {
     let mut dashboard = tokio::time::timeout(STOP_CONNECT_TIMEOUT, Dashboard::connect(host, port))
         .await
-        .context("Dashboard: no greeting within 2 s")??;
+        .map_err(|_| ArmError::timeout(Peer::Dashboard, "no greeting within 2 s"))??;
     let playing_when_sent = match &*state.borrow_and_update() {
         RtdeState::Live { telemetry, .. } => !program_at_rest(telemetry.runtime_state),
         _ => true,
@@ -120,14 +112,21 @@ async fn stop_once(host: &str, port: u16, mut state: watch::Receiver<RtdeState>)
     let deadline = sent + STOP_CONFIRM_TIMEOUT;
     let reply = tokio::time::timeout_at(deadline, dashboard.ask(Query::Stop))
         .await
-        .context("Dashboard: no answer to `stop` within 1 s")??;
+        .map_err(|_| ArmError::timeout(Peer::Dashboard, "no answer to `stop` within 1 s"))??;
     if reply != "Stopped" && playing_when_sent {
-        bail!("Dashboard: `stop` answered {reply:?}, not \"Stopped\"");
+        return Err(ArmError::protocol(
+            Peer::Dashboard,
+            format!("`stop` answered {reply:?}, not \"Stopped\""),
+        ));
     }
     loop {
         let seen = match &*state.borrow_and_update() {
             RtdeState::Live { telemetry, received } if *received >= sent => Some(telemetry.runtime_state),
-            RtdeState::Lost(why) => bail!("RTDE lost, the stop cannot be read back: {why}"),
+            RtdeState::Lost(why) => {
+                return Err(ArmError::StopNotConfirmed {
+                    what: format!("RTDE lost, the stop cannot be read back: {why}"),
+                });
+            }
             _ => None,
         };
         if let Some(runtime) = seen
@@ -138,25 +137,36 @@ async fn stop_once(host: &str, port: u16, mut state: watch::Receiver<RtdeState>)
         let changed = tokio::time::timeout_at(deadline, state.changed()).await;
         match changed {
             Ok(Ok(())) => {}
-            Ok(Err(_)) => bail!("RTDE closed, the stop cannot be read back"),
-            Err(_) => bail!(
-                "RTDE: runtime_state is {} 1 s after `stop` (not STOPPED or PAUSED)",
-                seen.map_or_else(|| "not read".to_string(), rtde::runtime_state_name)
-            ),
+            Ok(Err(_)) => {
+                return Err(ArmError::StopNotConfirmed {
+                    what: "RTDE closed, the stop cannot be read back".into(),
+                });
+            }
+            Err(_) => {
+                return Err(ArmError::protocol(
+                    Peer::Rtde,
+                    format!(
+                        "runtime_state is {} 1 s after `stop` (not STOPPED or PAUSED)",
+                        seen.map_or_else(|| "not read".to_string(), rtde::runtime_state_name)
+                    ),
+                ));
+            }
         }
     }
 }
 
 /// Stops the program and confirms it ([`stop_once`]); an unconfirmed stop is sent once more, and
 /// if that is not confirmed either, the error says the arm may still be moving.
-pub async fn stop_and_confirm(host: &str, port: u16, state: watch::Receiver<RtdeState>) -> anyhow::Result<()> {
+pub async fn stop_and_confirm(host: &str, port: u16, state: watch::Receiver<RtdeState>) -> Result<()> {
     let first = match stop_once(host, port, state.clone()).await {
         Ok(()) => return Ok(()),
         Err(e) => e,
     };
     match stop_once(host, port, state).await {
         Ok(()) => Ok(()),
-        Err(again) => bail!("{STOP_NOT_CONFIRMED} (stop: {first:#}; sent again: {again:#})"),
+        Err(again) => Err(ArmError::StopNotConfirmed {
+            what: format!("{STOP_NOT_CONFIRMED} (stop: {first}; sent again: {again})"),
+        }),
     }
 }
 
@@ -185,7 +195,7 @@ pub struct UrBackend {
 
 impl Driver<UrBackend> {
     /// Connects the Dashboard and RTDE (nothing is sent that could move the arm).
-    pub async fn connect(config: ArmConfig, clock: Arc<dyn Clock>, approach_gap_m: f64) -> anyhow::Result<UrDriver> {
+    pub async fn connect(config: ArmConfig, clock: Arc<dyn Clock>, approach_gap_m: f64) -> Result<UrDriver> {
         let audit = AuditLog::new(config.audit_log.clone());
         let backend = UrBackend::connect(config, clock.clone(), approach_gap_m).await?;
         Ok(Driver::new(backend, clock, audit))
@@ -195,7 +205,7 @@ impl Driver<UrBackend> {
 impl UrBackend {
     /// Connects the Dashboard and RTDE (nothing is sent that could move the arm); the driver puts it
     /// under the rules ([`Driver::connect`]).
-    pub async fn connect(config: ArmConfig, clock: Arc<dyn Clock>, approach_gap_m: f64) -> anyhow::Result<UrBackend> {
+    pub async fn connect(config: ArmConfig, clock: Arc<dyn Clock>, approach_gap_m: f64) -> Result<UrBackend> {
         let r = &config.robot;
         let dashboard = Dashboard::connect(&r.host, r.dashboard_port).await?;
         let rtde = RtdeClient::connect(
@@ -373,23 +383,17 @@ impl Backend for UrBackend {
                 rtde_runtime.map_or_else(not_read, rtde::runtime_state_name)
             ),
         );
-        match &self.calibration {
-            Ok(c) => check(
-                "calibration valid",
-                c.is_valid(),
-                format!("largest residual {:.1} mm (≤ 5 mm)", c.max_residual_m * 1000.0),
-            ),
-            Err(e) => check("calibration valid", false, e.clone()),
-        }
+        let calibration = Check::calibration(&self.calibration);
+        check(calibration.name, calibration.ok, calibration.detail);
         out.push(self.position_check(&t, after));
         out
     }
 
-    async fn prepare(&mut self, plan: &ValidatedPlan, _scene: &Scene) -> anyhow::Result<Prepared<Program>> {
+    async fn prepare(&mut self, plan: &ValidatedPlan, _scene: &Scene) -> Result<Prepared<Program>> {
         let calibration = self
             .calibration
             .as_ref()
-            .map_err(|e| anyhow::anyhow!("no calibration: {e}"))?;
+            .map_err(|why| Refusal::NoCalibration { why: why.clone() })?;
         let mut tokens = || (rand::random::<u32>() & 0x7fff_ffff).max(1) as i32;
         let steps = generate(plan, &self.config, calibration, self.approach_gap_m, &mut tokens)?;
         Ok(Prepared {
@@ -398,7 +402,7 @@ impl Backend for UrBackend {
         })
     }
 
-    async fn halt(&mut self) -> anyhow::Result<()> {
+    async fn halt(&mut self) -> Result<()> {
         let r = &self.config.robot;
         stop_and_confirm(&r.host, r.dashboard_port, self.rtde.state.clone()).await
     }
@@ -420,7 +424,7 @@ impl Backend for UrBackend {
         Ok([t.tcp_pose_base[0], t.tcp_pose_base[1], t.tcp_pose_base[2]])
     }
 
-    fn set_calibration(&mut self, pairs: &[([f64; 3], [f64; 3])]) -> anyhow::Result<()> {
+    fn set_calibration(&mut self, pairs: &[([f64; 3], [f64; 3])]) -> Result<()> {
         self.calibration = Ok(fit_rigid(pairs)?);
         self.config.calibration = crate::config::CalibrationSection::from_pairs(pairs);
         Ok(())
@@ -434,11 +438,11 @@ impl Backend for UrBackend {
         self.config.envelope().map_err(|e| format!("{e:#}"))
     }
 
-    async fn execute(&mut self, program: &Program, stop: StopFlag) -> anyhow::Result<()> {
+    async fn execute(&mut self, program: &Program, stop: StopFlag) -> Result<()> {
         let r = &self.config.robot;
         stop.send(send_script(&r.host, r.script_port, &program.script)).await?;
         let sent = Instant::now();
-        let allowed_s = step_allowance_s(program.predicted_s);
+        let allowed_s = step_allowance_s(program.common.predicted_s);
         // Seconds of the step at full speed so far: wall time weighted by the slider.
         let mut full_speed_s = 0.0;
         let mut last_tick = sent;
@@ -447,60 +451,75 @@ impl Backend for UrBackend {
         loop {
             // Wake at least every 20 ms to check staleness and the deadline.
             let _ = tokio::time::timeout(Duration::from_millis(20), state.changed()).await;
-            let t = self.telemetry().map_err(|e| anyhow::anyhow!(e))?;
+            let t = self.telemetry().map_err(ArmError::fault)?;
             let now = Instant::now();
             full_speed_s += now.duration_since(last_tick).as_secs_f64() * deadline_speed_fraction(t.speed_scaling);
             last_tick = now;
             if t.safety_mode == rtde::SAFETY_MODE_PROTECTIVE_STOP {
-                bail!("protective stop read back: clear the cause and unlock on the pendant");
+                return Err(ArmError::fault(
+                    "protective stop read back: clear the cause and unlock on the pendant",
+                ));
             }
             if !rtde::safety_mode_allows_motion(t.safety_mode) {
-                bail!(
+                return Err(ArmError::fault(format!(
                     "safety mode {} ({}) read back (emergency stop or safeguard): recovery is manual",
                     t.safety_mode,
                     rtde::safety_mode_name(t.safety_mode)
-                );
+                )));
             }
             if t.robot_mode != rtde::ROBOT_MODE_RUNNING {
-                bail!("robot mode changed to {}", rtde::robot_mode_name(t.robot_mode));
+                return Err(ArmError::fault(format!(
+                    "robot mode changed to {}",
+                    rtde::robot_mode_name(t.robot_mode)
+                )));
             }
             if stop.requested() {
-                bail!("stopped by the person");
+                return Err(ArmError::fault("stopped by the person"));
             }
             if !accepted {
                 if t.run_token == program.run_token {
                     accepted = true;
                 } else if sent.elapsed() > ACCEPT_TIMEOUT {
                     let remote = self.dashboard.is_in_remote_control().await;
-                    bail!(
+                    return Err(ArmError::fault(format!(
                         "program not accepted within 2 s — is the robot in Remote Control? (dashboard `is in remote control` = {remote:?})"
-                    );
+                    )));
                 }
                 continue;
             }
             if t.progress == PROGRESS_NO_VACUUM {
-                bail!("the vacuum sensor did not confirm the grip; the program halted");
+                return Err(ArmError::fault(
+                    "the vacuum sensor did not confirm the grip; the program halted",
+                ));
             }
             if t.progress == PROGRESS_DONE && t.runtime_state != rtde::RUNTIME_PLAYING {
-                let end = program.last_pose_base().context("a program without motion")?;
+                let end = program
+                    .last_pose_base()
+                    .ok_or_else(|| ArmError::fault("a program without motion"))?;
                 let off =
                     (pose_from_ur(&t.tcp_pose_base).translation.vector - pose_from_ur(&end).translation.vector).norm();
                 if off > END_TOLERANCE_M {
-                    bail!("the tool ended {:.1} mm from the last waypoint (> 2 mm)", off * 1000.0);
+                    return Err(ArmError::fault(format!(
+                        "the tool ended {:.1} mm from the last waypoint (> 2 mm)",
+                        off * 1000.0
+                    )));
                 }
                 return Ok(());
             }
             if t.runtime_state != rtde::RUNTIME_PLAYING && t.progress != PROGRESS_DONE {
-                bail!("the program stopped at phase {} before its end", t.progress);
+                return Err(ArmError::fault(format!(
+                    "the program stopped at phase {} before its end",
+                    t.progress
+                )));
             }
             if full_speed_s > allowed_s {
-                bail!(
+                return Err(ArmError::fault(format!(
                     "timeout: the step took longer than 1.5 × {:.1} s + 2 s at full speed \
                      (wall time scaled by the speed slider, counted at {:.0} % at least; {:.1} s so far)",
-                    program.predicted_s,
+                    program.common.predicted_s,
                     DEADLINE_MIN_SPEED_FRACTION * 100.0,
                     sent.elapsed().as_secs_f64()
-                );
+                )));
             }
         }
     }

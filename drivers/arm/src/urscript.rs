@@ -11,15 +11,16 @@
 //! joint speeds under the hard cap (a `movel` is slowed for its joints, refused where a joint jumps:
 //! a wrist flip, a change of IK branch, a singularity).
 
-use anyhow::Context as _;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
 use serde::Serialize;
 use srem_robot::{Joints, Phase, SAFETY_BOX, TIP_OFFSET_M, ValidatedPlan, forward_kinematics, ik_solutions};
 
 use super::config::{ArmConfig, HARD_MAX_JOINT_SPEED_RAD_S, HARD_MAX_TOOL_ACCEL_M_S2, HARD_MAX_TOOL_SPEED_M_S, IoBank};
+use super::driver::StepCommon;
 use super::envelope::BaseEnvelope;
 use super::frames::{Calibration, ur_pose};
 use super::toolpath::{Pace, ToolMove, tool_groups};
+use crate::error::{ArmError, Result};
 
 /// What the progress register holds once a program has run to its end.
 pub const PROGRESS_DONE: i32 = 999;
@@ -54,20 +55,13 @@ pub enum Command {
 /// One generated program.
 #[derive(Debug, Clone, Serialize)]
 pub struct Program {
-    /// 0-based index in the preview.
-    pub index: usize,
-    /// The action it carries out (`None`: the way home).
-    pub action_idx: Option<usize>,
-    /// The object it moves, if any.
-    pub object_id: Option<String>,
+    /// Its index, action, object, tool path and predicted duration.
+    #[serde(flatten)]
+    pub common: StepCommon,
     /// The run token the program writes first.
     pub run_token: i32,
     /// The commands, in order.
     pub commands: Vec<Command>,
-    /// The tool path in the table frame (start, then each waypoint), metres.
-    pub path_table_m: Vec<[f64; 3]>,
-    /// Predicted duration, seconds.
-    pub predicted_s: f64,
     /// The exact URScript text sent.
     pub script: String,
 }
@@ -215,7 +209,7 @@ pub fn generate(
     calibration: &Calibration,
     approach_gap_m: f64,
     tokens: &mut dyn FnMut() -> i32,
-) -> anyhow::Result<Vec<Program>> {
+) -> Result<Vec<Program>> {
     let l = &config.limits;
     let travel_v = l.travel_speed_m_s.min(HARD_MAX_TOOL_SPEED_M_S);
     let approach_v = l.approach_speed_m_s.min(HARD_MAX_TOOL_SPEED_M_S);
@@ -283,9 +277,9 @@ pub fn generate(
                 } => {
                     let target = super::frames::pose_from_ur(pose_base);
                     let checked = check_movel(&arm, &target, *speed_m_s, *accel_m_s2, &limits).map_err(|why| {
-                        anyhow::anyhow!(
-                            "program {index} ({name}), command {m} (movel, {}): {why}",
-                            phase_word(*phase)
+                        ArmError::path(
+                            format!("program {index} ({name}), command {m} (movel, {})", phase_word(*phase)),
+                            why,
                         )
                     })?;
                     *speed_m_s = checked.speed_m_s;
@@ -301,15 +295,19 @@ pub fn generate(
             .and_then(|a| plan.actions().get(a))
             .map(|a| a.object_id.clone());
         let run_token = tokens();
-        let script = render(&name, run_token, &commands, config).context("rendering URScript")?;
+        let script = render(&name, run_token, &commands, config).map_err(|e| ArmError::Script {
+            problem: format!("rendering URScript: {e}"),
+        })?;
         programs.push(Program {
-            index,
-            action_idx,
-            object_id,
+            common: StepCommon {
+                index,
+                action_idx,
+                object_id,
+                path_table_m,
+                predicted_s,
+            },
             run_token,
             commands,
-            path_table_m,
-            predicted_s,
             script,
         });
     }
@@ -336,7 +334,7 @@ fn pose_text(p: &[f64; 6]) -> String {
     format!("p[{}]", p.iter().map(|v| f6(*v)).collect::<Vec<_>>().join(", "))
 }
 
-fn render(name: &str, run_token: i32, commands: &[Command], config: &ArmConfig) -> anyhow::Result<String> {
+fn render(name: &str, run_token: i32, commands: &[Command], config: &ArmConfig) -> Result<String, std::fmt::Error> {
     use std::fmt::Write as _;
     let r = &config.registers;
     let t = &config.tool;
@@ -496,7 +494,7 @@ mod tests {
             end
         "#]]
         .assert_eq(&programs[0].script);
-        assert!(programs[0].predicted_s > 1.0);
+        assert!(programs[0].common.predicted_s > 1.0);
         assert!(programs[1].script.contains("# home"));
     }
 

@@ -3,8 +3,9 @@
 use std::io::Write as _;
 use std::path::PathBuf;
 
-use anyhow::Context as _;
 use serde_json::json;
+
+use crate::error::{ArmError, Result};
 
 /// The append-only audit log.
 pub struct AuditLog {
@@ -18,7 +19,7 @@ impl AuditLog {
     }
 
     /// Appends one event with its time.
-    pub fn write(&self, mut event: serde_json::Value) -> anyhow::Result<()> {
+    pub fn write(&self, mut event: serde_json::Value) -> Result<()> {
         let t = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
             .map_or(0.0, |d| d.as_secs_f64());
@@ -27,8 +28,9 @@ impl AuditLog {
             .create(true)
             .append(true)
             .open(&self.path)
-            .with_context(|| format!("opening the audit log {}", self.path.display()))?;
-        writeln!(f, "{event}").with_context(|| format!("writing the audit log {}", self.path.display()))?;
+            .map_err(|e| ArmError::io(format!("opening the audit log {}", self.path.display()), e))?;
+        writeln!(f, "{event}")
+            .map_err(|e| ArmError::io(format!("writing the audit log {}", self.path.display()), e))?;
         Ok(())
     }
 }

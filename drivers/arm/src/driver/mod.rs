@@ -9,7 +9,6 @@ use std::future::Future;
 use std::sync::Arc;
 use std::time::Duration;
 
-use anyhow::{Context as _, bail};
 use serde_json::json;
 use sha2::{Digest as _, Sha256};
 use srem_plan::Scene;
@@ -17,8 +16,10 @@ use srem_robot::ValidatedPlan;
 use tokio::sync::watch;
 use tokio::time::Instant;
 
-use super::envelope::BaseEnvelope;
-use super::frames::Calibration;
+use crate::envelope::BaseEnvelope;
+use crate::error::Result;
+use crate::frames::Calibration;
+use crate::refusal::Refusal;
 
 /// How long a token lasts.
 pub const TOKEN_LIFETIME: Duration = Duration::from_secs(60);
@@ -46,7 +47,9 @@ mod types;
 pub use audit::AuditLog;
 pub use calibration::{CalibrationSession, TouchedPoint};
 pub use stop::{StopAction, StopFlag, StopFuture, StopHandle};
-pub use types::{ArmStatus, ArmToken, Check, Prepared, Preview, Reading, RunReport, RunScope, StepInfo, StepView};
+pub use types::{
+    ArmStatus, ArmToken, Check, Prepared, Preview, Reading, RunReport, RunScope, StepCommon, StepInfo, StepView,
+};
 
 use stop::StopState;
 
@@ -76,12 +79,12 @@ pub trait Backend: Send + 'static {
         &mut self,
         plan: &ValidatedPlan,
         scene: &Scene,
-    ) -> impl Future<Output = anyhow::Result<Prepared<Self::Step>>> + Send;
+    ) -> impl Future<Output = Result<Prepared<Self::Step>>> + Send;
     /// Runs one step to its end, watching telemetry, the deadline and `stop`.
-    fn execute(&mut self, step: &Self::Step, stop: StopFlag) -> impl Future<Output = anyhow::Result<()>> + Send;
+    fn execute(&mut self, step: &Self::Step, stop: StopFlag) -> impl Future<Output = Result<()>> + Send;
     /// After a fault: stop whatever may still run, and confirm it stopped; an error says the arm
     /// may still be moving (what the person must do then).
-    fn halt(&mut self) -> impl Future<Output = anyhow::Result<()>> + Send;
+    fn halt(&mut self) -> impl Future<Output = Result<()>> + Send;
     /// The stop action.
     fn stop_action(&self) -> Arc<dyn StopAction>;
     /// The marked table points of the calibration (from the config), table frame, metres.
@@ -89,7 +92,7 @@ pub trait Backend: Send + 'static {
     /// Where the tool is now in the robot's frame, from fresh telemetry, metres.
     fn tool_in_robot_m(&self) -> Result<[f64; 3], String>;
     /// Puts a new calibration in force: (table, robot) point pairs, fitted.
-    fn set_calibration(&mut self, pairs: &[([f64; 3], [f64; 3])]) -> anyhow::Result<()>;
+    fn set_calibration(&mut self, pairs: &[([f64; 3], [f64; 3])]) -> Result<()>;
     /// The calibration in force, or why there is none.
     fn calibration_in_force(&self) -> Result<Calibration, String>;
     /// The base-frame envelope of the config (its tilt limit judges a calibration).
@@ -165,7 +168,7 @@ impl<B: Backend> Driver<B> {
 
     fn publish(&mut self) {
         let now = self.clock.now();
-        let r = self.backend.reading(now);
+        let reading = self.backend.reading(now);
         let epoch = self.stop.epoch();
         let armed_by = self
             .armed
@@ -173,13 +176,7 @@ impl<B: Backend> Driver<B> {
             .filter(|a| a.expires > now && a.stop_epoch == epoch)
             .map(|a| a.client.clone());
         self.status.send_replace(ArmStatus {
-            connected: r.connected,
-            age_ms: r.age_ms,
-            robot_mode: r.robot_mode,
-            safety_mode: r.safety_mode,
-            robot_mode_name: r.robot_mode_name,
-            safety_mode_name: r.safety_mode_name,
-            tcp_table_m: r.tcp_table_m,
+            reading,
             armed_by,
             running_for: self.running_for.clone(),
             // A Stop not confirmed since the driver last looked is a fault already.
@@ -213,7 +210,7 @@ impl<B: Backend> Driver<B> {
         plan: &ValidatedPlan,
         scene: &Scene,
         client: &str,
-    ) -> anyhow::Result<Arc<Preview<B::Step>>> {
+    ) -> Result<Arc<Preview<B::Step>>> {
         self.take_up_stops().await;
         self.disarm("a new preview");
         // A calibration that tilts the table previews nothing, whatever the backend (a residual
@@ -221,10 +218,10 @@ impl<B: Backend> Driver<B> {
         let calibration = self
             .backend
             .calibration_in_force()
-            .map_err(|e| anyhow::anyhow!("no calibration: {e}"))?;
-        let envelope = self.backend.envelope().map_err(anyhow::Error::msg)?;
+            .map_err(|why| Refusal::NoCalibration { why })?;
+        let envelope = self.backend.envelope().map_err(|why| Refusal::NoEnvelope { why })?;
         if let Some(why) = calibration.tilt_problem(envelope.max_table_tilt_rad) {
-            bail!("{why}");
+            return Err(Refusal::BadCalibration { why }.into());
         }
         self.preview = None;
         self.preview_client = None;
@@ -346,13 +343,7 @@ impl<B: Backend> Driver<B> {
 
     /// Arms: every check must pass and the person must confirm the cell is clear. A token held by
     /// another client is dropped and this request refused (one owner at a time).
-    pub async fn arm(
-        &mut self,
-        client: &str,
-        digest: &str,
-        cell_clear: bool,
-        run_all: bool,
-    ) -> anyhow::Result<ArmToken> {
+    pub async fn arm(&mut self, client: &str, digest: &str, cell_clear: bool, run_all: bool) -> Result<ArmToken> {
         self.take_up_stops().await;
         // A Stop pressed while the checks below are read voids this arming too.
         let stop_epoch = self.stop.epoch();
@@ -363,21 +354,21 @@ impl<B: Backend> Driver<B> {
         {
             let other = a.client.clone();
             self.disarm(&format!("client {client} asked to arm"));
-            bail!("another client ({other}) was armed; both are disarmed now");
+            return Err(Refusal::OtherClientArmed { other }.into());
         }
         if self.preview.is_some() && self.preview_client.as_deref() != Some(client) {
-            bail!("the preview in force is another client's: preview this plan first");
+            return Err(Refusal::OtherClientsPreview.into());
         }
         if !cell_clear {
-            bail!("confirm that the cell is clear before arming");
+            return Err(Refusal::CellNotClear.into());
         }
         let failed = failed_checks(&self.checks(Some(digest)).await);
         if !failed.is_empty() {
             self.disarm("a check failed");
-            bail!("cannot arm: {failed}");
+            return Err(Refusal::ChecksFailed { failed }.into());
         }
         if self.stop.epoch() != stop_epoch {
-            bail!("Stop was pressed while arming: arm again");
+            return Err(Refusal::StopWhileArming.into());
         }
         let token = format!("{:016x}{:016x}", rand::random::<u64>(), rand::random::<u64>());
         self.armed = Some(Armed {
@@ -400,31 +391,31 @@ impl<B: Backend> Driver<B> {
     }
 
     /// The token's Stop epoch, when `token` may run `scope` now.
-    fn check_token(&mut self, client: &str, token: &str, scope: RunScope) -> anyhow::Result<u64> {
+    fn check_token(&mut self, client: &str, token: &str, scope: RunScope) -> Result<u64> {
         let Some(a) = self.armed.clone() else {
-            bail!("not armed: preview, then arm");
+            return Err(Refusal::NotArmed.into());
         };
         if a.token != token {
-            bail!("the token does not match");
+            return Err(Refusal::TokenMismatch.into());
         }
         if a.stop_epoch != self.stop.epoch() {
             self.disarm("stopped by the person");
-            bail!("Stop was pressed after arming: nothing is sent; arm again");
+            return Err(Refusal::StopAfterArming.into());
         }
         if a.client != client {
             self.disarm("another client used the token");
-            bail!("the token belongs to another client; disarmed");
+            return Err(Refusal::OtherClientsToken.into());
         }
         if self.clock.now() >= a.expires {
             self.disarm("the token expired");
-            bail!("the token expired (60 s); arm again");
+            return Err(Refusal::TokenExpired.into());
         }
         if self.preview.as_ref().map(|p| &p.digest) != Some(&a.digest) {
             self.disarm("the preview changed");
-            bail!("the preview changed since arming; preview and arm again");
+            return Err(Refusal::PreviewChanged.into());
         }
         if scope == RunScope::All && !a.run_all {
-            bail!("run all needs its own confirmation: arm again with run all");
+            return Err(Refusal::RunAllNotConfirmed.into());
         }
         Ok(a.stop_epoch)
     }
@@ -432,12 +423,12 @@ impl<B: Backend> Driver<B> {
     /// Runs the next step (or all remaining ones) of the armed preview. A Stop pressed since the
     /// arming — before this call, while it waited for the driver, between steps or during one —
     /// ends it: nothing further is sent.
-    pub async fn run(&mut self, client: &str, token: &str, scope: RunScope) -> anyhow::Result<RunReport> {
+    pub async fn run(&mut self, client: &str, token: &str, scope: RunScope) -> Result<RunReport> {
         // The token first, so that a refusal names the Stop that voided it.
         let since = self.check_token(client, token, scope);
         self.take_up_stops().await;
         let since = since?;
-        let preview = self.preview.clone().context("no preview")?;
+        let preview = self.preview.clone().ok_or(Refusal::NoPreview)?;
         self.running_for = Some(client.to_string());
         self.publish();
         let report = self.run_steps(client, scope, &preview, since).await;
@@ -456,7 +447,7 @@ impl<B: Backend> Driver<B> {
         scope: RunScope,
         preview: &Preview<B::Step>,
         since: u64,
-    ) -> anyhow::Result<RunReport> {
+    ) -> Result<RunReport> {
         let stop = StopFlag {
             state: self.stop.state.clone(),
             since,
@@ -471,12 +462,12 @@ impl<B: Backend> Driver<B> {
             let failed = failed_checks(&self.checks(Some(&preview.digest)).await);
             if stop.requested() || self.armed.is_none() {
                 self.disarm("stopped by the person between steps");
-                bail!("step {k} not sent: stopped by the person; arm again to go on");
+                return Err(Refusal::StoppedBeforeStep { step: k }.into());
             }
             if !failed.is_empty() {
-                let why = format!("step {k} not sent: {failed}");
-                self.fail(&why).await;
-                bail!(why);
+                let refusal = Refusal::CheckFailedBeforeStep { step: k, failed };
+                self.fail(&refusal.to_string()).await;
+                return Err(refusal.into());
             }
             self.audit.write(json!({
                 "event": "program_sent", "client": client, "preview": preview.digest, "program": k,
@@ -582,13 +573,16 @@ impl<B: Backend> Driver<B> {
 
     /// Records where the tool is now as touching marked point `index`. The arm is moved by hand
     /// for this: any token is dropped first.
-    pub fn touch(&mut self, index: usize) -> anyhow::Result<CalibrationSession> {
+    pub fn touch(&mut self, index: usize) -> Result<CalibrationSession> {
         let n = self.backend.calibration_table_points().len();
         if index >= n {
-            bail!("there is no marked point {index}: the config marks {n}");
+            return Err(Refusal::NoMarkedPoint { index, marked: n }.into());
         }
         self.disarm("a calibration point was touched");
-        let at = self.backend.tool_in_robot_m().map_err(anyhow::Error::msg)?;
+        let at = self
+            .backend
+            .tool_in_robot_m()
+            .map_err(|why| Refusal::ToolUnknown { why })?;
         self.touched.resize(n, None);
         self.touched[index] = Some(at);
         Ok(self.calibration_session())
@@ -597,11 +591,11 @@ impl<B: Backend> Driver<B> {
     /// Puts exactly `pairs` in force — the pairs [`Self::touched_pairs`] gave and the caller wrote
     /// to the config file, not the touches as they are now — after checking them as a touched
     /// calibration is checked: any preview and token are void.
-    pub fn apply_calibration(&mut self, pairs: &[([f64; 3], [f64; 3])]) -> anyhow::Result<()> {
+    pub fn apply_calibration(&mut self, pairs: &[([f64; 3], [f64; 3])]) -> Result<()> {
         let fit = crate::frames::fit_rigid(pairs)?;
-        let envelope = self.backend.envelope().map_err(anyhow::Error::msg)?;
+        let envelope = self.backend.envelope().map_err(|why| Refusal::NoEnvelope { why })?;
         if let Some(why) = fit.problem(envelope.max_table_tilt_rad) {
-            bail!("{why}");
+            return Err(Refusal::BadCalibration { why }.into());
         }
         self.backend.set_calibration(pairs)?;
         self.invalidate("the calibration changed");
@@ -616,10 +610,10 @@ impl<B: Backend> Driver<B> {
     /// The touched (table, robot) pairs, when they make a calibration good enough to use (at least
     /// 3 points spanning the table, largest residual ≤ 5 mm, the table level within the config's
     /// tilt).
-    pub fn touched_pairs(&self) -> anyhow::Result<Vec<([f64; 3], [f64; 3])>> {
+    pub fn touched_pairs(&self) -> Result<Vec<([f64; 3], [f64; 3])>> {
         let session = self.calibration_session();
         if let Some(why) = session.problem {
-            bail!("{why}");
+            return Err(Refusal::BadCalibration { why }.into());
         }
         Ok(session
             .points

@@ -11,9 +11,11 @@ use std::time::Duration;
 use tokio::sync::watch;
 
 use super::types::ArmStatus;
+use crate::error::{ArmError, Result};
+use crate::refusal::Refusal;
 
 /// A boxed future, for the stop action.
-pub type StopFuture = Pin<Box<dyn Future<Output = anyhow::Result<()>> + Send>>;
+pub type StopFuture = Pin<Box<dyn Future<Output = Result<()>> + Send>>;
 
 /// How a backend stops what runs, from anywhere, without the driver (a Dashboard `stop`, a
 /// `cancel_action_goal`).
@@ -53,7 +55,7 @@ impl StopHandle {
     /// sends no further step), then stops the arm and waits for the backend's confirmation. An
     /// error means the stop was not confirmed: the arm may still be moving, and the driver ends
     /// the run with that fault.
-    pub async fn stop(&self) -> anyhow::Result<()> {
+    pub async fn stop(&self) -> Result<()> {
         {
             // A send in progress finishes first (bounded): the stop command then follows it.
             let _gate = tokio::time::timeout(SEND_GATE_WAIT, self.state.send_gate.lock()).await;
@@ -71,7 +73,11 @@ impl StopHandle {
                     s.fault = Some(why.clone());
                     s.scene_known = false;
                 });
-                Err(e.context("Stop was not confirmed: the arm may still be moving; use the pendant's or the e-stop"))
+                Err(ArmError::StopNotConfirmed {
+                    what: format!(
+                        "Stop was not confirmed: the arm may still be moving; use the pendant's or the e-stop: {e}"
+                    ),
+                })
             }
         }
     }
@@ -98,10 +104,10 @@ impl StopFlag {
     /// Sends what moves the arm (a program, a goal, a gripper command) unless Stop was pressed
     /// since the run was armed, with no Stop in between the check and the send: a Stop waits for
     /// the send to finish, so its own command reaches the arm after it.
-    pub async fn send<T>(&self, send: impl Future<Output = anyhow::Result<T>>) -> anyhow::Result<T> {
+    pub async fn send<T>(&self, send: impl Future<Output = Result<T>>) -> Result<T> {
         let _gate = self.state.send_gate.lock().await;
         if self.requested() {
-            anyhow::bail!("stopped by the person: not sent");
+            return Err(Refusal::StoppedNotSent.into());
         }
         send.await
     }

@@ -9,13 +9,13 @@ use std::time::Duration;
 
 use serde::Serialize;
 use srem_plan::{Scene, Workspace};
-use srem_robot::{HOME_JOINTS, MotionSettings, PickPlaceRequest, ValidatedPlan, plan_pick_places, validate};
+use srem_robot::ValidatedPlan;
 use tokio::sync::Notify;
 use tokio::time::{Instant, timeout};
 
 use super::{
-    AuditLog, Backend, Check, Driver, Prepared, Reading, RunScope, StepInfo, StopAction, StopFlag, StopFuture,
-    SystemClock,
+    AuditLog, Backend, Check, Driver, Prepared, Reading, RunScope, StepCommon, StepInfo, StopAction, StopFlag,
+    StopFuture, SystemClock,
 };
 use crate::envelope::{BaseEnvelope, EnvelopeSection};
 use crate::frames::{Calibration, fit_rigid};
@@ -25,26 +25,16 @@ const TEST_LIMIT: Duration = Duration::from_secs(20);
 
 #[derive(Debug, Clone, Serialize)]
 struct FakeStep {
-    index: usize,
+    common: StepCommon,
     text: String,
-    path: Vec<[f64; 3]>,
 }
 
 impl StepInfo for FakeStep {
-    fn index(&self) -> usize {
-        self.index
-    }
-    fn object_id(&self) -> Option<&str> {
-        None
-    }
-    fn predicted_s(&self) -> f64 {
-        0.1
+    fn common(&self) -> &StepCommon {
+        &self.common
     }
     fn sent_text(&self) -> &str {
         &self.text
-    }
-    fn path_table_m(&self) -> &[[f64; 3]] {
-        &self.path
     }
 }
 
@@ -93,7 +83,9 @@ impl StopAction for ScriptedStop {
             let mut s = lock(&script);
             s.stops += 1;
             if s.stop_unconfirmed {
-                anyhow::bail!("the controller still reports PLAYING 1 s after stop");
+                return Err(crate::error::ArmError::fault(
+                    "the controller still reports PLAYING 1 s after stop",
+                ));
             }
             Ok(())
         })
@@ -134,12 +126,17 @@ impl Backend for ScriptedArm {
         }]
     }
 
-    async fn prepare(&mut self, _plan: &ValidatedPlan, _scene: &Scene) -> anyhow::Result<Prepared<FakeStep>> {
+    async fn prepare(&mut self, _plan: &ValidatedPlan, _scene: &Scene) -> crate::error::Result<Prepared<FakeStep>> {
         let steps = (0..3)
             .map(|index| FakeStep {
-                index,
+                common: StepCommon {
+                    index,
+                    action_idx: None,
+                    object_id: None,
+                    path_table_m: vec![[0.5, 0.0, 0.1]],
+                    predicted_s: 0.1,
+                },
                 text: format!("step {index}\n"),
-                path: vec![[0.5, 0.0, 0.1]],
             })
             .collect();
         Ok(Prepared {
@@ -148,13 +145,13 @@ impl Backend for ScriptedArm {
         })
     }
 
-    async fn execute(&mut self, step: &FakeStep, stop: StopFlag) -> anyhow::Result<()> {
-        lock(&self.script).sent.push(step.index);
+    async fn execute(&mut self, step: &FakeStep, stop: StopFlag) -> crate::error::Result<()> {
+        lock(&self.script).sent.push(step.common.index);
         if self.hold_steps {
             let deadline = Instant::now() + TEST_LIMIT;
             while Instant::now() < deadline {
                 if stop.requested() {
-                    anyhow::bail!("stopped by the person");
+                    return Err(crate::error::ArmError::fault("stopped by the person"));
                 }
                 if timeout(Duration::from_millis(5), self.step_gate.notified())
                     .await
@@ -163,16 +160,16 @@ impl Backend for ScriptedArm {
                     return Ok(());
                 }
             }
-            anyhow::bail!("the test never released the step");
+            return Err(crate::error::ArmError::fault("the test never released the step"));
         }
         Ok(())
     }
 
-    async fn halt(&mut self) -> anyhow::Result<()> {
+    async fn halt(&mut self) -> crate::error::Result<()> {
         let mut s = lock(&self.script);
         s.halts += 1;
         if s.halt_unconfirmed {
-            anyhow::bail!("the dashboard did not answer `stop`");
+            return Err(crate::error::ArmError::fault("the dashboard did not answer `stop`"));
         }
         Ok(())
     }
@@ -189,7 +186,7 @@ impl Backend for ScriptedArm {
         Ok(lock(&self.script).tool_m)
     }
 
-    fn set_calibration(&mut self, pairs: &[([f64; 3], [f64; 3])]) -> anyhow::Result<()> {
+    fn set_calibration(&mut self, pairs: &[([f64; 3], [f64; 3])]) -> crate::error::Result<()> {
         lock(&self.script).calibrations.push(pairs.to_vec());
         Ok(())
     }
@@ -208,19 +205,7 @@ impl Backend for ScriptedArm {
 }
 
 fn plan() -> ValidatedPlan {
-    let request = PickPlaceRequest {
-        object_id: "o1".into(),
-        pick_xyz_m: [0.45, -0.1, 0.025],
-        pick_top_z_m: 0.05,
-        pick_yaw_rad: 0.0,
-        place_xyz_m: [0.55, 0.1, 0.025],
-        place_yaw_rad: 0.0,
-        held_height_m: 0.05,
-        obstacle_top_z_m: 0.05,
-        place_clearance_z_m: 0.0,
-    };
-    let motion = plan_pick_places(&HOME_JOINTS, &[request], &MotionSettings::default()).expect("plans");
-    validate(&motion).expect("valid")
+    crate::fake::rig::one_move_plan()
 }
 
 struct Rig {

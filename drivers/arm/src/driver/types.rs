@@ -3,6 +3,8 @@
 
 use serde::Serialize;
 
+use crate::frames::Calibration;
+
 /// One arming check.
 #[derive(Debug, Clone, Serialize)]
 pub struct Check {
@@ -14,19 +16,63 @@ pub struct Check {
     pub detail: String,
 }
 
+impl Check {
+    /// The check every backend makes of its calibration: one in force whose largest residual is
+    /// at most 5 mm.
+    pub fn calibration(calibration: &Result<Calibration, String>) -> Check {
+        let (ok, detail) = match calibration {
+            Ok(c) => (
+                c.is_valid(),
+                format!("largest residual {:.1} mm (≤ 5 mm)", c.max_residual_m * 1000.0),
+            ),
+            Err(e) => (false, e.clone()),
+        };
+        Check {
+            name: "calibration valid",
+            ok,
+            detail,
+        }
+    }
+}
+
+/// What every backend's step is, whatever it sends.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StepCommon {
+    /// 0-based index in the preview.
+    pub index: usize,
+    /// The action it carries out (`None`: the way home).
+    pub action_idx: Option<usize>,
+    /// The object it moves (`None`: the way home).
+    pub object_id: Option<String>,
+    /// The tool path in the table frame (start, then each waypoint), metres.
+    pub path_table_m: Vec<[f64; 3]>,
+    /// Predicted duration, seconds.
+    pub predicted_s: f64,
+}
+
 /// What every backend's step shows in a preview.
 pub trait StepInfo: Serialize + Send + Sync + 'static {
-    /// 0-based index in the preview.
-    fn index(&self) -> usize;
-    /// The object it moves (`None`: the way home).
-    fn object_id(&self) -> Option<&str>;
-    /// Predicted duration, seconds.
-    fn predicted_s(&self) -> f64;
+    /// The fields every backend's step has.
+    fn common(&self) -> &StepCommon;
     /// The exact text of what is sent (URScript, or the trajectories and gripper commands as JSON):
     /// the preview's digest covers it.
     fn sent_text(&self) -> &str;
+    /// 0-based index in the preview.
+    fn index(&self) -> usize {
+        self.common().index
+    }
+    /// The object it moves (`None`: the way home).
+    fn object_id(&self) -> Option<&str> {
+        self.common().object_id.as_deref()
+    }
+    /// Predicted duration, seconds.
+    fn predicted_s(&self) -> f64 {
+        self.common().predicted_s
+    }
     /// The tool path in the table frame (start, then each waypoint), metres.
-    fn path_table_m(&self) -> &[[f64; 3]];
+    fn path_table_m(&self) -> &[[f64; 3]] {
+        &self.common().path_table_m
+    }
 }
 
 /// What a page is shown of one step, whatever the backend.
@@ -120,7 +166,7 @@ pub struct RunReport {
 }
 
 /// What a backend reads of the arm, for the status.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, Serialize)]
 pub struct Reading {
     /// Telemetry is streaming.
     pub connected: bool,
@@ -141,20 +187,9 @@ pub struct Reading {
 /// The live state for a page or terminal.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct ArmStatus {
-    /// Telemetry is streaming.
-    pub connected: bool,
-    /// Age of the newest telemetry, ms.
-    pub age_ms: Option<f64>,
-    /// The robot mode.
-    pub robot_mode: Option<i32>,
-    /// The safety mode.
-    pub safety_mode: Option<i32>,
-    /// The robot mode in words.
-    pub robot_mode_name: Option<String>,
-    /// The safety mode in words.
-    pub safety_mode_name: Option<String>,
-    /// The TCP on the table, metres.
-    pub tcp_table_m: Option<[f64; 3]>,
+    /// What the backend reads of the arm (its fields first in the JSON, as they were).
+    #[serde(flatten)]
+    pub reading: Reading,
     /// The client holding a live token.
     pub armed_by: Option<String>,
     /// The client whose run is sending steps now.

@@ -3,7 +3,7 @@
 //! outputs, `sleep`, `halt` and `if not get_…_digital_in(n): … end`). Anything else is a syntax
 //! error, and a program with one never runs, as on a real controller.
 
-use anyhow::{Context as _, bail};
+use crate::error::{ArmError, Context as _, Result};
 
 /// One statement.
 #[derive(Debug, Clone, PartialEq)]
@@ -57,7 +57,7 @@ pub struct ScriptProgram {
 }
 
 /// Parses a whole program; any line outside the subset is an error naming it.
-pub fn parse_program(text: &str) -> anyhow::Result<ScriptProgram> {
+pub fn parse_program(text: &str) -> Result<ScriptProgram> {
     let lines: Vec<(usize, &str)> = text
         .lines()
         .enumerate()
@@ -65,17 +65,20 @@ pub fn parse_program(text: &str) -> anyhow::Result<ScriptProgram> {
         .filter(|(_, l)| !l.is_empty())
         .collect();
     let Some(&(n, first)) = lines.first() else {
-        bail!("syntax error: empty program");
+        return Err(script("syntax error: empty program"));
     };
     let name = first
         .strip_prefix("def ")
         .and_then(|r| r.strip_suffix("():"))
         .filter(|n| !n.is_empty() && n.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'))
-        .with_context(|| format!("syntax error on line {n}: expected `def name():`"))?;
+        .ok_or_else(|| script(format!("syntax error on line {n}: expected `def name():`")))?;
     let mut at = 1;
     let body = parse_block(&lines, &mut at)?;
     if at != lines.len() {
-        bail!("syntax error on line {}: text after the program's `end`", lines[at].0);
+        return Err(script(format!(
+            "syntax error on line {}: text after the program's `end`",
+            lines[at].0
+        )));
     }
     Ok(ScriptProgram {
         name: name.to_string(),
@@ -83,7 +86,7 @@ pub fn parse_program(text: &str) -> anyhow::Result<ScriptProgram> {
     })
 }
 
-fn parse_block(lines: &[(usize, &str)], at: &mut usize) -> anyhow::Result<Vec<Statement>> {
+fn parse_block(lines: &[(usize, &str)], at: &mut usize) -> Result<Vec<Statement>> {
     let mut out = Vec::new();
     while let Some(&(n, line)) = lines.get(*at) {
         *at += 1;
@@ -100,32 +103,50 @@ fn parse_block(lines: &[(usize, &str)], at: &mut usize) -> anyhow::Result<Vec<St
             let tool = match name {
                 "get_standard_digital_in" => false,
                 "get_tool_digital_in" => true,
-                _ => bail!("{}", what()),
+                _ => return Err(script(what())),
             };
-            let [pin] = args.as_slice() else { bail!("{}", what()) };
+            let [pin] = args.as_slice() else {
+                return Err(script(what()));
+            };
             let body = parse_block(lines, at)?;
             if body
                 .iter()
                 .any(|s| !matches!(s, Statement::WriteRegister(..) | Statement::Halt))
             {
-                bail!("syntax error in the `if` from line {n}: only register writes and halt may be guarded");
+                return Err(script(format!(
+                    "syntax error in the `if` from line {n}: only register writes and halt may be guarded"
+                )));
             }
             out.push(Statement::IfNotInput {
                 tool,
-                pin: pin.parse().with_context(what)?,
+                pin: whole(pin).with_context(what)?,
                 body,
             });
             continue;
         }
         out.push(statement(line).with_context(what)?);
     }
-    bail!("syntax error: missing `end`")
+    Err(script("syntax error: missing `end`"))
+}
+
+/// The interpreter's refusal.
+fn script(problem: impl Into<String>) -> ArmError {
+    ArmError::Script {
+        problem: problem.into(),
+    }
+}
+
+/// A whole number (a register, a value, a pin).
+fn whole<T: std::str::FromStr>(s: &str) -> Result<T> {
+    s.parse().map_err(|_| script(format!("{s:?} is not a whole number")))
 }
 
 /// `name(args)` split at top-level commas.
-fn call(text: &str) -> anyhow::Result<(&str, Vec<&str>)> {
-    let open = text.find('(').context("no call")?;
-    let inner = text[open + 1..].strip_suffix(')').context("no closing parenthesis")?;
+fn call(text: &str) -> Result<(&str, Vec<&str>)> {
+    let open = text.find('(').ok_or_else(|| script("no call"))?;
+    let inner = text[open + 1..]
+        .strip_suffix(')')
+        .ok_or_else(|| script("no closing parenthesis"))?;
     let mut args = Vec::new();
     let (mut depth, mut start) = (0i32, 0);
     for (i, c) in inner.char_indices() {
@@ -145,47 +166,44 @@ fn call(text: &str) -> anyhow::Result<(&str, Vec<&str>)> {
     Ok((&text[..open], args))
 }
 
-fn number(s: &str) -> anyhow::Result<f64> {
-    let v: f64 = s.parse().with_context(|| format!("{s:?} is not a number"))?;
+fn number(s: &str) -> Result<f64> {
+    let v: f64 = s.parse().map_err(|_| script(format!("{s:?} is not a number")))?;
     if !v.is_finite() {
-        bail!("{s:?} is not finite");
+        return Err(script(format!("{s:?} is not finite")));
     }
     Ok(v)
 }
 
-fn list<const N: usize>(s: &str, prefix: &str) -> anyhow::Result<[f64; N]> {
+fn list<const N: usize>(s: &str, prefix: &str) -> Result<[f64; N]> {
     let inner = s
         .strip_prefix(prefix)
         .and_then(|r| r.strip_suffix(']'))
-        .with_context(|| format!("{s:?} is not a {prefix}…] list"))?;
-    let values: Vec<f64> = inner
-        .split(',')
-        .map(|v| number(v.trim()))
-        .collect::<anyhow::Result<_>>()?;
+        .ok_or_else(|| script(format!("{s:?} is not a {prefix}…] list")))?;
+    let values: Vec<f64> = inner.split(',').map(|v| number(v.trim())).collect::<Result<_>>()?;
     values
         .try_into()
-        .map_err(|v: Vec<f64>| anyhow::anyhow!("{} values, expected {N}", v.len()))
+        .map_err(|v: Vec<f64>| script(format!("{} values, expected {N}", v.len())))
 }
 
-fn boolean(s: &str) -> anyhow::Result<bool> {
+fn boolean(s: &str) -> Result<bool> {
     match s {
         "True" => Ok(true),
         "False" => Ok(false),
-        _ => bail!("{s:?} is not True or False"),
+        _ => Err(script(format!("{s:?} is not True or False"))),
     }
 }
 
-fn statement(line: &str) -> anyhow::Result<Statement> {
+fn statement(line: &str) -> Result<Statement> {
     let (name, args) = call(line)?;
     Ok(match (name, args.as_slice()) {
-        ("write_output_integer_register", [r, v]) => Statement::WriteRegister(r.parse()?, v.parse()?),
+        ("write_output_integer_register", [r, v]) => Statement::WriteRegister(whole(r)?, whole(v)?),
         ("set_tcp", [p]) => Statement::SetTcp(list::<6>(p, "p[")?),
         ("set_payload", [m, cog]) => Statement::SetPayload(number(m)?, list::<3>(cog, "[")?),
         ("movel", [p, a, v, r]) => {
-            let a = a.strip_prefix("a=").context("movel: a= expected")?;
-            let v = v.strip_prefix("v=").context("movel: v= expected")?;
+            let a = a.strip_prefix("a=").ok_or_else(|| script("movel: a= expected"))?;
+            let v = v.strip_prefix("v=").ok_or_else(|| script("movel: v= expected"))?;
             if *r != "r=0" {
-                bail!("movel: only r=0 (stop at every waypoint)");
+                return Err(script("movel: only r=0 (stop at every waypoint)"));
             }
             Statement::MoveL {
                 pose: list::<6>(p, "p[")?,
@@ -195,16 +213,16 @@ fn statement(line: &str) -> anyhow::Result<Statement> {
         }
         ("set_standard_digital_out", [pin, b]) => Statement::SetOutput {
             tool: false,
-            pin: pin.parse()?,
+            pin: whole(pin)?,
             on: boolean(b)?,
         },
         ("set_tool_digital_out", [pin, b]) => Statement::SetOutput {
             tool: true,
-            pin: pin.parse()?,
+            pin: whole(pin)?,
             on: boolean(b)?,
         },
         ("sleep", [s]) => Statement::Sleep(number(s)?),
-        _ => bail!("not in the supported subset"),
+        _ => return Err(script("not in the supported subset")),
     })
 }
 

@@ -19,7 +19,6 @@ use std::net::SocketAddr;
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 
-use anyhow::{Context as _, bail};
 use futures_util::{SinkExt as _, StreamExt as _};
 use nalgebra::Point3;
 use serde_json::{Value, json};
@@ -36,6 +35,7 @@ use super::ros_world::{
     State, Stop, World, franka_grasp, grip, gripper_command, published_on_change, run_motion, set_joints, tip_of,
     topic_message, topic_type,
 };
+use crate::error::{ArmError, Result};
 use crate::ros::adapter::{Adapter, Gripper};
 use crate::ros::bridge::{STATUS_SUCCEEDED, STATUS_UNKNOWN};
 use crate::ros::msgs::{ExecuteTrajectoryGoal, RobotTrajectory, names, types};
@@ -61,25 +61,28 @@ impl Drop for FakeRos {
 
 impl FakeRos {
     /// Binds the listener (loopback only) and serves it.
-    pub async fn start(config: FakeRosConfig) -> anyhow::Result<FakeRos> {
+    pub async fn start(config: FakeRosConfig) -> Result<FakeRos> {
         if !config.host.is_loopback() {
-            bail!(
-                "the fake rosbridge binds loopback only; {} is not a loopback address",
-                config.host
-            );
+            return Err(ArmError::NotLoopback {
+                what: "the fake rosbridge",
+                host: config.host,
+            });
         }
         let adapter = Adapter::preset(config.adapter);
         if config.start_joints.len() != adapter.joint_names.len() {
-            bail!(
+            return Err(ArmError::message(format!(
                 "{} start joints for an adapter with {} joints",
                 config.start_joints.len(),
                 adapter.joint_names.len()
-            );
+            )));
         }
         let listener = TcpListener::bind(SocketAddr::new(config.host, config.port))
             .await
-            .with_context(|| format!("binding {}:{}", config.host, config.port))?;
-        let port = listener.local_addr()?.port();
+            .map_err(|e| ArmError::io(format!("binding {}:{}", config.host, config.port), e))?;
+        let port = listener
+            .local_addr()
+            .map_err(|e| ArmError::io("reading the bound port", e))?
+            .port();
         let world = Arc::new(World {
             state: Mutex::new(State {
                 q: config.start_joints.clone(),

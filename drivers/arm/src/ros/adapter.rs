@@ -31,7 +31,7 @@
 use std::fmt;
 use std::str::FromStr;
 
-use anyhow::bail;
+use crate::error::ArmError;
 use serde::{Deserialize, Serialize};
 
 use super::msgs::types;
@@ -77,12 +77,12 @@ impl fmt::Display for AdapterKind {
 }
 
 impl FromStr for AdapterKind {
-    type Err = anyhow::Error;
+    type Err = ArmError;
 
-    fn from_str(s: &str) -> anyhow::Result<AdapterKind> {
+    fn from_str(s: &str) -> Result<AdapterKind, ArmError> {
         match AdapterKind::ALL.into_iter().find(|k| k.name() == s) {
             Some(k) => Ok(k),
-            None => bail!("unknown robot adapter {s:?}: one of ur, fr3, xarm, generic"),
+            None => Err(ArmError::UnknownAdapter { name: s.to_string() }),
         }
     }
 }

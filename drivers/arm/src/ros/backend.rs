@@ -8,7 +8,6 @@
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use anyhow::{Context as _, bail};
 use nalgebra::Point3;
 use serde_json::Value;
 use srem_plan::Scene;
@@ -24,11 +23,11 @@ use super::config::RosConfig;
 use super::moveit::BridgeMoveIt;
 use super::msgs::{JointState, MoveItErrorCodes, names, types};
 use super::steps::{GripperRequest, RosOp, RosStep, StepInputs, build_steps, max_abs_diff};
-use crate::driver::{
-    AuditLog, Backend, Check, Clock, Driver, Prepared, Reading, StopAction, StopFlag, StopFuture,
-};
+use crate::driver::{AuditLog, Backend, Check, Clock, Driver, Prepared, Reading, StopAction, StopFlag, StopFuture};
 use crate::envelope::BaseEnvelope;
+use crate::error::{ArmError, Context as _, Result};
 use crate::frames::{Calibration, fit_rigid};
+use crate::refusal::Refusal;
 
 /// `/joint_states` older than this disarms and cancels a goal in flight.
 pub const MAX_JOINT_STATE_AGE: Duration = Duration::from_millis(500);
@@ -93,11 +92,7 @@ pub struct RosBackend {
 impl Driver<RosBackend> {
     /// Connects to rosbridge and subscribes to the joint states and the adapter's status topics
     /// (nothing is sent that could move the arm).
-    pub async fn connect_ros(
-        config: RosConfig,
-        clock: Arc<dyn Clock>,
-        approach_gap_m: f64,
-    ) -> anyhow::Result<RosDriver> {
+    pub async fn connect_ros(config: RosConfig, clock: Arc<dyn Clock>, approach_gap_m: f64) -> Result<RosDriver> {
         let adapter = config.adapter();
         let envelope = config.envelope()?;
         let bridge = Bridge::connect(&config.ros.url, CONNECT_TIMEOUT)
@@ -242,7 +237,7 @@ impl RosBackend {
 
     /// The joints by the first `/joint_states` message received after `moment` (within the 0.5 s a
     /// joint state may be old).
-    async fn joints_after(&self, moment: Instant) -> anyhow::Result<Vec<f64>> {
+    async fn joints_after(&self, moment: Instant) -> Result<Vec<f64>> {
         let mut latest = self.joint_states.latest.clone();
         // `wait_for` hands back a read lock of the watch: it is let go at once (`is_ok_and`), since
         // reading the watch again while holding it deadlocks against the bridge's waiting writer.
@@ -253,9 +248,11 @@ impl RosBackend {
         .await
         .is_ok_and(|r| r.is_ok());
         if !fresh {
-            bail!("/joint_states is silent since the move ended (> 500 ms): the arm's position is unknown");
+            return Err(ArmError::fault(
+                "/joint_states is silent since the move ended (> 500 ms): the arm's position is unknown",
+            ));
         }
-        self.joints().map_err(anyhow::Error::msg)
+        self.joints().map_err(ArmError::fault)
     }
 
     /// Each status topic's value, or why it is not good (a value, or a stale topic).
@@ -309,7 +306,7 @@ impl RosBackend {
         self.status_faults().into_iter().find_map(|(_, v)| v.err())
     }
 
-    async fn run_trajectory(&mut self, op: &RosOp, stop: &StopFlag) -> anyhow::Result<()> {
+    async fn run_trajectory(&mut self, op: &RosOp, stop: &StopFlag) -> Result<()> {
         let RosOp::Trajectory {
             goal,
             duration_s,
@@ -318,14 +315,14 @@ impl RosBackend {
             ..
         } = op
         else {
-            bail!("not a trajectory");
+            return Err(ArmError::fault("not a trajectory"));
         };
-        let now = self.joints().map_err(anyhow::Error::msg)?;
+        let now = self.joints().map_err(ArmError::fault)?;
         let off = max_abs_diff(&now, first_joints_rad);
         if off > JOINT_TOLERANCE_RAD {
-            bail!(
+            return Err(ArmError::fault(format!(
                 "the arm is {off:.3} rad from where the previewed trajectory starts (> {JOINT_TOLERANCE_RAD} rad): preview again"
-            );
+            )));
         }
         let action = names::EXECUTE_TRAJECTORY;
         let g = stop
@@ -338,19 +335,21 @@ impl RosBackend {
         let values = self.follow_goal(action, g, deadline, stop).await?;
         let code = values["error_code"]["val"].as_i64();
         if code != Some(i64::from(MoveItErrorCodes::SUCCESS)) {
-            bail!(
+            return Err(ArmError::fault(format!(
                 "/execute_trajectory reported MoveIt error code {}",
                 super::msgs::MoveItErrorCodes {
                     val: code.unwrap_or(0) as i32
                 }
                 .describe()
-            );
+            )));
         }
         // Post-condition: the arm is where the trajectory ends, by a joint state read after it did.
         let end = self.joints_after(Instant::now()).await?;
         let off = max_abs_diff(&end, last_joints_rad);
         if off > JOINT_TOLERANCE_RAD {
-            bail!("the arm ended {off:.3} rad from the trajectory's last point (> {JOINT_TOLERANCE_RAD} rad)");
+            return Err(ArmError::fault(format!(
+                "the arm ended {off:.3} rad from the trajectory's last point (> {JOINT_TOLERANCE_RAD} rad)"
+            )));
         }
         Ok(())
     }
@@ -378,7 +377,7 @@ impl RosBackend {
         mut g: ActionGoal,
         deadline: Duration,
         stop: &StopFlag,
-    ) -> anyhow::Result<Value> {
+    ) -> Result<Value> {
         if let Ok(mut f) = self.in_flight.lock() {
             *f = Some((action.to_string(), g.id.clone()));
         }
@@ -388,8 +387,8 @@ impl RosBackend {
             let why = tokio::select! {
                 r = &mut g.result => match r {
                     Ok(r) if r.status == STATUS_SUCCEEDED => break Ok(r.values),
-                    Ok(r) if r.status == STATUS_CANCELED && stop.requested() => break Err(anyhow::anyhow!("stopped by the person ({action} cancelled)")),
-                    Ok(r) if r.status == STATUS_CANCELED => break Err(anyhow::anyhow!("{action} was cancelled (status 5)")),
+                    Ok(r) if r.status == STATUS_CANCELED && stop.requested() => break Err(ArmError::fault(format!("stopped by the person ({action} cancelled)"))),
+                    Ok(r) if r.status == STATUS_CANCELED => break Err(ArmError::fault(format!("{action} was cancelled (status 5)"))),
                     Ok(r) => {
                         let what = match r.status {
                             STATUS_UNKNOWN => "was rejected or not run",
@@ -397,9 +396,9 @@ impl RosBackend {
                             _ => "failed",
                         };
                         let cause = self.cause_of_failure().await.map(|f| format!("; {f}")).unwrap_or_default();
-                        break Err(anyhow::anyhow!("{action} {what} (status {}): {}{cause}", r.status, r.values));
+                        break Err(ArmError::fault(format!("{action} {what} (status {}): {}{cause}", r.status, r.values)));
                     }
-                    Err(_) => break Err(anyhow::anyhow!("rosbridge closed while {action} ran: {}", self.bridge.closed().unwrap_or_default())),
+                    Err(_) => break Err(ArmError::fault(format!("rosbridge closed while {action} ran: {}", self.bridge.closed().unwrap_or_default()))),
                 },
                 f = g.feedback.recv() => {
                     fed_back |= f.is_some();
@@ -422,7 +421,7 @@ impl RosBackend {
                         .then(|| format!("timeout: {action} took longer than {:.1} s", deadline.as_secs_f64()))
                 });
             if let Some(why) = why {
-                break Err(anyhow::anyhow!(why));
+                break Err(ArmError::fault(why));
             }
         };
         let ended = match &outcome {
@@ -456,12 +455,12 @@ impl RosBackend {
         false
     }
 
-    async fn run_gripper(&mut self, op: &RosOp, stop: &StopFlag) -> anyhow::Result<()> {
+    async fn run_gripper(&mut self, op: &RosOp, stop: &StopFlag) -> Result<()> {
         let RosOp::Gripper {
             request, duration_s, ..
         } = op
         else {
-            bail!("not a gripper command");
+            return Err(ArmError::fault("not a gripper command"));
         };
         match request {
             GripperRequest::Service { service, args } => {
@@ -473,7 +472,9 @@ impl RosBackend {
                     .and_then(Value::as_bool)
                     .or_else(|| values.get("ret").and_then(Value::as_i64).map(|r| r == 0));
                 if ok != Some(true) {
-                    bail!("the gripper service {service} answered {values}");
+                    return Err(ArmError::fault(format!(
+                        "the gripper service {service} answered {values}"
+                    )));
                 }
                 tokio::time::sleep(Duration::from_secs_f64(*duration_s)).await;
             }
@@ -489,7 +490,9 @@ impl RosBackend {
                     .follow_goal(action, g, Duration::from_secs_f64(2.0 * duration_s + 3.0), stop)
                     .await?;
                 if values.get("success").and_then(Value::as_bool) == Some(false) {
-                    bail!("the gripper {action} did not succeed: {values}");
+                    return Err(ArmError::fault(format!(
+                        "the gripper {action} did not succeed: {values}"
+                    )));
                 }
             }
         }
@@ -552,14 +555,8 @@ impl Backend for RosBackend {
             };
             check("robot status good", ok, detail);
         }
-        match &self.calibration {
-            Ok(c) => check(
-                "calibration valid",
-                c.is_valid(),
-                format!("largest residual {:.1} mm (≤ 5 mm)", c.max_residual_m * 1000.0),
-            ),
-            Err(e) => check("calibration valid", false, e.clone()),
-        }
+        let calibration = Check::calibration(&self.calibration);
+        check(calibration.name, calibration.ok, calibration.detail);
         let expected = match after {
             None => self.preview_start.clone(),
             Some(s) => s.ops.iter().rev().find_map(|o| match o {
@@ -582,13 +579,13 @@ impl Backend for RosBackend {
         out
     }
 
-    async fn prepare(&mut self, plan: &ValidatedPlan, scene: &Scene) -> anyhow::Result<Prepared<RosStep>> {
+    async fn prepare(&mut self, plan: &ValidatedPlan, scene: &Scene) -> Result<Prepared<RosStep>> {
         self.preview_start = None;
         let calibration = *self
             .calibration
             .as_ref()
-            .map_err(|e| anyhow::anyhow!("no calibration: {e}"))?;
-        let start_joints = self.joints().map_err(anyhow::Error::msg)?;
+            .map_err(|why| Refusal::NoCalibration { why: why.clone() })?;
+        let start_joints = self.joints().map_err(ArmError::fault)?;
         let mut moveit = BridgeMoveIt::new(self.bridge.clone(), self.adapter.clone(), SERVICE_TIMEOUT);
         let inputs = StepInputs {
             config: &self.config,
@@ -606,13 +603,13 @@ impl Backend for RosBackend {
         })
     }
 
-    async fn execute(&mut self, step: &RosStep, stop: StopFlag) -> anyhow::Result<()> {
+    async fn execute(&mut self, step: &RosStep, stop: StopFlag) -> Result<()> {
         for (k, op) in step.ops.iter().enumerate() {
             if stop.requested() {
-                bail!("stopped by the person");
+                return Err(ArmError::fault("stopped by the person"));
             }
             if let Some(why) = self.watch_fault() {
-                bail!("{why}");
+                return Err(ArmError::fault(why));
             }
             match op {
                 RosOp::Trajectory { .. } => self.run_trajectory(op, &stop).await,
@@ -623,7 +620,7 @@ impl Backend for RosBackend {
         Ok(())
     }
 
-    async fn halt(&mut self) -> anyhow::Result<()> {
+    async fn halt(&mut self) -> Result<()> {
         // A goal whose end was never confirmed: cancel it once more.
         let goal = self.in_flight.lock().ok().and_then(|g| g.clone());
         if let Some((action, id)) = goal {
@@ -647,7 +644,7 @@ impl Backend for RosBackend {
         }
     }
 
-    fn set_calibration(&mut self, pairs: &[([f64; 3], [f64; 3])]) -> anyhow::Result<()> {
+    fn set_calibration(&mut self, pairs: &[([f64; 3], [f64; 3])]) -> Result<()> {
         self.calibration = Ok(fit_rigid(pairs)?);
         self.config.calibration = crate::config::CalibrationSection::from_pairs(pairs);
         Ok(())

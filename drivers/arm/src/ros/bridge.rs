@@ -30,74 +30,24 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard, Weak};
 use std::time::Duration;
 
-use anyhow::{Context as _, anyhow, bail};
 use futures_util::{SinkExt as _, StreamExt as _};
-use serde_json::{Value, json};
+use serde_json::Value;
 use tokio::sync::{mpsc, oneshot, watch};
 use tokio::time::Instant;
 use tokio_tungstenite::tungstenite::Message;
 
-/// `action_msgs/GoalStatus` UNKNOWN (also what the bridge reports when it could not run the goal).
-pub const STATUS_UNKNOWN: i32 = 0;
-/// `action_msgs/GoalStatus` ACCEPTED.
-pub const STATUS_ACCEPTED: i32 = 1;
-/// `action_msgs/GoalStatus` EXECUTING.
-pub const STATUS_EXECUTING: i32 = 2;
-/// `action_msgs/GoalStatus` CANCELING.
-pub const STATUS_CANCELING: i32 = 3;
-/// `action_msgs/GoalStatus` SUCCEEDED.
-pub const STATUS_SUCCEEDED: i32 = 4;
-/// `action_msgs/GoalStatus` CANCELED.
-pub const STATUS_CANCELED: i32 = 5;
-/// `action_msgs/GoalStatus` ABORTED.
-pub const STATUS_ABORTED: i32 = 6;
+pub use super::wire::{
+    ActionResult, Incoming, STATUS_ABORTED, STATUS_ACCEPTED, STATUS_CANCELED, STATUS_CANCELING, STATUS_EXECUTING,
+    STATUS_SUCCEEDED, STATUS_UNKNOWN, call_service_frame, cancel_action_goal_frame, no_answer, parse_incoming,
+    send_action_goal_frame, subscribe_frame, unsubscribe_frame,
+};
+use crate::error::{ArmError, Result, seconds_text};
 
 /// How many sent frames [`Bridge::sent_log`] keeps (the newest; [`Bridge::sent_count`] counts all).
 pub const SENT_LOG_FRAMES: usize = 1024;
 
 /// Feedback messages buffered per goal before new ones are dropped.
 const FEEDBACK_BUFFER: usize = 64;
-
-/// How an action ended.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ActionResult {
-    /// `action_msgs/GoalStatus`: judge the outcome by this ([`STATUS_SUCCEEDED`] …).
-    pub status: i32,
-    /// The action's result message, or the bridge's (or this client's) error text as a string.
-    pub values: Value,
-    /// Whether the bridge obtained a result at all (not whether the action succeeded).
-    pub result: bool,
-}
-
-impl ActionResult {
-    /// Status SUCCEEDED (whatever `result` says).
-    pub fn succeeded(&self) -> bool {
-        self.status == STATUS_SUCCEEDED
-    }
-
-    /// The status's name, e.g. "ABORTED (6)".
-    pub fn status_name(&self) -> String {
-        let name = match self.status {
-            STATUS_UNKNOWN => "UNKNOWN",
-            STATUS_ACCEPTED => "ACCEPTED",
-            STATUS_EXECUTING => "EXECUTING",
-            STATUS_CANCELING => "CANCELING",
-            STATUS_SUCCEEDED => "SUCCEEDED",
-            STATUS_CANCELED => "CANCELED",
-            STATUS_ABORTED => "ABORTED",
-            _ => "not a GoalStatus",
-        };
-        format!("{name} ({})", self.status)
-    }
-
-    fn failed(why: String) -> ActionResult {
-        ActionResult {
-            status: STATUS_UNKNOWN,
-            values: Value::String(why),
-            result: false,
-        }
-    }
-}
 
 /// A goal sent: its id (for `cancel_action_goal`), its feedback, and its one result.
 #[derive(Debug)]
@@ -184,7 +134,7 @@ type LatestSender = watch::Sender<Option<(Value, Instant)>>;
 #[derive(Debug, Default)]
 struct Shared {
     closed: Option<String>,
-    services: HashMap<String, (String, oneshot::Sender<anyhow::Result<Value>>)>,
+    services: HashMap<String, (String, oneshot::Sender<Result<Value>>)>,
     goals: HashMap<String, Goal>,
     topics: HashMap<String, Vec<(String, LatestSender)>>,
     sent: VecDeque<Value>,
@@ -205,9 +155,9 @@ impl Shared {
             return;
         }
         for (_, (service, tx)) in self.services.drain() {
-            let _ = tx.send(Err(anyhow!(
+            let _ = tx.send(Err(ArmError::bridge(format!(
                 "rosbridge connection closed during call_service {service}: {reason}"
-            )));
+            ))));
         }
         for (_, goal) in self.goals.drain() {
             let _ = goal.result.send(ActionResult::failed(format!(
@@ -219,174 +169,16 @@ impl Shared {
     }
 }
 
-/// The error for a request rosbridge never answered.
-pub fn no_answer(op: &str, name: &str, timeout: Duration) -> anyhow::Error {
-    anyhow!(
-        "no answer from rosbridge within {} s to {op} {name}: rosbridge < 2.0, a missing server, or a bad \
-         request (see the bridge's log)",
-        seconds_text(timeout)
-    )
-}
-
-fn seconds_text(d: Duration) -> String {
-    let s = format!("{:.3}", d.as_secs_f64());
-    s.trim_end_matches('0').trim_end_matches('.').to_string()
-}
-
-/// `call_service`.
-pub fn call_service_frame(id: &str, service: &str, args: &Value) -> Value {
-    json!({"op": "call_service", "id": id, "service": service, "args": args})
-}
-
-/// `send_action_goal` with feedback.
-pub fn send_action_goal_frame(id: &str, action: &str, action_type: &str, args: &Value) -> Value {
-    json!({
-        "op": "send_action_goal", "id": id, "action": action, "action_type": action_type,
-        "args": args, "feedback": true,
-    })
-}
-
-/// `cancel_action_goal` of the goal sent with `goal_id`.
-pub fn cancel_action_goal_frame(goal_id: &str, action: &str) -> Value {
-    json!({"op": "cancel_action_goal", "id": goal_id, "action": action})
-}
-
-/// `subscribe`, newest message only.
-pub fn subscribe_frame(id: &str, topic: &str, msg_type: &str, throttle_ms: u32) -> Value {
-    json!({
-        "op": "subscribe", "id": id, "topic": topic, "type": msg_type,
-        "throttle_rate": throttle_ms, "queue_length": 1,
-    })
-}
-
-/// `unsubscribe` of one subscription.
-pub fn unsubscribe_frame(id: &str, topic: &str) -> Value {
-    json!({"op": "unsubscribe", "id": id, "topic": topic})
-}
-
-/// A frame from the bridge, as far as this client reads it.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Incoming {
-    /// `service_response`.
-    ServiceResponse {
-        /// The request's id.
-        id: String,
-        /// `values` (a string when `result` is false; `null` when left out).
-        values: Value,
-        /// Whether the call succeeded.
-        result: bool,
-    },
-    /// `action_feedback`.
-    ActionFeedback {
-        /// The goal's id.
-        id: String,
-        /// The feedback message.
-        values: Value,
-    },
-    /// `action_result`.
-    ActionResult {
-        /// The goal's id.
-        id: String,
-        /// How it ended.
-        result: ActionResult,
-    },
-    /// `publish`.
-    Publish {
-        /// The topic.
-        topic: String,
-        /// The message.
-        msg: Value,
-    },
-    /// `status`.
-    Status {
-        /// The request's id, if it names one.
-        id: Option<String>,
-        /// `error`, `warning`, `info`, …
-        level: String,
-        /// The text.
-        msg: String,
-    },
-    /// Any other op (fragments, png, …): not read.
-    Other(String),
-}
-
-/// Reads one text frame; a frame that is not a rosbridge message is an error, never a panic.
-pub fn parse_incoming(text: &str) -> anyhow::Result<Incoming> {
-    let v: Value = serde_json::from_str(text).context("a frame from rosbridge is not JSON")?;
-    let op = v
-        .get("op")
-        .and_then(Value::as_str)
-        .context("a frame from rosbridge has no op")?;
-    let id = || -> anyhow::Result<String> {
-        match v.get("id") {
-            Some(Value::String(s)) => Ok(s.clone()),
-            Some(other) => bail!("{op} with a non-string id {other}"),
-            None => bail!("{op} without an id"),
-        }
-    };
-    let flag = |name: &str| -> anyhow::Result<bool> {
-        v.get(name)
-            .and_then(Value::as_bool)
-            .with_context(|| format!("{op} without a boolean {name}"))
-    };
-    Ok(match op {
-        "service_response" => Incoming::ServiceResponse {
-            id: id()?,
-            values: v.get("values").cloned().unwrap_or(Value::Null),
-            result: flag("result")?,
-        },
-        "action_feedback" => Incoming::ActionFeedback {
-            id: id()?,
-            values: v.get("values").cloned().unwrap_or(Value::Null),
-        },
-        "action_result" => {
-            let id = id()?;
-            let values = v.get("values").cloned().unwrap_or(Value::Null);
-            // Builds before rosbridge_suite#953 put the status inside `values`.
-            let (status, values) = match v.get("status") {
-                Some(s) => (s.clone(), values),
-                None => match values.get("status") {
-                    Some(s) => (s.clone(), values.get("result").cloned().unwrap_or(Value::Null)),
-                    None => bail!("action_result for {id} without a status"),
-                },
-            };
-            let status = status
-                .as_i64()
-                .and_then(|s| i32::try_from(s).ok())
-                .with_context(|| format!("action_result for {id} with status {status}, not an integer"))?;
-            Incoming::ActionResult {
-                id,
-                result: ActionResult {
-                    status,
-                    values,
-                    result: flag("result")?,
-                },
-            }
-        }
-        "publish" => Incoming::Publish {
-            topic: v
-                .get("topic")
-                .and_then(Value::as_str)
-                .context("publish without a topic")?
-                .to_string(),
-            msg: v.get("msg").cloned().context("publish without a msg")?,
-        },
-        "status" => Incoming::Status {
-            id: v.get("id").and_then(Value::as_str).map(str::to_string),
-            level: v.get("level").and_then(Value::as_str).unwrap_or("").to_string(),
-            msg: v.get("msg").and_then(Value::as_str).unwrap_or("").to_string(),
-        },
-        other => Incoming::Other(other.to_string()),
-    })
-}
-
 impl Inner {
-    fn send(&self, frame: Value) -> anyhow::Result<()> {
+    fn send(&self, frame: Value) -> Result<()> {
         let text = frame.to_string();
         {
             let mut s = self.shared.lock();
             if let Some(reason) = &s.closed {
-                bail!("the rosbridge connection to {} is closed: {reason}", self.url);
+                return Err(ArmError::bridge(format!(
+                    "the rosbridge connection to {} is closed: {reason}",
+                    self.url
+                )));
             }
             s.sent_count += 1;
             if s.sent.len() == SENT_LOG_FRAMES {
@@ -396,7 +188,7 @@ impl Inner {
         }
         self.out
             .send(Message::text(text))
-            .map_err(|_| anyhow!("the rosbridge connection to {} is closed", self.url))
+            .map_err(|_| ArmError::bridge(format!("the rosbridge connection to {} is closed", self.url)))
     }
 
     fn next_id(&self, op: &str, name: &str) -> String {
@@ -407,19 +199,21 @@ impl Inner {
 impl Bridge {
     /// Connects to rosbridge at `url` (ws:// only: the config gives it; never a browser) within
     /// `timeout`.
-    pub async fn connect(url: &str, timeout: Duration) -> anyhow::Result<Bridge> {
+    pub async fn connect(url: &str, timeout: Duration) -> Result<Bridge> {
         if !url.starts_with("ws://") {
-            bail!("the rosbridge address {url:?} is not a ws:// URL");
+            return Err(ArmError::bridge(format!(
+                "the rosbridge address {url:?} is not a ws:// URL"
+            )));
         }
         let (ws, _) = tokio::time::timeout(timeout, tokio_tungstenite::connect_async(url))
             .await
             .map_err(|_| {
-                anyhow!(
+                ArmError::bridge(format!(
                     "rosbridge at {url} did not accept a connection within {} s",
                     seconds_text(timeout)
-                )
+                ))
             })?
-            .with_context(|| format!("cannot connect to rosbridge at {url}"))?;
+            .map_err(|e| ArmError::bridge(format!("cannot connect to rosbridge at {url}: {e}")))?;
         let (mut sink, mut stream) = ws.split();
         let shared = Arc::new(SharedLock::default());
         let (out, mut rx) = mpsc::unbounded_channel::<Message>();
@@ -468,7 +262,7 @@ impl Bridge {
     }
 
     /// Calls a service; `Ok(values)` when the bridge says `result: true`, else the bridge's text.
-    pub async fn call_service(&self, service: &str, args: Value, timeout: Duration) -> anyhow::Result<Value> {
+    pub async fn call_service(&self, service: &str, args: Value, timeout: Duration) -> Result<Value> {
         let id = self.inner.next_id("call_service", service);
         let (tx, rx) = oneshot::channel();
         self.inner
@@ -491,7 +285,7 @@ impl Bridge {
     }
 
     /// Sends a goal with feedback on; returns once it is queued (nothing is awaited on the wire).
-    pub async fn send_action_goal(&self, action: &str, action_type: &str, args: Value) -> anyhow::Result<ActionGoal> {
+    pub async fn send_action_goal(&self, action: &str, action_type: &str, args: Value) -> Result<ActionGoal> {
         let id = self.inner.next_id("send_action_goal", action);
         let (feedback_tx, feedback) = mpsc::channel(FEEDBACK_BUFFER);
         let (result_tx, result) = oneshot::channel();
@@ -511,12 +305,12 @@ impl Bridge {
     }
 
     /// Asks the bridge to cancel the goal sent with `goal_id` (its result then ends the goal).
-    pub async fn cancel_action_goal(&self, action: &str, goal_id: &str) -> anyhow::Result<()> {
+    pub async fn cancel_action_goal(&self, action: &str, goal_id: &str) -> Result<()> {
         self.inner.send(cancel_action_goal_frame(goal_id, action))
     }
 
     /// Subscribes (queue length 1, at most one message per `throttle_ms`).
-    pub async fn subscribe(&self, topic: &str, msg_type: &str, throttle_ms: u32) -> anyhow::Result<Subscription> {
+    pub async fn subscribe(&self, topic: &str, msg_type: &str, throttle_ms: u32) -> Result<Subscription> {
         let id = self.inner.next_id("subscribe", topic);
         let (tx, latest) = watch::channel(None);
         self.inner
@@ -558,9 +352,9 @@ impl Bridge {
         self.inner.shared.lock().sent_count
     }
 
-    fn closed_error(&self, op: &str, name: &str) -> anyhow::Error {
+    fn closed_error(&self, op: &str, name: &str) -> ArmError {
         let reason = self.closed().unwrap_or_else(|| "no reason known".to_string());
-        anyhow!("rosbridge connection closed during {op} {name}: {reason}")
+        ArmError::bridge(format!("rosbridge connection closed during {op} {name}: {reason}"))
     }
 }
 
@@ -579,7 +373,9 @@ fn dispatch(shared: &SharedLock, text: &str) {
                     Ok(values)
                 } else {
                     let why = values.as_str().map_or_else(|| values.to_string(), str::to_string);
-                    Err(anyhow!("rosbridge: call_service {service} failed: {why}"))
+                    Err(ArmError::bridge(format!(
+                        "rosbridge: call_service {service} failed: {why}"
+                    )))
                 };
                 let _ = tx.send(answer);
             }
@@ -609,7 +405,9 @@ fn dispatch(shared: &SharedLock, text: &str) {
             msg,
         } if level == "error" => {
             if let Some((service, tx)) = s.services.remove(&id) {
-                let _ = tx.send(Err(anyhow!("rosbridge error for call_service {service}: {msg}")));
+                let _ = tx.send(Err(ArmError::bridge(format!(
+                    "rosbridge error for call_service {service}: {msg}"
+                ))));
             } else if let Some(goal) = s.goals.remove(&id) {
                 let _ = goal.result.send(ActionResult::failed(format!(
                     "rosbridge error for send_action_goal {}: {msg}",
@@ -628,12 +426,12 @@ fn fail_unreadable(shared: &SharedLock, text: &str) {
     let Some(id) = v.get("id").and_then(Value::as_str) else {
         return;
     };
-    let why = parse_incoming(text)
-        .err()
-        .map_or_else(String::new, |e| format!("{e:#}"));
+    let why = parse_incoming(text).err().map_or_else(String::new, |e| e.to_string());
     let mut s = shared.lock();
     if let Some((service, tx)) = s.services.remove(id) {
-        let _ = tx.send(Err(anyhow!("unreadable answer to call_service {service}: {why}")));
+        let _ = tx.send(Err(ArmError::bridge(format!(
+            "unreadable answer to call_service {service}: {why}"
+        ))));
     } else if let Some(goal) = s.goals.remove(id) {
         let _ = goal.result.send(ActionResult::failed(format!(
             "unreadable answer to send_action_goal {}: {why}",
@@ -643,357 +441,4 @@ fn fail_unreadable(shared: &SharedLock, text: &str) {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use tokio::net::TcpListener;
-    use tokio::time::timeout;
-
-    const LIMIT: Duration = Duration::from_secs(20);
-
-    #[test]
-    fn request_frames_golden() {
-        let args = json!({"a": 1});
-        assert_eq!(
-            call_service_frame("call_service:/compute_ik:1", "/compute_ik", &args).to_string(),
-            r#"{"args":{"a":1},"id":"call_service:/compute_ik:1","op":"call_service","service":"/compute_ik"}"#
-        );
-        assert_eq!(
-            send_action_goal_frame(
-                "g1",
-                "/execute_trajectory",
-                "moveit_msgs/action/ExecuteTrajectory",
-                &args
-            ),
-            json!({"op": "send_action_goal", "id": "g1", "action": "/execute_trajectory",
-                   "action_type": "moveit_msgs/action/ExecuteTrajectory", "args": {"a": 1}, "feedback": true})
-        );
-        assert_eq!(
-            cancel_action_goal_frame("g1", "/execute_trajectory"),
-            json!({"op": "cancel_action_goal", "id": "g1", "action": "/execute_trajectory"})
-        );
-        assert_eq!(
-            subscribe_frame("s1", "/joint_states", "sensor_msgs/msg/JointState", 50),
-            json!({"op": "subscribe", "id": "s1", "topic": "/joint_states", "type": "sensor_msgs/msg/JointState",
-                   "throttle_rate": 50, "queue_length": 1})
-        );
-        assert_eq!(
-            unsubscribe_frame("s1", "/joint_states"),
-            json!({"op": "unsubscribe", "id": "s1", "topic": "/joint_states"})
-        );
-    }
-
-    #[test]
-    fn replies_parse() {
-        assert_eq!(
-            parse_incoming(r#"{"op":"service_response","id":"a","service":"/s","values":{"x":1},"result":true}"#)
-                .unwrap(),
-            Incoming::ServiceResponse {
-                id: "a".into(),
-                values: json!({"x": 1}),
-                result: true
-            }
-        );
-        assert_eq!(
-            parse_incoming(
-                r#"{"op":"service_response","id":"a","service":"/s","values":"Service /s does not exist",
-                    "result":false}"#
-            )
-            .unwrap(),
-            Incoming::ServiceResponse {
-                id: "a".into(),
-                values: json!("Service /s does not exist"),
-                result: false
-            }
-        );
-        assert_eq!(
-            parse_incoming(r#"{"op":"action_feedback","id":"g","action":"/a","values":{"state":"MONITOR"}}"#).unwrap(),
-            Incoming::ActionFeedback {
-                id: "g".into(),
-                values: json!({"state": "MONITOR"})
-            }
-        );
-        // result true with status ABORTED is a failure: the status decides.
-        let Incoming::ActionResult { id, result } = parse_incoming(
-            r#"{"op":"action_result","id":"g","action":"/a","values":{"error_code":{"val":-4}},"status":6,
-                "result":true}"#,
-        )
-        .unwrap() else {
-            panic!("not an action result")
-        };
-        assert_eq!(id, "g");
-        assert!(!result.succeeded());
-        assert_eq!(result.status_name(), "ABORTED (6)");
-        assert!(result.result);
-        let Incoming::ActionResult { result, .. } = parse_incoming(
-            r#"{"op":"action_result","id":"g","action":"/a","values":"Action goal was rejected","status":0,
-                "result":false}"#,
-        )
-        .unwrap() else {
-            panic!("not an action result")
-        };
-        assert_eq!(result.status, STATUS_UNKNOWN);
-        assert_eq!(result.values, json!("Action goal was rejected"));
-        // The pre-#953 shape: status inside values.
-        let Incoming::ActionResult { result, .. } = parse_incoming(
-            r#"{"op":"action_result","id":"g","action":"/a","values":{"status":4,"result":{"error_code":{"val":1}}},
-                "result":true}"#,
-        )
-        .unwrap() else {
-            panic!("not an action result")
-        };
-        assert!(result.succeeded());
-        assert_eq!(result.values, json!({"error_code": {"val": 1}}));
-        assert_eq!(
-            parse_incoming(r#"{"op":"publish","topic":"/t","msg":{"mode":1}}"#).unwrap(),
-            Incoming::Publish {
-                topic: "/t".into(),
-                msg: json!({"mode": 1})
-            }
-        );
-        assert_eq!(
-            parse_incoming(r#"{"op":"status","level":"error","msg":"call_service: bad","id":"a"}"#).unwrap(),
-            Incoming::Status {
-                id: Some("a".into()),
-                level: "error".into(),
-                msg: "call_service: bad".into()
-            }
-        );
-        assert_eq!(
-            parse_incoming(r#"{"op":"png","data":"x"}"#).unwrap(),
-            Incoming::Other("png".into())
-        );
-        for bad in [
-            "not json",
-            "[1]",
-            r#"{"id":"a"}"#,
-            r#"{"op":"service_response","id":"a","values":{}}"#,
-            r#"{"op":"service_response","id":7,"result":true}"#,
-            r#"{"op":"action_result","id":"g","status":"4","result":true}"#,
-            r#"{"op":"action_result","id":"g","status":1e40,"result":true}"#,
-            r#"{"op":"publish","msg":{}}"#,
-        ] {
-            assert!(parse_incoming(bad).is_err(), "{bad}");
-        }
-    }
-
-    #[test]
-    fn the_timeout_names_the_causes() {
-        assert_eq!(
-            no_answer("call_service", "/compute_ik", Duration::from_millis(2500)).to_string(),
-            "no answer from rosbridge within 2.5 s to call_service /compute_ik: rosbridge < 2.0, a missing server, \
-             or a bad request (see the bridge's log)"
-        );
-        assert_eq!(seconds_text(Duration::from_secs(5)), "5");
-    }
-
-    /// A scripted server: for each text frame, `answer` gives the frames to send back.
-    async fn script_server(
-        answer: impl Fn(&Value) -> Vec<Value> + Send + 'static,
-    ) -> (String, tokio::task::JoinHandle<()>) {
-        let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let url = format!("ws://{}", listener.local_addr().unwrap());
-        let task = tokio::spawn(async move {
-            let (stream, _) = listener.accept().await.unwrap();
-            let mut ws = tokio_tungstenite::accept_async(stream).await.unwrap();
-            while let Some(Ok(msg)) = ws.next().await {
-                let Message::Text(text) = msg else { continue };
-                let v: Value = serde_json::from_str(text.as_str()).unwrap();
-                for reply in answer(&v) {
-                    if reply == json!("close") {
-                        let _ = ws.close(None).await;
-                        return;
-                    }
-                    ws.send(Message::text(reply.to_string())).await.unwrap();
-                }
-            }
-        });
-        (url, task)
-    }
-
-    #[tokio::test]
-    async fn concurrent_calls_get_their_own_answers() {
-        // Answers every call in reverse order of arrival, after three have come, plus a stray one.
-        let pending = Arc::new(Mutex::new(Vec::<Value>::new()));
-        let (url, _server) = script_server(move |v| {
-            let mut p = pending.lock().unwrap();
-            p.push(v.clone());
-            if p.len() < 3 {
-                return vec![];
-            }
-            let mut out =
-                vec![json!({"op": "service_response", "id": "nobody", "service": "/x", "values": {}, "result": true})];
-            for r in p.drain(..).rev() {
-                out.push(json!({"op": "service_response", "id": r["id"], "service": r["service"],
-                                "values": {"echo": r["args"]["n"]}, "result": true}));
-            }
-            out
-        })
-        .await;
-        let bridge = timeout(LIMIT, Bridge::connect(&url, LIMIT)).await.unwrap().unwrap();
-        let calls: Vec<_> = (0..3)
-            .map(|n| {
-                let b = bridge.clone();
-                tokio::spawn(async move { b.call_service("/echo", json!({"n": n}), LIMIT).await })
-            })
-            .collect();
-        for (n, call) in calls.into_iter().enumerate() {
-            let values = timeout(LIMIT, call).await.unwrap().unwrap().unwrap();
-            assert_eq!(values, json!({"echo": n}));
-        }
-        let ids: Vec<Value> = bridge.sent_log().iter().map(|f| f["id"].clone()).collect();
-        assert_eq!(ids.len(), 3);
-        assert!(ids[0] != ids[1] && ids[1] != ids[2] && ids[0] != ids[2]);
-        assert_eq!(bridge.sent_count(), 3);
-    }
-
-    #[tokio::test]
-    async fn failures_timeouts_and_status_errors() {
-        let (url, _server) = script_server(|v| match v["service"].as_str() {
-            Some("/fails") => vec![json!({"op": "service_response", "id": v["id"], "service": "/fails",
-                                          "values": "Service /fails does not exist", "result": false})],
-            Some("/status") => vec![json!({"op": "status", "level": "error", "id": v["id"], "msg": "bad args"})],
-            Some("/garbled") => vec![json!({"op": "service_response", "id": v["id"], "values": {}})],
-            _ => vec![],
-        })
-        .await;
-        let bridge = timeout(LIMIT, Bridge::connect(&url, LIMIT)).await.unwrap().unwrap();
-        let e = bridge.call_service("/fails", json!({}), LIMIT).await.unwrap_err();
-        assert_eq!(
-            e.to_string(),
-            "rosbridge: call_service /fails failed: Service /fails does not exist"
-        );
-        let e = bridge.call_service("/status", json!({}), LIMIT).await.unwrap_err();
-        assert_eq!(e.to_string(), "rosbridge error for call_service /status: bad args");
-        let e = bridge.call_service("/garbled", json!({}), LIMIT).await.unwrap_err();
-        assert!(
-            e.to_string().contains("unreadable answer to call_service /garbled"),
-            "{e}"
-        );
-        let started = Instant::now();
-        let e = bridge
-            .call_service("/silent", json!({}), Duration::from_millis(200))
-            .await
-            .unwrap_err();
-        assert!(started.elapsed() < Duration::from_secs(5));
-        assert_eq!(
-            e.to_string(),
-            no_answer("call_service", "/silent", Duration::from_millis(200)).to_string()
-        );
-        assert!(bridge.closed().is_none());
-    }
-
-    #[tokio::test]
-    async fn a_closed_socket_fails_everything_pending_at_once() {
-        let (url, _server) = script_server(|v| {
-            if v["service"] == "/close" {
-                vec![json!("close")]
-            } else {
-                vec![]
-            }
-        })
-        .await;
-        let bridge = timeout(LIMIT, Bridge::connect(&url, LIMIT)).await.unwrap().unwrap();
-        let waiting = {
-            let b = bridge.clone();
-            tokio::spawn(async move { b.call_service("/slow", json!({}), Duration::from_secs(600)).await })
-        };
-        let goal = bridge
-            .send_action_goal("/execute_trajectory", "moveit_msgs/action/ExecuteTrajectory", json!({}))
-            .await
-            .unwrap();
-        // Let the first two reach the server before the one that closes it.
-        tokio::time::sleep(Duration::from_millis(100)).await;
-        let e = timeout(
-            LIMIT,
-            bridge.call_service("/close", json!({}), Duration::from_secs(600)),
-        )
-        .await
-        .unwrap()
-        .unwrap_err();
-        assert!(e.to_string().contains("rosbridge closed the connection"), "{e}");
-        let e = timeout(LIMIT, waiting).await.unwrap().unwrap().unwrap_err();
-        assert!(e.to_string().contains("closed during call_service /slow"), "{e}");
-        let result = timeout(LIMIT, goal.result).await.unwrap().unwrap();
-        assert_eq!(result.status, STATUS_UNKNOWN);
-        assert!(!result.result);
-        assert!(
-            result
-                .values
-                .as_str()
-                .unwrap()
-                .contains("closed during send_action_goal")
-        );
-        assert!(bridge.closed().unwrap().contains("rosbridge closed the connection"));
-        let e = bridge.call_service("/after", json!({}), LIMIT).await.unwrap_err();
-        assert!(e.to_string().contains("is closed"), "{e}");
-        assert!(bridge.subscribe("/t", "std_msgs/msg/String", 0).await.is_err());
-    }
-
-    #[tokio::test]
-    async fn goals_and_subscriptions_route_by_id_and_topic() {
-        let (url, _server) = script_server(|v| match v["op"].as_str() {
-            Some("send_action_goal") => vec![
-                json!({"op": "action_feedback", "id": v["id"], "action": v["action"], "values": {"state": "MONITOR"}}),
-                json!({"op": "action_result", "id": "someone else", "action": v["action"], "values": {},
-                       "status": 4, "result": true}),
-                json!({"op": "action_result", "id": v["id"], "action": v["action"],
-                       "values": {"error_code": {"val": -4}}, "status": 6, "result": true}),
-            ],
-            Some("subscribe") => vec![json!({"op": "publish", "topic": v["topic"], "msg": {"mode": 7}})],
-            _ => vec![],
-        })
-        .await;
-        let bridge = timeout(LIMIT, Bridge::connect(&url, LIMIT)).await.unwrap().unwrap();
-        let mut goal = bridge
-            .send_action_goal(
-                "/execute_trajectory",
-                "moveit_msgs/action/ExecuteTrajectory",
-                json!({"trajectory": {}}),
-            )
-            .await
-            .unwrap();
-        let feedback = timeout(LIMIT, goal.feedback.recv()).await.unwrap().unwrap();
-        assert_eq!(feedback, json!({"state": "MONITOR"}));
-        let result = timeout(LIMIT, goal.result).await.unwrap().unwrap();
-        assert_eq!(result.status, STATUS_ABORTED);
-        assert!(!result.succeeded());
-        assert_eq!(timeout(LIMIT, goal.feedback.recv()).await.unwrap(), None);
-        bridge
-            .cancel_action_goal("/execute_trajectory", &goal.id)
-            .await
-            .unwrap();
-        let mut sub = bridge
-            .subscribe(
-                "/io_and_status_controller/robot_mode",
-                "ur_dashboard_msgs/msg/RobotMode",
-                100,
-            )
-            .await
-            .unwrap();
-        timeout(LIMIT, sub.latest.wait_for(Option::is_some))
-            .await
-            .unwrap()
-            .unwrap();
-        let (msg, _) = sub.latest.borrow().clone().unwrap();
-        assert_eq!(msg, json!({"mode": 7}));
-        let sub_id = sub.id().to_string();
-        drop(sub);
-        let log = bridge.sent_log();
-        assert_eq!(log.len(), 4);
-        assert_eq!(log[1], cancel_action_goal_frame(&goal.id, "/execute_trajectory"));
-        assert_eq!(
-            log[3],
-            unsubscribe_frame(&sub_id, "/io_and_status_controller/robot_mode")
-        );
-    }
-
-    #[tokio::test]
-    async fn connect_refuses_other_schemes_and_dead_ports() {
-        let e = Bridge::connect("wss://example.org:9090", LIMIT).await.unwrap_err();
-        assert!(e.to_string().contains("not a ws:// URL"));
-        let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let url = format!("ws://{}", listener.local_addr().unwrap());
-        drop(listener);
-        assert!(timeout(LIMIT, Bridge::connect(&url, LIMIT)).await.unwrap().is_err());
-    }
-}
+mod tests;

@@ -5,12 +5,12 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context as _, bail};
 use serde::Deserialize;
 
 use super::adapter::{Adapter, AdapterKind, Gripper};
 use crate::config::{CalibrationSection, HARD_MAX_JOINT_SPEED_RAD_S, LimitsSection, in_range, positive_capped};
 use crate::envelope::{BaseEnvelope, EnvelopeSection};
+use crate::error::{ArmError, Context as _, Result};
 
 /// The whole file.
 #[derive(Debug, Clone, Deserialize)]
@@ -104,8 +104,8 @@ fn default_joint_speed() -> f64 {
 
 impl RosConfig {
     /// Reads and checks a config file; the audit log path is resolved beside it.
-    pub fn load(path: &Path) -> anyhow::Result<RosConfig> {
-        let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    pub fn load(path: &Path) -> Result<RosConfig> {
+        let text = std::fs::read_to_string(path).map_err(|e| ArmError::io(format!("reading {}", path.display()), e))?;
         let mut config = RosConfig::parse(&text).with_context(|| format!("in {}", path.display()))?;
         if config.audit_log.is_relative() {
             let dir = path.parent().unwrap_or(Path::new("."));
@@ -115,8 +115,11 @@ impl RosConfig {
     }
 
     /// Parses and checks config text.
-    pub fn parse(text: &str) -> anyhow::Result<RosConfig> {
-        let config: RosConfig = toml::from_str(text).context("ROS arm config")?;
+    pub fn parse(text: &str) -> Result<RosConfig> {
+        let config: RosConfig = toml::from_str(text).map_err(|error| ArmError::ConfigSyntax {
+            what: "ROS arm config",
+            error,
+        })?;
         config.check()?;
         Ok(config)
     }
@@ -147,31 +150,37 @@ impl RosConfig {
     }
 
     /// The envelope in force, planning frame: `[envelope]` over the adapter's reach and tool.
-    pub fn envelope(&self) -> anyhow::Result<BaseEnvelope> {
+    pub fn envelope(&self) -> Result<BaseEnvelope> {
         let a = self.adapter();
         self.envelope.resolve(a.reach_m, a.tool_length_m)
     }
 
-    fn check(&self) -> anyhow::Result<()> {
+    fn check(&self) -> Result<()> {
         let r = &self.ros;
         let Some(rest) = r.url.strip_prefix("ws://") else {
-            bail!("ros.url = {:?}: rosbridge's address starts with ws://", r.url);
+            return Err(ArmError::config(
+                "ros.url",
+                format!("= {:?}: rosbridge's address starts with ws://", r.url),
+            ));
         };
         if rest.trim_matches('/').is_empty() {
-            bail!("ros.url = {:?} names no host", r.url);
+            return Err(ArmError::config("ros.url", format!("= {:?} names no host", r.url)));
         }
         if let Some(j) = &r.joint_names
             && j.is_empty()
         {
-            bail!("ros.joint_names is empty");
+            return Err(ArmError::config("ros.joint_names", "is empty"));
         }
         if r.vacuum_pin.is_some() && r.adapter != AdapterKind::Ur {
-            bail!("ros.vacuum_pin is for the ur adapter only");
+            return Err(ArmError::config("ros.vacuum_pin", "is for the ur adapter only"));
         }
         if let Some(p) = r.vacuum_pin
             && p > 17
         {
-            bail!("ros.vacuum_pin = {p} is not a UR digital output (0–17)");
+            return Err(ArmError::config(
+                "ros.vacuum_pin",
+                format!("= {p} is not a UR digital output (0–17)"),
+            ));
         }
         positive_capped("ros.joint_speed_rad_s", r.joint_speed_rad_s, HARD_MAX_JOINT_SPEED_RAD_S)?;
         if let Some(t) = r.tool_length_m {

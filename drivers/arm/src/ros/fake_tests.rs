@@ -2,11 +2,12 @@
 //! fault switch as the client sees it, and a pick-and-place through each adapter's gripper. Every
 //! wait is bounded.
 
+use crate::fake::rig::cube;
 use std::time::Duration;
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use serde_json::{Value, json};
-use srem_plan::{Object, Scene, Workspace};
+use srem_plan::{Scene, Workspace};
 use srem_robot::ToolPose;
 use tokio::time::{Instant, timeout};
 
@@ -31,18 +32,6 @@ fn base_from_table() -> Isometry3<f64> {
 
 fn to_base(table: [f64; 3]) -> Vector3<f64> {
     (base_from_table() * Point3::from(table)).coords
-}
-
-fn cube(id: &str, xy: [f64; 2]) -> Object {
-    Object {
-        id: id.into(),
-        category: "cube".into(),
-        color: "red".into(),
-        rgb: None,
-        size: [0.05, 0.05, 0.05],
-        position: [xy[0], xy[1], 0.025],
-        yaw: 0.0,
-    }
 }
 
 fn one_cube() -> Scene {
@@ -84,8 +73,10 @@ fn down_at(tip: Vector3<f64>) -> Pose {
 }
 
 impl Rig {
-    async fn call(&self, service: &str, args: Value) -> anyhow::Result<Value> {
-        timeout(LIMIT, self.bridge.call_service(service, args, LIMIT)).await?
+    async fn call(&self, service: &str, args: Value) -> crate::error::Result<Value> {
+        timeout(LIMIT, self.bridge.call_service(service, args, LIMIT))
+            .await
+            .map_err(|_| crate::error::ArmError::fault(format!("{service} did not answer in time")))?
     }
 
     fn here(&self) -> RobotState {

@@ -4,7 +4,6 @@
 
 use std::time::Duration;
 
-use anyhow::{Context as _, bail};
 use nalgebra::Isometry3;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -18,6 +17,7 @@ use super::msgs::{
     PositionIKRequest, RobotState, names,
 };
 use super::steps::{CARTESIAN_MAX_STEP_M, JUMP_THRESHOLD, MoveIt};
+use crate::error::{ArmError, Context as _, Result};
 
 /// How long MoveIt's IK solver may try per waypoint.
 const IK_TIMEOUT_S: f64 = 0.2;
@@ -39,17 +39,23 @@ impl BridgeMoveIt {
         }
     }
 
-    async fn call<Req: Serialize, Resp: DeserializeOwned>(&self, service: &str, request: &Req) -> anyhow::Result<Resp> {
+    async fn call<Req: Serialize, Resp: DeserializeOwned>(&self, service: &str, request: &Req) -> Result<Resp> {
         let values = self
             .bridge
             .call_service(service, msgs_value(request)?, self.timeout)
             .await?;
-        serde_json::from_value(values).with_context(|| format!("{service}'s answer"))
+        serde_json::from_value(values).map_err(|error| ArmError::Json {
+            context: format!("{service}'s answer"),
+            error,
+        })
     }
 }
 
-fn msgs_value(request: &impl Serialize) -> anyhow::Result<Value> {
-    serde_json::to_value(request).context("encoding a request")
+fn msgs_value(request: &impl Serialize) -> Result<Value> {
+    serde_json::to_value(request).map_err(|error| ArmError::Json {
+        context: "encoding a request".into(),
+        error,
+    })
 }
 
 fn robot_state(adapter: &Adapter, joints: &[f64]) -> RobotState {
@@ -60,7 +66,7 @@ fn robot_state(adapter: &Adapter, joints: &[f64]) -> RobotState {
 }
 
 /// `/compute_ik`'s request: the tip link at `pose`, seeded with `seed`, collisions avoided.
-pub fn ik_request(adapter: &Adapter, pose: &Isometry3<f64>, seed: &[f64]) -> anyhow::Result<GetPositionIKRequest> {
+pub fn ik_request(adapter: &Adapter, pose: &Isometry3<f64>, seed: &[f64]) -> Result<GetPositionIKRequest> {
     Ok(GetPositionIKRequest {
         ik_request: PositionIKRequest {
             group_name: adapter.group.clone(),
@@ -99,15 +105,18 @@ pub fn fk_request(adapter: &Adapter, joints: &[f64]) -> GetPositionFKRequest {
     }
 }
 
-fn succeeded(code: &MoveItErrorCodes, service: &str) -> anyhow::Result<()> {
+fn succeeded(code: &MoveItErrorCodes, service: &str) -> Result<()> {
     if !code.is_success() {
-        bail!("{service}: {}", code.describe());
+        return Err(ArmError::MoveIt {
+            service: service.to_string(),
+            problem: code.describe(),
+        });
     }
     Ok(())
 }
 
 impl MoveIt for BridgeMoveIt {
-    async fn ik(&mut self, pose: &Isometry3<f64>, seed: &[f64]) -> anyhow::Result<Vec<f64>> {
+    async fn ik(&mut self, pose: &Isometry3<f64>, seed: &[f64]) -> Result<Vec<f64>> {
         let request = ik_request(&self.adapter, pose, seed)?;
         let answer: GetPositionIKResponse = self.call(names::COMPUTE_IK, &request).await?;
         succeeded(&answer.error_code, names::COMPUTE_IK)?;
@@ -118,7 +127,7 @@ impl MoveIt for BridgeMoveIt {
             .context("/compute_ik's solution")
     }
 
-    async fn cartesian(&mut self, start: &[f64], pose: &Isometry3<f64>) -> anyhow::Result<(Vec<Vec<f64>>, f64)> {
+    async fn cartesian(&mut self, start: &[f64], pose: &Isometry3<f64>) -> Result<(Vec<Vec<f64>>, f64)> {
         let request = cartesian_request(&self.adapter, start, pose);
         let answer: GetCartesianPathResponse = self.call(names::COMPUTE_CARTESIAN_PATH, &request).await?;
         succeeded(&answer.error_code, names::COMPUTE_CARTESIAN_PATH)?;
@@ -134,19 +143,24 @@ impl MoveIt for BridgeMoveIt {
                 }
                 .positions_for(&self.adapter.joint_names)
             })
-            .collect::<anyhow::Result<Vec<_>>>()
+            .collect::<Result<Vec<_>>>()
             .context("the Cartesian path's points")?;
         if !points.iter().flatten().all(|v| v.is_finite()) {
-            bail!("the Cartesian path has a position that is not a finite number");
+            return Err(ArmError::message(
+                "the Cartesian path has a position that is not a finite number",
+            ));
         }
         Ok((points, answer.fraction))
     }
 
-    async fn fk(&mut self, joints: &[f64]) -> anyhow::Result<Isometry3<f64>> {
+    async fn fk(&mut self, joints: &[f64]) -> Result<Isometry3<f64>> {
         let request = fk_request(&self.adapter, joints);
         let answer: GetPositionFKResponse = self.call(names::COMPUTE_FK, &request).await?;
         succeeded(&answer.error_code, names::COMPUTE_FK)?;
-        let pose = answer.pose_stamped.first().context("/compute_fk answered no pose")?;
+        let pose = answer
+            .pose_stamped
+            .first()
+            .ok_or_else(|| ArmError::message("/compute_fk answered no pose"))?;
         pose.pose.to_isometry().context("/compute_fk's pose")
     }
 }

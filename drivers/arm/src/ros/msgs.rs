@@ -20,9 +20,10 @@
 //! franka_ros2 `franka_msgs`, xarm_ros2 `xarm_msgs/srv/VacuumGripperCtrl.srv` and ros-controls
 //! control_msgs `action/GripperCommand.action`.
 
-use anyhow::{bail, ensure};
 use nalgebra::{Isometry3, Quaternion as NaQuaternion, Translation3, UnitQuaternion};
 use serde::{Deserialize, Serialize};
+
+use crate::error::{ArmError, Result};
 
 /// ROS 2 type strings (the `type` of a subscription, the `action_type` of a goal).
 pub mod types {
@@ -97,11 +98,10 @@ pub struct Duration {
 impl Duration {
     /// The duration of `seconds` (rounded to the nanosecond); refuses a negative, non-finite or
     /// out-of-range number rather than clipping it.
-    pub fn from_secs_f64(seconds: f64) -> anyhow::Result<Duration> {
-        ensure!(
-            seconds.is_finite() && (0.0..f64::from(i32::MAX)).contains(&seconds),
-            "a duration of {seconds} s cannot be sent"
-        );
+    pub fn from_secs_f64(seconds: f64) -> Result<Duration> {
+        if !(seconds.is_finite() && (0.0..f64::from(i32::MAX)).contains(&seconds)) {
+            return Err(ArmError::message(format!("a duration of {seconds} s cannot be sent")));
+        }
         let mut sec = seconds.trunc();
         let mut nanosec = ((seconds - sec) * 1e9).round();
         if nanosec >= 1e9 {
@@ -204,15 +204,19 @@ impl Pose {
     }
 
     /// The frame of a pose; refuses non-finite numbers and a quaternion far from unit length.
-    pub fn to_isometry(&self) -> anyhow::Result<Isometry3<f64>> {
+    pub fn to_isometry(&self) -> Result<Isometry3<f64>> {
         let p = self.position;
         let o = self.orientation;
         let all = [p.x, p.y, p.z, o.x, o.y, o.z, o.w];
-        ensure!(all.iter().all(|v| v.is_finite()), "a pose with a non-finite number");
+        if !all.iter().all(|v| v.is_finite()) {
+            return Err(ArmError::message("a pose with a non-finite number"));
+        }
         let q = NaQuaternion::new(o.w, o.x, o.y, o.z);
         let norm = q.norm();
         if !(0.9..=1.1).contains(&norm) {
-            bail!("a pose whose quaternion has length {norm:.3}, not 1");
+            return Err(ArmError::message(format!(
+                "a pose whose quaternion has length {norm:.3}, not 1"
+            )));
         }
         Ok(Isometry3::from_parts(
             Translation3::new(p.x, p.y, p.z),
@@ -263,18 +267,19 @@ impl JointState {
     }
 
     /// The positions in the order of `names`; an error names the first joint missing.
-    pub fn positions_for(&self, names: &[String]) -> anyhow::Result<Vec<f64>> {
-        ensure!(
-            self.name.len() == self.position.len(),
-            "a joint state with {} names and {} positions",
-            self.name.len(),
-            self.position.len()
-        );
+    pub fn positions_for(&self, names: &[String]) -> Result<Vec<f64>> {
+        if self.name.len() != self.position.len() {
+            return Err(ArmError::message(format!(
+                "a joint state with {} names and {} positions",
+                self.name.len(),
+                self.position.len()
+            )));
+        }
         names
             .iter()
             .map(|n| match self.name.iter().position(|m| m == n) {
                 Some(i) => Ok(self.position[i]),
-                None => bail!("the joint state has no joint {n:?}"),
+                None => Err(ArmError::message(format!("the joint state has no joint {n:?}"))),
             })
             .collect()
     }
@@ -547,8 +552,10 @@ impl SetIoRequest {
     pub const STATE_OFF: f64 = 0.0;
 
     /// Switch digital output `pin` on or off; refuses a pin outside 0–17.
-    pub fn digital_out(pin: u8, on: bool) -> anyhow::Result<SetIoRequest> {
-        ensure!(pin <= 17, "UR digital output pin {pin} is not 0–17");
+    pub fn digital_out(pin: u8, on: bool) -> Result<SetIoRequest> {
+        if pin > 17 {
+            return Err(ArmError::message(format!("UR digital output pin {pin} is not 0–17")));
+        }
         Ok(SetIoRequest {
             fun: Self::FUN_SET_DIGITAL_OUT,
             pin: pin as i8,

@@ -15,15 +15,19 @@ struct TipAtJoints {
 }
 
 impl MoveIt for TipAtJoints {
-    async fn ik(&mut self, _pose: &Isometry3<f64>, _seed: &[f64]) -> anyhow::Result<Vec<f64>> {
-        anyhow::bail!("no IK in these tests")
+    async fn ik(&mut self, _pose: &Isometry3<f64>, _seed: &[f64]) -> crate::error::Result<Vec<f64>> {
+        Err(crate::error::ArmError::fault("no IK in these tests"))
     }
 
-    async fn cartesian(&mut self, _start: &[f64], _pose: &Isometry3<f64>) -> anyhow::Result<(Vec<Vec<f64>>, f64)> {
-        anyhow::bail!("no Cartesian paths in these tests")
+    async fn cartesian(
+        &mut self,
+        _start: &[f64],
+        _pose: &Isometry3<f64>,
+    ) -> crate::error::Result<(Vec<Vec<f64>>, f64)> {
+        Err(crate::error::ArmError::fault("no Cartesian paths in these tests"))
     }
 
-    async fn fk(&mut self, joints: &[f64]) -> anyhow::Result<Isometry3<f64>> {
+    async fn fk(&mut self, joints: &[f64]) -> crate::error::Result<Isometry3<f64>> {
         self.fk_calls += 1;
         Ok(Isometry3::translation(joints[0], joints[1], joints[2]))
     }
@@ -60,7 +64,7 @@ fn pose(p: [f64; 3]) -> Isometry3<f64> {
     Translation3::new(p[0], p[1], p[2]).into()
 }
 
-async fn check(points: &[Vec<f64>], start: &[f64], a: [f64; 3], b: [f64; 3]) -> anyhow::Result<Vec<[f64; 3]>> {
+async fn check(points: &[Vec<f64>], start: &[f64], a: [f64; 3], b: [f64; 3]) -> crate::error::Result<Vec<[f64; 3]>> {
     let mut moveit = TipAtJoints { fk_calls: 0 };
     check_path(
         &mut moveit,

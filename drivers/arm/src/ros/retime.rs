@@ -8,7 +8,7 @@
 //! mean speed and every point's velocity are within the caps; where the controller's cubic
 //! between two points would still run faster than a joint's cap, the whole path slows down.
 
-use anyhow::bail;
+use crate::error::{ArmError, Result};
 
 /// Two consecutive points further apart than this in any joint are a jump (refused).
 pub const MAX_JOINT_STEP_RAD: f64 = 0.1;
@@ -41,25 +41,31 @@ impl Timed {
 }
 
 /// Times `joints_rad` (one row per point) whose tool positions are `tool_m` under `caps`.
-pub fn retime(joints_rad: &[Vec<f64>], tool_m: &[[f64; 3]], caps: &Caps) -> anyhow::Result<Timed> {
+pub fn retime(joints_rad: &[Vec<f64>], tool_m: &[[f64; 3]], caps: &Caps) -> Result<Timed> {
     let n_joints = joints_rad.first().map_or(0, Vec::len);
     if joints_rad.len() < 2 || tool_m.len() != joints_rad.len() {
-        bail!(
-            "a trajectory needs at least 2 points with a tool position each; it has {} points and {} tool positions",
-            joints_rad.len(),
-            tool_m.len()
-        );
+        return Err(ArmError::Trajectory {
+            problem: format!(
+                "a trajectory needs at least 2 points with a tool position each; it has {} points and {} tool positions",
+                joints_rad.len(),
+                tool_m.len()
+            ),
+        });
     }
     for (i, q) in joints_rad.iter().enumerate() {
         if q.len() != n_joints || caps.joint_speed_rad_s.len() != n_joints {
-            bail!(
-                "point {i} has {} joints; the first has {n_joints} and the caps name {}",
-                q.len(),
-                caps.joint_speed_rad_s.len()
-            );
+            return Err(ArmError::Trajectory {
+                problem: format!(
+                    "point {i} has {} joints; the first has {n_joints} and the caps name {}",
+                    q.len(),
+                    caps.joint_speed_rad_s.len()
+                ),
+            });
         }
         if !q.iter().chain(&tool_m[i]).all(|v| v.is_finite()) {
-            bail!("point {i} has a position that is not a finite number");
+            return Err(ArmError::Trajectory {
+                problem: format!("point {i} has a position that is not a finite number"),
+            });
         }
     }
     let positive = |v: f64| v.is_finite() && v > 0.0;
@@ -67,7 +73,9 @@ pub fn retime(joints_rad: &[Vec<f64>], tool_m: &[[f64; 3]], caps: &Caps) -> anyh
         && positive(caps.tool_speed_m_s)
         && positive(caps.tool_accel_m_s2))
     {
-        bail!("the speed caps must be positive numbers: {caps:?}");
+        return Err(ArmError::Trajectory {
+            problem: format!("the speed caps must be positive numbers: {caps:?}"),
+        });
     }
     // Time at the caps of each interval.
     let mut tau = vec![0.0];
@@ -76,10 +84,12 @@ pub fn retime(joints_rad: &[Vec<f64>], tool_m: &[[f64; 3]], caps: &Caps) -> anyh
         for j in 0..n_joints {
             let step = (joints_rad[i][j] - joints_rad[i - 1][j]).abs();
             if step > MAX_JOINT_STEP_RAD {
-                bail!(
-                    "joint {j} jumps {step:.3} rad between points {} and {i} (> {MAX_JOINT_STEP_RAD} rad): refused",
-                    i - 1
-                );
+                return Err(ArmError::Trajectory {
+                    problem: format!(
+                        "joint {j} jumps {step:.3} rad between points {} and {i} (> {MAX_JOINT_STEP_RAD} rad): refused",
+                        i - 1
+                    ),
+                });
             }
             dt = dt.max(step / caps.joint_speed_rad_s[j]);
         }

@@ -13,8 +13,9 @@ use super::adapter::{Adapter, Gripper};
 use super::config::RosConfig;
 use super::msgs::{Duration, ExecuteTrajectoryGoal, JointTrajectory, JointTrajectoryPoint, RobotTrajectory, types};
 use super::retime::{Caps, Timed, retime};
-use crate::driver::StepInfo;
+use crate::driver::{StepCommon, StepInfo};
 use crate::envelope::BaseEnvelope;
+use crate::error::{ArmError, Result};
 use crate::frames::Calibration;
 use crate::toolpath::{Pace, ToolGroup, ToolMove, tool_groups};
 
@@ -82,54 +83,38 @@ pub enum GripperRequest {
 /// One step of a ROS 2 arm.
 #[derive(Debug, Clone, Serialize)]
 pub struct RosStep {
-    /// 0-based index in the preview.
-    pub index: usize,
-    /// The action it carries out (`None`: the way home).
-    pub action_idx: Option<usize>,
-    /// The object it moves, if any.
-    pub object_id: Option<String>,
+    /// Its index, action, object, tool path and predicted duration.
+    #[serde(flatten)]
+    pub common: StepCommon,
     /// What is sent, in order.
     pub ops: Vec<RosOp>,
-    /// The tool path in the table frame (start, then each waypoint), metres.
-    pub path_table_m: Vec<[f64; 3]>,
-    /// Predicted duration, seconds.
-    pub predicted_s: f64,
     /// One line per operation: a comment, then the exact JSON sent.
     #[serde(skip)]
     pub text: String,
 }
 
 impl StepInfo for RosStep {
-    fn index(&self) -> usize {
-        self.index
-    }
-    fn object_id(&self) -> Option<&str> {
-        self.object_id.as_deref()
-    }
-    fn predicted_s(&self) -> f64 {
-        self.predicted_s
+    fn common(&self) -> &StepCommon {
+        &self.common
     }
     fn sent_text(&self) -> &str {
         &self.text
-    }
-    fn path_table_m(&self) -> &[[f64; 3]] {
-        &self.path_table_m
     }
 }
 
 /// What MoveIt answers, behind a trait so the step builder is pure and testable.
 pub trait MoveIt {
     /// `/compute_ik` of a tip pose (planning frame), seeded with `seed`; the joints.
-    fn ik(&mut self, pose: &Isometry3<f64>, seed: &[f64]) -> impl Future<Output = anyhow::Result<Vec<f64>>> + Send;
+    fn ik(&mut self, pose: &Isometry3<f64>, seed: &[f64]) -> impl Future<Output = Result<Vec<f64>>> + Send;
     /// `/compute_cartesian_path` from `start` straight to `pose`: the points' joints, and the
     /// fraction achieved.
     fn cartesian(
         &mut self,
         start: &[f64],
         pose: &Isometry3<f64>,
-    ) -> impl Future<Output = anyhow::Result<(Vec<Vec<f64>>, f64)>> + Send;
+    ) -> impl Future<Output = Result<(Vec<Vec<f64>>, f64)>> + Send;
     /// `/compute_fk` of the tip for joints: its pose in the planning frame.
-    fn fk(&mut self, joints: &[f64]) -> impl Future<Output = anyhow::Result<Isometry3<f64>>> + Send;
+    fn fk(&mut self, joints: &[f64]) -> impl Future<Output = Result<Isometry3<f64>>> + Send;
 }
 
 /// Everything the step builder needs besides MoveIt.
@@ -167,7 +152,7 @@ pub async fn build_steps(
     inputs: &StepInputs<'_>,
     plan: &ValidatedPlan,
     scene: &Scene,
-) -> anyhow::Result<Vec<RosStep>> {
+) -> Result<Vec<RosStep>> {
     let cfg = inputs.config;
     let cal = inputs.calibration;
     let to_table = |base: &Isometry3<f64>| cal.base_from_table.inverse() * base;
@@ -229,8 +214,11 @@ pub async fn build_steps(
                     let what = format!("step {index} ({phase:?})");
                     // The envelope, before any request carrying the pose leaves.
                     inputs.envelope.check(point(&target_base)).map_err(|e| {
-                        anyhow::anyhow!(
-                            "{what}: the waypoint for /compute_ik and /compute_cartesian_path is outside the envelope: {e}"
+                        ArmError::path(
+                            &what,
+                            format!(
+                                "the waypoint for /compute_ik and /compute_cartesian_path is outside the envelope: {e}"
+                            ),
                         )
                     })?;
                     // Reachability of the waypoint itself, seeded with where the arm will be.
@@ -240,10 +228,13 @@ pub async fn build_steps(
                         .map_err(|e| e.context(format!("{what}: no IK solution for the waypoint")))?;
                     let (mut points, fraction) = moveit.cartesian(&joints, &target_base).await?;
                     if fraction < 1.0 {
-                        anyhow::bail!(
-                            "{what}: MoveIt's Cartesian path covers {:.1} % of the straight segment (refused below 100 %)",
-                            fraction * 100.0
-                        );
+                        return Err(ArmError::path(
+                            &what,
+                            format!(
+                                "MoveIt's Cartesian path covers {:.1} % of the straight segment (refused below 100 %)",
+                                fraction * 100.0
+                            ),
+                        ));
                     }
                     let mut tool_m = check_path(moveit, &points, &joints, &at_table, &target_table, cal, &what).await?;
                     // The path starts exactly where the previous one ended (it is within 0.01 rad
@@ -288,12 +279,14 @@ pub async fn build_steps(
             .sum();
         let text = step_text(index, object.as_deref(), &ops);
         steps.push(RosStep {
-            index,
-            action_idx: group.action_idx,
-            object_id: object,
+            common: StepCommon {
+                index,
+                action_idx: group.action_idx,
+                object_id: object,
+                path_table_m,
+                predicted_s,
+            },
             ops,
-            path_table_m,
-            predicted_s,
             text,
         });
     }
@@ -323,12 +316,15 @@ pub(super) async fn check_path(
     to_table: &Isometry3<f64>,
     cal: &Calibration,
     what: &str,
-) -> anyhow::Result<Vec<[f64; 3]>> {
+) -> Result<Vec<[f64; 3]>> {
     let Some(first) = points.first() else {
-        anyhow::bail!("{what}: MoveIt returned an empty Cartesian path");
+        return Err(ArmError::path(what, "MoveIt returned an empty Cartesian path"));
     };
     if first.len() != start.len() || max_abs_diff(first, start) > 0.01 {
-        anyhow::bail!("{what}: the Cartesian path does not start where the arm is (> 0.01 rad off)");
+        return Err(ArmError::path(
+            what,
+            "the Cartesian path does not start where the arm is (> 0.01 rad off)",
+        ));
     }
     let a = from_table.translation.vector;
     let b = to_table.translation.vector;
@@ -339,28 +335,32 @@ pub(super) async fn check_path(
         let p = tip_table.translation.vector;
         let off = distance_to_segment(&p, &a, &b);
         if off > PATH_TOLERANCE_M {
-            anyhow::bail!(
-                "{what}: point {i} of MoveIt's Cartesian path leaves the straight segment by {:.1} mm (> 2 mm)",
-                off * 1000.0
-            );
+            return Err(ArmError::path(
+                what,
+                format!(
+                    "point {i} of MoveIt's Cartesian path leaves the straight segment by {:.1} mm (> 2 mm)",
+                    off * 1000.0
+                ),
+            ));
         }
         if !SAFETY_BOX.contains(&Point3::from(p)) {
-            anyhow::bail!(
-                "{what}: point {i} passes ({:.3}, {:.3}, {:.3}) m on the table, outside the safety box",
-                p.x,
-                p.y,
-                p.z
-            );
+            return Err(ArmError::path(
+                what,
+                format!(
+                    "point {i} passes ({:.3}, {:.3}, {:.3}) m on the table, outside the safety box",
+                    p.x, p.y, p.z
+                ),
+            ));
         }
         tool_m.push(tip_base.translation.vector.into());
     }
     if let Some(last) = tool_m.last() {
         let off = (Vector3::from(*last) - (cal.base_from_table * to_table).translation.vector).norm();
         if off > PATH_TOLERANCE_M {
-            anyhow::bail!(
-                "{what}: the Cartesian path ends {:.1} mm from its waypoint",
-                off * 1000.0
-            );
+            return Err(ArmError::path(
+                what,
+                format!("the Cartesian path ends {:.1} mm from its waypoint", off * 1000.0),
+            ));
         }
     }
     Ok(tool_m)
@@ -387,14 +387,14 @@ fn max_tool_speed(tool_m: &[[f64; 3]], timed: &Timed) -> f64 {
 
 /// Refuses a trajectory goal with a joint set whose tool point (by FK, planning frame) is outside
 /// the envelope, naming the segment and the point.
-fn check_goal_envelope(segments: &[Segment], envelope: &BaseEnvelope) -> anyhow::Result<()> {
+fn check_goal_envelope(segments: &[Segment], envelope: &BaseEnvelope) -> Result<()> {
     for s in segments {
         for (i, p) in s.tool_base_m.iter().enumerate() {
             if let Err(e) = envelope.check(*p) {
-                anyhow::bail!(
-                    "{}: point {i} of the /execute_trajectory goal puts the tool outside the envelope: {e}",
-                    s.what
-                );
+                return Err(ArmError::path(
+                    &s.what,
+                    format!("point {i} of the /execute_trajectory goal puts the tool outside the envelope: {e}"),
+                ));
             }
         }
     }
@@ -403,7 +403,7 @@ fn check_goal_envelope(segments: &[Segment], envelope: &BaseEnvelope) -> anyhow:
 
 /// Appends the segments gathered so far as one trajectory (rest-to-rest at every waypoint), once
 /// every joint set's tool point is inside the envelope.
-fn flush(ops: &mut Vec<RosOp>, segments: &mut Vec<Segment>, inputs: &StepInputs<'_>) -> anyhow::Result<()> {
+fn flush(ops: &mut Vec<RosOp>, segments: &mut Vec<Segment>, inputs: &StepInputs<'_>) -> Result<()> {
     if segments.is_empty() {
         return Ok(());
     }
@@ -445,7 +445,7 @@ fn flush(ops: &mut Vec<RosOp>, segments: &mut Vec<Segment>, inputs: &StepInputs<
                 time_from_start: Duration::from_secs_f64(t)?,
             })
         })
-        .collect::<anyhow::Result<Vec<_>>>()?;
+        .collect::<Result<Vec<_>>>()?;
     let goal = ExecuteTrajectoryGoal {
         trajectory: RobotTrajectory {
             joint_trajectory: JointTrajectory {
@@ -455,7 +455,10 @@ fn flush(ops: &mut Vec<RosOp>, segments: &mut Vec<Segment>, inputs: &StepInputs<
             },
         },
     };
-    let goal = serde_json::to_value(&goal)?;
+    let goal = serde_json::to_value(&goal).map_err(|error| ArmError::Json {
+        context: "encoding the /execute_trajectory goal".into(),
+        error,
+    })?;
     ops.push(RosOp::Trajectory {
         goal,
         duration_s: t0,
@@ -477,10 +480,12 @@ struct Grasp {
 
 /// Closes across the object's narrower side, `grasp.depth_m` below its top (at most half its
 /// height); the tool turns by `yaw_offset_rad` from the plan's yaw for the whole action.
-fn parallel_grasp(cfg: &RosConfig, scene: &Scene, id: &str, group: &ToolGroup) -> anyhow::Result<Grasp> {
+fn parallel_grasp(cfg: &RosConfig, scene: &Scene, id: &str, group: &ToolGroup) -> Result<Grasp> {
     let g = &cfg.grasp;
     let Some(o) = scene.objects.iter().find(|o| o.id == id) else {
-        anyhow::bail!("the plan moves {id:?}, which is not in the scene");
+        return Err(ArmError::Grasp {
+            problem: format!("the plan moves {id:?}, which is not in the scene"),
+        });
     };
     let (narrow, along_y) = if o.size[0] <= o.size[1] {
         (o.size[0], false)
@@ -489,12 +494,14 @@ fn parallel_grasp(cfg: &RosConfig, scene: &Scene, id: &str, group: &ToolGroup) -
     };
     let open = narrow + 2.0 * g.clearance_m;
     if open > g.max_width_m {
-        anyhow::bail!(
-            "{id:?} is {:.0} mm across its narrower side: the gripper opens {:.0} mm, which leaves no {:.0} mm clearance each side",
-            narrow * 1000.0,
-            g.max_width_m * 1000.0,
-            g.clearance_m * 1000.0
-        );
+        return Err(ArmError::Grasp {
+            problem: format!(
+                "{id:?} is {:.0} mm across its narrower side: the gripper opens {:.0} mm, which leaves no {:.0} mm clearance each side",
+                narrow * 1000.0,
+                g.max_width_m * 1000.0,
+                g.clearance_m * 1000.0
+            ),
+        });
     }
     // The fingers close along the tool's y axis, which points at yaw − π/2 when the tool points
     // down: line it up with the object's narrower axis.

@@ -3,80 +3,41 @@
 //! nothing sent after the fault, re-arming needs a fresh preview), and golden JSON of MoveIt's
 //! requests and the trajectory goal. Every wait is bounded.
 
-use std::sync::Arc;
 use std::time::Duration;
 
-use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use srem_plan::{Object, Scene, Workspace};
-use srem_robot::{HOME_JOINTS, MotionSettings, PickPlaceRequest, ValidatedPlan, plan_pick_places, validate};
+use srem_robot::ValidatedPlan;
 use tokio::time::timeout;
 
 use super::adapter::{Adapter, AdapterKind};
-use super::backend::RosDriver;
-use super::config::{RosConfig, loopback_ros_config_text};
-use crate::driver::{RunScope, SystemClock};
+use crate::driver::RunScope;
+use crate::fake::rig::RosRig;
 use crate::fake::ros::{FakeRos, FakeRosConfig, RosFaults};
 use crate::tests::{PlannedRun, assert_scene_satisfies, plan_on_default_scene};
 
 /// Every test ends within this.
 const TEST_LIMIT: Duration = Duration::from_secs(90);
 
-fn identity_points() -> Vec<([f64; 3], [f64; 3])> {
-    [[0.25, -0.5, 0.0], [0.75, -0.5, 0.0], [0.75, 0.5, 0.0], [0.25, 0.5, 0.0]]
-        .into_iter()
-        .map(|p| (p, p))
-        .collect()
-}
-
-struct Rig {
-    fake: Arc<FakeRos>,
-    driver: RosDriver,
-}
+/// The shared ROS rig ([`crate::fake::rig::RosRig`]) under the name these tests use.
+type Rig = RosRig;
 
 async fn rig(adapter: AdapterKind, scene: Scene) -> Rig {
-    rig_with(adapter, scene, Isometry3::identity(), |_| {}).await
+    RosRig::start(adapter, scene).await
 }
 
-/// A rig whose table is at `base_from_table` in the fake's planning frame, calibrated to it (the
-/// table points touched where they truly are), the fake set up by `tweak`.
 async fn rig_with(
     adapter: AdapterKind,
     scene: Scene,
     base_from_table: Isometry3<f64>,
     tweak: impl FnOnce(&mut FakeRosConfig),
 ) -> Rig {
-    let mut config = FakeRosConfig::loopback(adapter, scene, base_from_table);
-    config.time_scale = 20.0;
-    tweak(&mut config);
-    let fake = FakeRos::start(config).await.expect("fake bridge");
-    let points: Vec<([f64; 3], [f64; 3])> = identity_points()
-        .into_iter()
-        .map(|(t, _)| (t, (base_from_table * Point3::from(t)).coords.into()))
-        .collect();
-    let text = loopback_ros_config_text(fake.port, adapter, &points, std::path::Path::new("/dev/null"));
-    let config = RosConfig::parse(&text).expect("config");
-    let driver = RosDriver::connect_ros(config, Arc::new(SystemClock), MotionSettings::default().approach_gap_m)
-        .await
-        .expect("connects");
-    // Wait for the first joint state.
-    let mut status = driver.status();
-    let _ = timeout(Duration::from_secs(5), status.wait_for(|s| s.connected)).await;
-    Rig {
-        fake: Arc::new(fake),
-        driver,
-    }
+    RosRig::start_with(adapter, scene, base_from_table, tweak).await
 }
 
+/// A cube turned 0.3 rad, so the gripper's yaw shows.
 fn cube(id: &str, xy: [f64; 2], size_m: f64) -> Object {
-    Object {
-        id: id.into(),
-        category: "cube".into(),
-        color: "red".into(),
-        rgb: None,
-        size: [size_m; 3],
-        position: [xy[0], xy[1], 0.5 * size_m],
-        yaw: 0.3,
-    }
+    crate::fake::rig::cube_at(id, xy, size_m, 0.3)
 }
 
 fn one_cube_scene() -> Scene {
@@ -88,19 +49,7 @@ fn one_cube_scene() -> Scene {
 }
 
 fn one_move_plan() -> ValidatedPlan {
-    let request = PickPlaceRequest {
-        object_id: "o1".into(),
-        pick_xyz_m: [0.45, -0.1, 0.02],
-        pick_top_z_m: 0.04,
-        pick_yaw_rad: 0.3,
-        place_xyz_m: [0.55, 0.1, 0.02],
-        place_yaw_rad: 0.3,
-        held_height_m: 0.04,
-        obstacle_top_z_m: 0.04,
-        place_clearance_z_m: 0.0,
-    };
-    let plan = plan_pick_places(&HOME_JOINTS, &[request], &MotionSettings::default()).expect("plans");
-    validate(&plan).expect("valid")
+    crate::fake::rig::move_plan(0.04, 0.3)
 }
 
 /// Plans an instruction on the default scene, runs it all on `adapter`'s fake, and checks the
@@ -393,15 +342,18 @@ async fn the_readings_and_checks_name_the_modes_in_words() {
         for _ in 0..50 {
             rig.driver.poll().await;
             let s = rig.driver.status().borrow().clone();
-            if s.safety_mode_name.is_some() && s.robot_mode_name.is_some() {
+            if s.reading.safety_mode_name.is_some() && s.reading.robot_mode_name.is_some() {
                 break;
             }
             tokio::time::sleep(Duration::from_millis(100)).await;
         }
         let s = rig.driver.status().borrow().clone();
-        assert_eq!((s.robot_mode, s.robot_mode_name.as_deref()), (Some(7), Some("RUNNING")));
         assert_eq!(
-            (s.safety_mode, s.safety_mode_name.as_deref()),
+            (s.reading.robot_mode, s.reading.robot_mode_name.as_deref()),
+            (Some(7), Some("RUNNING"))
+        );
+        assert_eq!(
+            (s.reading.safety_mode, s.reading.safety_mode_name.as_deref()),
             (Some(1), Some("NORMAL"))
         );
         let checks = rig.driver.checks(None).await;

@@ -8,120 +8,67 @@ mod motion;
 mod pace;
 mod stop;
 
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use std::time::Duration;
 
-use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
-use srem_plan::{Object, Scene, Term, Workspace};
-use srem_robot::{HOME_JOINTS, MotionSettings, PickPlaceRequest, ValidatedPlan, plan_pick_places, validate};
+use nalgebra::Isometry3;
+use srem_plan::{Scene, Term};
+use srem_robot::{HOME_JOINTS, PickPlaceRequest, ValidatedPlan};
 use tokio::time::{Instant, timeout};
 
-use super::config::ArmConfig;
-use super::config::tests::test_config_text;
-use super::driver::{Clock, RunScope};
+use super::driver::RunScope;
+use super::fake::rig::UrRig;
+pub(crate) use super::fake::rig::{calibration_points, fast, one_cube_scene, one_move_plan, wait_for_progress};
 use super::fake::{FakeUr, FakeUrConfig, Knobs, ProgramOutcome};
-use super::ur::UrDriver;
 
 /// Every test ends within this.
 const TEST_LIMIT: Duration = Duration::from_secs(60);
-
-struct TestClock {
-    offset: Mutex<Duration>,
-}
-
-impl Clock for TestClock {
-    fn now(&self) -> Instant {
-        Instant::now() + *self.offset.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
-    }
-}
-
-fn truth() -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::new(0.01, -0.02, 0.005),
-        UnitQuaternion::from_euler_angles(0.0, 0.0, 0.03),
-    )
-}
-
-fn calibration_points(base_from_table: &Isometry3<f64>, error_m: f64) -> Vec<([f64; 3], [f64; 3])> {
-    [[0.25, -0.5, 0.0], [0.75, -0.5, 0.0], [0.75, 0.5, 0.0], [0.25, 0.5, 0.0]]
-        .into_iter()
-        .enumerate()
-        .map(|(i, t)| {
-            let mut b: [f64; 3] = (base_from_table * Point3::from(t)).coords.into();
-            if i == 2 {
-                b[0] += error_m;
-            }
-            (t, b)
-        })
-        .collect()
-}
-
-fn cube(id: &str, xy: [f64; 2]) -> Object {
-    Object {
-        id: id.into(),
-        category: "cube".into(),
-        color: "red".into(),
-        rgb: None,
-        size: [0.05, 0.05, 0.05],
-        position: [xy[0], xy[1], 0.025],
-        yaw: 0.0,
-    }
-}
-
-fn one_cube_scene() -> Scene {
-    Scene {
-        version: 1,
-        workspace: Workspace::default(),
-        objects: vec![cube("o1", [0.45, -0.1])],
-    }
-}
-
-fn one_move_plan() -> ValidatedPlan {
-    let request = PickPlaceRequest {
-        object_id: "o1".into(),
-        pick_xyz_m: [0.45, -0.1, 0.025],
-        pick_top_z_m: 0.05,
-        pick_yaw_rad: 0.0,
-        place_xyz_m: [0.55, 0.1, 0.025],
-        place_yaw_rad: 0.0,
-        held_height_m: 0.05,
-        obstacle_top_z_m: 0.05,
-        place_clearance_z_m: 0.0,
-    };
-    let plan = plan_pick_places(&HOME_JOINTS, &[request], &MotionSettings::default()).expect("plans");
-    validate(&plan).expect("valid")
-}
 
 /// A plan of the default scene ("put the red cube right of the green bowl") down to its validated
 /// motion, for the happy paths of every backend.
 pub(super) struct PlannedRun {
     pub(super) scene: Scene,
-    pub(super) planned: crate::PlanOutput,
+    pub(super) planned: srem_plan::Planned,
     pub(super) actions: Vec<srem_plan::PickPlace>,
     pub(super) requests: Vec<PickPlaceRequest>,
     pub(super) validated: ValidatedPlan,
 }
 
+/// The shipped library, read from `scenes/concepts/` as the app embeds it.
+fn shipped_library() -> srem_plan::Library {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/concepts");
+    let concepts = ["left", "right", "behind", "front", "inside", "circle", "line"]
+        .iter()
+        .map(|name| {
+            let card_text = std::fs::read_to_string(dir.join(format!("{name}.card.json"))).expect("card");
+            let card = srem_plan::ConceptCard::from_json(&card_text).expect("a valid card");
+            let weights = std::fs::read(dir.join(format!("{name}.net"))).expect("weights");
+            let energy = Some(srem_plan::ConceptEnergy::from_bytes(card.kind, &weights).expect("valid weights"));
+            srem_plan::Concept { card, energy }
+        })
+        .collect();
+    srem_plan::Library::new(concepts).expect("library")
+}
+
 /// Plans the default scene's happy-path instruction.
 pub(super) fn plan_on_default_scene() -> PlannedRun {
-    let scene = crate::files::read_scene(std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../scenes/default.scene.json"
-    )))
-    .expect("scene");
-    let library = crate::library_files::shipped_library().expect("library");
-    let planned = crate::plan(
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/default.scene.json"))
+        .expect("scene file");
+    let scene = Scene::from_json(&text).expect("scene");
+    let planned = srem_plan::plan_instruction(
         &scene,
         "put the red cube right of the green bowl",
-        library,
-        Default::default(),
+        &shipped_library(),
+        &Default::default(),
+        &|| false,
+        &mut srem_plan::NoFrames,
     )
-    .expect("plans");
+    .expect("plans")
+    .expect("not stopped");
     let actions = planned.plan.actions.clone();
     assert!(!actions.is_empty());
-    let requests = super::pick_place_requests(&scene, &actions).expect("requests");
-    let motion = plan_pick_places(&HOME_JOINTS, &requests, &MotionSettings::default()).expect("motion");
-    let validated = validate(&motion).expect("validated");
+    let requests = srem_robot::pick_place_requests(&scene, &actions);
+    let validated = srem_robot::motion_for(&scene, &actions, &HOME_JOINTS).expect("validated");
     PlannedRun {
         scene,
         planned,
@@ -135,7 +82,7 @@ pub(super) fn plan_on_default_scene() -> PlannedRun {
 /// holds by the oracle and every moved object is within 5 mm of its goal.
 pub(super) fn assert_scene_satisfies(
     after: &Scene,
-    planned: &crate::PlanOutput,
+    planned: &srem_plan::Planned,
     actions: &[srem_plan::PickPlace],
     requests: &[PickPlaceRequest],
     arm: &str,
@@ -169,74 +116,15 @@ pub(super) fn assert_scene_satisfies(
     }
 }
 
-struct Rig {
-    fake: Arc<FakeUr>,
-    driver: UrDriver,
-    clock: Arc<TestClock>,
-    audit: std::path::PathBuf,
-    /// The config the driver was connected with.
-    config: ArmConfig,
-}
+/// The shared rig ([`crate::fake::rig`]) under the name these tests use.
+type Rig = UrRig;
 
 async fn rig_with(knobs: Knobs, scene: Scene, calibration_error_m: f64) -> Rig {
-    let fake = FakeUr::start(FakeUrConfig {
-        knobs,
-        ..FakeUrConfig::loopback(scene, truth())
-    })
-    .await
-    .expect("fake starts");
-    let audit = std::env::temp_dir().join(format!(
-        "srem-arm-audit-{}-{}.jsonl",
-        std::process::id(),
-        rand::random::<u64>()
-    ));
-    let text = test_config_text(
-        fake.ports,
-        &calibration_points(&truth(), calibration_error_m),
-        HOME_JOINTS,
-    )
-    .replace(
-        "audit_log = \"/dev/null\"",
-        &format!("audit_log = {:?}", audit.display().to_string()),
-    );
-    let config = ArmConfig::parse(&text).expect("config");
-    let clock = Arc::new(TestClock {
-        offset: Mutex::new(Duration::ZERO),
-    });
-    let driver = UrDriver::connect(config.clone(), clock.clone(), MotionSettings::default().approach_gap_m)
-        .await
-        .expect("driver connects");
-    // Let the first telemetry arrive.
-    let mut status = driver.status();
-    let _ = timeout(Duration::from_millis(200), status.changed()).await;
-    tokio::time::sleep(Duration::from_millis(50)).await;
-    Rig {
-        fake: Arc::new(fake),
-        driver,
-        clock,
-        audit,
-        config,
-    }
+    UrRig::start_with(knobs, scene, calibration_error_m).await
 }
 
 async fn rig(knobs: Knobs) -> Rig {
-    rig_with(knobs, one_cube_scene(), 0.0).await
-}
-
-fn fast() -> Knobs {
-    Knobs {
-        time_scale: 10.0,
-        ..Knobs::default()
-    }
-}
-
-/// Waits (bounded) until the fake's progress register reaches `at_least` in a running program.
-async fn wait_for_progress(fake: &FakeUr, programs: usize) {
-    let deadline = Instant::now() + Duration::from_secs(10);
-    while Instant::now() < deadline && fake.programs().len() < programs {
-        tokio::time::sleep(Duration::from_millis(5)).await;
-    }
-    tokio::time::sleep(Duration::from_millis(60)).await;
+    UrRig::start(knobs).await
 }
 
 fn ran(fake: &FakeUr) -> usize {
@@ -310,16 +198,7 @@ async fn happy_path_preview_arm_run_all_leaves_the_scene_the_plan_asked_for() {
 async fn one_step_per_call_and_run_all_needs_its_own_confirmation() {
     timeout(TEST_LIMIT, async {
         let mut rig = rig(fast()).await;
-        let preview = rig
-            .driver
-            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
-            .await
-            .expect("preview");
-        let token = rig
-            .driver
-            .arm("tab-a", &preview.digest, true, false)
-            .await
-            .expect("arms");
+        let (_preview, token) = rig.arm_one_move("tab-a", false).await;
         assert!(rig.driver.run("tab-a", &token.token, RunScope::All).await.is_err());
         assert!(rig.fake.programs().is_empty());
         let report = rig
@@ -338,11 +217,7 @@ async fn one_step_per_call_and_run_all_needs_its_own_confirmation() {
 async fn arming_needs_confirmation_a_matching_digest_and_a_good_calibration() {
     timeout(TEST_LIMIT, async {
         let mut rig = rig(fast()).await;
-        let preview = rig
-            .driver
-            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
-            .await
-            .expect("preview");
+        let preview = rig.preview_one_move("tab-a").await;
         assert!(rig.driver.arm("tab-a", &preview.digest, false, false).await.is_err());
         let err = rig
             .driver
@@ -351,11 +226,7 @@ async fn arming_needs_confirmation_a_matching_digest_and_a_good_calibration() {
             .expect_err("wrong digest");
         assert!(format!("{err:#}").contains("preview digest"), "{err:#}");
         let mut bad = rig_with(fast(), one_cube_scene(), 0.03).await;
-        let preview = bad
-            .driver
-            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
-            .await
-            .expect("preview");
+        let preview = bad.preview_one_move("tab-a").await;
         let err = bad
             .driver
             .arm("tab-a", &preview.digest, true, false)
@@ -372,16 +243,7 @@ async fn arming_needs_confirmation_a_matching_digest_and_a_good_calibration() {
 async fn a_token_expires_after_60_seconds() {
     timeout(TEST_LIMIT, async {
         let mut rig = rig(fast()).await;
-        let preview = rig
-            .driver
-            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
-            .await
-            .expect("preview");
-        let token = rig
-            .driver
-            .arm("tab-a", &preview.digest, true, true)
-            .await
-            .expect("arms");
+        let (_preview, token) = rig.arm_one_move("tab-a", true).await;
         *rig.clock.offset.lock().expect("clock") = Duration::from_secs(61);
         let err = rig
             .driver
@@ -400,11 +262,7 @@ async fn a_token_expires_after_60_seconds() {
 async fn a_client_cannot_arm_for_another_clients_preview() {
     timeout(TEST_LIMIT, async {
         let mut rig = rig(fast()).await;
-        let preview = rig
-            .driver
-            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
-            .await
-            .expect("preview");
+        let preview = rig.preview_one_move("tab-a").await;
         let err = rig
             .driver
             .arm("tab-b", &preview.digest, true, false)
@@ -421,16 +279,7 @@ async fn a_client_cannot_arm_for_another_clients_preview() {
 async fn a_second_client_cannot_arm_and_disarms_the_first() {
     timeout(TEST_LIMIT, async {
         let mut rig = rig(fast()).await;
-        let preview = rig
-            .driver
-            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
-            .await
-            .expect("preview");
-        let token = rig
-            .driver
-            .arm("tab-a", &preview.digest, true, true)
-            .await
-            .expect("arms");
+        let (preview, token) = rig.arm_one_move("tab-a", true).await;
         assert!(rig.driver.arm("tab-b", &preview.digest, true, true).await.is_err());
         assert!(rig.driver.run("tab-a", &token.token, RunScope::All).await.is_err());
         assert!(rig.driver.run("tab-b", &token.token, RunScope::All).await.is_err());
@@ -442,16 +291,7 @@ async fn a_second_client_cannot_arm_and_disarms_the_first() {
 
 /// Arms for the one-move plan and runs all; returns the error and the token and digest.
 async fn run_into_fault(rig: &mut Rig, during: impl FnOnce(Arc<FakeUr>) + Send + 'static) -> (String, String, String) {
-    let preview = rig
-        .driver
-        .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
-        .await
-        .expect("preview");
-    let token = rig
-        .driver
-        .arm("tab-a", &preview.digest, true, true)
-        .await
-        .expect("arms");
+    let (preview, token) = rig.arm_one_move("tab-a", true).await;
     let fake = rig.fake.clone();
     let trigger = tokio::spawn(async move {
         wait_for_progress(&fake, 1).await;
@@ -613,16 +453,7 @@ async fn local_mode_or_a_foreign_program_stop_the_next_step() {
             |k: &mut Knobs| k.foreign_program = true,
         ] {
             let mut rig = rig(fast()).await;
-            let preview = rig
-                .driver
-                .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
-                .await
-                .expect("preview");
-            let token = rig
-                .driver
-                .arm("tab-a", &preview.digest, true, false)
-                .await
-                .expect("arms");
+            let (preview, token) = rig.arm_one_move("tab-a", false).await;
             rig.driver
                 .run("tab-a", &token.token, RunScope::Step)
                 .await
@@ -634,11 +465,7 @@ async fn local_mode_or_a_foreign_program_stop_the_next_step() {
             // And arming from scratch is refused too.
             let mut fresh = rig_with(fast(), one_cube_scene(), 0.0).await;
             fresh.fake.set_knobs(knob);
-            let p = fresh
-                .driver
-                .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
-                .await
-                .expect("preview");
+            let p = fresh.preview_one_move("tab-a").await;
             assert!(fresh.driver.arm("tab-a", &p.digest, true, false).await.is_err());
         }
     })
@@ -650,16 +477,7 @@ async fn local_mode_or_a_foreign_program_stop_the_next_step() {
 async fn a_mode_change_disarms() {
     timeout(TEST_LIMIT, async {
         let mut rig = rig(fast()).await;
-        let preview = rig
-            .driver
-            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
-            .await
-            .expect("preview");
-        let token = rig
-            .driver
-            .arm("tab-a", &preview.digest, true, true)
-            .await
-            .expect("arms");
+        let (_preview, token) = rig.arm_one_move("tab-a", true).await;
         rig.fake.emergency_stop();
         tokio::time::sleep(Duration::from_millis(50)).await;
         rig.driver.poll().await;

@@ -30,7 +30,7 @@ fn generate_for(
     config: &ArmConfig,
     calibration: &crate::frames::Calibration,
     plan: &srem_robot::ValidatedPlan,
-) -> anyhow::Result<Vec<crate::urscript::Program>> {
+) -> crate::error::Result<Vec<crate::urscript::Program>> {
     generate(
         plan,
         config,

@@ -4,7 +4,7 @@ use std::time::Duration;
 
 use tokio::time::{Instant, timeout};
 
-use super::{TEST_LIMIT, fast, one_cube_scene, one_move_plan, rig};
+use super::{TEST_LIMIT, fast, rig};
 use crate::driver::{RunScope, StepInfo as _};
 use crate::fake::Knobs;
 use crate::rtde;
@@ -22,11 +22,7 @@ async fn a_low_speed_slider_does_not_time_the_step_out() {
             ..Knobs::default()
         })
         .await;
-        let preview = rig
-            .driver
-            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
-            .await
-            .expect("preview");
+        let preview = rig.preview_one_move("tab-a").await;
         let predicted_s = preview.programs[0].predicted_s();
         let wall_s = predicted_s / (slider * 2.0);
         assert!(
@@ -71,16 +67,7 @@ async fn reduced_mode_arms_and_runs_and_a_protective_stop_does_not() {
         let mut rig = rig(fast()).await;
         rig.fake.set_safety_mode(rtde::SAFETY_MODE_REDUCED);
         tokio::time::sleep(Duration::from_millis(50)).await;
-        let preview = rig
-            .driver
-            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
-            .await
-            .expect("preview");
-        let token = rig
-            .driver
-            .arm("tab-a", &preview.digest, true, false)
-            .await
-            .expect("REDUCED is an armable safety mode");
+        let (preview, token) = rig.arm_one_move("tab-a", false).await;
         rig.driver
             .run("tab-a", &token.token, RunScope::Step)
             .await
@@ -88,7 +75,7 @@ async fn reduced_mode_arms_and_runs_and_a_protective_stop_does_not() {
         rig.driver.poll().await;
         assert!(rig.driver.status().borrow().armed_by.is_some(), "REDUCED disarmed");
         assert_eq!(
-            rig.driver.status().borrow().safety_mode_name.as_deref(),
+            rig.driver.status().borrow().reading.safety_mode_name.as_deref(),
             Some("REDUCED")
         );
         // A protective stop is not.

@@ -1,6 +1,5 @@
 //! The confirmed UR Stop (the Dashboard's "Stopped" and RTDE's runtime state leaving PLAYING, or
-//! the "may still be moving" error), `srem arm run`'s Ctrl-C / SIGTERM, and `srem arm check`'s wait
-//! for telemetry, words and verdict. Every wait is bounded.
+//! the "may still be moving" error). Every wait is bounded.
 
 use std::sync::Arc;
 use std::time::Duration;
@@ -8,26 +7,16 @@ use std::time::Duration;
 use srem_robot::MotionSettings;
 use tokio::time::{Instant, timeout};
 
-use super::{TEST_LIMIT, fast, one_cube_scene, one_move_plan, rig, wait_for_progress};
-use crate::cmd::{Ask, RunAsked, check_report, preview_and_run};
+use super::{TEST_LIMIT, fast, rig, wait_for_progress};
 use crate::driver::{Backend as _, RunScope, SystemClock};
 use crate::fake::{Knobs, StopReply};
 use crate::ur::{STOP_NOT_CONFIRMED, UrBackend};
 
 /// Arms the one-move plan at real-time speed, runs it, and presses Stop once the program plays.
 /// Returns what the stop said and how long it took, and the fake.
-async fn stop_during_a_step(knobs: Knobs) -> (anyhow::Result<()>, Duration, Arc<crate::fake::FakeUr>) {
+async fn stop_during_a_step(knobs: Knobs) -> (crate::error::Result<()>, Duration, Arc<crate::fake::FakeUr>) {
     let mut rig = rig(knobs).await;
-    let preview = rig
-        .driver
-        .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
-        .await
-        .expect("preview");
-    let token = rig
-        .driver
-        .arm("tab-a", &preview.digest, true, true)
-        .await
-        .expect("arms");
+    let (_preview, token) = rig.arm_one_move("tab-a", true).await;
     let stop = rig.driver.stop_handle();
     let fake = rig.fake.clone();
     let stopper = tokio::spawn(async move {
@@ -47,7 +36,7 @@ async fn stop_during_a_step(knobs: Knobs) -> (anyhow::Result<()>, Duration, Arc<
     (stopped, took, rig.fake.clone())
 }
 
-fn assert_not_confirmed(stopped: &anyhow::Result<()>) {
+fn assert_not_confirmed(stopped: &crate::error::Result<()>) {
     let err = format!("{:#}", stopped.as_ref().expect_err("the stop was taken as confirmed"));
     assert!(err.contains(STOP_NOT_CONFIRMED), "{err}");
     assert!(err.contains("may still be moving") && err.contains("pendant"), "{err}");
@@ -163,121 +152,6 @@ async fn halt_confirms_the_stop_or_says_the_arm_may_still_move() {
             2,
             "an unconfirmed stop is sent once more, then reported"
         );
-    })
-    .await
-    .expect("bounded");
-}
-
-/// Answers every question yes.
-fn yes() -> Ask {
-    Box::new(|_| Box::pin(async { Ok(true) }))
-}
-
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_shutdown_signal_mid_step_stops_the_arm_and_sends_nothing_more() {
-    timeout(TEST_LIMIT, async {
-        let mut rig = rig(Knobs::default()).await;
-        let fake = rig.fake.clone();
-        let shutdown = async move {
-            wait_for_progress(&fake, 1).await;
-            "Ctrl-C"
-        };
-        let asked = RunAsked {
-            step: Some(2),
-            all: false,
-        };
-        let err = preview_and_run(
-            &mut rig.driver,
-            &one_move_plan(),
-            &one_cube_scene(),
-            asked,
-            shutdown,
-            &mut yes(),
-        )
-        .await
-        .expect_err("a shutdown ends the command with an error");
-        let err = format!("{err:#}");
-        assert!(err.contains("Ctrl-C") && err.contains("stop confirmed"), "{err}");
-        assert!(
-            rig.fake.dashboard_commands().iter().any(|c| c == "stop"),
-            "the fake never received `stop`"
-        );
-        tokio::time::sleep(Duration::from_millis(200)).await;
-        assert_eq!(rig.fake.programs().len(), 1, "a program was sent after the shutdown");
-        let status = rig.driver.status().borrow().clone();
-        assert!(status.armed_by.is_none() && !status.scene_known, "{status:?}");
-    })
-    .await
-    .expect("bounded");
-}
-
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_shutdown_whose_stop_is_not_confirmed_says_so() {
-    timeout(TEST_LIMIT, async {
-        let mut rig = rig(Knobs {
-            playing_after_stop: true,
-            ..Knobs::default()
-        })
-        .await;
-        let fake = rig.fake.clone();
-        let shutdown = async move {
-            wait_for_progress(&fake, 1).await;
-            "SIGTERM"
-        };
-        let asked = RunAsked { step: None, all: true };
-        let err = preview_and_run(
-            &mut rig.driver,
-            &one_move_plan(),
-            &one_cube_scene(),
-            asked,
-            shutdown,
-            &mut yes(),
-        )
-        .await
-        .expect_err("an error");
-        let err = format!("{err:#}");
-        assert!(err.contains("SIGTERM") && err.contains(STOP_NOT_CONFIRMED), "{err}");
-    })
-    .await
-    .expect("bounded");
-}
-
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn arm_check_waits_for_telemetry_names_modes_in_words_and_gives_a_verdict() {
-    timeout(TEST_LIMIT, async {
-        // RTDE sends nothing for the first 300 ms after the driver connects.
-        let mut rig = rig(Knobs {
-            rtde_stall: true,
-            ..fast()
-        })
-        .await;
-        let fake = rig.fake.clone();
-        tokio::spawn(async move {
-            tokio::time::sleep(Duration::from_millis(300)).await;
-            fake.set_knobs(|k| k.rtde_stall = false);
-        });
-        let (lines, failed) = check_report(&mut rig.driver).await.expect("report");
-        let text = lines.join("\n");
-        assert_eq!(failed, 0, "{text}");
-        assert!(text.contains("ready to arm"), "{text}");
-        assert!(!text.contains("has not sent a package"), "{text}");
-        assert!(
-            text.contains("dashboard RUNNING, RTDE RUNNING") && text.contains("RTDE NORMAL"),
-            "{text}"
-        );
-        assert!(text.contains("RTDE runtime STOPPED"), "{text}");
-        assert!(text.contains("\"robot_mode_name\": \"RUNNING\""), "{text}");
-        assert!(text.contains("\"safety_mode_name\": \"NORMAL\""), "{text}");
-        for debug in ["Ok(", "Some(", "Err("] {
-            assert!(!text.contains(debug), "Rust's {debug} in the output: {text}");
-        }
-        // A failing check: the verdict counts it and the command would exit non-zero.
-        rig.fake.set_knobs(|k| k.local_mode = true);
-        let (lines, failed) = check_report(&mut rig.driver).await.expect("report");
-        let text = lines.join("\n");
-        assert_eq!(failed, 1, "{text}");
-        assert!(text.contains("not ready: 1 checks failed"), "{text}");
-        assert!(text.contains("FAIL remote control"), "{text}");
     })
     .await
     .expect("bounded");
