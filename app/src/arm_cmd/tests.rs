@@ -18,30 +18,36 @@ fn yes() -> Ask {
     Box::new(|_| Box::pin(async { Ok(true) }))
 }
 
+/// `srem arm run` of the one-move plan on `rig`, answering yes, with a shutdown `signal` once the
+/// first program runs: the command's error, which a shutdown must give.
+async fn run_until_shutdown(rig: &mut UrRig, asked: RunAsked, signal: &'static str) -> String {
+    let fake = rig.fake.clone();
+    let shutdown = async move {
+        wait_for_progress(&fake, 1).await;
+        signal
+    };
+    let err = preview_and_run(
+        &mut rig.driver,
+        &one_move_plan(),
+        &one_cube_scene(),
+        asked,
+        shutdown,
+        &mut yes(),
+    )
+    .await
+    .expect_err("a shutdown ends the command with an error");
+    format!("{err:#}")
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_shutdown_signal_mid_step_stops_the_arm_and_sends_nothing_more() {
     timeout(TEST_LIMIT, async {
         let mut rig = UrRig::start(Knobs::default()).await;
-        let fake = rig.fake.clone();
-        let shutdown = async move {
-            wait_for_progress(&fake, 1).await;
-            "Ctrl-C"
-        };
         let asked = RunAsked {
             step: Some(2),
             all: false,
         };
-        let err = preview_and_run(
-            &mut rig.driver,
-            &one_move_plan(),
-            &one_cube_scene(),
-            asked,
-            shutdown,
-            &mut yes(),
-        )
-        .await
-        .expect_err("a shutdown ends the command with an error");
-        let err = format!("{err:#}");
+        let err = run_until_shutdown(&mut rig, asked, "Ctrl-C").await;
         assert!(err.contains("Ctrl-C") && err.contains("stop confirmed"), "{err}");
         assert!(
             rig.fake.dashboard_commands().iter().any(|c| c == "stop"),
@@ -64,23 +70,8 @@ async fn a_shutdown_whose_stop_is_not_confirmed_says_so() {
             ..Knobs::default()
         })
         .await;
-        let fake = rig.fake.clone();
-        let shutdown = async move {
-            wait_for_progress(&fake, 1).await;
-            "SIGTERM"
-        };
         let asked = RunAsked { step: None, all: true };
-        let err = preview_and_run(
-            &mut rig.driver,
-            &one_move_plan(),
-            &one_cube_scene(),
-            asked,
-            shutdown,
-            &mut yes(),
-        )
-        .await
-        .expect_err("an error");
-        let err = format!("{err:#}");
+        let err = run_until_shutdown(&mut rig, asked, "SIGTERM").await;
         assert!(err.contains("SIGTERM") && err.contains(STOP_NOT_CONFIRMED), "{err}");
     })
     .await

@@ -3,6 +3,7 @@
 //! nothing sent after the fault, re-arming needs a fresh preview), and golden JSON of MoveIt's
 //! requests and the trajectory goal. Every wait is bounded.
 
+use std::sync::Arc;
 use std::time::Duration;
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
@@ -11,7 +12,8 @@ use srem_robot::ValidatedPlan;
 use tokio::time::timeout;
 
 use super::adapter::{Adapter, AdapterKind};
-use crate::driver::RunScope;
+use super::steps::RosStep;
+use crate::driver::{ArmToken, Preview, RunScope};
 use crate::fake::rig::RosRig;
 use crate::fake::ros::{FakeRos, FakeRosConfig, RosFaults};
 use crate::tests::{PlannedRun, assert_scene_satisfies, plan_on_default_scene};
@@ -122,6 +124,21 @@ async fn happy_path_generic() {
         .expect("bounded");
 }
 
+/// The preview of [`one_move_plan`] on [`one_cube_scene`] for `tab-a`, armed with "run all".
+async fn armed(rig: &mut Rig) -> (Arc<Preview<RosStep>>, ArmToken) {
+    let preview = rig
+        .driver
+        .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
+        .await
+        .expect("preview");
+    let token = rig
+        .driver
+        .arm("tab-a", &preview.digest, true, true)
+        .await
+        .expect("arms");
+    (preview, token)
+}
+
 /// Frames the client sent that could move the arm or its gripper.
 fn moving_ops(fake: &FakeRos) -> usize {
     fake.received()
@@ -143,26 +160,31 @@ async fn assert_fault_ends_the_run(
     faults: impl FnOnce(&mut RosFaults) + Send + 'static,
     names: impl Fn(&str) -> bool,
 ) {
-    assert_fault_ends_the_run_on(rig(adapter, one_cube_scene()).await, after_ops, faults, names).await;
+    assert_fault_ends_the_run_on(rig(adapter, one_cube_scene()), after_ops, faults, names).await;
 }
 
-/// [`assert_fault_ends_the_run`] on a rig of the caller's.
+/// [`assert_fault_ends_the_run`] on a rig of the caller's; bounded by [`TEST_LIMIT`], the rig's
+/// start included.
 async fn assert_fault_ends_the_run_on(
+    rig: impl Future<Output = Rig>,
+    after_ops: usize,
+    faults: impl FnOnce(&mut RosFaults) + Send + 'static,
+    names: impl Fn(&str) -> bool,
+) {
+    timeout(TEST_LIMIT, async {
+        fault_ends_the_run(rig.await, after_ops, faults, names).await
+    })
+    .await
+    .expect("bounded");
+}
+
+async fn fault_ends_the_run(
     mut rig: Rig,
     after_ops: usize,
     faults: impl FnOnce(&mut RosFaults) + Send + 'static,
     names: impl Fn(&str) -> bool,
 ) {
-    let preview = rig
-        .driver
-        .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
-        .await
-        .expect("preview");
-    let token = rig
-        .driver
-        .arm("tab-a", &preview.digest, true, true)
-        .await
-        .expect("arms");
+    let (preview, token) = armed(&mut rig).await;
     let fake = rig.fake.clone();
     let mut faults = Some(faults);
     if after_ops == 0
@@ -200,68 +222,68 @@ async fn assert_fault_ends_the_run_on(
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn an_aborted_trajectory_ends_the_run() {
-    let f = assert_fault_ends_the_run(
+    assert_fault_ends_the_run(
         AdapterKind::Ur,
         0,
         |f| f.execute_aborts = true,
         |e| e.contains("status 6"),
-    );
-    timeout(TEST_LIMIT, f).await.expect("bounded");
+    )
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_trajectory_that_never_answers_times_out() {
-    let f = assert_fault_ends_the_run(
+    assert_fault_ends_the_run(
         AdapterKind::Fr3,
         1,
         |f| f.execute_never_answers = true,
         |e| e.contains("no feedback") || e.contains("timeout"),
-    );
-    timeout(TEST_LIMIT, f).await.expect("bounded");
+    )
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_rejected_goal_ends_the_run() {
-    let f = assert_fault_ends_the_run(
+    assert_fault_ends_the_run(
         AdapterKind::Xarm,
         0,
         |f| f.reject_goals = true,
         |e| e.contains("execute_trajectory"),
-    );
-    timeout(TEST_LIMIT, f).await.expect("bounded");
+    )
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn stale_joint_states_cancel_the_goal() {
-    let f = assert_fault_ends_the_run(
+    assert_fault_ends_the_run(
         AdapterKind::Generic,
         1,
         |f| f.stale_joint_states = true,
         |e| e.contains("/joint_states is"),
-    );
-    timeout(TEST_LIMIT, f).await.expect("bounded");
+    )
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_bridge_older_than_2_0_is_named() {
-    let f = assert_fault_ends_the_run(
+    assert_fault_ends_the_run(
         AdapterKind::Ur,
         0,
         |f| f.old_bridge = true,
         |e| e.contains("rosbridge < 2.0"),
-    );
-    timeout(TEST_LIMIT, f).await.expect("bounded");
+    )
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_protective_stop_on_the_status_topic_ends_the_run() {
-    let f = assert_fault_ends_the_run(
+    assert_fault_ends_the_run(
         AdapterKind::Ur,
         1,
         |f| f.status_fault = true,
         |e| e.contains("PROTECTIVE_STOP"),
-    );
-    timeout(TEST_LIMIT, f).await.expect("bounded");
+    )
+    .await;
 }
 
 /// Motion in real time, so a status fault that shows after its stated age (0.5 s) meets a run still
@@ -273,30 +295,24 @@ async fn real_time_rig(adapter: AdapterKind) -> Rig {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_silent_ur_status_controller_ends_the_run() {
     // UR's mode topics come on change only: their node's io_states heartbeat going silent shows it.
-    let f = async {
-        assert_fault_ends_the_run_on(
-            real_time_rig(AdapterKind::Ur).await,
-            1,
-            |f| f.status_silent = true,
-            |e| e.contains("/io_and_status_controller/io_states is silent for") && e.contains("may have died"),
-        )
-        .await;
-    };
-    timeout(TEST_LIMIT, f).await.expect("bounded");
+    assert_fault_ends_the_run_on(
+        real_time_rig(AdapterKind::Ur),
+        1,
+        |f| f.status_silent = true,
+        |e| e.contains("/io_and_status_controller/io_states is silent for") && e.contains("may have died"),
+    )
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_silent_franka_state_topic_ends_the_run() {
-    let f = async {
-        assert_fault_ends_the_run_on(
-            real_time_rig(AdapterKind::Fr3).await,
-            1,
-            |f| f.status_silent = true,
-            |e| e.contains("robot mode on /franka_robot_state_broadcaster/robot_state is") && e.contains("(> 500 ms)"),
-        )
-        .await;
-    };
-    timeout(TEST_LIMIT, f).await.expect("bounded");
+    assert_fault_ends_the_run_on(
+        real_time_rig(AdapterKind::Fr3),
+        1,
+        |f| f.status_silent = true,
+        |e| e.contains("robot mode on /franka_robot_state_broadcaster/robot_state is") && e.contains("(> 500 ms)"),
+    )
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -546,16 +562,7 @@ async fn an_object_too_wide_for_the_franka_hand_is_refused_at_the_preview() {
 async fn stop_cancels_the_goal_in_flight() {
     timeout(TEST_LIMIT, async {
         let mut rig = rig(AdapterKind::Ur, one_cube_scene()).await;
-        let preview = rig
-            .driver
-            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
-            .await
-            .expect("preview");
-        let token = rig
-            .driver
-            .arm("tab-a", &preview.digest, true, true)
-            .await
-            .expect("arms");
+        let (_preview, token) = armed(&mut rig).await;
         let stop = rig.driver.stop_handle();
         let fake = rig.fake.clone();
         tokio::spawn(async move {

@@ -308,140 +308,115 @@ async fn run_into_fault(rig: &mut Rig, during: impl FnOnce(Arc<FakeUr>) + Send +
 
 /// A fault (the fake's `knobs`, and `during` once the first program runs) ends the run with an
 /// error that `names` accepts; no program follows the one it stopped, and re-arming needs a fresh
-/// preview. Returns how long the run took.
+/// preview. Returns how long the run took; bounded by [`TEST_LIMIT`].
 async fn assert_fault_ends_the_run(
     knobs: Knobs,
     during: impl FnOnce(Arc<FakeUr>) + Send + 'static,
     names: impl Fn(&str) -> bool,
 ) -> Duration {
-    let mut rig = rig(knobs).await;
-    let started = Instant::now();
-    let (err, token, digest) = run_into_fault(&mut rig, during).await;
-    let took = started.elapsed();
-    assert!(names(&err), "{err}");
-    assert_eq!(rig.fake.programs().len(), 1, "a program was sent after the fault");
-    assert_rearm_needed(&mut rig, &digest, &token).await;
-    took
+    timeout(TEST_LIMIT, async {
+        let mut rig = rig(knobs).await;
+        let started = Instant::now();
+        let (err, token, digest) = run_into_fault(&mut rig, during).await;
+        let took = started.elapsed();
+        assert!(names(&err), "{err}");
+        assert_eq!(rig.fake.programs().len(), 1, "a program was sent after the fault");
+        assert_rearm_needed(&mut rig, &digest, &token).await;
+        took
+    })
+    .await
+    .expect("bounded")
+}
+
+/// The fake at twice real speed: slow enough for a fault to land mid-program.
+fn twice_speed() -> Knobs {
+    Knobs {
+        time_scale: 2.0,
+        ..Knobs::default()
+    }
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_protective_stop_ends_the_run() {
-    timeout(
-        TEST_LIMIT,
-        assert_fault_ends_the_run(
-            Knobs {
-                protective_stop_at_progress: Some(3),
-                ..fast()
-            },
-            |_| {},
-            |err: &str| err.contains("protective stop"),
-        ),
+    assert_fault_ends_the_run(
+        Knobs {
+            protective_stop_at_progress: Some(3),
+            ..fast()
+        },
+        |_| {},
+        |err: &str| err.contains("protective stop"),
     )
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn an_emergency_stop_ends_the_run() {
-    timeout(
-        TEST_LIMIT,
-        assert_fault_ends_the_run(
-            Knobs {
-                time_scale: 2.0,
-                ..Knobs::default()
-            },
-            |f| f.emergency_stop(),
-            |err: &str| err.contains("safety mode 7"),
-        ),
+    assert_fault_ends_the_run(
+        twice_speed(),
+        |f| f.emergency_stop(),
+        |err: &str| err.contains("safety mode 7"),
     )
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn an_rtde_stall_ends_the_run() {
-    timeout(
-        TEST_LIMIT,
-        assert_fault_ends_the_run(
-            Knobs {
-                time_scale: 2.0,
-                ..Knobs::default()
-            },
-            |f| f.set_knobs(|k| k.rtde_stall = true),
-            |err: &str| err.contains("ms old"),
-        ),
+    assert_fault_ends_the_run(
+        twice_speed(),
+        |f| f.set_knobs(|k| k.rtde_stall = true),
+        |err: &str| err.contains("ms old"),
     )
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn an_rtde_disconnect_ends_the_run() {
-    timeout(
-        TEST_LIMIT,
-        assert_fault_ends_the_run(
-            Knobs {
-                time_scale: 2.0,
-                ..Knobs::default()
-            },
-            |f| f.rtde_disconnect(),
-            |err: &str| err.contains("RTDE lost") || err.contains("ms old"),
-        ),
+    assert_fault_ends_the_run(
+        twice_speed(),
+        |f| f.rtde_disconnect(),
+        |err: &str| err.contains("RTDE lost") || err.contains("ms old"),
     )
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn no_vacuum_ends_the_run() {
-    timeout(
-        TEST_LIMIT,
-        assert_fault_ends_the_run(
-            Knobs {
-                no_vacuum: true,
-                ..fast()
-            },
-            |_| {},
-            |err: &str| err.contains("vacuum"),
-        ),
+    assert_fault_ends_the_run(
+        Knobs {
+            no_vacuum: true,
+            ..fast()
+        },
+        |_| {},
+        |err: &str| err.contains("vacuum"),
     )
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn slow_motion_times_the_step_out() {
-    let took = timeout(
-        TEST_LIMIT,
-        assert_fault_ends_the_run(
-            Knobs {
-                time_scale: 0.05,
-                ..Knobs::default()
-            },
-            |_| {},
-            |err: &str| err.contains("timeout"),
-        ),
+    let took = assert_fault_ends_the_run(
+        Knobs {
+            time_scale: 0.05,
+            ..Knobs::default()
+        },
+        |_| {},
+        |err: &str| err.contains("timeout"),
     )
-    .await
-    .expect("bounded");
+    .await;
     assert!(took < Duration::from_secs(40));
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_silently_ignored_script_is_detected_within_two_seconds() {
-    let took = timeout(
-        TEST_LIMIT,
-        assert_fault_ends_the_run(
-            Knobs {
-                ignore_scripts: true,
-                ..fast()
-            },
-            |_| {},
-            |err: &str| err.contains("not accepted"),
-        ),
+    let took = assert_fault_ends_the_run(
+        Knobs {
+            ignore_scripts: true,
+            ..fast()
+        },
+        |_| {},
+        |err: &str| err.contains("not accepted"),
     )
-    .await
-    .expect("bounded");
+    .await;
     assert!(took < Duration::from_secs(4));
 }
 
