@@ -1,5 +1,5 @@
 //! The command line: argument parsing, dispatch to the commands (`*_cmd.rs`, `teach_bench`,
-//! `serve::bench`, `serve::stress`, `arm::cmd`; none imports another), and the error contract
+//! `serve::bench`, `serve::stress`, `arm_cmd`; none imports another), and the error contract
 //! (status 2 on bad input, JSON errors with `--json`).
 
 use std::process::ExitCode;
@@ -51,7 +51,7 @@ enum Command {
 #[derive(Debug, Subcommand)]
 enum ArmCommand {
     #[command(flatten)]
-    Driver(crate::arm::cmd::ArmCommand),
+    Driver(crate::arm_cmd::ArmCommand),
     /// A seeded fault campaign against a loopback fake: Stops, closed tabs and faults at random
     /// moments; reports the runs, the disturbances per kind and every rule broken (exit status 1
     /// when one was).
@@ -151,7 +151,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Train(args) => crate::train_cmd::run(args),
         Command::Concepts(cmd) => crate::concepts_cmd::run(cmd),
         Command::Serve(args) => crate::serve::run(args),
-        Command::Arm(ArmCommand::Driver(cmd)) => crate::arm::cmd::run(cmd),
+        Command::Arm(ArmCommand::Driver(cmd)) => crate::arm_cmd::run(cmd),
         Command::Arm(ArmCommand::Chaos(args)) => crate::serve::arm_chaos::run(args),
     }
 }

@@ -3,7 +3,7 @@
 //! Everything that touches files, sockets, threads or the terminal lives here; the planning itself
 //! is `srem-plan`.
 
-pub mod arm;
+pub mod arm_cmd;
 pub mod cli;
 #[cfg(feature = "rerun")]
 mod colors;
@@ -28,10 +28,6 @@ mod sampler_args;
 mod suite_args;
 mod train_cmd;
 mod training;
-
-/// `srem_plan::Planned` by its old name, which only the arm's tests still use (the arm is moving
-/// into its own package, whose tests will name `Planned`); no new code should.
-pub type PlanOutput = srem_plan::Planned;
 
 /// Reads, grounds and plans `instruction` in `scene`, neither stopped nor watched: `srem plan`'s
 /// planning (docs/formats.md's `plan` contract) through the core's one door,

@@ -1,7 +1,8 @@
 //! What ARCHITECTURE.md promises about the code's shape, checked on the sources: the planner
 //! package depends on neither burn nor the oracle, the libraries under `core/` on neither anyhow
-//! nor clap and touch no files, sockets or terminal, the closed loop never names the oracle, no
-//! module imports one that imports it, directly or around a loop, in any package, and in `app/` no
+//! nor clap and touch no files, sockets or terminal, the closed loop never names the oracle, the
+//! arm drivers and the robot model on no physics (neither srem-sim nor rapier3d), no module
+//! imports one that imports it, directly or around a loop, in any package, and in `app/` no
 //! command imports another command and nothing below the commands imports one (or the command
 //! line, or its `outln!`).
 
@@ -16,26 +17,45 @@ fn root() -> PathBuf {
         .to_path_buf()
 }
 
+/// The dependencies the manifest at `manifest_path` (from the root) names, each with its section.
+fn manifest_dependencies(manifest_path: &str) -> Vec<(String, String)> {
+    dependencies_of(&std::fs::read_to_string(root().join(manifest_path)).expect("manifest"))
+}
+
 #[test]
 fn the_planner_depends_on_neither_burn_nor_the_oracle() {
-    let manifest = std::fs::read_to_string(root().join("core/plan/Cargo.toml")).expect("core/plan/Cargo.toml");
-    let mut section = String::new();
-    for line in manifest.lines().map(str::trim) {
-        if line.starts_with('[') {
-            section = line.to_string();
-            continue;
-        }
-        if section.contains("dependencies") {
-            let name = line.split(['.', '=', ' ']).next().unwrap_or("");
+    let deps = manifest_dependencies("core/plan/Cargo.toml");
+    assert!(
+        deps.iter().any(|(n, _)| n == "serde"),
+        "the manifest reader found no dependency: {deps:?}"
+    );
+    for (name, section) in deps {
+        assert!(
+            !["burn", "srem-train", "srem-eval"].contains(&name.as_str()),
+            "srem-plan must not depend on {name} (in {section})"
+        );
+    }
+}
+
+#[test]
+fn the_arm_and_the_robot_model_depend_on_no_physics() {
+    for manifest in ["drivers/arm/Cargo.toml", "core/robot/Cargo.toml"] {
+        let deps = manifest_dependencies(manifest);
+        assert!(
+            deps.iter().any(|(n, _)| n == "srem-plan"),
+            "the manifest reader found no dependency in {manifest}: {deps:?}"
+        );
+        for (name, section) in deps {
             assert!(
-                !["burn", "srem-train", "srem-eval"].contains(&name),
-                "srem-plan must not depend on {name} (in {section})"
+                !["srem-sim", "rapier3d"].contains(&name.as_str()),
+                "{manifest} must not depend on {name} (in {section})"
             );
         }
     }
 }
 
-/// The `[dependencies]`-like sections' package names of a manifest, each with its section.
+/// The package names a manifest's text names in its `[dependencies]`-like sections (normal, dev,
+/// build, per target), each with its section.
 fn dependencies_of(manifest: &str) -> Vec<(String, String)> {
     let mut section = String::new();
     let mut out = Vec::new();
@@ -66,7 +86,8 @@ fn core_packages() -> Vec<(String, PathBuf)> {
 
 #[test]
 fn the_libraries_leave_anyhow_and_clap_to_the_binary() {
-    for (name, src) in core_packages() {
+    let drivers = ("../drivers/arm".to_string(), root().join("drivers/arm/src"));
+    for (name, src) in core_packages().into_iter().chain([drivers]) {
         let manifest = std::fs::read_to_string(src.with_file_name("Cargo.toml")).expect("Cargo.toml");
         for (dependency, section) in dependencies_of(&manifest) {
             assert!(
@@ -317,9 +338,13 @@ fn cycle_through(
 fn no_module_imports_one_that_imports_it() {
     let root = root();
     let mut crates = vec![root.join("app/src"), root.join("tests/it")];
-    let mut packages: Vec<PathBuf> = std::fs::read_dir(root.join("core"))
-        .expect("core/")
-        .flatten()
+    let mut packages: Vec<PathBuf> = ["core", "drivers"]
+        .iter()
+        .flat_map(|folder| {
+            std::fs::read_dir(root.join(folder))
+                .expect("a folder of packages")
+                .flatten()
+        })
         .map(|e| e.path().join("src"))
         .filter(|p| p.is_dir())
         .collect();
@@ -369,10 +394,7 @@ fn is_command(module: &[String]) -> bool {
     matches!(
         names.as_slice(),
         [name] if name.ends_with("_cmd") || *name == "teach_bench"
-    ) || matches!(
-        names.as_slice(),
-        ["serve", "bench" | "stress" | "arm_chaos"] | ["arm", "cmd"]
-    )
+    ) || matches!(names.as_slice(), ["serve", "bench" | "stress" | "arm_chaos"])
 }
 
 /// What a crate's modules break of the command rules: a command importing another command (or

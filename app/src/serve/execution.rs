@@ -18,20 +18,11 @@ use super::protocol::ServerMsg;
 
 /// A plan the tab may execute: the core's [`Planned`] (instruction, grounded goal, plan with its
 /// frames), and the scene it was made in, which the tab's scene must still be (the same `Arc`).
-/// It reads as its `Planned` (`planned.plan`, `planned.goal`).
 pub struct PlanToExecute {
     /// The scene planned in (the tab's scene when the plan finished).
     pub scene: Arc<Scene>,
     /// The instruction planned in `scene` (goal indices into `scene`).
     pub planned: Planned,
-}
-
-impl std::ops::Deref for PlanToExecute {
-    type Target = Planned;
-
-    fn deref(&self) -> &Planned {
-        &self.planned
-    }
 }
 
 /// The tab's last execution, for its recording.
@@ -56,27 +47,27 @@ pub fn run(
     stale: &(dyn Fn() -> bool + Sync),
 ) -> anyhow::Result<Option<(ServerMsg, ExecutionDone)>> {
     let scene = &*planned.scene;
-    let goal_scene = planned.plan.goal.applied_to(scene);
+    let goal_scene = planned.planned.plan.goal.applied_to(scene);
     let every_n = settings.frame_every_n_steps();
     tx.blocking_send(ServerMsg::ExecuteStarted {
         id,
         settings,
-        actions: planned.plan.actions.clone(),
+        actions: planned.planned.plan.actions.clone(),
         goal: serde_json::to_value(&goal_scene)?,
         frame_interval_sim_s: every_n as f64 * DT_S,
     })
     .ok();
-    let models = srem_plan::term_models(library, scene, &planned.goal)?;
+    let models = srem_plan::term_models(library, scene, &planned.planned.goal)?;
     let request = ExecuteRequest {
         truth: scene,
         seen: scene,
         perception: Perception::State,
-        actions: &planned.plan.actions,
+        actions: &planned.planned.plan.actions,
         loop_kind: settings.loop_kind,
         closed_loop: settings.closed_loop,
         goal: &goal_scene,
         terms: Some(GoalTerms {
-            goal: &planned.goal,
+            goal: &planned.planned.goal,
             models: &models,
         }),
     };
@@ -158,14 +149,15 @@ fn executed_terms(
             _ => off_table.push(object.id.clone()),
         }
     }
-    let models = srem_plan::term_models(library, &executed, &planned.goal)?;
-    let reports = srem_plan::judge_terms(&executed, &planned.goal, &models)?;
+    let models = srem_plan::term_models(library, &executed, &planned.planned.goal)?;
+    let reports = srem_plan::judge_terms(&executed, &planned.planned.goal, &models)?;
     Ok(planned
+        .planned
         .goal
         .terms
         .iter()
         .zip(reports)
-        .zip(&planned.plan.terms)
+        .zip(&planned.planned.plan.terms)
         .map(|((term, report), verdict)| {
             let objects: Vec<&String> = verdict
                 .subjects

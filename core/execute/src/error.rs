@@ -42,6 +42,9 @@ pub enum Error {
     /// cancelled run is [`Error::is_cancelled`].
     #[error(transparent)]
     Sim(#[from] srem_sim::SimError),
+    /// The robot model found no validated motion for the actions.
+    #[error("motion plan: {0}")]
+    Motion(#[from] srem_robot::MotionError),
     /// Perceiving the rendered view failed.
     #[error(transparent)]
     Perceive(#[from] srem_perceive::Error),

@@ -116,7 +116,10 @@ impl Session {
         };
         self.arm_job(move |hub, client| async move {
             Some(
-                match hub.preview(&client, &planned.scene, &planned.plan.actions).await {
+                match hub
+                    .preview(&client, &planned.scene, &planned.planned.plan.actions)
+                    .await
+                {
                     Ok(preview) => ServerMsg::ArmPreview {
                         id,
                         preview: Box::new(preview),
