@@ -1,8 +1,9 @@
-//! Saves that survive a kill: `srem train` is killed (SIGKILL) at random moments, most of them in
-//! the last part of its run where it writes the library, and after every kill the library must
-//! load, and the trained concept must be one whole version (a card with the weights of its own
-//! run, never the card of one run beside the weights of another), with nothing left behind that
-//! the next run trips on. `SREM_KILLS` sets the number of kills (CI: the default).
+//! Saves that survive a kill: `srem train`, and `srem serve` while it saves what a tab taught or a
+//! touched calibration, are killed (SIGKILL) at random moments, most of them while they write, and
+//! after every kill the library and `arm.toml` must load and hold one whole version (a card with
+//! the weights of its own run, never the card of one run beside the weights of another; the old
+//! calibration or the new one), with nothing left behind that the next run trips on.
+//! `SREM_KILLS` sets the number of kills (CI: the default).
 //!
 //! The process killed is this test binary itself, started again to run only [`kill_child`], which
 //! runs the command the parent names in `SREM_KILL_CHILD`: a real process, as a user's is.
@@ -292,5 +293,122 @@ async fn a_server_killed_while_saving_what_a_tab_taught_keeps_each_concept_whole
             "kill {kill}: near's card, weights and examples are not one save's"
         );
     }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The calibration points an `arm.toml` holds, if it loads.
+fn calibration_in(path: &Path) -> Result<Vec<[f64; 3]>, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
+    if !text.starts_with("# commissioned by hand\n") {
+        return Err("the file lost its first line".into());
+    }
+    let config = srem_arm::config::ArmConfig::parse(&text).map_err(|e| e.to_string())?;
+    Ok(config.calibration.points.iter().map(|p| p.base_m).collect())
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_server_killed_while_saving_a_calibration_leaves_the_old_or_the_new_arm_toml() {
+    use srem_arm::fake::{FakeUr, FakeUrConfig};
+    let kills: usize = std::env::var("SREM_KILLS")
+        .ok()
+        .and_then(|n| n.parse().ok())
+        .map_or(DEFAULT_KILLS / 2, |n: usize| n.div_ceil(2));
+    let dir = temp_dir("calibration");
+    let scene = srem_plan::Scene::from_value(&crate::server::three_cubes(), "").expect("scene");
+    // The fake arm stands where the config does not say (a guess: table = base), in this process;
+    // each server, in a child process, connects to it on loopback.
+    let truth = nalgebra::Isometry3::translation(0.012, -0.008, 0.0);
+    let fake = FakeUr::start(FakeUrConfig::loopback(scene.clone(), truth))
+        .await
+        .expect("fake UR");
+    let table = [[0.25, -0.5, 0.0], [0.75, -0.5, 0.0], [0.75, 0.5, 0.0], [0.25, 0.5, 0.0]];
+    let guess: Vec<_> = table.iter().map(|p| (*p, *p)).collect();
+    let path = dir.join("arm.toml");
+    let text =
+        srem_arm::config::loopback_config_text(fake.ports, &guess, srem_robot::HOME_JOINTS, &dir.join("audit.jsonl"));
+    std::fs::write(&path, format!("# commissioned by hand\n{text}")).expect("arm.toml");
+
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2028);
+    let (mut changed, mut kept) = (0, 0);
+    for kill in 0..kills {
+        let before = calibration_in(&path).expect("arm.toml loads");
+        let port = free_port().to_string();
+        let child = spawn_srem(&[
+            "serve",
+            "--bind",
+            "127.0.0.1",
+            "--port",
+            &port,
+            "--scenes",
+            dir.to_str().expect("utf-8"),
+            "--arm",
+            path.to_str().expect("utf-8"),
+        ]);
+        let addr = std::net::SocketAddr::from(([127, 0, 0, 1], port.parse::<u16>().expect("port")));
+        let started = Instant::now();
+        while tokio::net::TcpStream::connect(addr).await.is_err() {
+            assert!(
+                started.elapsed() < Duration::from_secs(60),
+                "srem serve answers within 60 s"
+            );
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+        let (mut client, _) = crate::server::Client::connect(addr).await;
+        // Each round touches the marked points a few millimetres from the last round's, so every
+        // save writes a calibration of its own.
+        let jitter_m = 0.003 * (kill % 5) as f64;
+        for (index, p) in table.iter().enumerate() {
+            fake.freedrive(Some([p[0] + jitter_m, p[1], p[2]]));
+            tokio::time::sleep(Duration::from_millis(150)).await;
+            client
+                .send(serde_json::json!({ "type": "arm_touch", "id": 10 + index, "index": index }))
+                .await;
+            let touched = client.recv_for(10 + index as u64, &["arm_calibration", "error"]).await;
+            assert_eq!(touched["type"], "arm_calibration", "{touched}");
+        }
+        client
+            .send(serde_json::json!({ "type": "arm_calibration_save", "id": 90 }))
+            .await;
+        // The save is one write of a few hundred bytes: a kill within its first milliseconds.
+        tokio::time::sleep(Duration::from_micros(rand::Rng::random_range(&mut rng, 0..6_000))).await;
+        let mut child = child;
+        child.kill().ok();
+        child.wait().expect("wait");
+        drop(client);
+
+        let after = calibration_in(&path).unwrap_or_else(|e| panic!("kill {kill}: arm.toml is broken: {e}"));
+        let touched: Vec<[f64; 3]> = table
+            .iter()
+            .map(|p| {
+                let base = truth * nalgebra::Point3::new(p[0] + jitter_m, p[1], p[2]);
+                [base.x, base.y, base.z]
+            })
+            .collect();
+        let is_new = after
+            .iter()
+            .zip(&touched)
+            .all(|(a, t)| (0..3).all(|k| (a[k] - t[k]).abs() < 5e-4));
+        assert!(
+            after == before || is_new,
+            "kill {kill}: arm.toml holds neither calibration: {after:?}"
+        );
+        if after == before {
+            kept += 1
+        } else {
+            changed += 1
+        }
+        let left: Vec<_> = names_in(&dir)
+            .into_iter()
+            .filter(|n| !["arm.toml", "audit.jsonl"].contains(&n.as_str()) && !n.ends_with(".scene.json"))
+            .collect();
+        for name in left {
+            assert!(
+                name.starts_with(".arm.toml.") && name.ends_with(".tmp"),
+                "kill {kill}: {name} is left"
+            );
+        }
+    }
+    eprintln!("{kills} kills of a calibration save: {changed} left the new one, {kept} the old one");
+    fake.freedrive(None);
     std::fs::remove_dir_all(&dir).ok();
 }

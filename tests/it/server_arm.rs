@@ -372,7 +372,16 @@ async fn a_touched_calibration_is_written_whole_to_the_config_file() {
         let off = (nalgebra::Point3::from(p.base_m) - want).norm();
         assert!(off < 1e-3, "{p:?} is {off} m from the truth");
     }
-    assert!(!dir.join("arm.toml.tmp").exists());
+    let mut left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    left.sort();
+    assert_eq!(
+        left,
+        ["arm.toml", "audit.jsonl"],
+        "nothing but the config and the audit log is left"
+    );
     fake.freedrive(None);
 }
 

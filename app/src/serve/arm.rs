@@ -315,7 +315,11 @@ impl ArmHub {
             // The file first: a calibration in force is always the one on disk.
             let saved = match &self.config_path {
                 Some(path) => {
-                    srem_arm::config::save_calibration(path, &pairs, |text| d.check_config_text(text))?;
+                    let old = crate::files::read_text(path)?;
+                    let new = srem_arm::config::calibrated_config(&old, &pairs, |text| d.check_config_text(text))
+                        .with_context(|| format!("in {}", path.display()))?;
+                    // Whole or not at all, even if the server is killed while it writes.
+                    crate::files::write_atomic(path, new.as_bytes())?;
                     format!("written to {}", path.display())
                 }
                 None => "in force in memory (a fake arm has no config file)".to_string(),

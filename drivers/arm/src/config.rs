@@ -392,17 +392,17 @@ pub fn with_calibration(text: &str, pairs: &[([f64; 3], [f64; 3])]) -> Result<St
     Ok(text)
 }
 
-/// Writes `pairs` as the calibration of the config at `path`: the new text is checked by `check`
-/// (it must still load), then written whole beside it and renamed over it, so the file is either
-/// the old or the new one, never a part.
-pub fn save_calibration(path: &Path, pairs: &[([f64; 3], [f64; 3])], check: impl Fn(&str) -> Result<()>) -> Result<()> {
-    let old = std::fs::read_to_string(path).map_err(|e| ArmError::io(format!("reading {}", path.display()), e))?;
-    let new = with_calibration(&old, pairs).with_context(|| format!("in {}", path.display()))?;
-    check(&new).with_context(|| format!("the new calibration of {}", path.display()))?;
-    let tmp = path.with_extension("toml.tmp");
-    std::fs::write(&tmp, new).map_err(|e| ArmError::io(format!("writing {}", tmp.display()), e))?;
-    std::fs::rename(&tmp, path).map_err(|e| ArmError::io(format!("replacing {}", path.display()), e))?;
-    Ok(())
+/// The config text `old` with `pairs` as its calibration, every other line kept, once `check` (the
+/// driver's: it must still load, and its calibration pass) accepts it. Writing it is the caller's:
+/// whole or not at all.
+pub fn calibrated_config(
+    old: &str,
+    pairs: &[([f64; 3], [f64; 3])],
+    check: impl Fn(&str) -> Result<()>,
+) -> Result<String> {
+    let new = with_calibration(old, pairs)?;
+    check(&new).with_context(|| "the new calibration".to_string())?;
+    Ok(new)
 }
 
 /// The config of an arm on loopback (the fake controller): its three ports, calibration points
