@@ -5,10 +5,12 @@
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
+use serde::de::DeserializeOwned;
 use srem_robot::Joints;
 
 use super::envelope::{BaseEnvelope, EnvelopeSection};
 pub use super::fields::{in_range, positive_capped};
+use super::frames::{Calibration, fit_rigid};
 use crate::error::{ArmError, Context as _, Result};
 
 /// Hard caps no config can exceed (URScript's own movel/movej defaults).
@@ -181,6 +183,34 @@ pub struct CalibrationPoint {
     pub base_m: [f64; 3],
 }
 
+/// Reads a config file with `parse`; the audit log path `audit_log` points at, when relative, is
+/// resolved beside the file. Both backends' configs load so.
+pub(crate) fn load_file<T>(
+    path: &Path,
+    parse: impl FnOnce(&str) -> Result<T>,
+    audit_log: impl FnOnce(&mut T) -> &mut PathBuf,
+) -> Result<T> {
+    let text = std::fs::read_to_string(path).map_err(|e| ArmError::io(format!("reading {}", path.display()), e))?;
+    let mut config = parse(&text).with_context(|| format!("in {}", path.display()))?;
+    let log = audit_log(&mut config);
+    if log.is_relative() {
+        let dir = path.parent().unwrap_or(Path::new("."));
+        *log = dir.join(&*log);
+    }
+    Ok(config)
+}
+
+/// Parses TOML config text (`what` names it in a syntax error) and checks it with `check`.
+pub(crate) fn parse_checked<T: DeserializeOwned>(
+    text: &str,
+    what: &'static str,
+    check: impl FnOnce(&T) -> Result<()>,
+) -> Result<T> {
+    let config: T = toml::from_str(text).map_err(|error| ArmError::ConfigSyntax { what, error })?;
+    check(&config)?;
+    Ok(config)
+}
+
 fn default_audit_log() -> PathBuf {
     PathBuf::from("arm-audit.jsonl")
 }
@@ -203,23 +233,12 @@ fn default_settle() -> f64 {
 impl ArmConfig {
     /// Reads and checks a config file; the audit log path is resolved beside it.
     pub fn load(path: &Path) -> Result<ArmConfig> {
-        let text = std::fs::read_to_string(path).map_err(|e| ArmError::io(format!("reading {}", path.display()), e))?;
-        let mut config = ArmConfig::parse(&text).with_context(|| format!("in {}", path.display()))?;
-        if config.audit_log.is_relative() {
-            let dir = path.parent().unwrap_or(Path::new("."));
-            config.audit_log = dir.join(&config.audit_log);
-        }
-        Ok(config)
+        load_file(path, ArmConfig::parse, |c| &mut c.audit_log)
     }
 
     /// Parses and checks config text.
     pub fn parse(text: &str) -> Result<ArmConfig> {
-        let config: ArmConfig = toml::from_str(text).map_err(|error| ArmError::ConfigSyntax {
-            what: "arm config",
-            error,
-        })?;
-        config.check()?;
-        Ok(config)
+        parse_checked(text, "arm config", ArmConfig::check)
     }
 
     fn check(&self) -> Result<()> {
@@ -329,6 +348,20 @@ impl CalibrationSection {
                 })
                 .collect(),
         }
+    }
+
+    /// The calibration fitted to these points, or why none fits (in words): what a backend
+    /// holds in force from its config.
+    pub fn fit(&self) -> std::result::Result<Calibration, String> {
+        fit_rigid(&self.pairs()).map_err(|e| format!("{e:#}"))
+    }
+
+    /// Replaces the points with `pairs` when they fit, and gives their calibration; pairs that do
+    /// not fit change nothing.
+    pub fn replace(&mut self, pairs: &[([f64; 3], [f64; 3])]) -> Result<Calibration> {
+        let calibration = fit_rigid(pairs)?;
+        *self = CalibrationSection::from_pairs(pairs);
+        Ok(calibration)
     }
 
     /// The marked table points.

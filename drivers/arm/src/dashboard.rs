@@ -116,20 +116,21 @@ impl Dashboard {
 
     /// `robotmode` → the mode word (`RUNNING`, …).
     pub async fn robot_mode(&mut self) -> Result<String> {
-        let reply = self.ask(Query::RobotMode).await?;
-        reply
-            .strip_prefix("Robotmode: ")
-            .map(str::to_string)
-            .ok_or_else(|| ArmError::protocol(Peer::Dashboard, format!("`robotmode` answered {reply:?}")))
+        self.ask_word(Query::RobotMode, "Robotmode: ").await
     }
 
     /// `safetystatus` → the status word (`NORMAL`, …).
     pub async fn safety_status(&mut self) -> Result<String> {
-        let reply = self.ask(Query::SafetyStatus).await?;
+        self.ask_word(Query::SafetyStatus, "Safetystatus: ").await
+    }
+
+    /// Asks `q`, whose answer is `prefix` and a word, and gives the word.
+    async fn ask_word(&mut self, q: Query, prefix: &str) -> Result<String> {
+        let reply = self.ask(q).await?;
         reply
-            .strip_prefix("Safetystatus: ")
+            .strip_prefix(prefix)
             .map(str::to_string)
-            .ok_or_else(|| ArmError::protocol(Peer::Dashboard, format!("`safetystatus` answered {reply:?}")))
+            .ok_or_else(|| ArmError::protocol(Peer::Dashboard, format!("`{}` answered {reply:?}", q.line())))
     }
 
     /// `programState` → (state word, program name).

@@ -18,7 +18,7 @@ use super::dashboard::{Dashboard, Query, send_script};
 use super::driver::{
     AuditLog, Backend, Check, Clock, Driver, Prepared, Reading, StepCommon, StepInfo, StopAction, StopFlag, StopFuture,
 };
-use super::frames::{Calibration, fit_rigid, pose_from_ur};
+use super::frames::{Calibration, pose_from_ur};
 use super::rtde::{self, RtdeClient, RtdeState, Telemetry};
 use super::urscript::{PROGRESS_DONE, PROGRESS_NO_VACUUM, Program, generate, tcp_of_joints};
 use crate::error::{ArmError, Peer, Result};
@@ -215,7 +215,7 @@ impl UrBackend {
             (config.registers.progress, config.registers.run_token),
         )
         .await?;
-        let calibration = fit_rigid(&config.calibration.pairs()).map_err(|e| format!("{e:#}"));
+        let calibration = config.calibration.fit();
         Ok(UrBackend {
             config,
             calibration,
@@ -425,8 +425,7 @@ impl Backend for UrBackend {
     }
 
     fn set_calibration(&mut self, pairs: &[([f64; 3], [f64; 3])]) -> Result<()> {
-        self.calibration = Ok(fit_rigid(pairs)?);
-        self.config.calibration = crate::config::CalibrationSection::from_pairs(pairs);
+        self.calibration = Ok(self.config.calibration.replace(pairs)?);
         Ok(())
     }
 

@@ -98,6 +98,16 @@ pub struct ArmAt {
     pub joints: Joints,
 }
 
+impl ArmAt {
+    /// The arm at `config`'s recorded home joints.
+    pub fn home(config: &ArmConfig) -> ArmAt {
+        ArmAt {
+            tcp_base: tcp_of_joints(&config.home.joints_rad, config.tool.tcp_length_m),
+            joints: config.home.joints_rad,
+        }
+    }
+}
+
 /// What every pose sent is checked against.
 pub struct MoveLimits<'a> {
     /// Maps table points into the base frame.
@@ -106,6 +116,17 @@ pub struct MoveLimits<'a> {
     pub envelope: BaseEnvelope,
     /// Flange to cup tip, metres.
     pub tcp_length_m: f64,
+}
+
+impl<'a> MoveLimits<'a> {
+    /// `config`'s envelope and tool, with `calibration`.
+    pub fn of(config: &ArmConfig, calibration: &'a Calibration) -> Result<MoveLimits<'a>> {
+        Ok(MoveLimits {
+            calibration,
+            envelope: config.envelope()?,
+            tcp_length_m: config.tool.tcp_length_m,
+        })
+    }
 }
 
 /// A checked `movel`: where the arm ends and the tool speed to command (the requested speed, or
@@ -214,8 +235,8 @@ pub fn generate(
     let travel_v = l.travel_speed_m_s.min(HARD_MAX_TOOL_SPEED_M_S);
     let approach_v = l.approach_speed_m_s.min(HARD_MAX_TOOL_SPEED_M_S);
     let accel = l.accel_m_s2.min(HARD_MAX_TOOL_ACCEL_M_S2);
-    let tcp_l = config.tool.tcp_length_m;
-    let home_tcp_base = tcp_of_joints(&config.home.joints_rad, tcp_l);
+    let home = ArmAt::home(config);
+    let home_tcp_base = home.tcp_base;
     let to_table = |base: &Isometry3<f64>| calibration.base_from_table.inverse() * base;
     let groups: Vec<(Option<usize>, Vec<Command>)> = tool_groups(plan, approach_gap_m, l.press_m)
         .into_iter()
@@ -250,15 +271,8 @@ pub fn generate(
         .collect();
     // Check every segment in the base frame (box, envelope, reach, joint speeds); slow a movel
     // whose joints need it.
-    let limits = MoveLimits {
-        calibration,
-        envelope: config.envelope()?,
-        tcp_length_m: tcp_l,
-    };
-    let mut arm = ArmAt {
-        tcp_base: home_tcp_base,
-        joints: config.home.joints_rad,
-    };
+    let limits = MoveLimits::of(config, calibration)?;
+    let mut arm = home;
     let mut programs = Vec::with_capacity(groups.len());
     for (index, (action_idx, mut commands)) in groups.into_iter().enumerate() {
         let name = match action_idx {

@@ -5,6 +5,7 @@
 //! the robot frame. Fault switches in [`Knobs`] and [`FakeUr`]'s methods. [`ros`] is the fake
 //! rosbridge with a scripted MoveIt, for the ROS 2 backend.
 
+mod held;
 pub mod interp;
 pub mod rig;
 pub mod ros;

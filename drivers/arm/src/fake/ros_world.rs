@@ -15,6 +15,7 @@ use srem_robot::ToolPose;
 use tokio::sync::watch;
 use tokio::time::Instant;
 
+use super::held::Held;
 use crate::ros::adapter::{Adapter, AdapterKind, Gripper, UR_IO_STATES};
 use crate::ros::bridge::{STATUS_ABORTED, STATUS_CANCELED, STATUS_SUCCEEDED};
 use crate::ros::msgs::{
@@ -113,14 +114,6 @@ const START_TOLERANCE_RAD: f64 = 0.01;
 pub(super) const MAX_PATH_POINTS: usize = 100_000;
 /// Motion step of an execution.
 pub(super) const TICK: Duration = Duration::from_millis(5);
-
-#[derive(Debug, Clone, Copy)]
-pub(super) struct Held {
-    object: usize,
-    offset_table_m: Vector3<f64>,
-    tool_yaw_at_pick_rad: f64,
-    object_yaw_at_pick_rad: f64,
-}
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) enum Stop {
@@ -336,12 +329,8 @@ pub(super) fn set_joints(world: &World, q: &[f64]) {
     let tool = tool_table(world, q);
     let mut s = world.lock();
     s.q = q.to_vec();
-    if let Some(h) = s.held
-        && let Some(o) = s.scene.objects.get_mut(h.object)
-    {
-        let p = tool.translation.vector + h.offset_table_m;
-        o.position = [p.x, p.y, p.z];
-        o.yaw = h.object_yaw_at_pick_rad + ToolPose::yaw_of(&tool) - h.tool_yaw_at_pick_rad;
+    if let Some(h) = s.held {
+        h.follow(&mut s.scene, &tool);
     }
 }
 
@@ -380,22 +369,9 @@ pub(super) fn grip(world: &World, close: bool, fingers: bool) -> Option<usize> {
         };
         height_ok && in_footprint(o, &tip)
     };
-    let best = s
-        .scene
-        .objects
-        .iter()
-        .enumerate()
-        .filter(|(_, o)| at_tip(o))
-        .max_by(|a, b| a.1.position[2].total_cmp(&b.1.position[2]))
-        .map(|(i, _)| i)?;
-    let o = &s.scene.objects[best];
-    s.held = Some(Held {
-        object: best,
-        offset_table_m: Vector3::from(o.position) - tip,
-        tool_yaw_at_pick_rad: ToolPose::yaw_of(&tool),
-        object_yaw_at_pick_rad: o.yaw,
-    });
-    Some(best)
+    let held = Held::take_highest(&s.scene, &tool, at_tip)?;
+    s.held = Some(held);
+    Some(held.object)
 }
 
 /// Lets an object down onto the highest top under its centre (or the table).

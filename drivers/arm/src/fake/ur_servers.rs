@@ -7,14 +7,15 @@
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
-use srem_robot::{SAFETY_BOX, TIP_OFFSET_M, ToolPose, inverse_kinematics};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
+use srem_robot::{SAFETY_BOX, TIP_OFFSET_M, inverse_kinematics};
 use tokio::io::{AsyncBufReadExt as _, AsyncReadExt as _, AsyncWriteExt as _, BufReader};
 use tokio::net::{TcpListener, TcpStream};
 use tokio::time::Instant;
 
+use super::held::Held;
 use super::interp::{ScriptProgram, Statement, parse_program};
-use super::ur_state::{FakeUrConfig, Held, ProgramOutcome, ReceivedProgram, State, StopReply, halt_program, lock};
+use super::ur_state::{FakeUrConfig, ProgramOutcome, ReceivedProgram, State, StopReply, halt_program, lock};
 use crate::config::{HARD_MAX_TOOL_ACCEL_M_S2, HARD_MAX_TOOL_SPEED_M_S};
 use crate::error::{ArmError, Peer, Result};
 use crate::frames::{pose_from_ur, ur_pose};
@@ -399,13 +400,7 @@ pub(super) fn set_tcp(s: &mut State, config: &FakeUrConfig, tcp_base: Isometry3<
         s.q = q;
     }
     if let Some(h) = s.held {
-        let tool_table = config.base_from_table.inverse() * tcp_base;
-        let p = tool_table.translation.vector + h.offset_table_m;
-        let yaw = h.object_yaw_at_pick_rad + ToolPose::yaw_of(&tool_table) - h.tool_yaw_at_pick_rad;
-        if let Some(o) = s.scene.objects.get_mut(h.object) {
-            o.position = [p.x, p.y, p.z];
-            o.yaw = yaw;
-        }
+        h.follow(&mut s.scene, &(config.base_from_table.inverse() * tcp_base));
     }
 }
 
@@ -415,28 +410,12 @@ fn grip(s: &mut State, config: &FakeUrConfig) {
     }
     let tool_table = config.base_from_table.inverse() * s.tcp_base;
     let tip = tool_table.translation.vector;
-    let best = s
-        .scene
-        .objects
-        .iter()
-        .enumerate()
-        .filter(|(_, o)| {
-            let top = o.position[2] + o.size[2] / 2.0;
-            (tip.x - o.position[0]).abs() <= o.size[0] / 2.0
-                && (tip.y - o.position[1]).abs() <= o.size[1] / 2.0
-                && (tip.z - top).abs() <= 0.01
-        })
-        .max_by(|a, b| a.1.position[2].total_cmp(&b.1.position[2]))
-        .map(|(i, _)| i);
-    if let Some(i) = best {
-        let o = &s.scene.objects[i];
-        s.held = Some(Held {
-            object: i,
-            offset_table_m: Vector3::from(o.position) - tip,
-            tool_yaw_at_pick_rad: ToolPose::yaw_of(&tool_table),
-            object_yaw_at_pick_rad: o.yaw,
-        });
-    }
+    s.held = Held::take_highest(&s.scene, &tool_table, |o| {
+        let top = o.position[2] + o.size[2] / 2.0;
+        (tip.x - o.position[0]).abs() <= o.size[0] / 2.0
+            && (tip.y - o.position[1]).abs() <= o.size[1] / 2.0
+            && (tip.z - top).abs() <= 0.01
+    });
 }
 
 fn release(s: &mut State, _config: &FakeUrConfig) {

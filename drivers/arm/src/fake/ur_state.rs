@@ -4,9 +4,11 @@
 use std::net::IpAddr;
 use std::sync::Mutex;
 
-use nalgebra::{Isometry3, Vector3};
+use nalgebra::Isometry3;
 use srem_plan::Scene;
 use srem_robot::Joints;
+
+use super::held::Held;
 
 /// Fault switches and speed of the fake.
 #[derive(Debug, Clone, PartialEq)]
@@ -149,14 +151,6 @@ pub(super) struct State {
     pub(super) running: Option<tokio::task::AbortHandle>,
     pub(super) knobs: Knobs,
     pub(super) rtde_generation: u64,
-}
-
-#[derive(Debug, Clone, Copy)]
-pub(super) struct Held {
-    pub(super) object: usize,
-    pub(super) offset_table_m: Vector3<f64>,
-    pub(super) tool_yaw_at_pick_rad: f64,
-    pub(super) object_yaw_at_pick_rad: f64,
 }
 
 pub(super) fn lock(state: &Mutex<State>) -> std::sync::MutexGuard<'_, State> {

@@ -26,7 +26,7 @@ use super::steps::{GripperRequest, RosOp, RosStep, StepInputs, build_steps, max_
 use crate::driver::{AuditLog, Backend, Check, Clock, Driver, Prepared, Reading, StopAction, StopFlag, StopFuture};
 use crate::envelope::BaseEnvelope;
 use crate::error::{ArmError, Context as _, Result};
-use crate::frames::{Calibration, fit_rigid};
+use crate::frames::Calibration;
 use crate::refusal::Refusal;
 
 /// `/joint_states` older than this disarms and cancels a goal in flight.
@@ -113,7 +113,7 @@ impl Driver<RosBackend> {
             let s = bridge.subscribe(&t.topic, &t.msg_type, throttle_ms).await?;
             status_topics.push((t.clone(), s, heartbeat));
         }
-        let calibration = fit_rigid(&config.calibration.pairs()).map_err(|e| format!("{e:#}"));
+        let calibration = config.calibration.fit();
         let (tip_tx, tip_in_base) = watch::channel(None);
         spawn_tip_reader(bridge.clone(), adapter.clone(), joint_states.latest.clone(), tip_tx);
         let audit = AuditLog::new(config.audit_log.clone());
@@ -645,8 +645,7 @@ impl Backend for RosBackend {
     }
 
     fn set_calibration(&mut self, pairs: &[([f64; 3], [f64; 3])]) -> Result<()> {
-        self.calibration = Ok(fit_rigid(pairs)?);
-        self.config.calibration = crate::config::CalibrationSection::from_pairs(pairs);
+        self.calibration = Ok(self.config.calibration.replace(pairs)?);
         Ok(())
     }
 
@@ -655,7 +654,8 @@ impl Backend for RosBackend {
     }
 
     fn envelope(&self) -> Result<crate::envelope::BaseEnvelope, String> {
-        self.config.envelope().map_err(|e| format!("{e:#}"))
+        // The one `connect_ros` resolved from the config, which previews check against.
+        Ok(self.envelope)
     }
 
     fn stop_action(&self) -> Arc<dyn StopAction> {

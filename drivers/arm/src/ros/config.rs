@@ -8,9 +8,11 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use super::adapter::{Adapter, AdapterKind, Gripper};
-use crate::config::{CalibrationSection, HARD_MAX_JOINT_SPEED_RAD_S, LimitsSection, in_range, positive_capped};
+use crate::config::{
+    CalibrationSection, HARD_MAX_JOINT_SPEED_RAD_S, LimitsSection, in_range, load_file, parse_checked, positive_capped,
+};
 use crate::envelope::{BaseEnvelope, EnvelopeSection};
-use crate::error::{ArmError, Context as _, Result};
+use crate::error::{ArmError, Result};
 
 /// The whole file.
 #[derive(Debug, Clone, Deserialize)]
@@ -105,23 +107,12 @@ fn default_joint_speed() -> f64 {
 impl RosConfig {
     /// Reads and checks a config file; the audit log path is resolved beside it.
     pub fn load(path: &Path) -> Result<RosConfig> {
-        let text = std::fs::read_to_string(path).map_err(|e| ArmError::io(format!("reading {}", path.display()), e))?;
-        let mut config = RosConfig::parse(&text).with_context(|| format!("in {}", path.display()))?;
-        if config.audit_log.is_relative() {
-            let dir = path.parent().unwrap_or(Path::new("."));
-            config.audit_log = dir.join(&config.audit_log);
-        }
-        Ok(config)
+        load_file(path, RosConfig::parse, |c| &mut c.audit_log)
     }
 
     /// Parses and checks config text.
     pub fn parse(text: &str) -> Result<RosConfig> {
-        let config: RosConfig = toml::from_str(text).map_err(|error| ArmError::ConfigSyntax {
-            what: "ROS arm config",
-            error,
-        })?;
-        config.check()?;
-        Ok(config)
+        parse_checked(text, "ROS arm config", RosConfig::check)
     }
 
     /// The adapter preset with this file's overrides.

@@ -16,10 +16,15 @@ use super::steps::RosStep;
 use crate::driver::{ArmToken, Preview, RunScope};
 use crate::fake::rig::RosRig;
 use crate::fake::ros::{FakeRos, FakeRosConfig, RosFaults};
-use crate::tests::{PlannedRun, assert_scene_satisfies, plan_on_default_scene};
+use crate::tests::{PlannedRun, arm_and_run_all, run_all_into_fault};
 
 /// Every test ends within this.
 const TEST_LIMIT: Duration = Duration::from_secs(90);
+
+/// Runs `test` to its end; fails it when it takes longer than [`TEST_LIMIT`].
+async fn bounded<T>(test: impl Future<Output = T>) -> T {
+    timeout(TEST_LIMIT, test).await.expect("bounded")
+}
 
 /// The shared ROS rig ([`crate::fake::rig::RosRig`]) under the name these tests use.
 type Rig = RosRig;
@@ -57,71 +62,38 @@ fn one_move_plan() -> ValidatedPlan {
 /// Plans an instruction on the default scene, runs it all on `adapter`'s fake, and checks the
 /// fake's table against the plan's terms.
 async fn happy_path(adapter: AdapterKind) {
-    let PlannedRun {
-        scene,
-        planned,
-        actions,
-        requests,
-        validated,
-    } = plan_on_default_scene();
+    let run = PlannedRun::on_default_scene();
     // The xArm 6 reaches 0.70 m: it stands 12 cm nearer the table than the others, or the default
     // scene's far places are outside its envelope.
     let base_from_table = match adapter {
         AdapterKind::Xarm => Isometry3::from(Translation3::new(-0.12, 0.0, 0.0)),
         _ => Isometry3::identity(),
     };
-    let mut rig = rig_with(adapter, scene.clone(), base_from_table, |_| {}).await;
-    let preview = rig.driver.preview(&validated, &scene, "tab-a").await.expect("preview");
-    assert_eq!(
-        preview.programs.len(),
-        actions.len() + 1,
-        "one step per action and the way home"
-    );
+    let mut rig = rig_with(adapter, run.scene.clone(), base_from_table, |_| {}).await;
+    let preview = run.preview_on(&mut rig.driver).await;
     assert_eq!(rig.fake.executed().len(), 0, "a preview executed something");
-    let token = rig
-        .driver
-        .arm("tab-a", &preview.digest, true, true)
-        .await
-        .expect("arms");
-    let report = rig
-        .driver
-        .run("tab-a", &token.token, RunScope::All)
-        .await
-        .expect("runs");
-    assert_eq!(report.remaining, 0);
-    assert_scene_satisfies(
-        &rig.fake.scene(),
-        &planned,
-        &actions,
-        &requests,
-        &format!("{adapter:?}"),
-    );
+    arm_and_run_all(&mut rig.driver, &preview.digest).await;
+    run.assert_satisfied_by(&rig.fake.scene(), &format!("{adapter:?}"));
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn happy_path_ur() {
-    timeout(TEST_LIMIT, happy_path(AdapterKind::Ur)).await.expect("bounded");
+    bounded(happy_path(AdapterKind::Ur)).await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn happy_path_fr3() {
-    timeout(TEST_LIMIT, happy_path(AdapterKind::Fr3))
-        .await
-        .expect("bounded");
+    bounded(happy_path(AdapterKind::Fr3)).await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn happy_path_xarm() {
-    timeout(TEST_LIMIT, happy_path(AdapterKind::Xarm))
-        .await
-        .expect("bounded");
+    bounded(happy_path(AdapterKind::Xarm)).await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn happy_path_generic() {
-    timeout(TEST_LIMIT, happy_path(AdapterKind::Generic))
-        .await
-        .expect("bounded");
+    bounded(happy_path(AdapterKind::Generic)).await;
 }
 
 /// The preview of [`one_move_plan`] on [`one_cube_scene`] for `tab-a`, armed with "run all".
@@ -137,6 +109,16 @@ async fn armed(rig: &mut Rig) -> (Arc<Preview<RosStep>>, ArmToken) {
         .await
         .expect("arms");
     (preview, token)
+}
+
+/// Why the preview of [`one_move_plan`] on `scene` for `tab-a` is refused, with every cause.
+async fn preview_refusal(rig: &mut Rig, scene: &Scene) -> String {
+    let refused = rig
+        .driver
+        .preview(&one_move_plan(), scene, "tab-a")
+        .await
+        .expect_err("refused");
+    format!("{refused:#}")
 }
 
 /// Frames the client sent that could move the arm or its gripper.
@@ -171,11 +153,7 @@ async fn assert_fault_ends_the_run_on(
     faults: impl FnOnce(&mut RosFaults) + Send + 'static,
     names: impl Fn(&str) -> bool,
 ) {
-    timeout(TEST_LIMIT, async {
-        fault_ends_the_run(rig.await, after_ops, faults, names).await
-    })
-    .await
-    .expect("bounded");
+    bounded(async { fault_ends_the_run(rig.await, after_ops, faults, names).await }).await;
 }
 
 async fn fault_ends_the_run(
@@ -200,13 +178,7 @@ async fn fault_ends_the_run(
             fake.set_faults(f);
         }
     });
-    let err = rig
-        .driver
-        .run("tab-a", &token.token, RunScope::All)
-        .await
-        .expect_err("the fault ends the run");
-    trigger.abort();
-    let err = format!("{err:#}");
+    let err = run_all_into_fault(&mut rig.driver, &token.token, trigger).await;
     assert!(names(&err), "{err}");
     let sent = moving_ops(&rig.fake);
     tokio::time::sleep(Duration::from_millis(300)).await;
@@ -220,70 +192,39 @@ async fn fault_ends_the_run(
     );
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn an_aborted_trajectory_ends_the_run() {
-    assert_fault_ends_the_run(
-        AdapterKind::Ur,
-        0,
+/// One test per fault switch, each by its name: `name: adapter after n, the switch, what the
+/// error says;` runs [`assert_fault_ends_the_run`] with the switch turned on once `n` moving
+/// operations were sent.
+macro_rules! fault_tests {
+    ($($name:ident: $adapter:ident after $after_ops:literal, $faults:expr, $names:expr;)*) => {
+        $(
+            #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+            async fn $name() {
+                assert_fault_ends_the_run(AdapterKind::$adapter, $after_ops, $faults, $names).await;
+            }
+        )*
+    };
+}
+
+fault_tests! {
+    an_aborted_trajectory_ends_the_run: Ur after 0,
         |f| f.execute_aborts = true,
-        |e| e.contains("status 6"),
-    )
-    .await;
-}
-
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_trajectory_that_never_answers_times_out() {
-    assert_fault_ends_the_run(
-        AdapterKind::Fr3,
-        1,
+        |e| e.contains("status 6");
+    a_trajectory_that_never_answers_times_out: Fr3 after 1,
         |f| f.execute_never_answers = true,
-        |e| e.contains("no feedback") || e.contains("timeout"),
-    )
-    .await;
-}
-
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_rejected_goal_ends_the_run() {
-    assert_fault_ends_the_run(
-        AdapterKind::Xarm,
-        0,
+        |e| e.contains("no feedback") || e.contains("timeout");
+    a_rejected_goal_ends_the_run: Xarm after 0,
         |f| f.reject_goals = true,
-        |e| e.contains("execute_trajectory"),
-    )
-    .await;
-}
-
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn stale_joint_states_cancel_the_goal() {
-    assert_fault_ends_the_run(
-        AdapterKind::Generic,
-        1,
+        |e| e.contains("execute_trajectory");
+    stale_joint_states_cancel_the_goal: Generic after 1,
         |f| f.stale_joint_states = true,
-        |e| e.contains("/joint_states is"),
-    )
-    .await;
-}
-
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_bridge_older_than_2_0_is_named() {
-    assert_fault_ends_the_run(
-        AdapterKind::Ur,
-        0,
+        |e| e.contains("/joint_states is");
+    a_bridge_older_than_2_0_is_named: Ur after 0,
         |f| f.old_bridge = true,
-        |e| e.contains("rosbridge < 2.0"),
-    )
-    .await;
-}
-
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_protective_stop_on_the_status_topic_ends_the_run() {
-    assert_fault_ends_the_run(
-        AdapterKind::Ur,
-        1,
+        |e| e.contains("rosbridge < 2.0");
+    a_protective_stop_on_the_status_topic_ends_the_run: Ur after 1,
         |f| f.status_fault = true,
-        |e| e.contains("PROTECTIVE_STOP"),
-    )
-    .await;
+        |e| e.contains("PROTECTIVE_STOP");
 }
 
 /// Motion in real time, so a status fault that shows after its stated age (0.5 s) meets a run still
@@ -317,7 +258,7 @@ async fn a_silent_franka_state_topic_ends_the_run() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_silent_status_topic_refuses_arming_and_ends_an_armed_state() {
-    timeout(TEST_LIMIT, async {
+    bounded(async {
         for adapter in [AdapterKind::Ur, AdapterKind::Xarm] {
             let mut rig = rig(adapter, one_cube_scene()).await;
             let preview = rig
@@ -346,13 +287,12 @@ async fn a_silent_status_topic_refuses_arming_and_ends_an_armed_state() {
             assert_eq!(moving_ops(&rig.fake), 0);
         }
     })
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_readings_and_checks_name_the_modes_in_words() {
-    timeout(TEST_LIMIT, async {
+    bounded(async {
         let mut rig = rig(AdapterKind::Ur, one_cube_scene()).await;
         // The modes come once (on change only) soon after connecting.
         for _ in 0..50 {
@@ -394,8 +334,7 @@ async fn the_readings_and_checks_name_the_modes_in_words() {
             );
         }
     })
-    .await
-    .expect("bounded");
+    .await;
 }
 
 /// The poses of the `/compute_ik` and `/compute_cartesian_path` requests the fake received,
@@ -423,17 +362,12 @@ fn poses_sent_to_moveit(fake: &FakeRos) -> Vec<[f64; 3]> {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_calibration_below_the_base_plane_is_refused_at_the_preview() {
-    timeout(TEST_LIMIT, async {
+    bounded(async {
         // The table 10 cm below the base, and a MoveIt that solves there (no table collision
         // object): only the envelope stands between the plan and the arm.
         let below = Isometry3::from(Translation3::new(0.0, 0.0, -0.10));
         let mut rig = rig_with(AdapterKind::Ur, one_cube_scene(), below, |c| c.min_z_m = -0.5).await;
-        let err = rig
-            .driver
-            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
-            .await
-            .expect_err("refused");
-        let err = format!("{err:#}");
+        let err = preview_refusal(&mut rig, &one_cube_scene()).await;
         assert!(err.contains("step 0 ("), "{err}");
         assert!(
             err.contains("the waypoint for /compute_ik and /compute_cartesian_path is outside the envelope"),
@@ -456,13 +390,12 @@ async fn a_calibration_below_the_base_plane_is_refused_at_the_preview() {
             "no preview to arm"
         );
     })
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_tilted_calibration_is_refused_at_the_preview() {
-    timeout(TEST_LIMIT, async {
+    bounded(async {
         // The table turned 5° about the x axis (> the default 3°); the fake's world agrees, so
         // the plan itself would run.
         let tilted = Isometry3::from_parts(
@@ -470,12 +403,7 @@ async fn a_tilted_calibration_is_refused_at_the_preview() {
             UnitQuaternion::from_euler_angles(5_f64.to_radians(), 0.0, 0.0),
         );
         let mut rig = rig_with(AdapterKind::Ur, one_cube_scene(), tilted, |_| {}).await;
-        let err = rig
-            .driver
-            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
-            .await
-            .expect_err("refused");
-        let err = format!("{err:#}");
+        let err = preview_refusal(&mut rig, &one_cube_scene()).await;
         assert!(err.contains("the fitted table is tilted 5.0°"), "{err}");
         assert_eq!(poses_sent_to_moveit(&rig.fake), Vec::<[f64; 3]>::new());
         assert!(rig.fake.executed().is_empty());
@@ -486,13 +414,12 @@ async fn a_tilted_calibration_is_refused_at_the_preview() {
             .expect("a level check");
         assert!(!level.ok && level.detail.contains("(at most 3.0°)"), "{}", level.detail);
     })
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_trajectory_through_the_arms_column_is_refused_at_the_preview() {
-    timeout(TEST_LIMIT, async {
+    bounded(async {
         // The base's axis stands at (0.5, 0) on the table: every waypoint of the one-move plan is
         // > 0.10 m from it, the straight path from the start to above the pick passes 7 cm from it.
         let shifted = Isometry3::from(Translation3::new(-0.5, 0.0, 0.0));
@@ -500,12 +427,7 @@ async fn a_trajectory_through_the_arms_column_is_refused_at_the_preview() {
             c.start_joints[0] = 0.2;
         })
         .await;
-        let err = rig
-            .driver
-            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
-            .await
-            .expect_err("refused");
-        let err = format!("{err:#}");
+        let err = preview_refusal(&mut rig, &one_cube_scene()).await;
         assert!(
             err.contains("of the /execute_trajectory goal puts the tool outside the envelope"),
             "{err}"
@@ -515,52 +437,38 @@ async fn a_trajectory_through_the_arms_column_is_refused_at_the_preview() {
         assert_eq!(moving_ops(&rig.fake), 0);
         assert!(rig.fake.executed().is_empty());
     })
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_partial_cartesian_path_is_refused_at_the_preview() {
-    timeout(TEST_LIMIT, async {
+    bounded(async {
         let mut rig = rig(AdapterKind::Ur, one_cube_scene()).await;
         rig.fake.set_faults(|f| f.cartesian_fraction = Some(0.8));
-        let err = rig
-            .driver
-            .preview(&one_move_plan(), &one_cube_scene(), "tab-a")
-            .await
-            .expect_err("refused");
-        assert!(
-            format!("{err:#}").contains("% of the straight segment (refused below 100 %)"),
-            "{err:#}"
-        );
+        let err = preview_refusal(&mut rig, &one_cube_scene()).await;
+        assert!(err.contains("% of the straight segment (refused below 100 %)"), "{err}");
         assert_eq!(moving_ops(&rig.fake), 0);
     })
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn an_object_too_wide_for_the_franka_hand_is_refused_at_the_preview() {
-    timeout(TEST_LIMIT, async {
+    bounded(async {
         let scene = Scene {
             objects: vec![cube("o1", [0.45, -0.1], 0.07)],
             ..one_cube_scene()
         };
         let mut rig = rig(AdapterKind::Fr3, scene.clone()).await;
-        let err = rig
-            .driver
-            .preview(&one_move_plan(), &scene, "tab-a")
-            .await
-            .expect_err("refused");
-        assert!(format!("{err:#}").contains("the gripper opens 80 mm"), "{err:#}");
+        let err = preview_refusal(&mut rig, &scene).await;
+        assert!(err.contains("the gripper opens 80 mm"), "{err}");
     })
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn stop_cancels_the_goal_in_flight() {
-    timeout(TEST_LIMIT, async {
+    bounded(async {
         let mut rig = rig(AdapterKind::Ur, one_cube_scene()).await;
         let (_preview, token) = armed(&mut rig).await;
         let stop = rig.driver.stop_handle();
@@ -582,8 +490,7 @@ async fn stop_cancels_the_goal_in_flight() {
             "Stop sent no cancel_action_goal"
         );
     })
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[test]

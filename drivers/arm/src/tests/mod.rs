@@ -14,15 +14,21 @@ use std::time::Duration;
 use nalgebra::Isometry3;
 use srem_plan::{Scene, Term};
 use srem_robot::{HOME_JOINTS, PickPlaceRequest, ValidatedPlan};
+use tokio::task::JoinHandle;
 use tokio::time::{Instant, timeout};
 
-use super::driver::RunScope;
+use super::driver::{Backend, Driver, Preview, RunScope};
 use super::fake::rig::UrRig;
 pub(crate) use super::fake::rig::{calibration_points, fast, one_cube_scene, one_move_plan, wait_for_progress};
 use super::fake::{FakeUr, FakeUrConfig, Knobs, ProgramOutcome};
 
 /// Every test ends within this.
 const TEST_LIMIT: Duration = Duration::from_secs(60);
+
+/// Runs `test` to its end; fails it when it takes longer than [`TEST_LIMIT`].
+pub(super) async fn bounded<T>(test: impl Future<Output = T>) -> T {
+    timeout(TEST_LIMIT, test).await.expect("bounded")
+}
 
 /// A plan of the default scene ("put the red cube right of the green bowl") down to its validated
 /// motion, for the happy paths of every backend.
@@ -50,70 +56,103 @@ fn shipped_library() -> srem_plan::Library {
     srem_plan::Library::new(concepts).expect("library")
 }
 
-/// Plans the default scene's happy-path instruction.
-pub(super) fn plan_on_default_scene() -> PlannedRun {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/default.scene.json"))
-        .expect("scene file");
-    let scene = Scene::from_json(&text).expect("scene");
-    let planned = srem_plan::plan_instruction(
-        &scene,
-        "put the red cube right of the green bowl",
-        &shipped_library(),
-        &Default::default(),
-        &|| false,
-        &mut srem_plan::NoFrames,
-    )
-    .expect("plans")
-    .expect("not stopped");
-    let actions = planned.plan.actions.clone();
-    assert!(!actions.is_empty());
-    let requests = srem_robot::pick_place_requests(&scene, &actions);
-    let validated = srem_robot::motion_for(&scene, &actions, &HOME_JOINTS).expect("validated");
-    PlannedRun {
-        scene,
-        planned,
-        actions,
-        requests,
-        validated,
-    }
-}
-
-/// What an arm left on its table (`after`) satisfies the plan: every satisfied relation still
-/// holds by the oracle and every moved object is within 5 mm of its goal.
-pub(super) fn assert_scene_satisfies(
-    after: &Scene,
-    planned: &srem_plan::Planned,
-    actions: &[srem_plan::PickPlace],
-    requests: &[PickPlaceRequest],
-    arm: &str,
-) {
-    for (term, report) in planned.goal.terms.iter().zip(&planned.plan.terms) {
-        if !report.satisfied {
-            continue;
+impl PlannedRun {
+    /// Plans the default scene's happy-path instruction.
+    pub(super) fn on_default_scene() -> PlannedRun {
+        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/default.scene.json"))
+            .expect("scene file");
+        let scene = Scene::from_json(&text).expect("scene");
+        let planned = srem_plan::plan_instruction(
+            &scene,
+            "put the red cube right of the green bowl",
+            &shipped_library(),
+            &Default::default(),
+            &|| false,
+            &mut srem_plan::NoFrames,
+        )
+        .expect("plans")
+        .expect("not stopped");
+        let actions = planned.plan.actions.clone();
+        assert!(!actions.is_empty());
+        let requests = srem_robot::pick_place_requests(&scene, &actions);
+        let validated = srem_robot::motion_for(&scene, &actions, &HOME_JOINTS).expect("validated");
+        PlannedRun {
+            scene,
+            planned,
+            actions,
+            requests,
+            validated,
         }
-        if let Term::Relation {
-            concept,
-            subjects,
-            references,
-        } = term
-        {
-            for &s in subjects {
-                for &r in references {
-                    let holds = srem_eval::relation_holds(
-                        concept,
-                        &after.objects[s].footprint(),
-                        &after.objects[r].footprint(),
-                    );
-                    assert_ne!(holds, Some(false), "{arm}: {concept}({s}, {r}) fails after the run");
+    }
+
+    /// The preview of the plan on `driver` for `tab-a`: one step per action and the way home.
+    pub(super) async fn preview_on<B: Backend>(&self, driver: &mut Driver<B>) -> Arc<Preview<B::Step>> {
+        let preview = driver
+            .preview(&self.validated, &self.scene, "tab-a")
+            .await
+            .expect("preview");
+        assert_eq!(
+            preview.programs.len(),
+            self.actions.len() + 1,
+            "one step per action and the way home"
+        );
+        preview
+    }
+
+    /// What an arm left on its table (`after`) satisfies the plan: every satisfied relation still
+    /// holds by the oracle and every moved object is within 5 mm of its goal.
+    pub(super) fn assert_satisfied_by(&self, after: &Scene, arm: &str) {
+        for (term, report) in self.planned.goal.terms.iter().zip(&self.planned.plan.terms) {
+            if !report.satisfied {
+                continue;
+            }
+            if let Term::Relation {
+                concept,
+                subjects,
+                references,
+            } = term
+            {
+                for &s in subjects {
+                    for &r in references {
+                        let holds = srem_eval::relation_holds(
+                            concept,
+                            &after.objects[s].footprint(),
+                            &after.objects[r].footprint(),
+                        );
+                        assert_ne!(holds, Some(false), "{arm}: {concept}({s}, {r}) fails after the run");
+                    }
                 }
             }
         }
+        for (a, goal) in self.actions.iter().zip(&self.requests) {
+            let o = after.objects.iter().find(|o| o.id == a.pick).expect("object");
+            let off = (o.position[0] - goal.place_xyz_m[0]).hypot(o.position[1] - goal.place_xyz_m[1]);
+            assert!(off < 0.005, "{arm}: {} ended {off} m from its goal", a.pick);
+        }
     }
-    for (a, goal) in actions.iter().zip(requests) {
-        let o = after.objects.iter().find(|o| o.id == a.pick).expect("object");
-        let off = (o.position[0] - goal.place_xyz_m[0]).hypot(o.position[1] - goal.place_xyz_m[1]);
-        assert!(off < 0.005, "{arm}: {} ended {off} m from its goal", a.pick);
-    }
+}
+
+/// Arms the preview `digest` for `tab-a`, the cell confirmed clear and run-all confirmed, and runs
+/// all of it: nothing remains.
+pub(super) async fn arm_and_run_all<B: Backend>(driver: &mut Driver<B>, digest: &str) {
+    let token = driver.arm("tab-a", digest, true, true).await.expect("arms");
+    let report = driver.run("tab-a", &token.token, RunScope::All).await.expect("runs");
+    assert_eq!(report.remaining, 0);
+}
+
+/// Runs all of `token`'s preview on `driver` while `trigger` turns a fault on: the fault must end
+/// the run. Returns the error with every cause.
+pub(super) async fn run_all_into_fault<B: Backend>(
+    driver: &mut Driver<B>,
+    token: &str,
+    trigger: JoinHandle<()>,
+) -> String {
+    let err = driver
+        .run("tab-a", token, RunScope::All)
+        .await
+        .expect_err("the fault ends the run");
+    trigger.abort();
+    format!("{err:#}")
 }
 
 /// The shared rig ([`crate::fake::rig`]) under the name these tests use.
@@ -148,38 +187,17 @@ async fn assert_rearm_needed(rig: &mut Rig, digest: &str, token: &str) {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn happy_path_preview_arm_run_all_leaves_the_scene_the_plan_asked_for() {
-    timeout(TEST_LIMIT, async {
-        let PlannedRun {
-            scene,
-            planned,
-            actions,
-            requests,
-            validated,
-        } = plan_on_default_scene();
-        let mut rig = rig_with(fast(), scene.clone(), 0.0).await;
-        let preview = rig.driver.preview(&validated, &scene, "tab-a").await.expect("preview");
-        assert_eq!(
-            preview.programs.len(),
-            actions.len() + 1,
-            "one program per action and the way home"
-        );
+    bounded(async {
+        let run = PlannedRun::on_default_scene();
+        let mut rig = rig_with(fast(), run.scene.clone(), 0.0).await;
+        let preview = run.preview_on(&mut rig.driver).await;
         tokio::time::sleep(Duration::from_millis(100)).await;
         assert!(rig.fake.programs().is_empty(), "a preview sent something");
-        let token = rig
-            .driver
-            .arm("tab-a", &preview.digest, true, true)
-            .await
-            .expect("arms");
-        let report = rig
-            .driver
-            .run("tab-a", &token.token, RunScope::All)
-            .await
-            .expect("runs");
-        assert_eq!(report.remaining, 0);
+        arm_and_run_all(&mut rig.driver, &preview.digest).await;
         assert_eq!(ran(&rig.fake), preview.programs.len());
         assert!(rig.fake.violations().is_empty(), "{:?}", rig.fake.violations());
         // The fake's scene satisfies the plan's terms, by the oracle.
-        assert_scene_satisfies(&rig.fake.scene(), &planned, &actions, &requests, "UR");
+        run.assert_satisfied_by(&rig.fake.scene(), "UR");
         let log = std::fs::read_to_string(&rig.audit).expect("audit log");
         assert_eq!(
             log.lines().filter(|l| l.contains("\"program_sent\"")).count(),
@@ -190,13 +208,12 @@ async fn happy_path_preview_arm_run_all_leaves_the_scene_the_plan_asked_for() {
                 .all(|l| serde_json::from_str::<serde_json::Value>(l).is_ok())
         );
     })
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn one_step_per_call_and_run_all_needs_its_own_confirmation() {
-    timeout(TEST_LIMIT, async {
+    bounded(async {
         let mut rig = rig(fast()).await;
         let (_preview, token) = rig.arm_one_move("tab-a", false).await;
         assert!(rig.driver.run("tab-a", &token.token, RunScope::All).await.is_err());
@@ -209,13 +226,12 @@ async fn one_step_per_call_and_run_all_needs_its_own_confirmation() {
         assert_eq!((report.completed, report.remaining), (vec![0], 1));
         assert_eq!(ran(&rig.fake), 1);
     })
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn arming_needs_confirmation_a_matching_digest_and_a_good_calibration() {
-    timeout(TEST_LIMIT, async {
+    bounded(async {
         let mut rig = rig(fast()).await;
         let preview = rig.preview_one_move("tab-a").await;
         assert!(rig.driver.arm("tab-a", &preview.digest, false, false).await.is_err());
@@ -235,13 +251,12 @@ async fn arming_needs_confirmation_a_matching_digest_and_a_good_calibration() {
         assert!(format!("{err:#}").contains("calibration valid"), "{err:#}");
         assert!(bad.fake.programs().is_empty());
     })
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_token_expires_after_60_seconds() {
-    timeout(TEST_LIMIT, async {
+    bounded(async {
         let mut rig = rig(fast()).await;
         let (_preview, token) = rig.arm_one_move("tab-a", true).await;
         *rig.clock.offset.lock().expect("clock") = Duration::from_secs(61);
@@ -254,13 +269,12 @@ async fn a_token_expires_after_60_seconds() {
         assert!(rig.fake.programs().is_empty());
         assert!(rig.driver.status().borrow().armed_by.is_none());
     })
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_client_cannot_arm_for_another_clients_preview() {
-    timeout(TEST_LIMIT, async {
+    bounded(async {
         let mut rig = rig(fast()).await;
         let preview = rig.preview_one_move("tab-a").await;
         let err = rig
@@ -271,13 +285,12 @@ async fn a_client_cannot_arm_for_another_clients_preview() {
         assert!(format!("{err:#}").contains("another client's"), "{err:#}");
         assert!(rig.driver.status().borrow().armed_by.is_none());
     })
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_second_client_cannot_arm_and_disarms_the_first() {
-    timeout(TEST_LIMIT, async {
+    bounded(async {
         let mut rig = rig(fast()).await;
         let (preview, token) = rig.arm_one_move("tab-a", true).await;
         assert!(rig.driver.arm("tab-b", &preview.digest, true, true).await.is_err());
@@ -285,8 +298,7 @@ async fn a_second_client_cannot_arm_and_disarms_the_first() {
         assert!(rig.driver.run("tab-b", &token.token, RunScope::All).await.is_err());
         assert!(rig.fake.programs().is_empty());
     })
-    .await
-    .expect("bounded");
+    .await;
 }
 
 /// Arms for the one-move plan and runs all; returns the error and the token and digest.
@@ -297,13 +309,8 @@ async fn run_into_fault(rig: &mut Rig, during: impl FnOnce(Arc<FakeUr>) + Send +
         wait_for_progress(&fake, 1).await;
         during(fake);
     });
-    let err = rig
-        .driver
-        .run("tab-a", &token.token, RunScope::All)
-        .await
-        .expect_err("the fault ends the run");
-    trigger.abort();
-    (format!("{err:#}"), token.token, preview.digest.clone())
+    let err = run_all_into_fault(&mut rig.driver, &token.token, trigger).await;
+    (err, token.token, preview.digest.clone())
 }
 
 /// A fault (the fake's `knobs`, and `during` once the first program runs) ends the run with an
@@ -314,7 +321,7 @@ async fn assert_fault_ends_the_run(
     during: impl FnOnce(Arc<FakeUr>) + Send + 'static,
     names: impl Fn(&str) -> bool,
 ) -> Duration {
-    timeout(TEST_LIMIT, async {
+    bounded(async {
         let mut rig = rig(knobs).await;
         let started = Instant::now();
         let (err, token, digest) = run_into_fault(&mut rig, during).await;
@@ -325,7 +332,6 @@ async fn assert_fault_ends_the_run(
         took
     })
     .await
-    .expect("bounded")
 }
 
 /// The fake at twice real speed: slow enough for a fault to land mid-program.
@@ -422,7 +428,7 @@ async fn a_silently_ignored_script_is_detected_within_two_seconds() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn local_mode_or_a_foreign_program_stop_the_next_step() {
-    timeout(TEST_LIMIT, async {
+    bounded(async {
         for knob in [
             (|k: &mut Knobs| k.local_mode = true) as fn(&mut Knobs),
             |k: &mut Knobs| k.foreign_program = true,
@@ -444,13 +450,12 @@ async fn local_mode_or_a_foreign_program_stop_the_next_step() {
             assert!(fresh.driver.arm("tab-a", &p.digest, true, false).await.is_err());
         }
     })
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_mode_change_disarms() {
-    timeout(TEST_LIMIT, async {
+    bounded(async {
         let mut rig = rig(fast()).await;
         let (_preview, token) = rig.arm_one_move("tab-a", true).await;
         rig.fake.emergency_stop();
@@ -460,8 +465,7 @@ async fn a_mode_change_disarms() {
         assert!(rig.driver.run("tab-a", &token.token, RunScope::All).await.is_err());
         assert!(rig.fake.programs().is_empty());
     })
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[tokio::test]

@@ -26,6 +26,14 @@ fn placed_at(truth: &Isometry3<f64>, extra_config: &str) -> (ArmConfig, crate::f
     (config, calibration)
 }
 
+/// Why the generator refuses the one-move plan on a table placed at `truth` (see [`placed_at`]),
+/// with every cause in the chain.
+fn refusal_of_one_move(truth: &Isometry3<f64>, extra_config: &str) -> String {
+    let (config, calibration) = placed_at(truth, extra_config);
+    let refused = generate_for(&config, &calibration, &one_move_plan()).expect_err("refused");
+    format!("{refused:#}")
+}
+
 fn generate_for(
     config: &ArmConfig,
     calibration: &crate::frames::Calibration,
@@ -121,11 +129,7 @@ fn a_calibration_that_puts_a_place_below_the_base_plane_is_refused_by_the_envelo
     // is checked in the table frame and passes) and the arm reaches below its base, so only the
     // base-frame envelope (floor z = -0.02 m) stands between this calibration and the arm.
     let truth = Isometry3::translation(0.0, 0.0, -0.10);
-    let (config, calibration) = placed_at(&truth, "");
-    let err = format!(
-        "{:#}",
-        generate_for(&config, &calibration, &one_move_plan()).expect_err("refused")
-    );
+    let err = refusal_of_one_move(&truth, "");
     assert!(err.contains("below the envelope's floor"), "{err}");
     assert!(err.contains("program 0 (srem_action_0)"), "names the program: {err}");
     assert!(
@@ -143,21 +147,9 @@ fn a_place_out_of_the_arms_reach_is_refused() {
     // table, the place (0.55, 0.1) lands 0.94 m from the base's axis, beyond a UR5e. The envelope
     // is widened so that the reach check, not the envelope, is what refuses.
     let truth = Isometry3::translation(0.25, 0.40, 0.0);
-    let (config, calibration) = placed_at(&truth, "[envelope]\nmax_radius_m = 2.5\n");
-    let err = format!(
-        "{:#}",
-        generate_for(&config, &calibration, &one_move_plan()).expect_err("refused")
-    );
+    let err = refusal_of_one_move(&truth, "[envelope]\nmax_radius_m = 2.5\n");
     assert!(err.contains("out of the arm's reach"), "{err}");
     assert!(err.contains("program 0 (srem_action_0)"), "{err}");
-}
-
-/// The arm at the recorded home with the table where the simulator puts it.
-fn at_home(config: &ArmConfig) -> ArmAt {
-    ArmAt {
-        tcp_base: tcp_of_joints(&config.home.joints_rad, config.tool.tcp_length_m),
-        joints: config.home.joints_rad,
-    }
 }
 
 /// The tool at home moved by `dx_m` along x while turning `turn_rad` about its own axis.
@@ -170,12 +162,8 @@ fn turning_move(from: &ArmAt, dx_m: f64, turn_rad: f64) -> Isometry3<f64> {
 #[test]
 fn a_tool_turn_too_fast_for_the_wrist_is_slowed_under_the_joint_cap() {
     let (config, calibration) = placed_at(&Isometry3::identity(), "");
-    let limits = MoveLimits {
-        calibration: &calibration,
-        envelope: config.envelope().expect("envelope"),
-        tcp_length_m: config.tool.tcp_length_m,
-    };
-    let from = at_home(&config);
+    let limits = MoveLimits::of(&config, &calibration).expect("limits");
+    let from = ArmAt::home(&config);
     // 0.6 rad of wrist 3 over 10 cm at 0.25 m/s is 0.6 / 0.4 s = 1.5 rad/s > 1.05 rad/s.
     let target = turning_move(&from, 0.10, 0.6);
     let checked = check_movel(&from, &target, 0.25, 1.2, &limits).expect("slowed, not refused");
@@ -194,12 +182,8 @@ fn a_tool_turn_too_fast_for_the_wrist_is_slowed_under_the_joint_cap() {
 #[test]
 fn a_wrist_flip_between_samples_is_refused() {
     let (config, calibration) = placed_at(&Isometry3::identity(), "");
-    let limits = MoveLimits {
-        calibration: &calibration,
-        envelope: config.envelope().expect("envelope"),
-        tcp_length_m: config.tool.tcp_length_m,
-    };
-    let from = at_home(&config);
+    let limits = MoveLimits::of(&config, &calibration).expect("limits");
+    let from = ArmAt::home(&config);
     // Half a turn of the tool over 1 cm: wrist 3 must jump about 1.5 rad between 5 mm samples.
     let target = turning_move(&from, 0.01, 0.95 * PI);
     let err = check_movel(&from, &target, 0.25, 1.2, &limits).expect_err("refused");
@@ -209,12 +193,8 @@ fn a_wrist_flip_between_samples_is_refused() {
 #[test]
 fn a_turn_of_the_tool_in_place_is_refused() {
     let (config, calibration) = placed_at(&Isometry3::identity(), "");
-    let limits = MoveLimits {
-        calibration: &calibration,
-        envelope: config.envelope().expect("envelope"),
-        tcp_length_m: config.tool.tcp_length_m,
-    };
-    let from = at_home(&config);
+    let limits = MoveLimits::of(&config, &calibration).expect("limits");
+    let from = ArmAt::home(&config);
     let err = check_movel(&from, &turning_move(&from, 0.0, 0.5), 0.25, 1.2, &limits).expect_err("refused");
     assert!(err.contains("without moving it"), "{err}");
     // Staying in place is no move at all.
@@ -227,12 +207,8 @@ fn a_generated_plan_keeps_every_joint_under_the_cap() {
     // joint under the cap (by the checker's own estimate) and nothing was refused.
     let (config, calibration) = placed_at(&Isometry3::translation(0.01, -0.02, 0.005), "");
     let programs = generate_for(&config, &calibration, &one_move_plan()).expect("generates");
-    let limits = MoveLimits {
-        calibration: &calibration,
-        envelope: config.envelope().expect("envelope"),
-        tcp_length_m: config.tool.tcp_length_m,
-    };
-    let mut arm = at_home(&config);
+    let limits = MoveLimits::of(&config, &calibration).expect("limits");
+    let mut arm = ArmAt::home(&config);
     for p in &programs {
         for c in &p.commands {
             if let crate::urscript::Command::MoveL {

@@ -2,9 +2,9 @@
 
 use std::time::Duration;
 
-use tokio::time::{Instant, timeout};
+use tokio::time::Instant;
 
-use super::{TEST_LIMIT, fast, rig};
+use super::{bounded, fast, rig};
 use crate::driver::{RunScope, StepInfo as _};
 use crate::fake::Knobs;
 use crate::rtde;
@@ -12,7 +12,7 @@ use crate::ur::{DEADLINE_MIN_SPEED_FRACTION, deadline_speed_fraction, step_allow
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_low_speed_slider_does_not_time_the_step_out() {
-    timeout(TEST_LIMIT, async {
+    bounded(async {
         // The slider at 20 %, the fake's clock at 2×: the step takes 2.5 × its predicted time of
         // wall time, more than 1.5 × predicted + 2 s, but well under it once scaled by the slider.
         let slider = 0.2;
@@ -44,8 +44,7 @@ async fn a_low_speed_slider_does_not_time_the_step_out() {
         assert_eq!(report.completed, vec![0]);
         assert!(started.elapsed() > Duration::from_secs_f64(step_allowance_s(predicted_s)));
     })
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[test]
@@ -63,7 +62,7 @@ fn the_deadline_counts_wall_time_at_the_slider_with_a_floor() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn reduced_mode_arms_and_runs_and_a_protective_stop_does_not() {
-    timeout(TEST_LIMIT, async {
+    bounded(async {
         let mut rig = rig(fast()).await;
         rig.fake.set_safety_mode(rtde::SAFETY_MODE_REDUCED);
         tokio::time::sleep(Duration::from_millis(50)).await;
@@ -85,6 +84,5 @@ async fn reduced_mode_arms_and_runs_and_a_protective_stop_does_not() {
         assert!(rig.driver.status().borrow().armed_by.is_none());
         assert!(rig.driver.arm("tab-a", &preview.digest, true, false).await.is_err());
     })
-    .await
-    .expect("bounded");
+    .await;
 }

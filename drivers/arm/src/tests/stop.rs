@@ -5,9 +5,9 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use srem_robot::MotionSettings;
-use tokio::time::{Instant, timeout};
+use tokio::time::Instant;
 
-use super::{TEST_LIMIT, fast, rig, wait_for_progress};
+use super::{bounded, fast, rig, wait_for_progress};
 use crate::driver::{Backend as _, RunScope, SystemClock};
 use crate::fake::{Knobs, StopReply};
 use crate::ur::{STOP_NOT_CONFIRMED, UrBackend};
@@ -44,7 +44,7 @@ fn assert_not_confirmed(stopped: &crate::error::Result<()>) {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_normal_stop_is_confirmed() {
-    timeout(TEST_LIMIT, async {
+    bounded(async {
         let (stopped, took, fake) = stop_during_a_step(Knobs::default()).await;
         stopped.expect("confirmed");
         assert!(took < Duration::from_secs(2), "{took:?}");
@@ -52,13 +52,12 @@ async fn a_normal_stop_is_confirmed() {
         // The Stop, then the driver's halt after the fault: each confirmed the first time.
         assert!(stops <= 2, "{stops} stops sent");
     })
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_dashboard_that_refuses_stop_is_not_a_confirmed_stop() {
-    timeout(TEST_LIMIT, async {
+    bounded(async {
         // The reply alone: the program does stop, but the Dashboard says it failed.
         let (stopped, _, fake) = stop_during_a_step(Knobs {
             stop_reply: StopReply::Refuses,
@@ -77,13 +76,12 @@ async fn a_dashboard_that_refuses_stop_is_not_a_confirmed_stop() {
         .await;
         assert_not_confirmed(&stopped);
     })
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_dashboard_that_never_answers_stop_is_not_a_confirmed_stop() {
-    timeout(TEST_LIMIT, async {
+    bounded(async {
         let (stopped, took, _) = stop_during_a_step(Knobs {
             stop_reply: StopReply::Silent,
             ..Knobs::default()
@@ -92,13 +90,12 @@ async fn a_dashboard_that_never_answers_stop_is_not_a_confirmed_stop() {
         assert_not_confirmed(&stopped);
         assert!(took < Duration::from_secs(4), "each attempt waits 1 s: {took:?}");
     })
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_program_still_playing_after_stop_is_not_a_confirmed_stop() {
-    timeout(TEST_LIMIT, async {
+    bounded(async {
         let (stopped, _, _) = stop_during_a_step(Knobs {
             playing_after_stop: true,
             ..Knobs::default()
@@ -108,13 +105,12 @@ async fn a_program_still_playing_after_stop_is_not_a_confirmed_stop() {
         let err = format!("{:#}", stopped.expect_err("unconfirmed"));
         assert!(err.contains("PLAYING"), "names the runtime state in words: {err}");
     })
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_refused_stop_with_nothing_playing_is_confirmed() {
-    timeout(TEST_LIMIT, async {
+    bounded(async {
         // UR may answer "Failed to execute: stop" when no program runs: RTDE shows none before
         // and after, so nothing moves.
         let rig = rig(Knobs {
@@ -128,13 +124,12 @@ async fn a_refused_stop_with_nothing_playing_is_confirmed() {
         tokio::time::sleep(Duration::from_millis(50)).await;
         assert_not_confirmed(&rig.driver.stop_handle().stop().await);
     })
-    .await
-    .expect("bounded");
+    .await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn halt_confirms_the_stop_or_says_the_arm_may_still_move() {
-    timeout(TEST_LIMIT, async {
+    bounded(async {
         let rig = rig(fast()).await;
         let gap = MotionSettings::default().approach_gap_m;
         let mut backend = UrBackend::connect(rig.config.clone(), Arc::new(SystemClock), gap)
@@ -153,6 +148,5 @@ async fn halt_confirms_the_stop_or_says_the_arm_may_still_move() {
             "an unconfirmed stop is sent once more, then reported"
         );
     })
-    .await
-    .expect("bounded");
+    .await;
 }
