@@ -15,6 +15,20 @@ fn library() -> srem_plan::Library {
     srem::library_files::shipped_library().unwrap()
 }
 
+/// The planner with the sampler's default settings.
+fn default_planner(library: &srem_plan::Library) -> srem_plan::EbmPlanner {
+    srem_plan::EbmPlanner::new(library.clone(), SamplerSettings::default())
+}
+
+/// The benchmark's simulated executor with the paper's closed-loop settings.
+fn sim_executor(loop_kind: srem_execute::Loop, perception: srem_execute::Perception) -> srem_execute::SimExecutor {
+    srem_execute::SimExecutor {
+        loop_kind,
+        closed_loop: srem_execute::ClosedLoop::PAPER,
+        perception,
+    }
+}
+
 /// The first `n_episodes` canonical episodes of `suite` on the seen-colours split.
 fn seen_episodes(suite: Suite, n_episodes: usize) -> Episodes {
     Episodes {
@@ -125,13 +139,9 @@ fn the_command_refuses_what_it_cannot_execute() {
 #[test]
 fn executed_benchmark_episodes_are_scored_on_what_the_arm_left() {
     let library = library();
-    let planner = srem_plan::EbmPlanner::new(library.clone(), SamplerSettings::default());
+    let planner = default_planner(&library);
     let episodes = seen_episodes(Suite::CompOneStep, 4);
-    let open = srem_execute::SimExecutor {
-        loop_kind: srem_execute::Loop::Open,
-        closed_loop: srem_execute::ClosedLoop::PAPER,
-        perception: srem_execute::Perception::State,
-    };
+    let open = sim_executor(srem_execute::Loop::Open, srem_execute::Perception::State);
     let (planned, executed) = evaluate_executed(&episodes, &planner, &library, &open).unwrap();
     assert_eq!(executed.backend, "sim");
     assert_eq!(executed.execute_failures, 0);
@@ -189,6 +199,27 @@ fn an_object_the_arm_knocked_off_the_table_fails_its_relations() {
     assert_eq!(executed.goal_reached, 0.0);
 }
 
+/// Runs `actions` on `truth` in the closed loop (the paper's settings) that looks with the
+/// renderer, `seen` being what the plan was made on and `goal` where the objects belong; no terms.
+fn closed_loop_on_render(
+    truth: &Scene,
+    seen: &Scene,
+    actions: &[srem_plan::PickPlace],
+    goal: &Scene,
+) -> srem_execute::ExecutionOutput {
+    let request = srem_execute::ExecuteRequest {
+        truth,
+        seen,
+        perception: srem_execute::Perception::Render,
+        actions,
+        loop_kind: srem_execute::Loop::Closed,
+        closed_loop: srem_execute::ClosedLoop::PAPER,
+        goal,
+        terms: None,
+    };
+    srem_execute::execute_sim(&request, None, 1).unwrap()
+}
+
 #[test]
 fn a_plan_made_on_what_the_camera_sees_moves_the_true_object() {
     let truth = default_scene();
@@ -210,17 +241,7 @@ fn a_plan_made_on_what_the_camera_sees_moves_the_true_object() {
     );
     let seen = perceived.with_true_ids();
     let goal = perceived.to_true_ids(&planned.plan.goal.applied_to(&perceived.scene));
-    let request = srem_execute::ExecuteRequest {
-        truth: &truth,
-        seen: &seen,
-        perception: srem_execute::Perception::Render,
-        actions: &actions,
-        loop_kind: srem_execute::Loop::Closed,
-        closed_loop: srem_execute::ClosedLoop::PAPER,
-        goal: &goal,
-        terms: None,
-    };
-    let output = srem_execute::execute_sim(&request, None, 1).unwrap();
+    let output = closed_loop_on_render(&truth, &seen, &actions, &goal);
     let value = serde_json::to_value(&output).unwrap();
     assert_eq!(value["perception"], "render");
     assert_eq!(value["loop"], "closed");
@@ -320,17 +341,7 @@ fn the_closed_loop_keeps_look_alikes_apart_by_where_the_arm_put_them() {
         },
         temporary: false,
     }];
-    let request = srem_execute::ExecuteRequest {
-        truth: &truth,
-        seen: &seen,
-        perception: srem_execute::Perception::Render,
-        actions: &actions,
-        loop_kind: srem_execute::Loop::Closed,
-        closed_loop: srem_execute::ClosedLoop::PAPER,
-        goal: &goal,
-        terms: None,
-    };
-    let output = srem_execute::execute_sim(&request, None, 1).unwrap();
+    let output = closed_loop_on_render(&truth, &seen, &actions, &goal);
     assert_eq!(output.execution.actions[0].outcome, srem_sim::Outcome::Placed);
     assert_eq!(output.rounds, 1, "{:?}", output.checks);
     let check = &output.checks[0];
@@ -341,13 +352,9 @@ fn the_closed_loop_keeps_look_alikes_apart_by_where_the_arm_put_them() {
 #[test]
 fn benchmark_episodes_grounded_on_the_rendered_view_move_the_true_objects() {
     let library = library();
-    let planner = srem_plan::EbmPlanner::new(library.clone(), SamplerSettings::default());
+    let planner = default_planner(&library);
     let episodes = seen_episodes(Suite::CompGroup, 3);
-    let executor = srem_execute::SimExecutor {
-        loop_kind: srem_execute::Loop::Closed,
-        closed_loop: srem_execute::ClosedLoop::PAPER,
-        perception: srem_execute::Perception::Render,
-    };
+    let executor = sim_executor(srem_execute::Loop::Closed, srem_execute::Perception::Render);
     let camera = srem_execute::RenderPerceiver;
     let (planned, executed) =
         srem_eval::evaluate_seen(&episodes, &planner, &library, &executor, Some(&camera)).unwrap();

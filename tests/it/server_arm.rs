@@ -47,6 +47,44 @@ async fn reply(client: &mut Client, request: Value, kinds: &[&str]) -> Value {
     client.recv_for(id, &kinds).await
 }
 
+/// Sends `request` and waits for its answer, which must be of type `kind`.
+async fn expect_reply(client: &mut Client, request: Value, kind: &str) -> Value {
+    let answer = reply(client, request, &[kind]).await;
+    assert_eq!(answer["type"], kind, "{answer}");
+    answer
+}
+
+/// Arms the preview `digest` on `client` (request `id`) and runs one step (request `id + 1`): the
+/// first, which puts the red cube left of the blue one on the fake's table. Returns the `arm_ran`.
+async fn arm_and_run_the_first_step(client: &mut Client, digest: &str, id: u64) -> Value {
+    let armed = expect_reply(
+        client,
+        json!({ "type": "arm_enable", "id": id, "digest": digest, "cell_clear": true }),
+        "arm_armed",
+    )
+    .await;
+    let token = armed["token"]["token"].as_str().unwrap().to_string();
+    let ran = expect_reply(
+        client,
+        json!({ "type": "arm_run", "id": id + 1, "token": token }),
+        "arm_ran",
+    )
+    .await;
+    assert_eq!(ran["report"]["completed"], json!([0]));
+    let r = ran["scene"]["objects"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["id"] == "r")
+        .unwrap()
+        .clone();
+    assert!(
+        r["position"][1].as_f64().unwrap() < -0.04,
+        "the red cube ended left of the blue one: {r}"
+    );
+    ran
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn preview_arm_one_step_and_stop_against_the_fake_and_a_second_tab_cannot_arm() {
     let addr = start_with_fake_arm("arm").await;
@@ -57,8 +95,7 @@ async fn preview_arm_one_step_and_stop_against_the_fake_and_a_second_tab_cannot_
     let early = reply(&mut a, json!({ "type": "arm_preview", "id": 3 }), &["arm_preview"]).await;
     assert_eq!(early["type"], "error", "a preview needs a plan: {early}");
     plan(&mut a).await;
-    let preview = reply(&mut a, json!({ "type": "arm_preview", "id": 4 }), &["arm_preview"]).await;
-    assert_eq!(preview["type"], "arm_preview", "{preview}");
+    let preview = expect_reply(&mut a, json!({ "type": "arm_preview", "id": 4 }), "arm_preview").await;
     let programs = preview["preview"]["programs"].as_array().unwrap();
     assert_eq!(programs.len(), 2, "one program for the pick-and-place, one home");
     assert!(
@@ -75,13 +112,12 @@ async fn preview_arm_one_step_and_stop_against_the_fake_and_a_second_tab_cannot_
         refused["type"], "error",
         "armed without the cell confirmed clear: {refused}"
     );
-    let armed = reply(
+    let armed = expect_reply(
         &mut a,
         json!({ "type": "arm_enable", "id": 6, "digest": digest, "cell_clear": true }),
-        &["arm_armed"],
+        "arm_armed",
     )
     .await;
-    assert_eq!(armed["type"], "arm_armed", "{armed}");
     let token = armed["token"]["token"].as_str().unwrap().to_string();
 
     // Another tab's token request while A is armed: refused, and both are disarmed.
@@ -101,37 +137,10 @@ async fn preview_arm_one_step_and_stop_against_the_fake_and_a_second_tab_cannot_
     assert_eq!(stale["type"], "error", "A's token outlived the intrusion: {stale}");
 
     // Arm again and run one step: the cube is on the fake's table where the plan wanted it.
-    let armed = reply(
-        &mut a,
-        json!({ "type": "arm_enable", "id": 9, "digest": digest, "cell_clear": true }),
-        &["arm_armed"],
-    )
-    .await;
-    assert_eq!(armed["type"], "arm_armed", "{armed}");
-    let token = armed["token"]["token"].as_str().unwrap().to_string();
-    let ran = reply(
-        &mut a,
-        json!({ "type": "arm_run", "id": 10, "token": token }),
-        &["arm_ran"],
-    )
-    .await;
-    assert_eq!(ran["type"], "arm_ran", "{ran}");
-    assert_eq!(ran["report"]["completed"], json!([0]));
+    let ran = arm_and_run_the_first_step(&mut a, &digest, 9).await;
     assert_eq!(ran["report"]["remaining"], 1);
-    let r = ran["scene"]["objects"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|o| o["id"] == "r")
-        .unwrap()
-        .clone();
-    assert!(
-        r["position"][1].as_f64().unwrap() < -0.04,
-        "the red cube ended left of the blue one: {r}"
-    );
 
-    let stopped = reply(&mut a, json!({ "type": "arm_stop", "id": 11 }), &["arm_stopped"]).await;
-    assert_eq!(stopped["type"], "arm_stopped", "{stopped}");
+    let stopped = expect_reply(&mut a, json!({ "type": "arm_stop", "id": 11 }), "arm_stopped").await;
 
     // A new scene voids the preview: arming it again is refused.
     a.set_three_cubes().await;
@@ -181,8 +190,7 @@ async fn preview_arm_one_step_and_stop_against_the_fake_rosbridge() {
     let (mut a, welcome) = Client::connect(addr).await;
     assert_eq!(welcome["arm"]["kind"], "fake-ros", "{welcome}");
     plan(&mut a).await;
-    let preview = reply(&mut a, json!({ "type": "arm_preview", "id": 4 }), &["arm_preview"]).await;
-    assert_eq!(preview["type"], "arm_preview", "{preview}");
+    let preview = expect_reply(&mut a, json!({ "type": "arm_preview", "id": 4 }), "arm_preview").await;
     let steps = preview["preview"]["programs"].as_array().unwrap();
     assert_eq!(steps.len(), 2, "one step for the pick-and-place, one home");
     let sent = steps[0]["script"].as_str().unwrap();
@@ -191,48 +199,15 @@ async fn preview_arm_one_step_and_stop_against_the_fake_rosbridge() {
         "{sent}"
     );
     let digest = preview["preview"]["digest"].as_str().unwrap().to_string();
-    let armed = reply(
-        &mut a,
-        json!({ "type": "arm_enable", "id": 5, "digest": digest, "cell_clear": true }),
-        &["arm_armed"],
-    )
-    .await;
-    assert_eq!(armed["type"], "arm_armed", "{armed}");
-    let token = armed["token"]["token"].as_str().unwrap().to_string();
-    let ran = reply(
-        &mut a,
-        json!({ "type": "arm_run", "id": 6, "token": token }),
-        &["arm_ran"],
-    )
-    .await;
-    assert_eq!(ran["type"], "arm_ran", "{ran}");
-    assert_eq!(ran["report"]["completed"], json!([0]));
-    let r = ran["scene"]["objects"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|o| o["id"] == "r")
-        .unwrap()
-        .clone();
-    assert!(
-        r["position"][1].as_f64().unwrap() < -0.04,
-        "the red cube ended left of the blue one: {r}"
-    );
-    let stopped = reply(&mut a, json!({ "type": "arm_stop", "id": 7 }), &["arm_stopped"]).await;
-    assert_eq!(stopped["type"], "arm_stopped", "{stopped}");
+    arm_and_run_the_first_step(&mut a, &digest, 5).await;
+    let stopped = expect_reply(&mut a, json!({ "type": "arm_stop", "id": 7 }), "arm_stopped").await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn calibration_by_touching_the_marked_points_from_the_page() {
     let addr = start_with_fake_arm("arm-calib").await;
     let (mut a, _) = Client::connect(addr).await;
-    let session = reply(
-        &mut a,
-        json!({ "type": "arm_calibration", "id": 2 }),
-        &["arm_calibration"],
-    )
-    .await;
-    assert_eq!(session["type"], "arm_calibration", "{session}");
+    let session = expect_reply(&mut a, json!({ "type": "arm_calibration", "id": 2 }), "arm_calibration").await;
     let points = session["session"]["points"].as_array().unwrap().clone();
     assert!(
         points.len() >= 3 && points.iter().all(|p| p["robot_m"].is_null()),
@@ -249,25 +224,23 @@ async fn calibration_by_touching_the_marked_points_from_the_page() {
     let mut id = 10;
     for index in 0..points.len() {
         id += 1;
-        let touched = reply(
+        let touched = expect_reply(
             &mut a,
             json!({ "type": "arm_touch", "id": id, "index": index }),
-            &["arm_calibration"],
+            "arm_calibration",
         )
         .await;
-        assert_eq!(touched["type"], "arm_calibration", "{touched}");
     }
     assert!(!touched_valid(&mut a).await, "points touched in one place fit");
     // Jog the fake's tool onto each marked point and touch it: the fit is exact.
     for index in 0..points.len() {
         id += 2;
-        let jog = reply(
+        let jog = expect_reply(
             &mut a,
             json!({ "type": "arm_fake_jog", "id": id, "index": index }),
-            &["arm_calibration"],
+            "arm_calibration",
         )
         .await;
-        assert_eq!(jog["type"], "arm_calibration", "{jog}");
         let touched = reply(
             &mut a,
             json!({ "type": "arm_touch", "id": id + 1, "index": index }),
@@ -284,13 +257,12 @@ async fn calibration_by_touching_the_marked_points_from_the_page() {
         }
     }
     assert!(touched_valid(&mut a).await);
-    let saved = reply(
+    let saved = expect_reply(
         &mut a,
         json!({ "type": "arm_calibration_save", "id": 90 }),
-        &["arm_calibration"],
+        "arm_calibration",
     )
     .await;
-    assert_eq!(saved["type"], "arm_calibration", "{saved}");
     assert!(saved["saved"].as_str().unwrap().contains("memory"), "{saved}");
 
     for bad in [
@@ -379,16 +351,14 @@ async fn a_touched_calibration_is_written_whole_to_the_config_file() {
 /// Previews and arms tab `client` for "run all" over the WebSocket; returns the token.
 async fn preview_and_arm_all(client: &mut Client) -> String {
     plan(client).await;
-    let preview = reply(client, json!({ "type": "arm_preview", "id": 30 }), &["arm_preview"]).await;
-    assert_eq!(preview["type"], "arm_preview", "{preview}");
+    let preview = expect_reply(client, json!({ "type": "arm_preview", "id": 30 }), "arm_preview").await;
     let digest = preview["preview"]["digest"].as_str().unwrap().to_string();
-    let armed = reply(
+    let armed = expect_reply(
         client,
         json!({ "type": "arm_enable", "id": 31, "digest": digest, "cell_clear": true, "run_all": true }),
-        &["arm_armed"],
+        "arm_armed",
     )
     .await;
-    assert_eq!(armed["type"], "arm_armed", "{armed}");
     armed["token"]["token"].as_str().unwrap().to_string()
 }
 
@@ -398,8 +368,7 @@ async fn a_stop_voids_the_token_the_arming_gave_even_while_nothing_runs() {
     let addr = start_with_fake_arm("arm-stop-token").await;
     let (mut a, _) = Client::connect(addr).await;
     let token = preview_and_arm_all(&mut a).await;
-    let stopped = reply(&mut a, json!({ "type": "arm_stop", "id": 32 }), &["arm_stopped"]).await;
-    assert_eq!(stopped["type"], "arm_stopped", "{stopped}");
+    let stopped = expect_reply(&mut a, json!({ "type": "arm_stop", "id": 32 }), "arm_stopped").await;
     let ran = reply(
         &mut a,
         json!({ "type": "arm_run", "id": 33, "token": token }),

@@ -460,55 +460,63 @@ fn joint_move(
     lower_z_m: f64,
 ) -> Option<Vec<Step>> {
     let mut out = Vec::new();
-    split_joint_move(action_idx, phase, from, to, s, lower_z_m, MAX_SPLIT_DEPTH, &mut out).then_some(out)
-}
-
-#[allow(clippy::too_many_arguments)]
-fn split_joint_move(
-    action_idx: Option<usize>,
-    phase: Phase,
-    from: &Joints,
-    to: &Joints,
-    s: &MotionSettings,
-    lower_z_m: f64,
-    depth: u32,
-    out: &mut Vec<Step>,
-) -> bool {
-    let step = Step {
+    let split = JointMoveSplit {
         action_idx,
         phase,
-        kind: StepKind::Joint {
-            to: *to,
-            speed_rad_s: s.joint_speed_rad_s,
-            accel_rad_s2: s.joint_accel_rad_s2,
-        },
+        s,
+        lower_z_m,
     };
-    let check = check_steps(from, &[step], 0);
-    let low = lowest_tip_z(from, to);
-    let passes = check.is_ok() && low >= lower_z_m - DIP_TOLERANCE_M;
-    if passes {
-        out.push(step);
-        return true;
+    split.split(from, to, MAX_SPLIT_DEPTH, &mut out).then_some(out)
+}
+
+/// What every piece of one split joint move shares: whose step it is, its phase, its speeds, and
+/// the height its tip may not dip more than `DIP_TOLERANCE_M` below.
+struct JointMoveSplit<'a> {
+    action_idx: Option<usize>,
+    phase: Phase,
+    s: &'a MotionSettings,
+    lower_z_m: f64,
+}
+
+impl JointMoveSplit<'_> {
+    /// Pushes the move from `from` to `to` onto `out`, split in two at a via pose (at most
+    /// `depth` times deep) where it fails the checks; false when even the split moves fail.
+    fn split(&self, from: &Joints, to: &Joints, depth: u32, out: &mut Vec<Step>) -> bool {
+        let step = Step {
+            action_idx: self.action_idx,
+            phase: self.phase,
+            kind: StepKind::Joint {
+                to: *to,
+                speed_rad_s: self.s.joint_speed_rad_s,
+                accel_rad_s2: self.s.joint_accel_rad_s2,
+            },
+        };
+        let check = check_steps(from, &[step], 0);
+        let low = lowest_tip_z(from, to);
+        let passes = check.is_ok() && low >= self.lower_z_m - DIP_TOLERANCE_M;
+        if passes {
+            out.push(step);
+            return true;
+        }
+        if depth == 0 {
+            return false;
+        }
+        // Via pose: halfway along the straight line between the two tips, yaw halfway, nearest
+        // the halfway joints.
+        let (a, b) = (tip_matrix(from), tip_matrix(to));
+        let mid_xyz = (a.translation.vector + b.translation.vector) / 2.0;
+        let yaw_a = yaw_of(&a);
+        let mid_yaw = yaw_a + wrap_to_pi(yaw_of(&b) - yaw_a) / 2.0;
+        let halfway: Joints = std::array::from_fn(|k| (from[k] + to[k]) / 2.0);
+        let via_pose = IsometryMatrix3::from_parts(
+            Translation3::from(mid_xyz),
+            tool_pose([0.0, 0.0], 0.0, mid_yaw).rotation,
+        );
+        let Ok((_, via)) = nearest_solution(&via_pose, &halfway) else {
+            return false;
+        };
+        self.split(from, &via, depth - 1, out) && self.split(&via, to, depth - 1, out)
     }
-    if depth == 0 {
-        return false;
-    }
-    // Via pose: halfway along the straight line between the two tips, yaw halfway, nearest the
-    // halfway joints.
-    let (a, b) = (tip_matrix(from), tip_matrix(to));
-    let mid_xyz = (a.translation.vector + b.translation.vector) / 2.0;
-    let yaw_a = yaw_of(&a);
-    let mid_yaw = yaw_a + wrap_to_pi(yaw_of(&b) - yaw_a) / 2.0;
-    let halfway: Joints = std::array::from_fn(|k| (from[k] + to[k]) / 2.0);
-    let via_pose = IsometryMatrix3::from_parts(
-        Translation3::from(mid_xyz),
-        tool_pose([0.0, 0.0], 0.0, mid_yaw).rotation,
-    );
-    let Ok((_, via)) = nearest_solution(&via_pose, &halfway) else {
-        return false;
-    };
-    split_joint_move(action_idx, phase, from, &via, s, lower_z_m, depth - 1, out)
-        && split_joint_move(action_idx, phase, &via, to, s, lower_z_m, depth - 1, out)
 }
 
 fn yaw_of(tip: &IsometryMatrix3<f64>) -> f64 {

@@ -265,6 +265,15 @@ impl ArmError {
         }
     }
 
+    /// Refuses a fake (`what`) asked to bind `host` unless it is a loopback address.
+    pub fn require_loopback(what: &'static str, host: std::net::IpAddr) -> Result<()> {
+        if host.is_loopback() {
+            Ok(())
+        } else {
+            Err(ArmError::NotLoopback { what, host })
+        }
+    }
+
     /// This error with where it happened in front.
     pub fn context(self, context: impl Into<String>) -> ArmError {
         ArmError::Context {

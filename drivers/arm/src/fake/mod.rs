@@ -55,12 +55,7 @@ impl Drop for FakeUr {
 impl FakeUr {
     /// Binds the three listeners (loopback only) and serves them.
     pub async fn start(config: FakeUrConfig) -> Result<FakeUr> {
-        if !config.host.is_loopback() {
-            return Err(ArmError::NotLoopback {
-                what: "the fake controller",
-                host: config.host,
-            });
-        }
+        ArmError::require_loopback("the fake controller", config.host)?;
         let tcp_base = tcp_of_joints(&config.start_joints, config.tcp_length_m);
         let state = Arc::new(Mutex::new(State {
             robot_mode: rtde::ROBOT_MODE_RUNNING,

@@ -62,12 +62,7 @@ impl Drop for FakeRos {
 impl FakeRos {
     /// Binds the listener (loopback only) and serves it.
     pub async fn start(config: FakeRosConfig) -> Result<FakeRos> {
-        if !config.host.is_loopback() {
-            return Err(ArmError::NotLoopback {
-                what: "the fake rosbridge",
-                host: config.host,
-            });
-        }
+        ArmError::require_loopback("the fake rosbridge", config.host)?;
         let adapter = Adapter::preset(config.adapter);
         if config.start_joints.len() != adapter.joint_names.len() {
             return Err(ArmError::message(format!(

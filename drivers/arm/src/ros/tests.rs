@@ -133,21 +133,11 @@ fn moving_ops(fake: &FakeRos) -> usize {
         .count()
 }
 
-/// Arms the one-move plan, turns `faults` on once `after_ops` moving operations were sent, runs
-/// all; the run fails with an error `names` accepts, nothing that moves is sent after the failing
-/// operation, and re-arming needs a fresh preview.
+/// Starts the rig `rig`, arms the one-move plan, turns `faults` on once `after_ops` moving
+/// operations were sent, runs all; the run fails with an error `names` accepts, nothing that moves
+/// is sent after the failing operation, and re-arming needs a fresh preview. Bounded by
+/// [`TEST_LIMIT`], the rig's start included.
 async fn assert_fault_ends_the_run(
-    adapter: AdapterKind,
-    after_ops: usize,
-    faults: impl FnOnce(&mut RosFaults) + Send + 'static,
-    names: impl Fn(&str) -> bool,
-) {
-    assert_fault_ends_the_run_on(rig(adapter, one_cube_scene()), after_ops, faults, names).await;
-}
-
-/// [`assert_fault_ends_the_run`] on a rig of the caller's; bounded by [`TEST_LIMIT`], the rig's
-/// start included.
-async fn assert_fault_ends_the_run_on(
     rig: impl Future<Output = Rig>,
     after_ops: usize,
     faults: impl FnOnce(&mut RosFaults) + Send + 'static,
@@ -192,39 +182,9 @@ async fn fault_ends_the_run(
     );
 }
 
-/// One test per fault switch, each by its name: `name: adapter after n, the switch, what the
-/// error says;` runs [`assert_fault_ends_the_run`] with the switch turned on once `n` moving
-/// operations were sent.
-macro_rules! fault_tests {
-    ($($name:ident: $adapter:ident after $after_ops:literal, $faults:expr, $names:expr;)*) => {
-        $(
-            #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-            async fn $name() {
-                assert_fault_ends_the_run(AdapterKind::$adapter, $after_ops, $faults, $names).await;
-            }
-        )*
-    };
-}
-
-fault_tests! {
-    an_aborted_trajectory_ends_the_run: Ur after 0,
-        |f| f.execute_aborts = true,
-        |e| e.contains("status 6");
-    a_trajectory_that_never_answers_times_out: Fr3 after 1,
-        |f| f.execute_never_answers = true,
-        |e| e.contains("no feedback") || e.contains("timeout");
-    a_rejected_goal_ends_the_run: Xarm after 0,
-        |f| f.reject_goals = true,
-        |e| e.contains("execute_trajectory");
-    stale_joint_states_cancel_the_goal: Generic after 1,
-        |f| f.stale_joint_states = true,
-        |e| e.contains("/joint_states is");
-    a_bridge_older_than_2_0_is_named: Ur after 0,
-        |f| f.old_bridge = true,
-        |e| e.contains("rosbridge < 2.0");
-    a_protective_stop_on_the_status_topic_ends_the_run: Ur after 1,
-        |f| f.status_fault = true,
-        |e| e.contains("PROTECTIVE_STOP");
+/// The one-move plan's scene on `adapter`'s fake.
+async fn one_cube_rig(adapter: AdapterKind) -> Rig {
+    rig(adapter, one_cube_scene()).await
 }
 
 /// Motion in real time, so a status fault that shows after its stated age (0.5 s) meets a run still
@@ -233,27 +193,46 @@ async fn real_time_rig(adapter: AdapterKind) -> Rig {
     rig_with(adapter, one_cube_scene(), Isometry3::identity(), |c| c.time_scale = 1.0).await
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_silent_ur_status_controller_ends_the_run() {
-    // UR's mode topics come on change only: their node's io_states heartbeat going silent shows it.
-    assert_fault_ends_the_run_on(
-        real_time_rig(AdapterKind::Ur),
-        1,
-        |f| f.status_silent = true,
-        |e| e.contains("/io_and_status_controller/io_states is silent for") && e.contains("may have died"),
-    )
-    .await;
+/// One test per fault switch, each by its name: `name: rig(adapter) after n, the switch, what the
+/// error says;` runs [`assert_fault_ends_the_run`] on that rig with the switch turned on once `n`
+/// moving operations were sent.
+macro_rules! fault_tests {
+    ($($name:ident: $rig:ident($adapter:ident) after $after_ops:literal, $faults:expr, $names:expr;)*) => {
+        $(
+            #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+            async fn $name() {
+                assert_fault_ends_the_run($rig(AdapterKind::$adapter), $after_ops, $faults, $names).await;
+            }
+        )*
+    };
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_silent_franka_state_topic_ends_the_run() {
-    assert_fault_ends_the_run_on(
-        real_time_rig(AdapterKind::Fr3),
-        1,
+fault_tests! {
+    an_aborted_trajectory_ends_the_run: one_cube_rig(Ur) after 0,
+        |f| f.execute_aborts = true,
+        |e| e.contains("status 6");
+    a_trajectory_that_never_answers_times_out: one_cube_rig(Fr3) after 1,
+        |f| f.execute_never_answers = true,
+        |e| e.contains("no feedback") || e.contains("timeout");
+    a_rejected_goal_ends_the_run: one_cube_rig(Xarm) after 0,
+        |f| f.reject_goals = true,
+        |e| e.contains("execute_trajectory");
+    stale_joint_states_cancel_the_goal: one_cube_rig(Generic) after 1,
+        |f| f.stale_joint_states = true,
+        |e| e.contains("/joint_states is");
+    a_bridge_older_than_2_0_is_named: one_cube_rig(Ur) after 0,
+        |f| f.old_bridge = true,
+        |e| e.contains("rosbridge < 2.0");
+    a_protective_stop_on_the_status_topic_ends_the_run: one_cube_rig(Ur) after 1,
+        |f| f.status_fault = true,
+        |e| e.contains("PROTECTIVE_STOP");
+    // UR's mode topics come on change only: their node's io_states heartbeat going silent shows it.
+    a_silent_ur_status_controller_ends_the_run: real_time_rig(Ur) after 1,
         |f| f.status_silent = true,
-        |e| e.contains("robot mode on /franka_robot_state_broadcaster/robot_state is") && e.contains("(> 500 ms)"),
-    )
-    .await;
+        |e| e.contains("/io_and_status_controller/io_states is silent for") && e.contains("may have died");
+    a_silent_franka_state_topic_ends_the_run: real_time_rig(Fr3) after 1,
+        |f| f.status_silent = true,
+        |e| e.contains("robot mode on /franka_robot_state_broadcaster/robot_state is") && e.contains("(> 500 ms)");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

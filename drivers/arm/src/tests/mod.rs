@@ -342,88 +342,52 @@ fn twice_speed() -> Knobs {
     }
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_protective_stop_ends_the_run() {
-    assert_fault_ends_the_run(
-        Knobs {
-            protective_stop_at_progress: Some(3),
-            ..fast()
-        },
-        |_| {},
-        |err: &str| err.contains("protective stop"),
-    )
-    .await;
+/// One test per fault switch, each by its name: `name: the fake's knobs, what happens once the
+/// first program runs, what the error says[, within n s];` runs [`assert_fault_ends_the_run`],
+/// and where a bound is given the run must end within it.
+macro_rules! fault_tests {
+    ($($name:ident: $knobs:expr, $during:expr, $names:expr $(, within $limit_s:literal s)?;)*) => {
+        $(
+            #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+            async fn $name() {
+                let _took = assert_fault_ends_the_run($knobs, $during, $names).await;
+                $(assert!(_took < Duration::from_secs($limit_s), "the run took {_took:?}");)?
+            }
+        )*
+    };
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn an_emergency_stop_ends_the_run() {
-    assert_fault_ends_the_run(
+fault_tests! {
+    a_protective_stop_ends_the_run:
+        Knobs { protective_stop_at_progress: Some(3), ..fast() },
+        |_| {},
+        |err: &str| err.contains("protective stop");
+    an_emergency_stop_ends_the_run:
         twice_speed(),
         |f| f.emergency_stop(),
-        |err: &str| err.contains("safety mode 7"),
-    )
-    .await;
-}
-
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn an_rtde_stall_ends_the_run() {
-    assert_fault_ends_the_run(
+        |err: &str| err.contains("safety mode 7");
+    an_rtde_stall_ends_the_run:
         twice_speed(),
         |f| f.set_knobs(|k| k.rtde_stall = true),
-        |err: &str| err.contains("ms old"),
-    )
-    .await;
-}
-
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn an_rtde_disconnect_ends_the_run() {
-    assert_fault_ends_the_run(
+        |err: &str| err.contains("ms old");
+    an_rtde_disconnect_ends_the_run:
         twice_speed(),
         |f| f.rtde_disconnect(),
-        |err: &str| err.contains("RTDE lost") || err.contains("ms old"),
-    )
-    .await;
-}
-
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn no_vacuum_ends_the_run() {
-    assert_fault_ends_the_run(
-        Knobs {
-            no_vacuum: true,
-            ..fast()
-        },
+        |err: &str| err.contains("RTDE lost") || err.contains("ms old");
+    no_vacuum_ends_the_run:
+        Knobs { no_vacuum: true, ..fast() },
         |_| {},
-        |err: &str| err.contains("vacuum"),
-    )
-    .await;
-}
-
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn slow_motion_times_the_step_out() {
-    let took = assert_fault_ends_the_run(
-        Knobs {
-            time_scale: 0.05,
-            ..Knobs::default()
-        },
+        |err: &str| err.contains("vacuum");
+    slow_motion_times_the_step_out:
+        Knobs { time_scale: 0.05, ..Knobs::default() },
         |_| {},
         |err: &str| err.contains("timeout"),
-    )
-    .await;
-    assert!(took < Duration::from_secs(40));
-}
-
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_silently_ignored_script_is_detected_within_two_seconds() {
-    let took = assert_fault_ends_the_run(
-        Knobs {
-            ignore_scripts: true,
-            ..fast()
-        },
+        within 40 s;
+    a_silently_ignored_script_is_detected_within_two_seconds:
+        Knobs { ignore_scripts: true, ..fast() },
         |_| {},
         |err: &str| err.contains("not accepted"),
-    )
-    .await;
-    assert!(took < Duration::from_secs(4));
+        within 4 s;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
