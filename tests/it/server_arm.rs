@@ -140,7 +140,7 @@ async fn preview_arm_one_step_and_stop_against_the_fake_and_a_second_tab_cannot_
     let ran = arm_and_run_the_first_step(&mut a, &digest, 9).await;
     assert_eq!(ran["report"]["remaining"], 1);
 
-    let stopped = expect_reply(&mut a, json!({ "type": "arm_stop", "id": 11 }), "arm_stopped").await;
+    expect_reply(&mut a, json!({ "type": "arm_stop", "id": 11 }), "arm_stopped").await;
 
     // A new scene voids the preview: arming it again is refused.
     a.set_three_cubes().await;
@@ -200,7 +200,7 @@ async fn preview_arm_one_step_and_stop_against_the_fake_rosbridge() {
     );
     let digest = preview["preview"]["digest"].as_str().unwrap().to_string();
     arm_and_run_the_first_step(&mut a, &digest, 5).await;
-    let stopped = expect_reply(&mut a, json!({ "type": "arm_stop", "id": 7 }), "arm_stopped").await;
+    expect_reply(&mut a, json!({ "type": "arm_stop", "id": 7 }), "arm_stopped").await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -224,7 +224,7 @@ async fn calibration_by_touching_the_marked_points_from_the_page() {
     let mut id = 10;
     for index in 0..points.len() {
         id += 1;
-        let touched = expect_reply(
+        expect_reply(
             &mut a,
             json!({ "type": "arm_touch", "id": id, "index": index }),
             "arm_calibration",
@@ -235,7 +235,7 @@ async fn calibration_by_touching_the_marked_points_from_the_page() {
     // Jog the fake's tool onto each marked point and touch it: the fit is exact.
     for index in 0..points.len() {
         id += 2;
-        let jog = expect_reply(
+        expect_reply(
             &mut a,
             json!({ "type": "arm_fake_jog", "id": id, "index": index }),
             "arm_calibration",
@@ -368,7 +368,7 @@ async fn a_stop_voids_the_token_the_arming_gave_even_while_nothing_runs() {
     let addr = start_with_fake_arm("arm-stop-token").await;
     let (mut a, _) = Client::connect(addr).await;
     let token = preview_and_arm_all(&mut a).await;
-    let stopped = expect_reply(&mut a, json!({ "type": "arm_stop", "id": 32 }), "arm_stopped").await;
+    expect_reply(&mut a, json!({ "type": "arm_stop", "id": 32 }), "arm_stopped").await;
     let ran = reply(
         &mut a,
         json!({ "type": "arm_run", "id": 33, "token": token }),
