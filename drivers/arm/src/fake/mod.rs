@@ -5,6 +5,7 @@
 //! the robot frame. Fault switches in [`Knobs`] and [`FakeUr`]'s methods. [`ros`] is the fake
 //! rosbridge with a scripted MoveIt, for the ROS 2 backend.
 
+mod held;
 pub mod interp;
 pub mod rig;
 pub mod ros;
@@ -54,12 +55,7 @@ impl Drop for FakeUr {
 impl FakeUr {
     /// Binds the three listeners (loopback only) and serves them.
     pub async fn start(config: FakeUrConfig) -> Result<FakeUr> {
-        if !config.host.is_loopback() {
-            return Err(ArmError::NotLoopback {
-                what: "the fake controller",
-                host: config.host,
-            });
-        }
+        ArmError::require_loopback("the fake controller", config.host)?;
         let tcp_base = tcp_of_joints(&config.start_joints, config.tcp_length_m);
         let state = Arc::new(Mutex::new(State {
             robot_mode: rtde::ROBOT_MODE_RUNNING,
