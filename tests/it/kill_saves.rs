@@ -203,21 +203,15 @@ fn free_port() -> u16 {
     listener.local_addr().expect("addr").port()
 }
 
-/// `srem serve` in a child process on `port`, over the library `library`, once it answers.
-async fn serve_child(dir: &Path, library: &Path, port: u16) -> (std::process::Child, crate::server::Client) {
-    srem::library_files::ensure_library_dir(library).expect("library folder");
+/// `srem serve` in a child process on a free loopback port, scenes in `dir`, with `extra`
+/// arguments, and a tab connected to it once it answers.
+async fn serve_child(dir: &Path, extra: &[&str]) -> (std::process::Child, crate::server::Client) {
+    let port = free_port();
     let port_text = port.to_string();
-    let child = spawn_srem(&[
-        "serve",
-        "--bind",
-        "127.0.0.1",
-        "--port",
-        &port_text,
-        "--scenes",
-        dir.to_str().expect("utf-8"),
-        "--library",
-        library.to_str().expect("utf-8"),
-    ]);
+    let scenes = dir.to_str().expect("utf-8");
+    let mut args = vec!["serve", "--bind", "127.0.0.1", "--port", &port_text, "--scenes", scenes];
+    args.extend_from_slice(extra);
+    let child = spawn_srem(&args);
     let addr = std::net::SocketAddr::from(([127, 0, 0, 1], port));
     let started = Instant::now();
     while tokio::net::TcpStream::connect(addr).await.is_err() {
@@ -229,6 +223,12 @@ async fn serve_child(dir: &Path, library: &Path, port: u16) -> (std::process::Ch
     }
     let (client, _) = crate::server::Client::connect(addr).await;
     (child, client)
+}
+
+/// [`serve_child`] over the library folder `library` (created holding the shipped library).
+async fn serve_library(dir: &Path, library: &Path) -> (std::process::Child, crate::server::Client) {
+    srem::library_files::ensure_library_dir(library).expect("library folder");
+    serve_child(dir, &["--library", library.to_str().expect("utf-8")]).await
 }
 
 /// The page's Train request for example set `k` (two sets, so two versions of `near`).
@@ -254,7 +254,7 @@ async fn a_server_killed_while_saving_what_a_tab_taught_keeps_each_concept_whole
     let mut run_time = Duration::ZERO;
     for k in 0..2 {
         let library = dir.join(format!("whole-{k}"));
-        let (mut child, mut client) = serve_child(&dir, &library, free_port()).await;
+        let (mut child, mut client) = serve_library(&dir, &library).await;
         let started = Instant::now();
         client.send(train_request(k)).await;
         let trained = client.recv_for(2, &["trained", "error"]).await;
@@ -275,7 +275,7 @@ async fn a_server_killed_while_saving_what_a_tab_taught_keeps_each_concept_whole
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2027);
     for kill in 0..kills {
         let before = server_state(&library);
-        let (child, mut client) = serve_child(&dir, &library, free_port()).await;
+        let (child, mut client) = serve_library(&dir, &library).await;
         let k = (kill as u64 + 1) % 2;
         client.send(train_request(k)).await;
         // The tab stays open (a closed tab would cancel its training) until the server is gone.
@@ -332,28 +332,7 @@ async fn a_server_killed_while_saving_a_calibration_leaves_the_old_or_the_new_ar
     let (mut changed, mut kept) = (0, 0);
     for kill in 0..kills {
         let before = calibration_in(&path).expect("arm.toml loads");
-        let port = free_port().to_string();
-        let child = spawn_srem(&[
-            "serve",
-            "--bind",
-            "127.0.0.1",
-            "--port",
-            &port,
-            "--scenes",
-            dir.to_str().expect("utf-8"),
-            "--arm",
-            path.to_str().expect("utf-8"),
-        ]);
-        let addr = std::net::SocketAddr::from(([127, 0, 0, 1], port.parse::<u16>().expect("port")));
-        let started = Instant::now();
-        while tokio::net::TcpStream::connect(addr).await.is_err() {
-            assert!(
-                started.elapsed() < Duration::from_secs(60),
-                "srem serve answers within 60 s"
-            );
-            tokio::time::sleep(Duration::from_millis(20)).await;
-        }
-        let (mut client, _) = crate::server::Client::connect(addr).await;
+        let (child, mut client) = serve_child(&dir, &["--arm", path.to_str().expect("utf-8")]).await;
         // Each round touches the marked points a few millimetres from the last round's, so every
         // save writes a calibration of its own.
         let jitter_m = 0.003 * (kill % 5) as f64;
