@@ -6,7 +6,7 @@
 
 use std::f64::consts::{PI, TAU};
 
-use nalgebra::{Isometry3, IsometryMatrix3, Translation3, Vector3};
+use nalgebra::{Isometry3, IsometryMatrix3, Translation3, UnitQuaternion, Vector3};
 
 use crate::error::IkError;
 use crate::kinematics::{A2_M, A3_M, D4_M, D6_M, Joints, TIP_OFFSET_M, dh_transform, flange_matrix};
@@ -117,8 +117,14 @@ fn tip_to_flange(tip: &IsometryMatrix3<f64>) -> IsometryMatrix3<f64> {
     tip * Translation3::new(0.0, 0.0, -TIP_OFFSET_M)
 }
 
+/// The pose as a matrix, its rotation the one the quaternion stands for even when rounding left
+/// the quaternion off unit length: nalgebra's `slerp` between two nearly equal rotations returns one
+/// up to ~1e-9 short of unit (its `acos` and `sqrt` round differently), whose matrix no joint
+/// solution reproduces to the 1e-9 the solutions are checked to, so every branch would be dropped
+/// and a pose in the middle of the workspace read as out of reach.
 fn to_matrix(pose: &Isometry3<f64>) -> IsometryMatrix3<f64> {
-    IsometryMatrix3::from_parts(pose.translation, pose.rotation.to_rotation_matrix())
+    let rotation = UnitQuaternion::new_normalize(pose.rotation.into_inner());
+    IsometryMatrix3::from_parts(pose.translation, rotation.to_rotation_matrix())
 }
 
 /// Every inverse-kinematics solution for a tip pose inside the joint limits, each unwrapped to the

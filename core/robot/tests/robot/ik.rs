@@ -3,7 +3,7 @@
 
 use std::f64::consts::PI;
 
-use nalgebra::{Isometry3, Point3};
+use nalgebra::{Isometry3, Point3, UnitQuaternion};
 use proptest::prelude::*;
 use srem_robot::{
     HOME_JOINTS, IkError, Joints, ToolPose, forward_kinematics, ik_solutions, inverse_kinematics,
@@ -119,4 +119,30 @@ fn poses_out_of_reach_are_errors() {
     }
     .to_isometry();
     assert_eq!(inverse_kinematics(&not_finite, &HOME_JOINTS), Err(IkError::NotFinite));
+}
+
+/// A quaternion rounding left a little off unit length still names its rotation: nalgebra's
+/// `slerp` from the home tool's rotation toward one turned 2.5e-4 rad about z returns, at its
+/// start, one about 4e-10 short of unit, and the arm driver's reach check read the home pose itself
+/// as out of reach (a shrunk proptest case of the driver's motion tests).
+#[test]
+fn the_home_pose_with_its_quaternion_rounded_off_unit_is_solved_to_the_home_joints() {
+    let home = forward_kinematics(&HOME_JOINTS).tip_in_world;
+    let turned = home.rotation * UnitQuaternion::from_euler_angles(0.0, 0.0, 2.5e-4);
+    let slerped = home.rotation.slerp(&turned, 0.0);
+    let scaled = |k: f64| UnitQuaternion::new_unchecked(home.rotation.into_inner() * k);
+    for rotation in [slerped, scaled(1.0 - 1e-9), scaled(1.0 + 1e-9)] {
+        let tip = Isometry3::from_parts(home.translation, rotation);
+        let nearest = ik_solutions(&tip, &HOME_JOINTS)
+            .first()
+            .copied()
+            .unwrap_or_else(|| panic!("no solution for the home pose with |q| = {}", rotation.norm()));
+        let off_rad = nearest
+            .iter()
+            .zip(&HOME_JOINTS)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(off_rad < 1e-6, "|q| = {}: {nearest:?}", rotation.norm());
+        assert!(inverse_kinematics(&tip, &HOME_JOINTS).is_ok());
+    }
 }
