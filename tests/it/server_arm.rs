@@ -14,6 +14,11 @@ async fn start_with_fake_arm(tag: &str) -> std::net::SocketAddr {
 }
 
 async fn start_with(tag: &str, arm: &str) -> std::net::SocketAddr {
+    start_with_hub(tag, arm).await.0
+}
+
+/// The server and its arm hub, the telemetry streaming.
+async fn start_with_hub(tag: &str, arm: &str) -> (std::net::SocketAddr, std::sync::Arc<ArmHub>) {
     let mut cfg = config(temp_dir(tag));
     let scene = srem_plan::Scene::from_value(&three_cubes(), "").unwrap();
     let hub = ArmHub::start(arm, &scene).await.unwrap();
@@ -23,8 +28,8 @@ async fn start_with(tag: &str, arm: &str) -> std::net::SocketAddr {
         hub.wait_for_telemetry(std::time::Duration::from_secs(10)).await,
         "the fake's telemetry streams"
     );
-    cfg.arm = Some(hub);
-    start(cfg).await
+    cfg.arm = Some(hub.clone());
+    (start(cfg).await, hub)
 }
 
 async fn plan(client: &mut Client) {
@@ -352,7 +357,7 @@ async fn a_touched_calibration_is_written_whole_to_the_config_file() {
     );
     for (index, p) in table.iter().enumerate() {
         fake.freedrive(Some(*p));
-        tokio::time::sleep(std::time::Duration::from_millis(100)).await;
+        until_the_hub_reads_the_fakes_tool(&hub, &fake).await;
         hub.touch(index).await.unwrap();
     }
     let (session, saved) = hub.save_calibration().await.unwrap();
@@ -376,6 +381,27 @@ async fn a_touched_calibration_is_written_whole_to_the_config_file() {
     fake.freedrive(None);
 }
 
+/// Waits (bounded) until the hub's telemetry shows the fake's tool where the fake has it, so that
+/// a touch reads where the tool went however loaded the machine is. The hub's calibration is the
+/// identity guess here, so its tool "on the table" is the tool in the robot's frame.
+async fn until_the_hub_reads_the_fakes_tool(hub: &ArmHub, fake: &srem_arm::fake::FakeUr) {
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(10);
+    loop {
+        // One poll of the driver, which publishes what it reads.
+        assert!(hub.wait_for_telemetry(std::time::Duration::from_secs(10)).await);
+        let want = fake.tcp_base().translation.vector;
+        let read = hub.status().borrow().reading.tcp_table_m;
+        if read.is_some_and(|r| (nalgebra::Vector3::from(r) - want).norm() < 1e-9) {
+            return;
+        }
+        assert!(
+            std::time::Instant::now() < until,
+            "the hub reads the tool at {read:?}, the fake has it at {want:?}"
+        );
+        tokio::time::sleep(std::time::Duration::from_millis(5)).await;
+    }
+}
+
 /// Previews and arms tab `client` for "run all" over the WebSocket; returns the token.
 async fn preview_and_arm_all(client: &mut Client) -> String {
     plan(client).await;
@@ -394,23 +420,31 @@ async fn preview_and_arm_all(client: &mut Client) -> String {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_stop_voids_the_token_the_arming_gave_even_while_nothing_runs() {
-    // The reproduction: plan, preview, arm, Stop, then `arm_run` with the token.
-    let addr = start_with_fake_arm("arm-stop-token").await;
-    let (mut a, _) = Client::connect(addr).await;
-    let token = preview_and_arm_all(&mut a).await;
-    let stopped = reply(&mut a, json!({ "type": "arm_stop", "id": 32 }), &["arm_stopped"]).await;
-    assert_eq!(stopped["type"], "arm_stopped", "{stopped}");
-    let ran = reply(
-        &mut a,
-        json!({ "type": "arm_run", "id": 33, "token": token }),
-        &["arm_ran"],
-    )
-    .await;
-    assert_eq!(ran["type"], "error", "the step ran after a Stop: {ran}");
-    assert!(
-        ran["error"]["message"].as_str().unwrap().contains("Stop was pressed"),
-        "{ran}"
-    );
+    // The reproduction: plan, preview, arm, Stop, then `arm_run` with the token. The
+    // server's 5 Hz poll may or may not take the Stop up before the run arrives: the second pass
+    // polls the driver in between (as `wait_for_telemetry` does, once, the telemetry streaming),
+    // so both orders are tested whatever the machine's load.
+    for poll_between in [false, true] {
+        let (addr, hub) = start_with_hub(&format!("arm-stop-token-{poll_between}"), "fake").await;
+        let (mut a, _) = Client::connect(addr).await;
+        let token = preview_and_arm_all(&mut a).await;
+        let stopped = reply(&mut a, json!({ "type": "arm_stop", "id": 32 }), &["arm_stopped"]).await;
+        assert_eq!(stopped["type"], "arm_stopped", "{stopped}");
+        if poll_between {
+            assert!(hub.wait_for_telemetry(std::time::Duration::from_secs(10)).await);
+        }
+        let run = json!({ "type": "arm_run", "id": 33, "token": token });
+        let ran = reply(&mut a, run, &["arm_ran"]).await;
+        assert_eq!(ran["type"], "error", "the step ran after a Stop: {ran}");
+        assert!(
+            ran["error"]["message"].as_str().unwrap().contains("Stop was pressed"),
+            "polled in between: {poll_between}: {ran}"
+        );
+        assert!(
+            hub.fake_ur().is_some_and(|f| f.programs().is_empty()),
+            "a program reached the arm after the Stop"
+        );
+    }
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

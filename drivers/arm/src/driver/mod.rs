@@ -112,6 +112,9 @@ pub struct Driver<B: Backend> {
     /// The client whose plan the preview is.
     preview_client: Option<String>,
     armed: Option<Armed>,
+    /// The last token a Stop voided, kept after it is dropped so that a run with it is told that
+    /// the Stop is why, whichever check (the poll, a preview, the run itself) dropped it first.
+    voided_by_stop: Option<String>,
     next_program: usize,
     fault: Option<String>,
     scene_known: bool,
@@ -139,6 +142,7 @@ impl<B: Backend> Driver<B> {
             preview: None,
             preview_client: None,
             armed: None,
+            voided_by_stop: None,
             next_program: 0,
             fault: None,
             scene_known: true,
@@ -254,9 +258,12 @@ impl<B: Backend> Driver<B> {
         self.preview_client.as_deref()
     }
 
-    /// Drops the token, if any.
+    /// Drops the token, if any; a token armed before the latest Stop is remembered as the Stop's.
     pub fn disarm(&mut self, why: &str) {
         if let Some(a) = self.armed.take() {
+            if a.stop_epoch != self.stop.epoch() {
+                self.voided_by_stop = Some(a.token.clone());
+            }
             // The audit log failing must not keep a token alive.
             let _ = self
                 .audit
@@ -392,6 +399,10 @@ impl<B: Backend> Driver<B> {
 
     /// The token's Stop epoch, when `token` may run `scope` now.
     fn check_token(&mut self, client: &str, token: &str, scope: RunScope) -> Result<u64> {
+        // A token a Stop voided names the Stop, even once something else dropped it.
+        if self.voided_by_stop.as_deref() == Some(token) {
+            return Err(Refusal::StopAfterArming.into());
+        }
         let Some(a) = self.armed.clone() else {
             return Err(Refusal::NotArmed.into());
         };

@@ -259,11 +259,17 @@ async fn a_stop_pressed_while_a_run_waits_for_the_driver_is_not_lost() {
         let driver = Arc::new(tokio::sync::Mutex::new(rig.driver));
         // Another tab's status query holds the driver while the run waits for it.
         let held = driver.clone().lock_owned().await;
+        let (waiting, waits) = tokio::sync::oneshot::channel();
         let run = tokio::spawn({
             let driver = driver.clone();
-            async move { driver.lock().await.run("tab-1", &token, RunScope::All).await }
+            async move {
+                let _ = waiting.send(());
+                driver.lock().await.run("tab-1", &token, RunScope::All).await
+            }
         });
-        tokio::time::sleep(Duration::from_millis(30)).await;
+        // The test's runtime has one thread: the run's task tells, then waits in `lock` before
+        // this task runs again, so the Stop below is pressed while the run waits.
+        waits.await.expect("the run started");
         stop.stop().await.expect("stop confirmed");
         drop(held);
         let result = run.await.expect("joins");
@@ -282,35 +288,50 @@ async fn a_stop_pressed_while_a_run_waits_for_the_driver_is_not_lost() {
 #[tokio::test]
 async fn a_stop_while_armed_and_idle_voids_the_token_at_once() {
     timeout(TEST_LIMIT, async {
-        let mut rig = rig(false);
-        let (_, token) = armed(&mut rig, "tab-1", false).await;
-        let status = rig.driver.status();
-        assert_eq!(status.borrow().armed_by.as_deref(), Some("tab-1"));
-        rig.driver.stop_handle().stop().await.expect("stop confirmed");
-        // The status says so before the driver is next called.
-        assert_eq!(status.borrow().armed_by, None, "the Stop ended the arming");
+        // The server's 5 Hz poll may take the Stop up before the run arrives (the token is then
+        // dropped, not merely stale): whichever check notices first, the refusal names the Stop.
+        for polls in 0..3 {
+            let mut rig = rig(false);
+            let (_, token) = armed(&mut rig, "tab-1", false).await;
+            let status = rig.driver.status();
+            assert_eq!(status.borrow().armed_by.as_deref(), Some("tab-1"));
+            rig.driver.stop_handle().stop().await.expect("stop confirmed");
+            // The status says so before the driver is next called.
+            assert_eq!(status.borrow().armed_by, None, "the Stop ended the arming");
+            for _ in 0..polls {
+                rig.driver.poll().await;
+            }
+            let refused = |r: crate::error::Result<super::RunReport>| format!("{:#}", r.expect_err("refused"));
+            let err = refused(rig.driver.run("tab-1", &token, RunScope::Step).await);
+            assert!(err.contains("Stop was pressed"), "after {polls} polls: {err}");
+            assert!(lock(&rig.script).sent.is_empty());
+            // Arming again (same preview: nothing moved) works; the old token is still the
+            // Stop's, and the new one runs.
+            let digest = rig
+                .driver
+                .preview
+                .as_ref()
+                .map(|p| p.digest.clone())
+                .expect("the preview stays");
+            let fresh = rig.driver.arm("tab-1", &digest, true, false).await.expect("re-arms");
+            let err = refused(rig.driver.run("tab-1", &token, RunScope::Step).await);
+            assert!(err.contains("Stop was pressed"), "re-armed: {err}");
+            rig.driver
+                .run("tab-1", &fresh.token, RunScope::Step)
+                .await
+                .expect("runs");
+            assert_eq!(lock(&rig.script).sent, vec![0]);
+        }
+        // A token that was never armed is told so.
         let err = format!(
             "{:#}",
-            rig.driver
-                .run("tab-1", &token, RunScope::Step)
+            rig(false)
+                .driver
+                .run("tab-1", "0123", RunScope::Step)
                 .await
                 .expect_err("refused")
         );
-        assert!(err.contains("Stop was pressed"), "{err}");
-        assert!(lock(&rig.script).sent.is_empty());
-        // Arming again (same preview: nothing moved) works, and that token runs.
-        let digest = rig
-            .driver
-            .preview
-            .as_ref()
-            .map(|p| p.digest.clone())
-            .expect("the preview stays");
-        let token = rig.driver.arm("tab-1", &digest, true, false).await.expect("re-arms");
-        rig.driver
-            .run("tab-1", &token.token, RunScope::Step)
-            .await
-            .expect("runs");
-        assert_eq!(lock(&rig.script).sent, vec![0]);
+        assert!(err.contains("not armed"), "{err}");
     })
     .await
     .expect("in time");
