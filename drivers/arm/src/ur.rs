@@ -226,6 +226,12 @@ impl UrBackend {
         })
     }
 
+    /// What RTDE delivers, as it arrives (for whoever waits on the arm's state, such as a test
+    /// that must press Stop only once the driver has seen the program play).
+    pub fn rtde_state(&self) -> watch::Receiver<RtdeState> {
+        self.rtde.state.clone()
+    }
+
     /// The calibration in force, or why there is none.
     pub fn calibration(&self) -> Result<&Calibration, &str> {
         self.calibration.as_ref().map_err(String::as_str)

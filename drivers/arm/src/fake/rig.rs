@@ -9,12 +9,12 @@ use std::time::Duration;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
 use srem_plan::{Object, Scene, Workspace};
 use srem_robot::{HOME_JOINTS, MotionSettings, PickPlaceRequest, ValidatedPlan, plan_pick_places, validate};
-use tokio::time::{Instant, timeout};
+use tokio::time::Instant;
 
 use super::ros::{FakeRos, FakeRosConfig};
 use super::{FakeUr, FakeUrConfig, Knobs};
 use crate::config::{ArmConfig, loopback_config_text};
-use crate::driver::{ArmToken, Clock, Preview, SystemClock};
+use crate::driver::{ArmToken, Backend, Clock, Driver, Preview, Reading, SystemClock};
 use crate::ros::adapter::AdapterKind;
 use crate::ros::backend::RosDriver;
 use crate::ros::config::{RosConfig, loopback_ros_config_text};
@@ -160,10 +160,8 @@ impl UrRig {
         let driver = UrDriver::connect(config.clone(), clock.clone(), MotionSettings::default().approach_gap_m)
             .await
             .expect("driver connects");
-        // Let the first telemetry arrive.
-        let mut status = driver.status();
-        let _ = timeout(Duration::from_millis(200), status.changed()).await;
-        tokio::time::sleep(Duration::from_millis(50)).await;
+        let mut driver = driver;
+        until_telemetry_streams(&mut driver).await;
         UrRig {
             fake: Arc::new(fake),
             driver,
@@ -240,13 +238,35 @@ impl RosRig {
         let driver = RosDriver::connect_ros(config, Arc::new(SystemClock), MotionSettings::default().approach_gap_m)
             .await
             .expect("connects");
-        // Wait for the first joint state.
-        let mut status = driver.status();
-        let _ = timeout(Duration::from_secs(5), status.wait_for(|s| s.reading.connected)).await;
+        let mut driver = driver;
+        until_telemetry_streams(&mut driver).await;
         RosRig {
             fake: Arc::new(fake),
             driver,
         }
+    }
+}
+
+/// Polls `driver` until its status shows the arm's telemetry streaming (the first RTDE package,
+/// the first joint state), as a person opening the page would find it.
+pub async fn until_telemetry_streams<B: Backend>(driver: &mut Driver<B>) {
+    until_reading(driver, "the fake's telemetry streams", |r| r.connected).await;
+}
+
+/// Polls `driver` until what it reads of the arm satisfies `ok` (a change made on the fake shows
+/// once telemetry carries it, which takes longer on a loaded machine); the status changes only
+/// when the driver is called, so waiting on it alone would wait for nothing. Panics after 10 s,
+/// naming `what` was waited for.
+pub async fn until_reading<B: Backend>(driver: &mut Driver<B>, what: &str, ok: impl Fn(&Reading) -> bool) {
+    let status = driver.status();
+    let deadline = Instant::now() + Duration::from_secs(10);
+    loop {
+        driver.poll().await;
+        if ok(&status.borrow().reading) {
+            return;
+        }
+        assert!(Instant::now() < deadline, "waited 10 s for: {what}");
+        tokio::time::sleep(Duration::from_millis(5)).await;
     }
 }
 

@@ -17,7 +17,7 @@ use srem_robot::{HOME_JOINTS, PickPlaceRequest, ValidatedPlan};
 use tokio::time::{Instant, timeout};
 
 use super::driver::RunScope;
-use super::fake::rig::UrRig;
+use super::fake::rig::{UrRig, until_reading};
 pub(crate) use super::fake::rig::{calibration_points, fast, one_cube_scene, one_move_plan, wait_for_progress};
 use super::fake::{FakeUr, FakeUrConfig, Knobs, ProgramOutcome};
 
@@ -454,7 +454,10 @@ async fn a_mode_change_disarms() {
         let mut rig = rig(fast()).await;
         let (_preview, token) = rig.arm_one_move("tab-a", true).await;
         rig.fake.emergency_stop();
-        tokio::time::sleep(Duration::from_millis(50)).await;
+        until_reading(&mut rig.driver, "the emergency stop", |r| {
+            r.safety_mode == Some(crate::rtde::SAFETY_MODE_ROBOT_EMERGENCY_STOP)
+        })
+        .await;
         rig.driver.poll().await;
         assert!(rig.driver.status().borrow().armed_by.is_none());
         assert!(rig.driver.run("tab-a", &token.token, RunScope::All).await.is_err());

@@ -7,6 +7,7 @@ use tokio::time::{Instant, timeout};
 use super::{TEST_LIMIT, fast, rig};
 use crate::driver::{RunScope, StepInfo as _};
 use crate::fake::Knobs;
+use crate::fake::rig::until_reading;
 use crate::rtde;
 use crate::ur::{DEADLINE_MIN_SPEED_FRACTION, deadline_speed_fraction, step_allowance_s};
 
@@ -66,7 +67,10 @@ async fn reduced_mode_arms_and_runs_and_a_protective_stop_does_not() {
     timeout(TEST_LIMIT, async {
         let mut rig = rig(fast()).await;
         rig.fake.set_safety_mode(rtde::SAFETY_MODE_REDUCED);
-        tokio::time::sleep(Duration::from_millis(50)).await;
+        until_reading(&mut rig.driver, "REDUCED", |r| {
+            r.safety_mode == Some(rtde::SAFETY_MODE_REDUCED)
+        })
+        .await;
         let (preview, token) = rig.arm_one_move("tab-a", false).await;
         rig.driver
             .run("tab-a", &token.token, RunScope::Step)
@@ -80,7 +84,10 @@ async fn reduced_mode_arms_and_runs_and_a_protective_stop_does_not() {
         );
         // A protective stop is not.
         rig.fake.set_safety_mode(rtde::SAFETY_MODE_PROTECTIVE_STOP);
-        tokio::time::sleep(Duration::from_millis(50)).await;
+        until_reading(&mut rig.driver, "PROTECTIVE_STOP", |r| {
+            r.safety_mode == Some(rtde::SAFETY_MODE_PROTECTIVE_STOP)
+        })
+        .await;
         rig.driver.poll().await;
         assert!(rig.driver.status().borrow().armed_by.is_none());
         assert!(rig.driver.arm("tab-a", &preview.digest, true, false).await.is_err());

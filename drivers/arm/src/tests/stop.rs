@@ -10,6 +10,7 @@ use tokio::time::{Instant, timeout};
 use super::{TEST_LIMIT, fast, rig, wait_for_progress};
 use crate::driver::{Backend as _, RunScope, SystemClock};
 use crate::fake::{Knobs, StopReply};
+use crate::rtde::{self, RtdeState};
 use crate::ur::{STOP_NOT_CONFIRMED, UrBackend};
 
 /// Arms the one-move plan at real-time speed, runs it, and presses Stop once the program plays.
@@ -19,8 +20,18 @@ async fn stop_during_a_step(knobs: Knobs) -> (crate::error::Result<()>, Duration
     let (_preview, token) = rig.arm_one_move("tab-a", true).await;
     let stop = rig.driver.stop_handle();
     let fake = rig.fake.clone();
+    let mut rtde_state = rig.driver.backend().rtde_state();
     let stopper = tokio::spawn(async move {
         wait_for_progress(&fake, 1).await;
+        // Stop once the driver's own RTDE shows the program playing (on a loaded machine that
+        // comes later than the fake receiving it): a refused `stop` of a program the driver saw
+        // play is what must not count as confirmed.
+        rtde_state
+            .wait_for(
+                |s| matches!(s, RtdeState::Live { telemetry, .. } if telemetry.runtime_state == rtde::RUNTIME_PLAYING),
+            )
+            .await
+            .expect("RTDE streams");
         let started = Instant::now();
         let stopped = stop.stop().await;
         (stopped, started.elapsed())
@@ -140,7 +151,12 @@ async fn halt_confirms_the_stop_or_says_the_arm_may_still_move() {
         let mut backend = UrBackend::connect(rig.config.clone(), Arc::new(SystemClock), gap)
             .await
             .expect("connects");
-        tokio::time::sleep(Duration::from_millis(100)).await;
+        // Nothing runs, as the first RTDE package shows.
+        let until = Instant::now() + Duration::from_secs(10);
+        while !backend.reading(Instant::now()).connected {
+            assert!(Instant::now() < until, "RTDE never streamed");
+            tokio::time::sleep(Duration::from_millis(5)).await;
+        }
         backend.halt().await.expect("nothing runs: confirmed");
         rig.fake.set_knobs(|k| k.stop_reply = StopReply::Silent);
         let stops = || rig.fake.dashboard_commands().iter().filter(|c| *c == "stop").count();
