@@ -21,7 +21,13 @@ async fn start_with(tag: &str, arm: &str) -> std::net::SocketAddr {
 async fn start_with_hub(tag: &str, arm: &str) -> (std::net::SocketAddr, std::sync::Arc<ArmHub>) {
     let mut cfg = config(temp_dir(tag));
     let scene = srem_plan::Scene::from_value(&three_cubes(), "").unwrap();
-    let hub = ArmHub::start(arm, &scene).await.unwrap();
+    // `--arm fake`'s own fake, its motion 4× real time: a step's wall time stays far inside the
+    // driver's deadline on a machine busy with other tests (the deadline's own tests are the arm's).
+    let hub = match arm {
+        "fake" => ArmHub::start_fake(srem::serve::arm::FakeArm::Ur, &scene, 4.0).await,
+        _ => ArmHub::start(arm, &scene).await,
+    }
+    .unwrap();
     // As a person opening the page would find it: the arm's telemetry streaming (a fake rosbridge
     // publishes its first joint state up to 100 ms after it starts).
     assert!(

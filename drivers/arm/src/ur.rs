@@ -84,6 +84,10 @@ impl StepInfo for Program {
 /// After `stop`, the Dashboard must have answered "Stopped" and RTDE shown the program at rest
 /// within this.
 pub const STOP_CONFIRM_TIMEOUT: Duration = Duration::from_secs(1);
+/// After a `stop` refused with no program playing, RTDE is watched this long (from the stop) before
+/// the stop counts as confirmed: a program sent just before the Stop may not have started yet (the
+/// controller reads and compiles it first), and a refused `stop` does not cancel it.
+pub const STOP_REFUSED_WATCH: Duration = Duration::from_millis(600);
 /// Connecting to the Dashboard (and its greeting) for a stop, at most this.
 const STOP_CONNECT_TIMEOUT: Duration = Duration::from_secs(2);
 /// What an unconfirmed stop tells the person.
@@ -99,7 +103,8 @@ fn program_at_rest(runtime_state: u32) -> bool {
 /// One Dashboard `stop` on its own connection, confirmed: the reply is "Stopped" and a package RTDE
 /// received after it was sent shows the program at rest, both within [`STOP_CONFIRM_TIMEOUT`].
 /// UR may answer "Failed to execute: stop" when no program runs: that counts as confirmed only when
-/// RTDE showed no program playing when it was sent and shows none after.
+/// RTDE showed no program playing when it was sent and shows none for [`STOP_REFUSED_WATCH`] after
+/// (a program that starts meanwhile makes it unconfirmed, so it is stopped again).
 async fn stop_once(host: &str, port: u16, mut state: watch::Receiver<RtdeState>) -> Result<()> {
     let mut dashboard = tokio::time::timeout(STOP_CONNECT_TIMEOUT, Dashboard::connect(host, port))
         .await
@@ -132,7 +137,10 @@ async fn stop_once(host: &str, port: u16, mut state: watch::Receiver<RtdeState>)
         if let Some(runtime) = seen
             && program_at_rest(runtime)
         {
-            return Ok(());
+            return match reply.as_str() {
+                "Stopped" => Ok(()),
+                _ => still_at_rest(&mut state, sent + STOP_REFUSED_WATCH).await,
+            };
         }
         let changed = tokio::time::timeout_at(deadline, state.changed()).await;
         match changed {
@@ -151,6 +159,38 @@ async fn stop_once(host: &str, port: u16, mut state: watch::Receiver<RtdeState>)
                     ),
                 ));
             }
+        }
+    }
+}
+
+/// Watches RTDE until `until`: every package shows the program at rest, or the stop is not
+/// confirmed (a program started after the refused `stop`, or RTDE went away).
+async fn still_at_rest(state: &mut watch::Receiver<RtdeState>, until: Instant) -> Result<()> {
+    loop {
+        match &*state.borrow_and_update() {
+            RtdeState::Live { telemetry, .. } if !program_at_rest(telemetry.runtime_state) => {
+                return Err(ArmError::StopNotConfirmed {
+                    what: format!(
+                        "a program started ({}) after `stop` was refused with none playing",
+                        rtde::runtime_state_name(telemetry.runtime_state)
+                    ),
+                });
+            }
+            RtdeState::Lost(why) => {
+                return Err(ArmError::StopNotConfirmed {
+                    what: format!("RTDE lost, the stop cannot be read back: {why}"),
+                });
+            }
+            _ => {}
+        }
+        match tokio::time::timeout_at(until, state.changed()).await {
+            Ok(Ok(())) => {}
+            Ok(Err(_)) => {
+                return Err(ArmError::StopNotConfirmed {
+                    what: "RTDE closed, the stop cannot be read back".into(),
+                });
+            }
+            Err(_) => return Ok(()),
         }
     }
 }

@@ -222,13 +222,32 @@ async fn serve_script(mut stream: TcpStream, state: Arc<Mutex<State>>, config: A
             if !rtde::safety_mode_allows_motion(s.safety_mode) || s.robot_mode != rtde::ROBOT_MODE_RUNNING {
                 return Ok(());
             }
-            s.runtime_state = rtde::RUNTIME_PLAYING;
-            s.program_name = program.name.clone();
-            let task = tokio::spawn(run_program(program, state.clone(), config));
-            s.running = Some(task.abort_handle());
+            let delay_s = s.knobs.start_delay_s;
+            if delay_s > 0.0 {
+                // Read, not yet playing: nothing the Dashboard does now cancels it.
+                let state = state.clone();
+                tokio::spawn(async move {
+                    tokio::time::sleep(Duration::from_secs_f64(delay_s.min(60.0))).await;
+                    let mut s = lock(&state);
+                    if rtde::safety_mode_allows_motion(s.safety_mode) && s.robot_mode == rtde::ROBOT_MODE_RUNNING {
+                        start_playing(&mut s, program, &state, config);
+                    }
+                });
+                return Ok(());
+            }
+            start_playing(&mut s, program, &state, config);
         }
     }
     Ok(())
+}
+
+/// Plays `program` from now on.
+fn start_playing(s: &mut State, program: ScriptProgram, state: &Arc<Mutex<State>>, config: Arc<FakeUrConfig>) {
+    halt_program(s, rtde::RUNTIME_STOPPED);
+    s.runtime_state = rtde::RUNTIME_PLAYING;
+    s.program_name = program.name.clone();
+    let task = tokio::spawn(run_program(program, state.clone(), config));
+    s.running = Some(task.abort_handle());
 }
 
 /// Runs a program; returns when it ends, halts, or is stopped.
@@ -453,10 +472,13 @@ fn reply_to(s: &mut State, line: &str) -> Option<String> {
         "stop" => {
             // Whether the program stops and what the Dashboard says are separate switches, so each
             // of the driver's two confirmations (the reply, RTDE) is tested on its own.
+            let was_playing = s.runtime_state == rtde::RUNTIME_PLAYING;
             if !s.knobs.playing_after_stop {
                 halt_program(s, rtde::RUNTIME_STOPPED);
             }
             match s.knobs.stop_reply {
+                StopReply::RefusesWhenIdle if was_playing => "Stopped".to_string(),
+                StopReply::RefusesWhenIdle => "Failed to execute: stop".to_string(),
                 StopReply::Silent => return None,
                 StopReply::Refuses => "Failed to execute: stop".to_string(),
                 StopReply::Stopped => "Stopped".to_string(),

@@ -31,6 +31,9 @@ pub struct Knobs {
     pub stop_reply: StopReply,
     /// The Dashboard answers `stop` but the program keeps PLAYING (and moving).
     pub playing_after_stop: bool,
+    /// Seconds (of real time) between reading a program and playing it, as a controller that
+    /// compiles it first; a `stop` meanwhile does not cancel it.
+    pub start_delay_s: f64,
     /// The pendant's speed slider, (0, 1]: RTDE's `speed_scaling`, and motion runs this much slower.
     pub speed_slider: f64,
 }
@@ -46,6 +49,9 @@ pub enum StopReply {
     Refuses,
     /// Reads the line and never answers.
     Silent,
+    /// As a real controller: "Stopped" when a program plays, "Failed to execute: stop" when none
+    /// does (a program read but not started yet included).
+    RefusesWhenIdle,
 }
 
 impl Default for Knobs {
@@ -61,6 +67,7 @@ impl Default for Knobs {
             stop_reply: StopReply::Stopped,
             playing_after_stop: false,
             speed_slider: 1.0,
+            start_delay_s: 0.0,
         }
     }
 }

@@ -22,8 +22,9 @@ use super::fake::rig::{UrRig, until_reading};
 pub(crate) use super::fake::rig::{calibration_points, fast, one_cube_scene, one_move_plan, wait_for_progress};
 use super::fake::{FakeUr, FakeUrConfig, Knobs, ProgramOutcome};
 
-/// Every test ends within this.
-const TEST_LIMIT: Duration = Duration::from_secs(60);
+/// Every test ends within this: generous, as some run the fake's motion in real time, which a
+/// machine busy with other builds slows several times over (a hang still fails).
+const TEST_LIMIT: Duration = Duration::from_secs(180);
 
 /// Runs `test` to its end; fails it when it takes longer than [`TEST_LIMIT`].
 pub(super) async fn bounded<T>(test: impl Future<Output = T>) -> T {

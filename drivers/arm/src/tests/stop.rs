@@ -166,3 +166,46 @@ async fn halt_confirms_the_stop_or_says_the_arm_may_still_move() {
     })
     .await;
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_stop_between_a_program_sent_and_its_start_stops_it_once_it_starts() {
+    bounded(async {
+        // A controller that plays a program 300 ms after reading it and, as UR does, refuses
+        // `stop` while none plays: a Stop pressed in between is refused, yet the program starts
+        // after it. The stop may count as confirmed only once that program is stopped too.
+        let mut rig = rig(Knobs {
+            stop_reply: StopReply::RefusesWhenIdle,
+            start_delay_s: 0.3,
+            ..Knobs::default()
+        })
+        .await;
+        let (_preview, token) = rig.arm_one_move("tab-a", true).await;
+        let stop = rig.driver.stop_handle();
+        let fake = rig.fake.clone();
+        let stopper = tokio::spawn(async move {
+            let until = Instant::now() + Duration::from_secs(10);
+            while fake.programs().is_empty() {
+                assert!(Instant::now() < until, "the program never reached the fake");
+                tokio::time::sleep(Duration::from_millis(2)).await;
+            }
+            let stopped = stop.stop().await;
+            // Once the stop says it is confirmed, the tool stays where it is.
+            let at = fake.tcp_base().translation.vector;
+            tokio::time::sleep(Duration::from_millis(700)).await;
+            let moved_m = (fake.tcp_base().translation.vector - at).norm();
+            (stopped, moved_m)
+        });
+        let run = rig.driver.run("tab-a", &token.token, RunScope::All).await;
+        assert!(run.is_err(), "the run went on after Stop");
+        let (stopped, moved_m) = stopper.await.expect("the stopper ran");
+        stopped.expect("confirmed, once the program that started after the refusal is stopped");
+        assert!(moved_m < 1e-6, "the tool moved {moved_m} m after a confirmed Stop");
+        let stops = rig.fake.dashboard_commands().iter().filter(|c| *c == "stop").count();
+        assert!(
+            stops >= 2,
+            "the program that started was not stopped again: {stops} stops"
+        );
+        assert_eq!(rig.fake.programs().len(), 1, "a program was sent after Stop");
+    })
+    .await;
+}
