@@ -137,7 +137,10 @@ impl UrRig {
     }
 
     /// `scene` on a fake with `knobs`; the calibration's third point is `calibration_error_m` off.
+    /// Once the driver is connected, the rig waits until telemetry streams, unless `knobs` stall
+    /// RTDE (a test of what a silent RTDE does starts it so).
     pub async fn start_with(knobs: Knobs, scene: Scene, calibration_error_m: f64) -> UrRig {
+        let rtde_stalled = knobs.rtde_stall;
         let fake = FakeUr::start(FakeUrConfig {
             knobs,
             ..FakeUrConfig::loopback(scene, truth())
@@ -161,7 +164,9 @@ impl UrRig {
             .await
             .expect("driver connects");
         let mut driver = driver;
-        until_telemetry_streams(&mut driver).await;
+        if !rtde_stalled {
+            until_telemetry_streams(&mut driver).await;
+        }
         UrRig {
             fake: Arc::new(fake),
             driver,
