@@ -19,6 +19,16 @@ use srem_plan::ConceptCard;
 
 /// Kills in CI's run; the note's figure is `SREM_KILLS=500`.
 const DEFAULT_KILLS: usize = 24;
+/// `SREM_KILLS` (or [`DEFAULT_KILLS`]) shared out: a test whose runs take about `share` times as
+/// long as a training run's kills that many times fewer.
+fn kills_per_test(share: usize) -> usize {
+    let kills: usize = std::env::var("SREM_KILLS")
+        .ok()
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(DEFAULT_KILLS);
+    kills.div_ceil(share)
+}
+
 /// Optimiser steps of each run: enough that the weights of two seeds differ, few enough that a run
 /// takes about a second.
 const STEPS: &str = "40";
@@ -134,10 +144,7 @@ fn train_whole(examples: &str, library: &Path, seed: &str) -> (Version, Duration
 
 #[test]
 fn a_library_killed_while_training_holds_one_whole_version_of_every_concept() {
-    let kills: usize = std::env::var("SREM_KILLS")
-        .ok()
-        .and_then(|n| n.parse().ok())
-        .unwrap_or(DEFAULT_KILLS);
+    let kills = kills_per_test(1);
     let dir = temp_dir("train");
     let examples = dir.join("near.examples.json");
     let set = srem::teach_bench::novel_examples(NovelConcept::Near, 0).expect("examples");
@@ -244,10 +251,7 @@ fn server_state(library: &Path) -> (Version, Vec<u8>) {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_server_killed_while_saving_what_a_tab_taught_keeps_each_concept_whole() {
-    let kills: usize = std::env::var("SREM_KILLS")
-        .ok()
-        .and_then(|n| n.parse().ok())
-        .map_or(DEFAULT_KILLS / 2, |n: usize| n.div_ceil(2));
+    let kills = kills_per_test(2);
     let dir = temp_dir("serve");
     // The two states a kill may leave, each from a whole run in a folder of its own.
     let mut states = Vec::new();
@@ -309,10 +313,7 @@ fn calibration_in(path: &Path) -> Result<Vec<[f64; 3]>, String> {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_server_killed_while_saving_a_calibration_leaves_the_old_or_the_new_arm_toml() {
     use srem_arm::fake::{FakeUr, FakeUrConfig};
-    let kills: usize = std::env::var("SREM_KILLS")
-        .ok()
-        .and_then(|n| n.parse().ok())
-        .map_or(DEFAULT_KILLS / 2, |n: usize| n.div_ceil(2));
+    let kills = kills_per_test(2);
     let dir = temp_dir("calibration");
     let scene = srem_plan::Scene::from_value(&crate::server::three_cubes(), "").expect("scene");
     // The fake arm stands where the config does not say (a guess: table = base), in this process;
