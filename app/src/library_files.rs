@@ -154,6 +154,7 @@ pub fn write_concept_only(dir: &Path, trained: &TrainedConcept) -> anyhow::Resul
         Some(weights) if weights != staged_name => weights,
         _ => srem_plan::weights_file_name(name),
     };
+    finish_interrupted_rename(dir)?;
     crate::files::remove_stale_temps(dir);
     let mut card = trained.card.clone();
     write_atomic(&dir.join(&staged_name), &trained.weights)?;
@@ -205,6 +206,7 @@ fn find_card(dir: &Path, name: &str) -> anyhow::Result<ConceptCard> {
 /// Removes a concept from `dir`: its card first (then it is gone), then its weights. Its example
 /// set, if one is kept beside it, stays.
 pub fn remove_concept(dir: &Path, name: &str) -> anyhow::Result<ConceptCard> {
+    finish_interrupted_rename(dir)?;
     let card = find_card(dir, name)?;
     let path = card_path(dir, name);
     std::fs::remove_file(&path).with_context(|| format!("cannot remove {}", path.display()))?;
@@ -215,13 +217,16 @@ pub fn remove_concept(dir: &Path, name: &str) -> anyhow::Result<ConceptCard> {
 }
 
 /// Renames a concept in `dir`, and replaces its words when `words` is given: the weights are copied
-/// to the new name, the new card written, then the old card and weights removed.
+/// to the new name after a rename record is written, the new card written (the commit: from then on the
+/// old card counts as gone, see [`read_cards`]), then the old card, its weights and the record are
+/// removed. A kill at any moment leaves the old concept or the new one, never both or neither.
 pub fn rename_concept(
     dir: &Path,
     name: &str,
     new_name: &str,
     words: Option<Vec<String>>,
 ) -> anyhow::Result<ConceptCard> {
+    finish_interrupted_rename(dir)?;
     let old = find_card(dir, name)?;
     let others: Vec<ConceptCard> = read_cards(dir)?.into_iter().filter(|c| c.name != name).collect();
     anyhow::ensure!(
@@ -238,38 +243,96 @@ pub fn rename_concept(
         write_card(dir, &card)?;
         return Ok(card);
     }
-    // New weights first (nothing names them yet); then the old card goes and the new one comes, so
-    // the folder never holds two cards with the same words; on a failure the old card comes back.
-    let new_weights = match &old.weights {
-        Some(old_weights) => {
-            let path = dir.join(old_weights);
-            let bytes = std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
-            let new_weights = srem_plan::weights_file_name(new_name);
-            write_atomic(&dir.join(&new_weights), &bytes)?;
-            Some(new_weights)
-        }
-        None => None,
+    // The record first (so a kill from here on is finished by the next change), then the new
+    // weights (nothing names them yet), then the new card.
+    crate::files::remove_stale_temps(dir);
+    let record = RenameRecord {
+        from: name.to_string(),
+        to: new_name.to_string(),
     };
-    card.weights = new_weights.clone();
-    let undo_weights = || {
-        if let Some(w) = &new_weights {
-            std::fs::remove_file(dir.join(w)).ok();
-        }
-    };
-    let old_path = card_path(dir, name);
-    if let Err(err) = std::fs::remove_file(&old_path) {
-        undo_weights();
-        return Err(err).with_context(|| format!("cannot remove {}", old_path.display()));
-    }
-    if let Err(err) = write_card(dir, &card) {
-        write_card(dir, &old).ok();
-        undo_weights();
-        return Err(err);
-    }
-    if let Some(old_weights) = &old.weights {
-        std::fs::remove_file(dir.join(old_weights)).ok();
-    }
+    write_atomic(&dir.join(RENAME_RECORD), record.to_json().as_bytes())?;
+    let committed = (|| -> anyhow::Result<()> {
+        card.weights = match &old.weights {
+            Some(old_weights) => {
+                let path = dir.join(old_weights);
+                let bytes = std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
+                let new_weights = srem_plan::weights_file_name(new_name);
+                write_atomic(&dir.join(&new_weights), &bytes)?;
+                Some(new_weights)
+            }
+            None => None,
+        };
+        write_card(dir, &card)
+    })();
+    // Forward when the new card is written, back when not.
+    let finished = finish_interrupted_rename(dir);
+    committed?;
+    finished?;
     Ok(card)
+}
+
+/// The file that records a rename under way, in the library folder.
+const RENAME_RECORD: &str = "renaming.json";
+
+/// A rename under way: once the card of `to` exists, the card of `from` is stale.
+struct RenameRecord {
+    from: String,
+    to: String,
+}
+
+impl RenameRecord {
+    fn to_json(&self) -> String {
+        format!("{}\n", serde_json::json!({ "from": self.from, "to": self.to }))
+    }
+
+    /// The record in `dir`, if one is there and reads as one.
+    fn read(dir: &Path) -> anyhow::Result<Option<RenameRecord>> {
+        let path = dir.join(RENAME_RECORD);
+        let text = match std::fs::read_to_string(&path) {
+            Ok(text) => text,
+            Err(err) if err.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(err) => return Err(err).with_context(|| format!("cannot read {}", path.display())),
+        };
+        let value: serde_json::Value = serde_json::from_str(&text).with_context(|| format!("in {}", path.display()))?;
+        let field = |key: &str| {
+            value
+                .get(key)
+                .and_then(|v| v.as_str())
+                .filter(|name| srem_plan::is_concept_name(name))
+                .map(str::to_string)
+                .with_context(|| format!("{}: field {key:?} is not a concept name", path.display()))
+        };
+        Ok(Some(RenameRecord {
+            from: field("from")?,
+            to: field("to")?,
+        }))
+    }
+}
+
+/// Ends a rename that a kill or a failure interrupted: forward when the new card was written (the
+/// old card and weights go), back when it was not (the copied weights go); then the record goes.
+fn finish_interrupted_rename(dir: &Path) -> anyhow::Result<()> {
+    let Some(record) = RenameRecord::read(dir)? else {
+        return Ok(());
+    };
+    let new_card = card_path(dir, &record.to);
+    if new_card.is_file() {
+        let new_weights = read_card_file(&new_card)?.weights;
+        let old_card = card_path(dir, &record.from);
+        // Killed after the old card went, its weights may be left under their usual name.
+        let mut old_weights = Some(srem_plan::weights_file_name(&record.from));
+        if old_card.is_file() {
+            old_weights = read_card_file(&old_card)?.weights;
+            std::fs::remove_file(&old_card).with_context(|| format!("cannot remove {}", old_card.display()))?;
+        }
+        if let Some(weights) = old_weights.filter(|w| Some(w) != new_weights.as_ref()) {
+            std::fs::remove_file(dir.join(weights)).ok();
+        }
+    } else {
+        std::fs::remove_file(dir.join(srem_plan::weights_file_name(&record.to))).ok();
+    }
+    let path = dir.join(RENAME_RECORD);
+    std::fs::remove_file(&path).with_context(|| format!("cannot remove {}", path.display()))
 }
 
 /// A concept from its card and the bytes of its weights file (if the card names one).
@@ -320,30 +383,38 @@ pub fn read_cards(dir: &Path) -> anyhow::Result<Vec<ConceptCard>> {
         })
         .collect();
     paths.sort();
-    let mut cards = Vec::new();
-    for path in paths {
-        let text = crate::files::read_text(&path)?;
-        let card = ConceptCard::from_json(&text).with_context(|| format!("in {}", path.display()))?;
-        let file = path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        anyhow::ensure!(
-            srem_plan::is_concept_name(&card.name) && file == format!("{}.card.json", card.name),
-            "{}: the card names the concept {:?}, which does not match its file name",
-            path.display(),
-            card.name
-        );
-        if let Some(weights) = &card.weights {
-            anyhow::ensure!(
-                is_plain_file_name(weights),
-                "{}: the weights file {weights:?} is not a plain file name",
-                path.display()
-            );
-        }
-        cards.push(card);
+    // A rename that was killed after its new card was written: the old card no longer counts.
+    if let Some(record) = RenameRecord::read(dir)?
+        && card_path(dir, &record.to).is_file()
+    {
+        let stale = card_path(dir, &record.from);
+        paths.retain(|p| *p != stale);
     }
-    Ok(cards)
+    paths.iter().map(|path| read_card_file(path)).collect()
+}
+
+/// One `NAME.card.json`, checked against its file name.
+fn read_card_file(path: &Path) -> anyhow::Result<ConceptCard> {
+    let text = crate::files::read_text(path)?;
+    let card = ConceptCard::from_json(&text).with_context(|| format!("in {}", path.display()))?;
+    let file = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    anyhow::ensure!(
+        srem_plan::is_concept_name(&card.name) && file == format!("{}.card.json", card.name),
+        "{}: the card names the concept {:?}, which does not match its file name",
+        path.display(),
+        card.name
+    );
+    if let Some(weights) = &card.weights {
+        anyhow::ensure!(
+            is_plain_file_name(weights),
+            "{}: the weights file {weights:?} is not a plain file name",
+            path.display()
+        );
+    }
+    Ok(card)
 }
 
 /// A file name with no folder in it, and not hidden.

@@ -89,7 +89,7 @@ fn train_args<'a>(examples: &'a str, library: &'a str, seed: &'a str) -> Vec<&'a
 fn kill_at_random(mut child: std::process::Child, library: &Path, rng: &mut impl rand::Rng, run_time: Duration) {
     if rng.random_bool(0.75) {
         let started = Instant::now();
-        let writing = |name: &String| name.ends_with(".tmp") || name.ends_with(".next.net");
+        let writing = |name: &String| name.ends_with(".tmp") || name.ends_with(".next.net") || name == "renaming.json";
         while !names_in(library).iter().any(writing) {
             let over = matches!(child.try_wait(), Ok(Some(_))) || started.elapsed() > run_time * 4;
             if over {
@@ -201,6 +201,137 @@ fn a_library_killed_while_training_holds_one_whole_version_of_every_concept() {
     let (version, _) = train_whole(&examples, &library, seeds[0]);
     assert_eq!(version, versions[0]);
     assert_eq!(names_in(&library), expected_files, "nothing is left behind");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The concepts a library folder holds, as its loader reads them, with the bytes of each one's
+/// weights.
+fn concepts_in(dir: &Path) -> Vec<(String, Vec<String>, Vec<u8>)> {
+    srem::library_files::read_cards(dir)
+        .unwrap_or_else(|e| panic!("the cards no longer read: {e:#}"))
+        .into_iter()
+        .map(|card| {
+            let weights = card.weights.as_ref().map_or_else(Vec::new, |name| {
+                std::fs::read(dir.join(name)).unwrap_or_else(|e| panic!("{}'s weights {name}: {e}", card.name))
+            });
+            (card.name, card.words, weights)
+        })
+        .collect()
+}
+
+#[test]
+fn a_library_killed_while_renaming_holds_the_concept_under_one_name() {
+    let kills = kills_per_test(1);
+    let dir = temp_dir("rename");
+    let library = dir.join("library");
+    srem::library_files::ensure_library_dir(&library).expect("library folder");
+    let library_arg = library.to_str().expect("utf-8").to_string();
+    // `left` goes back and forth between two names, with new words each way.
+    let names = [("left", "left of"), ("sinistral", "sinistral to")];
+    let rename_args = |k: usize| {
+        let (from, _) = names[k % 2];
+        let (to, words) = names[(k + 1) % 2];
+        [
+            "concepts",
+            "rename",
+            from,
+            to,
+            "--words",
+            words,
+            "--library",
+            &library_arg,
+        ]
+        .map(str::to_string)
+    };
+    let run = |k: usize| {
+        let args = rename_args(k);
+        spawn_srem(&args.iter().map(String::as_str).collect::<Vec<_>>())
+    };
+
+    let original = concepts_in(&library);
+    let weights_of_left = original.iter().find(|c| c.0 == "left").expect("left").2.clone();
+    let started = Instant::now();
+    assert!(run(0).wait().expect("wait").success(), "a whole rename succeeds");
+    let run_time = started.elapsed();
+    let renamed = concepts_in(&library);
+    assert!(
+        renamed
+            .iter()
+            .any(|c| c.0 == "sinistral" && c.1 == ["sinistral to"] && c.2 == weights_of_left)
+    );
+    let files_of = |state: usize| {
+        let mut files = names_in(&library);
+        let (name, _) = names[state % 2];
+        let (other, _) = names[(state + 1) % 2];
+        files.remove(&format!("{other}.card.json"));
+        files.remove(&format!("{other}.net"));
+        files.insert(format!("{name}.card.json"));
+        files.insert(format!("{name}.net"));
+        files
+    };
+    let expected_files = [files_of(0), files_of(1)];
+    assert_eq!(names_in(&library), expected_files[1]);
+
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2027);
+    let mut state = 1;
+    let (mut changed, mut kept) = (0, 0);
+    for kill in 0..kills {
+        kill_at_random(run(state), &library, &mut rng, run_time);
+        // What the next start reads: the library loads, with the concept under exactly one name.
+        srem::library_files::load_library(Some(&library))
+            .unwrap_or_else(|e| panic!("kill {kill}: the library no longer loads: {e:#}"));
+        let concepts = concepts_in(&library);
+        let held: Vec<_> = concepts.iter().filter(|c| names.iter().any(|n| n.0 == c.0)).collect();
+        assert_eq!(held.len(), 1, "kill {kill}: the concept is under one name: {held:?}");
+        let (name, words, weights) = held[0];
+        let now = names.iter().position(|n| n.0 == name).expect("one of the two names");
+        assert_eq!(
+            words,
+            &[names[now].1.to_string()],
+            "kill {kill}: the card of {name} has its own words"
+        );
+        assert_eq!(weights, &weights_of_left, "kill {kill}: {name} keeps its network");
+        let others = |c: &Vec<(String, Vec<String>, Vec<u8>)>| -> Vec<(String, Vec<String>, Vec<u8>)> {
+            c.iter().filter(|c| names.iter().all(|n| n.0 != c.0)).cloned().collect()
+        };
+        assert_eq!(
+            others(&concepts),
+            others(&original),
+            "kill {kill}: the other concepts are untouched"
+        );
+        // What a kill may leave beside the files of either state: a hidden temporary file, and
+        // while the rename record is there, the other name's weights and card (which the loader
+        // no longer reads once the new card is written).
+        let files = names_in(&library);
+        let recorded = files.contains("renaming.json");
+        for name in files.difference(&expected_files[now]) {
+            let other_name = names
+                .iter()
+                .any(|n| *name == format!("{}.net", n.0) || *name == format!("{}.card.json", n.0));
+            let leftover = (name.starts_with('.') && name.ends_with(".tmp"))
+                || name == "renaming.json"
+                || (recorded && other_name);
+            assert!(leftover, "kill {kill}: {name} is left in the library");
+        }
+        if now == state {
+            kept += 1
+        } else {
+            changed += 1
+        }
+        state = now;
+    }
+    eprintln!("{kills} kills: {changed} left the new name, {kept} the old one");
+
+    // A whole rename after the kills finishes what they left.
+    assert!(
+        run(state).wait().expect("wait").success(),
+        "a whole rename succeeds after the kills"
+    );
+    assert_eq!(
+        names_in(&library),
+        expected_files[(state + 1) % 2],
+        "nothing is left behind"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 

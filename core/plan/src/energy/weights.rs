@@ -96,11 +96,16 @@ impl NetFile {
         let mut offset = body_start;
         let mut tensors = Vec::with_capacity(header.tensors.len());
         for t in header.tensors {
-            let n: usize = t.shape.iter().product();
-            let end = offset + 4 * n;
-            if end > bytes.len() {
+            // Checked: a header may name shapes whose size overflows.
+            let end = t
+                .shape
+                .iter()
+                .try_fold(4usize, |bytes, &d| bytes.checked_mul(d))
+                .and_then(|n_bytes| offset.checked_add(n_bytes))
+                .filter(|&end| end <= bytes.len());
+            let Some(end) = end else {
                 return Err(bad(format!("tensor {:?} runs past the end of the file", t.name)));
-            }
+            };
             let values = bytes[offset..end]
                 .chunks_exact(4)
                 .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
