@@ -66,6 +66,10 @@ enum BenchCommand {
     /// The workbench server under big requests and many tabs: what the caps answer, peak memory,
     /// 50 tabs planning at once, how soon a closed tab's plan frees its core.
     ServeLimits(crate::serve::stress::BenchLimitsArgs),
+    /// A running server used by many simulated tabs for minutes or hours: requests and refusals
+    /// per kind, latency, and the server's memory, descriptors and threads over time (exit status 1
+    /// on any unexpected answer).
+    Soak(crate::soak_cmd::SoakArgs),
     /// Time training runs: wall time per concept and optimiser steps per second.
     Train(crate::train_cmd::BenchTrainArgs),
     /// Write benchmark episodes as JSON files, one per episode.
@@ -92,6 +96,7 @@ fn run_bench(cmd: BenchCommand) -> anyhow::Result<()> {
     match cmd {
         BenchCommand::Serve(args) => crate::serve::bench::run(args),
         BenchCommand::ServeLimits(args) => crate::serve::stress::run(args),
+        BenchCommand::Soak(args) => crate::soak_cmd::run(&args),
         BenchCommand::Train(args) => crate::train_cmd::bench_train(args),
         BenchCommand::Generate(args) => crate::bench_cmd::generate(&args),
         BenchCommand::Examples(args) => crate::bench_cmd::examples(&args),

@@ -17,6 +17,7 @@ pub mod record;
 pub mod record_execution;
 pub mod serve;
 pub mod teach_bench;
+pub mod ws_client;
 
 mod bench_cmd;
 mod concepts_cmd;
@@ -25,6 +26,8 @@ mod parse_cmd;
 mod perceive_cmd;
 mod plan_cmd;
 mod sampler_args;
+mod soak_cmd;
+mod soak_tab;
 mod suite_args;
 mod train_cmd;
 mod training;

@@ -45,7 +45,7 @@ fn kill_child() {
 }
 
 /// Starts `srem ARGS` as a child process (this binary, running only `kill_child`).
-fn spawn_srem(args: &[&str]) -> std::process::Child {
+pub(crate) fn spawn_srem(args: &[&str]) -> std::process::Child {
     Command::new(std::env::current_exe().expect("test binary"))
         .args([
             "kill_saves::kill_child",
@@ -336,7 +336,7 @@ fn a_library_killed_while_renaming_holds_the_concept_under_one_name() {
 }
 
 /// A free loopback port (bound, read and let go; the child binds it next).
-fn free_port() -> u16 {
+pub(crate) fn free_port() -> u16 {
     let listener = std::net::TcpListener::bind("127.0.0.1:0").expect("bind loopback");
     listener.local_addr().expect("addr").port()
 }

@@ -24,5 +24,6 @@ mod server;
 mod server_arm;
 mod server_execute;
 mod server_limits;
+mod soak;
 mod teach;
 mod truth;
