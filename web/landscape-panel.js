@@ -1,9 +1,11 @@
 // The Landscape panel: the energy of one object moved over the table (`landscape`, one request in
 // flight and at most one waiting), for the total or one term, at the replay's iteration while a
 // plan is shown; drawn under the table's boxes as a heatmap, with descent arrows over them, and a
-// log colour scale. While a teach example is open the Teach panel asks its own.
+// log colour scale. Its object is the goal's first moving object unless the person picked another
+// for the goal shown (a new plan defaults again). While a teach example is open the Teach panel
+// asks its own.
 
-import { heatmapPixels, descentArrows, settleLandscape, moverIds, objectChoice, termChoice, landscapeCaption } from './landscape.js';
+import { heatmapPixels, descentArrows, settleLandscape, moverIds, objectChoice, pickFor, termChoice, landscapeCaption } from './landscape.js';
 import { termLabel } from './replay.js';
 import { toScreen, screenRect } from './view.js';
 import { css, heatColor } from './colors.js';
@@ -18,8 +20,21 @@ import { $, svgEl, setOptions } from './dom.js';
  */
 export function createLandscapePanel(client, hooks) {
   // The reply drawn, its image as a data URL and the <image> showing it (kept across redraws: a
-  // new one would decode the PNG again); the request in flight and whether another waits.
-  const state = { landscape: null, image: null, imageEl: null, lsInFlight: null, lsPending: false, count: 0 };
+  // new one would decode the PNG again); the request in flight and whether another waits; the
+  // person's pick of the object ({goal, id}, see `goalShown`) and whether the select shows the
+  // goal's first mover by default.
+  const state = { landscape: null, image: null, imageEl: null, lsInFlight: null, lsPending: false, count: 0, pick: null, byDefault: false };
+
+  /** The goal whose landscape is shown: the plan (each new plan is another), else the instruction. */
+  function goalShown() {
+    return hooks.plan() ?? hooks.instructionText().trim();
+  }
+
+  /** Why the object shown was chosen, when the page chose it; null when the person did. */
+  function why(object) {
+    if (!state.byDefault || object !== $('ls-object').value) return null;
+    return hooks.plan() ? 'the first object the plan moves' : 'the first object the instruction moves';
+  }
 
   function request() {
     if (!$('ls-show').checked || !hooks.ready()) return;
@@ -57,7 +72,7 @@ export function createLandscapePanel(client, hooks) {
     state.image = canvas.toDataURL();
     $('ls-min').textContent = msg.range[0].toPrecision(3);
     $('ls-max').textContent = msg.range[1].toPrecision(3);
-    $('ls-info').textContent = info ?? landscapeCaption(msg);
+    $('ls-info').textContent = info ?? landscapeCaption(msg, why(msg.object));
     state.count += 1;
     document.body.dataset.landscapes = String(state.count);
     document.body.dataset.landscapeSum = String(msg.energy.reduce((a, b) => a + b, 0));
@@ -74,9 +89,10 @@ export function createLandscapePanel(client, hooks) {
   function updateObjectSelect() {
     const select = $('ls-object');
     const movers = moverIds(hooks.plan()?.movable, hooks.terms());
-    const { options, value } = objectChoice(hooks.scene().objects, movers, select.value);
+    const { options, value, byDefault } = objectChoice(hooks.scene().objects, movers, pickFor(state.pick, goalShown()));
     setOptions(select, options);
     select.value = value;
+    state.byDefault = byDefault;
   }
 
   function updateTermSelect() {
@@ -104,6 +120,10 @@ export function createLandscapePanel(client, hooks) {
     state.lsInFlight = null;
     state.lsPending = false;
   });
+  $('ls-object').addEventListener('change', () => {
+    state.pick = { goal: goalShown(), id: $('ls-object').value };
+    state.byDefault = false;
+  });
   for (const id of ['ls-show', 'ls-object', 'ls-term', 'ls-arrows']) {
     $(id).addEventListener('change', () => {
       hooks.markDirty();
@@ -122,10 +142,13 @@ export function createLandscapePanel(client, hooks) {
     clear,
     updateObjectSelect,
     updateTermSelect,
-    /** The object `id` was selected: when the plan moves it, its landscape is shown. */
+    /** The object `id` was selected: when the plan moves it, its landscape is shown (the
+     *  person's pick for this goal). */
     follow(id) {
       if (!id || !moverIds([], hooks.terms()).has(id)) return;
       $('ls-object').value = id;
+      state.pick = { goal: goalShown(), id };
+      state.byDefault = false;
       request();
     },
     /** An error reply: whether it answered the landscape in flight (then it is shown here). */

@@ -82,13 +82,21 @@ export function moverIds(movable, terms) {
   return movers;
 }
 
-/** The object select's options (every object, a mover marked •) and its value: the `previous`
- *  one while it still exists, else the first mover, else the first object. */
-export function objectChoice(objects, movers, previous) {
+/** The object select's options (every object, a mover marked •) and its value: the person's
+ *  `picked` object for the goal shown while it still exists, else the goal's first mover, else the
+ *  first object; `byDefault` says the value is the first mover, not the person's pick. */
+export function objectChoice(objects, movers, picked) {
   const options = objects.map((o) => ({ value: o.id, text: `${o.id} ${o.color} ${o.category}${movers.has(o.id) ? ' •' : ''}` }));
   const ids = objects.map((o) => o.id);
-  const value = ids.includes(previous) && previous ? previous : ([...movers][0] ?? ids[0] ?? '');
-  return { options, value };
+  if (picked && ids.includes(picked)) return { options, value: picked, byDefault: false };
+  const first = [...movers].find((id) => ids.includes(id));
+  return { options, value: first ?? ids[0] ?? '', byDefault: first !== undefined };
+}
+
+/** The person's pick of the landscape's object, kept for one goal: `goal` names the goal shown (a
+ *  plan, or the instruction's text while no plan is), and a pick made for another goal is gone. */
+export function pickFor(pick, goal) {
+  return pick && pick.goal === goal ? pick.id : null;
 }
 
 /** The term select's options ('' the total, else a term's index with its label) and its value:
@@ -98,7 +106,9 @@ export function termChoice(labels, previous) {
   return { options, value: options.some((o) => o.value === previous) ? previous : '' };
 }
 
-/** The line under the scale of a `landscape` reply: object, term and iteration. */
-export function landscapeCaption(msg) {
-  return `${msg.object}, ${msg.term === null ? 'total' : `term ${msg.term}`}${msg.step !== null ? `, iteration ${msg.step}` : ''} (log scale)`;
+/** The line under the scale of a `landscape` reply: object, term and iteration; `why` (e.g. "the
+ *  first object the plan moves") says why that object is shown when the page chose it. */
+export function landscapeCaption(msg, why = null) {
+  const object = why ? `${msg.object} (${why})` : msg.object;
+  return `${object}, ${msg.term === null ? 'total' : `term ${msg.term}`}${msg.step !== null ? `, iteration ${msg.step}` : ''} (log scale)`;
 }

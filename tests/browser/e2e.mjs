@@ -14,6 +14,7 @@ import { existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync } from 'node:f
 import { tmpdir } from 'node:os';
 import { join, dirname, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
+import * as words from './words.mjs';
 
 const CHROMIUM = '/usr/bin/chromium';
 const here = dirname(fileURLToPath(import.meta.url));
@@ -511,6 +512,7 @@ try {
   await armStep(page, { sends: ['movel('], what: 'the exact URScript programs', shot: 'arm.png' });
   await rosArmStep(context);
   await noWebglStep(context);
+  await words.run(context, { url, check });
   check(pageErrors.length === 0, `no errors in the page${pageErrors.length ? `: ${pageErrors.join('; ')}` : ''}`);
   console.log(`browser test: passed; screenshots in ${shots}`);
 } catch (err) {

@@ -1,6 +1,6 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { normalize, heatmapPixels, descentArrows, lowestCell, settleLandscape, moverIds, objectChoice, termChoice, landscapeCaption } from '../landscape.js';
+import { normalize, heatmapPixels, descentArrows, lowestCell, settleLandscape, moverIds, objectChoice, pickFor, termChoice, landscapeCaption } from '../landscape.js';
 import { colorOf, heatColor, textColorOn } from '../colors.js';
 import { seriesOf, valueRange, polyline } from '../plot.js';
 
@@ -107,16 +107,30 @@ test('the movers: the plan\'s movable objects, then the terms\' subjects and mem
   assert.deepEqual([...moverIds(undefined, [])], []);
 });
 
-test('the object select keeps its choice while it exists, else the first mover, else the first object', () => {
+test("the object select: the person's pick while it exists, else the first mover, else the first object", () => {
   const objects = [{ id: 'a', color: 'red', category: 'cube' }, { id: 'b', color: 'blue', category: 'bowl' }];
   const movers = new Set(['b']);
-  const { options, value } = objectChoice(objects, movers, 'a');
+  const { options, value, byDefault } = objectChoice(objects, movers, 'a');
   assert.deepEqual(options, [{ value: 'a', text: 'a red cube' }, { value: 'b', text: 'b blue bowl •' }]);
   assert.equal(value, 'a');
-  assert.equal(objectChoice(objects, movers, 'gone').value, 'b');
-  assert.equal(objectChoice(objects, movers, '').value, 'b');
-  assert.equal(objectChoice(objects, new Set(), 'gone').value, 'a');
+  assert.equal(byDefault, false);
+  assert.deepEqual([objectChoice(objects, movers, 'gone').value, objectChoice(objects, movers, 'gone').byDefault], ['b', true]);
+  assert.equal(objectChoice(objects, movers, null).value, 'b');
+  assert.deepEqual([objectChoice(objects, new Set(), null).value, objectChoice(objects, new Set(), null).byDefault], ['a', false]);
+  // A mover the scene no longer has is passed over.
+  assert.equal(objectChoice(objects, new Set(['gone', 'b']), null).value, 'b');
   assert.equal(objectChoice([], new Set(), 'a').value, '');
+});
+
+test("a pick holds for the goal it was made for: a new plan (another object) or another instruction drops it", () => {
+  const planA = { id: 1 };
+  const planB = { id: 2 };
+  const pick = { goal: planA, id: 'o3' };
+  assert.equal(pickFor(pick, planA), 'o3');
+  assert.equal(pickFor(pick, planB), null);
+  assert.equal(pickFor(pick, 'put the red cube left of the blue bowl'), null);
+  assert.equal(pickFor({ goal: 'put a left of b', id: 'o1' }, 'put a left of b'), 'o1');
+  assert.equal(pickFor(null, planA), null);
 });
 
 test('the term select: the total, then each term; a gone term falls back to the total', () => {
@@ -130,4 +144,5 @@ test('the caption names the object, the term and the iteration', () => {
   assert.equal(landscapeCaption({ object: 'a', term: null, step: null }), 'a, total (log scale)');
   assert.equal(landscapeCaption({ object: 'a', term: 1, step: 40 }), 'a, term 1, iteration 40 (log scale)');
   assert.equal(landscapeCaption({ object: 'b', term: 0, step: 0 }), 'b, term 0, iteration 0 (log scale)');
+  assert.equal(landscapeCaption({ object: 'o2', term: null, step: 3 }, 'the first object the plan moves'), 'o2 (the first object the plan moves), total, iteration 3 (log scale)');
 });
