@@ -97,7 +97,10 @@ export class Client {
       waiter.resolve(msg);
     } else if (waiter && msg.type === 'error') {
       this.waiting.delete(msg.id);
-      waiter.reject(new Error(msg.error?.message ?? 'request failed'));
+      // The server's words for the person where it has them; `kind` says which error it was.
+      const err = new Error(msg.error?.human ?? msg.error?.message ?? 'request failed');
+      err.kind = msg.error?.kind ?? null;
+      waiter.reject(err);
     } else if (waiter && msg.type === 'cancelled') {
       this.waiting.delete(msg.id);
       waiter.reject(new Error('cancelled by a newer request'));

@@ -35,7 +35,8 @@ export function createInstructionPanel(client, hooks) {
   }
 
   function renderError(text, error) {
-    $('parse-error').textContent = error ? `${error.kind} error: ${error.message}` : '';
+    // The server's words for the person (`human`) where it has them; the machine form stays in `message`.
+    $('parse-error').textContent = error ? (error.human ?? error.message) : '';
     for (const suggestion of error?.suggestions ?? []) {
       const fix = document.createElement('button');
       fix.className = 'fix';
@@ -63,7 +64,7 @@ export function createInstructionPanel(client, hooks) {
     detail.textContent = ` (${child.detail})`;
     const ids = document.createElement('span');
     ids.className = child.error ? 'bad' : 'ids';
-    ids.textContent = child.error ? `✗ ${child.error.message}` : `→ ${child.ids.join(', ')}`;
+    ids.textContent = child.error ? `✗ ${child.error.human ?? child.error.message}` : `→ ${child.ids.join(', ')}`;
     cnode.append(role, label, detail, ids);
     hoverable(cnode, child.ids);
     return cnode;

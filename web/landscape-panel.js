@@ -154,7 +154,7 @@ export function createLandscapePanel(client, hooks) {
     /** An error reply: whether it answered the landscape in flight (then it is shown here). */
     onError(msg) {
       if (!settled(msg.id)) return false;
-      $('ls-info').textContent = msg.error.message;
+      $('ls-info').textContent = msg.error.human ?? msg.error.message;
       return true;
     },
     /** Draws the heatmap on the table's `svg` (under the boxes). */

@@ -23,7 +23,21 @@ import { createRecorder } from './record.js';
 import { $ } from './dom.js';
 
 const client = new Client(`${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws`);
-const status = createStatusBar(client);
+const status = createStatusBar(client, {
+  // A message is about the scene shown, the plan and the execution: it holds while they are the same.
+  key: () => [editing() ? 'example' : editor.history?.present, plan.plan, execution.execution],
+  facts: () => ({
+    editing: editing(),
+    plan: plan.plan && {
+      running: !plan.plan.result,
+      terms: plan.plan.result?.terms.length ?? 0,
+      satisfied: plan.plan.result?.terms.filter((t) => t.satisfied).length ?? 0,
+      moved: plan.plan.result?.moved ?? [],
+    },
+    execution: execution.execution && { status: execution.execution.status },
+    objects: editor.history?.present.objects.length ?? 0,
+  }),
+});
 const setStatus = status.set;
 const markDirty = () => table.markDirty();
 const scene = () => table.scene();
@@ -236,7 +250,7 @@ client.on('welcome', (msg) => {
 client.on('error', (msg) => {
   if (landscape.onError(msg) || execution.onError(msg)) return;
   plan.onError(msg);
-  setStatus(msg.error.message, true);
+  setStatus(msg.error.human ?? msg.error.message, true);
 });
 
 const SHORTCUTS = {

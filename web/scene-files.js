@@ -24,11 +24,23 @@ export function createSceneFiles(client, hooks) {
       });
       return name;
     }, (name) => `opened ${name}`);
+  // Save never replaces a scene unasked: the server refuses (`exists`) unless told to overwrite,
+  // and the page asks the person first.
   $('scene-save').onclick = () =>
     hooks.withStatus(async () => {
       if (hooks.editing()) throw new Error('an example is open: press "Back to scene" to save the scene');
       const name = $('scene-name').value.trim();
-      const msg = await client.request('save_scene', { name, scene: hooks.present() }, ['saved']);
+      const save = (overwrite) => client.request('save_scene', { name, scene: hooks.present(), overwrite }, ['saved']);
+      let msg;
+      try {
+        msg = await save(false);
+      } catch (err) {
+        if (err.kind !== 'exists') throw err;
+        if (!window.confirm(`A scene named "${name}" is in the scenes folder already. Replace it with this one?`)) {
+          throw new Error(`not saved: "${name}" is kept as it was (choose another name to save this scene)`);
+        }
+        msg = await save(true);
+      }
       await refreshList();
       return msg.name;
     }, (name) => `saved ${name}`);

@@ -470,6 +470,7 @@ export function createTeachPanel(client, hooks) {
     progress.value = train ? Math.min(train.step, progress.max) : 0;
     const text = $('teach-progress-text');
     text.textContent = train?.text ?? '';
+    text.title = train ? teach.SAMPLE_QUALITY_MEANS : '';
     text.classList.toggle('error', train?.status === 'error');
     const losses = train?.losses ?? [];
     $('teach-loss').hidden = losses.length === 0;

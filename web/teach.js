@@ -150,11 +150,15 @@ export function fileNameOf(name) {
   return `${isConceptName(name) ? name : 'concept'}.examples.json`;
 }
 
+/** What a training's `sample_quality` measures, for the person reading the progress line. */
+export const SAMPLE_QUALITY_MEANS =
+  "samples like the examples: the share of the training's own recent samples (the negatives it pushes the energy up at) that the examples' statistics call satisfied. It rises while the energy learns where the examples lie and falls again as training pushes the samples out of there, so it is no score of the concept: the threshold when training ends and the gallery's verdicts are";
+
 /** One line about a `train_progress` message. */
 export function progressText(msg) {
   const parts = [`step ${msg.step} / ${msg.n_steps}`];
   if (Number.isFinite(msg.loss)) parts.push(`loss ${msg.loss.toFixed(3)}`);
-  if (Number.isFinite(msg.sample_quality)) parts.push(`sample quality ${msg.sample_quality.toFixed(2)}`);
+  if (Number.isFinite(msg.sample_quality)) parts.push(`samples like the examples ${Math.round(100 * msg.sample_quality)}% (ⓘ)`);
   return parts.join(' · ');
 }
 

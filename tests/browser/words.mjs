@@ -81,7 +81,7 @@ export async function statusStep(page, { url, check }) {
   const afterUndo = await status();
   check(!afterUndo.includes('plan done') && (await page.evaluate(() => window.srem.state.plan)) === null, `after Undo drops the plan the status no longer says "plan done" ("${afterUndo}")`);
   // A long error: whole in the status log, and the page does not move.
-  await page.fill('#instruction', `put the red cube left of the ${'very '.repeat(40)}blue bowl`);
+  await page.fill('#instruction', `put the red cube ${'zorgle '.repeat(20)}the blue bowl`);
   await page.waitForSelector('#parse-error:not(:empty)', { timeout: 10000 });
   await page.focus('#instruction');
   await page.keyboard.press('Enter');
@@ -183,7 +183,7 @@ export async function smallThingsStep(page, { url, check }) {
 
 /** Runs the steps of this module that e2e.mjs runs, each on a page of its own. */
 export async function run(context, options) {
-  for (const step of [landscapeObjectStep]) {
+  for (const step of [landscapeObjectStep, statusStep, errorWordsStep, objectTypoStep, smallThingsStep]) {
     const page = await context.newPage();
     await step(page, options);
     await page.close();

@@ -68,6 +68,7 @@ fn singular_phrase_with_several_matches_lists_the_candidates() {
         span,
         candidates,
         message,
+        ..
     } = &err
     else {
         panic!("{err:?}")
@@ -91,6 +92,32 @@ fn phrase_with_no_match_suggests_near_misses() {
     assert!(message.contains("matches no object"), "{message}");
     let err = ground_phrase(&phrase(Some("purple"), Some("ring"), Quantifier::All), &scene).unwrap_err();
     assert!(err.to_string().contains("the scene has"), "{err}");
+}
+
+#[test]
+fn a_misspelt_colour_or_noun_is_respelt_as_the_scene_spells_it() {
+    let scene = scene();
+    let suggestions = |color: Option<&str>, category: &str, quantifier| {
+        let err = ground_phrase(&phrase(color, Some(category), quantifier), &scene).unwrap_err();
+        (err.suggestions().to_vec(), err.to_string())
+    };
+    // The noun, the colour, both, a plural, grey for gray, and "object" for any object.
+    let (fixes, message) = suggestions(Some("blue"), "bowel", Quantifier::One);
+    assert_eq!(fixes, ["blue bowl"]);
+    assert!(message.contains("did you mean \"blue bowl\"?"), "{message}");
+    assert_eq!(suggestions(Some("bleu"), "bowl", Quantifier::One).0, ["blue bowl"]);
+    assert_eq!(suggestions(Some("oragne"), "strar", Quantifier::One).0, ["orange star"]);
+    assert_eq!(suggestions(Some("red"), "cuebs", Quantifier::All).0, ["red cubes"]);
+    assert_eq!(suggestions(Some("graay"), "box", Quantifier::One).0, ["gray box"]);
+    assert_eq!(suggestions(Some("blue"), "obejct", Quantifier::One).0, ["blue object"]);
+    // No fix when nothing is near, or when the respelt phrase still matches nothing.
+    assert!(suggestions(Some("red"), "zorgle", Quantifier::One).0.is_empty());
+    assert!(
+        suggestions(Some("blue"), "cueb", Quantifier::One).0.is_empty(),
+        "no blue cube in the scene"
+    );
+    // A phrase that is spelt right but names nothing gets no respelling.
+    assert!(suggestions(Some("green"), "cube", Quantifier::One).0.is_empty());
 }
 
 #[test]

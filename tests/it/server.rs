@@ -146,6 +146,10 @@ fn every_web_file_is_in_the_embedded_table() {
 async fn unknown_paths_traversal_health_and_websocket_routes() {
     let app = router(config(temp_dir("routes")));
     assert_eq!(get(app.clone(), "/nope.js").await.0, StatusCode::NOT_FOUND);
+    // Browsers ask for /favicon.ico unprompted: it is the page's embedded icon, not a 404.
+    let (status, mime, body) = get(app.clone(), "/favicon.ico").await;
+    assert_eq!((status, mime.as_str()), (StatusCode::OK, "image/svg+xml"));
+    assert!(body.starts_with("<svg"), "{body}");
     assert_eq!(get(app.clone(), "/../Cargo.toml").await.0, StatusCode::NOT_FOUND);
     assert_eq!(get(app.clone(), "/%2e%2e/Cargo.toml").await.0, StatusCode::NOT_FOUND);
     let (status, mime, body) = get(app.clone(), "/api/health").await;
@@ -305,6 +309,30 @@ async fn scenes_are_saved_opened_and_listed_by_checked_names_only() {
         .await;
     assert_eq!(client.recv_for(5, &["saved", "error"]).await["name"], "my-table_1");
     assert!(dir.join("my-table_1.scene.json").is_file());
+    // Saving over it again is refused unless the request says to replace it.
+    let mut moved = scene.clone();
+    moved["objects"][0]["position"][0] = json!(0.31);
+    client
+        .send(json!({ "type": "save_scene", "id": 50, "name": "my-table_1", "scene": moved }))
+        .await;
+    let refused = client.recv_for(50, &["saved", "error"]).await;
+    assert_eq!(refused["error"]["kind"], "exists", "{refused}");
+    client
+        .send(json!({ "type": "open_scene", "id": 51, "name": "my-table_1" }))
+        .await;
+    assert_eq!(
+        client.recv_for(51, &["scene", "error"]).await["scene"],
+        scene,
+        "the refused save changed nothing"
+    );
+    client
+        .send(json!({ "type": "save_scene", "id": 52, "name": "my-table_1", "scene": moved, "overwrite": true }))
+        .await;
+    assert_eq!(client.recv_for(52, &["saved", "error"]).await["type"], "saved");
+    client
+        .send(json!({ "type": "save_scene", "id": 53, "name": "my-table_1", "scene": scene, "overwrite": true }))
+        .await;
+    assert_eq!(client.recv_for(53, &["saved", "error"]).await["type"], "saved");
     client.send(json!({ "type": "list_scenes", "id": 6 })).await;
     assert_eq!(client.recv_for(6, &["scenes"]).await["names"], json!(["my-table_1"]));
     client

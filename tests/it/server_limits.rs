@@ -350,7 +350,7 @@ async fn one_scene_saved_from_eight_tabs_at_once_is_one_whole_version() {
             let (mut client, _) = Client::connect(addr).await;
             for round in 0..5 {
                 client
-                    .send(json!({ "type": "save_scene", "id": round, "name": "shared", "scene": scene }))
+                    .send(json!({ "type": "save_scene", "id": round, "name": "shared", "scene": scene, "overwrite": true }))
                     .await;
                 let reply = client.recv_for(round, &["saved", "error"]).await;
                 assert_eq!(reply["type"], "saved", "{reply}");

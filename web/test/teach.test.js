@@ -139,7 +139,7 @@ test('reading a bad example set names the field at fault', () => {
 test('file names and progress lines', () => {
   assert.equal(teach.fileNameOf('near_test'), 'near_test.examples.json');
   assert.equal(teach.fileNameOf('Bad name'), 'concept.examples.json');
-  assert.equal(teach.progressText({ step: 120, n_steps: 1400, loss: -0.12, sample_quality: 0.423 }), 'step 120 / 1400 · loss -0.120 · sample quality 0.42');
+  assert.equal(teach.progressText({ step: 120, n_steps: 1400, loss: -0.12, sample_quality: 0.423 }), 'step 120 / 1400 · loss -0.120 · samples like the examples 42% (ⓘ)');
   assert.equal(teach.progressText({ step: 0, n_steps: 10, loss: null, sample_quality: null }), 'step 0 / 10');
 });
 

@@ -9,6 +9,11 @@ pub const ASSETS: &[(&str, &str, &str)] = &[
         include_str!("../../../web/index.html"),
     ),
     (
+        "/favicon.svg",
+        "image/svg+xml",
+        include_str!("../../../web/favicon.svg"),
+    ),
+    (
         "/style.css",
         "text/css; charset=utf-8",
         include_str!("../../../web/style.css"),
@@ -186,9 +191,14 @@ pub const ASSETS: &[(&str, &str, &str)] = &[
     ),
 ];
 
-/// The embedded file at URL `path` (`/` is `/index.html`): content type and content.
+/// The embedded file at URL `path` (`/` is `/index.html`; `/favicon.ico`, which browsers and
+/// tools ask for unprompted, is the page's icon): content type and content.
 pub fn embedded(path: &str) -> Option<(&'static str, &'static str)> {
-    let path = if path == "/" { "/index.html" } else { path };
+    let path = match path {
+        "/" => "/index.html",
+        "/favicon.ico" => "/favicon.svg",
+        other => other,
+    };
     ASSETS
         .iter()
         .find(|(p, _, _)| *p == path)

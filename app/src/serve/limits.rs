@@ -30,10 +30,10 @@ pub const MAX_TRAIN_STEPS: usize = 20_000;
 /// Trainings running at once across every tab; the others queue.
 pub const MAX_TRAININGS: usize = 1;
 
-/// `value` over `limit`: the error names the limit.
-fn check(what: &str, value: usize, limit: usize, name: &str) -> anyhow::Result<()> {
-    anyhow::ensure!(value <= limit, "{what}: {value} is over the limit of {limit} ({name})");
-    Ok(())
+/// `value` over `limit`: the error (the core's `Limit`, as the planner's own limits give it) names
+/// the limit.
+fn check(what: &str, value: usize, limit: usize, name: &'static str) -> anyhow::Result<()> {
+    Ok(srem_plan::Error::check_limit(what, value, limit, name)?)
 }
 
 /// A scene the server will hold.

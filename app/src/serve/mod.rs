@@ -25,6 +25,7 @@ mod session;
 pub mod state;
 pub mod stress;
 pub mod teaching;
+pub mod words;
 
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};

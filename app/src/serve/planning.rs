@@ -8,6 +8,8 @@
 use serde::{Deserialize, Serialize};
 use srem_plan::{FrameSink, Grounded, Library, Planned, SamplerSettings, Scene};
 
+use super::words::SettingOutOfRange;
+
 /// The sampler settings the page can change; `Default` is the planner's own.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -38,28 +40,40 @@ impl Default for Settings {
 }
 
 impl Settings {
-    /// Refuses settings outside what the server will run.
+    /// Refuses settings outside what the server will run (a `SettingOutOfRange`, which says in
+    /// words which setting and what it may be).
     pub fn validate(&self) -> anyhow::Result<()> {
-        anyhow::ensure!(
-            (1..=2000).contains(&self.steps),
-            "settings.steps: {} is not in 1..=2000",
-            self.steps
-        );
-        anyhow::ensure!(
-            (1..=64).contains(&self.chains),
-            "settings.chains: {} is not in 1..=64",
-            self.chains
-        );
-        anyhow::ensure!(
-            self.noise.is_finite() && (0.0..=0.2).contains(&self.noise),
-            "settings.noise: {} is not in [0, 0.2]",
-            self.noise
-        );
-        anyhow::ensure!(
-            self.step_size.is_finite() && self.step_size > 0.0 && self.step_size <= 0.5,
-            "settings.step_size: {} is not in (0, 0.5]",
-            self.step_size
-        );
+        let whole = |field, label, value: usize, max: usize| SettingOutOfRange {
+            field,
+            label,
+            value: value as f64,
+            min: 1.0,
+            min_excluded: false,
+            max: max as f64,
+            whole: true,
+        };
+        let fraction = |field, label, value: f64, min_excluded, max| SettingOutOfRange {
+            field,
+            label,
+            value,
+            min: 0.0,
+            min_excluded,
+            max,
+            whole: false,
+        };
+        let in_range = |r: &SettingOutOfRange| {
+            r.value.is_finite() && r.value <= r.max && (r.value > r.min || (!r.min_excluded && r.value == r.min))
+        };
+        for range in [
+            whole("steps", "Steps", self.steps, 2000),
+            whole("chains", "Chains", self.chains, 64),
+            fraction("noise", "Noise", self.noise, false, 0.2),
+            fraction("step_size", "Step size", self.step_size, true, 0.5),
+        ] {
+            if !in_range(&range) {
+                return Err(range.into());
+            }
+        }
         Ok(())
     }
 

@@ -219,6 +219,9 @@ pub enum ClientMsg {
         name: String,
         /// A version-1 scene.
         scene: Value,
+        /// Replace a scene of that name already in the folder (else the save is refused, `exists`).
+        #[serde(default)]
+        overwrite: bool,
     },
     /// A random scene with its instruction from a benchmark generator.
     RandomScene {
@@ -363,6 +366,10 @@ pub struct ErrorBody {
     /// "Did you mean" replacements for the text at `span`, nearest first.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub suggestions: Vec<String>,
+    /// The same said as a person would, where the server words it differently from `message`
+    /// (`serve/words.rs`): what the page shows.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub human: Option<String>,
 }
 
 /// Where the Teach mode trains into.

@@ -54,9 +54,32 @@ pub fn open(dir: &Path, name: &str) -> anyhow::Result<Scene> {
     crate::files::read_scene(&path_of(dir, name)?)
 }
 
-/// Validates `scene` and writes it atomically as scene `name`.
-pub fn save(dir: &Path, name: &str, scene: &Scene) -> anyhow::Result<()> {
+/// A scene of that name is in the folder already and the request did not say to replace it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneExists {
+    /// The scene's name.
+    pub name: String,
+}
+
+impl std::fmt::Display for SceneExists {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "a scene named {:?} is in the folder already; save with overwrite to replace it",
+            self.name
+        )
+    }
+}
+
+impl std::error::Error for SceneExists {}
+
+/// Validates `scene` and writes it atomically as scene `name`; a scene of that name already
+/// there is replaced only when `overwrite` says so (else `SceneExists`).
+pub fn save(dir: &Path, name: &str, scene: &Scene, overwrite: bool) -> anyhow::Result<()> {
     let path = path_of(dir, name)?;
     scene.validate().context("the scene is not valid")?;
+    if !overwrite && path.exists() {
+        return Err(SceneExists { name: name.to_string() }.into());
+    }
     crate::files::write_atomic(&path, scene.to_json().as_bytes())
 }

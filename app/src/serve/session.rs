@@ -124,6 +124,7 @@ fn error_body(err: &anyhow::Error) -> ErrorBody {
             .as_array()
             .and_then(|a| Some([a.first()?.as_u64()? as usize, a.get(1)?.as_u64()? as usize])),
         suggestions: serde_json::from_value(body["suggestions"].clone()).unwrap_or_default(),
+        human: super::words::human(err),
     }
 }
 
@@ -133,6 +134,7 @@ fn core_error_body(err: &srem_plan::Error) -> ErrorBody {
         message: err.to_string(),
         span: err.span().map(|s| [s.start, s.end]),
         suggestions: err.suggestions().to_vec(),
+        human: super::words::core_human(err),
     }
 }
 
@@ -171,6 +173,7 @@ impl Session {
             message: message.into(),
             span: None,
             suggestions: Vec::new(),
+            human: None,
         };
         self.send(ServerMsg::Error { id, error }).await;
     }
@@ -301,22 +304,27 @@ impl Session {
                     .await
                 }
             },
-            ClientMsg::SaveScene { id, name, scene } => {
+            ClientMsg::SaveScene {
+                id,
+                name,
+                scene,
+                overwrite,
+            } => {
                 let to_save = name.clone();
                 let result = off_runtime(self.scenes_job(move |dir| {
                     let scene = Scene::from_value(&scene, "")?;
                     limits::check_scene(&scene)?;
-                    scenes::save(dir, &to_save, &scene)
+                    scenes::save(dir, &to_save, &scene, overwrite)
                 }))
                 .await;
                 match result {
                     Ok(()) => self.send(ServerMsg::Saved { id, name }).await,
                     Err(err) => {
-                        self.send(ServerMsg::Error {
-                            id: Some(id),
-                            error: error_body(&err),
-                        })
-                        .await
+                        let mut error = error_body(&err);
+                        if err.is::<scenes::SceneExists>() {
+                            error.kind = "exists".into();
+                        }
+                        self.send(ServerMsg::Error { id: Some(id), error }).await
                     }
                 }
             }

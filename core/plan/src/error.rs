@@ -47,6 +47,9 @@ pub enum Error {
         message: String,
         /// Ids of the objects that could have been meant.
         candidates: Vec<String>,
+        /// Replacements for the phrase at `span` that match an object ("the red cube" for "the red
+        /// cueb"): its misspelt colour words and noun respelt as the scene spells them.
+        suggestions: Vec<String>,
     },
     /// The instruction names a concept that the library does not have.
     #[error("unknown concept {concept:?}")]
@@ -95,10 +98,10 @@ impl Error {
         }
     }
 
-    /// The "did you mean" replacements for the span, nearest first (parse errors only).
+    /// The "did you mean" replacements for the span, nearest first (parse and grounding errors).
     pub fn suggestions(&self) -> &[String] {
         match self {
-            Error::Parse { suggestions, .. } => suggestions,
+            Error::Parse { suggestions, .. } | Error::Grounding { suggestions, .. } => suggestions,
             _ => &[],
         }
     }

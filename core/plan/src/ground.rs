@@ -62,6 +62,7 @@ pub fn ground_with(program: &Program, scene: &Scene, judge: &dyn RelationJudge) 
                             subject.text, reference.text, scene.objects[shared].id
                         ),
                         candidates: vec![scene.objects[shared].id.clone()],
+                        suggestions: Vec::new(),
                     });
                 }
                 Term::Relation {
@@ -103,6 +104,7 @@ pub fn ground_phrase_with(phrase: &NounPhrase, scene: &Scene, judge: &dyn Relati
                         span: phrase.span,
                         message: format!("{:?} names {} twice; say each object once", phrase.text, describe(&[i])),
                         candidates: ids(&[i]),
+                        suggestions: Vec::new(),
                     });
                 }
                 all.push(i);
@@ -120,7 +122,10 @@ pub fn ground_phrase_with(phrase: &NounPhrase, scene: &Scene, judge: &dyn Relati
         .collect();
     if category_matches.is_empty() {
         let near = near_misses(phrase, scene);
-        let hint = if near.is_empty() {
+        let respelt = respelt(phrase, scene);
+        let hint = if let Some(fixed) = respelt.first() {
+            format!("did you mean {fixed:?}?")
+        } else if near.is_empty() {
             format!("the scene has {}", summarize(scene))
         } else {
             format!("did you mean {}?", describe(&near))
@@ -129,6 +134,7 @@ pub fn ground_phrase_with(phrase: &NounPhrase, scene: &Scene, judge: &dyn Relati
             span: phrase.span,
             message: format!("{:?} matches no object in the scene; {hint}", phrase.text),
             candidates: ids(&near),
+            suggestions: respelt,
         });
     }
     let mut matches = category_matches.clone();
@@ -148,6 +154,7 @@ pub fn ground_phrase_with(phrase: &NounPhrase, scene: &Scene, judge: &dyn Relati
                         .map_or_else(|| "the others".to_string(), |r| format!("{:?}", r.text))
                 ),
                 candidates: ids(&category_matches),
+                suggestions: Vec::new(),
             });
         }
     }
@@ -172,6 +179,7 @@ pub fn ground_phrase_with(phrase: &NounPhrase, scene: &Scene, judge: &dyn Relati
                 span: phrase.span,
                 message: format!("{:?}: {} are the same size; say which", phrase.text, describe(&tied)),
                 candidates: ids(&tied),
+                suggestions: Vec::new(),
             });
         }
         // A singular phrase takes the extreme one; a plural or counted one the extreme `count`.
@@ -193,6 +201,7 @@ pub fn ground_phrase_with(phrase: &NounPhrase, scene: &Scene, judge: &dyn Relati
                 describe(&matches)
             ),
             candidates: ids(&matches),
+            suggestions: Vec::new(),
         });
     }
     check_count(phrase, matches, scene)
@@ -232,6 +241,7 @@ fn narrow(
                     span: relation.span,
                     message: format!("cannot tell which object {:?} means: {e}", phrase.text),
                     candidates: Vec::new(),
+                    suggestions: Vec::new(),
                 })?;
         }
         if all_hold {
@@ -257,6 +267,7 @@ fn check_count(phrase: &NounPhrase, matches: Vec<usize>, scene: &Scene) -> Resul
                     .join(", ")
             ),
             candidates: matches.iter().map(|&i| scene.objects[i].id.clone()).collect(),
+            suggestions: Vec::new(),
         }),
         _ => Ok(matches),
     }
@@ -325,6 +336,93 @@ fn near_misses(phrase: &NounPhrase, scene: &Scene) -> Vec<usize> {
     near.sort_unstable();
     near.dedup();
     near
+}
+
+/// A phrase that matches no object, respelt: each of its colour words and its noun that the scene
+/// does not use, replaced by the nearest word the scene does use (its objects' colours; their
+/// categories, singular or plural, and ids; "object", "thing", "item"), by the parser's own
+/// spelling rule (`spelling::nearest`). The phrase's text with the replacements, when the
+/// respelt phrase then matches an object; else nothing.
+fn respelt(phrase: &NounPhrase, scene: &Scene) -> Vec<String> {
+    let fold = |w: &str| w.to_lowercase().replace("grey", "gray");
+    let colours: Vec<String> = scene
+        .objects
+        .iter()
+        .flat_map(|o| o.color.split_whitespace().map(fold).collect::<Vec<_>>())
+        .collect();
+    let nouns: Vec<String> = scene
+        .objects
+        .iter()
+        .flat_map(|o| [o.category.to_lowercase(), o.id.to_lowercase()])
+        .chain(ANY_NOUNS.iter().map(|n| n.to_string()))
+        .flat_map(|n| [plural(&n), n])
+        .collect();
+    let fix = |word: &str, known: &[String]| -> Option<String> {
+        let word = fold(word);
+        if known.contains(&word) {
+            return None;
+        }
+        crate::spelling::nearest(&word, known.iter().map(String::as_str))
+            .into_iter()
+            .next()
+    };
+    let mut replacements: Vec<(String, String)> = Vec::new();
+    let color = phrase.color.as_ref().map(|c| {
+        c.split_whitespace()
+            .map(|w| match fix(w, &colours) {
+                Some(fixed) => {
+                    replacements.push((w.to_lowercase(), fixed.clone()));
+                    fixed
+                }
+                None => w.to_string(),
+            })
+            .collect::<Vec<_>>()
+            .join(" ")
+    });
+    let category = phrase.category.as_ref().map(|c| match fix(c, &nouns) {
+        Some(fixed) => {
+            replacements.push((c.to_lowercase(), fixed.clone()));
+            fixed
+        }
+        None => c.clone(),
+    });
+    if replacements.is_empty() {
+        return Vec::new();
+    }
+    let fixed = NounPhrase {
+        color,
+        category,
+        ..phrase.clone()
+    };
+    if !scene.objects.iter().any(|o| phrase_matches(&fixed, o)) {
+        return Vec::new();
+    }
+    let text = phrase
+        .text
+        .split(' ')
+        .map(|w| {
+            replacements
+                .iter()
+                .find(|(from, _)| *from == w.to_lowercase())
+                .map_or(w, |(_, to)| to.as_str())
+        })
+        .collect::<Vec<_>>()
+        .join(" ");
+    vec![text]
+}
+
+/// English plural of a lowercase noun by the regular rules, the inverse of [`singular`] ("box" →
+/// "boxes", "berry" → "berries").
+fn plural(noun: &str) -> String {
+    let consonant_y =
+        noun.len() > 1 && noun.ends_with('y') && !noun[..noun.len() - 1].ends_with(['a', 'e', 'i', 'o', 'u']);
+    if consonant_y {
+        format!("{}ies", &noun[..noun.len() - 1])
+    } else if ["s", "x", "z", "ch", "sh"].iter().any(|e| noun.ends_with(e)) {
+        format!("{noun}es")
+    } else {
+        format!("{noun}s")
+    }
 }
 
 fn describe_object(object: &Object) -> String {

@@ -28,6 +28,7 @@ mod planner;
 mod program;
 mod sample;
 mod scene;
+mod spelling;
 
 pub use actions::{MOVED_TOLERANCE_M, PickPlace, Place, moved_objects, plan_actions};
 pub use concept::{Calibration, ConceptCard, TrainingFigures, weights_file_name};

@@ -35,6 +35,7 @@ impl Session {
                     message: "this server drives no arm; start it with --arm arm.toml (or --arm fake)".into(),
                     span: None,
                     suggestions: Vec::new(),
+                    human: None,
                 };
                 tx.send(ServerMsg::Error { id: Some(id), error }).await.ok();
             });

@@ -27,6 +27,7 @@ impl Session {
                 message: "the instruction asks for nothing".into(),
                 span: None,
                 suggestions: Vec::new(),
+                human: None,
             });
         }
         Ok(grounded)
