@@ -138,6 +138,11 @@ async fn requests_over_the_caps_get_errors_naming_the_limit() {
         message(&reply).contains("65 is over the limit of 64 (MAX_SCENE_OBJECTS)"),
         "{reply}"
     );
+    // The page's words beside the machine form.
+    assert_eq!(
+        reply["error"]["human"], "The scene has 65 objects; a scene can have at most 64",
+        "{reply}"
+    );
     client
         .send(json!({ "type": "save_scene", "id": 3, "name": "big", "scene": grid_of_cubes(65) }))
         .await;
@@ -155,6 +160,10 @@ async fn requests_over_the_caps_get_errors_naming_the_limit() {
         .await;
     let reply = client.recv_for(5, &["error", "plan_started"]).await;
     assert!(message(&reply).contains("MAX_MOVABLE_OBJECTS"), "{reply}");
+    assert_eq!(
+        reply["error"]["human"], "This plan would move 58 objects; one plan can move at most 32",
+        "{reply}"
+    );
     // A landscape of that shape is refused too.
     client
         .send(json!({ "type": "landscape", "id": 6, "text": "arrange the green cubes in a cluster", "object": "g2" }))
