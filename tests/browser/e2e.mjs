@@ -3,8 +3,9 @@
 // replay, see the actions and verdicts, accept exactly the plan's goal, drag a reference box and see
 // the landscape change, teach a concept, and watch a long plan's iterations live; then execute a
 // plan in the simulator with the 3D view open (WebGL through SwiftShader), check the badges and
-// Accept executed scene, and check that a page without WebGL still plans and executes. Saves
-// screenshots.
+// Accept executed scene, and check that a page without WebGL still plans and executes; then
+// words.mjs's steps (the landscape's object, the status line, errors in words, typo fixes, Save
+// and the icon). Saves screenshots.
 //
 // SREM_URL names the running `srem serve` (scripts/browser-test starts one); SCREENSHOT_DIR
 // (default docs/screenshots) receives the PNGs. Without Chromium, outside CI, it says it was
