@@ -3,8 +3,9 @@
 // replay, see the actions and verdicts, accept exactly the plan's goal, drag a reference box and see
 // the landscape change, teach a concept, and watch a long plan's iterations live; then execute a
 // plan in the simulator with the 3D view open (WebGL through SwiftShader), check the badges and
-// Accept executed scene, and check that a page without WebGL still plans and executes. Saves
-// screenshots.
+// Accept executed scene, and check that a page without WebGL still plans and executes; then
+// words.mjs's steps (the landscape's object, the status line, errors in words, typo fixes, Save
+// and the icon). Saves screenshots.
 //
 // SREM_URL names the running `srem serve` (scripts/browser-test starts one); SCREENSHOT_DIR
 // (default docs/screenshots) receives the PNGs. Without Chromium, outside CI, it says it was
@@ -14,6 +15,7 @@ import { existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync } from 'node:f
 import { tmpdir } from 'node:os';
 import { join, dirname, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
+import * as words from './words.mjs';
 
 const CHROMIUM = '/usr/bin/chromium';
 const here = dirname(fileURLToPath(import.meta.url));
@@ -511,6 +513,7 @@ try {
   await armStep(page, { sends: ['movel('], what: 'the exact URScript programs', shot: 'arm.png' });
   await rosArmStep(context);
   await noWebglStep(context);
+  await words.run(context, { url, check });
   check(pageErrors.length === 0, `no errors in the page${pageErrors.length ? `: ${pageErrors.join('; ')}` : ''}`);
   console.log(`browser test: passed; screenshots in ${shots}`);
 } catch (err) {
