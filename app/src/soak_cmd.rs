@@ -25,7 +25,7 @@ pub(crate) struct SoakArgs {
     #[arg(long, default_value_t = 20)]
     clients: usize,
     /// A person's pause between two actions, seconds: drawn uniformly from MIN,MAX.
-    #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [0.5, 6.0])]
+    #[arg(long, value_delimiter = ',', default_values_t = [0.5, 6.0])]
     think_s: Vec<f64>,
     /// Seconds between two samples of the server's memory, descriptors and threads.
     #[arg(long, default_value_t = 30.0)]
@@ -151,7 +151,9 @@ pub(crate) fn run(args: &SoakArgs) -> anyhow::Result<()> {
         "--minutes must be positive"
     );
     anyhow::ensure!(args.clients > 0, "--clients must be at least 1");
-    let (think_min, think_max) = (args.think_s[0], args.think_s[1]);
+    let &[think_min, think_max] = args.think_s.as_slice() else {
+        anyhow::bail!("--think-s must be two numbers, MIN,MAX");
+    };
     anyhow::ensure!(
         think_min >= 0.0 && think_max >= think_min && think_max.is_finite(),
         "--think-s must be MIN,MAX with 0 ≤ MIN ≤ MAX"
