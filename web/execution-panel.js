@@ -3,13 +3,13 @@
 // loop's rounds, the terms judged on the executed scene, its replay (play, scrub), and Accept
 // executed (the scene the physics left into the editor).
 
-import { badgeOf, executedScene, executeSettings, executionSummary, SPEEDS, newExecution, applyExecuteMessage, shownFrame, togglePlayback, advancePlayback, simTimeLine, roundsLine, termVerdict } from './execution.js';
+import { badgeOf, executedScene, executeSettings, executionSummary, SPEEDS, newExecution, applyExecuteMessage, shownFrame, togglePlayback, advancePlayback, simTimeLine, roundsLine, termVerdict, runLine, REPLACED_BY_PLAN } from './execution.js';
 import { termLabel } from './replay.js';
 import { $, setOptions } from './dom.js';
 
 /**
  * Wires the panel. `hooks` are the page's: planDone() (a plan's result is there to execute),
- * planTerms() (the plan's terms, to label the verdicts), editing(), pauseReplay(), open3d(),
+ * plan() (the plan shown: its id, text and terms, which the run keeps), editing(), pauseReplay(), open3d(),
  * setLive(bool) (the 3D view follows every frame), forgetDrawn() (draw the table in full once),
  * markDirty(), updateButtons() (all of the page's), setStatus(text, isError), present(),
  * commit(scene).
@@ -28,14 +28,16 @@ export function createExecutionPanel(client, hooks) {
   function start() {
     if (!canExecute()) return;
     const settings = executeSettings({ loop: $('exec-loop').value, speed: $('exec-speed').value, doneIou: $('exec-iou').value, retryRounds: $('exec-rounds').value });
-    const id = client.send('execute', { settings });
+    const plan = hooks.plan();
+    // The plan's identity goes with the request: the server refuses any other plan than that.
+    const id = client.send('execute', { settings, plan_id: plan.id });
     if (id === null) {
       hooks.setStatus('cannot execute: the server is gone (reconnecting)', true);
       return;
     }
+    execution = newExecution(id, settings, plan);
     // The table shows the execution now, not the plan's replay.
     hooks.pauseReplay();
-    execution = newExecution(id, settings);
     document.body.dataset.execution = 'running';
     document.body.dataset.simFrames = '0';
     hooks.setStatus(`executing in the simulator at ${settings.speed}×…`);
@@ -60,6 +62,18 @@ export function createExecutionPanel(client, hooks) {
     delete document.body.dataset.execution;
     hooks.setLive(false);
     render();
+  }
+
+  /** A new plan starts: a running run of the plan before is cancelled (the server stops it on
+   *  the same request) and says so; a finished one goes, as with Discard. */
+  function planReplaced() {
+    if (!running()) {
+      clear();
+      return;
+    }
+    execution.why = REPLACED_BY_PLAN;
+    setRunStatus('cancelled');
+    hooks.setStatus(`execution ${REPLACED_BY_PLAN}`);
   }
 
   function onMessage(msg) {
@@ -117,10 +131,11 @@ export function createExecutionPanel(client, hooks) {
     const ex = execution;
     renderBadges();
     $('exec-rounds-info').textContent = roundsLine(ex?.rounds ?? []);
-    $('exec-summary').textContent = ex?.result ? executionSummary(ex.result, ex.terms) : (ex ? `${ex.status}…` : '');
+    $('exec-summary').textContent = ex?.result ? executionSummary(ex.result, ex.terms) : runLine(ex);
     const terms = $('exec-terms');
     terms.replaceChildren();
-    const planTerms = hooks.planTerms();
+    // Labelled with the run's own plan's terms, never with a plan made after it.
+    const planTerms = ex?.planTerms ?? [];
     (ex?.terms ?? []).forEach((t, k) => {
       const verdict = termVerdict(t, planTerms[k] ? termLabel(planTerms[k]) : t.concept);
       const li = document.createElement('li');
@@ -153,7 +168,9 @@ export function createExecutionPanel(client, hooks) {
 
   for (const t of ['execute_started', 'sim_frame', 'action_done', 'execution_round', 'executed', 'cancelled']) client.on(t, onMessage);
   client.on('closed', () => {
-    if (running()) setRunStatus('failed');
+    if (!running()) return;
+    execution.why = 'the connection to the server closed';
+    setRunStatus('failed');
   });
   $('execute').onclick = start;
   $('execute-cancel').onclick = () => client.send('cancel');
@@ -191,6 +208,7 @@ export function createExecutionPanel(client, hooks) {
     frame: () => shownFrame(execution),
     start,
     clear,
+    planReplaced,
     /** One animation frame at `now` ms: a playing replay moves on. */
     tick(now) {
       if (!advancePlayback(execution, now)) return;
@@ -202,6 +220,7 @@ export function createExecutionPanel(client, hooks) {
     /** An error reply: whether it was about the execution (then it failed). */
     onError(msg) {
       if (!execution || msg.id !== execution.id) return false;
+      execution.why = msg.error.message;
       setRunStatus('failed');
       hooks.setStatus(`execution failed: ${msg.error.message}`, true);
       return true;

@@ -15,10 +15,12 @@ export const OUTCOME_LABELS = {
 /** The speeds the server paces an execution to (simulated seconds per wall second). */
 export const SPEEDS = [0.25, 0.5, 1, 2, 4, 8];
 
-/** An execution run of request `id` with the `settings` sent, before the server said anything.
+/** An execution run of request `id` with the `settings` sent, before the server said anything,
+ *  of the plan `plan` (its request `id`, `text` and `terms`): a run belongs to the plan it started
+ *  from, and its verdicts are labelled with that plan's terms whatever is planned after.
  *  `index` is the frame scrubbed to (-1: the latest); `playing` whether its replay runs. */
-export function newExecution(id, settings) {
-  return { id, settings, status: 'running', actions: [], goal: null, frames: [], badges: [], rounds: [], result: null, terms: [], index: -1, playing: false, lastTick: 0 };
+export function newExecution(id, settings, plan) {
+  return { id, settings, planId: plan.id, planText: plan.text, planTerms: plan.terms, status: 'running', why: null, actions: [], goal: null, frames: [], badges: [], rounds: [], result: null, terms: [], index: -1, playing: false, anchor: null };
 }
 
 /**
@@ -28,6 +30,9 @@ export function newExecution(id, settings) {
  * or 'ignored'. The status is the caller's to set (`done`, `cancelled`).
  */
 export function applyExecuteMessage(ex, msg) {
+  // Once it ended on the page (a new plan cancelled it), nothing more of it is taken; nor a run
+  // of another plan than its own.
+  if (ex.status !== 'running' || (msg.plan_id !== undefined && msg.plan_id !== ex.planId)) return 'ignored';
   switch (msg.type) {
     case 'execute_started':
       Object.assign(ex, { actions: msg.actions, goal: msg.goal });
@@ -62,17 +67,34 @@ export function shownFrame(ex) {
 export function togglePlayback(ex) {
   if (!ex.playing && (ex.index < 0 || ex.index >= ex.frames.length - 1)) ex.index = 0;
   ex.playing = !ex.playing;
+  ex.anchor = { index: Math.max(0, ex.index), atMs: null };
   return ex.playing;
 }
 
-/** Advances a playing execution replay by one frame when `1000 / fps` ms have passed since the
- *  last (`now` in ms); stops at the last frame. Returns whether it advanced. */
+/** At wall time `now` (ms), a playing execution replay shows the frame `fps` frames a second
+ *  have reached since it started playing (the frames were taken `speed / 30` simulated seconds
+ *  apart, so 30 a second replays the run at its own speed), skipping what the page had no time
+ *  to draw; it stops at the last frame. Returns whether the frame shown changed. */
 export function advancePlayback(ex, now, fps = 30) {
-  if (!ex?.playing || now - ex.lastTick < 1000 / fps) return false;
-  ex.lastTick = now;
-  ex.index = Math.min(ex.frames.length - 1, Math.max(0, ex.index) + 1);
+  if (!ex?.playing) return false;
+  if (!ex.anchor || ex.anchor.atMs === null) ex.anchor = { index: Math.max(0, ex.index), atMs: now };
+  const next = Math.min(ex.frames.length - 1, ex.anchor.index + Math.floor(((now - ex.anchor.atMs) * fps) / 1000));
+  const moved = next !== ex.index;
+  ex.index = next;
   if (ex.index >= ex.frames.length - 1) ex.playing = false;
-  return true;
+  return moved || !ex.playing;
+}
+
+/** Why a run ended on the page when a new plan started while it ran. */
+export const REPLACED_BY_PLAN = 'cancelled: a new plan was started, and a run belongs to the plan it started from (the arm stopped where it was)';
+
+/** The Execute panel's line under the badges while there is no result: what the run is doing,
+ *  or how it ended. */
+export function runLine(ex) {
+  if (!ex || ex.result) return '';
+  if (ex.status === 'running') return `running plan "${ex.planText}"…`;
+  if (ex.status === 'cancelled') return ex.why ?? 'cancelled: the arm stopped where it was';
+  return `failed${ex.why ? `: ${ex.why}` : ''}`;
 }
 
 /** A sim frame's time line. */

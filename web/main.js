@@ -145,6 +145,7 @@ const plan = createPlanPanel(client, {
   editing,
   setStatus,
   markDirty,
+  markMoved: () => table.markMoved(),
   requestLandscape: () => landscape.request(),
   termsChanged: () => {
     landscape.updateTermSelect();
@@ -154,6 +155,7 @@ const plan = createPlanPanel(client, {
   updateButtons,
   clearExecution: () => execution.clear(),
   executionRunning: () => execution.running(),
+  planReplaced: () => execution.planReplaced(),
   accept: (next) => editor.push(next),
 });
 
@@ -173,7 +175,7 @@ const landscape = createLandscapePanel(client, {
 
 const execution = createExecutionPanel(client, {
   planDone,
-  planTerms: () => plan.plan?.terms ?? [],
+  plan: () => plan.plan,
   editing,
   pauseReplay: () => plan.pause(),
   open3d: () => view3d.open(),
@@ -241,7 +243,7 @@ client.on('error', (msg) => {
 
 const SHORTCUTS = {
   plan: () => plan.start(),
-  cancel: () => client.send('cancel'),
+  cancel: () => plan.cancel(),
   execute: () => execution.start(),
   undo: () => editor.undo(),
   redo: () => editor.redo(),
@@ -258,7 +260,7 @@ document.addEventListener('keydown', (event) => {
 
 function frame(now) {
   execution.tick(now);
-  plan.tick();
+  plan.tick(now);
   // While the arm moves, the table's boxes slide to each frame's centres (redrawing the whole SVG
   // at the frame rate would take the machine from the 3D view); the 3D view follows every frame.
   if (editor.history) table.redraw(execution.moving());

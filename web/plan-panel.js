@@ -1,27 +1,60 @@
 // The Plan panel: the sampler's settings, a plan of the instruction on the tab's scene (`plan`,
 // its live frames, the winning chain's frames and the result), its replay (play, step, scrub), the
 // energy curves with the core's verdicts as badges, the chains' end layouts to pick from, the
-// pick-and-place actions, and Accept (the plan's goal into the scene) or Discard.
+// pick-and-place actions, and Accept (the plan's goal into the scene) or Discard. Messages only
+// change the run; the panel draws in `tick`, at most once an animation frame, and draws the chains
+// and the actions only when they change, so a plan of 2000 steps costs a frame no more than one
+// of 20.
 
-import { Replay, framesPerTick, verdictsOf, goalCenters, actionLines, termLabel } from './replay.js';
+import { Replay, REPLAY_SPEEDS, speedLabel, verdictsOf, goalCenters, actionLines, termLabel } from './replay.js';
 import { SETTINGS_FIELDS, settingsOf, askRefusal, newPlan, applyPlanMessage, doneLine, showingGoal, stepLabel, curveSteps, movedLine, verdictBadge, chainCaption } from './plan.js';
 import * as edit from './edit.js';
 import { fitView, footprint, screenRect, workspaceRect } from './view.js';
 import { colorOf, css } from './colors.js';
-import { seriesOf, drawCurves, SERIES_COLORS } from './plot.js';
-import { $, svgEl } from './dom.js';
+import { CurveTrace, drawTrace, drawCursor, SERIES_COLORS } from './plot.js';
+import { $, svgEl, setOptions } from './dom.js';
 
 /**
  * Wires the panel. `hooks` are the page's: scene() (as drawn), present() (the editor's),
  * instructionText(), parsedTerms() (the instruction's terms), editing(), setStatus(text,
- * isError), markDirty(), requestLandscape(), termsChanged() (the landscape's selects follow),
- * planChanged() (the Arm panel follows), updateButtons() (all of the page's), clearExecution(),
- * executionRunning(), accept(scene) (the goal as a new scene version, the plan already gone).
+ * isError), markDirty(), markMoved() (only the centres shown changed), requestLandscape(),
+ * termsChanged() (the landscape's selects follow), planChanged() (the Arm panel follows), updateButtons() (all of the page's), clearExecution(),
+ * executionRunning(), planReplaced() (a new plan starts: the Execute panel lets go of the run of
+ * the plan before), accept(scene) (the goal as a new scene version, the plan already gone).
  */
+/** While frames stream or play, the landscape follows them at most this often. */
+const LANDSCAPE_EVERY_MS = 250;
+
 export function createPlanPanel(client, hooks) {
   let plan = null;
-  let replay = new Replay();
+  let replay = newReplay();
   let defaults = null;
+  // What is drawn needs drawing again (the next animation frame does it), and the landscape
+  // should follow the frame shown.
+  let dirty = true;
+  let frameMoved = false;
+  let landscapeAskedMs = -Infinity;
+  // The curves: the trace of the replay's frames (`traced` of them, of replay generation
+  // `tracedGeneration`), drawn once per change into `curvesImage`, then the cursor over it.
+  const trace = new CurveTrace($('curves').width);
+  let traced = { replay: null, generation: -1, count: 0 };
+  const curvesImage = document.createElement('canvas');
+  curvesImage.width = $('curves').width;
+  curvesImage.height = $('curves').height;
+  let drawnVersion = -1;
+  // The plan and chain whose thumbnails and actions are drawn.
+  let chainsKey = null;
+
+  /** A fresh replay at the speed the control shows. */
+  function newReplay() {
+    const r = new Replay();
+    r.setSpeed($('replay-speed').value);
+    return r;
+  }
+
+  function changed() {
+    dirty = true;
+  }
 
   /** Whether a request about `text` may go now; if not, the status says why. */
   function mayAskAbout(text, editingMessage) {
@@ -47,6 +80,7 @@ export function createPlanPanel(client, hooks) {
       hooks.setStatus('cannot plan: the server is gone (reconnecting)', true);
       return;
     }
+    hooks.planReplaced();
     replay.reset();
     plan = newPlan(id, text, settings, edit.centersOf(hooks.scene()));
     hooks.planChanged();
@@ -59,8 +93,20 @@ export function createPlanPanel(client, hooks) {
   /** Drops the plan (`fresh`: its replay too), with no word to the server. */
   function drop(fresh) {
     plan = null;
-    if (fresh) replay = new Replay();
+    if (fresh) replay = newReplay();
     delete document.body.dataset.plan;
+  }
+
+  /** Cancel: the server stops the tab's jobs (the sampler within a step); a running plan is
+   *  shown cancelled at once, and nothing more of it is taken (its request id is no longer the
+   *  plan's), so the page answers the click in the same frame whatever the sampler is doing. */
+  function cancel() {
+    client.send('cancel');
+    if (!plan || plan.result) return;
+    hooks.setStatus('plan cancelled');
+    drop(false);
+    render();
+    hooks.updateButtons();
   }
 
   function discard() {
@@ -102,7 +148,35 @@ export function createPlanPanel(client, hooks) {
     return li;
   }
 
+  /** Brings the trace up to the replay: the frames added since, or all of them after a reset. */
+  function updateTrace(nTerms) {
+    const nSteps = curveSteps(plan, replay);
+    if (traced.replay !== replay || traced.generation !== replay.generation || trace.nSteps !== Math.max(1, nSteps) || trace.nSeries !== nTerms + 1 || !plan) {
+      trace.reset(plan ? nTerms + 1 : 0, nSteps);
+      traced = { replay, generation: replay.generation, count: 0 };
+    }
+    for (let k = traced.count; plan && k < replay.length; k++) {
+      const f = replay.frames[k];
+      trace.add(f.step ?? k, [...f.term_energies, f.total]);
+    }
+    traced.count = replay.length;
+  }
+
+  function renderCurves(nTerms) {
+    updateTrace(nTerms);
+    const canvas = $('curves');
+    if (drawnVersion !== trace.version) {
+      drawTrace(curvesImage.getContext('2d'), trace, canvas.width, canvas.height);
+      drawnVersion = trace.version;
+    }
+    const ctx = canvas.getContext('2d');
+    ctx.clearRect(0, 0, canvas.width, canvas.height);
+    ctx.drawImage(curvesImage, 0, 0);
+    if (trace.count > 0) drawCursor(ctx, trace, replay.current?.step ?? replay.index, canvas.height);
+  }
+
   function render() {
+    dirty = false;
     $('scrub').max = Math.max(0, replay.length - 1);
     $('scrub').value = replay.index;
     const frame = replay.current;
@@ -110,7 +184,7 @@ export function createPlanPanel(client, hooks) {
     $('play').textContent = replay.playing ? 'Pause' : 'Play';
     const terms = plan?.terms ?? [];
     const labels = terms.map(termLabel);
-    drawCurves($('curves'), plan ? seriesOf(replay.frames, labels) : [], replay.index, curveSteps(plan, replay));
+    renderCurves(terms.length);
     const legend = $('legend');
     legend.replaceChildren();
     // The badges are the core's verdicts: the plan's on its goal, else the shown frame's.
@@ -119,8 +193,13 @@ export function createPlanPanel(client, hooks) {
     const now = verdictsOf(terms.length, goal ? goal.terms.map((t) => t.satisfied) : frame?.satisfied);
     labels.forEach((label, i) => legend.appendChild(legendItem(SERIES_COLORS[i % SERIES_COLORS.length], label, energies?.[i], now[i])));
     if (plan && (goal || frame)) legend.appendChild(legendItem('#ffffff', 'total (terms floored + priors)', goal ? goal.total : frame.total, undefined));
-    renderChains();
-    renderActions();
+    // The thumbnails and the actions change only with the result and the chain picked.
+    const key = plan?.result ? `${plan.id}:${plan.chosen}:${hooks.scene().objects.length}` : null;
+    if (key !== chainsKey) {
+      chainsKey = key;
+      renderChains();
+      renderActions();
+    }
   }
 
   /** The plan's outcome: what moved, and its pick-and-place actions in order. */
@@ -167,9 +246,7 @@ export function createPlanPanel(client, hooks) {
         shown.chosen = k;
         replay.seek(replay.length - 1);
         hooks.updateButtons();
-        render();
-        hooks.markDirty();
-        hooks.requestLandscape();
+        afterMove();
       });
       box.appendChild(div);
     });
@@ -182,8 +259,12 @@ export function createPlanPanel(client, hooks) {
     if (what === 'started') {
       hooks.termsChanged();
     } else if (what === 'frame') {
+      // Drawn on the next animation frame, with whatever else came before it.
       if (msg.type === 'live_frame') document.body.dataset.liveFrames = String(plan.nLive);
-      hooks.requestLandscape();
+      frameMoved = true;
+      changed();
+      hooks.markMoved();
+      return;
     } else if (what === 'done') {
       document.body.dataset.plan = 'done';
       hooks.setStatus(doneLine(msg));
@@ -193,7 +274,8 @@ export function createPlanPanel(client, hooks) {
       drop(false);
       hooks.updateButtons();
     }
-    render();
+    frameMoved = true;
+    changed();
     hooks.markDirty();
   }
 
@@ -204,12 +286,19 @@ export function createPlanPanel(client, hooks) {
     hooks.requestLandscape();
   }
 
+  /** While an execution runs the table shows the arm: the replay waits. */
+  function replayWaits() {
+    return hooks.executionRunning();
+  }
+
   function togglePlay() {
+    if (replayWaits()) return;
     replay.toggle();
     render();
   }
 
   function step(delta) {
+    if (replayWaits()) return;
     replay.step(delta);
     afterMove();
   }
@@ -223,15 +312,20 @@ export function createPlanPanel(client, hooks) {
     hooks.updateButtons();
   });
   $('plan').onclick = start;
-  $('cancel').onclick = () => {
-    client.send('cancel');
-  };
+  $('cancel').onclick = cancel;
   $('play').onclick = togglePlay;
   $('step-back').onclick = () => step(-1);
   $('step-fwd').onclick = () => step(1);
   $('scrub').addEventListener('input', () => {
     replay.seek(Number($('scrub').value));
     afterMove();
+  });
+  const replayTitles = Object.fromEntries(['play', 'step-back', 'step-fwd', 'scrub'].map((id) => [id, $(id).title]));
+  setOptions($('replay-speed'), REPLAY_SPEEDS.map((v) => ({ value: String(v), text: speedLabel(v) })));
+  $('replay-speed').value = 'auto';
+  $('replay-speed').addEventListener('change', () => {
+    replay.setSpeed($('replay-speed').value);
+    render();
   });
   $('accept').onclick = accept;
   $('discard').onclick = discard;
@@ -262,20 +356,32 @@ export function createPlanPanel(client, hooks) {
       fillSettings(settings);
     },
     start,
+    cancel,
     discard,
     togglePlay,
     step,
-    /** Pauses the replay (an execution takes the table). */
+    /** Pauses the replay (an execution takes the table); its button says so at once. */
     pause() {
-      if (replay.playing) replay.toggle();
-    },
-    /** One animation frame: a playing replay moves on. */
-    tick() {
-      if (!replay.playing) return;
-      replay.tick(framesPerTick(replay.length));
+      replay.pause();
       render();
-      hooks.requestLandscape();
-      hooks.markDirty();
+    },
+    /** One animation frame at `now` ms: a playing replay shows the frame its speed has reached,
+     *  and whatever changed since the last frame is drawn, once. */
+    tick(now) {
+      if (replay.playing && replay.tick(now)) {
+        frameMoved = true;
+        changed();
+        hooks.markMoved();
+      }
+      // The landscape follows the frame shown; while frames stream or play, a few times a second
+      // (each is a 64 × 64 grid the server evaluates and the page draws), then at once.
+      const streaming = replay.playing || (plan && !plan.result);
+      if (frameMoved && (!streaming || now - landscapeAskedMs >= LANDSCAPE_EVERY_MS)) {
+        frameMoved = false;
+        landscapeAskedMs = now;
+        hooks.requestLandscape();
+      }
+      if (dirty) render();
     },
     /** An error reply: when it is about the plan, the plan is gone. */
     onError(msg) {
@@ -291,6 +397,11 @@ export function createPlanPanel(client, hooks) {
       $('accept').disabled = !onGoal || hooks.executionRunning();
       $('accept').title = done && !onGoal ? 'Accept applies the plan\'s goal: pick the ★ chain to see it' : 'Move every object to the plan\'s goal (Ctrl+Z undoes it)';
       $('discard').disabled = !plan;
+      const waits = replayWaits();
+      for (const [id, title] of Object.entries(replayTitles)) {
+        $(id).disabled = waits;
+        $(id).title = waits ? 'the table shows the execution: the replay waits until it ends' : title;
+      }
     },
   };
 }

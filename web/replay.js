@@ -1,16 +1,38 @@
-// The plan replay: which iteration is shown, play / pause / step / scrub; the core's verdicts as
-// badges, the plan's goal and its actions as the page shows them.
+// The plan replay: which iteration is shown, play / pause / step / scrub at the speed picked; the
+// core's verdicts as badges, the plan's goal and its actions as the page shows them.
 
+/** The replay speeds the page offers, in Langevin steps a wall second; `auto` plays any run in
+ *  `AUTO_SECONDS`. */
+export const REPLAY_SPEEDS = ['auto', 10, 25, 50, 100, 250, 500, 1000];
+export const AUTO_SECONDS = 3;
+
+/** A replay speed's label in the speed control. */
+export function speedLabel(speed) {
+  return speed === 'auto' ? `whole run in ${AUTO_SECONDS} s` : `${speed} steps/s`;
+}
+
+/**
+ * The replay of a plan's frames: which one is shown, and play / pause / step / scrub. A playing
+ * replay is driven by time, not by ticks: each `tick(now)` shows the frame the speed has reached
+ * since it started playing (frames the page had no time to draw are skipped), so it plays at the
+ * speed picked on any machine and never stops before its end while it says it plays.
+ */
 export class Replay {
   constructor() {
     this.frames = [];
     this.index = 0;
     this.playing = false;
     this.live = false;
+    this.speed = 'auto';
+    // Counts `reset`s, so a view of the frames knows when to start again.
+    this.generation = 0;
+    // Where and when playing started (`atMs` null until the first tick after).
+    this.anchor = { index: 0, atMs: null };
   }
 
   /** Starts a new plan's replay, following frames as they stream in. */
   reset() {
+    this.generation += 1;
     this.frames = [];
     this.index = 0;
     this.playing = false;
@@ -19,7 +41,7 @@ export class Replay {
 
   /** Adds streamed frames; while live, the view follows the newest. */
   append(frames) {
-    this.frames.push(...frames);
+    for (const f of frames) this.frames.push(f);
     if (this.live) this.index = this.frames.length - 1;
   }
 
@@ -28,7 +50,7 @@ export class Replay {
     this.live = false;
     if (autoplay && this.frames.length > 1) {
       this.index = 0;
-      this.playing = true;
+      this.start();
     }
   }
 
@@ -44,6 +66,24 @@ export class Replay {
     return this.index >= this.frames.length - 1;
   }
 
+  /** Steps a wall second at the speed picked. */
+  get stepsPerSecond() {
+    return this.speed === 'auto' ? Math.max(1, this.frames.length / AUTO_SECONDS) : this.speed;
+  }
+
+  /** Picks the speed (one of `REPLAY_SPEEDS`; anything else is `auto`); a playing replay goes
+   *  on from where it is at the new speed. */
+  setSpeed(speed) {
+    const n = Number(speed);
+    this.speed = REPLAY_SPEEDS.includes(n) ? n : 'auto';
+    if (this.playing) this.start();
+  }
+
+  start() {
+    this.playing = true;
+    this.anchor = { index: this.index, atMs: null };
+  }
+
   /** Shows iteration `k`, clamped; stops playing and following the stream. */
   seek(k) {
     this.live = false;
@@ -57,6 +97,11 @@ export class Replay {
     return this.seek(this.index + delta);
   }
 
+  /** Pauses a playing replay. */
+  pause() {
+    this.playing = false;
+  }
+
   /** Play or pause; playing from the end starts again from the first frame. */
   toggle() {
     if (this.playing) {
@@ -64,25 +109,23 @@ export class Replay {
     } else if (this.frames.length > 1) {
       this.live = false;
       if (this.atEnd) this.index = 0;
-      this.playing = true;
+      this.start();
     }
     return this.playing;
   }
 
-  /** Advances a playing replay by `n` frames; stops at the end. Returns whether it moved. */
-  tick(n = 1) {
+  /** At wall time `nowMs`: a playing replay shows the frame its speed has reached, and stops at
+   *  the last one. Returns whether the frame shown changed. */
+  tick(nowMs) {
     if (!this.playing) return false;
-    const next = Math.min(this.frames.length - 1, this.index + n);
+    if (this.anchor.atMs === null) this.anchor.atMs = nowMs;
+    const elapsedS = Math.max(0, nowMs - this.anchor.atMs) / 1000;
+    const next = Math.min(this.frames.length - 1, this.anchor.index + Math.floor(elapsedS * this.stepsPerSecond));
     const moved = next !== this.index;
     this.index = next;
     if (this.atEnd) this.playing = false;
-    return moved;
+    return moved || !this.playing;
   }
-}
-
-/** Frames per animation tick so a replay of `nFrames` takes about `seconds` at `fps`. */
-export function framesPerTick(nFrames, seconds = 2, fps = 60) {
-  return Math.max(1, Math.ceil(nFrames / (seconds * fps)));
 }
 
 /** The `nTerms` badges of a list of the core's verdicts (a frame's `satisfied`, or the plan's

@@ -24,6 +24,8 @@ export function createTablePanel(hooks) {
   let drag = null;
   let drawn = null;
   let dirty = true;
+  // Only the shown centres changed (a plan's frame): the drawn boxes slide, nothing is rebuilt.
+  let moved = false;
   let hoverIds = null;
   let armPath = null;
 
@@ -93,7 +95,7 @@ export function createTablePanel(hooks) {
       svgEl('rect', { x: r.left, y: r.top, width: r.width, height: r.height, fill: 'none', stroke: css(colorOf(current.objects[i])), 'stroke-dasharray': '4 3', opacity: 0.7, class: 'ghost' }, svg);
       const from = toScreen(v, ghosts.startCenters[i]);
       const to = toScreen(v, centers[i]);
-      svgEl('line', { x1: from[0], y1: from[1], x2: to[0], y2: to[1], stroke: '#8a94a3', 'stroke-dasharray': '2 3' }, svg);
+      svgEl('line', { x1: from[0], y1: from[1], x2: to[0], y2: to[1], stroke: '#8a94a3', 'stroke-dasharray': '2 3', class: 'ghost-line', 'data-id': id }, svg);
     }
 
     current.objects.forEach((object, i) => drawObject(svg, object, centers, i, roles));
@@ -120,16 +122,20 @@ export function createTablePanel(hooks) {
       svgEl('rect', { x: hx - 5, y: hy - 5, width: 10, height: 10, fill: '#fff', stroke: '#000', class: 'resize-handle', 'data-handle': selected.id }, svg);
     }
     dirty = false;
+    moved = false;
     const groups = new Map([...svg.querySelectorAll('g.obj')].map((g) => [g.dataset.id, g]));
-    drawn = { scene: current, centers, groups };
+    const ghostLines = new Map([...svg.querySelectorAll('line.ghost-line')].map((l) => [l.dataset.id, l]));
+    drawn = { scene: current, centers, groups, ghostLines, ghosts };
     hooks.drawn(current, centers);
   }
 
-  /** Slides the drawn boxes to `centers` without redrawing the table (while an execution runs). */
+  /** Slides the drawn boxes (and the lines from their start ghosts) to `centers` without
+   *  redrawing the table (while an execution runs or a plan's frames move them); what else
+   *  changed since the table was drawn needs `render`. */
   function moveTable(centers) {
-    const { scene: drawnScene, centers: drawnAt, groups } = drawn;
+    const { scene: drawnScene, centers: drawnAt, groups, ghostLines, ghosts } = drawn;
     const current = scene();
-    if (current !== drawnScene || !view) {
+    if (current !== drawnScene || !view || ghosts !== hooks.ghosts()) {
       render();
       return;
     }
@@ -137,8 +143,14 @@ export function createTablePanel(hooks) {
       const from = toScreen(tableView(), drawnAt[i]);
       const to = toScreen(tableView(), centers[i]);
       groups.get(o.id)?.setAttribute('transform', `translate(${to[0] - from[0]} ${to[1] - from[1]})`);
+      const line = ghostLines.get(o.id);
+      if (line) {
+        line.setAttribute('x2', to[0]);
+        line.setAttribute('y2', to[1]);
+      }
     });
     dirty = false;
+    moved = false;
     hooks.drawn(current, centers);
   }
 
@@ -225,6 +237,10 @@ export function createTablePanel(hooks) {
   return {
     scene,
     markDirty,
+    /** Only the centres shown changed: the next frame slides the boxes. */
+    markMoved: () => {
+      moved = true;
+    },
     /** Fits the view to the table again on the next draw. */
     forgetView: () => {
       view = null;
@@ -247,9 +263,9 @@ export function createTablePanel(hooks) {
     /** Draws what changed, if anything did: while objects move (`moving`), the drawn boxes slide
      *  to the shown centres; else the table is drawn again. */
     redraw(moving) {
-      if (!dirty) return;
-      if (moving && drawn) moveTable(hooks.centers());
-      else render();
+      if (dirty && !(moving && drawn)) render();
+      else if ((dirty || moved) && drawn) moveTable(hooks.centers());
+      else if (dirty || moved) render();
     },
   };
 }

@@ -14,6 +14,7 @@ import { existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync } from 'node:f
 import { tmpdir } from 'node:os';
 import { join, dirname, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { onePlanPerRunStep, responsivenessStep, replaySpeedStep } from './runs.mjs';
 
 const CHROMIUM = '/usr/bin/chromium';
 const here = dirname(fileURLToPath(import.meta.url));
@@ -171,7 +172,8 @@ async function livePlanStep(page) {
   await page.fill('#set-chains', '16');
   await page.fill('#instruction', 'rearrange red cubes into a circle');
   await page.waitForFunction(() => [...document.querySelectorAll('#parse-tree .concept')].some((e) => e.textContent === 'circle'), null, { timeout: 10000 });
-  const drawn = () => page.$$eval('#table g.obj[data-id^="c"] rect', (rs) => rs.map((r) => `${r.getAttribute('x')},${r.getAttribute('y')}`).join(' '));
+  // Where the boxes are on screen (live frames slide the drawn boxes rather than draw them again).
+  const drawn = () => page.$$eval('#table g.obj[data-id^="c"] rect', (rs) => rs.map((r) => { const b = r.getBoundingClientRect(); return `${b.x.toFixed(1)},${b.y.toFixed(1)}`; }).join(' '));
   const startDrawn = await drawn();
   await page.click('#plan');
   await page.waitForFunction(() => Number(document.body.dataset.liveFrames ?? 0) >= 2 && document.body.dataset.plan === 'running', null, { timeout: 60000 });
@@ -511,6 +513,12 @@ try {
   await armStep(page, { sends: ['movel('], what: 'the exact URScript programs', shot: 'arm.png' });
   await rosArmStep(context);
   await noWebglStep(context);
+  // Issue 33's runs (tests/browser/runs.mjs): one plan per run, a page that keeps drawing, the replay's speed.
+  for (const step of [onePlanPerRunStep, responsivenessStep, replaySpeedStep]) {
+    const runsPage = await context.newPage();
+    await step(runsPage, { check, url });
+    await runsPage.close();
+  }
   check(pageErrors.length === 0, `no errors in the page${pageErrors.length ? `: ${pageErrors.join('; ')}` : ''}`);
   console.log(`browser test: passed; screenshots in ${shots}`);
 } catch (err) {

@@ -219,6 +219,23 @@ impl Client {
         self.recv_for(1, &["scene"]).await;
     }
 
+    /// The last messages of two requests whose replies interleave: each request's first message
+    /// of one of its `ends` types, read until both have come.
+    pub(crate) async fn ends_of(&mut self, a: (u64, &[&str]), b: (u64, &[&str])) -> (Value, Value) {
+        let (mut first, mut second) = (None, None);
+        while first.is_none() || second.is_none() {
+            let msg = self.recv().await;
+            let ends =
+                |(id, kinds): (u64, &[&str])| msg["id"].as_u64() == Some(id) && kinds.iter().any(|k| msg["type"] == *k);
+            if first.is_none() && ends(a) {
+                first = Some(msg);
+            } else if second.is_none() && ends(b) {
+                second = Some(msg);
+            }
+        }
+        (first.unwrap_or_default(), second.unwrap_or_default())
+    }
+
     /// The next message of type `kind` for request `id`, skipping others.
     pub(crate) async fn recv_for(&mut self, id: u64, kinds: &[&str]) -> Value {
         loop {
@@ -461,17 +478,8 @@ async fn a_plan_streams_every_frame_and_a_newer_plan_cancels_it() {
     // The two plans run side by side, so their replies interleave: read until both have ended.
     // The sampler asks before every step whether it is still wanted, so the older plan ends
     // cancelled; the newer one completes.
-    let (mut first, mut second) = (None, None);
-    while first.is_none() || second.is_none() {
-        let msg = client.recv().await;
-        let ended = ["cancelled", "plan_done", "error"].iter().any(|k| msg["type"] == *k);
-        match msg["id"].as_u64() {
-            Some(3) if ended => first = Some(msg),
-            Some(4) if ended => second = Some(msg),
-            _ => {}
-        }
-    }
-    let (first, second) = (first.unwrap(), second.unwrap());
+    let ends = ["cancelled", "plan_done", "error"];
+    let (first, second) = client.ends_of((3, &ends), (4, &ends)).await;
     assert_eq!(first["type"], "cancelled", "{first}");
     assert_eq!(second["type"], "plan_done", "{second}");
 }

@@ -35,6 +35,18 @@ async fn until(client: &mut Client, id: u64, ends: &[&str]) -> (Vec<Value>, Valu
     }
 }
 
+/// A tab on a server of its own that planned `TEXT` (request 2) and executes it (request 3) at a
+/// quarter speed, so the run lasts long enough to be stopped in the middle.
+async fn running_slowly(name: &str) -> Client {
+    let addr = start(config(temp_dir(name))).await;
+    let (mut client, _) = Client::connect(addr).await;
+    plan(&mut client).await;
+    client
+        .send(json!({ "type": "execute", "id": 3, "settings": { "speed": 0.25 } }))
+        .await;
+    client
+}
+
 fn of_type<'a>(messages: &'a [Value], kind: &str) -> Vec<&'a Value> {
     messages.iter().filter(|m| m["type"] == kind).collect()
 }
@@ -63,6 +75,8 @@ async fn the_plan_is_executed_frames_and_badges_stream_and_the_terms_are_judged_
     assert_eq!(executed["type"], "executed", "{executed}");
     let started = of_type(&messages, "execute_started");
     assert_eq!(started.len(), 1);
+    assert_eq!(started[0]["plan_id"], 2, "it names the plan it carries out");
+    assert_eq!(executed["plan_id"], 2);
     assert_eq!(
         started[0]["actions"], planned["plan"]["actions"],
         "it carries out the plan it made"
@@ -182,13 +196,7 @@ async fn the_plan_is_executed_frames_and_badges_stream_and_the_terms_are_judged_
 
 #[tokio::test]
 async fn cancel_stops_the_arm_and_nothing_more_is_sent() {
-    let addr = start(config(temp_dir("execute-cancel"))).await;
-    let (mut client, _) = Client::connect(addr).await;
-    plan(&mut client).await;
-    // At a quarter speed the run lasts long enough to be stopped in the middle.
-    client
-        .send(json!({ "type": "execute", "id": 3, "settings": { "speed": 0.25 } }))
-        .await;
+    let mut client = running_slowly("execute-cancel").await;
     let mut n_frames = 0;
     while n_frames < 5 {
         let msg = client.recv_for(3, &["sim_frame", "executed", "error"]).await;
@@ -211,6 +219,70 @@ async fn cancel_stops_the_arm_and_nothing_more_is_sent() {
             break;
         }
     }
+}
+
+#[tokio::test]
+async fn a_run_belongs_to_its_plan_a_new_plan_cancels_it_and_each_run_names_its_plan() {
+    // Plan A (request 2) runs slowly; plan B (request 4) is asked while it runs.
+    let mut client = running_slowly("execute-two-plans").await;
+    let started = client.recv_for(3, &["execute_started", "error"]).await;
+    assert_eq!(
+        started["plan_id"], 2,
+        "the run names the plan it carries out: {started}"
+    );
+    client.recv_for(3, &["sim_frame"]).await;
+    let settings = json!({ "steps": 60, "chains": 3, "noise": 0.005, "step_size": 0.03, "seed": 3 });
+    let text_b = "put the blue cube left of the green cube";
+    client
+        .send(json!({ "type": "plan", "id": 4, "text": text_b, "settings": settings }))
+        .await;
+    // A's run ends `cancelled` (never `executed`, which would be judged after B was planned), and B is planned.
+    let (run_end, plan_end) = client
+        .ends_of(
+            (3, &["cancelled", "executed", "error"]),
+            (4, &["plan_done", "error", "cancelled"]),
+        )
+        .await;
+    assert_eq!(
+        run_end["type"], "cancelled",
+        "a new plan cancels the run of the plan before: {run_end}"
+    );
+    assert_eq!(plan_end["type"], "plan_done", "{plan_end}");
+
+    // The page may name the plan it means: plan A is no longer the tab's plan.
+    client.send(json!({ "type": "execute", "id": 5, "plan_id": 2 })).await;
+    let refused = client.recv_for(5, &["error", "execute_started"]).await;
+    assert_eq!(refused["type"], "error", "{refused}");
+    assert!(
+        refused["error"]["message"]
+            .as_str()
+            .unwrap_or("")
+            .contains("plan_id: 2"),
+        "{refused}"
+    );
+    // Plan B's run names B and is judged by B's term.
+    client
+        .send(json!({ "type": "execute", "id": 6, "plan_id": 4, "settings": { "speed": 8.0 } }))
+        .await;
+    let (messages, executed) = until(&mut client, 6, &["executed", "error", "cancelled"]).await;
+    assert_eq!(executed["type"], "executed", "{executed}");
+    assert_eq!(of_type(&messages, "execute_started")[0]["plan_id"], 4);
+    assert_eq!(executed["plan_id"], 4);
+    let concepts: Vec<&Value> = executed["terms"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| &t["concept"])
+        .collect();
+    assert_eq!(concepts, [&json!("left")], "{executed}");
+    assert_eq!(
+        plan_end["plan"]["actions"][0]["pick"], "b",
+        "plan B moves the blue cube: {plan_end}"
+    );
+    assert_eq!(
+        executed["execution"]["actions"][0]["pick"], "b",
+        "the run is B's: {executed}"
+    );
 }
 
 #[tokio::test]

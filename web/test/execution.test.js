@@ -1,6 +1,8 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { badgeOf, frameCenters, yawOf, executedScene, offTable, executeSettings, executionSummary, capsuleTransform, frustumCorners, newExecution, applyExecuteMessage, shownFrame, togglePlayback, advancePlayback, simTimeLine, roundsLine, termVerdict } from '../execution.js';
+import { badgeOf, frameCenters, yawOf, executedScene, offTable, executeSettings, executionSummary, capsuleTransform, frustumCorners, newExecution, applyExecuteMessage, shownFrame, togglePlayback, advancePlayback, simTimeLine, roundsLine, termVerdict, runLine, REPLACED_BY_PLAN } from '../execution.js';
+
+const PLAN = { id: 7, text: 'put the red cube left of the blue cube', terms: [] };
 
 const report = (over = {}) => ({
   index: 0, round: 1, pick: 'r', outcome: 'placed', target: { position: [0.5, 0, 0.02], yaw: 0 },
@@ -99,7 +101,7 @@ test('the frustum of a camera looking straight down meets the table in its footp
 });
 
 test('an execution collects its messages: actions and goal, frames, reports, rounds, the result', () => {
-  const ex = newExecution(3, { loop: 'closed', speed: 2 });
+  const ex = newExecution(3, { loop: 'closed', speed: 2 }, PLAN);
   assert.equal(ex.status, 'running');
   assert.equal(applyExecuteMessage(ex, { type: 'execute_started', actions: [{ pick: 'r' }], goal: { objects: [] } }), 'started');
   assert.deepEqual(ex.actions, [{ pick: 'r' }]);
@@ -119,7 +121,7 @@ test('an execution collects its messages: actions and goal, frames, reports, rou
 });
 
 test('the frame shown: the latest, or the one scrubbed to, clamped', () => {
-  const ex = newExecution(1, {});
+  const ex = newExecution(1, {}, PLAN);
   assert.equal(shownFrame(ex), null);
   assert.equal(shownFrame(null), null);
   ex.frames = [0, 1, 2].map((k) => ({ sim_s: k / 4 }));
@@ -132,23 +134,23 @@ test('the frame shown: the latest, or the one scrubbed to, clamped', () => {
 });
 
 test('the replay of an execution plays at 30 frames a second and stops at its last frame', () => {
-  const ex = newExecution(1, {});
+  const ex = newExecution(1, {}, PLAN);
   ex.frames = [0, 1, 2, 3].map((k) => ({ sim_s: k }));
   assert.ok(!advancePlayback(ex, 1000), 'not while paused');
   assert.ok(togglePlayback(ex), 'playing from the latest starts at the first frame');
   assert.equal(ex.index, 0);
-  assert.ok(advancePlayback(ex, 1000));
-  assert.equal(ex.index, 1);
+  assert.ok(!advancePlayback(ex, 1000), 'the first tick starts the clock');
   assert.ok(!advancePlayback(ex, 1020), 'too soon for the next frame');
   assert.ok(advancePlayback(ex, 1034));
-  assert.ok(advancePlayback(ex, 1068));
+  assert.equal(ex.index, 1);
+  // A page that drew nothing for 70 ms shows the frame the clock has reached, the last one.
+  assert.ok(advancePlayback(ex, 1100));
   assert.equal(ex.index, 3);
   assert.ok(!ex.playing, 'it stopped at the last frame');
   assert.ok(togglePlayback(ex) && ex.index === 0, 'from the end it starts again');
   ex.index = 2;
   assert.ok(!togglePlayback(ex) && ex.index === 2, 'pausing keeps the frame');
   assert.ok(togglePlayback(ex) && ex.index === 2, 'and playing on resumes there');
-  assert.ok(!advancePlayback(null, 5000));
 });
 
 test('a term judged on the executed scene: its line, badge and title', () => {
@@ -159,4 +161,24 @@ test('a term judged on the executed scene: its line, badge and title', () => {
   assert.equal(broken.text, 'broken: a, c off the table');
   assert.equal(broken.title, 'it did not hold on the plan either');
   assert.equal(termVerdict({ holds: false, energy: 2, threshold: 0.5, off_table: [], held_on_plan: true }, 'x').text, 'broken');
+});
+
+test('a run belongs to its plan: messages of another plan, or after it ended on the page, are not taken', () => {
+  const ex = newExecution(3, {}, PLAN);
+  assert.equal(ex.planId, 7);
+  assert.equal(runLine(ex), `running plan "${PLAN.text}"…`);
+  assert.equal(applyExecuteMessage(ex, { type: 'executed', plan_id: 8, execution: {}, terms: [] }), 'ignored', 'another plan\'s run');
+  assert.equal(ex.result, null);
+  assert.equal(applyExecuteMessage(ex, { type: 'execute_started', plan_id: 7, actions: [], goal: null }), 'started');
+  ex.status = 'cancelled';
+  ex.why = REPLACED_BY_PLAN;
+  assert.equal(applyExecuteMessage(ex, { type: 'sim_frame', sim_s: 1 }), 'ignored', 'nothing after it ended');
+  assert.equal(applyExecuteMessage(ex, { type: 'cancelled' }), 'ignored');
+  assert.ok(runLine(ex).startsWith('cancelled: a new plan') && !runLine(ex).includes('…'), runLine(ex));
+  ex.why = null;
+  assert.equal(runLine(ex), 'cancelled: the arm stopped where it was', 'an ended run reads as ended');
+  ex.status = 'failed';
+  ex.why = 'the server is gone';
+  assert.equal(runLine(ex), 'failed: the server is gone');
+  assert.equal(runLine(null), '');
 });

@@ -1,6 +1,6 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { Replay, framesPerTick, verdictsOf, goalCenters, actionLines, termLabel } from '../replay.js';
+import { Replay, REPLAY_SPEEDS, speedLabel, verdictsOf, goalCenters, actionLines, termLabel } from '../replay.js';
 
 const frames = (n) => Array.from({ length: n }, (_, step) => ({ step, centers: [[0.5, step / 100]], term_energies: [1 / (step + 1)], prior_energy: 0, total: 1 / (step + 1) }));
 
@@ -14,8 +14,50 @@ test('a live replay follows the stream, then replays from the start', () => {
   r.finish(true);
   assert.equal(r.index, 0);
   assert.ok(r.playing);
-  while (r.tick(3));
+  for (let t = 0; r.playing && t < 10000; t += 16) r.tick(t);
   assert.ok(r.atEnd && !r.playing);
+});
+
+/** A replay of `n` streamed frames, ended (`autoplay`: playing from the first). */
+function streamed(n, autoplay) {
+  const r = new Replay();
+  r.reset();
+  r.append(frames(n));
+  r.finish(autoplay);
+  return r;
+}
+
+test('a playing replay follows the wall clock at the speed picked, skipping what it had no time to draw', () => {
+  const r = streamed(101, false);
+  r.seek(0);
+  r.setSpeed(50);
+  r.toggle();
+  r.tick(1000);
+  assert.equal(r.index, 0, 'the first tick starts the clock');
+  r.tick(1500);
+  assert.equal(r.index, 25, '0.5 s at 50 steps/s');
+  // A page that drew nothing for a second is where the clock says, not one step further.
+  r.tick(2500);
+  assert.equal(r.index, 75);
+  r.setSpeed(10);
+  r.tick(2600);
+  assert.equal(r.index, 75, 'a new speed goes on from where it is');
+  r.tick(3600);
+  assert.equal(r.index, 85);
+  assert.ok(r.playing);
+  assert.ok(r.tick(10000), 'reaching the end is a change');
+  assert.ok(r.atEnd && !r.playing, 'it stops at its last frame, and says so');
+});
+
+test('auto plays any run in a few seconds; unknown speeds are auto', () => {
+  const r = streamed(2000, true);
+  r.tick(0);
+  r.tick(1000);
+  assert.ok(Math.abs(r.index - 2000 / 3) < 2, `${r.index}`);
+  r.setSpeed('fast');
+  assert.equal(r.speed, 'auto');
+  assert.equal(speedLabel(50), '50 steps/s');
+  assert.ok(REPLAY_SPEEDS.includes('auto') && REPLAY_SPEEDS.includes(1000));
 });
 
 test('seek, step and toggle', () => {
@@ -30,7 +72,8 @@ test('seek, step and toggle', () => {
   assert.ok(r.toggle(), 'playing from the end restarts');
   assert.equal(r.index, 0);
   assert.ok(!r.toggle());
-  r.tick();
+  r.tick(0);
+  r.tick(5000);
   assert.equal(r.index, 0, 'a paused replay does not move');
   assert.equal(r.current.step, 0);
 });
@@ -40,11 +83,6 @@ test('an empty replay is harmless', () => {
   assert.equal(r.current, null);
   assert.ok(!r.toggle());
   assert.equal(r.step(1), 0);
-});
-
-test('frames per tick keep a replay near its length in seconds', () => {
-  assert.equal(framesPerTick(60, 2, 60), 1);
-  assert.equal(framesPerTick(1001, 2, 60), 9);
 });
 
 test('badges are the core\'s verdicts, never recomputed from energies', () => {

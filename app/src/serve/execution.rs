@@ -19,6 +19,9 @@ use super::protocol::ServerMsg;
 /// A plan the tab may execute: the core's [`Planned`] (instruction, grounded goal, plan with its
 /// frames), and the scene it was made in, which the tab's scene must still be (the same `Arc`).
 pub struct PlanToExecute {
+    /// The `plan` request that made it: the plan's identity on the page and in every message of
+    /// an execution of it (`plan_id`).
+    pub plan_id: u64,
     /// The scene planned in (the tab's scene when the plan finished).
     pub scene: Arc<Scene>,
     /// The instruction planned in `scene` (goal indices into `scene`).
@@ -51,6 +54,7 @@ pub fn run(
     let every_n = settings.frame_every_n_steps();
     tx.blocking_send(ServerMsg::ExecuteStarted {
         id,
+        plan_id: planned.plan_id,
         settings,
         actions: planned.planned.plan.actions.clone(),
         goal: serde_json::to_value(&goal_scene)?,
@@ -119,6 +123,7 @@ pub fn run(
     let terms = executed_terms(planned, library, &output)?;
     let message = ServerMsg::Executed {
         id,
+        plan_id: planned.plan_id,
         execution: Box::new(output.clone()),
         terms,
         n_frames: frames.len(),

@@ -46,6 +46,10 @@ pub struct ExecuteMsg {
     /// Loop, its settings and the replay speed.
     #[serde(default)]
     pub settings: super::execution_types::ExecuteSettings,
+    /// The `plan` request whose plan the page means to execute; refused unless it is the plan
+    /// the server holds for the tab's scene (absent: whichever that is).
+    #[serde(default)]
+    pub plan_id: Option<u64>,
 }
 
 /// A request with nothing but its id (any other field is refused).
@@ -586,6 +590,8 @@ pub enum ServerMsg {
     ExecuteStarted {
         /// Request id.
         id: u64,
+        /// The `plan` request whose plan this carries out.
+        plan_id: u64,
         /// The settings in force.
         settings: super::execution_types::ExecuteSettings,
         /// The planned pick-and-places, in order.
@@ -625,6 +631,8 @@ pub enum ServerMsg {
     Executed {
         /// Request id.
         id: u64,
+        /// The `plan` request whose plan was carried out (its terms are the ones judged).
+        plan_id: u64,
         /// docs/formats.md's `execution` object: settle, actions, final, scene, hash, time.
         execution: Box<srem_execute::ExecutionOutput>,
         /// Each term of the plan's goal judged on the executed scene.

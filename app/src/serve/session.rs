@@ -231,7 +231,7 @@ impl Session {
             ClientMsg::Parse { id, text } => self.parse(id, text).await,
             ClientMsg::Plan { id, text, settings } => self.plan(id, &text, settings.unwrap_or_default()).await,
             ClientMsg::Cancel => self.cancel_jobs(),
-            ClientMsg::Execute(request) => self.execute(request.id, request.settings).await,
+            ClientMsg::Execute(request) => self.execute(request.id, request.settings, request.plan_id).await,
             ClientMsg::RecordExecution { id } => self.record_execution(id).await,
             ClientMsg::ArmStatus(m) => self.arm_request(m.id, ArmAsk::Status),
             ClientMsg::ArmPreview(m) => self.arm_preview(m.id).await,

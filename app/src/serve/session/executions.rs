@@ -8,7 +8,8 @@ use crate::serve::execution::ExecuteSettings;
 use crate::serve::protocol::ServerMsg;
 
 impl Session {
-    pub(super) async fn execute(&self, id: u64, settings: ExecuteSettings) {
+    /// Executes the tab's last plan of its scene; `plan_id`, when given, must name it.
+    pub(super) async fn execute(&self, id: u64, settings: ExecuteSettings, plan_id: Option<u64>) {
         let generation = Generation::next(&self.execute_generation);
         if let Err(err) = settings.validate() {
             return self.send_error(id, &err).await;
@@ -23,6 +24,13 @@ impl Session {
                 )
                 .await;
         };
+        if let Some(asked) = plan_id.filter(|&asked| asked != planned.plan_id) {
+            let message = format!(
+                "plan_id: {asked} is not the plan this tab holds for its scene (that is plan {}): plan again, then execute",
+                planned.plan_id
+            );
+            return self.reply_error(Some(id), "input", message).await;
+        }
         let (library, tx, last_execution) = (self.state.library(), self.tx.clone(), self.last_execution.clone());
         let slots = self.state.plan_slots.clone();
         self.spawn_job(id, generation, slots, TellPlace::No, move |stale| {

@@ -85,8 +85,13 @@ impl Session {
         .await;
     }
 
+    /// Plans `text` on the tab's scene. A plan request also ends the tab's running execution
+    /// (it answers `cancelled`): an execution belongs to the plan it started from, and a new plan
+    /// means the person has moved on from that one, as it disarms the arm.
     pub(super) async fn plan(&self, id: u64, text: &str, settings: Settings) {
         let generation = Generation::next(&self.plan_generation);
+        self.execute_generation
+            .fetch_add(1, std::sync::atomic::Ordering::SeqCst);
         if let Err(err) = settings.validate() {
             return self
                 .send(ServerMsg::Error {
@@ -124,6 +129,7 @@ impl Session {
                 // A newer scene makes this plan stale before it can be kept as the scene's.
                 if !stale() {
                     let planned = PlanToExecute {
+                        plan_id: id,
                         scene: scene.clone(),
                         planned,
                     };
