@@ -14,17 +14,18 @@ import { colorOf, css } from './colors.js';
 import { CurveTrace, drawTrace, drawCursor, SERIES_COLORS } from './plot.js';
 import { $, svgEl, setOptions } from './dom.js';
 
+/** While frames stream or play, the landscape follows them at most this often. */
+const LANDSCAPE_EVERY_MS = 1000;
+
 /**
  * Wires the panel. `hooks` are the page's: scene() (as drawn), present() (the editor's),
  * instructionText(), parsedTerms() (the instruction's terms), editing(), setStatus(text,
  * isError), markDirty(), markMoved() (only the centres shown changed), requestLandscape(),
- * termsChanged() (the landscape's selects follow), planChanged() (the Arm panel follows), updateButtons() (all of the page's), clearExecution(),
- * executionRunning(), planReplaced() (a new plan starts: the Execute panel lets go of the run of
- * the plan before), accept(scene) (the goal as a new scene version, the plan already gone).
+ * termsChanged() (the landscape's selects follow), planChanged() (the Arm panel follows),
+ * updateButtons() (all of the page's), clearExecution(), executionRunning(), planReplaced() (a
+ * new plan starts: the Execute panel lets go of the run of the plan before), accept(scene) (the
+ * goal as a new scene version, the plan already gone).
  */
-/** While frames stream or play, the landscape follows them at most this often. */
-const LANDSCAPE_EVERY_MS = 250;
-
 export function createPlanPanel(client, hooks) {
   let plan = null;
   let replay = newReplay();
@@ -34,8 +35,8 @@ export function createPlanPanel(client, hooks) {
   let dirty = true;
   let frameMoved = false;
   let landscapeAskedMs = -Infinity;
-  // The curves: the trace of the replay's frames (`traced` of them, of replay generation
-  // `tracedGeneration`), drawn once per change into `curvesImage`, then the cursor over it.
+  // The curves: the trace of the replay's frames (`traced.count` of them, of that replay's
+  // `traced.generation`), drawn once per change into `curvesImage`, then the cursor over it.
   const trace = new CurveTrace($('curves').width);
   let traced = { replay: null, generation: -1, count: 0 };
   const curvesImage = document.createElement('canvas');
@@ -107,6 +108,7 @@ export function createPlanPanel(client, hooks) {
     drop(false);
     render();
     hooks.updateButtons();
+    hooks.markDirty();
   }
 
   function discard() {
@@ -373,8 +375,8 @@ export function createPlanPanel(client, hooks) {
         changed();
         hooks.markMoved();
       }
-      // The landscape follows the frame shown; while frames stream or play, a few times a second
-      // (each is a 64 × 64 grid the server evaluates and the page draws), then at once.
+      // The landscape follows the frame shown; while frames stream or play, once a second (each
+      // is a 64 × 64 grid the server evaluates and the page decodes and draws), then at once.
       const streaming = replay.playing || (plan && !plan.result);
       if (frameMoved && (!streaming || now - landscapeAskedMs >= LANDSCAPE_EVERY_MS)) {
         frameMoved = false;
