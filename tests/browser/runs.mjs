@@ -71,6 +71,14 @@ export async function onePlanPerRunStep(page, { check, url }) {
   check(!(await page.isDisabled('#accept-executed')), 'Accept executed scene is on for the run of the plan shown');
 }
 
+/** The sampler settings at the server's caps. */
+const AT_THE_CAPS = { steps: 2000, chains: 64 };
+
+/** Types `settings` (field name to value) into the Plan panel's settings. */
+async function fillSettings(page, settings) {
+  for (const [field, value] of Object.entries(settings)) await page.fill(`#set-${field}`, String(value));
+}
+
 /** A scene of 64 objects (the cap): 15 red cubes to put in a circle among 49 others. */
 function crowdedScene() {
   const objects = [];
@@ -97,8 +105,7 @@ export async function responsivenessStep(page, { check, url }) {
   const scene = crowdedScene();
   await page.setInputFiles('#scene-upload', { name: 'crowded.scene.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(scene)) });
   await page.waitForFunction(() => document.querySelectorAll('#table g.obj').length === 64, null, { timeout: 10000 });
-  await page.fill('#set-steps', '2000');
-  await page.fill('#set-chains', '64');
+  await fillSettings(page, AT_THE_CAPS);
   await page.fill('#instruction', 'rearrange red cubes into a circle');
   await page.waitForFunction(() => [...document.querySelectorAll('#parse-tree .concept')].some((e) => e.textContent === 'circle'), null, { timeout: 10000 });
   await page.click('#plan');
@@ -151,8 +158,7 @@ export async function responsivenessStep(page, { check, url }) {
   // A plan at the caps that runs to its end on the default scene: the page keeps drawing through
   // the sampling, the 2000 frames of the trajectory arriving and the replay that follows.
   await openPage(page, url);
-  await page.fill('#set-steps', '2000');
-  await page.fill('#set-chains', '64');
+  await fillSettings(page, AT_THE_CAPS);
   await page.fill('#instruction', INSTRUCTION_A);
   await page.waitForSelector('#parse-tree li .concept', { timeout: 10000 });
   await page.evaluate(() => {
@@ -186,7 +192,7 @@ export async function responsivenessStep(page, { check, url }) {
 // execution that takes the table leaves it paused with its button saying so.
 export async function replaySpeedStep(page, { check, url }) {
   await openPage(page, url);
-  await page.fill('#set-steps', '100');
+  await fillSettings(page, { steps: 100 });
   await planText(page, INSTRUCTION_A);
   check(await page.isVisible('#replay-speed'), 'the replay has a speed control');
   await page.selectOption('#replay-speed', '50');

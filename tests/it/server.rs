@@ -350,6 +350,13 @@ pub(crate) fn near_examples(seed: u64) -> Value {
 }
 
 /// A scene of three cubes for the planning tests.
+/// Asserts that `reply` is an `error` whose message says `naming`.
+pub(crate) fn assert_refused(reply: &Value, naming: &str) {
+    assert_eq!(reply["type"], "error", "{reply}");
+    let message = reply["error"]["message"].as_str().unwrap_or("");
+    assert!(message.contains(naming), "{naming:?} is not in {reply}");
+}
+
 pub(crate) fn three_cubes() -> Value {
     let cube = |id: &str, color: &str, y: f64| json!({ "id": id, "category": "cube", "color": color, "size": [0.04, 0.04, 0.04], "position": [0.5, y, 0.02], "yaw": 0.0 });
     json!({ "version": 1, "workspace": { "x": [0.25, 0.75], "y": [-0.5, 0.5] },
@@ -652,14 +659,7 @@ async fn a_concept_is_taught_used_at_once_renamed_and_removed_and_a_cancelled_ru
     for (id, kind) in [(11, "train"), (12, "save_examples")] {
         client.send(json!({ "type": kind, "id": id, "examples": two })).await;
         let refused = client.recv_for(id, &["error", "train_started", "examples_saved"]).await;
-        assert_eq!(refused["type"], "error", "{kind}: {refused}");
-        assert!(
-            refused["error"]["message"]
-                .as_str()
-                .unwrap_or("")
-                .contains("give 3 to 20"),
-            "{refused}"
-        );
+        assert_refused(&refused, "give 3 to 20");
     }
     // A run whose example set cannot be saved (a folder is in the way): all or nothing, so
     // neither its weights nor its card stay, and the loaded library does not have it.

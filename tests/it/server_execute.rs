@@ -4,7 +4,7 @@
 
 use serde_json::{Value, json};
 
-use crate::server::{Client, config, start, temp_dir};
+use crate::server::{Client, assert_refused, config, start, temp_dir};
 
 const TEXT: &str = "put the red cube left of the blue cube";
 
@@ -252,14 +252,7 @@ async fn a_run_belongs_to_its_plan_a_new_plan_cancels_it_and_each_run_names_its_
     // The page may name the plan it means: plan A is no longer the tab's plan.
     client.send(json!({ "type": "execute", "id": 5, "plan_id": 2 })).await;
     let refused = client.recv_for(5, &["error", "execute_started"]).await;
-    assert_eq!(refused["type"], "error", "{refused}");
-    assert!(
-        refused["error"]["message"]
-            .as_str()
-            .unwrap_or("")
-            .contains("plan_id: 2"),
-        "{refused}"
-    );
+    assert_refused(&refused, "plan_id: 2");
     // Plan B's run names B and is judged by B's term.
     client
         .send(json!({ "type": "execute", "id": 6, "plan_id": 4, "settings": { "speed": 8.0 } }))
