@@ -159,6 +159,7 @@ const plan = createPlanPanel(client, {
   editing,
   setStatus,
   markDirty,
+  markMoved: () => table.markMoved(),
   requestLandscape: () => landscape.request(),
   termsChanged: () => {
     landscape.updateTermSelect();
@@ -168,6 +169,7 @@ const plan = createPlanPanel(client, {
   updateButtons,
   clearExecution: () => execution.clear(),
   executionRunning: () => execution.running(),
+  planReplaced: () => execution.planReplaced(),
   accept: (next) => editor.push(next),
 });
 
@@ -187,7 +189,7 @@ const landscape = createLandscapePanel(client, {
 
 const execution = createExecutionPanel(client, {
   planDone,
-  planTerms: () => plan.plan?.terms ?? [],
+  plan: () => plan.plan,
   editing,
   pauseReplay: () => plan.pause(),
   open3d: () => view3d.open(),
@@ -255,7 +257,7 @@ client.on('error', (msg) => {
 
 const SHORTCUTS = {
   plan: () => plan.start(),
-  cancel: () => client.send('cancel'),
+  cancel: () => plan.cancel(),
   execute: () => execution.start(),
   undo: () => editor.undo(),
   redo: () => editor.redo(),
@@ -272,7 +274,7 @@ document.addEventListener('keydown', (event) => {
 
 function frame(now) {
   execution.tick(now);
-  plan.tick();
+  plan.tick(now);
   // While the arm moves, the table's boxes slide to each frame's centres (redrawing the whole SVG
   // at the frame rate would take the machine from the 3D view); the 3D view follows every frame.
   if (editor.history) table.redraw(execution.moving());

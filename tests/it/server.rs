@@ -223,6 +223,23 @@ impl Client {
         self.recv_for(1, &["scene"]).await;
     }
 
+    /// The last messages of two requests whose replies interleave: each request's first message
+    /// of one of its `ends` types, read until both have come.
+    pub(crate) async fn ends_of(&mut self, a: (u64, &[&str]), b: (u64, &[&str])) -> (Value, Value) {
+        let (mut first, mut second) = (None, None);
+        while first.is_none() || second.is_none() {
+            let msg = self.recv().await;
+            let ends =
+                |(id, kinds): (u64, &[&str])| msg["id"].as_u64() == Some(id) && kinds.iter().any(|k| msg["type"] == *k);
+            if first.is_none() && ends(a) {
+                first = Some(msg);
+            } else if second.is_none() && ends(b) {
+                second = Some(msg);
+            }
+        }
+        (first.unwrap_or_default(), second.unwrap_or_default())
+    }
+
     /// The next message of type `kind` for request `id`, skipping others.
     pub(crate) async fn recv_for(&mut self, id: u64, kinds: &[&str]) -> Value {
         loop {
@@ -361,6 +378,13 @@ pub(crate) fn near_examples(seed: u64) -> Value {
 }
 
 /// A scene of three cubes for the planning tests.
+/// Asserts that `reply` is an `error` whose message says `naming`.
+pub(crate) fn assert_refused(reply: &Value, naming: &str) {
+    assert_eq!(reply["type"], "error", "{reply}");
+    let message = reply["error"]["message"].as_str().unwrap_or("");
+    assert!(message.contains(naming), "{naming:?} is not in {reply}");
+}
+
 pub(crate) fn three_cubes() -> Value {
     let cube = |id: &str, color: &str, y: f64| json!({ "id": id, "category": "cube", "color": color, "size": [0.04, 0.04, 0.04], "position": [0.5, y, 0.02], "yaw": 0.0 });
     json!({ "version": 1, "workspace": { "x": [0.25, 0.75], "y": [-0.5, 0.5] },
@@ -489,17 +513,8 @@ async fn a_plan_streams_every_frame_and_a_newer_plan_cancels_it() {
     // The two plans run side by side, so their replies interleave: read until both have ended.
     // The sampler asks before every step whether it is still wanted, so the older plan ends
     // cancelled; the newer one completes.
-    let (mut first, mut second) = (None, None);
-    while first.is_none() || second.is_none() {
-        let msg = client.recv().await;
-        let ended = ["cancelled", "plan_done", "error"].iter().any(|k| msg["type"] == *k);
-        match msg["id"].as_u64() {
-            Some(3) if ended => first = Some(msg),
-            Some(4) if ended => second = Some(msg),
-            _ => {}
-        }
-    }
-    let (first, second) = (first.unwrap(), second.unwrap());
+    let ends = ["cancelled", "plan_done", "error"];
+    let (first, second) = client.ends_of((3, &ends), (4, &ends)).await;
     assert_eq!(first["type"], "cancelled", "{first}");
     assert_eq!(second["type"], "plan_done", "{second}");
 }
@@ -672,14 +687,7 @@ async fn a_concept_is_taught_used_at_once_renamed_and_removed_and_a_cancelled_ru
     for (id, kind) in [(11, "train"), (12, "save_examples")] {
         client.send(json!({ "type": kind, "id": id, "examples": two })).await;
         let refused = client.recv_for(id, &["error", "train_started", "examples_saved"]).await;
-        assert_eq!(refused["type"], "error", "{kind}: {refused}");
-        assert!(
-            refused["error"]["message"]
-                .as_str()
-                .unwrap_or("")
-                .contains("give 3 to 20"),
-            "{refused}"
-        );
+        assert_refused(&refused, "give 3 to 20");
     }
     // A run whose example set cannot be saved (a folder is in the way): all or nothing, so
     // neither its weights nor its card stay, and the loaded library does not have it.
