@@ -1,16 +1,21 @@
 // The Camera panel: asks the server to render the tab's scene through one of the simulator's
 // cameras and perceive it, shows the colour and depth images with the perceived boxes drawn on
-// them, and hands the perceived scene to the page to plan on.
+// them, and hands the perceived scene to the page to plan on: the objects it matched to the
+// scene's under their ids, and says which it could not match.
+
+import { perceivedSummary } from './perceived.js';
 
 const SVG_NS = 'http://www.w3.org/2000/svg';
 const $ = (id) => document.getElementById(id);
 
-/** `usePerceived(scene)` replaces the tab's scene with a perceived one; `setStatus(text, isError)`. */
-export function createCameraPanel(client, { usePerceived, setStatus }) {
+/** `usePerceived(scene)` replaces the tab's scene with a perceived one; `present()` is the scene
+ *  the camera looks at; `setStatus(text, isError)`. */
+export function createCameraPanel(client, { usePerceived, present, setStatus }) {
   let perceived = null;
 
-  function show(msg) {
-    perceived = msg.perceived;
+  function show(msg, known) {
+    const told = perceivedSummary(msg.matching, known);
+    perceived = told.scene;
     $('camera-images').hidden = false;
     $('camera-rgb').src = `data:image/png;base64,${msg.rgb_png_base64}`;
     $('camera-depth').src = `data:image/png;base64,${msg.depth_preview_png_base64}`;
@@ -31,11 +36,16 @@ export function createCameraPanel(client, { usePerceived, setStatus }) {
     });
     const list = $('camera-objects');
     list.replaceChildren();
-    for (const o of perceived.objects) {
+    for (const line of told.lines) {
       const li = document.createElement('li');
-      li.textContent = `${o.id}: ${o.color} ${o.category} at x ${o.position[0].toFixed(3)} y ${o.position[1].toFixed(3)}, ${o.size.map((s) => (100 * s).toFixed(1)).join(' × ')} cm`;
+      li.textContent = line;
       list.appendChild(li);
     }
+    const said = $('camera-match');
+    said.textContent = told.summary;
+    said.dataset.notSeen = told.notSeen.join(' ');
+    said.dataset.added = told.added.join(' ');
+    said.hidden = false;
     $('use-perceived').disabled = perceived.objects.length === 0;
     setStatus(`the ${msg.camera} camera sees ${perceived.objects.length} object${perceived.objects.length === 1 ? '' : 's'}`);
   }
@@ -44,7 +54,8 @@ export function createCameraPanel(client, { usePerceived, setStatus }) {
     $('look').disabled = true;
     try {
       setStatus('rendering and perceiving…');
-      show(await client.request('look', { camera: $('look-camera').value }, ['seen']));
+      const known = present();
+      show(await client.request('look', { camera: $('look-camera').value }, ['seen']), known);
     } catch (err) {
       setStatus(err.message, true);
     } finally {
@@ -62,6 +73,7 @@ export function createCameraPanel(client, { usePerceived, setStatus }) {
     sceneChanged() {
       perceived = null;
       $('use-perceived').disabled = true;
+      $('camera-match').hidden = true;
     },
   };
 }

@@ -10,6 +10,7 @@ import { shortcutOf } from './keys.js';
 import { createStatusBar, conceptsLine } from './status-bar.js';
 import { createTeachPanel } from './teach-panel.js';
 import { createCameraPanel } from './camera-panel.js';
+import { createPlanWarningPanel } from './plan-warning.js';
 import { createArmPanel } from './arm-panel.js';
 import { createTablePanel } from './table-panel.js';
 import { createSceneEditor } from './scene-editor.js';
@@ -56,6 +57,8 @@ const teach = createTeachPanel(client, {
   setStatus,
 });
 
+createPlanWarningPanel(client);
+
 const camera = createCameraPanel(client, {
   usePerceived: (perceived) => {
     if (editing()) {
@@ -65,6 +68,7 @@ const camera = createCameraPanel(client, {
     editor.commit(perceived);
     setStatus('the scene is now what the camera saw (Ctrl+Z undoes it): plan on it');
   },
+  present: () => present(),
   setStatus,
 });
 

@@ -234,6 +234,9 @@ fn execution_summary(output: &ExecutionOutput) -> String {
 
 fn summary(plan: &Plan) -> String {
     let mut out = String::new();
+    for c in &plan.conflicts {
+        out.push_str(&format!("warning: {}\n", c.message));
+    }
     for t in &plan.terms {
         let roles = match t.kind {
             ConceptKind::Shape => format!("members {:?}", t.members),

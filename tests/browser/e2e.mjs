@@ -14,6 +14,8 @@ import { existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync } from 'node:f
 import { tmpdir } from 'node:os';
 import { join, dirname, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { perceivedSceneStep } from './perceived.mjs';
+import { planTermsStep } from './plan-terms.mjs';
 
 const CHROMIUM = '/usr/bin/chromium';
 const here = dirname(fileURLToPath(import.meta.url));
@@ -274,11 +276,7 @@ async function cameraStep(page) {
     check(seen > 0 && seen <= nObjects + 1, `the ${camera} camera's image shows ${seen} perceived boxes (${nObjects} objects on the table)`);
   }
   await page.locator('#camera-panel').screenshot({ path: join(shots, 'camera.png') });
-  await page.click('#use-perceived');
-  const ids = await page.evaluate(() => window.srem.state.history.present.objects.map((o) => o.id));
-  check(ids.length > 0 && ids.every((id) => /^p\d+$/.test(id)), `Use perceived scene puts what the camera saw on the table (${ids.join(', ')})`);
-  await page.click('#table', { position: { x: 5, y: 5 } });
-  await page.keyboard.press('Control+z');
+  await perceivedSceneStep(page, check);
 }
 
 // The Arm panel against a fake arm: preview (exactly what each step sends, the path on the
@@ -508,6 +506,7 @@ try {
   await livePlanStep(page);
   await executeStep(page);
   await cameraStep(page);
+  await planTermsStep(page, check);
   await armStep(page, { sends: ['movel('], what: 'the exact URScript programs', shot: 'arm.png' });
   await rosArmStep(context);
   await noWebglStep(context);

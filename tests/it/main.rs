@@ -4,6 +4,7 @@
 
 mod architecture;
 mod bench;
+mod conflicts;
 mod corpus;
 mod direction_words;
 mod energies;

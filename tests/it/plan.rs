@@ -667,6 +667,8 @@ fn the_plan_is_the_settled_goal_by_id_with_its_actions_verdicts_and_the_contract
     for key in ["program", "goal", "moved", "actions", "terms"] {
         assert!(json.get(key).is_some(), "{key}");
     }
+    // An addition: the pairs of terms found not to hold together before sampling (none here).
+    assert_eq!(json["conflicts"], serde_json::json!([]));
     let object = &json["goal"]["objects"][0];
     assert_eq!(object["id"], "a");
     assert_eq!(object["position"].as_array().map(Vec::len), Some(3));

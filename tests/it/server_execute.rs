@@ -145,6 +145,22 @@ async fn the_plan_is_executed_frames_and_badges_stream_and_the_terms_are_judged_
             perceived.iter().all(|o| o["category"] == "cube"),
             "{camera}: {perceived:?}"
         );
+        // Matched to the tab's scene (the three cubes r, g, b): each keeps its id, none is unmatched.
+        let matching = &seen["matching"];
+        let mut ids: Vec<&str> = matching["scene"]["objects"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|o| o["id"].as_str().unwrap())
+            .collect();
+        ids.sort_unstable();
+        assert_eq!(ids, ["b", "g", "r"], "{camera}: {matching}");
+        assert_eq!(
+            matching["matched"].as_array().map(Vec::len),
+            Some(3),
+            "{camera}: {matching}"
+        );
+        assert_eq!((&matching["not_seen"], &matching["added"]), (&json!([]), &json!([])));
         let (w, h) = (seen["width"].as_f64().unwrap(), seen["height"].as_f64().unwrap());
         for corners in seen["boxes_px"].as_array().unwrap() {
             for c in corners.as_array().unwrap() {

@@ -99,6 +99,16 @@ pub const ASSETS: &[(&str, &str, &str)] = &[
         include_str!("../../../web/camera-panel.js"),
     ),
     (
+        "/perceived.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/perceived.js"),
+    ),
+    (
+        "/plan-warning.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../../web/plan-warning.js"),
+    ),
+    (
         "/dom.js",
         "text/javascript; charset=utf-8",
         include_str!("../../../web/dom.js"),

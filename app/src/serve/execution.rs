@@ -240,6 +240,7 @@ pub fn look(id: u64, scene: &Scene, camera_name: &str) -> anyhow::Result<ServerM
             depth_preview_png_base64: b64(crate::images::depth_preview_png(w, h, &z_mm, true)?),
             width: w,
             height: h,
+            matching: serde_json::to_value(srem_perceive::match_known(scene, &perceived))?,
             perceived: serde_json::to_value(&perceived)?,
             boxes_px,
         });
@@ -265,6 +266,7 @@ pub fn look(id: u64, scene: &Scene, camera_name: &str) -> anyhow::Result<ServerM
         depth_preview_png_base64: b64(crate::images::depth_preview_png(w, h, image.depth(), false)?),
         width: w,
         height: h,
+        matching: serde_json::to_value(srem_perceive::match_known(scene, &perceived))?,
         perceived: serde_json::to_value(&perceived)?,
         boxes_px,
     })

@@ -2,7 +2,7 @@
 
 use std::time::{Duration, Instant};
 
-use srem_plan::{FrameSink, LiveFrame};
+use srem_plan::{FrameSink, LiveFrame, TermConflict};
 use tokio::sync::mpsc;
 
 use super::protocol::ServerMsg;
@@ -39,5 +39,17 @@ impl FrameSink for LiveSink {
     fn frame(&mut self, live: LiveFrame) {
         self.last_sent = Some(Instant::now());
         self.tx.try_send(ServerMsg::LiveFrame { id: self.id, live }).ok();
+    }
+
+    /// Sent whole (waiting for room, on the plan's own thread), as it comes before any frame.
+    fn conflicts(&mut self, conflicts: &[TermConflict]) {
+        if !conflicts.is_empty() {
+            let message = ServerMsg::PlanWarning {
+                id: self.id,
+                conflicts: conflicts.to_vec(),
+            };
+            // Once the tab is gone (the send fails), no message reaches it anyway.
+            self.tx.blocking_send(message).ok();
+        }
     }
 }

@@ -7,7 +7,7 @@
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use srem_plan::{Frame, LiveFrame, Plan};
+use srem_plan::{Frame, LiveFrame, Plan, TermConflict};
 
 use super::planning::Settings;
 use super::teaching::ConceptSample;
@@ -460,6 +460,14 @@ pub enum ServerMsg {
         /// The settings used.
         settings: Settings,
     },
+    /// Before the sampler's first step, only when there are any: pairs of the goal's terms that
+    /// cannot hold together (the plan's `conflicts`, sent early so the page can warn while it samples).
+    PlanWarning {
+        /// Request id.
+        id: u64,
+        /// The pairs, as the plan will list them.
+        conflicts: Vec<TermConflict>,
+    },
     /// While the sampler runs: the chain that leads its batch at one step, at most
     /// `LIVE_FRAMES_PER_SECOND` a second.
     LiveFrame {
@@ -696,6 +704,10 @@ pub enum ServerMsg {
         height: u32,
         /// The perceived objects as a version-1 scene (ids `p1`, `p2`, …).
         perceived: Value,
+        /// The perceived objects matched to the tab's scene (`srem_perceive::KnownMatch`): `scene`,
+        /// what "Use perceived scene" applies (matched objects under their ids), `matched`,
+        /// `not_seen` (known ids) and `added` (ids of new objects).
+        matching: Value,
         /// Per perceived object its footprint's four corners in image pixels `[u, v]`.
         boxes_px: Vec<[[f64; 2]; 4]>,
     },

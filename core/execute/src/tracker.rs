@@ -65,24 +65,12 @@ impl<'a> Tracker<'a> {
             Perception::State => sim.scene_now(),
             Perception::Render => {
                 let view = perceive_top(sim, &self.goal.workspace)?;
-                let mut pairs = Vec::new();
-                for (k, o) in self.first.iter().enumerate() {
-                    for (j, p) in view.objects.iter().enumerate() {
-                        if p.color == o.color && p.category == o.category {
-                            let [x, y] = self.expected_xy[k];
-                            pairs.push(((p.position[0] - x).hypot(p.position[1] - y), k, j));
-                        }
-                    }
-                }
-                pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
-                let mut tracked = vec![None; self.first.len()];
-                let mut claimed = vec![false; view.objects.len()];
-                for (_, k, j) in pairs {
-                    if tracked[k].is_none() && !claimed[j] {
-                        tracked[k] = Some(j);
-                        claimed[j] = true;
-                    }
-                }
+                let tracked = srem_perceive::assign_cheapest_first(self.first.len(), view.objects.len(), |k, j| {
+                    let (o, p) = (self.first[k], &view.objects[j]);
+                    let [x, y] = self.expected_xy[k];
+                    (p.color == o.color && p.category == o.category)
+                        .then(|| (p.position[0] - x).hypot(p.position[1] - y))
+                });
                 let objects = self
                     .first
                     .iter()

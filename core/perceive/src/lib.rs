@@ -16,6 +16,7 @@ mod color;
 mod detector;
 mod error;
 mod image;
+mod matching;
 mod plane;
 mod segment;
 mod shape;
@@ -26,6 +27,9 @@ pub use color::{Palette, PaletteEntry};
 pub use detector::{Detection, Detector, GeometricDetector, GeometricSettings, View};
 pub use error::{Error, Result};
 pub use image::{Heightmap, HeightmapGrid, RgbdImage};
+pub use matching::{
+    CATEGORY_MISMATCH_M, KnownMatch, MATCH_GATE_M, MatchedObject, UNKNOWN_CATEGORY, assign_cheapest_first, match_known,
+};
 
 use srem_plan::{Object, Scene, Workspace};
 

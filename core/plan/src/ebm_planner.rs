@@ -1,22 +1,21 @@
-//! The energy planner: a goal's terms looked up in the concept library, then the Langevin sampler.
+//! The energy planner: a goal's terms looked up in the concept library (`term_models.rs`), checked
+//! for pairs that cannot hold together (`conflicts.rs`), then the Langevin sampler.
 //!
 //! Layouts are chosen by the learned energies and the physical priors alone; no rule for any concept
-//! lives here. Whether a relation lets its subjects overlap its references comes from the concept's
-//! card (`allows_overlap`, set by training from its examples) or, for a card that does not say, from
-//! the concept's own verdict on each pair set concentrically.
+//! lives here.
 
 use rand_chacha::ChaCha8Rng;
 
-use crate::concept::TrainingFigures;
-use crate::energy::{BoxPair, ConceptEnergy};
-use crate::error::{Error, Result};
-use crate::goal::{Goal, Layout, Term};
+use crate::conflicts::find_conflicts;
+use crate::error::Result;
+use crate::goal::{Goal, Layout};
 use crate::library::Library;
 use crate::plan::Plan;
 use crate::planner::Planner;
 use crate::program::Program;
 use crate::sample::{FrameSink, SampleResult, SamplerSettings, TermModel, sample, sample_watched};
 use crate::scene::Scene;
+use crate::term_models::term_models;
 
 /// Plans with the library's learned energies.
 #[derive(Debug, Clone)]
@@ -46,9 +45,10 @@ impl EbmPlanner {
         term_models(&self.library, scene, goal)
     }
 
-    /// Samples a goal layout for `goal` and makes it a [`Plan`]: the settled layout, what moved,
-    /// the actions in order and every term's verdict. `Ok(None)` once `should_stop` answers true;
-    /// `sink` gets the frames it wants while the sampler runs.
+    /// Checks `goal`'s terms for pairs that cannot hold together (`find_conflicts`, handed to
+    /// `sink` before sampling), samples a goal layout and makes it a [`Plan`]: the settled layout,
+    /// what moved, the actions in order, every term's verdict and the conflicts. `Ok(None)` once
+    /// `should_stop` answers true; `sink` gets the frames it wants while the sampler runs.
     pub fn plan_goal(
         &self,
         scene: &Scene,
@@ -59,10 +59,15 @@ impl EbmPlanner {
         sink: &mut dyn FrameSink,
     ) -> Result<Option<Plan>> {
         let models = self.models(scene, goal)?;
+        self.settings.check_limits(goal)?;
+        let Some(conflicts) = find_conflicts(&self.library, scene, goal, should_stop)? else {
+            return Ok(None);
+        };
+        sink.conflicts(&conflicts);
         let Some(result) = sample_watched(scene, goal, &models, &self.settings, rng, should_stop, sink)? else {
             return Ok(None);
         };
-        Plan::new(scene, program, goal, result).map(Some)
+        Plan::new(scene, program, goal, conflicts, result).map(Some)
     }
 
     /// Samples a goal layout for `goal`, with every frame and chain.
@@ -92,78 +97,4 @@ impl Planner for EbmPlanner {
     fn plan(&self, scene: &Scene, goal: &Goal, rng: &mut ChaCha8Rng) -> Result<Layout> {
         Ok(self.sample(scene, goal, rng)?.layout)
     }
-}
-
-/// One model per term of `goal`, from the library: the concept's energy, its calibrated threshold,
-/// its floor (the median energy of its augmented examples) and whether its pairs may overlap.
-/// The sampler and the landscape both resolve terms this way.
-pub fn term_models(library: &Library, scene: &Scene, goal: &Goal) -> Result<Vec<TermModel>> {
-    goal.terms.iter().map(|term| model(library, scene, term)).collect()
-}
-
-fn model(library: &Library, scene: &Scene, term: &Term) -> Result<TermModel> {
-    let name = term.concept();
-    let energy = library.energy(name)?.clone();
-    let card = &library
-        .get(name)
-        .ok_or_else(|| Error::UnknownConcept {
-            concept: name.to_string(),
-        })?
-        .card;
-    let threshold = card.threshold.ok_or_else(|| {
-        Error::invalid(format!(
-            "concept {name:?} has no calibrated threshold in its card; retrain it with `srem train`"
-        ))
-    })?;
-    let allows_overlap = match (term, &energy, card.allows_overlap) {
-        (_, _, Some(flag)) => flag,
-        (
-            Term::Relation {
-                subjects, references, ..
-            },
-            ConceptEnergy::Relation(relation),
-            None,
-        ) => concentric_pairs_hold(scene, subjects, references, relation.as_ref(), threshold),
-        _ => false,
-    };
-    // The median energy of the concept's augmented examples: a layout that typical holds.
-    let floor = card.training.as_ref().and_then(TrainingFigures::positive_p50);
-    Ok(TermModel {
-        energy,
-        threshold,
-        allows_overlap,
-        floor,
-    })
-}
-
-/// Whether the concept holds for every pair with the subject's centre on the reference's centre.
-fn concentric_pairs_hold(
-    scene: &Scene,
-    subjects: &[usize],
-    references: &[usize],
-    relation: &dyn crate::energy::RelationEnergy,
-    threshold: f32,
-) -> bool {
-    let size = |i: usize| {
-        let s = scene.objects[i].footprint().size();
-        [s[0] as f32, s[1] as f32]
-    };
-    let pairs: Vec<BoxPair> = subjects
-        .iter()
-        .flat_map(|&s| {
-            references.iter().map(move |&r| {
-                let c = scene.objects[r].center_xy();
-                let c = [c[0] as f32, c[1] as f32];
-                BoxPair {
-                    subject_center: c,
-                    subject_size: size(s),
-                    reference_center: c,
-                    reference_size: size(r),
-                }
-            })
-        })
-        .collect();
-    let mut energy = vec![0.0; pairs.len()];
-    relation.energy(&pairs, &mut energy);
-    !pairs.is_empty() && energy.iter().all(|&e| e < threshold)
 }

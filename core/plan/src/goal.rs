@@ -32,6 +32,35 @@ impl Term {
         }
     }
 
+    /// Whether `other` asks for the same as this term: the same concept over the same objects in
+    /// the same roles, in any order.
+    pub fn same_as(&self, other: &Term) -> bool {
+        let set = |ids: &[usize]| {
+            let mut ids = ids.to_vec();
+            ids.sort_unstable();
+            ids.dedup();
+            ids
+        };
+        match (self, other) {
+            (
+                Term::Relation {
+                    concept,
+                    subjects,
+                    references,
+                },
+                Term::Relation {
+                    concept: c,
+                    subjects: s,
+                    references: r,
+                },
+            ) => concept == c && set(subjects) == set(s) && set(references) == set(r),
+            (Term::Shape { concept, members }, Term::Shape { concept: c, members: m }) => {
+                concept == c && set(members) == set(m)
+            }
+            _ => false,
+        }
+    }
+
     /// The objects this term asks to move: the subjects of a relation, the members of a shape.
     pub fn movers(&self) -> &[usize] {
         match self {
@@ -59,6 +88,19 @@ impl Goal {
         movable.dedup();
         Goal { terms, movable }
     }
+}
+
+/// Two terms of a goal that cannot hold together, by the library's energies (`find_conflicts`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TermConflict {
+    /// The two terms, as indices into the goal's terms (and the plan's `terms`), the earlier first.
+    pub terms: [usize; 2],
+    /// Their concepts.
+    pub concepts: [String; 2],
+    /// The ids of the two objects both relate.
+    pub objects: [String; 2],
+    /// In words, for a person.
+    pub message: String,
 }
 
 /// A goal position for every object of a scene, in object order (table-plane centres, metres).

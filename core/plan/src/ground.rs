@@ -42,6 +42,8 @@ pub fn ground(program: &Program, scene: &Scene) -> Result<Goal> {
 }
 
 /// Grounds every predicate of `program` in `scene`, judging the phrases' relations with `judge`.
+/// Identical terms (the same concept over the same objects, [`Term::same_as`]) are merged into the
+/// first, so a goal's terms can be fewer than the program's predicates.
 pub fn ground_with(program: &Program, scene: &Scene, judge: &dyn RelationJudge) -> Result<Goal> {
     let mut terms = Vec::with_capacity(program.predicates.len());
     for predicate in &program.predicates {
@@ -76,7 +78,14 @@ pub fn ground_with(program: &Program, scene: &Scene, judge: &dyn RelationJudge) 
             },
         });
     }
-    Ok(Goal::new(terms))
+    // A clause said twice asks for nothing more: one term of each concept and arguments.
+    let mut merged: Vec<Term> = Vec::with_capacity(terms.len());
+    for term in terms {
+        if !merged.iter().any(|t| t.same_as(&term)) {
+            merged.push(term);
+        }
+    }
+    Ok(Goal::new(merged))
 }
 
 /// The indices of the objects a phrase picks out, ascending; a phrase narrowed by a relation is

@@ -8,12 +8,12 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::ebm_planner::term_models;
 use crate::error::{Error, Result};
 use crate::goal::{Goal, Term};
 use crate::library::Library;
 use crate::sample::{SamplerSettings, TermField};
 use crate::scene::Scene;
+use crate::term_models::term_models;
 
 /// Cells evaluated in one batched call (several grid rows at once), at most.
 const CELLS_PER_BATCH: usize = 512;

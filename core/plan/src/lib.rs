@@ -11,6 +11,7 @@
 
 mod actions;
 mod concept;
+mod conflicts;
 mod ebm_planner;
 pub mod energy;
 mod error;
@@ -28,15 +29,17 @@ mod planner;
 mod program;
 mod sample;
 mod scene;
+mod term_models;
 
 pub use actions::{MOVED_TOLERANCE_M, PickPlace, Place, moved_objects, plan_actions};
 pub use concept::{Calibration, ConceptCard, TrainingFigures, weights_file_name};
-pub use ebm_planner::{EbmPlanner, term_models};
+pub use conflicts::{MAX_CHECKED_PAIRS, find_conflicts};
+pub use ebm_planner::EbmPlanner;
 pub use energy::{BoxPair, ConceptEnergy, RelationEnergy, ShapeEnergy};
 pub use error::{Error, Result};
 pub use examples::{Example, ExampleSet, is_concept_name};
 pub use geometry::Aabb;
-pub use goal::{Goal, Layout, Term};
+pub use goal::{Goal, Layout, Term, TermConflict};
 pub use ground::{RelationJudge, ground, ground_phrase, ground_phrase_with, ground_with, singular};
 pub use instruction::{Grounded, Instruction, Planned, plan_instruction};
 pub use landscape::{Landscape, LandscapeQuery, landscape};
@@ -52,3 +55,4 @@ pub use sample::{
     sample_until, sample_watched,
 };
 pub use scene::{Object, Scene, Workspace};
+pub use term_models::term_models;

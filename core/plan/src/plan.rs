@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::actions::{PickPlace, moved_objects, plan_actions};
 use crate::error::{Error, Result};
-use crate::goal::{Goal, Layout};
+use crate::goal::{Goal, Layout, TermConflict};
 use crate::program::Program;
 use crate::sample::{ChainEnd, Frame, SampleResult, TermVerdict};
 use crate::scene::Scene;
@@ -33,6 +33,9 @@ pub struct Plan {
     pub actions: Vec<PickPlace>,
     /// Each term's verdict on `goal`, in goal order (as the sampler reports it).
     pub terms: Vec<TermVerdict>,
+    /// Pairs of terms that cannot hold together, found before sampling (`find_conflicts`).
+    #[serde(default)]
+    pub conflicts: Vec<TermConflict>,
     /// Sum of the floored terms and the priors on `goal` (as `Frame::total`).
     pub total: f64,
     /// Energy of the physical priors on `goal`.
@@ -83,8 +86,15 @@ impl GoalLayout {
 }
 
 impl Plan {
-    /// The plan of `goal` (grounded from `program` in `scene`) from the sampler's result.
-    pub fn new(scene: &Scene, program: &Program, goal: &Goal, result: SampleResult) -> Result<Plan> {
+    /// The plan of `goal` (grounded from `program` in `scene`) from the sampler's result, with
+    /// the conflicts found before sampling.
+    pub fn new(
+        scene: &Scene,
+        program: &Program,
+        goal: &Goal,
+        conflicts: Vec<TermConflict>,
+        result: SampleResult,
+    ) -> Result<Plan> {
         let n = scene.objects.len();
         if result.layout.centers.len() != n || result.terms.len() != goal.terms.len() {
             return Err(Error::invalid(format!(
@@ -113,6 +123,7 @@ impl Plan {
             moved,
             actions,
             terms: result.terms,
+            conflicts,
             total: result.total,
             prior_energy: result.prior_energy,
             n_physical_violations: result.n_physical_violations,

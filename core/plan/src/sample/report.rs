@@ -74,6 +74,9 @@ pub trait FrameSink {
     fn wants_frame(&mut self) -> bool;
     /// One step's frame.
     fn frame(&mut self, frame: LiveFrame);
+    /// Before the first step: the pairs of the goal's terms that cannot hold together (the plan's
+    /// `conflicts`), so a watcher can warn while the sampler runs. Nothing by default.
+    fn conflicts(&mut self, _conflicts: &[crate::goal::TermConflict]) {}
 }
 
 /// A sink that wants no frames.

@@ -1,0 +1,36 @@
+// Browser step of a plan's terms (issue 33, item 9): two terms that cannot hold together are said
+// before the plan is done, and a clause said twice is one term.
+//
+// `check(condition, message)` is e2e.mjs's: it throws when the condition is false.
+
+/** Plans `text` with Enter and waits until the plan is done. */
+async function planText(page, text) {
+  await page.fill('#instruction', text);
+  await page.waitForSelector('#parse-tree li .concept', { timeout: 10000 });
+  await page.focus('#instruction');
+  await page.keyboard.press('Enter');
+  await page.waitForSelector('body[data-plan="running"]', { timeout: 10000 }).catch(() => {});
+  await page.waitForSelector('body[data-plan="done"]', { timeout: 120000 });
+}
+
+/** On the page's scene (the default one): a contradiction warned of, a repeat merged. */
+export async function planTermsStep(page, check) {
+  // The warning comes before the plan ends: it is there once the first frame is.
+  const warned = page.waitForFunction(() => {
+    const line = document.getElementById('plan-warning');
+    return line && !line.hidden && document.body.dataset.plan === 'running' ? line.textContent : null;
+  }, null, { timeout: 60000, polling: 5 }).then((h) => h.jsonValue(), () => null);
+  await planText(page, 'put the red cube left of the blue bowl and right of the blue bowl');
+  const during = await warned;
+  const after = await page.evaluate(() => {
+    const line = document.getElementById('plan-warning');
+    return line && !line.hidden ? line.textContent : null;
+  });
+  check(/left/.test(after ?? '') && /right/.test(after ?? ''), `a contradiction is said: "${after ?? 'nothing said'}"`);
+  check(during !== null, 'and said while the plan was still sampling');
+  const clause = 'put the red cube left of the blue bowl';
+  await planText(page, Array(6).fill(clause).join(' and '));
+  const terms = await page.evaluate(() => window.srem.state.parsed?.terms?.length ?? null);
+  const warning = await page.evaluate(() => document.getElementById('plan-warning')?.hidden ?? true);
+  check(terms === 1 && warning, `a clause said six times is one term (${terms}), and no warning stays`);
+}
