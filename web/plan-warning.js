@@ -8,13 +8,14 @@ import { $ } from './dom.js';
 /** Wires the warning line under the plan's buttons to the plan's messages. */
 export function createPlanWarningPanel(client) {
   const line = $('plan-warning');
-  const show = (conflicts) => {
+  const show = (conflicts, from) => {
+    line.dataset.from = from;
     line.textContent = conflicts.map((c) => `⚠ ${c.message}`).join('\n');
     line.dataset.conflicts = String(conflicts.length);
     line.hidden = conflicts.length === 0;
   };
-  client.on('plan_started', () => show([]));
-  client.on('plan_warning', (msg) => show(msg.conflicts));
-  client.on('plan_done', (msg) => show(msg.plan?.conflicts ?? []));
-  return { clear: () => show([]) };
+  client.on('plan_started', () => show([], 'plan_started'));
+  client.on('plan_warning', (msg) => show(msg.conflicts, 'plan_warning'));
+  client.on('plan_done', (msg) => show(msg.plan?.conflicts ?? [], 'plan_done'));
+  return {};
 }

@@ -15,19 +15,23 @@ async function planText(page, text) {
 
 /** On the page's scene (the default one): a contradiction warned of, a repeat merged. */
 export async function planTermsStep(page, check) {
-  // The warning comes before the plan ends: it is there once the first frame is.
-  const warned = page.waitForFunction(() => {
+  // The warning comes before the plan ends: noted the moment the line first shows.
+  await page.evaluate(() => {
     const line = document.getElementById('plan-warning');
-    return line && !line.hidden && document.body.dataset.plan === 'running' ? line.textContent : null;
-  }, null, { timeout: 60000, polling: 5 }).then((h) => h.jsonValue(), () => null);
+    window.sremWarned = null;
+    if (!line) return;
+    new MutationObserver(() => {
+      if (!line.hidden && window.sremWarned === null) window.sremWarned = { from: line.dataset.from, plan: document.body.dataset.plan };
+    }).observe(line, { attributes: true, childList: true, subtree: true });
+  });
   await planText(page, 'put the red cube left of the blue bowl and right of the blue bowl');
-  const during = await warned;
+  const during = await page.evaluate(() => window.sremWarned);
   const after = await page.evaluate(() => {
     const line = document.getElementById('plan-warning');
     return line && !line.hidden ? line.textContent : null;
   });
   check(/left/.test(after ?? '') && /right/.test(after ?? ''), `a contradiction is said: "${after ?? 'nothing said'}"`);
-  check(during !== null, 'and said while the plan was still sampling');
+  check(during?.from === 'plan_warning' && during?.plan === 'running', `and said while the plan was still sampling (${JSON.stringify(during)})`);
   const clause = 'put the red cube left of the blue bowl';
   await planText(page, Array(6).fill(clause).join(' and '));
   const terms = await page.evaluate(() => window.srem.state.parsed?.terms?.length ?? null);
