@@ -376,7 +376,7 @@ impl Tab {
     async fn teach(&mut self) -> anyhow::Result<Option<Outcome>> {
         self.taught += 1;
         let word = format!("soak{}{}", self.name, letters(self.taught));
-        let mut set = crate::teach_bench::novel_examples(srem_eval::NovelConcept::Near, self.taught)?;
+        let mut set = srem_eval::novel_example_set(srem_eval::NovelConcept::Near, 5, &mut self.rng)?;
         set.concept = word.clone();
         set.words = vec![word.clone()];
         let examples: Value = serde_json::from_str(&set.to_json())?;
