@@ -2,7 +2,11 @@
 // checks; Preview shows exactly what each step sends (URScript, or MoveIt trajectories and gripper commands), the tool path (on the table and in the 3D view) and the
 // durations, and moves nothing; Arm (the cell confirmed clear) gives a token bound to that preview
 // and this tab for 60 s; Step runs one step, Run all (confirmed again) the rest; Stop is always
-// there and is not an emergency stop. The page sends ids and confirmations only, never a pose.
+// there and is not an emergency stop. Move home previews the way back from wherever a Stop left
+// the arm (armed and stepped like any preview); Jog home (fakes only) puts a fake's arm there at
+// once. Every line shown is current: the checks are read again after each action, the preview line
+// says what ran, the token's time left is counted from its expiry, and every answer is shown whole.
+// The page sends ids and confirmations only, never a pose.
 
 const $ = (id) => document.getElementById(id);
 
@@ -24,6 +28,24 @@ export function armStatusLine(status) {
   return parts.join(' · ');
 }
 
+/** The preview's line: its steps, what ran of them (`ran`: the 0-based steps run so far), and
+ *  whether the preview is the way home. */
+export function previewLine(p, ran) {
+  const n = p.programs.length;
+  const home = p.programs.every((q) => !q.object_id);
+  const parts = [`${home ? 'the way home: ' : ''}${n} step${n === 1 ? '' : 's'}, ${p.total_s.toFixed(1)} s predicted`,
+    `calibration residual ${(1000 * p.calibration_residual_m).toFixed(1)} mm`, `digest ${p.digest.slice(0, 12)}…`];
+  if (ran.length === 0) parts.push('nothing has moved yet');
+  else parts.push(`step${ran.length === 1 ? '' : 's'} ${ran.map((k) => k + 1).join(', ')} ran, ${n - ran.length} left`);
+  return parts.join('; ');
+}
+
+/** How long a token has left, in words (`null` once it has run out). */
+export function tokenLeft(expiresAtMs, nowMs) {
+  const left = Math.ceil((expiresAtMs - nowMs) / 1000);
+  return left > 0 ? `armed: ${left} s left` : null;
+}
+
 /** A one-line account of a calibration being touched. */
 export function calibrationLine(session) {
   const touched = session.points.filter((p) => p.robot_m).length;
@@ -39,22 +61,41 @@ export function calibrationLine(session) {
 /** `planDone()` says whether the tab has a plan to preview; `setPath(points|null)` draws the tool
  *  path; `acceptScene(scene)` puts what the fake's table holds into the editor. */
 export function createArmPanel(client, { planDone, setPath, acceptScene, setStatus }) {
-  const state = { info: null, preview: null, token: null, expiresAt: 0, scene: null, busy: false };
+  const state = { info: null, preview: null, ran: [], token: null, expiresAt: 0, scene: null, busy: false };
 
   function mark(stage) {
     document.body.dataset.arm = stage;
     update();
   }
 
+  /** The panel's last answer, whole (the status line may shorten it). */
+  function say(text, bad = false) {
+    $('arm-said').textContent = text;
+    $('arm-said').className = bad ? 'bad' : '';
+    setStatus(text, bad);
+  }
+
   function update() {
     const connected = Boolean(state.info);
     $('arm-preview').disabled = !connected || state.busy || !planDone();
+    $('arm-home').disabled = !connected || state.busy;
     $('arm-enable').disabled = !state.preview || state.busy || !$('arm-cell-clear').checked;
-    const live = state.token && performance.now() < state.expiresAt;
-    $('arm-step').disabled = !live || state.busy;
-    $('arm-run-all').disabled = !live || state.busy || !state.token.run_all;
+    const left = state.token ? tokenLeft(state.expiresAt, performance.now()) : null;
+    if (state.token && !left) tokenEnded('the token expired (60 s): nothing more runs under it; Arm again to go on');
+    $('arm-step').disabled = !left || state.busy;
+    $('arm-run-all').disabled = !left || state.busy || !state.token?.run_all;
     $('arm-accept').disabled = !state.scene;
-    $('arm-token').textContent = live ? `armed: ${Math.ceil((state.expiresAt - performance.now()) / 1000)} s left` : '';
+    $('arm-token').textContent = left ?? '';
+  }
+
+  /** The token is gone (expired, or the server dropped it): say so once, read the checks again. */
+  function tokenEnded(why) {
+    state.token = null;
+    if (document.body.dataset.arm === 'armed' || document.body.dataset.arm === 'ran') {
+      say(why);
+      mark('disarmed');
+      refreshChecks();
+    }
   }
 
   async function ask(type, fields, replies, busy = true) {
@@ -63,11 +104,14 @@ export function createArmPanel(client, { planDone, setPath, acceptScene, setStat
     try {
       return await client.request(type, fields, replies);
     } catch (err) {
-      setStatus(`arm: ${err.message}`, true);
+      say(`arm: ${err.message}`, true);
       mark('error');
+      refreshChecks();
       return null;
     } finally {
       state.busy = false;
+      // Counts the answers, for tests that wait for the next one.
+      document.body.dataset.armAnswers = String(Number(document.body.dataset.armAnswers ?? 0) + 1);
       update();
     }
   }
@@ -83,8 +127,19 @@ export function createArmPanel(client, { planDone, setPath, acceptScene, setStat
     }
   }
 
+  /** Reads every check again (for the preview shown) and lists them, so no line is stale. */
+  async function refreshChecks() {
+    try {
+      const msg = await client.request('arm_status', state.preview ? { digest: state.preview.digest } : {}, ['arm_state']);
+      showChecks(msg.checks);
+    } catch {
+      // The connection dropped: the list stays as it was until the next answer.
+    }
+  }
+
   function clearPreview() {
     state.preview = null;
+    state.ran = [];
     state.token = null;
     $('arm-preview-info').textContent = '';
     $('arm-script-text').textContent = '';
@@ -93,20 +148,30 @@ export function createArmPanel(client, { planDone, setPath, acceptScene, setStat
   }
 
   $('arm-checks').onclick = async () => {
-    const msg = await ask('arm_status', {}, ['arm_state'], false);
+    const msg = await ask('arm_status', state.preview ? { digest: state.preview.digest } : {}, ['arm_state'], false);
     if (msg) showChecks(msg.checks);
   };
-  $('arm-preview').onclick = async () => {
-    const msg = await ask('arm_preview', {}, ['arm_preview']);
+  const preview = async (type, what) => {
+    const msg = await ask(type, {}, ['arm_preview']);
     if (!msg) return;
     const p = msg.preview;
     state.preview = p;
+    state.ran = [];
     state.token = null;
-    $('arm-preview-info').textContent = `${p.programs.length} step${p.programs.length === 1 ? '' : 's'}, ${p.total_s.toFixed(1)} s predicted, calibration residual ${(1000 * p.calibration_residual_m).toFixed(1)} mm; digest ${p.digest.slice(0, 12)}…; nothing has moved`;
+    $('arm-preview-info').textContent = previewLine(p, state.ran);
     $('arm-script-text').textContent = p.programs.map((q) => `# step ${q.index + 1}${q.object_id ? ` (${q.object_id})` : ' (home)'}, ${q.predicted_s.toFixed(1)} s\n${q.script}`).join('\n');
     setPath(p.programs.flatMap((q) => q.path_table_m));
     mark('previewed');
-    setStatus('arm preview ready: check the path and what each step sends, confirm the cell is clear, then Arm');
+    say(`${what} ready: check the path and what each step sends, confirm the cell is clear, then Arm`);
+    refreshChecks();
+  };
+  $('arm-preview').onclick = () => preview('arm_preview', 'arm preview');
+  $('arm-home').onclick = () => preview('arm_home', 'the way home');
+  $('arm-jog-home').onclick = async () => {
+    const msg = await ask('arm_fake_jog', { index: null }, ['arm_calibration'], false);
+    if (!msg) return;
+    say('the fake arm was jogged home (a real arm goes home only by Move home, or by hand); preview again');
+    refreshChecks();
   };
   $('arm-cell-clear').addEventListener('change', update);
   $('arm-enable').onclick = async () => {
@@ -117,7 +182,8 @@ export function createArmPanel(client, { planDone, setPath, acceptScene, setStat
     state.token = msg.token;
     state.expiresAt = performance.now() + 1000 * msg.token.expires_in_s;
     mark('armed');
-    setStatus(`armed for ${msg.token.expires_in_s.toFixed(0)} s: Step runs one step${runAll ? ', Run all the rest' : ''}`);
+    say(`armed (the token lasts ${msg.token.expires_in_s.toFixed(0)} s): Step runs one step${runAll ? ', Run all the rest' : ''}`);
+    refreshChecks();
   };
   const run = async (all) => {
     if (!state.token) return;
@@ -126,9 +192,12 @@ export function createArmPanel(client, { planDone, setPath, acceptScene, setStat
     const msg = await ask('arm_run', { token: state.token.token, all }, ['arm_ran']);
     if (!msg) return;
     state.scene = msg.scene ?? null;
-    mark('ran');
-    setStatus(`the arm ran step${msg.report.completed.length === 1 ? '' : 's'} ${msg.report.completed.map((k) => k + 1).join(', ')}; ${msg.report.remaining} left${msg.scene ? '' : '; the scene is unknown until seen again'}`);
+    state.ran.push(...msg.report.completed);
+    if (state.preview) $('arm-preview-info').textContent = previewLine(state.preview, state.ran);
     if (msg.report.remaining === 0) state.token = null;
+    mark('ran');
+    say(`the arm ran step${msg.report.completed.length === 1 ? '' : 's'} ${msg.report.completed.map((k) => k + 1).join(', ')}; ${msg.report.remaining} left${msg.scene ? '' : '; the scene is unknown until seen again'}`);
+    refreshChecks();
   };
   $('arm-step').onclick = () => run(false);
   $('arm-run-all').onclick = () => run(true);
@@ -136,8 +205,10 @@ export function createArmPanel(client, { planDone, setPath, acceptScene, setStat
     // Never disabled while connected, never waits for a run to end.
     const msg = await ask('arm_stop', {}, ['arm_stopped'], false);
     if (msg) {
+      state.token = null;
       mark('stopped');
-      setStatus('the arm was told to stop (a program stop or a cancelled goal, not an emergency stop)');
+      say('the arm was told to stop (a program stop or a cancelled goal, not an emergency stop); to go on from where it stopped, press Move home');
+      refreshChecks();
     }
   };
   const fmt = (v) => (v ? v.map((x) => x.toFixed(4)).join(', ') : '–');
@@ -180,7 +251,7 @@ export function createArmPanel(client, { planDone, setPath, acceptScene, setStat
     if (msg.saved) {
       clearPreview();
       mark('calibrated');
-      setStatus(`calibration saved: ${msg.saved}; preview again`);
+      say(`calibration saved: ${msg.saved}; preview again`);
     }
   }
   $('arm-calibration').addEventListener('toggle', () => {
@@ -195,8 +266,10 @@ export function createArmPanel(client, { planDone, setPath, acceptScene, setStat
   client.on('arm_state', (msg) => {
     if (!state.info) return;
     $('arm-status').textContent = armStatusLine(msg.status);
-    if (msg.status.armed_by == null && state.token) {
-      state.token = null;
+    if (msg.status.armed_by == null && state.token && !state.busy) {
+      tokenEnded(performance.now() >= state.expiresAt - 1000
+        ? 'the token expired (60 s): nothing more runs under it; Arm again to go on'
+        : `the server dropped the token${msg.status.fault ? ` (${msg.status.fault})` : ''}: Arm again to go on`);
       update();
     }
   });
@@ -207,6 +280,8 @@ export function createArmPanel(client, { planDone, setPath, acceptScene, setStat
       state.info = info;
       $('arm-panel').hidden = !info;
       if (info) $('arm-kind').textContent = info.description;
+      // Jog home exists only for a fake: the server refuses it for a real arm either way.
+      $('arm-jog-home').hidden = !info?.kind.startsWith('fake');
       update();
     },
     /** The scene or the plan changed: the server voided the preview and the token. */

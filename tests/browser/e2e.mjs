@@ -14,6 +14,7 @@ import { existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync } from 'node:f
 import { tmpdir } from 'node:os';
 import { join, dirname, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { armRosHomeStep, armTruthSteps } from './arm.mjs';
 
 const CHROMIUM = '/usr/bin/chromium';
 const here = dirname(fileURLToPath(import.meta.url));
@@ -354,6 +355,7 @@ async function rosArmStep(context) {
     shot: 'arm-ros.png',
   });
   check((await page.textContent('#arm-kind')).includes('rosbridge'), 'the panel says it drives the fake rosbridge');
+  await armRosHomeStep(page, { check });
   await page.close();
 }
 
@@ -509,6 +511,7 @@ try {
   await executeStep(page);
   await cameraStep(page);
   await armStep(page, { sends: ['movel('], what: 'the exact URScript programs', shot: 'arm.png' });
+  await armTruthSteps(page, { check, plan: (p) => planOnDefaultScene(p) });
   await rosArmStep(context);
   await noWebglStep(context);
   check(pageErrors.length === 0, `no errors in the page${pageErrors.length ? `: ${pageErrors.join('; ')}` : ''}`);

@@ -280,8 +280,11 @@ async fn calibration_by_touching_the_marked_points_from_the_page() {
         json!({ "type": "arm_touch", "id": 91, "index": 0, "robot_m": [0.5, 0.0, 0.0] }),
         json!({ "type": "arm_fake_jog", "id": 92, "index": 0, "pose": [0.5, 0.0, 0.1] }),
         json!({ "type": "arm_calibration_save", "id": 93, "path": "/etc/arm.toml" }),
+        // Move home names no pose: the home is the recorded one.
+        json!({ "type": "arm_home", "id": 95, "pose": [0.5, 0.0, 0.3] }),
+        json!({ "type": "arm_home", "id": 96, "joints": [0.0, 0.0, 0.0, 0.0, 0.0, 0.0] }),
     ] {
-        let answer = reply(&mut a, bad.clone(), &["arm_calibration"]).await;
+        let answer = reply(&mut a, bad.clone(), &["arm_calibration", "arm_preview"]).await;
         assert_eq!(answer["error"]["kind"], "protocol", "{bad} was accepted: {answer}");
     }
     let missing = reply(
@@ -475,4 +478,70 @@ async fn a_tab_closing_during_run_all_stops_the_arm_and_nothing_more_is_sent() {
     }
     tokio::time::sleep(std::time::Duration::from_millis(300)).await;
     assert_eq!(fake.programs().len(), 1, "a program was sent after the tab closed");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn after_an_unfinished_run_move_home_is_previewed_armed_and_run_and_the_plan_arms_again() {
+    let addr = start_with_fake_arm("arm-home").await;
+    let (mut a, _) = Client::connect(addr).await;
+    plan(&mut a).await;
+    let preview = expect_reply(&mut a, json!({ "type": "arm_preview", "id": 3 }), "arm_preview").await;
+    let digest = preview["preview"]["digest"].as_str().unwrap().to_string();
+    arm_and_run_the_first_step(&mut a, &digest, 4).await;
+    // The run stopped after its first step, away from home: a fresh preview does not arm.
+    let again = expect_reply(&mut a, json!({ "type": "arm_preview", "id": 6 }), "arm_preview").await;
+    let digest = again["preview"]["digest"].as_str().unwrap().to_string();
+    let refused = reply(
+        &mut a,
+        json!({ "type": "arm_enable", "id": 7, "digest": digest, "cell_clear": true }),
+        &["arm_armed"],
+    )
+    .await;
+    let why = refused["error"]["message"].as_str().unwrap_or_default();
+    assert!(
+        why.contains("recorded home") && why.contains("press Move home"),
+        "{refused}"
+    );
+    let checks = expect_reply(
+        &mut a,
+        json!({ "type": "arm_status", "id": 8, "digest": digest }),
+        "arm_state",
+    )
+    .await;
+    let digest_check = checks["checks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "preview digest matches")
+        .cloned()
+        .unwrap_or_default();
+    assert_eq!(digest_check["ok"], true, "the page's digest is judged: {checks}");
+
+    let home = expect_reply(&mut a, json!({ "type": "arm_home", "id": 9 }), "arm_preview").await;
+    let programs = home["preview"]["programs"].as_array().unwrap();
+    assert_eq!(programs.len(), 1, "one step home: {home}");
+    assert_eq!(programs[0]["object_id"], Value::Null);
+    let digest = home["preview"]["digest"].as_str().unwrap().to_string();
+    let armed = expect_reply(
+        &mut a,
+        json!({ "type": "arm_enable", "id": 10, "digest": digest, "cell_clear": true }),
+        "arm_armed",
+    )
+    .await;
+    let token = armed["token"]["token"].as_str().unwrap().to_string();
+    let ran = expect_reply(
+        &mut a,
+        json!({ "type": "arm_run", "id": 11, "token": token }),
+        "arm_ran",
+    )
+    .await;
+    assert_eq!(ran["report"]["remaining"], 0, "{ran}");
+    let plan_again = expect_reply(&mut a, json!({ "type": "arm_preview", "id": 12 }), "arm_preview").await;
+    let digest = plan_again["preview"]["digest"].as_str().unwrap().to_string();
+    expect_reply(
+        &mut a,
+        json!({ "type": "arm_enable", "id": 13, "digest": digest, "cell_clear": true }),
+        "arm_armed",
+    )
+    .await;
 }

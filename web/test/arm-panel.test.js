@@ -1,6 +1,6 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { armStatusLine, calibrationLine } from '../arm-panel.js';
+import { armStatusLine, calibrationLine, previewLine, tokenLeft } from '../arm-panel.js';
 
 test('the arm status line says what the telemetry says, and a fault loudly', () => {
   assert.equal(armStatusLine({ connected: false }), 'not connected (no telemetry)');
@@ -19,4 +19,21 @@ test('the calibration line counts the touched points and judges the fit', () => 
   assert.equal(calibrationLine(good), '3 of 4 points touched · largest residual 1.2 mm · good');
   const tilted = { ...good, tilt_deg: 6.04, valid: false, problem: 'the fitted table is tilted 6.0° against the base\'s z axis (at most 3.0°)' };
   assert.equal(calibrationLine(tilted), "3 of 4 points touched · largest residual 1.2 mm · table tilted 6.0° · the fitted table is tilted 6.0° against the base's z axis (at most 3.0°)");
+});
+
+test('the preview line says what ran of the preview, and when it is the way home', () => {
+  const step = (index, object_id) => ({ index, object_id, predicted_s: 2, path_table_m: [], script: '' });
+  const p = { digest: 'abcdef0123456789', programs: [step(0, 'o1'), step(1, 'o2'), step(2, null)], total_s: 6.04, calibration_residual_m: 0.0012 };
+  assert.equal(previewLine(p, []), '3 steps, 6.0 s predicted; calibration residual 1.2 mm; digest abcdef012345…; nothing has moved yet');
+  assert.equal(previewLine(p, [0]), '3 steps, 6.0 s predicted; calibration residual 1.2 mm; digest abcdef012345…; step 1 ran, 2 left');
+  assert.match(previewLine(p, [0, 1]), /; steps 1, 2 ran, 1 left$/);
+  const home = { ...p, programs: [step(0, null)], total_s: 3 };
+  assert.match(previewLine(home, []), /^the way home: 1 step, 3\.0 s predicted;/);
+});
+
+test('the token counts down from its expiry and is gone once it runs out', () => {
+  assert.equal(tokenLeft(60000, 0), 'armed: 60 s left');
+  assert.equal(tokenLeft(60000, 59001), 'armed: 1 s left');
+  assert.equal(tokenLeft(60000, 60000), null);
+  assert.equal(tokenLeft(60000, 61000), null);
 });

@@ -260,6 +260,13 @@ impl ArmHub {
         Ok(self.driver.lock().await.preview_actions(scene, actions, client).await?)
     }
 
+    /// The preview for tab `client` of the way home from where the arm is: the robot model's
+    /// validated motion from the tool's pose to the recorded home, then the driver's steps. A
+    /// backend without a recorded home (ROS 2) refuses, saying what to do. Nothing moves.
+    pub async fn preview_home(&self, client: &str, scene: &Scene) -> anyhow::Result<Preview<StepView>> {
+        Ok(self.driver.lock().await.preview_home(scene, client).await?)
+    }
+
     /// Arms tab `client` for the preview with `digest`.
     pub async fn enable(
         &self,
@@ -330,7 +337,8 @@ impl ArmHub {
         Ok((self.calibration().await, saved))
     }
 
-    /// Moves a fake arm's tool onto marked point `index` (its true place), or back to its start.
+    /// Moves a fake arm's tool onto marked point `index` (its true place), or back to its start
+    /// (*Jog home*: the recorded home). A real arm is refused: it goes home only by Move home.
     pub async fn fake_jog(&self, index: Option<usize>) -> anyhow::Result<CalibrationSession> {
         let table_points = self.driver.lock().await.calibration_session().points;
         let target = match index {

@@ -56,6 +56,18 @@ pub struct IdOnly {
     pub id: u64,
 }
 
+/// `arm_status`: the arm's status and every arming check, for the preview the page shows.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArmStatusMsg {
+    /// Request id.
+    pub id: u64,
+    /// The digest of the preview the page shows, so "preview digest matches" judges it; absent:
+    /// none is shown.
+    #[serde(default)]
+    pub digest: Option<String>,
+}
+
 /// `arm_enable`: arm for the preview the person saw.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -131,9 +143,12 @@ pub enum ClientMsg {
     /// joint, a limit or an address.
     Execute(ExecuteMsg),
     /// The arm's status and every arming check (with `--arm`).
-    ArmStatus(IdOnly),
+    ArmStatus(ArmStatusMsg),
     /// Preview this tab's last plan on the arm: the exact programs, the tool path, the durations.
     ArmPreview(IdOnly),
+    /// Preview the way home from where the arm is (after a Stop or an unfinished run): a
+    /// validated plan, armed and run like any preview; the page names no pose.
+    ArmHome(IdOnly),
     /// Arm for the preview with a digest, the cell confirmed clear.
     ArmEnable(ArmEnableMsg),
     /// Run the next program (or all) with the token.
@@ -148,7 +163,7 @@ pub enum ClientMsg {
     ArmTouch(ArmTouchMsg),
     /// Put the touched calibration in force and write it to the config file.
     ArmCalibrationSave(IdOnly),
-    /// Move a fake arm's tool onto a marked point (fakes only).
+    /// Move a fake arm's tool onto a marked point, or home (fakes only).
     ArmFakeJog(ArmFakeJogMsg),
     /// A Rerun recording of this tab's last execution.
     RecordExecution {

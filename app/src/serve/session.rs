@@ -233,8 +233,9 @@ impl Session {
             ClientMsg::Cancel => self.cancel_jobs(),
             ClientMsg::Execute(request) => self.execute(request.id, request.settings).await,
             ClientMsg::RecordExecution { id } => self.record_execution(id).await,
-            ClientMsg::ArmStatus(m) => self.arm_request(m.id, ArmAsk::Status),
+            ClientMsg::ArmStatus(m) => self.arm_request(m.id, ArmAsk::Status(m.digest)),
             ClientMsg::ArmPreview(m) => self.arm_preview(m.id).await,
+            ClientMsg::ArmHome(m) => self.arm_home(m.id),
             ClientMsg::ArmEnable(m) => self.arm_request(
                 m.id,
                 ArmAsk::Enable {
@@ -474,7 +475,8 @@ impl Generation {
 
 /// What a tab asks of the arm.
 enum ArmAsk {
-    Status,
+    /// With the digest of the preview the page shows.
+    Status(Option<String>),
     Enable {
         digest: String,
         cell_clear: bool,

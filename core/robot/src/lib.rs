@@ -44,6 +44,7 @@
 mod capsules;
 mod error;
 mod grip;
+mod home;
 mod ik;
 mod kinematics;
 mod limits;
@@ -57,6 +58,7 @@ mod validate;
 pub use capsules::{Capsule, TOOL_RADIUS_M, link_capsules};
 pub use error::{IkError, ValidationError};
 pub use grip::{GripPoint, grip_point, pick_place_requests};
+pub use home::{HomeError, move_home_motion};
 pub use ik::{ik_solutions, inverse_kinematics};
 pub use kinematics::{HOME_JOINTS, Joints, LinkFrames, TIP_OFFSET_M, ToolPose, forward_kinematics, tip_jacobian};
 pub use limits::{

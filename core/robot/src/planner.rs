@@ -128,7 +128,7 @@ pub const HOME_TOOL_YAW_RAD: f64 = -PI / 2.0;
 
 /// Planned points keep this far (m) inside the safety box's floor and ceiling, so that rounding in
 /// inverse kinematics never puts a sample outside.
-const BOX_MARGIN_M: f64 = 0.001;
+pub(crate) const BOX_MARGIN_M: f64 = 0.001;
 
 /// How far (m) a joint move's tip may dip below the lower of its two ends before it is split at a
 /// via pose; and how many times it may be halved.
@@ -451,7 +451,7 @@ fn descend_grip_rise(steps: &mut Vec<Step>, i: usize, site: &Site, picking: bool
 /// A joint move from `from` to `to` that keeps the tip inside the safety box and no more than
 /// `DIP_TOLERANCE_M` below `lower_z_m`, split at via poses (straight-line interpolated tool poses)
 /// where it would not; `None` when even the split moves fail.
-fn joint_move(
+pub(crate) fn joint_move(
     action_idx: Option<usize>,
     phase: Phase,
     from: &Joints,

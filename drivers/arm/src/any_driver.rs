@@ -127,6 +127,16 @@ impl AnyDriver {
         self.preview(&plan, scene, client).await
     }
 
+    /// The preview, for `client`, of the way home from where the arm is (see
+    /// [`crate::driver::Driver::preview_home`]); `scene` is the tab's, for what a backend reads of
+    /// it. Nothing moves.
+    pub async fn preview_home(&mut self, scene: &Scene, client: &str) -> Result<Preview<StepView>> {
+        Ok(match self {
+            AnyDriver::Ur(d) => d.preview_home(scene, client).await?.view(),
+            AnyDriver::Ros(d) => d.preview_home(scene, client).await?.view(),
+        })
+    }
+
     /// Arms `client` for the preview with `digest`.
     pub async fn arm(&mut self, client: &str, digest: &str, cell_clear: bool, run_all: bool) -> Result<ArmToken> {
         match self {

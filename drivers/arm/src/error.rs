@@ -188,6 +188,9 @@ pub enum ArmError {
     /// The robot model could not give a validated motion.
     #[error(transparent)]
     Motion(#[from] MotionError),
+    /// The robot model could not give a validated way home.
+    #[error("the way home: {0}")]
+    Home(#[from] srem_robot::HomeError),
     /// A URScript program that could not be written, or that the fake controller's interpreter
     /// refuses.
     #[error("{problem}")]

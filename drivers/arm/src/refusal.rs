@@ -100,4 +100,10 @@ pub enum Refusal {
         /// Why.
         why: String,
     },
+    /// A way home asked of a backend that keeps no recorded home.
+    #[error("{why}")]
+    NoRecordedHome {
+        /// Why, and what to do instead.
+        why: String,
+    },
 }

@@ -7,7 +7,7 @@
 use std::sync::Arc;
 use std::time::Duration;
 
-use nalgebra::Point3;
+use nalgebra::{Isometry3, Point3};
 use srem_plan::Scene;
 use srem_robot::ValidatedPlan;
 use tokio::sync::watch;
@@ -16,11 +16,12 @@ use tokio::time::Instant;
 use super::config::ArmConfig;
 use super::dashboard::{Dashboard, Query, send_script};
 use super::driver::{
-    AuditLog, Backend, Check, Clock, Driver, Prepared, Reading, StepCommon, StepInfo, StopAction, StopFlag, StopFuture,
+    AuditLog, Backend, Check, Clock, Driver, PlanStart, Prepared, Reading, StepCommon, StepInfo, StopAction, StopFlag,
+    StopFuture,
 };
 use super::frames::{Calibration, pose_from_ur};
 use super::rtde::{self, RtdeClient, RtdeState, Telemetry};
-use super::urscript::{PROGRESS_DONE, PROGRESS_NO_VACUUM, Program, generate, tcp_of_joints};
+use super::urscript::{ArmAt, PROGRESS_DONE, PROGRESS_NO_VACUUM, Program, generate_from, tcp_of_joints};
 use crate::error::{ArmError, Peer, Result};
 use crate::refusal::Refusal;
 
@@ -292,10 +293,29 @@ impl UrBackend {
         }
     }
 
-    fn position_check(&self, t: &Result<Telemetry, String>, after: Option<&Program>) -> Check {
+    fn position_check(&self, t: &Result<Telemetry, String>, after: Option<&Program>, next: Option<&Program>) -> Check {
         let tcp_l = self.config.tool.tcp_length_m;
+        let from_here = next.and_then(|p| p.from_pose_base);
         let (name, ok, detail) = match (t, after) {
             (Err(_), _) => ("arm at its start", false, "no telemetry".to_string()),
+            (Ok(t), None) if from_here.is_some() => {
+                let start = from_here
+                    .map(|p| pose_from_ur(&p).translation.vector)
+                    .unwrap_or_default();
+                let off = (pose_from_ur(&t.tcp_pose_base).translation.vector - start).norm();
+                (
+                    "arm where the way home starts",
+                    off <= END_TOLERANCE_M,
+                    if off <= END_TOLERANCE_M {
+                        format!("{:.1} mm off", off * 1000.0)
+                    } else {
+                        format!(
+                            "{:.1} mm off: the arm moved since Move home was previewed; press Move home again",
+                            off * 1000.0
+                        )
+                    },
+                )
+            }
             (Ok(t), None) => {
                 let home = tcp_of_joints(&self.config.home.joints_rad, tcp_l);
                 let off_m = (pose_from_ur(&t.tcp_pose_base).translation.vector - home.translation.vector).norm();
@@ -304,10 +324,16 @@ impl UrBackend {
                     .iter()
                     .zip(&self.config.home.joints_rad)
                     .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+                let ok = off_m <= HOME_TOLERANCE_M && off_rad <= HOME_JOINT_TOLERANCE_RAD;
+                let off = format!("{:.1} mm, {:.3} rad from home", off_m * 1000.0, off_rad);
                 (
                     "arm at its recorded home",
-                    off_m <= HOME_TOLERANCE_M && off_rad <= HOME_JOINT_TOLERANCE_RAD,
-                    format!("{:.1} mm, {:.3} rad from home", off_m * 1000.0, off_rad),
+                    ok,
+                    if ok {
+                        off
+                    } else {
+                        format!("{off}: press Move home (previewed, armed and stepped like a plan) to bring it back")
+                    },
                 )
             }
             (Ok(t), Some(last)) => match last.last_pose_base() {
@@ -368,7 +394,7 @@ impl Backend for UrBackend {
         }
     }
 
-    async fn checks(&mut self, after: Option<&Program>) -> Vec<Check> {
+    async fn checks(&mut self, after: Option<&Program>, next: Option<&Program>) -> Vec<Check> {
         let mut out = Vec::new();
         let mut check = |name, ok, detail: String| out.push(Check { name, ok, detail });
         let t = self.telemetry();
@@ -431,17 +457,27 @@ impl Backend for UrBackend {
         );
         let calibration = Check::calibration(&self.calibration);
         check(calibration.name, calibration.ok, calibration.detail);
-        out.push(self.position_check(&t, after));
+        out.push(self.position_check(&t, after, next));
         out
     }
 
-    async fn prepare(&mut self, plan: &ValidatedPlan, _scene: &Scene) -> Result<Prepared<Program>> {
+    async fn prepare(&mut self, plan: &ValidatedPlan, _scene: &Scene, from: PlanStart) -> Result<Prepared<Program>> {
         let calibration = self
             .calibration
             .as_ref()
             .map_err(|why| Refusal::NoCalibration { why: why.clone() })?;
+        let start = match from {
+            PlanStart::Home => None,
+            PlanStart::WhereTheArmIs => {
+                let t = self.telemetry().map_err(|why| Refusal::ToolUnknown { why })?;
+                Some(ArmAt {
+                    tcp_base: pose_from_ur(&t.tcp_pose_base),
+                    joints: t.q_rad,
+                })
+            }
+        };
         let mut tokens = || (rand::random::<u32>() & 0x7fff_ffff).max(1) as i32;
-        let steps = generate(plan, &self.config, calibration, self.approach_gap_m, &mut tokens)?;
+        let steps = generate_from(plan, &self.config, calibration, self.approach_gap_m, start, &mut tokens)?;
         Ok(Prepared {
             steps,
             calibration_residual_m: calibration.max_residual_m,
@@ -463,6 +499,15 @@ impl Backend for UrBackend {
 
     fn calibration_table_points(&self) -> Vec<[f64; 3]> {
         self.config.calibration.table_points()
+    }
+
+    fn tip_in_table_for_home(&self) -> Result<Isometry3<f64>> {
+        let calibration = self
+            .calibration
+            .as_ref()
+            .map_err(|why| Refusal::NoCalibration { why: why.clone() })?;
+        let t = self.telemetry().map_err(|why| Refusal::ToolUnknown { why })?;
+        Ok(calibration.base_from_table.inverse() * pose_from_ur(&t.tcp_pose_base))
     }
 
     fn tool_in_robot_m(&self) -> Result<[f64; 3], String> {

@@ -64,6 +64,10 @@ pub struct Program {
     pub commands: Vec<Command>,
     /// The exact URScript text sent.
     pub script: String,
+    /// Where the TCP was (base frame) when the preview was made, for a program that starts where
+    /// the arm is (the way home after a Stop); `None`: it starts at the recorded home.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub from_pose_base: Option<[f64; 6]>,
 }
 
 impl Program {
@@ -222,13 +226,27 @@ pub fn check_movel(
     })
 }
 
-/// Generates the programs of a plan. `approach_gap_m` is the planner's gap between the end of a
-/// straight approach and the expected contact; `tokens` gives each program's run token.
+/// Generates the programs of a plan from the recorded home. `approach_gap_m` is the planner's gap
+/// between the end of a straight approach and the expected contact; `tokens` gives each program's
+/// run token.
 pub fn generate(
     plan: &ValidatedPlan,
     config: &ArmConfig,
     calibration: &Calibration,
     approach_gap_m: f64,
+    tokens: &mut dyn FnMut() -> i32,
+) -> Result<Vec<Program>> {
+    generate_from(plan, config, calibration, approach_gap_m, None, tokens)
+}
+
+/// Generates the programs of a plan that starts at `start` (where the arm is: the way home), or at
+/// the recorded home when `None`; every segment from there is checked as any other.
+pub fn generate_from(
+    plan: &ValidatedPlan,
+    config: &ArmConfig,
+    calibration: &Calibration,
+    approach_gap_m: f64,
+    start: Option<ArmAt>,
     tokens: &mut dyn FnMut() -> i32,
 ) -> Result<Vec<Program>> {
     let l = &config.limits;
@@ -272,7 +290,8 @@ pub fn generate(
     // Check every segment in the base frame (box, envelope, reach, joint speeds); slow a movel
     // whose joints need it.
     let limits = MoveLimits::of(config, calibration)?;
-    let mut arm = home;
+    let from_pose_base = start.map(|a| ur_pose(&a.tcp_base));
+    let mut arm = start.unwrap_or(home);
     let mut programs = Vec::with_capacity(groups.len());
     for (index, (action_idx, mut commands)) in groups.into_iter().enumerate() {
         let name = match action_idx {
@@ -323,6 +342,7 @@ pub fn generate(
             run_token,
             commands,
             script,
+            from_pose_base: if index == 0 { from_pose_base } else { None },
         });
     }
     Ok(programs)

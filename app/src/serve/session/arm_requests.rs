@@ -42,9 +42,9 @@ impl Session {
         }
         self.arm_job(move |hub, client| async move {
             let result = match ask {
-                ArmAsk::Status => Ok(ServerMsg::ArmState {
+                ArmAsk::Status(digest) => Ok(ServerMsg::ArmState {
                     id,
-                    checks: hub.checks(None).await,
+                    checks: hub.checks(digest.as_deref()).await,
                     status: hub.status().borrow().clone(),
                 }),
                 ArmAsk::Enable {
@@ -103,7 +103,7 @@ impl Session {
     /// Previews this tab's last plan of its current scene on the arm.
     pub(super) async fn arm_preview(&self, id: u64) {
         if self.state.config.arm.is_none() {
-            return self.arm_request(id, ArmAsk::Status);
+            return self.arm_request(id, ArmAsk::Status(None));
         }
         let Some(planned) = get(&self.last_plan).filter(|p| Arc::ptr_eq(&p.scene, &self.scene)) else {
             return self
@@ -115,22 +115,23 @@ impl Session {
                 .await;
         };
         self.arm_job(move |hub, client| async move {
-            Some(
-                match hub
-                    .preview(&client, &planned.scene, &planned.planned.plan.actions)
-                    .await
-                {
-                    Ok(preview) => ServerMsg::ArmPreview {
-                        id,
-                        preview: Box::new(preview),
-                    },
-                    Err(err) => ServerMsg::Error {
-                        id: Some(id),
-                        error: error_body(&err),
-                    },
-                },
-            )
+            let preview = hub
+                .preview(&client, &planned.scene, &planned.planned.plan.actions)
+                .await;
+            Some(preview_reply(id, preview))
         });
+    }
+
+    /// Previews the way home from where the arm is, for this tab (its scene only tells a backend
+    /// what is on the table; the way home moves no object).
+    pub(super) fn arm_home(&self, id: u64) {
+        if self.state.config.arm.is_none() {
+            return self.arm_request(id, ArmAsk::Status(None));
+        }
+        let scene = self.scene.clone();
+        self.arm_job(
+            move |hub, client| async move { Some(preview_reply(id, hub.preview_home(&client, &scene).await)) },
+        );
     }
 
     /// This tab's arm preview and token are void (its scene or plan changed).
@@ -139,5 +140,19 @@ impl Session {
             hub.invalidate_for(&client, why).await;
             None
         });
+    }
+}
+
+/// The answer to a preview request (of a plan or of the way home): the preview, or the error.
+fn preview_reply(id: u64, preview: anyhow::Result<srem_arm::driver::Preview<srem_arm::driver::StepView>>) -> ServerMsg {
+    match preview {
+        Ok(preview) => ServerMsg::ArmPreview {
+            id,
+            preview: Box::new(preview),
+        },
+        Err(err) => ServerMsg::Error {
+            id: Some(id),
+            error: error_body(&err),
+        },
     }
 }

@@ -48,7 +48,8 @@ pub use audit::AuditLog;
 pub use calibration::{CalibrationSession, TouchedPoint};
 pub use stop::{StopAction, StopFlag, StopFuture, StopHandle};
 pub use types::{
-    ArmStatus, ArmToken, Check, Prepared, Preview, Reading, RunReport, RunScope, StepCommon, StepInfo, StepView,
+    ArmStatus, ArmToken, Check, PlanStart, Prepared, Preview, Reading, RunReport, RunScope, StepCommon, StepInfo,
+    StepView,
 };
 
 use stop::StopState;
@@ -72,14 +73,23 @@ pub trait Backend: Send + 'static {
     fn reading(&self, now: Instant) -> Reading;
     /// Why an armed state must end now (stale telemetry, a mode change), if it must.
     fn live_fault(&self, now: Instant) -> Option<String>;
-    /// The backend's arming checks; `after` is the step that ran last (`None`: nothing ran).
-    fn checks(&mut self, after: Option<&Self::Step>) -> impl Future<Output = Vec<Check>> + Send;
-    /// The steps of a plan on `scene`; nothing moves.
+    /// The backend's arming checks; `after` is the step that ran last (`None`: nothing ran),
+    /// `next` the step that runs next, if there is a preview.
+    fn checks(
+        &mut self,
+        after: Option<&Self::Step>,
+        next: Option<&Self::Step>,
+    ) -> impl Future<Output = Vec<Check>> + Send;
+    /// The steps of a plan on `scene`; nothing moves. `from`: where the plan starts.
     fn prepare(
         &mut self,
         plan: &ValidatedPlan,
         scene: &Scene,
+        from: PlanStart,
     ) -> impl Future<Output = Result<Prepared<Self::Step>>> + Send;
+    /// Where the tool tip is now in the table frame, from fresh telemetry, for the way home
+    /// ([`srem_robot::move_home_motion`]); a backend without a recorded home refuses, saying why.
+    fn tip_in_table_for_home(&self) -> Result<nalgebra::Isometry3<f64>>;
     /// Runs one step to its end, watching telemetry, the deadline and `stop`.
     fn execute(&mut self, step: &Self::Step, stop: StopFlag) -> impl Future<Output = Result<()>> + Send;
     /// After a fault: stop whatever may still run, and confirm it stopped; an error says the arm
@@ -215,6 +225,34 @@ impl<B: Backend> Driver<B> {
         scene: &Scene,
         client: &str,
     ) -> Result<Arc<Preview<B::Step>>> {
+        self.preview_from(plan, scene, client, PlanStart::Home).await
+    }
+
+    /// The preview of the way home from where the arm is now (after a Stop or an unfinished run):
+    /// [`srem_robot::move_home_motion`] from the tool's pose, validated like any plan, then the
+    /// backend's steps from where the arm is; it is armed and stepped like any preview. It moves
+    /// no object, so it leaves the scene as known or unknown as it was. A backend without a
+    /// recorded home refuses.
+    pub async fn preview_home(&mut self, scene: &Scene, client: &str) -> Result<Arc<Preview<B::Step>>> {
+        self.take_up_stops().await;
+        let tip = self.backend.tip_in_table_for_home()?;
+        let plan = srem_robot::move_home_motion(&tip)?;
+        let scene_known = self.scene_known && self.unconfirmed_stop().is_none();
+        let preview = self
+            .preview_from(&plan, scene, client, PlanStart::WhereTheArmIs)
+            .await?;
+        self.scene_known = scene_known;
+        self.publish();
+        Ok(preview)
+    }
+
+    async fn preview_from(
+        &mut self,
+        plan: &ValidatedPlan,
+        scene: &Scene,
+        client: &str,
+        from: PlanStart,
+    ) -> Result<Arc<Preview<B::Step>>> {
         self.take_up_stops().await;
         self.disarm("a new preview");
         // A calibration that tilts the table previews nothing, whatever the backend (a residual
@@ -230,7 +268,7 @@ impl<B: Backend> Driver<B> {
         self.preview = None;
         self.preview_client = None;
         self.publish();
-        let prepared = self.backend.prepare(plan, scene).await?;
+        let prepared = self.backend.prepare(plan, scene, from).await?;
         let mut text = Vec::new();
         for s in &prepared.steps {
             text.extend_from_slice(s.sent_text().as_bytes());
@@ -300,12 +338,12 @@ impl<B: Backend> Driver<B> {
     /// Every arming check, read now (`digest`: the preview the person saw).
     pub async fn checks(&mut self, digest: Option<&str>) -> Vec<Check> {
         self.take_up_stops().await;
-        let after = match (&self.preview, self.next_program) {
-            (_, 0) => None,
-            (Some(p), k) => p.programs.get(k - 1),
-            (None, _) => None,
+        let (after, next) = match (&self.preview, self.next_program) {
+            (Some(p), 0) => (None, p.programs.first()),
+            (Some(p), k) => (p.programs.get(k - 1), p.programs.get(k)),
+            (None, _) => (None, None),
         };
-        let mut out = self.backend.checks(after).await;
+        let mut out = self.backend.checks(after, next).await;
         let mut check = |name, ok, detail: String| out.push(Check { name, ok, detail });
         check(
             "no fault since the preview",

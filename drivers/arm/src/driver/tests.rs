@@ -108,7 +108,7 @@ impl Backend for ScriptedArm {
         lock(&self.script).live_fault.clone()
     }
 
-    async fn checks(&mut self, _after: Option<&FakeStep>) -> Vec<Check> {
+    async fn checks(&mut self, _after: Option<&FakeStep>, _next: Option<&FakeStep>) -> Vec<Check> {
         let press = lock(&self.script).stop_during_checks.take();
         if let Some(stop) = press {
             stop.stop().await.ok();
@@ -126,7 +126,12 @@ impl Backend for ScriptedArm {
         }]
     }
 
-    async fn prepare(&mut self, _plan: &ValidatedPlan, _scene: &Scene) -> crate::error::Result<Prepared<FakeStep>> {
+    async fn prepare(
+        &mut self,
+        _plan: &ValidatedPlan,
+        _scene: &Scene,
+        _from: super::PlanStart,
+    ) -> crate::error::Result<Prepared<FakeStep>> {
         let steps = (0..3)
             .map(|index| FakeStep {
                 common: StepCommon {
@@ -184,6 +189,15 @@ impl Backend for ScriptedArm {
 
     fn tool_in_robot_m(&self) -> Result<[f64; 3], String> {
         Ok(lock(&self.script).tool_m)
+    }
+
+    fn tip_in_table_for_home(&self) -> crate::error::Result<nalgebra::Isometry3<f64>> {
+        let [x, y, z] = lock(&self.script).tool_m;
+        Ok(srem_robot::ToolPose {
+            tip_m: nalgebra::Point3::new(x, y, z),
+            yaw_rad: 0.0,
+        }
+        .to_isometry())
     }
 
     fn set_calibration(&mut self, pairs: &[([f64; 3], [f64; 3])]) -> crate::error::Result<()> {

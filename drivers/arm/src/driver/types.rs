@@ -147,6 +147,15 @@ pub struct ArmToken {
     pub run_all: bool,
 }
 
+/// Where a plan to prepare starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlanStart {
+    /// At the recorded home (every plan of the planner's actions).
+    Home,
+    /// Where the arm is now (the way home after a Stop or an unfinished run).
+    WhereTheArmIs,
+}
+
 /// How much a run call runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum RunScope {

@@ -197,8 +197,13 @@ impl FakeUr {
                 set_tcp(&mut s, &self.config, self.config.base_from_table * tcp_table);
             }
             None => {
+                // A held object comes along, as it would on a real arm.
+                set_tcp(
+                    &mut s,
+                    &self.config,
+                    tcp_of_joints(&self.config.start_joints, self.config.tcp_length_m),
+                );
                 s.q = self.config.start_joints;
-                s.tcp_base = tcp_of_joints(&self.config.start_joints, self.config.tcp_length_m);
             }
         }
     }

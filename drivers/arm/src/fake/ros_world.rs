@@ -15,7 +15,7 @@ use srem_robot::ToolPose;
 use tokio::sync::watch;
 use tokio::time::Instant;
 
-use super::held::Held;
+use super::held::{Held, in_footprint};
 use crate::ros::adapter::{Adapter, AdapterKind, Gripper, UR_IO_STATES};
 use crate::ros::bridge::{STATUS_ABORTED, STATUS_CANCELED, STATUS_SUCCEEDED};
 use crate::ros::msgs::{
@@ -334,14 +334,6 @@ pub(super) fn set_joints(world: &World, q: &[f64]) {
     }
 }
 
-/// Whether table point `p` is inside an object's footprint (its yaw-turned box).
-fn in_footprint(o: &srem_plan::Object, p: &Vector3<f64>) -> bool {
-    let (s, c) = o.yaw.sin_cos();
-    let (dx, dy) = (p.x - o.position[0], p.y - o.position[1]);
-    let (u, v) = (c * dx + s * dy, -s * dx + c * dy);
-    u.abs() <= o.size[0] / 2.0 && v.abs() <= o.size[1] / 2.0
-}
-
 /// Closes (or switches on) the gripper and takes the highest object at the tip, or opens it and
 /// puts the held object down on what is under it. `fingers`: the tip may be anywhere within the
 /// object's height (a parallel gripper); else at its top (suction).
@@ -352,7 +344,7 @@ pub(super) fn grip(world: &World, close: bool, fingers: bool) -> Option<usize> {
     s.gripper_log.push((close, tip.into()));
     if !close {
         if let Some(h) = s.held.take() {
-            put_down(&mut s.scene, h.object);
+            h.put_down(&mut s.scene);
         }
         return None;
     }
@@ -372,26 +364,6 @@ pub(super) fn grip(world: &World, close: bool, fingers: bool) -> Option<usize> {
     let held = Held::take_highest(&s.scene, &tool, at_tip)?;
     s.held = Some(held);
     Some(held.object)
-}
-
-/// Lets an object down onto the highest top under its centre (or the table).
-fn put_down(scene: &mut Scene, index: usize) {
-    let Some(o) = scene.objects.get(index) else {
-        return;
-    };
-    let centre = Vector3::from(o.position);
-    let bottom = o.position[2] - o.size[2] / 2.0;
-    let support = scene
-        .objects
-        .iter()
-        .enumerate()
-        .filter(|(i, p)| *i != index && in_footprint(p, &centre))
-        .map(|(_, p)| p.position[2] + p.size[2] / 2.0)
-        .filter(|top| *top <= bottom + 0.01)
-        .fold(0.0, f64::max);
-    if let Some(o) = scene.objects.get_mut(index) {
-        o.position[2] = support + o.size[2] / 2.0;
-    }
 }
 
 /// `franka_msgs/action/Grasp`: succeeds when an object as wide as asked (within epsilon) is

@@ -438,11 +438,9 @@ fn grip(s: &mut State, config: &FakeUrConfig) {
 }
 
 fn release(s: &mut State, _config: &FakeUrConfig) {
-    if let Some(h) = s.held.take()
-        && let Some(o) = s.scene.objects.get_mut(h.object)
-    {
-        // Put down where it is held; never below the table.
-        o.position[2] = o.position[2].max(o.size[2] / 2.0);
+    // It rests on what is under it (or the table), never where it was let go in the air.
+    if let Some(h) = s.held.take() {
+        h.put_down(&mut s.scene);
     }
 }
 

@@ -23,7 +23,9 @@ use super::config::RosConfig;
 use super::moveit::BridgeMoveIt;
 use super::msgs::{JointState, MoveItErrorCodes, names, types};
 use super::steps::{GripperRequest, RosOp, RosStep, StepInputs, build_steps, max_abs_diff};
-use crate::driver::{AuditLog, Backend, Check, Clock, Driver, Prepared, Reading, StopAction, StopFlag, StopFuture};
+use crate::driver::{
+    AuditLog, Backend, Check, Clock, Driver, PlanStart, Prepared, Reading, StopAction, StopFlag, StopFuture,
+};
 use crate::envelope::BaseEnvelope;
 use crate::error::{ArmError, Context as _, Result};
 use crate::frames::Calibration;
@@ -532,7 +534,7 @@ impl Backend for RosBackend {
         self.watch_fault()
     }
 
-    async fn checks(&mut self, after: Option<&RosStep>) -> Vec<Check> {
+    async fn checks(&mut self, after: Option<&RosStep>, _next: Option<&RosStep>) -> Vec<Check> {
         let mut out = Vec::new();
         let mut check = |name, ok, detail: String| out.push(Check { name, ok, detail });
         let closed = self.bridge.closed();
@@ -579,7 +581,8 @@ impl Backend for RosBackend {
         out
     }
 
-    async fn prepare(&mut self, plan: &ValidatedPlan, scene: &Scene) -> Result<Prepared<RosStep>> {
+    async fn prepare(&mut self, plan: &ValidatedPlan, scene: &Scene, _from: PlanStart) -> Result<Prepared<RosStep>> {
+        // Every ROS preview starts where the arm is: `from` changes nothing.
         self.preview_start = None;
         let calibration = *self
             .calibration
@@ -631,6 +634,15 @@ impl Backend for RosBackend {
 
     fn calibration_table_points(&self) -> Vec<[f64; 3]> {
         self.config.calibration.table_points()
+    }
+
+    fn tip_in_table_for_home(&self) -> Result<nalgebra::Isometry3<f64>> {
+        Err(Refusal::NoRecordedHome {
+            why: "a ROS 2 arm keeps no recorded home: every preview starts where the arm is (and its way home \
+                  returns there), so after a Stop preview the plan again and arm it"
+                .into(),
+        }
+        .into())
     }
 
     fn tool_in_robot_m(&self) -> Result<[f64; 3], String> {
