@@ -145,6 +145,8 @@ export function createArmPanel(client, { planDone, setPath, acceptScene, setStat
     $('arm-script-text').textContent = '';
     setPath(null);
     update();
+    // The checks listed judged that preview: read them again.
+    if ($('arm-check-list').childElementCount) refreshChecks();
   }
 
   $('arm-checks').onclick = async () => {
@@ -248,6 +250,8 @@ export function createArmPanel(client, { planDone, setPath, acceptScene, setStat
     const msg = await ask(type, fields, ['arm_calibration'], false);
     if (!msg) return;
     showCalibration(msg.session, msg.saved);
+    // A touch or a jog disarms; a save voids the preview (below): the checks follow.
+    if (!msg.saved && $('arm-check-list').childElementCount) refreshChecks();
     if (msg.saved) {
       clearPreview();
       mark('calibrated');

@@ -82,9 +82,24 @@ function floating(scene) {
   return out;
 }
 
-/** Items 4, 5 and 3 on the fake UR; `plan(page)` plans the default scene's instruction. */
-export async function armTruthSteps(page, { check, plan }) {
-  await plan(page);
+/** What these steps plan: it moves the blue cube, which e2e.mjs's Arm step (the red cube's plan,
+ *  run first on the same fake) leaves where it was, so its pick finds it on the fake's table. */
+const INSTRUCTION = 'put the blue cube left of the green bowl';
+
+/** Opens the page at `at` and plans [`INSTRUCTION`] on the default scene. */
+async function plan(page, at) {
+  await page.goto(at);
+  await page.waitForSelector('body[data-ready="1"]', { timeout: 20000 });
+  await page.fill('#instruction', INSTRUCTION);
+  await page.waitForSelector('#parse-tree li .concept', { timeout: 10000 });
+  await page.focus('#instruction');
+  await page.keyboard.press('Enter');
+  await page.waitForSelector('body[data-plan="done"]', { timeout: 120000 });
+}
+
+/** Items 4, 5 and 3 on the fake UR served at `at`. */
+export async function armTruthSteps(page, { check, at }) {
+  await plan(page, at);
   if (!(await page.isVisible('#arm-panel'))) {
     check(!process.env.CI, 'the server drives no arm (start it with --arm fake); the Arm truth steps are skipped');
     return;
@@ -123,7 +138,7 @@ export async function armTruthSteps(page, { check, plan }) {
 
   // 3: an unfinished run (step 1 of 2 ran), then a Stop mid-step: each time Arm is refused and
   // says what to do, Move home brings the arm back, and the plan arms again.
-  await plan(page);
+  await plan(page, at);
   await refusedThenHome(page, check, 'an unfinished run');
   await stopMidStep(page);
   await refusedThenHome(page, check, 'a Stop mid-step');
@@ -143,6 +158,15 @@ export async function armTruthSteps(page, { check, plan }) {
   await answered(page, () => page.click('#arm-jog-home'));
   await previewArmStep(page, check, 'after Jog home, the plan');
   await page.click('#arm-stop');
+  await page.waitForSelector('body[data-arm="stopped"]', { timeout: 20000 });
+
+  // 4: a new plan voids the preview, and the listed checks say so (not the old "matches").
+  await page.focus('#instruction');
+  await page.keyboard.press('Enter');
+  await page.waitForSelector('body[data-plan="done"]', { timeout: 120000 });
+  const voided = await page.waitForFunction(() => [...document.querySelectorAll('#arm-check-list li')]
+    .some((li) => li.textContent === '✗ preview digest matches: no preview'), null, { timeout: 20000 }).then(() => true, () => false);
+  check(voided, `after a new plan the checks no longer judge the old preview (${(await checkLines(page)).filter((l) => l.includes('digest')).join(' | ')})`);
 }
 
 /** On the fake rosbridge (a page with a plan): Move home is refused saying a ROS 2 arm keeps no
@@ -166,15 +190,6 @@ if (process.argv[1] === fileURLToPath(import.meta.url)) {
     if (!ok) misses += 1;
     console.log(`${ok ? 'ok' : 'NOT OK'} - ${message}`);
   };
-  const plan = async (page) => {
-    await page.goto(process.env.SREM_URL);
-    await page.waitForSelector('body[data-ready="1"]', { timeout: 20000 });
-    await page.fill('#instruction', 'put the red cube left of the blue bowl and behind the green ring');
-    await page.waitForSelector('#parse-tree li .concept', { timeout: 10000 });
-    await page.focus('#instruction');
-    await page.keyboard.press('Enter');
-    await page.waitForSelector('body[data-plan="done"]', { timeout: 120000 });
-  };
   const profile = mkdtempSync(join(tmpdir(), 'srem-arm-'));
   const context = await chromium.launchPersistentContext(profile, {
     executablePath: '/usr/bin/chromium', headless: true, viewport: { width: 1500, height: 900 },
@@ -182,7 +197,7 @@ if (process.argv[1] === fileURLToPath(import.meta.url)) {
   });
   let failed = false;
   try {
-    await armTruthSteps(context.pages()[0] ?? (await context.newPage()), { check, plan });
+    await armTruthSteps(context.pages()[0] ?? (await context.newPage()), { check, at: process.env.SREM_URL });
     if (misses) throw new Error(`${misses} checks failed`);
     console.log('arm steps: passed');
   } catch (err) {

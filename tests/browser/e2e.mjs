@@ -511,7 +511,7 @@ try {
   await executeStep(page);
   await cameraStep(page);
   await armStep(page, { sends: ['movel('], what: 'the exact URScript programs', shot: 'arm.png' });
-  await armTruthSteps(page, { check, plan: (p) => planOnDefaultScene(p) });
+  await armTruthSteps(page, { check, at: url });
   await rosArmStep(context);
   await noWebglStep(context);
   check(pageErrors.length === 0, `no errors in the page${pageErrors.length ? `: ${pageErrors.join('; ')}` : ''}`);
