@@ -19,6 +19,7 @@ import * as words from './words.mjs';
 import { onePlanPerRunStep, responsivenessStep, replaySpeedStep } from './runs.mjs';
 import { perceivedSceneStep } from './perceived.mjs';
 import { planTermsStep } from './plan-terms.mjs';
+import { armRosHomeStep, armTruthSteps } from './arm.mjs';
 
 const CHROMIUM = '/usr/bin/chromium';
 const here = dirname(fileURLToPath(import.meta.url));
@@ -356,6 +357,7 @@ async function rosArmStep(context) {
     shot: 'arm-ros.png',
   });
   check((await page.textContent('#arm-kind')).includes('rosbridge'), 'the panel says it drives the fake rosbridge');
+  await armRosHomeStep(page, { check });
   await page.close();
 }
 
@@ -512,6 +514,7 @@ try {
   await cameraStep(page);
   await planTermsStep(page, check);
   await armStep(page, { sends: ['movel('], what: 'the exact URScript programs', shot: 'arm.png' });
+  await armTruthSteps(page, { check, at: url });
   await rosArmStep(context);
   await noWebglStep(context);
   await words.run(context, { url, check });
