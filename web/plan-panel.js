@@ -104,8 +104,9 @@ export function createPlanPanel(client, hooks) {
   function cancel() {
     client.send('cancel');
     if (!plan || plan.result) return;
-    hooks.setStatus('plan cancelled');
+    // Dropped first: the message is about the page as the cancel leaves it.
     drop(false);
+    hooks.setStatus('plan cancelled');
     render();
     hooks.updateButtons();
     hooks.markDirty();
@@ -272,8 +273,8 @@ export function createPlanPanel(client, hooks) {
       hooks.setStatus(doneLine(msg));
       hooks.updateButtons();
     } else if (what === 'cancelled') {
-      hooks.setStatus('plan cancelled');
       drop(false);
+      hooks.setStatus('plan cancelled');
       hooks.updateButtons();
     }
     frameMoved = true;

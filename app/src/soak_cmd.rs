@@ -211,7 +211,12 @@ async fn soak(args: &SoakArgs) -> anyhow::Result<usize> {
     loop {
         tokio::select! {
             got = rx.recv() => match got {
-                Some(outcome) => outcomes.push(outcome),
+                Some(outcome) => {
+                    if let Err(message) = &outcome.result {
+                        eprintln!("soak: {:>6.1} min: unexpected ({}): {message}", (at_s() - soak_started) / 60.0, outcome.kind.name());
+                    }
+                    outcomes.push(outcome);
+                }
                 None => break,
             },
             _ = tick.tick() => {

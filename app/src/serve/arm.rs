@@ -63,6 +63,10 @@ enum Fake {
 /// The arm every tab shares.
 pub struct ArmHub {
     driver: Mutex<AnyDriver>,
+    /// Tabs whose scene or plan changed, with why: applied (their preview and token void) by the
+    /// next holder of the driver before anything else, so a tab's later request never sees the
+    /// preview its own change voided, whichever task reaches the driver first.
+    invalidated: std::sync::Mutex<Vec<(String, String)>>,
     status: watch::Receiver<ArmStatus>,
     stop: StopHandle,
     kind: &'static str,
@@ -176,6 +180,7 @@ impl ArmHub {
         let (status, stop) = (driver.status(), driver.stop_handle());
         let hub = Arc::new(ArmHub {
             driver: Mutex::new(driver),
+            invalidated: std::sync::Mutex::new(Vec::new()),
             status,
             stop,
             kind,
@@ -187,12 +192,40 @@ impl ArmHub {
         tokio::spawn(async move {
             while let Some(hub) = weak.upgrade() {
                 // A run holds the driver; the poll waits for it rather than race it.
-                hub.driver.lock().await.poll().await;
+                hub.driver().await.poll().await;
                 drop(hub);
                 tokio::time::sleep(POLL_PERIOD).await;
             }
         });
         hub
+    }
+
+    /// The driver, once every invalidation asked before is applied.
+    async fn driver(&self) -> tokio::sync::MutexGuard<'_, AnyDriver> {
+        let mut d = self.driver.lock().await;
+        let invalidated = std::mem::take(
+            &mut *self
+                .invalidated
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner),
+        );
+        for (client, why) in invalidated {
+            let armed_by_client = self.status.borrow().armed_by.as_deref() == Some(client.as_str());
+            if d.preview_client() == Some(client.as_str()) || armed_by_client {
+                d.invalidate(&why);
+            }
+        }
+        d
+    }
+
+    /// Tab `client`'s scene or plan changed: its preview and token are void for every request
+    /// after this call (applied when one next holds the driver; [`Self::invalidate_for`] waits
+    /// for that).
+    pub fn invalidate_soon(&self, client: &str, why: &str) {
+        self.invalidated
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .push((client.to_string(), why.to_string()));
     }
 
     /// Whether someone holds the driver now (a preview, an arming, a run, a status query).
@@ -204,7 +237,7 @@ impl ArmHub {
     pub async fn wait_for_telemetry(&self, limit: Duration) -> bool {
         let until = tokio::time::Instant::now() + limit;
         loop {
-            self.driver.lock().await.poll().await;
+            self.driver().await.poll().await;
             if self.status.borrow().reading.connected {
                 return true;
             }
@@ -246,7 +279,7 @@ impl ArmHub {
 
     /// Every arming check, read now, for the preview with `digest`.
     pub async fn checks(&self, digest: Option<&str>) -> Vec<Check> {
-        self.driver.lock().await.checks(digest).await
+        self.driver().await.checks(digest).await
     }
 
     /// The preview for tab `client` of a plan's `actions` in `scene`: the robot model's validated
@@ -257,14 +290,14 @@ impl ArmHub {
         scene: &Scene,
         actions: &[srem_plan::PickPlace],
     ) -> anyhow::Result<Preview<StepView>> {
-        Ok(self.driver.lock().await.preview_actions(scene, actions, client).await?)
+        Ok(self.driver().await.preview_actions(scene, actions, client).await?)
     }
 
     /// The preview for tab `client` of the way home from where the arm is: the robot model's
     /// validated motion from the tool's pose to the recorded home, then the driver's steps. A
     /// backend without a recorded home (ROS 2) refuses, saying what to do. Nothing moves.
     pub async fn preview_home(&self, client: &str, scene: &Scene) -> anyhow::Result<Preview<StepView>> {
-        Ok(self.driver.lock().await.preview_home(scene, client).await?)
+        Ok(self.driver().await.preview_home(scene, client).await?)
     }
 
     /// Arms tab `client` for the preview with `digest`.
@@ -275,18 +308,13 @@ impl ArmHub {
         cell_clear: bool,
         run_all: bool,
     ) -> anyhow::Result<ArmToken> {
-        Ok(self
-            .driver
-            .lock()
-            .await
-            .arm(client, digest, cell_clear, run_all)
-            .await?)
+        Ok(self.driver().await.arm(client, digest, cell_clear, run_all).await?)
     }
 
     /// Runs the next program (or all) with `token`; with the fake, the scene its table now holds.
     pub async fn run(&self, client: &str, token: &str, all: bool) -> anyhow::Result<(RunReport, Option<Scene>)> {
         let scope = if all { RunScope::All } else { RunScope::Step };
-        let report = self.driver.lock().await.run(client, token, scope).await?;
+        let report = self.driver().await.run(client, token, scope).await?;
         let scene = match &self.fake {
             Some(Fake::Ur(f)) => Some(f.scene()),
             Some(Fake::Ros(f)) => Some(f.scene()),
@@ -303,12 +331,12 @@ impl ArmHub {
 
     /// The calibration being touched.
     pub async fn calibration(&self) -> CalibrationSession {
-        self.driver.lock().await.calibration_session()
+        self.driver().await.calibration_session()
     }
 
     /// Records where the tool is as touching marked point `index`.
     pub async fn touch(&self, index: usize) -> anyhow::Result<CalibrationSession> {
-        Ok(self.driver.lock().await.touch(index)?)
+        Ok(self.driver().await.touch(index)?)
     }
 
     /// Puts the touched calibration in force and writes it to the config file (a fake has none:
@@ -317,7 +345,7 @@ impl ArmHub {
     /// written, whatever another tab touches meanwhile.
     pub async fn save_calibration(&self) -> anyhow::Result<(CalibrationSession, String)> {
         let saved = {
-            let mut d = self.driver.lock().await;
+            let mut d = self.driver().await;
             let pairs = d.touched_pairs()?;
             // The file first: a calibration in force is always the one on disk.
             let saved = match &self.config_path {
@@ -340,7 +368,7 @@ impl ArmHub {
     /// Moves a fake arm's tool onto marked point `index` (its true place), or back to its start
     /// (*Jog home*: the recorded home). A real arm is refused: it goes home only by Move home.
     pub async fn fake_jog(&self, index: Option<usize>) -> anyhow::Result<CalibrationSession> {
-        let table_points = self.driver.lock().await.calibration_session().points;
+        let table_points = self.driver().await.calibration_session().points;
         let target = match index {
             None => None,
             Some(i) => Some(
@@ -354,7 +382,7 @@ impl ArmHub {
             anyhow::bail!("only a fake arm is jogged from the page; move a real one by hand");
         }
         let before = {
-            let mut d = self.driver.lock().await;
+            let mut d = self.driver().await;
             d.disarm("the fake arm was jogged");
             d.tool_in_robot_m().ok()
         };
@@ -367,7 +395,7 @@ impl ArmHub {
         let until = tokio::time::Instant::now() + Duration::from_secs(2);
         while tokio::time::Instant::now() < until {
             tokio::time::sleep(Duration::from_millis(50)).await;
-            let now = self.driver.lock().await.tool_in_robot_m().ok();
+            let now = self.driver().await.tool_in_robot_m().ok();
             if now.is_some() && now != before {
                 break;
             }
@@ -393,16 +421,19 @@ impl ArmHub {
     /// Drops the token when tab `client` holds it.
     pub async fn disarm_for(&self, client: &str, why: &str) {
         if self.status.borrow().armed_by.as_deref() == Some(client) {
-            self.driver.lock().await.disarm(why);
+            self.driver().await.disarm(why);
         }
     }
 
-    /// Tab `client`'s scene or plan changed: a preview and a token of its are void.
+    /// Tab `client`'s scene or plan changed: a preview and a token of its are void, applied
+    /// before this returns.
     pub async fn invalidate_for(&self, client: &str, why: &str) {
-        let armed_by_client = self.status.borrow().armed_by.as_deref() == Some(client);
-        let mut d = self.driver.lock().await;
-        if d.preview_client() == Some(client) || armed_by_client {
-            d.invalidate(why);
-        }
+        self.invalidate_soon(client, why);
+        self.apply_invalidations().await;
+    }
+
+    /// Applies the invalidations asked so far (waiting for the driver).
+    pub async fn apply_invalidations(&self) {
+        drop(self.driver().await);
     }
 }

@@ -112,6 +112,9 @@ struct Session {
     last_plan: Arc<Mutex<Option<Arc<PlanToExecute>>>>,
     /// The last execution finished on the current scene: what `record_execution` records.
     last_execution: Arc<Mutex<Option<Arc<ExecutionDone>>>>,
+    /// Counts this tab's changes that void its arm preview (a new plan, a new scene), so a
+    /// preview asked before one and made after it is voided too.
+    arm_epoch: Arc<AtomicU64>,
 }
 
 fn error_body(err: &anyhow::Error) -> ErrorBody {
@@ -159,6 +162,7 @@ impl Session {
             execute_generation: Arc::new(AtomicU64::new(0)),
             last_plan: Arc::new(Mutex::new(None)),
             last_execution: Arc::new(Mutex::new(None)),
+            arm_epoch: Arc::new(AtomicU64::new(0)),
         }
     }
 

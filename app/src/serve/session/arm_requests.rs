@@ -115,10 +115,26 @@ impl Session {
                 )
                 .await;
         };
+        let (epoch, asked_at) = (
+            self.arm_epoch.clone(),
+            self.arm_epoch.load(std::sync::atomic::Ordering::SeqCst),
+        );
         self.arm_job(move |hub, client| async move {
             let preview = hub
                 .preview(&client, &planned.scene, &planned.planned.plan.actions)
                 .await;
+            // The tab's plan or scene changed while this preview was made: it is of a plan the
+            // page no longer shows, so it goes too.
+            if epoch.load(std::sync::atomic::Ordering::SeqCst) != asked_at {
+                hub.invalidate_for(&client, "the plan or scene changed while it was previewed")
+                    .await;
+                return Some(preview_reply(
+                    id,
+                    Err(anyhow::anyhow!(
+                        "the plan or scene changed while it was previewed: preview again"
+                    )),
+                ));
+            }
             Some(preview_reply(id, preview))
         });
     }
@@ -137,8 +153,13 @@ impl Session {
 
     /// This tab's arm preview and token are void (its scene or plan changed).
     pub(super) fn arm_invalidate(&self, why: &'static str) {
-        self.arm_job(move |hub, client| async move {
-            hub.invalidate_for(&client, why).await;
+        // Recorded now, so every later request of this tab finds it applied; applied soon.
+        self.arm_epoch.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+        if let Some(hub) = &self.state.config.arm {
+            hub.invalidate_soon(&self.client, why);
+        }
+        self.arm_job(move |hub, _| async move {
+            hub.apply_invalidations().await;
             None
         });
     }
