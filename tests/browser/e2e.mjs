@@ -457,6 +457,8 @@ try {
   check((await page.locator('#chains .chain').count()) > 0, 'the chains end layouts are shown as thumbnails');
   await page.waitForFunction(() => Number(document.body.dataset.landscapes ?? 0) > 0, null, { timeout: 30000 });
   await page.locator('#plan-panel').screenshot({ path: join(shots, 'plan.png') });
+  // The whole page mid-replay: the table with its landscape, the parse tree, the plan.
+  await page.screenshot({ path: join(shots, 'workbench.png') });
 
   // The plan as a Rerun recording, downloaded.
   const [download] = await Promise.all([page.waitForEvent('download', { timeout: 120000 }), page.click('#record')]);
@@ -496,7 +498,6 @@ try {
   const boxAfter = await page.locator(`#table g.obj[data-id="${reference}"] rect`).first().boundingBox();
   check(Math.abs(boxAfter.x - box.x) > 20, 'the dragged box moved');
   await page.locator('#table-panel').screenshot({ path: join(shots, 'landscape.png') });
-  await page.screenshot({ path: join(shots, 'workbench.png') });
 
   // Undo puts the reference back.
   const worldOf = (id) => page.evaluate((i) => window.srem.state.history.present.objects.find((o) => o.id === i).position.slice(0, 2), id);

@@ -6,6 +6,8 @@
 /** Plans `text` with Enter and waits until the plan is done. */
 async function planText(page, text) {
   await page.fill('#instruction', text);
+  // The parse of this text, not the previous one's tree still on screen.
+  await page.waitForFunction((t) => window.srem.state.parsed?.text === t, text, { timeout: 10000 });
   await page.waitForSelector('#parse-tree li .concept', { timeout: 10000 });
   await page.focus('#instruction');
   await page.keyboard.press('Enter');
