@@ -1,11 +1,12 @@
 //! Display colours of objects in recordings: the scene's `rgb`, or a colour for its colour word.
 
+use re_sdk_types::components::Color;
 use srem_plan::Object;
 
 /// The object's display colour.
-pub(crate) fn color_of(object: &Object) -> rerun::Color {
+pub(crate) fn color_of(object: &Object) -> Color {
     let [r, g, b] = object.rgb.unwrap_or_else(|| named_rgb(&object.color));
-    rerun::Color::from_rgb(r, g, b)
+    Color::from_rgb(r, g, b)
 }
 
 /// A display colour for a colour word without an `rgb` (grey for words it does not know).

@@ -15,6 +15,8 @@ pub mod library_files;
 pub mod record;
 #[cfg(feature = "rerun")]
 pub mod record_execution;
+#[cfg(feature = "rerun")]
+mod record_stream;
 pub mod serve;
 pub mod teach_bench;
 

@@ -8,6 +8,10 @@
 //! y is world x (screen down), so the recording looks like the workbench's table.
 
 use anyhow::Context as _;
+
+use crate::record_stream::Recording;
+use re_sdk_types::archetypes::{Boxes2D, Image, Scalars, TextDocument, Transform3D};
+use re_sdk_types::components::Color;
 use srem_plan::{Landscape, LandscapeQuery, Library, Plan, Planned, Scene, Term};
 
 /// Steps between two landscape images (the last step always has one).
@@ -34,18 +38,15 @@ pub struct PlanRecord<'a> {
 /// The plan as the bytes of an `.rrd` file; `Ok(None)` when `should_stop` answered true (it is
 /// asked by every step's landscape).
 pub fn recording_bytes(plan: &PlanRecord<'_>, should_stop: &dyn Fn() -> bool) -> anyhow::Result<Option<Vec<u8>>> {
-    let (rec, storage) = rerun::RecordingStreamBuilder::new("srem_workbench")
-        .memory()
-        .context("cannot start a Rerun recording")?;
-    if !log_plan(&rec, plan, should_stop).context("cannot record the plan")? {
+    let mut rec = Recording::new("srem_workbench").context("cannot start a Rerun recording")?;
+    if !log_plan(&mut rec, plan, should_stop).context("cannot record the plan")? {
         return Ok(None);
     }
     if let Some(execution) = &plan.execution {
-        crate::record_execution::log_execution(&rec, plan.scene, &plan.planned.plan, execution)
+        crate::record_execution::log_execution(&mut rec, plan.scene, &plan.planned.plan, execution)
             .context("cannot record the execution")?;
     }
-    storage
-        .drain_as_bytes()
+    rec.into_rrd_bytes()
         .map(Some)
         .context("cannot encode the Rerun recording")
 }
@@ -60,28 +61,24 @@ fn term_label(k: usize, term: &Term) -> String {
 }
 
 /// Logs the plan; `false` when stopped.
-fn log_plan(
-    rec: &rerun::RecordingStream,
-    plan: &PlanRecord<'_>,
-    should_stop: &dyn Fn() -> bool,
-) -> anyhow::Result<bool> {
+fn log_plan(rec: &mut Recording, plan: &PlanRecord<'_>, should_stop: &dyn Fn() -> bool) -> anyhow::Result<bool> {
     let scene = plan.scene;
     let ws = scene.workspace;
     rec.log_static(
         "instruction",
-        &rerun::TextDocument::new(format!(
+        &TextDocument::new(format!(
             "{}\n\ngoal: {:?}",
             plan.planned.instruction, plan.planned.goal.terms
         )),
     )?;
-    rec.log_static("plan", &rerun::TextDocument::new(plan_text(&plan.planned.plan)))?;
+    rec.log_static("plan", &TextDocument::new(plan_text(&plan.planned.plan)))?;
     rec.log_static(
         "table/workspace",
-        &rerun::Boxes2D::from_mins_and_sizes(
+        &Boxes2D::from_mins_and_sizes(
             [view([ws.x[0], ws.y[0]])],
             [[(ws.y[1] - ws.y[0]) as f32, (ws.x[1] - ws.x[0]) as f32]],
         )
-        .with_colors([rerun::Color::from_rgb(120, 120, 120)])
+        .with_colors([Color::from_rgb(120, 120, 120)])
         .with_labels(["workspace"]),
     )?;
     let start: Vec<[f32; 2]> = scene.centers().into_iter().map(view).collect();
@@ -93,7 +90,7 @@ fn log_plan(
             [fp[1] as f32, fp[0] as f32]
         })
         .collect();
-    let colors: Vec<rerun::Color> = scene.objects.iter().map(crate::colors::color_of).collect();
+    let colors: Vec<Color> = scene.objects.iter().map(crate::colors::color_of).collect();
     let labels: Vec<String> = scene
         .objects
         .iter()
@@ -101,18 +98,18 @@ fn log_plan(
         .collect();
     rec.log_static(
         "table/start",
-        &rerun::Boxes2D::from_centers_and_sizes(start, sizes.clone()).with_colors(
+        &Boxes2D::from_centers_and_sizes(start, sizes.clone()).with_colors(
             scene
                 .objects
                 .iter()
-                .map(|_| rerun::Color::from_unmultiplied_rgba(200, 200, 200, 90)),
+                .map(|_| Color::from_unmultiplied_rgba(200, 200, 200, 90)),
         ),
     )?;
     // The settled goal (what Accept applies), beside the winning chain's raw end.
     let goal: Vec<[f32; 2]> = plan.planned.plan.layout().centers.into_iter().map(view).collect();
     rec.log_static(
         "table/goal",
-        &rerun::Boxes2D::from_centers_and_sizes(goal, sizes.clone())
+        &Boxes2D::from_centers_and_sizes(goal, sizes.clone())
             .with_colors(colors.clone())
             .with_labels(labels.clone()),
     )?;
@@ -123,15 +120,15 @@ fn log_plan(
         let centers: Vec<[f32; 2]> = frame.centers.iter().copied().map(view).collect();
         rec.log(
             "table/objects",
-            &rerun::Boxes2D::from_centers_and_sizes(centers, sizes.clone())
+            &Boxes2D::from_centers_and_sizes(centers, sizes.clone())
                 .with_colors(colors.clone())
                 .with_labels(labels.clone()),
         )?;
         for (k, (term, energy)) in plan.planned.goal.terms.iter().zip(&frame.term_energies).enumerate() {
-            rec.log(term_label(k, term), &rerun::Scalars::single(*energy))?;
+            rec.log(term_label(k, term), &Scalars::single(*energy))?;
         }
-        rec.log("energy/priors", &rerun::Scalars::single(frame.prior_energy))?;
-        rec.log("energy/total", &rerun::Scalars::single(frame.total))?;
+        rec.log("energy/priors", &Scalars::single(frame.prior_energy))?;
+        rec.log("energy/total", &Scalars::single(frame.total))?;
         let last = i + 1 == frames.len();
         if let Some(object_idx) = landscape_object
             && (frame.step % LANDSCAPE_EVERY_STEPS == 0 || last)
@@ -191,7 +188,7 @@ fn plan_text(plan: &Plan) -> String {
 
 /// The landscape as an RGB image placed under the table: pixel (column, row) covers the cell at
 /// world (x of the row, y of the column).
-fn log_landscape(rec: &rerun::RecordingStream, landscape: &Landscape) -> anyhow::Result<()> {
+fn log_landscape(rec: &mut Recording, landscape: &Landscape) -> anyhow::Result<()> {
     let n = landscape.query.n_cells;
     let [lo, hi] = landscape.energy_range();
     let span = (hi - lo).max(1e-9);
@@ -203,14 +200,14 @@ fn log_landscape(rec: &rerun::RecordingStream, landscape: &Landscape) -> anyhow:
     let cell_y = (landscape.y_range[1] - landscape.y_range[0]) / n as f64;
     rec.log(
         "table/landscape",
-        &rerun::Transform3D::from_translation_scale(
+        &Transform3D::from_translation_scale(
             [landscape.y_range[0] as f32, landscape.x_range[0] as f32, 0.0],
             [cell_y as f32, cell_x as f32, 1.0],
         ),
     )?;
     rec.log(
         "table/landscape",
-        &rerun::Image::from_rgb24(rgb, [n as u32, n as u32]).with_draw_order(-10.0),
+        &Image::from_rgb24(rgb, [n as u32, n as u32]).with_draw_order(-10.0),
     )?;
     Ok(())
 }

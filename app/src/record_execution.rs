@@ -3,9 +3,14 @@
 //! state and each action's errors as scalars. Positions are world metres (z up), unlike the plan's
 //! overhead 2D view.
 
+use re_sdk_types::archetypes::{Boxes3D, Capsules3D, Cylinders3D, Scalars, TextLog};
+use re_sdk_types::components::{Color, FillMode};
+use re_sdk_types::datatypes::Quaternion;
 use srem_execute::ExecutionOutput;
 use srem_plan::{Object, Plan, Scene};
 use srem_sim::Frame;
+
+use crate::record_stream::Recording;
 
 /// The timeline of the execution, simulated seconds.
 pub const SIM_TIMELINE: &str = "sim_time";
@@ -19,11 +24,11 @@ pub struct ExecutionRecord<'a> {
 }
 
 /// The rotation taking +z onto the direction `a → b` (a quaternion), and the distance `a` to `b`.
-fn quaternion_z_onto(a: [f64; 3], b: [f64; 3]) -> (rerun::Quaternion, f32) {
+fn quaternion_z_onto(a: [f64; 3], b: [f64; 3]) -> (Quaternion, f32) {
     let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
     let length = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
     if length < 1e-12 {
-        return (rerun::Quaternion::from_xyzw([0.0, 0.0, 0.0, 1.0]), 0.0);
+        return (Quaternion::from_xyzw([0.0, 0.0, 0.0, 1.0]), 0.0);
     }
     let u = d.map(|v| v / length);
     // q = (z × u, 1 + z·u), normalised; straight down turns half about x.
@@ -34,7 +39,7 @@ fn quaternion_z_onto(a: [f64; 3], b: [f64; 3]) -> (rerun::Quaternion, f32) {
     } else {
         q.map(|v| (v / norm) as f32)
     };
-    (rerun::Quaternion::from_xyzw(xyzw), length as f32)
+    (Quaternion::from_xyzw(xyzw), length as f32)
 }
 
 fn f32x3(p: [f64; 3]) -> [f32; 3] {
@@ -44,7 +49,7 @@ fn f32x3(p: [f64; 3]) -> [f32; 3] {
 /// Logs the objects of `scene` at `poses` (centre, rotation `[x, y, z, w]`) under `path`: round
 /// ones as cylinders, the rest as boxes.
 fn log_objects(
-    rec: &rerun::RecordingStream,
+    rec: &mut Recording,
     path: &str,
     objects: &[Object],
     poses: &[([f64; 3], [f64; 4])],
@@ -61,19 +66,19 @@ fn log_objects(
     }
     let color = |i: usize| {
         let [r, g, b, _] = crate::colors::color_of(&objects[i]).to_array();
-        rerun::Color::from_unmultiplied_rgba(r, g, b, alpha)
+        Color::from_unmultiplied_rgba(r, g, b, alpha)
     };
-    let rotation = |i: usize| rerun::Quaternion::from_xyzw(poses[i].1.map(|v| v as f32));
+    let rotation = |i: usize| Quaternion::from_xyzw(poses[i].1.map(|v| v as f32));
     let label = |i: usize| objects[i].id.clone();
-    let boxes_3d = rerun::Boxes3D::from_centers_and_half_sizes(
+    let boxes_3d = Boxes3D::from_centers_and_half_sizes(
         boxes.iter().map(|&i| f32x3(poses[i].0)),
         boxes.iter().map(|&i| f32x3(objects[i].size.map(|s| s / 2.0))),
     )
     .with_quaternions(boxes.iter().map(|&i| rotation(i)))
     .with_colors(boxes.iter().map(|&i| color(i)))
     .with_labels(boxes.iter().map(|&i| label(i)))
-    .with_fill_mode(rerun::FillMode::Solid);
-    let cylinders_3d = rerun::Cylinders3D::from_lengths_and_radii(
+    .with_fill_mode(FillMode::Solid);
+    let cylinders_3d = Cylinders3D::from_lengths_and_radii(
         cylinders.iter().map(|&i| objects[i].size[2] as f32),
         cylinders
             .iter()
@@ -83,7 +88,7 @@ fn log_objects(
     .with_quaternions(cylinders.iter().map(|&i| rotation(i)))
     .with_colors(cylinders.iter().map(|&i| color(i)))
     .with_labels(cylinders.iter().map(|&i| label(i)))
-    .with_fill_mode(rerun::FillMode::Solid);
+    .with_fill_mode(FillMode::Solid);
     if static_ {
         rec.log_static(format!("{path}/boxes"), &boxes_3d)?;
         rec.log_static(format!("{path}/cylinders"), &cylinders_3d)?;
@@ -103,7 +108,7 @@ fn yaw_quaternion(yaw_rad: f64) -> [f64; 4] {
 /// Logs the execution: the goal ghosts once, then every frame on `sim_time`, then each action's
 /// errors at the time it ended.
 pub(crate) fn log_execution(
-    rec: &rerun::RecordingStream,
+    rec: &mut Recording,
     scene: &Scene,
     plan: &Plan,
     record: &ExecutionRecord<'_>,
@@ -118,7 +123,7 @@ pub(crate) fn log_execution(
     log_objects(rec, "sim/goal", &scene.objects, &goal, 70, true)?;
     rec.log_static(
         "sim/table",
-        &rerun::Boxes3D::from_centers_and_half_sizes(
+        &Boxes3D::from_centers_and_half_sizes(
             [[
                 ((scene.workspace.x[0] + scene.workspace.x[1]) / 2.0) as f32,
                 ((scene.workspace.y[0] + scene.workspace.y[1]) / 2.0) as f32,
@@ -130,25 +135,25 @@ pub(crate) fn log_execution(
                 0.001,
             ]],
         )
-        .with_colors([rerun::Color::from_unmultiplied_rgba(160, 160, 160, 120)])
+        .with_colors([Color::from_unmultiplied_rgba(160, 160, 160, 120)])
         .with_labels(["workspace"]),
     )?;
     for frame in record.frames {
-        rec.set_duration_secs(SIM_TIMELINE, frame.sim_s);
+        rec.set_duration_secs(SIM_TIMELINE, frame.sim_s)?;
         let capsules = srem_robot::link_capsules(&frame.joints);
         let ends: Vec<([f64; 3], [f64; 3])> = capsules
             .iter()
             .map(|c| ([c.a_m.x, c.a_m.y, c.a_m.z], [c.b_m.x, c.b_m.y, c.b_m.z]))
             .collect();
-        let (rotations, lengths): (Vec<rerun::Quaternion>, Vec<f32>) =
+        let (rotations, lengths): (Vec<Quaternion>, Vec<f32>) =
             ends.iter().map(|(a, b)| quaternion_z_onto(*a, *b)).unzip();
         rec.log(
             "sim/arm",
-            &rerun::Capsules3D::from_lengths_and_radii(lengths, capsules.iter().map(|c| c.radius_m as f32))
+            &Capsules3D::from_lengths_and_radii(lengths, capsules.iter().map(|c| c.radius_m as f32))
                 .with_translations(ends.iter().map(|(a, _)| f32x3(*a)))
                 .with_quaternions(rotations)
                 .with_labels(capsules.iter().map(|c| c.name))
-                .with_colors(capsules.iter().map(|_| rerun::Color::from_rgb(90, 110, 140))),
+                .with_colors(capsules.iter().map(|_| Color::from_rgb(90, 110, 140))),
         )?;
         let poses: Vec<([f64; 3], [f64; 4])> = scene
             .objects
@@ -164,24 +169,21 @@ pub(crate) fn log_execution(
         log_objects(rec, "sim/objects", &scene.objects, &poses, 255, false)?;
         rec.log(
             "execution/suction",
-            &rerun::Scalars::single(if frame.suction_on { 1.0 } else { 0.0 }),
+            &Scalars::single(if frame.suction_on { 1.0 } else { 0.0 }),
         )?;
     }
     let execution = &record.output.execution;
     let mut ended_s = execution.settle.n_steps as f64 * srem_sim::DT_S;
     for action in &execution.actions {
         ended_s += action.sim_s;
-        rec.set_duration_secs(SIM_TIMELINE, ended_s);
-        rec.log(
-            "execution/error_xy_mm",
-            &rerun::Scalars::single(1000.0 * action.error_xy_m),
-        )?;
-        rec.log("execution/error_yaw_deg", &rerun::Scalars::single(action.error_yaw_deg))?;
-        rec.log("execution/tilt_deg", &rerun::Scalars::single(action.tilt_deg))?;
+        rec.set_duration_secs(SIM_TIMELINE, ended_s)?;
+        rec.log("execution/error_xy_mm", &Scalars::single(1000.0 * action.error_xy_m))?;
+        rec.log("execution/error_yaw_deg", &Scalars::single(action.error_yaw_deg))?;
+        rec.log("execution/tilt_deg", &Scalars::single(action.tilt_deg))?;
         let outcome = serde_json::to_value(action.outcome)?;
         rec.log(
             "execution/actions",
-            &rerun::TextLog::new(format!(
+            &TextLog::new(format!(
                 "{}. {} {}{}: {:.1} mm off",
                 action.index + 1,
                 action.pick,

@@ -20,8 +20,8 @@ fn decode(bytes: &[u8], timeline: &str, entity: &str) -> Decoded {
         times: BTreeSet::new(),
     };
     for msg in re_log_encoding::DecoderApp::decode_lazy(bytes) {
-        if let rerun::log::LogMsg::ArrowMsg(_, arrow) = msg.expect("every message decodes") {
-            let chunk = rerun::log::Chunk::from_arrow_msg(&arrow).expect("a chunk");
+        if let re_log_types::LogMsg::ArrowMsg(_, arrow) = msg.expect("every message decodes") {
+            let chunk = re_chunk::Chunk::from_arrow_msg(&arrow).expect("a chunk");
             let path = chunk.entity_path().to_string();
             for (name, column) in chunk.timelines() {
                 decoded.timelines.insert(name.to_string());
