@@ -237,21 +237,26 @@ impl Tab {
         Ok(None)
     }
 
-    /// One object moved up to 3 cm, kept in the workspace.
+    /// One object moved up to 3 cm, kept in the workspace and clear of the others (a scene whose
+    /// objects overlap is refused by the simulator, rightly, and is not what this tab tests).
     async fn edit(&mut self) -> anyhow::Result<Option<Outcome>> {
         let mut scene = self.scene.clone();
         let n = scene["objects"].as_array().map_or(0, Vec::len);
         if n > 0 {
             let k = self.rng.random_range(0..n);
             let workspace = scene["workspace"].clone();
+            let mut moved = [0.0; 2];
             for (axis, range) in [(0, "x"), (1, "y")] {
                 let lo = workspace[range][0].as_f64().unwrap_or(0.0) + 0.02;
                 let hi = workspace[range][1].as_f64().unwrap_or(0.0) - 0.02;
                 let at = scene["objects"][k]["position"][axis]
                     .as_f64()
                     .unwrap_or(0.5 * (lo + hi));
-                let moved = (at + self.rng.random_range(-0.03..0.03)).clamp(lo.min(at), hi.max(at));
-                scene["objects"][k]["position"][axis] = json!(moved);
+                moved[axis] = (at + self.rng.random_range(-0.03..0.03)).clamp(lo.min(at), hi.max(at));
+            }
+            if clear_of_others(&scene, k, moved) {
+                scene["objects"][k]["position"][0] = json!(moved[0]);
+                scene["objects"][k]["position"][1] = json!(moved[1]);
             }
         }
         let id = self.id();
@@ -489,6 +494,26 @@ impl Tab {
         }
         Ok(None)
     }
+}
+
+/// Whether object `k` of `scene` centred at `center` keeps clear of every other object, judged
+/// by the circles around their footprints (so whatever their turns, clear means clear).
+fn clear_of_others(scene: &Value, k: usize, center: [f64; 2]) -> bool {
+    let radius = |o: &Value| {
+        0.5 * o["size"][0]
+            .as_f64()
+            .unwrap_or(0.0)
+            .hypot(o["size"][1].as_f64().unwrap_or(0.0))
+    };
+    let objects = scene["objects"].as_array().map_or(&[][..], Vec::as_slice);
+    let Some(me) = objects.get(k) else { return false };
+    objects.iter().enumerate().filter(|(i, _)| *i != k).all(|(_, other)| {
+        let (x, y) = (
+            other["position"][0].as_f64().unwrap_or(0.0),
+            other["position"][1].as_f64().unwrap_or(0.0),
+        );
+        (center[0] - x).hypot(center[1] - y) > radius(me) + radius(other) + 0.002
+    })
 }
 
 /// The ids in a JSON array of strings.
