@@ -211,13 +211,8 @@ impl Tab {
 
     /// Asks and checks that the answer is `want`.
     async fn expect(&mut self, message: Value, want: &[&str]) -> anyhow::Result<Value> {
-        let mut kinds = want.to_vec();
-        kinds.push("error");
-        let got = ws_client::ask(&mut self.socket, &message, &kinds, ANSWER_WAIT).await?;
-        if got["type"] == "error" {
-            anyhow::bail!("{} was refused: {}", message["type"], got["error"]["message"]);
-        }
-        Ok(got)
+        ws_client::send(&mut self.socket, &message).await?;
+        self.expect_reply(message["id"].as_u64().unwrap_or(0), want).await
     }
 
     async fn random_scene(&mut self) -> anyhow::Result<Option<Outcome>> {
