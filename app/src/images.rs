@@ -6,41 +6,51 @@ use std::path::Path;
 use anyhow::Context as _;
 use srem_perceive::RgbdImage;
 
-fn decode(path: &Path) -> anyhow::Result<(png::OutputInfo, Vec<u8>)> {
-    let file = std::fs::File::open(path).with_context(|| format!("cannot open {}", path.display()))?;
-    let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
+/// A PNG's header and its decoded samples; `what` names the image in errors.
+fn decode(png_bytes: &[u8], what: &str) -> anyhow::Result<(png::OutputInfo, Vec<u8>)> {
+    let mut decoder = png::Decoder::new(std::io::Cursor::new(png_bytes));
     decoder.set_transformations(png::Transformations::IDENTITY);
     let mut reader = decoder
         .read_info()
-        .with_context(|| format!("{} is not a PNG image", path.display()))?;
+        .with_context(|| format!("{what} is not a PNG image"))?;
     let size = reader
         .output_buffer_size()
-        .with_context(|| format!("{}: the image is too large", path.display()))?;
+        .with_context(|| format!("{what}: the image is too large"))?;
     let mut buf = vec![0; size];
     let info = reader
         .next_frame(&mut buf)
-        .with_context(|| format!("cannot decode {}", path.display()))?;
+        .with_context(|| format!("cannot decode {what}"))?;
     buf.truncate(info.buffer_size());
     Ok((info, buf))
 }
 
 /// Reads a colour PNG (8-bit RGB or RGBA) and a depth PNG (16-bit grey) into one image.
 pub fn read_rgbd(rgb_path: &Path, depth_path: &Path) -> anyhow::Result<RgbdImage> {
-    let (rgb_info, rgb_bytes) = decode(rgb_path)?;
+    let read = |path: &Path| std::fs::read(path).with_context(|| format!("cannot open {}", path.display()));
+    let (rgb, depth) = (read(rgb_path)?, read(depth_path)?);
+    rgbd_from_png(
+        &rgb,
+        &rgb_path.display().to_string(),
+        &depth,
+        &depth_path.display().to_string(),
+    )
+}
+
+/// [`read_rgbd`] on the files' bytes; `rgb_name` and `depth_name` name them in errors.
+pub fn rgbd_from_png(rgb_png: &[u8], rgb_name: &str, depth_png: &[u8], depth_name: &str) -> anyhow::Result<RgbdImage> {
+    let (rgb_info, rgb_bytes) = decode(rgb_png, rgb_name)?;
     let channels = match (rgb_info.color_type, rgb_info.bit_depth) {
         (png::ColorType::Rgb, png::BitDepth::Eight) => 3,
         (png::ColorType::Rgba, png::BitDepth::Eight) => 4,
-        (color, depth) => anyhow::bail!(
-            "{}: the colour image must be 8-bit RGB or RGBA, not {color:?} at {depth:?}",
-            rgb_path.display()
-        ),
+        (color, depth) => {
+            anyhow::bail!("{rgb_name}: the colour image must be 8-bit RGB or RGBA, not {color:?} at {depth:?}")
+        }
     };
     let rgb: Vec<[u8; 3]> = rgb_bytes.chunks_exact(channels).map(|p| [p[0], p[1], p[2]]).collect();
-    let (depth_info, depth_bytes) = decode(depth_path)?;
+    let (depth_info, depth_bytes) = decode(depth_png, depth_name)?;
     anyhow::ensure!(
         depth_info.color_type == png::ColorType::Grayscale && depth_info.bit_depth == png::BitDepth::Sixteen,
-        "{}: the depth image must be 16-bit greyscale, not {:?} at {:?}",
-        depth_path.display(),
+        "{depth_name}: the depth image must be 16-bit greyscale, not {:?} at {:?}",
         depth_info.color_type,
         depth_info.bit_depth
     );

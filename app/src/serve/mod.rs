@@ -17,6 +17,7 @@ pub mod guard;
 pub mod jobs;
 pub mod limits;
 pub mod live;
+pub mod offline;
 pub mod planning;
 pub mod protocol;
 pub mod random_scene;

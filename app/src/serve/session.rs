@@ -96,7 +96,7 @@ pub(super) async fn run(socket: WebSocket, state: AppState) {
     writer.await.ok();
 }
 
-struct Session {
+pub(super) struct Session {
     state: AppState,
     /// This tab, as the arm's driver knows it (`tab-N`).
     client: String,
@@ -146,7 +146,7 @@ fn ids(scene: &Scene, indices: &[usize]) -> Vec<String> {
 }
 
 impl Session {
-    fn new(state: AppState, tx: mpsc::Sender<ServerMsg>) -> Self {
+    pub(super) fn new(state: AppState, tx: mpsc::Sender<ServerMsg>) -> Self {
         let scene = Arc::new(state.config.default_scene.clone());
         static TABS: AtomicU64 = AtomicU64::new(0);
         Session {
@@ -193,12 +193,12 @@ impl Session {
     }
 
     /// Stops every job, training too (the tab is closing).
-    fn cancel_all(&self) {
+    pub(super) fn cancel_all(&self) {
         self.cancel_jobs();
         self.train_generation.fetch_add(1, Ordering::SeqCst);
     }
 
-    async fn welcome(&self) {
+    pub(super) async fn welcome(&self) {
         let dir = self.state.config.scenes_dir.clone();
         let scenes_folder = std::path::absolute(&dir)
             .unwrap_or_else(|_| dir.clone())
@@ -228,7 +228,7 @@ impl Session {
         .await;
     }
 
-    async fn handle(&mut self, text: &str) {
+    pub(super) async fn handle(&mut self, text: &str) {
         let msg = match read_message(text) {
             Ok(msg) => msg,
             Err((id, message)) => return self.reply_error(id, "protocol", message).await,

@@ -33,7 +33,7 @@ pub enum Query {
 }
 
 impl Query {
-    fn line(self) -> &'static str {
+    pub fn line(self) -> &'static str {
         match self {
             Query::PolyscopeVersion => "PolyscopeVersion",
             Query::IsInRemoteControl => "is in remote control",
@@ -104,59 +104,75 @@ impl Dashboard {
 
     /// `is in remote control` → true/false.
     pub async fn is_in_remote_control(&mut self) -> Result<bool> {
-        match self.ask(Query::IsInRemoteControl).await?.as_str() {
-            "true" => Ok(true),
-            "false" => Ok(false),
-            other => Err(ArmError::protocol(
-                Peer::Dashboard,
-                format!("`is in remote control` answered {other:?} (PolyScope < 5.6?)"),
-            )),
-        }
+        read_remote_control(&self.ask(Query::IsInRemoteControl).await?)
     }
 
     /// `robotmode` → the mode word (`RUNNING`, …).
     pub async fn robot_mode(&mut self) -> Result<String> {
-        self.ask_word(Query::RobotMode, "Robotmode: ").await
+        read_word(Query::RobotMode, "Robotmode: ", &self.ask(Query::RobotMode).await?)
     }
 
     /// `safetystatus` → the status word (`NORMAL`, …).
     pub async fn safety_status(&mut self) -> Result<String> {
-        self.ask_word(Query::SafetyStatus, "Safetystatus: ").await
-    }
-
-    /// Asks `q`, whose answer is `prefix` and a word, and gives the word.
-    async fn ask_word(&mut self, q: Query, prefix: &str) -> Result<String> {
-        let reply = self.ask(q).await?;
-        reply
-            .strip_prefix(prefix)
-            .map(str::to_string)
-            .ok_or_else(|| ArmError::protocol(Peer::Dashboard, format!("`{}` answered {reply:?}", q.line())))
+        read_word(
+            Query::SafetyStatus,
+            "Safetystatus: ",
+            &self.ask(Query::SafetyStatus).await?,
+        )
     }
 
     /// `programState` → (state word, program name).
     pub async fn program_state(&mut self) -> Result<(String, String)> {
-        let reply = self.ask(Query::ProgramState).await?;
-        let (state, name) = reply.split_once(' ').unwrap_or((reply.as_str(), ""));
-        if !["STOPPED", "PLAYING", "PAUSED"].contains(&state) {
-            return Err(ArmError::protocol(
-                Peer::Dashboard,
-                format!("`programState` answered {reply:?}"),
-            ));
-        }
-        Ok((state.to_string(), name.to_string()))
+        read_program_state(&self.ask(Query::ProgramState).await?)
     }
 
     /// `stop`: stops the running program (not an emergency stop).
     pub async fn stop(&mut self) -> Result<()> {
-        let reply = self.ask(Query::Stop).await?;
-        if reply != "Stopped" {
-            return Err(ArmError::protocol(
-                Peer::Dashboard,
-                format!("`stop` answered {reply:?}"),
-            ));
-        }
-        Ok(())
+        read_stop(&self.ask(Query::Stop).await?)
     }
+}
+
+/// The reply to `is in remote control`.
+pub fn read_remote_control(reply: &str) -> Result<bool> {
+    match reply {
+        "true" => Ok(true),
+        "false" => Ok(false),
+        other => Err(ArmError::protocol(
+            Peer::Dashboard,
+            format!("`is in remote control` answered {other:?} (PolyScope < 5.6?)"),
+        )),
+    }
+}
+
+/// The word of a reply to `q`, which is `prefix` and a word.
+pub fn read_word(q: Query, prefix: &str, reply: &str) -> Result<String> {
+    reply
+        .strip_prefix(prefix)
+        .map(str::to_string)
+        .ok_or_else(|| ArmError::protocol(Peer::Dashboard, format!("`{}` answered {reply:?}", q.line())))
+}
+
+/// The reply to `programState`: (state word, program name).
+pub fn read_program_state(reply: &str) -> Result<(String, String)> {
+    let (state, name) = reply.split_once(' ').unwrap_or((reply, ""));
+    if !["STOPPED", "PLAYING", "PAUSED"].contains(&state) {
+        return Err(ArmError::protocol(
+            Peer::Dashboard,
+            format!("`programState` answered {reply:?}"),
+        ));
+    }
+    Ok((state.to_string(), name.to_string()))
+}
+
+/// The reply to `stop`.
+pub fn read_stop(reply: &str) -> Result<()> {
+    if reply != "Stopped" {
+        return Err(ArmError::protocol(
+            Peer::Dashboard,
+            format!("`stop` answered {reply:?}"),
+        ));
+    }
+    Ok(())
 }
 
 /// Sends one program to the secondary interface and closes the connection.

@@ -392,6 +392,17 @@ pub fn decode_telemetry(payload: &[u8], recipe_id: u8) -> Result<Telemetry> {
     if c.at != rest.len() {
         return Err(ArmError::protocol(Peer::Rtde, "data package longer than its recipe"));
     }
+    // A NaN or infinite reading is a controller out of step, never a place the arm is at.
+    let reals = [t.timestamp_s, t.speed_scaling]
+        .into_iter()
+        .chain(t.tcp_pose_base)
+        .chain(t.q_rad);
+    if let Some(bad) = reals.into_iter().find(|v| !v.is_finite()) {
+        return Err(ArmError::protocol(
+            Peer::Rtde,
+            format!("data package with a reading of {bad}: not a finite number"),
+        ));
+    }
     Ok(t)
 }
 
@@ -705,6 +716,24 @@ mod tests {
         // 1 + 8 + 48 + 48 + 4·4 + 8·2 + 4·2 + 8 payload bytes.
         assert_eq!(frames[0].1.len(), 1 + 8 + 48 + 48 + 16 + 16 + 8 + 8);
         assert!(decode_telemetry(&frames[1].1, 2).is_err(), "another recipe's package");
+    }
+
+    #[test]
+    fn a_data_package_with_a_reading_that_is_not_finite_is_refused() {
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let joints = Telemetry {
+                q_rad: [0.0, bad, 0.0, 0.0, 0.0, 0.0],
+                ..sample()
+            };
+            let pose = Telemetry {
+                tcp_pose_base: [bad, 0.1, 0.3, 0.0, 0.0, 0.0],
+                ..sample()
+            };
+            for t in [joints, pose] {
+                let err = decode_telemetry(&encode_telemetry(&t, 1), 1).expect_err("a non-finite reading");
+                assert!(err.to_string().contains("not a finite number"), "{err}");
+            }
+        }
     }
 
     #[test]

@@ -179,12 +179,16 @@ async fn serve_rtde(mut stream: TcpStream, state: Arc<Mutex<State>>, started: In
             _ = tokio::time::sleep_until(wait) => {
                 if streaming && let Some(fields) = &recipe {
                     next_tick += Duration::from_secs_f64(1.0 / frequency_hz);
-                    let package = {
-                        let s = lock(&state);
-                        (!s.knobs.rtde_stall).then(|| data_package(fields, &s, started))
+                    let bytes = {
+                        let mut s = lock(&state);
+                        match s.knobs.rtde_garbage.take() {
+                            Some(garbage) => Some(garbage),
+                            None => (!s.knobs.rtde_stall)
+                                .then(|| rtde::encode(rtde::DATA_PACKAGE, &data_package(fields, &s, started))),
+                        }
                     };
-                    if let Some(p) = package {
-                        stream.write_all(&rtde::encode(rtde::DATA_PACKAGE, &p)).await.map_err(io)?;
+                    if let Some(bytes) = bytes {
+                        stream.write_all(&bytes).await.map_err(io)?;
                     }
                 }
             }

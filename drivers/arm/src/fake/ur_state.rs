@@ -21,6 +21,9 @@ pub struct Knobs {
     pub ignore_scripts: bool,
     /// RTDE keeps the connection but sends nothing.
     pub rtde_stall: bool,
+    /// Written once into the RTDE stream, as is, in place of the next data package: a controller
+    /// out of step, or a stream damaged on the way.
+    pub rtde_garbage: Option<Vec<u8>>,
     /// A program the driver did not send is playing.
     pub foreign_program: bool,
     /// Motion runs this many times faster than real time (< 1: slow motion).
@@ -61,6 +64,7 @@ impl Default for Knobs {
             local_mode: false,
             ignore_scripts: false,
             rtde_stall: false,
+            rtde_garbage: None,
             foreign_program: false,
             time_scale: 1.0,
             no_vacuum: false,

@@ -4,6 +4,7 @@
 //! confirmed Stop, `srem arm run`'s Ctrl-C and `srem arm check`, [`pace`] the speed slider and
 //! reduced mode. Every wait is bounded.
 
+mod garbled;
 mod home;
 mod motion;
 mod pace;
