@@ -4,12 +4,13 @@
 
 use numpy::PyArrayDyn;
 use pyo3::prelude::*;
-use srem_execute::{ClosedLoop, ExecuteRequest, ExecutionOutput, GoalTerms, Loop, Perception};
+use srem_execute::{ClosedLoop, ExecuteRequest, ExecutionOutput, GoalTerms, Loop, Perception, Watch};
 
 use crate::convert::{array, to_py};
 use crate::errors::{Failure, input};
 use crate::plan::PyPlan;
 use crate::scene::PyScene;
+use crate::stop::StopCheck;
 
 /// Simulator frames as arrays: one row per frame, every `frame_every` physics steps of 1/240 s.
 #[pyclass(module = "srem", name = "SimFrames", frozen, get_all)]
@@ -96,7 +97,8 @@ fn outcome_name(outcome: srem_sim::Outcome) -> String {
 
 /// Carries `plan` out on the simulated UR5e from Ravens' home pose: `loop="open"` runs its actions
 /// once, `"closed"` then looks, judges the instruction's terms and re-places what missed (the
-/// paper's loop). `frames=True` keeps a frame every `frame_every` physics steps. The GIL is released.
+/// paper's loop). `frames=True` keeps a frame every `frame_every` physics steps. The GIL is
+/// released; Ctrl-C stops the arm where it is and raises `KeyboardInterrupt`.
 #[pyfunction]
 #[pyo3(signature = (plan, r#loop="open", frames=false, frame_every=8))]
 pub(crate) fn execute_sim(
@@ -113,6 +115,7 @@ pub(crate) fn execute_sim(
     let scene = &*plan.scene;
     let planned = &plan.planned;
     let mut kept: Vec<srem_sim::Frame> = Vec::new();
+    let stop = StopCheck::new(py)?;
     let output = py.detach(|| -> Result<ExecutionOutput, Failure> {
         let goal = planned.plan.goal.applied_to(scene);
         let models = srem_plan::term_models(&plan.library, scene, &planned.goal)?;
@@ -130,9 +133,19 @@ pub(crate) fn execute_sim(
             }),
         };
         let mut keep = |f: &srem_sim::Frame| kept.push(f.clone());
-        let on_frame: Option<&mut dyn FnMut(&srem_sim::Frame)> = if frames { Some(&mut keep) } else { None };
-        Ok(srem_execute::execute_sim(&request, on_frame, frame_every)?)
-    })?;
+        let cancel = || stop.should_stop();
+        let mut watch = Watch {
+            on_frame: if frames { Some(&mut keep) } else { None },
+            frame_every_n_steps: frame_every,
+            cancel: Some(&cancel),
+            ..Watch::default()
+        };
+        Ok(srem_execute::execute_sim_watched(&request, &mut watch)?)
+    });
+    if let Some(err) = stop.take() {
+        return Err(err);
+    }
+    let output = output?;
     let frames = if frames {
         Some(Py::new(py, sim_frames(py, &kept, scene.objects.len())?)?)
     } else {

@@ -8,6 +8,7 @@ use srem_plan::LandscapeQuery;
 use crate::convert::array;
 use crate::errors::{Failure, input};
 use crate::plan::PyPlan;
+use crate::stop::StopCheck;
 
 /// A goal's energy as one object moves over a `grid × grid` grid of the workspace.
 #[pyclass(module = "srem", name = "Landscape", frozen, get_all)]
@@ -33,6 +34,7 @@ impl PyLandscape {
 
 /// The energy landscape of `object_id` under `plan`'s goal (every term, or term `term` alone),
 /// the other objects where frame `frame` of the trajectory has them (the goal layout when `None`).
+/// The GIL is released; Ctrl-C raises `KeyboardInterrupt`.
 #[pyfunction]
 #[pyo3(signature = (plan, object_id, grid=64, term=None, frame=None))]
 pub(crate) fn landscape(
@@ -59,11 +61,15 @@ pub(crate) fn landscape(
         term_idx: term,
         n_cells: grid,
     };
+    let stop = StopCheck::new(py)?;
     let result = py.detach(|| {
         srem_plan::landscape(&plan.scene, &centers, &plan.planned.goal, &plan.library, query, &|| {
-            false
+            stop.should_stop()
         })
     });
+    if let Some(err) = stop.take() {
+        return Err(err);
+    }
     let found = result
         .map_err(Failure::from)?
         .ok_or_else(|| input("the landscape was stopped"))?;

@@ -159,6 +159,14 @@ def test_execute_sim_open_loop_places_the_cube(left_plan, scene):
         srem.execute_sim(left_plan, loop="sideways")
 
 
+def test_ctrl_c_stops_an_execution(left_plan):
+    timer = threading.Timer(0.05, _thread.interrupt_main)
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        srem.execute_sim(left_plan, loop="closed")
+    timer.join()
+
+
 def test_perceive_what_the_simulated_camera_sees(scene):
     rgb, depth, camera = srem.render(scene, view="top")
     assert rgb.shape == (480, 640, 3) and rgb.dtype == np.uint8
