@@ -47,7 +47,7 @@ def main() -> None:
         python_s.append(best_python)
         ratios.append(best_python / best_rust)
     n = len(rust_s)
-    print(f"episodes planned: {n} of {len(paths)} ({refused} refused by both ways)")
+    print(f"episodes planned: {n} of {len(paths)} ({refused} refused with an error)")
     print(f"Rust API   median {1e3 * statistics.median(rust_s):8.2f} ms   total {sum(rust_s):7.2f} s")
     print(f"srem.plan  median {1e3 * statistics.median(python_s):8.2f} ms   total {sum(python_s):7.2f} s")
     print(f"overhead: median per-episode {100 * (statistics.median(ratios) - 1):+.2f} %, "
