@@ -6,6 +6,10 @@ use std::path::Path;
 use anyhow::Context as _;
 use srem_perceive::RgbdImage;
 
+/// The most pixels an image may have: 4096 × 4096, far above any depth camera's, so that a file
+/// of a few bytes that declares a huge image is refused before its samples are allocated.
+pub const MAX_IMAGE_PIXELS: u64 = 4096 * 4096;
+
 /// A PNG's header and its decoded samples; `what` names the image in errors.
 fn decode(png_bytes: &[u8], what: &str) -> anyhow::Result<(png::OutputInfo, Vec<u8>)> {
     let mut decoder = png::Decoder::new(std::io::Cursor::new(png_bytes));
@@ -13,6 +17,11 @@ fn decode(png_bytes: &[u8], what: &str) -> anyhow::Result<(png::OutputInfo, Vec<
     let mut reader = decoder
         .read_info()
         .with_context(|| format!("{what} is not a PNG image"))?;
+    let (width, height) = (reader.info().width, reader.info().height);
+    anyhow::ensure!(
+        u64::from(width) * u64::from(height) <= MAX_IMAGE_PIXELS,
+        "{what} is {width} × {height} pixels, more than the {MAX_IMAGE_PIXELS} an image may have"
+    );
     let size = reader
         .output_buffer_size()
         .with_context(|| format!("{what}: the image is too large"))?;

@@ -54,3 +54,17 @@ pub fn check(data: &[u8]) {
         scene.validate().expect("a perceived scene is valid");
     }
 }
+
+#[cfg(test)]
+mod tests {
+    /// What the fuzzer found first: a PNG header declaring 32 GiB of samples was allocated (and
+    /// aborted the process) before a byte of them was read. It is refused by its size now.
+    #[test]
+    fn a_png_that_declares_a_huge_image_is_refused_before_it_is_allocated() {
+        let input = include_bytes!("../regressions/camera_files/png-declaring-34-gigabytes");
+        let pieces = crate::pieces::split(input, 3);
+        let err = srem::images::rgbd_from_png(pieces[1], "rgb.png", pieces[2], "depth.png")
+            .expect_err("a huge image is refused");
+        assert!(format!("{err:#}").contains("more than the"), "{err:#}");
+    }
+}
