@@ -2,8 +2,12 @@
 //! (or drives one already running, `--addr` and `--pid`), times plans on the idle server, then
 //! lets N simulated tabs use it for M minutes (edit, plan, cancel, landscape, execute, teach,
 //! record, close and reconnect, malformed messages), and reports requests and refusals per kind,
-//! p50/p99 latency, and the server's resident memory, open descriptors and threads over time.
-//! Exits with status 1 when any request got an answer it should not have.
+//! p50/p99 latency, and the server's resident memory, open descriptors and threads over time,
+//! with a verdict per bound: RSS and descriptors flat after the warm-up (least-squares slope under
+//! `--max-rss-mib-per-hour` / `--max-fds-per-hour`, judged once `JUDGED_MIN_MINUTES` follow the
+//! warm-up), descriptors back where they started once the tabs left, and (when asked) the plan p99
+//! within `--max-plan-p99-ratio` of the idle server's. Exits with status 1 when any request got an
+//! answer it should not have, or a bound was broken.
 
 use std::collections::BTreeMap;
 use std::net::SocketAddr;
@@ -48,7 +52,24 @@ pub(crate) struct SoakArgs {
     /// Print the report as JSON.
     #[arg(long)]
     json: bool,
+    /// RSS growth after the warm-up, MiB per hour (least squares), above which the soak fails: a
+    /// workbench left open for ten hours would grow by less than ten times this.
+    #[arg(long, default_value_t = 10.0)]
+    max_rss_mib_per_hour: f64,
+    /// Growth of open descriptors after the warm-up, per hour, above which the soak fails.
+    #[arg(long, default_value_t = 6.0)]
+    max_fds_per_hour: f64,
+    /// Fail when the soak's plan p99 is over this many times the idle server's; not judged unless
+    /// given, as it depends on the machine's cores and on what else it runs.
+    #[arg(long)]
+    max_plan_p99_ratio: Option<f64>,
 }
+
+/// Minutes of samples after the warm-up below which growth is not judged (a slope over a few
+/// minutes says little about an hour).
+const JUDGED_MIN_MINUTES: f64 = 10.0;
+/// Descriptors the server may hold, once the tabs left, beyond those it held before them.
+const FDS_LEFT_OVER: usize = 2;
 
 /// One sample of the server process.
 #[derive(Debug, Clone, Copy)]
@@ -162,17 +183,22 @@ pub(crate) fn run(args: &SoakArgs) -> anyhow::Result<()> {
         args.sample_s > 0.0 && args.sample_s.is_finite(),
         "--sample-s must be positive"
     );
+    anyhow::ensure!(
+        args.max_rss_mib_per_hour >= 0.0 && args.max_fds_per_hour >= 0.0,
+        "--max-rss-mib-per-hour and --max-fds-per-hour must not be negative"
+    );
     let runtime = tokio::runtime::Runtime::new().context("cannot start the async runtime")?;
-    let failures = runtime.block_on(soak(args))?;
+    let (failures, broken) = runtime.block_on(soak(args))?;
     anyhow::ensure!(
         failures == 0,
         "{failures} unexpected answer(s) or lost tab(s) in the soak"
     );
+    anyhow::ensure!(broken.is_empty(), "the soak broke its bounds: {}", broken.join("; "));
     Ok(())
 }
 
-/// The soak; how many requests got an unexpected answer, plus the tabs lost.
-async fn soak(args: &SoakArgs) -> anyhow::Result<usize> {
+/// The soak; how many requests got an unexpected answer, plus the tabs lost, and the bounds broken.
+async fn soak(args: &SoakArgs) -> anyhow::Result<(usize, Vec<String>)> {
     let server = match (args.addr, args.pid) {
         (Some(addr), Some(pid)) => {
             anyhow::ensure!(addr.ip().is_loopback(), "--addr must be a loopback address");
@@ -238,7 +264,9 @@ async fn soak(args: &SoakArgs) -> anyhow::Result<usize> {
             Err(err) => tab_failures.push(format!("tab {index} panicked: {err}")),
         }
     }
-    samples.push(Sample::of(server.pid, at_s())?);
+    // The tabs are gone: this last sample is shown in the curve but not judged for growth.
+    let tabs_left_s = at_s();
+    samples.push(Sample::of(server.pid, tabs_left_s)?);
     let idle_after = idle_plan_ms(server.addr, args.idle_plans, args.seed).await?;
     // The tabs are gone: what the server holds for them should be too, once the runtime's idle
     // blocking threads have timed out (tokio keeps them 10 s).
@@ -254,6 +282,7 @@ async fn soak(args: &SoakArgs) -> anyhow::Result<usize> {
         idle_after,
         samples: &samples,
         soak_started,
+        tabs_left_s,
         warm_up_s,
         outcomes: &outcomes,
         tab_failures: &tab_failures,
@@ -324,6 +353,27 @@ fn slope_per_hour(points: &[(f64, f64)]) -> f64 {
     if sxx == 0.0 { 0.0 } else { 3600.0 * sxy / sxx }
 }
 
+/// One bound of the verdict: what it says, and whether it held (`None`: not judged).
+struct Check {
+    what: String,
+    held: Option<bool>,
+}
+
+impl Check {
+    fn judged(held: bool, what: String) -> Check {
+        Check { what, held: Some(held) }
+    }
+
+    fn line(&self) -> String {
+        let verdict = match self.held {
+            Some(true) => "holds",
+            Some(false) => "BROKEN",
+            None => "not judged",
+        };
+        format!("{verdict}: {}", self.what)
+    }
+}
+
 /// Everything the soak measured.
 struct Report<'a> {
     args: &'a SoakArgs,
@@ -333,14 +383,54 @@ struct Report<'a> {
     idle_after: Vec<f64>,
     samples: &'a [Sample],
     soak_started: f64,
+    /// When the last tab left; samples from then on are not judged.
+    tabs_left_s: f64,
     warm_up_s: f64,
     outcomes: &'a [Outcome],
     tab_failures: &'a [String],
 }
 
 impl Report<'_> {
-    /// Prints the report; the unexpected answers plus the tabs lost.
-    fn print(&self) -> anyhow::Result<usize> {
+    /// The verdict on the soak's bounds, given its figures.
+    fn checks(&self, rss_slope: f64, fds_slope: f64, judged_min: f64, ratio: f64) -> Vec<Check> {
+        let args = self.args;
+        let growth = |name: &str, slope: f64, bound: f64, unit: &str| {
+            let what = format!(
+                "{name} flat after the warm-up: {slope:+.2} {unit}/h over {judged_min:.1} min, bound {bound} {unit}/h"
+            );
+            if judged_min < JUDGED_MIN_MINUTES {
+                Check {
+                    what: format!("{what} (fewer than {JUDGED_MIN_MINUTES} min after the warm-up)"),
+                    held: None,
+                }
+            } else {
+                Check::judged(slope <= bound, what)
+            }
+        };
+        let mut checks = vec![
+            growth("RSS", rss_slope, args.max_rss_mib_per_hour, "MiB"),
+            growth("descriptors", fds_slope, args.max_fds_per_hour, "fds"),
+            Check::judged(
+                self.after.fds <= self.before.fds + FDS_LEFT_OVER,
+                format!(
+                    "descriptors back once the tabs left: {} → {} (at most {FDS_LEFT_OVER} more)",
+                    self.before.fds, self.after.fds
+                ),
+            ),
+        ];
+        let ratio_what = format!("plan p99 over the idle server's: {ratio:.2}×");
+        checks.push(match args.max_plan_p99_ratio {
+            Some(bound) => Check::judged(ratio <= bound, format!("{ratio_what}, bound {bound}×")),
+            None => Check {
+                what: format!("{ratio_what} (no --max-plan-p99-ratio given)"),
+                held: None,
+            },
+        });
+        checks
+    }
+
+    /// Prints the report; the unexpected answers plus the tabs lost, and the bounds broken.
+    fn print(&self) -> anyhow::Result<(usize, Vec<String>)> {
         let mut per_kind: BTreeMap<Kind, Vec<&Outcome>> = BTreeMap::new();
         for outcome in self.outcomes {
             per_kind.entry(outcome.kind).or_default().push(outcome);
@@ -371,7 +461,7 @@ impl Report<'_> {
         let judged: Vec<&Sample> = self
             .samples
             .iter()
-            .filter(|s| s.at_s - self.soak_started >= self.warm_up_s)
+            .filter(|s| s.at_s - self.soak_started >= self.warm_up_s && s.at_s < self.tabs_left_s)
             .collect();
         let rss_slope = slope_per_hour(&judged.iter().map(|s| (s.at_s, s.rss_mib)).collect::<Vec<_>>());
         let fds_slope = slope_per_hour(&judged.iter().map(|s| (s.at_s, s.fds as f64)).collect::<Vec<_>>());
@@ -382,6 +472,11 @@ impl Report<'_> {
             .fold(self.before.rss_mib, f64::max);
         let unexpected: usize = self.outcomes.iter().filter(|o| o.result.is_err()).count();
         let idle_p99 = quantile(&self.idle_before, 0.99);
+        let judged_min = match (judged.first(), judged.last()) {
+            (Some(first), Some(last)) => (last.at_s - first.at_s) / 60.0,
+            _ => 0.0,
+        };
+        let checks = self.checks(rss_slope, fds_slope, judged_min, quantile(&plan_ms, 0.99) / idle_p99);
         let report = json!({
             "minutes": self.args.minutes,
             "clients": self.args.clients,
@@ -398,15 +493,25 @@ impl Report<'_> {
                 "after": { "rss_mib": self.after.rss_mib, "fds": self.after.fds, "threads": self.after.threads },
                 "peak_rss_mib": peak_rss,
                 "after_warm_up": { "rss_mib_per_hour": rss_slope, "fds_per_hour": fds_slope, "samples": judged.len() },
+                "judged_minutes": judged_min,
                 "curve": self.samples.iter().map(|s| json!([((s.at_s - self.soak_started) / 60.0 * 10.0).round() / 10.0, (s.rss_mib * 10.0).round() / 10.0, s.fds, s.threads])).collect::<Vec<_>>(),
             },
+            "verdict": checks.iter().map(|c| json!({ "check": c.what, "held": c.held })).collect::<Vec<_>>(),
         });
         if self.args.json {
             crate::outln!("{report}");
         } else {
             self.print_text(&report, &kinds)?;
+            for check in &checks {
+                crate::outln!("verdict: {}", check.line());
+            }
         }
-        Ok(unexpected + self.tab_failures.len())
+        let broken = checks
+            .iter()
+            .filter(|c| c.held == Some(false))
+            .map(|c| c.what.clone())
+            .collect();
+        Ok((unexpected + self.tab_failures.len(), broken))
     }
 
     fn print_text(&self, report: &Value, kinds: &[Value]) -> anyhow::Result<()> {

@@ -1,5 +1,6 @@
 //! The server under hostile pages, big requests and many tabs: the `Origin` check and the token,
-//! the caps (each refusal naming its limit), the job slots shared by every tab, prompt
+//! the caps (each refusal naming its limit), the job slots shared by every tab (a plan never waiting
+//! for an execution's slot), prompt
 //! cancellation when a tab closes, and scenes saved whole when tabs save at once.
 
 use std::sync::Arc;
@@ -381,4 +382,47 @@ async fn one_scene_saved_from_eight_tabs_at_once_is_one_whole_version() {
         .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
         .collect();
     assert_eq!(names, ["shared.scene.json"], "no temporary file is left");
+}
+
+#[tokio::test]
+async fn a_plan_runs_while_an_execution_holds_its_slot_on_a_one_core_server() {
+    // One core: before plans and executions had slots of their own, the second tab's plan waited
+    // for the first tab's execution to end.
+    let mut cfg = config(temp_dir("plan-beside-execution"));
+    cfg.plan_slots = 1;
+    let addr = start(cfg).await;
+    let (mut a, _) = Client::connect(addr).await;
+    let (mut b, _) = Client::connect(addr).await;
+    let small = json!({ "steps": 60, "chains": 3, "noise": 0.005, "step_size": 0.03, "seed": 3 });
+    let text = "put the red cube left of the blue cube";
+    a.set_three_cubes().await;
+    a.send(json!({ "type": "plan", "id": 2, "text": text, "settings": small }))
+        .await;
+    assert_eq!(a.recv_for(2, &["plan_done", "error"]).await["type"], "plan_done");
+    // A quarter speed: the execution lasts many seconds.
+    a.send(json!({ "type": "execute", "id": 3, "settings": { "speed": 0.25 } }))
+        .await;
+    assert_eq!(
+        a.recv_for(3, &["execute_started", "error"]).await["type"],
+        "execute_started"
+    );
+    let running = wait_for_jobs(addr, Duration::from_secs(10), |j| j["executions_running"] == 1).await;
+    assert!(running.is_some(), "the execution holds its slot");
+
+    b.set_three_cubes().await;
+    b.send(json!({ "type": "plan", "id": 2, "text": text, "settings": small }))
+        .await;
+    let done = b.recv_for(2, &["plan_done", "error", "cancelled"]).await;
+    assert_eq!(done["type"], "plan_done", "{done}");
+    let j = jobs(addr).await;
+    assert_eq!(
+        j["executions_running"], 1,
+        "the plan finished while the execution still ran: {j}"
+    );
+    assert_eq!(j["plans_queued"], 0, "{j}");
+    a.send(json!({ "type": "cancel", "id": 4 })).await;
+    assert_eq!(
+        a.recv_for(3, &["cancelled", "executed", "error"]).await["type"],
+        "cancelled"
+    );
 }

@@ -29,6 +29,11 @@ pub const MAX_EXAMPLE_MEMBERS: usize = 12;
 pub const MAX_TRAIN_STEPS: usize = 20_000;
 /// Trainings running at once across every tab; the others queue.
 pub const MAX_TRAININGS: usize = 1;
+/// Executions in the simulator running at once across every tab; the others queue. An execution
+/// is paced to the wall clock and asleep most of the time, so more run than there are cores.
+pub const MAX_EXECUTIONS: usize = 4;
+/// Recordings (`.rrd`) made at once across every tab; the others queue.
+pub const MAX_RECORDINGS: usize = 1;
 
 /// `value` over `limit`: the error (the core's `Limit`, as the planner's own limits give it) names
 /// the limit.

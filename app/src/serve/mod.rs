@@ -3,7 +3,8 @@
 //!
 //! The server binds 127.0.0.1 unless told otherwise, and answers pages of its own origin only, with
 //! a token when asked (`guard`); what one request may ask is capped (`limits`), and jobs share
-//! slots across tabs (`jobs`). Nothing a browser sends is used as a path,
+//! slots across tabs, one set per kind of job, batch work at a lower priority (`jobs`); the
+//! allocator's arenas are capped (`malloc`). Nothing a browser sends is used as a path,
 //! except a scene name, which `scenes::path_of` keeps inside the scenes folder, and a concept name
 //! (checked by `srem_plan::is_concept_name`), which names its files in the library folder.
 
@@ -17,6 +18,7 @@ pub mod guard;
 pub mod jobs;
 pub mod limits;
 pub mod live;
+pub mod malloc;
 pub mod planning;
 pub mod protocol;
 pub mod random_scene;
@@ -111,9 +113,12 @@ async fn embedded_file(uri: Uri) -> Response {
 
 async fn health(State(state): State<AppState>) -> Response {
     let concepts: Vec<_> = state.library().concepts().iter().map(|c| c.card.name.clone()).collect();
+    let slots = &state.jobs;
     let jobs = serde_json::json!({
-        "plans_running": state.plan_slots.running(), "plans_queued": state.plan_slots.queued(),
-        "trainings_running": state.train_slots.running(), "trainings_queued": state.train_slots.queued(),
+        "plans_running": slots.interactive.running(), "plans_queued": slots.interactive.queued(),
+        "trainings_running": slots.trainings.running(), "trainings_queued": slots.trainings.queued(),
+        "executions_running": slots.executions.running(), "executions_queued": slots.executions.queued(),
+        "recordings_running": slots.recordings.running(), "recordings_queued": slots.recordings.queued(),
     });
     axum::Json(serde_json::json!({ "ok": true, "concepts": concepts, "jobs": jobs })).into_response()
 }
@@ -126,6 +131,7 @@ async fn websocket(ws: WebSocketUpgrade, State(state): State<AppState>) -> Respo
 
 /// Runs `srem serve` until interrupted.
 pub fn run(args: ServeArgs) -> anyhow::Result<()> {
+    malloc::bound_arenas();
     let library = crate::library_files::load_library(args.library.as_deref())?;
     let mut config = ServeConfig::new(library, args.scenes.clone())?;
     config.web_dir = args.web_dir.clone();

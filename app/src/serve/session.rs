@@ -15,7 +15,7 @@ use srem_plan::Scene;
 use tokio::sync::mpsc;
 
 use super::execution::{self, ExecutionDone, PlanToExecute};
-use super::jobs::{Slots, off_runtime};
+use super::jobs::{JobKind, off_runtime};
 use super::planning::Settings;
 use super::protocol::{ClientMsg, ErrorBody, MAX_MESSAGE_BYTES, ServerMsg, TeachInfo};
 use super::state::AppState;
@@ -413,19 +413,21 @@ impl Session {
         }
     }
 
-    /// Runs `work` on a blocking thread once the job holds one of `slots`, and sends the message
-    /// it returns. `work` is given the job's staleness (see `Generation`) to stop on; a job that
-    /// goes stale while it waits for a slot is told `cancelled`.
+    /// Runs `work` once the job holds a slot of its `kind` (on a thread fit for the kind, see
+    /// `jobs::spawn_for`), and sends the message it returns. `work` is given the job's staleness
+    /// (see `Generation`) to stop on; a job that goes stale while it waits for a slot is told
+    /// `cancelled`.
     fn spawn_job(
         &self,
         id: u64,
         generation: Generation,
-        slots: Arc<Slots>,
+        kind: JobKind,
         tell_place: TellPlace,
         work: impl FnOnce(&(dyn Fn() -> bool + Sync)) -> ServerMsg + Send + 'static,
     ) {
         let tx = self.tx.clone();
-        tokio::task::spawn_blocking(move || {
+        let slots = self.state.jobs.of(kind).clone();
+        let job = move || {
             let stale = || generation.is_stale();
             let mut queued = |position| {
                 if tell_place == TellPlace::Yes {
@@ -437,7 +439,17 @@ impl Session {
                 return;
             };
             tx.blocking_send(work(&stale)).ok();
-        });
+        };
+        if let Err(err) = super::jobs::spawn_for(kind, job) {
+            let err = anyhow::anyhow!("the server could not start a thread for this job: {err}");
+            // The socket's queue is full only when the tab has stopped reading.
+            self.tx
+                .try_send(ServerMsg::Error {
+                    id: Some(id),
+                    error: error_body(&err),
+                })
+                .ok();
+        }
     }
 
     async fn send_error(&self, id: u64, err: &anyhow::Error) {

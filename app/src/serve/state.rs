@@ -21,7 +21,8 @@ pub struct ServeConfig {
     pub default_scene: Scene,
     /// Who may connect: the token and the origins allowed besides the server's own.
     pub access: super::guard::Access,
-    /// Plans, landscapes and samples running at once across every tab (the cores given).
+    /// Plans, landscapes and samples running at once across every tab (the cores given);
+    /// executions, recordings and trainings have slots of their own (`jobs::JobSlots`).
     pub plan_slots: usize,
     /// The real (or fake) arm every tab shares (`--arm`), if any.
     pub arm: Option<Arc<super::arm::ArmHub>>,
@@ -54,23 +55,20 @@ pub struct Shared {
     pub(crate) library_write: Mutex<()>,
     /// Told whenever the library changes, so every tab can refresh its concept list.
     pub(crate) library_changed: tokio::sync::broadcast::Sender<()>,
-    /// Slots of the plans, landscapes, samples and recordings of every tab.
-    pub(crate) plan_slots: Arc<super::jobs::Slots>,
-    /// Slots of the trainings of every tab (`limits::MAX_TRAININGS`).
-    pub(crate) train_slots: Arc<super::jobs::Slots>,
+    /// The job slots of every tab, one set per kind of job (`jobs::JobKind`).
+    pub(crate) jobs: super::jobs::JobSlots,
 }
 
 impl Shared {
     pub(crate) fn new(config: ServeConfig) -> Self {
         let library = RwLock::new(Arc::new(config.library.clone()));
-        let plan_slots = super::jobs::Slots::new(config.plan_slots);
+        let jobs = super::jobs::JobSlots::new(config.plan_slots);
         Shared {
             config,
             library,
             library_write: Mutex::new(()),
             library_changed: tokio::sync::broadcast::channel(16).0,
-            plan_slots,
-            train_slots: super::jobs::Slots::new(super::limits::MAX_TRAININGS),
+            jobs,
         }
     }
 

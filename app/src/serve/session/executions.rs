@@ -5,6 +5,7 @@ use std::sync::Arc;
 use super::{Generation, Session, TellPlace, get, job_reply, set};
 use crate::serve::execution;
 use crate::serve::execution::ExecuteSettings;
+use crate::serve::jobs::JobKind;
 use crate::serve::protocol::ServerMsg;
 
 impl Session {
@@ -32,8 +33,7 @@ impl Session {
             return self.reply_error(Some(id), "input", message).await;
         }
         let (library, tx, last_execution) = (self.state.library(), self.tx.clone(), self.last_execution.clone());
-        let slots = self.state.plan_slots.clone();
-        self.spawn_job(id, generation, slots, TellPlace::No, move |stale| {
+        self.spawn_job(id, generation, JobKind::Execution, TellPlace::No, move |stale| {
             let result = execution::run(id, &planned, &library, settings, &tx, stale);
             job_reply(id, result, |(message, done)| {
                 if !stale() {
@@ -56,8 +56,7 @@ impl Session {
         };
         let library = self.state.library();
         let generation = Generation::next(&self.record_generation);
-        let slots = self.state.plan_slots.clone();
-        self.spawn_job(id, generation, slots, TellPlace::No, move |_| {
+        self.spawn_job(id, generation, JobKind::Recording, TellPlace::No, move |_| {
             let result = execution::recording(&done, &library).map(Some);
             job_reply(id, result, |bytes| ServerMsg::Recording {
                 id,

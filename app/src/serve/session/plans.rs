@@ -7,6 +7,7 @@ use srem_plan::{Goal, Grounded, Scene, Term};
 
 use super::{FRAMES_PER_MESSAGE, Generation, Session, TellPlace, core_error_body, error_body, ids, job_reply, set};
 use crate::serve::execution::PlanToExecute;
+use crate::serve::jobs::JobKind;
 use crate::serve::planning::Settings;
 use crate::serve::protocol::{ErrorBody, PhraseGrounding, ServerMsg, TermInfo};
 use crate::serve::{limits, planning};
@@ -120,9 +121,9 @@ impl Session {
         .await;
         let (scene, library, tx) = (self.scene.clone(), self.state.library(), self.tx.clone());
         let last_plan = self.last_plan.clone();
-        // At most as many plans as the server has cores; a plan waits for one.
-        let slots = self.state.plan_slots.clone();
-        self.spawn_job(id, generation, slots, TellPlace::No, move |stale| {
+        // At most as many plans (and landscapes, samples) as the server has cores; a plan waits
+        // for one, never for an execution, a recording or a training (`jobs::JobKind`).
+        self.spawn_job(id, generation, JobKind::Interactive, TellPlace::No, move |stale| {
             let mut live = crate::serve::live::LiveSink::new(id, tx.clone());
             let result = planning::plan(&scene, grounded, &library, &settings, stale, &mut live);
             job_reply(id, result, |planned| {
@@ -163,8 +164,7 @@ impl Session {
         };
         let (scene, library) = (self.scene.clone(), self.state.library());
         let generation = Generation::next(&self.record_generation);
-        let slots = self.state.plan_slots.clone();
-        self.spawn_job(id, generation, slots, TellPlace::No, move |stale| {
+        self.spawn_job(id, generation, JobKind::Recording, TellPlace::No, move |stale| {
             let result = planning::recording(&scene, grounded, &library, &settings, stale);
             job_reply(id, result, |bytes| ServerMsg::Recording {
                 id,
@@ -239,11 +239,10 @@ impl Session {
     ) {
         let generation = Generation::next(&self.landscape_generation);
         let (term, cells) = (query.term_idx, query.n_cells);
-        let slots = self.state.plan_slots.clone();
         self.spawn_job(
             id,
             generation,
-            slots,
+            JobKind::Interactive,
             TellPlace::No,
             move |stale| match srem_plan::landscape(&scene, &centers, &goal, &library, query, stale) {
                 Ok(Some(l)) => {

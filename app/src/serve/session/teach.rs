@@ -7,7 +7,7 @@ use serde_json::Value;
 use srem_plan::Scene;
 
 use super::{DEFAULT_CELLS, Generation, Session, TellPlace, job_reply};
-use crate::serve::jobs::off_runtime;
+use crate::serve::jobs::{JobKind, off_runtime};
 use crate::serve::protocol::{ConceptLandscapeRequest, ServerMsg};
 use crate::serve::{limits, teaching};
 
@@ -55,8 +55,7 @@ impl Session {
         let generation = Generation::next(&self.train_generation);
         let (state, tx) = (self.state.clone(), self.tx.clone());
         // One training at a time across every tab; the others wait, told their place.
-        let slots = self.state.train_slots.clone();
-        self.spawn_job(id, generation, slots, TellPlace::Yes, move |stale| {
+        self.spawn_job(id, generation, JobKind::Training, TellPlace::Yes, move |stale| {
             let mut started = false;
             let mut on_progress = |p: &srem_train::TrainProgress| {
                 if !started {
@@ -93,8 +92,7 @@ impl Session {
     pub(super) async fn concept_samples(&self, id: u64, name: String, count: usize, n_members: usize, seed: u64) {
         let generation = Generation::next(&self.samples_generation);
         let library = self.state.library();
-        let slots = self.state.plan_slots.clone();
-        self.spawn_job(id, generation, slots, TellPlace::No, move |stale| {
+        self.spawn_job(id, generation, JobKind::Interactive, TellPlace::No, move |stale| {
             let result = teaching::concept_samples(&library, &name, count, n_members, seed, stale);
             job_reply(id, result, |samples| ServerMsg::ConceptSamples { id, name, samples })
         });
