@@ -57,14 +57,41 @@ pub fn check(data: &[u8]) {
 
 #[cfg(test)]
 mod tests {
-    /// What the fuzzer found first: a PNG header declaring 32 GiB of samples was allocated (and
-    /// aborted the process) before a byte of them was read. It is refused by its size now.
+    /// CRC-32 of PNG chunks (ISO 3309), for a hand-made header.
+    fn crc32(bytes: &[u8]) -> u32 {
+        let mut c = 0xffff_ffff_u32;
+        for &b in bytes {
+            c ^= u32::from(b);
+            for _ in 0..8 {
+                c = if c & 1 == 1 { 0xedb8_8320 ^ (c >> 1) } else { c >> 1 };
+            }
+        }
+        !c
+    }
+
+    fn chunk(kind: &[u8; 4], data: &[u8]) -> Vec<u8> {
+        let mut out = (data.len() as u32).to_be_bytes().to_vec();
+        let body: Vec<u8> = kind.iter().chain(data).copied().collect();
+        out.extend_from_slice(&body);
+        out.extend_from_slice(&crc32(&body).to_be_bytes());
+        out
+    }
+
+    /// What the fuzzer found first (`fuzz/regressions/camera_files/`, whose header only a fuzzing
+    /// build reads, since it skips checksums): a PNG header declaring a huge image had its
+    /// samples allocated, 34 GB, which aborted the process. Here with valid checksums: it is
+    /// refused by its size now.
     #[test]
     fn a_png_that_declares_a_huge_image_is_refused_before_it_is_allocated() {
-        let input = include_bytes!("../regressions/camera_files/png-declaring-34-gigabytes");
-        let pieces = crate::pieces::split(input, 3);
-        let err = srem::images::rgbd_from_png(pieces[1], "rgb.png", pieces[2], "depth.png")
-            .expect_err("a huge image is refused");
+        let mut header = Vec::new();
+        header.extend_from_slice(&20_000u32.to_be_bytes());
+        header.extend_from_slice(&20_000u32.to_be_bytes());
+        header.extend_from_slice(&[8, 2, 0, 0, 0]);
+        let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
+        png.extend(chunk(b"IHDR", &header));
+        png.extend(chunk(b"IDAT", &[]));
+        png.extend(chunk(b"IEND", &[]));
+        let err = srem::images::rgbd_from_png(&png, "rgb.png", &png, "depth.png").expect_err("a huge image is refused");
         assert!(format!("{err:#}").contains("more than the"), "{err:#}");
     }
 }
