@@ -16,6 +16,9 @@ use crate::instruction::library;
 /// Messages read from one input.
 const MAX_MESSAGES: usize = 8;
 
+/// How long a closed tab's jobs may take to stop (they ask their stop flag every few ms).
+const CLOSE_LIMIT: std::time::Duration = std::time::Duration::from_secs(60);
+
 /// The protocol's messages that are never answered: they stop jobs, whose own replies say so.
 const UNANSWERED: [&str; 2] = ["cancel", "cancel_training"];
 
@@ -89,7 +92,9 @@ pub fn check_messages(lines: &[&str]) {
             tab.send(line).await;
         }
         tab.send(&format!(r#"{{"type":"list_concepts","id":{last_id}}}"#)).await;
-        tab.close().await
+        tokio::time::timeout(CLOSE_LIMIT, tab.close())
+            .await
+            .unwrap_or_else(|_| panic!("a job of {lines:?} did not stop within {CLOSE_LIMIT:?} of its tab closing"))
     });
     let replies: Vec<Value> = replies
         .iter()

@@ -150,10 +150,7 @@ fn goal_is_over(goal: &Goal, scene: &Scene, library: &Library, text: &str) {
 /// A scene file when `bytes` is one, else a scene made of them: six bytes an object (noun,
 /// colour, size, x, y, yaw), at most twelve objects, on the default workspace.
 pub fn scene_of(bytes: &[u8]) -> Scene {
-    if let Ok(scene) = std::str::from_utf8(bytes)
-        .map_err(|_| ())
-        .and_then(|t| Scene::from_json(t).map_err(|_| ()))
-    {
+    if let Some(scene) = std::str::from_utf8(bytes).ok().and_then(|t| Scene::from_json(t).ok()) {
         return scene;
     }
     let mut scene = Scene::empty();

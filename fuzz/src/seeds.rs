@@ -63,8 +63,7 @@ fn instructions(root: &Path) -> Vec<Vec<u8>> {
 
 /// Each concept's card and weights file.
 fn concept_files(dir: &Path) -> Vec<Vec<u8>> {
-    let cards = files_ending(dir, ".card.json");
-    let mut names: Vec<_> = std::fs::read_dir(dir)
+    let mut names: Vec<String> = std::fs::read_dir(dir)
         .into_iter()
         .flatten()
         .filter_map(|e| e.ok()?.file_name().into_string().ok())
@@ -73,8 +72,10 @@ fn concept_files(dir: &Path) -> Vec<Vec<u8>> {
     names.sort();
     names
         .iter()
-        .zip(&cards)
-        .map(|(name, card)| join(&[card, &read(&dir.join(format!("{name}.net")))]))
+        .map(|name| {
+            let card = read(&dir.join(format!("{name}.card.json")));
+            join(&[&card, &read(&dir.join(format!("{name}.net")))])
+        })
         .collect()
 }
 
