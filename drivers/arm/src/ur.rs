@@ -2,7 +2,7 @@
 //! read back over RTDE (run token, progress register, modes, TCP), checked against the Dashboard
 //! (robot mode, safety, Remote Control, no foreign program), the recorded home and the end-of-step
 //! position; Stop is a Dashboard `stop` on its own connection, confirmed by its reply and by RTDE's
-//! `runtime_state` ([`stop_and_confirm`]); the step deadline follows the speed slider.
+//! `runtime_state` ([`stop_once`], sent once more if unconfirmed); the step deadline follows the speed slider.
 
 use std::sync::Arc;
 use std::time::Duration;
@@ -196,31 +196,40 @@ async fn still_at_rest(state: &mut watch::Receiver<RtdeState>, until: Instant) -
     }
 }
 
-/// Stops the program and confirms it ([`stop_once`]); an unconfirmed stop is sent once more, and
-/// if that is not confirmed either, the error says the arm may still be moving.
-pub async fn stop_and_confirm(host: &str, port: u16, state: watch::Receiver<RtdeState>) -> Result<()> {
-    let first = match stop_once(host, port, state.clone()).await {
-        Ok(()) => return Ok(()),
-        Err(e) => e,
-    };
-    match stop_once(host, port, state).await {
-        Ok(()) => Ok(()),
-        Err(again) => Err(ArmError::StopNotConfirmed {
-            what: format!("{STOP_NOT_CONFIRMED} (stop: {first}; sent again: {again})"),
-        }),
-    }
-}
-
+/// The Stop of one controller: a Dashboard `stop` on its own connection, confirmed ([`stop_once`]);
+/// an unconfirmed stop is sent once more, and if that is not confirmed either, the error says the
+/// arm may still be moving. The backend's halt and every Stop handle share one, and its stops take
+/// turns: two `stop`s in flight at once would each read the program as playing, and the one the
+/// controller reads second is refused ("none playing") by a controller the first one already
+/// stopped — a refusal that, for a program seen playing, may not count as confirmed.
+#[derive(Clone)]
 struct DashboardStop {
     host: String,
     port: u16,
     state: watch::Receiver<RtdeState>,
+    one_at_a_time: Arc<tokio::sync::Mutex<()>>,
+}
+
+impl DashboardStop {
+    async fn stop_and_confirm(&self) -> Result<()> {
+        let _turn = self.one_at_a_time.lock().await;
+        let first = match stop_once(&self.host, self.port, self.state.clone()).await {
+            Ok(()) => return Ok(()),
+            Err(e) => e,
+        };
+        match stop_once(&self.host, self.port, self.state.clone()).await {
+            Ok(()) => Ok(()),
+            Err(again) => Err(ArmError::StopNotConfirmed {
+                what: format!("{STOP_NOT_CONFIRMED} (stop: {first}; sent again: {again})"),
+            }),
+        }
+    }
 }
 
 impl StopAction for DashboardStop {
     fn stop(&self) -> StopFuture {
-        let (host, port, state) = (self.host.clone(), self.port, self.state.clone());
-        Box::pin(async move { stop_and_confirm(&host, port, state).await })
+        let this = self.clone();
+        Box::pin(async move { this.stop_and_confirm().await })
     }
 }
 
@@ -231,6 +240,7 @@ pub struct UrBackend {
     clock: Arc<dyn Clock>,
     rtde: RtdeClient,
     dashboard: Dashboard,
+    stop: DashboardStop,
     approach_gap_m: f64,
 }
 
@@ -257,12 +267,19 @@ impl UrBackend {
         )
         .await?;
         let calibration = config.calibration.fit();
+        let stop = DashboardStop {
+            host: r.host.clone(),
+            port: r.dashboard_port,
+            state: rtde.state.clone(),
+            one_at_a_time: Arc::default(),
+        };
         Ok(UrBackend {
             config,
             calibration,
             clock,
             rtde,
             dashboard,
+            stop,
             approach_gap_m,
         })
     }
@@ -485,16 +502,11 @@ impl Backend for UrBackend {
     }
 
     async fn halt(&mut self) -> Result<()> {
-        let r = &self.config.robot;
-        stop_and_confirm(&r.host, r.dashboard_port, self.rtde.state.clone()).await
+        self.stop.stop_and_confirm().await
     }
 
     fn stop_action(&self) -> Arc<dyn StopAction> {
-        Arc::new(DashboardStop {
-            host: self.config.robot.host.clone(),
-            port: self.config.robot.dashboard_port,
-            state: self.rtde.state.clone(),
-        })
+        Arc::new(self.stop.clone())
     }
 
     fn calibration_table_points(&self) -> Vec<[f64; 3]> {

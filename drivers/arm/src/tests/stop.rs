@@ -209,3 +209,44 @@ async fn a_stop_between_a_program_sent_and_its_start_stops_it_once_it_starts() {
     })
     .await;
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn two_stops_at_once_are_both_confirmed_by_a_controller_that_refuses_stop_when_idle() {
+    bounded(async {
+        // Stop pressed twice at once (two tabs, or a Stop and the run's own halt): the controller
+        // stops the program on the first `stop` and, as UR does, refuses the second with none
+        // playing. Sent side by side, both read the program as playing first, and the refused one
+        // would be reported as "may still be moving" although nothing moves; in turn, the second
+        // sees it stopped.
+        let (stopped, fake) = {
+            let mut rig = rig(Knobs {
+                stop_reply: StopReply::RefusesWhenIdle,
+                ..Knobs::default()
+            })
+            .await;
+            let (_preview, token) = rig.arm_one_move("tab-a", true).await;
+            let (a, b) = (rig.driver.stop_handle(), rig.driver.stop_handle());
+            let fake = rig.fake.clone();
+            let mut rtde_state = rig.driver.backend().rtde_state();
+            let stopper = tokio::spawn(async move {
+                wait_for_progress(&fake, 1).await;
+                rtde_state
+                    .wait_for(|s| {
+                        matches!(s, RtdeState::Live { telemetry, .. } if telemetry.runtime_state == rtde::RUNTIME_PLAYING)
+                    })
+                    .await
+                    .expect("RTDE streams");
+                let (a, b) = tokio::join!(a.stop(), b.stop());
+                (a, b)
+            });
+            let run = rig.driver.run("tab-a", &token.token, RunScope::All).await;
+            assert!(run.is_err(), "the run went on after Stop");
+            (stopper.await.expect("the stopper ran"), rig.fake.clone())
+        };
+        let (a, b) = stopped;
+        a.expect("the first stop is confirmed");
+        b.expect("the second stop is confirmed: the program it found stopped does not move");
+        assert_eq!(fake.programs().len(), 1, "a program was sent after Stop");
+    })
+    .await;
+}
