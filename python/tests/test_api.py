@@ -159,12 +159,25 @@ def test_execute_sim_open_loop_places_the_cube(left_plan, scene):
         srem.execute_sim(left_plan, loop="sideways")
 
 
-def test_ctrl_c_stops_an_execution(left_plan):
-    timer = threading.Timer(0.05, _thread.interrupt_main)
+def test_ctrl_c_stops_an_execution(scene, library):
+    # Nine pick-and-places, so the execution far outlasts the Ctrl-C plus the 50 ms between looks
+    # for it: one pick-and-place may finish first, and then the pending KeyboardInterrupt is raised
+    # after the call returns, which the time taken tells apart from an execution that stopped.
+    circle = srem.plan(scene, "arrange all objects in a circle", library)
+    start = time.perf_counter()
+    srem.execute_sim(circle, loop="closed")
+    uninterrupted_s = time.perf_counter() - start
+    assert uninterrupted_s > 0.2, f"the execution takes {uninterrupted_s:.3f} s: too short to interrupt"
+    timer = threading.Timer(0.01, _thread.interrupt_main)
+    start = time.perf_counter()
     timer.start()
     with pytest.raises(KeyboardInterrupt):
-        srem.execute_sim(left_plan, loop="closed")
+        srem.execute_sim(circle, loop="closed")
+    interrupted_s = time.perf_counter() - start
     timer.join()
+    assert interrupted_s < 0.5 * uninterrupted_s, (
+        f"interrupted after {interrupted_s:.3f} s of {uninterrupted_s:.3f} s: the execution ran to its end"
+    )
 
 
 def test_perceive_what_the_simulated_camera_sees(scene):
