@@ -3,6 +3,7 @@ with spans, arrays of the documented shapes and dtypes, the GIL released while a
 
 import _thread
 import json
+import signal
 import threading
 import time
 
@@ -159,7 +160,17 @@ def test_execute_sim_open_loop_places_the_cube(left_plan, scene):
         srem.execute_sim(left_plan, loop="sideways")
 
 
-def test_ctrl_c_stops_an_execution(scene, library):
+@pytest.fixture
+def ctrl_c_raises():
+    """SIGINT raising KeyboardInterrupt, as in an interactive Python: a process started in the
+    background (as CI may start the tests) inherits SIGINT ignored, and then Python installs no
+    handler and `_thread.interrupt_main` does nothing."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
+def test_ctrl_c_stops_an_execution(scene, library, ctrl_c_raises):
     # Nine pick-and-places, so the execution far outlasts the Ctrl-C plus the 50 ms between looks
     # for it: one pick-and-place may finish first, and then the pending KeyboardInterrupt is raised
     # after the call returns, which the time taken tells apart from an execution that stopped.
@@ -238,7 +249,7 @@ def test_the_gil_is_released_while_a_plan_samples(scene, library):
     assert len(during) > 0.2 * (end - start) / 0.001
 
 
-def test_ctrl_c_stops_a_plan(scene, library):
+def test_ctrl_c_stops_a_plan(scene, library, ctrl_c_raises):
     # 100 000 steps of 64 chains sample for about 20 s; Ctrl-C after 0.2 s ends it within the
     # planner's next look at should_stop (the signal is looked for every 50 ms).
     timer = threading.Timer(0.2, _thread.interrupt_main)
