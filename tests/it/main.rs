@@ -11,6 +11,7 @@ mod energies;
 mod examples_files;
 mod execute;
 mod grounding;
+mod held_out;
 mod kill_saves;
 mod landscape;
 mod perceive;
