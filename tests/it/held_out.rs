@@ -207,4 +207,10 @@ fn held_out_instructions_report_their_pass_rate() {
             println!("  {line}: {outcome:?}: {text}\n      {detail}");
         }
     }
+    let misread: Vec<String> = outcomes
+        .iter()
+        .filter(|x| x.2 == Outcome::Misread)
+        .map(|(line, text, _, detail)| format!("{line}: {text}: {detail}"))
+        .collect();
+    assert!(misread.is_empty(), "silent misreadings:\n{}", misread.join("\n"));
 }

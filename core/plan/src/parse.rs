@@ -51,6 +51,12 @@
 //! blue"), so unknown nouns and colours parse. A plural noun (by the regular English rules), a
 //! number or "all" / "every" / "each" / "both" makes the phrase plural (`Quantifier::All`).
 //!
+//! # Refused by name
+//! Before the grammar, a pass (`robust`) refuses words that would otherwise be misread, wherever
+//! they stand outside a lexicon phrase: negations ("not", "isn't", "except", "anywhere but"), as
+//! grounding has no "not"; relations and actions no concept plans ("between", "next to", "close
+//! to", "rotate"); and shapes with no concept where a shape stands ("in a triangle").
+//!
 //! # Errors
 //! Text that does not fit is refused with `Error::Parse`: the span of what could not be read (or,
 //! at the end of the text, of the phrase that needed a continuation), what was expected there,
@@ -58,6 +64,7 @@
 //! included) and verbs by edit distance. Nothing is guessed or skipped.
 
 mod grammar;
+mod robust;
 mod suggest;
 #[cfg(test)]
 mod tests;
@@ -84,11 +91,13 @@ fn parse_words(text: &str, lexicon: &Lexicon) -> Result<Program> {
     if tokens.iter().all(|t| t.kind == TokenKind::Punct) {
         return Err(parse_error(Span::new(0, text.len()), "empty instruction"));
     }
+    let words = Words::new(lexicon);
+    robust::refuse_unreadable(&tokens, &words, text)?;
     let mut parser = Parser {
         text,
         tokens,
         pos: 0,
-        words: Words::new(lexicon),
+        words,
         predicates: Vec::new(),
         last_phrase: None,
     };

@@ -14,6 +14,7 @@ use crate::lexicon::{ConceptKind, Lexicon, LexiconEntry};
 use crate::program::{NounPhrase, Predicate, Program, Quantifier, Span};
 
 mod benchmark;
+mod robust;
 
 const CARDS: &[&str] = &[
     include_str!("../../../../scenes/concepts/behind.card.json"),
@@ -441,9 +442,9 @@ fn malformed_instructions() {
             put the red cube left of the blue ring, then
               error 38..44 ", then": expected another instruction after ", then"
             put the red cube near the blue ring
-              error 17..21 "near": unknown word "near" after "the red cube": expected a relation (such as 'behind', 'front' or 'in') or a shape (such as 'in a circle' or 'in a line')
+              error 17..21 "near": 'near' is not something the concept library can plan: it knows the relations (such as 'behind', 'front' or 'in') and the shapes (such as 'in a circle' or 'in a line')
             put the red cube close to the blue ring
-              error 17..25 "close to": unknown word "close to" after "the red cube": expected a relation (such as 'behind', 'front' or 'in') or a shape (such as 'in a circle' or 'in a line')
+              error 17..25 "close to": 'close to' is not something the concept library can plan: it knows the relations (such as 'behind', 'front' or 'in') and the shapes (such as 'in a circle' or 'in a line')
             put the red cube and the blue cube left of the ring
               left 'left of': "the red cube and the blue cube" -/-/all -> "the ring" -/ring/one
             put the red cube left of the blue ring and the green bowl
@@ -457,7 +458,7 @@ fn malformed_instructions() {
             make a circle the cubes
               error 14..17 "the": expected 'out of', 'with' or 'using' and the members after "a circle", found "the"
             arrange the cubes in a triangle
-              inside 'in': "the cubes" -/cubes/all -> "a triangle" -/triangle/one
+              error 23..31 "triangle": 'triangle' is not something the concept library can plan: it knows the relations (such as 'behind', 'front' or 'in') and the shapes (such as 'in a circle' or 'in a line')
             put the red cube (left of) the bowl
               error 17..18 "(": unexpected character '(': an instruction is words, commas, semicolons and periods
             put the red cube left of the bowl # now

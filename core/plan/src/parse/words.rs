@@ -381,3 +381,126 @@ pub(super) const SHAPE_NOUNS: &[&[&str]] = &[
     &["configuration"],
 ];
 pub(super) const SHAPE_LINKERS: &[&[&str]] = &[&["out", "of"], &["with"], &["using"], &["from"], &["of"], &["up"]];
+/// Negations, refused by name: grounding has no "not", and reading "the cube that is not red" as
+/// if "not" were absent would move the wrong object. Words ending in "n't" are negations too.
+pub(super) const NEGATION_WORDS: &[&str] = &[
+    "not",
+    "never",
+    "except",
+    "excepting",
+    "excluding",
+    "without",
+    "nor",
+    "neither",
+    "dont",
+    "cannot",
+    "nothing",
+    "none",
+    "instead",
+];
+/// "but" after these is an exception ("anywhere but in the bowl", "all but the red cube").
+pub(super) const NEGATION_AFTER: &[&str] = &[
+    "anywhere",
+    "anything",
+    "everywhere",
+    "everything",
+    "all",
+    "nowhere",
+    "somewhere",
+    "every",
+    "each",
+];
+/// Relations, shapes and actions the shipped library has no concept for, refused by name when no
+/// lexicon phrase covers them (a taught concept's words are read first): "between" never becomes
+/// another relation.
+pub(super) const UNPLANNED_WORDS: &[&str] = &[
+    "between",
+    "among",
+    "amongst",
+    "under",
+    "underneath",
+    "beneath",
+    "over",
+    "near",
+    "nearby",
+    "beside",
+    "besides",
+    "alongside",
+    "opposite",
+    "around",
+    "across",
+    "against",
+    "toward",
+    "towards",
+    "away",
+    "apart",
+    "together",
+    "adjacent",
+    "diagonal",
+    "diagonally",
+    "sideways",
+    "close",
+    "far",
+    "upside",
+    "atop",
+    "outside",
+    "elsewhere",
+    "everywhere",
+    "rotate",
+    "rotated",
+    "rotating",
+    "turn",
+    "turned",
+    "flip",
+    "flipped",
+    "spin",
+    "throw",
+    "tilt",
+    "lift",
+    "raise",
+];
+/// Shapes with no concept: refused where a shape stands ("in a triangle", "a square pattern"); as a
+/// noun ("the red pyramid") they name objects.
+pub(super) const UNPLANNED_SHAPES: &[&str] = &[
+    "triangle",
+    "triangular",
+    "square",
+    "pyramid",
+    "grid",
+    "cross",
+    "zigzag",
+    "arc",
+    "spiral",
+    "semicircle",
+    "rectangle",
+    "rectangular",
+    "diamond",
+    "heap",
+    "tower",
+    "pile",
+    "stack",
+    "star",
+    "oval",
+    "ellipse",
+    "wave",
+    "spiral",
+    "cluster",
+    "curve",
+    "semi-circle",
+    "hexagon",
+    "pentagon",
+];
+/// Words before an article that make what follows a shape: "in a triangle", "form a square".
+pub(super) const SHAPE_POSITION_WORDS: &[&str] = &["in", "into", "as", "form", "forming", "make", "making", "like"];
+/// Multi-word relations with no concept: "next to", "in between", "each other".
+pub(super) const UNPLANNED_PHRASES: &[&[&str]] = &[
+    &["next", "to"],
+    &["in", "between"],
+    &["each", "other"],
+    &["one", "another"],
+    &["by", "colour"],
+    &["by", "color"],
+    &["by", "size"],
+];
+/// Words after an unplanned word that belong to it ("close to", "away from").
+pub(super) const UNPLANNED_FOLLOWERS: &[&str] = &["to", "of", "from", "with"];

@@ -1,0 +1,51 @@
+//! The pass before the grammar: negations and unplannable words refused by name.
+
+use super::shipped;
+use crate::error::Error;
+use crate::parse::parse;
+
+/// The text at the span of the instruction's refusal.
+#[track_caller]
+fn refused_at(text: &str) -> String {
+    match parse(text, &shipped()) {
+        Err(Error::Parse { span, .. }) => text[span.start..span.end].to_string(),
+        other => panic!("{text:?} was not refused: {other:?}"),
+    }
+}
+
+#[test]
+fn negations_are_refused_by_name_never_read_as_if_absent() {
+    assert_eq!(refused_at("put the not red cube in the bowl"), "not");
+    assert_eq!(refused_at("put the cube that is not red in the bowl"), "not");
+    assert_eq!(refused_at("put the bowl that isn't blue left of the cube"), "isn't");
+    assert_eq!(refused_at("don't move the blue cube"), "don't");
+    assert_eq!(refused_at("put every cube except the red one in a line"), "except");
+    assert_eq!(refused_at("put the red cube anywhere but in the bowl"), "anywhere but");
+    assert_eq!(refused_at("never put the red cube in the bowl"), "never");
+}
+
+#[test]
+fn relations_and_shapes_with_no_concept_are_refused_by_name() {
+    assert_eq!(refused_at("put the red cube between the two bowls"), "between");
+    assert_eq!(refused_at("put the red cube next to the bowl"), "next to");
+    assert_eq!(refused_at("put the red cube close to the bowl"), "close to");
+    assert_eq!(refused_at("put the red cube away from the bowl"), "away from");
+    assert_eq!(refused_at("rotate the red cube"), "rotate");
+    assert_eq!(refused_at("arrange the cubes in a triangle"), "triangle");
+    assert_eq!(refused_at("put the cubes in a square pattern"), "square");
+    assert_eq!(refused_at("put the cylinders on top of each other"), "each other");
+}
+
+#[test]
+fn lexicon_phrases_and_object_nouns_are_not_refused() {
+    let lexicon = shipped();
+    for text in [
+        "put the red cube further away from me than the blue bowl",
+        "place the yellow cylinders around in a circle",
+        "put the red pyramid in the bowl",
+        "put the cube in the star",
+        "next, put the red cube left of the bowl",
+    ] {
+        assert!(parse(text, &lexicon).is_ok(), "{text}: {:?}", parse(text, &lexicon));
+    }
+}
