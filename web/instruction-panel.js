@@ -3,7 +3,7 @@
 // suggested fix, and the tree of what it asks for (predicates, their roles and the objects each
 // names; hovering a node outlines its objects on the table).
 
-import { buildTree, underline, byteSpanToChars, applySuggestion } from './tree.js';
+import { buildTree, underline, byteSpanToChars, applySuggestion, ignoredNote } from './tree.js';
 import { ROLE_COLORS } from './colors.js';
 import { $ } from './dom.js';
 
@@ -100,6 +100,13 @@ export function createInstructionPanel(client, hooks) {
         ul.appendChild(cli);
       }
       li.appendChild(ul);
+      list.appendChild(li);
+    }
+    const note = ignoredNote(parsed);
+    if (note && tree.length) {
+      const li = document.createElement('li');
+      li.className = 'ignored';
+      li.textContent = note;
       list.appendChild(li);
     }
     hooks.rendered();

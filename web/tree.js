@@ -24,6 +24,14 @@ export function applySuggestion(text, span, replacement) {
   return text.slice(0, start) + replacement + text.slice(end);
 }
 
+/** The words the parser left out of the instruction ("ignored: 'slightly', 'the the'"), from the
+ *  program's additive `ignored` list ({text, span, reason}); '' when there are none. */
+export function ignoredNote(parsed) {
+  const ignored = parsed?.program?.ignored ?? [];
+  if (!ignored.length) return '';
+  return `ignored: ${ignored.map((g) => `'${g.text}'`).join(', ')}`;
+}
+
 /** Tree nodes {label, role, detail, span, ids, error, children} for a `parsed` reply. */
 export function buildTree(parsed) {
   const predicates = parsed?.program?.predicates ?? [];

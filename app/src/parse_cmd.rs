@@ -40,6 +40,9 @@ pub(crate) fn run(args: ParseArgs) -> anyhow::Result<()> {
         for predicate in &program.predicates {
             crate::outln!("{}", describe(predicate));
         }
+        if let Some(ignored) = program.ignored_summary() {
+            crate::outln!("{ignored}");
+        }
         if let Some(g) = grounding {
             crate::outln!("grounding: {g}");
         }

@@ -234,6 +234,9 @@ fn execution_summary(output: &ExecutionOutput) -> String {
 
 fn summary(plan: &Plan) -> String {
     let mut out = String::new();
+    if let Some(ignored) = plan.program.ignored_summary() {
+        out.push_str(&format!("{ignored}\n"));
+    }
     for c in &plan.conflicts {
         out.push_str(&format!("warning: {}\n", c.message));
     }

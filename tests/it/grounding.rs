@@ -137,6 +137,7 @@ fn goal_moves_subjects_and_members_only() {
                 members: phrase(Some("red"), Some("cubes"), Quantifier::All),
             },
         ],
+        ignored: Vec::new(),
     };
     let goal = ground(&program, &scene).unwrap();
     assert_eq!(
@@ -168,6 +169,7 @@ fn an_object_cannot_relate_to_itself() {
             subject: phrase(Some("red"), Some("cubes"), Quantifier::All),
             reference: phrase(None, Some("cubes"), Quantifier::All),
         }],
+        ignored: Vec::new(),
     };
     let err = ground(&program, &scene).unwrap_err();
     assert!(err.to_string().contains("relative to itself"), "{err}");

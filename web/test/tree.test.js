@@ -1,6 +1,6 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { buildTree, underline, byteSpanToChars, rolesOf, applySuggestion } from '../tree.js';
+import { buildTree, underline, byteSpanToChars, rolesOf, applySuggestion, ignoredNote } from '../tree.js';
 
 const np = (text, span, extra = {}) => ({ text, span, color: null, category: null, plural: false, quantifier: 'one', ...extra });
 
@@ -81,4 +81,20 @@ test('phrase details name lists, counts, sizes and relations', () => {
   assert.equal(tree[0].children[0].detail, 'list of 2: the red cube + the blue cube');
   assert.match(tree[0].children[1].detail, /the largest/);
   assert.match(tree[0].children[1].detail, /behind “the ring”/);
+});
+
+test('the words the parser left out are listed, and nothing when none', () => {
+  assert.equal(ignoredNote(parsed), '');
+  assert.equal(ignoredNote(null), '');
+  const withIgnored = {
+    ...parsed,
+    program: {
+      ...parsed.program,
+      ignored: [
+        { text: 'slightly', span: [0, 8], reason: 'adverb' },
+        { text: 'the', span: [13, 16], reason: 'doubled' },
+      ],
+    },
+  };
+  assert.equal(ignoredNote(withIgnored), "ignored: 'slightly', 'the'");
 });

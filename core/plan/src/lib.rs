@@ -31,6 +31,7 @@ mod sample;
 mod scene;
 mod spelling;
 mod term_models;
+mod wordnet;
 
 pub use actions::{MOVED_TOLERANCE_M, PickPlace, Place, moved_objects, plan_actions};
 pub use concept::{Calibration, ConceptCard, TrainingFigures, weights_file_name};
@@ -49,7 +50,7 @@ pub use library::{Concept, Library};
 pub use parse::parse;
 pub use plan::{GoalLayout, ObjectPose, Plan};
 pub use planner::Planner;
-pub use program::{NounPhrase, PhraseRelation, Predicate, Program, Quantifier, SizeWord, Span};
+pub use program::{Ignored, NounPhrase, PhraseRelation, Predicate, Program, Quantifier, SizeWord, Span};
 pub use sample::{
     ChainEnd, ChainStart, Frame, FrameSink, LiveFrame, MAX_RELATION_PAIRS, MAX_SHAPE_MEMBERS, MAX_TERMS,
     MAX_TRAJECTORY_VALUES, NoFrames, SampleResult, SamplerSettings, TermModel, TermVerdict, judge_terms, sample,

@@ -57,11 +57,19 @@
 //! grounding has no "not"; relations and actions no concept plans ("between", "next to", "close
 //! to", "rotate"); and shapes with no concept where a shape stands ("in a triangle").
 //!
+//! # Left out and reported
+//! Then it leaves out the words that cannot change what moves or where, and lists them in
+//! `Program::ignored` with their spans and why: a word said twice ("the the"); a word or phrase
+//! WordNet lists only as an adverb ("slightly", "a little", not before a noun); a clause of time or
+//! condition with no lexicon word ("when you are finished", "if you could,"); an opening before
+//! the command's verb that names nothing and that the frames do not read ("would it be possible
+//! to"); a sentence or an end fragment with nothing to read ("hi there!", ", whatever works").
+//!
 //! # Errors
 //! Text that does not fit is refused with `Error::Parse`: the span of what could not be read (or,
 //! at the end of the text, of the phrase that needed a continuation), what was expected there,
 //! and "did you mean" replacements for the span: the nearest lexicon phrases (taught words
-//! included) and verbs by edit distance. Nothing is guessed or skipped.
+//! included) and verbs by edit distance. Nothing is guessed, and nothing is skipped unreported.
 
 mod grammar;
 mod robust;
@@ -93,6 +101,7 @@ fn parse_words(text: &str, lexicon: &Lexicon) -> Result<Program> {
     }
     let words = Words::new(lexicon);
     robust::refuse_unreadable(&tokens, &words, text)?;
+    let (tokens, ignored) = robust::leave_out(tokens, &words, text);
     let mut parser = Parser {
         text,
         tokens,
@@ -110,5 +119,6 @@ fn parse_words(text: &str, lexicon: &Lexicon) -> Result<Program> {
     }
     Ok(Program {
         predicates: parser.predicates,
+        ignored,
     })
 }

@@ -135,6 +135,21 @@ pub enum Predicate {
     },
 }
 
+impl Program {
+    /// "ignored: 'slightly' (adverb), 'the' (doubled)" when words were left out; `None` when none.
+    pub fn ignored_summary(&self) -> Option<String> {
+        if self.ignored.is_empty() {
+            return None;
+        }
+        let words: Vec<String> = self
+            .ignored
+            .iter()
+            .map(|g| format!("'{}' ({})", g.text, g.reason))
+            .collect();
+        Some(format!("ignored: {}", words.join(", ")))
+    }
+}
+
 impl Predicate {
     /// The concept this predicate uses.
     pub fn concept(&self) -> &str {
@@ -144,9 +159,27 @@ impl Predicate {
     }
 }
 
+/// Words the parser left out of an instruction because the reading is the same without them
+/// ("slightly", "the the", "when you are finished"); reported so that nothing is skipped silently.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Ignored {
+    /// The words as written.
+    pub text: String,
+    /// Where they are in the instruction.
+    pub span: Span,
+    /// Why they could be left out: `doubled` (a word said twice), `adverb` (a word that is only an
+    /// adverb in WordNet, so neither a colour nor a noun), `opening` (words before the command's
+    /// verb), `clause` (a clause of time or condition with no relation or shape in it), `aside`
+    /// (a sentence or fragment with no object, relation or verb).
+    pub reason: String,
+}
+
 /// A parsed instruction: the conjunction of its predicates, in the order written.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Program {
     /// Every predicate must hold at once.
     pub predicates: Vec<Predicate>,
+    /// Words left out, in the order written; absent from the JSON when none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub ignored: Vec<Ignored>,
 }

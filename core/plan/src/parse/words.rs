@@ -87,6 +87,9 @@ pub(super) const FRAMES: &[&[&str]] = &[
     &["i'd", "like"],
     &["i", "need"],
     &["i", "wish"],
+    &["make", "it", "so", "that"],
+    &["make", "it", "so"],
+    &["what", "i", "want", "is"],
     &["make", "sure", "that"],
     &["make", "sure"],
     &["ensure", "that"],
@@ -504,3 +507,5 @@ pub(super) const UNPLANNED_PHRASES: &[&[&str]] = &[
 ];
 /// Words after an unplanned word that belong to it ("close to", "away from").
 pub(super) const UNPLANNED_FOLLOWERS: &[&str] = &["to", "of", "from", "with"];
+/// Words that open a clause of time or condition: "when you are finished", "if possible".
+pub(super) const SUBORDINATORS: &[&str] = &["when", "whenever", "if", "once", "while"];

@@ -49,3 +49,60 @@ fn lexicon_phrases_and_object_nouns_are_not_refused() {
         assert!(parse(text, &lexicon).is_ok(), "{text}: {:?}", parse(text, &lexicon));
     }
 }
+
+/// The words left out of an instruction that parses, as `reason: text`.
+#[track_caller]
+fn ignored(text: &str) -> Vec<String> {
+    let program = parse(text, &shipped()).unwrap_or_else(|e| panic!("{text:?}: {e}"));
+    program
+        .ignored
+        .iter()
+        .map(|g| {
+            assert_eq!(&text[g.span.start..g.span.end], g.text, "{text:?}");
+            format!("{}: {}", g.reason, g.text)
+        })
+        .collect()
+}
+
+#[test]
+fn words_that_change_nothing_are_left_out_and_reported() {
+    assert_eq!(ignored("put the red cube left of the blue bowl"), Vec::<String>::new());
+    assert_eq!(
+        ignored("slightly move the red cube left of the bowl"),
+        ["adverb: slightly"]
+    );
+    assert_eq!(
+        ignored("put the red cube a little behind the bowl"),
+        ["adverb: a little"]
+    );
+    assert_eq!(ignored("put the the red cube left of the bowl"), ["doubled: the"]);
+    assert_eq!(
+        ignored("put the red cube in the bowl when you are finished"),
+        ["clause: when you are finished"]
+    );
+    assert_eq!(
+        ignored("if you could, put the red cube in the bowl"),
+        ["clause: if you could"]
+    );
+    assert_eq!(
+        ignored("would it be possible to put the red cube in the bowl?"),
+        ["opening: would it be possible to"]
+    );
+    assert_eq!(ignored("hi there! put the red cube in the bowl"), ["aside: hi there"]);
+    assert_eq!(
+        ignored("put the red cube left of the bowl, whatever works"),
+        ["aside: whatever works"]
+    );
+}
+
+#[test]
+fn words_that_could_name_something_are_kept() {
+    let lexicon = shipped();
+    // "a little" before a noun is a size word, not an adverb.
+    let program = parse("put a little cube in the bowl", &lexicon).unwrap();
+    assert!(program.ignored.is_empty());
+    // An opening with an object in it is not left out: the subject is not dropped.
+    assert!(parse("the red cube, put it in the bowl", &lexicon).is_err());
+    // A clause with a relation in it is not a clause of time to skip.
+    assert!(parse("move the red cube until it is in the bowl", &lexicon).is_err());
+}
