@@ -306,3 +306,20 @@ fn lists_counts_and_sizes() {
     };
     assert!(ground_phrase(&twice, &scene).unwrap_err().to_string().contains("twice"));
 }
+
+#[test]
+fn colour_and_noun_synonyms_from_wordnet_ground_to_the_scenes_words() {
+    let scene = scene();
+    let got = ground_phrase(&phrase(Some("crimson"), Some("cubes"), Quantifier::All), &scene).unwrap();
+    assert_eq!(ids(&scene, &got), ["a", "b"], "crimson names red");
+    let got = ground_phrase(&phrase(Some("navy"), Some("bowl"), Quantifier::One), &scene).unwrap();
+    assert_eq!(ids(&scene, &got), ["c"], "navy names blue");
+    let got = ground_phrase(&phrase(Some("red"), Some("blocks"), Quantifier::All), &scene).unwrap();
+    assert_eq!(ids(&scene, &got), ["a", "b"], "a cube is a block");
+    let got = ground_phrase(&phrase(None, Some("box"), Quantifier::One), &scene).unwrap();
+    assert_eq!(ids(&scene, &got), ["e"], "the scene's own noun comes first");
+    assert!(
+        ground_phrase(&phrase(Some("crimson"), Some("bowl"), Quantifier::One), &scene).is_err(),
+        "a synonym that still matches nothing is refused"
+    );
+}

@@ -1,6 +1,8 @@
 //! Grounding: a program's noun phrases matched against a scene's objects, giving a `Goal`.
 //!
-//! Matching is symbolic: colour, category (singular or plural) and id. A singular phrase must
+//! Matching is symbolic: colour, category (singular or plural) and id. A phrase that matches no
+//! object as written is tried in the scene's own words, by WordNet: "the crimson block" is the
+//! red cube when the scene has no crimson object and no block (`in_scene_words`). A singular phrase must
 //! match exactly one object; a plural or "all" phrase takes every match, at least one; a counted
 //! phrase ("the two cylinders") exactly its count. A list ("the red cube and the blue cube") names
 //! the objects of its parts. A size word picks the largest or smallest footprint among the matches,
@@ -129,6 +131,11 @@ pub fn ground_phrase_with(phrase: &NounPhrase, scene: &Scene, judge: &dyn Relati
         .filter(|(_, o)| phrase_matches(phrase, o))
         .map(|(i, _)| i)
         .collect();
+    if category_matches.is_empty()
+        && let Some(reworded) = in_scene_words(phrase, scene)
+    {
+        return ground_phrase_with(&reworded, scene, judge);
+    }
     if category_matches.is_empty() {
         let near = near_misses(phrase, scene);
         let respelt = respelt(phrase, scene);
@@ -316,6 +323,69 @@ pub fn singular(noun: &str) -> String {
         return noun[..noun.len() - 1].to_string();
     }
     noun.to_string()
+}
+
+/// The phrase in the scene's own words, when it matches no object as written: a colour word
+/// ("crimson", "navy") or a noun ("hoop", "block") that the scene does not use, replaced by the
+/// one colour or category of the scene that WordNet says it names (`wordnet.rs`). `None` when
+/// nothing was replaced, when a word could name several of the scene's, or when the reworded
+/// phrase still matches nothing. The scene's own words always come first: a scene with a "block"
+/// grounds "the block" to it, never to a cube.
+fn in_scene_words(phrase: &NounPhrase, scene: &Scene) -> Option<NounPhrase> {
+    let words = crate::wordnet::wordnet();
+    let fold = |w: &str| w.to_lowercase().replace("grey", "gray");
+    let scene_colours: Vec<String> = scene.objects.iter().map(|o| fold(&o.color)).collect();
+    let scene_nouns: Vec<String> = scene
+        .objects
+        .iter()
+        .map(|o| singular(&o.category.to_lowercase()))
+        .collect();
+    // The one base the word names among the scene's words.
+    let one_of = |bases: Option<&Vec<String>>, known: &[String]| -> Option<String> {
+        let mut found: Vec<&String> = bases?.iter().filter(|b| known.contains(b)).collect();
+        found.dedup();
+        (found.len() == 1).then(|| found[0].clone())
+    };
+    let mut changed = false;
+    let color = match &phrase.color {
+        Some(c) if !scene_colours.iter().any(|k| same_color(c, k)) => {
+            let c = fold(c);
+            let last = c.rsplit(' ').next().unwrap_or(&c).to_string();
+            match one_of(words.colours.get(&c), &scene_colours)
+                .or_else(|| one_of(words.colours.get(&last), &scene_colours))
+            {
+                Some(base) => {
+                    changed = true;
+                    Some(base)
+                }
+                None => Some(c),
+            }
+        }
+        other => other.clone(),
+    };
+    let category = match &phrase.category {
+        Some(n) => {
+            let noun = singular(&n.to_lowercase());
+            if scene_nouns.contains(&noun) || ANY_NOUNS.contains(&noun.as_str()) {
+                Some(n.clone())
+            } else {
+                match one_of(words.nouns.get(&noun), &scene_nouns) {
+                    Some(base) => {
+                        changed = true;
+                        Some(base)
+                    }
+                    None => Some(n.clone()),
+                }
+            }
+        }
+        None => None,
+    };
+    let reworded = NounPhrase {
+        color,
+        category,
+        ..phrase.clone()
+    };
+    (changed && scene.objects.iter().any(|o| phrase_matches(&reworded, o))).then_some(reworded)
 }
 
 /// Objects that match the phrase's category or its colour, but not both.
