@@ -7,6 +7,7 @@ function phraseDetail(phrase) {
   if (phrase.quantifier) parts.push(phrase.quantifier === 'all' ? 'every match' : 'exactly one');
   if (phrase.count) parts.push(`count ${phrase.count}`);
   if (phrase.size) parts.push(phrase.size === 'largest' ? 'the largest' : 'the smallest');
+  if (phrase.others) parts.push('not named elsewhere');
   if (phrase.color) parts.push(`colour ${phrase.color}`);
   if (phrase.category) parts.push(`noun ${phrase.category}`);
   for (const rel of phrase.relations ?? []) {

@@ -323,3 +323,22 @@ fn colour_and_noun_synonyms_from_wordnet_ground_to_the_scenes_words() {
         "a synonym that still matches nothing is refused"
     );
 }
+
+#[test]
+fn the_other_objects_are_those_no_other_phrase_names() {
+    let scene = scene();
+    let library = srem::library_files::shipped_library().unwrap();
+    let text = "put the blue bowl left of the orange star and the other things in a line";
+    let goal = srem_plan::Instruction::read(text, &library)
+        .unwrap()
+        .ground(&scene)
+        .unwrap();
+    let Term::Shape { members, .. } = &goal.terms[1] else {
+        panic!("{goal:?}")
+    };
+    assert_eq!(
+        ids(&scene, members),
+        ["a", "b", "e"],
+        "{text}: all but the bowl and the star"
+    );
+}

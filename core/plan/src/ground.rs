@@ -16,7 +16,7 @@ use crate::program::{NounPhrase, PhraseRelation, Predicate, Program, Quantifier,
 use crate::scene::{Object, Scene};
 
 /// Nouns that name any object ("the objects", "all things").
-const ANY_NOUNS: &[&str] = &["object", "thing", "item"];
+const ANY_NOUNS: &[&str] = &["object", "thing", "item", "everything"];
 
 /// Says whether a relation concept holds between two objects of a scene (for referring
 /// expressions such as "the cube left of the bowl").
@@ -47,6 +47,54 @@ pub fn ground(program: &Program, scene: &Scene) -> Result<Goal> {
 /// Identical terms (the same concept over the same objects, [`Term::same_as`]) are merged into the
 /// first, so a goal's terms can be fewer than the program's predicates.
 pub fn ground_with(program: &Program, scene: &Scene, judge: &dyn RelationJudge) -> Result<Goal> {
+    // "the other cubes": every object the phrases without "other" name is left out of them.
+    let mut named = Vec::new();
+    for predicate in &program.predicates {
+        let phrases = match predicate {
+            Predicate::Relation { subject, reference, .. } => vec![subject, reference],
+            Predicate::Shape { members, .. } => vec![members],
+        };
+        for phrase in phrases.into_iter().filter(|p| !p.others) {
+            named.extend(ground_phrase_with(phrase, scene, judge)?);
+        }
+    }
+    let ground_phrase_with = |phrase: &NounPhrase, scene: &Scene, judge: &dyn RelationJudge| -> Result<Vec<usize>> {
+        if !phrase.others {
+            return ground_phrase_with(phrase, scene, judge);
+        }
+        // Every match first, then the ones no other phrase names; then the phrase's number.
+        let every = NounPhrase {
+            quantifier: Quantifier::All,
+            count: None,
+            ..phrase.clone()
+        };
+        let found = ground_phrase_with(&every, scene, judge)?;
+        let rest: Vec<usize> = found.into_iter().filter(|i| !named.contains(i)).collect();
+        if phrase.quantifier == Quantifier::One && rest.len() > 1 {
+            return Err(Error::Grounding {
+                span: phrase.span,
+                message: format!(
+                    "{:?} matches {} objects; say which, or use a plural",
+                    phrase.text,
+                    rest.len()
+                ),
+                candidates: rest.iter().map(|&i| scene.objects[i].id.clone()).collect(),
+                suggestions: Vec::new(),
+            });
+        }
+        if rest.is_empty() {
+            return Err(Error::Grounding {
+                span: phrase.span,
+                message: format!(
+                    "{:?}: no object is left that the instruction does not name already",
+                    phrase.text
+                ),
+                candidates: Vec::new(),
+                suggestions: Vec::new(),
+            });
+        }
+        check_count(phrase, rest, scene)
+    };
     let mut terms = Vec::with_capacity(program.predicates.len());
     for predicate in &program.predicates {
         terms.push(match predicate {

@@ -65,6 +65,15 @@
 //! the command's verb that names nothing and that the frames do not read ("would it be possible
 //! to"); a sentence or an end fragment with nothing to read ("hi there!", ", whatever works").
 //!
+//! # Structure beyond the grammar above
+//! "as well as" is read as "and", and "but" separates predicates ("left of the bowl but behind
+//! the ring"; "anything but" is a negation). A list's parts that are only a colour word share the
+//! noun of the next part ("the red and the blue cube", "the red, green and blue cubes"). A clause
+//! that only names its object ("pick up the red cube and", "the red cube,") gives the pronoun of
+//! the next clause ("… put it in the bowl", "them"). "everything" names every object; "the other
+//! cubes" (`NounPhrase::others`) every cube no other phrase names; "the leftmost bowl" (a
+//! one-word relation and "most") is the bowl to the left of the other bowls.
+//!
 //! # Errors
 //! Text that does not fit is refused with `Error::Parse`: the span of what could not be read (or,
 //! at the end of the text, of the phrase that needed a continuation), what was expected there,
@@ -101,6 +110,7 @@ fn parse_words(text: &str, lexicon: &Lexicon) -> Result<Program> {
     }
     let words = Words::new(lexicon);
     robust::refuse_unreadable(&tokens, &words, text)?;
+    let tokens = robust::join_conjunctions(tokens);
     let (tokens, ignored) = robust::leave_out(tokens, &words, text);
     let mut parser = Parser {
         text,
@@ -109,6 +119,7 @@ fn parse_words(text: &str, lexicon: &Lexicon) -> Result<Program> {
         words,
         predicates: Vec::new(),
         last_phrase: None,
+        antecedent: None,
     };
     parser.instruction()?;
     if parser.predicates.is_empty() {

@@ -100,6 +100,9 @@ pub struct NounPhrase {
     /// A size word, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub size: Option<SizeWord>,
+    /// "the other cubes": the matches less every object the instruction's other phrases name.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub others: bool,
     /// Relations that narrow the phrase down, all of which must hold.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub relations: Vec<PhraseRelation>,

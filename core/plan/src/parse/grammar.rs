@@ -5,11 +5,12 @@ mod matching;
 
 use super::tokens::{Token, TokenKind, Words, parse_error};
 use super::words::{
-    DETERMINERS, FUNCTION_WORDS, MODIFIER_LEADS, NUMBERS, PERSON_WORDS, SEPARATOR_PUNCT, SEPARATOR_WORDS,
-    SHAPE_LINKERS, SIZE_WORDS, TRAILERS, VERB_PARTICLES, VERBS,
+    DETERMINERS, EVERY_NOUNS, FUNCTION_WORDS, MODIFIER_LEADS, NUMBERS, OTHER_WORDS, PERSON_WORDS, PRONOUNS,
+    SEPARATOR_PUNCT, SEPARATOR_WORDS, SHAPE_LINKERS, SIZE_WORDS, TRAILERS, VERB_PARTICLES, VERBS,
 };
 use crate::error::{Error, Result};
 use crate::ground::singular;
+use crate::lexicon::ConceptKind;
 use crate::program::{NounPhrase, PhraseRelation, Predicate, Quantifier, Span};
 
 /// A match of some construct: the concept it names, its end (token index) and byte span.
@@ -41,6 +42,36 @@ pub(super) struct Phrased {
     pub(super) determined: bool,
 }
 
+/// "the red and the blue cube", "the red, green and blue cubes": a part that is only a colour
+/// word (by WordNet) takes the noun of the next part that has one, and its number.
+fn share_nouns(parts: &mut [Phrased]) {
+    let is_colour = |w: &str| {
+        let words = crate::wordnet::wordnet();
+        words.colours.contains_key(w) || words.colours.values().flatten().any(|c| c == w)
+    };
+    for i in 0..parts.len() {
+        let part = &parts[i].phrase;
+        let bare_colour = part.color.is_none()
+            && part.relations.is_empty()
+            && part.parts.is_empty()
+            && part.category.as_deref().is_some_and(&is_colour);
+        if !bare_colour {
+            continue;
+        }
+        let shared = parts[i + 1..]
+            .iter()
+            .find(|p| p.phrase.parts.is_empty() && p.phrase.category.as_deref().is_some_and(|c| !is_colour(c)));
+        let Some(shared) = shared.map(|p| p.phrase.clone()) else {
+            continue;
+        };
+        let part = &mut parts[i].phrase;
+        part.color = part.category.take();
+        part.category = shared.category;
+        part.plural = shared.plural;
+        part.quantifier = shared.quantifier;
+    }
+}
+
 pub(super) struct Parser<'t> {
     pub(super) text: &'t str,
     pub(super) tokens: Vec<Token>,
@@ -49,6 +80,9 @@ pub(super) struct Parser<'t> {
     pub(super) predicates: Vec<Predicate>,
     /// The noun phrase read last, for messages about what follows it.
     pub(super) last_phrase: Option<Phrased>,
+    /// The object of a clause that only named it ("take the red cube and …"), for the pronoun
+    /// of the next clause ("… put it in the bowl").
+    pub(super) antecedent: Option<Phrased>,
 }
 
 impl<'t> Parser<'t> {
@@ -103,6 +137,12 @@ impl<'t> Parser<'t> {
             }
             if !self.predicate(&subject)? {
                 self.pos = comma;
+                // "take the red cube and put it in the bowl", "the red cube, put it …".
+                if let Some(next_clause) = self.pronoun_clause_at(self.pos) {
+                    self.pos = next_clause;
+                    self.antecedent = Some(subject);
+                    return Ok(());
+                }
                 return Err(self.leftover(&subject, true, clause_start));
             }
             subject
@@ -147,6 +187,36 @@ impl<'t> Parser<'t> {
                 return Ok(());
             }
         }
+    }
+
+    /// Where the next clause starts when separators and a clause whose object is a pronoun
+    /// ("and put it", ", then place them") follow at `pos`.
+    pub(super) fn pronoun_clause_at(&self, pos: usize) -> Option<usize> {
+        let mut i = pos;
+        while self.tokens.get(i).is_some_and(|t| {
+            (t.kind == TokenKind::Punct && SEPARATOR_PUNCT.contains(&t.lower.as_str()))
+                || (t.kind == TokenKind::Word && SEPARATOR_WORDS.contains(&t.lower.as_str()))
+        }) {
+            i += 1;
+        }
+        let next_clause = i;
+        if i == pos || next_clause == self.tokens.len() {
+            return None;
+        }
+        if self.tokens.get(i).is_some_and(|t| VERBS.contains(&t.lower.as_str())) {
+            i += 1;
+            if self
+                .tokens
+                .get(i)
+                .is_some_and(|t| VERB_PARTICLES.contains(&t.lower.as_str()))
+            {
+                i += 1;
+            }
+        }
+        self.tokens
+            .get(i)
+            .is_some_and(|t| PRONOUNS.contains(&t.lower.as_str()))
+            .then_some(next_clause)
     }
 
     /// Whether every token from `pos` on is a trailer ("please", "thank you") or punctuation, and
@@ -261,6 +331,7 @@ impl<'t> Parser<'t> {
             let context = format!("after {}", self.quote(joiner));
             parts.push(self.noun_phrase(&context, joiner, true)?);
         }
+        share_nouns(&mut parts);
         if parts.len() == 1 {
             return Ok(parts.remove(0));
         }
@@ -307,6 +378,14 @@ impl<'t> Parser<'t> {
     /// modifier may be followed by a predicate with a lead ("the cube left of the bowl should be …").
     pub(super) fn noun_phrase(&mut self, context: &str, context_span: Span, subject: bool) -> Result<Phrased> {
         let start = self.pos;
+        if let Some(t) = self.tokens.get(start)
+            && PRONOUNS.contains(&t.lower.as_str())
+            && let Some(antecedent) = self.antecedent.take()
+        {
+            self.pos += 1;
+            self.last_phrase = Some(antecedent.clone());
+            return Ok(antecedent);
+        }
         let mut every = false;
         let mut count = None;
         let mut determiner = None;
@@ -342,11 +421,26 @@ impl<'t> Parser<'t> {
             return Err(self.expected(span, &format!("expected {what}")));
         };
         let category = self.slice(noun_span).to_lowercase();
-        let plural = every || singular(&category) != category;
+        let plural = every || singular(&category) != category || EVERY_NOUNS.contains(&category.as_str());
         let mut size = None;
         let mut colors = Vec::new();
+        let mut superlatives = Vec::new();
+        let mut others = false;
         for s in modifiers {
             let word = self.slice(*s).to_lowercase();
+            if OTHER_WORDS.contains(&word.as_str()) && colors.is_empty() && !others {
+                others = true;
+                continue;
+            }
+            // "the leftmost bowl": the relation "left" to the other bowls.
+            if let Some(concept) = self.most_relation(&word) {
+                superlatives.push(PhraseRelation {
+                    concept,
+                    span: *s,
+                    reference: None,
+                });
+                continue;
+            }
             match SIZE_WORDS.iter().find(|(w, _)| *w == word) {
                 Some(&(_, sz)) if size.is_none() => size = Some(sz),
                 _ => colors.push(word),
@@ -361,7 +455,8 @@ impl<'t> Parser<'t> {
             quantifier: if plural { Quantifier::All } else { Quantifier::One },
             count,
             size,
-            relations: Vec::new(),
+            others,
+            relations: superlatives,
             parts: Vec::new(),
         };
         while let Some(relation) = self.phrase_relation(subject)? {
@@ -437,6 +532,17 @@ impl<'t> Parser<'t> {
             self.last_phrase = saved_last;
         }
         Ok(None)
+    }
+
+    /// The concept of a superlative in "-most" of a one-word relation ("leftmost", "right-most",
+    /// "frontmost"), if the lexicon has that word.
+    pub(super) fn most_relation(&self, word: &str) -> Option<String> {
+        let stem = word.strip_suffix("most")?.trim_end_matches('-');
+        self.words
+            .phrases
+            .iter()
+            .find(|p| p.kind == ConceptKind::Relation && p.tokens.len() == 1 && p.tokens[0] == stem)
+            .map(|p| p.concept.clone())
     }
 
     pub(super) fn person_relation(&self, m: Match, person: Span) -> PhraseRelation {

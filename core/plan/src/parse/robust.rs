@@ -355,3 +355,24 @@ pub(super) fn leave_out(tokens: Vec<Token>, words: &Words, text: &str) -> (Vec<T
     }
     (kept, ignored)
 }
+
+/// Joins the conjunctions of several words into the one the grammar reads: "as well as" is "and".
+pub(super) fn join_conjunctions(tokens: Vec<Token>) -> Vec<Token> {
+    let mut out: Vec<Token> = Vec::with_capacity(tokens.len());
+    let mut i = 0;
+    while i < tokens.len() {
+        if matches_at(&tokens, i, &["as", "well", "as"]) {
+            out.push(Token {
+                lower: "and".to_string(),
+                span: tokens[i].span.cover(tokens[i + 2].span),
+                kind: TokenKind::Word,
+                glued: tokens[i].glued,
+            });
+            i += 3;
+        } else {
+            out.push(tokens[i].clone());
+            i += 1;
+        }
+    }
+    out
+}

@@ -60,6 +60,10 @@ pub(super) const VERBS: &[&str] = &[
     "forming",
     "gathering",
     "grouping",
+    "pick",
+    "grab",
+    "find",
+    "fetch",
 ];
 /// Particles after a verb: "set up the cubes in a row", "lay out the cylinders in a circle".
 pub(super) const VERB_PARTICLES: &[&str] = &["up", "out"];
@@ -125,7 +129,7 @@ pub(super) const FRAMES: &[&[&str]] = &[
 ];
 /// Words that may end an instruction after its last predicate.
 pub(super) const TRAILERS: &[&str] = &["please", "thanks", "thank", "you", "now", "too", "for", "me"];
-pub(super) const SEPARATOR_WORDS: &[&str] = &["and", "then", "also", "finally", "afterwards", "lastly", "plus"];
+pub(super) const SEPARATOR_WORDS: &[&str] = &["and", "then", "also", "finally", "afterwards", "lastly", "plus", "but"];
 pub(super) const SEPARATOR_PUNCT: &[&str] = &[",", ";", ".", "!", "?", ":"];
 /// Determiners, longest first: the words, whether the determiner means "every match", and the
 /// count it says.
@@ -509,3 +513,10 @@ pub(super) const UNPLANNED_PHRASES: &[&[&str]] = &[
 pub(super) const UNPLANNED_FOLLOWERS: &[&str] = &["to", "of", "from", "with"];
 /// Words that open a clause of time or condition: "when you are finished", "if possible".
 pub(super) const SUBORDINATORS: &[&str] = &["when", "whenever", "if", "once", "while"];
+/// Pronouns that stand for the object of the clause before ("take the cube and put *it* …").
+pub(super) const PRONOUNS: &[&str] = &["it", "them"];
+/// Nouns that name every object: "put everything in a line".
+pub(super) const EVERY_NOUNS: &[&str] = &["everything"];
+/// "the other cubes", "the remaining cylinders", "the rest of the rings": the matches that no
+/// other phrase of the instruction names.
+pub(super) const OTHER_WORDS: &[&str] = &["other", "remaining"];

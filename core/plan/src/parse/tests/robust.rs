@@ -101,8 +101,111 @@ fn words_that_could_name_something_are_kept() {
     // "a little" before a noun is a size word, not an adverb.
     let program = parse("put a little cube in the bowl", &lexicon).unwrap();
     assert!(program.ignored.is_empty());
-    // An opening with an object in it is not left out: the subject is not dropped.
-    assert!(parse("the red cube, put it in the bowl", &lexicon).is_err());
+    // An opening with an object in it is not left out: it is the pronoun's object.
+    assert_eq!(
+        compact("the red cube, put it in the bowl"),
+        "inside(the red cube, the bowl)"
+    );
     // A clause with a relation in it is not a clause of time to skip.
     assert!(parse("move the red cube until it is in the bowl", &lexicon).is_err());
+}
+
+/// A program as `concept(subject text [colour/noun/one|all], reference text)`.
+fn compact(text: &str) -> String {
+    let program = parse(text, &shipped()).unwrap_or_else(|e| panic!("{text:?}: {e}"));
+    let np = |p: &crate::program::NounPhrase| {
+        if p.parts.is_empty() {
+            p.text.clone()
+        } else {
+            let parts: Vec<String> = p
+                .parts
+                .iter()
+                .map(|q| {
+                    format!(
+                        "{}/{}/{:?}",
+                        q.color.as_deref().unwrap_or("-"),
+                        q.category.as_deref().unwrap_or("-"),
+                        q.quantifier
+                    )
+                })
+                .collect();
+            parts.join(" + ")
+        }
+    };
+    program
+        .predicates
+        .iter()
+        .map(|p| match p {
+            crate::program::Predicate::Relation {
+                concept,
+                subject,
+                reference,
+                ..
+            } => format!("{concept}({}, {})", np(subject), np(reference)),
+            crate::program::Predicate::Shape { concept, members, .. } => format!("{concept}({})", np(members)),
+        })
+        .collect::<Vec<_>>()
+        .join(" ; ")
+}
+
+#[test]
+fn a_pronoun_stands_for_the_object_of_the_clause_before() {
+    assert_eq!(
+        compact("pick up the red cube and put it in the green bowl"),
+        "inside(the red cube, the green bowl)"
+    );
+    assert_eq!(
+        compact("take both rings, then place them left of the bowl"),
+        "left(both rings, the bowl)"
+    );
+    // With no clause before that only names an object, "it" is no object.
+    assert!(parse("put it in the bowl", &shipped()).is_err());
+}
+
+#[test]
+fn coordinated_colours_share_the_noun_after_them() {
+    assert_eq!(
+        compact("put the red and the blue cube in the bowl"),
+        "inside(red/cube/One + blue/cube/One, the bowl)"
+    );
+    assert_eq!(
+        compact("put the red, green and blue cubes in a row"),
+        "line(red/cubes/All + green/cubes/All + blue/cubes/All)"
+    );
+    // A part with its own noun keeps it.
+    assert_eq!(
+        compact("put the red cube and the blue bowl in a row"),
+        "line(red/cube/One + blue/bowl/One)"
+    );
+}
+
+#[test]
+fn superlatives_in_most_are_the_relation_to_the_others() {
+    let program = parse("put the red cube in the leftmost bowl", &shipped()).unwrap();
+    let crate::program::Predicate::Relation { reference, .. } = &program.predicates[0] else {
+        panic!("{program:?}")
+    };
+    assert_eq!(reference.category.as_deref(), Some("bowl"));
+    assert_eq!(reference.color, None);
+    assert_eq!(reference.relations.len(), 1);
+    assert_eq!(reference.relations[0].concept, "left");
+    assert!(reference.relations[0].reference.is_none(), "left of the other bowls");
+    // A word in "-most" whose stem is no relation stays a modifier.
+    let program = parse("put the utmost cube in the bowl", &shipped()).unwrap();
+    let crate::program::Predicate::Relation { subject, .. } = &program.predicates[0] else {
+        panic!("{program:?}")
+    };
+    assert_eq!(subject.color.as_deref(), Some("utmost"));
+}
+
+#[test]
+fn but_and_as_well_as_join_predicates_and_subjects() {
+    assert_eq!(
+        compact("put the red cube left of the blue bowl but behind the green bowl"),
+        "left(the red cube, the blue bowl) ; behind(the red cube, the green bowl)"
+    );
+    assert_eq!(
+        compact("put the red cube as well as the green ring in the bowl"),
+        "inside(red/cube/One + green/ring/One, the bowl)"
+    );
 }
