@@ -3,7 +3,7 @@
 //!
 //! One entry per line: `instruction => program`. A program is its predicates joined by ` ; `, each
 //! `concept(subject, reference)` or `concept(members)`; a noun phrase is written
-//! `[every ][#N ][largest |smallest ]colour noun` with its relations after it as
+//! `[every ][#N ][other ][largest |smallest ]colour noun` with its relations after it as
 //! ` [concept: phrase]` (or ` [concept: others]` for one with no reference, "the bowl in front of
 //! me"), and a list as `(phrase + phrase)`. `=> error "text"` says the instruction is refused with
 //! the error's span on `text`. Blank lines and lines starting with `#` are skipped.
@@ -24,6 +24,9 @@ pub(crate) fn compact_phrase(phrase: &NounPhrase) -> String {
     }
     if let Some(n) = phrase.count {
         out.push_str(&format!("#{n} "));
+    }
+    if phrase.others {
+        out.push_str("other ");
     }
     match phrase.size {
         Some(SizeWord::Largest) => out.push_str("largest "),

@@ -579,6 +579,15 @@ impl<'t> Parser<'t> {
     /// one is there: not a function word and not the start of a relation, shape or separator.
     pub(super) fn np_word(&self, pos: usize) -> Option<Span> {
         let token = self.tokens.get(pos)?;
+        // "the left-most bowl": a superlative, even when its stem is a relation word.
+        if let (Some(dash), Some(most)) = (self.tokens.get(pos + 1), self.tokens.get(pos + 2))
+            && dash.lower == "-"
+            && dash.glued
+            && most.glued
+            && most.lower == "most"
+        {
+            return Some(token.span.cover(most.span));
+        }
         if token.kind != TokenKind::Word
             || FUNCTION_WORDS.contains(&token.lower.as_str())
             || SEPARATOR_WORDS.contains(&token.lower.as_str())

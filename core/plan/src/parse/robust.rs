@@ -209,9 +209,31 @@ pub(super) fn leave_out(tokens: Vec<Token>, words: &Words, text: &str) -> (Vec<T
     let covered = covered_by_lexicon(&tokens, words);
     let mut drop = vec![None::<&'static str>; tokens.len()];
     let wordnet = crate::wordnet::wordnet();
+    let n = tokens.len();
+    // Clauses of time or condition: from the subordinator to a comma or the end of the sentence.
+    for i in 0..n {
+        if drop[i].is_some() || !SUBORDINATORS.contains(&tokens[i].lower.as_str()) || covered[i] {
+            continue;
+        }
+        let starts_sentence = i == 0 || tokens[i - 1].kind == TokenKind::Punct;
+        let mut end = i + 1;
+        while end < n && tokens[end].kind != TokenKind::Punct {
+            end += 1;
+        }
+        let at_end = end == n || tokens[end].lower != ",";
+        let free = !(i..end).any(|k| covered[k]);
+        if free && end > i + 1 && (starts_sentence || at_end) {
+            let stop = if end < n && tokens[end].lower == "," {
+                end + 1
+            } else {
+                end
+            };
+            drop[i..stop].iter_mut().for_each(|d| *d = d.or(Some("clause")));
+        }
+    }
     for i in 0..tokens.len() {
         let t = &tokens[i];
-        if t.kind != TokenKind::Word || covered[i] {
+        if t.kind != TokenKind::Word || covered[i] || drop[i].is_some() {
             continue;
         }
         if i > 0 && tokens[i - 1].kind == TokenKind::Word && tokens[i - 1].lower == t.lower && drop[i - 1].is_none() {
@@ -238,28 +260,6 @@ pub(super) fn leave_out(tokens: Vec<Token>, words: &Words, text: &str) -> (Vec<T
                 drop[i..i + n].iter_mut().for_each(|d| *d = Some("adverb"));
                 break;
             }
-        }
-    }
-    let n = tokens.len();
-    // Clauses of time or condition: from the subordinator to a comma or the end of the sentence.
-    for i in 0..n {
-        if drop[i].is_some() || !SUBORDINATORS.contains(&tokens[i].lower.as_str()) || covered[i] {
-            continue;
-        }
-        let starts_sentence = i == 0 || tokens[i - 1].kind == TokenKind::Punct;
-        let mut end = i + 1;
-        while end < n && tokens[end].kind != TokenKind::Punct {
-            end += 1;
-        }
-        let at_end = end == n || tokens[end].lower != ",";
-        let free = !(i..end).any(|k| covered[k]);
-        if free && end > i + 1 && (starts_sentence || at_end) {
-            let stop = if end < n && tokens[end].lower == "," {
-                end + 1
-            } else {
-                end
-            };
-            drop[i..stop].iter_mut().for_each(|d| *d = d.or(Some("clause")));
         }
     }
     // Asides: a sentence, or a fragment after a comma at the end, with nothing to read.
