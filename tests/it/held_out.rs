@@ -214,3 +214,30 @@ fn held_out_instructions_report_their_pass_rate() {
         .collect();
     assert!(misread.is_empty(), "silent misreadings:\n{}", misread.join("\n"));
 }
+
+/// Parse time of a 40-word instruction (hedges, a list, a relative clause, a pronoun, a trailing
+/// clause): the 95th percentile of 400 parses, printed; it must stay under 1 ms.
+#[test]
+fn a_forty_word_instruction_parses_in_under_a_millisecond_p95() {
+    let library = srem::library_files::shipped_library().unwrap();
+    let text = "could you carefully pick up the red cube that is behind the blue bowl \
+                and slightly move it to the left of the green bowl, and put the yellow and the purple \
+                cylinders in a row when you are finished";
+    assert_eq!(text.split_whitespace().count(), 40, "{text}");
+    let program = srem_plan::parse(text, library.lexicon()).unwrap();
+    assert_eq!(program.predicates.len(), 2, "{program:?}");
+    let mut times: Vec<f64> = (0..400)
+        .map(|_| {
+            let start = std::time::Instant::now();
+            std::hint::black_box(srem_plan::parse(std::hint::black_box(text), library.lexicon()).unwrap());
+            start.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    let p95 = times[times.len() * 95 / 100];
+    println!(
+        "parse of a 40-word instruction: median {:.3} ms, p95 {p95:.3} ms",
+        times[times.len() / 2]
+    );
+    assert!(p95 < 1.0, "p95 {p95:.3} ms");
+}

@@ -62,3 +62,24 @@ proptest! {
         check(&lexicon(), suite, split, index, phrasing_seed);
     }
 }
+
+/// How many natural phrasings read as their canonical wording over many episodes of every suite
+/// and split (three phrasings each), printed: parsing is where the two wordings could differ.
+#[test]
+fn natural_phrasings_of_every_suite_agree_with_the_canonical_wording() {
+    let lexicon = lexicon();
+    let (mut n, mut same) = (0, 0);
+    for (suite, split, index) in every_suite_and_split(0..40) {
+        let episode = generate(suite, split, index, 0).unwrap();
+        let canonical = compact_program(&parse(&episode.instruction, &lexicon).unwrap());
+        for seed in 0..3 {
+            let natural = natural_instruction(&episode.instruction, seed * 1000 + index as u64);
+            n += 1;
+            if parse(&natural, &lexicon).is_ok_and(|p| compact_program(&p) == canonical) {
+                same += 1;
+            }
+        }
+    }
+    println!("natural phrasings reading as the canonical wording: {same} of {n}");
+    assert_eq!(same, n);
+}
