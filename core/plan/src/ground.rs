@@ -62,6 +62,17 @@ pub fn ground_with(program: &Program, scene: &Scene, judge: &dyn RelationJudge) 
         if !phrase.others {
             return ground_phrase_with(phrase, scene, judge);
         }
+        if named.is_empty() {
+            return Err(Error::Grounding {
+                span: phrase.span,
+                message: format!(
+                    "{:?}: 'other' than what? The instruction names no other object; say which objects",
+                    phrase.text
+                ),
+                candidates: Vec::new(),
+                suggestions: Vec::new(),
+            });
+        }
         // Every match first, then the ones no other phrase names; then the phrase's number.
         let every = NounPhrase {
             quantifier: Quantifier::All,
