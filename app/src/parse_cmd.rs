@@ -21,14 +21,14 @@ pub(crate) struct ParseArgs {
 pub(crate) fn run(args: ParseArgs) -> anyhow::Result<()> {
     let library = crate::library_files::load_library(args.library.as_deref())?;
     let instruction = srem_plan::Instruction::read(&args.text, &library)?;
-    let program = instruction.program();
-    let grounding = match &args.scene {
-        Some(path) => {
-            let scene = crate::files::read_scene(path)?;
-            let goal = instruction.ground(&scene)?;
-            Some(grounding_json(&goal, &scene))
+    let scene = args.scene.as_deref().map(crate::files::read_scene).transpose()?;
+    // With a scene, the reading that grounds in it (an instruction can have two).
+    let (program, grounding) = match &scene {
+        Some(scene) => {
+            let (program, goal) = instruction.reading(scene)?;
+            (program, Some(grounding_json(&goal, scene)))
         }
-        None => None,
+        None => (instruction.program(), None),
     };
     if args.json {
         let mut out = serde_json::json!({ "program": program });

@@ -342,3 +342,38 @@ fn the_other_objects_are_those_no_other_phrase_names() {
         "{text}: all but the bowl and the star"
     );
 }
+
+#[test]
+fn two_readings_that_ground_differently_are_refused_with_both_as_rewordings() {
+    let library = srem::library_files::shipped_library().unwrap();
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/it/corpus/held-out/workshop.scene.json");
+    let scene = Scene::from_json(&std::fs::read_to_string(path).unwrap()).unwrap();
+    // The pink ring is right of the white bowl already: both readings ground, to different goals.
+    let text = "put the pink ring right of the white bowl into the orange bowl";
+    let err = srem_plan::Instruction::read(text, &library)
+        .unwrap()
+        .ground(&scene)
+        .unwrap_err();
+    assert_eq!(
+        err.suggestions(),
+        [
+            "put the pink ring right of the white bowl and into the orange bowl",
+            "put the pink ring that is right of the white bowl into the orange bowl"
+        ],
+        "{err}"
+    );
+    for reworded in err.suggestions() {
+        let reading = srem_plan::Instruction::read(reworded, &library).unwrap();
+        assert!(reading.ground(&scene).is_ok(), "{reworded}: one reading");
+    }
+    // With "the ring" (two rings) only the second reading grounds, and it is taken.
+    let text = "put the ring right of the white bowl into the orange bowl";
+    let goal = srem_plan::Instruction::read(text, &library)
+        .unwrap()
+        .ground(&scene)
+        .unwrap();
+    let Term::Relation { subjects, .. } = &goal.terms[0] else {
+        panic!("{goal:?}")
+    };
+    assert_eq!(ids(&scene, subjects), ["r2"]);
+}

@@ -6,13 +6,15 @@
 //! by the library's own `left`, never refused for want of a judge.
 
 use crate::ebm_planner::EbmPlanner;
+use crate::error::Error;
 use crate::error::Result;
 use crate::goal::Goal;
 use crate::ground::{ground_phrase_with, ground_with};
 use crate::library::Library;
-use crate::parse::parse;
+use crate::parse::parse_readings;
 use crate::plan::Plan;
 use crate::program::{NounPhrase, Program};
+use crate::program::{Predicate, Span};
 use crate::sample::{FrameSink, SamplerSettings};
 use crate::scene::Scene;
 
@@ -21,16 +23,22 @@ use crate::scene::Scene;
 pub struct Instruction<'l> {
     text: String,
     program: Program,
+    /// The other reading, if the text has two ([`parse_readings`]).
+    other: Option<Program>,
     library: &'l Library,
 }
 
 impl<'l> Instruction<'l> {
     /// Reads `text` with the library's lexicon (`Error::Parse` with span and suggestions).
     pub fn read(text: &str, library: &'l Library) -> Result<Self> {
-        let program = parse(text, library.lexicon())?;
+        let mut readings = parse_readings(text, library.lexicon())?.into_iter();
+        let program = readings
+            .next()
+            .ok_or_else(|| Error::invalid("the instruction has no reading"))?;
         Ok(Instruction {
             text: text.to_string(),
             program,
+            other: readings.next(),
             library,
         })
     }
@@ -52,7 +60,47 @@ impl<'l> Instruction<'l> {
 
     /// The goal in `scene`: noun phrases to object indices, relations of phrases judged by the library.
     pub fn ground(&self, scene: &Scene) -> Result<Goal> {
-        ground_with(&self.program, scene, self.library)
+        self.reading(scene).map(|(_, goal)| goal)
+    }
+
+    /// The reading that grounds in `scene`, with its goal. When the text has two readings
+    /// ("put the cube in front of the bowl into the box"), the one that grounds is taken; when both
+    /// ground to different goals the instruction is refused with both, each as a rewording that
+    /// has only that reading (the "did you mean" suggestions); when neither does, the first's error.
+    pub fn reading(&self, scene: &Scene) -> Result<(&Program, Goal)> {
+        let first = ground_with(&self.program, scene, self.library);
+        let Some(other) = &self.other else {
+            return first.map(|goal| (&self.program, goal));
+        };
+        match (first, ground_with(other, scene, self.library)) {
+            (Ok(a), Ok(b)) if a != b => Err(self.two_readings(other)),
+            (Ok(a), _) => Ok((&self.program, a)),
+            (Err(_), Ok(b)) => Ok((other, b)),
+            (Err(e), Err(_)) => Err(e),
+        }
+    }
+
+    /// The refusal of a text whose two readings ground to different goals.
+    fn two_readings(&self, other: &Program) -> Error {
+        // The relation the second reading puts in its subject, and the predicate after it.
+        let described = other.predicates.iter().find_map(|p| match p {
+            Predicate::Relation { subject, span, .. } => subject.relations.last().map(|r| (r.span, *span)),
+            Predicate::Shape { members, span, .. } => members.relations.last().map(|r| (r.span, *span)),
+        });
+        let Some((relation, predicate)) = described else {
+            return Error::invalid(format!("{:?} has two readings; say it another way", self.text));
+        };
+        let insert = |at: usize, words: &str| format!("{}{words}{}", &self.text[..at], &self.text[at..]);
+        let both = insert(predicate.start, "and ");
+        let described_text = insert(relation.start, "that is ");
+        Error::Parse {
+            span: Span::new(0, self.text.len()),
+            message: format!(
+                "two readings move differently: {:?} (both relations) or {:?} (the first describes the object); say which",
+                both, described_text
+            ),
+            suggestions: vec![both, described_text],
+        }
     }
 
     /// One of the program's noun phrases grounded in `scene`, as [`Instruction::ground`] grounds it.
@@ -62,10 +110,11 @@ impl<'l> Instruction<'l> {
 
     /// Read and grounded in `scene`: what [`Grounded::plan`] plans.
     pub fn grounded(self, scene: &Scene) -> Result<Grounded> {
-        let goal = self.ground(scene)?;
+        let (program, goal) = self.reading(scene)?;
+        let program = program.clone();
         Ok(Grounded {
             instruction: self.text,
-            program: self.program,
+            program,
             goal,
         })
     }

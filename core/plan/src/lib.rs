@@ -47,7 +47,7 @@ pub use instruction::{Grounded, Instruction, Planned, plan_instruction};
 pub use landscape::{Landscape, LandscapeQuery, landscape};
 pub use lexicon::{ConceptKind, Lexicon, LexiconEntry, normalize_words};
 pub use library::{Concept, Library};
-pub use parse::parse;
+pub use parse::{parse, parse_readings};
 pub use plan::{GoalLayout, ObjectPose, Plan};
 pub use planner::Planner;
 pub use program::{Ignored, NounPhrase, PhraseRelation, Predicate, Program, Quantifier, SizeWord, Span};

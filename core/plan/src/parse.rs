@@ -100,10 +100,25 @@ use tokens::{TokenKind, Words, parse_error, tokenize};
 /// Parses an instruction. Text it cannot read is refused with its byte span, what was expected
 /// and, when a known phrase is near the text at the span, suggestions.
 pub fn parse(text: &str, lexicon: &Lexicon) -> Result<Program> {
-    parse_words(text, lexicon).map_err(|err| with_suggestions(err, text, lexicon))
+    parse_words(text, lexicon, false).map_err(|err| with_suggestions(err, text, lexicon))
 }
 
-fn parse_words(text: &str, lexicon: &Lexicon) -> Result<Program> {
+/// Every reading of an instruction, the one [`parse`] gives first. The second, when there is
+/// one, reads a relation right after a subject as describing it ("put the cube in front of the
+/// bowl into the box": the cube that is in front of the bowl goes into the box), where the first
+/// reads two predicates on the cube. Grounding decides between them (`Instruction::ground`).
+pub fn parse_readings(text: &str, lexicon: &Lexicon) -> Result<Vec<Program>> {
+    let first = parse(text, lexicon)?;
+    let mut readings = vec![first];
+    if let Ok(second) = parse_words(text, lexicon, true)
+        && second != readings[0]
+    {
+        readings.push(second);
+    }
+    Ok(readings)
+}
+
+fn parse_words(text: &str, lexicon: &Lexicon, modifier_reading: bool) -> Result<Program> {
     let tokens = tokenize(text)?;
     if tokens.iter().all(|t| t.kind == TokenKind::Punct) {
         return Err(parse_error(Span::new(0, text.len()), "empty instruction"));
@@ -120,6 +135,7 @@ fn parse_words(text: &str, lexicon: &Lexicon) -> Result<Program> {
         predicates: Vec::new(),
         last_phrase: None,
         antecedent: None,
+        modifier_reading,
     };
     parser.instruction()?;
     if parser.predicates.is_empty() {

@@ -44,7 +44,9 @@ impl Session {
         let mut phrases = Vec::new();
         let mut terms = Vec::new();
         if let Some(instruction) = &instruction {
-            for predicate in &instruction.program().predicates {
+            // The reading that grounds in the scene, when the text has two.
+            let program = instruction.reading(scene).map_or(instruction.program(), |(p, _)| p);
+            for predicate in &program.predicates {
                 let nouns = match predicate {
                     srem_plan::Predicate::Relation { subject, reference, .. } => vec![subject, reference],
                     srem_plan::Predicate::Shape { members, .. } => vec![members],
@@ -75,7 +77,10 @@ impl Session {
                 }
             }
         }
-        let program = instruction.and_then(|i| serde_json::to_value(i.program()).ok());
+        let program = instruction.and_then(|i| {
+            let program = i.reading(scene).map_or(i.program(), |(p, _)| p);
+            serde_json::to_value(program).ok()
+        });
         self.send(ServerMsg::Parsed {
             id,
             text,

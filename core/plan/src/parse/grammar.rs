@@ -80,6 +80,10 @@ pub(super) struct Parser<'t> {
     pub(super) predicates: Vec<Predicate>,
     /// The noun phrase read last, for messages about what follows it.
     pub(super) last_phrase: Option<Phrased>,
+    /// The second reading of "put the cube in front of the bowl into the box": the relation after
+    /// a subject describes it whenever a predicate follows ("the cube that is in front of the
+    /// bowl"), not only a predicate with a lead.
+    pub(super) modifier_reading: bool,
     /// The object of a clause that only named it ("take the red cube and …"), for the pronoun
     /// of the next clause ("… put it in the bowl").
     pub(super) antecedent: Option<Phrased>,
@@ -520,7 +524,10 @@ impl<'t> Parser<'t> {
             let saved_last = self.last_phrase.clone();
             self.pos = m.end;
             if let Ok(reference) = self.noun_phrase_after(m.span, false)
-                && self.led_predicate_at(self.pos)
+                && (self.led_predicate_at(self.pos)
+                    || (self.modifier_reading
+                        && (self.relation_at(self.pos, RelationMode::Predicate).is_some()
+                            || self.shape_at(self.pos).is_some())))
             {
                 return Ok(Some(PhraseRelation {
                     concept: m.concept,
