@@ -229,7 +229,8 @@ fn a_forty_word_instruction_parses_in_under_a_millisecond_p95() {
     let mut times: Vec<f64> = (0..400)
         .map(|_| {
             let start = std::time::Instant::now();
-            std::hint::black_box(srem_plan::parse(std::hint::black_box(text), library.lexicon()).unwrap());
+            // Both readings, as `Instruction::read` parses them.
+            std::hint::black_box(srem_plan::parse_readings(std::hint::black_box(text), library.lexicon()).unwrap());
             start.elapsed().as_secs_f64() * 1e3
         })
         .collect();
