@@ -7,6 +7,7 @@ function phraseDetail(phrase) {
   if (phrase.quantifier) parts.push(phrase.quantifier === 'all' ? 'every match' : 'exactly one');
   if (phrase.count) parts.push(`count ${phrase.count}`);
   if (phrase.size) parts.push(phrase.size === 'largest' ? 'the largest' : 'the smallest');
+  if (phrase.others) parts.push('not named elsewhere');
   if (phrase.color) parts.push(`colour ${phrase.color}`);
   if (phrase.category) parts.push(`noun ${phrase.category}`);
   for (const rel of phrase.relations ?? []) {
@@ -22,6 +23,14 @@ export function applySuggestion(text, span, replacement) {
   const start = Math.max(0, Math.min(text.length, span[0]));
   const end = Math.max(start, Math.min(text.length, span[1]));
   return text.slice(0, start) + replacement + text.slice(end);
+}
+
+/** The words the parser left out of the instruction ("ignored: 'slightly', 'the the'"), from the
+ *  program's additive `ignored` list ({text, span, reason}); '' when there are none. */
+export function ignoredNote(parsed) {
+  const ignored = parsed?.program?.ignored ?? [];
+  if (!ignored.length) return '';
+  return `ignored: ${ignored.map((g) => `'${g.text}'`).join(', ')}`;
 }
 
 /** Tree nodes {label, role, detail, span, ids, error, children} for a `parsed` reply. */

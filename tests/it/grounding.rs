@@ -137,6 +137,7 @@ fn goal_moves_subjects_and_members_only() {
                 members: phrase(Some("red"), Some("cubes"), Quantifier::All),
             },
         ],
+        ignored: Vec::new(),
     };
     let goal = ground(&program, &scene).unwrap();
     assert_eq!(
@@ -168,6 +169,7 @@ fn an_object_cannot_relate_to_itself() {
             subject: phrase(Some("red"), Some("cubes"), Quantifier::All),
             reference: phrase(None, Some("cubes"), Quantifier::All),
         }],
+        ignored: Vec::new(),
     };
     let err = ground(&program, &scene).unwrap_err();
     assert!(err.to_string().contains("relative to itself"), "{err}");
@@ -303,4 +305,75 @@ fn lists_counts_and_sizes() {
         ..phrase(None, None, Quantifier::All)
     };
     assert!(ground_phrase(&twice, &scene).unwrap_err().to_string().contains("twice"));
+}
+
+#[test]
+fn colour_and_noun_synonyms_from_wordnet_ground_to_the_scenes_words() {
+    let scene = scene();
+    let got = ground_phrase(&phrase(Some("crimson"), Some("cubes"), Quantifier::All), &scene).unwrap();
+    assert_eq!(ids(&scene, &got), ["a", "b"], "crimson names red");
+    let got = ground_phrase(&phrase(Some("navy"), Some("bowl"), Quantifier::One), &scene).unwrap();
+    assert_eq!(ids(&scene, &got), ["c"], "navy names blue");
+    let got = ground_phrase(&phrase(Some("red"), Some("blocks"), Quantifier::All), &scene).unwrap();
+    assert_eq!(ids(&scene, &got), ["a", "b"], "a cube is a block");
+    let got = ground_phrase(&phrase(None, Some("box"), Quantifier::One), &scene).unwrap();
+    assert_eq!(ids(&scene, &got), ["e"], "the scene's own noun comes first");
+    assert!(
+        ground_phrase(&phrase(Some("crimson"), Some("bowl"), Quantifier::One), &scene).is_err(),
+        "a synonym that still matches nothing is refused"
+    );
+}
+
+#[test]
+fn the_other_objects_are_those_no_other_phrase_names() {
+    let scene = scene();
+    let library = srem::library_files::shipped_library().unwrap();
+    let text = "put the blue bowl left of the orange star and the other things in a line";
+    let goal = srem_plan::Instruction::read(text, &library)
+        .unwrap()
+        .ground(&scene)
+        .unwrap();
+    let Term::Shape { members, .. } = &goal.terms[1] else {
+        panic!("{goal:?}")
+    };
+    assert_eq!(
+        ids(&scene, members),
+        ["a", "b", "e"],
+        "{text}: all but the bowl and the star"
+    );
+}
+
+#[test]
+fn two_readings_that_ground_differently_are_refused_with_both_as_rewordings() {
+    let library = srem::library_files::shipped_library().unwrap();
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/it/corpus/held-out/workshop.scene.json");
+    let scene = Scene::from_json(&std::fs::read_to_string(path).unwrap()).unwrap();
+    // The pink ring is right of the white bowl already: both readings ground, to different goals.
+    let text = "put the pink ring right of the white bowl into the orange bowl";
+    let err = srem_plan::Instruction::read(text, &library)
+        .unwrap()
+        .ground(&scene)
+        .unwrap_err();
+    assert_eq!(
+        err.suggestions(),
+        [
+            "put the pink ring right of the white bowl and into the orange bowl",
+            "put the pink ring that is right of the white bowl into the orange bowl"
+        ],
+        "{err}"
+    );
+    for reworded in err.suggestions() {
+        let reading = srem_plan::Instruction::read(reworded, &library).unwrap();
+        assert!(reading.ground(&scene).is_ok(), "{reworded}: one reading");
+    }
+    // With "the ring" (two rings) only the second reading grounds, and it is taken.
+    let text = "put the ring right of the white bowl into the orange bowl";
+    let goal = srem_plan::Instruction::read(text, &library)
+        .unwrap()
+        .ground(&scene)
+        .unwrap();
+    let Term::Relation { subjects, .. } = &goal.terms[0] else {
+        panic!("{goal:?}")
+    };
+    assert_eq!(ids(&scene, subjects), ["r2"]);
 }
