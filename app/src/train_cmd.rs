@@ -85,7 +85,22 @@ pub(crate) struct BenchTrainArgs {
     steps: Option<usize>,
 }
 
-/// `srem bench train`: wall time per concept and optimiser steps per second.
+/// One concept's line of `srem bench train`.
+struct Row {
+    name: String,
+    kind: &'static str,
+    /// Optimiser steps run (a run has no early stop).
+    steps: u64,
+    /// Positives (and negatives) per step.
+    batch: u64,
+    /// Langevin steps per refined negative.
+    langevin_steps: u64,
+    wall_s: f64,
+    quality: f64,
+}
+
+/// `srem bench train`: per concept what the run did (optimiser steps, batch, Langevin steps per
+/// negative, and the threads they ran on) beside its wall time and optimiser steps per second.
 pub(crate) fn bench_train(args: BenchTrainArgs) -> anyhow::Result<()> {
     let mut rows = Vec::new();
     for path in &args.examples {
@@ -100,22 +115,48 @@ pub(crate) fn bench_train(args: BenchTrainArgs) -> anyhow::Result<()> {
         let training = trained.card.training.unwrap_or_default();
         let steps = training.steps.unwrap_or(0);
         let quality = training.sample_quality.unwrap_or(f64::NAN);
-        rows.push((set.concept.clone(), set.kind.as_str(), steps, wall_s, quality));
+        let hyper = |name: &str| {
+            training
+                .other
+                .get("hyper")
+                .and_then(|h| h.get(name))
+                .and_then(serde_json::Value::as_u64)
+                .unwrap_or(0)
+        };
+        rows.push(Row {
+            name: set.concept.clone(),
+            kind: set.kind.as_str(),
+            steps,
+            batch: hyper("batch_size"),
+            langevin_steps: hyper("langevin_steps"),
+            wall_s,
+            quality,
+        });
     }
+    let threads = train_threads().unwrap_or(1);
+    crate::outln!("threads for the Langevin negatives: {threads}");
     crate::outln!(
-        "{:<12} {:<9} {:>6} {:>9} {:>8} {:>8}",
+        "{:<12} {:<9} {:>6} {:>6} {:>9} {:>9} {:>8} {:>8}",
         "concept",
         "kind",
         "steps",
+        "batch",
+        "langevin",
         "wall s",
         "steps/s",
         "quality"
     );
-    for (name, kind, steps, wall_s, quality) in rows {
+    for r in rows {
         crate::outln!(
-            "{name:<12} {kind:<9} {steps:>6} {wall_s:>9.1} {:>8.1} {:>7.0}%",
-            steps as f64 / wall_s.max(1e-9),
-            100.0 * quality
+            "{:<12} {:<9} {:>6} {:>6} {:>9} {:>9.1} {:>8.1} {:>7.0}%",
+            r.name,
+            r.kind,
+            r.steps,
+            r.batch,
+            r.langevin_steps,
+            r.wall_s,
+            r.steps as f64 / r.wall_s.max(1e-9),
+            100.0 * r.quality
         );
     }
     Ok(())

@@ -52,8 +52,8 @@ pub use planner::Planner;
 pub use program::{NounPhrase, PhraseRelation, Predicate, Program, Quantifier, SizeWord, Span};
 pub use sample::{
     ChainEnd, ChainStart, Frame, FrameSink, LiveFrame, MAX_RELATION_PAIRS, MAX_SHAPE_MEMBERS, MAX_TERMS,
-    MAX_TRAJECTORY_VALUES, NoFrames, SampleResult, SamplerSettings, TermModel, TermVerdict, judge_terms, sample,
-    sample_until, sample_watched,
+    MAX_TRAJECTORY_VALUES, NoFrames, SampleResult, SampleWork, SamplerSettings, TermModel, TermVerdict, judge_terms,
+    sample, sample_until, sample_watched,
 };
 pub use scene::{Object, Scene, Workspace};
 pub use term_models::term_models;

@@ -28,7 +28,9 @@ use crate::goal::Goal;
 use crate::scene::Scene;
 pub(crate) use problem::TermField;
 use problem::{Problem, Watch};
-pub use report::{ChainEnd, ChainStart, Frame, FrameSink, LiveFrame, NoFrames, SampleResult, TermModel, TermVerdict};
+pub use report::{
+    ChainEnd, ChainStart, Frame, FrameSink, LiveFrame, NoFrames, SampleResult, SampleWork, TermModel, TermVerdict,
+};
 pub use settings::{MAX_RELATION_PAIRS, MAX_SHAPE_MEMBERS, MAX_TERMS, MAX_TRAJECTORY_VALUES, SamplerSettings};
 
 /// Each term of `goal` judged where the objects stand in `scene` (a plan's verdicts, on a scene the
@@ -93,6 +95,7 @@ pub fn sample_watched(
         )
     };
     let mut best: Option<(SampleResult, (usize, f64))> = None;
+    let mut work = SampleWork::default();
     for round in 0..settings.max_rounds {
         let Some(result) = problem.run(
             rng,
@@ -104,6 +107,7 @@ pub fn sample_watched(
         ) else {
             return Ok(None);
         };
+        work = work + result.work;
         let k = key(&result);
         let better = best
             .as_ref()
@@ -115,5 +119,5 @@ pub fn sample_watched(
             break;
         }
     }
-    Ok(best.map(|(result, _)| result))
+    Ok(best.map(|(result, _)| SampleResult { work, ..result }))
 }

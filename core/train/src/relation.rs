@@ -40,7 +40,9 @@ fn push_features(p: &PairSample, subject_center: [f32; 2], out: &mut Vec<f32>) {
 }
 
 /// Runs Langevin dynamics on the subjects of `neg` in place; returns each chain's state just
-/// before its last gradient step (after that step's noise).
+/// before its last gradient step (after that step's noise). The chains are independent, so they
+/// are split over `hyper.threads` threads; the noise is drawn first, in the order one thread
+/// drew it step by step, so the result does not depend on the number of threads.
 pub(crate) fn langevin(
     net: &RelationNet,
     neg: &mut [PairSample],
@@ -48,16 +50,51 @@ pub(crate) fn langevin(
     rng: &mut ChaCha8Rng,
 ) -> Vec<[f32; 2]> {
     let n = neg.len();
-    let (eta, sigma) = (hyper.step_metres(), hyper.noise_metres());
+    let sigma = hyper.noise_metres();
+    let noise: Vec<[f32; 2]> = (0..hyper.langevin_steps * n)
+        .map(|_| {
+            let x = sigma * data::normal(rng);
+            [x, sigma * data::normal(rng)]
+        })
+        .collect();
+    let mut pre = vec![[0.0f32; 2]; n];
+    // Below this many chains a thread costs more than it saves.
+    const MIN_CHAINS_PER_THREAD: usize = 16;
+    let per_thread = n.div_ceil(hyper.threads.max(1)).max(MIN_CHAINS_PER_THREAD);
+    if per_thread >= n {
+        langevin_chains(net, neg, hyper, &noise, 0, n, &mut pre);
+        return pre;
+    }
+    std::thread::scope(|scope| {
+        for (k, (chains, pre)) in neg.chunks_mut(per_thread).zip(pre.chunks_mut(per_thread)).enumerate() {
+            let noise = &noise;
+            scope.spawn(move || langevin_chains(net, chains, hyper, noise, k * per_thread, n, pre));
+        }
+    });
+    pre
+}
+
+/// `langevin` on a run of chains whose first is chain `first` of each step's `per_step` noise draws.
+fn langevin_chains(
+    net: &RelationNet,
+    neg: &mut [PairSample],
+    hyper: &Hyper,
+    noise: &[[f32; 2]],
+    first: usize,
+    per_step: usize,
+    pre: &mut [[f32; 2]],
+) {
+    let n = neg.len();
+    let eta = hyper.step_metres();
     let mut pairs: Vec<BoxPair> = neg.iter().map(box_pair).collect();
     let mut energy = vec![0.0; n];
     let mut gs = vec![[0.0; 2]; n];
     let mut gr = vec![[0.0; 2]; n];
-    let mut pre = vec![[0.0; 2]; n];
     for t in 0..hyper.langevin_steps {
-        for (q, p) in neg.iter_mut().zip(pairs.iter_mut()) {
-            q.subject_center[0] += sigma * data::normal(rng);
-            q.subject_center[1] += sigma * data::normal(rng);
+        let step_noise = &noise[t * per_step + first..t * per_step + first + n];
+        for ((q, p), z) in neg.iter_mut().zip(pairs.iter_mut()).zip(step_noise) {
+            q.subject_center[0] += z[0];
+            q.subject_center[1] += z[1];
             p.subject_center = q.subject_center;
         }
         if t + 1 == hyper.langevin_steps {
@@ -73,7 +110,6 @@ pub(crate) fn langevin(
             p.subject_center = q.subject_center;
         }
     }
-    pre
 }
 
 pub(crate) fn train(

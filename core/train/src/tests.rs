@@ -170,6 +170,24 @@ fn shape_training_does_not_depend_on_the_number_of_threads() {
 }
 
 #[test]
+fn relation_training_does_not_depend_on_the_number_of_threads() {
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let set = srem_eval::example_set("left", 10, &mut rng).unwrap();
+    let run = |threads| {
+        let settings = crate::TrainSettings {
+            seed: 6,
+            n_steps: Some(3),
+            threads,
+            ..crate::TrainSettings::default()
+        };
+        crate::train_concept(&set, &settings, &mut |_| true).unwrap()
+    };
+    let one = run(None);
+    assert_eq!(one, run(Some(2)));
+    assert_eq!(one, run(Some(5)));
+}
+
+#[test]
 fn form_inputs_keep_the_form_apart_from_where_the_set_is_and_its_size() {
     let set: Vec<[f32; 2]> = vec![[0.1, -0.3], [0.05, 0.2], [-0.2, 0.1], [0.3, 0.25]];
     let moved: Vec<[f32; 2]> = set.iter().map(|c| [1.7 * c[0] + 0.05, 1.7 * c[1] - 0.1]).collect();

@@ -1,6 +1,8 @@
 //! A dense layer for the hand-written inference passes: `y = x W + b` over rows, and the
-//! gradient with respect to `x`. Weights are kept in both orders so both passes run as
-//! contiguous multiply-adds the compiler vectorises.
+//! gradient with respect to `x`. Weights are kept in both orders so both passes are the one
+//! register-tiled kernel of `matmul.rs` over contiguous rows.
+
+use super::matmul::add_matmul;
 
 /// Slope of LeakyReLU for negative inputs (PyTorch's default, as the reference uses).
 pub const LEAKY_SLOPE: f32 = 0.01;
@@ -34,35 +36,15 @@ impl Dense {
     /// `y[r] = x[r] W + b` for `n_rows` rows.
     pub fn forward(&self, x: &[f32], y: &mut [f32], n_rows: usize) {
         let (n_in, n_out) = (self.n_in, self.n_out);
-        for r in 0..n_rows {
-            let out = &mut y[r * n_out..(r + 1) * n_out];
+        for out in y[..n_rows * n_out].chunks_exact_mut(n_out) {
             out.copy_from_slice(&self.b);
-            let xr = &x[r * n_in..(r + 1) * n_in];
-            for (i, &xi) in xr.iter().enumerate() {
-                let wrow = &self.w[i * n_out..(i + 1) * n_out];
-                for (o, &w) in out.iter_mut().zip(wrow) {
-                    *o += xi * w;
-                }
-            }
         }
+        add_matmul(x, &self.w, y, n_rows, n_in, n_out);
     }
 
     /// `gx[r] += gy[r] Wᵀ` for `n_rows` rows (accumulates).
     pub fn backward_input(&self, gy: &[f32], gx: &mut [f32], n_rows: usize) {
-        let (n_in, n_out) = (self.n_in, self.n_out);
-        for r in 0..n_rows {
-            let gxr = &mut gx[r * n_in..(r + 1) * n_in];
-            let gyr = &gy[r * n_out..(r + 1) * n_out];
-            for (j, &g) in gyr.iter().enumerate() {
-                if g == 0.0 {
-                    continue;
-                }
-                let wrow = &self.wt[j * n_in..(j + 1) * n_in];
-                for (o, &w) in gxr.iter_mut().zip(wrow) {
-                    *o += g * w;
-                }
-            }
-        }
+        add_matmul(gy, &self.wt, gx, n_rows, self.n_out, self.n_in);
     }
 }
 

@@ -10,8 +10,10 @@ use std::sync::Arc;
 pub mod dense;
 pub mod frame;
 mod interface;
+mod matmul;
 pub mod relation_net;
 pub mod shape_net;
+mod shape_pass;
 pub mod weights;
 
 pub use interface::{BoxPair, RelationEnergy, ShapeEnergy};

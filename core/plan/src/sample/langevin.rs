@@ -1,12 +1,16 @@
 //! The Langevin loop: batches of chains from the current layout and random restarts, RMSprop
-//! steps with annealed noise, rounds until a chain ends with every term holding.
+//! steps with annealed noise, rounds until a chain ends with every term holding. A chain that
+//! nothing can move any more (no noise left, no term pulling, no prior pushing) stops: it is not
+//! evaluated again, and its last layout and energies stand for its remaining steps, which are
+//! exactly what running them would give.
 
 use rand::Rng as _;
 use rand_chacha::ChaCha8Rng;
 
 use crate::goal::Layout;
+use crate::sample::problem::{Buffers, Evaluation};
 use crate::sample::problem::{Problem, Watch};
-use crate::sample::report::{ChainEnd, ChainStart, LiveFrame, SampleResult};
+use crate::sample::report::{ChainEnd, ChainStart, LiveFrame, SampleResult, SampleWork};
 
 impl<'a> Problem<'a> {
     pub(super) fn run(
@@ -39,6 +43,12 @@ impl<'a> Problem<'a> {
 
         let mut buf = self.buffers(n_chains);
         let mut eval = self.evaluation(n_chains);
+        let mut active = ActiveChains::new(self, n_chains);
+        let mut work = SampleWork {
+            rounds: 1,
+            chain_steps_planned: n_chains * s.n_steps,
+            ..SampleWork::default()
+        };
         let mut mean_square = vec![[0.0f64; 2]; n_chains * n_obj];
         let n_slots = self.movable.len();
         // Per step and chain: the movable centres, then the term rows and the priors of the evaluation.
@@ -65,9 +75,10 @@ impl<'a> Problem<'a> {
             if should_stop() {
                 return None;
             }
-            if !self.evaluate_until(&centers, n_chains, &mut buf, &mut eval, should_stop) {
+            if !active.evaluate_until(self, &centers, &mut buf, &mut eval, should_stop) {
                 return None;
             }
+            work.chain_steps += active.n_active();
             if s.record_frames {
                 for chain in 0..n_chains {
                     traj.extend(self.movable.iter().map(|&i| centers[chain * n_obj + i]));
@@ -98,7 +109,14 @@ impl<'a> Problem<'a> {
             } else {
                 0.0
             };
+            // The noise only decays, so once it is zero a chain at rest stays at rest.
+            if noise_m == 0.0 {
+                active.stop_resting(self, &eval);
+            }
             for chain in 0..n_chains {
+                if !active.is_active(chain) {
+                    continue;
+                }
                 for &i in &self.movable {
                     let idx = chain * n_obj + i;
                     let mut c = centers[idx];
@@ -171,7 +189,91 @@ impl<'a> Problem<'a> {
             prior_energy: final_eval.prior[0],
             total: self.total(&final_eval, 0),
             n_physical_violations: final_eval.n_physical[0],
+            work: SampleWork {
+                chains_stopped_early: active.n_stopped(),
+                ..work
+            },
         })
+    }
+}
+
+/// Which chains of a batch still move, and the evaluation of only those.
+struct ActiveChains {
+    active: Vec<bool>,
+    /// The active chains' layouts, gathered, and their evaluation.
+    centers: Vec<[f64; 2]>,
+    eval: Evaluation,
+}
+
+impl ActiveChains {
+    fn new(problem: &Problem<'_>, n_chains: usize) -> ActiveChains {
+        ActiveChains {
+            active: vec![true; n_chains],
+            centers: Vec::with_capacity(n_chains * problem.n_objects()),
+            eval: problem.evaluation(n_chains),
+        }
+    }
+
+    fn is_active(&self, chain: usize) -> bool {
+        self.active[chain]
+    }
+
+    fn n_active(&self) -> usize {
+        self.active.iter().filter(|&&a| a).count()
+    }
+
+    fn n_stopped(&self) -> usize {
+        self.active.len() - self.n_active()
+    }
+
+    /// Stops every chain whose step would not move it: no movable object has a gradient of the
+    /// terms (each pair and set at its floor) or of the priors. Only while no noise is added.
+    fn stop_resting(&mut self, problem: &Problem<'_>, eval: &Evaluation) {
+        let n_obj = problem.n_objects();
+        for (chain, active) in self.active.iter_mut().enumerate() {
+            if *active
+                && problem.movable.iter().all(|&i| {
+                    let idx = chain * n_obj + i;
+                    eval.grad[idx] == [0.0; 2] && eval.prior_grad[idx] == [0.0; 2]
+                })
+            {
+                *active = false;
+            }
+        }
+    }
+
+    /// Evaluates the active chains of `centers` into their rows of `eval`; a stopped chain's rows
+    /// keep its last evaluation (its layout has not changed). False when `should_stop` answered true.
+    fn evaluate_until(
+        &mut self,
+        problem: &Problem<'_>,
+        centers: &[[f64; 2]],
+        buf: &mut Buffers,
+        eval: &mut Evaluation,
+        should_stop: &dyn Fn() -> bool,
+    ) -> bool {
+        let n_chains = self.active.len();
+        let n_active = self.n_active();
+        if n_active == n_chains {
+            return problem.evaluate_until(centers, n_chains, buf, eval, should_stop);
+        }
+        if n_active == 0 {
+            return true;
+        }
+        let n_obj = problem.n_objects();
+        let chains: Vec<usize> = (0..n_chains).filter(|&c| self.active[c]).collect();
+        self.centers.clear();
+        for &c in &chains {
+            self.centers.extend_from_slice(&centers[c * n_obj..(c + 1) * n_obj]);
+        }
+        if !problem.evaluate_until(&self.centers, n_active, buf, &mut self.eval, should_stop) {
+            return false;
+        }
+        let n_terms = problem.terms.len();
+        for (row, &c) in chains.iter().enumerate() {
+            eval.copy_row_from(&self.eval, row, c, n_terms, n_obj);
+        }
+        true
     }
 }
 

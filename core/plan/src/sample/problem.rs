@@ -162,6 +162,19 @@ impl Evaluation {
         self.n_physical.reserve(n_rows);
     }
 
+    /// Copies layout `from` of `other` (scores and gradients) into layout `to` of this one.
+    pub(super) fn copy_row_from(&mut self, other: &Evaluation, from: usize, to: usize, n_terms: usize, n_obj: usize) {
+        let (src, dst) = (from * n_terms..(from + 1) * n_terms, to * n_terms);
+        self.term_energy[dst..dst + n_terms].copy_from_slice(&other.term_energy[src.clone()]);
+        self.term_effective[dst..dst + n_terms].copy_from_slice(&other.term_effective[src.clone()]);
+        self.term_worst[dst..dst + n_terms].copy_from_slice(&other.term_worst[src]);
+        self.prior[to] = other.prior[from];
+        self.n_physical[to] = other.n_physical[from];
+        let (src, dst) = (from * n_obj..(from + 1) * n_obj, to * n_obj);
+        self.grad[dst..dst + n_obj].copy_from_slice(&other.grad[src.clone()]);
+        self.prior_grad[dst..dst + n_obj].copy_from_slice(&other.prior_grad[src]);
+    }
+
     /// Appends the scores (not the gradients) of the first `n_batch` layouts of `other`.
     pub(super) fn extend_scores(&mut self, other: &Evaluation, n_batch: usize, n_terms: usize) {
         self.term_energy

@@ -208,6 +208,39 @@ pub struct SampleResult {
     pub total: f64,
     /// Footprints of `layout` that overlap (where not allowed) or leave the workspace.
     pub n_physical_violations: usize,
+    /// What the run did to get here, over every batch it ran.
+    #[serde(default)]
+    pub work: SampleWork,
+}
+
+/// What one sampler run did: the batches it ran and the chain steps it evaluated. A chain stops
+/// early once nothing can move it again (the noise is over, every term sits at its floor and no
+/// prior pushes), and its last layout stands for the steps it skips: the result is the same as
+/// without the stop, bit for bit.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SampleWork {
+    /// Batches of chains run (at most `SamplerSettings::max_rounds`).
+    pub rounds: usize,
+    /// Chain steps whose energies were evaluated, over every batch.
+    pub chain_steps: usize,
+    /// Chain steps the batches had: rounds × chains × steps.
+    pub chain_steps_planned: usize,
+    /// Chains that stopped before their last step.
+    pub chains_stopped_early: usize,
+}
+
+impl std::ops::Add for SampleWork {
+    type Output = SampleWork;
+
+    /// The work of two runs together.
+    fn add(self, other: SampleWork) -> SampleWork {
+        SampleWork {
+            rounds: self.rounds + other.rounds,
+            chain_steps: self.chain_steps + other.chain_steps,
+            chain_steps_planned: self.chain_steps_planned + other.chain_steps_planned,
+            chains_stopped_early: self.chains_stopped_early + other.chains_stopped_early,
+        }
+    }
 }
 
 impl SampleResult {
