@@ -43,19 +43,30 @@ pub fn ground(program: &Program, scene: &Scene) -> Result<Goal> {
     ground_with(program, scene, &NoJudge)
 }
 
+/// The noun phrases of a predicate: its subject and reference, or its members.
+fn phrases_of(predicate: &Predicate) -> Vec<&NounPhrase> {
+    match predicate {
+        Predicate::Relation { subject, reference, .. } => vec![subject, reference],
+        Predicate::Shape { members, .. } => vec![members],
+    }
+}
+
 /// Grounds every predicate of `program` in `scene`, judging the phrases' relations with `judge`.
 /// Identical terms (the same concept over the same objects, [`Term::same_as`]) are merged into the
 /// first, so a goal's terms can be fewer than the program's predicates.
 pub fn ground_with(program: &Program, scene: &Scene, judge: &dyn RelationJudge) -> Result<Goal> {
-    // "the other cubes": every object the phrases without "other" name is left out of them.
+    // "the other cubes": every object the phrases without "other" name is left out of them. Only an
+    // instruction with such a phrase grounds its other phrases twice (a judged phrase costs energies).
     let mut named = Vec::new();
-    for predicate in &program.predicates {
-        let phrases = match predicate {
-            Predicate::Relation { subject, reference, .. } => vec![subject, reference],
-            Predicate::Shape { members, .. } => vec![members],
-        };
-        for phrase in phrases.into_iter().filter(|p| !p.others) {
-            named.extend(ground_phrase_with(phrase, scene, judge)?);
+    if program
+        .predicates
+        .iter()
+        .any(|p| phrases_of(p).iter().any(|ph| ph.others))
+    {
+        for predicate in &program.predicates {
+            for phrase in phrases_of(predicate).into_iter().filter(|p| !p.others) {
+                named.extend(ground_phrase_with(phrase, scene, judge)?);
+            }
         }
     }
     let ground_phrase_with = |phrase: &NounPhrase, scene: &Scene, judge: &dyn RelationJudge| -> Result<Vec<usize>> {
